@@ -1,0 +1,92 @@
+// kinedex features FILE [--json] [--png OUT.png]
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/feature_png.hpp"
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/segmentation.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+struct FeaturesArgs {
+    std::string clip;
+    bool json = false;
+    std::string png;
+    MotionOptions motion;
+};
+
+int run_features(const FeaturesArgs& a) {
+    const Clip clip = parse_clip(a.clip);
+    LoadedMotion lm = load_motion(clip.file, a.motion.load());
+    std::vector<FrameCodes> all = compute_features(lm.poses, lm.units);
+    const int end = clip.end ? *clip.end : lm.poses.frames;
+    if (end > lm.poses.frames)
+        throw InputError(a.clip + ": clip ends at frame " + std::to_string(end) + " but the file has " +
+                         std::to_string(lm.poses.frames) + " frames");
+    std::span<const FrameCodes> feats(all.data() + clip.start, static_cast<std::size_t>(end - clip.start));
+
+    std::array<std::size_t, kSetCount> segments{};
+    for (int s = 0; s < kSetCount; ++s) segments[s] = segment(feats, static_cast<FeatureSet>(s)).size();
+    if (!a.png.empty()) write_feature_png(a.png, feats, lm.poses.fps, a.clip);
+
+    std::string out;
+    if (a.json) {
+        nlohmann::json j;
+        j["file"] = a.clip;
+        j["frames"] = feats.size();
+        j["fps"] = lm.poses.fps;
+        auto& list = j["features"] = nlohmann::json::array();
+        for (int s = 0; s < kSetCount; ++s)
+            for (int b = 0; b < kSetSize[s]; ++b) {
+                std::string values(feats.size(), '0');
+                for (std::size_t f = 0; f < feats.size(); ++f)
+                    if ((feats[f][s] >> b) & 1) values[f] = '1';
+                list.push_back({{"name", feature_name(static_cast<FeatureSet>(s), b)},
+                                {"set", kSetNames[s]},
+                                {"values", values}});
+            }
+        for (int s = 0; s < kSetCount; ++s) j["segments"][std::string(kSetNames[s])] = segments[s];
+        out = j.dump() + "\n";
+    } else {
+        out += fmt::format("{}: {} frames at {:g} fps ({:.2f} s)\n", a.clip, feats.size(), lm.poses.fps,
+                           feats.size() / lm.poses.fps);
+        for (int s = 0; s < kSetCount; ++s)
+            out += fmt::format("  {:<6} {:>5} segments ({:.1f} % of frames)\n", kSetNames[s], segments[s],
+                               100.0 * segments[s] / std::max<std::size_t>(1, feats.size()));
+        out += "  feature            on   runs\n";
+        for (int s = 0; s < kSetCount; ++s)
+            for (int b = 0; b < kSetSize[s]; ++b) {
+                std::size_t on = 0, runs = 0;
+                bool prev = false;
+                for (const auto& f : feats) {
+                    bool v = (f[s] >> b) & 1;
+                    on += v;
+                    runs += v && !prev;
+                    prev = v;
+                }
+                out += fmt::format("  {:<17} {:>4.0f}% {:>5}\n", feature_name(static_cast<FeatureSet>(s), b),
+                                   100.0 * on / std::max<std::size_t>(1, feats.size()), runs);
+            }
+        if (!a.png.empty()) out += fmt::format("  picture: {}\n", a.png);
+    }
+    print_all(out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_features_command(CLI::App& app) {
+    auto args = std::make_shared<FeaturesArgs>();
+    CLI::App* cmd = app.add_subcommand("features", "Relational features and F-segments of a motion or clip");
+    cmd->add_option("FILE", args->clip, "Motion file or clip FILE@START:END")->required();
+    cmd->add_flag("--json", args->json, "Print one JSON object (contract: file, frames, fps, features, segments)");
+    cmd->add_option("--png", args->png, "Draw the feature matrix to this PNG file");
+    add_motion_options(*cmd, args->motion);
+    return {cmd, [args] { return run_features(*args); }};
+}
+
+}  // namespace kinedex::cli

@@ -1,0 +1,36 @@
+// kinedex: the command line of ../docs (contract: exit 0 ok, 1 bad input, 2 bad usage).
+#include <fmt/core.h>
+
+#include <iostream>
+#include <vector>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"kinedex: content-based retrieval of motion capture data (relational features, "
+                 "F-segments, inverted-file index)"};
+    app.require_subcommand(1);
+    using namespace kinedex::cli;
+    std::vector<Command> commands;
+    for (auto add : {add_features_command, add_sim_command, add_index_command, add_info_command,
+                     add_query_command})
+        commands.push_back(add(app));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        int code = app.exit(e);
+        return code == 0 ? 0 : 2;
+    }
+    try {
+        for (auto& c : commands)
+            if (c.app->parsed()) return c.run();
+    } catch (const kinedex::InputError& e) {
+        std::cerr << "kinedex: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "kinedex: error: " << e.what() << "\n";
+        return 1;
+    }
+    return 2;
+}

@@ -1,0 +1,140 @@
+// AMC: a header (':FULLY-SPECIFIED', ':DEGREES' or ':RADIANS', comments), then frames:
+// a line with the frame number, then one line per bone: name and its dof values.
+#include <filesystem>
+#include <numbers>
+#include <unordered_map>
+
+#include "core/asf_amc.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+
+namespace kinedex {
+
+Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton,
+                 double fps) {
+    Motion m;
+    m.path = path;
+    m.skeleton = skeleton;
+    m.fps = fps;
+    const int nc = skeleton.channel_count;
+
+    std::unordered_map<std::string_view, int> node_of;
+    for (std::size_t i = 0; i < skeleton.nodes.size(); ++i)
+        node_of.emplace(skeleton.nodes[i].name, static_cast<int>(i));
+
+    LineReader lines(text);
+    std::string_view line;
+    bool degrees = true;
+    // A line of digits alone starts a frame.
+    auto frame_number = [](std::string_view l, long& n) { return parse_int(l, n); };
+
+    bool in_frame = false;
+    long expected = 0;
+    std::vector<char> seen(skeleton.nodes.size(), 0);
+    int seen_count = 0, first_frame_bones = -1;
+    float* row = nullptr;
+    std::size_t frame_line = 0;
+    auto close_frame = [&]() {
+        if (!in_frame) return;
+        if (first_frame_bones < 0) first_frame_bones = seen_count;
+        else if (seen_count != first_frame_bones)
+            fail_at_line(path, frame_line, "frame " + std::to_string(expected - 1) + " has " +
+                                               std::to_string(seen_count) + " bones, the first frame " +
+                                               std::to_string(first_frame_bones));
+    };
+    m.channels.reserve(text.size() / 4);
+    while (lines.next(line)) {
+        line = trim(line);
+        if (line.empty() || line.front() == '#') continue;
+        if (line.front() == ':') {
+            std::string k = lower(line);
+            if (k.rfind(":degrees", 0) == 0) degrees = true;
+            else if (k.rfind(":radians", 0) == 0) degrees = false;
+            continue;
+        }
+        long n;
+        if (frame_number(line, n)) {
+            close_frame();
+            if (!in_frame) expected = n;  // files count from 1 (CMU, HDM05) or 0
+            if (n != expected)
+                fail_at_line(path, lines.line_no(), "frame number " + std::to_string(n) + ", expected " +
+                                                        std::to_string(expected));
+            ++expected;
+            in_frame = true;
+            frame_line = lines.line_no();
+            m.channels.resize(m.channels.size() + nc, 0.0f);
+            row = m.channels.data() + m.channels.size() - nc;
+            std::fill(seen.begin(), seen.end(), 0);
+            seen_count = 0;
+            ++m.frames;
+            continue;
+        }
+        if (!in_frame) fail_at_line(path, lines.line_no(), "bone values before the first frame number");
+        Tokens t(line);
+        std::string_view name, tok;
+        t.next(name);
+        auto it = node_of.find(name);
+        if (it == node_of.end())
+            fail_at_line(path, lines.line_no(), "unknown bone '" + std::string(name) + "' (not in the skeleton)");
+        const SkeletonNode& node = skeleton.nodes[it->second];
+        if (seen[it->second]) fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' twice in one frame");
+        seen[it->second] = 1;
+        ++seen_count;
+        int k = 0;
+        while (t.next(tok)) {
+            double v;
+            if (!parse_number(tok, v))
+                fail_at_line(path, lines.line_no(), "bad number '" + std::string(tok) + "'");
+            if (k >= node.channel_count)
+                fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' has " +
+                                                        std::to_string(node.channel_count) + " dofs, more values given");
+            row[node.first_channel + k] = static_cast<float>(v);
+            ++k;
+        }
+        if (k != node.channel_count)
+            fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' needs " +
+                                                    std::to_string(node.channel_count) + " values, found " + std::to_string(k));
+    }
+    close_frame();
+    if (m.frames == 0) fail_in_file(path, "no frames");
+    // Units: translations to the skeleton's length units, rotations to radians.
+    const float to_rad = degrees ? static_cast<float>(std::numbers::pi / 180.0) : 1.0f;
+    std::vector<float> factor(nc, to_rad);
+    for (const auto& n : skeleton.nodes)
+        for (int c : n.translation)
+            if (c >= 0) factor[c] = static_cast<float>(skeleton.length_scale);
+    for (std::size_t i = 0; i < m.channels.size(); ++i) m.channels[i] *= factor[i % nc];
+    return m;
+}
+
+Motion read_amc(const std::string& path, const Skeleton& skeleton, double fps) {
+    return parse_amc(path, read_file(path), skeleton, fps);
+}
+
+std::string find_asf_for(const std::string& amc_path) {
+    namespace fs = std::filesystem;
+    fs::path amc(amc_path);
+    fs::path dir = amc.parent_path().empty() ? fs::path(".") : amc.parent_path();
+    const std::string stem = amc.stem().string();
+    std::vector<fs::path> asfs;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.is_regular_file() && lower(e.path().extension().string()) == ".asf") asfs.push_back(e.path());
+    std::sort(asfs.begin(), asfs.end());
+    const fs::path* best = nullptr;
+    std::size_t best_len = 0;
+    for (const auto& a : asfs) {
+        std::string s = a.stem().string();
+        if (s.size() > best_len && stem.compare(0, s.size(), s) == 0) {
+            best = &a;
+            best_len = s.size();
+        }
+    }
+    if (best) return best->string();
+    if (asfs.size() == 1) return asfs.front().string();
+    fail_in_file(amc_path, asfs.empty() ? "no .asf skeleton in its folder (give one with --asf)"
+                                        : "several .asf files in its folder and none is a prefix of its name "
+                                          "(give one with --asf)");
+}
+
+}  // namespace kinedex

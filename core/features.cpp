@@ -1,0 +1,218 @@
+#include "core/features.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kinedex {
+
+using namespace relational;
+
+BodyUnits body_units(const Vec3* p) {
+    BodyUnits u;
+    u.humerus_l = distance(p[lshoulder], p[lelbow]);
+    u.humerus_r = distance(p[rshoulder], p[relbow]);
+    u.shoulder_width = distance(p[lshoulder], p[rshoulder]);
+    u.hip_width = distance(p[lhip], p[rhip]);
+    u.femur_l = distance(p[lknee], p[lhip]);
+    u.femur_r = distance(p[rknee], p[rhip]);
+    u.chest_length = distance(p[chest], p[neck]);
+    return u;
+}
+
+BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map) {
+    FkScratch scratch;
+    std::array<Vec3, kJointCount> rest;
+    pose_frame(sk, map, nullptr, false, scratch, rest.data());
+    return body_units(rest.data());
+}
+
+bool relational::touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
+    Vec3 r = p2 - p1;
+    float len = norm(r);
+    if (len <= 0) return false;
+    Vec3 dir = r * (1.0f / len);
+    float d;
+    if (dot(dir, q - p1) < 0) {
+        if (!ball1) return false;
+        d = distance(q, p1);
+    } else if (dot(dir, q - p2) > 0) {
+        if (!ball2) return false;
+        d = distance(q, p2);
+    } else {
+        d = norm(cross(q - p1, dir));
+    }
+    return d <= radius * len;
+}
+
+int velocity_window(double fps) {
+    return std::max(1, static_cast<int>(std::ceil(fps / 10.0 - 1e-9)));
+}
+
+void FeatureTracker::reset(const BodyUnits& units, double fps) {
+    u_ = units;
+    fps_ = static_cast<float>(fps);
+    window_ = std::min(velocity_window(fps), kMaxWindow);
+    seen_ = 0;
+    state_ = {};
+}
+
+namespace {
+
+// Hysteresis (spec §3.8): on when the strict test holds, off when even the lenient fails.
+inline void robust(FeatureCode& state, FeatureCode& out, int bit, bool strict, bool lenient) {
+    const FeatureCode m = static_cast<FeatureCode>(1u << bit);
+    const bool on = (state & m) ? lenient : strict;
+    state = on ? (state | m) : (state & ~m);
+    out = on ? (out | m) : out;
+}
+
+inline void plain(FeatureCode& out, int bit, bool value) {
+    if (value) out = static_cast<FeatureCode>(out | (1u << bit));
+}
+
+const float kCos110 = std::cos(110.0f * 3.14159265358979f / 180.0f);
+const float kCos120 = std::cos(120.0f * 3.14159265358979f / 180.0f);
+
+}  // namespace
+
+FrameCodes FeatureTracker::step(const Vec3* p) {
+    // Velocities over the trailing window.
+    const int slot = seen_ % (window_ + 1);
+    const Joint vj[kVelocityJoints] = {rtoes, rankle, ltoes, lankle, rfingers, lfingers, root};
+    for (int i = 0; i < kVelocityJoints; ++i) history_[slot][i] = p[vj[i]];
+    const int k = std::min(seen_, window_);
+    std::array<float, kVelocityJoints> speed2{};  // squared speed
+    if (k > 0) {
+        const int old = (seen_ - k) % (window_ + 1);
+        const float scale = fps_ / static_cast<float>(k);
+        for (int i = 0; i < kVelocityJoints; ++i) {
+            Vec3 v = (history_[slot][i] - history_[old][i]) * scale;
+            speed2[i] = dot(v, v);
+        }
+    }
+    ++seen_;
+    auto fast = [&](int i, float threshold) { return speed2[i] > threshold * threshold; };
+
+    FrameCodes out{};
+    FeatureCode& lo = out[0];
+    FeatureCode& up = out[1];
+    FeatureCode& mx = out[2];
+    FeatureCode& slo = state_[0];
+    FeatureCode& sup = state_[1];
+
+    // ---- lower ----
+    // "Foot in front": the plane of spec #1/#2 with its normal turned forward, i.e. the
+    // points taken in the opposite order.
+    {
+        float d = plane_distance(p[lhip], p[root], p[lankle], p[rtoes]);
+        robust(slo, lo, 0, d >= 0.25f * u_.femur_r, d >= 0.0f);
+        d = plane_distance(p[rankle], p[root], p[rhip], p[ltoes]);
+        robust(slo, lo, 1, d >= 0.25f * u_.femur_l, d >= 0.0f);
+    }
+    {
+        // Toes above k femur lengths below the root. #4 uses the left femur (the reference
+        // uses the right one: a bug, spec §0).
+        float hr = p[rtoes].y - p[root].y, hl = p[ltoes].y - p[root].y;
+        robust(slo, lo, 2, hr + 1.2f * u_.femur_r >= 0, hr + 1.4f * u_.femur_r >= 0);
+        robust(slo, lo, 3, hl + 1.2f * u_.femur_l >= 0, hl + 1.4f * u_.femur_l >= 0);
+    }
+    // Foot fast: toes and ankle both. The reference uses one threshold (1 fl/s) and no
+    // hysteresis (an argument-count bug, spec §0); the intended on 1.25 / off 1.0 fl/s.
+    robust(slo, lo, 4, fast(0, 1.25f * u_.femur_r) && fast(1, 1.25f * u_.femur_r),
+           fast(0, u_.femur_r) && fast(1, u_.femur_r));
+    robust(slo, lo, 5, fast(2, 1.25f * u_.femur_l) && fast(3, 1.25f * u_.femur_l),
+           fast(2, u_.femur_l) && fast(3, u_.femur_l));
+    {
+        float cr = cos_angle(p[rhip] - p[rknee], p[rankle] - p[rknee]);
+        float cl = cos_angle(p[lhip] - p[lknee], p[lankle] - p[lknee]);
+        robust(slo, lo, 6, cr >= kCos110, cr >= kCos120);
+        robust(slo, lo, 7, cl >= kCos110, cl >= kCos120);
+    }
+    {
+        float dr = normal_plane_distance(p[lhip], p[rhip], p[rhip], p[rankle]);
+        float dl = normal_plane_distance(p[rhip], p[lhip], p[lhip], p[lankle]);
+        robust(slo, lo, 8, dr >= 1.2f * u_.hip_width, dr >= 1.0f * u_.hip_width);
+        robust(slo, lo, 9, dl >= 1.2f * u_.hip_width, dl >= 1.0f * u_.hip_width);
+        float c = normal_plane_distance(p[lhip], p[rhip], p[lhip], p[rankle]) -
+                  normal_plane_distance(p[lhip], p[rhip], p[lhip], p[lankle]);
+        robust(slo, lo, 10, c <= -0.125f * u_.hip_width, c <= 0.0f);
+    }
+
+    // ---- upper ----
+    {
+        float dr = plane_distance(p[root], p[lshoulder], p[rshoulder], p[rwrist]);
+        float dl = plane_distance(p[root], p[lshoulder], p[rshoulder], p[lwrist]);
+        robust(sup, up, 0, dr >= 1.15f * u_.humerus_r, dr >= 1.0f * u_.humerus_r);
+        robust(sup, up, 1, dl >= 1.15f * u_.humerus_l, dl >= 1.0f * u_.humerus_l);
+    }
+    {
+        float hr = normal_plane_distance(p[chest], p[neck], p[neck], p[rwrist]);
+        float hl = normal_plane_distance(p[chest], p[neck], p[neck], p[lwrist]);
+        robust(sup, up, 2, hr >= 0.15f * u_.chest_length, hr >= -1.0f * u_.chest_length);
+        robust(sup, up, 3, hl >= 0.15f * u_.chest_length, hl >= -1.0f * u_.chest_length);
+    }
+    {
+        float sr = normal_plane_distance(p[lshoulder], p[rshoulder], p[rshoulder], p[rwrist]);
+        float sl = normal_plane_distance(p[rshoulder], p[lshoulder], p[lshoulder], p[lwrist]);
+        robust(sup, up, 4, sr >= 0.5f * u_.shoulder_width, sr >= 0.4f * u_.shoulder_width);
+        robust(sup, up, 5, sl >= 0.5f * u_.shoulder_width, sl >= 0.4f * u_.shoulder_width);
+    }
+    {
+        float cr = cos_angle(p[rshoulder] - p[relbow], p[rwrist] - p[relbow]);
+        float cl = cos_angle(p[lshoulder] - p[lelbow], p[lwrist] - p[lelbow]);
+        robust(sup, up, 6, cr >= kCos110, cr >= kCos120);
+        robust(sup, up, 7, cl >= kCos110, cl >= kCos120);
+    }
+    robust(sup, up, 8, fast(4, 1.25f * u_.humerus_r), fast(4, u_.humerus_r));
+    robust(sup, up, 9, fast(5, 1.25f * u_.humerus_l), fast(5, u_.humerus_l));
+    {
+        float c = normal_plane_distance(p[lshoulder], p[rshoulder], p[lshoulder], p[rwrist]) -
+                  normal_plane_distance(p[lshoulder], p[rshoulder], p[lshoulder], p[lwrist]);
+        robust(sup, up, 10, c <= -0.125f * u_.shoulder_width, c <= 0.0f);
+    }
+    {
+        auto touching = [&](float r) {
+            return touches(p[rfingers], p[rwrist], p[lfingers], r, true, true) ||
+                   touches(p[rfingers], p[rwrist], p[lwrist], r, true, true) ||
+                   touches(p[lfingers], p[lwrist], p[rfingers], r, true, true) ||
+                   touches(p[lfingers], p[lwrist], p[rwrist], r, true, true);
+        };
+        robust(sup, up, 11, touching(0.75f), touching(1.0f));
+    }
+
+    // ---- mixed (single threshold) ----
+    auto hand_on_leg = [&](Joint fingers, Joint wrist) {
+        for (Joint q : {fingers, wrist}) {
+            if (touches(p[lknee], p[lankle], p[q], 0.5f, true, true) ||
+                touches(p[rknee], p[rankle], p[q], 0.5f, true, true) ||
+                touches(p[lankle], p[ltoes], p[q], 1.5f, true, true) ||
+                touches(p[rankle], p[rtoes], p[q], 1.5f, true, true))
+                return true;
+        }
+        return false;
+    };
+    plain(mx, 0, hand_on_leg(rfingers, rwrist));
+    plain(mx, 1, hand_on_leg(lfingers, lwrist));
+    plain(mx, 2, touches(p[neck], p[headtop], p[rfingers], 1.0f, false, true));
+    plain(mx, 3, touches(p[neck], p[headtop], p[lfingers], 1.0f, false, true));
+    plain(mx, 4, touches(p[lhip], p[rhip], p[rfingers], 1.0f, true, true));
+    plain(mx, 5, touches(p[lhip], p[rhip], p[lfingers], 1.0f, true, true));
+    {
+        Vec3 spine = p[neck] - p[root];
+        plain(mx, 6, cos_angle(spine, p[lknee] - p[lhip]) >= kCos110 &&
+                         cos_angle(spine, p[rknee] - p[rhip]) >= kCos110);
+    }
+    // Root moving: 1 hl(L)/s over 100 ms. The reference compares with 1 absolute unit/s
+    // over 2 frames (spec §0); that is not body-relative, so the intended threshold is used.
+    plain(mx, 7, fast(6, u_.humerus_l));
+    return out;
+}
+
+std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units) {
+    std::vector<FrameCodes> out(static_cast<std::size_t>(poses.frames));
+    FeatureTracker tracker(units, poses.fps);
+    for (int f = 0; f < poses.frames; ++f) out[f] = tracker.step(poses.frame(f));
+    return out;
+}
+
+}  // namespace kinedex

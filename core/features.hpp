@@ -1,0 +1,83 @@
+// Relational features (spec §3, §5): generic tests, body-size units, hysteresis, and the
+// 31-feature tracker. One tracker serves both paths: offline computation runs the same
+// per-frame step over a whole motion, so live and offline values are bit-identical.
+#pragma once
+#include <array>
+#include <vector>
+
+#include "core/feature_names.hpp"
+#include "core/joints.hpp"
+#include "core/kinematics.hpp"
+#include "core/vec3.hpp"
+
+namespace kinedex {
+
+// Body-size units (spec §2.4), from the skeleton's rest pose rather than "frame 1",
+// so that a live stream that starts anywhere uses the same thresholds as the index.
+struct BodyUnits {
+    float humerus_l = 1, humerus_r = 1;  // hl(L), hl(R)
+    float shoulder_width = 1;            // sw
+    float hip_width = 1;                 // hw
+    float femur_l = 1, femur_r = 1;      // fl(L), fl(R)
+    float chest_length = 1;              // cl: |chest - neck|
+};
+BodyUnits body_units(const Vec3* standard_joints);
+BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map);
+
+// Generic relational tests (spec §3), joint arguments in the spec's order.
+namespace relational {
+// Signed distance of q to the plane through p1, p2, p3, oriented by (p1-p3) x (p2-p3).
+inline float plane_distance(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 q) {
+    Vec3 n = cross(p1 - p3, p2 - p3);
+    float len = norm(n);
+    return len > 0 ? dot(n, q - p3) / len : 0.0f;
+}
+// Distance of q along the direction p1 -> p2, from a plane through p3.
+inline float normal_plane_distance(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 q) {
+    Vec3 n = p2 - p1;
+    float len = norm(n);
+    return len > 0 ? dot(n, q - p3) / len : 0.0f;
+}
+// cos of the angle between a and b (1 when either is zero); angle <= theta <=> cos >= cos(theta).
+inline float cos_angle(Vec3 a, Vec3 b) {
+    float l = norm(a) * norm(b);
+    return l > 0 ? dot(a, b) / l : 1.0f;
+}
+// q within `radius * |p2 - p1|` of the segment p1-p2 (a capsule); ball_i: round cap at p_i,
+// otherwise the capsule is open beyond that end.
+bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2);
+}  // namespace relational
+
+// Velocity window of the 100 ms features at a sampling rate: max(1, ceil(0.1 fs)).
+int velocity_window(double fps);
+
+// Incremental 31-feature computation. Velocities use a causal (trailing) window
+// v(t) = (x(t) - x(t-k)) fs / k with k = min(t, w): the same values offline and live,
+// lagging the reference's centred filter by about half a window (spec §4, option 1).
+class FeatureTracker {
+public:
+    FeatureTracker() = default;
+    FeatureTracker(const BodyUnits& units, double fps) { reset(units, fps); }
+    void reset(const BodyUnits& units, double fps);
+    // Features of the next frame; no allocation.
+    FrameCodes step(const Vec3* joints);
+    int frames_seen() const { return seen_; }
+
+private:
+    static constexpr int kVelocityJoints = 7;  // rtoes, rankle, ltoes, lankle, rfingers, lfingers, root
+    static constexpr int kMaxWindow = 64;
+    Vec3 speed_input(int slot, const Vec3* joints) const;
+
+    BodyUnits u_;
+    float fps_ = 120;
+    int window_ = 12;
+    int seen_ = 0;
+    // Ring buffer of the last window_+1 positions of the velocity joints.
+    std::array<std::array<Vec3, kVelocityJoints>, kMaxWindow + 1> history_{};
+    FrameCodes state_{};  // hysteresis state of the robust features
+};
+
+// Features of every frame of a pose sequence, in one pass.
+std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units);
+
+}  // namespace kinedex

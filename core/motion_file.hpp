@@ -1,0 +1,43 @@
+// Opening a motion file of any supported format, and the clip syntax FILE@START:END.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/features.hpp"
+#include "core/kinematics.hpp"
+#include "core/rig_map.hpp"
+#include "core/skeleton.hpp"
+
+namespace kinedex {
+
+struct LoadOptions {
+    std::string asf;  // skeleton for AMC files; empty: the contract's finding rule
+    UpAxis up = UpAxis::automatic;
+};
+
+// A motion with everything the features need.
+struct LoadedMotion {
+    Motion motion;
+    RigMap rig;
+    Poses poses;
+    BodyUnits units;
+};
+
+bool is_motion_file(const std::string& path);  // .bvh or .amc, any case
+Motion read_motion(const std::string& path, const LoadOptions& options = {});
+LoadedMotion load_motion(const std::string& path, const LoadOptions& options = {});
+// Checks poses for NaN/infinite values and degenerate body sizes; throws naming the file.
+void validate_poses(const std::string& path, const Poses& poses, const BodyUnits& units);
+
+// Every motion file below the arguments: files as given, directories recursively, sorted.
+std::vector<std::string> expand_motion_paths(const std::vector<std::string>& args);
+
+struct Clip {
+    std::string file;
+    int start = 0;
+    std::optional<int> end;  // exclusive; none: to the end
+};
+Clip parse_clip(const std::string& text);  // throws InputError on a bad range
+
+}  // namespace kinedex

@@ -1,0 +1,57 @@
+// A skeleton as read from a file (ASF or BVH), and a motion: its channel values per frame.
+// Both formats land in one representation so that forward kinematics is one routine.
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace kinedex {
+
+enum class Axis : unsigned char { x, y, z };
+
+struct RotationChannel {
+    Axis axis;
+    int channel;  // index into a frame's channel values
+};
+
+struct SkeletonNode {
+    std::string name;
+    int parent = -1;  // -1 only for the root
+    // BVH: offset of this node's origin from its parent's, in the parent's frame.
+    // ASF: the bone vector (direction * length) in the world rest frame.
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    // ASF bone axis C (local frame in world rest coordinates); identity for BVH.
+    Eigen::Matrix3d axis = Eigen::Matrix3d::Identity();
+    // ASF: the node's point is the END of its bone, rotated by the bone's own rotation.
+    // BVH: the node's point is its origin, placed by the parent's rotation.
+    bool bone_end = false;
+    bool end_site = false;
+    std::array<int, 3> translation{-1, -1, -1};  // channel index for x, y, z, or -1
+    // Rotations in intrinsic composition order: M = R(rot[0]) * R(rot[1]) * ...
+    std::vector<RotationChannel> rotation;
+    int first_channel = 0;  // this node's channels are contiguous, in file order
+    int channel_count = 0;
+};
+
+struct Skeleton {
+    std::vector<SkeletonNode> nodes;  // parents come before children
+    int channel_count = 0;
+    double length_scale = 1.0;  // file length units to the units of offsets (ASF: metres)
+    int find(const std::string& name) const;
+};
+
+// Channel values of every frame, row-major: frame f, channel c at [f * channel_count + c].
+// Translations in file units times a length scale, rotations in radians.
+struct Motion {
+    std::string path;
+    Skeleton skeleton;
+    double fps = 120.0;
+    int frames = 0;
+    std::vector<float> channels;
+    const float* frame(int f) const {
+        return channels.data() + static_cast<std::size_t>(f) * skeleton.channel_count;
+    }
+};
+
+}  // namespace kinedex

@@ -1,0 +1,86 @@
+// Line and token scanning over a whole file held in memory. Line ends may be
+// LF, CRLF or a lone CR (classic Mac exports), mixed within one file.
+// Numbers go through std::from_chars: no locale, no allocation per value.
+#pragma once
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace kinedex {
+
+// Reads a whole file; throws InputError naming the file when it cannot.
+std::string read_file(const std::string& path);
+
+class LineReader {
+public:
+    explicit LineReader(std::string_view data) : data_(data) {}
+    // Next line without its terminator; false at end of data.
+    bool next(std::string_view& line) {
+        if (pos_ >= data_.size()) return false;
+        std::size_t start = pos_;
+        std::size_t end = start;
+        while (end < data_.size() && data_[end] != '\n' && data_[end] != '\r') ++end;
+        line = data_.substr(start, end - start);
+        pos_ = end;
+        if (pos_ < data_.size()) {
+            if (data_[pos_] == '\r' && pos_ + 1 < data_.size() && data_[pos_ + 1] == '\n') ++pos_;
+            ++pos_;
+        }
+        ++line_no_;
+        return true;
+    }
+    // 1-based number of the line last returned by next().
+    std::size_t line_no() const { return line_no_; }
+    std::size_t offset() const { return pos_; }
+
+private:
+    std::string_view data_;
+    std::size_t pos_ = 0;
+    std::size_t line_no_ = 0;
+};
+
+inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+
+inline std::string_view trim(std::string_view s) {
+    while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+    while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+    return s;
+}
+
+class Tokens {
+public:
+    explicit Tokens(std::string_view line) : rest_(line) {}
+    bool next(std::string_view& tok) {
+        while (!rest_.empty() && is_space(rest_.front())) rest_.remove_prefix(1);
+        if (rest_.empty()) return false;
+        std::size_t n = 0;
+        while (n < rest_.size() && !is_space(rest_[n])) ++n;
+        tok = rest_.substr(0, n);
+        rest_.remove_prefix(n);
+        return true;
+    }
+    std::string_view rest() const { return trim(rest_); }
+
+private:
+    std::string_view rest_;
+};
+
+// Parses a finite decimal number (a leading '+' is allowed); false otherwise.
+inline bool parse_number(std::string_view tok, double& out) {
+    if (!tok.empty() && tok.front() == '+') tok.remove_prefix(1);
+    auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), out);
+    return ec == std::errc() && ptr == tok.data() + tok.size() && std::isfinite(out);
+}
+
+inline bool parse_int(std::string_view tok, long& out) {
+    if (!tok.empty() && tok.front() == '+') tok.remove_prefix(1);
+    auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), out);
+    return ec == std::errc() && ptr == tok.data() + tok.size();
+}
+
+// ASCII lower-case copy, for keyword and name comparisons.
+std::string lower(std::string_view s);
+
+}  // namespace kinedex

@@ -1,0 +1,1 @@
+add_library(kinedex_sim INTERFACE)
