@@ -1,1 +1,4 @@
-add_library(kinedex_sim INTERFACE)
+# sim: synthetic humanoid motion with labelled actions. Uses core.
+add_library(kinedex_sim humanoid.cpp)
+target_include_directories(kinedex_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kinedex_sim PUBLIC kinedex_core PRIVATE fmt::fmt)

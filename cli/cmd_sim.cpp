@@ -1,0 +1,73 @@
+// kinedex sim -o OUT.bvh [--actions LIST] [--seed N] [--seconds S]
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/atomic_file.hpp"
+#include "core/bvh.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "sim/humanoid.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+struct SimArgs {
+    std::string out;
+    std::string actions;
+    std::uint64_t seed = 1;
+    double seconds = 0;
+};
+
+int run_sim(const SimArgs& a) {
+    std::vector<sim::Action> actions;
+    std::stringstream ss(a.actions);
+    std::string name;
+    while (std::getline(ss, name, ',')) {
+        sim::Action act;
+        if (!sim::parse_action(name, act)) {
+            std::string known;
+            for (auto k : sim::all_actions()) known += std::string(known.empty() ? "" : ", ") + sim::action_name(k);
+            throw InputError("unknown action '" + name + "' (known: " + known + ")");
+        }
+        actions.push_back(act);
+    }
+    if (actions.empty())
+        for (auto k : sim::all_actions())
+            if (k != sim::Action::idle) actions.push_back(k);
+    sim::SessionSpec spec;
+    if (a.seconds > 0) spec = sim::spec_for_duration(actions, a.seconds, a.seed);
+    else {
+        spec.actions = actions;
+        spec.seed = a.seed;
+    }
+    const std::string ext = lower(std::filesystem::path(a.out).extension().string());
+    if (ext != ".bvh") throw InputError(a.out + ": sim writes .bvh files");
+    sim::Session s = sim::make_session(spec);
+    s.motion.path = a.out;
+    write_file_atomic(a.out, format_bvh(s.motion));
+    const std::string labels = std::filesystem::path(a.out).replace_extension(".labels.tsv").string();
+    write_file_atomic(labels, sim::format_labels(s));
+    print_all(fmt::format("{}: {} frames at {:g} fps, {} labelled actions (labels in {})\n", a.out, s.motion.frames,
+                          s.motion.fps, s.labels.size(), labels));
+    return 0;
+}
+
+}  // namespace
+
+Command add_sim_command(CLI::App& app) {
+    auto args = std::make_shared<SimArgs>();
+    CLI::App* cmd = app.add_subcommand("sim", "Generate a synthetic session of labelled actions");
+    cmd->add_option("-o,--output", args->out, "Output motion file (.bvh); labels go to OUT.labels.tsv")->required();
+    cmd->add_option("--actions", args->actions,
+                    "Comma-separated actions (idle, walk, jog, jump, hop, squat, kick_left, kick_right, "
+                    "punch, wave, clap, arms_raised); default all");
+    cmd->add_option("--seed", args->seed, "Seed: body size, speed, amplitude, timing and noise follow from it");
+    cmd->add_option("--seconds", args->seconds, "Repeat the actions in shuffled order to fill this many seconds");
+    return {cmd, [args] { return run_sim(*args); }};
+}
+
+}  // namespace kinedex::cli

@@ -1,0 +1,12 @@
+// Writing a file so that readers never see a partial one: a temporary file beside it,
+// flushed, then renamed over the target.
+#pragma once
+#include <string>
+#include <string_view>
+
+namespace kinedex {
+
+// Throws InputError naming the path on failure; the target is then left as it was.
+void write_file_atomic(const std::string& path, std::string_view data);
+
+}  // namespace kinedex
