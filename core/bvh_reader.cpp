@@ -1,3 +1,4 @@
+#include <cmath>
 #include <numbers>
 
 #include "core/bvh.hpp"
@@ -159,7 +160,9 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     else if (t.rfind("time:", 0) == 0 && parse_number(std::string_view(t).substr(5), frame_time)) {
     } else s.fail("expected 'Frame Time:'");
     if (!(frame_time > 0)) s.fail("frame time must be positive");
+    // Frame times are written rounded (0.0083333 for 120 Hz): snap to a whole rate when close.
     m.fps = 1.0 / frame_time;
+    if (std::abs(m.fps - std::round(m.fps)) < 0.01) m.fps = std::round(m.fps);
     const std::size_t header_lines = s.line();
 
     // Motion data: one frame per line.

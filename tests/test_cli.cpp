@@ -1,0 +1,91 @@
+// The kinedex command as scripts use it: exit codes, one-line errors, JSON fields.
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/feature_names.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+struct CliRun {
+    int status;
+    std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+    namespace fs = std::filesystem;
+    const fs::path err = fs::temp_directory_path() / ("kinedex_cli_err_" + std::to_string(::getpid()));
+    std::string cmd = std::string(KINEDEX_BINARY) + " " + args + " 2>" + err.string();
+    FILE* p = ::popen(cmd.c_str(), "r");
+    CliRun r;
+    std::array<char, 4096> buf;
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    int st = ::pclose(p);
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    std::ifstream in(err);
+    r.err.assign(std::istreambuf_iterator<char>(in), {});
+    fs::remove(err);
+    return r;
+}
+
+std::string temp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+
+TEST(Cli, ExitCodes) {
+    EXPECT_EQ(run("--help").status, 0);
+    EXPECT_EQ(run("features --help").status, 0);
+    EXPECT_EQ(run("features").status, 2) << "missing FILE is bad usage";
+    EXPECT_EQ(run("no-such-command").status, 2);
+}
+
+TEST(Cli, BadFileGivesOneLineAndNoOutput) {
+    const std::string bad = temp("kinedex_bad.bvh");
+    std::ofstream(bad) << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n";
+    CliRun r = run("features " + bad + " --json");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find(bad + ":10"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    std::filesystem::remove(bad);
+}
+
+TEST(Cli, SimThenFeaturesJsonFollowsTheContract) {
+    const std::string bvh = temp("kinedex_cli_sim.bvh");
+    CliRun s = run("sim -o " + bvh + " --actions squat,wave --seed 5");
+    ASSERT_EQ(s.status, 0) << s.err;
+    CliRun r = run("features " + bvh + " --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    const int frames = j["frames"];
+    EXPECT_GT(frames, 100);
+    EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 120.0);
+    ASSERT_EQ(j["features"].size(), 31u);
+    EXPECT_EQ(j["features"][0]["name"], "rfoot_front");
+    EXPECT_EQ(j["features"][11]["name"], "rhand_front");
+    EXPECT_EQ(j["features"][11]["set"], "upper");
+    EXPECT_EQ(j["features"][30]["name"], "root_fast");
+    for (const auto& f : j["features"]) EXPECT_EQ(f["values"].get<std::string>().size(), static_cast<std::size_t>(frames));
+    EXPECT_GT(j["segments"]["lower"].get<int>(), 1);
+    // A clip's features are the whole file's restricted to its frames.
+    CliRun c = run("features " + bvh + "@40:90 --json");
+    auto cj = nlohmann::json::parse(c.out);
+    EXPECT_EQ(cj["frames"], 50);
+    EXPECT_EQ(cj["features"][6]["values"].get<std::string>(), j["features"][6]["values"].get<std::string>().substr(40, 50));
+    // The picture.
+    const std::string png = temp("kinedex_cli.png");
+    ASSERT_EQ(run("features " + bvh + " --png " + png).status, 0);
+    std::ifstream in(png, std::ios::binary);
+    char sig[8] = {};
+    in.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+    std::filesystem::remove(png);
+    std::filesystem::remove(bvh);
+}
+
+}  // namespace
+}  // namespace kinedex::test

@@ -1,0 +1,130 @@
+// Parsers and features on the real recordings of ../shared/data (skipped when absent).
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/motion_file.hpp"
+#include "core/segmentation.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+std::vector<std::vector<std::string>> read_tsv(const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+        std::vector<std::string> cols;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, '\t')) cols.push_back(c);
+        rows.push_back(cols);
+    }
+    return rows;
+}
+
+// Longest run of frames in which every listed feature holds.
+int longest_run(const std::vector<FrameCodes>& codes, std::initializer_list<const char*> features) {
+    int best = 0, run = 0;
+    for (const auto& c : codes) {
+        bool all = true;
+        for (const char* f : features) all = all && bit(c, f);
+        run = all ? run + 1 : 0;
+        best = std::max(best, run);
+    }
+    return best;
+}
+
+TEST(RealData, EveryHdm05AndCmuFileParsesAndMaps) {
+    KINEDEX_REQUIRE_DATA();
+    auto files = expand_motion_paths({data_dir() + "/hdm05", data_dir() + "/cmu"});
+    ASSERT_GE(files.size(), 190u);
+    std::array<std::size_t, kSetCount> segments{};
+    std::size_t frames = 0;
+    for (const auto& f : files) {
+        LoadedMotion lm;
+        ASSERT_NO_THROW(lm = load_motion(f)) << f;
+        auto codes = compute_features(lm.poses, lm.units);
+        frames += codes.size();
+        for (int s = 0; s < kSetCount; ++s) segments[s] += segment(codes, static_cast<FeatureSet>(s)).size();
+    }
+    std::cout << "segments per frame over " << files.size() << " files, " << frames << " frames:";
+    for (int s = 0; s < kSetCount; ++s) {
+        double ratio = static_cast<double>(segments[s]) / frames;
+        std::cout << " " << kSetNames[s] << " " << 100 * ratio << " %";
+        EXPECT_GT(ratio, 0.005);
+        EXPECT_LT(ratio, 0.15);
+    }
+    std::cout << "\n";
+}
+
+TEST(RealData, BvhZooMapsOrRefusesAsIndexed) {
+    KINEDEX_REQUIRE_DATA();
+    const std::string zoo = data_dir() + "/bvh-zoo/";
+    auto rows = read_tsv(zoo + "INDEX.tsv");
+    ASSERT_GE(rows.size(), 19u);
+    for (const auto& r : rows) {
+        const std::string path = zoo + r[0], expect = r[2];
+        std::string error;
+        LoadedMotion lm;
+        try {
+            lm = load_motion(path);
+        } catch (const InputError& e) {
+            error = e.what();
+        }
+        if (expect == "map") {
+            ASSERT_EQ(error, "") << path;
+            // Sensible: upright (head above both ankles by a femur) in most frames.
+            int upright = 0;
+            for (int f = 0; f < lm.poses.frames; ++f) {
+                const Vec3* p = lm.poses.frame(f);
+                upright += p[head].y > std::max(p[lankle].y, p[rankle].y) + lm.units.femur_l;
+            }
+            EXPECT_GE(upright, lm.poses.frames / 2) << path;
+            EXPECT_NEAR(lm.units.femur_l / lm.units.femur_r, 1.0, 0.1) << path;
+            EXPECT_GT(lm.units.shoulder_width, lm.units.hip_width * 0.8) << path;
+        } else if (expect == "refuse") {
+            EXPECT_NE(error.find(path), std::string::npos) << "refused with the file named: " << path;
+            EXPECT_TRUE(error.find("cannot map") != std::string::npos || error.find(":") != std::string::npos);
+        }
+    }
+}
+
+struct ClassCheck {
+    const char* cls;
+    std::initializer_list<const char*> features;
+    int min_frames;
+};
+
+TEST(RealData, Hdm05ClassesShowTheirPlainFeatures) {
+    KINEDEX_REQUIRE_DATA();
+    auto rows = read_tsv(data_dir() + "/hdm05/labels.tsv");
+    const ClassCheck checks[] = {
+        {"squat1Reps", {"rknee_bent", "lknee_bent"}, 12},
+        // Hops: both feet fast together (a raised foot is measured against the root, so
+        // straight-legged hops stay below it).
+        {"hopBothLegs1hops", {"rfoot_fast", "lfoot_fast"}, 6},
+        {"kickLFront1Reps", {"lfoot_raised", "lfoot_fast"}, 3},
+        {"grabHighR", {"rhand_raised"}, 12},
+    };
+    for (const auto& check : checks) {
+        int clips = 0, shown = 0;
+        for (const auto& r : rows) {
+            if (r[4] != check.cls) continue;
+            ++clips;
+            LoadedMotion lm = load_motion(data_dir() + "/hdm05/" + r[0]);
+            int run = longest_run(compute_features(lm.poses, lm.units), check.features);
+            if (run >= check.min_frames) ++shown;
+            else std::cout << check.cls << ": " << r[0] << " longest run " << run << "\n";
+        }
+        ASSERT_GT(clips, 5) << check.cls;
+        EXPECT_EQ(shown, clips) << check.cls << ": " << shown << " of " << clips << " clips";
+    }
+}
+
+}  // namespace
+}  // namespace kinedex::test

@@ -1,0 +1,54 @@
+#include "tests/test_support.hpp"
+
+#include <cstdlib>
+
+#include "core/feature_names.hpp"
+
+namespace kinedex::test {
+
+std::string data_dir() {
+    if (const char* env = std::getenv("KINEDEX_DATA")) return std::filesystem::is_directory(env) ? env : "";
+    std::filesystem::path p = std::filesystem::path(KINEDEX_SOURCE_DIR) / ".." / "shared" / "data";
+    return std::filesystem::is_directory(p) ? p.lexically_normal().string() : "";
+}
+
+Pose t_pose() {
+    Pose p;
+    p[root] = {0, 1.0f, 0};
+    p[lhip] = {0.1f, 0.95f, 0};
+    p[rhip] = {-0.1f, 0.95f, 0};
+    p[lknee] = {0.1f, 0.52f, 0};
+    p[rknee] = {-0.1f, 0.52f, 0};
+    p[lankle] = {0.1f, 0.1f, 0};
+    p[rankle] = {-0.1f, 0.1f, 0};
+    p[ltoes] = {0.1f, 0.02f, 0.08f};
+    p[rtoes] = {-0.1f, 0.02f, 0.08f};
+    p[belly] = {0, 1.12f, 0};
+    p[chest] = {0, 1.3f, 0};
+    p[neck] = {0, 1.5f, 0};
+    p[head] = {0, 1.6f, 0};
+    p[headtop] = {0, 1.78f, 0};
+    p[lclavicle] = p[rclavicle] = p[neck];
+    p[lshoulder] = {0.2f, 1.5f, 0};
+    p[rshoulder] = {-0.2f, 1.5f, 0};
+    p[lelbow] = {0.48f, 1.5f, 0};
+    p[relbow] = {-0.48f, 1.5f, 0};
+    p[lwrist] = {0.74f, 1.5f, 0};
+    p[rwrist] = {-0.74f, 1.5f, 0};
+    p[lfingers] = {0.92f, 1.5f, 0};
+    p[rfingers] = {-0.92f, 1.5f, 0};
+    return p;
+}
+
+FrameCodes features_of(const Pose& p) {
+    FeatureTracker tracker(body_units(t_pose().data()), 120.0);
+    return tracker.step(p.data());
+}
+
+bool bit(const FrameCodes& c, const char* feature) {
+    auto f = find_feature(feature);
+    EXPECT_TRUE(f.has_value()) << feature;
+    return f && ((c[static_cast<int>(f->set)] >> f->bit) & 1);
+}
+
+}  // namespace kinedex::test
