@@ -1,0 +1,64 @@
+// The inverted-file index of the 2005 paper (spec §7.1): per feature set, the segment table
+// and, for each feature vector, the sorted list of the segments that carry it.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/feature_names.hpp"
+#include "core/segmentation.hpp"
+
+namespace kinedex {
+
+// A segment position: motion in the high 32 bits, segment number within the motion in the
+// low 32. Integer order is the lexicographic (motion, segment) order, and "+1" moves to the
+// next segment of the same motion, so the shifted-list trick works on plain integers.
+using SegmentRef = std::uint64_t;
+inline SegmentRef make_ref(std::uint32_t motion, std::uint32_t segment) {
+    return (static_cast<SegmentRef>(motion) << 32) | segment;
+}
+inline std::uint32_t ref_motion(SegmentRef r) { return static_cast<std::uint32_t>(r >> 32); }
+inline std::uint32_t ref_segment(SegmentRef r) { return static_cast<std::uint32_t>(r); }
+
+struct IndexedMotion {
+    std::string path;
+    std::int32_t frames = 0;
+    double fps = 120.0;
+};
+
+// One feature set's inverted file, in compressed-sparse-row form.
+struct SetIndex {
+    bool present = false;
+    std::vector<SegmentSequence> segments;  // per motion
+    std::vector<std::uint32_t> list_begin;  // per code, 2^f + 1 offsets into entries
+    std::vector<SegmentRef> entries;        // all lists, concatenated
+    std::size_t segment_count() const { return entries.size(); }
+    std::size_t nonempty_lists() const;
+    std::span<const SegmentRef> list(FeatureCode code) const {
+        return {entries.data() + list_begin[code], entries.data() + list_begin[code + 1]};
+    }
+    const Segment& segment_at(SegmentRef r) const { return segments[ref_motion(r)][ref_segment(r)]; }
+};
+
+struct Index {
+    std::vector<IndexedMotion> motions;
+    std::array<SetIndex, kSetCount> sets;
+    std::size_t frames() const;
+};
+
+// The features of one motion, ready to index.
+struct MotionFeatures {
+    IndexedMotion motion;
+    std::vector<FrameCodes> codes;
+};
+
+// Builds in O(frames): segmentation, then a counting sort of the segments by code.
+Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets = {true, true, true});
+// Adds motions after the existing ones: their references sort after every old one, so
+// each list only grows at its end; nothing already indexed is recomputed.
+void append_to_index(Index& index, const std::vector<MotionFeatures>& motions);
+// Rebuilds the lists from the segment tables (after loading or appending).
+void rebuild_lists(SetIndex& set, int bits);
+
+}  // namespace kinedex

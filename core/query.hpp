@@ -1,0 +1,53 @@
+// Queries on the index (spec §7.2, §7.3): exact, fuzzy and adaptive fuzzy hits, and the
+// brute-force scan of the segment sequences that every mode is tested against.
+#pragma once
+#include <span>
+#include <vector>
+
+#include "core/index.hpp"
+
+namespace kinedex {
+
+enum class QueryMode { exact, fuzzy, adaptive };
+
+// One query element: the set of feature vectors it allows (sorted, no duplicates).
+struct QueryElement {
+    std::vector<FeatureCode> allowed;
+    bool allows(FeatureCode c) const;
+};
+// {v : v & mask == value & mask} over a set's codes: the don't-care form.
+QueryElement element_from_mask(FeatureSet set, FeatureCode mask, FeatureCode value);
+
+struct Query {
+    FeatureSet set = FeatureSet::lower;
+    QueryMode mode = QueryMode::adaptive;
+    std::vector<QueryElement> elements;
+};
+
+// A hit, in the motion's own frames: [start, end), fire = first frame of the last matched
+// segment (where a live matcher fires).
+struct Hit {
+    std::uint32_t motion = 0;
+    std::int32_t start = 0, end = 0, fire = 0;
+    double score = 0;
+    friend bool operator==(const Hit& a, const Hit& b) {
+        return a.motion == b.motion && a.start == b.start && a.end == b.end && a.fire == b.fire;
+    }
+};
+
+// Hits sorted by (motion, start). Exact and fuzzy: one database segment per element.
+// Adaptive: each element absorbs a maximal run of segments it allows; a hit starts where
+// a run of the first element starts (spec §7.3, one hit per chain).
+std::vector<Hit> run_query(const SetIndex& index, const Query& q);
+// The reference: the same hits by scanning every segment sequence.
+std::vector<Hit> scan_query(const SetIndex& index, const Query& q);
+
+// A query by example: the clip's features segmented by the features in `mask` only
+// (spec §7.3: admissible by construction). Exact mode needs the whole set in the mask.
+Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode);
+
+// Hits of sub-queries on several sets, kept where every set hits the same motion with
+// overlapping frames; the result spans their union and fires when the last one fires.
+std::vector<Hit> merge_hits(const std::vector<std::vector<Hit>>& per_set);
+
+}  // namespace kinedex

@@ -1,0 +1,146 @@
+// The index against the brute-force scan, in every mode; the index file's integrity checks.
+#include <random>
+
+#include "core/error.hpp"
+#include "core/index_file.hpp"
+#include "core/motion_file.hpp"
+#include "core/query.hpp"
+#include "sim/humanoid.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+// Random feature streams with few distinct codes, so that queries find many hits.
+std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count) {
+    std::vector<MotionFeatures> out;
+    for (int m = 0; m < count; ++m) {
+        MotionFeatures mf;
+        mf.motion.path = std::to_string(m);  // ("m" + ...: a GCC 12 -Wrestrict false positive)
+        const int frames = 50 + static_cast<int>(rng() % 400);
+        FrameCodes c{};
+        for (int f = 0; f < frames; ++f) {
+            if (rng() % 5 == 0)
+                for (int s = 0; s < kSetCount; ++s) c[s] = static_cast<FeatureCode>(c[s] ^ (1u << (rng() % 3)));
+            mf.codes.push_back(c);
+        }
+        mf.motion.frames = frames;
+        out.push_back(std::move(mf));
+    }
+    return out;
+}
+
+void expect_same_hits(const SetIndex& set, const Query& q, std::size_t& total) {
+    auto fast = run_query(set, q), slow = scan_query(set, q);
+    ASSERT_EQ(fast.size(), slow.size());
+    for (std::size_t i = 0; i < fast.size(); ++i) ASSERT_TRUE(fast[i] == slow[i]) << "hit " << i;
+    total += fast.size();
+}
+
+TEST(Index, EveryModeEqualsTheScanOnRandomSequences) {
+    std::mt19937 rng(7);
+    auto motions = random_motions(rng, 40);
+    Index index = build_index(motions);
+    std::size_t hits = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        const auto& src = motions[rng() % motions.size()];
+        const int len = 5 + static_cast<int>(rng() % 40);  // motions have at least 50 frames
+        const int start = static_cast<int>(rng() % (src.codes.size() - len));
+        std::span<const FrameCodes> clip(src.codes.data() + start, len);
+        const auto set = static_cast<FeatureSet>(trial % kSetCount);
+        const SetIndex& si = index.sets[static_cast<int>(set)];
+        expect_same_hits(si, query_from_example(clip, set, full_mask(set), QueryMode::exact), hits);
+        const auto mask = static_cast<FeatureCode>(rng() & full_mask(set) & 0x7);
+        if (mask == 0) continue;
+        expect_same_hits(si, query_from_example(clip, set, mask, QueryMode::fuzzy), hits);
+        expect_same_hits(si, query_from_example(clip, set, mask, QueryMode::adaptive), hits);
+    }
+    EXPECT_GT(hits, 1000u) << "the trials must find hits to compare";
+}
+
+TEST(Index, ExactHitsOfAClipIncludeTheClipItself) {
+    std::mt19937 rng(3);
+    auto motions = random_motions(rng, 5);
+    Index index = build_index(motions);
+    // A clip cut on segment boundaries of motion 2 must be found at its own place.
+    const SetIndex& si = index.sets[0];
+    const SegmentSequence& seq = si.segments[2];
+    ASSERT_GT(seq.size(), 6u);
+    const int a = seq[2].start, b = seq[5].start + seq[5].length;
+    auto q = query_from_example(std::span(motions[2].codes).subspan(a, b - a), FeatureSet::lower, full_mask(FeatureSet::lower), QueryMode::exact);
+    ASSERT_EQ(q.elements.size(), 4u);
+    auto hits = run_query(si, q);
+    EXPECT_NE(std::find(hits.begin(), hits.end(), Hit{2, a, b, seq[5].start, 0}), hits.end());
+    for (const Hit& h : hits) EXPECT_LE(h.end, index.motions[h.motion].frames) << "no hit crosses a motion boundary";
+}
+
+TEST(Index, AdaptiveEqualsScanOnRealClips) {
+    KINEDEX_REQUIRE_DATA();
+    std::vector<MotionFeatures> motions;
+    for (const auto& f : expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6"})) {
+        LoadedMotion lm = load_motion(f);
+        motions.push_back({{f, lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units)});
+    }
+    Index index = build_index(motions);
+    std::size_t hits = 0;
+    std::mt19937 rng(1);
+    for (int trial = 0; trial < 60; ++trial) {
+        const auto& src = motions[rng() % motions.size()];
+        const auto set = static_cast<FeatureSet>(trial % kSetCount);
+        const auto mask = static_cast<FeatureCode>(rng() & full_mask(set));
+        std::span<const FrameCodes> clip(src.codes);
+        const SetIndex& si = index.sets[static_cast<int>(set)];
+        expect_same_hits(si, query_from_example(clip, set, full_mask(set), QueryMode::exact), hits);
+        if (mask == 0) continue;
+        expect_same_hits(si, query_from_example(clip, set, mask, QueryMode::fuzzy), hits);
+        expect_same_hits(si, query_from_example(clip, set, mask, QueryMode::adaptive), hits);
+    }
+    EXPECT_GT(hits, 60u);
+}
+
+TEST(IndexFile, RoundTripAppendAndCompactness) {
+    std::mt19937 rng(5);
+    auto motions = random_motions(rng, 30);
+    Index index = build_index(motions);
+    std::string bytes = encode_index(index);
+    Index back = decode_index("x.kdx", bytes);
+    ASSERT_EQ(back.motions.size(), index.motions.size());
+    for (int s = 0; s < kSetCount; ++s) {
+        EXPECT_EQ(back.sets[s].entries, index.sets[s].entries);
+        EXPECT_EQ(back.sets[s].segments, index.sets[s].segments);
+    }
+    std::size_t segments = 0;
+    for (const auto& s : index.sets) segments += s.segment_count();
+    EXPECT_LE(bytes.size(), 12 * segments) << "at most 12 bytes per segment";
+    // Appending keeps the old motions' lists as they were, in front.
+    std::vector<MotionFeatures> first(motions.begin(), motions.begin() + 20), rest(motions.begin() + 20, motions.end());
+    Index grown = build_index(first);
+    append_to_index(grown, rest);
+    for (int s = 0; s < kSetCount; ++s) EXPECT_EQ(grown.sets[s].entries, index.sets[s].entries);
+}
+
+TEST(IndexFile, DamagedFilesAreRefused) {
+    std::mt19937 rng(9);
+    std::string bytes = encode_index(build_index(random_motions(rng, 3)));
+    auto message = [](const std::string& b) {
+        try {
+            decode_index("db.kdx", b);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    std::string flipped = bytes;
+    flipped[flipped.size() / 2] ^= 0x20;
+    EXPECT_NE(message(flipped).find("checksum mismatch"), std::string::npos) << message(flipped);
+    EXPECT_NE(message(bytes.substr(0, bytes.size() - 7)).find("truncated"), std::string::npos);
+    std::string version = bytes;
+    version[8] = 9;
+    EXPECT_NE(message(version).find("db.kdx: byte 8: index format version 9"), std::string::npos) << message(version);
+    EXPECT_NE(message("hello").find("bad magic"), std::string::npos);
+    // Every truncation is refused cleanly.
+    for (std::size_t n = 0; n < bytes.size(); n += 7) EXPECT_NE(message(bytes.substr(0, n)), "") << n;
+}
+
+}  // namespace
+}  // namespace kinedex::test
