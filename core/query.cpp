@@ -51,6 +51,16 @@ Hit make_hit(const SetIndex& index, SegmentRef first, SegmentRef last_start, Seg
     return {ref_motion(first), a.start, b.start + b.length, f.start, 0.0};
 }
 
+// Adaptive hits: the first run [first, first_end], the last run [last_start, last].
+Hit make_adaptive_hit(const SetIndex& index, const Query& q, SegmentRef first, SegmentRef first_end,
+                      SegmentRef last_start, SegmentRef last) {
+    Hit h = make_hit(index, first, last_start, last);
+    const Segment& fe = index.segment_at(first_end);
+    if (q.lead_frames > 0 && q.elements.size() > 1) h.start = std::max(h.start, fe.start + fe.length - q.lead_frames);
+    if (q.tail_frames > 0 && q.elements.size() > 1) h.end = std::min(h.end, h.fire + q.tail_frames);
+    return h;
+}
+
 std::vector<Hit> exact_or_fuzzy(const SetIndex& index, const Query& q) {
     const std::size_t n = q.elements.size();
     std::vector<SegmentRef> r = united(index, q.elements[0]);
@@ -84,10 +94,10 @@ std::vector<Run> runs_of(const std::vector<SegmentRef>& u) {
 
 std::vector<Hit> adaptive(const SetIndex& index, const Query& q) {
     struct Chain {
-        SegmentRef start, last_start, end;
+        SegmentRef start, first_end, last_start, end;
     };
     std::vector<Chain> chains;
-    for (const Run& r : runs_of(united(index, q.elements[0]))) chains.push_back({r.a, r.a, r.b});
+    for (const Run& r : runs_of(united(index, q.elements[0]))) chains.push_back({r.a, r.b, r.a, r.b});
     for (std::size_t k = 1; k < q.elements.size() && !chains.empty(); ++k) {
         std::vector<Run> runs = runs_of(united(index, q.elements[k]));
         std::size_t out = 0, j = 0;
@@ -95,13 +105,15 @@ std::vector<Hit> adaptive(const SetIndex& index, const Query& q) {
         for (std::size_t i = 0; i < chains.size() && j < runs.size(); ++i) {
             const SegmentRef want = chains[i].end + 1;
             while (j < runs.size() && runs[j].a < want) ++j;
-            if (j < runs.size() && runs[j].a == want) chains[out++] = {chains[i].start, runs[j].a, runs[j].b};
+            if (j < runs.size() && runs[j].a == want)
+                chains[out++] = {chains[i].start, chains[i].first_end, runs[j].a, runs[j].b};
         }
         chains.resize(out);
     }
     std::vector<Hit> hits;
     hits.reserve(chains.size());
-    for (const Chain& c : chains) hits.push_back(make_hit(index, c.start, c.last_start, c.end));
+    for (const Chain& c : chains)
+        hits.push_back(make_adaptive_hit(index, q, c.start, c.first_end, c.last_start, c.end));
     return hits;
 }
 
@@ -134,7 +146,7 @@ std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
             }
             // Adaptive: greedy maximal runs, starting where a run of the first element starts.
             if (!q.elements[0].allows(seq[s].code) || (s > 0 && q.elements[0].allows(seq[s - 1].code))) continue;
-            std::size_t j = s, last_start = s;
+            std::size_t j = s, last_start = s, first_end = s;
             bool ok = true;
             for (std::size_t k = 0; k < n && ok; ++k) {
                 if (j >= seq.size() || !q.elements[k].allows(seq[j].code)) {
@@ -143,8 +155,11 @@ std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
                 }
                 last_start = j;
                 while (j < seq.size() && q.elements[k].allows(seq[j].code)) ++j;
+                if (k == 0) first_end = j - 1;
             }
-            if (ok) hits.push_back(make_hit(index, make_ref(m, s), make_ref(m, last_start), make_ref(m, j - 1)));
+            if (ok)
+                hits.push_back(make_adaptive_hit(index, q, make_ref(m, s), make_ref(m, first_end), make_ref(m, last_start),
+                                                 make_ref(m, j - 1)));
         }
     }
     return hits;
@@ -157,7 +172,12 @@ Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, Featu
     Query q;
     q.set = set;
     q.mode = mode;
-    for (const Segment& s : segment(clip, set, mask)) q.elements.push_back(element_from_mask(set, mask, s.code));
+    SegmentSequence segs = segment(clip, set, mask);
+    for (const Segment& s : segs) q.elements.push_back(element_from_mask(set, mask, s.code));
+    if (mode == QueryMode::adaptive && !segs.empty()) {
+        q.lead_frames = 2 * segs.front().length;
+        q.tail_frames = 2 * segs.back().length;
+    }
     return q;
 }
 

@@ -22,6 +22,10 @@ struct Query {
     FeatureSet set = FeatureSet::lower;
     QueryMode mode = QueryMode::adaptive;
     std::vector<QueryElement> elements;
+    // Adaptive: the first and last elements may absorb long runs (a subset of features is
+    // often idle before and after the action). A hit reaches at most this many frames into
+    // them (0: the whole run); set from twice the example's durations.
+    std::int32_t lead_frames = 0, tail_frames = 0;
 };
 
 // A hit, in the motion's own frames: [start, end), fire = first frame of the last matched

@@ -1,0 +1,113 @@
+// kinedex index -o DB.kdx [--sets lower,upper,mixed] [--append] [--json] PATH...
+// kinedex info DB.kdx [--json]
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/library.hpp"
+#include "core/error.hpp"
+#include "core/index_file.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+nlohmann::json summary(const Index& index) {
+    nlohmann::json j;
+    j["files"] = index.motions.size();
+    j["frames"] = index.frames();
+    const auto bytes = set_section_bytes(index);
+    for (int s = 0; s < kSetCount; ++s) {
+        const SetIndex& set = index.sets[s];
+        if (!set.present) continue;
+        j["sets"][std::string(kSetNames[s])] = {
+            {"segments", set.segment_count()}, {"lists", set.nonempty_lists()}, {"bytes", bytes[s]}};
+    }
+    return j;
+}
+
+std::string summary_text(const std::string& path, const nlohmann::json& j) {
+    std::string out = fmt::format("{}: {} files, {} frames\n", path, j["files"].get<std::size_t>(),
+                                  j["frames"].get<std::size_t>());
+    for (auto& [name, s] : j["sets"].items()) {
+        const double segs = s["segments"].get<double>();
+        out += fmt::format("  {:<6} {:>8} segments ({:.2f} % of frames), {:>5} lists, {:>9} bytes ({:.2f} bytes/segment)\n",
+                           name, s["segments"].get<std::size_t>(), 100 * segs / std::max(1.0, j["frames"].get<double>()),
+                           s["lists"].get<std::size_t>(), s["bytes"].get<std::size_t>(),
+                           s["bytes"].get<double>() / std::max(1.0, segs));
+    }
+    return out;
+}
+
+struct IndexArgs {
+    std::string out;
+    std::string sets = "lower,upper,mixed";
+    std::vector<std::string> paths;
+    bool append = false, json = false;
+    MotionOptions motion;
+};
+
+int run_index(const IndexArgs& a) {
+    using clock = std::chrono::steady_clock;
+    std::array<bool, kSetCount> chosen{};
+    std::stringstream ss(a.sets);
+    for (std::string name; std::getline(ss, name, ',');) {
+        auto s = parse_feature_set(name);
+        if (!s) throw InputError("unknown feature set '" + name + "' (lower, upper, mixed)");
+        chosen[static_cast<int>(*s)] = true;
+    }
+    auto files = expand_motion_paths(a.paths);
+    if (files.empty()) throw InputError("no motion files (.bvh, .amc) under the given paths");
+    LibraryTimes times;
+    auto motions = read_library(files, a.motion.load(), times);
+    auto t0 = clock::now();
+    Index index;
+    if (a.append && std::filesystem::exists(a.out)) {
+        index = read_index(a.out);
+        append_to_index(index, motions);
+    } else {
+        index = build_index(motions, chosen);
+    }
+    write_index(a.out, index);
+    const double index_s = std::chrono::duration<double>(clock::now() - t0).count();
+    nlohmann::json j = summary(index);
+    j["seconds"] = {{"read", times.read}, {"features", times.features}, {"index", index_s}};
+    if (a.json) print_all(j.dump() + "\n");
+    else
+        print_all(summary_text(a.out, j) + fmt::format("  seconds: read {:.3f}, features {:.3f}, index {:.3f}\n",
+                                                       times.read, times.features, index_s));
+    return 0;
+}
+
+}  // namespace
+
+Command add_index_command(CLI::App& app) {
+    auto args = std::make_shared<IndexArgs>();
+    CLI::App* cmd = app.add_subcommand("index", "Build an index of motion files (directories: recursively)");
+    cmd->add_option("-o,--output", args->out, "Index file to write (atomically)")->required();
+    cmd->add_option("--sets", args->sets, "Feature sets to index: comma-separated of lower, upper, mixed");
+    cmd->add_flag("--append", args->append, "Add the motions to an existing index without recomputing it");
+    cmd->add_flag("--json", args->json, "Print one JSON object (files, frames, sets, seconds)");
+    cmd->add_option("PATH", args->paths, "Motion files or directories")->required();
+    add_motion_options(*cmd, args->motion);
+    return {cmd, [args] { return run_index(*args); }};
+}
+
+Command add_info_command(CLI::App& app) {
+    auto path = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* cmd = app.add_subcommand("info", "Describe an index file");
+    cmd->add_option("DB", *path, "Index file")->required();
+    cmd->add_flag("--json", *json, "Print one JSON object (files, frames, sets)");
+    return {cmd, [path, json] {
+                Index index = read_index(*path);
+                nlohmann::json j = summary(index);
+                print_all(*json ? j.dump() + "\n" : summary_text(*path, j));
+                return 0;
+            }};
+}
+
+}  // namespace kinedex::cli

@@ -1,0 +1,119 @@
+// kinedex query DB.kdx --example CLIP [--set lower|upper|mixed|all] [--mode exact|fuzzy|adaptive]
+//               [--features LIST] [--limit N] [--json]
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/index_file.hpp"
+#include "core/query.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+struct QueryArgs {
+    std::string db, example, set = "all", mode = "adaptive", features;
+    std::size_t limit = 20;
+    bool json = false;
+    MotionOptions motion;
+};
+
+int run_query_command(const QueryArgs& a) {
+    Index index = read_index(a.db);
+    const Clip clip = parse_clip(a.example);
+    LoadedMotion lm = load_motion(clip.file, a.motion.load());
+    std::vector<FrameCodes> all = compute_features(lm.poses, lm.units);
+    const int end = clip.end ? *clip.end : lm.poses.frames;
+    if (end > lm.poses.frames)
+        throw InputError(a.example + ": clip ends at frame " + std::to_string(end) + " but the file has " +
+                         std::to_string(lm.poses.frames) + " frames");
+    std::span<const FrameCodes> codes(all.data() + clip.start, static_cast<std::size_t>(end - clip.start));
+
+    std::array<FeatureCode, kSetCount> masks{};
+    if (a.features.empty()) {
+        for (int s = 0; s < kSetCount; ++s)
+            if (a.set == "all" || a.set == kSetNames[s]) masks[s] = full_mask(static_cast<FeatureSet>(s));
+    } else {
+        std::stringstream ss(a.features);
+        for (std::string name; std::getline(ss, name, ',');) {
+            auto f = find_feature(name);
+            if (!f) throw InputError("unknown feature '" + name + "' (see kinedex features --help)");
+            masks[static_cast<int>(f->set)] |= static_cast<FeatureCode>(1u << f->bit);
+        }
+    }
+    const QueryMode mode = a.mode == "exact" ? QueryMode::exact : a.mode == "fuzzy" ? QueryMode::fuzzy : QueryMode::adaptive;
+
+    auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<Hit>> per_set;
+    std::size_t elements = 0;
+    for (int s = 0; s < kSetCount; ++s) {
+        if (!masks[s]) continue;
+        if (!index.sets[s].present) throw InputError(a.db + ": the index has no " + std::string(kSetNames[s]) + " set");
+        Query q;
+        try {
+            q = query_from_example(codes, static_cast<FeatureSet>(s), masks[s], mode);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(std::string(e.what()));
+        }
+        elements += q.elements.size();
+        per_set.push_back(run_query(index.sets[s], q));
+    }
+    if (per_set.empty()) throw InputError("no features chosen for the query");
+    std::vector<Hit> hits = per_set.size() == 1 ? per_set[0] : merge_hits(per_set);
+    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+
+    // Best first: hits whose duration is closest to the example's.
+    const double qlen = static_cast<double>(codes.size());
+    for (Hit& h : hits) h.score = 1.0 / (1.0 + std::abs(std::log((h.end - h.start) / qlen)));
+    std::stable_sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.score > y.score; });
+
+    std::string out;
+    if (a.json) {
+        nlohmann::json j;
+        j["hits"] = nlohmann::json::array();
+        for (const Hit& h : hits) {
+            const auto& m = index.motions[h.motion];
+            j["hits"].push_back({{"file", m.path}, {"start", h.start}, {"end", h.end}, {"fire", h.fire},
+                                 {"start_s", h.start / m.fps}, {"end_s", h.end / m.fps}, {"pattern", "example"},
+                                 {"score", h.score}});
+        }
+        j["stats"] = {{"micros", micros}, {"hits", hits.size()}, {"query_segments", elements}};
+        out = j.dump() + "\n";
+    } else {
+        out = fmt::format("{} hits in {:.1f} us ({} query segments)\n", hits.size(), micros, elements);
+        for (std::size_t i = 0; i < hits.size() && i < a.limit; ++i) {
+            const Hit& h = hits[i];
+            const auto& m = index.motions[h.motion];
+            out += fmt::format("  {:.3f}  {}@{}:{}  ({:.2f}-{:.2f} s, fire {})\n", h.score, m.path, h.start, h.end,
+                               h.start / m.fps, h.end / m.fps, h.fire);
+        }
+        if (hits.size() > a.limit) out += fmt::format("  ... {} more (--limit)\n", hits.size() - a.limit);
+    }
+    print_all(out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_query_command(CLI::App& app) {
+    auto a = std::make_shared<QueryArgs>();
+    CLI::App* cmd = app.add_subcommand("query", "Find motions logically similar to an example clip");
+    cmd->add_option("DB", a->db, "Index file")->required();
+    cmd->add_option("--example", a->example, "Example clip FILE or FILE@START:END")->required();
+    cmd->add_option("--set", a->set, "Feature set to query, or all (one sub-query per set, hits merged)")
+        ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
+    cmd->add_option("--mode", a->mode, "exact, fuzzy or adaptive (default)")
+        ->check(CLI::IsMember({"exact", "fuzzy", "adaptive"}));
+    cmd->add_option("--features", a->features, "Query only these features (comma-separated names); overrides --set");
+    cmd->add_option("--limit", a->limit, "Hits to print without --json");
+    cmd->add_flag("--json", a->json, "Print one JSON object (hits, stats)");
+    add_motion_options(*cmd, a->motion);
+    return {cmd, [a] { return run_query_command(*a); }};
+}
+
+}  // namespace kinedex::cli

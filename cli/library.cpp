@@ -1,0 +1,58 @@
+#include "cli/library.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace kinedex::cli {
+
+std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, const LoadOptions& options,
+                                         LibraryTimes& times) {
+    using clock = std::chrono::steady_clock;
+    std::vector<MotionFeatures> out(files.size());
+    std::vector<std::exception_ptr> errors(files.size());
+    std::vector<double> read_s(files.size()), feat_s(files.size());
+    std::atomic<std::size_t> next{0}, done{0};
+    auto work = [&] {
+        for (std::size_t i; (i = next.fetch_add(1)) < files.size();) {
+            try {
+                auto t0 = clock::now();
+                LoadedMotion lm = load_motion(files[i], options);
+                auto t1 = clock::now();
+                out[i].codes = compute_features(lm.poses, lm.units);
+                out[i].motion = {files[i], lm.poses.frames, lm.poses.fps};
+                read_s[i] = std::chrono::duration<double>(t1 - t0).count();
+                feat_s[i] = std::chrono::duration<double>(clock::now() - t1).count();
+            } catch (...) {
+                errors[i] = std::current_exception();
+            }
+            ++done;
+        }
+    };
+    const unsigned n = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), static_cast<unsigned>(files.size())));
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < n; ++t) pool.emplace_back(work);
+    const bool tty = ::isatty(2);
+    while (tty && done < files.size()) {
+        const std::size_t d = done;
+        const int width = 40, filled = static_cast<int>(width * d / std::max<std::size_t>(1, files.size()));
+        std::fprintf(stderr, "\r[%s%s] %zu/%zu files", std::string(filled, '#').c_str(),
+                     std::string(width - filled, ' ').c_str(), d, files.size());
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    for (auto& t : pool) t.join();
+    if (tty) std::fprintf(stderr, "\r%*s\r", 70, "");
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        if (errors[i]) std::rethrow_exception(errors[i]);
+        times.read += read_s[i];
+        times.features += feat_s[i];
+    }
+    return out;
+}
+
+}  // namespace kinedex::cli
