@@ -61,8 +61,32 @@ Hit make_adaptive_hit(const SetIndex& index, const Query& q, SegmentRef first, S
     return h;
 }
 
+// Exact queries: the shortest list L(w_k) gives the candidates m = ref - k; each is checked
+// against the segment table, which holds v_{m+n} directly. Equal to intersecting all the
+// shifted lists, at O(|L_min| N) instead of O(sum |L(w_n)|).
+std::vector<Hit> exact(const SetIndex& index, const Query& q) {
+    const std::size_t n = q.elements.size();
+    std::size_t rare = 0;
+    for (std::size_t k = 1; k < n; ++k)
+        if (index.list(q.elements[k].allowed[0]).size() < index.list(q.elements[rare].allowed[0]).size()) rare = k;
+    std::vector<Hit> hits;
+    for (SegmentRef r : index.list(q.elements[rare].allowed[0])) {
+        if (ref_segment(r) < rare) continue;
+        const SegmentRef first = r - rare;
+        const SegmentSequence& seq = index.segments[ref_motion(r)];
+        if (ref_segment(first) + n > seq.size()) continue;
+        bool ok = true;
+        for (std::size_t k = 0; k < n && ok; ++k) ok = seq[ref_segment(first) + k].code == q.elements[k].allowed[0];
+        if (ok) hits.push_back(make_hit(index, first, first + (n - 1), first + (n - 1)));
+    }
+    return hits;
+}
+
 std::vector<Hit> exact_or_fuzzy(const SetIndex& index, const Query& q) {
     const std::size_t n = q.elements.size();
+    bool single = true;
+    for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
+    if (single) return exact(index, q);
     std::vector<SegmentRef> r = united(index, q.elements[0]);
     for (std::size_t k = 1; k < n && !r.empty(); ++k) {
         if (q.elements[k].allowed.size() == 1) shift_intersect(r, index.list(q.elements[k].allowed[0]));

@@ -1,0 +1,166 @@
+// kinedex_bench: index build, forward kinematics and query latency at the paper's scale
+// (1,288,846 frames: HDM05 clips of ../shared/data repeated, or sim/ motion without it),
+// index versus brute-force scan side by side. Run: build/bin/kinedex_bench --benchmark_format=json
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <random>
+
+#include "core/index_file.hpp"
+#include "core/motion_file.hpp"
+#include "core/query.hpp"
+#include "sim/humanoid.hpp"
+
+namespace kinedex {
+namespace {
+
+constexpr std::size_t kPaperFrames = 1'288'846;
+
+struct Corpus {
+    std::vector<LoadedMotion> motions;  // distinct recordings
+    std::vector<const LoadedMotion*> db;  // repeated to paper scale
+    std::size_t frames = 0;
+    std::string source;
+};
+
+const Corpus& corpus() {
+    static Corpus c = [] {
+        Corpus c;
+        std::string data = std::string(KINEDEX_SOURCE_DIR) + "/../shared/data/hdm05";
+        if (std::filesystem::is_directory(data)) {
+            for (const auto& f : expand_motion_paths({data})) c.motions.push_back(load_motion(f));
+            c.source = "hdm05";
+        } else {
+            for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+                sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 120, seed));
+                LoadedMotion lm;
+                lm.motion = std::move(s.motion);
+                lm.rig = map_rig(lm.motion.skeleton, "sim");
+                lm.poses = compute_poses(lm.motion, lm.rig);
+                lm.units = rest_body_units(lm.motion.skeleton, lm.rig);
+                c.motions.push_back(std::move(lm));
+            }
+            c.source = "sim";
+        }
+        while (c.frames < kPaperFrames)
+            for (const auto& m : c.motions) {
+                c.db.push_back(&m);
+                c.frames += static_cast<std::size_t>(m.poses.frames);
+            }
+        return c;
+    }();
+    return c;
+}
+
+std::vector<MotionFeatures> features_of_db() {
+    std::vector<MotionFeatures> out;
+    for (const LoadedMotion* m : corpus().db)
+        out.push_back({{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units)});
+    return out;
+}
+
+const Index& paper_index() {
+    static Index index = build_index(features_of_db());
+    return index;
+}
+
+// From joint positions: features, segments and lists of all three sets.
+void BM_IndexBuildFromPositions(benchmark::State& state) {
+    const Corpus& c = corpus();
+    for (auto _ : state) {
+        Index index = build_index(features_of_db());
+        benchmark::DoNotOptimize(index.sets[0].entries.data());
+    }
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * c.frames));
+    state.counters["frames"] = static_cast<double>(c.frames);
+    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
+    state.SetLabel(c.source);
+}
+
+// Forward kinematics from joint angles (scalar Eigen loop).
+void BM_ForwardKinematics(benchmark::State& state) {
+    const Corpus& c = corpus();
+    const LoadedMotion& m = c.motions.front();
+    for (auto _ : state) {
+        Poses p = compute_poses(m.motion, m.rig, UpAxis::y);
+        benchmark::DoNotOptimize(p.joints.data());
+    }
+    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(m.poses.frames), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Random example queries of |Q| segments cut from the database itself.
+std::vector<Query> random_queries(int length, QueryMode mode, int count) {
+    const Index& index = paper_index();
+    std::mt19937 rng(static_cast<unsigned>(length * 31 + static_cast<int>(mode)));
+    std::vector<Query> out;
+    while (static_cast<int>(out.size()) < count) {
+        const int s = static_cast<int>(rng() % kSetCount);
+        const SetIndex& set = index.sets[s];
+        const auto m = static_cast<std::uint32_t>(rng() % corpus().motions.size());
+        const SegmentSequence& seq = set.segments[m];
+        if (static_cast<int>(seq.size()) < length) continue;
+        const auto at = rng() % (seq.size() - length + 1);
+        Query q;
+        q.set = static_cast<FeatureSet>(s);
+        q.mode = mode;
+        // Adaptive: half the features don't care.
+        const FeatureCode mask = mode == QueryMode::exact ? full_mask(q.set)
+                                                          : static_cast<FeatureCode>(full_mask(q.set) & 0x5555);
+        FeatureCode prev = 0xFFFF;
+        for (int k = 0; k < length; ++k) {
+            FeatureCode v = seq[at + k].code & mask;
+            if (mode != QueryMode::exact && v == prev) continue;
+            q.elements.push_back(mode == QueryMode::exact ? QueryElement{{seq[at + k].code}}
+                                                          : element_from_mask(q.set, mask, v));
+            prev = v;
+        }
+        out.push_back(std::move(q));
+    }
+    return out;
+}
+
+template <bool kScan>
+void BM_Query(benchmark::State& state) {
+    const Index& index = paper_index();
+    const auto mode = static_cast<QueryMode>(state.range(1));
+    auto queries = random_queries(static_cast<int>(state.range(0)), mode, kScan ? 40 : 400);
+    std::vector<double> us;
+    std::size_t hits = 0, i = 0;
+    for (auto _ : state) {
+        const Query& q = queries[i++ % queries.size()];
+        auto t0 = std::chrono::steady_clock::now();
+        auto h = kScan ? scan_query(index.sets[static_cast<int>(q.set)], q) : run_query(index.sets[static_cast<int>(q.set)], q);
+        us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+        hits += h.size();
+        benchmark::DoNotOptimize(h.data());
+    }
+    std::sort(us.begin(), us.end());
+    state.counters["median_us"] = us[us.size() / 2];
+    state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+    state.counters["hits_per_query"] = static_cast<double>(hits) / static_cast<double>(us.size());
+    state.counters["db_frames"] = static_cast<double>(corpus().frames);
+}
+
+void BM_IndexSize(benchmark::State& state) {
+    const Index& index = paper_index();
+    std::size_t bytes = 0;
+    for (auto _ : state) bytes = encode_index(index).size();
+    std::size_t segs = 0;
+    for (const auto& s : index.sets) segs += s.segment_count();
+    state.counters["bytes"] = static_cast<double>(bytes);
+    state.counters["bytes_per_segment"] = static_cast<double>(bytes) / static_cast<double>(segs);
+    state.counters["segments"] = static_cast<double>(segs);
+}
+
+BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Query<false>)->Name("BM_IndexQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Query<true>)->Name("BM_ScanQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond)->Iterations(40);
+BENCHMARK(BM_IndexSize)->Iterations(1);
+
+}  // namespace
+}  // namespace kinedex
+
+BENCHMARK_MAIN();
