@@ -20,14 +20,9 @@ struct FeaturesArgs {
 };
 
 int run_features(const FeaturesArgs& a) {
-    const Clip clip = parse_clip(a.clip);
-    LoadedMotion lm = load_motion(clip.file, a.motion.load());
-    std::vector<FrameCodes> all = compute_features(lm.poses, lm.units);
-    const int end = clip.end ? *clip.end : lm.poses.frames;
-    if (end > lm.poses.frames)
-        throw InputError(a.clip + ": clip ends at frame " + std::to_string(end) + " but the file has " +
-                         std::to_string(lm.poses.frames) + " frames");
-    std::span<const FrameCodes> feats(all.data() + clip.start, static_cast<std::size_t>(end - clip.start));
+    const ClipFeatures clip = clip_features(a.clip, a.motion.load());
+    const LoadedMotion& lm = clip.motion;
+    std::span<const FrameCodes> feats = clip.codes();
 
     std::array<std::size_t, kSetCount> segments{};
     for (int s = 0; s < kSetCount; ++s) segments[s] = segment(feats, static_cast<FeatureSet>(s)).size();

@@ -25,14 +25,8 @@ struct QueryArgs {
 
 int run_query_command(const QueryArgs& a) {
     Index index = read_index(a.db);
-    const Clip clip = parse_clip(a.example);
-    LoadedMotion lm = load_motion(clip.file, a.motion.load());
-    std::vector<FrameCodes> all = compute_features(lm.poses, lm.units);
-    const int end = clip.end ? *clip.end : lm.poses.frames;
-    if (end > lm.poses.frames)
-        throw InputError(a.example + ": clip ends at frame " + std::to_string(end) + " but the file has " +
-                         std::to_string(lm.poses.frames) + " frames");
-    std::span<const FrameCodes> codes(all.data() + clip.start, static_cast<std::size_t>(end - clip.start));
+    const ClipFeatures clip = clip_features(a.example, a.motion.load());
+    std::span<const FrameCodes> codes = clip.codes();
 
     std::array<FeatureCode, kSetCount> masks{};
     if (a.features.empty()) {

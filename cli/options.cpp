@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "core/error.hpp"
+
 namespace kinedex::cli {
 
 LoadOptions MotionOptions::load() const {
@@ -15,6 +17,19 @@ void add_motion_options(CLI::App& cmd, MotionOptions& o) {
     cmd.add_option("--asf", o.asf, "ASF skeleton for .amc files (default: found by name in the AMC's folder)");
     cmd.add_option("--up", o.up, "Up axis of the rig: y, z or auto (detected from the pose)")
         ->check(CLI::IsMember({"y", "z", "auto"}));
+}
+
+ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options) {
+    const Clip clip = parse_clip(clip_text);
+    ClipFeatures c;
+    c.motion = load_motion(clip.file, options);
+    c.all = compute_features(c.motion.poses, c.motion.units);
+    c.start = clip.start;
+    c.end = clip.end ? *clip.end : c.motion.poses.frames;
+    if (c.end > c.motion.poses.frames)
+        throw InputError(clip_text + ": clip ends at frame " + std::to_string(c.end) + " but the file has " +
+                         std::to_string(c.motion.poses.frames) + " frames");
+    return c;
 }
 
 void print_all(const std::string& text) {

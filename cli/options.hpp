@@ -2,7 +2,9 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "core/motion_file.hpp"
 
@@ -14,6 +16,18 @@ struct MotionOptions {
     LoadOptions load() const;
 };
 void add_motion_options(CLI::App& cmd, MotionOptions& o);
+
+// The features of a clip FILE@START:END: the whole file's features restricted to the clip
+// (velocities and hysteresis see the frames before START).
+struct ClipFeatures {
+    LoadedMotion motion;
+    std::vector<FrameCodes> all;  // every frame of the file
+    int start = 0, end = 0;
+    std::span<const FrameCodes> codes() const {
+        return {all.data() + start, static_cast<std::size_t>(end - start)};
+    }
+};
+ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options);
 
 // Prints to stdout only when the whole output is ready, so a failure leaves no partial output.
 void print_all(const std::string& text);

@@ -89,3 +89,48 @@ TEST(Cli, SimThenFeaturesJsonFollowsTheContract) {
 
 }  // namespace
 }  // namespace kinedex::test
+
+namespace kinedex::test {
+namespace {
+
+TEST(Cli, IndexInfoQueryAndADamagedIndex) {
+    const std::string a = temp("kinedex_cli_a.bvh"), b = temp("kinedex_cli_b.bvh"), db = temp("kinedex_cli.kdx");
+    ASSERT_EQ(run("sim -o " + a + " --actions squat,walk,squat --seed 2").status, 0);
+    ASSERT_EQ(run("sim -o " + b + " --actions wave,squat --seed 3").status, 0);
+    CliRun ix = run("index -o " + db + " " + a + " " + b + " --json");
+    ASSERT_EQ(ix.status, 0) << ix.err;
+    auto j = nlohmann::json::parse(ix.out);
+    EXPECT_EQ(j["files"], 2);
+    for (const char* s : {"lower", "upper", "mixed"}) {
+        EXPECT_GT(j["sets"][s]["segments"].get<int>(), 0) << s;
+        EXPECT_GT(j["sets"][s]["bytes"].get<int>(), 0) << s;
+    }
+    EXPECT_TRUE(j["seconds"].contains("read"));
+    auto info = nlohmann::json::parse(run("info " + db + " --json").out);
+    EXPECT_EQ(info["frames"], j["frames"]);
+    // The whole of file a, exactly: it must find itself.
+    CliRun q = run("query " + db + " --example " + a + " --set lower --mode exact --json");
+    ASSERT_EQ(q.status, 0) << q.err;
+    auto qj = nlohmann::json::parse(q.out);
+    ASSERT_GE(qj["hits"].size(), 1u);
+    EXPECT_EQ(qj["hits"][0]["file"], a);
+    EXPECT_EQ(qj["hits"][0]["start"], 0);
+    EXPECT_EQ(qj["hits"][0]["pattern"], "example");
+    EXPECT_TRUE(qj["stats"].contains("micros"));
+    // A damaged index is refused with a clear message and no output.
+    std::string bytes;
+    {
+        std::ifstream in(db, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    bytes[bytes.size() - 3] ^= 0x11;
+    std::ofstream(db, std::ios::binary) << bytes;
+    CliRun bad = run("info " + db);
+    EXPECT_EQ(bad.status, 1);
+    EXPECT_EQ(bad.out, "");
+    EXPECT_NE(bad.err.find("checksum mismatch"), std::string::npos) << bad.err;
+    for (const auto& f : {a, b, db}) std::filesystem::remove(f);
+}
+
+}  // namespace
+}  // namespace kinedex::test
