@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "core/bvh.hpp"
 #include "core/index_file.hpp"
 #include "core/motion_file.hpp"
 #include "core/query.hpp"
@@ -154,6 +155,19 @@ void BM_IndexSize(benchmark::State& state) {
     state.counters["segments"] = static_cast<double>(segs);
 }
 
+// Parsing a BVH of about 2 MB held in memory (a sim/ session written as BVH).
+void BM_ParseBvh(benchmark::State& state) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 28, 3));
+    const std::string text = format_bvh(s.motion);
+    for (auto _ : state) {
+        Motion m = parse_bvh("bench.bvh", text);
+        benchmark::DoNotOptimize(m.channels.data());
+    }
+    state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
+    state.counters["file_bytes"] = static_cast<double>(text.size());
+}
+
+BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Query<false>)->Name("BM_IndexQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond);
