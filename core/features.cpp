@@ -20,28 +20,30 @@ BodyUnits body_units(const Vec3* p) {
 }
 
 BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map) {
-    FkScratch scratch;
+    FkPlan plan(sk, map, false);
     std::array<Vec3, kJointCount> rest;
-    pose_frame(sk, map, nullptr, false, scratch, rest.data());
+    plan.run(nullptr, rest.data());
     return body_units(rest.data());
 }
 
-bool relational::touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
-    Vec3 r = p2 - p1;
-    float len = norm(r);
-    if (len <= 0) return false;
-    Vec3 dir = r * (1.0f / len);
-    float d;
-    if (dot(dir, q - p1) < 0) {
-        if (!ball1) return false;
-        d = distance(q, p1);
-    } else if (dot(dir, q - p2) > 0) {
-        if (!ball2) return false;
-        d = distance(q, p2);
+float relational::capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2) {
+    constexpr float kFar = 1e30f;
+    const Vec3 r = p2 - p1, a = q - p1;
+    const float len2 = dot(r, r);
+    if (len2 <= 0) return kFar;
+    const float t = dot(r, a);  // |r| times the position of q along the segment
+    float d2;
+    if (t < 0) {
+        if (!ball1) return kFar;
+        d2 = dot(a, a);
+    } else if (t > len2) {
+        if (!ball2) return kFar;
+        const Vec3 b = q - p2;
+        d2 = dot(b, b);
     } else {
-        d = norm(cross(q - p1, dir));
+        d2 = dot(a, a) - t * t / len2;  // distance to the line
     }
-    return d <= radius * len;
+    return d2 / len2;
 }
 
 int velocity_window(double fps) {
@@ -171,13 +173,12 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
         robust(sup, up, 10, c <= -0.125f * u_.shoulder_width, c <= 0.0f);
     }
     {
-        auto touching = [&](float r) {
-            return touches(p[rfingers], p[rwrist], p[lfingers], r, true, true) ||
-                   touches(p[rfingers], p[rwrist], p[lwrist], r, true, true) ||
-                   touches(p[lfingers], p[lwrist], p[rfingers], r, true, true) ||
-                   touches(p[lfingers], p[lwrist], p[rwrist], r, true, true);
-        };
-        robust(sup, up, 11, touching(0.75f), touching(1.0f));
+        // The nearest of the four hand-to-hand tests decides both thresholds.
+        const float d2 = std::min(std::min(capsule_distance2(p[rfingers], p[rwrist], p[lfingers], true, true),
+                                           capsule_distance2(p[rfingers], p[rwrist], p[lwrist], true, true)),
+                                  std::min(capsule_distance2(p[lfingers], p[lwrist], p[rfingers], true, true),
+                                           capsule_distance2(p[lfingers], p[lwrist], p[rwrist], true, true)));
+        robust(sup, up, 11, d2 <= 0.75f * 0.75f, d2 <= 1.0f);
     }
 
     // ---- mixed (single threshold) ----

@@ -43,9 +43,14 @@ inline float cos_angle(Vec3 a, Vec3 b) {
     float l = norm(a) * norm(b);
     return l > 0 ? dot(a, b) / l : 1.0f;
 }
-// q within `radius * |p2 - p1|` of the segment p1-p2 (a capsule); ball_i: round cap at p_i,
-// otherwise the capsule is open beyond that end.
-bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2);
+// Squared distance of q from the segment p1-p2 in units of the segment's length (so the
+// capsule test is relative to the segment's own per-frame length); ball_i: round cap at p_i,
+// otherwise infinite beyond that end. Squared, so no square root on the per-frame path.
+float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2);
+// q within `radius * |p2 - p1|` of the segment p1-p2.
+inline bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
+    return capsule_distance2(p1, p2, q, ball1, ball2) <= radius * radius;
+}
 }  // namespace relational
 
 // Velocity window of the 100 ms features at a sampling rate: max(1, ceil(0.1 fs)).

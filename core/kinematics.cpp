@@ -46,12 +46,6 @@ void forward(const Skeleton& sk, const float* channels, std::vector<Eigen::Matri
     }
 }
 
-Vec3 to_vec3(const Eigen::Vector3d& p, bool z_up) {
-    // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
-    if (z_up) return {static_cast<float>(p.x()), static_cast<float>(p.z()), static_cast<float>(-p.y())};
-    return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
-}
-
 }  // namespace
 
 void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen::Vector3d>& out) {
@@ -59,14 +53,85 @@ void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen
     forward(sk, channels, rot, out);
 }
 
-void pose_frame(const Skeleton& sk, const RigMap& map, const float* channels, bool z_up, FkScratch& s,
-                Vec3* out) {
-    forward(sk, channels, s.rotation, s.position);
-    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec3(s.position[map.node[j]], z_up);
-    if (map.headtop_extrapolation > 0) {
-        const Eigen::Vector3d& h = s.position[map.node[head]];
-        const Eigen::Vector3d& n = s.position[map.node[neck]];
-        out[headtop] = to_vec3(h + (h - n) * map.headtop_extrapolation, z_up);
+FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : z_up_(z_up), channel_count_(sk.channel_count) {
+    headtop_extrapolation_ = map.headtop_extrapolation;
+    // Keep the mapped nodes and their ancestors, in skeleton order (parents first).
+    std::vector<char> needed(sk.nodes.size(), 0);
+    for (int n : map.node)
+        for (int a = n; a >= 0 && !needed[a]; a = sk.nodes[a].parent) needed[a] = 1;
+    std::vector<int> slot(sk.nodes.size(), -1);
+    for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
+        if (!needed[i]) continue;
+        const SkeletonNode& sn = sk.nodes[i];
+        Node n;
+        n.parent = sn.parent < 0 ? -1 : slot[sn.parent];
+        n.bone_end = sn.bone_end;
+        n.has_axis = sn.bone_end && !sn.axis.isIdentity();
+        n.axis = sn.axis.cast<float>();
+        n.axis_t = n.axis.transpose();
+        n.offset = sn.offset.cast<float>();
+        n.translation = sn.translation;
+        for (const auto& r : sn.rotation)
+            if (n.rotations < 4) n.rotation[n.rotations++] = r;
+        slot[i] = static_cast<int>(nodes_.size());
+        nodes_.push_back(n);
+    }
+    for (std::size_t j = 0; j < kJointCount; ++j) joint_slot_[j] = slot[map.node[j]];
+    head_slot_ = slot[map.node[head]];
+    neck_slot_ = slot[map.node[neck]];
+    rot_.resize(nodes_.size());
+    pos_.resize(nodes_.size());
+    values_ = Eigen::ArrayXf::Zero(channel_count_);
+    sin_ = Eigen::ArrayXf::Zero(channel_count_);
+    cos_ = Eigen::ArrayXf::Ones(channel_count_);
+}
+
+namespace {
+// M = M * R(axis, angle), in place, from the angle's sine and cosine.
+inline void rotate_columns(Eigen::Matrix3f& m, Axis axis, float s, float c) {
+    const int i = axis == Axis::x ? 1 : axis == Axis::y ? 2 : 0;  // the two columns mixed
+    const int j = axis == Axis::x ? 2 : axis == Axis::y ? 0 : 1;
+    const Eigen::Vector3f a = m.col(i), b = m.col(j);
+    m.col(i) = a * c + b * s;
+    m.col(j) = b * c - a * s;
+}
+}  // namespace
+
+void FkPlan::run(const float* channels, Vec3* out) {
+    if (channels && channel_count_ > 0) {
+        values_ = Eigen::Map<const Eigen::ArrayXf>(channels, channel_count_);
+        sin_ = values_.sin();
+        cos_ = values_.cos();
+    } else {
+        values_.setZero();
+        sin_.setZero();
+        cos_.setOnes();
+    }
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        const Node& n = nodes_[i];
+        Eigen::Vector3f t = n.offset;  // the rest pose keeps the offsets
+        for (int a = 0; a < 3 && channels; ++a)
+            if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
+        Eigen::Matrix3f m = n.parent < 0 ? Eigen::Matrix3f::Identity() : rot_[n.parent];
+        if (n.has_axis) m = m * n.axis;
+        for (int k = 0; k < n.rotations; ++k) {
+            const int c = n.rotation[k].channel;
+            rotate_columns(m, n.rotation[k].axis, sin_[c], cos_[c]);
+        }
+        if (n.has_axis) m = m * n.axis_t;
+        rot_[i] = m;
+        if (n.parent < 0) pos_[i] = t;
+        else if (n.bone_end) pos_[i] = pos_[n.parent] + m * n.offset;
+        else pos_[i] = pos_[n.parent] + rot_[n.parent] * t;
+    }
+    // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
+    auto to_vec = [this](const Eigen::Vector3f& p) {
+        return z_up_ ? Vec3{p.x(), p.z(), -p.y()} : Vec3{p.x(), p.y(), p.z()};
+    };
+    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec(pos_[joint_slot_[j]]);
+    if (headtop_extrapolation_ > 0) {
+        const Eigen::Vector3f& h = pos_[head_slot_];
+        out[headtop] = to_vec(h + (h - pos_[neck_slot_]) * headtop_extrapolation_);
     }
 }
 
@@ -85,8 +150,8 @@ Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {
     poses.joints.resize(static_cast<std::size_t>(m.frames) * kJointCount);
     const bool z_up = up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 &&
                                           detect_z_up(m.skeleton, map, m.frame(0)));
-    FkScratch scratch;
-    for (int f = 0; f < m.frames; ++f) pose_frame(m.skeleton, map, m.frame(f), z_up, scratch, poses.frame(f));
+    FkPlan plan(m.skeleton, map, z_up);
+    for (int f = 0; f < m.frames; ++f) plan.run(m.frame(f), poses.frame(f));
     return poses;
 }
 

@@ -1,6 +1,8 @@
 // Forward kinematics: channel values to global joint positions, and the standard-joint
 // pose sequence that every feature reads.
 #pragma once
+#include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -24,15 +26,39 @@ struct Poses {
 // Global positions of every node for one frame of channel values (nullptr: rest pose).
 void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen::Vector3d>& out);
 
-// Reusable scratch for pose_frame: allocate once, then no allocation per frame.
-struct FkScratch {
-    std::vector<Eigen::Matrix3d> rotation;
-    std::vector<Eigen::Vector3d> position;
-};
+// Forward kinematics prepared once for a skeleton and its rig map: constant matrices
+// precomputed, nodes that no standard joint depends on dropped, scratch allocated. Then
+// each frame is one call with no allocation, the same call offline and live, so both give
+// bit-identical positions. Float arithmetic; sines and cosines of a frame's channels are
+// computed together (vectorized by Eigen).
+class FkPlan {
+public:
+    FkPlan() = default;
+    FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
+    // Standard joints of one frame (nullptr: the rest pose).
+    void run(const float* channels, Vec3* out);
+    int channel_count() const { return channel_count_; }
 
-// Standard joints of one frame. `z_up` rotates a Z-up rig to Y-up.
-void pose_frame(const Skeleton& sk, const RigMap& map, const float* channels, bool z_up,
-                FkScratch& scratch, Vec3* out);
+private:
+    struct Node {
+        int parent = -1;
+        bool bone_end = false, has_axis = false;
+        Eigen::Matrix3f axis, axis_t;
+        Eigen::Vector3f offset;
+        std::array<int, 3> translation{-1, -1, -1};
+        std::array<RotationChannel, 4> rotation{};
+        int rotations = 0;
+    };
+    std::vector<Node> nodes_;
+    std::array<int, kJointCount> joint_slot_{};  // index into nodes_ of each standard joint
+    int head_slot_ = 0, neck_slot_ = 0;
+    float headtop_extrapolation_ = 0;
+    bool z_up_ = false;
+    int channel_count_ = 0;
+    std::vector<Eigen::Matrix3f> rot_;
+    std::vector<Eigen::Vector3f> pos_;
+    Eigen::ArrayXf values_, sin_, cos_;
+};
 
 // Detects a Z-up rig from the rest pose and the first frame: the body's long axis
 // (ankles to head) lies along Z.

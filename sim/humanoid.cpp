@@ -280,7 +280,6 @@ Session make_session(const SessionSpec& spec) {
     }
 
     double x = 0, z = 0, heading = heading_change(rng) * kPi / 180 * 3;
-    FkScratch scratch;
     std::vector<Eigen::Vector3d> positions;
     const int foot_nodes[6] = {body.joint_node[lfoot], body.joint_node[rfoot], body.joint_node[ltoe],
                                body.joint_node[rtoe], body.joint_node[ltoe] + 1, body.joint_node[rtoe] + 1};
