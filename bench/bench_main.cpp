@@ -3,7 +3,11 @@
 // index versus brute-force scan side by side. Run: build/bin/kinedex_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <chrono>
 #include <filesystem>
 #include <random>
@@ -55,11 +59,32 @@ const Corpus& corpus() {
     return c;
 }
 
+// Runs fn(i) for i in [0, n) on every core (core/ has no threads; its callers do).
+template <class Fn>
+void parallel_for(std::size_t n, Fn fn) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < std::max(1u, std::thread::hardware_concurrency()); ++t)
+        pool.emplace_back([&] {
+            for (std::size_t i; (i = next.fetch_add(1)) < n;) fn(i);
+        });
+    for (auto& t : pool) t.join();
+}
+
 std::vector<MotionFeatures> features_of_db() {
-    std::vector<MotionFeatures> out;
-    for (const LoadedMotion* m : corpus().db)
-        out.push_back({{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units)});
+    const auto& db = corpus().db;
+    std::vector<MotionFeatures> out(db.size());
+    parallel_for(db.size(), [&](std::size_t i) {
+        const LoadedMotion* m = db[i];
+        out[i] = {{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units)};
+    });
     return out;
+}
+
+double peak_rss_mb() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
 const Index& paper_index() {
@@ -80,15 +105,40 @@ void BM_IndexBuildFromPositions(benchmark::State& state) {
     state.SetLabel(c.source);
 }
 
-// Forward kinematics from joint angles (scalar Eigen loop).
+// Forward kinematics from joint angles, all cores over the paper-scale database.
 void BM_ForwardKinematics(benchmark::State& state) {
     const Corpus& c = corpus();
-    const LoadedMotion& m = c.motions.front();
-    for (auto _ : state) {
-        Poses p = compute_poses(m.motion, m.rig, UpAxis::y);
-        benchmark::DoNotOptimize(p.joints.data());
+    for (auto _ : state)
+        parallel_for(c.db.size(), [&](std::size_t i) {
+            Poses p = compute_poses(c.db[i]->motion, c.db[i]->rig, UpAxis::y);
+            benchmark::DoNotOptimize(p.joints.data());
+        });
+    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
+    state.SetLabel(c.source);
+}
+
+// Everything from files on disk: read, parse, rig, kinematics, features, segments, lists.
+void BM_IndexBuildFromFiles(benchmark::State& state) {
+    const Corpus& c = corpus();
+    std::vector<std::string> files;
+    for (const auto& m : c.motions) files.push_back(m.motion.path);
+    if (c.source != "hdm05") {
+        state.SkipWithError("needs ../shared/data (files on disk)");
+        return;
     }
-    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(m.poses.frames), benchmark::Counter::kIsIterationInvariantRate);
+    std::size_t frames = 0;
+    for (auto _ : state) {
+        std::vector<MotionFeatures> out(files.size());
+        parallel_for(files.size(), [&](std::size_t i) {
+            LoadedMotion lm = load_motion(files[i]);
+            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units)};
+        });
+        Index index = build_index(out);
+        frames = index.frames();
+        benchmark::DoNotOptimize(index.sets[0].entries.data());
+    }
+    state.counters["frames"] = static_cast<double>(frames);
+    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // Random example queries of |Q| segments cut from the database itself.
@@ -153,6 +203,7 @@ void BM_IndexSize(benchmark::State& state) {
     state.counters["bytes"] = static_cast<double>(bytes);
     state.counters["bytes_per_segment"] = static_cast<double>(bytes) / static_cast<double>(segs);
     state.counters["segments"] = static_cast<double>(segs);
+    state.counters["peak_rss_mb"] = peak_rss_mb();  // the whole run, paper-scale database included
 }
 
 // Parsing a BVH of about 2 MB held in memory (a sim/ session written as BVH).
@@ -168,8 +219,9 @@ void BM_ParseBvh(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_IndexBuildFromFiles)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_Query<false>)->Name("BM_IndexQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Query<true>)->Name("BM_ScanQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond)->Iterations(40);
 BENCHMARK(BM_IndexSize)->Iterations(1);

@@ -125,10 +125,10 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     robust(slo, lo, 5, fast(2, 1.25f * u_.femur_l) && fast(3, 1.25f * u_.femur_l),
            fast(2, u_.femur_l) && fast(3, u_.femur_l));
     {
-        float cr = cos_angle(p[rhip] - p[rknee], p[rankle] - p[rknee]);
-        float cl = cos_angle(p[lhip] - p[lknee], p[lankle] - p[lknee]);
-        robust(slo, lo, 6, cr >= kCos110, cr >= kCos120);
-        robust(slo, lo, 7, cl >= kCos110, cl >= kCos120);
+        const Vec3 rt = p[rhip] - p[rknee], rs = p[rankle] - p[rknee];
+        const Vec3 lt = p[lhip] - p[lknee], ls = p[lankle] - p[lknee];
+        robust(slo, lo, 6, angle_at_most_obtuse(rt, rs, kCos110), angle_at_most_obtuse(rt, rs, kCos120));
+        robust(slo, lo, 7, angle_at_most_obtuse(lt, ls, kCos110), angle_at_most_obtuse(lt, ls, kCos120));
     }
     {
         float dr = normal_plane_distance(p[lhip], p[rhip], p[rhip], p[rankle]);
@@ -160,10 +160,10 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
         robust(sup, up, 5, sl >= 0.5f * u_.shoulder_width, sl >= 0.4f * u_.shoulder_width);
     }
     {
-        float cr = cos_angle(p[rshoulder] - p[relbow], p[rwrist] - p[relbow]);
-        float cl = cos_angle(p[lshoulder] - p[lelbow], p[lwrist] - p[lelbow]);
-        robust(sup, up, 6, cr >= kCos110, cr >= kCos120);
-        robust(sup, up, 7, cl >= kCos110, cl >= kCos120);
+        const Vec3 ru = p[rshoulder] - p[relbow], rf = p[rwrist] - p[relbow];
+        const Vec3 lu = p[lshoulder] - p[lelbow], lf = p[lwrist] - p[lelbow];
+        robust(sup, up, 6, angle_at_most_obtuse(ru, rf, kCos110), angle_at_most_obtuse(ru, rf, kCos120));
+        robust(sup, up, 7, angle_at_most_obtuse(lu, lf, kCos110), angle_at_most_obtuse(lu, lf, kCos120));
     }
     robust(sup, up, 8, fast(4, 1.25f * u_.humerus_r), fast(4, u_.humerus_r));
     robust(sup, up, 9, fast(5, 1.25f * u_.humerus_l), fast(5, u_.humerus_l));
@@ -200,8 +200,8 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     plain(mx, 5, touches(p[lhip], p[rhip], p[lfingers], 1.0f, true, true));
     {
         Vec3 spine = p[neck] - p[root];
-        plain(mx, 6, cos_angle(spine, p[lknee] - p[lhip]) >= kCos110 &&
-                         cos_angle(spine, p[rknee] - p[rhip]) >= kCos110);
+        plain(mx, 6, angle_at_most_obtuse(spine, p[lknee] - p[lhip], kCos110) &&
+                         angle_at_most_obtuse(spine, p[rknee] - p[rhip], kCos110));
     }
     // Root moving: 1 hl(L)/s over 100 ms. The reference compares with 1 absolute unit/s
     // over 2 frames (spec §0); that is not body-relative, so the intended threshold is used.

@@ -43,6 +43,12 @@ inline float cos_angle(Vec3 a, Vec3 b) {
     float l = norm(a) * norm(b);
     return l > 0 ? dot(a, b) / l : 1.0f;
 }
+// angle(a, b) <= theta, given cos(theta) < 0 (an obtuse limit such as 110 or 120 degrees),
+// without square roots: cos >= c <=> dot >= 0, or dot^2 <= c^2 |a|^2 |b|^2.
+inline bool angle_at_most_obtuse(Vec3 a, Vec3 b, float cos_limit) {
+    const float d = dot(a, b);
+    return d >= 0 || d * d <= cos_limit * cos_limit * dot(a, a) * dot(b, b);
+}
 // Squared distance of q from the segment p1-p2 in units of the segment's length (so the
 // capsule test is relative to the segment's own per-frame length); ball_i: round cap at p_i,
 // otherwise infinite beyond that end. Squared, so no square root on the per-frame path.

@@ -33,17 +33,6 @@ std::vector<SegmentRef> united(const SetIndex& index, const QueryElement& e) {
     return out;
 }
 
-// R = (R + 1) ∩ L, in place.
-void shift_intersect(std::vector<SegmentRef>& r, std::span<const SegmentRef> l) {
-    std::size_t out = 0, j = 0;
-    for (std::size_t i = 0; i < r.size() && j < l.size(); ++i) {
-        const SegmentRef want = r[i] + 1;
-        while (j < l.size() && l[j] < want) ++j;
-        if (j < l.size() && l[j] == want) r[out++] = want;
-    }
-    r.resize(out);
-}
-
 Hit make_hit(const SetIndex& index, SegmentRef first, SegmentRef last_start, SegmentRef last) {
     const Segment& a = index.segment_at(first);
     const Segment& f = index.segment_at(last_start);
@@ -61,97 +50,135 @@ Hit make_adaptive_hit(const SetIndex& index, const Query& q, SegmentRef first, S
     return h;
 }
 
-// Exact queries: the shortest list L(w_k) gives the candidates m = ref - k; each is checked
-// against the segment table, which holds v_{m+n} directly. Equal to intersecting all the
-// shifted lists, at O(|L_min| N) instead of O(sum |L(w_n)|).
-std::vector<Hit> exact(const SetIndex& index, const Query& q) {
-    const std::size_t n = q.elements.size();
-    std::size_t rare = 0;
-    for (std::size_t k = 1; k < n; ++k)
-        if (index.list(q.elements[k].allowed[0]).size() < index.list(q.elements[rare].allowed[0]).size()) rare = k;
+// Membership of every code of a set in each query element, for O(1) tests.
+struct ElementBits {
+    std::vector<std::vector<bool>> bits;
+    ElementBits(const Query& q) {
+        for (const auto& e : q.elements) {
+            std::vector<bool> b(std::size_t{1} << kSetSize[static_cast<int>(q.set)], false);
+            for (FeatureCode c : e.allowed) b[c] = true;
+            bits.push_back(std::move(b));
+        }
+    }
+    bool allows(std::size_t k, const Segment& s) const { return bits[k][s.code]; }
+};
+
+// The element whose united list is shortest (list sizes are offset differences).
+std::size_t rarest_element(const SetIndex& index, const Query& q) {
+    std::size_t best = 0, best_size = SIZE_MAX;
+    for (std::size_t k = 0; k < q.elements.size(); ++k) {
+        std::size_t n = 0;
+        for (FeatureCode c : q.elements[k].allowed) n += index.list(c).size();
+        if (n < best_size) best = k, best_size = n;
+    }
+    return best;
+}
+
+// Exact and fuzzy hits: the intersection of the shifted lists L(A_n) - n, computed from the
+// shortest one: each of its entries at element k proposes m = ref - k, and the segment
+// table (which holds v_{m+n} directly) confirms or rejects it. O(|L_min| N) instead of
+// O(sum |L(A_n)|).
+std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
+    const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
     std::vector<Hit> hits;
-    for (SegmentRef r : index.list(q.elements[rare].allowed[0])) {
+    bool single = true;
+    for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
+    if (single) {  // exact: compare codes directly, read the list in place
+        for (SegmentRef r : index.list(q.elements[rare].allowed[0])) {
+            if (ref_segment(r) < rare) continue;
+            const SegmentRef first = r - rare;
+            const SegmentSequence& seq = index.segments[ref_motion(r)];
+            if (ref_segment(first) + n > seq.size()) continue;
+            const Segment* s = seq.data() + ref_segment(first);
+            std::size_t k = 0;
+            while (k < n && s[k].code == q.elements[k].allowed[0]) ++k;
+            if (k == n) hits.push_back(make_hit(index, first, first + (n - 1), first + (n - 1)));
+        }
+        return hits;
+    }
+    const ElementBits bits(q);
+    for (SegmentRef r : united(index, q.elements[rare])) {
         if (ref_segment(r) < rare) continue;
         const SegmentRef first = r - rare;
         const SegmentSequence& seq = index.segments[ref_motion(r)];
         if (ref_segment(first) + n > seq.size()) continue;
         bool ok = true;
-        for (std::size_t k = 0; k < n && ok; ++k) ok = seq[ref_segment(first) + k].code == q.elements[k].allowed[0];
+        for (std::size_t k = 0; k < n && ok; ++k) ok = bits.allows(k, seq[ref_segment(first) + k]);
         if (ok) hits.push_back(make_hit(index, first, first + (n - 1), first + (n - 1)));
     }
     return hits;
 }
 
-std::vector<Hit> exact_or_fuzzy(const SetIndex& index, const Query& q) {
-    const std::size_t n = q.elements.size();
-    bool single = true;
-    for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
-    if (single) return exact(index, q);
-    std::vector<SegmentRef> r = united(index, q.elements[0]);
-    for (std::size_t k = 1; k < n && !r.empty(); ++k) {
-        if (q.elements[k].allowed.size() == 1) shift_intersect(r, index.list(q.elements[k].allowed[0]));
-        else {
-            auto u = united(index, q.elements[k]);
-            shift_intersect(r, u);
-        }
-    }
+// Adaptive hits (spec §7.3, run chaining): with consecutive elements disjoint, each
+// element's run is forced, so from a maximal run of the rarest element the chain is found
+// by walking the segment table back to the first element's run start and forward to the
+// last element's run end.
+std::vector<Hit> adaptive_hits(const SetIndex& index, const Query& q) {
+    const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
+    const ElementBits bits(q);
+    const std::vector<SegmentRef> u = united(index, q.elements[rare]);
     std::vector<Hit> hits;
-    hits.reserve(r.size());
-    for (SegmentRef last : r) hits.push_back(make_hit(index, last - (n - 1), last, last));
-    return hits;
-}
-
-struct Run {
-    SegmentRef a, b;  // first and last segment of a maximal run
-};
-
-std::vector<Run> runs_of(const std::vector<SegmentRef>& u) {
-    std::vector<Run> runs;
     for (std::size_t i = 0; i < u.size();) {
+        // The maximal run [a, b] of the rarest element.
         std::size_t j = i;
-        while (j + 1 < u.size() && u[j + 1] == u[j] + 1 && ref_motion(u[j + 1]) == ref_motion(u[i])) ++j;
-        runs.push_back({u[i], u[j]});
+        while (j + 1 < u.size() && u[j + 1] == u[j] + 1) ++j;
+        const SegmentRef a = u[i], b = u[j];
         i = j + 1;
+        const SegmentSequence& seq = index.segments[ref_motion(a)];
+        std::int64_t lo = ref_segment(a), hi = ref_segment(b);
+        std::int64_t first_end = hi, last_start = lo;
+        bool ok = true;
+        for (std::size_t k = rare; k-- > 0 && ok;) {  // backwards: elements rare-1 .. 0
+            if (lo == 0 || !bits.allows(k, seq[lo - 1])) { ok = false; break; }
+            const std::int64_t end = lo - 1;
+            lo = end;
+            while (lo > 0 && bits.allows(k, seq[lo - 1])) --lo;
+            if (k == 0) first_end = end;
+        }
+        for (std::size_t k = rare + 1; k < n && ok; ++k) {  // forwards: elements rare+1 .. N
+            if (hi + 1 >= static_cast<std::int64_t>(seq.size()) || !bits.allows(k, seq[hi + 1])) { ok = false; break; }
+            last_start = hi + 1;
+            hi = last_start;
+            while (hi + 1 < static_cast<std::int64_t>(seq.size()) && bits.allows(k, seq[hi + 1])) ++hi;
+        }
+        if (!ok) continue;
+        const std::uint32_t m = ref_motion(a);
+        auto ref = [m](std::int64_t s) { return make_ref(m, static_cast<std::uint32_t>(s)); };
+        hits.push_back(make_adaptive_hit(index, q, ref(lo), ref(first_end), ref(last_start), ref(hi)));
     }
-    return runs;
+    std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) {
+        return std::tie(x.motion, x.start) < std::tie(y.motion, y.start);
+    });
+    return hits;
 }
 
-std::vector<Hit> adaptive(const SetIndex& index, const Query& q) {
-    struct Chain {
-        SegmentRef start, first_end, last_start, end;
-    };
-    std::vector<Chain> chains;
-    for (const Run& r : runs_of(united(index, q.elements[0]))) chains.push_back({r.a, r.b, r.a, r.b});
-    for (std::size_t k = 1; k < q.elements.size() && !chains.empty(); ++k) {
-        std::vector<Run> runs = runs_of(united(index, q.elements[k]));
-        std::size_t out = 0, j = 0;
-        // Chains and runs are both sorted and disjoint: a two-pointer merge on a' == b + 1.
-        for (std::size_t i = 0; i < chains.size() && j < runs.size(); ++i) {
-            const SegmentRef want = chains[i].end + 1;
-            while (j < runs.size() && runs[j].a < want) ++j;
-            if (j < runs.size() && runs[j].a == want)
-                chains[out++] = {chains[i].start, chains[i].first_end, runs[j].a, runs[j].b};
-        }
-        chains.resize(out);
+bool disjoint(const QueryElement& x, const QueryElement& y) {
+    std::size_t i = 0, j = 0;
+    while (i < x.allowed.size() && j < y.allowed.size()) {
+        if (x.allowed[i] == y.allowed[j]) return false;
+        x.allowed[i] < y.allowed[j] ? ++i : ++j;
     }
-    std::vector<Hit> hits;
-    hits.reserve(chains.size());
-    for (const Chain& c : chains)
-        hits.push_back(make_adaptive_hit(index, q, c.start, c.first_end, c.last_start, c.end));
-    return hits;
+    return true;
 }
 
 void check(const Query& q) {
     if (q.elements.empty()) throw std::invalid_argument("empty query");
     for (const auto& e : q.elements)
         if (e.allowed.empty()) throw std::invalid_argument("query element allows no feature vector");
+    // Adaptive queries must be admissible (consecutive elements disjoint, spec §7.3), which
+    // makes every element's run forced; queries made by masking an example always are.
+    if (q.mode == QueryMode::adaptive)
+        for (std::size_t k = 1; k < q.elements.size(); ++k)
+            if (!disjoint(q.elements[k - 1], q.elements[k]))
+                throw std::invalid_argument("adaptive query elements " + std::to_string(k - 1) + " and " +
+                                            std::to_string(k) + " overlap (not admissible)");
 }
 
 }  // namespace
 
 std::vector<Hit> run_query(const SetIndex& index, const Query& q) {
     check(q);
-    return q.mode == QueryMode::adaptive ? adaptive(index, q) : exact_or_fuzzy(index, q);
+    return q.mode == QueryMode::adaptive ? adaptive_hits(index, q) : plain_hits(index, q);
 }
 
 std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
