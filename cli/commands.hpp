@@ -17,5 +17,8 @@ Command add_sim_command(CLI::App& app);
 Command add_index_command(CLI::App& app);
 Command add_info_command(CLI::App& app);
 Command add_query_command(CLI::App& app);
+Command add_learn_command(CLI::App& app);
+Command add_search_command(CLI::App& app);
+Command add_eval_command(CLI::App& app);
 
 }  // namespace kinedex::cli

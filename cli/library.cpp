@@ -11,10 +11,10 @@
 
 namespace kinedex::cli {
 
-std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, const LoadOptions& options,
-                                         LibraryTimes& times) {
+void for_each_motion(const std::vector<std::string>& files, const LoadOptions& options,
+                     const std::function<void(std::size_t, LoadedMotion&, std::vector<FrameCodes>&)>& fn,
+                     LibraryTimes& times) {
     using clock = std::chrono::steady_clock;
-    std::vector<MotionFeatures> out(files.size());
     std::vector<std::exception_ptr> errors(files.size());
     std::vector<double> read_s(files.size()), feat_s(files.size());
     std::atomic<std::size_t> next{0}, done{0};
@@ -24,10 +24,10 @@ std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, 
                 auto t0 = clock::now();
                 LoadedMotion lm = load_motion(files[i], options);
                 auto t1 = clock::now();
-                out[i].codes = compute_features(lm.poses, lm.units);
-                out[i].motion = {files[i], lm.poses.frames, lm.poses.fps};
+                std::vector<FrameCodes> codes = compute_features(lm.poses, lm.units);
                 read_s[i] = std::chrono::duration<double>(t1 - t0).count();
                 feat_s[i] = std::chrono::duration<double>(clock::now() - t1).count();
+                fn(i, lm, codes);
             } catch (...) {
                 errors[i] = std::current_exception();
             }
@@ -52,6 +52,17 @@ std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, 
         times.read += read_s[i];
         times.features += feat_s[i];
     }
+}
+
+std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, const LoadOptions& options,
+                                         LibraryTimes& times) {
+    std::vector<MotionFeatures> out(files.size());
+    for_each_motion(
+        files, options,
+        [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
+            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, std::move(codes)};
+        },
+        times);
     return out;
 }
 

@@ -1,0 +1,205 @@
+// kinedex eval DIR [--labels FILE] [--json]: leave-one-actor-out retrieval on a labelled
+// directory (a TSV with columns path, actor and class, relative to DIR; HDM05's labels.tsv).
+// Per fold: learn one pattern per class from the other actors (their other classes as
+// negatives for the threshold), search every clip of the held-out actor, and count a clip
+// as found when the pattern hits it. Side by side: subsequence DTW on joint positions.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/dtw_peer.hpp"
+#include "cli/library.hpp"
+#include "core/error.hpp"
+#include "core/pattern.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+struct Clip {
+    std::string path, actor, cls;
+    std::vector<std::uint32_t> columns;  // 30 Hz combined feature codes
+    std::vector<FrameCodes> frames;
+    double fps = 120;
+    std::vector<PoseVector> poses;  // 30 Hz normalized, for the DTW peer
+};
+
+std::vector<Clip> read_labels(const std::string& dir, const std::string& labels) {
+    std::ifstream in(labels);
+    if (!in) throw InputError(labels + ": cannot open labels file");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> header;
+    {
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, '\t');) header.push_back(c);
+    }
+    auto col = [&](const char* name) {
+        for (std::size_t i = 0; i < header.size(); ++i)
+            if (header[i] == name) return static_cast<int>(i);
+        throw InputError(labels + ":1: no column '" + std::string(name) + "' (need path, actor, class)");
+    };
+    const int cp = col("path"), ca = col("actor"), cc = col("class");
+    std::vector<Clip> clips;
+    for (std::size_t n = 2; std::getline(in, line); ++n) {
+        if (line.empty()) continue;
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, '\t');) f.push_back(c);
+        if (static_cast<int>(f.size()) <= std::max({cp, ca, cc})) fail_at_line(labels, n, "too few columns");
+        clips.push_back({dir + "/" + f[cp], f[ca], f[cc], {}, {}, 120, {}});
+    }
+    return clips;
+}
+
+struct Counts {
+    int tp = 0, fp = 0, fn = 0;
+    double precision() const { return tp + fp ? static_cast<double>(tp) / (tp + fp) : 0; }
+    double recall() const { return tp + fn ? static_cast<double>(tp) / (tp + fn) : 0; }
+    double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
+};
+
+float best_threshold(std::vector<float> pos, std::vector<float> neg) {
+    std::vector<float> all = pos;
+    all.insert(all.end(), neg.begin(), neg.end());
+    std::sort(all.begin(), all.end());
+    float tau = all.empty() ? 0 : all.front();
+    double best = -1;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        const auto tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= all[i]; });
+        const auto fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= all[i]; });
+        const double f1 = 2.0 * tp / std::max<double>(1, 2.0 * tp + fp + (pos.size() - tp));
+        if (f1 > best) best = f1, tau = i + 1 < all.size() ? 0.5f * (all[i] + all[i + 1]) : all[i] * 1.1f;
+    }
+    return tau;
+}
+
+int run_eval(const std::string& dir, std::string labels, bool json) {
+    using clock = std::chrono::steady_clock;
+    if (labels.empty()) labels = dir + "/labels.tsv";
+    std::vector<Clip> clips = read_labels(dir, labels);
+    if (clips.empty()) throw InputError(labels + ": no clips");
+    std::vector<std::string> files;
+    for (const auto& c : clips) files.push_back(c.path);
+    LibraryTimes times;
+    for_each_motion(
+        files, {},
+        [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
+            const int k = decimation_for(lm.poses.fps);
+            clips[i].columns = decimate(codes, k);
+            clips[i].fps = lm.poses.fps;
+            clips[i].frames = std::move(codes);
+            clips[i].poses = normalized_poses(lm.poses, lm.units.femur_l, k);
+        },
+        times);
+    std::set<std::string> actors, classes;
+    for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
+
+    std::map<std::string, Counts> mt, peer;
+    double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0;
+    for (const std::string& held : actors) {
+        std::vector<const Clip*> train, test;
+        for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
+        for (const std::string& cls : classes) {
+            std::vector<std::vector<std::uint32_t>> ex, neg;
+            std::vector<const Clip*> ex_clips, neg_clips;
+            for (const Clip* c : train) {
+                (c->cls == cls ? ex : neg).push_back(c->columns);
+                (c->cls == cls ? ex_clips : neg_clips).push_back(c);
+            }
+            if (ex.empty()) continue;
+            auto t0 = clock::now();
+            Pattern p = learn_pattern(cls, ex, neg);
+            auto t1 = clock::now();
+            for (const Clip* c : test) {
+                const bool found = !search_pattern(p, c->frames, c->fps).empty();
+                Counts& k = mt[cls];
+                if (found && c->cls == cls) ++k.tp;
+                else if (found) ++k.fp;
+                else if (c->cls == cls) ++k.fn;
+            }
+            auto t2 = clock::now();
+            mt_learn_s += std::chrono::duration<double>(t1 - t0).count();
+            mt_search_s += std::chrono::duration<double>(t2 - t1).count();
+
+            // The peer: the medoid example as template, its best threshold on the training set.
+            std::size_t medoid = 0;
+            float best = std::numeric_limits<float>::infinity();
+            for (std::size_t a = 0; a < ex_clips.size(); ++a) {
+                float total = 0;
+                for (std::size_t b = 0; b < ex_clips.size(); ++b)
+                    if (a != b) total += pose_dtw(ex_clips[a]->poses, ex_clips[b]->poses);
+                if (total < best) best = total, medoid = a;
+            }
+            const auto& tmpl = ex_clips[medoid]->poses;
+            std::vector<float> pos_d, neg_d;
+            for (std::size_t b = 0; b < ex_clips.size(); ++b)
+                if (b != medoid) pos_d.push_back(pose_subsequence_distance(tmpl, ex_clips[b]->poses));
+            for (const Clip* c : neg_clips) neg_d.push_back(pose_subsequence_distance(tmpl, c->poses));
+            const float tau = best_threshold(pos_d, neg_d);
+            auto t3 = clock::now();
+            for (const Clip* c : test) {
+                const bool found = pose_subsequence_distance(tmpl, c->poses) <= tau;
+                Counts& k = peer[cls];
+                if (found && c->cls == cls) ++k.tp;
+                else if (found) ++k.fp;
+                else if (c->cls == cls) ++k.fn;
+            }
+            auto t4 = clock::now();
+            peer_learn_s += std::chrono::duration<double>(t3 - t2).count();
+            peer_search_s += std::chrono::duration<double>(t4 - t3).count();
+        }
+    }
+    auto mean_f1 = [&](const std::map<std::string, Counts>& m) {
+        double s = 0;
+        for (const auto& [c, k] : m) s += k.f1();
+        return m.empty() ? 0 : s / static_cast<double>(m.size());
+    };
+    std::size_t test_frames = 0;
+    for (const auto& c : clips) test_frames += c.frames.size();
+    if (json) {
+        nlohmann::json j;
+        for (const auto& [c, k] : mt)
+            j["classes"][c] = {{"precision", k.precision()}, {"recall", k.recall()}, {"f1", k.f1()},
+                               {"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"dtw_f1", peer[c].f1()}};
+        j["mean_f1"] = mean_f1(mt);
+        j["dtw_mean_f1"] = mean_f1(peer);
+        j["folds"] = actors.size();
+        j["features"] = "31 (SIGGRAPH 2005), 30 Hz";
+        j["seconds"] = {{"kinedex_learn", mt_learn_s}, {"kinedex_search", mt_search_s}, {"dtw_learn", peer_learn_s},
+                        {"dtw_search", peer_search_s}, {"read_features", times.read + times.features}};
+        print_all(j.dump() + "\n");
+        return 0;
+    }
+    std::string out = fmt::format("leave-one-actor-out over {} actors, {} clips, {} classes (31 features, 30 Hz)\n",
+                                  actors.size(), clips.size(), classes.size());
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}\n", "class", "P", "R", "F1", "DTW F1");
+    for (const auto& [c, k] : mt)
+        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}\n", c, k.precision(), k.recall(), k.f1(),
+                           peer[c].f1());
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}\n", "mean", "", "", mean_f1(mt), mean_f1(peer));
+    out += fmt::format("  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s\n",
+                       mt_learn_s, mt_search_s, peer_learn_s, peer_search_s);
+    print_all(out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_eval_command(CLI::App& app) {
+    auto dir = std::make_shared<std::string>();
+    auto labels = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* cmd = app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
+    cmd->add_option("DIR", *dir, "Directory of clips (paths in the labels file are relative to it)")->required();
+    cmd->add_option("--labels", *labels, "TSV with columns path, actor, class (default DIR/labels.tsv)");
+    cmd->add_flag("--json", *json, "Print one JSON object");
+    return {cmd, [dir, labels, json] { return run_eval(*dir, *labels, *json); }};
+}
+
+}  // namespace kinedex::cli

@@ -1,0 +1,144 @@
+// kinedex learn -o PATTERN.json --name NAME [--set ...] [--negative CLIP]... CLIP...
+// kinedex search DB.kdx PATTERN.json... [--mirror] [--json]
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/options.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/index_file.hpp"
+#include "core/index_frames.hpp"
+#include "core/pattern.hpp"
+#include "core/text.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+struct LearnArgs {
+    std::string out, name, set = "all";
+    std::vector<std::string> clips, negatives;
+    MotionOptions motion;
+};
+
+std::vector<std::uint32_t> clip_columns(const std::string& clip, const LoadOptions& o) {
+    ClipFeatures c = clip_features(clip, o);
+    return decimate(c.codes(), decimation_for(c.motion.poses.fps));
+}
+
+int run_learn(const LearnArgs& a) {
+    std::vector<std::vector<std::uint32_t>> ex, neg;
+    for (const auto& c : a.clips) ex.push_back(clip_columns(c, a.motion.load()));
+    for (const auto& c : a.negatives) neg.push_back(clip_columns(c, a.motion.load()));
+    Pattern p = learn_pattern(a.name, ex, neg);
+    p.examples = a.clips;
+    if (a.set != "all") {
+        // Features outside the chosen set do not care (0.5 quantizes to gray).
+        const auto s = parse_feature_set(a.set);
+        int first = 0;
+        for (int k = 0; k < static_cast<int>(*s); ++k) first += kSetSize[k];
+        for (auto& col : p.mt)
+            for (int f = 0; f < kPatternFeatures; ++f)
+                if (f < first || f >= first + kSetSize[static_cast<int>(*s)]) col[f] = 0.5f;
+        p = pattern_from_json(a.out, pattern_to_json(p));
+    }
+    write_file_atomic(a.out, pattern_to_json(p));
+    std::string dist;
+    for (float d : p.example_distances) dist += fmt::format(" {:.3f}", d);
+    print_all(fmt::format("{}: pattern '{}', {} template columns ({:.2f} s), threshold {:.3f}; leave-one-out "
+                          "distances of the examples:{}\n",
+                          a.out, p.name, p.columns(), p.columns() / kTemplateRate, p.threshold, dist));
+    return 0;
+}
+
+struct SearchArgs {
+    std::string db;
+    std::vector<std::string> patterns;
+    bool json = false, mirror = false;
+    std::size_t limit = 20;
+};
+
+int run_search(const SearchArgs& a) {
+    Index index = read_index(a.db);
+    std::vector<Pattern> patterns;
+    for (const auto& path : a.patterns) {
+        patterns.push_back(pattern_from_json(path, read_file(path)));
+        if (a.mirror) patterns.push_back(mirrored(patterns.back()));
+    }
+    struct Found {
+        std::uint32_t motion;
+        const Pattern* pattern;
+        PatternHit hit;
+    };
+    std::vector<Found> found;
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
+        std::vector<FrameCodes> frames;
+        try {
+            frames = frames_of(index, m);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(a.db + ": " + e.what());
+        }
+        for (const Pattern& p : patterns)
+            for (const PatternHit& h : search_pattern(p, frames, index.motions[m].fps)) found.push_back({m, &p, h});
+    }
+    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    std::stable_sort(found.begin(), found.end(), [](const Found& x, const Found& y) { return x.hit.score < y.hit.score; });
+    std::string out;
+    if (a.json) {
+        nlohmann::json j;
+        j["hits"] = nlohmann::json::array();
+        for (const Found& f : found) {
+            const auto& m = index.motions[f.motion];
+            j["hits"].push_back({{"file", m.path}, {"start", f.hit.start}, {"end", f.hit.end}, {"fire", f.hit.fire},
+                                 {"start_s", f.hit.start / m.fps}, {"end_s", f.hit.end / m.fps},
+                                 {"pattern", f.pattern->name + (f.pattern->mirrored ? "@mirrored" : "")},
+                                 {"score", f.hit.score}});
+        }
+        j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
+        out = j.dump() + "\n";
+    } else {
+        out = fmt::format("{} hits in {:.1f} ms over {} motions (score: MT distance, smaller is closer)\n", found.size(),
+                          micros / 1000, index.motions.size());
+        for (std::size_t i = 0; i < found.size() && i < a.limit; ++i) {
+            const Found& f = found[i];
+            const auto& m = index.motions[f.motion];
+            out += fmt::format("  {:.3f}  {:<14} {}@{}:{}  fire {}\n", f.hit.score, f.pattern->name, m.path, f.hit.start,
+                               f.hit.end, f.hit.fire);
+        }
+        if (found.size() > a.limit) out += fmt::format("  ... {} more (--limit)\n", found.size() - a.limit);
+    }
+    print_all(out);
+    return 0;
+}
+
+}  // namespace
+
+Command add_learn_command(CLI::App& app) {
+    auto a = std::make_shared<LearnArgs>();
+    CLI::App* cmd = app.add_subcommand("learn", "Learn a pattern (motion template) from example clips of one action");
+    cmd->add_option("-o,--output", a->out, "Pattern file to write (JSON)")->required();
+    cmd->add_option("--name", a->name, "The pattern's name (the trigger's name live)")->required();
+    cmd->add_option("--set", a->set, "Features the pattern looks at: lower, upper, mixed or all")
+        ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
+    cmd->add_option("--negative", a->negatives, "Clips of other actions, for the null-rejection threshold");
+    cmd->add_option("CLIP", a->clips, "Example clips FILE or FILE@START:END")->required();
+    add_motion_options(*cmd, a->motion);
+    return {cmd, [a] { return run_learn(*a); }};
+}
+
+Command add_search_command(CLI::App& app) {
+    auto a = std::make_shared<SearchArgs>();
+    CLI::App* cmd = app.add_subcommand("search", "Find every occurrence of learned patterns in an index");
+    cmd->add_option("DB", a->db, "Index file")->required();
+    cmd->add_option("PATTERN", a->patterns, "Pattern files (JSON)")->required();
+    cmd->add_flag("--mirror", a->mirror, "Also search each pattern with left and right exchanged");
+    cmd->add_option("--limit", a->limit, "Hits to print without --json");
+    cmd->add_flag("--json", a->json, "Print one JSON object (hits, stats)");
+    return {cmd, [a] { return run_search(*a); }};
+}
+
+}  // namespace kinedex::cli

@@ -1,0 +1,354 @@
+#include "core/pattern.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+
+namespace kinedex {
+
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+// Symmetric pairs of the combined 31-feature code (left/right exchanged by a mirror).
+constexpr int kMirrorPairs[][2] = {{0, 1},   {2, 3},   {4, 5},   {6, 7},   {8, 9},   {11, 12}, {13, 14},
+                                   {15, 16}, {17, 18}, {19, 20}, {23, 24}, {25, 26}, {27, 28}};
+}  // namespace
+
+std::uint32_t combined_code(const FrameCodes& c) {
+    return static_cast<std::uint32_t>(c[0]) | static_cast<std::uint32_t>(c[1]) << 11 |
+           static_cast<std::uint32_t>(c[2]) << 23;
+}
+
+std::uint32_t mirror_code(std::uint32_t code) {
+    std::uint32_t out = code;
+    for (const auto& p : kMirrorPairs) {
+        const std::uint32_t a = (code >> p[0]) & 1, b = (code >> p[1]) & 1;
+        out = (out & ~(1u << p[0]) & ~(1u << p[1])) | (b << p[0]) | (a << p[1]);
+    }
+    return out;
+}
+
+int decimation_for(double fps) { return std::max(1, static_cast<int>(std::lround(fps / kTemplateRate))); }
+
+std::vector<std::uint32_t> decimate(std::span<const FrameCodes> frames, int k) {
+    std::vector<std::uint32_t> out;
+    out.reserve(frames.size() / k + 1);
+    for (std::size_t f = 0; f < frames.size(); f += k) out.push_back(combined_code(frames[f]));
+    return out;
+}
+
+namespace {
+
+using Column = std::array<float, kPatternFeatures>;
+
+Column to_column(std::uint32_t code) {
+    Column c{};
+    for (int f = 0; f < kPatternFeatures; ++f) c[f] = static_cast<float>((code >> f) & 1);
+    return c;
+}
+
+float column_cost(const Column& t, std::uint32_t code) {
+    float s = 0;
+    for (int f = 0; f < kPatternFeatures; ++f) s += std::abs(t[f] - static_cast<float>((code >> f) & 1));
+    return s / kPatternFeatures;
+}
+
+// Classic DTW (steps (1,0), (0,1), (1,1)) of an example against a real-valued template;
+// returns, per template column, the example columns matched to it, and the total cost.
+float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e,
+            std::vector<std::vector<int>>& matched) {
+    const std::size_t n = t.size(), m = e.size();
+    std::vector<float> d(n * m);
+    auto at = [&](std::size_t i, std::size_t j) -> float& { return d[i * m + j]; };
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < m; ++j) {
+            const float c = column_cost(t[i], e[j]);
+            float best = i == 0 && j == 0 ? 0 : kInf;
+            if (i > 0) best = std::min(best, at(i - 1, j));
+            if (j > 0) best = std::min(best, at(i, j - 1));
+            if (i > 0 && j > 0) best = std::min(best, at(i - 1, j - 1));
+            at(i, j) = best + c;
+        }
+    matched.assign(n, {});
+    std::size_t i = n - 1, j = m - 1;
+    while (true) {
+        matched[i].push_back(static_cast<int>(j));
+        if (i == 0 && j == 0) break;
+        if (i == 0) --j;
+        else if (j == 0) --i;
+        else {
+            const float a = at(i - 1, j - 1), b = at(i - 1, j), c = at(i, j - 1);
+            if (a <= b && a <= c) --i, --j;
+            else if (b <= c) --i;
+            else --j;
+        }
+    }
+    return at(n - 1, m - 1) / static_cast<float>(n + m);
+}
+
+std::vector<Column> average_template(const std::vector<std::vector<std::uint32_t>>& examples, int iterations) {
+    // Start from the medoid: the example closest (DTW) to all others.
+    std::size_t medoid = 0;
+    float best = kInf;
+    std::vector<std::vector<int>> matched;
+    for (std::size_t a = 0; a < examples.size(); ++a) {
+        std::vector<Column> ta;
+        for (auto c : examples[a]) ta.push_back(to_column(c));
+        float total = 0;
+        for (std::size_t b = 0; b < examples.size(); ++b)
+            if (b != a) total += align(ta, examples[b], matched);
+        if (total < best) best = total, medoid = a;
+    }
+    std::vector<Column> t;
+    for (auto c : examples[medoid]) t.push_back(to_column(c));
+    // Align every example to the template and average what lands on each column.
+    for (int it = 0; it < iterations; ++it) {
+        std::vector<Column> sum(t.size(), Column{});
+        for (const auto& e : examples) {
+            align(t, e, matched);
+            for (std::size_t i = 0; i < t.size(); ++i) {
+                Column avg{};
+                for (int j : matched[i])
+                    for (int f = 0; f < kPatternFeatures; ++f) avg[f] += static_cast<float>((e[j] >> f) & 1);
+                for (int f = 0; f < kPatternFeatures; ++f) sum[i][f] += avg[f] / static_cast<float>(matched[i].size());
+            }
+        }
+        for (std::size_t i = 0; i < t.size(); ++i)
+            for (int f = 0; f < kPatternFeatures; ++f) t[i][f] = sum[i][f] / static_cast<float>(examples.size());
+    }
+    return t;
+}
+
+void quantize(Pattern& p, float delta) {
+    p.quantized.clear();
+    for (const Column& c : p.mt) {
+        std::array<std::uint8_t, kPatternFeatures> q{};
+        for (int f = 0; f < kPatternFeatures; ++f) q[f] = c[f] <= delta ? 0 : c[f] >= 1 - delta ? 1 : 2;
+        p.quantized.push_back(q);
+    }
+}
+
+// Drops the steady lead-in and lead-out (columns whose quantized form repeats at the ends,
+// keeping two): examples are cut with idle margins of varying length, and a template that
+// insists on long margins cannot match a tightly cut or a live occurrence.
+void trim_steady_ends(Pattern& p) {
+    auto same = [&](std::size_t a, std::size_t b) { return p.quantized[a] == p.quantized[b]; };
+    std::size_t lo = 0, hi = p.mt.size();
+    while (hi - lo > 4 && same(lo, lo + 2)) ++lo;
+    while (hi - lo > 4 && same(hi - 1, hi - 3)) --hi;
+    p.mt = std::vector<Column>(p.mt.begin() + static_cast<long>(lo), p.mt.begin() + static_cast<long>(hi));
+    p.quantized = {p.quantized.begin() + static_cast<long>(lo), p.quantized.begin() + static_cast<long>(hi)};
+}
+
+Pattern template_of(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
+                    const LearnOptions& o) {
+    Pattern p;
+    p.name = name;
+    p.mt = average_template(examples, o.iterations);
+    quantize(p, o.gray_delta);
+    trim_steady_ends(p);
+    return p;
+}
+
+// Threshold maximizing F1 on positives (accepted when <= tau) and negatives, placed halfway
+// to the next larger distance so that it is not on an example's edge.
+float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
+    std::vector<float> all = pos;
+    all.insert(all.end(), neg.begin(), neg.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    float best_tau = all.empty() ? 0.1f : all.front();
+    double best_f1 = -1;
+    for (float tau : all) {
+        if (!std::isfinite(tau)) continue;
+        const auto tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= tau; });
+        const auto fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= tau; });
+        const auto fn = static_cast<long>(pos.size()) - tp;
+        const double f1 = 2.0 * tp / std::max(1.0, 2.0 * tp + fp + fn);
+        if (f1 > best_f1 + 1e-12) best_f1 = f1, best_tau = tau;
+    }
+    auto next = std::upper_bound(all.begin(), all.end(), best_tau);
+    const float upper = next != all.end() && std::isfinite(*next) ? *next : best_tau * 1.25f + 0.005f;
+    return 0.5f * (best_tau + upper);
+}
+
+}  // namespace
+
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
+                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& o) {
+    std::vector<std::vector<std::uint32_t>> usable;
+    for (const auto& e : examples)
+        if (!e.empty()) usable.push_back(e);
+    if (usable.empty()) throw InputError("learn: no example with frames");
+    Pattern p = template_of(name, usable, o);
+    // Leave-one-out distances: how far an unseen example of the action lies from the rest.
+    for (std::size_t k = 0; k < usable.size() && usable.size() > 1; ++k) {
+        std::vector<std::vector<std::uint32_t>> rest;
+        for (std::size_t i = 0; i < usable.size(); ++i)
+            if (i != k) rest.push_back(usable[i]);
+        p.example_distances.push_back(min_distance(template_of(name, rest, o), usable[k]));
+    }
+    if (usable.size() == 1) p.example_distances.push_back(min_distance(p, usable[0]));
+    std::vector<float> neg;
+    for (const auto& n : negatives)
+        if (!n.empty()) neg.push_back(min_distance(p, n));
+    p.threshold = choose_threshold(p.example_distances, neg);
+    double lo = 1e9, hi = 0;
+    for (const auto& e : usable) {
+        lo = std::min(lo, e.size() / kTemplateRate);
+        hi = std::max(hi, e.size() / kTemplateRate);
+    }
+    p.min_seconds = lo;
+    p.max_seconds = hi;
+    return p;
+}
+
+Pattern mirrored(const Pattern& p) {
+    Pattern m = p;
+    m.mirrored = !p.mirrored;
+    for (std::size_t i = 0; i < p.mt.size(); ++i)
+        for (const auto& pr : kMirrorPairs) {
+            std::swap(m.mt[i][pr[0]], m.mt[i][pr[1]]);
+            std::swap(m.quantized[i][pr[0]], m.quantized[i][pr[1]]);
+        }
+    return m;
+}
+
+MtMatcher::MtMatcher(const Pattern& p) : p_(&p) {
+    const std::size_t n = p.quantized.size();
+    for (const auto& q : p.quantized) {
+        std::uint32_t care = 0, value = 0;
+        for (int f = 0; f < kPatternFeatures; ++f) {
+            if (q[f] != 2) care |= 1u << f;
+            if (q[f] == 1) value |= 1u << f;
+        }
+        care_.push_back(care);
+        value_.push_back(value);
+        const int k = std::popcount(care);
+        inv_care_.push_back(k > 0 ? 1.0f / (static_cast<float>(n) * static_cast<float>(k)) : 0.0f);
+    }
+    d0_.assign(n, kInf), d1_ = d0_, d2_ = d0_;
+    s0_.assign(n, 0), s1_ = s0_, s2_ = s0_;
+}
+
+void MtMatcher::reset() {
+    std::fill(d1_.begin(), d1_.end(), kInf);
+    std::fill(d2_.begin(), d2_.end(), kInf);
+    j_ = 0;
+}
+
+float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
+    const std::size_t n = care_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const float c = static_cast<float>(std::popcount((code ^ value_[i]) & care_[i])) * inv_care_[i];
+        if (i == 0) {
+            d0_[0] = c;  // free start
+            s0_[0] = j_;
+            continue;
+        }
+        // Predecessors in list order (1,1), (1,2), (2,1); the step weight is added after
+        // choosing the cheapest (spec §8.2).
+        float best = d1_[i - 1];
+        std::int64_t s = s1_[i - 1];
+        float w = 1;
+        if (d2_[i - 1] < best) best = d2_[i - 1], s = s2_[i - 1], w = 1;
+        if (i >= 2 && d1_[i - 2] < best) best = d1_[i - 2], s = s1_[i - 2], w = 2;
+        d0_[i] = best + w * c;
+        s0_[i] = s;
+    }
+    const float out = d0_[n - 1];
+    start = s0_[n - 1];
+    std::swap(d2_, d1_);
+    std::swap(d1_, d0_);
+    std::swap(s2_, s1_);
+    std::swap(s1_, s0_);
+    ++j_;
+    return out;
+}
+
+float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns) {
+    MtMatcher m(p);
+    float best = kInf;
+    std::int64_t s;
+    for (std::uint32_t c : columns) best = std::min(best, m.push(c, s));
+    return best;
+}
+
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps) {
+    const int k = decimation_for(fps);
+    MtMatcher m(p);
+    std::vector<PatternHit> hits;
+    std::int64_t last_fire = -1;
+    for (std::size_t f = 0; f < frames.size(); f += k) {
+        std::int64_t start;
+        const float d = m.push(combined_code(frames[f]), start);
+        const std::int64_t col = m.columns_seen() - 1;
+        if (d <= p.threshold && start > last_fire) {
+            hits.push_back({static_cast<std::int32_t>(start * k), static_cast<std::int32_t>(f + 1),
+                            static_cast<std::int32_t>(f), d});
+            last_fire = col;
+        }
+    }
+    return hits;
+}
+
+std::string pattern_to_json(const Pattern& p) {
+    nlohmann::json j;
+    j["format"] = "kinedex-pattern";
+    j["version"] = 1;
+    j["name"] = p.name;
+    j["rate_hz"] = kTemplateRate;
+    std::vector<std::string> names;
+    for (int s = 0; s < kSetCount; ++s)
+        for (int b = 0; b < kSetSize[s]; ++b) names.emplace_back(feature_name(static_cast<FeatureSet>(s), b));
+    j["features"] = names;
+    j["template"] = nlohmann::json::array();
+    for (const auto& c : p.mt) {
+        std::vector<double> col;
+        for (float v : c) col.push_back(std::round(v * 1000.0) / 1000.0);
+        j["template"].push_back(col);
+    }
+    j["threshold"] = p.threshold;
+    j["duration_s"] = {p.min_seconds, p.max_seconds};
+    j["example_distances"] = p.example_distances;
+    j["examples"] = p.examples;
+    j["mirrored"] = p.mirrored;
+    return j.dump(1) + "\n";
+}
+
+Pattern pattern_from_json(const std::string& path, const std::string& text) {
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        fail_at_byte(path, e.byte, "not valid JSON");
+    }
+    try {
+        if (j.at("format") != "kinedex-pattern") fail_in_file(path, "not a kinedex pattern (format)");
+        if (j.at("version") != 1) fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
+        Pattern p;
+        p.name = j.at("name").get<std::string>();
+        for (const auto& col : j.at("template")) {
+            if (col.size() != kPatternFeatures) fail_in_file(path, "template column without 31 values");
+            std::array<float, kPatternFeatures> c{};
+            for (int f = 0; f < kPatternFeatures; ++f) c[f] = col[f].get<float>();
+            p.mt.push_back(c);
+        }
+        if (p.mt.empty()) fail_in_file(path, "empty template");
+        p.threshold = j.at("threshold").get<float>();
+        p.min_seconds = j.at("duration_s")[0].get<double>();
+        p.max_seconds = j.at("duration_s")[1].get<double>();
+        p.example_distances = j.value("example_distances", std::vector<float>{});
+        p.examples = j.value("examples", std::vector<std::string>{});
+        p.mirrored = j.value("mirrored", false);
+        quantize(p, 0.1f);
+        return p;
+    } catch (const nlohmann::json::exception& e) {
+        fail_in_file(path, std::string("malformed pattern: ") + e.what());
+    }
+}
+
+}  // namespace kinedex

@@ -1,0 +1,94 @@
+// Gesture patterns learned from examples: motion templates (spec §8.1) over the 31
+// features, ranked by the MT distance (spec §8.2) with a learned threshold (null rejection).
+// Every decision is causal: the distance at a frame uses only frames up to it, so a live
+// matcher running the same streaming DTW fires on the same frames.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/feature_names.hpp"
+
+namespace kinedex {
+
+inline constexpr int kPatternFeatures = 31;
+inline constexpr double kTemplateRate = 30.0;  // template columns per second (spec §2.5)
+
+// The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
+std::uint32_t combined_code(const FrameCodes& c);
+// Left/right mirror of a combined code (the paper's symmetric feature pairs swapped).
+std::uint32_t mirror_code(std::uint32_t code);
+
+// Every k-th frame's combined code, k = max(1, round(fps / 30)), starting at frame 0.
+int decimation_for(double fps);
+std::vector<std::uint32_t> decimate(std::span<const FrameCodes> frames, int k);
+
+struct Pattern {
+    std::string name;
+    // The motion template: per column the fraction of examples with each feature on.
+    std::vector<std::array<float, kPatternFeatures>> mt;
+    // Quantized (delta 0.1): 0, 1, or 2 for "gray" (don't care), per column and feature.
+    std::vector<std::array<std::uint8_t, kPatternFeatures>> quantized;
+    float threshold = 0.1f;  // accept a match when its MT distance is at most this
+    double min_seconds = 0, max_seconds = 0;  // example durations
+    std::vector<float> example_distances;     // leave-one-out distances of the examples
+    std::vector<std::string> examples;
+    bool mirrored = false;
+    int columns() const { return static_cast<int>(mt.size()); }
+};
+
+struct LearnOptions {
+    int iterations = 3;
+    float gray_delta = 0.1f;
+};
+
+// Learns from example feature sequences (decimated combined codes); `negatives` (other
+// actions) let the threshold be chosen for null rejection; without them the threshold is
+// set from the examples' leave-one-out distances alone.
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
+                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& options = {});
+
+// The pattern with left and right exchanged.
+Pattern mirrored(const Pattern& p);
+
+// Streaming subsequence DTW of a template against a sequence of columns (spec §8.2:
+// steps (1,1), (1,2), (2,1) with weights 1, 1, 2; free start). Per column O(template)
+// work and no allocation after construction.
+class MtMatcher {
+public:
+    explicit MtMatcher(const Pattern& p);
+    void reset();
+    // Feeds the next column; returns the MT distance of the best match ending here
+    // (infinity while none) and sets `start` to the column where that match began.
+    float push(std::uint32_t code, std::int64_t& start);
+    std::int64_t columns_seen() const { return j_; }
+
+private:
+    const Pattern* p_;
+    std::vector<std::uint32_t> care_, value_;  // per template column: non-gray mask and its values
+    std::vector<float> inv_care_;              // 1 / (n * |K(i)|)
+    // Columns j-1 and j-2 of D and of the match start.
+    std::vector<float> d1_, d2_, d0_;
+    std::vector<std::int64_t> s1_, s2_, s0_;
+    std::int64_t j_ = 0;
+};
+
+// A pattern's hit, in a motion's frames.
+struct PatternHit {
+    std::int32_t start = 0, end = 0, fire = 0;
+    float score = 0;  // MT distance (smaller is better)
+};
+
+// Hits in one motion's features, decided causally: a hit fires at the first column whose
+// distance is within the threshold; further hits must start after the previous fire.
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps);
+// The smallest MT distance anywhere in the motion (for thresholds and ranking).
+float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns);
+
+// Documented, versioned JSON (see docs/patterns.md).
+std::string pattern_to_json(const Pattern& p);
+Pattern pattern_from_json(const std::string& path, const std::string& text);
+
+}  // namespace kinedex

@@ -1,0 +1,98 @@
+// Patterns: learned from sim examples, found in new sim sessions; causal decisions; files.
+#include "core/error.hpp"
+#include "core/kinematics.hpp"
+#include "core/pattern.hpp"
+#include "core/rig_map.hpp"
+#include "sim/humanoid.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+struct SimFeatures {
+    sim::Session session;
+    std::vector<FrameCodes> codes;
+};
+
+SimFeatures features_of_session(const sim::SessionSpec& spec) {
+    SimFeatures s{sim::make_session(spec), {}};
+    RigMap rig = map_rig(s.session.motion.skeleton, "sim");
+    s.codes = compute_features(compute_poses(s.session.motion, rig), rest_body_units(s.session.motion.skeleton, rig));
+    return s;
+}
+
+std::vector<std::uint32_t> columns_of(const SimFeatures& s, const sim::Label& l) {
+    std::span<const FrameCodes> clip(s.codes.data() + l.start, static_cast<std::size_t>(l.end - l.start));
+    return decimate(clip, decimation_for(s.session.motion.fps));
+}
+
+TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
+    // Examples: squats by four performers; negatives: their other actions.
+    std::vector<std::vector<std::uint32_t>> ex, neg;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+        auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+        for (const auto& l : s.session.labels) (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
+    }
+    Pattern p = learn_pattern("squat", ex, neg);
+    ASSERT_GT(p.columns(), 5);
+    int found = 0, squats = 0, false_hits = 0;
+    for (std::uint64_t seed = 100; seed < 103; ++seed) {
+        auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+        auto hits = search_pattern(p, s.codes, s.session.motion.fps);
+        for (const auto& l : s.session.labels) {
+            if (l.action != sim::Action::squat) continue;
+            ++squats;
+            found += std::any_of(hits.begin(), hits.end(), [&](const PatternHit& h) { return h.fire >= l.start && h.fire < l.end + 30; });
+        }
+        for (const auto& h : hits) {
+            bool inside = false;
+            for (const auto& l : s.session.labels)
+                inside = inside || (l.action == sim::Action::squat && h.fire >= l.start && h.fire < l.end + 30);
+            false_hits += !inside;
+        }
+    }
+    EXPECT_GE(squats, 3);
+    EXPECT_EQ(found, squats) << "every squat of the new performers is found";
+    EXPECT_EQ(false_hits, 0) << "no other action fires the squat pattern";
+}
+
+TEST(Patterns, DecisionsAreCausal) {
+    auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 20, 9));
+    std::vector<std::vector<std::uint32_t>> ex;
+    for (const auto& l : s.session.labels)
+        if (l.action == sim::Action::wave || l.action == sim::Action::clap) ex.push_back(columns_of(s, l));
+    Pattern p = learn_pattern("arms", ex, {});
+    auto full = search_pattern(p, s.codes, 120.0);
+    ASSERT_FALSE(full.empty());
+    // Cutting the motion right after a fire frame changes nothing before it.
+    for (const auto& h : full) {
+        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
+        ASSERT_FALSE(cut.empty());
+        EXPECT_EQ(cut.back().fire, h.fire);
+        EXPECT_EQ(cut.back().start, h.start);
+    }
+}
+
+TEST(Patterns, JsonRoundTripAndMirror) {
+    Pattern p;
+    p.name = "k";
+    p.mt.assign(3, {});
+    p.mt[1][2] = 1.0f;  // rfoot_raised
+    p.mt[2][3] = 0.5f;
+    p.threshold = 0.07f;
+    Pattern q = pattern_from_json("p.json", pattern_to_json(p));
+    EXPECT_EQ(q.name, "k");
+    EXPECT_EQ(q.columns(), 3);
+    EXPECT_FLOAT_EQ(q.threshold, 0.07f);
+    EXPECT_EQ(q.quantized[1][2], 1);
+    EXPECT_EQ(q.quantized[2][3], 2) << "0.5 is gray";
+    Pattern m = mirrored(q);
+    EXPECT_EQ(m.quantized[1][3], 1) << "rfoot_raised becomes lfoot_raised";
+    EXPECT_EQ(mirror_code(1u << 11), 1u << 12) << "rhand_front <-> lhand_front";
+    EXPECT_EQ(mirror_code(1u << 29), 1u << 29) << "torso_bent has no side";
+    EXPECT_THROW(pattern_from_json("bad.json", "{\"format\": \"other\"}"), InputError);
+    EXPECT_THROW(pattern_from_json("bad.json", "{not json"), InputError);
+}
+
+}  // namespace
+}  // namespace kinedex::test
