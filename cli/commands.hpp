@@ -20,5 +20,6 @@ Command add_query_command(CLI::App& app);
 Command add_learn_command(CLI::App& app);
 Command add_search_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
+Command add_replay_command(CLI::App& app);
 
 }  // namespace kinedex::cli

@@ -278,20 +278,11 @@ float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns) 
 }
 
 std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps) {
-    const int k = decimation_for(fps);
-    MtMatcher m(p);
+    PatternTracker tracker(p, fps);
     std::vector<PatternHit> hits;
-    std::int64_t last_fire = -1;
-    for (std::size_t f = 0; f < frames.size(); f += k) {
-        std::int64_t start;
-        const float d = m.push(combined_code(frames[f]), start);
-        const std::int64_t col = m.columns_seen() - 1;
-        if (d <= p.threshold && start > last_fire) {
-            hits.push_back({static_cast<std::int32_t>(start * k), static_cast<std::int32_t>(f + 1),
-                            static_cast<std::int32_t>(f), d});
-            last_fire = col;
-        }
-    }
+    PatternHit h;
+    for (std::size_t f = 0; f < frames.size(); ++f)
+        if (tracker.push(frames[f], static_cast<std::int64_t>(f), h)) hits.push_back(h);
     return hits;
 }
 

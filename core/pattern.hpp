@@ -81,6 +81,38 @@ struct PatternHit {
     float score = 0;  // MT distance (smaller is better)
 };
 
+// The firing rule of one pattern over a stream of frames, shared by offline search and
+// the live matcher so that both decide identically: every k-th frame (k from the rate,
+// counted from the first frame) feeds the DTW; a hit fires at the first column whose
+// distance is within the threshold, and a further hit must start after the previous fire.
+class PatternTracker {
+public:
+    PatternTracker(const Pattern& p, double fps) : p_(&p), matcher_(p), k_(decimation_for(fps)) {}
+    // Feeds frame `frame` (0-based, consecutive); true when the pattern fires on it.
+    bool push(const FrameCodes& codes, std::int64_t frame, PatternHit& hit) {
+        if (frame % k_ != 0) return false;
+        std::int64_t start;
+        const float d = matcher_.push(combined_code(codes), start);
+        const std::int64_t col = matcher_.columns_seen() - 1;
+        if (!(d <= p_->threshold) || start <= last_fire_) return false;
+        last_fire_ = col;
+        hit = {static_cast<std::int32_t>(start * k_), static_cast<std::int32_t>(frame + 1),
+               static_cast<std::int32_t>(frame), d};
+        return true;
+    }
+    void reset() {
+        matcher_.reset();
+        last_fire_ = -1;
+    }
+    const Pattern& pattern() const { return *p_; }
+
+private:
+    const Pattern* p_;
+    MtMatcher matcher_;
+    int k_;
+    std::int64_t last_fire_ = -1;
+};
+
 // Hits in one motion's features, decided causally: a hit fires at the first column whose
 // distance is within the threshold; further hits must start after the previous fire.
 std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps);

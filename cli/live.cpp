@@ -1,0 +1,66 @@
+#include "cli/live.hpp"
+
+#include <csignal>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/pattern.hpp"
+#include "core/text.hpp"
+#include "stream/json_sink.hpp"
+#include "stream/osc_sink.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop.store(true); }
+
+}  // namespace
+
+void add_live_options(CLI::App& cmd, LiveArgs& a) {
+    cmd.add_option("--patterns", a.patterns, "Pattern files (JSON, from kinedex learn)")->required();
+    cmd.add_option("--osc", a.osc, "Send each trigger as OSC over UDP to HOST:PORT");
+    cmd.add_option("--osc-address", a.osc_address,
+                   "OSC address, {name} standing for the pattern (default /kinedex/trigger NAME FRAME TIME); a "
+                   "pattern file's \"osc\": {\"address\": ..., \"args\": [ints]} overrides it");
+    cmd.add_flag("--json", a.json, "JSON lines: one per trigger, a summary last");
+}
+
+int run_live(stream::Source& source, const LiveArgs& a) {
+    std::vector<Pattern> patterns;
+    std::map<std::string, stream::OscRoute> routes;
+    for (const auto& path : a.patterns) {
+        const std::string text = read_file(path);
+        patterns.push_back(pattern_from_json(path, text));
+        auto j = nlohmann::json::parse(text, nullptr, false);
+        if (j.is_object() && j.contains("osc") && j["osc"].is_object()) {
+            stream::OscRoute r;
+            r.address = j["osc"].value("address", a.osc_address);
+            r.int_args = j["osc"].value("args", std::vector<int>{});
+            routes[patterns.back().name] = r;
+        }
+    }
+    std::vector<stream::Sink*> sinks;
+    stream::JsonLinesSink json(stdout);
+    stream::TextSink text(stdout);
+    sinks.push_back(a.json ? static_cast<stream::Sink*>(&json) : &text);
+    std::unique_ptr<stream::OscSink> osc;
+    if (!a.osc.empty()) {
+        try {
+            osc = std::make_unique<stream::OscSink>(a.osc, stream::OscRoute{a.osc_address, {}}, routes);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(e.what());
+        }
+        sinks.push_back(osc.get());
+    }
+    stream::Pipeline pipeline(std::move(patterns), sinks);
+    g_stop.store(false);
+    auto previous = std::signal(SIGINT, on_interrupt);
+    if (!a.json) std::printf("%s: %zu patterns, Ctrl-C stops\n", source.setup().name.c_str(), pipeline.patterns().size());
+    pipeline.run(source, g_stop);
+    std::signal(SIGINT, previous);
+    return 0;
+}
+
+}  // namespace kinedex::cli

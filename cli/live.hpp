@@ -1,0 +1,21 @@
+// What `replay` and `stream` share: patterns, sinks (JSON lines, text, OSC), Ctrl-C.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "stream/pipeline.hpp"
+
+namespace kinedex::cli {
+
+struct LiveArgs {
+    std::vector<std::string> patterns;
+    std::string osc, osc_address = "/kinedex/trigger";
+    bool json = false;
+};
+void add_live_options(CLI::App& cmd, LiveArgs& a);
+
+// Runs the source through a pipeline with the patterns and sinks until it ends or Ctrl-C.
+int run_live(stream::Source& source, const LiveArgs& a);
+
+}  // namespace kinedex::cli

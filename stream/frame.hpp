@@ -1,0 +1,45 @@
+// What flows through the pipeline: fixed-size frames (no allocation per frame) and the
+// stream's attributes, agreed once before the first frame (as in a PiPo chain).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "core/features.hpp"
+#include "core/kinematics.hpp"
+#include "core/rig_map.hpp"
+#include "core/skeleton.hpp"
+
+namespace kinedex::stream {
+
+inline constexpr int kMaxChannels = 384;  // enough for 64 joints with 6 channels each
+
+struct SkeletonFrame {
+    std::int64_t index = 0;        // frame number in the stream, from 0
+    std::int64_t arrival_ns = 0;   // steady-clock time the frame entered the pipeline
+    std::int32_t channel_count = 0;
+    std::array<float, kMaxChannels> channels{};  // the skeleton's channel values (radians)
+};
+
+// Stream attributes: the skeleton, its mapping, rate and body units, fixed for the stream.
+struct StreamSetup {
+    Skeleton skeleton;
+    RigMap rig;
+    bool z_up = false;
+    double fps = 120.0;
+    BodyUnits units;
+    std::string name;  // for messages: a file or a device
+};
+
+// The setup for a motion file's skeleton (rest-pose body units, as offline).
+StreamSetup setup_for(const Motion& m, UpAxis up = UpAxis::automatic);
+
+struct Trigger {
+    std::int32_t pattern = 0;  // index into the pipeline's patterns
+    std::int64_t frame = 0;    // the frame that fired it
+    double t = 0;              // its time in the stream, seconds
+    std::int64_t arrival_ns = 0;
+    float score = 0;
+};
+
+}  // namespace kinedex::stream

@@ -1,0 +1,42 @@
+#include "stream/json_sink.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace kinedex::stream {
+
+void JsonLinesSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
+    // The name goes through the JSON library for escaping; this runs on the sink thread.
+    const std::string name = nlohmann::json(p.name).dump();
+    std::fprintf(out_, "{\"trigger\": %s, \"frame\": %lld, \"t\": %.6f, \"latency_us\": %.2f}\n", name.c_str(),
+                 static_cast<long long>(t.frame), t.t, latency_us);
+    std::fflush(out_);
+}
+
+void JsonLinesSink::finish(const Summary& s) {
+    nlohmann::json j;
+    j["summary"] = {{"frames", s.frames},
+                    {"triggers", s.triggers},
+                    {"frames_per_s", s.frames_per_s},
+                    {"latency_us", {{"p50", s.latency_p50_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
+                    {"dropped", s.dropped},
+                    {"segments", s.segments}};
+    for (const auto& [k, v] : s.source_counters) j["summary"]["source"][k] = v;
+    std::fprintf(out_, "%s\n", j.dump().c_str());
+    std::fflush(out_);
+}
+
+void TextSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
+    std::fprintf(out_, "  %9.3f s  frame %7lld  %-16s (distance %.3f, %.0f us after the frame arrived)\n", t.t,
+                 static_cast<long long>(t.frame), p.name.c_str(), t.score, latency_us);
+    std::fflush(out_);
+}
+
+void TextSink::finish(const Summary& s) {
+    std::fprintf(out_, "  %lld frames, %lld triggers, %.0f frames/s, latency p50 %.1f us, p99 %.1f us, max %.1f us, "
+                       "%lld dropped\n",
+                 static_cast<long long>(s.frames), static_cast<long long>(s.triggers), s.frames_per_s, s.latency_p50_us,
+                 s.latency_p99_us, s.latency_max_us, static_cast<long long>(s.dropped));
+    for (const auto& [k, v] : s.source_counters) std::fprintf(out_, "  source %s: %lld\n", k.c_str(), static_cast<long long>(v));
+}
+
+}  // namespace kinedex::stream

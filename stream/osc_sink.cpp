@@ -1,0 +1,42 @@
+#include "stream/osc_sink.hpp"
+
+#include <lo/lo.h>
+
+#include <stdexcept>
+
+namespace kinedex::stream {
+
+OscSink::OscSink(const std::string& host_port, OscRoute default_route, std::map<std::string, OscRoute> per_pattern)
+    : default_(std::move(default_route)), routes_(std::move(per_pattern)) {
+    const auto colon = host_port.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == host_port.size())
+        throw std::invalid_argument("OSC target must be HOST:PORT, got '" + host_port + "'");
+    const std::string host = host_port.substr(0, colon), port = host_port.substr(colon + 1);
+    address_ = lo_address_new(host.c_str(), port.c_str());
+    if (!address_) throw std::invalid_argument("cannot use OSC target '" + host_port + "'");
+}
+
+OscSink::~OscSink() {
+    if (address_) lo_address_free(static_cast<lo_address>(address_));
+}
+
+void OscSink::trigger(const Trigger& t, const Pattern& p, double) {
+    auto it = routes_.find(p.name);
+    const OscRoute& route = it != routes_.end() ? it->second : default_;
+    std::string path = route.address;
+    for (auto at = path.find("{name}"); at != std::string::npos; at = path.find("{name}"))
+        path.replace(at, 6, p.name);
+    lo_message m = lo_message_new();
+    if (route.int_args.empty()) {
+        lo_message_add_string(m, p.name.c_str());
+        lo_message_add_int32(m, static_cast<int32_t>(t.frame));
+        lo_message_add_float(m, static_cast<float>(t.t));
+    } else {
+        for (int a : route.int_args) lo_message_add_int32(m, a);
+    }
+    const int r = lo_send_message(static_cast<lo_address>(address_), path.c_str(), m);
+    lo_message_free(m);
+    (r >= 0 ? sent_ : failed_)++;
+}
+
+}  // namespace kinedex::stream

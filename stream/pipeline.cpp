@@ -1,0 +1,150 @@
+#include "stream/pipeline.hpp"
+
+#include <readerwriterqueue/readerwriterqueue.h>
+
+#include <chrono>
+#include <thread>
+
+#include "stream/latency_histogram.hpp"
+#include "stream/online_matcher.hpp"
+#include "stream/online_segmenter.hpp"
+
+namespace kinedex::stream {
+
+std::int64_t now_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+namespace {
+
+using FrameQueue = moodycamel::BlockingReaderWriterQueue<SkeletonFrame>;
+using TriggerQueue = moodycamel::BlockingReaderWriterQueue<Trigger>;
+
+// The source side of the frame queue: stamps arrival, then enqueues without allocating
+// (try_enqueue into preallocated capacity). Full queue: a live source drops and counts; a
+// replay yields until there is room (back-pressure).
+class QueuePort final : public FramePort {
+public:
+    QueuePort(FrameQueue& q, bool live, const std::atomic<bool>& stop) : q_(q), live_(live), stop_(stop) {}
+    bool push(const SkeletonFrame& in) override {
+        SkeletonFrame& f = scratch_;
+        f = in;
+        f.index = next_index_;
+        f.arrival_ns = now_ns();
+        while (!q_.try_enqueue(f)) {
+            if (live_ || stop_.load(std::memory_order_relaxed)) {
+                dropped_.fetch_add(1, std::memory_order_relaxed);
+                ++next_index_;  // the stream's frame numbers keep counting
+                return false;
+            }
+            std::this_thread::yield();
+        }
+        ++next_index_;
+        return true;
+    }
+    std::int64_t dropped() const { return dropped_.load(); }
+
+private:
+    FrameQueue& q_;
+    bool live_;
+    const std::atomic<bool>& stop_;
+    SkeletonFrame scratch_;
+    std::int64_t next_index_ = 0;
+    std::atomic<std::int64_t> dropped_{0};
+};
+
+}  // namespace
+
+Pipeline::Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, PipelineOptions options)
+    : patterns_(std::move(patterns)), sinks_(std::move(sinks)), options_(options) {}
+
+Pipeline::~Pipeline() = default;
+
+Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
+    const StreamSetup setup = source.setup();
+    FrameQueue frames(options_.frame_queue);
+    TriggerQueue triggers(options_.trigger_queue);
+    QueuePort port(frames, source.live(), stop);
+    std::atomic<bool> source_done{false}, worker_done{false};
+    std::atomic<std::int64_t> trigger_drops{0};
+
+    // Everything the per-frame stage needs is built here, before the first frame.
+    FkPlan fk(setup.skeleton, setup.rig, setup.z_up);
+    FeatureTracker tracker(setup.units, setup.fps);
+    OnlineSegmenter segmenter;
+    OnlineMatcher matcher(patterns_, setup.fps);
+    auto histogram = std::make_unique<LatencyHistogram>();
+    std::int64_t processed = 0, segments = 0;
+    std::array<Vec3, kJointCount> joints;
+
+    const std::int64_t t0 = now_ns();
+    std::thread source_thread([&] {
+        source.run(port, stop);
+        source_done.store(true, std::memory_order_release);
+    });
+    // The per-frame stage: no allocation, no lock, no logging from here on.
+    std::thread worker([&] {
+        SkeletonFrame f;
+        while (true) {
+            const bool got = options_.poll ? frames.try_dequeue(f) : frames.wait_dequeue_timed(f, std::chrono::milliseconds(5));
+            if (!got) {
+                if (source_done.load(std::memory_order_acquire) && frames.size_approx() == 0) break;
+                if (options_.poll) std::this_thread::yield();
+                continue;
+            }
+            fk.run(f.channels.data(), joints.data());
+            const FrameCodes codes = tracker.step(joints.data());
+            segmenter.push(codes, f.index, [&](const SegmentEvent&) { ++segments; });
+            matcher.push(codes, f.index, [&](Trigger t) {
+                t.t = static_cast<double>(f.index) / setup.fps;
+                t.arrival_ns = f.arrival_ns;
+                if (!triggers.try_enqueue(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
+            });
+            ++processed;
+            histogram->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
+        }
+        worker_done.store(true, std::memory_order_release);
+    });
+    // The sinks, on this thread.
+    std::int64_t fired = 0;
+    Trigger t;
+    while (true) {
+        if (triggers.wait_dequeue_timed(t, std::chrono::milliseconds(5))) {
+            const double latency = static_cast<double>(now_ns() - t.arrival_ns) / 1000.0;
+            for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
+            ++fired;
+        } else if (worker_done.load(std::memory_order_acquire) && triggers.size_approx() == 0) {
+            break;
+        }
+    }
+    source_thread.join();
+    worker.join();
+
+    Summary sum;
+    sum.frames = processed;
+    sum.triggers = fired;
+    sum.dropped = port.dropped() + trigger_drops.load();
+    sum.segments = segments;
+    sum.seconds = static_cast<double>(now_ns() - t0) / 1e9;
+    sum.frames_per_s = sum.seconds > 0 ? static_cast<double>(processed) / sum.seconds : 0;
+    sum.latency_p50_us = histogram->quantile(0.5);
+    sum.latency_p99_us = histogram->quantile(0.99);
+    sum.latency_max_us = histogram->max();
+    sum.source_counters = source.counters();
+    for (Sink* s : sinks_) s->finish(sum);
+    return sum;
+}
+
+StreamSetup setup_for(const Motion& m, UpAxis up) {
+    StreamSetup s;
+    s.skeleton = m.skeleton;
+    s.rig = map_rig(m.skeleton, m.path);
+    s.z_up = up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, s.rig, m.frame(0)));
+    s.fps = m.fps;
+    s.units = rest_body_units(m.skeleton, s.rig);
+    s.name = m.path;
+    return s;
+}
+
+}  // namespace kinedex::stream

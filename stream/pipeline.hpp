@@ -1,0 +1,79 @@
+// The live pipeline: source thread -> per-frame stage -> sinks, joined by bounded
+// lock-free single-producer single-consumer queues. The C++ embedding API: implement a
+// Source (and Sinks), hand them to a Pipeline with the patterns, and run it.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/pattern.hpp"
+#include "stream/frame.hpp"
+
+namespace kinedex::stream {
+
+// Where a source delivers frames. push() never allocates; it returns false when a live
+// source's frame was dropped because the pipeline is behind.
+class FramePort {
+public:
+    virtual ~FramePort() = default;
+    virtual bool push(const SkeletonFrame& frame) = 0;
+};
+
+class Source {
+public:
+    virtual ~Source() = default;
+    // The stream's attributes, agreed once before the first frame.
+    virtual StreamSetup setup() = 0;
+    // Delivers frames until the stream ends or `stop` is set. Runs on its own thread.
+    virtual void run(FramePort& out, const std::atomic<bool>& stop) = 0;
+    // A live source never waits for the pipeline: when the queue is full it drops (and the
+    // pipeline counts). A replay waits instead and loses nothing.
+    virtual bool live() const = 0;
+    // Counters of the source itself (device errors, reconnects, ...), for the summary.
+    virtual std::vector<std::pair<std::string, std::int64_t>> counters() const { return {}; }
+};
+
+struct Summary {
+    std::int64_t frames = 0, triggers = 0, dropped = 0, segments = 0;
+    double seconds = 0, frames_per_s = 0;
+    double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
+    std::vector<std::pair<std::string, std::int64_t>> source_counters;
+};
+
+class Sink {
+public:
+    virtual ~Sink() = default;
+    // On the sink thread, never on the per-frame thread; latency_us: arrival -> now.
+    virtual void trigger(const Trigger& t, const Pattern& p, double latency_us) = 0;
+    virtual void finish(const Summary&) {}
+};
+
+struct PipelineOptions {
+    std::size_t frame_queue = 1024;   // frames between source and per-frame stage
+    std::size_t trigger_queue = 4096; // triggers between per-frame stage and sinks
+    // The per-frame thread polls its queue (yielding) instead of sleeping on it: a wake-up
+    // from a futex costs tens to hundreds of microseconds, polling a few. It keeps one
+    // core busy, as a real-time audio thread would; false sleeps between frames instead.
+    bool poll = true;
+};
+
+class Pipeline {
+public:
+    Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, PipelineOptions options = {});
+    ~Pipeline();
+    // Runs the source to its end (or until `stop`), drains, and returns the summary.
+    Summary run(Source& source, const std::atomic<bool>& stop);
+    const std::vector<Pattern>& patterns() const { return patterns_; }
+
+private:
+    struct Impl;
+    std::vector<Pattern> patterns_;
+    std::vector<Sink*> sinks_;
+    PipelineOptions options_;
+};
+
+std::int64_t now_ns();
+
+}  // namespace kinedex::stream

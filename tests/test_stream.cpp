@@ -1,0 +1,196 @@
+// The live pipeline: replay equals search, no allocation per frame, OSC on loopback.
+#include <lo/lo.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <tuple>
+
+#include "core/motion_file.hpp"
+#include "core/pattern.hpp"
+#include "drivers/file_replay.hpp"
+#include "sim/humanoid.hpp"
+#include "stream/osc_sink.hpp"
+#include "stream/pipeline.hpp"
+#include "tests/alloc_counter.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+using Fire = std::pair<int, std::int64_t>;  // (pattern, frame)
+
+// Records every trigger; allocation-free after construction.
+class CaptureSink final : public stream::Sink {
+public:
+    CaptureSink() { fired.reserve(100000); }
+    void trigger(const stream::Trigger& t, const Pattern&, double) override { fired.emplace_back(t.pattern, t.frame); }
+    std::vector<Fire> fired;
+};
+
+std::vector<FrameCodes> offline_features(const Motion& m) {
+    RigMap rig = map_rig(m.skeleton, m.path);
+    return compute_features(compute_poses(m, rig), rest_body_units(m.skeleton, rig));
+}
+
+void sort_fires(std::vector<Fire>& f) {
+    std::sort(f.begin(), f.end(), [](const Fire& a, const Fire& b) { return std::tie(a.second, a.first) < std::tie(b.second, b.first); });
+}
+
+std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m) {
+    auto codes = offline_features(m);
+    std::vector<Fire> out;
+    for (std::size_t p = 0; p < ps.size(); ++p)
+        for (const auto& h : search_pattern(ps[p], codes, m.fps)) out.emplace_back(static_cast<int>(p), h.fire);
+    sort_fires(out);
+    return out;
+}
+
+std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m) {
+    CaptureSink sink;
+    stream::Pipeline pipeline(ps, {&sink});
+    drivers::FileReplaySource source(std::move(m), 0);
+    std::atomic<bool> stop{false};
+    stream::Summary s = pipeline.run(source, stop);
+    EXPECT_EQ(s.dropped, 0);
+    sort_fires(sink.fired);
+    return sink.fired;
+}
+
+// Patterns learned from sim performers 1-3, with their other actions as negatives.
+const std::vector<Pattern>& sim_patterns() {
+    static std::vector<Pattern> patterns = [] {
+        const sim::Action actions[] = {sim::Action::squat, sim::Action::wave, sim::Action::kick_left, sim::Action::clap,
+                                       sim::Action::jump};
+        std::vector<std::vector<std::vector<std::uint32_t>>> ex(std::size(actions)), neg(std::size(actions));
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+            auto codes = offline_features(s.motion);
+            for (const auto& l : s.labels) {
+                auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
+                for (std::size_t a = 0; a < std::size(actions); ++a) (l.action == actions[a] ? ex[a] : neg[a]).push_back(cols);
+            }
+        }
+        std::vector<Pattern> out;
+        for (std::size_t a = 0; a < std::size(actions); ++a) out.push_back(learn_pattern(sim::action_name(actions[a]), ex[a], neg[a]));
+        return out;
+    }();
+    return patterns;
+}
+
+TEST(Stream, ReplayEqualsSearchOnALongSimSession) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 42));
+    auto offline = offline_fires(sim_patterns(), s.motion);
+    ASSERT_GT(offline.size(), 20u) << "the patterns must fire in five minutes of actions";
+    EXPECT_EQ(replay_fires(sim_patterns(), s.motion), offline);
+}
+
+TEST(Stream, ReplayEqualsSearchOnRealClips) {
+    KINEDEX_REQUIRE_DATA();
+    // Patterns learned on actor bd's squats and kicks, replayed over bk's and dg's clips.
+    auto files = expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6"});
+    std::vector<std::vector<std::uint32_t>> squat, kick;
+    std::vector<Motion> others;
+    for (const auto& f : files) {
+        Motion m = read_motion(f);
+        if (f.find("HDM_bd_") != std::string::npos) {
+            auto cols = decimate(offline_features(m), 4);
+            (f.find("squat") != std::string::npos ? squat : kick).push_back(cols);
+        } else {
+            others.push_back(std::move(m));
+        }
+    }
+    std::vector<Pattern> ps = {learn_pattern("squat", squat, kick), learn_pattern("kick", kick, squat)};
+    std::size_t total = 0;
+    for (const Motion& m : others) {
+        auto offline = offline_fires(ps, m);
+        total += offline.size();
+        EXPECT_EQ(replay_fires(ps, m), offline) << m.path;
+    }
+    EXPECT_GT(total, 5u);
+}
+
+// Pushes frames in two bursts and reads the allocation counter between them, after the
+// pipeline has drained each burst.
+class BurstSource final : public stream::Source {
+public:
+    explicit BurstSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
+    stream::StreamSetup setup() override { return setup_; }
+    bool live() const override { return false; }
+    void run(stream::FramePort& out, const std::atomic<bool>&) override {
+        stream::SkeletonFrame f;
+        f.channel_count = motion_.skeleton.channel_count;
+        auto push_range = [&](int a, int b) {
+            for (int i = a; i < b; ++i) {
+                const float* row = motion_.frame(i % motion_.frames);
+                std::copy(row, row + f.channel_count, f.channels.begin());
+                out.push(f);
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        };
+        push_range(0, 2000);  // warm-up
+        before = allocations();
+        push_range(2000, 12000);
+        after = allocations();
+    }
+    std::uint64_t before = 0, after = 0;
+
+private:
+    Motion motion_;
+    stream::StreamSetup setup_;
+};
+
+TEST(Stream, NoAllocationPerFrameOnceRunning) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 8));
+    CaptureSink sink;
+    stream::Pipeline pipeline(sim_patterns(), {&sink});
+    BurstSource source(s.motion);
+    std::atomic<bool> stop{false};
+    stream::Summary sum = pipeline.run(source, stop);
+    EXPECT_EQ(sum.frames, 12000);
+    EXPECT_GT(sink.fired.size(), 3u) << "triggers fired during the measured burst too";
+    EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
+}
+
+TEST(Stream, OscReachesALoopbackReceiver) {
+    struct Received {
+        std::atomic<int> count{0};
+        std::atomic<int> last_frame{-1};
+    } got;
+    lo_server_thread st = lo_server_thread_new_with_proto(nullptr, LO_UDP, nullptr);
+    ASSERT_NE(st, nullptr);
+    lo_server_thread_add_method(
+        st, "/cue/squat/start", "sif",
+        [](const char*, const char*, lo_arg** argv, int, lo_message, void* data) -> int {
+            auto* g = static_cast<Received*>(data);
+            g->last_frame = argv[1]->i;
+            ++g->count;
+            return 0;
+        },
+        &got);
+    lo_server_thread_start(st);
+    const std::string port = std::to_string(lo_server_thread_get_port(st));
+
+    sim::SessionSpec spec;
+    spec.actions = {sim::Action::squat, sim::Action::walk, sim::Action::squat};
+    spec.seed = 31;
+    sim::Session s = sim::make_session(spec);
+    const std::vector<Pattern> squat_only = {sim_patterns()[0]};
+    auto offline = offline_fires(squat_only, s.motion);
+    ASSERT_FALSE(offline.empty());
+    stream::OscSink osc("127.0.0.1:" + port, {"/cue/{name}/start", {}});
+    stream::Pipeline pipeline(squat_only, {&osc});
+    drivers::FileReplaySource source(s.motion, 0);
+    std::atomic<bool> stop{false};
+    pipeline.run(source, stop);
+    for (int i = 0; i < 100 && got.count < static_cast<int>(offline.size()); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    lo_server_thread_stop(st);
+    lo_server_thread_free(st);
+    EXPECT_EQ(got.count.load(), static_cast<int>(offline.size()));
+    EXPECT_EQ(got.last_frame.load(), offline.back().second);
+    EXPECT_EQ(osc.failed(), 0);
+}
+
+}  // namespace
+}  // namespace kinedex::test
