@@ -6,26 +6,36 @@ kinedex="$1"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-echo "== 1. A synthetic performer: 60 s of labelled actions (kinedex sim)"
-"$kinedex" sim -o "$work/session.bvh" --seconds 60 --seed 7
-column -t "$work/session.labels.tsv" | head -8
+echo "== 1. Three synthetic performers act out labelled actions (kinedex sim)"
+for seed in 1 2 3; do "$kinedex" sim -o "$work/teach_$seed.bvh" --seconds 40 --seed "$seed"; done
 
 echo
-echo "== 2. Its relational features and F-segments (kinedex features; picture in demo-features.png)"
-"$kinedex" features "$work/session.bvh" --png demo-features.png | head -4
-
-echo
-echo "== 3. A library of four more performers, indexed (kinedex index)"
-for seed in 11 12 13 14; do "$kinedex" sim -o "$work/lib_$seed.bvh" --seconds 45 --seed "$seed" >/dev/null; done
-"$kinedex" index -o "$work/library.kdx" "$work"/lib_*.bvh
-
-echo
-echo "== 4. Every squat, found by example: the first squat of the session, knees only (kinedex query)"
-read -r start end < <(awk -F'\t' '$1=="squat"{print $2, $3; exit}' "$work/session.labels.tsv")
-"$kinedex" query "$work/library.kdx" --example "$work/session.bvh@$start:$end" \
-  --features rknee_bent,lknee_bent,torso_bent --limit 8 | sed "s|$work/||g"
-echo
-echo "   where the library's squats really are:"
-for f in "$work"/lib_*.labels.tsv; do
-  awk -F'\t' -v f="$(basename "$f" .labels.tsv).bvh" '$1=="squat"{printf "   %s@%s:%s\n", f, $2, $3}' "$f"
+echo "== 2. Patterns learned from their examples (kinedex learn), other actions as negatives"
+for action in squat jump kick_left wave clap; do
+  examples=() negatives=()
+  for seed in 1 2 3; do
+    while IFS=$'\t' read -r a start end _; do
+      [ "$a" = action ] && continue
+      if [ "$a" = "$action" ]; then examples+=("$work/teach_$seed.bvh@$start:$end")
+      else negatives+=(--negative "$work/teach_$seed.bvh@$start:$end"); fi
+    done < "$work/teach_$seed.labels.tsv"
+  done
+  "$kinedex" learn -o "$work/$action.json" --name "$action" "${examples[@]}" "${negatives[@]}" | cut -c1-110
 done
+
+echo
+echo "== 3. A new performer, live: 30 s replayed at 3x real time through the pipeline (kinedex replay)"
+"$kinedex" sim -o "$work/show.bvh" --seconds 30 --seed 99 >/dev/null
+"$kinedex" replay "$work/show.bvh" --speed 3 --patterns "$work"/{squat,jump,kick_left,wave,clap}.json | sed "s|$work/||g"
+echo
+echo "   what the performer really did:"
+awk -F'\t' 'NR > 1 && $1 ~ /^(squat|jump|kick_left|wave|clap)$/ {printf "   %9.3f - %6.3f s  %s\n", $4, $5, $1}' "$work/show.labels.tsv"
+
+echo
+echo "== 4. The same patterns searched offline in an index (kinedex index, search): same frames"
+"$kinedex" index -o "$work/show.kdx" "$work/show.bvh" >/dev/null
+"$kinedex" search "$work/show.kdx" "$work"/{squat,jump,kick_left,wave,clap}.json | sed "s|$work/||g"
+
+echo
+echo "== 5. The feature matrix of the new performer, drawn to demo-features.png (kinedex features)"
+"$kinedex" features "$work/show.bvh" --png demo-features.png | head -4 | sed "s|$work/||g"
