@@ -30,6 +30,7 @@ find_package(Threads REQUIRED)
 # Library targets, one per folder; dependencies point one way (see each folder's README).
 add_subdirectory(core)
 add_subdirectory(stream)
+add_subdirectory(firmware_host)
 add_subdirectory(drivers)
 add_subdirectory(sim)
 add_subdirectory(cli)

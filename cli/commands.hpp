@@ -21,5 +21,7 @@ Command add_learn_command(CLI::App& app);
 Command add_search_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
+Command add_devices_command(CLI::App& app);
+Command add_stream_command(CLI::App& app);
 
 }  // namespace kinedex::cli

@@ -25,6 +25,7 @@ void FileReplaySource::run(stream::FramePort& out, const std::atomic<bool>& stop
                                                       std::chrono::duration<double>(i / (motion_.fps * speed_))));
         const float* row = motion_.frame(i);
         std::copy(row, row + f.channel_count, f.channels.begin());
+        f.index = i;
         out.push(f);
     }
 }

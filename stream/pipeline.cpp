@@ -30,17 +30,14 @@ public:
     bool push(const SkeletonFrame& in) override {
         SkeletonFrame& f = scratch_;
         f = in;
-        f.index = next_index_;
         f.arrival_ns = now_ns();
         while (!q_.try_enqueue(f)) {
             if (live_ || stop_.load(std::memory_order_relaxed)) {
                 dropped_.fetch_add(1, std::memory_order_relaxed);
-                ++next_index_;  // the stream's frame numbers keep counting
                 return false;
             }
             std::this_thread::yield();
         }
-        ++next_index_;
         return true;
     }
     std::int64_t dropped() const { return dropped_.load(); }
@@ -50,7 +47,6 @@ private:
     bool live_;
     const std::atomic<bool>& stop_;
     SkeletonFrame scratch_;
-    std::int64_t next_index_ = 0;
     std::atomic<std::int64_t> dropped_{0};
 };
 

@@ -124,6 +124,7 @@ public:
             for (int i = a; i < b; ++i) {
                 const float* row = motion_.frame(i % motion_.frames);
                 std::copy(row, row + f.channel_count, f.channels.begin());
+                f.index = i;
                 out.push(f);
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -1,0 +1,150 @@
+// kinedex devices [--all] [--json]: kinedex suits attached over HID and USB.
+// kinedex stream --device URI --patterns PATTERN.json... [--osc HOST:PORT] [--json]
+#include <fmt/format.h>
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "cli/live.hpp"
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/motion_file.hpp"
+#include "core/text.hpp"
+#include "drivers/device_source.hpp"
+#include "drivers/file_replay.hpp"
+#include "drivers/hid_transport.hpp"
+#include "drivers/usb_ids.hpp"
+#include "drivers/usb_transport.hpp"
+#include "sim/sim_device.hpp"
+
+namespace kinedex::cli {
+namespace {
+
+int run_devices(bool all, bool json) {
+    const std::uint16_t vid = all ? 0 : drivers::kVendorId, pid = all ? 0 : drivers::kProductId;
+    std::string hid_error, usb_error;
+    auto hids = drivers::list_hid_devices(vid, pid, hid_error);
+    auto usbs = drivers::list_usb_devices(vid, pid, usb_error);
+    nlohmann::json j;
+    j["devices"] = nlohmann::json::array();
+    std::string text;
+    for (const auto& d : hids) {
+        const std::string uri = fmt::format("hid:{:04x}:{:04x}{}", d.vid, d.pid, d.serial.empty() ? "" : ":" + d.serial);
+        j["devices"].push_back({{"uri", uri}, {"transport", "hid"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
+                                {"product", d.product}, {"manufacturer", d.manufacturer}, {"path", d.path}});
+        text += fmt::format("  {:<28} {} {}\n", uri, d.manufacturer, d.product);
+    }
+    for (const auto& d : usbs) {
+        const std::string uri = fmt::format("usb:{:04x}:{:04x}{}", d.vid, d.pid, d.serial.empty() ? "" : ":" + d.serial);
+        nlohmann::json e = {{"uri", uri}, {"transport", "usb"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
+                            {"product", d.product}, {"bus", d.bus}, {"address", d.address}};
+        if (!d.open_error.empty()) e["error"] = d.open_error;
+        j["devices"].push_back(e);
+        text += fmt::format("  {:<28} bus {} address {} {}{}\n", uri, d.bus, d.address, d.product,
+                            d.open_error.empty() ? "" : " (cannot open: " + d.open_error +
+                                                            (d.open_error == "LIBUSB_ERROR_ACCESS" ? "; see docs/devices.md for the udev rule)" : ")"));
+    }
+    std::vector<std::string> notes;
+    if (!hid_error.empty()) notes.push_back("hid: " + hid_error);
+    if (!usb_error.empty()) notes.push_back("usb: " + usb_error);
+    j["notes"] = notes;
+    if (json) print_all(j.dump() + "\n");
+    else {
+        std::string out = j["devices"].empty() ? std::string(all ? "no HID or USB devices\n" : "no kinedex devices attached (1209:4b44); --all lists every device\n")
+                                               : fmt::format("{} device(s):\n{}", j["devices"].size(), text);
+        for (const auto& n : notes) out += "  note: " + n + "\n";
+        print_all(out);
+    }
+    return 0;
+}
+
+std::map<std::string, std::string> parse_query(const std::string& q) {
+    std::map<std::string, std::string> out;
+    std::stringstream ss(q);
+    for (std::string kv; std::getline(ss, kv, '&');) {
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos) throw InputError("device URI option '" + kv + "' needs a value (key=value)");
+        out[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
+    return out;
+}
+
+struct StreamArgs {
+    std::string device;
+    LiveArgs live;
+    MotionOptions motion;
+};
+
+int run_stream(const StreamArgs& a) {
+    drivers::DeviceUri uri;
+    try {
+        uri = drivers::parse_device_uri(a.device);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(e.what());
+    }
+    std::unique_ptr<stream::Source> source;
+    try {
+        if (uri.scheme == "file") {
+            source = std::make_unique<drivers::FileReplaySource>(read_motion(uri.path, a.motion.load()), 1.0);
+        } else if (uri.scheme == "sim") {
+            sim::Faults faults;
+            double speed = 1;
+            for (const auto& [k, v] : parse_query(uri.query)) {
+                double x;
+                if (k == "speed" && v == "max") { speed = 0; continue; }
+                if (!parse_number(v, x)) throw InputError("device URI option " + k + "=" + v + ": not a number");
+                if (k == "drop") faults.drop = x;
+                else if (k == "corrupt") faults.corrupt = x;
+                else if (k == "duplicate") faults.duplicate = x;
+                else if (k == "reorder") faults.reorder = x;
+                else if (k == "jitter_ms") faults.jitter_ms = x;
+                else if (k == "disconnect_s") faults.disconnect_at_s = x;
+                else if (k == "reconnect_s") faults.reconnect_after_s = x;
+                else if (k == "seed") faults.seed = static_cast<std::uint64_t>(x);
+                else if (k == "speed") speed = x;
+                else throw InputError("unknown device URI option '" + k + "' (drop, corrupt, duplicate, reorder, jitter_ms, disconnect_s, reconnect_s, seed, speed)");
+            }
+            const LoadOptions lo = a.motion.load();
+            Motion m = read_motion(uri.path, lo);
+            RigMap rig = map_rig(m.skeleton, m.path);
+            const bool z_up = lo.up == UpAxis::z || (lo.up == UpAxis::automatic && detect_z_up(m.skeleton, rig, m.frame(0)));
+            source = std::make_unique<drivers::DeviceSource>(std::make_unique<sim::SimDevice>(std::move(m), z_up, speed, faults),
+                                                             speed > 0);
+        } else if (uri.scheme == "hid") {
+            source = std::make_unique<drivers::DeviceSource>(std::make_unique<drivers::HidTransport>(uri.vid, uri.pid, uri.serial));
+        } else {
+            source = std::make_unique<drivers::DeviceSource>(std::make_unique<drivers::UsbTransport>(uri.vid, uri.pid, uri.serial));
+        }
+    } catch (const std::runtime_error& e) {
+        if (dynamic_cast<const InputError*>(&e)) throw;
+        throw InputError(e.what());
+    }
+    return run_live(*source, a.live);
+}
+
+}  // namespace
+
+Command add_devices_command(CLI::App& app) {
+    auto all = std::make_shared<bool>(false);
+    auto json = std::make_shared<bool>(false);
+    CLI::App* cmd = app.add_subcommand("devices", "List attached kinedex suits (HID and USB)");
+    cmd->add_flag("--all", *all, "List every HID and USB device, not only kinedex suits");
+    cmd->add_flag("--json", *json, "Print one JSON object: {\"devices\": [...]}");
+    return {cmd, [all, json] { return run_devices(*all, *json); }};
+}
+
+Command add_stream_command(CLI::App& app) {
+    auto a = std::make_shared<StreamArgs>();
+    CLI::App* cmd = app.add_subcommand("stream", "Stream from a device into the live pipeline and fire triggers");
+    cmd->add_option("--device", a->device,
+                    "hid:VID:PID[:SERIAL], usb:VID:PID[:SERIAL], file:PATH, or sim:PATH[?drop=P&corrupt=P&duplicate=P&"
+                    "reorder=P&jitter_ms=J&disconnect_s=S&reconnect_s=S&seed=N&speed=F|max]")
+        ->required();
+    add_live_options(*cmd, a->live);
+    add_motion_options(*cmd, a->motion);
+    return {cmd, [a] { return run_stream(*a); }};
+}
+
+}  // namespace kinedex::cli

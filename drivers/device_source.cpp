@@ -1,0 +1,136 @@
+#include "drivers/device_source.hpp"
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+#include "firmware_host/device_skeleton.hpp"
+
+namespace kinedex::drivers {
+
+DeviceSource::DeviceSource(std::unique_ptr<proto::Transport> transport, bool live)
+    : transport_(std::move(transport)), live_(live) {
+    std::string error;
+    if (!transport_->open(error)) throw std::runtime_error(transport_->describe() + ": " + error);
+    if (!handshake(error)) throw std::runtime_error(transport_->describe() + ": " + error);
+    setup_.skeleton = proto::skeleton_for(descriptor_);
+    if (setup_.skeleton.channel_count > stream::kMaxChannels)
+        throw std::runtime_error(transport_->describe() + ": skeleton has too many joints for the pipeline");
+    setup_.rig = map_rig(setup_.skeleton, transport_->describe());
+    setup_.z_up = descriptor_.z_up;
+    setup_.fps = descriptor_.fps;
+    setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
+    setup_.name = transport_->describe() + " (" + descriptor_.device_name + ")";
+}
+
+bool DeviceSource::handshake(std::string& error) {
+    std::vector<std::uint8_t> hello;
+    proto::encode_hello(hello);
+    if (!transport_->write(hello.data(), hello.size())) {
+        error = "device went away during the handshake";
+        return false;
+    }
+    std::uint8_t buf[4096];
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (std::chrono::steady_clock::now() < deadline) {
+        const int n = transport_->read(buf, sizeof buf, 50);
+        if (n < 0) {
+            error = "device went away during the handshake";
+            return false;
+        }
+        decoder_.feed({buf, static_cast<std::size_t>(n)});
+        proto::Message m;
+        while (decoder_.next(m)) {
+            if (m.type != proto::MessageType::descriptor) continue;
+            auto d = proto::decode_descriptor(m.payload, error);
+            if (!d) {
+                error = "bad descriptor: " + error;
+                return false;
+            }
+            if (!descriptor_.joints.empty() && d->joints.size() != descriptor_.joints.size()) {
+                error = "the device came back with another skeleton";
+                return false;
+            }
+            descriptor_ = std::move(*d);
+            return true;
+        }
+    }
+    error = "no descriptor within 2 s of HELLO (not a kinedex device, or protocol mismatch)";
+    return false;
+}
+
+void DeviceSource::reconnect(const std::atomic<bool>& stop) {
+    ++disconnects_;
+    transport_->close();
+    auto wait = std::chrono::milliseconds(20);
+    while (!stop.load(std::memory_order_relaxed)) {
+        std::this_thread::sleep_for(wait);
+        std::string error;
+        decoder_.clear();
+        if (transport_->open(error) && handshake(error)) {
+            std::vector<std::uint8_t> start;
+            proto::encode_start(start);
+            if (transport_->write(start.data(), start.size())) {
+                ++reconnects_;
+                return;
+            }
+        }
+        transport_->close();
+        wait = std::min(wait * 2, std::chrono::milliseconds(1000));  // back-off
+    }
+}
+
+void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
+    std::vector<std::uint8_t> start;
+    proto::encode_start(start);
+    transport_->write(start.data(), start.size());
+    std::uint8_t buf[4096];
+    proto::DeviceFrame frame;
+    frame.rotations.reserve(descriptor_.joints.size());
+    stream::SkeletonFrame f;
+    f.channel_count = setup_.skeleton.channel_count;
+    std::string error;
+    while (!stop.load(std::memory_order_relaxed)) {
+        const int n = transport_->read(buf, sizeof buf, 20);
+        if (n < 0) {
+            reconnect(stop);
+            continue;
+        }
+        if (!decoder_.feed({buf, static_cast<std::size_t>(n)})) decoder_.clear();  // overrun: start afresh
+        proto::Message m;
+        while (decoder_.next(m)) {
+            if (m.type == proto::MessageType::stop) return;
+            if (m.type != proto::MessageType::frame) continue;
+            if (!proto::decode_frame(m.payload, descriptor_.joints.size(), frame, error)) {
+                ++malformed_;
+                continue;
+            }
+            const auto verdict = sequence_.accept(frame.sequence);
+            if (verdict == proto::SequenceTracker::Verdict::duplicate || verdict == proto::SequenceTracker::Verdict::late)
+                continue;
+            if (!have_first_) first_sequence_ = frame.sequence, have_first_ = true;
+            // How much later than the least delayed frames this one arrived: transport jitter.
+            const std::int64_t arrival = stream::now_ns();
+            jitter_max_us_ = std::max(jitter_max_us_, (arrival - clock_.to_host_ns(frame.device_time_us, arrival)) / 1000);
+            proto::channels_for(descriptor_, frame, f.channels.data());
+            f.index = static_cast<std::int64_t>(frame.sequence - first_sequence_);
+            ++frames_;
+            if (!out.push(f)) ++dropped_by_pipeline_;
+        }
+    }
+}
+
+std::vector<std::pair<std::string, std::int64_t>> DeviceSource::counters() const {
+    return {{"frames", frames_},
+            {"lost", static_cast<std::int64_t>(sequence_.lost)},
+            {"duplicates", static_cast<std::int64_t>(sequence_.duplicates)},
+            {"late", static_cast<std::int64_t>(sequence_.late)},
+            {"crc_errors", static_cast<std::int64_t>(decoder_.crc_errors)},
+            {"garbage_bytes", static_cast<std::int64_t>(decoder_.garbage_bytes)},
+            {"malformed", malformed_},
+            {"jitter_max_us", jitter_max_us_},
+            {"disconnects", disconnects_},
+            {"reconnects", reconnects_}};
+}
+
+}  // namespace kinedex::drivers

@@ -1,0 +1,92 @@
+#include "drivers/hid_transport.hpp"
+
+#include <hidapi/hidapi.h>
+
+#include <algorithm>
+#include <array>
+#include <cwchar>
+
+#include "firmware_host/protocol.hpp"
+
+namespace kinedex::drivers {
+namespace {
+
+std::string narrow(const wchar_t* w) {
+    std::string s;
+    for (; w && *w; ++w) s += *w < 128 ? static_cast<char>(*w) : '?';
+    return s;
+}
+std::wstring widen(const std::string& s) { return std::wstring(s.begin(), s.end()); }
+
+}  // namespace
+
+HidTransport::HidTransport(std::uint16_t vid, std::uint16_t pid, std::string serial)
+    : vid_(vid), pid_(pid), serial_(std::move(serial)) {}
+
+HidTransport::~HidTransport() { close(); }
+
+bool HidTransport::open(std::string& error) {
+    close();
+    if (hid_init() != 0) {
+        error = "hidapi could not start";
+        return false;
+    }
+    const std::wstring ws = widen(serial_);
+    dev_ = hid_open(vid_, pid_, serial_.empty() ? nullptr : ws.c_str());
+    if (!dev_) {
+        error = "no HID device " + describe().substr(4) + " (absent, or no permission: see docs/devices.md for the udev rule)";
+        return false;
+    }
+    return true;
+}
+
+void HidTransport::close() {
+    if (dev_) hid_close(static_cast<hid_device*>(dev_));
+    dev_ = nullptr;
+}
+
+int HidTransport::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {
+    if (!dev_) return -1;
+    std::array<std::uint8_t, proto::kHidReport> report{};
+    const int n = hid_read_timeout(static_cast<hid_device*>(dev_), report.data(), report.size(), timeout_ms);
+    if (n < 0) return -1;  // the device went away
+    if (n == 0) return 0;
+    auto bytes = proto::unchunk_hid(std::span(report).first(static_cast<std::size_t>(n)));
+    const std::size_t k = std::min(bytes.size(), capacity);
+    std::copy_n(bytes.begin(), k, buf);
+    return static_cast<int>(k);
+}
+
+bool HidTransport::write(const std::uint8_t* data, std::size_t size) {
+    if (!dev_) return false;
+    std::vector<std::array<std::uint8_t, proto::kHidReport>> reports;
+    proto::chunk_for_hid({data, size}, reports);
+    for (const auto& r : reports) {
+        std::array<std::uint8_t, proto::kHidReport + 1> out{};  // report id 0, then the report
+        std::copy(r.begin(), r.end(), out.begin() + 1);
+        if (hid_write(static_cast<hid_device*>(dev_), out.data(), out.size()) < 0) return false;
+    }
+    return true;
+}
+
+std::string HidTransport::describe() const {
+    char b[64];
+    std::snprintf(b, sizeof b, "hid:%04x:%04x", vid_, pid_);
+    return std::string(b) + (serial_.empty() ? "" : ":" + serial_);
+}
+
+std::vector<HidDeviceInfo> list_hid_devices(std::uint16_t vid, std::uint16_t pid, std::string& error) {
+    std::vector<HidDeviceInfo> out;
+    if (hid_init() != 0) {
+        error = "hidapi could not start";
+        return out;
+    }
+    hid_device_info* all = hid_enumerate(vid, pid);
+    for (hid_device_info* d = all; d; d = d->next)
+        out.push_back({d->path ? d->path : "", narrow(d->serial_number), narrow(d->product_string),
+                       narrow(d->manufacturer_string), d->vendor_id, d->product_id});
+    hid_free_enumeration(all);
+    return out;
+}
+
+}  // namespace kinedex::drivers

@@ -1,0 +1,33 @@
+// The protocol over USB HID (hidapi): 64-byte reports carrying chunks of the byte stream.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "firmware_host/transport.hpp"
+
+namespace kinedex::drivers {
+
+class HidTransport final : public proto::Transport {
+public:
+    HidTransport(std::uint16_t vid, std::uint16_t pid, std::string serial);
+    ~HidTransport() override;
+    bool open(std::string& error) override;
+    void close() override;
+    int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
+    bool write(const std::uint8_t* data, std::size_t size) override;
+    std::string describe() const override;
+
+private:
+    std::uint16_t vid_, pid_;
+    std::string serial_;
+    void* dev_ = nullptr;  // hid_device*
+};
+
+struct HidDeviceInfo {
+    std::string path, serial, product, manufacturer;
+    std::uint16_t vid, pid;
+};
+// Every HID device, or only those with the given ids (0: any).
+std::vector<HidDeviceInfo> list_hid_devices(std::uint16_t vid, std::uint16_t pid, std::string& error);
+
+}  // namespace kinedex::drivers

@@ -1,0 +1,36 @@
+// The protocol over USB bulk endpoints (libusb): the byte stream as is.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "firmware_host/transport.hpp"
+
+namespace kinedex::drivers {
+
+class UsbTransport final : public proto::Transport {
+public:
+    UsbTransport(std::uint16_t vid, std::uint16_t pid, std::string serial);
+    ~UsbTransport() override;
+    bool open(std::string& error) override;
+    void close() override;
+    int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
+    bool write(const std::uint8_t* data, std::size_t size) override;
+    std::string describe() const override;
+
+private:
+    std::uint16_t vid_, pid_;
+    std::string serial_;
+    void* ctx_ = nullptr;     // libusb_context*
+    void* handle_ = nullptr;  // libusb_device_handle*
+    unsigned char in_ = 0, out_ = 0;
+};
+
+struct UsbDeviceInfo {
+    std::uint16_t vid, pid;
+    int bus, address;
+    std::string serial, product;  // empty when the device could not be opened
+    std::string open_error;       // e.g. no permission
+};
+std::vector<UsbDeviceInfo> list_usb_devices(std::uint16_t vid, std::uint16_t pid, std::string& error);
+
+}  // namespace kinedex::drivers
