@@ -195,3 +195,72 @@ TEST(Stream, OscReachesALoopbackReceiver) {
 
 }  // namespace
 }  // namespace kinedex::test
+
+#include "drivers/device_source.hpp"
+#include "sim/sim_device.hpp"
+
+namespace kinedex::test {
+namespace {
+
+std::vector<Fire> device_fires(const std::vector<Pattern>& ps, const Motion& m, sim::Faults faults, stream::Summary& sum,
+                               sim::SimDeviceCounters& dev) {
+    CaptureSink sink;
+    stream::Pipeline pipeline(ps, {&sink});
+    auto device = std::make_unique<sim::SimDevice>(m, false, 0, faults);
+    sim::SimDevice* raw = device.get();
+    drivers::DeviceSource source(std::move(device), false);
+    std::atomic<bool> stop{false};
+    sum = pipeline.run(source, stop);
+    dev = raw->counters();
+    sort_fires(sink.fired);
+    return sink.fired;
+}
+
+std::int64_t counter(const stream::Summary& s, const std::string& name) {
+    for (const auto& [k, v] : s.source_counters)
+        if (k == name) return v;
+    return -1;
+}
+
+TEST(SimDevice, StreamGivesTheTriggersOfReplayWithoutFaults) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 120, 43));
+    auto offline = offline_fires(sim_patterns(), s.motion);
+    ASSERT_GT(offline.size(), 8u);
+    stream::Summary sum;
+    sim::SimDeviceCounters dev;
+    EXPECT_EQ(device_fires(sim_patterns(), s.motion, {}, sum, dev), offline);
+    EXPECT_EQ(sum.frames, s.motion.frames);
+    EXPECT_EQ(counter(sum, "lost"), 0);
+    EXPECT_EQ(counter(sum, "crc_errors"), 0);
+}
+
+TEST(SimDevice, KeepsRunningThroughFaultsWithCounters) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 44));
+    sim::Faults f;
+    f.drop = 0.03, f.duplicate = 0.03, f.reorder = 0.03, f.corrupt = 0.03, f.seed = 5;
+    f.disconnect_at_s = 20, f.reconnect_after_s = 0.2;
+    stream::Summary sum;
+    sim::SimDeviceCounters dev;
+    device_fires(sim_patterns(), s.motion, f, sum, dev);
+    EXPECT_GT(dev.dropped, 0);
+    EXPECT_EQ(counter(sum, "disconnects"), 1);
+    EXPECT_EQ(counter(sum, "reconnects"), 1);
+    // A duplicated frame whose bytes were also corrupted never arrives twice.
+    EXPECT_LE(counter(sum, "duplicates"), dev.duplicated);
+    EXPECT_GT(counter(sum, "duplicates"), dev.duplicated / 2);
+    EXPECT_GE(counter(sum, "crc_errors"), dev.corrupted / 2) << "corrupted frames are caught (a few hit the sync bytes)";
+    EXPECT_GE(counter(sum, "lost"), dev.dropped) << "drops and the outage show as sequence gaps";
+    EXPECT_GT(sum.frames, s.motion.frames * 8 / 10) << "the stream went on after the faults";
+}
+
+TEST(Devices, CommandListsNothingAndSucceedsWithoutDevices) {
+    FILE* p = ::popen((std::string(KINEDEX_BINARY) + " devices --json").c_str(), "r");
+    char buf[4096] = {};
+    std::size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+    const int st = ::pclose(p);
+    EXPECT_EQ(WEXITSTATUS(st), 0);
+    EXPECT_NE(std::string(buf, n).find("\"devices\":"), std::string::npos) << std::string(buf, n);
+}
+
+}  // namespace
+}  // namespace kinedex::test
