@@ -8,7 +8,7 @@ KINEDEX_BUILD_DIR="${KINEDEX_BUILD_DIR:-$KINEDEX_ROOT/build}"
 kinedex_packages=(
   build-essential cmake pkg-config
   libeigen3-dev libfmt-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev
-  libreaderwriterqueue-dev liblo-dev libusb-1.0-0-dev libhidapi-dev
+  libboost-dev liblo-dev libusb-1.0-0-dev libhidapi-dev
   googletest libgtest-dev libbenchmark-dev librapidcheck-dev
 )
 

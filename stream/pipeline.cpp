@@ -1,6 +1,6 @@
 #include "stream/pipeline.hpp"
 
-#include <readerwriterqueue/readerwriterqueue.h>
+#include <boost/lockfree/spsc_queue.hpp>
 
 #include <chrono>
 #include <thread>
@@ -18,8 +18,18 @@ std::int64_t now_ns() {
 
 namespace {
 
-using FrameQueue = moodycamel::BlockingReaderWriterQueue<SkeletonFrame>;
-using TriggerQueue = moodycamel::BlockingReaderWriterQueue<Trigger>;
+// Boost.Lockfree's single-producer single-consumer ring: fixed capacity allocated once,
+// push and pop never allocate, and its atomics (unlike standalone fences) are visible to
+// ThreadSanitizer, so the TSan build can check the pipeline.
+using FrameQueue = boost::lockfree::spsc_queue<SkeletonFrame>;
+using TriggerQueue = boost::lockfree::spsc_queue<Trigger>;
+
+// Waiting for a queue: polling (yield) keeps the latency to a few microseconds; napping
+// frees the core at the cost of a timer wake-up (a millisecond or so) per frame.
+void idle(bool poll) {
+    if (poll) std::this_thread::yield();
+    else std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
 
 // The source side of the frame queue: stamps arrival, then enqueues without allocating
 // (try_enqueue into preallocated capacity). Full queue: a live source drops and counts; a
@@ -31,7 +41,7 @@ public:
         SkeletonFrame& f = scratch_;
         f = in;
         f.arrival_ns = now_ns();
-        while (!q_.try_enqueue(f)) {
+        while (!q_.push(f)) {
             if (live_ || stop_.load(std::memory_order_relaxed)) {
                 dropped_.fetch_add(1, std::memory_order_relaxed);
                 return false;
@@ -83,10 +93,9 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     std::thread worker([&] {
         SkeletonFrame f;
         while (true) {
-            const bool got = options_.poll ? frames.try_dequeue(f) : frames.wait_dequeue_timed(f, std::chrono::milliseconds(5));
-            if (!got) {
-                if (source_done.load(std::memory_order_acquire) && frames.size_approx() == 0) break;
-                if (options_.poll) std::this_thread::yield();
+            if (!frames.pop(f)) {
+                if (source_done.load(std::memory_order_acquire) && frames.read_available() == 0) break;
+                idle(options_.poll);
                 continue;
             }
             fk.run(f.channels.data(), joints.data());
@@ -95,7 +104,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
             matcher.push(codes, f.index, [&](Trigger t) {
                 t.t = static_cast<double>(f.index) / setup.fps;
                 t.arrival_ns = f.arrival_ns;
-                if (!triggers.try_enqueue(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
+                if (!triggers.push(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
             });
             ++processed;
             histogram->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
@@ -106,12 +115,14 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     std::int64_t fired = 0;
     Trigger t;
     while (true) {
-        if (triggers.wait_dequeue_timed(t, std::chrono::milliseconds(5))) {
+        if (triggers.pop(t)) {
             const double latency = static_cast<double>(now_ns() - t.arrival_ns) / 1000.0;
             for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
             ++fired;
-        } else if (worker_done.load(std::memory_order_acquire) && triggers.size_approx() == 0) {
+        } else if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) {
             break;
+        } else {
+            idle(options_.poll);
         }
     }
     source_thread.join();

@@ -53,9 +53,9 @@ public:
 struct PipelineOptions {
     std::size_t frame_queue = 1024;   // frames between source and per-frame stage
     std::size_t trigger_queue = 4096; // triggers between per-frame stage and sinks
-    // The per-frame thread polls its queue (yielding) instead of sleeping on it: a wake-up
-    // from a futex costs tens to hundreds of microseconds, polling a few. It keeps one
-    // core busy, as a real-time audio thread would; false sleeps between frames instead.
+    // The per-frame and sink threads poll their queues (yielding) instead of sleeping on
+    // them: a timer wake-up costs up to a millisecond, a poll a few microseconds. They keep
+    // their cores busy while the stream runs, as real-time audio threads do; false: nap.
     bool poll = true;
 };
 
