@@ -7,6 +7,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/atomic_file.hpp"
+#include "core/asf_amc.hpp"
 #include "core/bvh.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
@@ -45,10 +46,16 @@ int run_sim(const SimArgs& a) {
         spec.seed = a.seed;
     }
     const std::string ext = lower(std::filesystem::path(a.out).extension().string());
-    if (ext != ".bvh") throw InputError(a.out + ": sim writes .bvh files");
+    if (ext != ".bvh" && ext != ".amc") throw InputError(a.out + ": sim writes .bvh or .amc (with its .asf) files");
     sim::Session s = sim::make_session(spec);
     s.motion.path = a.out;
-    write_file_atomic(a.out, format_bvh(s.motion));
+    if (ext == ".bvh") {
+        write_file_atomic(a.out, format_bvh(s.motion));
+    } else {
+        const auto names = sim::asf_bone_names(s.motion.skeleton);
+        write_file_atomic(std::filesystem::path(a.out).replace_extension(".asf").string(), format_asf(s.motion, names));
+        write_file_atomic(a.out, format_amc(s.motion, names));
+    }
     const std::string labels = std::filesystem::path(a.out).replace_extension(".labels.tsv").string();
     write_file_atomic(labels, sim::format_labels(s));
     print_all(fmt::format("{}: {} frames at {:g} fps, {} labelled actions (labels in {})\n", a.out, s.motion.frames,
@@ -61,7 +68,7 @@ int run_sim(const SimArgs& a) {
 Command add_sim_command(CLI::App& app) {
     auto args = std::make_shared<SimArgs>();
     CLI::App* cmd = app.add_subcommand("sim", "Generate a synthetic session of labelled actions");
-    cmd->add_option("-o,--output", args->out, "Output motion file (.bvh); labels go to OUT.labels.tsv")->required();
+    cmd->add_option("-o,--output", args->out, "Output motion file: .bvh, or .amc with its .asf beside it; labels go to OUT.labels.tsv")->required();
     cmd->add_option("--actions", args->actions,
                     "Comma-separated actions (idle, walk, jog, jump, hop, squat, kick_left, kick_right, "
                     "punch, wave, clap, arms_raised); default all");

@@ -336,6 +336,25 @@ SessionSpec spec_for_duration(const std::vector<Action>& actions, double seconds
     return spec;
 }
 
+std::vector<std::string> asf_bone_names(const Skeleton& sk) {
+    static const std::pair<const char*, const char*> kNames[] = {
+        {"Hips", "root"},           {"Spine", "lowerback"},       {"Chest", "upperback"},     {"Neck", "thorax"},
+        {"Head", "upperneck"},      {"Head_end", "head"},         {"LeftShoulder", "lclavjoint"},
+        {"LeftArm", "lclavicle"},   {"LeftForeArm", "lhumerus"},  {"LeftHand", "lwrist"},     {"LeftHand_end", "lfingers"},
+        {"RightShoulder", "rclavjoint"}, {"RightArm", "rclavicle"}, {"RightForeArm", "rhumerus"}, {"RightHand", "rwrist"},
+        {"RightHand_end", "rfingers"}, {"LeftUpLeg", "lhipjoint"}, {"LeftLeg", "lfemur"},     {"LeftFoot", "ltibia"},
+        {"LeftToeBase", "lfoot"},   {"LeftToeBase_end", "ltoes"}, {"RightUpLeg", "rhipjoint"}, {"RightLeg", "rfemur"},
+        {"RightFoot", "rtibia"},    {"RightToeBase", "rfoot"},    {"RightToeBase_end", "rtoes"}};
+    std::vector<std::string> out;
+    for (const auto& n : sk.nodes) {
+        std::string name = n.name;
+        for (const auto& [bvh, asf] : kNames)
+            if (n.name == bvh) name = asf;
+        out.push_back(name);
+    }
+    return out;
+}
+
 std::string format_labels(const Session& s) {
     std::string out = "action\tstart\tend\tstart_s\tend_s\n";
     for (const Label& l : s.labels)

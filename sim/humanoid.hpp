@@ -41,6 +41,10 @@ Session make_session(const SessionSpec& spec);
 // Actions repeated in shuffled order until `seconds` are filled.
 SessionSpec spec_for_duration(const std::vector<Action>& actions, double seconds, std::uint64_t seed);
 
-std::string format_labels(const Session& s);  // TSV: action, start, end, start_s, end_s
+std::string format_labels(const Session& s);
+
+// For writing a session as ASF/AMC: per skeleton node the CMU/HDM05 name of the ASF bone
+// that ends at it (LeftLeg, the knee, ends the femur: "lfemur"), so the ASF table maps it.
+std::vector<std::string> asf_bone_names(const Skeleton& sk);  // TSV: action, start, end, start_s, end_s
 
 }  // namespace kinedex::sim

@@ -134,3 +134,28 @@ TEST(Cli, IndexInfoQueryAndADamagedIndex) {
 
 }  // namespace
 }  // namespace kinedex::test
+
+namespace kinedex::test {
+namespace {
+
+TEST(Cli, SimWritesAmcWithItsAsfAndTheSameFeaturesAsBvh) {
+    const std::string amc = temp("kinedex_sim_same.amc"), bvh = temp("kinedex_sim_same.bvh");
+    ASSERT_EQ(run("sim -o " + amc + " --actions squat,kick_left,clap --seed 6").status, 0);
+    ASSERT_EQ(run("sim -o " + bvh + " --actions squat,kick_left,clap --seed 6").status, 0);
+    EXPECT_TRUE(std::filesystem::exists(temp("kinedex_sim_same.asf")));
+    auto a = nlohmann::json::parse(run("features " + amc + " --json").out);
+    auto b = nlohmann::json::parse(run("features " + bvh + " --json").out);
+    ASSERT_EQ(a["frames"], b["frames"]);
+    std::size_t differ = 0, frames = a["frames"];
+    for (std::size_t f = 0; f < 31; ++f) {
+        const std::string x = a["features"][f]["values"], y = b["features"][f]["values"];
+        for (std::size_t k = 0; k < x.size(); ++k) differ += x[k] != y[k];
+    }
+    EXPECT_LE(differ, frames / 100) << "the same motion through ASF/AMC and BVH";
+    for (const char* f : {"kinedex_sim_same.amc", "kinedex_sim_same.asf", "kinedex_sim_same.bvh",
+                          "kinedex_sim_same.labels.tsv"})
+        std::filesystem::remove(temp(f));
+}
+
+}  // namespace
+}  // namespace kinedex::test
