@@ -227,9 +227,10 @@ MtMatcher::MtMatcher(const Pattern& p) : p_(&p) {
         }
         care_.push_back(care);
         value_.push_back(value);
-        const int k = std::popcount(care);
-        inv_care_.push_back(k > 0 ? 1.0f / (static_cast<float>(n) * static_cast<float>(k)) : 0.0f);
     }
+    int total = 0;
+    for (std::uint32_t c : care_) total += std::popcount(c);
+    for (std::size_t i = 0; i < n; ++i) inv_care_.push_back(total > 0 ? 1.0f / static_cast<float>(total) : 0.0f);
     d0_.assign(n, kInf), d1_ = d0_, d2_ = d0_;
     s0_.assign(n, 0), s1_ = s0_, s2_ = s0_;
 }
