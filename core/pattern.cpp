@@ -217,8 +217,9 @@ Pattern mirrored(const Pattern& p) {
     return m;
 }
 
-MtMatcher::MtMatcher(const Pattern& p) : p_(&p) {
-    const std::size_t n = p.quantized.size();
+MtMatcher::MtMatcher(const Pattern& p, float prune_above) : limit_(prune_above) {
+    const int n = static_cast<int>(p.quantized.size());
+    int total = 0;
     for (const auto& q : p.quantized) {
         std::uint32_t care = 0, value = 0;
         for (int f = 0; f < kPatternFeatures; ++f) {
@@ -227,29 +228,40 @@ MtMatcher::MtMatcher(const Pattern& p) : p_(&p) {
         }
         care_.push_back(care);
         value_.push_back(value);
+        total += std::popcount(care);
     }
-    int total = 0;
-    for (std::uint32_t c : care_) total += std::popcount(c);
-    for (std::size_t i = 0; i < n; ++i) inv_care_.push_back(total > 0 ? 1.0f / static_cast<float>(total) : 0.0f);
+    unit_ = total > 0 ? 1.0f / static_cast<float>(total) : 0.0f;
     d0_.assign(n, kInf), d1_ = d0_, d2_ = d0_;
     s0_.assign(n, 0), s1_ = s0_, s2_ = s0_;
+    reset();
 }
 
 void MtMatcher::reset() {
+    const int n = static_cast<int>(care_.size());
+    std::fill(d0_.begin(), d0_.end(), kInf);
     std::fill(d1_.begin(), d1_.end(), kInf);
     std::fill(d2_.begin(), d2_.end(), kInf);
+    b0_ = b1_ = b2_ = {n, -1};
     j_ = 0;
 }
 
 float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
-    const std::size_t n = care_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        const float c = static_cast<float>(std::popcount((code ^ value_[i]) & care_[i])) * inv_care_[i];
-        if (i == 0) {
-            d0_[0] = c;  // free start
-            s0_[0] = j_;
-            continue;
-        }
+    const int n = static_cast<int>(care_.size());
+    // Clear what the reused buffer still holds from three columns back.
+    for (int i = b0_.lo; i <= b0_.hi; ++i) d0_[i] = kInf;
+    Band band{n, -1};
+    auto keep = [&](int i, float d, std::int64_t s) {
+        if (!(d <= limit_)) return;
+        d0_[i] = d;
+        s0_[i] = s;
+        band.lo = std::min(band.lo, i);
+        band.hi = std::max(band.hi, i);
+    };
+    keep(0, static_cast<float>(std::popcount((code ^ value_[0]) & care_[0])) * unit_, j_);  // free start
+    // Rows with a finite predecessor: (1,1) and (1,2) from row i-1, (2,1) from row i-2.
+    const int lo = std::max(1, std::min(b1_.lo, b2_.lo) + 1);
+    const int hi = std::min(n - 1, std::max(b1_.hi + 2, b2_.hi + 1));
+    for (int i = lo; i <= hi; ++i) {
         // Predecessors in list order (1,1), (1,2), (2,1); the step weight is added after
         // choosing the cheapest (spec §8.2).
         float best = d1_[i - 1];
@@ -257,15 +269,15 @@ float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
         float w = 1;
         if (d2_[i - 1] < best) best = d2_[i - 1], s = s2_[i - 1], w = 1;
         if (i >= 2 && d1_[i - 2] < best) best = d1_[i - 2], s = s1_[i - 2], w = 2;
-        d0_[i] = best + w * c;
-        s0_[i] = s;
+        if (best == kInf) continue;
+        keep(i, best + w * static_cast<float>(std::popcount((code ^ value_[i]) & care_[i])) * unit_, s);
     }
     const float out = d0_[n - 1];
     start = s0_[n - 1];
-    std::swap(d2_, d1_);
-    std::swap(d1_, d0_);
-    std::swap(s2_, s1_);
-    std::swap(s1_, s0_);
+    std::swap(d2_, d1_), std::swap(d1_, d0_);
+    std::swap(s2_, s1_), std::swap(s1_, s0_);
+    const Band stale = b2_;
+    b2_ = b1_, b1_ = band, b0_ = stale;
     ++j_;
     return out;
 }

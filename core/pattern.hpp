@@ -5,6 +5,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -61,7 +62,11 @@ Pattern mirrored(const Pattern& p);
 // measured better on HDM05 (mean F1 0.896 against 0.893).
 class MtMatcher {
 public:
-    explicit MtMatcher(const Pattern& p);
+    // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so
+    // no path through such a cell can end within it: every answer at or below the limit
+    // (distance and start) is exactly as without pruning, and a dormant pattern costs one
+    // column test per push instead of a whole template column.
+    explicit MtMatcher(const Pattern& p, float prune_above = std::numeric_limits<float>::infinity());
     void reset();
     // Feeds the next column; returns the MT distance of the best match ending here
     // (infinity while none) and sets `start` to the column where that match began.
@@ -69,12 +74,16 @@ public:
     std::int64_t columns_seen() const { return j_; }
 
 private:
-    const Pattern* p_;
+    struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
+        int lo, hi;
+    };
     std::vector<std::uint32_t> care_, value_;  // per template column: non-gray mask and its values
-    std::vector<float> inv_care_;              // 1 / (n * |K(i)|)
-    // Columns j-1 and j-2 of D and of the match start.
+    float unit_ = 0;                           // cost of one mismatch
+    float limit_;
+    // Columns j-1 and j-2 of D and of the match start, and the buffer being overwritten.
     std::vector<float> d1_, d2_, d0_;
     std::vector<std::int64_t> s1_, s2_, s0_;
+    Band b1_{}, b2_{}, b0_{};
     std::int64_t j_ = 0;
 };
 
@@ -90,7 +99,7 @@ struct PatternHit {
 // distance is within the threshold, and a further hit must start after the previous fire.
 class PatternTracker {
 public:
-    PatternTracker(const Pattern& p, double fps) : p_(&p), matcher_(p), k_(decimation_for(fps)) {}
+    PatternTracker(const Pattern& p, double fps) : p_(&p), matcher_(p, p.threshold), k_(decimation_for(fps)) {}
     // Feeds frame `frame` (0-based, consecutive); true when the pattern fires on it.
     bool push(const FrameCodes& codes, std::int64_t frame, PatternHit& hit) {
         if (frame % k_ != 0) return false;
