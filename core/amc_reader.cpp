@@ -28,6 +28,11 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
     // A line of digits alone starts a frame.
     auto frame_number = [](std::string_view l, long& n) { return parse_int(l, n); };
 
+    std::vector<int> order;  // bone order of the first frame
+    std::size_t order_pos = 0;
+    // Units: translations to the skeleton's length units, rotations to radians; the unit
+    // is known from the header, before the first frame.
+    std::vector<double> factor;
     bool in_frame = false;
     long expected = 0;
     std::vector<char> seen(skeleton.nodes.size(), 0);
@@ -55,7 +60,13 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         long n;
         if (frame_number(line, n)) {
             close_frame();
-            if (!in_frame) expected = n;  // files count from 1 (CMU, HDM05) or 0
+            if (!in_frame) {
+                expected = n;  // files count from 1 (CMU, HDM05) or 0
+                factor.assign(nc, degrees ? std::numbers::pi / 180.0 : 1.0);
+                for (const auto& nd : skeleton.nodes)
+                    for (int c : nd.translation)
+                        if (c >= 0) factor[c] = skeleton.length_scale;
+            }
             if (n != expected)
                 fail_at_line(path, lines.line_no(), "frame number " + std::to_string(n) + ", expected " +
                                                         std::to_string(expected));
@@ -66,6 +77,7 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
             row = m.channels.data() + m.channels.size() - nc;
             std::fill(seen.begin(), seen.end(), 0);
             seen_count = 0;
+            order_pos = 0;
             ++m.frames;
             continue;
         }
@@ -73,12 +85,22 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         Tokens t(line);
         std::string_view name, tok;
         t.next(name);
-        auto it = node_of.find(name);
-        if (it == node_of.end())
-            fail_at_line(path, lines.line_no(), "unknown bone '" + std::string(name) + "' (not in the skeleton)");
-        const SkeletonNode& node = skeleton.nodes[it->second];
-        if (seen[it->second]) fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' twice in one frame");
-        seen[it->second] = 1;
+        // Frames list their bones in the same order: try the bone that came next last time
+        // before the hash lookup.
+        int index;
+        if (order_pos < order.size() && skeleton.nodes[order[order_pos]].name == name) {
+            index = order[order_pos];
+        } else {
+            auto it = node_of.find(name);
+            if (it == node_of.end())
+                fail_at_line(path, lines.line_no(), "unknown bone '" + std::string(name) + "' (not in the skeleton)");
+            index = it->second;
+        }
+        if (m.frames == 1) order.push_back(index);
+        ++order_pos;
+        const SkeletonNode& node = skeleton.nodes[index];
+        if (seen[index]) fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' twice in one frame");
+        seen[index] = 1;
         ++seen_count;
         int k = 0;
         while (t.next(tok)) {
@@ -88,7 +110,7 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
             if (k >= node.channel_count)
                 fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' has " +
                                                         std::to_string(node.channel_count) + " dofs, more values given");
-            row[node.first_channel + k] = static_cast<float>(v);
+            row[node.first_channel + k] = static_cast<float>(v * factor[node.first_channel + k]);
             ++k;
         }
         if (k != node.channel_count)
@@ -97,13 +119,6 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
     }
     close_frame();
     if (m.frames == 0) fail_in_file(path, "no frames");
-    // Units: translations to the skeleton's length units, rotations to radians.
-    const float to_rad = degrees ? static_cast<float>(std::numbers::pi / 180.0) : 1.0f;
-    std::vector<float> factor(nc, to_rad);
-    for (const auto& n : skeleton.nodes)
-        for (int c : n.translation)
-            if (c >= 0) factor[c] = static_cast<float>(skeleton.length_scale);
-    for (std::size_t i = 0; i < m.channels.size(); ++i) m.channels[i] *= factor[i % nc];
     return m;
 }
 

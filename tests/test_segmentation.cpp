@@ -49,3 +49,41 @@ TEST(Segmentation, SubsetSegmentsMergeRuns) {
 
 }  // namespace
 }  // namespace kinedex::test
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+
+#include "core/text.hpp"
+
+namespace kinedex::test {
+namespace {
+
+RC_GTEST_PROP(Numbers, FastDecimalPathEqualsFromChars, (double x, unsigned precision)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", static_cast<int>(precision % 12), std::fmod(x, 1e6));
+    double fast = 0, reference = 0;
+    if (!parse_plain_decimal(buf, fast)) return;
+    auto [p, ec] = std::from_chars(buf, buf + std::strlen(buf), reference);
+    RC_ASSERT(ec == std::errc());
+    RC_ASSERT(fast == reference);
+    RC_ASSERT(std::signbit(fast) == std::signbit(reference));
+}
+
+TEST(Numbers, ParseNumberEdgeCases) {
+    double v;
+    EXPECT_TRUE(parse_number(".0083333", v));
+    EXPECT_DOUBLE_EQ(v, 0.0083333);
+    EXPECT_TRUE(parse_number("+3.5", v));
+    EXPECT_TRUE(parse_number("7.62852e-016", v));
+    EXPECT_NEAR(v, 7.62852e-16, 1e-25);
+    EXPECT_FALSE(parse_number(".", v));
+    EXPECT_FALSE(parse_number("-", v));
+    EXPECT_FALSE(parse_number("1.2.3", v));
+    EXPECT_FALSE(parse_number("nan", v));
+    EXPECT_FALSE(parse_number("1e999", v));
+}
+
+}  // namespace
+}  // namespace kinedex::test
