@@ -31,13 +31,13 @@ int run_devices(bool all, bool json) {
     j["devices"] = nlohmann::json::array();
     std::string text;
     for (const auto& d : hids) {
-        const std::string uri = fmt::format("hid:{:04x}:{:04x}{}", d.vid, d.pid, d.serial.empty() ? "" : ":" + d.serial);
+        const std::string uri = drivers::device_uri("hid", d.vid, d.pid, d.serial);
         j["devices"].push_back({{"uri", uri}, {"transport", "hid"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
                                 {"product", d.product}, {"manufacturer", d.manufacturer}, {"path", d.path}});
         text += fmt::format("  {:<28} {} {}\n", uri, d.manufacturer, d.product);
     }
     for (const auto& d : usbs) {
-        const std::string uri = fmt::format("usb:{:04x}:{:04x}{}", d.vid, d.pid, d.serial.empty() ? "" : ":" + d.serial);
+        const std::string uri = drivers::device_uri("usb", d.vid, d.pid, d.serial);
         nlohmann::json e = {{"uri", uri}, {"transport", "usb"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
                             {"product", d.product}, {"bus", d.bus}, {"address", d.address}};
         if (!d.open_error.empty()) e["error"] = d.open_error;

@@ -59,6 +59,11 @@ std::vector<Clip> read_labels(const std::string& dir, const std::string& labels)
 
 struct Counts {
     int tp = 0, fp = 0, fn = 0;
+    void add(bool found, bool relevant) {
+        if (found && relevant) ++tp;
+        else if (found) ++fp;
+        else if (relevant) ++fn;
+    }
     double precision() const { return tp + fp ? static_cast<double>(tp) / (tp + fp) : 0; }
     double recall() const { return tp + fn ? static_cast<double>(tp) / (tp + fn) : 0; }
     double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
@@ -116,13 +121,7 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
             auto t0 = clock::now();
             Pattern p = learn_pattern(cls, ex, neg);
             auto t1 = clock::now();
-            for (const Clip* c : test) {
-                const bool found = !search_pattern(p, c->frames, c->fps).empty();
-                Counts& k = mt[cls];
-                if (found && c->cls == cls) ++k.tp;
-                else if (found) ++k.fp;
-                else if (c->cls == cls) ++k.fn;
-            }
+            for (const Clip* c : test) mt[cls].add(!search_pattern(p, c->frames, c->fps).empty(), c->cls == cls);
             auto t2 = clock::now();
             mt_learn_s += std::chrono::duration<double>(t1 - t0).count();
             mt_search_s += std::chrono::duration<double>(t2 - t1).count();
@@ -143,13 +142,7 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
             for (const Clip* c : neg_clips) neg_d.push_back(pose_subsequence_distance(tmpl, c->poses));
             const float tau = best_threshold(pos_d, neg_d);
             auto t3 = clock::now();
-            for (const Clip* c : test) {
-                const bool found = pose_subsequence_distance(tmpl, c->poses) <= tau;
-                Counts& k = peer[cls];
-                if (found && c->cls == cls) ++k.tp;
-                else if (found) ++k.fp;
-                else if (c->cls == cls) ++k.fn;
-            }
+            for (const Clip* c : test) peer[cls].add(pose_subsequence_distance(tmpl, c->poses) <= tau, c->cls == cls);
             auto t4 = clock::now();
             peer_learn_s += std::chrono::duration<double>(t3 - t2).count();
             peer_search_s += std::chrono::duration<double>(t4 - t3).count();

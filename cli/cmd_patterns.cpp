@@ -91,13 +91,9 @@ int run_search(const SearchArgs& a) {
     if (a.json) {
         nlohmann::json j;
         j["hits"] = nlohmann::json::array();
-        for (const Found& f : found) {
-            const auto& m = index.motions[f.motion];
-            j["hits"].push_back({{"file", m.path}, {"start", f.hit.start}, {"end", f.hit.end}, {"fire", f.hit.fire},
-                                 {"start_s", f.hit.start / m.fps}, {"end_s", f.hit.end / m.fps},
-                                 {"pattern", f.pattern->name + (f.pattern->mirrored ? "@mirrored" : "")},
-                                 {"score", f.hit.score}});
-        }
+        for (const Found& f : found)
+            j["hits"].push_back(hit_json(index.motions[f.motion], f.hit.start, f.hit.end, f.hit.fire,
+                                         f.pattern->name + (f.pattern->mirrored ? "@mirrored" : ""), f.hit.score));
         j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
         out = j.dump() + "\n";
     } else {

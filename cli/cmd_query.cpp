@@ -70,12 +70,8 @@ int run_query_command(const QueryArgs& a) {
     if (a.json) {
         nlohmann::json j;
         j["hits"] = nlohmann::json::array();
-        for (const Hit& h : hits) {
-            const auto& m = index.motions[h.motion];
-            j["hits"].push_back({{"file", m.path}, {"start", h.start}, {"end", h.end}, {"fire", h.fire},
-                                 {"start_s", h.start / m.fps}, {"end_s", h.end / m.fps}, {"pattern", "example"},
-                                 {"score", h.score}});
-        }
+        for (const Hit& h : hits)
+            j["hits"].push_back(hit_json(index.motions[h.motion], h.start, h.end, h.fire, "example", h.score));
         j["stats"] = {{"micros", micros}, {"hits", hits.size()}, {"query_segments", elements}};
         out = j.dump() + "\n";
     } else {

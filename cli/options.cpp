@@ -32,6 +32,12 @@ ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& opti
     return c;
 }
 
+nlohmann::json hit_json(const IndexedMotion& m, std::int32_t start, std::int32_t end, std::int32_t fire,
+                        const std::string& pattern, double score) {
+    return {{"file", m.path},         {"start", start}, {"end", end}, {"fire", fire}, {"start_s", start / m.fps},
+            {"end_s", end / m.fps}, {"pattern", pattern}, {"score", score}};
+}
+
 void print_all(const std::string& text) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     std::fflush(stdout);

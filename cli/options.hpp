@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "core/index.hpp"
 #include "core/motion_file.hpp"
 
 namespace kinedex::cli {
@@ -28,6 +31,10 @@ struct ClipFeatures {
     }
 };
 ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options);
+
+// One hit as the contract's JSON object (file, start, end, fire, start_s, end_s, pattern, score).
+nlohmann::json hit_json(const IndexedMotion& m, std::int32_t start, std::int32_t end, std::int32_t fire,
+                        const std::string& pattern, double score);
 
 // Prints to stdout only when the whole output is ready, so a failure leaves no partial output.
 void print_all(const std::string& text);

@@ -21,7 +21,7 @@ std::wstring widen(const std::string& s) { return std::wstring(s.begin(), s.end(
 }  // namespace
 
 HidTransport::HidTransport(std::uint16_t vid, std::uint16_t pid, std::string serial)
-    : vid_(vid), pid_(pid), serial_(std::move(serial)) {}
+    : IdentifiedTransport("hid", vid, pid, std::move(serial)) {}
 
 HidTransport::~HidTransport() { close(); }
 
@@ -67,12 +67,6 @@ bool HidTransport::write(const std::uint8_t* data, std::size_t size) {
         if (hid_write(static_cast<hid_device*>(dev_), out.data(), out.size()) < 0) return false;
     }
     return true;
-}
-
-std::string HidTransport::describe() const {
-    char b[64];
-    std::snprintf(b, sizeof b, "hid:%04x:%04x", vid_, pid_);
-    return std::string(b) + (serial_.empty() ? "" : ":" + serial_);
 }
 
 std::vector<HidDeviceInfo> list_hid_devices(std::uint16_t vid, std::uint16_t pid, std::string& error) {

@@ -1,6 +1,7 @@
 #include "drivers/usb_ids.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <stdexcept>
 
 namespace kinedex::drivers {
@@ -14,6 +15,12 @@ std::uint16_t hex16(const std::string& s, const std::string& uri) {
     return static_cast<std::uint16_t>(v);
 }
 }  // namespace
+
+std::string device_uri(const char* scheme, std::uint16_t vid, std::uint16_t pid, const std::string& serial) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%s:%04x:%04x", scheme, vid, pid);
+    return std::string(b) + (serial.empty() ? "" : ":" + serial);
+}
 
 DeviceUri parse_device_uri(const std::string& uri) {
     DeviceUri d;

@@ -17,7 +17,7 @@ std::string string_descriptor(libusb_device_handle* h, std::uint8_t index) {
 }  // namespace
 
 UsbTransport::UsbTransport(std::uint16_t vid, std::uint16_t pid, std::string serial)
-    : vid_(vid), pid_(pid), serial_(std::move(serial)) {}
+    : IdentifiedTransport("usb", vid, pid, std::move(serial)) {}
 
 UsbTransport::~UsbTransport() {
     close();
@@ -98,12 +98,6 @@ bool UsbTransport::write(const std::uint8_t* data, std::size_t size) {
     return libusb_bulk_transfer(static_cast<libusb_device_handle*>(handle_), out_, const_cast<std::uint8_t*>(data),
                                 static_cast<int>(size), &done, 1000) == 0 &&
            done == static_cast<int>(size);
-}
-
-std::string UsbTransport::describe() const {
-    char b[64];
-    std::snprintf(b, sizeof b, "usb:%04x:%04x", vid_, pid_);
-    return std::string(b) + (serial_.empty() ? "" : ":" + serial_);
 }
 
 std::vector<UsbDeviceInfo> list_usb_devices(std::uint16_t vid, std::uint16_t pid, std::string& error) {

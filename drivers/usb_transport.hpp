@@ -3,11 +3,11 @@
 #include <string>
 #include <vector>
 
-#include "firmware_host/transport.hpp"
+#include "drivers/usb_ids.hpp"
 
 namespace kinedex::drivers {
 
-class UsbTransport final : public proto::Transport {
+class UsbTransport final : public IdentifiedTransport {
 public:
     UsbTransport(std::uint16_t vid, std::uint16_t pid, std::string serial);
     ~UsbTransport() override;
@@ -15,11 +15,8 @@ public:
     void close() override;
     int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
     bool write(const std::uint8_t* data, std::size_t size) override;
-    std::string describe() const override;
 
 private:
-    std::uint16_t vid_, pid_;
-    std::string serial_;
     void* ctx_ = nullptr;     // libusb_context*
     void* handle_ = nullptr;  // libusb_device_handle*
     unsigned char in_ = 0, out_ = 0;
