@@ -125,8 +125,7 @@ void BM_ContinuousDtwPeer(benchmark::State& state) {
         }
         benchmark::DoNotOptimize(d1[0].data());
     }
-    state.counters["templates"] = templates;
-    state.counters["us_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert) ;
+    state.counters["templates"] = templates;  // one iteration is one frame: the time is the per-frame cost
 }
 
 BENCHMARK(BM_PipelineQuaternions)->Arg(1)->Arg(100)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
