@@ -86,9 +86,8 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     std::array<float, kVelocityJoints> speed2{};  // squared speed
     if (k > 0) {
         const int old = (seen_ - k) % (window_ + 1);
-        const float scale = fps_ / static_cast<float>(k);
         for (int i = 0; i < kVelocityJoints; ++i) {
-            Vec3 v = (history_[slot][i] - history_[old][i]) * scale;
+            const Vec3 v = trailing_velocity(history_[slot][i], history_[old][i], k, fps_);
             speed2[i] = dot(v, v);
         }
     }

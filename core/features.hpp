@@ -53,6 +53,24 @@ inline bool angle_at_most_obtuse(Vec3 a, Vec3 b, float cos_limit) {
 // capsule test is relative to the segment's own per-frame length); ball_i: round cap at p_i,
 // otherwise infinite beyond that end. Squared, so no square root on the per-frame path.
 float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2);
+// Directional velocity (spec §3.5), for a smoothed relative velocity v of q - p3:
+// F_move: along the direction p1 -> p2; F_nmove: along the normal of the plane p1, p2, p3
+// (the normal of plane_distance). Unsmoothed per-frame directions, as in the reference.
+inline float move_velocity(Vec3 p1, Vec3 p2, Vec3 v) {
+    Vec3 n = p2 - p1;
+    float len = norm(n);
+    return len > 0 ? dot(n, v) / len : 0.0f;
+}
+inline float nmove_velocity(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 v) {
+    Vec3 n = cross(p1 - p3, p2 - p3);
+    float len = norm(n);
+    return len > 0 ? dot(n, v) / len : 0.0f;
+}
+// Trailing-window velocity of a point x over k frames at fps: (x(t) - x(t-k)) fs / k.
+inline Vec3 trailing_velocity(Vec3 now, Vec3 k_frames_ago, int k, float fps) {
+    return k > 0 ? (now - k_frames_ago) * (fps / static_cast<float>(k)) : Vec3{};
+}
+
 // q within `radius * |p2 - p1|` of the segment p1-p2.
 inline bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
     return capsule_distance2(p1, p2, q, ball1, ball2) <= radius * radius;

@@ -1,5 +1,7 @@
 // Each feature on constructed poses whose answer is worked out by hand (T-pose of
 // test_support: hl = 0.28, sw = 0.4, hw = 0.2, fl = 0.43, cl = 0.2).
+#include <cmath>
+
 #include "core/features.hpp"
 #include "tests/test_support.hpp"
 
@@ -140,6 +142,28 @@ TEST(FeaturePoses, HandOnHipAndOnLeg) {
     q[rwrist] = {-0.12f, 0.35f, 0.05f};
     q[rfingers] = {-0.12f, 0.2f, 0.05f};
     EXPECT_TRUE(bit(features_of(q), "rhand_touch_leg"));
+}
+
+TEST(GenericFeatures, PlaneAngleMoveAndNmoveByHand) {
+    using namespace relational;
+    const Pose p = t_pose();
+    // The plane (root, lshoulder, rshoulder) has its normal forward (+Z): 0.3 m in front.
+    EXPECT_NEAR(plane_distance(p[root], p[lshoulder], p[rshoulder], Vec3{0, 1.2f, 0.3f}), 0.3f, 1e-6f);
+    // nplane: along lhip -> rhip (-X), from rhip: the right ankle is 0 m out.
+    EXPECT_NEAR(normal_plane_distance(p[lhip], p[rhip], p[rhip], p[rankle]), 0.0f, 1e-6f);
+    EXPECT_NEAR(cos_angle(Vec3{1, 0, 0}, Vec3{0, 1, 0}), 0.0f, 1e-6f);
+    EXPECT_TRUE(angle_at_most_obtuse(Vec3{1, 0, 0}, Vec3{-0.3f, 1, 0}, std::cos(110.0f * 3.14159265f / 180)));
+    EXPECT_FALSE(angle_at_most_obtuse(Vec3{1, 0, 0}, Vec3{-1, 0.1f, 0}, std::cos(110.0f * 3.14159265f / 180)));
+    // A hand moving forward at 2 m/s: F_nmove on the forward plane (neck, rhip, lhip) gives +2,
+    // F_move along the hips' line (lhip -> rhip, -X) gives 0; moving right (-X) gives +1.5.
+    const Vec3 v = trailing_velocity(Vec3{0, 0, 0.2f}, Vec3{0, 0, 0}, 12, 120.0f);
+    EXPECT_NEAR(v.z, 2.0f, 1e-5f);
+    EXPECT_NEAR(nmove_velocity(p[neck], p[rhip], p[lhip], v), 2.0f, 1e-5f);
+    EXPECT_NEAR(move_velocity(p[lhip], p[rhip], v), 0.0f, 1e-6f);
+    EXPECT_NEAR(move_velocity(p[lhip], p[rhip], Vec3{-1.5f, 0, 0}), 1.5f, 1e-6f);
+    // Touch with and without the round caps.
+    EXPECT_TRUE(touches(Vec3{0, 0, 0}, Vec3{0, 1, 0}, Vec3{0.1f, -0.1f, 0}, 0.2f, true, true));
+    EXPECT_FALSE(touches(Vec3{0, 0, 0}, Vec3{0, 1, 0}, Vec3{0.1f, -0.1f, 0}, 0.2f, false, true));
 }
 
 TEST(FeaturePoses, FastUsesTheTrailingWindow) {
