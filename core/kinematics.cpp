@@ -66,10 +66,19 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : z_up_(z_up), 
         Node n;
         n.parent = sn.parent < 0 ? -1 : slot[sn.parent];
         n.bone_end = sn.bone_end;
-        n.has_axis = sn.bone_end && !sn.axis.isIdentity();
-        n.axis = sn.axis.cast<float>();
-        n.axis_t = n.axis.transpose();
-        n.offset = sn.offset.cast<float>();
+        // Frames are carried as H = G C (global rotation times the node's axis): then
+        // H_k = H_parent (C_parent^T C_k) R_k, with the constant C_parent^T C_k often the
+        // identity (a bone sharing its parent's axes), and the bone vector taken in the
+        // node's own axes, C_k^T offset. Cheaper than G_p C R C^T, and the same rotations.
+        const Eigen::Matrix3d c = sn.bone_end ? sn.axis : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d cp = sn.parent >= 0 && sk.nodes[sn.parent].bone_end ? sk.nodes[sn.parent].axis
+                                                                                   : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d d = cp.transpose() * c;
+        n.has_axis = !d.isApprox(Eigen::Matrix3d::Identity(), 1e-12);
+        n.axis = d.cast<float>();
+        n.axis_t = cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
+        // The root's offset stays in world axes: it places the root, it is not a bone.
+        n.offset = (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset).cast<float>();
         n.translation = sn.translation;
         for (const auto& r : sn.rotation)
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
@@ -109,20 +118,27 @@ void FkPlan::run(const float* channels, Vec3* out) {
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];
-        Eigen::Vector3f t = n.offset;  // the rest pose keeps the offsets
-        for (int a = 0; a < 3 && channels; ++a)
-            if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
         Eigen::Matrix3f m = n.parent < 0 ? Eigen::Matrix3f::Identity() : rot_[n.parent];
         if (n.has_axis) m = m * n.axis;
         for (int k = 0; k < n.rotations; ++k) {
             const int c = n.rotation[k].channel;
             rotate_columns(m, n.rotation[k].axis, sin_[c], cos_[c]);
         }
-        if (n.has_axis) m = m * n.axis_t;
         rot_[i] = m;
-        if (n.parent < 0) pos_[i] = t;
-        else if (n.bone_end) pos_[i] = pos_[n.parent] + m * n.offset;
-        else pos_[i] = pos_[n.parent] + rot_[n.parent] * t;
+        if (n.parent < 0) {
+            // The root's point: its offset (ASF: in world axes) plus its translation channels.
+            Eigen::Vector3f t = n.offset;
+            for (int a = 0; a < 3 && channels; ++a)
+                if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
+            pos_[i] = t;
+        } else if (n.bone_end) {
+            pos_[i] = pos_[n.parent] + m * n.offset;
+        } else {
+            Eigen::Vector3f t = n.offset;  // the rest pose keeps the offsets
+            for (int a = 0; a < 3 && channels; ++a)
+                if (n.translation[a] >= 0) t[a] = values_[n.translation[a]];
+            pos_[i] = pos_[n.parent] + rot_[n.parent] * (n.axis_t * t);
+        }
     }
     // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
     auto to_vec = [this](const Eigen::Vector3f& p) {

@@ -43,7 +43,7 @@ private:
     struct Node {
         int parent = -1;
         bool bone_end = false, has_axis = false;
-        Eigen::Matrix3f axis, axis_t;
+        Eigen::Matrix3f axis, axis_t;  // C_parent^T C_k; C_parent^T
         Eigen::Vector3f offset;
         std::array<int, 3> translation{-1, -1, -1};
         std::array<RotationChannel, 4> rotation{};
