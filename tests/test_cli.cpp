@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "core/feature_names.hpp"
 #include "tests/test_support.hpp"
@@ -155,6 +156,59 @@ TEST(Cli, SimWritesAmcWithItsAsfAndTheSameFeaturesAsBvh) {
     for (const char* f : {"kinedex_sim_same.amc", "kinedex_sim_same.asf", "kinedex_sim_same.bvh",
                           "kinedex_sim_same.labels.tsv"})
         std::filesystem::remove(temp(f));
+}
+
+}  // namespace
+}  // namespace kinedex::test
+
+namespace kinedex::test {
+namespace {
+
+std::vector<std::pair<std::string, long>> trigger_lines(const std::string& out) {
+    std::vector<std::pair<std::string, long>> t;
+    std::stringstream ss(out);
+    for (std::string line; std::getline(ss, line);) {
+        auto j = nlohmann::json::parse(line);
+        if (j.contains("trigger")) t.emplace_back(j["trigger"], j["frame"]);
+    }
+    return t;
+}
+
+TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
+    // Teach: squats of two sim performers (clips from their label files).
+    std::string clips, negatives;
+    for (int seed : {1, 2}) {
+        const std::string f = temp("kinedex_teach_" + std::to_string(seed) + ".bvh");
+        ASSERT_EQ(run("sim -o " + f + " --seconds 30 --seed " + std::to_string(seed)).status, 0);
+        std::ifstream labels(temp("kinedex_teach_" + std::to_string(seed) + ".labels.tsv"));
+        std::string line;
+        std::getline(labels, line);
+        while (std::getline(labels, line)) {
+            std::stringstream ss(line);
+            std::string action, start, end;
+            ss >> action >> start >> end;
+            (action == "squat" ? clips : negatives) += (action == "squat" ? " " : " --negative ") + f + "@" + start + ":" + end;
+        }
+    }
+    const std::string pattern = temp("kinedex_squat.json");
+    ASSERT_EQ(run("learn -o " + pattern + " --name squat" + clips + negatives).status, 0);
+    const std::string show = temp("kinedex_show.bvh");
+    ASSERT_EQ(run("sim -o " + show + " --seconds 40 --seed 77").status, 0);
+    CliRun replay = run("replay " + show + " --patterns " + pattern + " --speed max --json");
+    CliRun stream = run("stream --device 'sim:" + show + "?speed=max' --patterns " + pattern + " --json");
+    ASSERT_EQ(replay.status, 0) << replay.err;
+    ASSERT_EQ(stream.status, 0) << stream.err;
+    auto a = trigger_lines(replay.out), b = trigger_lines(stream.out);
+    EXPECT_FALSE(a.empty());
+    EXPECT_EQ(a, b);
+    // And with faults the stream keeps going and reports them.
+    CliRun faulty = run("stream --device 'sim:" + show + "?speed=max&drop=0.05&corrupt=0.05&seed=2' --patterns " + pattern + " --json");
+    ASSERT_EQ(faulty.status, 0) << faulty.err;
+    std::string last = faulty.out.substr(faulty.out.rfind('{', faulty.out.rfind("\"summary\"")));
+    auto summary = nlohmann::json::parse(last)["summary"];
+    EXPECT_GT(summary["source"]["lost"].get<int>(), 0);
+    EXPECT_GT(summary["source"]["crc_errors"].get<int>(), 0);
+    EXPECT_GT(summary["frames"].get<int>(), 3000);
 }
 
 }  // namespace
