@@ -109,7 +109,7 @@ int run_stream(const StreamArgs& a) {
             const LoadOptions lo = a.motion.load();
             Motion m = read_motion(uri.path, lo);
             RigMap rig = map_rig(m.skeleton, m.path);
-            const bool z_up = lo.up == UpAxis::z || (lo.up == UpAxis::automatic && detect_z_up(m.skeleton, rig, m.frame(0)));
+            const bool z_up = is_z_up(m, rig, lo.up);
             source = std::make_unique<drivers::DeviceSource>(std::make_unique<sim::SimDevice>(std::move(m), z_up, speed, faults),
                                                              speed > 0);
         } else if (uri.scheme == "hid") {

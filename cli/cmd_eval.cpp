@@ -69,21 +69,6 @@ struct Counts {
     double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
 };
 
-float best_threshold(std::vector<float> pos, std::vector<float> neg) {
-    std::vector<float> all = pos;
-    all.insert(all.end(), neg.begin(), neg.end());
-    std::sort(all.begin(), all.end());
-    float tau = all.empty() ? 0 : all.front();
-    double best = -1;
-    for (std::size_t i = 0; i < all.size(); ++i) {
-        const auto tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= all[i]; });
-        const auto fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= all[i]; });
-        const double f1 = 2.0 * tp / std::max<double>(1, 2.0 * tp + fp + (pos.size() - tp));
-        if (f1 > best) best = f1, tau = i + 1 < all.size() ? 0.5f * (all[i] + all[i + 1]) : all[i] * 1.1f;
-    }
-    return tau;
-}
-
 int run_eval(const std::string& dir, std::string labels, bool json) {
     using clock = std::chrono::steady_clock;
     if (labels.empty()) labels = dir + "/labels.tsv";
@@ -140,7 +125,7 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
             for (std::size_t b = 0; b < ex_clips.size(); ++b)
                 if (b != medoid) pos_d.push_back(pose_subsequence_distance(tmpl, ex_clips[b]->poses));
             for (const Clip* c : neg_clips) neg_d.push_back(pose_subsequence_distance(tmpl, c->poses));
-            const float tau = best_threshold(pos_d, neg_d);
+            const float tau = choose_threshold(pos_d, neg_d);
             auto t3 = clock::now();
             for (const Clip* c : test) peer[cls].add(pose_subsequence_distance(tmpl, c->poses) <= tau, c->cls == cls);
             auto t4 = clock::now();

@@ -159,14 +159,16 @@ bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame
     return std::abs(up.z()) > std::abs(up.y()) && up.z() > 0;
 }
 
+bool is_z_up(const Motion& m, const RigMap& map, UpAxis up) {
+    return up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, map, m.frame(0)));
+}
+
 Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {
     Poses poses;
     poses.fps = m.fps;
     poses.frames = m.frames;
     poses.joints.resize(static_cast<std::size_t>(m.frames) * kJointCount);
-    const bool z_up = up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 &&
-                                          detect_z_up(m.skeleton, map, m.frame(0)));
-    FkPlan plan(m.skeleton, map, z_up);
+    FkPlan plan(m.skeleton, map, is_z_up(m, map, up));
     for (int f = 0; f < m.frames; ++f) plan.run(m.frame(f), poses.frame(f));
     return poses;
 }

@@ -64,6 +64,9 @@ private:
 // (ankles to head) lies along Z.
 bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame);
 
+// Whether to turn a motion Z-up to Y-up: as the option says, or detected (automatic).
+bool is_z_up(const Motion& m, const RigMap& map, UpAxis up);
+
 Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up = UpAxis::automatic);
 
 }  // namespace kinedex

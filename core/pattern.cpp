@@ -153,8 +153,8 @@ Pattern template_of(const std::string& name, const std::vector<std::vector<std::
     return p;
 }
 
-// Threshold maximizing F1 on positives (accepted when <= tau) and negatives, placed halfway
-// to the next larger distance so that it is not on an example's edge.
+}  // namespace
+
 float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
     std::vector<float> all = pos;
     all.insert(all.end(), neg.begin(), neg.end());
@@ -174,8 +174,6 @@ float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
     const float upper = next != all.end() && std::isfinite(*next) ? *next : best_tau * 1.25f + 0.005f;
     return 0.5f * (best_tau + upper);
 }
-
-}  // namespace
 
 Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
                       const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& o) {

@@ -51,6 +51,10 @@ struct LearnOptions {
 Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
                       const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& options = {});
 
+// The F1-best threshold between distances of positives (accepted when at most it) and of
+// negatives, placed halfway to the next larger distance so that it is not on an edge.
+float choose_threshold(std::vector<float> positives, std::vector<float> negatives);
+
 // The pattern with left and right exchanged.
 Pattern mirrored(const Pattern& p);
 

@@ -147,7 +147,7 @@ StreamSetup setup_for(const Motion& m, UpAxis up) {
     StreamSetup s;
     s.skeleton = m.skeleton;
     s.rig = map_rig(m.skeleton, m.path);
-    s.z_up = up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, s.rig, m.frame(0)));
+    s.z_up = is_z_up(m, s.rig, up);
     s.fps = m.fps;
     s.units = rest_body_units(m.skeleton, s.rig);
     s.name = m.path;
