@@ -32,14 +32,12 @@ void idle(bool poll) {
 }
 
 // The source side of the frame queue: stamps arrival, then enqueues without allocating
-// (try_enqueue into preallocated capacity). Full queue: a live source drops and counts; a
+// (the ring is allocated before the first frame). Full queue: a live source drops and counts; a
 // replay yields until there is room (back-pressure).
 class QueuePort final : public FramePort {
 public:
     QueuePort(FrameQueue& q, bool live, const std::atomic<bool>& stop) : q_(q), live_(live), stop_(stop) {}
-    bool push(const SkeletonFrame& in) override {
-        SkeletonFrame& f = scratch_;
-        f = in;
+    bool push(SkeletonFrame& f) override {
         f.arrival_ns = now_ns();
         while (!q_.push(f)) {
             if (live_ || stop_.load(std::memory_order_relaxed)) {
@@ -56,7 +54,6 @@ private:
     FrameQueue& q_;
     bool live_;
     const std::atomic<bool>& stop_;
-    SkeletonFrame scratch_;
     std::atomic<std::int64_t> dropped_{0};
 };
 

@@ -13,12 +13,13 @@
 
 namespace kinedex::stream {
 
-// Where a source delivers frames. push() never allocates; it returns false when a live
+// Where a source delivers frames. push() stamps the frame's arrival time in place (so the
+// frame is copied once, into the queue) and never allocates; it returns false when a live
 // source's frame was dropped because the pipeline is behind.
 class FramePort {
 public:
     virtual ~FramePort() = default;
-    virtual bool push(const SkeletonFrame& frame) = 0;
+    virtual bool push(SkeletonFrame& frame) = 0;
 };
 
 class Source {
