@@ -88,8 +88,10 @@ TEST(RealData, BvhZooMapsOrRefusesAsIndexed) {
             EXPECT_NEAR(lm.units.femur_l / lm.units.femur_r, 1.0, 0.1) << path;
             EXPECT_GT(lm.units.shoulder_width, lm.units.hip_width * 0.8) << path;
         } else if (expect == "refuse") {
-            EXPECT_NE(error.find(path), std::string::npos) << "refused with the file named: " << path;
-            EXPECT_TRUE(error.find("cannot map") != std::string::npos || error.find(":") != std::string::npos);
+            EXPECT_EQ(error.rfind(path + ": cannot map the rig", 0), 0u) << "refused, naming the file: " << error;
+            EXPECT_NE(error.find("missing "), std::string::npos) << error;
+        } else {  // either: it maps, or it is refused cleanly with the file named
+            EXPECT_TRUE(error.empty() || error.rfind(path + ":", 0) == 0) << error;
         }
     }
 }
