@@ -90,7 +90,6 @@ public:
     void reset(const BodyUnits& units, double fps);
     // Features of the next frame; no allocation.
     FrameCodes step(const Vec3* joints);
-    int frames_seen() const { return seen_; }
 
 private:
     static constexpr int kVelocityJoints = 7;  // rtoes, rankle, ltoes, lankle, rfingers, lfingers, root

@@ -37,7 +37,6 @@ public:
     FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
     // Standard joints of one frame (nullptr: the rest pose).
     void run(const float* channels, Vec3* out);
-    int channel_count() const { return channel_count_; }
 
 private:
     struct Node {

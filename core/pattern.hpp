@@ -116,11 +116,6 @@ public:
                static_cast<std::int32_t>(frame), d};
         return true;
     }
-    void reset() {
-        matcher_.reset();
-        last_fire_ = -1;
-    }
-    const Pattern& pattern() const { return *p_; }
 
 private:
     const Pattern* p_;

@@ -93,7 +93,6 @@ class SequenceTracker {
 public:
     enum class Verdict { first, in_order, gap, duplicate, late };
     Verdict accept(std::uint32_t sequence);
-    void reset() { started_ = false; }
     std::uint64_t lost = 0, duplicates = 0, late = 0;
 
 private:
@@ -108,7 +107,6 @@ class ClockMapper {
 public:
     explicit ClockMapper(std::size_t window = 256) : window_(window) {}
     std::int64_t to_host_ns(std::uint64_t device_us, std::int64_t host_arrival_ns);
-    void reset() { count_ = 0; }
 
 private:
     std::size_t window_, count_ = 0;

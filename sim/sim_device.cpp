@@ -45,8 +45,6 @@ bool SimDevice::write(const std::uint8_t* data, std::size_t size) {
     return true;
 }
 
-double SimDevice::stream_seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
-
 void SimDevice::emit_frame(int i) {
     std::uniform_real_distribution<double> u(0, 1);
     ++counters_.frames;

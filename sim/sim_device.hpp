@@ -41,7 +41,6 @@ public:
 private:
     using clock = std::chrono::steady_clock;
     void emit_frame(int index);
-    double stream_seconds() const;
     Motion motion_;
     bool z_up_;
     double speed_;

@@ -24,7 +24,6 @@ public:
         return max_;
     }
     double max() const { return max_; }
-    std::uint64_t count() const { return count_; }
 
 private:
     static constexpr std::size_t kBins = 4 * 20000;  // up to 20 ms in quarter microseconds

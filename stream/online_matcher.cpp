@@ -7,8 +7,4 @@ OnlineMatcher::OnlineMatcher(const std::vector<Pattern>& patterns, double fps) {
     for (const Pattern& p : patterns) trackers_.emplace_back(p, fps);
 }
 
-void OnlineMatcher::reset() {
-    for (auto& t : trackers_) t.reset();
-}
-
 }  // namespace kinedex::stream

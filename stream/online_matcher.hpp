@@ -11,7 +11,6 @@ namespace kinedex::stream {
 class OnlineMatcher {
 public:
     OnlineMatcher(const std::vector<Pattern>& patterns, double fps);
-    void reset();
     // Feeds one frame's features; calls fire(trigger) for each pattern that fires on it.
     template <class Fire>
     void push(const FrameCodes& codes, std::int64_t frame, Fire&& fire) {

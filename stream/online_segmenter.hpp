@@ -26,7 +26,6 @@ public:
         }
         started_ = true;
     }
-    void reset() { started_ = false; }
 
 private:
     bool started_ = false;

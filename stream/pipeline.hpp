@@ -69,7 +69,6 @@ public:
     const std::vector<Pattern>& patterns() const { return patterns_; }
 
 private:
-    struct Impl;
     std::vector<Pattern> patterns_;
     std::vector<Sink*> sinks_;
     PipelineOptions options_;
