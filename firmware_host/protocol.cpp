@@ -17,10 +17,15 @@ namespace {
 class Out {
 public:
     explicit Out(std::vector<std::uint8_t>& v) : v_(v) {}
+    // Little-endian unsigned integer of sizeof(T) bytes.
+    template <class T>
+    void le(T x) {
+        for (std::size_t i = 0; i < sizeof(T); ++i) v_.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
+    }
     void u8(std::uint8_t x) { v_.push_back(x); }
-    void u16(std::uint16_t x) { u8(x & 0xff), u8(static_cast<std::uint8_t>(x >> 8)); }
-    void u32(std::uint32_t x) { for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(x >> (8 * i))); }
-    void u64(std::uint64_t x) { for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(x >> (8 * i))); }
+    void u16(std::uint16_t x) { le(x); }
+    void u32(std::uint32_t x) { le(x); }
+    void u64(std::uint64_t x) { le(x); }
     void i32(std::int32_t x) { u32(static_cast<std::uint32_t>(x)); }
     void f32(float x) {
         std::uint32_t u;
@@ -45,27 +50,19 @@ public:
         ok_ = false;
         return false;
     }
-    std::uint8_t u8(const char* w) { return need(1, w) ? p_[pos_++] : 0; }
-    std::uint16_t u16(const char* w) {
-        if (!need(2, w)) return 0;
-        std::uint16_t x = static_cast<std::uint16_t>(p_[pos_] | p_[pos_ + 1] << 8);
-        pos_ += 2;
+    // Little-endian unsigned integer of sizeof(T) bytes; 0 when truncated.
+    template <class T>
+    T le(const char* what) {
+        if (!need(sizeof(T), what)) return 0;
+        T x = 0;
+        for (std::size_t i = 0; i < sizeof(T); ++i) x = static_cast<T>(x | static_cast<T>(p_[pos_ + i]) << (8 * i));
+        pos_ += sizeof(T);
         return x;
     }
-    std::uint32_t u32(const char* w) {
-        if (!need(4, w)) return 0;
-        std::uint32_t x = 0;
-        for (int i = 0; i < 4; ++i) x |= static_cast<std::uint32_t>(p_[pos_ + i]) << (8 * i);
-        pos_ += 4;
-        return x;
-    }
-    std::uint64_t u64(const char* w) {
-        if (!need(8, w)) return 0;
-        std::uint64_t x = 0;
-        for (int i = 0; i < 8; ++i) x |= static_cast<std::uint64_t>(p_[pos_ + i]) << (8 * i);
-        pos_ += 8;
-        return x;
-    }
+    std::uint8_t u8(const char* w) { return le<std::uint8_t>(w); }
+    std::uint16_t u16(const char* w) { return le<std::uint16_t>(w); }
+    std::uint32_t u32(const char* w) { return le<std::uint32_t>(w); }
+    std::uint64_t u64(const char* w) { return le<std::uint64_t>(w); }
     float f32(const char* w) {
         std::uint32_t u = u32(w);
         float x;
