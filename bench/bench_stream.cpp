@@ -3,11 +3,15 @@
 // per-frame cost of continuous DTW over joint positions against every template.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
+#include <random>
 
 #include "core/pattern.hpp"
+#include "core/rotation_fk.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "sim/humanoid.hpp"
+#include "stream/online_matcher.hpp"
 #include "stream/pipeline.hpp"
 
 namespace kinedex {
@@ -18,6 +22,11 @@ struct LiveCorpus {
     proto::Descriptor descriptor;
     std::vector<proto::DeviceFrame> frames;
     std::vector<Pattern> patterns;  // learned from sim examples, one per action
+    // A large library of distinct gestures: one pattern per window (1 to 2 s) of other
+    // performers' sessions, each with a threshold learned for null rejection against the
+    // labelled actions (as `learn` does with negatives). Most of them are dormant at any
+    // moment, as in a real library.
+    std::vector<Pattern> library;
 };
 
 const LiveCorpus& live_corpus() {
@@ -34,21 +43,46 @@ const LiveCorpus& live_corpus() {
         // Patterns: examples from three other performers.
         std::vector<std::vector<std::vector<std::uint32_t>>> ex(sim::kActionCount);
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+            sim::Session t =
+                sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
             RigMap rig = map_rig(t.motion.skeleton, "sim");
-            auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+            auto codes = compute_features(compute_poses(t.motion, rig),
+                                          rest_body_units(t.motion.skeleton, rig));
             for (const auto& l : t.labels)
-                ex[static_cast<int>(l.action)].push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+                ex[static_cast<int>(l.action)].push_back(
+                    decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
         }
         for (int a = 0; a < sim::kActionCount; ++a)
-            if (!ex[a].empty()) c.patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+            if (!ex[a].empty())
+                c.patterns.push_back(
+                    learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+        std::vector<std::vector<std::uint32_t>> negatives;
+        for (const auto& e : ex) negatives.insert(negatives.end(), e.begin(), e.end());
+        c.library = c.patterns;
+        std::mt19937_64 rng(11);
+        for (std::uint64_t seed = 20; c.library.size() < 10000; ++seed) {
+            sim::Session t =
+                sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+            RigMap rig = map_rig(t.motion.skeleton, "sim");
+            auto codes = decimate(compute_features(compute_poses(t.motion, rig),
+                                                   rest_body_units(t.motion.skeleton, rig)),
+                                  4);
+            for (int n = 0; n < 400 && c.library.size() < 10000; ++n) {
+                const int length = 30 + static_cast<int>(rng() % 31),
+                          at = static_cast<int>(rng() % (codes.size() - length));
+                c.library.push_back(learn_pattern(
+                    "snippet" + std::to_string(c.library.size()),
+                    {std::vector<std::uint32_t>(codes.begin() + at, codes.begin() + at + length)},
+                    negatives));
+            }
+        }
         return c;
     }();
     return c;
 }
 
 class QuaternionSource final : public stream::Source {
-public:
+  public:
     explicit QuaternionSource(int frames) : frames_(frames) {}
     stream::StreamSetup setup() override {
         const auto& c = live_corpus();
@@ -56,6 +90,7 @@ public:
         s.skeleton = proto::skeleton_for(c.descriptor);
         s.rig = map_rig(s.skeleton, "bench");
         s.fps = c.motion.fps;
+        s.encoding = stream::FrameEncoding::local_rotations;
         s.units = rest_body_units(s.skeleton, s.rig);
         return s;
     }
@@ -63,29 +98,40 @@ public:
     void run(stream::FramePort& out, const std::atomic<bool>&) override {
         const auto& c = live_corpus();
         stream::SkeletonFrame f;
-        f.channel_count = proto::skeleton_for(c.descriptor).channel_count;
+        f.channel_count = rotation_frame_size(proto::skeleton_for(c.descriptor));
         for (int i = 0; i < frames_; ++i) {
-            proto::channels_for(c.descriptor, c.frames[i % c.frames.size()], f.channels.data());
+            proto::rotation_frame_for(c.frames[i % c.frames.size()], f.channels.data());
             f.index = i;
             out.push(f);
         }
     }
 
-private:
+  private:
     int frames_;
 };
 
 class NullSink final : public stream::Sink {
-public:
+  public:
     void trigger(const stream::Trigger&, const Pattern&, double) override { ++count; }
     std::int64_t count = 0;
 };
 
-void BM_PipelineQuaternions(benchmark::State& state) {
+// range(0): how many patterns; range(1): 0 = the learned patterns repeated (copies, as
+// when one gesture drives several cues: the bank runs each template once), 1 = distinct
+// patterns from the library.
+std::vector<Pattern> pattern_set(const benchmark::State& state) {
     const auto& c = live_corpus();
-    std::vector<Pattern> patterns;
-    for (int i = 0; i < state.range(0); ++i) patterns.push_back(c.patterns[i % c.patterns.size()]);
-    const int frames = state.range(0) >= 10000 ? 2000 : 40000;
+    const auto n = static_cast<std::size_t>(state.range(0));
+    if (state.range(1) == 1)
+        return {c.library.begin(), c.library.begin() + static_cast<std::ptrdiff_t>(n)};
+    std::vector<Pattern> copies;
+    for (std::size_t i = 0; i < n; ++i) copies.push_back(c.patterns[i % c.patterns.size()]);
+    return copies;
+}
+
+void BM_PipelineQuaternions(benchmark::State& state) {
+    const std::vector<Pattern> patterns = pattern_set(state);
+    const int frames = state.range(0) * state.range(1) >= 10000 ? 5000 : 100000;
     NullSink sink;
     stream::Summary sum;
     for (auto _ : state) {
@@ -95,9 +141,93 @@ void BM_PipelineQuaternions(benchmark::State& state) {
         sum = pipeline.run(source, stop);
     }
     state.counters["patterns"] = static_cast<double>(patterns.size());
+    state.counters["triggers"] = static_cast<double>(sum.triggers);
     state.counters["frames_per_s"] = sum.frames_per_s;
     state.counters["us_per_frame"] = 1e6 / sum.frames_per_s;
     state.counters["dropped"] = static_cast<double>(sum.dropped);
+}
+
+// The per-frame stages one by one (one iteration is one frame), to see where a frame's
+// time goes: decoding device quaternions to channels, forward kinematics, features, and
+// the matcher with 1 or 100 patterns.
+void BM_StageDecode(benchmark::State& state) {
+    const auto& c = live_corpus();
+    std::vector<float> channels(proto::skeleton_for(c.descriptor).channel_count);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        proto::channels_for(c.descriptor, c.frames[i++ % c.frames.size()], channels.data());
+        benchmark::DoNotOptimize(channels.data());
+    }
+}
+
+void BM_StageDecodeRotations(benchmark::State& state) {
+    const auto& c = live_corpus();
+    std::vector<float> frame(rotation_frame_size(proto::skeleton_for(c.descriptor)));
+    std::size_t i = 0;
+    for (auto _ : state) {
+        proto::rotation_frame_for(c.frames[i++ % c.frames.size()], frame.data());
+        benchmark::DoNotOptimize(frame.data());
+    }
+}
+
+void BM_StageRotationKinematics(benchmark::State& state) {
+    const auto& c = live_corpus();
+    const Skeleton sk = proto::skeleton_for(c.descriptor);
+    RotationFkPlan fk(sk, map_rig(sk, "bench"), false);
+    std::vector<std::vector<float>> frames;
+    for (std::size_t i = 0; i < 512; ++i) {
+        frames.emplace_back(rotation_frame_size(sk));
+        proto::rotation_frame_for(c.frames[i], frames.back().data());
+    }
+    std::array<Vec3, kJointCount> joints;
+    std::size_t i = 0;
+    for (auto _ : state) {
+        fk.run(frames[i++ % frames.size()].data(), joints.data());
+        benchmark::DoNotOptimize(joints.data());
+    }
+}
+
+void BM_StageForwardKinematics(benchmark::State& state) {
+    const auto& c = live_corpus();
+    RigMap rig = map_rig(c.motion.skeleton, "sim");
+    FkPlan fk(c.motion.skeleton, rig, false);
+    std::array<Vec3, kJointCount> joints;
+    int f = 0;
+    for (auto _ : state) {
+        fk.run(c.motion.frame(f++ % c.motion.frames), joints.data());
+        benchmark::DoNotOptimize(joints.data());
+    }
+}
+
+void BM_StageFeatures(benchmark::State& state) {
+    const auto& c = live_corpus();
+    RigMap rig = map_rig(c.motion.skeleton, "sim");
+    Poses poses = compute_poses(c.motion, rig);
+    FeatureTracker tracker(rest_body_units(c.motion.skeleton, rig), c.motion.fps);
+    int f = 0;
+    for (auto _ : state) {
+        FrameCodes codes = tracker.step(poses.frame(f++ % poses.frames));
+        benchmark::DoNotOptimize(codes);
+    }
+}
+
+void BM_StageMatcher(benchmark::State& state) {
+    const auto& c = live_corpus();
+    RigMap rig = map_rig(c.motion.skeleton, "sim");
+    auto codes =
+        compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
+    const std::vector<Pattern> patterns = pattern_set(state);
+    stream::OnlineMatcher matcher(patterns, c.motion.fps);
+    double running = 0;
+    std::int64_t f = 0, fired = 0;
+    for (auto _ : state) {
+        matcher.push(codes[f % codes.size()], f, [&](const stream::Trigger&) { ++fired; });
+        running += static_cast<double>(matcher.bank().running());
+        ++f;
+    }
+    state.counters["patterns"] = static_cast<double>(patterns.size());
+    state.counters["running"] = running / static_cast<double>(f);  // matches under way, on average
+    state.counters["templates"] = static_cast<double>(matcher.bank().templates());
 }
 
 // The peer: continuous DTW against every template on every frame (as gesture toolkits
@@ -110,25 +240,39 @@ void BM_ContinuousDtwPeer(benchmark::State& state) {
     std::vector<std::vector<float>> d1(templates, std::vector<float>(length, 1e30f)), d0 = d1;
     std::vector<std::array<Vec3, kJointCount>> tmpl(length);
     for (int i = 0; i < length; ++i)
-        for (std::size_t j = 0; j < kJointCount; ++j) tmpl[i][j] = poses.frame(i * 4)[j] - poses.frame(i * 4)[root];
+        for (std::size_t j = 0; j < kJointCount; ++j)
+            tmpl[i][j] = poses.frame(i * 4)[j] - poses.frame(i * 4)[root];
     int f = 0;
     for (auto _ : state) {
         const Vec3* p = poses.frame(f++ % poses.frames);
         for (int t = 0; t < templates; ++t) {
             for (int i = 0; i < length; ++i) {
                 float cost = 0;
-                for (std::size_t j = 0; j < kJointCount; ++j) cost += distance(tmpl[i][j], p[j] - p[root]);
-                const float best = i == 0 ? 0 : std::min(d1[t][i - 1], std::min(d1[t][i], d0[t][i - 1]));
+                for (std::size_t j = 0; j < kJointCount; ++j)
+                    cost += distance(tmpl[i][j], p[j] - p[root]);
+                const float best =
+                    i == 0 ? 0 : std::min(d1[t][i - 1], std::min(d1[t][i], d0[t][i - 1]));
                 d0[t][i] = best + cost;
             }
             std::swap(d0[t], d1[t]);
         }
         benchmark::DoNotOptimize(d1[0].data());
     }
-    state.counters["templates"] = templates;  // one iteration is one frame: the time is the per-frame cost
+    state.counters["templates"] =
+        templates;  // one iteration is one frame: the time is the per-frame cost
 }
 
-BENCHMARK(BM_PipelineQuaternions)->Arg(1)->Arg(100)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PipelineQuaternions)
+    ->ArgsProduct({{1, 100, 10000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_StageDecode);
+BENCHMARK(BM_StageDecodeRotations);
+BENCHMARK(BM_StageRotationKinematics);
+BENCHMARK(BM_StageForwardKinematics);
+BENCHMARK(BM_StageFeatures);
+BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

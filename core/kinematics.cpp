@@ -18,7 +18,8 @@ Eigen::Vector3d local_translation(const SkeletonNode& n, const float* channels) 
     Eigen::Vector3d t = n.offset;
     if (channels)
         for (int a = 0; a < 3; ++a)
-            if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0) + channels[n.translation[a]];
+            if (n.translation[a] >= 0)
+                t[a] = (n.bone_end ? n.offset[a] : 0.0) + channels[n.translation[a]];
     return t;
 }
 
@@ -53,15 +54,39 @@ void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen
     forward(sk, channels, rot, out);
 }
 
-FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : z_up_(z_up), channel_count_(sk.channel_count) {
-    headtop_extrapolation_ = map.headtop_extrapolation;
-    // Keep the mapped nodes and their ancestors, in skeleton order (parents first).
+std::vector<int> JointOutput::keep(const Skeleton& sk, const RigMap& map, bool up_z) {
+    z_up = up_z;
+    headtop_extrapolation = map.headtop_extrapolation;
     std::vector<char> needed(sk.nodes.size(), 0);
     for (int n : map.node)
         for (int a = n; a >= 0 && !needed[a]; a = sk.nodes[a].parent) needed[a] = 1;
-    std::vector<int> slot(sk.nodes.size(), -1);
+    std::vector<int> slots(sk.nodes.size(), -1);
+    int next = 0;
+    for (std::size_t i = 0; i < sk.nodes.size(); ++i)
+        if (needed[i]) slots[i] = next++;
+    for (std::size_t j = 0; j < kJointCount; ++j) slot[j] = slots[map.node[j]];
+    head = slots[map.node[kinedex::head]];
+    neck = slots[map.node[kinedex::neck]];
+    return slots;
+}
+
+void JointOutput::write(const Eigen::Vector3f* pos, Vec3* out) const {
+    // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
+    auto to_vec = [this](const Eigen::Vector3f& p) {
+        return z_up ? Vec3{p.x(), p.z(), -p.y()} : Vec3{p.x(), p.y(), p.z()};
+    };
+    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec(pos[slot[j]]);
+    if (headtop_extrapolation > 0) {
+        const Eigen::Vector3f& h = pos[head];
+        out[headtop] = to_vec(h + (h - pos[neck]) * headtop_extrapolation);
+    }
+}
+
+FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up)
+    : channel_count_(sk.channel_count) {
+    const std::vector<int> slot = output_.keep(sk, map, z_up);
     for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
-        if (!needed[i]) continue;
+        if (slot[i] < 0) continue;
         const SkeletonNode& sn = sk.nodes[i];
         Node n;
         n.parent = sn.parent < 0 ? -1 : slot[sn.parent];
@@ -71,23 +96,23 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : z_up_(z_up), 
         // identity (a bone sharing its parent's axes), and the bone vector taken in the
         // node's own axes, C_k^T offset. Cheaper than G_p C R C^T, and the same rotations.
         const Eigen::Matrix3d c = sn.bone_end ? sn.axis : Eigen::Matrix3d::Identity();
-        const Eigen::Matrix3d cp = sn.parent >= 0 && sk.nodes[sn.parent].bone_end ? sk.nodes[sn.parent].axis
-                                                                                   : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d cp = sn.parent >= 0 && sk.nodes[sn.parent].bone_end
+                                       ? sk.nodes[sn.parent].axis
+                                       : Eigen::Matrix3d::Identity();
         const Eigen::Matrix3d d = cp.transpose() * c;
         n.has_axis = !d.isApprox(Eigen::Matrix3d::Identity(), 1e-12);
         n.axis = d.cast<float>();
-        n.axis_t = cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
+        n.axis_t =
+            cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
         // The root's offset stays in world axes: it places the root, it is not a bone.
-        n.offset = (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset).cast<float>();
+        n.offset =
+            (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset)
+                .cast<float>();
         n.translation = sn.translation;
         for (const auto& r : sn.rotation)
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
-        slot[i] = static_cast<int>(nodes_.size());
         nodes_.push_back(n);
     }
-    for (std::size_t j = 0; j < kJointCount; ++j) joint_slot_[j] = slot[map.node[j]];
-    head_slot_ = slot[map.node[head]];
-    neck_slot_ = slot[map.node[neck]];
     rot_.resize(nodes_.size());
     pos_.resize(nodes_.size());
     values_ = Eigen::ArrayXf::Zero(channel_count_);
@@ -129,7 +154,8 @@ void FkPlan::run(const float* channels, Vec3* out) {
             // The root's point: its offset (ASF: in world axes) plus its translation channels.
             Eigen::Vector3f t = n.offset;
             for (int a = 0; a < 3 && channels; ++a)
-                if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
+                if (n.translation[a] >= 0)
+                    t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
             pos_[i] = t;
         } else if (n.bone_end) {
             pos_[i] = pos_[n.parent] + m * n.offset;
@@ -140,15 +166,7 @@ void FkPlan::run(const float* channels, Vec3* out) {
             pos_[i] = pos_[n.parent] + rot_[n.parent] * (n.axis_t * t);
         }
     }
-    // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
-    auto to_vec = [this](const Eigen::Vector3f& p) {
-        return z_up_ ? Vec3{p.x(), p.z(), -p.y()} : Vec3{p.x(), p.y(), p.z()};
-    };
-    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec(pos_[joint_slot_[j]]);
-    if (headtop_extrapolation_ > 0) {
-        const Eigen::Vector3f& h = pos_[head_slot_];
-        out[headtop] = to_vec(h + (h - pos_[neck_slot_]) * headtop_extrapolation_);
-    }
+    output_.write(pos_.data(), out);
 }
 
 bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame) {
@@ -160,7 +178,8 @@ bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame
 }
 
 bool is_z_up(const Motion& m, const RigMap& map, UpAxis up) {
-    return up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, map, m.frame(0)));
+    return up == UpAxis::z ||
+           (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, map, m.frame(0)));
 }
 
 Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {

@@ -19,12 +19,27 @@ struct Poses {
     double fps = 120.0;
     int frames = 0;
     std::vector<Vec3> joints;  // frames * kJointCount
-    const Vec3* frame(int f) const { return joints.data() + static_cast<std::size_t>(f) * kJointCount; }
+    const Vec3* frame(int f) const {
+        return joints.data() + static_cast<std::size_t>(f) * kJointCount;
+    }
     Vec3* frame(int f) { return joints.data() + static_cast<std::size_t>(f) * kJointCount; }
 };
 
 // Global positions of every node for one frame of channel values (nullptr: rest pose).
 void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen::Vector3d>& out);
+
+// What every forward-kinematics plan keeps and skips: the nodes the standard joints need
+// (mapped nodes and their ancestors, in skeleton order), and how their positions become
+// the standard joints (Z-up turned to Y-up; headtop extrapolated for rigs without one).
+struct JointOutput {
+    std::array<int, kJointCount> slot{};  // position slot of each standard joint
+    int head = 0, neck = 0;
+    float headtop_extrapolation = 0;
+    bool z_up = false;
+    // Slots of the kept nodes per skeleton node (-1: not needed), filling `slot`.
+    std::vector<int> keep(const Skeleton& sk, const RigMap& map, bool z_up);
+    void write(const Eigen::Vector3f* positions, Vec3* out) const;
+};
 
 // Forward kinematics prepared once for a skeleton and its rig map: constant matrices
 // precomputed, nodes that no standard joint depends on dropped, scratch allocated. Then
@@ -32,13 +47,13 @@ void node_positions(const Skeleton& sk, const float* channels, std::vector<Eigen
 // bit-identical positions. Float arithmetic; sines and cosines of a frame's channels are
 // computed together (vectorized by Eigen).
 class FkPlan {
-public:
+  public:
     FkPlan() = default;
     FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
     // Standard joints of one frame (nullptr: the rest pose).
     void run(const float* channels, Vec3* out);
 
-private:
+  private:
     struct Node {
         int parent = -1;
         bool bone_end = false, has_axis = false;
@@ -49,10 +64,7 @@ private:
         int rotations = 0;
     };
     std::vector<Node> nodes_;
-    std::array<int, kJointCount> joint_slot_{};  // index into nodes_ of each standard joint
-    int head_slot_ = 0, neck_slot_ = 0;
-    float headtop_extrapolation_ = 0;
-    bool z_up_ = false;
+    JointOutput output_;
     int channel_count_ = 0;
     std::vector<Eigen::Matrix3f> rot_;
     std::vector<Eigen::Vector3f> pos_;

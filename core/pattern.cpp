@@ -280,6 +280,13 @@ float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
     return out;
 }
 
+int MtMatcher::row0_mismatch_limit() const {
+    // The same float test as push's, so that a skipped column is one push would not keep.
+    int m = -1;
+    while (m < kPatternFeatures && static_cast<float>(m + 1) * unit_ <= limit_) ++m;
+    return m;
+}
+
 float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns) {
     MtMatcher m(p);
     float best = kInf;

@@ -32,7 +32,7 @@ struct Pattern {
     std::vector<std::array<float, kPatternFeatures>> mt;
     // Quantized (delta 0.1): 0, 1, or 2 for "gray" (don't care), per column and feature.
     std::vector<std::array<std::uint8_t, kPatternFeatures>> quantized;
-    float threshold = 0.1f;  // accept a match when its MT distance is at most this
+    float threshold = 0.1f;                   // accept a match when its MT distance is at most this
     double min_seconds = 0, max_seconds = 0;  // example durations
     std::vector<float> example_distances;     // leave-one-out distances of the examples
     std::vector<std::string> examples;
@@ -48,8 +48,10 @@ struct LearnOptions {
 // Learns from example feature sequences (decimated combined codes); `negatives` (other
 // actions) let the threshold be chosen for null rejection; without them the threshold is
 // set from the examples' leave-one-out distances alone.
-Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
-                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& options = {});
+Pattern learn_pattern(const std::string& name,
+                      const std::vector<std::vector<std::uint32_t>>& examples,
+                      const std::vector<std::vector<std::uint32_t>>& negatives,
+                      const LearnOptions& options = {});
 
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
@@ -65,19 +67,29 @@ Pattern mirrored(const Pattern& p);
 // §8.2): a column with one stable feature then weighs one entry, not a whole column, which
 // measured better on HDM05 (mean F1 0.896 against 0.893).
 class MtMatcher {
-public:
+  public:
     // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so
     // no path through such a cell can end within it: every answer at or below the limit
     // (distance and start) is exactly as without pruning, and a dormant pattern costs one
     // column test per push instead of a whole template column.
-    explicit MtMatcher(const Pattern& p, float prune_above = std::numeric_limits<float>::infinity());
+    explicit MtMatcher(const Pattern& p,
+                       float prune_above = std::numeric_limits<float>::infinity());
     void reset();
     // Feeds the next column; returns the MT distance of the best match ending here
     // (infinity while none) and sets `start` to the column where that match began.
     float push(std::uint32_t code, std::int64_t& start);
     std::int64_t columns_seen() const { return j_; }
+    // No cell within the limit in the last two columns: the next push can only start a
+    // match at row 0, so a caller may skip pushes (columns whose row-0 cost exceeds the
+    // limit) and resume at a later column; the answers are as if every column was pushed.
+    bool dormant() const { return b1_.lo > b1_.hi && b2_.lo > b2_.hi; }
+    void resume_at(std::int64_t column) { j_ = column; }
+    // The most mismatches row 0 may have for a cell there to be kept (-1: none).
+    int row0_mismatch_limit() const;
+    std::uint32_t row0_care() const { return care_.empty() ? 0 : care_[0]; }
+    std::uint32_t row0_value() const { return value_.empty() ? 0 : value_[0]; }
 
-private:
+  private:
     struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
         int lo, hi;
     };
@@ -101,32 +113,42 @@ struct PatternHit {
 // the live matcher so that both decide identically: every k-th frame (k from the rate,
 // counted from the first frame) feeds the DTW; a hit fires at the first column whose
 // distance is within the threshold, and a further hit must start after the previous fire.
+// The rule itself, given the DTW's answer at column `column` (frame `frame`, every k-th).
+struct FiringRule {
+    float threshold = 0;
+    std::int64_t last_fire = -1;  // column of the previous fire
+    bool fires(float d, std::int64_t start, std::int64_t column, std::int64_t frame, int k,
+               PatternHit& hit) {
+        if (!(d <= threshold) || start <= last_fire) return false;
+        last_fire = column;
+        hit = {static_cast<std::int32_t>(start * k), static_cast<std::int32_t>(frame + 1),
+               static_cast<std::int32_t>(frame), d};
+        return true;
+    }
+};
+
 class PatternTracker {
-public:
-    PatternTracker(const Pattern& p, double fps) : p_(&p), matcher_(p, p.threshold), k_(decimation_for(fps)) {}
+  public:
+    PatternTracker(const Pattern& p, double fps)
+        : matcher_(p, p.threshold), rule_{p.threshold}, k_(decimation_for(fps)) {}
     // Feeds frame `frame` (0-based, consecutive); true when the pattern fires on it.
     bool push(const FrameCodes& codes, std::int64_t frame, PatternHit& hit) {
         if (frame % k_ != 0) return false;
         std::int64_t start;
         const float d = matcher_.push(combined_code(codes), start);
-        const std::int64_t col = matcher_.columns_seen() - 1;
-        if (!(d <= p_->threshold) || start <= last_fire_) return false;
-        last_fire_ = col;
-        hit = {static_cast<std::int32_t>(start * k_), static_cast<std::int32_t>(frame + 1),
-               static_cast<std::int32_t>(frame), d};
-        return true;
+        return rule_.fires(d, start, matcher_.columns_seen() - 1, frame, k_, hit);
     }
 
-private:
-    const Pattern* p_;
+  private:
     MtMatcher matcher_;
+    FiringRule rule_;
     int k_;
-    std::int64_t last_fire_ = -1;
 };
 
 // Hits in one motion's features, decided causally: a hit fires at the first column whose
 // distance is within the threshold; further hits must start after the previous fire.
-std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps);
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames,
+                                       double fps);
 // The smallest MT distance anywhere in the motion (for thresholds and ranking).
 float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns);
 

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/rotation_fk.hpp"
 #include "firmware_host/device_skeleton.hpp"
 
 namespace kinedex::drivers {
@@ -14,10 +15,13 @@ DeviceSource::DeviceSource(std::unique_ptr<proto::Transport> transport, bool liv
     if (!transport_->open(error)) throw std::runtime_error(transport_->describe() + ": " + error);
     if (!handshake(error)) throw std::runtime_error(transport_->describe() + ": " + error);
     setup_.skeleton = proto::skeleton_for(descriptor_);
-    if (setup_.skeleton.channel_count > stream::kMaxChannels)
-        throw std::runtime_error(transport_->describe() + ": skeleton has too many joints for the pipeline");
+    if (rotation_frame_size(setup_.skeleton) > stream::kMaxChannels)
+        throw std::runtime_error(transport_->describe() +
+                                 ": skeleton has too many joints for the pipeline");
     setup_.rig = map_rig(setup_.skeleton, transport_->describe());
     setup_.z_up = descriptor_.z_up;
+    setup_.encoding =
+        stream::FrameEncoding::local_rotations;  // forward kinematics straight from the quaternions
     setup_.fps = descriptor_.fps;
     setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
     setup_.name = transport_->describe() + " (" + descriptor_.device_name + ")";
@@ -88,7 +92,7 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
     proto::DeviceFrame frame;
     frame.rotations.reserve(descriptor_.joints.size());
     stream::SkeletonFrame f;
-    f.channel_count = setup_.skeleton.channel_count;
+    f.channel_count = rotation_frame_size(setup_.skeleton);
     std::string error;
     while (!stop.load(std::memory_order_relaxed)) {
         const int n = transport_->read(buf, sizeof buf, 20);
@@ -96,7 +100,8 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
             reconnect(stop);
             continue;
         }
-        if (!decoder_.feed({buf, static_cast<std::size_t>(n)})) decoder_.clear();  // overrun: start afresh
+        if (!decoder_.feed({buf, static_cast<std::size_t>(n)}))
+            decoder_.clear();  // overrun: start afresh
         proto::Message m;
         while (decoder_.next(m)) {
             if (m.type == proto::MessageType::stop) return;
@@ -106,13 +111,16 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
                 continue;
             }
             const auto verdict = sequence_.accept(frame.sequence);
-            if (verdict == proto::SequenceTracker::Verdict::duplicate || verdict == proto::SequenceTracker::Verdict::late)
+            if (verdict == proto::SequenceTracker::Verdict::duplicate ||
+                verdict == proto::SequenceTracker::Verdict::late)
                 continue;
             if (!have_first_) first_sequence_ = frame.sequence, have_first_ = true;
             // How much later than the least delayed frames this one arrived: transport jitter.
             const std::int64_t arrival = stream::now_ns();
-            jitter_max_us_ = std::max(jitter_max_us_, (arrival - clock_.to_host_ns(frame.device_time_us, arrival)) / 1000);
-            proto::channels_for(descriptor_, frame, f.channels.data());
+            jitter_max_us_ =
+                std::max(jitter_max_us_,
+                         (arrival - clock_.to_host_ns(frame.device_time_us, arrival)) / 1000);
+            proto::rotation_frame_for(frame, f.channels.data());
             f.index = static_cast<std::int64_t>(frame.sequence - first_sequence_);
             ++frames_;
             if (!out.push(f)) ++dropped_by_pipeline_;

@@ -9,7 +9,8 @@
 namespace kinedex::proto {
 
 // The device's view of a skeleton: every node a joint, rotations sent per joint.
-Descriptor descriptor_for(const Skeleton& sk, double fps, bool z_up, const std::string& device_name);
+Descriptor descriptor_for(const Skeleton& sk, double fps, bool z_up,
+                          const std::string& device_name);
 
 // One frame of a motion as the device sends it: each node's local rotation (for ASF bones
 // C M C^T, the rotation about the bone's own axes) and the root position.
@@ -20,5 +21,8 @@ void device_frame_for(const Skeleton& sk, const float* channels, DeviceFrame& ou
 Skeleton skeleton_for(const Descriptor& d);
 // Channel values for that skeleton from a decoded frame (no allocation).
 void channels_for(const Descriptor& d, const DeviceFrame& f, float* channels);
+// The frame as core's rotation frame (root position, then a quaternion per joint), for
+// forward kinematics straight from the quaternions (no allocation).
+void rotation_frame_for(const DeviceFrame& f, float* frame);
 
 }  // namespace kinedex::proto

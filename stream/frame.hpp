@@ -15,10 +15,23 @@ namespace kinedex::stream {
 inline constexpr int kMaxChannels = 384;  // enough for 64 joints with 6 channels each
 
 struct SkeletonFrame {
-    std::int64_t index = 0;        // frame number in the stream, from 0, set by the source (gaps allowed)
-    std::int64_t arrival_ns = 0;   // steady-clock time the frame entered the pipeline
+    std::int64_t index = 0;  // frame number in the stream, from 0, set by the source (gaps allowed)
+    std::int64_t arrival_ns = 0;  // steady-clock time the frame entered the pipeline
     std::int32_t channel_count = 0;
-    std::array<float, kMaxChannels> channels{};  // the skeleton's channel values (radians)
+    std::array<float, kMaxChannels> channels{};  // per the stream's FrameEncoding
+};
+
+// A frame after forward kinematics: what the pipeline's queue carries.
+struct PoseFrame {
+    std::int64_t index = 0;
+    std::int64_t arrival_ns = 0;
+    std::array<Vec3, kJointCount> joints{};
+};
+
+// What a frame's values are, agreed once for the stream.
+enum class FrameEncoding {
+    channels,         // the skeleton's channel values (radians), as in its file
+    local_rotations,  // root position, then a unit quaternion per node (core/rotation_fk.hpp)
 };
 
 // Stream attributes: the skeleton, its mapping, rate and body units, fixed for the stream.
@@ -26,6 +39,7 @@ struct StreamSetup {
     Skeleton skeleton;
     RigMap rig;
     bool z_up = false;
+    FrameEncoding encoding = FrameEncoding::channels;
     double fps = 120.0;
     BodyUnits units;
     std::string name;  // for messages: a file or a device

@@ -1,26 +1,28 @@
-// The online matcher: every loaded pattern's PatternTracker (core), the same firing rule
-// that `search` uses, so live triggers are exactly the offline hits' fire frames.
+// The online matcher: every loaded pattern compiled into core's PatternBank, whose
+// decisions are those of `search`'s PatternTracker, so live triggers are exactly the
+// offline hits' fire frames.
 #pragma once
 #include <vector>
 
-#include "core/pattern.hpp"
+#include "core/pattern_bank.hpp"
 #include "stream/frame.hpp"
 
 namespace kinedex::stream {
 
 class OnlineMatcher {
-public:
-    OnlineMatcher(const std::vector<Pattern>& patterns, double fps);
+  public:
+    OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps) {}
     // Feeds one frame's features; calls fire(trigger) for each pattern that fires on it.
     template <class Fire>
     void push(const FrameCodes& codes, std::int64_t frame, Fire&& fire) {
-        PatternHit hit;
-        for (std::size_t p = 0; p < trackers_.size(); ++p)
-            if (trackers_[p].push(codes, frame, hit)) fire(Trigger{static_cast<std::int32_t>(p), frame, 0.0, 0, hit.score});
+        bank_.push(codes, frame, [&](int pattern, const PatternHit& hit) {
+            fire(Trigger{static_cast<std::int32_t>(pattern), frame, 0.0, 0, hit.score});
+        });
     }
+    const PatternBank& bank() const { return bank_; }
 
-private:
-    std::vector<PatternTracker> trackers_;
+  private:
+    PatternBank bank_;
 };
 
 }  // namespace kinedex::stream

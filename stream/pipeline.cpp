@@ -1,10 +1,10 @@
 #include "stream/pipeline.hpp"
 
 #include <boost/lockfree/spsc_queue.hpp>
-
 #include <chrono>
 #include <thread>
 
+#include "core/rotation_fk.hpp"
 #include "stream/latency_histogram.hpp"
 #include "stream/online_matcher.hpp"
 #include "stream/online_segmenter.hpp"
@@ -12,7 +12,8 @@
 namespace kinedex::stream {
 
 std::int64_t now_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
         .count();
 }
 
@@ -21,37 +22,79 @@ namespace {
 // Boost.Lockfree's single-producer single-consumer ring: fixed capacity allocated once,
 // push and pop never allocate, and its atomics (unlike standalone fences) are visible to
 // ThreadSanitizer, so the TSan build can check the pipeline.
-using FrameQueue = boost::lockfree::spsc_queue<SkeletonFrame>;
+using PoseQueue = boost::lockfree::spsc_queue<PoseFrame>;
 using TriggerQueue = boost::lockfree::spsc_queue<Trigger>;
 
-// Waiting for a queue: polling (yield) keeps the latency to a few microseconds; napping
-// frees the core at the cost of a timer wake-up (a millisecond or so) per frame.
-void idle(bool poll) {
-    if (poll) std::this_thread::yield();
-    else std::this_thread::sleep_for(std::chrono::microseconds(200));
+// Waiting for a queue, called with the number of empty polls so far: a short spin first
+// (a frame is usually a fraction of a microsecond away, and a yield is a system call),
+// then yielding, which keeps the latency to a few microseconds; napping instead frees the
+// core at the cost of a timer wake-up (a millisecond or so) per frame.
+void idle(bool poll, int& polls) {
+    if (poll && ++polls < 64) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+        return;
+    }
+    if (poll)
+        std::this_thread::yield();
+    else
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
 }
 
-// The source side of the frame queue: stamps arrival, then enqueues without allocating
-// (the ring is allocated before the first frame). Full queue: a live source drops and counts; a
-// replay yields until there is room (back-pressure).
+// Forward kinematics for the stream's frame encoding, planned before the first frame.
+class Kinematics {
+  public:
+    explicit Kinematics(const StreamSetup& s)
+        : rotations_(s.encoding == FrameEncoding::local_rotations) {
+        if (rotations_)
+            rotation_fk_ = RotationFkPlan(s.skeleton, s.rig, s.z_up);
+        else
+            fk_ = FkPlan(s.skeleton, s.rig, s.z_up);
+    }
+    void run(const SkeletonFrame& f, Vec3* joints) {
+        if (rotations_)
+            rotation_fk_.run(f.channels.data(), joints);
+        else
+            fk_.run(f.channels.data(), joints);
+    }
+
+  private:
+    bool rotations_;
+    FkPlan fk_;
+    RotationFkPlan rotation_fk_;
+};
+
+// The source side of the pose queue: stamps arrival, runs the first per-frame stage
+// (forward kinematics, on the source's thread: the queue then carries 24 joints rather
+// than the channels, and the two cores share the work), and enqueues without allocating
+// (the ring is allocated before the first frame). Full queue: a live source drops and
+// counts; a replay yields until there is room (back-pressure).
 class QueuePort final : public FramePort {
-public:
-    QueuePort(FrameQueue& q, bool live, const std::atomic<bool>& stop) : q_(q), live_(live), stop_(stop) {}
+  public:
+    QueuePort(PoseQueue& q, Kinematics& fk, bool live, const std::atomic<bool>& stop)
+        : q_(q), fk_(fk), live_(live), stop_(stop) {}
     bool push(SkeletonFrame& f) override {
         f.arrival_ns = now_ns();
-        while (!q_.push(f)) {
+        pose_.index = f.index;
+        pose_.arrival_ns = f.arrival_ns;
+        fk_.run(f, pose_.joints.data());
+        int polls = 0;
+        while (!q_.push(pose_)) {
             if (live_ || stop_.load(std::memory_order_relaxed)) {
                 dropped_.fetch_add(1, std::memory_order_relaxed);
                 return false;
             }
-            std::this_thread::yield();
+            idle(true, polls);
         }
         return true;
     }
     std::int64_t dropped() const { return dropped_.load(); }
 
-private:
-    FrameQueue& q_;
+  private:
+    PoseQueue& q_;
+    Kinematics& fk_;
+    PoseFrame pose_;
     bool live_;
     const std::atomic<bool>& stop_;
     std::atomic<std::int64_t> dropped_{0};
@@ -66,61 +109,73 @@ Pipeline::~Pipeline() = default;
 
 Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     const StreamSetup setup = source.setup();
-    FrameQueue frames(options_.frame_queue);
+    PoseQueue frames(options_.frame_queue);
     TriggerQueue triggers(options_.trigger_queue);
-    QueuePort port(frames, source.live(), stop);
+    // Everything the per-frame stages need is built here, before the first frame.
+    Kinematics fk(setup);
+    QueuePort port(frames, fk, source.live(), stop);
     std::atomic<bool> source_done{false}, worker_done{false};
     std::atomic<std::int64_t> trigger_drops{0};
 
-    // Everything the per-frame stage needs is built here, before the first frame.
-    FkPlan fk(setup.skeleton, setup.rig, setup.z_up);
     FeatureTracker tracker(setup.units, setup.fps);
     OnlineSegmenter segmenter;
     OnlineMatcher matcher(patterns_, setup.fps);
     auto histogram = std::make_unique<LatencyHistogram>();
     std::int64_t processed = 0, segments = 0;
-    std::array<Vec3, kJointCount> joints;
 
     const std::int64_t t0 = now_ns();
     std::thread source_thread([&] {
         source.run(port, stop);
         source_done.store(true, std::memory_order_release);
     });
+    // Triggers posted by the per-frame stage; the sink thread sleeps on this count (a
+    // futex: the per-frame stage only wakes it, which never blocks) instead of polling,
+    // so on a two-core machine the source and the per-frame stage each keep a core.
+    std::atomic<std::uint32_t> posted{0};
     // The per-frame stage: no allocation, no lock, no logging from here on.
     std::thread worker([&] {
-        SkeletonFrame f;
-        while (true) {
-            if (!frames.pop(f)) {
-                if (source_done.load(std::memory_order_acquire) && frames.read_available() == 0) break;
-                idle(options_.poll);
-                continue;
-            }
-            fk.run(f.channels.data(), joints.data());
-            const FrameCodes codes = tracker.step(joints.data());
+        auto process = [&](const PoseFrame& f) {
+            const FrameCodes codes = tracker.step(f.joints.data());
             segmenter.push(codes, f.index, [&](const SegmentEvent&) { ++segments; });
+            bool any = false;
             matcher.push(codes, f.index, [&](Trigger t) {
                 t.t = static_cast<double>(f.index) / setup.fps;
                 t.arrival_ns = f.arrival_ns;
                 if (!triggers.push(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
+                any = true;
             });
+            if (any) {  // one wake-up per frame, however many patterns fired
+                posted.fetch_add(1, std::memory_order_release);
+                posted.notify_one();
+            }
             ++processed;
             histogram->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
+        };
+        int polls = 0;
+        while (true) {
+            if (frames.consume_one(process)) {  // processed in place in the ring
+                polls = 0;
+                continue;
+            }
+            if (source_done.load(std::memory_order_acquire) && frames.read_available() == 0) break;
+            idle(options_.poll, polls);
         }
         worker_done.store(true, std::memory_order_release);
+        posted.fetch_add(1, std::memory_order_release);
+        posted.notify_one();
     });
     // The sinks, on this thread.
     std::int64_t fired = 0;
     Trigger t;
     while (true) {
-        if (triggers.pop(t)) {
+        const std::uint32_t seen = posted.load(std::memory_order_acquire);
+        while (triggers.pop(t)) {
             const double latency = static_cast<double>(now_ns() - t.arrival_ns) / 1000.0;
             for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
             ++fired;
-        } else if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) {
-            break;
-        } else {
-            idle(options_.poll);
         }
+        if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) break;
+        posted.wait(seen, std::memory_order_acquire);
     }
     source_thread.join();
     worker.join();

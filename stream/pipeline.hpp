@@ -13,17 +13,18 @@
 
 namespace kinedex::stream {
 
-// Where a source delivers frames. push() stamps the frame's arrival time in place (so the
-// frame is copied once, into the queue) and never allocates; it returns false when a live
-// source's frame was dropped because the pipeline is behind.
+// Where a source delivers frames. push() stamps the frame's arrival time in place, runs
+// forward kinematics on the calling (source) thread, queues the joints and never
+// allocates; it returns false when a live source's frame was dropped because the
+// pipeline is behind.
 class FramePort {
-public:
+  public:
     virtual ~FramePort() = default;
     virtual bool push(SkeletonFrame& frame) = 0;
 };
 
 class Source {
-public:
+  public:
     virtual ~Source() = default;
     // The stream's attributes, agreed once before the first frame.
     virtual StreamSetup setup() = 0;
@@ -39,12 +40,13 @@ public:
 struct Summary {
     std::int64_t frames = 0, triggers = 0, dropped = 0, segments = 0;
     double seconds = 0, frames_per_s = 0;
-    double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
+    double latency_p50_us = 0, latency_p99_us = 0,
+           latency_max_us = 0;  // frame arrival -> processed
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
 };
 
 class Sink {
-public:
+  public:
     virtual ~Sink() = default;
     // On the sink thread, never on the per-frame thread; latency_us: arrival -> now.
     virtual void trigger(const Trigger& t, const Pattern& p, double latency_us) = 0;
@@ -52,23 +54,24 @@ public:
 };
 
 struct PipelineOptions {
-    std::size_t frame_queue = 1024;   // frames between source and per-frame stage
-    std::size_t trigger_queue = 4096; // triggers between per-frame stage and sinks
-    // The per-frame and sink threads poll their queues (yielding) instead of sleeping on
-    // them: a timer wake-up costs up to a millisecond, a poll a few microseconds. They keep
-    // their cores busy while the stream runs, as real-time audio threads do; false: nap.
+    std::size_t frame_queue = 1024;    // frames between source and per-frame stage
+    std::size_t trigger_queue = 4096;  // triggers between per-frame stage and sinks
+    // The per-frame thread polls its queue (yielding) instead of sleeping on it: a timer
+    // wake-up costs up to a millisecond, a poll a few microseconds. It keeps its core busy
+    // while the stream runs, as real-time audio threads do; false: nap. (The sink thread
+    // sleeps until the per-frame stage posts a trigger.)
     bool poll = true;
 };
 
 class Pipeline {
-public:
+  public:
     Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, PipelineOptions options = {});
     ~Pipeline();
     // Runs the source to its end (or until `stop`), drains, and returns the summary.
     Summary run(Source& source, const std::atomic<bool>& stop);
     const std::vector<Pattern>& patterns() const { return patterns_; }
 
-private:
+  private:
     std::vector<Pattern> patterns_;
     std::vector<Sink*> sinks_;
     PipelineOptions options_;

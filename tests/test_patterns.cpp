@@ -2,6 +2,7 @@
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "core/pattern.hpp"
+#include "core/pattern_bank.hpp"
 #include "core/rig_map.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
@@ -17,12 +18,14 @@ struct SimFeatures {
 SimFeatures features_of_session(const sim::SessionSpec& spec) {
     SimFeatures s{sim::make_session(spec), {}};
     RigMap rig = map_rig(s.session.motion.skeleton, "sim");
-    s.codes = compute_features(compute_poses(s.session.motion, rig), rest_body_units(s.session.motion.skeleton, rig));
+    s.codes = compute_features(compute_poses(s.session.motion, rig),
+                               rest_body_units(s.session.motion.skeleton, rig));
     return s;
 }
 
 std::vector<std::uint32_t> columns_of(const SimFeatures& s, const sim::Label& l) {
-    std::span<const FrameCodes> clip(s.codes.data() + l.start, static_cast<std::size_t>(l.end - l.start));
+    std::span<const FrameCodes> clip(s.codes.data() + l.start,
+                                     static_cast<std::size_t>(l.end - l.start));
     return decimate(clip, decimation_for(s.session.motion.fps));
 }
 
@@ -31,7 +34,8 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     std::vector<std::vector<std::uint32_t>> ex, neg;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-        for (const auto& l : s.session.labels) (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
+        for (const auto& l : s.session.labels)
+            (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
     }
     Pattern p = learn_pattern("squat", ex, neg);
     ASSERT_GT(p.columns(), 5);
@@ -42,12 +46,15 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
         for (const auto& l : s.session.labels) {
             if (l.action != sim::Action::squat) continue;
             ++squats;
-            found += std::any_of(hits.begin(), hits.end(), [&](const PatternHit& h) { return h.fire >= l.start && h.fire < l.end + 30; });
+            found += std::any_of(hits.begin(), hits.end(), [&](const PatternHit& h) {
+                return h.fire >= l.start && h.fire < l.end + 30;
+            });
         }
         for (const auto& h : hits) {
             bool inside = false;
             for (const auto& l : s.session.labels)
-                inside = inside || (l.action == sim::Action::squat && h.fire >= l.start && h.fire < l.end + 30);
+                inside = inside || (l.action == sim::Action::squat && h.fire >= l.start &&
+                                    h.fire < l.end + 30);
             false_hits += !inside;
         }
     }
@@ -56,17 +63,65 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     EXPECT_EQ(false_hits, 0) << "no other action fires the squat pattern";
 }
 
+// The bank (shared templates, the first-column wake index, dormant templates skipped)
+// decides exactly as one tracker per pattern: every (pattern, hit) the same, in the same
+// frames, on a long session with learned, mirrored, duplicated and snippet patterns.
+TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
+    std::vector<std::vector<std::vector<std::uint32_t>>> ex(sim::kActionCount);
+    std::vector<std::vector<std::uint32_t>> all;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+        for (const auto& l : s.session.labels) {
+            ex[static_cast<int>(l.action)].push_back(columns_of(s, l));
+            all.push_back(columns_of(s, l));
+        }
+    }
+    std::vector<Pattern> patterns;
+    for (int a = 0; a < sim::kActionCount; ++a)
+        if (!ex[a].empty())
+            patterns.push_back(
+                learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+    const std::size_t learned = patterns.size();
+    for (std::size_t i = 0; i < learned; ++i) patterns.push_back(mirrored(patterns[i]));
+    patterns.push_back(patterns[0]);  // a duplicate shares a template
+    for (std::size_t i = 0; i < all.size();
+         i += 3) {  // single-example snippets, thresholds from negatives
+        std::vector<std::uint32_t> snippet(
+            all[i].begin(), all[i].begin() + static_cast<std::ptrdiff_t>(all[i].size() / 2 + 1));
+        patterns.push_back(learn_pattern("snippet" + std::to_string(i), {snippet}, all));
+    }
+    auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 240, 77));
+    const double fps = s.session.motion.fps;
+    std::vector<std::tuple<int, std::int32_t, std::int32_t, float>> expected, got;
+    for (std::size_t p = 0; p < patterns.size(); ++p)
+        for (const PatternHit& h : search_pattern(patterns[p], s.codes, fps))
+            expected.emplace_back(static_cast<int>(p), h.fire, h.start, h.score);
+    PatternBank bank(patterns, fps);
+    EXPECT_LT(bank.templates(), patterns.size());
+    for (std::size_t f = 0; f < s.codes.size(); ++f)
+        bank.push(s.codes[f], static_cast<std::int64_t>(f), [&](int p, const PatternHit& h) {
+            EXPECT_EQ(h.fire, static_cast<std::int32_t>(f));
+            got.emplace_back(p, h.fire, h.start, h.score);
+        });
+    std::sort(expected.begin(), expected.end());
+    std::sort(got.begin(), got.end());
+    EXPECT_GT(expected.size(), 50u);
+    EXPECT_EQ(got, expected);
+}
+
 TEST(Patterns, DecisionsAreCausal) {
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 20, 9));
     std::vector<std::vector<std::uint32_t>> ex;
     for (const auto& l : s.session.labels)
-        if (l.action == sim::Action::wave || l.action == sim::Action::clap) ex.push_back(columns_of(s, l));
+        if (l.action == sim::Action::wave || l.action == sim::Action::clap)
+            ex.push_back(columns_of(s, l));
     Pattern p = learn_pattern("arms", ex, {});
     auto full = search_pattern(p, s.codes, 120.0);
     ASSERT_FALSE(full.empty());
     // Cutting the motion right after a fire frame changes nothing before it.
     for (const auto& h : full) {
-        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
+        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1),
+                                  120.0);
         ASSERT_FALSE(cut.empty());
         EXPECT_EQ(cut.back().fire, h.fire);
         EXPECT_EQ(cut.back().start, h.start);

@@ -2,8 +2,11 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "core/motion_file.hpp"
+#include "core/rotation_fk.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "firmware_host/protocol.hpp"
+#include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -15,7 +18,8 @@ Descriptor two_joint_descriptor() {
     Descriptor d;
     d.device_name = "test suit";
     d.fps = 120;
-    d.joints = {{"Hips", -1, {0, 0, 0}, false, false}, {"Spine", 0, {0, 0.1f, 0}, false, false},
+    d.joints = {{"Hips", -1, {0, 0, 0}, false, false},
+                {"Spine", 0, {0, 0.1f, 0}, false, false},
                 {"Spine_end", 1, {0, 0.2f, 0}, false, true}};
     return d;
 }
@@ -29,7 +33,8 @@ DeviceFrame frame_with(std::uint32_t seq) {
     return f;
 }
 
-std::vector<Message> all_messages(StreamDecoder& d, std::vector<std::vector<std::uint8_t>>& payloads) {
+std::vector<Message> all_messages(StreamDecoder& d,
+                                  std::vector<std::vector<std::uint8_t>>& payloads) {
     std::vector<Message> out;
     Message m;
     while (d.next(m)) {
@@ -115,7 +120,8 @@ TEST(Protocol, RandomAndTruncatedInputNeverCrashes) {
         bytes.resize(rng() % (good.size() + 1));
         for (int k = 0; k < 3; ++k)
             if (!bytes.empty()) bytes[rng() % bytes.size()] = static_cast<std::uint8_t>(rng());
-        for (int k = 0; k < static_cast<int>(rng() % 64); ++k) bytes.push_back(static_cast<std::uint8_t>(rng()));
+        for (int k = 0; k < static_cast<int>(rng() % 64); ++k)
+            bytes.push_back(static_cast<std::uint8_t>(rng()));
         StreamDecoder d;
         d.feed(bytes);
         Message m;
@@ -142,13 +148,15 @@ TEST(Protocol, DescriptorVersionAndParentsAreChecked) {
     std::vector<std::uint8_t> bytes;
     encode_descriptor(d, bytes);
     std::string err;
-    EXPECT_FALSE(decode_descriptor(std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
+    EXPECT_FALSE(decode_descriptor(
+        std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
     EXPECT_NE(err.find("protocol version 2"), std::string::npos) << err;
     d = two_joint_descriptor();
     d.joints[1].parent = 2;
     bytes.clear();
     encode_descriptor(d, bytes);
-    EXPECT_FALSE(decode_descriptor(std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
+    EXPECT_FALSE(decode_descriptor(
+        std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
     EXPECT_NE(err.find("parent"), std::string::npos) << err;
 }
 
@@ -190,9 +198,13 @@ TEST(Protocol, ClockMapperIgnoresJitter) {
     std::int64_t worst = 0;
     for (int i = 0; i < 2000; ++i) {
         const std::uint64_t dev_us = static_cast<std::uint64_t>(i) * 8333;
-        const std::int64_t delay = 100'000 + static_cast<std::int64_t>(rng() % 2'000'000);  // 0.1 to 2.1 ms
-        const std::int64_t mapped = c.to_host_ns(dev_us, static_cast<std::int64_t>(dev_us) * 1000 + offset + delay);
-        if (i > 100) worst = std::max(worst, std::abs(mapped - (static_cast<std::int64_t>(dev_us) * 1000 + offset)));
+        const std::int64_t delay =
+            100'000 + static_cast<std::int64_t>(rng() % 2'000'000);  // 0.1 to 2.1 ms
+        const std::int64_t mapped =
+            c.to_host_ns(dev_us, static_cast<std::int64_t>(dev_us) * 1000 + offset + delay);
+        if (i > 100)
+            worst = std::max(
+                worst, std::abs(mapped - (static_cast<std::int64_t>(dev_us) * 1000 + offset)));
     }
     EXPECT_LT(worst, 200'000) << "mapped within 0.2 ms of true time despite 2 ms jitter";
 }
@@ -217,12 +229,51 @@ TEST(Protocol, QuaternionsAndEulerChannelsRoundTrip) {
         channels_for(d, f, back);
         // Same rotation (Euler angles are not unique, so compare the matrices).
         auto mat = [](const float* c) {
-            return Eigen::AngleAxisd(c[3], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(c[4], Eigen::Vector3d::UnitX()) *
+            return Eigen::AngleAxisd(c[3], Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(c[4], Eigen::Vector3d::UnitX()) *
                    Eigen::AngleAxisd(c[5], Eigen::Vector3d::UnitY());
         };
         EXPECT_LT((mat(ch).toRotationMatrix() - mat(back).toRotationMatrix()).norm(), 1e-5);
         EXPECT_FLOAT_EQ(back[0], 0.5f);
     }
+}
+
+// Forward kinematics straight from the device's quaternions gives the joints that the
+// channel path gives for the same frames: on the simulated performer, and on real ASF
+// (bones with their own axes) and BVH skeletons when the data is there.
+void expect_rotation_fk_matches_channels(const Motion& m) {
+    const RigMap rig = map_rig(m.skeleton, m.path);
+    const Descriptor d = descriptor_for(m.skeleton, m.fps, false, "t");
+    const Skeleton device = skeleton_for(d);
+    FkPlan channels(m.skeleton, rig, false);
+    RotationFkPlan rotations(device, map_rig(device, "device"), false);
+    std::vector<float> frame(rotation_frame_size(device));
+    std::array<Vec3, kJointCount> a, b;
+    double worst = 0, scale = 0;
+    for (int f = 0; f < m.frames; f += 7) {
+        DeviceFrame df;
+        device_frame_for(m.skeleton, m.frame(f), df);
+        rotation_frame_for(df, frame.data());
+        channels.run(m.frame(f), a.data());
+        rotations.run(frame.data(), b.data());
+        for (std::size_t j = 0; j < kJointCount; ++j) {
+            worst = std::max(worst, static_cast<double>(distance(a[j], b[j])));
+            scale = std::max(scale, static_cast<double>(distance(a[j], a[root])));
+        }
+    }
+    ASSERT_GT(scale, 0);
+    EXPECT_LT(worst / scale, 1e-5)
+        << m.path << ": largest joint difference " << worst << " for a body of " << scale;
+}
+
+TEST(RotationKinematics, MatchesTheChannelPathOnSimAndRealSkeletons) {
+    expect_rotation_fk_matches_channels(
+        sim::make_session(sim::spec_for_duration(sim::all_actions(), 20, 9)).motion);
+    if (data_dir().empty())
+        GTEST_SKIP() << "../shared/data is absent: real ASF and BVH skeletons skipped";
+    for (const char* file :
+         {"hdm05/train/10/HDM_bd_squat1Reps_001_120.amc", "cmu/131_02.bvh", "cmu/02_01.amc"})
+        expect_rotation_fk_matches_channels(load_motion(data_dir() + "/" + file).motion);
 }
 
 }  // namespace

@@ -1,0 +1,63 @@
+// Many patterns compiled into one matcher (the inverted-list idea applied to patterns):
+// identical templates share one DTW; a template takes work only while a match is under
+// way, and a new match can only begin at a template's first column, so each template is
+// filed under its first column's stable features and woken by the frames whose feature
+// vector it admits there. Per column the cost is the running matches plus, when the
+// feature vector changes, one test per distinct first column; dormant templates cost
+// nothing. The decisions are exactly those of one PatternTracker per pattern.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/pattern.hpp"
+
+namespace kinedex {
+
+class PatternBank {
+  public:
+    // The patterns must outlive the bank. Allocates everything here, nothing per frame.
+    PatternBank(const std::vector<Pattern>& patterns, double fps);
+
+    // Feeds frame `frame` (0-based, consecutive); calls fire(pattern, hit) for every
+    // pattern that fires on it, in pattern order.
+    template <class Fire>
+    void push(const FrameCodes& codes, std::int64_t frame, Fire&& fire) {
+        if (frame % k_ != 0) return;
+        step(combined_code(codes), frame);
+        for (const auto& [pattern, hit] : fired_) fire(pattern, hit);
+    }
+
+    std::size_t patterns() const { return pattern_count_; }
+    std::size_t templates() const { return templates_.size(); }
+    // Templates with a match under way after the last column (for benchmarks).
+    std::size_t running() const { return running_.size(); }
+
+  private:
+    struct Template {
+        MtMatcher matcher;
+        FiringRule rule;
+        int first_member = 0, members = 0;  // its patterns: members_[first_member ...]
+        bool running = false;
+    };
+    // Templates filed under one first column (care mask and values), most tolerant first.
+    struct WakeGroup {
+        std::uint32_t care = 0, value = 0;
+        int begin = 0, end = 0;  // into wake_order_
+    };
+    void step(std::uint32_t code, std::int64_t frame);
+    void wake_for(std::uint32_t code);
+
+    std::vector<Template> templates_;
+    std::vector<int> members_;
+    std::vector<WakeGroup> groups_;
+    std::vector<int> wake_order_, wake_limit_;       // template, and its row-0 mismatch limit
+    std::vector<int> woken_, running_;               // capacity: every template
+    std::vector<std::pair<int, PatternHit>> fired_;  // capacity: every pattern
+    std::size_t pattern_count_ = 0;
+    std::uint32_t code_ = 0;
+    bool have_code_ = false;
+    int k_ = 1;
+    std::int64_t column_ = 0;
+};
+
+}  // namespace kinedex
