@@ -43,37 +43,31 @@ const LiveCorpus& live_corpus() {
         // Patterns: examples from three other performers.
         std::vector<std::vector<std::vector<std::uint32_t>>> ex(sim::kActionCount);
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            sim::Session t =
-                sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+            sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
             RigMap rig = map_rig(t.motion.skeleton, "sim");
-            auto codes = compute_features(compute_poses(t.motion, rig),
-                                          rest_body_units(t.motion.skeleton, rig));
+            auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
             for (const auto& l : t.labels)
                 ex[static_cast<int>(l.action)].push_back(
                     decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
         }
         for (int a = 0; a < sim::kActionCount; ++a)
             if (!ex[a].empty())
-                c.patterns.push_back(
-                    learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+                c.patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
         std::vector<std::vector<std::uint32_t>> negatives;
         for (const auto& e : ex) negatives.insert(negatives.end(), e.begin(), e.end());
         c.library = c.patterns;
         std::mt19937_64 rng(11);
         for (std::uint64_t seed = 20; c.library.size() < 10000; ++seed) {
-            sim::Session t =
-                sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+            sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
             RigMap rig = map_rig(t.motion.skeleton, "sim");
-            auto codes = decimate(compute_features(compute_poses(t.motion, rig),
-                                                   rest_body_units(t.motion.skeleton, rig)),
-                                  4);
+            auto codes =
+                decimate(compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig)), 4);
             for (int n = 0; n < 400 && c.library.size() < 10000; ++n) {
                 const int length = 30 + static_cast<int>(rng() % 31),
                           at = static_cast<int>(rng() % (codes.size() - length));
                 c.library.push_back(learn_pattern(
                     "snippet" + std::to_string(c.library.size()),
-                    {std::vector<std::uint32_t>(codes.begin() + at, codes.begin() + at + length)},
-                    negatives));
+                    {std::vector<std::uint32_t>(codes.begin() + at, codes.begin() + at + length)}, negatives));
             }
         }
         return c;
@@ -82,7 +76,7 @@ const LiveCorpus& live_corpus() {
 }
 
 class QuaternionSource final : public stream::Source {
-  public:
+public:
     explicit QuaternionSource(int frames) : frames_(frames) {}
     stream::StreamSetup setup() override {
         const auto& c = live_corpus();
@@ -106,12 +100,12 @@ class QuaternionSource final : public stream::Source {
         }
     }
 
-  private:
+private:
     int frames_;
 };
 
 class NullSink final : public stream::Sink {
-  public:
+public:
     void trigger(const stream::Trigger&, const Pattern&, double) override { ++count; }
     std::int64_t count = 0;
 };
@@ -122,8 +116,7 @@ class NullSink final : public stream::Sink {
 std::vector<Pattern> pattern_set(const benchmark::State& state) {
     const auto& c = live_corpus();
     const auto n = static_cast<std::size_t>(state.range(0));
-    if (state.range(1) == 1)
-        return {c.library.begin(), c.library.begin() + static_cast<std::ptrdiff_t>(n)};
+    if (state.range(1) == 1) return {c.library.begin(), c.library.begin() + static_cast<std::ptrdiff_t>(n)};
     std::vector<Pattern> copies;
     for (std::size_t i = 0; i < n; ++i) copies.push_back(c.patterns[i % c.patterns.size()]);
     return copies;
@@ -214,8 +207,7 @@ void BM_StageFeatures(benchmark::State& state) {
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
-    auto codes =
-        compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
+    auto codes = compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
     const std::vector<Pattern> patterns = pattern_set(state);
     stream::OnlineMatcher matcher(patterns, c.motion.fps);
     double running = 0;
@@ -240,26 +232,22 @@ void BM_ContinuousDtwPeer(benchmark::State& state) {
     std::vector<std::vector<float>> d1(templates, std::vector<float>(length, 1e30f)), d0 = d1;
     std::vector<std::array<Vec3, kJointCount>> tmpl(length);
     for (int i = 0; i < length; ++i)
-        for (std::size_t j = 0; j < kJointCount; ++j)
-            tmpl[i][j] = poses.frame(i * 4)[j] - poses.frame(i * 4)[root];
+        for (std::size_t j = 0; j < kJointCount; ++j) tmpl[i][j] = poses.frame(i * 4)[j] - poses.frame(i * 4)[root];
     int f = 0;
     for (auto _ : state) {
         const Vec3* p = poses.frame(f++ % poses.frames);
         for (int t = 0; t < templates; ++t) {
             for (int i = 0; i < length; ++i) {
                 float cost = 0;
-                for (std::size_t j = 0; j < kJointCount; ++j)
-                    cost += distance(tmpl[i][j], p[j] - p[root]);
-                const float best =
-                    i == 0 ? 0 : std::min(d1[t][i - 1], std::min(d1[t][i], d0[t][i - 1]));
+                for (std::size_t j = 0; j < kJointCount; ++j) cost += distance(tmpl[i][j], p[j] - p[root]);
+                const float best = i == 0 ? 0 : std::min(d1[t][i - 1], std::min(d1[t][i], d0[t][i - 1]));
                 d0[t][i] = best + cost;
             }
             std::swap(d0[t], d1[t]);
         }
         benchmark::DoNotOptimize(d1[0].data());
     }
-    state.counters["templates"] =
-        templates;  // one iteration is one frame: the time is the per-frame cost
+    state.counters["templates"] = templates;  // one iteration is one frame: the time is the per-frame cost
 }
 
 BENCHMARK(BM_PipelineQuaternions)

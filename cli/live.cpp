@@ -14,7 +14,9 @@ namespace kinedex::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
+extern "C" void on_interrupt(int) {
+    g_stop.store(true);
+}
 
 }  // namespace
 
@@ -57,7 +59,8 @@ int run_live(stream::Source& source, const LiveArgs& a) {
     stream::Pipeline pipeline(std::move(patterns), sinks);
     g_stop.store(false);
     auto previous = std::signal(SIGINT, on_interrupt);
-    if (!a.json) std::printf("%s: %zu patterns, Ctrl-C stops\n", source.setup().name.c_str(), pipeline.patterns().size());
+    if (!a.json)
+        std::printf("%s: %zu patterns, Ctrl-C stops\n", source.setup().name.c_str(), pipeline.patterns().size());
     pipeline.run(source, g_stop);
     std::signal(SIGINT, previous);
     return 0;

@@ -18,8 +18,7 @@ Eigen::Vector3d local_translation(const SkeletonNode& n, const float* channels) 
     Eigen::Vector3d t = n.offset;
     if (channels)
         for (int a = 0; a < 3; ++a)
-            if (n.translation[a] >= 0)
-                t[a] = (n.bone_end ? n.offset[a] : 0.0) + channels[n.translation[a]];
+            if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0) + channels[n.translation[a]];
     return t;
 }
 
@@ -82,8 +81,7 @@ void JointOutput::write(const Eigen::Vector3f* pos, Vec3* out) const {
     }
 }
 
-FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up)
-    : channel_count_(sk.channel_count) {
+FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count_(sk.channel_count) {
     const std::vector<int> slot = output_.keep(sk, map, z_up);
     for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
         if (slot[i] < 0) continue;
@@ -96,18 +94,15 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up)
         // identity (a bone sharing its parent's axes), and the bone vector taken in the
         // node's own axes, C_k^T offset. Cheaper than G_p C R C^T, and the same rotations.
         const Eigen::Matrix3d c = sn.bone_end ? sn.axis : Eigen::Matrix3d::Identity();
-        const Eigen::Matrix3d cp = sn.parent >= 0 && sk.nodes[sn.parent].bone_end
-                                       ? sk.nodes[sn.parent].axis
-                                       : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d cp =
+            sn.parent >= 0 && sk.nodes[sn.parent].bone_end ? sk.nodes[sn.parent].axis : Eigen::Matrix3d::Identity();
         const Eigen::Matrix3d d = cp.transpose() * c;
         n.has_axis = !d.isApprox(Eigen::Matrix3d::Identity(), 1e-12);
         n.axis = d.cast<float>();
-        n.axis_t =
-            cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
+        n.axis_t = cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
         // The root's offset stays in world axes: it places the root, it is not a bone.
         n.offset =
-            (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset)
-                .cast<float>();
+            (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset).cast<float>();
         n.translation = sn.translation;
         for (const auto& r : sn.rotation)
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
@@ -154,8 +149,7 @@ void FkPlan::run(const float* channels, Vec3* out) {
             // The root's point: its offset (ASF: in world axes) plus its translation channels.
             Eigen::Vector3f t = n.offset;
             for (int a = 0; a < 3 && channels; ++a)
-                if (n.translation[a] >= 0)
-                    t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
+                if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
             pos_[i] = t;
         } else if (n.bone_end) {
             pos_[i] = pos_[n.parent] + m * n.offset;
@@ -178,8 +172,7 @@ bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame
 }
 
 bool is_z_up(const Motion& m, const RigMap& map, UpAxis up) {
-    return up == UpAxis::z ||
-           (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, map, m.frame(0)));
+    return up == UpAxis::z || (up == UpAxis::automatic && m.frames > 0 && detect_z_up(m.skeleton, map, m.frame(0)));
 }
 
 Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {

@@ -19,9 +19,7 @@ struct Poses {
     double fps = 120.0;
     int frames = 0;
     std::vector<Vec3> joints;  // frames * kJointCount
-    const Vec3* frame(int f) const {
-        return joints.data() + static_cast<std::size_t>(f) * kJointCount;
-    }
+    const Vec3* frame(int f) const { return joints.data() + static_cast<std::size_t>(f) * kJointCount; }
     Vec3* frame(int f) { return joints.data() + static_cast<std::size_t>(f) * kJointCount; }
 };
 
@@ -47,13 +45,13 @@ struct JointOutput {
 // bit-identical positions. Float arithmetic; sines and cosines of a frame's channels are
 // computed together (vectorized by Eigen).
 class FkPlan {
-  public:
+public:
     FkPlan() = default;
     FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
     // Standard joints of one frame (nullptr: the rest pose).
     void run(const float* channels, Vec3* out);
 
-  private:
+private:
     struct Node {
         int parent = -1;
         bool bone_end = false, has_axis = false;

@@ -31,7 +31,9 @@ std::uint32_t mirror_code(std::uint32_t code) {
     return out;
 }
 
-int decimation_for(double fps) { return std::max(1, static_cast<int>(std::lround(fps / kTemplateRate))); }
+int decimation_for(double fps) {
+    return std::max(1, static_cast<int>(std::lround(fps / kTemplateRate)));
+}
 
 std::vector<std::uint32_t> decimate(std::span<const FrameCodes> frames, int k) {
     std::vector<std::uint32_t> out;
@@ -58,8 +60,7 @@ float column_cost(const Column& t, std::uint32_t code) {
 
 // Classic DTW (steps (1,0), (0,1), (1,1)) of an example against a real-valued template;
 // returns, per template column, the example columns matched to it, and the total cost.
-float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e,
-            std::vector<std::vector<int>>& matched) {
+float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e, std::vector<std::vector<int>>& matched) {
     const std::size_t n = t.size(), m = e.size();
     std::vector<float> d(n * m);
     auto at = [&](std::size_t i, std::size_t j) -> float& { return d[i * m + j]; };
@@ -77,13 +78,18 @@ float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e,
     while (true) {
         matched[i].push_back(static_cast<int>(j));
         if (i == 0 && j == 0) break;
-        if (i == 0) --j;
-        else if (j == 0) --i;
+        if (i == 0)
+            --j;
+        else if (j == 0)
+            --i;
         else {
             const float a = at(i - 1, j - 1), b = at(i - 1, j), c = at(i, j - 1);
-            if (a <= b && a <= c) --i, --j;
-            else if (b <= c) --i;
-            else --j;
+            if (a <= b && a <= c)
+                --i, --j;
+            else if (b <= c)
+                --i;
+            else
+                --j;
         }
     }
     return at(n - 1, m - 1) / static_cast<float>(n + m);
@@ -337,7 +343,8 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
     }
     try {
         if (j.at("format") != "kinedex-pattern") fail_in_file(path, "not a kinedex pattern (format)");
-        if (j.at("version") != 1) fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
+        if (j.at("version") != 1)
+            fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
         Pattern p;
         p.name = j.at("name").get<std::string>();
         for (const auto& col : j.at("template")) {

@@ -48,10 +48,8 @@ struct LearnOptions {
 // Learns from example feature sequences (decimated combined codes); `negatives` (other
 // actions) let the threshold be chosen for null rejection; without them the threshold is
 // set from the examples' leave-one-out distances alone.
-Pattern learn_pattern(const std::string& name,
-                      const std::vector<std::vector<std::uint32_t>>& examples,
-                      const std::vector<std::vector<std::uint32_t>>& negatives,
-                      const LearnOptions& options = {});
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
+                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& options = {});
 
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
@@ -67,13 +65,12 @@ Pattern mirrored(const Pattern& p);
 // §8.2): a column with one stable feature then weighs one entry, not a whole column, which
 // measured better on HDM05 (mean F1 0.896 against 0.893).
 class MtMatcher {
-  public:
+public:
     // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so
     // no path through such a cell can end within it: every answer at or below the limit
     // (distance and start) is exactly as without pruning, and a dormant pattern costs one
     // column test per push instead of a whole template column.
-    explicit MtMatcher(const Pattern& p,
-                       float prune_above = std::numeric_limits<float>::infinity());
+    explicit MtMatcher(const Pattern& p, float prune_above = std::numeric_limits<float>::infinity());
     void reset();
     // Feeds the next column; returns the MT distance of the best match ending here
     // (infinity while none) and sets `start` to the column where that match began.
@@ -89,7 +86,7 @@ class MtMatcher {
     std::uint32_t row0_care() const { return care_.empty() ? 0 : care_[0]; }
     std::uint32_t row0_value() const { return value_.empty() ? 0 : value_[0]; }
 
-  private:
+private:
     struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
         int lo, hi;
     };
@@ -117,8 +114,7 @@ struct PatternHit {
 struct FiringRule {
     float threshold = 0;
     std::int64_t last_fire = -1;  // column of the previous fire
-    bool fires(float d, std::int64_t start, std::int64_t column, std::int64_t frame, int k,
-               PatternHit& hit) {
+    bool fires(float d, std::int64_t start, std::int64_t column, std::int64_t frame, int k, PatternHit& hit) {
         if (!(d <= threshold) || start <= last_fire) return false;
         last_fire = column;
         hit = {static_cast<std::int32_t>(start * k), static_cast<std::int32_t>(frame + 1),
@@ -128,7 +124,7 @@ struct FiringRule {
 };
 
 class PatternTracker {
-  public:
+public:
     PatternTracker(const Pattern& p, double fps)
         : matcher_(p, p.threshold), rule_{p.threshold}, k_(decimation_for(fps)) {}
     // Feeds frame `frame` (0-based, consecutive); true when the pattern fires on it.
@@ -139,7 +135,7 @@ class PatternTracker {
         return rule_.fires(d, start, matcher_.columns_seen() - 1, frame, k_, hit);
     }
 
-  private:
+private:
     MtMatcher matcher_;
     FiringRule rule_;
     int k_;
@@ -147,8 +143,7 @@ class PatternTracker {
 
 // Hits in one motion's features, decided causally: a hit fires at the first column whose
 // distance is within the threshold; further hits must start after the previous fire.
-std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames,
-                                       double fps);
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps);
 // The smallest MT distance anywhere in the motion (for thresholds and ranking).
 float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns);
 

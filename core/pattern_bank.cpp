@@ -17,12 +17,10 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps)
     std::map<TemplateKey, int> seen;
     std::vector<std::vector<int>> members;
     for (std::size_t p = 0; p < patterns.size(); ++p) {
-        const auto [it, fresh] =
-            seen.try_emplace({patterns[p].threshold, patterns[p].quantized}, members.size());
+        const auto [it, fresh] = seen.try_emplace({patterns[p].threshold, patterns[p].quantized}, members.size());
         if (fresh) {
             members.emplace_back();
-            templates_.push_back(
-                {MtMatcher(patterns[p], patterns[p].threshold), FiringRule{patterns[p].threshold}});
+            templates_.push_back({MtMatcher(patterns[p], patterns[p].threshold), FiringRule{patterns[p].threshold}});
         }
         members[it->second].push_back(static_cast<int>(p));
     }
@@ -36,12 +34,10 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps)
     for (std::size_t t = 0; t < templates_.size(); ++t) {
         const MtMatcher& m = templates_[t].matcher;
         const int limit = m.row0_mismatch_limit();
-        if (limit >= 0)
-            by_row0[{m.row0_care(), m.row0_value()}].push_back({limit, static_cast<int>(t)});
+        if (limit >= 0) by_row0[{m.row0_care(), m.row0_value()}].push_back({limit, static_cast<int>(t)});
     }
     for (auto& [key, list] : by_row0) {
-        std::sort(list.begin(), list.end(),
-                  [](const auto& a, const auto& b) { return a.first > b.first; });
+        std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
         WakeGroup g{key.first, key.second, static_cast<int>(wake_order_.size()), 0};
         for (const auto& [limit, t] : list) wake_order_.push_back(t), wake_limit_.push_back(limit);
         g.end = static_cast<int>(wake_order_.size());
@@ -56,8 +52,7 @@ void PatternBank::wake_for(std::uint32_t code) {
     woken_.clear();
     for (const WakeGroup& g : groups_) {
         const int mismatches = std::popcount((code ^ g.value) & g.care);
-        for (int i = g.begin; i < g.end && wake_limit_[i] >= mismatches; ++i)
-            woken_.push_back(wake_order_[i]);
+        for (int i = g.begin; i < g.end && wake_limit_[i] >= mismatches; ++i) woken_.push_back(wake_order_[i]);
     }
 }
 
@@ -81,16 +76,14 @@ void PatternBank::step(std::uint32_t code, std::int64_t frame) {
         const float d = tp.matcher.push(code, start);
         PatternHit hit;
         if (tp.rule.fires(d, start, column_, frame, k_, hit))
-            for (int m = 0; m < tp.members; ++m)
-                fired_.push_back({members_[tp.first_member + m], hit});
+            for (int m = 0; m < tp.members; ++m) fired_.push_back({members_[tp.first_member + m], hit});
         if (tp.matcher.dormant())
             tp.running = false;
         else
             running_[kept++] = t;
     }
     running_.resize(kept);
-    std::sort(fired_.begin(), fired_.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(fired_.begin(), fired_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     ++column_;
 }
 

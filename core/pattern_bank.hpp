@@ -14,7 +14,7 @@
 namespace kinedex {
 
 class PatternBank {
-  public:
+public:
     // The patterns must outlive the bank. Allocates everything here, nothing per frame.
     PatternBank(const std::vector<Pattern>& patterns, double fps);
 
@@ -32,7 +32,7 @@ class PatternBank {
     // Templates with a match under way after the last column (for benchmarks).
     std::size_t running() const { return running_.size(); }
 
-  private:
+private:
     struct Template {
         MtMatcher matcher;
         FiringRule rule;

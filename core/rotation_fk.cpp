@@ -24,10 +24,8 @@ namespace {
 // Quaternions composed and applied directly: fewer operations per joint than
 // rotation matrices, and no normalization, which the frame's producer owes (unit quaternions).
 inline Quaternion operator*(const Quaternion& a, const Quaternion& b) {
-    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-            a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-            a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 
 // q v q*, as v + 2w (u x v) + 2 u x (u x v) with u the vector part.
@@ -47,8 +45,7 @@ void RotationFkPlan::run(const float* frame, Vec3* out) {
         const Quaternion local{q[0], q[1], q[2], q[3]};
         if (n.parent < 0) {
             rot_[i] = local;
-            pos_[i] =
-                Eigen::Vector3f(frame[0], frame[1], frame[2]);  // the root position is absolute
+            pos_[i] = Eigen::Vector3f(frame[0], frame[1], frame[2]);  // the root position is absolute
             continue;
         }
         const Quaternion& parent = rot_[n.parent];

@@ -29,13 +29,13 @@ struct Quaternion {
 // Prepared once per skeleton and rig map (nodes no standard joint depends on dropped,
 // scratch allocated); each frame is then one call without allocation.
 class RotationFkPlan {
-  public:
+public:
     RotationFkPlan() = default;
     RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
     // Standard joints of one frame laid out as above.
     void run(const float* frame, Vec3* out);
 
-  private:
+private:
     struct Node {
         int parent = -1;  // slot of the parent, -1 for the root
         int source = 0;   // node index in the skeleton (where its quaternion is)

@@ -16,12 +16,10 @@ DeviceSource::DeviceSource(std::unique_ptr<proto::Transport> transport, bool liv
     if (!handshake(error)) throw std::runtime_error(transport_->describe() + ": " + error);
     setup_.skeleton = proto::skeleton_for(descriptor_);
     if (rotation_frame_size(setup_.skeleton) > stream::kMaxChannels)
-        throw std::runtime_error(transport_->describe() +
-                                 ": skeleton has too many joints for the pipeline");
+        throw std::runtime_error(transport_->describe() + ": skeleton has too many joints for the pipeline");
     setup_.rig = map_rig(setup_.skeleton, transport_->describe());
     setup_.z_up = descriptor_.z_up;
-    setup_.encoding =
-        stream::FrameEncoding::local_rotations;  // forward kinematics straight from the quaternions
+    setup_.encoding = stream::FrameEncoding::local_rotations;  // forward kinematics straight from the quaternions
     setup_.fps = descriptor_.fps;
     setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
     setup_.name = transport_->describe() + " (" + descriptor_.device_name + ")";
@@ -100,8 +98,7 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
             reconnect(stop);
             continue;
         }
-        if (!decoder_.feed({buf, static_cast<std::size_t>(n)}))
-            decoder_.clear();  // overrun: start afresh
+        if (!decoder_.feed({buf, static_cast<std::size_t>(n)})) decoder_.clear();  // overrun: start afresh
         proto::Message m;
         while (decoder_.next(m)) {
             if (m.type == proto::MessageType::stop) return;
@@ -118,8 +115,7 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
             // How much later than the least delayed frames this one arrived: transport jitter.
             const std::int64_t arrival = stream::now_ns();
             jitter_max_us_ =
-                std::max(jitter_max_us_,
-                         (arrival - clock_.to_host_ns(frame.device_time_us, arrival)) / 1000);
+                std::max(jitter_max_us_, (arrival - clock_.to_host_ns(frame.device_time_us, arrival)) / 1000);
             proto::rotation_frame_for(frame, f.channels.data());
             f.index = static_cast<std::int64_t>(frame.sequence - first_sequence_);
             ++frames_;

@@ -37,10 +37,9 @@ void device_frame_for(const Skeleton& sk, const float* ch, DeviceFrame& out) {
         out.rotations[i] = to_fixed_quaternion(r);
         if (i == 0)
             for (int a = 0; a < 3; ++a)
-                out.root_position[a] =
-                    static_cast<float>(n.offset[a]) * (n.bone_end ? 1.0f : 0.0f) +
-                    (n.translation[a] >= 0 ? ch[n.translation[a]]
-                                           : (n.bone_end ? 0.0f : static_cast<float>(n.offset[a])));
+                out.root_position[a] = static_cast<float>(n.offset[a]) * (n.bone_end ? 1.0f : 0.0f) +
+                                       (n.translation[a] >= 0 ? ch[n.translation[a]]
+                                                              : (n.bone_end ? 0.0f : static_cast<float>(n.offset[a])));
     }
 }
 
@@ -93,8 +92,7 @@ void rotation_frame_for(const DeviceFrame& f, float* frame) {
     float* q = frame + kRotationFrameHeader;
     for (const auto& r : f.rotations) {
         // Normalized here, once per joint, as core's kinematics expects unit quaternions.
-        const double w = r[0], x = r[1], y = r[2], z = r[3],
-                     n = std::sqrt(w * w + x * x + y * y + z * z);
+        const double w = r[0], x = r[1], y = r[2], z = r[3], n = std::sqrt(w * w + x * x + y * y + z * z);
         const double s = n > 0 ? 1.0 / n : 0.0;
         *q++ = static_cast<float>(n > 0 ? w * s : 1.0);
         *q++ = static_cast<float>(x * s);

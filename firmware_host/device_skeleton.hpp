@@ -9,8 +9,7 @@
 namespace kinedex::proto {
 
 // The device's view of a skeleton: every node a joint, rotations sent per joint.
-Descriptor descriptor_for(const Skeleton& sk, double fps, bool z_up,
-                          const std::string& device_name);
+Descriptor descriptor_for(const Skeleton& sk, double fps, bool z_up, const std::string& device_name);
 
 // One frame of a motion as the device sends it: each node's local rotation (for ASF bones
 // C M C^T, the rotation about the bone's own axes) and the root position.

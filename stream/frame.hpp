@@ -15,7 +15,7 @@ namespace kinedex::stream {
 inline constexpr int kMaxChannels = 384;  // enough for 64 joints with 6 channels each
 
 struct SkeletonFrame {
-    std::int64_t index = 0;  // frame number in the stream, from 0, set by the source (gaps allowed)
+    std::int64_t index = 0;       // frame number in the stream, from 0, set by the source (gaps allowed)
     std::int64_t arrival_ns = 0;  // steady-clock time the frame entered the pipeline
     std::int32_t channel_count = 0;
     std::array<float, kMaxChannels> channels{};  // per the stream's FrameEncoding

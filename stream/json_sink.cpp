@@ -32,11 +32,13 @@ void TextSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
 }
 
 void TextSink::finish(const Summary& s) {
-    std::fprintf(out_, "  %lld frames, %lld triggers, %.0f frames/s, latency p50 %.1f us, p99 %.1f us, max %.1f us, "
-                       "%lld dropped\n",
+    std::fprintf(out_,
+                 "  %lld frames, %lld triggers, %.0f frames/s, latency p50 %.1f us, p99 %.1f us, max %.1f us, "
+                 "%lld dropped\n",
                  static_cast<long long>(s.frames), static_cast<long long>(s.triggers), s.frames_per_s, s.latency_p50_us,
                  s.latency_p99_us, s.latency_max_us, static_cast<long long>(s.dropped));
-    for (const auto& [k, v] : s.source_counters) std::fprintf(out_, "  source %s: %lld\n", k.c_str(), static_cast<long long>(v));
+    for (const auto& [k, v] : s.source_counters)
+        std::fprintf(out_, "  source %s: %lld\n", k.c_str(), static_cast<long long>(v));
 }
 
 }  // namespace kinedex::stream

@@ -7,23 +7,23 @@
 namespace kinedex::stream {
 
 class JsonLinesSink final : public Sink {
-  public:
+public:
     explicit JsonLinesSink(std::FILE* out) : out_(out) {}
     void trigger(const Trigger& t, const Pattern& p, double latency_us) override;
     void finish(const Summary& s) override;
 
-  private:
+private:
     std::FILE* out_;
 };
 
 // Human-readable lines for a terminal.
 class TextSink final : public Sink {
-  public:
+public:
     explicit TextSink(std::FILE* out) : out_(out) {}
     void trigger(const Trigger& t, const Pattern& p, double latency_us) override;
     void finish(const Summary& s) override;
 
-  private:
+private:
     std::FILE* out_;
 };
 

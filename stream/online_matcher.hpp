@@ -10,7 +10,7 @@
 namespace kinedex::stream {
 
 class OnlineMatcher {
-  public:
+public:
     OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps) {}
     // Feeds one frame's features; calls fire(trigger) for each pattern that fires on it.
     template <class Fire>
@@ -21,7 +21,7 @@ class OnlineMatcher {
     }
     const PatternBank& bank() const { return bank_; }
 
-  private:
+private:
     PatternBank bank_;
 };
 

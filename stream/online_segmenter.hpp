@@ -15,20 +15,19 @@ struct SegmentEvent {
 };
 
 class OnlineSegmenter {
-  public:
+public:
     template <class Emit>
     void push(const FrameCodes& codes, std::int64_t frame, Emit&& emit) {
         for (int s = 0; s < kSetCount; ++s) {
             if (started_ && codes[s] == current_[s]) continue;
-            emit(SegmentEvent{static_cast<FeatureSet>(s), frame, codes[s],
-                              started_ ? frame - start_[s] : 0});
+            emit(SegmentEvent{static_cast<FeatureSet>(s), frame, codes[s], started_ ? frame - start_[s] : 0});
             current_[s] = codes[s];
             start_[s] = frame;
         }
         started_ = true;
     }
 
-  private:
+private:
     bool started_ = false;
     FrameCodes current_{};
     std::array<std::int64_t, kSetCount> start_{};

@@ -17,16 +17,15 @@ struct OscRoute {
 };
 
 class OscSink final : public Sink {
-  public:
+public:
     // host:port; throws std::invalid_argument on a malformed target.
-    OscSink(const std::string& host_port, OscRoute default_route,
-            std::map<std::string, OscRoute> per_pattern = {});
+    OscSink(const std::string& host_port, OscRoute default_route, std::map<std::string, OscRoute> per_pattern = {});
     ~OscSink() override;
     void trigger(const Trigger& t, const Pattern& p, double latency_us) override;
     std::int64_t sent() const { return sent_; }
     std::int64_t failed() const { return failed_; }
 
-  private:
+private:
     void* address_ = nullptr;  // lo_address
     OscRoute default_;
     std::map<std::string, OscRoute> routes_;

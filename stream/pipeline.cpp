@@ -12,8 +12,7 @@
 namespace kinedex::stream {
 
 std::int64_t now_ns() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::steady_clock::now().time_since_epoch())
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
 }
 
@@ -25,28 +24,30 @@ namespace {
 using PoseQueue = boost::lockfree::spsc_queue<PoseFrame>;
 using TriggerQueue = boost::lockfree::spsc_queue<Trigger>;
 
-// Waiting for a queue, called with the number of empty polls so far: a short spin first
-// (a frame is usually a fraction of a microsecond away, and a yield is a system call),
-// then yielding, which keeps the latency to a few microseconds; napping instead frees the
-// core at the cost of a timer wake-up (a millisecond or so) per frame.
+// Waiting for a queue, called with the number of empty polls so far. Polling spins
+// (a frame is usually a fraction of a microsecond away, a yield is a system call after
+// which the scheduler may give the core away for tens of microseconds, and a futex
+// wake-up measured 70 us at the median here), yielding only once in a while so that a
+// machine with more busy threads than cores still makes progress. Napping instead frees
+// the core at the cost of a timer wake-up (a millisecond or so) per frame.
 void idle(bool poll, int& polls) {
-    if (poll && ++polls < 64) {
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#endif
+    if (!poll) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
         return;
     }
-    if (poll)
+    if (++polls % 512 == 0) {
         std::this_thread::yield();
-    else
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        return;
+    }
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
 }
 
 // Forward kinematics for the stream's frame encoding, planned before the first frame.
 class Kinematics {
-  public:
-    explicit Kinematics(const StreamSetup& s)
-        : rotations_(s.encoding == FrameEncoding::local_rotations) {
+public:
+    explicit Kinematics(const StreamSetup& s) : rotations_(s.encoding == FrameEncoding::local_rotations) {
         if (rotations_)
             rotation_fk_ = RotationFkPlan(s.skeleton, s.rig, s.z_up);
         else
@@ -59,7 +60,7 @@ class Kinematics {
             fk_.run(f.channels.data(), joints);
     }
 
-  private:
+private:
     bool rotations_;
     FkPlan fk_;
     RotationFkPlan rotation_fk_;
@@ -71,7 +72,7 @@ class Kinematics {
 // (the ring is allocated before the first frame). Full queue: a live source drops and
 // counts; a replay yields until there is room (back-pressure).
 class QueuePort final : public FramePort {
-  public:
+public:
     QueuePort(PoseQueue& q, Kinematics& fk, bool live, const std::atomic<bool>& stop)
         : q_(q), fk_(fk), live_(live), stop_(stop) {}
     bool push(SkeletonFrame& f) override {
@@ -91,7 +92,7 @@ class QueuePort final : public FramePort {
     }
     std::int64_t dropped() const { return dropped_.load(); }
 
-  private:
+private:
     PoseQueue& q_;
     Kinematics& fk_;
     PoseFrame pose_;

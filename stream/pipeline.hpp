@@ -18,13 +18,13 @@ namespace kinedex::stream {
 // allocates; it returns false when a live source's frame was dropped because the
 // pipeline is behind.
 class FramePort {
-  public:
+public:
     virtual ~FramePort() = default;
     virtual bool push(SkeletonFrame& frame) = 0;
 };
 
 class Source {
-  public:
+public:
     virtual ~Source() = default;
     // The stream's attributes, agreed once before the first frame.
     virtual StreamSetup setup() = 0;
@@ -46,7 +46,7 @@ struct Summary {
 };
 
 class Sink {
-  public:
+public:
     virtual ~Sink() = default;
     // On the sink thread, never on the per-frame thread; latency_us: arrival -> now.
     virtual void trigger(const Trigger& t, const Pattern& p, double latency_us) = 0;
@@ -64,14 +64,14 @@ struct PipelineOptions {
 };
 
 class Pipeline {
-  public:
+public:
     Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, PipelineOptions options = {});
     ~Pipeline();
     // Runs the source to its end (or until `stop`), drains, and returns the summary.
     Summary run(Source& source, const std::atomic<bool>& stop);
     const std::vector<Pattern>& patterns() const { return patterns_; }
 
-  private:
+private:
     std::vector<Pattern> patterns_;
     std::vector<Sink*> sinks_;
     PipelineOptions options_;

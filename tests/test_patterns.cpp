@@ -18,14 +18,12 @@ struct SimFeatures {
 SimFeatures features_of_session(const sim::SessionSpec& spec) {
     SimFeatures s{sim::make_session(spec), {}};
     RigMap rig = map_rig(s.session.motion.skeleton, "sim");
-    s.codes = compute_features(compute_poses(s.session.motion, rig),
-                               rest_body_units(s.session.motion.skeleton, rig));
+    s.codes = compute_features(compute_poses(s.session.motion, rig), rest_body_units(s.session.motion.skeleton, rig));
     return s;
 }
 
 std::vector<std::uint32_t> columns_of(const SimFeatures& s, const sim::Label& l) {
-    std::span<const FrameCodes> clip(s.codes.data() + l.start,
-                                     static_cast<std::size_t>(l.end - l.start));
+    std::span<const FrameCodes> clip(s.codes.data() + l.start, static_cast<std::size_t>(l.end - l.start));
     return decimate(clip, decimation_for(s.session.motion.fps));
 }
 
@@ -34,8 +32,7 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     std::vector<std::vector<std::uint32_t>> ex, neg;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-        for (const auto& l : s.session.labels)
-            (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
+        for (const auto& l : s.session.labels) (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
     }
     Pattern p = learn_pattern("squat", ex, neg);
     ASSERT_GT(p.columns(), 5);
@@ -46,15 +43,13 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
         for (const auto& l : s.session.labels) {
             if (l.action != sim::Action::squat) continue;
             ++squats;
-            found += std::any_of(hits.begin(), hits.end(), [&](const PatternHit& h) {
-                return h.fire >= l.start && h.fire < l.end + 30;
-            });
+            found += std::any_of(hits.begin(), hits.end(),
+                                 [&](const PatternHit& h) { return h.fire >= l.start && h.fire < l.end + 30; });
         }
         for (const auto& h : hits) {
             bool inside = false;
             for (const auto& l : s.session.labels)
-                inside = inside || (l.action == sim::Action::squat && h.fire >= l.start &&
-                                    h.fire < l.end + 30);
+                inside = inside || (l.action == sim::Action::squat && h.fire >= l.start && h.fire < l.end + 30);
             false_hits += !inside;
         }
     }
@@ -78,16 +73,13 @@ TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
     }
     std::vector<Pattern> patterns;
     for (int a = 0; a < sim::kActionCount; ++a)
-        if (!ex[a].empty())
-            patterns.push_back(
-                learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+        if (!ex[a].empty()) patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
     const std::size_t learned = patterns.size();
     for (std::size_t i = 0; i < learned; ++i) patterns.push_back(mirrored(patterns[i]));
-    patterns.push_back(patterns[0]);  // a duplicate shares a template
-    for (std::size_t i = 0; i < all.size();
-         i += 3) {  // single-example snippets, thresholds from negatives
-        std::vector<std::uint32_t> snippet(
-            all[i].begin(), all[i].begin() + static_cast<std::ptrdiff_t>(all[i].size() / 2 + 1));
+    patterns.push_back(patterns[0]);                   // a duplicate shares a template
+    for (std::size_t i = 0; i < all.size(); i += 3) {  // single-example snippets, thresholds from negatives
+        std::vector<std::uint32_t> snippet(all[i].begin(),
+                                           all[i].begin() + static_cast<std::ptrdiff_t>(all[i].size() / 2 + 1));
         patterns.push_back(learn_pattern("snippet" + std::to_string(i), {snippet}, all));
     }
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 240, 77));
@@ -113,15 +105,13 @@ TEST(Patterns, DecisionsAreCausal) {
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 20, 9));
     std::vector<std::vector<std::uint32_t>> ex;
     for (const auto& l : s.session.labels)
-        if (l.action == sim::Action::wave || l.action == sim::Action::clap)
-            ex.push_back(columns_of(s, l));
+        if (l.action == sim::Action::wave || l.action == sim::Action::clap) ex.push_back(columns_of(s, l));
     Pattern p = learn_pattern("arms", ex, {});
     auto full = search_pattern(p, s.codes, 120.0);
     ASSERT_FALSE(full.empty());
     // Cutting the motion right after a fire frame changes nothing before it.
     for (const auto& h : full) {
-        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1),
-                                  120.0);
+        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
         ASSERT_FALSE(cut.empty());
         EXPECT_EQ(cut.back().fire, h.fire);
         EXPECT_EQ(cut.back().start, h.start);

@@ -33,8 +33,7 @@ DeviceFrame frame_with(std::uint32_t seq) {
     return f;
 }
 
-std::vector<Message> all_messages(StreamDecoder& d,
-                                  std::vector<std::vector<std::uint8_t>>& payloads) {
+std::vector<Message> all_messages(StreamDecoder& d, std::vector<std::vector<std::uint8_t>>& payloads) {
     std::vector<Message> out;
     Message m;
     while (d.next(m)) {
@@ -120,8 +119,7 @@ TEST(Protocol, RandomAndTruncatedInputNeverCrashes) {
         bytes.resize(rng() % (good.size() + 1));
         for (int k = 0; k < 3; ++k)
             if (!bytes.empty()) bytes[rng() % bytes.size()] = static_cast<std::uint8_t>(rng());
-        for (int k = 0; k < static_cast<int>(rng() % 64); ++k)
-            bytes.push_back(static_cast<std::uint8_t>(rng()));
+        for (int k = 0; k < static_cast<int>(rng() % 64); ++k) bytes.push_back(static_cast<std::uint8_t>(rng()));
         StreamDecoder d;
         d.feed(bytes);
         Message m;
@@ -137,8 +135,7 @@ TEST(Protocol, RandomAndTruncatedInputNeverCrashes) {
     }
     std::string err;
     std::vector<std::uint8_t> p(good.begin() + kHeaderBytes, good.end() - kCrcBytes);
-    for (std::size_t n = 0; n < p.size(); ++n)
-        EXPECT_FALSE(decode_descriptor(std::span(p).first(n), err)) << n;
+    for (std::size_t n = 0; n < p.size(); ++n) EXPECT_FALSE(decode_descriptor(std::span(p).first(n), err)) << n;
     EXPECT_NE(err.find("truncated"), std::string::npos) << err;
 }
 
@@ -148,15 +145,15 @@ TEST(Protocol, DescriptorVersionAndParentsAreChecked) {
     std::vector<std::uint8_t> bytes;
     encode_descriptor(d, bytes);
     std::string err;
-    EXPECT_FALSE(decode_descriptor(
-        std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
+    EXPECT_FALSE(
+        decode_descriptor(std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
     EXPECT_NE(err.find("protocol version 2"), std::string::npos) << err;
     d = two_joint_descriptor();
     d.joints[1].parent = 2;
     bytes.clear();
     encode_descriptor(d, bytes);
-    EXPECT_FALSE(decode_descriptor(
-        std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
+    EXPECT_FALSE(
+        decode_descriptor(std::span(bytes).subspan(kHeaderBytes, bytes.size() - kHeaderBytes - kCrcBytes), err));
     EXPECT_NE(err.find("parent"), std::string::npos) << err;
 }
 
@@ -198,13 +195,9 @@ TEST(Protocol, ClockMapperIgnoresJitter) {
     std::int64_t worst = 0;
     for (int i = 0; i < 2000; ++i) {
         const std::uint64_t dev_us = static_cast<std::uint64_t>(i) * 8333;
-        const std::int64_t delay =
-            100'000 + static_cast<std::int64_t>(rng() % 2'000'000);  // 0.1 to 2.1 ms
-        const std::int64_t mapped =
-            c.to_host_ns(dev_us, static_cast<std::int64_t>(dev_us) * 1000 + offset + delay);
-        if (i > 100)
-            worst = std::max(
-                worst, std::abs(mapped - (static_cast<std::int64_t>(dev_us) * 1000 + offset)));
+        const std::int64_t delay = 100'000 + static_cast<std::int64_t>(rng() % 2'000'000);  // 0.1 to 2.1 ms
+        const std::int64_t mapped = c.to_host_ns(dev_us, static_cast<std::int64_t>(dev_us) * 1000 + offset + delay);
+        if (i > 100) worst = std::max(worst, std::abs(mapped - (static_cast<std::int64_t>(dev_us) * 1000 + offset)));
     }
     EXPECT_LT(worst, 200'000) << "mapped within 0.2 ms of true time despite 2 ms jitter";
 }
@@ -262,17 +255,13 @@ void expect_rotation_fk_matches_channels(const Motion& m) {
         }
     }
     ASSERT_GT(scale, 0);
-    EXPECT_LT(worst / scale, 1e-5)
-        << m.path << ": largest joint difference " << worst << " for a body of " << scale;
+    EXPECT_LT(worst / scale, 1e-5) << m.path << ": largest joint difference " << worst << " for a body of " << scale;
 }
 
 TEST(RotationKinematics, MatchesTheChannelPathOnSimAndRealSkeletons) {
-    expect_rotation_fk_matches_channels(
-        sim::make_session(sim::spec_for_duration(sim::all_actions(), 20, 9)).motion);
-    if (data_dir().empty())
-        GTEST_SKIP() << "../shared/data is absent: real ASF and BVH skeletons skipped";
-    for (const char* file :
-         {"hdm05/train/10/HDM_bd_squat1Reps_001_120.amc", "cmu/131_02.bvh", "cmu/02_01.amc"})
+    expect_rotation_fk_matches_channels(sim::make_session(sim::spec_for_duration(sim::all_actions(), 20, 9)).motion);
+    if (data_dir().empty()) GTEST_SKIP() << "../shared/data is absent: real ASF and BVH skeletons skipped";
+    for (const char* file : {"hdm05/train/10/HDM_bd_squat1Reps_001_120.amc", "cmu/131_02.bvh", "cmu/02_01.amc"})
         expect_rotation_fk_matches_channels(load_motion(data_dir() + "/" + file).motion);
 }
 
