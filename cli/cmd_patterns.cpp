@@ -22,6 +22,7 @@ struct LearnArgs {
     std::string out, name, set = "all";
     std::vector<std::string> clips, negatives;
     MotionOptions motion;
+    float gray_delta = LearnOptions{}.gray_delta;
 };
 
 std::vector<std::uint32_t> clip_columns(const std::string& clip, const LoadOptions& o) {
@@ -33,7 +34,9 @@ int run_learn(const LearnArgs& a) {
     std::vector<std::vector<std::uint32_t>> ex, neg;
     for (const auto& c : a.clips) ex.push_back(clip_columns(c, a.motion.load()));
     for (const auto& c : a.negatives) neg.push_back(clip_columns(c, a.motion.load()));
-    Pattern p = learn_pattern(a.name, ex, neg);
+    LearnOptions options;
+    options.gray_delta = a.gray_delta;
+    Pattern p = learn_pattern(a.name, ex, neg, options);
     p.examples = a.clips;
     if (a.set != "all") {
         // Features outside the chosen set do not care (0.5 quantizes to gray).
@@ -121,6 +124,9 @@ Command add_learn_command(CLI::App& app) {
     cmd->add_option("--set", a->set, "Features the pattern looks at: lower, upper, mixed or all")
         ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
     cmd->add_option("--negative", a->negatives, "Clips of other actions, for the null-rejection threshold");
+    cmd->add_option("--gray", a->gray_delta,
+                    "Template entries within this of 0 or 1 are required, the rest do not care (default 0.05)")
+        ->check(CLI::Range(0.0, 0.49));
     cmd->add_option("CLIP", a->clips, "Example clips FILE or FILE@START:END")->required();
     add_motion_options(*cmd, a->motion);
     return {cmd, [a] { return run_learn(*a); }};

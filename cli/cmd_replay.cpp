@@ -25,7 +25,7 @@ int run_replay(const ReplayArgs& a) {
         throw InputError("--speed must be a positive factor or 'max', got '" + a.speed + "'");
     const LoadOptions lo = a.motion.load();
     drivers::FileReplaySource source(read_motion(a.file, lo), speed, lo.up);
-    return run_live(source, a.live);
+    return run_live(source, a.live, a.speed == "max");
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ void add_live_options(CLI::App& cmd, LiveArgs& a) {
     cmd.add_flag("--json", a.json, "JSON lines: one per trigger, a summary last");
 }
 
-int run_live(stream::Source& source, const LiveArgs& a) {
+int run_live(stream::Source& source, const LiveArgs& a, bool full_speed) {
     std::vector<Pattern> patterns;
     std::map<std::string, stream::OscRoute> routes;
     for (const auto& path : a.patterns) {
@@ -56,7 +56,9 @@ int run_live(stream::Source& source, const LiveArgs& a) {
         }
         sinks.push_back(osc.get());
     }
-    stream::Pipeline pipeline(std::move(patterns), sinks);
+    stream::PipelineOptions options;
+    options.sink_poll = !full_speed;
+    stream::Pipeline pipeline(std::move(patterns), sinks, options);
     g_stop.store(false);
     auto previous = std::signal(SIGINT, on_interrupt);
     if (!a.json)

@@ -16,6 +16,8 @@ struct LiveArgs {
 void add_live_options(CLI::App& cmd, LiveArgs& a);
 
 // Runs the source through a pipeline with the patterns and sinks until it ends or Ctrl-C.
-int run_live(stream::Source& source, const LiveArgs& a);
+// full_speed: an unpaced replay, whose sink thread sleeps between triggers so that both
+// cores go to frames.
+int run_live(stream::Source& source, const LiveArgs& a, bool full_speed = false);
 
 }  // namespace kinedex::cli

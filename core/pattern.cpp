@@ -154,6 +154,7 @@ Pattern template_of(const std::string& name, const std::vector<std::vector<std::
     Pattern p;
     p.name = name;
     p.mt = average_template(examples, o.iterations);
+    p.gray_delta = o.gray_delta;
     quantize(p, o.gray_delta);
     trim_steady_ends(p);
     return p;
@@ -327,6 +328,7 @@ std::string pattern_to_json(const Pattern& p) {
         j["template"].push_back(col);
     }
     j["threshold"] = p.threshold;
+    j["gray_delta"] = p.gray_delta;
     j["duration_s"] = {p.min_seconds, p.max_seconds};
     j["example_distances"] = p.example_distances;
     j["examples"] = p.examples;
@@ -360,7 +362,9 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
         p.example_distances = j.value("example_distances", std::vector<float>{});
         p.examples = j.value("examples", std::vector<std::string>{});
         p.mirrored = j.value("mirrored", false);
-        quantize(p, 0.1f);
+        p.gray_delta = j.value("gray_delta", 0.1f);  // files written before the field used 0.1
+        if (!(p.gray_delta >= 0 && p.gray_delta < 0.5f)) fail_in_file(path, "gray_delta must lie in [0, 0.5)");
+        quantize(p, p.gray_delta);
         return p;
     } catch (const nlohmann::json::exception& e) {
         fail_in_file(path, std::string("malformed pattern: ") + e.what());

@@ -14,12 +14,15 @@ void JsonLinesSink::trigger(const Trigger& t, const Pattern& p, double latency_u
 
 void JsonLinesSink::finish(const Summary& s) {
     nlohmann::json j;
-    j["summary"] = {{"frames", s.frames},
-                    {"triggers", s.triggers},
-                    {"frames_per_s", s.frames_per_s},
-                    {"latency_us", {{"p50", s.latency_p50_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
-                    {"dropped", s.dropped},
-                    {"segments", s.segments}};
+    j["summary"] = {
+        {"frames", s.frames},
+        {"triggers", s.triggers},
+        {"frames_per_s", s.frames_per_s},
+        {"latency_us", {{"p50", s.latency_p50_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
+        {"trigger_latency_us",
+         {{"p50", s.trigger_latency_p50_us}, {"p99", s.trigger_latency_p99_us}, {"max", s.trigger_latency_max_us}}},
+        {"dropped", s.dropped},
+        {"segments", s.segments}};
     for (const auto& [k, v] : s.source_counters) j["summary"]["source"][k] = v;
     std::fprintf(out_, "%s\n", j.dump().c_str());
     std::fflush(out_);
@@ -33,10 +36,12 @@ void TextSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
 
 void TextSink::finish(const Summary& s) {
     std::fprintf(out_,
-                 "  %lld frames, %lld triggers, %.0f frames/s, latency p50 %.1f us, p99 %.1f us, max %.1f us, "
-                 "%lld dropped\n",
-                 static_cast<long long>(s.frames), static_cast<long long>(s.triggers), s.frames_per_s, s.latency_p50_us,
-                 s.latency_p99_us, s.latency_max_us, static_cast<long long>(s.dropped));
+                 "  %lld frames, %lld triggers, %.0f frames/s, %lld dropped\n"
+                 "  latency, frame arrival to processed: p50 %.1f us, p99 %.1f us, max %.1f us\n"
+                 "  latency, frame arrival to trigger out: p50 %.1f us, p99 %.1f us, max %.1f us\n",
+                 static_cast<long long>(s.frames), static_cast<long long>(s.triggers), s.frames_per_s,
+                 static_cast<long long>(s.dropped), s.latency_p50_us, s.latency_p99_us, s.latency_max_us,
+                 s.trigger_latency_p50_us, s.trigger_latency_p99_us, s.trigger_latency_max_us);
     for (const auto& [k, v] : s.source_counters)
         std::fprintf(out_, "  source %s: %lld\n", k.c_str(), static_cast<long long>(v));
 }

@@ -24,8 +24,7 @@ void OscSink::trigger(const Trigger& t, const Pattern& p, double) {
     auto it = routes_.find(p.name);
     const OscRoute& route = it != routes_.end() ? it->second : default_;
     std::string path = route.address;
-    for (auto at = path.find("{name}"); at != std::string::npos; at = path.find("{name}"))
-        path.replace(at, 6, p.name);
+    for (auto at = path.find("{name}"); at != std::string::npos; at = path.find("{name}")) path.replace(at, 6, p.name);
     lo_message m = lo_message_new();
     if (route.int_args.empty()) {
         lo_message_add_string(m, p.name.c_str());

@@ -129,9 +129,9 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
         source.run(port, stop);
         source_done.store(true, std::memory_order_release);
     });
-    // Triggers posted by the per-frame stage; the sink thread sleeps on this count (a
-    // futex: the per-frame stage only wakes it, which never blocks) instead of polling,
-    // so on a two-core machine the source and the per-frame stage each keep a core.
+    // Triggers posted by the per-frame stage. Unless it polls, the sink thread sleeps on
+    // this count (a futex: the per-frame stage only wakes it, which never blocks), so on a
+    // two-core machine the source and the per-frame stage each keep a core.
     std::atomic<std::uint32_t> posted{0};
     // The per-frame stage: no allocation, no lock, no logging from here on.
     std::thread worker([&] {
@@ -168,15 +168,22 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     // The sinks, on this thread.
     std::int64_t fired = 0;
     Trigger t;
+    auto trigger_latency = std::make_unique<LatencyHistogram>();
+    int polls = 0;
     while (true) {
         const std::uint32_t seen = posted.load(std::memory_order_acquire);
         while (triggers.pop(t)) {
             const double latency = static_cast<double>(now_ns() - t.arrival_ns) / 1000.0;
+            trigger_latency->add(latency);
             for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
             ++fired;
+            polls = 0;
         }
         if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) break;
-        posted.wait(seen, std::memory_order_acquire);
+        if (options_.sink_poll)
+            idle(true, polls);
+        else
+            posted.wait(seen, std::memory_order_acquire);
     }
     source_thread.join();
     worker.join();
@@ -191,6 +198,9 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     sum.latency_p50_us = histogram->quantile(0.5);
     sum.latency_p99_us = histogram->quantile(0.99);
     sum.latency_max_us = histogram->max();
+    sum.trigger_latency_p50_us = trigger_latency->quantile(0.5);
+    sum.trigger_latency_p99_us = trigger_latency->quantile(0.99);
+    sum.trigger_latency_max_us = trigger_latency->max();
     sum.source_counters = source.counters();
     for (Sink* s : sinks_) s->finish(sum);
     return sum;

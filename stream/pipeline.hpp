@@ -40,8 +40,9 @@ public:
 struct Summary {
     std::int64_t frames = 0, triggers = 0, dropped = 0, segments = 0;
     double seconds = 0, frames_per_s = 0;
-    double latency_p50_us = 0, latency_p99_us = 0,
-           latency_max_us = 0;  // frame arrival -> processed
+    double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
+    // Frame arrival -> the trigger handed to the sinks.
+    double trigger_latency_p50_us = 0, trigger_latency_p99_us = 0, trigger_latency_max_us = 0;
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
 };
 
@@ -59,8 +60,12 @@ struct PipelineOptions {
     // The per-frame thread polls its queue (yielding) instead of sleeping on it: a timer
     // wake-up costs up to a millisecond, a poll a few microseconds. It keeps its core busy
     // while the stream runs, as real-time audio threads do; false: nap. (The sink thread
-    // sleeps until the per-frame stage posts a trigger.)
+    // polls as well unless sink_poll is false.)
     bool poll = true;
+    // The sink thread polls for triggers (the lowest trigger latency, a core kept busy), or
+    // sleeps until the per-frame stage posts one (a wake-up measured about 100 us here):
+    // for replays at full speed, where both cores are better spent on frames.
+    bool sink_poll = true;
 };
 
 class Pipeline {
