@@ -10,6 +10,19 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The instruction set: on x86-64, x86-64-v2 (2008 on: SSE4.2 and POPCNT) by default. The
+# pattern matcher counts mismatches with popcount, which the baseline x86-64 turns into a
+# library call per template cell; SSE4.1 also lets Eigen vectorize forward kinematics
+# better. -DKINEDEX_ARCH=native for the machine at hand, or empty for the compiler's default.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(KINEDEX_ARCH "x86-64-v2" CACHE STRING "-march for the build (empty: the compiler's default)")
+else()
+  set(KINEDEX_ARCH "" CACHE STRING "-march for the build (empty: the compiler's default)")
+endif()
+if(KINEDEX_ARCH)
+  add_compile_options(-march=${KINEDEX_ARCH})
+endif()
+
 option(KINEDEX_SANITIZE "Build with a sanitizer: address (ASan+UBSan) or thread" "")
 add_compile_options(-Wall -Wextra -Werror)
 if(KINEDEX_SANITIZE STREQUAL "address")

@@ -128,7 +128,9 @@ void BM_PipelineQuaternions(benchmark::State& state) {
     NullSink sink;
     stream::Summary sum;
     for (auto _ : state) {
-        stream::Pipeline pipeline(patterns, {&sink});
+        stream::PipelineOptions options;
+        options.sink_poll = false;  // full speed: both cores for frames
+        stream::Pipeline pipeline(patterns, {&sink}, options);
         QuaternionSource source(frames);
         std::atomic<bool> stop{false};
         sum = pipeline.run(source, stop);
