@@ -60,13 +60,32 @@ std::vector<Clip> read_labels(const std::string& dir, const std::string& labels)
 struct Counts {
     int tp = 0, fp = 0, fn = 0;
     void add(bool found, bool relevant) {
-        if (found && relevant) ++tp;
-        else if (found) ++fp;
-        else if (relevant) ++fn;
+        if (found && relevant)
+            ++tp;
+        else if (found)
+            ++fp;
+        else if (relevant)
+            ++fn;
     }
     double precision() const { return tp + fp ? static_cast<double>(tp) / (tp + fp) : 0; }
     double recall() const { return tp + fn ? static_cast<double>(tp) / (tp + fn) : 0; }
     double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
+};
+
+// Müller & Röder, SCA 2006 (spec §9.1): motion-template retrieval on their own evaluation
+// database, the best of their six thresholds per class (so chosen on the test set). P, R
+// and F1 from their hit counts; their classes are not always ours (hopping on the right
+// leg against on both legs, the right foot's kick against the left's).
+struct Sca06Row {
+    const char* ours;
+    const char* theirs;
+    double tau, precision, recall, f1;
+};
+constexpr Sca06Row kSca06[] = {
+    {"elbowToKnee1RepsLelbowStart", "ElbowToKnee", 0.06, 13.0 / 13, 13.0 / 13, 1.000},
+    {"hopBothLegs1hops", "HopRLeg", 0.04, 21.0 / 22, 21.0 / 21, 0.977},
+    {"lieDownFloor", "LieDownFloor", 0.08, 9.0 / 9, 9.0 / 10, 0.947},
+    {"kickLFront1Reps", "KickFrontRFoot", 0.04, 12.0 / 26, 12.0 / 15, 0.585},
 };
 
 int run_eval(const std::string& dir, std::string labels, bool json) {
@@ -143,14 +162,30 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
     if (json) {
         nlohmann::json j;
         for (const auto& [c, k] : mt)
-            j["classes"][c] = {{"precision", k.precision()}, {"recall", k.recall()}, {"f1", k.f1()},
-                               {"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"dtw_f1", peer[c].f1()}};
+            j["classes"][c] = {{"precision", k.precision()},
+                               {"recall", k.recall()},
+                               {"f1", k.f1()},
+                               {"tp", k.tp},
+                               {"fp", k.fp},
+                               {"fn", k.fn},
+                               {"dtw_f1", peer[c].f1()}};
+        for (const Sca06Row& r : kSca06)
+            if (mt.count(r.ours))
+                j["sca06"][r.ours] = {{"class", r.theirs},
+                                      {"tau", r.tau},
+                                      {"precision", r.precision},
+                                      {"recall", r.recall},
+                                      {"f1", r.f1}};
         j["mean_f1"] = mean_f1(mt);
         j["dtw_mean_f1"] = mean_f1(peer);
         j["folds"] = actors.size();
         j["features"] = "31 (SIGGRAPH 2005), 30 Hz";
-        j["seconds"] = {{"kinedex_learn", mt_learn_s}, {"kinedex_search", mt_search_s}, {"dtw_learn", peer_learn_s},
-                        {"dtw_search", peer_search_s}, {"read_features", times.read + times.features}};
+        j["gray_delta"] = LearnOptions{}.gray_delta;
+        j["seconds"] = {{"kinedex_learn", mt_learn_s},
+                        {"kinedex_search", mt_search_s},
+                        {"dtw_learn", peer_learn_s},
+                        {"dtw_search", peer_search_s},
+                        {"read_features", times.read + times.features}};
         print_all(j.dump() + "\n");
         return 0;
     }
@@ -163,6 +198,17 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}\n", "mean", "", "", mean_f1(mt), mean_f1(peer));
     out += fmt::format("  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s\n",
                        mt_learn_s, mt_search_s, peer_learn_s, peer_search_s);
+    std::string sca;
+    for (const Sca06Row& r : kSca06)
+        if (mt.count(r.ours))
+            sca += fmt::format(
+                "  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   SCA'06 {} (tau {:.2f}): P {:.3f} R {:.3f} F1 {:.3f}\n", r.ours,
+                mt[r.ours].precision(), mt[r.ours].recall(), mt[r.ours].f1(), r.theirs, r.tau, r.precision, r.recall,
+                r.f1);
+    if (!sca.empty())
+        out +=
+            "side by side with SCA'06 (their database, their best threshold per class, chosen on their test set):\n" +
+            sca;
     print_all(out);
     return 0;
 }
@@ -173,7 +219,8 @@ Command add_eval_command(CLI::App& app) {
     auto dir = std::make_shared<std::string>();
     auto labels = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
-    CLI::App* cmd = app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
+    CLI::App* cmd =
+        app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
     cmd->add_option("DIR", *dir, "Directory of clips (paths in the labels file are relative to it)")->required();
     cmd->add_option("--labels", *labels, "TSV with columns path, actor, class (default DIR/labels.tsv)");
     cmd->add_flag("--json", *json, "Print one JSON object");

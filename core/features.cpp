@@ -26,26 +26,6 @@ BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map) {
     return body_units(rest.data());
 }
 
-float relational::capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2) {
-    constexpr float kFar = 1e30f;
-    const Vec3 r = p2 - p1, a = q - p1;
-    const float len2 = dot(r, r);
-    if (len2 <= 0) return kFar;
-    const float t = dot(r, a);  // |r| times the position of q along the segment
-    float d2;
-    if (t < 0) {
-        if (!ball1) return kFar;
-        d2 = dot(a, a);
-    } else if (t > len2) {
-        if (!ball2) return kFar;
-        const Vec3 b = q - p2;
-        d2 = dot(b, b);
-    } else {
-        d2 = dot(a, a) - t * t / len2;  // distance to the line
-    }
-    return d2 / len2;
-}
-
 int velocity_window(double fps) {
     return std::max(1, static_cast<int>(std::ceil(fps / 10.0 - 1e-9)));
 }

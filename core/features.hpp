@@ -52,7 +52,26 @@ inline bool angle_at_most_obtuse(Vec3 a, Vec3 b, float cos_limit) {
 // Squared distance of q from the segment p1-p2 in units of the segment's length (so the
 // capsule test is relative to the segment's own per-frame length); ball_i: round cap at p_i,
 // otherwise infinite beyond that end. Squared, so no square root on the per-frame path.
-float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2);
+// Inline: called two dozen times per frame with constant caps, which then fold away.
+inline float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2) {
+    constexpr float kFar = 1e30f;
+    const Vec3 r = p2 - p1, a = q - p1;
+    const float len2 = dot(r, r);
+    if (len2 <= 0) return kFar;
+    const float t = dot(r, a);  // |r| times the position of q along the segment
+    float d2;
+    if (t < 0) {
+        if (!ball1) return kFar;
+        d2 = dot(a, a);
+    } else if (t > len2) {
+        if (!ball2) return kFar;
+        const Vec3 b = q - p2;
+        d2 = dot(b, b);
+    } else {
+        d2 = dot(a, a) - t * t / len2;  // distance to the line
+    }
+    return d2 / len2;
+}
 // Directional velocity (spec §3.5), for a smoothed relative velocity v of q - p3:
 // F_move: along the direction p1 -> p2; F_nmove: along the normal of the plane p1, p2, p3
 // (the normal of plane_distance). Unsmoothed per-frame directions, as in the reference.
