@@ -82,12 +82,10 @@ void JointOutput::write(const Eigen::Vector3f* pos, Vec3* out) const {
 }
 
 FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count_(sk.channel_count) {
-    const std::vector<int> slot = output_.keep(sk, map, z_up);
-    for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
-        if (slot[i] < 0) continue;
+    for_each_kept(sk, output_.keep(sk, map, z_up), [&](std::size_t i, int parent) {
         const SkeletonNode& sn = sk.nodes[i];
         Node n;
-        n.parent = sn.parent < 0 ? -1 : slot[sn.parent];
+        n.parent = parent;
         n.bone_end = sn.bone_end;
         // Frames are carried as H = G C (global rotation times the node's axis): then
         // H_k = H_parent (C_parent^T C_k) R_k, with the constant C_parent^T C_k often the
@@ -107,7 +105,7 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count
         for (const auto& r : sn.rotation)
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
         nodes_.push_back(n);
-    }
+    });
     rot_.resize(nodes_.size());
     pos_.resize(nodes_.size());
     values_ = Eigen::ArrayXf::Zero(channel_count_);

@@ -39,6 +39,14 @@ struct JointOutput {
     void write(const Eigen::Vector3f* positions, Vec3* out) const;
 };
 
+// Calls visit(node, parent's slot or -1) for every kept node (slots as from keep()), in
+// skeleton order, so parents come first.
+template <class Visit>
+void for_each_kept(const Skeleton& sk, const std::vector<int>& slot, Visit&& visit) {
+    for (std::size_t i = 0; i < sk.nodes.size(); ++i)
+        if (slot[i] >= 0) visit(i, sk.nodes[i].parent < 0 ? -1 : slot[sk.nodes[i].parent]);
+}
+
 // Forward kinematics prepared once for a skeleton and its rig map: constant matrices
 // precomputed, nodes that no standard joint depends on dropped, scratch allocated. Then
 // each frame is one call with no allocation, the same call offline and live, so both give

@@ -5,17 +5,10 @@
 namespace kinedex {
 
 RotationFkPlan::RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up) {
-    const std::vector<int> slot = output_.keep(sk, map, z_up);
-    for (std::size_t i = 0; i < sk.nodes.size(); ++i) {
-        if (slot[i] < 0) continue;
+    for_each_kept(sk, output_.keep(sk, map, z_up), [&](std::size_t i, int parent) {
         const SkeletonNode& sn = sk.nodes[i];
-        Node n;
-        n.parent = sn.parent < 0 ? -1 : slot[sn.parent];
-        n.source = static_cast<int>(i);
-        n.bone_end = sn.bone_end;
-        n.offset = sn.offset.cast<float>();
-        nodes_.push_back(n);
-    }
+        nodes_.push_back({parent, static_cast<int>(i), sn.bone_end, sn.offset.cast<float>()});
+    });
     rot_.resize(nodes_.size());
     pos_.resize(nodes_.size());
 }
