@@ -328,7 +328,7 @@ std::string pattern_to_json(const Pattern& p) {
         j["template"].push_back(col);
     }
     j["threshold"] = p.threshold;
-    j["gray_delta"] = p.gray_delta;
+    j["gray_delta"] = std::round(static_cast<double>(p.gray_delta) * 1e6) / 1e6;  // 0.05, not 0.0500000007
     j["duration_s"] = {p.min_seconds, p.max_seconds};
     j["example_distances"] = p.example_distances;
     j["examples"] = p.examples;

@@ -139,5 +139,30 @@ TEST(Patterns, JsonRoundTripAndMirror) {
     EXPECT_THROW(pattern_from_json("bad.json", "{not json"), InputError);
 }
 
+// The gray limit travels with the pattern: 0.93 is required at 0.1 and gray at 0.05, and a
+// file written before the field existed reads as 0.1, as it was learned.
+TEST(Patterns, GrayLimitIsStoredAndOldFilesKeepTheirs) {
+    Pattern p;
+    p.name = "g";
+    p.mt.assign(2, {});
+    p.mt[0][4] = 0.93f;
+    p.threshold = 0.05f;
+    p.gray_delta = 0.05f;
+    const std::string text = pattern_to_json(p);
+    Pattern strict = pattern_from_json("p.json", text);
+    EXPECT_FLOAT_EQ(strict.gray_delta, 0.05f);
+    EXPECT_EQ(strict.quantized[0][4], 2);
+    std::string old = text;
+    const auto at = old.find("\"gray_delta\"");
+    ASSERT_NE(at, std::string::npos);
+    old.erase(at, old.find(',', at) + 1 - at);
+    Pattern before = pattern_from_json("old.json", old);
+    EXPECT_FLOAT_EQ(before.gray_delta, 0.1f);
+    EXPECT_EQ(before.quantized[0][4], 1);
+    EXPECT_THROW(
+        pattern_from_json("bad.json", std::string(text).replace(text.find("0.05", text.find("gray_delta")), 4, "0.70")),
+        InputError);
+}
+
 }  // namespace
 }  // namespace kinedex::test
