@@ -13,7 +13,7 @@ using TemplateKey = std::tuple<float, std::vector<std::array<std::uint8_t, kPatt
 }  // namespace
 
 PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps)
-    : pattern_count_(patterns.size()), k_(decimation_for(fps)) {
+    : k_(decimation_for(fps)) {
     std::map<TemplateKey, int> seen;
     std::vector<std::vector<int>> members;
     for (std::size_t p = 0; p < patterns.size(); ++p) {

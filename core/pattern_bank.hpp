@@ -27,7 +27,6 @@ public:
         for (const auto& [pattern, hit] : fired_) fire(pattern, hit);
     }
 
-    std::size_t patterns() const { return pattern_count_; }
     std::size_t templates() const { return templates_.size(); }
     // Templates with a match under way after the last column (for benchmarks).
     std::size_t running() const { return running_.size(); }
@@ -53,7 +52,6 @@ private:
     std::vector<int> wake_order_, wake_limit_;       // template, and its row-0 mismatch limit
     std::vector<int> woken_, running_;               // capacity: every template
     std::vector<std::pair<int, PatternHit>> fired_;  // capacity: every pattern
-    std::size_t pattern_count_ = 0;
     std::uint32_t code_ = 0;
     bool have_code_ = false;
     int k_ = 1;
