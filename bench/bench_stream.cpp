@@ -143,18 +143,8 @@ void BM_PipelineQuaternions(benchmark::State& state) {
 }
 
 // The per-frame stages one by one (one iteration is one frame), to see where a frame's
-// time goes: decoding device quaternions to channels, forward kinematics, features, and
-// the matcher with 1 or 100 patterns.
-void BM_StageDecode(benchmark::State& state) {
-    const auto& c = live_corpus();
-    std::vector<float> channels(proto::skeleton_for(c.descriptor).channel_count);
-    std::size_t i = 0;
-    for (auto _ : state) {
-        proto::channels_for(c.descriptor, c.frames[i++ % c.frames.size()], channels.data());
-        benchmark::DoNotOptimize(channels.data());
-    }
-}
-
+// time goes: decoding device frames, forward kinematics (from quaternions, and from Euler
+// channels for comparison), features, and the matcher with 1, 100 or 10,000 patterns.
 void BM_StageDecodeRotations(benchmark::State& state) {
     const auto& c = live_corpus();
     std::vector<float> frame(rotation_frame_size(proto::skeleton_for(c.descriptor)));
@@ -257,7 +247,6 @@ BENCHMARK(BM_PipelineQuaternions)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
-BENCHMARK(BM_StageDecode);
 BENCHMARK(BM_StageDecodeRotations);
 BENCHMARK(BM_StageRotationKinematics);
 BENCHMARK(BM_StageForwardKinematics);

@@ -69,24 +69,6 @@ Skeleton skeleton_for(const Descriptor& d) {
     return sk;
 }
 
-void channels_for(const Descriptor& d, const DeviceFrame& f, float* ch) {
-    for (int a = 0; a < 3; ++a) ch[a] = f.root_position[a];
-    int c = 3;
-    for (std::size_t i = 0; i < d.joints.size(); ++i) {
-        if (d.joints[i].end_site) continue;
-        double r[3][3];
-        from_fixed_quaternion(f.rotations[i], r);
-        // R = Rz(a) Rx(b) Ry(c): r21 = sin b, r01 = -sin a cos b, r11 = cos a cos b,
-        // r20 = -cos b sin c, r22 = cos b cos c.
-        const double b = std::asin(std::clamp(r[2][1], -1.0, 1.0));
-        const double a = std::atan2(-r[0][1], r[1][1]);
-        const double cc = std::atan2(-r[2][0], r[2][2]);
-        ch[c++] = static_cast<float>(a);
-        ch[c++] = static_cast<float>(b);
-        ch[c++] = static_cast<float>(cc);
-    }
-}
-
 void rotation_frame_for(const DeviceFrame& f, float* frame) {
     for (int a = 0; a < 3; ++a) frame[a] = f.root_position[a];
     float* q = frame + kRotationFrameHeader;

@@ -18,8 +18,6 @@ void device_frame_for(const Skeleton& sk, const float* channels, DeviceFrame& ou
 // The host's skeleton for a descriptor: root translation channels 0-2, then three Euler
 // channels (Z, X, Y intrinsic) per joint that is not an end site.
 Skeleton skeleton_for(const Descriptor& d);
-// Channel values for that skeleton from a decoded frame (no allocation).
-void channels_for(const Descriptor& d, const DeviceFrame& f, float* channels);
 // The frame as core's rotation frame (root position, then a quaternion per joint), for
 // forward kinematics straight from the quaternions (no allocation).
 void rotation_frame_for(const DeviceFrame& f, float* frame);

@@ -202,7 +202,7 @@ TEST(Protocol, ClockMapperIgnoresJitter) {
     EXPECT_LT(worst, 200'000) << "mapped within 0.2 ms of true time despite 2 ms jitter";
 }
 
-TEST(Protocol, QuaternionsAndEulerChannelsRoundTrip) {
+TEST(Protocol, EulerChannelsSurviveAsQuaternions) {
     std::mt19937 rng(4);
     std::uniform_real_distribution<float> ang(-3.0f, 3.0f);
     Skeleton sk;
@@ -213,21 +213,21 @@ TEST(Protocol, QuaternionsAndEulerChannelsRoundTrip) {
     n.channel_count = 6;
     sk.nodes.push_back(n);
     sk.channel_count = 6;
-    Descriptor d = descriptor_for(sk, 120, false, "t");
     for (int trial = 0; trial < 200; ++trial) {
         float ch[6] = {0.5f, 1, -1, ang(rng), ang(rng) * 0.5f, ang(rng)};
         DeviceFrame f;
         device_frame_for(sk, ch, f);
-        float back[6];
-        channels_for(d, f, back);
-        // Same rotation (Euler angles are not unique, so compare the matrices).
-        auto mat = [](const float* c) {
-            return Eigen::AngleAxisd(c[3], Eigen::Vector3d::UnitZ()) *
-                   Eigen::AngleAxisd(c[4], Eigen::Vector3d::UnitX()) *
-                   Eigen::AngleAxisd(c[5], Eigen::Vector3d::UnitY());
-        };
-        EXPECT_LT((mat(ch).toRotationMatrix() - mat(back).toRotationMatrix()).norm(), 1e-5);
-        EXPECT_FLOAT_EQ(back[0], 0.5f);
+        float frame[kRotationFrameHeader + 4];
+        rotation_frame_for(f, frame);
+        // The same rotation as the channels', through Q30 on the wire and back.
+        const Eigen::Matrix3d want =
+            (Eigen::AngleAxisd(ch[3], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(ch[4], Eigen::Vector3d::UnitX()) *
+             Eigen::AngleAxisd(ch[5], Eigen::Vector3d::UnitY()))
+                .toRotationMatrix();
+        const float* q = frame + kRotationFrameHeader;
+        const Eigen::Matrix3d got = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+        EXPECT_LT((want - got).norm(), 1e-5);
+        EXPECT_FLOAT_EQ(frame[0], 0.5f);
     }
 }
 
