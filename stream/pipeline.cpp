@@ -133,6 +133,10 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     // this count (a futex: the per-frame stage only wakes it, which never blocks), so on a
     // two-core machine the source and the per-frame stage each keep a core.
     std::atomic<std::uint32_t> posted{0};
+    auto post = [&posted] {
+        posted.fetch_add(1, std::memory_order_release);
+        posted.notify_one();
+    };
     // The per-frame stage: no allocation, no lock, no logging from here on.
     std::thread worker([&] {
         auto process = [&](const PoseFrame& f) {
@@ -145,10 +149,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
                 if (!triggers.push(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
                 any = true;
             });
-            if (any) {  // one wake-up per frame, however many patterns fired
-                posted.fetch_add(1, std::memory_order_release);
-                posted.notify_one();
-            }
+            if (any) post();  // one wake-up per frame, however many patterns fired
             ++processed;
             histogram->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
         };
@@ -162,8 +163,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
             idle(options_.poll, polls);
         }
         worker_done.store(true, std::memory_order_release);
-        posted.fetch_add(1, std::memory_order_release);
-        posted.notify_one();
+        post();
     });
     // The sinks, on this thread.
     std::int64_t fired = 0;
