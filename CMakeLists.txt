@@ -25,6 +25,9 @@ endif()
 
 option(KINEDEX_SANITIZE "Build with a sanitizer: address (ASan+UBSan) or thread" "")
 add_compile_options(-Wall -Wextra -Werror)
+# No fused multiply-add contraction: offline code runs vectorized over frames and live code
+# one frame at a time, and both must round alike (bit-identical features and hits).
+add_compile_options(-ffp-contract=off)
 if(KINEDEX_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

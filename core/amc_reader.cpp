@@ -10,8 +10,7 @@
 
 namespace kinedex {
 
-Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton,
-                 double fps) {
+Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps) {
     Motion m;
     m.path = path;
     m.skeleton = skeleton;
@@ -41,11 +40,12 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
     std::size_t frame_line = 0;
     auto close_frame = [&]() {
         if (!in_frame) return;
-        if (first_frame_bones < 0) first_frame_bones = seen_count;
+        if (first_frame_bones < 0)
+            first_frame_bones = seen_count;
         else if (seen_count != first_frame_bones)
-            fail_at_line(path, frame_line, "frame " + std::to_string(expected - 1) + " has " +
-                                               std::to_string(seen_count) + " bones, the first frame " +
-                                               std::to_string(first_frame_bones));
+            fail_at_line(path, frame_line,
+                         "frame " + std::to_string(expected - 1) + " has " + std::to_string(seen_count) +
+                             " bones, the first frame " + std::to_string(first_frame_bones));
     };
     m.channels.reserve(text.size() / 4);
     while (lines.next(line)) {
@@ -53,8 +53,10 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         if (line.empty() || line.front() == '#') continue;
         if (line.front() == ':') {
             std::string k = lower(line);
-            if (k.rfind(":degrees", 0) == 0) degrees = true;
-            else if (k.rfind(":radians", 0) == 0) degrees = false;
+            if (k.rfind(":degrees", 0) == 0)
+                degrees = true;
+            else if (k.rfind(":radians", 0) == 0)
+                degrees = false;
             continue;
         }
         long n;
@@ -68,8 +70,8 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
                         if (c >= 0) factor[c] = skeleton.length_scale;
             }
             if (n != expected)
-                fail_at_line(path, lines.line_no(), "frame number " + std::to_string(n) + ", expected " +
-                                                        std::to_string(expected));
+                fail_at_line(path, lines.line_no(),
+                             "frame number " + std::to_string(n) + ", expected " + std::to_string(expected));
             ++expected;
             in_frame = true;
             frame_line = lines.line_no();
@@ -83,7 +85,7 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         }
         if (!in_frame) fail_at_line(path, lines.line_no(), "bone values before the first frame number");
         Tokens t(line);
-        std::string_view name, tok;
+        std::string_view name;
         t.next(name);
         // Frames list their bones in the same order: try the bone that came next last time
         // before the hash lookup.
@@ -103,19 +105,29 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         seen[index] = 1;
         ++seen_count;
         int k = 0;
-        while (t.next(tok)) {
+        const std::string_view rest = t.rest();
+        for (const char *p = rest.data(), *end = p + rest.size();;) {
+            while (p < end && is_space(*p)) ++p;
+            if (p == end) break;
             double v;
-            if (!parse_number(tok, v))
-                fail_at_line(path, lines.line_no(), "bad number '" + std::string(tok) + "'");
+            const char* after = scan_number(p, end, v);
+            if (!after) {
+                const char* e = p;
+                while (e < end && !is_space(*e)) ++e;
+                fail_at_line(path, lines.line_no(), "bad number '" + std::string(p, e) + "'");
+            }
             if (k >= node.channel_count)
-                fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' has " +
-                                                        std::to_string(node.channel_count) + " dofs, more values given");
+                fail_at_line(path, lines.line_no(),
+                             "bone '" + std::string(name) + "' has " + std::to_string(node.channel_count) +
+                                 " dofs, more values given");
             row[node.first_channel + k] = static_cast<float>(v * factor[node.first_channel + k]);
             ++k;
+            p = after;
         }
         if (k != node.channel_count)
-            fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' needs " +
-                                                    std::to_string(node.channel_count) + " values, found " + std::to_string(k));
+            fail_at_line(path, lines.line_no(),
+                         "bone '" + std::string(name) + "' needs " + std::to_string(node.channel_count) +
+                             " values, found " + std::to_string(k));
     }
     close_frame();
     if (m.frames == 0) fail_in_file(path, "no frames");

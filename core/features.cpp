@@ -161,14 +161,14 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     }
 
     // ---- mixed (single threshold) ----
+    const Capsule legs[4] = {{p[lknee], p[lankle], 0.5f},
+                             {p[rknee], p[rankle], 0.5f},
+                             {p[lankle], p[ltoes], 1.5f},
+                             {p[rankle], p[rtoes], 1.5f}};
     auto hand_on_leg = [&](Joint fingers, Joint wrist) {
-        for (Joint q : {fingers, wrist}) {
-            if (touches(p[lknee], p[lankle], p[q], 0.5f, true, true) ||
-                touches(p[rknee], p[rankle], p[q], 0.5f, true, true) ||
-                touches(p[lankle], p[ltoes], p[q], 1.5f, true, true) ||
-                touches(p[rankle], p[rtoes], p[q], 1.5f, true, true))
-                return true;
-        }
+        for (Joint q : {fingers, wrist})
+            for (const Capsule& leg : legs)
+                if (leg.contains(p[q])) return true;
         return false;
     };
     plain(mx, 0, hand_on_leg(rfingers, rwrist));
@@ -179,8 +179,9 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     plain(mx, 5, touches(p[lhip], p[rhip], p[lfingers], 1.0f, true, true));
     {
         Vec3 spine = p[neck] - p[root];
-        plain(mx, 6, angle_at_most_obtuse(spine, p[lknee] - p[lhip], kCos110) &&
-                         angle_at_most_obtuse(spine, p[rknee] - p[rhip], kCos110));
+        plain(mx, 6,
+              angle_at_most_obtuse(spine, p[lknee] - p[lhip], kCos110) &&
+                  angle_at_most_obtuse(spine, p[rknee] - p[rhip], kCos110));
     }
     // Root moving: 1 hl(L)/s over 100 ms. The reference compares with 1 absolute unit/s
     // over 2 frames (spec §0); that is not body-relative, so the intended threshold is used.

@@ -72,6 +72,31 @@ inline float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2)
     }
     return d2 / len2;
 }
+// touches(p1, p2, q, radius, true, true) for many points q against one segment: the
+// segment's terms computed once, and points far outside a sphere around the capsule
+// rejected first (with a margin, so the decision is always touches' own).
+struct Capsule {
+    Vec3 p1, p2, r, mid;
+    float len2, limit, bound2;
+    Capsule(Vec3 a, Vec3 b, float radius)
+        : p1(a), p2(b), r(b - a), mid((a + b) * 0.5f), len2(dot(r, r)), limit(radius * radius * len2) {
+        const float reach = 1.01f * (0.5f + radius);  // the capsule lies within reach * |r| of mid
+        bound2 = reach * reach * len2;
+    }
+    bool contains(Vec3 q) const {
+        const Vec3 m = q - mid;
+        if (dot(m, m) > bound2 || len2 <= 0) return false;
+        const Vec3 a = q - p1;
+        const float t = dot(r, a);
+        if (t < 0) return dot(a, a) <= limit;
+        if (t > len2) {
+            const Vec3 b = q - p2;
+            return dot(b, b) <= limit;
+        }
+        return dot(a, a) * len2 - t * t <= limit * len2;
+    }
+};
+
 // Directional velocity (spec §3.5), for a smoothed relative velocity v of q - p3:
 // F_move: along the direction p1 -> p2; F_nmove: along the normal of the plane p1, p2, p3
 // (the normal of plane_distance). Unsmoothed per-frame directions, as in the reference.
@@ -90,9 +115,20 @@ inline Vec3 trailing_velocity(Vec3 now, Vec3 k_frames_ago, int k, float fps) {
     return k > 0 ? (now - k_frames_ago) * (fps / static_cast<float>(k)) : Vec3{};
 }
 
-// q within `radius * |p2 - p1|` of the segment p1-p2.
+// q within `radius * |p2 - p1|` of the segment p1-p2: capsule_distance2 <= radius^2 with
+// both sides multiplied by the squared length, so no division (sixteen of these a frame
+// for the hand-on-leg features were a fifth of the feature time).
 inline bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
-    return capsule_distance2(p1, p2, q, ball1, ball2) <= radius * radius;
+    const Vec3 r = p2 - p1, a = q - p1;
+    const float len2 = dot(r, r);
+    if (len2 <= 0) return false;
+    const float t = dot(r, a), limit = radius * radius * len2;
+    if (t < 0) return ball1 && dot(a, a) <= limit;
+    if (t > len2) {
+        const Vec3 b = q - p2;
+        return ball2 && dot(b, b) <= limit;
+    }
+    return dot(a, a) * len2 - t * t <= limit * len2;
 }
 }  // namespace relational
 

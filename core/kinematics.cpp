@@ -1,7 +1,10 @@
 #include "core/kinematics.hpp"
 
+#include <algorithm>
+
 #include "core/joints.hpp"
 #include "core/rotation.hpp"
+#include "core/sincos.hpp"
 
 namespace kinedex {
 namespace {
@@ -69,15 +72,15 @@ std::vector<int> JointOutput::keep(const Skeleton& sk, const RigMap& map, bool u
     return slots;
 }
 
-void JointOutput::write(const Eigen::Vector3f* pos, Vec3* out) const {
+void JointOutput::write_lane(const float* pos, int lanes, int lane, Vec3* out) const {
+    auto at = [&](int slot_index, int axis) { return pos[(slot_index * 3 + axis) * lanes + lane]; };
     // Z-up to Y-up: a rotation of -90 degrees about X, (x, y, z) -> (x, z, -y).
-    auto to_vec = [this](const Eigen::Vector3f& p) {
-        return z_up ? Vec3{p.x(), p.z(), -p.y()} : Vec3{p.x(), p.y(), p.z()};
-    };
-    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec(pos[slot[j]]);
+    auto to_vec = [this](float x, float y, float z) { return z_up ? Vec3{x, z, -y} : Vec3{x, y, z}; };
+    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = to_vec(at(slot[j], 0), at(slot[j], 1), at(slot[j], 2));
     if (headtop_extrapolation > 0) {
-        const Eigen::Vector3f& h = pos[head];
-        out[headtop] = to_vec(h + (h - pos[neck]) * headtop_extrapolation);
+        float t[3];
+        for (int a = 0; a < 3; ++a) t[a] = at(head, a) + (at(head, a) - at(neck, a)) * headtop_extrapolation;
+        out[headtop] = to_vec(t[0], t[1], t[2]);
     }
 }
 
@@ -96,69 +99,122 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count
             sn.parent >= 0 && sk.nodes[sn.parent].bone_end ? sk.nodes[sn.parent].axis : Eigen::Matrix3d::Identity();
         const Eigen::Matrix3d d = cp.transpose() * c;
         n.has_axis = !d.isApprox(Eigen::Matrix3d::Identity(), 1e-12);
-        n.axis = d.cast<float>();
-        n.axis_t = cp.transpose().cast<float>();  // parent's C^T, for translations in the parent's frame
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) {
+                n.axis[r * 3 + k] = static_cast<float>(d(r, k));
+                n.axis_t[r * 3 + k] = static_cast<float>(cp(k, r));  // parent's C^T, for translations in its frame
+            }
         // The root's offset stays in world axes: it places the root, it is not a bone.
-        n.offset =
-            (sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset).cast<float>();
+        const Eigen::Vector3d offset =
+            sn.bone_end && sn.parent >= 0 ? Eigen::Vector3d(c.transpose() * sn.offset) : sn.offset;
+        for (int a = 0; a < 3; ++a) n.offset[a] = static_cast<float>(offset[a]);
         n.translation = sn.translation;
         for (const auto& r : sn.rotation)
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
         nodes_.push_back(n);
     });
-    rot_.resize(nodes_.size());
-    pos_.resize(nodes_.size());
-    values_ = Eigen::ArrayXf::Zero(channel_count_);
-    sin_ = Eigen::ArrayXf::Zero(channel_count_);
-    cos_ = Eigen::ArrayXf::Ones(channel_count_);
+    // A sine and cosine per channel, then 9 rotation and 3 position values per node.
+    const std::size_t values = 2 * static_cast<std::size_t>(channel_count_) + 12 * nodes_.size();
+    one_.assign(values, 0.0f);
+    block_.assign(values, FloatLanes{});
 }
 
-namespace {
-// M = M * R(axis, angle), in place, from the angle's sine and cosine.
-inline void rotate_columns(Eigen::Matrix3f& m, Axis axis, float s, float c) {
-    const int i = axis == Axis::x ? 1 : axis == Axis::y ? 2 : 0;  // the two columns mixed
-    const int j = axis == Axis::x ? 2 : axis == Axis::y ? 0 : 1;
-    const Eigen::Vector3f a = m.col(i), b = m.col(j);
-    m.col(i) = a * c + b * s;
-    m.col(j) = b * c - a * s;
-}
-}  // namespace
-
-void FkPlan::run(const float* channels, Vec3* out) {
-    if (channels && channel_count_ > 0) {
-        values_ = Eigen::Map<const Eigen::ArrayXf>(channels, channel_count_);
-        sin_ = values_.sin();
-        cos_ = values_.cos();
-    } else {
-        values_.setZero();
-        sin_.setZero();
-        cos_.setOnes();
+// One frame per lane of F (float: one frame; FloatLanes: kFkLanes frames), the same
+// operations whichever F. frames[l] == nullptr: the rest pose in that lane.
+template <class F>
+void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch) {
+    constexpr int W = sizeof(F) / sizeof(float);
+    const int nc = channel_count_;
+    F* sn = scratch;
+    F* cs = sn + nc;
+    F* rot = cs + nc;                  // [node][9]
+    F* pos = rot + nodes_.size() * 9;  // [node][3]
+    const F zero{};
+    auto lane = [](F& v, int l) -> float& {
+        if constexpr (W == 1)
+            return (void)l, v;
+        else
+            return v[l];
+    };
+    for (int ch = 0; ch < nc; ++ch) {
+        F x = zero;
+        for (int l = 0; l < W; ++l) lane(x, l) = frames[l] ? frames[l][ch] : 0.0f;
+        sincos_float(x, sn[ch], cs[ch]);
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];
-        Eigen::Matrix3f m = n.parent < 0 ? Eigen::Matrix3f::Identity() : rot_[n.parent];
-        if (n.has_axis) m = m * n.axis;
-        for (int k = 0; k < n.rotations; ++k) {
-            const int c = n.rotation[k].channel;
-            rotate_columns(m, n.rotation[k].axis, sin_[c], cos_[c]);
-        }
-        rot_[i] = m;
+        F* m = rot + i * 9;
         if (n.parent < 0) {
-            // The root's point: its offset (ASF: in world axes) plus its translation channels.
-            Eigen::Vector3f t = n.offset;
-            for (int a = 0; a < 3 && channels; ++a)
-                if (n.translation[a] >= 0) t[a] = (n.bone_end ? n.offset[a] : 0.0f) + values_[n.translation[a]];
-            pos_[i] = t;
-        } else if (n.bone_end) {
-            pos_[i] = pos_[n.parent] + m * n.offset;
+            for (int e = 0; e < 9; ++e) m[e] = zero + ((e % 4 == 0) ? 1.0f : 0.0f);
         } else {
-            Eigen::Vector3f t = n.offset;  // the rest pose keeps the offsets
-            for (int a = 0; a < 3 && channels; ++a)
-                if (n.translation[a] >= 0) t[a] = values_[n.translation[a]];
-            pos_[i] = pos_[n.parent] + rot_[n.parent] * (n.axis_t * t);
+            const F* pm = rot + static_cast<std::size_t>(n.parent) * 9;
+            if (n.has_axis) {  // m = parent * axis
+                for (int r = 0; r < 3; ++r)
+                    for (int k = 0; k < 3; ++k)
+                        m[r * 3 + k] =
+                            pm[r * 3] * n.axis[k] + pm[r * 3 + 1] * n.axis[3 + k] + pm[r * 3 + 2] * n.axis[6 + k];
+            } else {
+                for (int e = 0; e < 9; ++e) m[e] = pm[e];
+            }
+        }
+        // m = m * R(axis, angle) for each rotation channel: two columns mix.
+        for (int k = 0; k < n.rotations; ++k) {
+            const Axis ax = n.rotation[k].axis;
+            const int ci = ax == Axis::x ? 1 : ax == Axis::y ? 2 : 0;
+            const int cj = ax == Axis::x ? 2 : ax == Axis::y ? 0 : 1;
+            const F s = sn[n.rotation[k].channel], c = cs[n.rotation[k].channel];
+            for (int r = 0; r < 3; ++r) {
+                const F a = m[r * 3 + ci], b = m[r * 3 + cj];
+                m[r * 3 + ci] = a * c + b * s;
+                m[r * 3 + cj] = b * c - a * s;
+            }
+        }
+        F* p = pos + i * 3;
+        // The point's vector t: the offset, or where the frame has a translation channel its
+        // value (the root of an ASF adds it to its offset); an ASF bone's vector is its
+        // offset alone. The rest pose keeps the offsets.
+        F t[3] = {zero, zero, zero};
+        for (int a = 0; a < 3; ++a) {
+            const int tc = n.bone_end && n.parent >= 0 ? -1 : n.translation[a];
+            const float base = n.bone_end ? n.offset[a] : 0.0f;
+            for (int l = 0; l < W; ++l) lane(t[a], l) = tc >= 0 && frames[l] ? base + frames[l][tc] : n.offset[a];
+        }
+        if (n.parent < 0) {
+            for (int a = 0; a < 3; ++a) p[a] = t[a];
+            continue;
+        }
+        const F* pp = pos + static_cast<std::size_t>(n.parent) * 3;
+        if (n.bone_end) {  // the bone vector, fixed in the bone's own rotated frame
+            for (int r = 0; r < 3; ++r) p[r] = pp[r] + (m[r * 3] * t[0] + m[r * 3 + 1] * t[1] + m[r * 3 + 2] * t[2]);
+        } else {  // a translation in the parent's frame: parent rotation times C_parent^T t
+            const F* pm = rot + static_cast<std::size_t>(n.parent) * 9;
+            F u[3];
+            for (int r = 0; r < 3; ++r)
+                u[r] = n.axis_t[r * 3] * t[0] + n.axis_t[r * 3 + 1] * t[1] + n.axis_t[r * 3 + 2] * t[2];
+            for (int r = 0; r < 3; ++r) p[r] = pp[r] + (pm[r * 3] * u[0] + pm[r * 3 + 1] * u[1] + pm[r * 3 + 2] * u[2]);
         }
     }
-    output_.write(pos_.data(), out);
+    for (int l = 0; l < W; ++l)
+        if (out[l]) output_.write_lane(reinterpret_cast<const float*>(pos), W, l, out[l]);
+}
+
+void FkPlan::run(const float* channels, Vec3* out) {
+    const float* frames[1] = {channel_count_ > 0 ? channels : nullptr};
+    Vec3* outs[1] = {out};
+    run_lanes<float>(frames, outs, one_.data());
+}
+
+void FkPlan::run_block(const float* channels, int count, Vec3* out) {
+    const float* frames[kFkLanes];
+    Vec3* outs[kFkLanes];
+    for (int l = 0; l < kFkLanes; ++l) {
+        const bool used = l < count;
+        // Unused lanes repeat the last frame (computed, not written).
+        frames[l] =
+            channel_count_ > 0 ? channels + static_cast<std::size_t>(used ? l : count - 1) * channel_count_ : nullptr;
+        outs[l] = used ? out + static_cast<std::size_t>(l) * kJointCount : nullptr;
+    }
+    run_lanes<FloatLanes>(frames, outs, block_.data());
 }
 
 bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame) {
@@ -179,7 +235,8 @@ Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {
     poses.frames = m.frames;
     poses.joints.resize(static_cast<std::size_t>(m.frames) * kJointCount);
     FkPlan plan(m.skeleton, map, is_z_up(m, map, up));
-    for (int f = 0; f < m.frames; ++f) plan.run(m.frame(f), poses.frame(f));
+    for (int f = 0; f < m.frames; f += kFkLanes)
+        plan.run_block(m.frame(f), std::min(kFkLanes, m.frames - f), poses.frame(f));
     return poses;
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/rig_map.hpp"
+#include "core/sincos.hpp"
 #include "core/skeleton.hpp"
 #include "core/vec3.hpp"
 
@@ -36,7 +37,9 @@ struct JointOutput {
     bool z_up = false;
     // Slots of the kept nodes per skeleton node (-1: not needed), filling `slot`.
     std::vector<int> keep(const Skeleton& sk, const RigMap& map, bool z_up);
-    void write(const Eigen::Vector3f* positions, Vec3* out) const;
+    void write(const Eigen::Vector3f* positions, Vec3* out) const { write_lane(positions->data(), 1, 0, out); }
+    // The same from positions laid out [slot][axis][lane] with `lanes` lanes.
+    void write_lane(const float* positions, int lanes, int lane, Vec3* out) const;
 };
 
 // Calls visit(node, parent's slot or -1) for every kept node (slots as from keep()), in
@@ -49,32 +52,42 @@ void for_each_kept(const Skeleton& sk, const std::vector<int>& slot, Visit&& vis
 
 // Forward kinematics prepared once for a skeleton and its rig map: constant matrices
 // precomputed, nodes that no standard joint depends on dropped, scratch allocated. Then
-// each frame is one call with no allocation, the same call offline and live, so both give
-// bit-identical positions. Float arithmetic; sines and cosines of a frame's channels are
-// computed together (vectorized by Eigen).
+// each frame is one call with no allocation. Offline, frames go through in blocks of
+// kFkLanes, one frame per vector lane (the arithmetic of one frame is a chain of small
+// dependent products, too short to vectorize within a frame); live, one frame at a time.
+// Both run the same per-lane float operations (no contraction, sincos_float), so they
+// give bit-identical positions.
+inline constexpr int kFkLanes = sizeof(FloatLanes) / sizeof(float);
 class FkPlan {
 public:
     FkPlan() = default;
     FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
     // Standard joints of one frame (nullptr: the rest pose).
     void run(const float* channels, Vec3* out);
+    // Standard joints of `count` (at most kFkLanes) consecutive frames of channel values.
+    void run_block(const float* channels, int count, Vec3* out);
 
-private:
     struct Node {
         int parent = -1;
         bool bone_end = false, has_axis = false;
-        Eigen::Matrix3f axis, axis_t;  // C_parent^T C_k; C_parent^T
-        Eigen::Vector3f offset;
+        float axis[9];    // C_parent^T C_k, row-major
+        float axis_t[9];  // C_parent^T, row-major
+        float offset[3];
         std::array<int, 3> translation{-1, -1, -1};
         std::array<RotationChannel, 4> rotation{};
         int rotations = 0;
     };
+
+private:
+    template <class F>
+    void run_lanes(const float* const* frames, Vec3* const* out, F* scratch);
+
     std::vector<Node> nodes_;
     JointOutput output_;
     int channel_count_ = 0;
-    std::vector<Eigen::Matrix3f> rot_;
-    std::vector<Eigen::Vector3f> pos_;
-    Eigen::ArrayXf values_, sin_, cos_;
+    // Sines, cosines, rotations and positions: one frame's, and a block's.
+    std::vector<float> one_;
+    std::vector<FloatLanes> block_;
 };
 
 // Detects a Z-up rig from the rest pose and the first frame: the body's long axis

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <string_view>
 
@@ -20,13 +21,20 @@ public:
     // Next line without its terminator; false at end of data.
     bool next(std::string_view& line) {
         if (pos_ >= data_.size()) return false;
-        std::size_t start = pos_;
-        std::size_t end = start;
-        while (end < data_.size() && data_[end] != '\n' && data_[end] != '\r') ++end;
-        line = data_.substr(start, end - start);
+        const char* base = data_.data();
+        const std::size_t n = data_.size();
+        // The next LF is found once (memchr) and reused until passed, so that a file with
+        // lone CRs and no LF at all is not rescanned for every line.
+        if (next_lf_ < pos_ || next_lf_ == kUnknown) {
+            const void* lf = std::memchr(base + pos_, '\n', n - pos_);
+            next_lf_ = lf ? static_cast<std::size_t>(static_cast<const char*>(lf) - base) : n;
+        }
+        const void* cr = std::memchr(base + pos_, '\r', next_lf_ - pos_);
+        const std::size_t end = cr ? static_cast<std::size_t>(static_cast<const char*>(cr) - base) : next_lf_;
+        line = data_.substr(pos_, end - pos_);
         pos_ = end;
-        if (pos_ < data_.size()) {
-            if (data_[pos_] == '\r' && pos_ + 1 < data_.size() && data_[pos_ + 1] == '\n') ++pos_;
+        if (pos_ < n) {
+            if (base[pos_] == '\r' && pos_ + 1 < n && base[pos_ + 1] == '\n') ++pos_;
             ++pos_;
         }
         ++line_no_;
@@ -38,11 +46,15 @@ public:
 
 private:
     std::string_view data_;
+    static constexpr std::size_t kUnknown = static_cast<std::size_t>(-1);
     std::size_t pos_ = 0;
     std::size_t line_no_ = 0;
+    std::size_t next_lf_ = kUnknown;
 };
 
-inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+inline bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+}
 
 inline std::string_view trim(std::string_view s) {
     while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
@@ -73,7 +85,7 @@ private:
 // double, the same value from_chars gives, several times faster. False when it does not
 // apply (exponents, long mantissas); the caller then uses from_chars.
 inline bool parse_plain_decimal(std::string_view tok, double& out) {
-    static constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                         1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
     std::size_t i = 0;
     const bool negative = !tok.empty() && tok[0] == '-';
@@ -107,6 +119,43 @@ inline bool parse_number(std::string_view tok, double& out) {
     if (parse_plain_decimal(tok, out)) return true;
     auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), out);
     return ec == std::errc() && ptr == tok.data() + tok.size() && std::isfinite(out);
+}
+
+// The token starting at p (up to a blank or `end`) as a number, for bulk values stored as
+// float: returns the pointer after the token, or nullptr when it is not a finite number.
+// Within 1.5 units in the last place of the correctly rounded double (parse_number): the
+// power of ten is multiplied, not divided (a division per value was a sixth of an AMC
+// file's parse), which float storage does not see. Plain decimals take one pass here;
+// exponents, long mantissas and errors go to the out-of-line general path.
+const char* scan_number_general(const char* p, const char* end, double& out);
+inline const char* scan_number(const char* p, const char* end, double& out) {
+    static constexpr double kPow10Negative[] = {1e0,   1e-1,  1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
+                                                1e-8,  1e-9,  1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15,
+                                                1e-16, 1e-17, 1e-18, 1e-19, 1e-20, 1e-21, 1e-22};
+    const char* q = p;
+    const bool negative = q < end && *q == '-';
+    if (q < end && (*q == '-' || *q == '+')) ++q;
+    const char* first = q;
+    const char* dot = nullptr;
+    std::uint64_t mantissa = 0;
+    for (; q < end; ++q) {
+        const unsigned d = static_cast<unsigned>(static_cast<unsigned char>(*q)) - '0';
+        if (d <= 9)
+            mantissa = mantissa * 10 + d;
+        else if (*q == '.' && !dot)
+            dot = q;
+        else
+            break;
+    }
+    const std::ptrdiff_t digits = q - first - (dot != nullptr);
+    const std::ptrdiff_t fraction = dot ? q - dot - 1 : 0;
+    // At most 19 digits cannot overflow, and a mantissa below 2^53 converts exactly.
+    if (digits == 0 || digits > 19 || mantissa > (std::uint64_t{1} << 53) || fraction > 22 ||
+        (q < end && !is_space(*q)))
+        return scan_number_general(p, end, out);
+    const double v = static_cast<double>(mantissa) * kPow10Negative[fraction];
+    out = negative ? -v : v;
+    return q;
 }
 
 inline bool parse_int(std::string_view tok, long& out) {

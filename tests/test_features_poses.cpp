@@ -1,5 +1,8 @@
 // Each feature on constructed poses whose answer is worked out by hand (T-pose of
 // test_support: hl = 0.28, sw = 0.4, hw = 0.2, fl = 0.43, cl = 0.2).
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
 #include <cmath>
 
 #include "core/features.hpp"
@@ -184,6 +187,23 @@ TEST(FeaturePoses, FastUsesTheTrailingWindow) {
     EXPECT_FALSE(bit(c, "lhand_fast"));
     EXPECT_EQ(velocity_window(120.0), 12);
     EXPECT_EQ(velocity_window(30.0), 3);
+}
+
+// The prepared capsule (bounding-sphere reject first) decides exactly as touches(), for
+// points inside, on and around capsules of any size and radius.
+RC_GTEST_PROP(Capsules, PreparedCapsuleDecidesAsTouches, ()) {
+    auto coordinate = [] { return static_cast<float>(*rc::gen::inRange(-2000, 2001)) / 1000.0f; };
+    const Vec3 a{coordinate(), coordinate(), coordinate()}, b{coordinate(), coordinate(), coordinate()};
+    const float radius = static_cast<float>(*rc::gen::inRange(1, 40)) / 10.0f;
+    const relational::Capsule capsule(a, b, radius);
+    for (int i = 0; i < 200; ++i) {
+        // Half the points near the segment (where the boundary is), half anywhere.
+        const float t = static_cast<float>(*rc::gen::inRange(-500, 1501)) / 1000.0f;
+        const Vec3 near = a + (b - a) * t;
+        const float spread = i % 2 ? 0.05f : 1.0f;
+        const Vec3 q = near + Vec3{coordinate(), coordinate(), coordinate()} * spread;
+        RC_ASSERT(capsule.contains(q) == relational::touches(a, b, q, radius, true, true));
+    }
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ std::vector<FrameCodes> random_codes(const std::vector<int>& runs) {
     FeatureCode v = 0;
     for (int r : runs) {
         v = static_cast<FeatureCode>(v ^ (1u << (static_cast<unsigned>(r) % 11)) ^ (r & 0x7ff));
-        for (int i = 0; i < 1 + std::abs(r) % 7; ++i) out.push_back({v, static_cast<FeatureCode>(v >> 1), static_cast<FeatureCode>(v & 0xff)});
+        for (int i = 0; i < 1 + std::abs(r) % 7; ++i)
+            out.push_back({v, static_cast<FeatureCode>(v >> 1), static_cast<FeatureCode>(v & 0xff)});
     }
     return out;
 }
@@ -52,8 +53,8 @@ TEST(Segmentation, SubsetSegmentsMergeRuns) {
 
 #include <charconv>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 
 #include "core/text.hpp"
 
@@ -69,6 +70,42 @@ RC_GTEST_PROP(Numbers, FastDecimalPathEqualsFromChars, (double x, unsigned preci
     RC_ASSERT(ec == std::errc());
     RC_ASSERT(fast == reference);
     RC_ASSERT(std::signbit(fast) == std::signbit(reference));
+}
+
+// scan_number (the bulk path of the AMC reader) within two units in the last place of the
+// correctly rounded value, over plain and exponent forms, and ending at the token's end.
+RC_GTEST_PROP(Numbers, ScanNumberIsWithinTwoUlpOfFromChars, (double x, unsigned precision, bool exponent_form)) {
+    char buf[64];
+    const int digits = static_cast<int>(precision % 12);
+    if (exponent_form)
+        std::snprintf(buf, sizeof buf, "%.*e 7", digits, std::fmod(x, 1e6) * 1e-9);
+    else
+        std::snprintf(buf, sizeof buf, "%.*f 7", digits, std::fmod(x, 1e6));
+    const char* end = buf + std::strlen(buf);
+    const char* token_end = std::strchr(buf, ' ');
+    double fast = 0, reference = 0;
+    const char* after = scan_number(buf, end, fast);
+    RC_ASSERT(after == token_end);
+    auto [p, ec] = std::from_chars(buf, token_end, reference);
+    RC_ASSERT(ec == std::errc());
+    RC_ASSERT(std::abs(fast - reference) <= 2 * std::abs(reference) * 0x1p-52);
+    RC_ASSERT(std::signbit(fast) == std::signbit(reference));
+}
+
+TEST(Numbers, ScanNumberEdgeCases) {
+    double v = 0;
+    auto scan = [&](std::string_view s) { return scan_number(s.data(), s.data() + s.size(), v); };
+    const std::string_view tiny = "3.97569e-015";
+    EXPECT_EQ(scan(tiny), tiny.data() + tiny.size());
+    EXPECT_NEAR(v, 3.97569e-15, 1e-28);
+    EXPECT_NE(scan("1e5"), nullptr);
+    EXPECT_EQ(v, 1e5);
+    EXPECT_NE(scan("+2.5"), nullptr);
+    EXPECT_EQ(v, 2.5);
+    EXPECT_NE(scan("1.5e-300"), nullptr);  // beyond the fast path: the general parser
+    EXPECT_NEAR(v, 1.5e-300, 1e-310);
+    for (std::string_view bad : {".", "-", "1.2.3", "nan", "1e999", "2x", "e5", "1e"})
+        EXPECT_EQ(scan(bad), nullptr) << bad;
 }
 
 TEST(Numbers, ParseNumberEdgeCases) {
