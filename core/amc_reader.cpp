@@ -6,6 +6,7 @@
 
 #include "core/asf_amc.hpp"
 #include "core/error.hpp"
+#include "core/file_text.hpp"
 #include "core/text.hpp"
 
 namespace kinedex {
@@ -105,25 +106,19 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
         seen[index] = 1;
         ++seen_count;
         int k = 0;
-        const std::string_view rest = t.rest();
-        for (const char *p = rest.data(), *end = p + rest.size();;) {
-            while (p < end && is_space(*p)) ++p;
-            if (p == end) break;
-            double v;
-            const char* after = scan_number(p, end, v);
-            if (!after) {
-                const char* e = p;
-                while (e < end && !is_space(*e)) ++e;
-                fail_at_line(path, lines.line_no(), "bad number '" + std::string(p, e) + "'");
-            }
-            if (k >= node.channel_count)
-                fail_at_line(path, lines.line_no(),
-                             "bone '" + std::string(name) + "' has " + std::to_string(node.channel_count) +
-                                 " dofs, more values given");
-            row[node.first_channel + k] = static_cast<float>(v * factor[node.first_channel + k]);
-            ++k;
-            p = after;
-        }
+        std::string_view bad;
+        const bool numbers = for_each_number(
+            t.rest(),
+            [&](double v) {
+                if (k >= node.channel_count)
+                    fail_at_line(path, lines.line_no(),
+                                 "bone '" + std::string(name) + "' has " + std::to_string(node.channel_count) +
+                                     " dofs, more values given");
+                row[node.first_channel + k] = static_cast<float>(v * factor[node.first_channel + k]);
+                ++k;
+            },
+            bad);
+        if (!numbers) fail_at_line(path, lines.line_no(), "bad number '" + std::string(bad) + "'");
         if (k != node.channel_count)
             fail_at_line(path, lines.line_no(),
                          "bone '" + std::string(name) + "' needs " + std::to_string(node.channel_count) +
@@ -135,7 +130,8 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
 }
 
 Motion read_amc(const std::string& path, const Skeleton& skeleton, double fps) {
-    return parse_amc(path, read_file(path), skeleton, fps);
+    const FileText file(path);
+    return parse_amc(path, file.text(), skeleton, fps);
 }
 
 std::string find_asf_for(const std::string& amc_path) {

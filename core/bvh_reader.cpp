@@ -3,6 +3,7 @@
 
 #include "core/bvh.hpp"
 #include "core/error.hpp"
+#include "core/file_text.hpp"
 #include "core/text.hpp"
 
 namespace kinedex {
@@ -48,7 +49,8 @@ private:
     static bool is_break(char c) { return is_space(c) || c == '\n' || c == '\r'; }
     void skip_space() {
         while (pos_ < text_.size() && is_break(text_[pos_])) {
-            if (text_[pos_] == '\n') ++line_;
+            if (text_[pos_] == '\n')
+                ++line_;
             else if (text_[pos_] == '\r') {
                 if (pos_ + 1 < text_.size() && text_[pos_ + 1] == '\n') ++pos_;
                 ++line_;
@@ -72,15 +74,17 @@ void parse_channels(HierarchyScanner& s, SkeletonNode& node, int& channel) {
         if (c.size() != 9 || c[0] < 'x' || c[0] > 'z') s.fail("unknown channel '" + c + "'");
         int axis = c[0] - 'x';
         std::string kind = c.substr(1);
-        if (kind == "position") node.translation[axis] = channel;
-        else if (kind == "rotation") node.rotation.push_back({static_cast<Axis>(axis), channel});
-        else s.fail("unknown channel '" + c + "'");
+        if (kind == "position")
+            node.translation[axis] = channel;
+        else if (kind == "rotation")
+            node.rotation.push_back({static_cast<Axis>(axis), channel});
+        else
+            s.fail("unknown channel '" + c + "'");
         ++channel;
     }
 }
 
-void parse_joint(HierarchyScanner& s, Skeleton& sk, int parent, std::string name, int& channel,
-                 int depth) {
+void parse_joint(HierarchyScanner& s, Skeleton& sk, int parent, std::string name, int& channel, int depth) {
     if (depth > 256) s.fail("hierarchy nested too deeply");
     if (s.expect("'{'") != "{") s.fail("expected '{' after joint '" + name + "'");
     SkeletonNode node;
@@ -156,9 +160,11 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     if (lower(s.expect("Frame Time:")) != "frame") s.fail("expected 'Frame Time:'");
     std::string t = lower(s.expect("Time:"));
     double frame_time;
-    if (t == "time:") frame_time = s.number("frame time");
+    if (t == "time:")
+        frame_time = s.number("frame time");
     else if (t.rfind("time:", 0) == 0 && parse_number(std::string_view(t).substr(5), frame_time)) {
-    } else s.fail("expected 'Frame Time:'");
+    } else
+        s.fail("expected 'Frame Time:'");
     if (!(frame_time > 0)) s.fail("frame time must be positive");
     // Frame times are written rounded (0.0083333 for 120 Hz): snap to a whole rate when close.
     m.fps = 1.0 / frame_time;
@@ -180,35 +186,41 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     while (lines.next(line)) {
         // The first "line" is the remainder of the Frame Time line.
         if (!first) ++line_no;
-        if (first && trim(line).empty()) { first = false; continue; }
+        if (first && trim(line).empty()) {
+            first = false;
+            continue;
+        }
         first = false;
-        Tokens tk(line);
-        std::string_view v;
         int c = 0;
         if (trim(line).empty()) continue;
         if (m.frames >= declared)
             fail_at_line(path, line_no, "more frame lines than 'Frames: " + std::to_string(declared) + "'");
         std::size_t base = m.channels.size();
         m.channels.resize(base + nc);
-        while (tk.next(v)) {
-            double x;
-            if (!parse_number(v, x)) fail_at_line(path, line_no, "bad number '" + std::string(v) + "'");
-            if (c >= nc)
-                fail_at_line(path, line_no, "frame has more than " + std::to_string(nc) + " values");
-            m.channels[base + c] = static_cast<float>(is_rotation[c] ? x * to_rad : x);
-            ++c;
-        }
+        std::string_view bad;
+        const bool numbers = for_each_number(
+            line,
+            [&](double x) {
+                if (c >= nc) fail_at_line(path, line_no, "frame has more than " + std::to_string(nc) + " values");
+                m.channels[base + c] = static_cast<float>(is_rotation[c] ? x * to_rad : x);
+                ++c;
+            },
+            bad);
+        if (!numbers) fail_at_line(path, line_no, "bad number '" + std::string(bad) + "'");
         if (c != nc)
             fail_at_line(path, line_no, "frame has " + std::to_string(c) + " values, expected " + std::to_string(nc));
         ++m.frames;
     }
     if (m.frames != declared)
-        fail_at_line(path, line_no, "'Frames: " + std::to_string(declared) + "' but " +
-                                        std::to_string(m.frames) + " frame lines");
+        fail_at_line(path, line_no,
+                     "'Frames: " + std::to_string(declared) + "' but " + std::to_string(m.frames) + " frame lines");
     if (m.frames == 0) fail_in_file(path, "no frames");
     return m;
 }
 
-Motion read_bvh(const std::string& path) { return parse_bvh(path, read_file(path)); }
+Motion read_bvh(const std::string& path) {
+    const FileText file(path);
+    return parse_bvh(path, file.text());
+}
 
 }  // namespace kinedex

@@ -24,6 +24,14 @@ void rebuild_lists(SetIndex& set, int bits) {
     }
     for (std::size_t c = 0; c < codes; ++c) set.list_begin[c + 1] += set.list_begin[c];
     set.entries.resize(total);
+    set.codes.clear();
+    set.codes.reserve(total + set.segments.size());
+    set.code_base.clear();
+    for (const auto& seq : set.segments) {
+        set.code_base.push_back(static_cast<std::uint32_t>(set.codes.size()));
+        for (const Segment& s : seq) set.codes.push_back(s.code);
+        set.codes.push_back(SetIndex::kNoCode);
+    }
     std::vector<std::uint32_t> fill(set.list_begin.begin(), set.list_begin.end() - 1);
     // Motion by motion, segment by segment: every list comes out sorted.
     for (std::uint32_t m = 0; m < set.segments.size(); ++m)

@@ -18,8 +18,12 @@ using SegmentRef = std::uint64_t;
 inline SegmentRef make_ref(std::uint32_t motion, std::uint32_t segment) {
     return (static_cast<SegmentRef>(motion) << 32) | segment;
 }
-inline std::uint32_t ref_motion(SegmentRef r) { return static_cast<std::uint32_t>(r >> 32); }
-inline std::uint32_t ref_segment(SegmentRef r) { return static_cast<std::uint32_t>(r); }
+inline std::uint32_t ref_motion(SegmentRef r) {
+    return static_cast<std::uint32_t>(r >> 32);
+}
+inline std::uint32_t ref_segment(SegmentRef r) {
+    return static_cast<std::uint32_t>(r);
+}
 
 struct IndexedMotion {
     std::string path;
@@ -33,6 +37,15 @@ struct SetIndex {
     std::vector<SegmentSequence> segments;  // per motion
     std::vector<std::uint32_t> list_begin;  // per code, 2^f + 1 offsets into entries
     std::vector<SegmentRef> entries;        // all lists, concatenated
+    // Every segment's code, motion after motion, each motion closed by kNoCode: the table
+    // that confirms a list's candidates, two bytes a segment and contiguous, so that it
+    // stays in cache where the segment table (12 bytes a segment, one array per motion)
+    // cost a cache miss per candidate. No query element allows kNoCode, so a match never
+    // runs across the end of a motion.
+    static constexpr FeatureCode kNoCode = 0xFFFF;
+    std::vector<FeatureCode> codes;
+    std::vector<std::uint32_t> code_base;  // per motion, the position of its first segment in codes
+    const FeatureCode* codes_at(SegmentRef r) const { return codes.data() + code_base[ref_motion(r)] + ref_segment(r); }
     std::size_t segment_count() const { return entries.size(); }
     std::size_t nonempty_lists() const;
     std::span<const SegmentRef> list(FeatureCode code) const {
@@ -58,7 +71,7 @@ Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, k
 // Adds motions after the existing ones: their references sort after every old one, so
 // each list only grows at its end; nothing already indexed is recomputed.
 void append_to_index(Index& index, const std::vector<MotionFeatures>& motions);
-// Rebuilds the lists from the segment tables (after loading or appending).
+// Rebuilds the lists and the code table from the segment tables (after loading or appending).
 void rebuild_lists(SetIndex& set, int bits);
 
 }  // namespace kinedex

@@ -136,10 +136,21 @@ void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch)
         else
             return v[l];
     };
-    for (int ch = 0; ch < nc; ++ch) {
-        F x = zero;
-        for (int l = 0; l < W; ++l) lane(x, l) = frames[l] ? frames[l][ch] : 0.0f;
-        sincos_float(x, sn[ch], cs[ch]);
+    if constexpr (W == 1) {
+        // One frame: its channels go through the vector sincos kFkLanes at a time, which
+        // computes each lane exactly as the scalar one would.
+        for (int ch = 0; ch < nc; ch += kFkLanes) {
+            FloatLanes x{}, s, c;
+            for (int l = 0; l < kFkLanes && ch + l < nc; ++l) x[l] = frames[0] ? frames[0][ch + l] : 0.0f;
+            sincos_float(x, s, c);
+            for (int l = 0; l < kFkLanes && ch + l < nc; ++l) sn[ch + l] = s[l], cs[ch + l] = c[l];
+        }
+    } else {
+        for (int ch = 0; ch < nc; ++ch) {
+            F x = zero;
+            for (int l = 0; l < W; ++l) lane(x, l) = frames[l] ? frames[l][ch] : 0.0f;
+            sincos_float(x, sn[ch], cs[ch]);
+        }
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];

@@ -6,7 +6,9 @@
 
 namespace kinedex {
 
-bool QueryElement::allows(FeatureCode c) const { return std::binary_search(allowed.begin(), allowed.end(), c); }
+bool QueryElement::allows(FeatureCode c) const {
+    return std::binary_search(allowed.begin(), allowed.end(), c);
+}
 
 QueryElement element_from_mask(FeatureSet set, FeatureCode mask, FeatureCode value) {
     QueryElement e;
@@ -61,6 +63,7 @@ struct ElementBits {
         }
     }
     bool allows(std::size_t k, const Segment& s) const { return bits[k][s.code]; }
+    bool allows(std::size_t k, FeatureCode c) const { return bits[k][c]; }
 };
 
 // The element whose united list is shortest (list sizes are offset differences).
@@ -81,30 +84,33 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
 std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
     const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
     std::vector<Hit> hits;
+    // The hit of the match starting at `first`, from its motion's segment table.
+    auto add_hit = [&](SegmentRef first) {
+        const Segment* s = index.segments[ref_motion(first)].data() + ref_segment(first);
+        const Segment& last = s[n - 1];
+        hits.push_back({ref_motion(first), s[0].start, last.start + last.length, last.start, 0.0});
+    };
     bool single = true;
     for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
     if (single) {  // exact: compare codes directly, read the list in place
-        for (SegmentRef r : index.list(q.elements[rare].allowed[0])) {
+        std::vector<FeatureCode> want;
+        for (const auto& e : q.elements) want.push_back(e.allowed[0]);
+        for (SegmentRef r : index.list(want[rare])) {
             if (ref_segment(r) < rare) continue;
-            const SegmentRef first = r - rare;
-            const SegmentSequence& seq = index.segments[ref_motion(r)];
-            if (ref_segment(first) + n > seq.size()) continue;
-            const Segment* s = seq.data() + ref_segment(first);
+            const FeatureCode* c = index.codes_at(r) - rare;  // stops at kNoCode
             std::size_t k = 0;
-            while (k < n && s[k].code == q.elements[k].allowed[0]) ++k;
-            if (k == n) hits.push_back(make_hit(index, first, first + (n - 1), first + (n - 1)));
+            while (k < n && c[k] == want[k]) ++k;
+            if (k == n) add_hit(r - rare);
         }
         return hits;
     }
     const ElementBits bits(q);
     for (SegmentRef r : united(index, q.elements[rare])) {
         if (ref_segment(r) < rare) continue;
-        const SegmentRef first = r - rare;
-        const SegmentSequence& seq = index.segments[ref_motion(r)];
-        if (ref_segment(first) + n > seq.size()) continue;
-        bool ok = true;
-        for (std::size_t k = 0; k < n && ok; ++k) ok = bits.allows(k, seq[ref_segment(first) + k]);
-        if (ok) hits.push_back(make_hit(index, first, first + (n - 1), first + (n - 1)));
+        const FeatureCode* c = index.codes_at(r) - rare;
+        std::size_t k = 0;
+        while (k < n && c[k] != SetIndex::kNoCode && bits.allows(k, c[k])) ++k;
+        if (k == n) add_hit(r - rare);
     }
     return hits;
 }
@@ -129,14 +135,20 @@ std::vector<Hit> adaptive_hits(const SetIndex& index, const Query& q) {
         std::int64_t first_end = hi, last_start = lo;
         bool ok = true;
         for (std::size_t k = rare; k-- > 0 && ok;) {  // backwards: elements rare-1 .. 0
-            if (lo == 0 || !bits.allows(k, seq[lo - 1])) { ok = false; break; }
+            if (lo == 0 || !bits.allows(k, seq[lo - 1])) {
+                ok = false;
+                break;
+            }
             const std::int64_t end = lo - 1;
             lo = end;
             while (lo > 0 && bits.allows(k, seq[lo - 1])) --lo;
             if (k == 0) first_end = end;
         }
         for (std::size_t k = rare + 1; k < n && ok; ++k) {  // forwards: elements rare+1 .. N
-            if (hi + 1 >= static_cast<std::int64_t>(seq.size()) || !bits.allows(k, seq[hi + 1])) { ok = false; break; }
+            if (hi + 1 >= static_cast<std::int64_t>(seq.size()) || !bits.allows(k, seq[hi + 1])) {
+                ok = false;
+                break;
+            }
             last_start = hi + 1;
             hi = last_start;
             while (hi + 1 < static_cast<std::int64_t>(seq.size()) && bits.allows(k, seq[hi + 1])) ++hi;
@@ -146,9 +158,8 @@ std::vector<Hit> adaptive_hits(const SetIndex& index, const Query& q) {
         auto ref = [m](std::int64_t s) { return make_ref(m, static_cast<std::uint32_t>(s)); };
         hits.push_back(make_adaptive_hit(index, q, ref(lo), ref(first_end), ref(last_start), ref(hi)));
     }
-    std::sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) {
-        return std::tie(x.motion, x.start) < std::tie(y.motion, y.start);
-    });
+    std::sort(hits.begin(), hits.end(),
+              [](const Hit& x, const Hit& y) { return std::tie(x.motion, x.start) < std::tie(y.motion, y.start); });
     return hits;
 }
 
@@ -209,8 +220,8 @@ std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
                 if (k == 0) first_end = j - 1;
             }
             if (ok)
-                hits.push_back(make_adaptive_hit(index, q, make_ref(m, s), make_ref(m, first_end), make_ref(m, last_start),
-                                                 make_ref(m, j - 1)));
+                hits.push_back(make_adaptive_hit(index, q, make_ref(m, s), make_ref(m, first_end),
+                                                 make_ref(m, last_start), make_ref(m, j - 1)));
         }
     }
     return hits;
@@ -245,7 +256,8 @@ std::vector<Hit> merge_hits(const std::vector<std::vector<Hit>>& per_set) {
                 const Hit& b = other[j];
                 if (b.start >= a.end) break;
                 if (b.end <= a.start) continue;
-                next.push_back({a.motion, std::min(a.start, b.start), std::max(a.end, b.end), std::max(a.fire, b.fire), 0});
+                next.push_back(
+                    {a.motion, std::min(a.start, b.start), std::max(a.end, b.end), std::max(a.fire, b.fire), 0});
             }
         }
         std::sort(next.begin(), next.end(), [](const Hit& x, const Hit& y) {

@@ -158,6 +158,26 @@ inline const char* scan_number(const char* p, const char* end, double& out) {
     return q;
 }
 
+// Each blank-separated number of `text`, in order, handed to take(value); false at the
+// first token that is not a number, with `bad` set to it.
+template <class Take>
+bool for_each_number(std::string_view text, Take&& take, std::string_view& bad) {
+    for (const char *p = text.data(), *end = p + text.size();;) {
+        while (p < end && is_space(*p)) ++p;
+        if (p == end) return true;
+        double v;
+        const char* after = scan_number(p, end, v);
+        if (!after) {
+            const char* e = p;
+            while (e < end && !is_space(*e)) ++e;
+            bad = std::string_view(p, static_cast<std::size_t>(e - p));
+            return false;
+        }
+        take(v);
+        p = after;
+    }
+}
+
 inline bool parse_int(std::string_view tok, long& out) {
     if (!tok.empty() && tok.front() == '+') tok.remove_prefix(1);
     auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), out);
