@@ -25,12 +25,18 @@ void rebuild_lists(SetIndex& set, int bits) {
     for (std::size_t c = 0; c < codes; ++c) set.list_begin[c + 1] += set.list_begin[c];
     set.entries.resize(total);
     set.codes.clear();
+    set.starts.clear();
     set.codes.reserve(total + set.segments.size());
+    set.starts.reserve(total + set.segments.size());
     set.code_base.clear();
     for (const auto& seq : set.segments) {
         set.code_base.push_back(static_cast<std::uint32_t>(set.codes.size()));
-        for (const Segment& s : seq) set.codes.push_back(s.code);
+        for (const Segment& s : seq) {
+            set.codes.push_back(s.code);
+            set.starts.push_back(s.start);
+        }
         set.codes.push_back(SetIndex::kNoCode);
+        set.starts.push_back(seq.empty() ? 0 : seq.back().start + seq.back().length);
     }
     std::vector<std::uint32_t> fill(set.list_begin.begin(), set.list_begin.end() - 1);
     // Motion by motion, segment by segment: every list comes out sorted.

@@ -44,8 +44,12 @@ struct SetIndex {
     // runs across the end of a motion.
     static constexpr FeatureCode kNoCode = 0xFFFF;
     std::vector<FeatureCode> codes;
+    // Beside each code its segment's first frame; beside kNoCode the motion's frame count.
+    // Segments tile their motion, so a run of n segments at position i spans frames
+    // [starts[i], starts[i + n]).
+    std::vector<std::int32_t> starts;
     std::vector<std::uint32_t> code_base;  // per motion, the position of its first segment in codes
-    const FeatureCode* codes_at(SegmentRef r) const { return codes.data() + code_base[ref_motion(r)] + ref_segment(r); }
+    std::size_t position(SegmentRef r) const { return code_base[ref_motion(r)] + ref_segment(r); }
     std::size_t segment_count() const { return entries.size(); }
     std::size_t nonempty_lists() const;
     std::span<const SegmentRef> list(FeatureCode code) const {

@@ -84,33 +84,38 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
 std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
     const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
     std::vector<Hit> hits;
-    // The hit of the match starting at `first`, from its motion's segment table.
-    auto add_hit = [&](SegmentRef first) {
-        const Segment* s = index.segments[ref_motion(first)].data() + ref_segment(first);
-        const Segment& last = s[n - 1];
-        hits.push_back({ref_motion(first), s[0].start, last.start + last.length, last.start, 0.0});
+    // The hit of the n segments from `first`, at `position` in the code table.
+    auto add_hit = [&](SegmentRef first, std::size_t position) {
+        const std::int32_t* s = index.starts.data() + position;
+        hits.push_back({ref_motion(first), s[0], s[n], s[n - 1], 0.0});
     };
     bool single = true;
     for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
     if (single) {  // exact: compare codes directly, read the list in place
         std::vector<FeatureCode> want;
         for (const auto& e : q.elements) want.push_back(e.allowed[0]);
-        for (SegmentRef r : index.list(want[rare])) {
+        const auto candidates = index.list(want[rare]);
+        // Room for the common case in one allocation, not a doubling series (a reserve of the
+        // whole list would be a fresh mapping per query for the long ones).
+        hits.reserve(std::min<std::size_t>(candidates.size(), 256));
+        for (SegmentRef r : candidates) {
             if (ref_segment(r) < rare) continue;
-            const FeatureCode* c = index.codes_at(r) - rare;  // stops at kNoCode
+            const std::size_t at = index.position(r) - rare;
+            const FeatureCode* c = index.codes.data() + at;  // stops at kNoCode
             std::size_t k = 0;
             while (k < n && c[k] == want[k]) ++k;
-            if (k == n) add_hit(r - rare);
+            if (k == n) add_hit(r - rare, at);
         }
         return hits;
     }
     const ElementBits bits(q);
     for (SegmentRef r : united(index, q.elements[rare])) {
         if (ref_segment(r) < rare) continue;
-        const FeatureCode* c = index.codes_at(r) - rare;
+        const std::size_t at = index.position(r) - rare;
+        const FeatureCode* c = index.codes.data() + at;
         std::size_t k = 0;
         while (k < n && c[k] != SetIndex::kNoCode && bits.allows(k, c[k])) ++k;
-        if (k == n) add_hit(r - rare);
+        if (k == n) add_hit(r - rare, at);
     }
     return hits;
 }
