@@ -2,15 +2,14 @@
 // (1,288,846 frames: HDM05 clips of ../shared/data repeated, or sim/ motion without it),
 // index versus brute-force scan side by side. Run: build/bin/kinedex_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
-
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
-#include <thread>
 #include <chrono>
 #include <filesystem>
 #include <random>
+#include <thread>
 
 #include "core/bvh.hpp"
 #include "core/index_file.hpp"
@@ -24,7 +23,7 @@ namespace {
 constexpr std::size_t kPaperFrames = 1'288'846;
 
 struct Corpus {
-    std::vector<LoadedMotion> motions;  // distinct recordings
+    std::vector<LoadedMotion> motions;    // distinct recordings
     std::vector<const LoadedMotion*> db;  // repeated to paper scale
     std::size_t frames = 0;
     std::string source;
@@ -59,14 +58,21 @@ const Corpus& corpus() {
     return c;
 }
 
-// Runs fn(i) for i in [0, n) on every core (core/ has no threads; its callers do).
-template <class Fn>
+// Runs fn(i) for i in [0, n) on every core (core/ has no threads; its callers do), or
+// fn(i, worker) with a State of each worker's own.
+template <class State = int, class Fn>
 void parallel_for(std::size_t n, Fn fn) {
     std::atomic<std::size_t> next{0};
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < std::max(1u, std::thread::hardware_concurrency()); ++t)
         pool.emplace_back([&] {
-            for (std::size_t i; (i = next.fetch_add(1)) < n;) fn(i);
+            State worker{};
+            for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+                if constexpr (std::is_invocable_v<Fn, std::size_t, State&>)
+                    fn(i, worker);
+                else
+                    fn(i);
+            }
         });
     for (auto& t : pool) t.join();
 }
@@ -101,7 +107,8 @@ void BM_IndexBuildFromPositions(benchmark::State& state) {
     }
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * c.frames));
     state.counters["frames"] = static_cast<double>(c.frames);
-    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["frames_per_s"] =
+        benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
     state.SetLabel(c.source);
 }
 
@@ -113,7 +120,8 @@ void BM_ForwardKinematics(benchmark::State& state) {
             Poses p = compute_poses(c.db[i]->motion, c.db[i]->rig, UpAxis::y);
             benchmark::DoNotOptimize(p.joints.data());
         });
-    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["frames_per_s"] =
+        benchmark::Counter(static_cast<double>(c.frames), benchmark::Counter::kIsIterationInvariantRate);
     state.SetLabel(c.source);
 }
 
@@ -129,8 +137,8 @@ void BM_IndexBuildFromFiles(benchmark::State& state) {
     std::size_t frames = 0;
     for (auto _ : state) {
         std::vector<MotionFeatures> out(files.size());
-        parallel_for(files.size(), [&](std::size_t i) {
-            LoadedMotion lm = load_motion(files[i]);
+        parallel_for<MotionLoader>(files.size(), [&](std::size_t i, MotionLoader& loader) {  // as `kinedex index`
+            LoadedMotion lm = loader.load(files[i]);
             out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units)};
         });
         Index index = build_index(out);
@@ -138,7 +146,8 @@ void BM_IndexBuildFromFiles(benchmark::State& state) {
         benchmark::DoNotOptimize(index.sets[0].entries.data());
     }
     state.counters["frames"] = static_cast<double>(frames);
-    state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["frames_per_s"] =
+        benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // Random example queries of |Q| segments cut from the database itself.
@@ -157,8 +166,8 @@ std::vector<Query> random_queries(int length, QueryMode mode, int count) {
         q.set = static_cast<FeatureSet>(s);
         q.mode = mode;
         // Adaptive: half the features don't care.
-        const FeatureCode mask = mode == QueryMode::exact ? full_mask(q.set)
-                                                          : static_cast<FeatureCode>(full_mask(q.set) & 0x5555);
+        const FeatureCode mask =
+            mode == QueryMode::exact ? full_mask(q.set) : static_cast<FeatureCode>(full_mask(q.set) & 0x5555);
         FeatureCode prev = 0xFFFF;
         for (int k = 0; k < length; ++k) {
             FeatureCode v = seq[at + k].code & mask;
@@ -182,7 +191,8 @@ void BM_Query(benchmark::State& state) {
     for (auto _ : state) {
         const Query& q = queries[i++ % queries.size()];
         auto t0 = std::chrono::steady_clock::now();
-        auto h = kScan ? scan_query(index.sets[static_cast<int>(q.set)], q) : run_query(index.sets[static_cast<int>(q.set)], q);
+        auto h = kScan ? scan_query(index.sets[static_cast<int>(q.set)], q)
+                       : run_query(index.sets[static_cast<int>(q.set)], q);
         us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
         hits += h.size();
         benchmark::DoNotOptimize(h.data());
@@ -192,6 +202,36 @@ void BM_Query(benchmark::State& state) {
     state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
     state.counters["hits_per_query"] = static_cast<double>(hits) / static_cast<double>(us.size());
     state.counters["db_frames"] = static_cast<double>(corpus().frames);
+}
+
+// The index and the scan on the same queries, each query timed by both (the index as the
+// median of 25 runs, the scan of 3): the per-query speed-up, its median and its lowest.
+void BM_IndexVsScan(benchmark::State& state) {
+    const Index& index = paper_index();
+    const auto queries = random_queries(static_cast<int>(state.range(0)), QueryMode::exact, 40);
+    auto median_us = [](auto&& run, int times) {
+        std::vector<double> t;
+        for (int i = 0; i < times; ++i) {
+            auto t0 = std::chrono::steady_clock::now();
+            benchmark::DoNotOptimize(run().data());
+            t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+        }
+        std::sort(t.begin(), t.end());
+        return t[t.size() / 2];
+    };
+    std::vector<double> ratio, index_us, scan_us;
+    for (auto _ : state)
+        for (const Query& q : queries) {
+            const SetIndex& set = index.sets[static_cast<int>(q.set)];
+            index_us.push_back(median_us([&] { return run_query(set, q); }, 25));
+            scan_us.push_back(median_us([&] { return scan_query(set, q); }, 3));
+            ratio.push_back(scan_us.back() / index_us.back());
+        }
+    for (auto* v : {&ratio, &index_us, &scan_us}) std::sort(v->begin(), v->end());
+    state.counters["speedup_median"] = ratio[ratio.size() / 2];
+    state.counters["speedup_lowest"] = ratio.front();
+    state.counters["index_median_us"] = index_us[index_us.size() / 2];
+    state.counters["scan_median_us"] = scan_us[scan_us.size() / 2];
 }
 
 void BM_IndexSize(benchmark::State& state) {
@@ -222,8 +262,18 @@ BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_IndexBuildFromFiles)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
-BENCHMARK(BM_Query<false>)->Name("BM_IndexQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Query<true>)->Name("BM_ScanQuery")->ArgsProduct({{5, 10, 20}, {0}})->Args({10, 2})->Unit(benchmark::kMicrosecond)->Iterations(40);
+BENCHMARK(BM_Query<false>)
+    ->Name("BM_IndexQuery")
+    ->ArgsProduct({{5, 10, 20}, {0}})
+    ->Args({10, 2})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Query<true>)
+    ->Name("BM_ScanQuery")
+    ->ArgsProduct({{5, 10, 20}, {0}})
+    ->Args({10, 2})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(40);
+BENCHMARK(BM_IndexVsScan)->Arg(5)->Arg(10)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexSize)->Iterations(1);
 
 }  // namespace

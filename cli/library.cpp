@@ -19,10 +19,11 @@ void for_each_motion(const std::vector<std::string>& files, const LoadOptions& o
     std::vector<double> read_s(files.size()), feat_s(files.size());
     std::atomic<std::size_t> next{0}, done{0};
     auto work = [&] {
+        MotionLoader loader(options);
         for (std::size_t i; (i = next.fetch_add(1)) < files.size();) {
             try {
                 auto t0 = clock::now();
-                LoadedMotion lm = load_motion(files[i], options);
+                LoadedMotion lm = loader.load(files[i]);
                 auto t1 = clock::now();
                 std::vector<FrameCodes> codes = compute_features(lm.poses, lm.units);
                 read_s[i] = std::chrono::duration<double>(t1 - t0).count();
@@ -34,7 +35,8 @@ void for_each_motion(const std::vector<std::string>& files, const LoadOptions& o
             ++done;
         }
     };
-    const unsigned n = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), static_cast<unsigned>(files.size())));
+    const unsigned n =
+        std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), static_cast<unsigned>(files.size())));
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < n; ++t) pool.emplace_back(work);
     const bool tty = ::isatty(2);

@@ -134,30 +134,39 @@ Motion read_amc(const std::string& path, const Skeleton& skeleton, double fps) {
     return parse_amc(path, file.text(), skeleton, fps);
 }
 
-std::string find_asf_for(const std::string& amc_path) {
+std::vector<std::string> asf_files_beside(const std::string& amc_path) {
     namespace fs = std::filesystem;
     fs::path amc(amc_path);
     fs::path dir = amc.parent_path().empty() ? fs::path(".") : amc.parent_path();
-    const std::string stem = amc.stem().string();
-    std::vector<fs::path> asfs;
+    std::vector<std::string> asfs;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec))
-        if (e.is_regular_file() && lower(e.path().extension().string()) == ".asf") asfs.push_back(e.path());
+        if (e.is_regular_file() && lower(e.path().extension().string()) == ".asf") asfs.push_back(e.path().string());
     std::sort(asfs.begin(), asfs.end());
-    const fs::path* best = nullptr;
+    return asfs;
+}
+
+std::string choose_asf_for(const std::string& amc_path, const std::vector<std::string>& asfs) {
+    namespace fs = std::filesystem;
+    const std::string stem = fs::path(amc_path).stem().string();
+    const std::string* best = nullptr;
     std::size_t best_len = 0;
     for (const auto& a : asfs) {
-        std::string s = a.stem().string();
+        std::string s = fs::path(a).stem().string();
         if (s.size() > best_len && stem.compare(0, s.size(), s) == 0) {
             best = &a;
             best_len = s.size();
         }
     }
-    if (best) return best->string();
-    if (asfs.size() == 1) return asfs.front().string();
+    if (best) return *best;
+    if (asfs.size() == 1) return asfs.front();
     fail_in_file(amc_path, asfs.empty() ? "no .asf skeleton in its folder (give one with --asf)"
                                         : "several .asf files in its folder and none is a prefix of its name "
                                           "(give one with --asf)");
+}
+
+std::string find_asf_for(const std::string& amc_path) {
+    return choose_asf_for(amc_path, asf_files_beside(amc_path));
 }
 
 }  // namespace kinedex

@@ -13,7 +13,9 @@ namespace kinedex {
 namespace fs = std::filesystem;
 
 namespace {
-std::string extension_of(const std::string& path) { return lower(fs::path(path).extension().string()); }
+std::string extension_of(const std::string& path) {
+    return lower(fs::path(path).extension().string());
+}
 }  // namespace
 
 bool is_motion_file(const std::string& path) {
@@ -21,15 +23,28 @@ bool is_motion_file(const std::string& path) {
     return e == ".bvh" || e == ".amc";
 }
 
-Motion read_motion(const std::string& path, const LoadOptions& options) {
+Motion MotionLoader::read(const std::string& path) {
     const std::string e = extension_of(path);
     if (e == ".bvh") return read_bvh(path);
     if (e == ".amc") {
         if (!fs::exists(path)) fail_in_file(path, "no such file");
-        const std::string asf = options.asf.empty() ? find_asf_for(path) : options.asf;
-        return read_amc(path, read_asf(asf));
+        if (!options_.asf.empty()) return read_amc(path, skeleton(options_.asf));
+        const std::string folder = fs::path(path).parent_path().string();
+        auto listed = asfs_.find(folder);
+        if (listed == asfs_.end()) listed = asfs_.emplace(folder, asf_files_beside(path)).first;
+        return read_amc(path, skeleton(choose_asf_for(path, listed->second)));
     }
     fail_in_file(path, "unknown motion format (expected .bvh or .amc)");
+}
+
+const Skeleton& MotionLoader::skeleton(const std::string& asf_path) {
+    auto it = skeletons_.find(asf_path);
+    if (it == skeletons_.end()) it = skeletons_.emplace(asf_path, read_asf(asf_path)).first;
+    return it->second;
+}
+
+Motion read_motion(const std::string& path, const LoadOptions& options) {
+    return MotionLoader(options).read(path);
 }
 
 void validate_poses(const std::string& path, const Poses& poses, const BodyUnits& u) {
@@ -47,14 +62,18 @@ void validate_poses(const std::string& path, const Poses& poses, const BodyUnits
             fail_in_file(path, std::string("the rig's ") + names[i] + " has zero length");
 }
 
-LoadedMotion load_motion(const std::string& path, const LoadOptions& options) {
+LoadedMotion MotionLoader::load(const std::string& path) {
     LoadedMotion lm;
-    lm.motion = read_motion(path, options);
+    lm.motion = read(path);
     lm.rig = map_rig(lm.motion.skeleton, path);
-    lm.poses = compute_poses(lm.motion, lm.rig, options.up);
+    lm.poses = compute_poses(lm.motion, lm.rig, options_.up);
     lm.units = rest_body_units(lm.motion.skeleton, lm.rig);
     validate_poses(path, lm.poses, lm.units);
     return lm;
+}
+
+LoadedMotion load_motion(const std::string& path, const LoadOptions& options) {
+    return MotionLoader(options).load(path);
 }
 
 std::vector<std::string> expand_motion_paths(const std::vector<std::string>& args) {
@@ -66,7 +85,8 @@ std::vector<std::string> expand_motion_paths(const std::vector<std::string>& arg
             for (auto it = fs::recursive_directory_iterator(a, ec); it != fs::recursive_directory_iterator();
                  it.increment(ec)) {
                 if (ec) break;
-                if (it->is_regular_file(ec) && is_motion_file(it->path().string())) found.push_back(it->path().string());
+                if (it->is_regular_file(ec) && is_motion_file(it->path().string()))
+                    found.push_back(it->path().string());
             }
             std::sort(found.begin(), found.end());
             out.insert(out.end(), found.begin(), found.end());
@@ -85,8 +105,7 @@ Clip parse_clip(const std::string& text) {
     std::string range = text.substr(at + 1);
     auto colon = range.find(':');
     long s = 0, e = 0;
-    if (colon == std::string::npos || !parse_int(range.substr(0, colon), s) ||
-        !parse_int(range.substr(colon + 1), e))
+    if (colon == std::string::npos || !parse_int(range.substr(0, colon), s) || !parse_int(range.substr(colon + 1), e))
         return c;  // not a range: the '@' belongs to the file name
     c.file = text.substr(0, at);
     if (s < 0 || e <= s) throw InputError(text + ": clip range must satisfy 0 <= START < END");

@@ -1,5 +1,6 @@
 // Opening a motion file of any supported format, and the clip syntax FILE@START:END.
 #pragma once
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,22 @@ struct LoadedMotion {
     RigMap rig;
     Poses poses;
     BodyUnits units;
+};
+
+// Loads motion after motion, reading each folder's list of .asf files and each ASF
+// skeleton once: a library of clips shares a few skeletons, and reading them again per clip
+// was a tenth of indexing HDM05. One loader per thread (it is not shared).
+class MotionLoader {
+public:
+    explicit MotionLoader(LoadOptions options = {}) : options_(std::move(options)) {}
+    LoadedMotion load(const std::string& path);
+    Motion read(const std::string& path);
+
+private:
+    const Skeleton& skeleton(const std::string& asf_path);
+    LoadOptions options_;
+    std::map<std::string, std::vector<std::string>> asfs_;  // folder -> its .asf files
+    std::map<std::string, Skeleton> skeletons_;             // .asf path -> skeleton
 };
 
 bool is_motion_file(const std::string& path);  // .bvh or .amc, any case
