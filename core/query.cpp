@@ -179,8 +179,11 @@ bool disjoint(const QueryElement& x, const QueryElement& y) {
 
 void check(const Query& q) {
     if (q.elements.empty()) throw std::invalid_argument("empty query");
-    for (const auto& e : q.elements)
+    for (const auto& e : q.elements) {
         if (e.allowed.empty()) throw std::invalid_argument("query element allows no feature vector");
+        if (e.allowed.back() > full_mask(q.set))  // sorted: the last is the largest
+            throw std::invalid_argument("query element allows a feature vector outside its set");
+    }
     // Adaptive queries must be admissible (consecutive elements disjoint, spec §7.3), which
     // makes every element's run forced; queries made by masking an example always are.
     if (q.mode == QueryMode::adaptive)

@@ -58,6 +58,39 @@ TEST(Index, EveryModeEqualsTheScanOnRandomSequences) {
     EXPECT_GT(hits, 1000u) << "the trials must find hits to compare";
 }
 
+// The tables that confirm candidates (codes, starts) are derived state: rebuilt when motions
+// are appended and when an index is read back, so queries there still equal the scan.
+TEST(Index, AppendedAndReloadedIndexesAnswerAsTheScan) {
+    std::mt19937 rng(11);
+    auto motions = random_motions(rng, 20);
+    Index index = build_index(std::vector<MotionFeatures>(motions.begin(), motions.begin() + 10));
+    append_to_index(index, std::vector<MotionFeatures>(motions.begin() + 10, motions.end()));
+    const Index reloaded = decode_index("reloaded.kdx", encode_index(index));
+    std::size_t hits = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+        const auto& src = motions[10 + rng() % 10];  // clips of the appended motions
+        const int len = 5 + static_cast<int>(rng() % 30);
+        std::span<const FrameCodes> clip(src.codes.data() + rng() % (src.codes.size() - len), len);
+        const auto set = static_cast<FeatureSet>(trial % kSetCount);
+        for (const Index* ix : {static_cast<const Index*>(&index), &reloaded}) {
+            const SetIndex& si = ix->sets[static_cast<int>(set)];
+            expect_same_hits(si, query_from_example(clip, set, full_mask(set), QueryMode::exact), hits);
+            expect_same_hits(si, query_from_example(clip, set, 0x3, QueryMode::fuzzy), hits);
+        }
+    }
+    EXPECT_GT(hits, 200u);
+}
+
+TEST(Index, AQueryOutsideItsSetIsRefused) {
+    std::mt19937 rng(5);
+    const Index index = build_index(random_motions(rng, 3));
+    Query q;
+    q.set = FeatureSet::mixed;  // 8 features: codes below 256
+    q.mode = QueryMode::exact;
+    q.elements = {QueryElement{{1}}, QueryElement{{256}}};
+    EXPECT_THROW(run_query(index.sets[2], q), std::invalid_argument);
+}
+
 TEST(Index, ExactHitsOfAClipIncludeTheClipItself) {
     std::mt19937 rng(3);
     auto motions = random_motions(rng, 5);
@@ -67,7 +100,8 @@ TEST(Index, ExactHitsOfAClipIncludeTheClipItself) {
     const SegmentSequence& seq = si.segments[2];
     ASSERT_GT(seq.size(), 6u);
     const int a = seq[2].start, b = seq[5].start + seq[5].length;
-    auto q = query_from_example(std::span(motions[2].codes).subspan(a, b - a), FeatureSet::lower, full_mask(FeatureSet::lower), QueryMode::exact);
+    auto q = query_from_example(std::span(motions[2].codes).subspan(a, b - a), FeatureSet::lower,
+                                full_mask(FeatureSet::lower), QueryMode::exact);
     ASSERT_EQ(q.elements.size(), 4u);
     auto hits = run_query(si, q);
     EXPECT_NE(std::find(hits.begin(), hits.end(), Hit{2, a, b, seq[5].start, 0}), hits.end());
