@@ -113,14 +113,17 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
         nodes_.push_back(n);
     });
-    // A sine and cosine per channel, then 9 rotation and 3 position values per node.
+    // run_lanes: a sine and cosine per channel, then 9 rotation and 3 position values per node.
     const std::size_t values = 2 * static_cast<std::size_t>(channel_count_) + 12 * nodes_.size();
-    one_.assign(values, 0.0f);
     block_.assign(values, FloatLanes{});
+    // run_one: sines and cosines (rounded up to whole vectors), then the flat positions.
+    const std::size_t padded = (static_cast<std::size_t>(channel_count_) + kFkLanes - 1) / kFkLanes * kFkLanes;
+    trig_.assign(2 * padded + 3 * nodes_.size(), 0.0f);
+    columns_.assign(4 * nodes_.size(), FloatLanes{});
 }
 
-// One frame per lane of F (float: one frame; FloatLanes: kFkLanes frames), the same
-// operations whichever F. frames[l] == nullptr: the rest pose in that lane.
+// One frame per lane (F = FloatLanes: kFkLanes frames). frames[l] == nullptr: the rest
+// pose in that lane. run_one performs the same operations on one frame, element by element.
 template <class F>
 void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch) {
     constexpr int W = sizeof(F) / sizeof(float);
@@ -130,27 +133,10 @@ void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch)
     F* rot = cs + nc;                  // [node][9]
     F* pos = rot + nodes_.size() * 9;  // [node][3]
     const F zero{};
-    auto lane = [](F& v, int l) -> float& {
-        if constexpr (W == 1)
-            return (void)l, v;
-        else
-            return v[l];
-    };
-    if constexpr (W == 1) {
-        // One frame: its channels go through the vector sincos kFkLanes at a time, which
-        // computes each lane exactly as the scalar one would.
-        for (int ch = 0; ch < nc; ch += kFkLanes) {
-            FloatLanes x{}, s, c;
-            for (int l = 0; l < kFkLanes && ch + l < nc; ++l) x[l] = frames[0] ? frames[0][ch + l] : 0.0f;
-            sincos_float(x, s, c);
-            for (int l = 0; l < kFkLanes && ch + l < nc; ++l) sn[ch + l] = s[l], cs[ch + l] = c[l];
-        }
-    } else {
-        for (int ch = 0; ch < nc; ++ch) {
-            F x = zero;
-            for (int l = 0; l < W; ++l) lane(x, l) = frames[l] ? frames[l][ch] : 0.0f;
-            sincos_float(x, sn[ch], cs[ch]);
-        }
+    for (int ch = 0; ch < nc; ++ch) {
+        F x = zero;
+        for (int l = 0; l < W; ++l) x[l] = frames[l] ? frames[l][ch] : 0.0f;
+        sincos_float(x, sn[ch], cs[ch]);
     }
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];
@@ -188,7 +174,7 @@ void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch)
         for (int a = 0; a < 3; ++a) {
             const int tc = n.bone_end && n.parent >= 0 ? -1 : n.translation[a];
             const float base = n.bone_end ? n.offset[a] : 0.0f;
-            for (int l = 0; l < W; ++l) lane(t[a], l) = tc >= 0 && frames[l] ? base + frames[l][tc] : n.offset[a];
+            for (int l = 0; l < W; ++l) t[a][l] = tc >= 0 && frames[l] ? base + frames[l][tc] : n.offset[a];
         }
         if (n.parent < 0) {
             for (int a = 0; a < 3; ++a) p[a] = t[a];
@@ -209,10 +195,72 @@ void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch)
         if (out[l]) output_.write_lane(reinterpret_cast<const float*>(pos), W, l, out[l]);
 }
 
+// One frame, vectorized within it: a rotation's three columns and a position are each one
+// FloatLanes (x, y, z, 0), and sines go four channels at a time. Every element is computed
+// by the same operations in the same order as its lane in run_lanes, so both paths agree
+// bit for bit (tested); this one is several times faster than a scalar frame.
+void FkPlan::run_one(const float* channels, Vec3* out) {
+    const int nc = channel_count_;
+    const bool rest = channels == nullptr || nc == 0;
+    const int padded = (nc + kFkLanes - 1) / kFkLanes * kFkLanes;
+    float* sn = trig_.data();
+    float* cs = sn + padded;
+    for (int ch = 0; ch < nc; ch += kFkLanes) {
+        FloatLanes x{}, s, c;
+        for (int l = 0; l < kFkLanes && ch + l < nc; ++l) x[l] = rest ? 0.0f : channels[ch + l];
+        sincos_float(x, s, c);
+        for (int l = 0; l < kFkLanes; ++l) sn[ch + l] = s[l], cs[ch + l] = c[l];
+    }
+    FloatLanes* col = columns_.data();          // [node][3]: rotation columns
+    FloatLanes* pos = col + 3 * nodes_.size();  // [node]: position
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        const Node& n = nodes_[i];
+        FloatLanes* m = col + 3 * i;
+        if (n.parent < 0) {
+            m[0] = FloatLanes{1, 0, 0, 0}, m[1] = FloatLanes{0, 1, 0, 0}, m[2] = FloatLanes{0, 0, 1, 0};
+        } else {
+            const FloatLanes* pm = col + 3 * static_cast<std::size_t>(n.parent);
+            if (n.has_axis) {
+                for (int k = 0; k < 3; ++k) m[k] = pm[0] * n.axis[k] + pm[1] * n.axis[3 + k] + pm[2] * n.axis[6 + k];
+            } else {
+                m[0] = pm[0], m[1] = pm[1], m[2] = pm[2];
+            }
+        }
+        for (int k = 0; k < n.rotations; ++k) {
+            const Axis ax = n.rotation[k].axis;
+            const int ci = ax == Axis::x ? 1 : ax == Axis::y ? 2 : 0;
+            const int cj = ax == Axis::x ? 2 : ax == Axis::y ? 0 : 1;
+            const float s = sn[n.rotation[k].channel], c = cs[n.rotation[k].channel];
+            const FloatLanes a = m[ci], b = m[cj];
+            m[ci] = a * c + b * s;
+            m[cj] = b * c - a * s;
+        }
+        float t[3];
+        for (int a = 0; a < 3; ++a) {
+            const int tc = n.bone_end && n.parent >= 0 ? -1 : n.translation[a];
+            const float base = n.bone_end ? n.offset[a] : 0.0f;
+            t[a] = tc >= 0 && !rest ? base + channels[tc] : n.offset[a];
+        }
+        if (n.parent < 0) {
+            pos[i] = FloatLanes{t[0], t[1], t[2], 0};
+        } else if (n.bone_end) {
+            pos[i] = pos[n.parent] + (m[0] * t[0] + m[1] * t[1] + m[2] * t[2]);
+        } else {
+            const FloatLanes* pm = col + 3 * static_cast<std::size_t>(n.parent);
+            float u[3];
+            for (int r = 0; r < 3; ++r)
+                u[r] = n.axis_t[r * 3] * t[0] + n.axis_t[r * 3 + 1] * t[1] + n.axis_t[r * 3 + 2] * t[2];
+            pos[i] = pos[n.parent] + (pm[0] * u[0] + pm[1] * u[1] + pm[2] * u[2]);
+        }
+    }
+    float* flat = cs + padded;  // [node][axis], as write_lane reads
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+        for (int a = 0; a < 3; ++a) flat[3 * i + a] = pos[i][a];
+    output_.write_lane(flat, 1, 0, out);
+}
+
 void FkPlan::run(const float* channels, Vec3* out) {
-    const float* frames[1] = {channel_count_ > 0 ? channels : nullptr};
-    Vec3* outs[1] = {out};
-    run_lanes<float>(frames, outs, one_.data());
+    run_one(channels, out);
 }
 
 void FkPlan::run_block(const float* channels, int count, Vec3* out) {

@@ -81,13 +81,16 @@ public:
 private:
     template <class F>
     void run_lanes(const float* const* frames, Vec3* const* out, F* scratch);
+    void run_one(const float* channels, Vec3* out);
 
     std::vector<Node> nodes_;
     JointOutput output_;
     int channel_count_ = 0;
-    // Sines, cosines, rotations and positions: one frame's, and a block's.
-    std::vector<float> one_;
+    // Scratch: a block's sines, cosines, rotations and positions; one frame's sines,
+    // cosines and flat positions, and its rotation columns and positions.
     std::vector<FloatLanes> block_;
+    std::vector<float> trig_;
+    std::vector<FloatLanes> columns_;
 };
 
 // Detects a Z-up rig from the rest pose and the first frame: the body's long axis
