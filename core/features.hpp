@@ -72,14 +72,25 @@ inline float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2)
     }
     return d2 / len2;
 }
-// touches(p1, p2, q, radius, true, true) for many points q against one segment: the
-// segment's terms computed once, and points far outside a sphere around the capsule
-// rejected first (with a margin, so the decision is always touches' own).
+// q within `radius * |p2 - p1|` of the segment p1-p2 (spec §3.6), for one or many points q:
+// the segment's terms are computed once, points outside a sphere around the capsule are
+// rejected first (with a margin: the sphere holds the whole capsule), and the test is
+// capsule_distance2 <= radius^2 with both sides multiplied by the squared length, so no
+// division (sixteen of these a frame for the hand-on-leg features were a fifth of the
+// feature time). ball_i: round cap at p_i, otherwise nothing beyond that end.
 struct Capsule {
     Vec3 p1, p2, r, mid;
     float len2, limit, bound2;
-    Capsule(Vec3 a, Vec3 b, float radius)
-        : p1(a), p2(b), r(b - a), mid((a + b) * 0.5f), len2(dot(r, r)), limit(radius * radius * len2) {
+    bool ball1, ball2;
+    Capsule(Vec3 a, Vec3 b, float radius, bool cap1 = true, bool cap2 = true)
+        : p1(a),
+          p2(b),
+          r(b - a),
+          mid((a + b) * 0.5f),
+          len2(dot(r, r)),
+          limit(radius * radius * len2),
+          ball1(cap1),
+          ball2(cap2) {
         const float reach = 1.01f * (0.5f + radius);  // the capsule lies within reach * |r| of mid
         bound2 = reach * reach * len2;
     }
@@ -88,10 +99,10 @@ struct Capsule {
         if (dot(m, m) > bound2 || len2 <= 0) return false;
         const Vec3 a = q - p1;
         const float t = dot(r, a);
-        if (t < 0) return dot(a, a) <= limit;
+        if (t < 0) return ball1 && dot(a, a) <= limit;
         if (t > len2) {
             const Vec3 b = q - p2;
-            return dot(b, b) <= limit;
+            return ball2 && dot(b, b) <= limit;
         }
         return dot(a, a) * len2 - t * t <= limit * len2;
     }
@@ -115,20 +126,8 @@ inline Vec3 trailing_velocity(Vec3 now, Vec3 k_frames_ago, int k, float fps) {
     return k > 0 ? (now - k_frames_ago) * (fps / static_cast<float>(k)) : Vec3{};
 }
 
-// q within `radius * |p2 - p1|` of the segment p1-p2: capsule_distance2 <= radius^2 with
-// both sides multiplied by the squared length, so no division (sixteen of these a frame
-// for the hand-on-leg features were a fifth of the feature time).
 inline bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
-    const Vec3 r = p2 - p1, a = q - p1;
-    const float len2 = dot(r, r);
-    if (len2 <= 0) return false;
-    const float t = dot(r, a), limit = radius * radius * len2;
-    if (t < 0) return ball1 && dot(a, a) <= limit;
-    if (t > len2) {
-        const Vec3 b = q - p2;
-        return ball2 && dot(b, b) <= limit;
-    }
-    return dot(a, a) * len2 - t * t <= limit * len2;
+    return Capsule(p1, p2, radius, ball1, ball2).contains(q);
 }
 }  // namespace relational
 

@@ -189,20 +189,24 @@ TEST(FeaturePoses, FastUsesTheTrailingWindow) {
     EXPECT_EQ(velocity_window(30.0), 3);
 }
 
-// The prepared capsule (bounding-sphere reject first) decides exactly as touches(), for
-// points inside, on and around capsules of any size and radius.
-RC_GTEST_PROP(Capsules, PreparedCapsuleDecidesAsTouches, ()) {
+// The capsule test (bounding-sphere reject first, no division) against the distance it
+// stands for, capsule_distance2 <= radius^2, for points inside, on and around capsules of
+// any size and radius and either cap: equal except within rounding of the boundary.
+RC_GTEST_PROP(Capsules, ContainsDecidesAsTheCapsuleDistance, ()) {
     auto coordinate = [] { return static_cast<float>(*rc::gen::inRange(-2000, 2001)) / 1000.0f; };
     const Vec3 a{coordinate(), coordinate(), coordinate()}, b{coordinate(), coordinate(), coordinate()};
     const float radius = static_cast<float>(*rc::gen::inRange(1, 40)) / 10.0f;
-    const relational::Capsule capsule(a, b, radius);
+    const bool cap1 = *rc::gen::arbitrary<bool>(), cap2 = *rc::gen::arbitrary<bool>();
+    const relational::Capsule capsule(a, b, radius, cap1, cap2);
     for (int i = 0; i < 200; ++i) {
         // Half the points near the segment (where the boundary is), half anywhere.
         const float t = static_cast<float>(*rc::gen::inRange(-500, 1501)) / 1000.0f;
         const Vec3 near = a + (b - a) * t;
         const float spread = i % 2 ? 0.05f : 1.0f;
         const Vec3 q = near + Vec3{coordinate(), coordinate(), coordinate()} * spread;
-        RC_ASSERT(capsule.contains(q) == relational::touches(a, b, q, radius, true, true));
+        const float d2 = relational::capsule_distance2(a, b, q, cap1, cap2);
+        if (std::abs(d2 - radius * radius) > 1e-4f * radius * radius)
+            RC_ASSERT(capsule.contains(q) == (d2 <= radius * radius));
     }
 }
 
