@@ -122,11 +122,12 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count
     columns_.assign(4 * nodes_.size(), FloatLanes{});
 }
 
-// One frame per lane (F = FloatLanes: kFkLanes frames). frames[l] == nullptr: the rest
+// One frame per lane (kFkLanes frames). frames[l] == nullptr: the rest
 // pose in that lane. run_one performs the same operations on one frame, element by element.
-template <class F>
-void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, F* scratch) {
-    constexpr int W = sizeof(F) / sizeof(float);
+void FkPlan::run_lanes(const float* const* frames, Vec3* const* out) {
+    using F = FloatLanes;
+    constexpr int W = kFkLanes;
+    F* scratch = block_.data();
     const int nc = channel_count_;
     F* sn = scratch;
     F* cs = sn + nc;
@@ -273,7 +274,7 @@ void FkPlan::run_block(const float* channels, int count, Vec3* out) {
             channel_count_ > 0 ? channels + static_cast<std::size_t>(used ? l : count - 1) * channel_count_ : nullptr;
         outs[l] = used ? out + static_cast<std::size_t>(l) * kJointCount : nullptr;
     }
-    run_lanes<FloatLanes>(frames, outs, block_.data());
+    run_lanes(frames, outs);
 }
 
 bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame) {

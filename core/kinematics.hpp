@@ -79,8 +79,7 @@ public:
     };
 
 private:
-    template <class F>
-    void run_lanes(const float* const* frames, Vec3* const* out, F* scratch);
+    void run_lanes(const float* const* frames, Vec3* const* out);
     void run_one(const float* channels, Vec3* out);
 
     std::vector<Node> nodes_;
