@@ -33,8 +33,6 @@ const char* scan_number_general(const char* p, const char* end, double& out) {
         double m = 0;
         const char* mantissa_end = p + e;
         if (parse_int(tok.substr(e + 1), x) && x >= -22 && x <= 22 && scan_number(p, mantissa_end, m) == mantissa_end) {
-            static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-                                                1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
             out = x >= 0 ? m * kPow10[x] : m / kPow10[-x];
             return q;
         }

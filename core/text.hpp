@@ -80,13 +80,19 @@ private:
     std::string_view rest_;
 };
 
+// Powers of ten that doubles hold exactly (10^0 to 10^22), and the nearest doubles to
+// their reciprocals.
+inline constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                    1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+inline constexpr double kPow10Negative[] = {1e0,   1e-1,  1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
+                                            1e-8,  1e-9,  1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15,
+                                            1e-16, 1e-17, 1e-18, 1e-19, 1e-20, 1e-21, 1e-22};
+
 // Plain decimals ("-12.3456", at most 15 significant digits) by Clinger's fast path: the
 // digits as an exact integer divided by an exact power of ten is the correctly rounded
 // double, the same value from_chars gives, several times faster. False when it does not
 // apply (exponents, long mantissas); the caller then uses from_chars.
 inline bool parse_plain_decimal(std::string_view tok, double& out) {
-    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
     std::size_t i = 0;
     const bool negative = !tok.empty() && tok[0] == '-';
     if (negative) ++i;
@@ -129,9 +135,6 @@ inline bool parse_number(std::string_view tok, double& out) {
 // exponents, long mantissas and errors go to the out-of-line general path.
 const char* scan_number_general(const char* p, const char* end, double& out);
 inline const char* scan_number(const char* p, const char* end, double& out) {
-    static constexpr double kPow10Negative[] = {1e0,   1e-1,  1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
-                                                1e-8,  1e-9,  1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15,
-                                                1e-16, 1e-17, 1e-18, 1e-19, 1e-20, 1e-21, 1e-22};
     const char* q = p;
     const bool negative = q < end && *q == '-';
     if (q < end && (*q == '-' || *q == '+')) ++q;
