@@ -82,7 +82,7 @@ std::vector<MotionFeatures> features_of_db() {
     std::vector<MotionFeatures> out(db.size());
     parallel_for(db.size(), [&](std::size_t i) {
         const LoadedMotion* m = db[i];
-        out[i] = {{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units)};
+        out[i] = {{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units), {}};
     });
     return out;
 }
@@ -139,7 +139,7 @@ void BM_IndexBuildFromFiles(benchmark::State& state) {
         std::vector<MotionFeatures> out(files.size());
         parallel_for<MotionLoader>(files.size(), [&](std::size_t i, MotionLoader& loader) {  // as `kinedex index`
             LoadedMotion lm = loader.load(files[i]);
-            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units)};
+            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}};
         });
         Index index = build_index(out);
         frames = index.frames();

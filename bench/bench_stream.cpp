@@ -9,6 +9,7 @@
 
 #include "core/pattern.hpp"
 #include "core/rotation_fk.hpp"
+#include "core/template_features.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "sim/humanoid.hpp"
 #include "stream/online_matcher.hpp"
@@ -41,7 +42,7 @@ const LiveCorpus& live_corpus() {
             c.frames.push_back(d);
         }
         // Patterns: examples from three other performers.
-        std::vector<std::vector<std::vector<std::uint32_t>>> ex(sim::kActionCount);
+        std::vector<std::vector<std::vector<PatternCode>>> ex(sim::kActionCount);
         for (std::uint64_t seed = 1; seed <= 3; ++seed) {
             sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
             RigMap rig = map_rig(t.motion.skeleton, "sim");
@@ -53,7 +54,7 @@ const LiveCorpus& live_corpus() {
         for (int a = 0; a < sim::kActionCount; ++a)
             if (!ex[a].empty())
                 c.patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
-        std::vector<std::vector<std::uint32_t>> negatives;
+        std::vector<std::vector<PatternCode>> negatives;
         for (const auto& e : ex) negatives.insert(negatives.end(), e.begin(), e.end());
         c.library = c.patterns;
         std::mt19937_64 rng(11);
@@ -67,7 +68,7 @@ const LiveCorpus& live_corpus() {
                           at = static_cast<int>(rng() % (codes.size() - length));
                 c.library.push_back(learn_pattern(
                     "snippet" + std::to_string(c.library.size()),
-                    {std::vector<std::uint32_t>(codes.begin() + at, codes.begin() + at + length)}, negatives));
+                    {std::vector<PatternCode>(codes.begin() + at, codes.begin() + at + length)}, negatives));
             }
         }
         return c;
@@ -196,6 +197,19 @@ void BM_StageFeatures(benchmark::State& state) {
     }
 }
 
+// The 39-feature set, computed per frame only when a loaded pattern uses it.
+void BM_StageTemplateFeatures(benchmark::State& state) {
+    const auto& c = live_corpus();
+    RigMap rig = map_rig(c.motion.skeleton, "sim");
+    Poses poses = compute_poses(c.motion, rig);
+    TemplateFeatureTracker tracker(rest_body_units(c.motion.skeleton, rig), c.motion.fps);
+    int f = 0;
+    for (auto _ : state) {
+        TemplateCode code = tracker.step(poses.frame(f++ % poses.frames));
+        benchmark::DoNotOptimize(code);
+    }
+}
+
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
@@ -205,7 +219,7 @@ void BM_StageMatcher(benchmark::State& state) {
     double running = 0;
     std::int64_t f = 0, fired = 0;
     for (auto _ : state) {
-        matcher.push(codes[f % codes.size()], f, [&](const stream::Trigger&) { ++fired; });
+        matcher.push({combined_code(codes[f % codes.size()]), 0}, f, [&](const stream::Trigger&) { ++fired; });
         running += static_cast<double>(matcher.bank().running());
         ++f;
     }
@@ -251,6 +265,7 @@ BENCHMARK(BM_StageDecodeRotations);
 BENCHMARK(BM_StageRotationKinematics);
 BENCHMARK(BM_StageForwardKinematics);
 BENCHMARK(BM_StageFeatures);
+BENCHMARK(BM_StageTemplateFeatures);
 BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 

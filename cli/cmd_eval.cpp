@@ -17,14 +17,15 @@
 #include "cli/library.hpp"
 #include "core/error.hpp"
 #include "core/pattern.hpp"
+#include "core/template_features.hpp"
 
 namespace kinedex::cli {
 namespace {
 
 struct Clip {
     std::string path, actor, cls;
-    std::vector<std::uint32_t> columns;  // 30 Hz combined feature codes
-    std::vector<FrameCodes> frames;
+    // Per feature set (PatternFeatures): every frame's code, and every k-th (30 Hz).
+    std::array<std::vector<PatternCode>, 2> frames, columns;
     double fps = 120;
     std::vector<PoseVector> poses;  // 30 Hz normalized, for the DTW peer
 };
@@ -88,7 +89,51 @@ constexpr Sca06Row kSca06[] = {
     {"kickLFront1Reps", "KickFrontRFoot", 0.04, 12.0 / 26, 12.0 / 15, 0.585},
 };
 
-int run_eval(const std::string& dir, std::string labels, bool json) {
+// Learns a pattern of class `cls` in `set` from `train` (its other classes as negatives)
+// and counts which clips of `test` it finds.
+Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& train,
+                        const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s) {
+    using clock = std::chrono::steady_clock;
+    const int fs = static_cast<int>(set);
+    std::vector<std::vector<PatternCode>> ex, neg;
+    for (const Clip* c : train) (c->cls == cls ? ex : neg).push_back(c->columns[fs]);
+    Counts counts;
+    if (ex.empty()) return counts;
+    auto t0 = clock::now();
+    LearnOptions options;
+    options.features = set;
+    Pattern p = learn_pattern(cls, ex, neg, options);
+    auto t1 = clock::now();
+    for (const Clip* c : test) counts.add(!search_pattern(p, c->frames[fs], c->fps).empty(), c->cls == cls);
+    learn_s += std::chrono::duration<double>(t1 - t0).count();
+    search_s += std::chrono::duration<double>(clock::now() - t1).count();
+    return counts;
+}
+
+// The feature set for a class, chosen inside the training actors alone: leave-one-actor-out
+// among them with each set, the higher F1 wins, a tie keeps the 31 (the paper's set, and
+// half the per-frame cost live).
+PatternFeatures choose_features(const std::string& cls, const std::vector<const Clip*>& train, double& seconds) {
+    std::set<std::string> actors;
+    for (const Clip* c : train) actors.insert(c->actor);
+    double f1[2] = {0, 0}, unused = 0;
+    for (int fs = 0; fs < 2; ++fs) {
+        Counts total;
+        for (const std::string& held : actors) {
+            std::vector<const Clip*> inner_train, inner_test;
+            for (const Clip* c : train) (c->actor == held ? inner_test : inner_train).push_back(c);
+            const Counts k =
+                learn_and_search(cls, inner_train, inner_test, static_cast<PatternFeatures>(fs), seconds, unused);
+            total.tp += k.tp, total.fp += k.fp, total.fn += k.fn;
+        }
+        f1[fs] = total.f1();
+    }
+    seconds += unused;
+    return f1[1] > f1[0] ? PatternFeatures::templates39 : PatternFeatures::relational31;
+}
+
+// features: one set for every class, or none to choose per class and fold.
+int run_eval(const std::string& dir, std::string labels, bool json, std::optional<PatternFeatures> features) {
     using clock = std::chrono::steady_clock;
     if (labels.empty()) labels = dir + "/labels.tsv";
     std::vector<Clip> clips = read_labels(dir, labels);
@@ -100,9 +145,11 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
         files, {},
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
             const int k = decimation_for(lm.poses.fps);
-            clips[i].columns = decimate(codes, k);
-            clips[i].fps = lm.poses.fps;
-            clips[i].frames = std::move(codes);
+            Clip& c = clips[i];
+            c.frames[0] = relational_codes(codes);
+            c.frames[1] = compute_template_features(lm.poses, lm.units);
+            for (int s = 0; s < 2; ++s) c.columns[s] = decimate(c.frames[s], k);
+            c.fps = lm.poses.fps;
             clips[i].poses = normalized_poses(lm.poses, lm.units.femur_l, k);
         },
         times);
@@ -110,25 +157,22 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
     for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
 
     std::map<std::string, Counts> mt, peer;
+    std::map<std::string, std::string> chosen;  // per class, the set of each fold: "39 31 39"
     double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0;
     for (const std::string& held : actors) {
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
         for (const std::string& cls : classes) {
-            std::vector<std::vector<std::uint32_t>> ex, neg;
             std::vector<const Clip*> ex_clips, neg_clips;
-            for (const Clip* c : train) {
-                (c->cls == cls ? ex : neg).push_back(c->columns);
-                (c->cls == cls ? ex_clips : neg_clips).push_back(c);
-            }
-            if (ex.empty()) continue;
-            auto t0 = clock::now();
-            Pattern p = learn_pattern(cls, ex, neg);
-            auto t1 = clock::now();
-            for (const Clip* c : test) mt[cls].add(!search_pattern(p, c->frames, c->fps).empty(), c->cls == cls);
+            for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
+            if (ex_clips.empty()) continue;
+            const PatternFeatures set = features ? *features : choose_features(cls, train, mt_learn_s);
+            const Counts k = learn_and_search(cls, train, test, set, mt_learn_s, mt_search_s);
+            Counts& total = mt[cls];
+            total.tp += k.tp, total.fp += k.fp, total.fn += k.fn;
+            chosen[cls] +=
+                std::string(chosen[cls].empty() ? "" : " ") + (set == PatternFeatures::templates39 ? "39" : "31");
             auto t2 = clock::now();
-            mt_learn_s += std::chrono::duration<double>(t1 - t0).count();
-            mt_search_s += std::chrono::duration<double>(t2 - t1).count();
 
             // The peer: the medoid example as template, its best threshold on the training set.
             std::size_t medoid = 0;
@@ -157,8 +201,6 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
         for (const auto& [c, k] : m) s += k.f1();
         return m.empty() ? 0 : s / static_cast<double>(m.size());
     };
-    std::size_t test_frames = 0;
-    for (const auto& c : clips) test_frames += c.frames.size();
     if (json) {
         nlohmann::json j;
         for (const auto& [c, k] : mt)
@@ -168,6 +210,7 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
                                {"tp", k.tp},
                                {"fp", k.fp},
                                {"fn", k.fn},
+                               {"feature_sets", chosen[c]},
                                {"dtw_f1", peer[c].f1()}};
         for (const Sca06Row& r : kSca06)
             if (mt.count(r.ours))
@@ -179,7 +222,8 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
         j["mean_f1"] = mean_f1(mt);
         j["dtw_mean_f1"] = mean_f1(peer);
         j["folds"] = actors.size();
-        j["features"] = "31 (SIGGRAPH 2005), 30 Hz";
+        j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
+        j["rate_hz"] = kTemplateRate;
         j["gray_delta"] = LearnOptions{}.gray_delta;
         j["seconds"] = {{"kinedex_learn", mt_learn_s},
                         {"kinedex_search", mt_search_s},
@@ -189,12 +233,15 @@ int run_eval(const std::string& dir, std::string labels, bool json) {
         print_all(j.dump() + "\n");
         return 0;
     }
-    std::string out = fmt::format("leave-one-actor-out over {} actors, {} clips, {} classes (31 features, 30 Hz)\n",
-                                  actors.size(), clips.size(), classes.size());
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}\n", "class", "P", "R", "F1", "DTW F1");
+    std::string out =
+        fmt::format("leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", actors.size(),
+                    clips.size(), classes.size(),
+                    features ? std::string(feature_set_name(*features))
+                             : "31 or 39 per class and fold, chosen on the training actors (sets: one per fold)");
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {}\n", "class", "P", "R", "F1", "DTW F1", "sets");
     for (const auto& [c, k] : mt)
-        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}\n", c, k.precision(), k.recall(), k.f1(),
-                           peer[c].f1());
+        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}   {}\n", c, k.precision(), k.recall(),
+                           k.f1(), peer[c].f1(), chosen[c]);
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}\n", "mean", "", "", mean_f1(mt), mean_f1(peer));
     out += fmt::format("  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s\n",
                        mt_learn_s, mt_search_s, peer_learn_s, peer_search_s);
@@ -219,12 +266,19 @@ Command add_eval_command(CLI::App& app) {
     auto dir = std::make_shared<std::string>();
     auto labels = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
+    auto features = std::make_shared<std::string>("auto");
     CLI::App* cmd =
         app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
     cmd->add_option("DIR", *dir, "Directory of clips (paths in the labels file are relative to it)")->required();
     cmd->add_option("--labels", *labels, "TSV with columns path, actor, class (default DIR/labels.tsv)");
     cmd->add_flag("--json", *json, "Print one JSON object");
-    return {cmd, [dir, labels, json] { return run_eval(*dir, *labels, *json); }};
+    cmd->add_option("--features", *features,
+                    "Feature set of the patterns: relational31, templates39, or auto (per class, chosen on the "
+                    "training actors)")
+        ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
+    return {cmd, [dir, labels, json, features] {
+                return run_eval(*dir, *labels, *json, parse_pattern_features(*features));
+            }};
 }
 
 }  // namespace kinedex::cli

@@ -26,18 +26,33 @@ nlohmann::json summary(const Index& index) {
         j["sets"][std::string(kSetNames[s])] = {
             {"segments", set.segment_count()}, {"lists", set.nonempty_lists()}, {"bytes", bytes[s]}};
     }
+    if (index.has_templates) {
+        std::size_t runs = 0;
+        for (const auto& r : index.templates) runs += r.size();
+        j["templates39"] = {{"runs", runs}, {"bytes", template_section_bytes(index)}};
+    }
     return j;
 }
 
 std::string summary_text(const std::string& path, const nlohmann::json& j) {
-    std::string out = fmt::format("{}: {} files, {} frames\n", path, j["files"].get<std::size_t>(),
-                                  j["frames"].get<std::size_t>());
+    std::string out =
+        fmt::format("{}: {} files, {} frames\n", path, j["files"].get<std::size_t>(), j["frames"].get<std::size_t>());
     for (auto& [name, s] : j["sets"].items()) {
         const double segs = s["segments"].get<double>();
-        out += fmt::format("  {:<6} {:>8} segments ({:.2f} % of frames), {:>5} lists, {:>9} bytes ({:.2f} bytes/segment)\n",
-                           name, s["segments"].get<std::size_t>(), 100 * segs / std::max(1.0, j["frames"].get<double>()),
-                           s["lists"].get<std::size_t>(), s["bytes"].get<std::size_t>(),
-                           s["bytes"].get<double>() / std::max(1.0, segs));
+        out += fmt::format(
+            "  {:<6} {:>8} segments ({:.2f} % of frames), {:>5} lists, {:>9} bytes ({:.2f} bytes/segment)\n", name,
+            s["segments"].get<std::size_t>(), 100 * segs / std::max(1.0, j["frames"].get<double>()),
+            s["lists"].get<std::size_t>(), s["bytes"].get<std::size_t>(),
+            s["bytes"].get<double>() / std::max(1.0, segs));
+    }
+    if (j.contains("templates39")) {
+        const auto& t = j["templates39"];
+        const double runs = t["runs"].get<double>();
+        out += fmt::format(
+            "  39-feature runs (for patterns in that set): {} ({:.2f} % of frames), {} bytes ({:.2f} "
+            "bytes/run)\n",
+            t["runs"].get<std::size_t>(), 100 * runs / std::max(1.0, j["frames"].get<double>()),
+            t["bytes"].get<std::size_t>(), t["bytes"].get<double>() / std::max(1.0, runs));
     }
     return out;
 }
@@ -75,7 +90,8 @@ int run_index(const IndexArgs& a) {
     const double index_s = std::chrono::duration<double>(clock::now() - t0).count();
     nlohmann::json j = summary(index);
     j["seconds"] = {{"read", times.read}, {"features", times.features}, {"index", index_s}};
-    if (a.json) print_all(j.dump() + "\n");
+    if (a.json)
+        print_all(j.dump() + "\n");
     else
         print_all(summary_text(a.out, j) + fmt::format("  seconds: read {:.3f}, features {:.3f}, index {:.3f}\n",
                                                        times.read, times.features, index_s));

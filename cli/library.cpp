@@ -9,6 +9,8 @@
 #include <mutex>
 #include <thread>
 
+#include "core/template_features.hpp"
+
 namespace kinedex::cli {
 
 void for_each_motion(const std::vector<std::string>& files, const LoadOptions& options,
@@ -62,7 +64,9 @@ std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, 
     for_each_motion(
         files, options,
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
-            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, std::move(codes)};
+            out[i] = {{files[i], lm.poses.frames, lm.poses.fps},
+                      std::move(codes),
+                      compute_template_features(lm.poses, lm.units)};
         },
         times);
     return out;

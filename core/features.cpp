@@ -16,6 +16,9 @@ BodyUnits body_units(const Vec3* p) {
     u.femur_l = distance(p[lknee], p[lhip]);
     u.femur_r = distance(p[rknee], p[rhip]);
     u.chest_length = distance(p[chest], p[neck]);
+    u.body_length = distance(p[rankle], p[rknee]) + distance(p[rknee], p[rhip]) + distance(p[root], p[belly]) +
+                    distance(p[belly], p[chest]) + distance(p[chest], p[neck]) + distance(p[neck], p[head]) +
+                    distance(p[head], p[headtop]);
     return u;
 }
 

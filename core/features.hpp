@@ -20,6 +20,8 @@ struct BodyUnits {
     float hip_width = 1;                 // hw
     float femur_l = 1, femur_r = 1;      // fl(L), fl(R)
     float chest_length = 1;              // cl: |chest - neck|
+    // Ankle to head top along the right leg and the spine (the 39-feature set's F37).
+    float body_length = 1;
 };
 BodyUnits body_units(const Vec3* standard_joints);
 BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map);

@@ -45,15 +45,33 @@ void rebuild_lists(SetIndex& set, int bits) {
             set.entries[fill[set.segments[m][k].code]++] = make_ref(m, k);
 }
 
+std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames) {
+    std::vector<TemplateRun> runs;
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+        if (runs.empty() || frames[f] != runs.back().code) runs.push_back({0, frames[f]});
+        ++runs.back().length;
+    }
+    return runs;
+}
+
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
+    index.has_templates = true;
     append_to_index(index, motions);
     return index;
 }
 
 void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
-    for (const auto& m : motions) index.motions.push_back(m.motion);
+    for (const auto& m : motions) {
+        index.motions.push_back(m.motion);
+        if (m.templates.size() != m.codes.size()) index.has_templates = false;
+    }
+    if (index.has_templates) {
+        for (const auto& m : motions) index.templates.push_back(template_runs(m.templates));
+    } else {
+        index.templates.clear();
+    }
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];
         if (!set.present) continue;

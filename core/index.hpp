@@ -8,6 +8,7 @@
 
 #include "core/feature_names.hpp"
 #include "core/segmentation.hpp"
+#include "core/template_features.hpp"
 
 namespace kinedex {
 
@@ -58,9 +59,23 @@ struct SetIndex {
     const Segment& segment_at(SegmentRef r) const { return segments[ref_motion(r)][ref_segment(r)]; }
 };
 
+// A run of frames with one code of the 39-feature set (spec §6). Not indexed: patterns in
+// that set read a motion's frames back from its runs, as 31-feature patterns do from the
+// segment tables.
+struct TemplateRun {
+    std::int32_t length = 0;
+    TemplateCode code = 0;
+    friend bool operator==(const TemplateRun&, const TemplateRun&) = default;
+};
+std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames);
+
 struct Index {
     std::vector<IndexedMotion> motions;
     std::array<SetIndex, kSetCount> sets;
+    // Per motion, when every motion came with its 39 features (indexes written before
+    // them lack the section, and so do their appended motions).
+    bool has_templates = false;
+    std::vector<std::vector<TemplateRun>> templates;
     std::size_t frames() const;
 };
 
@@ -68,6 +83,7 @@ struct Index {
 struct MotionFeatures {
     IndexedMotion motion;
     std::vector<FrameCodes> codes;
+    std::vector<TemplateCode> templates;  // every frame's 39 features, or empty
 };
 
 // Builds in O(frames): segmentation, then a counting sort of the segments by code.

@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <bit>
 #include <cstring>
 
 #include "core/atomic_file.hpp"
@@ -18,6 +19,7 @@ constexpr std::uint32_t tag(const char (&t)[5]) {
 }
 constexpr std::uint32_t kMotionTag = tag("MOTN");
 constexpr std::uint32_t kSetTags[kSetCount] = {tag("SEG0"), tag("SEG1"), tag("SEG2")};
+constexpr std::uint32_t kTemplateTag = tag("TPL1");
 
 class Writer {
 public:
@@ -42,9 +44,21 @@ public:
     void need(std::size_t n) const {
         if (d_.size() - pos_ < n) fail("truncated (index file damaged)");
     }
-    std::uint32_t u32() { std::uint32_t v; read(&v, 4); return v; }
-    std::uint64_t u64() { std::uint64_t v; read(&v, 8); return v; }
-    double f64() { double v; read(&v, 8); return v; }
+    std::uint32_t u32() {
+        std::uint32_t v;
+        read(&v, 4);
+        return v;
+    }
+    std::uint64_t u64() {
+        std::uint64_t v;
+        read(&v, 8);
+        return v;
+    }
+    double f64() {
+        double v;
+        read(&v, 8);
+        return v;
+    }
     std::uint64_t varint() {
         std::uint64_t v = 0;
         for (int shift = 0; shift < 64; shift += 7) {
@@ -100,11 +114,66 @@ std::string set_section(const SetIndex& set) {
     return w.bytes;
 }
 
+// Per motion its run count, then per run its length and the features that changed from
+// the previous run's code (0 before the first), one byte each: the feature's number, and
+// 0x40 when another follows; 0x80 alone for none. Mostly one feature flips, so a run costs
+// two bytes, where the changed bits as one number took four (the high features).
+constexpr unsigned char kMoreChanges = 0x40, kNoChange = 0x80;
+
+std::string template_section(const Index& index) {
+    Writer w;
+    for (const auto& runs : index.templates) {
+        w.varint(runs.size());
+        TemplateCode previous = 0;
+        for (const TemplateRun& r : runs) {
+            w.varint(static_cast<std::uint64_t>(r.length));
+            TemplateCode changed = r.code ^ previous;
+            if (changed == 0) w.bytes += static_cast<char>(kNoChange);
+            while (changed != 0) {
+                const int f = std::countr_zero(changed);
+                changed &= changed - 1;
+                w.bytes += static_cast<char>(f | (changed != 0 ? kMoreChanges : 0));
+            }
+            previous = r.code;
+        }
+    }
+    return w.bytes;
+}
+
+void read_template_section(Reader& p, Index& index) {
+    for (const auto& m : index.motions) {
+        const std::uint64_t n = p.varint();
+        if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more 39-feature runs than frames");
+        std::vector<TemplateRun> runs(static_cast<std::size_t>(n));
+        std::int64_t frames = 0;
+        TemplateCode previous = 0;
+        for (TemplateRun& r : runs) {
+            const std::uint64_t length = p.varint();
+            if (length == 0 || length > static_cast<std::uint64_t>(m.frames))
+                p.fail("39-feature run length out of range");
+            r.length = static_cast<std::int32_t>(length);
+            r.code = previous;
+            for (unsigned char b = kMoreChanges; b & kMoreChanges;) {
+                b = static_cast<unsigned char>(p.take(1)[0]);
+                if (b == kNoChange) break;
+                if ((b & 0x3F) >= kTemplateFeatureCount || (b & 0x80)) p.fail("39-feature change out of range");
+                r.code ^= TemplateCode{1} << (b & 0x3F);
+            }
+            previous = r.code;
+            frames += r.length;
+        }
+        if (frames != m.frames) p.fail("39-feature runs do not cover the motion's frames");
+        index.templates.push_back(std::move(runs));
+    }
+    if (!p.done()) p.fail("trailing bytes in section");
+    index.has_templates = true;
+}
+
 void add_section(Writer& w, std::uint32_t t, const std::string& payload) {
     w.u32(t);
     w.u64(payload.size());
-    w.u32(static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(payload.data()),
-                                           static_cast<uInt>(payload.size()))));
+    w.u32(static_cast<std::uint32_t>(
+        crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size()))));
     w.raw(payload.data(), payload.size());
 }
 
@@ -114,13 +183,18 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count = 1;
+    std::uint32_t count = 1 + index.has_templates;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     add_section(w, kMotionTag, motion_section(index));
     for (int s = 0; s < kSetCount; ++s)
         if (index.sets[s].present) add_section(w, kSetTags[s], set_section(index.sets[s]));
+    if (index.has_templates) add_section(w, kTemplateTag, template_section(index));
     return w.bytes;
+}
+
+std::size_t template_section_bytes(const Index& index) {
+    return index.has_templates ? template_section(index).size() + 16 : 0;
 }
 
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
@@ -137,8 +211,9 @@ Index decode_index(const std::string& path, std::string_view bytes) {
     r.take(sizeof kMagic);
     const std::uint32_t version = r.u32();
     if (version != kIndexFormatVersion)
-        fail_at_byte(path, 8, "index format version " + std::to_string(version) + ", this kinedex reads version " +
-                                  std::to_string(kIndexFormatVersion) + " (rebuild the index)");
+        fail_at_byte(path, 8,
+                     "index format version " + std::to_string(version) + ", this kinedex reads version " +
+                         std::to_string(kIndexFormatVersion) + " (rebuild the index)");
     const std::uint32_t count = r.u32();
     Index index;
     bool have_motions = false;
@@ -164,6 +239,11 @@ Index decode_index(const std::string& path, std::string_view bytes) {
                 index.motions.push_back(std::move(m));
             }
             have_motions = true;
+            continue;
+        }
+        if (t == kTemplateTag) {
+            if (!have_motions) p.fail("39-feature runs before the motion table");
+            read_template_section(p, index);
             continue;
         }
         int s = -1;
@@ -197,8 +277,12 @@ Index decode_index(const std::string& path, std::string_view bytes) {
     return index;
 }
 
-void write_index(const std::string& path, const Index& index) { write_file_atomic(path, encode_index(index)); }
+void write_index(const std::string& path, const Index& index) {
+    write_file_atomic(path, encode_index(index));
+}
 
-Index read_index(const std::string& path) { return decode_index(path, read_file(path)); }
+Index read_index(const std::string& path) {
+    return decode_index(path, read_file(path));
+}
 
 }  // namespace kinedex

@@ -4,7 +4,8 @@
 //
 //   "KINEDEX\n"  u32 version  u32 section count
 //   section: u32 tag, u64 payload length, u32 CRC-32 of the payload, payload
-//   tags: 'MOTN' motion table; 'SEG0'..'SEG2' segment tables of lower, upper, mixed
+//   tags: 'MOTN' motion table; 'SEG0'..'SEG2' segment tables of lower, upper, mixed;
+//         'TPL1' runs of the 39-feature set (optional; readers skip tags they do not know)
 #pragma once
 #include <string>
 
@@ -24,5 +25,6 @@ Index read_index(const std::string& path);
 
 // Bytes of each set's section in an encoded index (for `info`).
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index);
+std::size_t template_section_bytes(const Index& index);  // 0 without the section
 
 }  // namespace kinedex

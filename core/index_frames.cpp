@@ -14,4 +14,13 @@ std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion) {
     return out;
 }
 
+std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion) {
+    if (!index.has_templates)
+        throw std::invalid_argument("the index has no 39-feature runs (built before them: rebuild it)");
+    std::vector<TemplateCode> out;
+    out.reserve(static_cast<std::size_t>(index.motions.at(motion).frames));
+    for (const TemplateRun& r : index.templates.at(motion)) out.insert(out.end(), r.length, r.code);
+    return out;
+}
+
 }  // namespace kinedex

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/template_features.hpp"
 
 namespace kinedex {
 
@@ -15,19 +16,52 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // Symmetric pairs of the combined 31-feature code (left/right exchanged by a mirror).
 constexpr int kMirrorPairs[][2] = {{0, 1},   {2, 3},   {4, 5},   {6, 7},   {8, 9},   {11, 12}, {13, 14},
                                    {15, 16}, {17, 18}, {19, 20}, {23, 24}, {25, 26}, {27, 28}};
+
+// The feature each feature of a set becomes in the mirror image.
+std::array<int, kMaxPatternFeatures> mirror_permutation(PatternFeatures set) {
+    std::array<int, kMaxPatternFeatures> to{};
+    for (int f = 0; f < kMaxPatternFeatures; ++f) to[f] = f;
+    if (set == PatternFeatures::templates39) {
+        for (int f = 0; f < kTemplateFeatureCount; ++f) to[f] = kTemplateMirror[f] - 1;
+    } else {
+        for (const auto& p : kMirrorPairs) to[p[0]] = p[1], to[p[1]] = p[0];
+    }
+    return to;
+}
 }  // namespace
+
+int feature_count(PatternFeatures set) {
+    return set == PatternFeatures::templates39 ? kTemplateFeatureCount : 31;
+}
+
+std::string_view feature_set_name(PatternFeatures set) {
+    return set == PatternFeatures::templates39 ? "templates39" : "relational31";
+}
+
+std::optional<PatternFeatures> parse_pattern_features(std::string_view name) {
+    if (name == "relational31") return PatternFeatures::relational31;
+    if (name == "templates39") return PatternFeatures::templates39;
+    return std::nullopt;
+}
+
+std::string_view pattern_feature_name(PatternFeatures set, int f) {
+    if (set == PatternFeatures::templates39) return kTemplateFeatureNames[f];
+    for (int s = 0; s < kSetCount; ++s) {
+        if (f < kSetSize[s]) return feature_name(static_cast<FeatureSet>(s), f);
+        f -= kSetSize[s];
+    }
+    return {};
+}
 
 std::uint32_t combined_code(const FrameCodes& c) {
     return static_cast<std::uint32_t>(c[0]) | static_cast<std::uint32_t>(c[1]) << 11 |
            static_cast<std::uint32_t>(c[2]) << 23;
 }
 
-std::uint32_t mirror_code(std::uint32_t code) {
-    std::uint32_t out = code;
-    for (const auto& p : kMirrorPairs) {
-        const std::uint32_t a = (code >> p[0]) & 1, b = (code >> p[1]) & 1;
-        out = (out & ~(1u << p[0]) & ~(1u << p[1])) | (b << p[0]) | (a << p[1]);
-    }
+PatternCode mirror_code(PatternFeatures set, PatternCode code) {
+    const auto to = mirror_permutation(set);
+    PatternCode out = 0;
+    for (int f = 0; f < feature_count(set); ++f) out |= ((code >> f) & 1) << to[f];
     return out;
 }
 
@@ -35,38 +69,58 @@ int decimation_for(double fps) {
     return std::max(1, static_cast<int>(std::lround(fps / kTemplateRate)));
 }
 
-std::vector<std::uint32_t> decimate(std::span<const FrameCodes> frames, int k) {
-    std::vector<std::uint32_t> out;
+std::vector<PatternCode> decimate(std::span<const PatternCode> frames, int k) {
+    std::vector<PatternCode> out;
+    out.reserve(frames.size() / k + 1);
+    for (std::size_t f = 0; f < frames.size(); f += k) out.push_back(frames[f]);
+    return out;
+}
+
+std::vector<PatternCode> decimate(std::span<const FrameCodes> frames, int k) {
+    std::vector<PatternCode> out;
     out.reserve(frames.size() / k + 1);
     for (std::size_t f = 0; f < frames.size(); f += k) out.push_back(combined_code(frames[f]));
     return out;
 }
 
+std::vector<PatternCode> relational_codes(std::span<const FrameCodes> frames) {
+    std::vector<PatternCode> out(frames.size());
+    for (std::size_t f = 0; f < frames.size(); ++f) out[f] = combined_code(frames[f]);
+    return out;
+}
+
+std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, const BodyUnits& units) {
+    if (set == PatternFeatures::templates39) return compute_template_features(poses, units);
+    return relational_codes(compute_features(poses, units));
+}
+
 namespace {
 
-using Column = std::array<float, kPatternFeatures>;
+using Column = std::array<float, kMaxPatternFeatures>;
+using Sequence = std::vector<PatternCode>;
 
-Column to_column(std::uint32_t code) {
+// Features past a set's count are 0 in every code and column, so they never cost.
+Column to_column(PatternCode code) {
     Column c{};
-    for (int f = 0; f < kPatternFeatures; ++f) c[f] = static_cast<float>((code >> f) & 1);
+    for (int f = 0; f < kMaxPatternFeatures; ++f) c[f] = static_cast<float>((code >> f) & 1);
     return c;
 }
 
-float column_cost(const Column& t, std::uint32_t code) {
+float column_cost(const Column& t, PatternCode code, int features) {
     float s = 0;
-    for (int f = 0; f < kPatternFeatures; ++f) s += std::abs(t[f] - static_cast<float>((code >> f) & 1));
-    return s / kPatternFeatures;
+    for (int f = 0; f < features; ++f) s += std::abs(t[f] - static_cast<float>((code >> f) & 1));
+    return s / static_cast<float>(features);
 }
 
 // Classic DTW (steps (1,0), (0,1), (1,1)) of an example against a real-valued template;
 // returns, per template column, the example columns matched to it, and the total cost.
-float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e, std::vector<std::vector<int>>& matched) {
+float align(const std::vector<Column>& t, const Sequence& e, int features, std::vector<std::vector<int>>& matched) {
     const std::size_t n = t.size(), m = e.size();
     std::vector<float> d(n * m);
     auto at = [&](std::size_t i, std::size_t j) -> float& { return d[i * m + j]; };
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = 0; j < m; ++j) {
-            const float c = column_cost(t[i], e[j]);
+            const float c = column_cost(t[i], e[j], features);
             float best = i == 0 && j == 0 ? 0 : kInf;
             if (i > 0) best = std::min(best, at(i - 1, j));
             if (j > 0) best = std::min(best, at(i, j - 1));
@@ -95,7 +149,7 @@ float align(const std::vector<Column>& t, const std::vector<std::uint32_t>& e, s
     return at(n - 1, m - 1) / static_cast<float>(n + m);
 }
 
-std::vector<Column> average_template(const std::vector<std::vector<std::uint32_t>>& examples, int iterations) {
+std::vector<Column> average_template(const std::vector<Sequence>& examples, int features, int iterations) {
     // Start from the medoid: the example closest (DTW) to all others.
     std::size_t medoid = 0;
     float best = kInf;
@@ -105,7 +159,7 @@ std::vector<Column> average_template(const std::vector<std::vector<std::uint32_t
         for (auto c : examples[a]) ta.push_back(to_column(c));
         float total = 0;
         for (std::size_t b = 0; b < examples.size(); ++b)
-            if (b != a) total += align(ta, examples[b], matched);
+            if (b != a) total += align(ta, examples[b], features, matched);
         if (total < best) best = total, medoid = a;
     }
     std::vector<Column> t;
@@ -114,16 +168,16 @@ std::vector<Column> average_template(const std::vector<std::vector<std::uint32_t
     for (int it = 0; it < iterations; ++it) {
         std::vector<Column> sum(t.size(), Column{});
         for (const auto& e : examples) {
-            align(t, e, matched);
+            align(t, e, features, matched);
             for (std::size_t i = 0; i < t.size(); ++i) {
                 Column avg{};
                 for (int j : matched[i])
-                    for (int f = 0; f < kPatternFeatures; ++f) avg[f] += static_cast<float>((e[j] >> f) & 1);
-                for (int f = 0; f < kPatternFeatures; ++f) sum[i][f] += avg[f] / static_cast<float>(matched[i].size());
+                    for (int f = 0; f < features; ++f) avg[f] += static_cast<float>((e[j] >> f) & 1);
+                for (int f = 0; f < features; ++f) sum[i][f] += avg[f] / static_cast<float>(matched[i].size());
             }
         }
         for (std::size_t i = 0; i < t.size(); ++i)
-            for (int f = 0; f < kPatternFeatures; ++f) t[i][f] = sum[i][f] / static_cast<float>(examples.size());
+            for (int f = 0; f < features; ++f) t[i][f] = sum[i][f] / static_cast<float>(examples.size());
     }
     return t;
 }
@@ -131,8 +185,8 @@ std::vector<Column> average_template(const std::vector<std::vector<std::uint32_t
 void quantize(Pattern& p, float delta) {
     p.quantized.clear();
     for (const Column& c : p.mt) {
-        std::array<std::uint8_t, kPatternFeatures> q{};
-        for (int f = 0; f < kPatternFeatures; ++f) q[f] = c[f] <= delta ? 0 : c[f] >= 1 - delta ? 1 : 2;
+        std::array<std::uint8_t, kMaxPatternFeatures> q{};  // past the set's count: required 0
+        for (int f = 0; f < feature_count(p.features); ++f) q[f] = c[f] <= delta ? 0 : c[f] >= 1 - delta ? 1 : 2;
         p.quantized.push_back(q);
     }
 }
@@ -149,11 +203,11 @@ void trim_steady_ends(Pattern& p) {
     p.quantized = {p.quantized.begin() + static_cast<long>(lo), p.quantized.begin() + static_cast<long>(hi)};
 }
 
-Pattern template_of(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
-                    const LearnOptions& o) {
+Pattern template_of(const std::string& name, const std::vector<Sequence>& examples, const LearnOptions& o) {
     Pattern p;
     p.name = name;
-    p.mt = average_template(examples, o.iterations);
+    p.features = o.features;
+    p.mt = average_template(examples, feature_count(o.features), o.iterations);
     p.gray_delta = o.gray_delta;
     quantize(p, o.gray_delta);
     trim_steady_ends(p);
@@ -182,16 +236,16 @@ float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
     return 0.5f * (best_tau + upper);
 }
 
-Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
-                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& o) {
-    std::vector<std::vector<std::uint32_t>> usable;
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
+                      const std::vector<std::vector<PatternCode>>& negatives, const LearnOptions& o) {
+    std::vector<Sequence> usable;
     for (const auto& e : examples)
         if (!e.empty()) usable.push_back(e);
     if (usable.empty()) throw InputError("learn: no example with frames");
     Pattern p = template_of(name, usable, o);
     // Leave-one-out distances: how far an unseen example of the action lies from the rest.
     for (std::size_t k = 0; k < usable.size() && usable.size() > 1; ++k) {
-        std::vector<std::vector<std::uint32_t>> rest;
+        std::vector<Sequence> rest;
         for (std::size_t i = 0; i < usable.size(); ++i)
             if (i != k) rest.push_back(usable[i]);
         p.example_distances.push_back(min_distance(template_of(name, rest, o), usable[k]));
@@ -214,10 +268,11 @@ Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std
 Pattern mirrored(const Pattern& p) {
     Pattern m = p;
     m.mirrored = !p.mirrored;
+    const auto to = mirror_permutation(p.features);
     for (std::size_t i = 0; i < p.mt.size(); ++i)
-        for (const auto& pr : kMirrorPairs) {
-            std::swap(m.mt[i][pr[0]], m.mt[i][pr[1]]);
-            std::swap(m.quantized[i][pr[0]], m.quantized[i][pr[1]]);
+        for (int f = 0; f < kMaxPatternFeatures; ++f) {
+            m.mt[i][to[f]] = p.mt[i][f];
+            m.quantized[i][to[f]] = p.quantized[i][f];
         }
     return m;
 }
@@ -226,10 +281,10 @@ MtMatcher::MtMatcher(const Pattern& p, float prune_above) : limit_(prune_above) 
     const int n = static_cast<int>(p.quantized.size());
     int total = 0;
     for (const auto& q : p.quantized) {
-        std::uint32_t care = 0, value = 0;
-        for (int f = 0; f < kPatternFeatures; ++f) {
-            if (q[f] != 2) care |= 1u << f;
-            if (q[f] == 1) value |= 1u << f;
+        PatternCode care = 0, value = 0;
+        for (int f = 0; f < feature_count(p.features); ++f) {
+            if (q[f] != 2) care |= PatternCode{1} << f;
+            if (q[f] == 1) value |= PatternCode{1} << f;
         }
         care_.push_back(care);
         value_.push_back(value);
@@ -250,7 +305,7 @@ void MtMatcher::reset() {
     j_ = 0;
 }
 
-float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
+float MtMatcher::push(PatternCode code, std::int64_t& start) {
     const int n = static_cast<int>(care_.size());
     // Clear what the reused buffer still holds from three columns back.
     for (int i = b0_.lo; i <= b0_.hi; ++i) d0_[i] = kInf;
@@ -290,19 +345,19 @@ float MtMatcher::push(std::uint32_t code, std::int64_t& start) {
 int MtMatcher::row0_mismatch_limit() const {
     // The same float test as push's, so that a skipped column is one push would not keep.
     int m = -1;
-    while (m < kPatternFeatures && static_cast<float>(m + 1) * unit_ <= limit_) ++m;
+    while (m < kMaxPatternFeatures && static_cast<float>(m + 1) * unit_ <= limit_) ++m;
     return m;
 }
 
-float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns) {
+float min_distance(const Pattern& p, const std::vector<PatternCode>& columns) {
     MtMatcher m(p);
     float best = kInf;
     std::int64_t s;
-    for (std::uint32_t c : columns) best = std::min(best, m.push(c, s));
+    for (PatternCode c : columns) best = std::min(best, m.push(c, s));
     return best;
 }
 
-std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps) {
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const PatternCode> frames, double fps) {
     PatternTracker tracker(p, fps);
     std::vector<PatternHit> hits;
     PatternHit h;
@@ -317,14 +372,15 @@ std::string pattern_to_json(const Pattern& p) {
     j["version"] = 1;
     j["name"] = p.name;
     j["rate_hz"] = kTemplateRate;
+    const int count = feature_count(p.features);
+    j["feature_set"] = feature_set_name(p.features);
     std::vector<std::string> names;
-    for (int s = 0; s < kSetCount; ++s)
-        for (int b = 0; b < kSetSize[s]; ++b) names.emplace_back(feature_name(static_cast<FeatureSet>(s), b));
+    for (int f = 0; f < count; ++f) names.emplace_back(pattern_feature_name(p.features, f));
     j["features"] = names;
     j["template"] = nlohmann::json::array();
     for (const auto& c : p.mt) {
         std::vector<double> col;
-        for (float v : c) col.push_back(std::round(v * 1000.0) / 1000.0);
+        for (int f = 0; f < count; ++f) col.push_back(std::round(c[f] * 1000.0) / 1000.0);
         j["template"].push_back(col);
     }
     j["threshold"] = p.threshold;
@@ -349,10 +405,17 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
             fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
         Pattern p;
         p.name = j.at("name").get<std::string>();
+        // Files written before the field are in the 31-feature set.
+        const std::string set = j.value("feature_set", std::string(feature_set_name(PatternFeatures::relational31)));
+        const auto features = parse_pattern_features(set);
+        if (!features) fail_in_file(path, "unknown feature_set '" + set + "' (relational31 or templates39)");
+        p.features = *features;
+        const int count = feature_count(p.features);
         for (const auto& col : j.at("template")) {
-            if (col.size() != kPatternFeatures) fail_in_file(path, "template column without 31 values");
-            std::array<float, kPatternFeatures> c{};
-            for (int f = 0; f < kPatternFeatures; ++f) c[f] = col[f].get<float>();
+            if (static_cast<int>(col.size()) != count)
+                fail_in_file(path, "template column without " + std::to_string(count) + " values (" + set + ")");
+            std::array<float, kMaxPatternFeatures> c{};
+            for (int f = 0; f < count; ++f) c[f] = col[f].get<float>();
             p.mt.push_back(c);
         }
         if (p.mt.empty()) fail_in_file(path, "empty template");

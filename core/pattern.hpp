@@ -1,39 +1,66 @@
 // Gesture patterns learned from examples: motion templates (spec §8.1) over the 31
-// features, ranked by the MT distance (spec §8.2) with a learned threshold (null rejection).
+// features or the 39 of spec §6, ranked by the MT distance (spec §8.2) with a learned threshold (null rejection).
 // Every decision is causal: the distance at a frame uses only frames up to it, so a live
 // matcher running the same streaming DTW fires on the same frames.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/feature_names.hpp"
+#include "core/features.hpp"
 
 namespace kinedex {
 
-inline constexpr int kPatternFeatures = 31;
 inline constexpr double kTemplateRate = 30.0;  // template columns per second (spec §2.5)
+
+// The feature set a pattern is written in: the 31 relational features of the 2005 paper
+// (the three index sets side by side), or the 39 of the motion-templates paper (spec §6).
+enum class PatternFeatures : std::uint8_t { relational31 = 0, templates39 = 1 };
+inline constexpr int kMaxPatternFeatures = 39;
+// One frame's features in a pattern's set, feature f as bit f.
+using PatternCode = std::uint64_t;
+int feature_count(PatternFeatures set);
+std::string_view feature_set_name(PatternFeatures set);  // "relational31", "templates39"
+std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
+std::string_view pattern_feature_name(PatternFeatures set, int f);
 
 // The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
 std::uint32_t combined_code(const FrameCodes& c);
-// Left/right mirror of a combined code (the paper's symmetric feature pairs swapped).
-std::uint32_t mirror_code(std::uint32_t code);
+// Left/right mirror of a code (the sets' symmetric feature pairs swapped).
+PatternCode mirror_code(PatternFeatures set, PatternCode code);
 
-// Every k-th frame's combined code, k = max(1, round(fps / 30)), starting at frame 0.
+// One frame's codes in both sets, as the per-frame path hands them to patterns.
+struct PatternFrame {
+    PatternCode relational31 = 0, templates39 = 0;
+    PatternCode code(PatternFeatures set) const {
+        return set == PatternFeatures::templates39 ? templates39 : relational31;
+    }
+};
+
+// Every k-th frame's code, k = max(1, round(fps / 30)), starting at frame 0.
 int decimation_for(double fps);
-std::vector<std::uint32_t> decimate(std::span<const FrameCodes> frames, int k);
+std::vector<PatternCode> decimate(std::span<const PatternCode> frames, int k);
+std::vector<PatternCode> decimate(std::span<const FrameCodes> frames, int k);  // in the 31-feature set
+// Per-frame codes of the 31-feature set.
+std::vector<PatternCode> relational_codes(std::span<const FrameCodes> frames);
+// Every frame's code in a feature set, computed from joint positions.
+std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, const BodyUnits& units);
 
 struct Pattern {
     std::string name;
-    // The motion template: per column the fraction of examples with each feature on.
-    std::vector<std::array<float, kPatternFeatures>> mt;
+    PatternFeatures features = PatternFeatures::relational31;
+    // The motion template: per column the fraction of examples with each feature on
+    // (features beyond the set's count are 0).
+    std::vector<std::array<float, kMaxPatternFeatures>> mt;
     // Entries within gray_delta of 0 or 1 are required, the rest are "gray" (don't care).
     float gray_delta = 0.1f;
     // Quantized: 0, 1, or 2 for gray, per column and feature.
-    std::vector<std::array<std::uint8_t, kPatternFeatures>> quantized;
+    std::vector<std::array<std::uint8_t, kMaxPatternFeatures>> quantized;
     float threshold = 0.1f;                   // accept a match when its MT distance is at most this
     double min_seconds = 0, max_seconds = 0;  // example durations
     std::vector<float> example_distances;     // leave-one-out distances of the examples
@@ -50,13 +77,15 @@ struct LearnOptions {
     // performers then mismatch exactly there (leave-one-actor-out mean F1 0.896 at 0.1,
     // 0.932 at 0.05).
     float gray_delta = 0.05f;
+    PatternFeatures features = PatternFeatures::relational31;
 };
 
 // Learns from example feature sequences (decimated combined codes); `negatives` (other
 // actions) let the threshold be chosen for null rejection; without them the threshold is
 // set from the examples' leave-one-out distances alone.
-Pattern learn_pattern(const std::string& name, const std::vector<std::vector<std::uint32_t>>& examples,
-                      const std::vector<std::vector<std::uint32_t>>& negatives, const LearnOptions& options = {});
+// Examples and negatives are decimated codes in options.features.
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
+                      const std::vector<std::vector<PatternCode>>& negatives, const LearnOptions& options = {});
 
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
@@ -81,7 +110,7 @@ public:
     void reset();
     // Feeds the next column; returns the MT distance of the best match ending here
     // (infinity while none) and sets `start` to the column where that match began.
-    float push(std::uint32_t code, std::int64_t& start);
+    float push(PatternCode code, std::int64_t& start);
     std::int64_t columns_seen() const { return j_; }
     // No cell within the limit in the last two columns: the next push can only start a
     // match at row 0, so a caller may skip pushes (columns whose row-0 cost exceeds the
@@ -90,15 +119,15 @@ public:
     void resume_at(std::int64_t column) { j_ = column; }
     // The most mismatches row 0 may have for a cell there to be kept (-1: none).
     int row0_mismatch_limit() const;
-    std::uint32_t row0_care() const { return care_.empty() ? 0 : care_[0]; }
-    std::uint32_t row0_value() const { return value_.empty() ? 0 : value_[0]; }
+    PatternCode row0_care() const { return care_.empty() ? 0 : care_[0]; }
+    PatternCode row0_value() const { return value_.empty() ? 0 : value_[0]; }
 
 private:
     struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
         int lo, hi;
     };
-    std::vector<std::uint32_t> care_, value_;  // per template column: non-gray mask and its values
-    float unit_ = 0;                           // cost of one mismatch
+    std::vector<PatternCode> care_, value_;  // per template column: non-gray mask and its values
+    float unit_ = 0;                         // cost of one mismatch
     float limit_;
     // Columns j-1 and j-2 of D and of the match start, and the buffer being overwritten.
     std::vector<float> d1_, d2_, d0_;
@@ -134,11 +163,12 @@ class PatternTracker {
 public:
     PatternTracker(const Pattern& p, double fps)
         : matcher_(p, p.threshold), rule_{p.threshold}, k_(decimation_for(fps)) {}
-    // Feeds frame `frame` (0-based, consecutive); true when the pattern fires on it.
-    bool push(const FrameCodes& codes, std::int64_t frame, PatternHit& hit) {
+    // Feeds frame `frame` (0-based, consecutive), its code in the pattern's feature set;
+    // true when the pattern fires on it.
+    bool push(PatternCode code, std::int64_t frame, PatternHit& hit) {
         if (frame % k_ != 0) return false;
         std::int64_t start;
-        const float d = matcher_.push(combined_code(codes), start);
+        const float d = matcher_.push(code, start);
         return rule_.fires(d, start, matcher_.columns_seen() - 1, frame, k_, hit);
     }
 
@@ -150,9 +180,10 @@ private:
 
 // Hits in one motion's features, decided causally: a hit fires at the first column whose
 // distance is within the threshold; further hits must start after the previous fire.
-std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const FrameCodes> frames, double fps);
+// `frames`: every frame's code in the pattern's feature set.
+std::vector<PatternHit> search_pattern(const Pattern& p, std::span<const PatternCode> frames, double fps);
 // The smallest MT distance anywhere in the motion (for thresholds and ranking).
-float min_distance(const Pattern& p, const std::vector<std::uint32_t>& columns);
+float min_distance(const Pattern& p, const std::vector<PatternCode>& columns);
 
 // Documented, versioned JSON (see docs/patterns.md).
 std::string pattern_to_json(const Pattern& p);

@@ -18,16 +18,18 @@ public:
     // The patterns must outlive the bank. Allocates everything here, nothing per frame.
     PatternBank(const std::vector<Pattern>& patterns, double fps);
 
-    // Feeds frame `frame` (0-based, consecutive); calls fire(pattern, hit) for every
-    // pattern that fires on it, in pattern order.
+    // Feeds frame `frame` (0-based, consecutive), its codes in both feature sets; calls
+    // fire(pattern, hit) for every pattern that fires on it, in pattern order.
     template <class Fire>
-    void push(const FrameCodes& codes, std::int64_t frame, Fire&& fire) {
+    void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
         if (frame % k_ != 0) return;
-        step(combined_code(codes), frame);
+        step(codes, frame);
         for (const auto& [pattern, hit] : fired_) fire(pattern, hit);
     }
 
     std::size_t templates() const { return templates_.size(); }
+    // Whether any pattern is written in the set (so the per-frame path computes it).
+    bool uses(PatternFeatures set) const { return uses_[static_cast<int>(set)]; }
     // Templates with a match under way after the last column (for benchmarks).
     std::size_t running() const { return running_.size(); }
 
@@ -35,16 +37,18 @@ private:
     struct Template {
         MtMatcher matcher;
         FiringRule rule;
+        PatternFeatures features;
         int first_member = 0, members = 0;  // its patterns: members_[first_member ...]
         bool running = false;
     };
     // Templates filed under one first column (care mask and values), most tolerant first.
     struct WakeGroup {
-        std::uint32_t care = 0, value = 0;
+        PatternFeatures features;
+        PatternCode care = 0, value = 0;
         int begin = 0, end = 0;  // into wake_order_
     };
-    void step(std::uint32_t code, std::int64_t frame);
-    void wake_for(std::uint32_t code);
+    void step(const PatternFrame& codes, std::int64_t frame);
+    void wake_for(const PatternFrame& codes);
 
     std::vector<Template> templates_;
     std::vector<int> members_;
@@ -52,8 +56,9 @@ private:
     std::vector<int> wake_order_, wake_limit_;       // template, and its row-0 mismatch limit
     std::vector<int> woken_, running_;               // capacity: every template
     std::vector<std::pair<int, PatternHit>> fired_;  // capacity: every pattern
-    std::uint32_t code_ = 0;
-    bool have_code_ = false;
+    PatternFrame codes_;
+    bool have_codes_ = false;
+    bool uses_[2] = {false, false};
     int k_ = 1;
     std::int64_t column_ = 0;
 };

@@ -12,14 +12,16 @@ namespace kinedex::stream {
 class OnlineMatcher {
 public:
     OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps) {}
-    // Feeds one frame's features; calls fire(trigger) for each pattern that fires on it.
+    // Feeds one frame's features (both sets; the 39 only matter when uses_templates());
+    // calls fire(trigger) for each pattern that fires on it.
     template <class Fire>
-    void push(const FrameCodes& codes, std::int64_t frame, Fire&& fire) {
+    void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
         bank_.push(codes, frame, [&](int pattern, const PatternHit& hit) {
             fire(Trigger{static_cast<std::int32_t>(pattern), frame, 0.0, 0, hit.score});
         });
     }
     const PatternBank& bank() const { return bank_; }
+    bool uses_templates() const { return bank_.uses(PatternFeatures::templates39); }
 
 private:
     PatternBank bank_;

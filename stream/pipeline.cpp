@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "core/rotation_fk.hpp"
+#include "core/template_features.hpp"
 #include "stream/latency_histogram.hpp"
 #include "stream/online_matcher.hpp"
 #include "stream/online_segmenter.hpp"
@@ -121,6 +122,9 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     FeatureTracker tracker(setup.units, setup.fps);
     OnlineSegmenter segmenter;
     OnlineMatcher matcher(patterns_, setup.fps);
+    // The 39-feature set costs about as much as the 31, so it runs only for patterns in it.
+    TemplateFeatureTracker template_tracker(setup.units, setup.fps);
+    const bool track_templates = matcher.uses_templates();
     auto histogram = std::make_unique<LatencyHistogram>();
     std::int64_t processed = 0, segments = 0;
 
@@ -142,8 +146,10 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
         auto process = [&](const PoseFrame& f) {
             const FrameCodes codes = tracker.step(f.joints.data());
             segmenter.push(codes, f.index, [&](const SegmentEvent&) { ++segments; });
+            const PatternFrame pattern_codes{combined_code(codes),
+                                             track_templates ? template_tracker.step(f.joints.data()) : 0};
             bool any = false;
-            matcher.push(codes, f.index, [&](Trigger t) {
+            matcher.push(pattern_codes, f.index, [&](Trigger t) {
                 t.t = static_cast<double>(f.index) / setup.fps;
                 t.arrival_ns = f.arrival_ns;
                 if (!triggers.push(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);

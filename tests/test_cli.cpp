@@ -1,10 +1,10 @@
 // The kinedex command as scripts use it: exit codes, one-line errors, JSON fields.
-#include <nlohmann/json.hpp>
-
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/feature_names.hpp"
@@ -35,7 +35,9 @@ CliRun run(const std::string& args) {
     return r;
 }
 
-std::string temp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+std::string temp(const std::string& name) {
+    return (std::filesystem::temp_directory_path() / name).string();
+}
 
 TEST(Cli, ExitCodes) {
     EXPECT_EQ(run("--help").status, 0);
@@ -46,7 +48,8 @@ TEST(Cli, ExitCodes) {
 
 TEST(Cli, BadFileGivesOneLineAndNoOutput) {
     const std::string bad = temp("kinedex_bad.bvh");
-    std::ofstream(bad) << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n";
+    std::ofstream(bad)
+        << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n";
     CliRun r = run("features " + bad + " --json");
     EXPECT_EQ(r.status, 1);
     EXPECT_EQ(r.out, "");
@@ -70,13 +73,15 @@ TEST(Cli, SimThenFeaturesJsonFollowsTheContract) {
     EXPECT_EQ(j["features"][11]["name"], "rhand_front");
     EXPECT_EQ(j["features"][11]["set"], "upper");
     EXPECT_EQ(j["features"][30]["name"], "root_fast");
-    for (const auto& f : j["features"]) EXPECT_EQ(f["values"].get<std::string>().size(), static_cast<std::size_t>(frames));
+    for (const auto& f : j["features"])
+        EXPECT_EQ(f["values"].get<std::string>().size(), static_cast<std::size_t>(frames));
     EXPECT_GT(j["segments"]["lower"].get<int>(), 1);
     // A clip's features are the whole file's restricted to its frames.
     CliRun c = run("features " + bvh + "@40:90 --json");
     auto cj = nlohmann::json::parse(c.out);
     EXPECT_EQ(cj["frames"], 50);
-    EXPECT_EQ(cj["features"][6]["values"].get<std::string>(), j["features"][6]["values"].get<std::string>().substr(40, 50));
+    EXPECT_EQ(cj["features"][6]["values"].get<std::string>(),
+              j["features"][6]["values"].get<std::string>().substr(40, 50));
     // The picture.
     const std::string png = temp("kinedex_cli.png");
     ASSERT_EQ(run("features " + bvh + " --png " + png).status, 0);
@@ -153,8 +158,8 @@ TEST(Cli, SimWritesAmcWithItsAsfAndTheSameFeaturesAsBvh) {
         for (std::size_t k = 0; k < x.size(); ++k) differ += x[k] != y[k];
     }
     EXPECT_LE(differ, frames / 100) << "the same motion through ASF/AMC and BVH";
-    for (const char* f : {"kinedex_sim_same.amc", "kinedex_sim_same.asf", "kinedex_sim_same.bvh",
-                          "kinedex_sim_same.labels.tsv"})
+    for (const char* f :
+         {"kinedex_sim_same.amc", "kinedex_sim_same.asf", "kinedex_sim_same.bvh", "kinedex_sim_same.labels.tsv"})
         std::filesystem::remove(temp(f));
 }
 
@@ -187,22 +192,38 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
             std::stringstream ss(line);
             std::string action, start, end;
             ss >> action >> start >> end;
-            (action == "squat" ? clips : negatives) += (action == "squat" ? " " : " --negative ") + f + "@" + start + ":" + end;
+            (action == "squat" ? clips : negatives) +=
+                (action == "squat" ? " " : " --negative ") + f + "@" + start + ":" + end;
         }
     }
-    const std::string pattern = temp("kinedex_squat.json");
+    const std::string pattern = temp("kinedex_squat.json"), pattern39 = temp("kinedex_squat39.json");
     ASSERT_EQ(run("learn -o " + pattern + " --name squat" + clips + negatives).status, 0);
+    ASSERT_EQ(run("learn -o " + pattern39 + " --name squat39 --features templates39" + clips + negatives).status, 0);
     const std::string show = temp("kinedex_show.bvh");
     ASSERT_EQ(run("sim -o " + show + " --seconds 40 --seed 77").status, 0);
-    CliRun replay = run("replay " + show + " --patterns " + pattern + " --speed max --json");
-    CliRun stream = run("stream --device 'sim:" + show + "?speed=max' --patterns " + pattern + " --json");
+    const std::string patterns = pattern + " " + pattern39;
+    CliRun replay = run("replay " + show + " --patterns " + patterns + " --speed max --json");
+    CliRun stream = run("stream --device 'sim:" + show + "?speed=max' --patterns " + patterns + " --json");
     ASSERT_EQ(replay.status, 0) << replay.err;
     ASSERT_EQ(stream.status, 0) << stream.err;
     auto a = trigger_lines(replay.out), b = trigger_lines(stream.out);
     EXPECT_FALSE(a.empty());
     EXPECT_EQ(a, b);
+    // Search of an index of the show finds the same (pattern, fire) pairs, in both sets.
+    const std::string db = temp("kinedex_show.kdx");
+    ASSERT_EQ(run("index -o " + db + " " + show).status, 0);
+    CliRun search = run("search " + db + " " + patterns + " --json");
+    ASSERT_EQ(search.status, 0) << search.err;
+    std::vector<std::pair<std::string, long>> found;
+    const auto hits = nlohmann::json::parse(search.out);
+    for (const auto& h : hits["hits"]) found.emplace_back(h["pattern"], h["fire"]);
+    std::sort(found.begin(), found.end());
+    std::sort(a.begin(), a.end());
+    EXPECT_EQ(found, a);
+    EXPECT_TRUE(std::any_of(a.begin(), a.end(), [](const auto& t) { return t.first == "squat39"; }));
     // And with faults the stream keeps going and reports them.
-    CliRun faulty = run("stream --device 'sim:" + show + "?speed=max&drop=0.05&corrupt=0.05&seed=2' --patterns " + pattern + " --json");
+    CliRun faulty = run("stream --device 'sim:" + show + "?speed=max&drop=0.05&corrupt=0.05&seed=2' --patterns " +
+                        pattern + " --json");
     ASSERT_EQ(faulty.status, 0) << faulty.err;
     std::string last = faulty.out.substr(faulty.out.rfind('{', faulty.out.rfind("\"summary\"")));
     auto summary = nlohmann::json::parse(last)["summary"];

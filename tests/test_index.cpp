@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 #include "core/index_file.hpp"
+#include "core/index_frames.hpp"
 #include "core/motion_file.hpp"
 #include "core/query.hpp"
 #include "sim/humanoid.hpp"
@@ -19,10 +20,14 @@ std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count) {
         mf.motion.path = std::to_string(m);  // ("m" + ...: a GCC 12 -Wrestrict false positive)
         const int frames = 50 + static_cast<int>(rng() % 400);
         FrameCodes c{};
+        TemplateCode t = 0;
         for (int f = 0; f < frames; ++f) {
             if (rng() % 5 == 0)
                 for (int s = 0; s < kSetCount; ++s) c[s] = static_cast<FeatureCode>(c[s] ^ (1u << (rng() % 3)));
+            for (int flips = static_cast<int>(rng() % 8); flips < 3; ++flips)  // runs of mostly one change
+                t ^= TemplateCode{1} << (rng() % kTemplateFeatureCount);
             mf.codes.push_back(c);
+            mf.templates.push_back(t);
         }
         mf.motion.frames = frames;
         out.push_back(std::move(mf));
@@ -113,7 +118,7 @@ TEST(Index, AdaptiveEqualsScanOnRealClips) {
     std::vector<MotionFeatures> motions;
     for (const auto& f : expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6"})) {
         LoadedMotion lm = load_motion(f);
-        motions.push_back({{f, lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units)});
+        motions.push_back({{f, lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}});
     }
     Index index = build_index(motions);
     std::size_t hits = 0;
@@ -143,14 +148,27 @@ TEST(IndexFile, RoundTripAppendAndCompactness) {
         EXPECT_EQ(back.sets[s].entries, index.sets[s].entries);
         EXPECT_EQ(back.sets[s].segments, index.sets[s].segments);
     }
-    std::size_t segments = 0;
+    // The 39-feature runs give back every frame.
+    ASSERT_TRUE(back.has_templates);
+    EXPECT_EQ(back.templates, index.templates);
+    for (std::uint32_t m = 0; m < motions.size(); ++m) EXPECT_EQ(template_frames_of(back, m), motions[m].templates);
+    std::size_t segments = 0, runs = 0;
     for (const auto& s : index.sets) segments += s.segment_count();
-    EXPECT_LE(bytes.size(), 12 * segments) << "at most 12 bytes per segment";
+    for (const auto& r : index.templates) runs += r.size();
+    EXPECT_LE(bytes.size() - template_section_bytes(index), 12 * segments) << "at most 12 bytes per segment";
+    EXPECT_LE(template_section_bytes(index), 3 * runs) << "a run of one or two changes costs two or three bytes";
     // Appending keeps the old motions' lists as they were, in front.
     std::vector<MotionFeatures> first(motions.begin(), motions.begin() + 20), rest(motions.begin() + 20, motions.end());
     Index grown = build_index(first);
     append_to_index(grown, rest);
     for (int s = 0; s < kSetCount; ++s) EXPECT_EQ(grown.sets[s].entries, index.sets[s].entries);
+    EXPECT_EQ(grown.templates, index.templates);
+    // Motions without their 39 features (an index written before them) drop the runs.
+    std::vector<MotionFeatures> bare = rest;
+    for (auto& m : bare) m.templates.clear();
+    append_to_index(grown, bare);
+    EXPECT_FALSE(grown.has_templates);
+    EXPECT_THROW(template_frames_of(grown, 0), std::invalid_argument);
 }
 
 TEST(IndexFile, DamagedFilesAreRefused) {

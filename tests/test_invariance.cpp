@@ -28,8 +28,8 @@ Poses transformed(const Poses& in, const Transform& t) {
 }
 
 BodyUnits scaled(BodyUnits u, float k) {
-    for (float* f :
-         {&u.humerus_l, &u.humerus_r, &u.shoulder_width, &u.hip_width, &u.femur_l, &u.femur_r, &u.chest_length})
+    for (float* f : {&u.humerus_l, &u.humerus_r, &u.shoulder_width, &u.hip_width, &u.femur_l, &u.femur_r,
+                     &u.chest_length, &u.body_length})
         *f *= k;
     return u;
 }

@@ -4,6 +4,7 @@
 #include "core/pattern.hpp"
 #include "core/pattern_bank.hpp"
 #include "core/rig_map.hpp"
+#include "core/template_features.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
@@ -13,23 +14,32 @@ namespace {
 struct SimFeatures {
     sim::Session session;
     std::vector<FrameCodes> codes;
+    std::vector<TemplateCode> templates;  // the 39-feature set
 };
 
 SimFeatures features_of_session(const sim::SessionSpec& spec) {
-    SimFeatures s{sim::make_session(spec), {}};
+    SimFeatures s{sim::make_session(spec), {}, {}};
     RigMap rig = map_rig(s.session.motion.skeleton, "sim");
-    s.codes = compute_features(compute_poses(s.session.motion, rig), rest_body_units(s.session.motion.skeleton, rig));
+    const Poses poses = compute_poses(s.session.motion, rig);
+    const BodyUnits units = rest_body_units(s.session.motion.skeleton, rig);
+    s.codes = compute_features(poses, units);
+    s.templates = compute_template_features(poses, units);
     return s;
 }
 
-std::vector<std::uint32_t> columns_of(const SimFeatures& s, const sim::Label& l) {
+std::vector<PatternCode> columns_of(const SimFeatures& s, const sim::Label& l) {
     std::span<const FrameCodes> clip(s.codes.data() + l.start, static_cast<std::size_t>(l.end - l.start));
+    return decimate(clip, decimation_for(s.session.motion.fps));
+}
+
+std::vector<PatternCode> template_columns_of(const SimFeatures& s, const sim::Label& l) {
+    std::span<const TemplateCode> clip(s.templates.data() + l.start, static_cast<std::size_t>(l.end - l.start));
     return decimate(clip, decimation_for(s.session.motion.fps));
 }
 
 TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     // Examples: squats by four performers; negatives: their other actions.
-    std::vector<std::vector<std::uint32_t>> ex, neg;
+    std::vector<std::vector<PatternCode>> ex, neg;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
         for (const auto& l : s.session.labels) (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
@@ -39,7 +49,7 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     int found = 0, squats = 0, false_hits = 0;
     for (std::uint64_t seed = 100; seed < 103; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-        auto hits = search_pattern(p, s.codes, s.session.motion.fps);
+        auto hits = search_pattern(p, relational_codes(s.codes), s.session.motion.fps);
         for (const auto& l : s.session.labels) {
             if (l.action != sim::Action::squat) continue;
             ++squats;
@@ -60,38 +70,48 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
 
 // The bank (shared templates, the first-column wake index, dormant templates skipped)
 // decides exactly as one tracker per pattern: every (pattern, hit) the same, in the same
-// frames, on a long session with learned, mirrored, duplicated and snippet patterns.
+// frames, on a long session with learned (in both feature sets), mirrored, duplicated
+// and snippet patterns.
 TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
-    std::vector<std::vector<std::vector<std::uint32_t>>> ex(sim::kActionCount);
-    std::vector<std::vector<std::uint32_t>> all;
+    std::vector<std::vector<std::vector<PatternCode>>> ex(sim::kActionCount), ex39(sim::kActionCount);
+    std::vector<std::vector<PatternCode>> all;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
         for (const auto& l : s.session.labels) {
             ex[static_cast<int>(l.action)].push_back(columns_of(s, l));
+            ex39[static_cast<int>(l.action)].push_back(template_columns_of(s, l));
             all.push_back(columns_of(s, l));
         }
     }
     std::vector<Pattern> patterns;
+    LearnOptions in39;
+    in39.features = PatternFeatures::templates39;
     for (int a = 0; a < sim::kActionCount; ++a)
-        if (!ex[a].empty()) patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
+        if (!ex[a].empty()) {
+            const std::string name(sim::action_name(static_cast<sim::Action>(a)));
+            patterns.push_back(learn_pattern(name, ex[a], {}));
+            patterns.push_back(learn_pattern(name + "39", ex39[a], {}, in39));
+        }
     const std::size_t learned = patterns.size();
     for (std::size_t i = 0; i < learned; ++i) patterns.push_back(mirrored(patterns[i]));
     patterns.push_back(patterns[0]);                   // a duplicate shares a template
     for (std::size_t i = 0; i < all.size(); i += 3) {  // single-example snippets, thresholds from negatives
-        std::vector<std::uint32_t> snippet(all[i].begin(),
-                                           all[i].begin() + static_cast<std::ptrdiff_t>(all[i].size() / 2 + 1));
+        std::vector<PatternCode> snippet(all[i].begin(),
+                                         all[i].begin() + static_cast<std::ptrdiff_t>(all[i].size() / 2 + 1));
         patterns.push_back(learn_pattern("snippet" + std::to_string(i), {snippet}, all));
     }
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 240, 77));
     const double fps = s.session.motion.fps;
     std::vector<std::tuple<int, std::int32_t, std::int32_t, float>> expected, got;
+    const std::vector<PatternCode> codes[2] = {relational_codes(s.codes), s.templates};
     for (std::size_t p = 0; p < patterns.size(); ++p)
-        for (const PatternHit& h : search_pattern(patterns[p], s.codes, fps))
+        for (const PatternHit& h : search_pattern(patterns[p], codes[static_cast<int>(patterns[p].features)], fps))
             expected.emplace_back(static_cast<int>(p), h.fire, h.start, h.score);
     PatternBank bank(patterns, fps);
     EXPECT_LT(bank.templates(), patterns.size());
+    EXPECT_TRUE(bank.uses(PatternFeatures::templates39));
     for (std::size_t f = 0; f < s.codes.size(); ++f)
-        bank.push(s.codes[f], static_cast<std::int64_t>(f), [&](int p, const PatternHit& h) {
+        bank.push({codes[0][f], codes[1][f]}, static_cast<std::int64_t>(f), [&](int p, const PatternHit& h) {
             EXPECT_EQ(h.fire, static_cast<std::int32_t>(f));
             got.emplace_back(p, h.fire, h.start, h.score);
         });
@@ -103,15 +123,16 @@ TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
 
 TEST(Patterns, DecisionsAreCausal) {
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 20, 9));
-    std::vector<std::vector<std::uint32_t>> ex;
+    std::vector<std::vector<PatternCode>> ex;
     for (const auto& l : s.session.labels)
         if (l.action == sim::Action::wave || l.action == sim::Action::clap) ex.push_back(columns_of(s, l));
     Pattern p = learn_pattern("arms", ex, {});
-    auto full = search_pattern(p, s.codes, 120.0);
+    const std::vector<PatternCode> codes = relational_codes(s.codes);
+    auto full = search_pattern(p, codes, 120.0);
     ASSERT_FALSE(full.empty());
     // Cutting the motion right after a fire frame changes nothing before it.
     for (const auto& h : full) {
-        auto cut = search_pattern(p, std::span(s.codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
+        auto cut = search_pattern(p, std::span(codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
         ASSERT_FALSE(cut.empty());
         EXPECT_EQ(cut.back().fire, h.fire);
         EXPECT_EQ(cut.back().start, h.start);
@@ -133,9 +154,23 @@ TEST(Patterns, JsonRoundTripAndMirror) {
     EXPECT_EQ(q.quantized[2][3], 2) << "0.5 is gray";
     Pattern m = mirrored(q);
     EXPECT_EQ(m.quantized[1][3], 1) << "rfoot_raised becomes lfoot_raised";
-    EXPECT_EQ(mirror_code(1u << 11), 1u << 12) << "rhand_front <-> lhand_front";
-    EXPECT_EQ(mirror_code(1u << 29), 1u << 29) << "torso_bent has no side";
+    constexpr auto kRelational = PatternFeatures::relational31;
+    EXPECT_EQ(mirror_code(kRelational, 1u << 11), 1u << 12) << "rhand_front <-> lhand_front";
+    EXPECT_EQ(mirror_code(kRelational, 1u << 29), 1u << 29) << "torso_bent has no side";
     EXPECT_THROW(pattern_from_json("bad.json", "{\"format\": \"other\"}"), InputError);
+    // A 39-feature pattern keeps its set and its 39 columns; 31 values are refused for it.
+    Pattern t = p;
+    t.features = PatternFeatures::templates39;
+    t.mt[1][38] = 1.0f;  // root_very_fast
+    const std::string text39 = pattern_to_json(t);
+    Pattern t2 = pattern_from_json("t.json", text39);
+    EXPECT_EQ(t2.features, PatternFeatures::templates39);
+    EXPECT_EQ(t2.quantized[1][38], 1);
+    EXPECT_EQ(mirrored(t2).quantized[1][2], 0) << "F3 (rhand_above_neck) becomes F4";
+    EXPECT_EQ(mirrored(t2).quantized[1][3], 1);
+    std::string short39 = text39;
+    short39.replace(short39.find("\"feature_set\": \"templates39\""), 27, "\"feature_set\": \"relational31\"");
+    EXPECT_THROW(pattern_from_json("short.json", short39), InputError);
     EXPECT_THROW(pattern_from_json("bad.json", "{not json"), InputError);
 }
 

@@ -28,20 +28,31 @@ public:
     std::vector<Fire> fired;
 };
 
-std::vector<FrameCodes> offline_features(const Motion& m) {
+// Every frame's code of a motion in a pattern feature set.
+std::vector<PatternCode> offline_codes(const Motion& m, PatternFeatures set) {
     RigMap rig = map_rig(m.skeleton, m.path);
-    return compute_features(compute_poses(m, rig), rest_body_units(m.skeleton, rig));
+    return pattern_codes(set, compute_poses(m, rig), rest_body_units(m.skeleton, rig));
+}
+
+LearnOptions in_set(PatternFeatures set) {
+    LearnOptions o;
+    o.features = set;
+    return o;
 }
 
 void sort_fires(std::vector<Fire>& f) {
-    std::sort(f.begin(), f.end(), [](const Fire& a, const Fire& b) { return std::tie(a.second, a.first) < std::tie(b.second, b.first); });
+    std::sort(f.begin(), f.end(),
+              [](const Fire& a, const Fire& b) { return std::tie(a.second, a.first) < std::tie(b.second, b.first); });
 }
 
 std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m) {
-    auto codes = offline_features(m);
+    RigMap rig = map_rig(m.skeleton, m.path);
+    const Poses poses = compute_poses(m, rig);
+    const BodyUnits units = rest_body_units(m.skeleton, rig);
     std::vector<Fire> out;
     for (std::size_t p = 0; p < ps.size(); ++p)
-        for (const auto& h : search_pattern(ps[p], codes, m.fps)) out.emplace_back(static_cast<int>(p), h.fire);
+        for (const auto& h : search_pattern(ps[p], pattern_codes(ps[p].features, poses, units), m.fps))
+            out.emplace_back(static_cast<int>(p), h.fire);
     sort_fires(out);
     return out;
 }
@@ -57,22 +68,29 @@ std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m) {
     return sink.fired;
 }
 
-// Patterns learned from sim performers 1-3, with their other actions as negatives.
+// Patterns learned from sim performers 1-3, with their other actions as negatives: five
+// actions in the 31-feature set, then the same five in the 39-feature set ("squat39").
 const std::vector<Pattern>& sim_patterns() {
     static std::vector<Pattern> patterns = [] {
         const sim::Action actions[] = {sim::Action::squat, sim::Action::wave, sim::Action::kick_left, sim::Action::clap,
                                        sim::Action::jump};
-        std::vector<std::vector<std::vector<std::uint32_t>>> ex(std::size(actions)), neg(std::size(actions));
-        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-            auto codes = offline_features(s.motion);
-            for (const auto& l : s.labels) {
-                auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
-                for (std::size_t a = 0; a < std::size(actions); ++a) (l.action == actions[a] ? ex[a] : neg[a]).push_back(cols);
-            }
-        }
         std::vector<Pattern> out;
-        for (std::size_t a = 0; a < std::size(actions); ++a) out.push_back(learn_pattern(sim::action_name(actions[a]), ex[a], neg[a]));
+        for (PatternFeatures set : {PatternFeatures::relational31, PatternFeatures::templates39}) {
+            std::vector<std::vector<std::vector<PatternCode>>> ex(std::size(actions)), neg(std::size(actions));
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+                auto codes = offline_codes(s.motion, set);
+                for (const auto& l : s.labels) {
+                    auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
+                    for (std::size_t a = 0; a < std::size(actions); ++a)
+                        (l.action == actions[a] ? ex[a] : neg[a]).push_back(cols);
+                }
+            }
+            for (std::size_t a = 0; a < std::size(actions); ++a)
+                out.push_back(learn_pattern(
+                    std::string(sim::action_name(actions[a])) + (set == PatternFeatures::templates39 ? "39" : ""),
+                    ex[a], neg[a], in_set(set)));
+        }
         return out;
     }();
     return patterns;
@@ -82,6 +100,8 @@ TEST(Stream, ReplayEqualsSearchOnALongSimSession) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 42));
     auto offline = offline_fires(sim_patterns(), s.motion);
     ASSERT_GT(offline.size(), 20u) << "the patterns must fire in five minutes of actions";
+    EXPECT_GT(std::count_if(offline.begin(), offline.end(), [](const Fire& f) { return f.first >= 5; }), 10)
+        << "the 39-feature patterns fire too";
     EXPECT_EQ(replay_fires(sim_patterns(), s.motion), offline);
 }
 
@@ -89,18 +109,22 @@ TEST(Stream, ReplayEqualsSearchOnRealClips) {
     KINEDEX_REQUIRE_DATA();
     // Patterns learned on actor bd's squats and kicks, replayed over bk's and dg's clips.
     auto files = expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6"});
-    std::vector<std::vector<std::uint32_t>> squat, kick;
+    std::vector<std::vector<PatternCode>> squat[2], kick[2];  // per pattern feature set
     std::vector<Motion> others;
     for (const auto& f : files) {
         Motion m = read_motion(f);
         if (f.find("HDM_bd_") != std::string::npos) {
-            auto cols = decimate(offline_features(m), 4);
-            (f.find("squat") != std::string::npos ? squat : kick).push_back(cols);
+            for (int set = 0; set < 2; ++set)
+                (f.find("squat") != std::string::npos ? squat : kick)[set].push_back(
+                    decimate(offline_codes(m, static_cast<PatternFeatures>(set)), 4));
         } else {
             others.push_back(std::move(m));
         }
     }
-    std::vector<Pattern> ps = {learn_pattern("squat", squat, kick), learn_pattern("kick", kick, squat)};
+    const LearnOptions in39 = in_set(PatternFeatures::templates39);
+    std::vector<Pattern> ps = {learn_pattern("squat", squat[0], kick[0]), learn_pattern("kick", kick[0], squat[0]),
+                               learn_pattern("squat39", squat[1], kick[1], in39),
+                               learn_pattern("kick39", kick[1], squat[1], in39)};
     std::size_t total = 0;
     for (const Motion& m : others) {
         auto offline = offline_fires(ps, m);
@@ -202,8 +226,8 @@ TEST(Stream, OscReachesALoopbackReceiver) {
 namespace kinedex::test {
 namespace {
 
-std::vector<Fire> device_fires(const std::vector<Pattern>& ps, const Motion& m, sim::Faults faults, stream::Summary& sum,
-                               sim::SimDeviceCounters& dev) {
+std::vector<Fire> device_fires(const std::vector<Pattern>& ps, const Motion& m, sim::Faults faults,
+                               stream::Summary& sum, sim::SimDeviceCounters& dev) {
     CaptureSink sink;
     stream::Pipeline pipeline(ps, {&sink});
     auto device = std::make_unique<sim::SimDevice>(m, false, 0, faults);
@@ -248,7 +272,8 @@ TEST(SimDevice, KeepsRunningThroughFaultsWithCounters) {
     // A duplicated frame whose bytes were also corrupted never arrives twice.
     EXPECT_LE(counter(sum, "duplicates"), dev.duplicated);
     EXPECT_GT(counter(sum, "duplicates"), dev.duplicated / 2);
-    EXPECT_GE(counter(sum, "crc_errors"), dev.corrupted / 2) << "corrupted frames are caught (a few hit the sync bytes)";
+    EXPECT_GE(counter(sum, "crc_errors"), dev.corrupted / 2)
+        << "corrupted frames are caught (a few hit the sync bytes)";
     EXPECT_GE(counter(sum, "lost"), dev.dropped) << "drops and the outage show as sequence gaps";
     EXPECT_GT(sum.frames, s.motion.frames * 8 / 10) << "the stream went on after the faults";
 }
