@@ -232,5 +232,19 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     EXPECT_GT(summary["frames"].get<int>(), 3000);
 }
 
+// The retrieval targets of the patterns issue on HDM05 (leave-one-actor-out): mean F1 at
+// least 0.90 and no class below 0.75, with the per-class choice of feature set made on the
+// training actors; and ahead of the DTW peer.
+TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
+    KINEDEX_REQUIRE_DATA();
+    CliRun eval = run("eval " + data_dir() + "/hdm05 --json");
+    ASSERT_EQ(eval.status, 0) << eval.err;
+    const auto j = nlohmann::json::parse(eval.out);
+    EXPECT_GE(j["mean_f1"].get<double>(), 0.90);
+    ASSERT_EQ(j["classes"].size(), 11u);
+    for (const auto& [name, c] : j["classes"].items()) EXPECT_GE(c["f1"].get<double>(), 0.75) << name;
+    EXPECT_LT(j["dtw_mean_f1"].get<double>(), j["mean_f1"].get<double>()) << "the DTW peer on joint positions";
+}
+
 }  // namespace
 }  // namespace kinedex::test
