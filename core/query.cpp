@@ -1,6 +1,8 @@
 #include "core/query.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <stdexcept>
 #include <tuple>
 
@@ -92,19 +94,58 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
     bool single = true;
     for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
     if (single) {  // exact: compare codes directly, read the list in place
-        std::vector<FeatureCode> want;
-        for (const auto& e : q.elements) want.push_back(e.allowed[0]);
+        // The wanted codes on the stack for all but very long queries (an allocation was a
+        // tenth of a 20-segment query).
+        std::array<FeatureCode, 64> short_want;
+        std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
+        FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
+        for (std::size_t k = 0; k < n; ++k) want[k] = q.elements[k].allowed[0];
         const auto candidates = index.list(want[rare]);
         // Room for the common case in one allocation, not a doubling series (a reserve of the
         // whole list would be a fresh mapping per query for the long ones).
         hits.reserve(std::min<std::size_t>(candidates.size(), 256));
+        // Long queries are compared four codes at a time with no branch per code: where a
+        // candidate first differs is random, and the branch that left a per-code loop there
+        // was mispredicted about once a candidate (three quarters of a 20-segment query's
+        // time). Short ones keep the per-code loop: most candidates fail at the first code
+        // compared, which is cheaper than loading them all (|Q| = 5 and 10: 0.9 and 0.45 us against
+        // 1.1 and 0.55 us chunked; |Q| = 20: 0.4 against 0.3 us chunked).
+        const std::size_t chunks = (n + 3) / 4;
+        if (n <= 12 || chunks > 16) {
+            for (SegmentRef r : candidates) {
+                if (ref_segment(r) < rare) continue;
+                const std::size_t at = index.position(r) - rare;
+                const FeatureCode* c = index.codes.data() + at;  // stops at kNoCode
+                std::size_t k = 0;
+                while (k < n && c[k] == want[k]) ++k;
+                if (k == n) add_hit(r - rare, at);
+            }
+            return hits;
+        }
+        std::array<std::uint64_t, 16> value{}, mask{};
+        for (std::size_t k = 0; k < n; ++k) {
+            value[k / 4] |= static_cast<std::uint64_t>(want[k]) << (16 * (k % 4));
+            mask[k / 4] |= std::uint64_t{0xFFFF} << (16 * (k % 4));
+        }
         for (SegmentRef r : candidates) {
             if (ref_segment(r) < rare) continue;
             const std::size_t at = index.position(r) - rare;
-            const FeatureCode* c = index.codes.data() + at;  // stops at kNoCode
-            std::size_t k = 0;
-            while (k < n && c[k] == want[k]) ++k;
-            if (k == n) add_hit(r - rare, at);
+            const FeatureCode* c = index.codes.data() + at;  // a kNoCode ends each motion
+            bool same;
+            if (at + 4 * chunks <= index.codes.size()) {
+                std::uint64_t diff = 0;
+                for (std::size_t j = 0; j < chunks; ++j) {
+                    std::uint64_t v;
+                    std::memcpy(&v, c + 4 * j, sizeof v);
+                    diff |= (v ^ value[j]) & mask[j];
+                }
+                same = diff == 0;
+            } else {  // near the table's end: code by code
+                std::size_t k = 0;
+                while (k < n && c[k] == want[k]) ++k;
+                same = k == n;
+            }
+            if (same) add_hit(r - rare, at);
         }
         return hits;
     }

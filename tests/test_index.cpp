@@ -63,6 +63,42 @@ TEST(Index, EveryModeEqualsTheScanOnRandomSequences) {
     EXPECT_GT(hits, 1000u) << "the trials must find hits to compare";
 }
 
+// Exact queries of every length from 1 to 80 segments (long ones compare four codes at a
+// time, the longest code by code again) on motions that are copies of one sequence, each
+// with one segment changed, so that a query nearly matches in every motion and a code the
+// comparison skipped would show; some end at the last segment of the last motion, where
+// the code table ends.
+TEST(Index, LongExactQueriesEqualTheScan) {
+    std::mt19937 rng(13);
+    std::vector<FeatureCode> base(100);
+    for (auto& c : base) c = static_cast<FeatureCode>(rng() % 4);
+    for (std::size_t i = 1; i < base.size(); ++i)
+        if (base[i] == base[i - 1]) base[i] = static_cast<FeatureCode>((base[i] + 1) % 4);
+    std::vector<MotionFeatures> motions;
+    for (int m = 0; m < 60; ++m) {
+        std::vector<FeatureCode> seq = base;
+        seq[rng() % seq.size()] = 7;  // no neighbour has it
+        MotionFeatures mf;
+        mf.motion.path = std::to_string(m);
+        for (FeatureCode c : seq)
+            for (int f = 0; f < 3; ++f) mf.codes.push_back({c, c, c});
+        mf.motion.frames = static_cast<std::int32_t>(mf.codes.size());
+        motions.push_back(std::move(mf));
+    }
+    Index index = build_index(motions);
+    std::size_t hits = 0;
+    const SetIndex& si = index.sets[0];
+    for (std::size_t n = 1; n <= 80; ++n)
+        for (std::size_t at : {rng() % (base.size() - n + 1), base.size() - n}) {
+            Query q;
+            q.set = FeatureSet::lower;
+            q.mode = QueryMode::exact;
+            for (std::size_t k = 0; k < n; ++k) q.elements.push_back({{base[at + k]}});
+            expect_same_hits(si, q, hits);
+        }
+    EXPECT_GT(hits, 1000u);
+}
+
 // The tables that confirm candidates (codes, starts) are derived state: rebuilt when motions
 // are appended and when an index is read back, so queries there still equal the scan.
 TEST(Index, AppendedAndReloadedIndexesAnswerAsTheScan) {
