@@ -1,5 +1,6 @@
 // AMC: a header (':FULLY-SPECIFIED', ':DEGREES' or ':RADIANS', comments), then frames:
 // a line with the frame number, then one line per bone: name and its dof values.
+#include <cstring>
 #include <filesystem>
 #include <numbers>
 #include <unordered_map>
@@ -10,6 +11,63 @@
 #include "core/text.hpp"
 
 namespace kinedex {
+
+namespace {
+
+// Frames after the first repeat its bones in its order, so they are read in one pass over
+// the text: no line splitting, trimming, name lookup or per-line bookkeeping, which were
+// most of an AMC frame's parse time. Anything else (a comment, a blank line, another
+// order, leading blanks, any error) stops it at the start of the frame concerned, and the
+// general line-by-line path reads that frame, reporting errors with their line.
+class RepeatedFrames {
+public:
+    RepeatedFrames(const Skeleton& sk, const std::vector<int>& order, const std::vector<double>& factor)
+        : sk_(sk), order_(order), factor_(factor) {}
+    // The bone lines of one frame at p, into row; the end, or nullptr where they depart.
+    const char* bones(const char* p, const char* end, float* row) const {
+        for (int index : order_) {
+            const SkeletonNode& node = sk_.nodes[index];
+            const std::size_t len = node.name.size();
+            if (static_cast<std::size_t>(end - p) <= len || std::memcmp(p, node.name.data(), len) != 0 ||
+                !is_space(p[len]))
+                return nullptr;
+            p += len;
+            for (int k = 0; k < node.channel_count; ++k) {
+                while (p < end && is_space(*p)) ++p;
+                double v;
+                p = scan_number_in_line(p, end, v);
+                if (!p) return nullptr;
+                const int c = node.first_channel + k;
+                row[c] = static_cast<float>(v * factor_[c]);
+            }
+            p = line_end(p, end);
+            if (!p) return nullptr;
+        }
+        return p;
+    }
+    // A frame-number line (digits alone) at p: the end, or nullptr.
+    static const char* frame_number(const char* p, const char* end, long& n) {
+        const char* q = p;
+        n = 0;
+        while (q < end && *q >= '0' && *q <= '9' && q - p < 12) n = n * 10 + (*q++ - '0');
+        return q == p ? nullptr : line_end(q, end);
+    }
+
+private:
+    // Blanks, then the end of the line (LF, CR LF, or the end of the text): past it, or nullptr.
+    static const char* line_end(const char* p, const char* end) {
+        while (p < end && is_space(*p)) ++p;
+        if (p == end) return p;
+        if (*p == '\n') return p + 1;
+        if (*p == '\r' && p + 1 < end && p[1] == '\n') return p + 2;
+        return nullptr;
+    }
+    const Skeleton& sk_;
+    const std::vector<int>& order_;
+    const std::vector<double>& factor_;
+};
+
+}  // namespace
 
 Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps) {
     Motion m;
@@ -49,6 +107,40 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
                              " bones, the first frame " + std::to_string(first_frame_bones));
     };
     m.channels.reserve(text.size() / 4);
+    const RepeatedFrames repeated(skeleton, order, factor);
+    // At the bone lines of a frame just begun: reads it and the frames after it for as long
+    // as they repeat the first frame's form, then hands the rest back to the line reader.
+    auto read_repeated_frames = [&] {
+        const char* const begin = text.data();
+        const char* const end = begin + text.size();
+        const char* p = begin + lines.offset();
+        std::size_t line_no = lines.line_no();
+        while (true) {
+            const char* after = repeated.bones(p, end, row);
+            if (!after) {  // the general path reads this frame afresh
+                std::fill(row, row + nc, 0.0f);
+                break;
+            }
+            p = after;
+            line_no += order.size();
+            seen_count = first_frame_bones;
+            long n;
+            const char* next = RepeatedFrames::frame_number(p, end, n);
+            if (!next || n != expected) {  // this frame is complete; the next line is the reader's
+                for (int b : order) seen[b] = 1;
+                order_pos = order.size();
+                break;
+            }
+            p = next;
+            ++line_no;
+            ++expected;
+            frame_line = line_no;
+            m.channels.resize(m.channels.size() + nc, 0.0f);
+            row = m.channels.data() + m.channels.size() - nc;
+            ++m.frames;
+        }
+        lines.seek(static_cast<std::size_t>(p - begin), line_no);
+    };
     while (lines.next(line)) {
         line = trim(line);
         if (line.empty() || line.front() == '#') continue;
@@ -82,6 +174,7 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
             seen_count = 0;
             order_pos = 0;
             ++m.frames;
+            if (first_frame_bones == static_cast<int>(order.size()) && !order.empty()) read_repeated_frames();
             continue;
         }
         if (!in_frame) fail_at_line(path, lines.line_no(), "bone values before the first frame number");

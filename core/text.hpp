@@ -43,6 +43,13 @@ public:
     // 1-based number of the line last returned by next().
     std::size_t line_no() const { return line_no_; }
     std::size_t offset() const { return pos_; }
+    // Continues at `offset`, the start of the line after line `line_no` (for a parser that
+    // read some lines itself).
+    void seek(std::size_t offset, std::size_t line_no) {
+        pos_ = offset;
+        line_no_ = line_no;
+        next_lf_ = kUnknown;
+    }
 
 private:
     std::string_view data_;
@@ -134,7 +141,13 @@ inline bool parse_number(std::string_view tok, double& out) {
 // file's parse), which float storage does not see. Plain decimals take one pass here;
 // exponents, long mantissas and errors go to the out-of-line general path.
 const char* scan_number_general(const char* p, const char* end, double& out);
-inline const char* scan_number(const char* p, const char* end, double& out) {
+inline bool is_line_end(char c) {
+    return c == '\n' || c == '\r';
+}
+// kInLine: the token may also end at a line end ('\n' or '\r', left unread), for parsers
+// that read a line's values without splitting the text into lines first.
+template <bool kInLine>
+inline const char* scan_number_to(const char* p, const char* end, double& out) {
     const char* q = p;
     const bool negative = q < end && *q == '-';
     if (q < end && (*q == '-' || *q == '+')) ++q;
@@ -154,11 +167,24 @@ inline const char* scan_number(const char* p, const char* end, double& out) {
     const std::ptrdiff_t fraction = dot ? q - dot - 1 : 0;
     // At most 19 digits cannot overflow, and a mantissa below 2^53 converts exactly.
     if (digits == 0 || digits > 19 || mantissa > (std::uint64_t{1} << 53) || fraction > 22 ||
-        (q < end && !is_space(*q)))
-        return scan_number_general(p, end, out);
+        (q < end && !is_space(*q) && !(kInLine && is_line_end(*q)))) {
+        if constexpr (kInLine) {
+            const char* e = p;
+            while (e < end && !is_space(*e) && !is_line_end(*e)) ++e;
+            return scan_number_general(p, e, out) == e ? e : nullptr;
+        } else {
+            return scan_number_general(p, end, out);
+        }
+    }
     const double v = static_cast<double>(mantissa) * kPow10Negative[fraction];
     out = negative ? -v : v;
     return q;
+}
+inline const char* scan_number(const char* p, const char* end, double& out) {
+    return scan_number_to<false>(p, end, out);
+}
+inline const char* scan_number_in_line(const char* p, const char* end, double& out) {
+    return scan_number_to<true>(p, end, out);
 }
 
 // Each blank-separated number of `text`, in order, handed to take(value); false at the

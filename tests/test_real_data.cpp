@@ -1,12 +1,15 @@
 // Parsers and features on the real recordings of ../shared/data (skipped when absent).
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
 
+#include "core/asf_amc.hpp"
 #include "core/error.hpp"
 #include "core/motion_file.hpp"
 #include "core/segmentation.hpp"
+#include "core/text.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -60,6 +63,45 @@ TEST(RealData, EveryHdm05AndCmuFileParsesAndMaps) {
         EXPECT_LT(ratio, 0.15);
     }
     std::cout << "\n";
+}
+
+// AMC frames that repeat the first frame's form take a one-pass reader; the same text with
+// a blank at the start of every line takes the general line-by-line path throughout. Both
+// must give the same values, bit for bit, on every real AMC file; and an error deep in a
+// file is still reported at its line.
+TEST(RealData, AmcRepeatedFramesReadAsTheGeneralPath) {
+    KINEDEX_REQUIRE_DATA();
+    std::size_t files = 0;
+    for (const auto& f : expand_motion_paths({data_dir() + "/hdm05", data_dir() + "/cmu"})) {
+        if (f.size() < 4 || lower(f.substr(f.size() - 4)) != ".amc") continue;  // one is .AMC
+        const Skeleton sk = read_asf(find_asf_for(f));
+        const std::string text = read_file(f);
+        std::string indented;
+        indented.reserve(text.size() + text.size() / 16);
+        for (char c : text) {
+            indented += c;
+            if (c == '\n') indented += ' ';
+        }
+        const Motion fast = parse_amc(f, text, sk), general = parse_amc(f, indented, sk);
+        ASSERT_EQ(fast.frames, general.frames) << f;
+        ASSERT_TRUE(fast.channels == general.channels) << f;
+        ++files;
+        if (files == 1) {  // a bad value in the last frame: the message names its line
+            const std::size_t last = text.rfind("\nroot ");
+            ASSERT_NE(last, std::string::npos);
+            std::string bad = text;
+            bad.replace(last + 6, 1, "x");
+            const auto line = 2 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(last), '\n');
+            try {
+                parse_amc(f, bad, sk);
+                ADD_FAILURE() << "a bad number was accepted";
+            } catch (const InputError& e) {
+                EXPECT_NE(std::string(e.what()).find(":" + std::to_string(line) + ":"), std::string::npos)
+                    << e.what() << " (line " << line << ")";
+            }
+        }
+    }
+    EXPECT_GE(files, 190u);
 }
 
 TEST(RealData, BvhZooMapsOrRefusesAsIndexed) {
@@ -120,8 +162,10 @@ TEST(RealData, Hdm05ClassesShowTheirPlainFeatures) {
             ++clips;
             LoadedMotion lm = load_motion(data_dir() + "/hdm05/" + r[0]);
             int run = longest_run(compute_features(lm.poses, lm.units), check.features);
-            if (run >= check.min_frames) ++shown;
-            else std::cout << check.cls << ": " << r[0] << " longest run " << run << "\n";
+            if (run >= check.min_frames)
+                ++shown;
+            else
+                std::cout << check.cls << ": " << r[0] << " longest run " << run << "\n";
         }
         ASSERT_GT(clips, 5) << check.cls;
         EXPECT_EQ(shown, clips) << check.cls << ": " << shown << " of " << clips << " clips";
