@@ -23,14 +23,28 @@ class RepeatedFrames {
 public:
     RepeatedFrames(const Skeleton& sk, const std::vector<int>& order, const std::vector<double>& factor)
         : sk_(sk), order_(order), factor_(factor) {}
+    // Names as two masked words, compared in two loads (a memcmp call per line was a
+    // twentieth of a parse); built once the first frame has fixed the order.
+    void prepare() {
+        names_.clear();
+        for (int index : order_) {
+            const std::string& name = sk_.nodes[index].name;
+            Name n{};
+            n.length = name.size();
+            for (std::size_t i = 0; i < name.size() && i < 16; ++i) {
+                n.word[i / 8] |= static_cast<std::uint64_t>(static_cast<unsigned char>(name[i])) << (8 * (i % 8));
+                n.mask[i / 8] |= std::uint64_t{0xFF} << (8 * (i % 8));
+            }
+            names_.push_back(n);
+        }
+    }
+    std::size_t prepared() const { return names_.size(); }
     // The bone lines of one frame at p, into row; the end, or nullptr where they depart.
     const char* bones(const char* p, const char* end, float* row) const {
-        for (int index : order_) {
-            const SkeletonNode& node = sk_.nodes[index];
-            const std::size_t len = node.name.size();
-            if (static_cast<std::size_t>(end - p) <= len || std::memcmp(p, node.name.data(), len) != 0 ||
-                !is_space(p[len]))
-                return nullptr;
+        for (std::size_t b = 0; b < order_.size(); ++b) {
+            const SkeletonNode& node = sk_.nodes[order_[b]];
+            const std::size_t len = names_[b].length;
+            if (static_cast<std::size_t>(end - p) <= len || !is_space(p[len]) || !same_name(p, end, b)) return nullptr;
             p += len;
             for (int k = 0; k < node.channel_count; ++k) {
                 while (p < end && is_space(*p)) ++p;
@@ -54,6 +68,18 @@ public:
     }
 
 private:
+    struct Name {
+        std::uint64_t word[2], mask[2];
+        std::size_t length;
+    };
+    // The name of the b-th bone at p (at least its length + 1 bytes are there).
+    bool same_name(const char* p, const char* end, std::size_t b) const {
+        const Name& n = names_[b];
+        if (n.length > 16 || end - p < 16) return std::memcmp(p, sk_.nodes[order_[b]].name.data(), n.length) == 0;
+        std::uint64_t w[2];
+        std::memcpy(w, p, sizeof w);
+        return (((w[0] ^ n.word[0]) & n.mask[0]) | ((w[1] ^ n.word[1]) & n.mask[1])) == 0;
+    }
     // Blanks, then the end of the line (LF, CR LF, or the end of the text): past it, or nullptr.
     static const char* line_end(const char* p, const char* end) {
         while (p < end && is_space(*p)) ++p;
@@ -65,6 +91,7 @@ private:
     const Skeleton& sk_;
     const std::vector<int>& order_;
     const std::vector<double>& factor_;
+    std::vector<Name> names_;
 };
 
 }  // namespace
@@ -107,10 +134,11 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
                              " bones, the first frame " + std::to_string(first_frame_bones));
     };
     m.channels.reserve(text.size() / 4);
-    const RepeatedFrames repeated(skeleton, order, factor);
+    RepeatedFrames repeated(skeleton, order, factor);
     // At the bone lines of a frame just begun: reads it and the frames after it for as long
     // as they repeat the first frame's form, then hands the rest back to the line reader.
     auto read_repeated_frames = [&] {
+        if (repeated.prepared() != order.size()) repeated.prepare();
         const char* const begin = text.data();
         const char* const end = begin + text.size();
         const char* p = begin + lines.offset();

@@ -164,9 +164,25 @@ inline const char* scan_number_to(const char* p, const char* end, double& out) {
             break;
     }
     const std::ptrdiff_t digits = q - first - (dot != nullptr);
-    const std::ptrdiff_t fraction = dot ? q - dot - 1 : 0;
+    // The power of ten the mantissa is scaled by: minus the fraction's digits, plus a short
+    // exponent ("2.9122e-014", as exporters write tiny values).
+    std::ptrdiff_t scale = dot ? -(q - dot - 1) : 0;
+    if (q < end && (*q == 'e' || *q == 'E') && digits > 0) {
+        const char* e = q + 1;
+        const bool down = e < end && *e == '-';
+        if (e < end && (*e == '-' || *e == '+')) ++e;
+        const char* exponent_digits = e;
+        int exponent = 0;
+        while (e < end && *e >= '0' && *e <= '9' && e - exponent_digits < 3) exponent = exponent * 10 + (*e++ - '0');
+        if (e > exponent_digits) {
+            scale += down ? -exponent : exponent;
+            q = e;
+        } else {
+            scale = 1000;  // malformed: the general path decides
+        }
+    }
     // At most 19 digits cannot overflow, and a mantissa below 2^53 converts exactly.
-    if (digits == 0 || digits > 19 || mantissa > (std::uint64_t{1} << 53) || fraction > 22 ||
+    if (digits == 0 || digits > 19 || mantissa > (std::uint64_t{1} << 53) || scale < -22 || scale > 22 ||
         (q < end && !is_space(*q) && !(kInLine && is_line_end(*q)))) {
         if constexpr (kInLine) {
             const char* e = p;
@@ -176,7 +192,8 @@ inline const char* scan_number_to(const char* p, const char* end, double& out) {
             return scan_number_general(p, end, out);
         }
     }
-    const double v = static_cast<double>(mantissa) * kPow10Negative[fraction];
+    const double m = static_cast<double>(mantissa);
+    const double v = scale < 0 ? m * kPow10Negative[-scale] : m * kPow10[scale];
     out = negative ? -v : v;
     return q;
 }

@@ -74,17 +74,22 @@ RC_GTEST_PROP(Numbers, FastDecimalPathEqualsFromChars, (double x, unsigned preci
 
 // scan_number (the bulk path of the AMC reader) within two units in the last place of the
 // correctly rounded value, over plain and exponent forms, and ending at the token's end.
-RC_GTEST_PROP(Numbers, ScanNumberIsWithinTwoUlpOfFromChars, (double x, unsigned precision, bool exponent_form)) {
+// In a line (scan_number_in_line, the AMC reader's one-pass path) the token may also end
+// at a line end.
+RC_GTEST_PROP(Numbers, ScanNumberIsWithinTwoUlpOfFromChars,
+              (double x, unsigned precision, bool exponent_form, bool in_line, unsigned ending)) {
     char buf[64];
     const int digits = static_cast<int>(precision % 12);
+    const char* after_token = in_line ? (ending % 3 == 0 ? "\n7" : ending % 3 == 1 ? "\r\n7" : " 7") : " 7";
     if (exponent_form)
-        std::snprintf(buf, sizeof buf, "%.*e 7", digits, std::fmod(x, 1e6) * 1e-9);
+        std::snprintf(buf, sizeof buf, "%.*e%s", digits, std::fmod(x, 1e6) * std::pow(10.0, -double(ending % 30)),
+                      after_token);
     else
-        std::snprintf(buf, sizeof buf, "%.*f 7", digits, std::fmod(x, 1e6));
+        std::snprintf(buf, sizeof buf, "%.*f%s", digits, std::fmod(x, 1e6), after_token);
     const char* end = buf + std::strlen(buf);
-    const char* token_end = std::strchr(buf, ' ');
+    const char* token_end = std::strpbrk(buf, " \r\n");
     double fast = 0, reference = 0;
-    const char* after = scan_number(buf, end, fast);
+    const char* after = in_line ? scan_number_in_line(buf, end, fast) : scan_number(buf, end, fast);
     RC_ASSERT(after == token_end);
     auto [p, ec] = std::from_chars(buf, token_end, reference);
     RC_ASSERT(ec == std::errc());
