@@ -14,6 +14,59 @@ std::size_t Index::frames() const {
     return n;
 }
 
+namespace {
+
+std::uint32_t pair_key(FeatureCode a, FeatureCode b) {
+    return static_cast<std::uint32_t>(a) << 16 | b;
+}
+
+std::size_t pair_slot(const std::vector<SetIndex::PairSlot>& slots, std::uint32_t key) {
+    const std::size_t mask = slots.size() - 1;
+    std::size_t i = (key * 0x9E3779B1u) & mask;
+    while (slots[i].key != key && slots[i].key != SetIndex::PairSlot::kEmpty) i = (i + 1) & mask;
+    return i;
+}
+
+// The pair lists of every consecutive pair of segments within a motion, in two passes:
+// count per pair, then fill in motion and segment order (so each list comes out sorted).
+void build_pairs(SetIndex& set) {
+    std::size_t pairs = 0;
+    for (const auto& seq : set.segments) pairs += seq.empty() ? 0 : seq.size() - 1;
+    std::size_t size = 16;
+    while (size < 2 * pairs) size *= 2;  // distinct pairs are at most this many
+    set.pair_slots.assign(size, {});
+    for (const auto& seq : set.segments)
+        for (std::size_t k = 0; k + 1 < seq.size(); ++k) {
+            const std::uint32_t key = pair_key(seq[k].code, seq[k + 1].code);
+            SetIndex::PairSlot& slot = set.pair_slots[pair_slot(set.pair_slots, key)];
+            slot.key = key;
+            ++slot.end;  // the count, for now
+        }
+    std::uint32_t offset = 0;
+    for (auto& slot : set.pair_slots) {
+        const std::uint32_t count = slot.end;
+        slot.begin = slot.end = offset;  // end advances as the list fills
+        offset += count;
+    }
+    set.pair_entries.resize(offset);
+    for (std::uint32_t m = 0; m < set.segments.size(); ++m) {
+        const SegmentSequence& seq = set.segments[m];
+        for (std::uint32_t k = 0; k + 1 < seq.size(); ++k) {
+            SetIndex::PairSlot& slot =
+                set.pair_slots[pair_slot(set.pair_slots, pair_key(seq[k].code, seq[k + 1].code))];
+            set.pair_entries[slot.end++] = make_ref(m, k);
+        }
+    }
+}
+
+}  // namespace
+
+std::span<const SegmentRef> SetIndex::pair_list(FeatureCode a, FeatureCode b) const {
+    if (pair_slots.empty()) return {};
+    const PairSlot& slot = pair_slots[pair_slot(pair_slots, pair_key(a, b))];
+    return {pair_entries.data() + slot.begin, pair_entries.data() + slot.end};
+}
+
 void rebuild_lists(SetIndex& set, int bits) {
     const std::size_t codes = std::size_t{1} << bits;
     set.list_begin.assign(codes + 1, 0);
@@ -43,6 +96,7 @@ void rebuild_lists(SetIndex& set, int bits) {
     for (std::uint32_t m = 0; m < set.segments.size(); ++m)
         for (std::uint32_t k = 0; k < set.segments[m].size(); ++k)
             set.entries[fill[set.segments[m][k].code]++] = make_ref(m, k);
+    build_pairs(set);
 }
 
 std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames) {

@@ -50,6 +50,18 @@ struct SetIndex {
     // [starts[i], starts[i + n]).
     std::vector<std::int32_t> starts;
     std::vector<std::uint32_t> code_base;  // per motion, the position of its first segment in codes
+    // Pair lists: for each pair of codes (a, b) that follow each other in a motion, the
+    // sorted references of the segments a where b follows. An exact query starts from the
+    // shorter pair list at its rarest element, which holds fewer candidates than that
+    // element's list (HDM05 repeated, |Q| = 5: about 400 against 1,000). Found through an
+    // open-addressing table of the pairs; derived on load like the lists.
+    struct PairSlot {
+        static constexpr std::uint32_t kEmpty = 0xFFFFFFFF;
+        std::uint32_t key = kEmpty, begin = 0, end = 0;
+    };
+    std::vector<PairSlot> pair_slots;  // a power of two, at most half full
+    std::vector<SegmentRef> pair_entries;
+    std::span<const SegmentRef> pair_list(FeatureCode a, FeatureCode b) const;
     std::size_t position(SegmentRef r) const { return code_base[ref_motion(r)] + ref_segment(r); }
     std::size_t segment_count() const { return entries.size(); }
     std::size_t nonempty_lists() const;

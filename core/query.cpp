@@ -100,7 +100,18 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
         std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
         FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
         for (std::size_t k = 0; k < n; ++k) want[k] = q.elements[k].allowed[0];
-        const auto candidates = index.list(want[rare]);
+        // Candidates: the rarest element's list, or the shorter pair list it begins or ends,
+        // whose entries are at element `anchor` of the query.
+        std::span<const SegmentRef> candidates = index.list(want[rare]);
+        std::size_t anchor = rare;
+        if (rare + 1 < n) {
+            const auto after = index.pair_list(want[rare], want[rare + 1]);
+            if (after.size() < candidates.size()) candidates = after;
+        }
+        if (rare > 0) {
+            const auto before = index.pair_list(want[rare - 1], want[rare]);
+            if (before.size() < candidates.size()) candidates = before, anchor = rare - 1;
+        }
         // Room for the common case in one allocation, not a doubling series (a reserve of the
         // whole list would be a fresh mapping per query for the long ones).
         hits.reserve(std::min<std::size_t>(candidates.size(), 256));
@@ -113,12 +124,12 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
         const std::size_t chunks = (n + 3) / 4;
         if (n <= 12 || chunks > 16) {
             for (SegmentRef r : candidates) {
-                if (ref_segment(r) < rare) continue;
-                const std::size_t at = index.position(r) - rare;
+                if (ref_segment(r) < anchor) continue;
+                const std::size_t at = index.position(r) - anchor;
                 const FeatureCode* c = index.codes.data() + at;  // stops at kNoCode
                 std::size_t k = 0;
                 while (k < n && c[k] == want[k]) ++k;
-                if (k == n) add_hit(r - rare, at);
+                if (k == n) add_hit(r - anchor, at);
             }
             return hits;
         }
@@ -128,8 +139,8 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
             mask[k / 4] |= std::uint64_t{0xFFFF} << (16 * (k % 4));
         }
         for (SegmentRef r : candidates) {
-            if (ref_segment(r) < rare) continue;
-            const std::size_t at = index.position(r) - rare;
+            if (ref_segment(r) < anchor) continue;
+            const std::size_t at = index.position(r) - anchor;
             const FeatureCode* c = index.codes.data() + at;  // a kNoCode ends each motion
             bool same;
             if (at + 4 * chunks <= index.codes.size()) {
@@ -145,7 +156,7 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
                 while (k < n && c[k] == want[k]) ++k;
                 same = k == n;
             }
-            if (same) add_hit(r - rare, at);
+            if (same) add_hit(r - anchor, at);
         }
         return hits;
     }
