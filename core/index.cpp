@@ -33,7 +33,7 @@ void build_pairs(SetIndex& set) {
     std::size_t pairs = 0;
     for (const auto& seq : set.segments) pairs += seq.empty() ? 0 : seq.size() - 1;
     std::size_t size = 16;
-    while (size < 2 * pairs) size *= 2;  // distinct pairs are at most this many
+    while (size < 2 * pairs) size *= 2;  // room for every pair being distinct
     set.pair_slots.assign(size, {});
     for (const auto& seq : set.segments)
         for (std::size_t k = 0; k + 1 < seq.size(); ++k) {
@@ -42,6 +42,15 @@ void build_pairs(SetIndex& set) {
             slot.key = key;
             ++slot.end;  // the count, for now
         }
+    // Again, sized by the distinct pairs (far fewer than pairs), so that a lookup stays in cache.
+    std::size_t distinct = 0;
+    for (const auto& slot : set.pair_slots) distinct += slot.key != SetIndex::PairSlot::kEmpty;
+    std::size_t compact = 16;
+    while (compact < 2 * distinct) compact *= 2;
+    std::vector<SetIndex::PairSlot> counted(compact);
+    for (const auto& slot : set.pair_slots)
+        if (slot.key != SetIndex::PairSlot::kEmpty) counted[pair_slot(counted, slot.key)] = slot;
+    set.pair_slots = std::move(counted);
     std::uint32_t offset = 0;
     for (auto& slot : set.pair_slots) {
         const std::uint32_t count = slot.end;
