@@ -185,28 +185,18 @@ void BM_StageForwardKinematics(benchmark::State& state) {
     }
 }
 
+// A feature tracker per frame: the 31 features, or the 39 (computed only when a loaded
+// pattern uses them).
+template <class Tracker>
 void BM_StageFeatures(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
     Poses poses = compute_poses(c.motion, rig);
-    FeatureTracker tracker(rest_body_units(c.motion.skeleton, rig), c.motion.fps);
+    Tracker tracker(rest_body_units(c.motion.skeleton, rig), c.motion.fps);
     int f = 0;
     for (auto _ : state) {
-        FrameCodes codes = tracker.step(poses.frame(f++ % poses.frames));
+        auto codes = tracker.step(poses.frame(f++ % poses.frames));
         benchmark::DoNotOptimize(codes);
-    }
-}
-
-// The 39-feature set, computed per frame only when a loaded pattern uses it.
-void BM_StageTemplateFeatures(benchmark::State& state) {
-    const auto& c = live_corpus();
-    RigMap rig = map_rig(c.motion.skeleton, "sim");
-    Poses poses = compute_poses(c.motion, rig);
-    TemplateFeatureTracker tracker(rest_body_units(c.motion.skeleton, rig), c.motion.fps);
-    int f = 0;
-    for (auto _ : state) {
-        TemplateCode code = tracker.step(poses.frame(f++ % poses.frames));
-        benchmark::DoNotOptimize(code);
     }
 }
 
@@ -264,8 +254,8 @@ BENCHMARK(BM_PipelineQuaternions)
 BENCHMARK(BM_StageDecodeRotations);
 BENCHMARK(BM_StageRotationKinematics);
 BENCHMARK(BM_StageForwardKinematics);
-BENCHMARK(BM_StageFeatures);
-BENCHMARK(BM_StageTemplateFeatures);
+BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
+BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
 BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 

@@ -193,10 +193,7 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
 }
 
 std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units) {
-    std::vector<FrameCodes> out(static_cast<std::size_t>(poses.frames));
-    FeatureTracker tracker(units, poses.fps);
-    for (int f = 0; f < poses.frames; ++f) out[f] = tracker.step(poses.frame(f));
-    return out;
+    return track_poses<FeatureTracker>(poses, units);
 }
 
 }  // namespace kinedex

@@ -161,6 +161,16 @@ private:
     FrameCodes state_{};  // hysteresis state of the robust features
 };
 
+// A per-frame tracker (constructed from body units and a rate, step(joints) per frame)
+// run over every frame of a pose sequence.
+template <class Tracker>
+auto track_poses(const Poses& poses, const BodyUnits& units) {
+    Tracker tracker(units, poses.fps);
+    std::vector<decltype(tracker.step(poses.frame(0)))> out(static_cast<std::size_t>(poses.frames));
+    for (int f = 0; f < poses.frames; ++f) out[static_cast<std::size_t>(f)] = tracker.step(poses.frame(f));
+    return out;
+}
+
 // Features of every frame of a pose sequence, in one pass.
 std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units);
 

@@ -202,10 +202,7 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
 }
 
 std::vector<TemplateCode> compute_template_features(const Poses& poses, const BodyUnits& units) {
-    std::vector<TemplateCode> out(static_cast<std::size_t>(poses.frames));
-    TemplateFeatureTracker tracker(units, poses.fps);
-    for (int f = 0; f < poses.frames; ++f) out[f] = tracker.step(poses.frame(f));
-    return out;
+    return track_poses<TemplateFeatureTracker>(poses, units);
 }
 
 }  // namespace kinedex
