@@ -205,7 +205,8 @@ void BM_Query(benchmark::State& state) {
 }
 
 // The index and the scan on the same queries, each query timed by both (the index as the
-// median of 25 runs, the scan of 3): the per-query speed-up, its median and its lowest.
+// median of 25 runs, the scan of 3), both into one reused hit vector: the per-query
+// speed-up, its median and its lowest.
 void BM_IndexVsScan(benchmark::State& state) {
     const Index& index = paper_index();
     const auto queries = random_queries(static_cast<int>(state.range(0)), QueryMode::exact, 40);
@@ -220,11 +221,22 @@ void BM_IndexVsScan(benchmark::State& state) {
         return t[t.size() / 2];
     };
     std::vector<double> ratio, index_us, scan_us;
+    std::vector<Hit> hits;  // caller-owned, as a program running many queries keeps it
     for (auto _ : state)
         for (const Query& q : queries) {
             const SetIndex& set = index.sets[static_cast<int>(q.set)];
-            index_us.push_back(median_us([&] { return run_query(set, q); }, 25));
-            scan_us.push_back(median_us([&] { return scan_query(set, q); }, 3));
+            index_us.push_back(median_us(
+                [&]() -> const std::vector<Hit>& {
+                    run_query(set, q, hits);
+                    return hits;
+                },
+                25));
+            scan_us.push_back(median_us(
+                [&]() -> const std::vector<Hit>& {
+                    scan_query(set, q, hits);
+                    return hits;
+                },
+                3));
             ratio.push_back(scan_us.back() / index_us.back());
         }
     for (auto* v : {&ratio, &index_us, &scan_us}) std::sort(v->begin(), v->end());

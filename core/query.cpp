@@ -83,9 +83,8 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
 // shortest one: each of its entries at element k proposes m = ref - k, and the segment
 // table (which holds v_{m+n} directly) confirms or rejects it. O(|L_min| N) instead of
 // O(sum |L(A_n)|).
-std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
+void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
     const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
-    std::vector<Hit> hits;
     // The hit of the n segments from `first`, at `position` in the code table.
     auto add_hit = [&](SegmentRef first, std::size_t position) {
         const std::int32_t* s = index.starts.data() + position;
@@ -114,7 +113,7 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
         }
         // Room for the common case in one allocation, not a doubling series (a reserve of the
         // whole list would be a fresh mapping per query for the long ones).
-        hits.reserve(std::min<std::size_t>(candidates.size(), 256));
+        hits.reserve(std::min<std::size_t>(candidates.size(), 256));  // no-op when reused
         // Long queries are compared four codes at a time with no branch per code: where a
         // candidate first differs is random, and the branch that left a per-code loop there
         // was mispredicted about once a candidate (three quarters of a 20-segment query's
@@ -131,7 +130,7 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
                 while (k < n && c[k] == want[k]) ++k;
                 if (k == n) add_hit(r - anchor, at);
             }
-            return hits;
+            return;
         }
         std::array<std::uint64_t, 16> value{}, mask{};
         for (std::size_t k = 0; k < n; ++k) {
@@ -158,7 +157,7 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
             }
             if (same) add_hit(r - anchor, at);
         }
-        return hits;
+        return;
     }
     const ElementBits bits(q);
     for (SegmentRef r : united(index, q.elements[rare])) {
@@ -169,18 +168,17 @@ std::vector<Hit> plain_hits(const SetIndex& index, const Query& q) {
         while (k < n && c[k] != SetIndex::kNoCode && bits.allows(k, c[k])) ++k;
         if (k == n) add_hit(r - rare, at);
     }
-    return hits;
+    return;
 }
 
 // Adaptive hits (spec §7.3, run chaining): with consecutive elements disjoint, each
 // element's run is forced, so from a maximal run of the rarest element the chain is found
 // by walking the segment table back to the first element's run start and forward to the
 // last element's run end.
-std::vector<Hit> adaptive_hits(const SetIndex& index, const Query& q) {
+void adaptive_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
     const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
     const ElementBits bits(q);
     const std::vector<SegmentRef> u = united(index, q.elements[rare]);
-    std::vector<Hit> hits;
     for (std::size_t i = 0; i < u.size();) {
         // The maximal run [a, b] of the rarest element.
         std::size_t j = i;
@@ -217,7 +215,6 @@ std::vector<Hit> adaptive_hits(const SetIndex& index, const Query& q) {
     }
     std::sort(hits.begin(), hits.end(),
               [](const Hit& x, const Hit& y) { return std::tie(x.motion, x.start) < std::tie(y.motion, y.start); });
-    return hits;
 }
 
 bool disjoint(const QueryElement& x, const QueryElement& y) {
@@ -247,14 +244,24 @@ void check(const Query& q) {
 
 }  // namespace
 
-std::vector<Hit> run_query(const SetIndex& index, const Query& q) {
+void run_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
     check(q);
-    return q.mode == QueryMode::adaptive ? adaptive_hits(index, q) : plain_hits(index, q);
+    hits.clear();
+    if (q.mode == QueryMode::adaptive)
+        adaptive_hits(index, q, hits);
+    else
+        plain_hits(index, q, hits);
 }
 
-std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
-    check(q);
+std::vector<Hit> run_query(const SetIndex& index, const Query& q) {
     std::vector<Hit> hits;
+    run_query(index, q, hits);
+    return hits;
+}
+
+void scan_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
+    check(q);
+    hits.clear();
     const std::size_t n = q.elements.size();
     for (std::uint32_t m = 0; m < index.segments.size(); ++m) {
         const SegmentSequence& seq = index.segments[m];
@@ -284,6 +291,11 @@ std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
                                                  make_ref(m, last_start), make_ref(m, j - 1)));
         }
     }
+}
+
+std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
+    std::vector<Hit> hits;
+    scan_query(index, q, hits);
     return hits;
 }
 

@@ -43,8 +43,12 @@ struct Hit {
 // Adaptive: each element absorbs a maximal run of segments it allows; a hit starts where
 // a run of the first element starts (spec §7.3, one hit per chain).
 std::vector<Hit> run_query(const SetIndex& index, const Query& q);
+// The same into a caller-owned vector (cleared first), whose capacity a caller that runs
+// many queries reuses: no allocation once it has grown.
+void run_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits);
 // The reference: the same hits by scanning every segment sequence.
 std::vector<Hit> scan_query(const SetIndex& index, const Query& q);
+void scan_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits);
 
 // A query by example: the clip's features segmented by the features in `mask` only
 // (spec §7.3: admissible by construction). Exact mode needs the whole set in the mask.
