@@ -40,6 +40,12 @@ void expect_same_hits(const SetIndex& set, const Query& q, std::size_t& total) {
     ASSERT_EQ(fast.size(), slow.size());
     for (std::size_t i = 0; i < fast.size(); ++i) ASSERT_TRUE(fast[i] == slow[i]) << "hit " << i;
     total += fast.size();
+    // Into a caller-owned vector that still holds another query's hits: cleared, then the same.
+    std::vector<Hit> reused(3, Hit{7, 1, 2, 1, 0.0});
+    run_query(set, q, reused);
+    ASSERT_TRUE(reused == fast);
+    scan_query(set, q, reused);
+    ASSERT_TRUE(reused == slow);
 }
 
 TEST(Index, EveryModeEqualsTheScanOnRandomSequences) {
