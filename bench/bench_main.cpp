@@ -82,7 +82,8 @@ std::vector<MotionFeatures> features_of_db() {
     std::vector<MotionFeatures> out(db.size());
     parallel_for(db.size(), [&](std::size_t i) {
         const LoadedMotion* m = db[i];
-        out[i] = {{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units), {}};
+        out[i] = {{m->motion.path, m->poses.frames, m->poses.fps}, compute_features(m->poses, m->units), {}, {}};
+        segment_all_sets(out[i]);  // on this thread, as `kinedex index` does
     });
     return out;
 }
@@ -101,10 +102,18 @@ const Index& paper_index() {
 // From joint positions: features, segments and lists of all three sets.
 void BM_IndexBuildFromPositions(benchmark::State& state) {
     const Corpus& c = corpus();
+    double features_s = 0, index_s = 0;  // the parallel feature pass, then the one-thread index
     for (auto _ : state) {
-        Index index = build_index(features_of_db());
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto features = features_of_db();
+        const auto t1 = std::chrono::steady_clock::now();
+        Index index = build_index(features);
+        index_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        features_s += std::chrono::duration<double>(t1 - t0).count();
         benchmark::DoNotOptimize(index.sets[0].entries.data());
     }
+    state.counters["features_ms"] = 1e3 * features_s / static_cast<double>(state.iterations());
+    state.counters["index_ms"] = 1e3 * index_s / static_cast<double>(state.iterations());
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * c.frames));
     state.counters["frames"] = static_cast<double>(c.frames);
     state.counters["frames_per_s"] =
@@ -139,7 +148,8 @@ void BM_IndexBuildFromFiles(benchmark::State& state) {
         std::vector<MotionFeatures> out(files.size());
         parallel_for<MotionLoader>(files.size(), [&](std::size_t i, MotionLoader& loader) {  // as `kinedex index`
             LoadedMotion lm = loader.load(files[i]);
-            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}};
+            out[i] = {{files[i], lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}, {}};
+            segment_all_sets(out[i]);
         });
         Index index = build_index(out);
         frames = index.frames();

@@ -66,7 +66,9 @@ std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, 
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
             out[i] = {{files[i], lm.poses.frames, lm.poses.fps},
                       std::move(codes),
-                      compute_template_features(lm.poses, lm.units)};
+                      compute_template_features(lm.poses, lm.units),
+                      {}};
+            segment_all_sets(out[i]);  // here, on the reading threads
         },
         times);
     return out;

@@ -117,6 +117,10 @@ std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames) {
     return runs;
 }
 
+void segment_all_sets(MotionFeatures& m) {
+    for (int s = 0; s < kSetCount; ++s) m.segments[s] = segment(m.codes, static_cast<FeatureSet>(s));
+}
+
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
@@ -138,7 +142,10 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];
         if (!set.present) continue;
-        for (const auto& m : motions) set.segments.push_back(segment(m.codes, static_cast<FeatureSet>(s)));
+        for (const auto& m : motions)
+            set.segments.push_back(m.segments[s].empty() && !m.codes.empty()
+                                       ? segment(m.codes, static_cast<FeatureSet>(s))
+                                       : m.segments[s]);
         rebuild_lists(set, kSetSize[s]);
     }
 }

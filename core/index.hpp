@@ -96,9 +96,15 @@ struct MotionFeatures {
     IndexedMotion motion;
     std::vector<FrameCodes> codes;
     std::vector<TemplateCode> templates;  // every frame's 39 features, or empty
+    // Optional: each set's segments of `codes`, when the caller computed them already (on
+    // its threads, with the features: core has none); empty ones are computed here.
+    std::array<SegmentSequence, kSetCount> segments;
 };
 
-// Builds in O(frames): segmentation, then a counting sort of the segments by code.
+// Fills m.segments from m.codes (for callers that segment on their own threads).
+void segment_all_sets(MotionFeatures& m);
+
+// Builds in O(frames): segmentation (unless given), then a counting sort of the segments by code.
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets = {true, true, true});
 // Adds motions after the existing ones: their references sort after every old one, so
 // each list only grows at its end; nothing already indexed is recomputed.

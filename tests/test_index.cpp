@@ -160,7 +160,7 @@ TEST(Index, AdaptiveEqualsScanOnRealClips) {
     std::vector<MotionFeatures> motions;
     for (const auto& f : expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6"})) {
         LoadedMotion lm = load_motion(f);
-        motions.push_back({{f, lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}});
+        motions.push_back({{f, lm.poses.frames, lm.poses.fps}, compute_features(lm.poses, lm.units), {}, {}});
     }
     Index index = build_index(motions);
     std::size_t hits = 0;
@@ -204,6 +204,14 @@ TEST(IndexFile, RoundTripAppendAndCompactness) {
     Index grown = build_index(first);
     append_to_index(grown, rest);
     for (int s = 0; s < kSetCount; ++s) EXPECT_EQ(grown.sets[s].entries, index.sets[s].entries);
+    // Segments computed by the caller (as `kinedex index` does on its threads) give the same index.
+    std::vector<MotionFeatures> presegmented = motions;
+    for (auto& m : presegmented) segment_all_sets(m);
+    const Index same = build_index(presegmented);
+    for (int s = 0; s < kSetCount; ++s) {
+        EXPECT_EQ(same.sets[s].segments, index.sets[s].segments);
+        EXPECT_EQ(same.sets[s].entries, index.sets[s].entries);
+    }
     EXPECT_EQ(grown.templates, index.templates);
     // Motions without their 39 features (an index written before them) drop the runs.
     std::vector<MotionFeatures> bare = rest;
