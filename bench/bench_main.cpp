@@ -11,10 +11,12 @@
 #include <random>
 #include <thread>
 
+#include "core/asf_amc.hpp"
 #include "core/bvh.hpp"
 #include "core/index_file.hpp"
 #include "core/motion_file.hpp"
 #include "core/query.hpp"
+#include "core/text.hpp"
 #include "sim/humanoid.hpp"
 
 namespace kinedex {
@@ -280,7 +282,33 @@ void BM_ParseBvh(benchmark::State& state) {
     state.counters["file_bytes"] = static_cast<double>(text.size());
 }
 
+// Parsing the AMC files of HDM05 held in memory, skeletons given (the text part of
+// indexing from files, on one core).
+void BM_ParseAmc(benchmark::State& state) {
+    const Corpus& c = corpus();
+    if (c.source != "hdm05") {
+        state.SkipWithError("needs ../shared/data (AMC files)");
+        return;
+    }
+    std::vector<std::pair<std::string, const Skeleton*>> texts;
+    std::size_t bytes = 0, frames = 0;
+    for (const auto& m : c.motions) {
+        texts.emplace_back(read_file(m.motion.path), &m.motion.skeleton);
+        bytes += texts.back().first.size();
+        frames += static_cast<std::size_t>(m.motion.frames);
+    }
+    for (auto _ : state)
+        for (const auto& [text, sk] : texts) {
+            Motion m = parse_amc("bench.amc", text, *sk);
+            benchmark::DoNotOptimize(m.channels.data());
+        }
+    state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes));
+    state.counters["frames_per_s"] =
+        benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseAmc)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_IndexBuildFromFiles)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();

@@ -10,6 +10,8 @@
 #include <string>
 #include <string_view>
 
+#include "core/decimal_sse.hpp"
+
 namespace kinedex {
 
 // Reads a whole file; throws InputError naming the file when it cannot.
@@ -148,6 +150,18 @@ inline bool is_line_end(char c) {
 // that read a line's values without splitting the text into lines first.
 template <bool kInLine>
 inline const char* scan_number_to(const char* p, const char* end, double& out) {
+    if constexpr (decimal_sse::kAvailable) {  // the common plain decimal, without a branch per character
+        const char* s = p + (p < end && *p == '-');
+        std::uint64_t mantissa;
+        int fraction, length;
+        if (end - s >= 17 &&
+            decimal_sse::scan(
+                s, [](char c) { return is_space(c) || (kInLine && is_line_end(c)); }, mantissa, fraction, length)) {
+            const double v = static_cast<double>(mantissa) * kPow10Negative[fraction];
+            out = s != p ? -v : v;
+            return s + length;
+        }
+    }
     const char* q = p;
     const bool negative = q < end && *q == '-';
     if (q < end && (*q == '-' || *q == '+')) ++q;

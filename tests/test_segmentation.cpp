@@ -97,6 +97,34 @@ RC_GTEST_PROP(Numbers, ScanNumberIsWithinTwoUlpOfFromChars,
     RC_ASSERT(std::signbit(fast) == std::signbit(reference));
 }
 
+// The SSE path (tokens with 17 readable bytes after them) gives bit for bit the scalar
+// path's value (a token at the end of its text) and stops at the same place, for plain
+// decimals of every length and dot position, signs, and tokens it leaves to the scalar
+// path (exponents, 16 or more characters, two dots).
+RC_GTEST_PROP(Numbers, SsePathEqualsTheScalarPath, (std::uint64_t digits_seed, unsigned shape)) {
+    std::string token = shape % 5 == 0 ? "-" : "";
+    const int length = 1 + static_cast<int>(shape / 5 % 18);  // 1 to 18 characters
+    const int dot = static_cast<int>(shape / 90 % 20) - 1;    // -1: none
+    for (int i = 0; i < length; ++i) {
+        token += i == dot ? '.' : static_cast<char>('0' + digits_seed % 10);
+        digits_seed = digits_seed / 10 + (digits_seed % 7) * 1234567;
+    }
+    if (shape % 11 == 0) token += "e-3";
+    if (shape % 13 == 0) token += ".5";  // a second dot
+    const std::string padded = token + " 12345678901234567890", alone = token;
+    double a = 0, b = 0;
+    const char* pa = scan_number(padded.data(), padded.data() + padded.size(), a);
+    const char* pb = scan_number(alone.data(), alone.data() + alone.size(), b);
+    RC_ASSERT((pa == nullptr) == (pb == nullptr));
+    if (!pa) return;
+    RC_ASSERT(pa - padded.data() == pb - alone.data());
+    RC_ASSERT(std::memcmp(&a, &b, sizeof a) == 0);
+    const std::string line = token + "\n7 12345678901234567890";
+    double c = 0;
+    RC_ASSERT(scan_number_in_line(line.data(), line.data() + line.size(), c) == line.data() + token.size());
+    RC_ASSERT(std::memcmp(&a, &c, sizeof a) == 0);
+}
+
 TEST(Numbers, ScanNumberEdgeCases) {
     double v = 0;
     auto scan = [&](std::string_view s) { return scan_number(s.data(), s.data() + s.size(), v); };
