@@ -51,6 +51,9 @@ inline std::optional<FeatureRef> find_feature(std::string_view name) {
 }
 
 using FeatureCode = std::uint16_t;
+// A frame's 39 features of the motion-templates paper (core/template_features.hpp), F_k as bit k-1.
+inline constexpr int kTemplateFeatureCount = 39;
+using TemplateCode = std::uint64_t;
 // The three set codes of one frame.
 using FrameCodes = std::array<FeatureCode, kSetCount>;
 

@@ -8,7 +8,6 @@
 
 #include "core/feature_names.hpp"
 #include "core/segmentation.hpp"
-#include "core/template_features.hpp"
 
 namespace kinedex {
 

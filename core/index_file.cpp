@@ -243,6 +243,7 @@ Index decode_index(const std::string& path, std::string_view bytes) {
         }
         if (t == kTemplateTag) {
             if (!have_motions) p.fail("39-feature runs before the motion table");
+            if (index.has_templates) p.fail("a second section of 39-feature runs");
             read_template_section(p, index);
             continue;
         }

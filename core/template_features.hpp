@@ -12,10 +12,6 @@
 
 namespace kinedex {
 
-inline constexpr int kTemplateFeatureCount = 39;
-// Feature F_k of spec §6 is bit k-1.
-using TemplateCode = std::uint64_t;
-
 inline constexpr std::array<std::string_view, kTemplateFeatureCount> kTemplateFeatureNames = {
     // upper, F1-F14
     "rhand_moving_forward", "lhand_moving_forward", "rhand_above_neck", "lhand_above_neck", "rhand_moving_up",
