@@ -71,6 +71,10 @@ struct Counts {
     double precision() const { return tp + fp ? static_cast<double>(tp) / (tp + fp) : 0; }
     double recall() const { return tp + fn ? static_cast<double>(tp) / (tp + fn) : 0; }
     double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
+    Counts& operator+=(const Counts& o) {
+        tp += o.tp, fp += o.fp, fn += o.fn;
+        return *this;
+    }
 };
 
 // Müller & Röder, SCA 2006 (spec §9.1): motion-template retrieval on their own evaluation
@@ -122,9 +126,7 @@ PatternFeatures choose_features(const std::string& cls, const std::vector<const 
         for (const std::string& held : actors) {
             std::vector<const Clip*> inner_train, inner_test;
             for (const Clip* c : train) (c->actor == held ? inner_test : inner_train).push_back(c);
-            const Counts k =
-                learn_and_search(cls, inner_train, inner_test, static_cast<PatternFeatures>(fs), seconds, unused);
-            total.tp += k.tp, total.fp += k.fp, total.fn += k.fn;
+            total += learn_and_search(cls, inner_train, inner_test, static_cast<PatternFeatures>(fs), seconds, unused);
         }
         f1[fs] = total.f1();
     }
@@ -167,9 +169,7 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
             const PatternFeatures set = features ? *features : choose_features(cls, train, mt_learn_s);
-            const Counts k = learn_and_search(cls, train, test, set, mt_learn_s, mt_search_s);
-            Counts& total = mt[cls];
-            total.tp += k.tp, total.fp += k.fp, total.fn += k.fn;
+            mt[cls] += learn_and_search(cls, train, test, set, mt_learn_s, mt_search_s);
             chosen[cls] +=
                 std::string(chosen[cls].empty() ? "" : " ") + (set == PatternFeatures::templates39 ? "39" : "31");
             auto t2 = clock::now();
