@@ -200,6 +200,22 @@ void BM_StageFeatures(benchmark::State& state) {
     }
 }
 
+// The offline feature pass (four frames per lane block) over a whole motion, per frame.
+void BM_StageFeaturesOffline(benchmark::State& state) {
+    const auto& c = live_corpus();
+    RigMap rig = map_rig(c.motion.skeleton, "sim");
+    Poses poses = compute_poses(c.motion, rig);
+    poses.frames = std::min(poses.frames, 2048);  // in cache, as the per-frame stage
+    const BodyUnits units = rest_body_units(c.motion.skeleton, rig);
+    for (auto _ : state) {
+        auto codes = compute_features(poses, units);
+        benchmark::DoNotOptimize(codes.data());
+    }
+    state.SetItemsProcessed(state.iterations() * poses.frames);
+    state.counters["ns_per_frame"] = benchmark::Counter(
+        static_cast<double>(poses.frames), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
@@ -256,6 +272,7 @@ BENCHMARK(BM_StageRotationKinematics);
 BENCHMARK(BM_StageForwardKinematics);
 BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
 BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
+BENCHMARK(BM_StageFeaturesOffline);
 BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 

@@ -1,7 +1,12 @@
 #include "core/features.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+
+#include "core/feature_tests.hpp"
 
 namespace kinedex {
 
@@ -36,164 +41,101 @@ int velocity_window(double fps) {
 void FeatureTracker::reset(const BodyUnits& units, double fps) {
     u_ = units;
     fps_ = static_cast<float>(fps);
-    window_ = std::min(velocity_window(fps), kMaxWindow);
+    window_ = std::min(velocity_window(fps), kMaxVelocityWindow);
     seen_ = 0;
     state_ = {};
 }
 
 namespace {
 
-// Hysteresis (spec §3.8): on when the strict test holds, off when even the lenient fails.
-inline void robust(FeatureCode& state, FeatureCode& out, int bit, bool strict, bool lenient) {
-    const FeatureCode m = static_cast<FeatureCode>(1u << bit);
-    const bool on = (state & m) ? lenient : strict;
-    state = on ? (state | m) : (state & ~m);
-    out = on ? (out | m) : out;
+using feature_tests::V3;
+
+// Hysteresis (spec §3.8), every feature of a set at once: on when the strict test holds,
+// stays on until even the lenient one fails.
+inline FeatureCode hysteresis(FeatureCode& state, int strict, int lenient) {
+    state = static_cast<FeatureCode>((state & lenient) | (~state & strict));
+    return state;
 }
 
-inline void plain(FeatureCode& out, int bit, bool value) {
-    if (value) out = static_cast<FeatureCode>(out | (1u << bit));
+inline FrameCodes codes_of(FrameCodes& state, int strict_lower, int lenient_lower, int strict_upper, int lenient_upper,
+                           int mixed) {
+    return {hysteresis(state[0], strict_lower, lenient_lower), hysteresis(state[1], strict_upper, lenient_upper),
+            static_cast<FeatureCode>(mixed)};
 }
-
-const float kCos110 = std::cos(110.0f * 3.14159265358979f / 180.0f);
-const float kCos120 = std::cos(120.0f * 3.14159265358979f / 180.0f);
 
 }  // namespace
 
 FrameCodes FeatureTracker::step(const Vec3* p) {
     // Velocities over the trailing window.
     const int slot = seen_ % (window_ + 1);
-    const Joint vj[kVelocityJoints] = {rtoes, rankle, ltoes, lankle, rfingers, lfingers, root};
-    for (int i = 0; i < kVelocityJoints; ++i) history_[slot][i] = p[vj[i]];
+    for (int i = 0; i < kVelocityJoints; ++i) history_[slot][i] = p[feature_tests::kVelocityJoints[i]];
     const int k = std::min(seen_, window_);
-    std::array<float, kVelocityJoints> speed2{};  // squared speed
-    if (k > 0) {
-        const int old = (seen_ - k) % (window_ + 1);
-        for (int i = 0; i < kVelocityJoints; ++i) {
-            const Vec3 v = trailing_velocity(history_[slot][i], history_[old][i], k, fps_);
-            speed2[i] = dot(v, v);
-        }
+    const int old = (seen_ - k) % (window_ + 1);
+    const float factor = k > 0 ? fps_ / static_cast<float>(k) : 0.0f;
+    float speed[kVelocityJoints];
+    for (int i = 0; i < kVelocityJoints; ++i) {
+        speed[i] =
+            feature_tests::speed2(feature_tests::of(history_[slot][i]), feature_tests::of(history_[old][i]), factor);
     }
     ++seen_;
-    auto fast = [&](int i, float threshold) { return speed2[i] > threshold * threshold; };
-
-    FrameCodes out{};
-    FeatureCode& lo = out[0];
-    FeatureCode& up = out[1];
-    FeatureCode& mx = out[2];
-    FeatureCode& slo = state_[0];
-    FeatureCode& sup = state_[1];
-
-    // ---- lower ----
-    // "Foot in front": the plane of spec #1/#2 with its normal turned forward, i.e. the
-    // points taken in the opposite order.
-    {
-        float d = plane_distance(p[lhip], p[root], p[lankle], p[rtoes]);
-        robust(slo, lo, 0, d >= 0.25f * u_.femur_r, d >= 0.0f);
-        d = plane_distance(p[rankle], p[root], p[rhip], p[ltoes]);
-        robust(slo, lo, 1, d >= 0.25f * u_.femur_l, d >= 0.0f);
-    }
-    {
-        // Toes above k femur lengths below the root. #4 uses the left femur (the reference
-        // uses the right one: a bug, spec §0).
-        float hr = p[rtoes].y - p[root].y, hl = p[ltoes].y - p[root].y;
-        robust(slo, lo, 2, hr + 1.2f * u_.femur_r >= 0, hr + 1.4f * u_.femur_r >= 0);
-        robust(slo, lo, 3, hl + 1.2f * u_.femur_l >= 0, hl + 1.4f * u_.femur_l >= 0);
-    }
-    // Foot fast: toes and ankle both. The reference uses one threshold (1 fl/s) and no
-    // hysteresis (an argument-count bug, spec §0); the intended on 1.25 / off 1.0 fl/s.
-    robust(slo, lo, 4, fast(0, 1.25f * u_.femur_r) && fast(1, 1.25f * u_.femur_r),
-           fast(0, u_.femur_r) && fast(1, u_.femur_r));
-    robust(slo, lo, 5, fast(2, 1.25f * u_.femur_l) && fast(3, 1.25f * u_.femur_l),
-           fast(2, u_.femur_l) && fast(3, u_.femur_l));
-    {
-        const Vec3 rt = p[rhip] - p[rknee], rs = p[rankle] - p[rknee];
-        const Vec3 lt = p[lhip] - p[lknee], ls = p[lankle] - p[lknee];
-        robust(slo, lo, 6, angle_at_most_obtuse(rt, rs, kCos110), angle_at_most_obtuse(rt, rs, kCos120));
-        robust(slo, lo, 7, angle_at_most_obtuse(lt, ls, kCos110), angle_at_most_obtuse(lt, ls, kCos120));
-    }
-    {
-        float dr = normal_plane_distance(p[lhip], p[rhip], p[rhip], p[rankle]);
-        float dl = normal_plane_distance(p[rhip], p[lhip], p[lhip], p[lankle]);
-        robust(slo, lo, 8, dr >= 1.2f * u_.hip_width, dr >= 1.0f * u_.hip_width);
-        robust(slo, lo, 9, dl >= 1.2f * u_.hip_width, dl >= 1.0f * u_.hip_width);
-        float c = normal_plane_distance(p[lhip], p[rhip], p[lhip], p[rankle]) -
-                  normal_plane_distance(p[lhip], p[rhip], p[lhip], p[lankle]);
-        robust(slo, lo, 10, c <= -0.125f * u_.hip_width, c <= 0.0f);
-    }
-
-    // ---- upper ----
-    {
-        float dr = plane_distance(p[root], p[lshoulder], p[rshoulder], p[rwrist]);
-        float dl = plane_distance(p[root], p[lshoulder], p[rshoulder], p[lwrist]);
-        robust(sup, up, 0, dr >= 1.15f * u_.humerus_r, dr >= 1.0f * u_.humerus_r);
-        robust(sup, up, 1, dl >= 1.15f * u_.humerus_l, dl >= 1.0f * u_.humerus_l);
-    }
-    {
-        float hr = normal_plane_distance(p[chest], p[neck], p[neck], p[rwrist]);
-        float hl = normal_plane_distance(p[chest], p[neck], p[neck], p[lwrist]);
-        robust(sup, up, 2, hr >= 0.15f * u_.chest_length, hr >= -1.0f * u_.chest_length);
-        robust(sup, up, 3, hl >= 0.15f * u_.chest_length, hl >= -1.0f * u_.chest_length);
-    }
-    {
-        float sr = normal_plane_distance(p[lshoulder], p[rshoulder], p[rshoulder], p[rwrist]);
-        float sl = normal_plane_distance(p[rshoulder], p[lshoulder], p[lshoulder], p[lwrist]);
-        robust(sup, up, 4, sr >= 0.5f * u_.shoulder_width, sr >= 0.4f * u_.shoulder_width);
-        robust(sup, up, 5, sl >= 0.5f * u_.shoulder_width, sl >= 0.4f * u_.shoulder_width);
-    }
-    {
-        const Vec3 ru = p[rshoulder] - p[relbow], rf = p[rwrist] - p[relbow];
-        const Vec3 lu = p[lshoulder] - p[lelbow], lf = p[lwrist] - p[lelbow];
-        robust(sup, up, 6, angle_at_most_obtuse(ru, rf, kCos110), angle_at_most_obtuse(ru, rf, kCos120));
-        robust(sup, up, 7, angle_at_most_obtuse(lu, lf, kCos110), angle_at_most_obtuse(lu, lf, kCos120));
-    }
-    robust(sup, up, 8, fast(4, 1.25f * u_.humerus_r), fast(4, u_.humerus_r));
-    robust(sup, up, 9, fast(5, 1.25f * u_.humerus_l), fast(5, u_.humerus_l));
-    {
-        float c = normal_plane_distance(p[lshoulder], p[rshoulder], p[lshoulder], p[rwrist]) -
-                  normal_plane_distance(p[lshoulder], p[rshoulder], p[lshoulder], p[lwrist]);
-        robust(sup, up, 10, c <= -0.125f * u_.shoulder_width, c <= 0.0f);
-    }
-    {
-        // The nearest of the four hand-to-hand tests decides both thresholds.
-        const float d2 = std::min(std::min(capsule_distance2(p[rfingers], p[rwrist], p[lfingers], true, true),
-                                           capsule_distance2(p[rfingers], p[rwrist], p[lwrist], true, true)),
-                                  std::min(capsule_distance2(p[lfingers], p[lwrist], p[rfingers], true, true),
-                                           capsule_distance2(p[lfingers], p[lwrist], p[rwrist], true, true)));
-        robust(sup, up, 11, d2 <= 0.75f * 0.75f, d2 <= 1.0f);
-    }
-
-    // ---- mixed (single threshold) ----
-    const Capsule legs[4] = {{p[lknee], p[lankle], 0.5f},
-                             {p[rknee], p[rankle], 0.5f},
-                             {p[lankle], p[ltoes], 1.5f},
-                             {p[rankle], p[rtoes], 1.5f}};
-    auto hand_on_leg = [&](Joint fingers, Joint wrist) {
-        for (Joint q : {fingers, wrist})
-            for (const Capsule& leg : legs)
-                if (leg.contains(p[q])) return true;
-        return false;
-    };
-    plain(mx, 0, hand_on_leg(rfingers, rwrist));
-    plain(mx, 1, hand_on_leg(lfingers, lwrist));
-    plain(mx, 2, touches(p[neck], p[headtop], p[rfingers], 1.0f, false, true));
-    plain(mx, 3, touches(p[neck], p[headtop], p[lfingers], 1.0f, false, true));
-    plain(mx, 4, touches(p[lhip], p[rhip], p[rfingers], 1.0f, true, true));
-    plain(mx, 5, touches(p[lhip], p[rhip], p[lfingers], 1.0f, true, true));
-    {
-        Vec3 spine = p[neck] - p[root];
-        plain(mx, 6,
-              angle_at_most_obtuse(spine, p[lknee] - p[lhip], kCos110) &&
-                  angle_at_most_obtuse(spine, p[rknee] - p[rhip], kCos110));
-    }
-    // Root moving: 1 hl(L)/s over 100 ms. The reference compares with 1 absolute unit/s
-    // over 2 frames (spec §0); that is not body-relative, so the intended threshold is used.
-    plain(mx, 7, fast(6, u_.humerus_l));
-    return out;
+    V3<float> joints[kJointCount];
+    for (std::size_t j = 0; j < kJointCount; ++j) joints[j] = feature_tests::of(p[j]);
+    const auto t = feature_tests::relational_tests<float>(joints, speed, u_);
+    return codes_of(state_, t.strict[0], t.lenient[0], t.strict[1], t.lenient[1], t.mixed);
 }
 
+// Four frames at a time, one per lane, in the same operations as FeatureTracker::step
+// (feature_tests.hpp), so the codes are bit for bit the live ones; the hysteresis then
+// runs frame by frame.
 std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units) {
-    return track_poses<FeatureTracker>(poses, units);
+    using F = FloatLanes;
+    constexpr int W = 4;
+    constexpr int kFloats = static_cast<int>(kJointCount) * 3;
+    static_assert(sizeof(F) == W * sizeof(float) && kFloats % W == 0);
+    std::vector<FrameCodes> out(static_cast<std::size_t>(poses.frames));
+    const int window = std::min(velocity_window(poses.fps), kMaxVelocityWindow);
+    const auto fps = static_cast<float>(poses.fps);
+    FrameCodes state{};
+    for (int f0 = 0; f0 < poses.frames; f0 += W) {
+        const int count = std::min(W, poses.frames - f0);
+        // The block's joints, transposed so that lane l holds frame f0 + l (the last frame
+        // repeated past the end).
+        const float* rows[W];
+        for (int l = 0; l < W; ++l) rows[l] = reinterpret_cast<const float*>(poses.frame(f0 + std::min(l, count - 1)));
+        alignas(16) float lanes[kFloats][W];
+        for (int c = 0; c < kFloats; c += W) {
+            __m128 r0 = _mm_loadu_ps(rows[0] + c), r1 = _mm_loadu_ps(rows[1] + c), r2 = _mm_loadu_ps(rows[2] + c),
+                   r3 = _mm_loadu_ps(rows[3] + c);
+            _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+            _mm_store_ps(lanes[c], r0), _mm_store_ps(lanes[c + 1], r1), _mm_store_ps(lanes[c + 2], r2),
+                _mm_store_ps(lanes[c + 3], r3);
+        }
+        V3<F> joints[kJointCount];
+        for (std::size_t j = 0; j < kJointCount; ++j)
+            joints[j] = {*reinterpret_cast<const F*>(lanes[3 * j]), *reinterpret_cast<const F*>(lanes[3 * j + 1]),
+                         *reinterpret_cast<const F*>(lanes[3 * j + 2])};
+        // Velocities: frame f against frame f - k, k = min(f, window), as the tracker's ring.
+        F speed[std::size(feature_tests::kVelocityJoints)];
+        F factor{};
+        const Vec3* then[W];
+        for (int l = 0; l < W; ++l) {
+            const int f = f0 + std::min(l, count - 1), k = std::min(f, window);
+            factor[l] = k > 0 ? fps / static_cast<float>(k) : 0.0f;
+            then[l] = poses.frame(f - k);
+        }
+        for (std::size_t i = 0; i < std::size(feature_tests::kVelocityJoints); ++i) {
+            const Joint j = feature_tests::kVelocityJoints[i];
+            const V3<F> old = {F{then[0][j].x, then[1][j].x, then[2][j].x, then[3][j].x},
+                               F{then[0][j].y, then[1][j].y, then[2][j].y, then[3][j].y},
+                               F{then[0][j].z, then[1][j].z, then[2][j].z, then[3][j].z}};
+            speed[i] = feature_tests::speed2<F>(joints[j], old, factor);
+        }
+        const auto t = feature_tests::relational_tests<F>(joints, speed, units);
+        for (int l = 0; l < count; ++l)
+            out[static_cast<std::size_t>(f0 + l)] =
+                codes_of(state, t.strict[0][l], t.lenient[0][l], t.strict[1][l], t.lenient[1][l], t.mixed[l]);
+    }
+    return out;
 }
 
 }  // namespace kinedex

@@ -51,65 +51,6 @@ inline bool angle_at_most_obtuse(Vec3 a, Vec3 b, float cos_limit) {
     const float d = dot(a, b);
     return d >= 0 || d * d <= cos_limit * cos_limit * dot(a, a) * dot(b, b);
 }
-// Squared distance of q from the segment p1-p2 in units of the segment's length (so the
-// capsule test is relative to the segment's own per-frame length); ball_i: round cap at p_i,
-// otherwise infinite beyond that end. Squared, so no square root on the per-frame path.
-// Inline: called two dozen times per frame with constant caps, which then fold away.
-inline float capsule_distance2(Vec3 p1, Vec3 p2, Vec3 q, bool ball1, bool ball2) {
-    constexpr float kFar = 1e30f;
-    const Vec3 r = p2 - p1, a = q - p1;
-    const float len2 = dot(r, r);
-    if (len2 <= 0) return kFar;
-    const float t = dot(r, a);  // |r| times the position of q along the segment
-    float d2;
-    if (t < 0) {
-        if (!ball1) return kFar;
-        d2 = dot(a, a);
-    } else if (t > len2) {
-        if (!ball2) return kFar;
-        const Vec3 b = q - p2;
-        d2 = dot(b, b);
-    } else {
-        d2 = dot(a, a) - t * t / len2;  // distance to the line
-    }
-    return d2 / len2;
-}
-// q within `radius * |p2 - p1|` of the segment p1-p2 (spec §3.6), for one or many points q:
-// the segment's terms are computed once, points outside a sphere around the capsule are
-// rejected first (with a margin: the sphere holds the whole capsule), and the test is
-// capsule_distance2 <= radius^2 with both sides multiplied by the squared length, so no
-// division (sixteen of these a frame for the hand-on-leg features were a fifth of the
-// feature time). ball_i: round cap at p_i, otherwise nothing beyond that end.
-struct Capsule {
-    Vec3 p1, p2, r, mid;
-    float len2, limit, bound2;
-    bool ball1, ball2;
-    Capsule(Vec3 a, Vec3 b, float radius, bool cap1 = true, bool cap2 = true)
-        : p1(a),
-          p2(b),
-          r(b - a),
-          mid((a + b) * 0.5f),
-          len2(dot(r, r)),
-          limit(radius * radius * len2),
-          ball1(cap1),
-          ball2(cap2) {
-        const float reach = 1.01f * (0.5f + radius);  // the capsule lies within reach * |r| of mid
-        bound2 = reach * reach * len2;
-    }
-    bool contains(Vec3 q) const {
-        const Vec3 m = q - mid;
-        if (dot(m, m) > bound2 || len2 <= 0) return false;
-        const Vec3 a = q - p1;
-        const float t = dot(r, a);
-        if (t < 0) return ball1 && dot(a, a) <= limit;
-        if (t > len2) {
-            const Vec3 b = q - p2;
-            return ball2 && dot(b, b) <= limit;
-        }
-        return dot(a, a) * len2 - t * t <= limit * len2;
-    }
-};
-
 // Directional velocity (spec §3.5), for a smoothed relative velocity v of q - p3:
 // F_move: along the direction p1 -> p2; F_nmove: along the normal of the plane p1, p2, p3
 // (the normal of plane_distance). Unsmoothed per-frame directions, as in the reference.
@@ -128,13 +69,12 @@ inline Vec3 trailing_velocity(Vec3 now, Vec3 k_frames_ago, int k, float fps) {
     return k > 0 ? (now - k_frames_ago) * (fps / static_cast<float>(k)) : Vec3{};
 }
 
-inline bool touches(Vec3 p1, Vec3 p2, Vec3 q, float radius, bool ball1, bool ball2) {
-    return Capsule(p1, p2, radius, ball1, ball2).contains(q);
-}
 }  // namespace relational
 
-// Velocity window of the 100 ms features at a sampling rate: max(1, ceil(0.1 fs)).
+// Velocity window of the 100 ms features at a sampling rate: max(1, ceil(0.1 fs)),
+// at most kMaxVelocityWindow frames.
 int velocity_window(double fps);
+inline constexpr int kMaxVelocityWindow = 64;
 
 // Incremental 31-feature computation. Velocities use a causal (trailing) window
 // v(t) = (x(t) - x(t-k)) fs / k with k = min(t, w): the same values offline and live,
@@ -149,15 +89,13 @@ public:
 
 private:
     static constexpr int kVelocityJoints = 7;  // rtoes, rankle, ltoes, lankle, rfingers, lfingers, root
-    static constexpr int kMaxWindow = 64;
-    Vec3 speed_input(int slot, const Vec3* joints) const;
 
     BodyUnits u_;
     float fps_ = 120;
     int window_ = 12;
     int seen_ = 0;
     // Ring buffer of the last window_+1 positions of the velocity joints.
-    std::array<std::array<Vec3, kVelocityJoints>, kMaxWindow + 1> history_{};
+    std::array<std::array<Vec3, kVelocityJoints>, kMaxVelocityWindow + 1> history_{};
     FrameCodes state_{};  // hysteresis state of the robust features
 };
 
