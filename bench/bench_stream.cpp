@@ -125,7 +125,7 @@ std::vector<Pattern> pattern_set(const benchmark::State& state) {
 
 void BM_PipelineQuaternions(benchmark::State& state) {
     const std::vector<Pattern> patterns = pattern_set(state);
-    const int frames = state.range(0) * state.range(1) >= 10000 ? 5000 : 100000;
+    const int frames = state.range(0) * state.range(1) >= 10000 ? 5000 : 1000000;
     NullSink sink;
     stream::Summary sum;
     for (auto _ : state) {

@@ -43,6 +43,7 @@ void FeatureTracker::reset(const BodyUnits& units, double fps) {
     fps_ = static_cast<float>(fps);
     window_ = std::min(velocity_window(fps), kMaxVelocityWindow);
     seen_ = 0;
+    head_ = 0;
     state_ = {};
 }
 
@@ -67,10 +68,12 @@ inline FrameCodes codes_of(FrameCodes& state, int strict_lower, int lenient_lowe
 
 FrameCodes FeatureTracker::step(const Vec3* p) {
     // Velocities over the trailing window.
-    const int slot = seen_ % (window_ + 1);
+    const int ring = window_ + kBlock;
+    const int slot = head_;
     for (int i = 0; i < kVelocityJoints; ++i) history_[slot][i] = p[feature_tests::kVelocityJoints[i]];
     const int k = std::min(seen_, window_);
-    const int old = (seen_ - k) % (window_ + 1);
+    const int old = slot - k < 0 ? slot - k + ring : slot - k;
+    head_ = slot + 1 == ring ? 0 : slot + 1;
     const float factor = k > 0 ? fps_ / static_cast<float>(k) : 0.0f;
     float speed[kVelocityJoints];
     for (int i = 0; i < kVelocityJoints; ++i) {
@@ -84,56 +87,70 @@ FrameCodes FeatureTracker::step(const Vec3* p) {
     return codes_of(state_, t.strict[0], t.lenient[0], t.strict[1], t.lenient[1], t.mixed);
 }
 
-// Four frames at a time, one per lane, in the same operations as FeatureTracker::step
-// (feature_tests.hpp), so the codes are bit for bit the live ones; the hysteresis then
-// runs frame by frame.
-std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units) {
+// Four frames at once, one per lane, in the same operations as step() (feature_tests.hpp),
+// so the codes are bit for bit those of four steps; the hysteresis then runs frame by
+// frame. The ring holds window + 4 frames, so the block's own frames, written first, do
+// not overwrite the oldest frame a lane still needs.
+void FeatureTracker::step_block(const Vec3* const* frames, int count, FrameCodes* out) {
     using F = FloatLanes;
-    constexpr int W = 4;
+    constexpr int W = kBlock;
     constexpr int kFloats = static_cast<int>(kJointCount) * 3;
     static_assert(sizeof(F) == W * sizeof(float) && kFloats % W == 0);
+    const int ring = window_ + kBlock;
+    // The block's joints, transposed so that lane l holds frame l (the last frame repeated
+    // past count).
+    const float* rows[W];
+    for (int l = 0; l < W; ++l) rows[l] = reinterpret_cast<const float*>(frames[std::min(l, count - 1)]);
+    alignas(16) float lanes[kFloats][W];
+    for (int c = 0; c < kFloats; c += W) {
+        __m128 r0 = _mm_loadu_ps(rows[0] + c), r1 = _mm_loadu_ps(rows[1] + c), r2 = _mm_loadu_ps(rows[2] + c),
+               r3 = _mm_loadu_ps(rows[3] + c);
+        _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+        _mm_store_ps(lanes[c], r0), _mm_store_ps(lanes[c + 1], r1), _mm_store_ps(lanes[c + 2], r2),
+            _mm_store_ps(lanes[c + 3], r3);
+    }
+    V3<F> joints[kJointCount];
+    for (std::size_t j = 0; j < kJointCount; ++j)
+        joints[j] = {*reinterpret_cast<const F*>(lanes[3 * j]), *reinterpret_cast<const F*>(lanes[3 * j + 1]),
+                     *reinterpret_cast<const F*>(lanes[3 * j + 2])};
+    // Velocities: frame f against frame f - k, k = min(f, window), from the ring.
+    int slot[W];  // frame l's place in the ring
+    for (int l = 0; l < W; ++l) {
+        const int at = head_ + std::min(l, count - 1);
+        slot[l] = at >= ring ? at - ring : at;
+    }
+    for (int l = 0; l < count; ++l)
+        for (int i = 0; i < kVelocityJoints; ++i) history_[slot[l]][i] = frames[l][feature_tests::kVelocityJoints[i]];
+    F factor{};
+    int old[W];
+    for (int l = 0; l < W; ++l) {
+        const int k = std::min(seen_ + std::min(l, count - 1), window_);
+        factor[l] = k > 0 ? fps_ / static_cast<float>(k) : 0.0f;
+        old[l] = slot[l] - k < 0 ? slot[l] - k + ring : slot[l] - k;
+    }
+    head_ = slot[count - 1] + 1 == ring ? 0 : slot[count - 1] + 1;
+    F speed[kVelocityJoints];
+    for (int i = 0; i < kVelocityJoints; ++i) {
+        const Vec3 &o0 = history_[old[0]][i], &o1 = history_[old[1]][i], &o2 = history_[old[2]][i],
+                   &o3 = history_[old[3]][i];
+        const V3<F> then = {F{o0.x, o1.x, o2.x, o3.x}, F{o0.y, o1.y, o2.y, o3.y}, F{o0.z, o1.z, o2.z, o3.z}};
+        speed[i] = feature_tests::speed2<F>(joints[feature_tests::kVelocityJoints[i]], then, factor);
+    }
+    seen_ += count;
+    const auto t = feature_tests::relational_tests<F>(joints, speed, u_);
+    for (int l = 0; l < count; ++l)
+        out[l] = codes_of(state_, t.strict[0][l], t.lenient[0][l], t.strict[1][l], t.lenient[1][l], t.mixed[l]);
+}
+
+// Blocks of four frames: the offline pass, bit for bit the live tracker's.
+std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& units) {
     std::vector<FrameCodes> out(static_cast<std::size_t>(poses.frames));
-    const int window = std::min(velocity_window(poses.fps), kMaxVelocityWindow);
-    const auto fps = static_cast<float>(poses.fps);
-    FrameCodes state{};
-    for (int f0 = 0; f0 < poses.frames; f0 += W) {
-        const int count = std::min(W, poses.frames - f0);
-        // The block's joints, transposed so that lane l holds frame f0 + l (the last frame
-        // repeated past the end).
-        const float* rows[W];
-        for (int l = 0; l < W; ++l) rows[l] = reinterpret_cast<const float*>(poses.frame(f0 + std::min(l, count - 1)));
-        alignas(16) float lanes[kFloats][W];
-        for (int c = 0; c < kFloats; c += W) {
-            __m128 r0 = _mm_loadu_ps(rows[0] + c), r1 = _mm_loadu_ps(rows[1] + c), r2 = _mm_loadu_ps(rows[2] + c),
-                   r3 = _mm_loadu_ps(rows[3] + c);
-            _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-            _mm_store_ps(lanes[c], r0), _mm_store_ps(lanes[c + 1], r1), _mm_store_ps(lanes[c + 2], r2),
-                _mm_store_ps(lanes[c + 3], r3);
-        }
-        V3<F> joints[kJointCount];
-        for (std::size_t j = 0; j < kJointCount; ++j)
-            joints[j] = {*reinterpret_cast<const F*>(lanes[3 * j]), *reinterpret_cast<const F*>(lanes[3 * j + 1]),
-                         *reinterpret_cast<const F*>(lanes[3 * j + 2])};
-        // Velocities: frame f against frame f - k, k = min(f, window), as the tracker's ring.
-        F speed[std::size(feature_tests::kVelocityJoints)];
-        F factor{};
-        const Vec3* then[W];
-        for (int l = 0; l < W; ++l) {
-            const int f = f0 + std::min(l, count - 1), k = std::min(f, window);
-            factor[l] = k > 0 ? fps / static_cast<float>(k) : 0.0f;
-            then[l] = poses.frame(f - k);
-        }
-        for (std::size_t i = 0; i < std::size(feature_tests::kVelocityJoints); ++i) {
-            const Joint j = feature_tests::kVelocityJoints[i];
-            const V3<F> old = {F{then[0][j].x, then[1][j].x, then[2][j].x, then[3][j].x},
-                               F{then[0][j].y, then[1][j].y, then[2][j].y, then[3][j].y},
-                               F{then[0][j].z, then[1][j].z, then[2][j].z, then[3][j].z}};
-            speed[i] = feature_tests::speed2<F>(joints[j], old, factor);
-        }
-        const auto t = feature_tests::relational_tests<F>(joints, speed, units);
-        for (int l = 0; l < count; ++l)
-            out[static_cast<std::size_t>(f0 + l)] =
-                codes_of(state, t.strict[0][l], t.lenient[0][l], t.strict[1][l], t.lenient[1][l], t.mixed[l]);
+    FeatureTracker tracker(units, poses.fps);
+    for (int f0 = 0; f0 < poses.frames; f0 += FeatureTracker::kBlock) {
+        const int count = std::min(FeatureTracker::kBlock, poses.frames - f0);
+        const Vec3* frames[FeatureTracker::kBlock];
+        for (int l = 0; l < count; ++l) frames[l] = poses.frame(f0 + l);
+        tracker.step_block(frames, count, out.data() + f0);
     }
     return out;
 }

@@ -86,6 +86,10 @@ public:
     void reset(const BodyUnits& units, double fps);
     // Features of the next frame; no allocation.
     FrameCodes step(const Vec3* joints);
+    // Features of the next `count` (1 to kBlock) frames at once, the same as `count` steps
+    // (four frames a vector lane each: about a third of the time per frame).
+    static constexpr int kBlock = 4;
+    void step_block(const Vec3* const* frames, int count, FrameCodes* out);
 
 private:
     static constexpr int kVelocityJoints = 7;  // rtoes, rankle, ltoes, lankle, rfingers, lfingers, root
@@ -94,8 +98,9 @@ private:
     float fps_ = 120;
     int window_ = 12;
     int seen_ = 0;
-    // Ring buffer of the last window_+1 positions of the velocity joints.
-    std::array<std::array<Vec3, kVelocityJoints>, kMaxVelocityWindow + 1> history_{};
+    int head_ = 0;  // the next frame's place in the ring (seen_ modulo its size)
+    // Ring buffer of the last window_ + kBlock positions of the velocity joints.
+    std::array<std::array<Vec3, kVelocityJoints>, kMaxVelocityWindow + kBlock> history_{};
     FrameCodes state_{};  // hysteresis state of the robust features
 };
 

@@ -8,6 +8,7 @@
 
 #include "core/kinematics.hpp"
 #include "core/rig_map.hpp"
+#include "core/sincos.hpp"
 #include "core/skeleton.hpp"
 #include "core/vec3.hpp"
 
@@ -21,10 +22,6 @@ inline constexpr int kRotationFrameHeader = 3;
 inline int rotation_frame_size(const Skeleton& sk) {
     return kRotationFrameHeader + 4 * static_cast<int>(sk.nodes.size());
 }
-
-struct Quaternion {
-    float w = 1, x = 0, y = 0, z = 0;
-};
 
 // Prepared once per skeleton and rig map (nodes no standard joint depends on dropped,
 // scratch allocated); each frame is then one call without allocation.
@@ -40,12 +37,13 @@ private:
         int parent = -1;  // slot of the parent, -1 for the root
         int source = 0;   // node index in the skeleton (where its quaternion is)
         bool bone_end = false;
-        Eigen::Vector3f offset;
+        FloatLanes offset;  // (0, x, y, z)
     };
     std::vector<Node> nodes_;
     JointOutput output_;
-    std::vector<Quaternion> rot_;
-    std::vector<Eigen::Vector3f> pos_;
+    std::vector<FloatLanes> rot_;  // global rotations (w, x, y, z)
+    std::vector<FloatLanes> pos_;  // global positions (0, x, y, z)
+    std::vector<float> xyz_;       // the positions as JointOutput reads them
 };
 
 }  // namespace kinedex

@@ -1,6 +1,7 @@
 #include "firmware_host/device_skeleton.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/rotation.hpp"
 #include "core/rotation_fk.hpp"
@@ -73,13 +74,14 @@ void rotation_frame_for(const DeviceFrame& f, float* frame) {
     for (int a = 0; a < 3; ++a) frame[a] = f.root_position[a];
     float* q = frame + kRotationFrameHeader;
     for (const auto& r : f.rotations) {
-        // Normalized here, once per joint, as core's kinematics expects unit quaternions.
-        const double w = r[0], x = r[1], y = r[2], z = r[3], n = std::sqrt(w * w + x * x + y * y + z * z);
-        const double s = n > 0 ? 1.0 / n : 0.0;
-        *q++ = static_cast<float>(n > 0 ? w * s : 1.0);
-        *q++ = static_cast<float>(x * s);
-        *q++ = static_cast<float>(y * s);
-        *q++ = static_cast<float>(z * s);
+        // Normalized here, once per joint, as core's kinematics expects unit quaternions;
+        // in float, four components at once (the Q30 scale cancels).
+        const FloatLanes v = __builtin_convertvector(IntLanes{r[0], r[1], r[2], r[3]}, FloatLanes);
+        const FloatLanes squares = v * v;
+        const float n = std::sqrt((squares[0] + squares[1]) + (squares[2] + squares[3]));
+        const FloatLanes unit = n > 0 ? v / n : FloatLanes{1, 0, 0, 0};
+        std::memcpy(q, &unit, sizeof unit);
+        q += 4;
     }
 }
 

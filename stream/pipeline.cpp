@@ -1,5 +1,6 @@
 #include "stream/pipeline.hpp"
 
+#include <algorithm>
 #include <boost/lockfree/spsc_queue.hpp>
 #include <chrono>
 #include <thread>
@@ -24,6 +25,7 @@ namespace {
 // ThreadSanitizer, so the TSan build can check the pipeline.
 using PoseQueue = boost::lockfree::spsc_queue<PoseFrame>;
 using TriggerQueue = boost::lockfree::spsc_queue<Trigger>;
+constexpr std::size_t kPoseBatch = 32;  // frames the per-frame stage takes from the ring at once
 
 // Waiting for a queue, called with the number of empty polls so far. Polling spins
 // (a frame is usually a fraction of a microsecond away, a yield is a system call after
@@ -126,6 +128,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     TemplateFeatureTracker template_tracker(setup.units, setup.fps);
     const bool track_templates = matcher.uses_templates();
     auto histogram = std::make_unique<LatencyHistogram>();
+    auto batch = std::make_unique<std::array<PoseFrame, kPoseBatch>>();
     std::int64_t processed = 0, segments = 0;
 
     const std::int64_t t0 = now_ns();
@@ -143,8 +146,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     };
     // The per-frame stage: no allocation, no lock, no logging from here on.
     std::thread worker([&] {
-        auto process = [&](const PoseFrame& f) {
-            const FrameCodes codes = tracker.step(f.joints.data());
+        auto process = [&](const PoseFrame& f, const FrameCodes& codes) {
             segmenter.push(codes, f.index, [&](const SegmentEvent&) { ++segments; });
             const PatternFrame pattern_codes{combined_code(codes),
                                              track_templates ? template_tracker.step(f.joints.data()) : 0};
@@ -161,7 +163,26 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
         };
         int polls = 0;
         while (true) {
-            if (frames.consume_one(process)) {  // processed in place in the ring
+            // Frames are taken a batch at a time (whatever is there, up to a batch) into
+            // this thread's own buffer, so the ring's read index, which the source reads on
+            // every push, changes once a batch, and the source refills the freed slots
+            // while this thread works on copies; popping one frame at a time kept the two
+            // cores trading the index's cache line every frame (about 0.3 us of 0.7 a frame
+            // at full speed).
+            // The features of frames that are there together go four at a time (one per
+            // vector lane, the same codes as one at a time).
+            if (const std::size_t n = frames.pop(batch->data(), batch->size())) {
+                for (std::size_t i = 0; i < n; i += FeatureTracker::kBlock) {
+                    const int count = static_cast<int>(std::min<std::size_t>(FeatureTracker::kBlock, n - i));
+                    const Vec3* joints[FeatureTracker::kBlock];
+                    FrameCodes codes[FeatureTracker::kBlock];
+                    for (int l = 0; l < count; ++l) joints[l] = (*batch)[i + l].joints.data();
+                    if (count == 1)
+                        codes[0] = tracker.step(joints[0]);
+                    else
+                        tracker.step_block(joints, count, codes);
+                    for (int l = 0; l < count; ++l) process((*batch)[i + l], codes[l]);
+                }
                 polls = 0;
                 continue;
             }

@@ -1,7 +1,8 @@
-// The offline feature pass (four frames per lane block) against the live tracker's one
-// frame at a time: the same codes bit for bit, on random poses full of degenerate
-// geometry (coincident joints, zero-length bones), on sim motion at several rates, and on
-// every real clip.
+// Features four frames at a time (one per vector lane: the offline pass, and the live
+// stage when frames queue up) against one frame at a time: the same codes bit for bit, on
+// random poses full of degenerate geometry (coincident joints, zero-length bones), in
+// random mixes of blocks and single steps, on sim motion at several rates, and on every
+// real clip.
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
@@ -43,6 +44,17 @@ RC_GTEST_PROP(FeatureBlocks, EqualOneFrameAtATimeOnRandomPoses, ()) {
         }
     const BodyUnits units = body_units(base.data());
     RC_ASSERT(frames_differing(poses, units) == 0);
+    // As the live stage takes them: blocks of whatever has arrived, 1 to 4 frames.
+    FeatureTracker single(units, fps), mixed(units, fps);
+    for (int f = 0; f < frames;) {
+        const int count = std::min(*rc::gen::inRange(1, FeatureTracker::kBlock + 1), frames - f);
+        const Vec3* block[FeatureTracker::kBlock];
+        FrameCodes codes[FeatureTracker::kBlock];
+        for (int l = 0; l < count; ++l) block[l] = poses.frame(f + l);
+        mixed.step_block(block, count, codes);
+        for (int l = 0; l < count; ++l) RC_ASSERT(single.step(block[l]) == codes[l]);
+        f += count;
+    }
 }
 
 TEST(FeatureBlocks, EqualOneFrameAtATimeOnSimMotion) {
