@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -278,7 +282,7 @@ Pattern mirrored(const Pattern& p) {
 }
 
 MtMatcher::MtMatcher(const Pattern& p, float prune_above) : limit_(prune_above) {
-    const int n = static_cast<int>(p.quantized.size());
+    rows_ = static_cast<int>(p.quantized.size());
     int total = 0;
     for (const auto& q : p.quantized) {
         PatternCode care = 0, value = 0;
@@ -290,50 +294,89 @@ MtMatcher::MtMatcher(const Pattern& p, float prune_above) : limit_(prune_above) 
         value_.push_back(value);
         total += std::popcount(care);
     }
+    // Room for a last group of rows past the template (never kept).
+    care_.resize(care_.size() + kLanes, 0);
+    value_.resize(value_.size() + kLanes, 0);
     unit_ = total > 0 ? 1.0f / static_cast<float>(total) : 0.0f;
-    d0_.assign(n, kInf), d1_ = d0_, d2_ = d0_;
-    s0_.assign(n, 0), s1_ = s0_, s2_ = s0_;
+    const std::size_t padded = static_cast<std::size_t>(kPad + rows_ + kLanes);
+    d0_.assign(padded, kInf), d1_ = d0_, d2_ = d0_;
+    s0_.assign(padded, 0), s1_ = s0_, s2_ = s0_;
     reset();
 }
 
 void MtMatcher::reset() {
-    const int n = static_cast<int>(care_.size());
     std::fill(d0_.begin(), d0_.end(), kInf);
     std::fill(d1_.begin(), d1_.end(), kInf);
     std::fill(d2_.begin(), d2_.end(), kInf);
-    b0_ = b1_ = b2_ = {n, -1};
+    b0_ = b1_ = b2_ = {rows_, -1};
     j_ = 0;
 }
 
+namespace {
+// Which lanes of a mask are set, lane l as bit l.
+inline unsigned lane_bits(const IntLanes& m) {
+#if defined(__SSE__)
+    return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128>(m)));
+#else
+    unsigned bits = 0;
+    for (int l = 0; l < 4; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;
+    return bits;
+#endif
+}
+}  // namespace
+
+// One column of the DTW. A cell needs only the two columns before (no cell of its own
+// column), so four rows go at once, one per vector lane, in the same float operations as
+// one row at a time; the predecessor choice is two compares and selects instead of two
+// branches that the data decides (mispredicted about every other row).
 float MtMatcher::push(PatternCode code, std::int64_t& start) {
-    const int n = static_cast<int>(care_.size());
+    using F = FloatLanes;
+    const int n = rows_;
+    float* const d0 = d0_.data() + kPad;
+    const float *const d1 = d1_.data() + kPad, *const d2 = d2_.data() + kPad;
+    std::uint32_t* const s0 = s0_.data() + kPad;
+    const std::uint32_t *const s1 = s1_.data() + kPad, *const s2 = s2_.data() + kPad;
     // Clear what the reused buffer still holds from three columns back.
-    for (int i = b0_.lo; i <= b0_.hi; ++i) d0_[i] = kInf;
+    for (int i = b0_.lo; i <= b0_.hi; ++i) d0[i] = kInf;
     Band band{n, -1};
-    auto keep = [&](int i, float d, std::int64_t s) {
-        if (!(d <= limit_)) return;
-        d0_[i] = d;
-        s0_[i] = s;
-        band.lo = std::min(band.lo, i);
-        band.hi = std::max(band.hi, i);
-    };
-    keep(0, static_cast<float>(std::popcount((code ^ value_[0]) & care_[0])) * unit_, j_);  // free start
+    // Columns as 32 bits: a match spans at most twice the template, so the start is
+    // recovered exactly from the difference however long the stream runs.
+    const auto column = static_cast<std::uint32_t>(j_);
+    const float first = static_cast<float>(std::popcount((code ^ value_[0]) & care_[0])) * unit_;  // free start
+    if (first <= limit_) d0[0] = first, s0[0] = column, band = {0, 0};
     // Rows with a finite predecessor: (1,1) and (1,2) from row i-1, (2,1) from row i-2.
     const int lo = std::max(1, std::min(b1_.lo, b2_.lo) + 1);
     const int hi = std::min(n - 1, std::max(b1_.hi + 2, b2_.hi + 1));
-    for (int i = lo; i <= hi; ++i) {
+    const F limit = F{} + limit_, inf = F{} + kInf, one = F{} + 1.0f, two = F{} + 2.0f;
+    for (int i = lo; i <= hi; i += kLanes) {
+        F cost;
+        for (int l = 0; l < kLanes; ++l)
+            cost[l] = static_cast<float>(std::popcount((code ^ value_[i + l]) & care_[i + l])) * unit_;
+        F a, b, c;
+        IntLanes sa, sb, sc;
+        std::memcpy(&a, d1 + i - 1, sizeof a), std::memcpy(&b, d2 + i - 1, sizeof b);
+        std::memcpy(&c, d1 + i - 2, sizeof c);
+        std::memcpy(&sa, s1 + i - 1, sizeof sa), std::memcpy(&sb, s2 + i - 1, sizeof sb);
+        std::memcpy(&sc, s1 + i - 2, sizeof sc);
         // Predecessors in list order (1,1), (1,2), (2,1); the step weight is added after
         // choosing the cheapest (spec §8.2).
-        float best = d1_[i - 1];
-        std::int64_t s = s1_[i - 1];
-        float w = 1;
-        if (d2_[i - 1] < best) best = d2_[i - 1], s = s2_[i - 1], w = 1;
-        if (i >= 2 && d1_[i - 2] < best) best = d1_[i - 2], s = s1_[i - 2], w = 2;
-        if (best == kInf) continue;
-        keep(i, best + w * static_cast<float>(std::popcount((code ^ value_[i]) & care_[i])) * unit_, s);
+        F best = a, w = one;
+        IntLanes s = sa;
+        IntLanes m = b < best;
+        best = m ? b : best, s = m ? sb : s;
+        m = c < best;
+        best = m ? c : best, s = m ? sc : s, w = m ? two : w;
+        const F d = best + w * cost;
+        const IntLanes keep = (best != inf) & (d <= limit) & (IntLanes{0, 1, 2, 3} + i < n);
+        const F kept = keep ? d : inf;
+        std::memcpy(d0 + i, &kept, sizeof kept), std::memcpy(s0 + i, &s, sizeof s);
+        if (const unsigned bits = lane_bits(keep)) {
+            band.lo = std::min(band.lo, i + std::countr_zero(bits));
+            band.hi = std::max(band.hi, i + 31 - std::countl_zero(bits));
+        }
     }
-    const float out = d0_[n - 1];
-    start = s0_[n - 1];
+    const float out = d0[n - 1];
+    start = j_ - static_cast<std::int64_t>(column - s0[n - 1]);
     std::swap(d2_, d1_), std::swap(d1_, d0_);
     std::swap(s2_, s1_), std::swap(s1_, s0_);
     const Band stale = b2_;

@@ -119,19 +119,23 @@ public:
     void resume_at(std::int64_t column) { j_ = column; }
     // The most mismatches row 0 may have for a cell there to be kept (-1: none).
     int row0_mismatch_limit() const;
-    PatternCode row0_care() const { return care_.empty() ? 0 : care_[0]; }
-    PatternCode row0_value() const { return value_.empty() ? 0 : value_[0]; }
+    PatternCode row0_care() const { return rows_ == 0 ? 0 : care_[0]; }
+    PatternCode row0_value() const { return rows_ == 0 ? 0 : value_[0]; }
 
 private:
     struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
         int lo, hi;
     };
+    static constexpr int kLanes = 4;  // rows per vector
+    static constexpr int kPad = 2;    // infinite rows before row 0 (predecessors of rows 0 and 1)
+    int rows_ = 0;
     std::vector<PatternCode> care_, value_;  // per template column: non-gray mask and its values
     float unit_ = 0;                         // cost of one mismatch
     float limit_;
-    // Columns j-1 and j-2 of D and of the match start, and the buffer being overwritten.
+    // Columns j-1 and j-2 of D and of the match start (a column number's low 32 bits), and
+    // the buffer being overwritten; kPad rows before row 0 and kLanes after the last.
     std::vector<float> d1_, d2_, d0_;
-    std::vector<std::int64_t> s1_, s2_, s0_;
+    std::vector<std::uint32_t> s1_, s2_, s0_;
     Band b1_{}, b2_{}, b0_{};
     std::int64_t j_ = 0;
 };
