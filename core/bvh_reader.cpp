@@ -4,6 +4,7 @@
 #include "core/bvh.hpp"
 #include "core/error.hpp"
 #include "core/file_text.hpp"
+#include "core/huge_pages.hpp"
 #include "core/text.hpp"
 
 namespace kinedex {
@@ -174,16 +175,68 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     // Motion data: one frame per line.
     const int nc = channel;
     const long declared = static_cast<long>(frames);
-    LineReader lines(text.substr(s.rest_of_line_offset()));
+    LineReader lines(text.substr(s.rest_of_line_offset()));  // the rest of the Frame Time line on
     std::string_view line;
     m.channels.reserve(static_cast<std::size_t>(std::min<long>(declared, 10'000'000)) * nc);
+    advise_huge_pages(m.channels.data(), m.channels.capacity() * sizeof(float));
     std::vector<char> is_rotation(nc, 0);
     for (const auto& n : m.skeleton.nodes)
         for (const auto& r : n.rotation) is_rotation[r.channel] = 1;
     const float to_rad = static_cast<float>(std::numbers::pi / 180.0);
     std::size_t line_no = header_lines;
+    // Frame lines of exactly nc plain numbers are read in one pass over the text, without
+    // splitting it into lines first (two memchr calls a line were a fifth of parsing a
+    // 90 MB file); at anything else (a blank line, a bad or missing value, a frame too many)
+    // the line reader takes the line and says what is wrong with it.
+    const std::string_view rest = text.substr(s.rest_of_line_offset());
+    const char* const rest_end = rest.data() + rest.size();
+    auto read_plain_frames = [&] {
+        const char* p = rest.data() + lines.offset();
+        std::size_t read = 0;
+        while (m.frames < declared && p < rest_end) {
+            const std::size_t base = m.channels.size();
+            m.channels.resize(base + nc);
+            float* row = m.channels.data() + base;
+            const char* q = p;
+            int c = 0;
+            for (; c < nc; ++c) {
+                while (q < rest_end && is_space(*q)) ++q;
+                double x;
+                const char* after = q < rest_end ? scan_number_in_line(q, rest_end, x) : nullptr;
+                if (!after) break;
+                row[c] = static_cast<float>(is_rotation[c] ? x * to_rad : x);
+                q = after;
+            }
+            while (q < rest_end && is_space(*q)) ++q;
+            // The line's end as the line reader sees it: LF, CR LF, a lone CR, or the text's end.
+            bool ended = c == nc;
+            if (ended && q < rest_end) {
+                if (*q == '\r') {
+                    ++q;
+                    if (q < rest_end && *q == '\n') ++q;
+                } else if (*q == '\n') {
+                    ++q;
+                } else {
+                    ended = false;
+                }
+            }
+            if (!ended) {
+                m.channels.resize(base);
+                break;
+            }
+            p = q;
+            ++m.frames;
+            ++read;
+        }
+        if (read > 0) {
+            line_no += read;
+            lines.seek(static_cast<std::size_t>(p - rest.data()), lines.line_no() + read);
+        }
+    };
     bool first = true;
-    while (lines.next(line)) {
+    while (true) {
+        if (!first) read_plain_frames();
+        if (!lines.next(line)) break;
         // The first "line" is the remainder of the Frame Time line.
         if (!first) ++line_no;
         if (first && trim(line).empty()) {

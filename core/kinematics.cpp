@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/huge_pages.hpp"
 #include "core/joints.hpp"
 #include "core/rotation.hpp"
 #include "core/sincos.hpp"
@@ -265,16 +266,25 @@ void FkPlan::run(const float* channels, Vec3* out) {
 }
 
 void FkPlan::run_block(const float* channels, int count, Vec3* out) {
-    const float* frames[kFkLanes];
+    const float* frames[kFkLanes] = {};
+    Vec3* outs[kFkLanes] = {};
+    for (int l = 0; l < count; ++l) {
+        frames[l] = channel_count_ > 0 ? channels + static_cast<std::size_t>(l) * channel_count_ : nullptr;
+        outs[l] = out + static_cast<std::size_t>(l) * kJointCount;
+    }
+    run_frames(frames, count, outs);
+}
+
+void FkPlan::run_frames(const float* const* frames, int count, Vec3* const* out) {
+    const float* lanes[kFkLanes];
     Vec3* outs[kFkLanes];
     for (int l = 0; l < kFkLanes; ++l) {
         const bool used = l < count;
         // Unused lanes repeat the last frame (computed, not written).
-        frames[l] =
-            channel_count_ > 0 ? channels + static_cast<std::size_t>(used ? l : count - 1) * channel_count_ : nullptr;
-        outs[l] = used ? out + static_cast<std::size_t>(l) * kJointCount : nullptr;
+        lanes[l] = channel_count_ > 0 ? frames[used ? l : count - 1] : nullptr;
+        outs[l] = used ? out[l] : nullptr;
     }
-    run_lanes(frames, outs);
+    run_lanes(lanes, outs);
 }
 
 bool detect_z_up(const Skeleton& sk, const RigMap& map, const float* first_frame) {
@@ -293,7 +303,10 @@ Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {
     Poses poses;
     poses.fps = m.fps;
     poses.frames = m.frames;
-    poses.joints.resize(static_cast<std::size_t>(m.frames) * kJointCount);
+    const std::size_t joints = static_cast<std::size_t>(m.frames) * kJointCount;
+    poses.joints.reserve(joints);
+    advise_huge_pages(poses.joints.data(), joints * sizeof(Vec3));
+    poses.joints.resize(joints);
     FkPlan plan(m.skeleton, map, is_z_up(m, map, up));
     for (int f = 0; f < m.frames; f += kFkLanes)
         plan.run_block(m.frame(f), std::min(kFkLanes, m.frames - f), poses.frame(f));

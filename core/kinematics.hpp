@@ -66,6 +66,8 @@ public:
     void run(const float* channels, Vec3* out);
     // Standard joints of `count` (at most kFkLanes) consecutive frames of channel values.
     void run_block(const float* channels, int count, Vec3* out);
+    // The same for `count` (at most kFkLanes) frames anywhere: frames[l] to out[l].
+    void run_frames(const float* const* frames, int count, Vec3* const* out);
 
     struct Node {
         int parent = -1;

@@ -1,6 +1,7 @@
 #include "drivers/file_replay.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -16,17 +17,26 @@ FileReplaySource::FileReplaySource(Motion motion, double speed, UpAxis up)
 
 void FileReplaySource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
     using clock = std::chrono::steady_clock;
-    stream::SkeletonFrame f;
-    f.channel_count = motion_.skeleton.channel_count;
+    // Paced, a frame at a time, each when its time comes; at full speed, blocks of frames
+    // (their kinematics in vector lanes).
+    const int block = speed_ > 0 ? 1 : stream::FramePort::kBlock;
+    std::array<stream::SkeletonFrame, stream::FramePort::kBlock> frames;
+    for (auto& f : frames) f.channel_count = motion_.skeleton.channel_count;
     const auto start = clock::now();
-    for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); ++i) {
+    for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); i += block) {
         if (speed_ > 0)
             std::this_thread::sleep_until(start + std::chrono::duration_cast<clock::duration>(
                                                       std::chrono::duration<double>(i / (motion_.fps * speed_))));
-        const float* row = motion_.frame(i);
-        std::copy(row, row + f.channel_count, f.channels.begin());
-        f.index = i;
-        out.push(f);
+        const int count = std::min(block, motion_.frames - i);
+        for (int l = 0; l < count; ++l) {
+            const float* row = motion_.frame(i + l);
+            std::copy(row, row + frames[l].channel_count, frames[l].channels.begin());
+            frames[l].index = i + l;
+        }
+        if (count == 1)
+            out.push(frames[0]);
+        else
+            out.push_block(frames.data(), count);
     }
 }
 

@@ -62,6 +62,17 @@ public:
         else
             fk_.run(f.channels.data(), joints);
     }
+    // count (at most kFkLanes) frames at once, the same joints as run() on each.
+    void run_block(const SkeletonFrame* f, int count, PoseFrame* out) {
+        if (rotations_) {
+            for (int i = 0; i < count; ++i) rotation_fk_.run(f[i].channels.data(), out[i].joints.data());
+            return;
+        }
+        const float* channels[kFkLanes];
+        Vec3* joints[kFkLanes];
+        for (int i = 0; i < count; ++i) channels[i] = f[i].channels.data(), joints[i] = out[i].joints.data();
+        fk_.run_frames(channels, count, joints);
+    }
 
 private:
     bool rotations_;
@@ -80,25 +91,42 @@ public:
         : q_(q), fk_(fk), live_(live), stop_(stop) {}
     bool push(SkeletonFrame& f) override {
         f.arrival_ns = now_ns();
-        pose_.index = f.index;
-        pose_.arrival_ns = f.arrival_ns;
-        fk_.run(f, pose_.joints.data());
-        int polls = 0;
-        while (!q_.push(pose_)) {
-            if (live_ || stop_.load(std::memory_order_relaxed)) {
-                dropped_.fetch_add(1, std::memory_order_relaxed);
-                return false;
-            }
-            idle(true, polls);
+        poses_[0].index = f.index;
+        poses_[0].arrival_ns = f.arrival_ns;
+        fk_.run(f, poses_[0].joints.data());
+        return enqueue(1) == 1;
+    }
+    int push_block(SkeletonFrame* f, int count) override {
+        const std::int64_t arrival = now_ns();
+        for (int i = 0; i < count; ++i) {
+            f[i].arrival_ns = arrival;
+            poses_[i].index = f[i].index;
+            poses_[i].arrival_ns = arrival;
         }
-        return true;
+        fk_.run_block(f, count, poses_.data());
+        return enqueue(count);
     }
     std::int64_t dropped() const { return dropped_.load(); }
 
 private:
+    // Queues poses_[0, count): how many went in (the rest dropped, for a live source).
+    int enqueue(int count) {
+        int queued = 0, polls = 0;
+        while (queued < count) {
+            queued += static_cast<int>(q_.push(poses_.data() + queued, static_cast<std::size_t>(count - queued)));
+            if (queued == count) break;
+            if (live_ || stop_.load(std::memory_order_relaxed)) {
+                dropped_.fetch_add(count - queued, std::memory_order_relaxed);
+                break;
+            }
+            idle(true, polls);
+        }
+        return queued;
+    }
+
     PoseQueue& q_;
     Kinematics& fk_;
-    PoseFrame pose_;
+    std::array<PoseFrame, FramePort::kBlock> poses_;
     bool live_;
     const std::atomic<bool>& stop_;
     std::atomic<std::int64_t> dropped_{0};

@@ -19,8 +19,17 @@ namespace kinedex::stream {
 // pipeline is behind.
 class FramePort {
 public:
+    static constexpr int kBlock = kFkLanes;
     virtual ~FramePort() = default;
     virtual bool push(SkeletonFrame& frame) = 0;
+    // Up to kBlock frames at once, for a source that has them together (a replay at full
+    // speed): the joints are those of one push each (the kinematics of a block run in
+    // vector lanes). Returns how many were queued.
+    virtual int push_block(SkeletonFrame* frames, int count) {
+        int queued = 0;
+        for (int i = 0; i < count; ++i) queued += push(frames[i]) ? 1 : 0;
+        return queued;
+    }
 };
 
 class Source {

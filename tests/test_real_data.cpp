@@ -1,11 +1,14 @@
 // Parsers and features on the real recordings of ../shared/data (skipped when absent).
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include "core/asf_amc.hpp"
+#include "core/bvh.hpp"
 #include "core/error.hpp"
 #include "core/motion_file.hpp"
 #include "core/segmentation.hpp"
@@ -102,6 +105,85 @@ TEST(RealData, AmcRepeatedFramesReadAsTheGeneralPath) {
         }
     }
     EXPECT_GE(files, 190u);
+}
+
+// BVH frame lines are read in one pass unless a line is not plain; the same values must come
+// out with CR LF or lone CR line ends, blanks around the values and blank lines between
+// frames (where the line reader takes over), and an error names its line either way.
+TEST(RealData, BvhFrameLinesReadTheSameWhateverTheirLayout) {
+    KINEDEX_REQUIRE_DATA();
+    std::size_t files = 0;
+    for (const auto& f : expand_motion_paths({data_dir() + "/cmu", data_dir() + "/bvh-zoo"})) {
+        if (lower(f.substr(f.size() - 4)) != ".bvh") continue;
+        const std::string text = read_file(f);
+        Motion plain;
+        try {
+            plain = parse_bvh(f, text);
+        } catch (const InputError&) {
+            continue;  // the zoo's refused files
+        }
+        const std::size_t motion = text.find("Frame Time");
+        ASSERT_NE(motion, std::string::npos) << f;
+        const char sep = text.find('\n') == std::string::npos ? '\r' : '\n';  // some files end lines with CR alone
+        const std::size_t frames_at = text.find(sep, motion) + 1;
+        {  // against strtod, line by line: within a float's rounding
+            std::vector<char> rotation(static_cast<std::size_t>(plain.skeleton.channel_count), 0);
+            for (const auto& n : plain.skeleton.nodes)
+                for (const auto& r : n.rotation) rotation[static_cast<std::size_t>(r.channel)] = 1;
+            std::istringstream lines(text.substr(frames_at));
+            std::string line;
+            std::size_t value = 0, worse = 0;
+            while (std::getline(lines, line, sep)) {
+                const char* p = line.c_str();
+                for (char* end; value < plain.channels.size(); p = end, ++value) {
+                    const double x = std::strtod(p, &end);
+                    if (end == p) break;
+                    const std::size_t c = value % rotation.size();
+                    const double want = rotation[c] ? x * std::numbers::pi / 180.0 : x;
+                    worse += std::abs(plain.channels[value] - want) > 1e-6 * std::max(1.0, std::abs(want));
+                }
+            }
+            EXPECT_EQ(value, plain.channels.size()) << f;
+            EXPECT_EQ(worse, 0u) << f;
+        }
+        // Every frame line rewritten: `ending` for its line end, blanks around, and every
+        // third frame followed by a blank line.
+        auto relaid = [&](const std::string& ending, bool blank_lines) {
+            std::string out = text.substr(0, frames_at);
+            std::size_t at = frames_at, n = 0;
+            while (at < text.size()) {
+                std::size_t end = text.find(sep, at);
+                if (end == std::string::npos) end = text.size();
+                std::string line = text.substr(at, end - at);
+                if (!line.empty() && line.back() == '\r') line.pop_back();
+                out += " \t" + line + "  " + ending;
+                if (blank_lines && ++n % 3 == 0) out += " " + ending;
+                at = end + 1;
+            }
+            return out;
+        };
+        for (const auto& [ending, blanks] :
+             {std::pair{std::string("\r\n"), false}, {std::string("\r"), false}, {std::string("\n"), true}}) {
+            const Motion other = parse_bvh(f, relaid(ending, blanks));
+            ASSERT_EQ(other.frames, plain.frames) << f;
+            ASSERT_TRUE(other.channels == plain.channels) << f;
+        }
+        if (files++ == 0) {  // a bad value in the last frame: the message names its line
+            std::string bad = text;
+            while (!bad.empty() && (bad.back() == '\n' || bad.back() == '\r')) bad.pop_back();
+            const std::size_t last = bad.rfind(sep) + 1;
+            const auto line = 1 + std::count(bad.begin(), bad.begin() + static_cast<std::ptrdiff_t>(last), sep);
+            bad[bad.find_first_not_of(" \t", last)] = 'x';
+            try {
+                parse_bvh(f, bad);
+                ADD_FAILURE() << "a bad number was accepted";
+            } catch (const InputError& e) {
+                EXPECT_NE(std::string(e.what()).find(":" + std::to_string(line) + ":"), std::string::npos)
+                    << e.what() << " (line " << line << ")";
+            }
+        }
+    }
+    EXPECT_GE(files, 8u);
 }
 
 TEST(RealData, BvhZooMapsOrRefusesAsIndexed) {
