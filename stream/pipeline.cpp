@@ -148,6 +148,7 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     QueuePort port(frames, fk, source.live(), stop);
     std::atomic<bool> source_done{false}, worker_done{false};
     std::atomic<std::int64_t> trigger_drops{0};
+    const bool live = source.live();
 
     FeatureTracker tracker(setup.units, setup.fps);
     OnlineSegmenter segmenter;
@@ -182,8 +183,17 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
             matcher.push(pattern_codes, f.index, [&](Trigger t) {
                 t.t = static_cast<double>(f.index) / setup.fps;
                 t.arrival_ns = f.arrival_ns;
-                if (!triggers.push(t)) trigger_drops.fetch_add(1, std::memory_order_relaxed);
                 any = true;
+                if (triggers.push(t)) return;
+                // Full. Live: drop and count (the stage never waits). A replay loses no
+                // trigger: wake the sinks and wait for room, as its source waits for frames.
+                if (live) {
+                    trigger_drops.fetch_add(1, std::memory_order_relaxed);
+                    return;
+                }
+                post();
+                int full_polls = 0;
+                while (!triggers.push(t)) idle(true, full_polls);
             });
             if (any) post();  // one wake-up per frame, however many patterns fired
             ++processed;
