@@ -311,7 +311,7 @@ BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ParseAmc)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
-BENCHMARK(BM_IndexBuildFromFiles)->Unit(benchmark::kMillisecond)->Iterations(10)->UseRealTime();
+BENCHMARK(BM_IndexBuildFromFiles)->Unit(benchmark::kMillisecond)->Iterations(60)->UseRealTime();
 BENCHMARK(BM_Query<false>)
     ->Name("BM_IndexQuery")
     ->ArgsProduct({{5, 10, 20}, {0}})

@@ -48,7 +48,8 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(
     }
     woken_.reserve(templates_.size());
     running_.reserve(templates_.size());
-    fired_.reserve(patterns.size());
+    fired_.reserve(templates_.size());
+    patterns_fired_.reserve(patterns.size());
 }
 
 void PatternBank::wake_for(const PatternFrame& codes) {
@@ -79,8 +80,7 @@ void PatternBank::step(const PatternFrame& codes, std::int64_t frame) {
         std::int64_t start;
         const float d = tp.matcher.push(codes.code(tp.features), start);
         PatternHit hit;
-        if (tp.rule.fires(d, start, column_, frame, k_, hit))
-            for (int m = 0; m < tp.members; ++m) fired_.push_back({members_[tp.first_member + m], hit});
+        if (tp.rule.fires(d, start, column_, frame, k_, hit)) fired_.push_back({t, hit});
         if (tp.matcher.dormant())
             tp.running = false;
         else
@@ -89,6 +89,16 @@ void PatternBank::step(const PatternFrame& codes, std::int64_t frame) {
     running_.resize(kept);
     std::sort(fired_.begin(), fired_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     ++column_;
+}
+
+const std::vector<std::pair<int, PatternHit>>& PatternBank::patterns_fired() {
+    patterns_fired_.clear();
+    for (const auto& [t, hit] : fired_)
+        for (int pattern : members(t)) patterns_fired_.push_back({pattern, hit});
+    if (fired_.size() > 1)
+        std::sort(patterns_fired_.begin(), patterns_fired_.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+    return patterns_fired_;
 }
 
 }  // namespace kinedex

@@ -7,6 +7,7 @@
 // nothing. The decisions are exactly those of one PatternTracker per pattern.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/pattern.hpp"
@@ -24,7 +25,20 @@ public:
     void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
         if (frame % k_ != 0) return;
         step(codes, frame);
-        for (const auto& [pattern, hit] : fired_) fire(pattern, hit);
+        for (const auto& [pattern, hit] : patterns_fired()) fire(pattern, hit);
+    }
+    // The same decisions a template at a time: fire(template, hit) for every template that
+    // fires, in template order; each stands for its patterns, members(template). (One
+    // gesture driving many cues then costs this thread one call, whoever expands it.)
+    template <class Fire>
+    void push_templates(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
+        if (frame % k_ != 0) return;
+        step(codes, frame);
+        for (const auto& [t, hit] : fired_) fire(t, hit);
+    }
+    // The patterns of a template, in pattern order.
+    std::span<const int> members(int t) const {
+        return {members_.data() + templates_[t].first_member, static_cast<std::size_t>(templates_[t].members)};
     }
 
     std::size_t templates() const { return templates_.size(); }
@@ -49,13 +63,16 @@ private:
     };
     void step(const PatternFrame& codes, std::int64_t frame);
     void wake_for(const PatternFrame& codes);
+    // fired_ expanded to patterns, in pattern order.
+    const std::vector<std::pair<int, PatternHit>>& patterns_fired();
 
     std::vector<Template> templates_;
     std::vector<int> members_;
     std::vector<WakeGroup> groups_;
-    std::vector<int> wake_order_, wake_limit_;       // template, and its row-0 mismatch limit
-    std::vector<int> woken_, running_;               // capacity: every template
-    std::vector<std::pair<int, PatternHit>> fired_;  // capacity: every pattern
+    std::vector<int> wake_order_, wake_limit_;                // template, and its row-0 mismatch limit
+    std::vector<int> woken_, running_;                        // capacity: every template
+    std::vector<std::pair<int, PatternHit>> fired_;           // templates; capacity: every template
+    std::vector<std::pair<int, PatternHit>> patterns_fired_;  // capacity: every pattern
     PatternFrame codes_;
     bool have_codes_ = false;
     bool uses_[2] = {false, false};

@@ -6,6 +6,7 @@
 
 #include "core/pattern_bank.hpp"
 #include "stream/frame.hpp"
+#include "stream/trigger_fanout.hpp"
 
 namespace kinedex::stream {
 
@@ -18,6 +19,13 @@ public:
     void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
         bank_.push(codes, frame, [&](int pattern, const PatternHit& hit) {
             fire(Trigger{static_cast<std::int32_t>(pattern), frame, 0.0, 0, hit.score});
+        });
+    }
+    // The same decisions a template at a time (see trigger_fanout.hpp).
+    template <class Fire>
+    void push_templates(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
+        bank_.push_templates(codes, frame, [&](int t, const PatternHit& hit) {
+            fire(TemplateFire{static_cast<std::int32_t>(t), frame, 0, hit.score});
         });
     }
     const PatternBank& bank() const { return bank_; }

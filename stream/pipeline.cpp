@@ -24,7 +24,7 @@ namespace {
 // push and pop never allocate, and its atomics (unlike standalone fences) are visible to
 // ThreadSanitizer, so the TSan build can check the pipeline.
 using PoseQueue = boost::lockfree::spsc_queue<PoseFrame>;
-using TriggerQueue = boost::lockfree::spsc_queue<Trigger>;
+using TriggerQueue = boost::lockfree::spsc_queue<TemplateFire>;
 constexpr std::size_t kPoseBatch = 32;  // frames the per-frame stage takes from the ring at once
 
 // Waiting for a queue, called with the number of empty polls so far. Polling spins
@@ -180,21 +180,28 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
             const PatternFrame pattern_codes{combined_code(codes),
                                              track_templates ? template_tracker.step(f.joints.data()) : 0};
             bool any = false;
-            matcher.push(pattern_codes, f.index, [&](Trigger t) {
-                t.t = static_cast<double>(f.index) / setup.fps;
-                t.arrival_ns = f.arrival_ns;
-                any = true;
-                if (triggers.push(t)) return;
-                // Full. Live: drop and count (the stage never waits). A replay loses no
-                // trigger: wake the sinks and wait for room, as its source waits for frames.
+            // Full trigger queue. Live: drop and count (the stage never waits). A replay
+            // loses no trigger: wake the sinks and wait for room, as its source waits.
+            auto send = [&](const TemplateFire& e) {
+                if (triggers.push(e)) return true;
                 if (live) {
-                    trigger_drops.fetch_add(1, std::memory_order_relaxed);
-                    return;
+                    if (e.template_index >= 0)
+                        trigger_drops.fetch_add(
+                            static_cast<std::int64_t>(matcher.bank().members(e.template_index).size()),
+                            std::memory_order_relaxed);
+                    return false;
                 }
                 post();
                 int full_polls = 0;
-                while (!triggers.push(t)) idle(true, full_polls);
+                while (!triggers.push(e)) idle(true, full_polls);
+                return true;
+            };
+            matcher.push_templates(pattern_codes, f.index, [&](TemplateFire e) {
+                e.arrival_ns = f.arrival_ns;
+                send(e);
+                any = true;
             });
+            if (any) send(TemplateFire{-1, f.index, f.arrival_ns, 0});  // the frame's last event
             if (any) post();  // one wake-up per frame, however many patterns fired
             ++processed;
             histogram->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
@@ -230,21 +237,32 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
         worker_done.store(true, std::memory_order_release);
         post();
     });
-    // The sinks, on this thread.
+    // The sinks, on this thread: template events expanded to one trigger per pattern.
     std::int64_t fired = 0;
-    Trigger t;
+    TriggerFanOut fan_out(matcher.bank(), patterns_.size(), setup.fps);
     auto trigger_latency = std::make_unique<LatencyHistogram>();
+    std::int64_t now = 0;
+    auto deliver = [&](const Trigger& t, std::size_t i) {
+        // The clock is read once per 64 of a frame's triggers (a gesture may drive thousands
+        // of cues; a clock read costs about as much as handing one to a sink here).
+        if (i % 64 == 0) now = now_ns();
+        const double latency = static_cast<double>(now - t.arrival_ns) / 1000.0;
+        trigger_latency->add(latency);
+        for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
+        ++fired;
+    };
+    TemplateFire e;
     int polls = 0;
     while (true) {
         const std::uint32_t seen = posted.load(std::memory_order_acquire);
-        while (triggers.pop(t)) {
-            const double latency = static_cast<double>(now_ns() - t.arrival_ns) / 1000.0;
-            trigger_latency->add(latency);
-            for (Sink* s : sinks_) s->trigger(t, patterns_[t.pattern], latency);
-            ++fired;
+        while (triggers.pop(e)) {
+            fan_out.add(e, deliver);
             polls = 0;
         }
-        if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) break;
+        if (worker_done.load(std::memory_order_acquire) && triggers.read_available() == 0) {
+            fan_out.flush(deliver);
+            break;
+        }
         if (options_.sink_poll)
             idle(true, polls);
         else

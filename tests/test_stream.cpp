@@ -105,6 +105,31 @@ TEST(Stream, ReplayEqualsSearchOnALongSimSession) {
     EXPECT_EQ(replay_fires(sim_patterns(), s.motion), offline);
 }
 
+// Many patterns sharing templates (one gesture driving many cues) travel a template at a
+// time and are expanded on the sink thread: every pattern's trigger arrives, in pattern
+// order within a frame (not re-sorted here), through a trigger queue far smaller than a
+// frame's triggers, with none dropped in a replay.
+TEST(Stream, SharedTemplatesFanOutToEveryPatternInOrder) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 42));
+    std::vector<Pattern> copies;
+    for (int c = 0; c < 40; ++c)
+        for (const Pattern& p : sim_patterns()) copies.push_back(p);
+    CaptureSink sink;
+    stream::PipelineOptions options;
+    options.trigger_queue = 8;
+    stream::Pipeline pipeline(copies, {&sink}, options);
+    drivers::FileReplaySource source(s.motion, 0);
+    std::atomic<bool> stop{false};
+    const stream::Summary sum = pipeline.run(source, stop);
+    EXPECT_EQ(sum.dropped, 0);
+    std::vector<Fire> in_order = sink.fired;
+    sort_fires(in_order);
+    EXPECT_EQ(sink.fired, in_order) << "a frame's triggers in pattern order";
+    const std::vector<Fire> offline = offline_fires(copies, s.motion);
+    ASSERT_GT(offline.size(), 400u);
+    EXPECT_EQ(sink.fired, offline);
+}
+
 TEST(Stream, ReplayEqualsSearchOnRealClips) {
     KINEDEX_REQUIRE_DATA();
     // Patterns learned on actor bd's squats and kicks, replayed over bk's and dg's clips.
