@@ -217,17 +217,19 @@ void BM_Query(benchmark::State& state) {
 }
 
 // The index and the scan on the same queries, each query timed by both (the index as the
-// median of 25 runs, the scan of 3), both into one reused hit vector: the per-query
-// speed-up, its median and its lowest.
+// median of 5 timings of 10 runs each, the scan of 3 single runs: a clock read costs about
+// 30 ns here, a tenth of a 20-segment index query), both into one reused hit vector: the
+// per-query speed-up, its median and its lowest.
 void BM_IndexVsScan(benchmark::State& state) {
     const Index& index = paper_index();
     const auto queries = random_queries(static_cast<int>(state.range(0)), QueryMode::exact, 40);
-    auto median_us = [](auto&& run, int times) {
+    auto median_us = [](auto&& run, int times, int runs) {
         std::vector<double> t;
         for (int i = 0; i < times; ++i) {
             auto t0 = std::chrono::steady_clock::now();
-            benchmark::DoNotOptimize(run().data());
-            t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+            for (int r = 0; r < runs; ++r) benchmark::DoNotOptimize(run().data());
+            t.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
+                        runs);
         }
         std::sort(t.begin(), t.end());
         return t[t.size() / 2];
@@ -242,13 +244,13 @@ void BM_IndexVsScan(benchmark::State& state) {
                     run_query(set, q, hits);
                     return hits;
                 },
-                25));
+                5, 10));
             scan_us.push_back(median_us(
                 [&]() -> const std::vector<Hit>& {
                     scan_query(set, q, hits);
                     return hits;
                 },
-                3));
+                3, 1));
             ratio.push_back(scan_us.back() / index_us.back());
         }
     for (auto* v : {&ratio, &index_us, &scan_us}) std::sort(v->begin(), v->end());
