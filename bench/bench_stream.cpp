@@ -211,9 +211,7 @@ void BM_StageFeaturesOffline(benchmark::State& state) {
         auto codes = compute_features(poses, units);
         benchmark::DoNotOptimize(codes.data());
     }
-    state.SetItemsProcessed(state.iterations() * poses.frames);
-    state.counters["ns_per_frame"] = benchmark::Counter(
-        static_cast<double>(poses.frames), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.SetItemsProcessed(state.iterations() * poses.frames);  // frames per second
 }
 
 void BM_StageMatcher(benchmark::State& state) {
