@@ -4,7 +4,9 @@
 // see sincos.hpp). Branches become selects; a division whose guard fails divides by 1 and
 // is not selected. Internal to features.cpp (and its tests).
 #pragma once
+#if defined(__SSE__)
 #include <immintrin.h>
+#endif
 
 #include <cmath>
 #include <type_traits>
@@ -28,8 +30,15 @@ template <class F>
 inline F sqrt_of(const F& x) {
     if constexpr (std::is_same_v<F, float>)
         return std::sqrt(x);
-    else
+    else {
+#if defined(__SSE__)
         return reinterpret_cast<F>(_mm_sqrt_ps(reinterpret_cast<__m128>(x)));
+#else
+        F out;
+        for (int l = 0; l < 4; ++l) out[l] = std::sqrt(x[l]);
+        return out;
+#endif
+    }
 }
 template <class F>
 inline Mask<F> lt(const F& a, const F& b) {
@@ -62,8 +71,13 @@ template <class F>
 inline bool any(const Mask<F>& m) {
     if constexpr (std::is_same_v<F, float>)
         return m != 0;
-    else
+    else {
+#if defined(__SSE__)
         return _mm_movemask_ps(reinterpret_cast<__m128>(m)) != 0;
+#else
+        return (m[0] | m[1] | m[2] | m[3]) != 0;
+#endif
+    }
 }
 template <class F>
 inline F min_of(const F& a, const F& b) {  // std::min's choice: a unless b < a

@@ -1,6 +1,8 @@
 #include "core/features.hpp"
 
+#if defined(__SSE__)
 #include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -67,6 +69,7 @@ inline FrameCodes codes_of(FrameCodes& state, int strict_lower, int lenient_lowe
 }  // namespace
 
 FrameCodes FeatureTracker::step(const Vec3* p) {
+    static_assert(std::size(feature_tests::kVelocityJoints) == kVelocityJoints);
     // Velocities over the trailing window.
     const int ring = window_ + kBlock;
     const int slot = head_;
@@ -102,6 +105,7 @@ void FeatureTracker::step_block(const Vec3* const* frames, int count, FrameCodes
     const float* rows[W];
     for (int l = 0; l < W; ++l) rows[l] = reinterpret_cast<const float*>(frames[std::min(l, count - 1)]);
     alignas(16) float lanes[kFloats][W];
+#if defined(__SSE__)
     for (int c = 0; c < kFloats; c += W) {
         __m128 r0 = _mm_loadu_ps(rows[0] + c), r1 = _mm_loadu_ps(rows[1] + c), r2 = _mm_loadu_ps(rows[2] + c),
                r3 = _mm_loadu_ps(rows[3] + c);
@@ -109,6 +113,10 @@ void FeatureTracker::step_block(const Vec3* const* frames, int count, FrameCodes
         _mm_store_ps(lanes[c], r0), _mm_store_ps(lanes[c + 1], r1), _mm_store_ps(lanes[c + 2], r2),
             _mm_store_ps(lanes[c + 3], r3);
     }
+#else
+    for (int c = 0; c < kFloats; ++c)
+        for (int l = 0; l < W; ++l) lanes[c][l] = rows[l][c];
+#endif
     V3<F> joints[kJointCount];
     for (std::size_t j = 0; j < kJointCount; ++j)
         joints[j] = {*reinterpret_cast<const F*>(lanes[3 * j]), *reinterpret_cast<const F*>(lanes[3 * j + 1]),
