@@ -175,7 +175,9 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     // Motion data: one frame per line.
     const int nc = channel;
     const long declared = static_cast<long>(frames);
-    LineReader lines(text.substr(s.rest_of_line_offset()));  // the rest of the Frame Time line on
+    // From the rest of the Frame Time line on.
+    const std::string_view rest = text.substr(s.rest_of_line_offset());
+    LineReader lines(rest);
     std::string_view line;
     m.channels.reserve(static_cast<std::size_t>(std::min<long>(declared, 10'000'000)) * nc);
     advise_huge_pages(m.channels.data(), m.channels.capacity() * sizeof(float));
@@ -188,7 +190,6 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     // splitting it into lines first (two memchr calls a line were a fifth of parsing a
     // 90 MB file); at anything else (a blank line, a bad or missing value, a frame too many)
     // the line reader takes the line and says what is wrong with it.
-    const std::string_view rest = text.substr(s.rest_of_line_offset());
     const char* const rest_end = rest.data() + rest.size();
     auto read_plain_frames = [&] {
         const char* p = rest.data() + lines.offset();
