@@ -8,6 +8,7 @@
 #include "core/feature_names.hpp"
 #include "core/joints.hpp"
 #include "core/kinematics.hpp"
+#include "core/lane_geometry.hpp"
 #include "core/vec3.hpp"
 
 namespace kinedex {
@@ -26,43 +27,35 @@ struct BodyUnits {
 BodyUnits body_units(const Vec3* standard_joints);
 BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map);
 
-// Generic relational tests (spec §3), joint arguments in the spec's order.
+// Generic relational tests (spec §3), joint arguments in the spec's order: one frame's
+// values, computed as the lane code computes them (core/lane_geometry.hpp).
 namespace relational {
 // Signed distance of q to the plane through p1, p2, p3, oriented by (p1-p3) x (p2-p3).
 inline float plane_distance(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 q) {
-    Vec3 n = cross(p1 - p3, p2 - p3);
-    float len = norm(n);
-    return len > 0 ? dot(n, q - p3) / len : 0.0f;
+    return lanes::plane_distance(lanes::of(p1), lanes::of(p2), lanes::of(p3), lanes::of(q));
 }
 // Distance of q along the direction p1 -> p2, from a plane through p3.
 inline float normal_plane_distance(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 q) {
-    Vec3 n = p2 - p1;
-    float len = norm(n);
-    return len > 0 ? dot(n, q - p3) / len : 0.0f;
+    return lanes::normal_plane_distance(lanes::of(p1), lanes::of(p2), lanes::of(p3), lanes::of(q));
 }
 // cos of the angle between a and b (1 when either is zero); angle <= theta <=> cos >= cos(theta).
 inline float cos_angle(Vec3 a, Vec3 b) {
     float l = norm(a) * norm(b);
     return l > 0 ? dot(a, b) / l : 1.0f;
 }
-// angle(a, b) <= theta, given cos(theta) < 0 (an obtuse limit such as 110 or 120 degrees),
-// without square roots: cos >= c <=> dot >= 0, or dot^2 <= c^2 |a|^2 |b|^2.
+// angle(a, b) <= theta, given cos(theta) < 0 (an obtuse limit such as 110 or 120 degrees).
 inline bool angle_at_most_obtuse(Vec3 a, Vec3 b, float cos_limit) {
-    const float d = dot(a, b);
-    return d >= 0 || d * d <= cos_limit * cos_limit * dot(a, a) * dot(b, b);
+    return lanes::angle_at_most_obtuse(lanes::of(a), lanes::of(b), cos_limit) != 0;
 }
 // Directional velocity (spec §3.5), for a smoothed relative velocity v of q - p3:
 // F_move: along the direction p1 -> p2; F_nmove: along the normal of the plane p1, p2, p3
 // (the normal of plane_distance). Unsmoothed per-frame directions, as in the reference.
 inline float move_velocity(Vec3 p1, Vec3 p2, Vec3 v) {
-    Vec3 n = p2 - p1;
-    float len = norm(n);
-    return len > 0 ? dot(n, v) / len : 0.0f;
+    return lanes::along(lanes::of(p2) - lanes::of(p1), lanes::of(v));
 }
 inline float nmove_velocity(Vec3 p1, Vec3 p2, Vec3 p3, Vec3 v) {
-    Vec3 n = cross(p1 - p3, p2 - p3);
-    float len = norm(n);
-    return len > 0 ? dot(n, v) / len : 0.0f;
+    const lanes::V3<float> a = lanes::of(p1), b = lanes::of(p2), c = lanes::of(p3);
+    return lanes::along(lanes::cross(a - c, b - c), lanes::of(v));
 }
 // Trailing-window velocity of a point x over k frames at fps: (x(t) - x(t-k)) fs / k.
 inline Vec3 trailing_velocity(Vec3 now, Vec3 k_frames_ago, int k, float fps) {

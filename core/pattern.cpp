@@ -5,12 +5,10 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#if defined(__SSE__)
-#include <immintrin.h>
-#endif
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/lane_geometry.hpp"
 #include "core/template_features.hpp"
 
 namespace kinedex {
@@ -312,19 +310,6 @@ void MtMatcher::reset() {
     j_ = 0;
 }
 
-namespace {
-// Which lanes of a mask are set, lane l as bit l.
-inline unsigned lane_bits(const IntLanes& m) {
-#if defined(__SSE__)
-    return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128>(m)));
-#else
-    unsigned bits = 0;
-    for (int l = 0; l < 4; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;
-    return bits;
-#endif
-}
-}  // namespace
-
 // One column of the DTW. A cell needs only the two columns before (no cell of its own
 // column), so four rows go at once, one per vector lane, in the same float operations as
 // one row at a time; the predecessor choice is two compares and selects instead of two
@@ -370,7 +355,7 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
         const IntLanes keep = (best != inf) & (d <= limit) & (IntLanes{0, 1, 2, 3} + i < n);
         const F kept = keep ? d : inf;
         std::memcpy(d0 + i, &kept, sizeof kept), std::memcpy(s0 + i, &s, sizeof s);
-        if (const unsigned bits = lane_bits(keep)) {
+        if (const unsigned bits = lanes::lane_bits(keep)) {
             band.lo = std::min(band.lo, i + std::countr_zero(bits));
             band.hi = std::max(band.hi, i + 31 - std::countl_zero(bits));
         }

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "core/feature_tests.hpp"
 #include "core/features.hpp"
+#include "core/lane_geometry.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -166,11 +166,9 @@ TEST(GenericFeatures, PlaneAngleMoveAndNmoveByHand) {
     EXPECT_NEAR(move_velocity(p[lhip], p[rhip], v), 0.0f, 1e-6f);
     EXPECT_NEAR(move_velocity(p[lhip], p[rhip], Vec3{-1.5f, 0, 0}), 1.5f, 1e-6f);
     // Touch with and without the round caps.
-    using feature_tests::of;
-    EXPECT_TRUE(
-        feature_tests::Capsule<float>(of({0, 0, 0}), of({0, 1, 0}), 0.2f, true, true).contains(of({0.1f, -0.1f, 0})));
-    EXPECT_FALSE(
-        feature_tests::Capsule<float>(of({0, 0, 0}), of({0, 1, 0}), 0.2f, false, true).contains(of({0.1f, -0.1f, 0})));
+    using lanes::of;
+    EXPECT_TRUE(lanes::Capsule<float>(of({0, 0, 0}), of({0, 1, 0}), 0.2f, true, true).contains(of({0.1f, -0.1f, 0})));
+    EXPECT_FALSE(lanes::Capsule<float>(of({0, 0, 0}), of({0, 1, 0}), 0.2f, false, true).contains(of({0.1f, -0.1f, 0})));
 }
 
 TEST(FeaturePoses, FastUsesTheTrailingWindow) {
@@ -201,15 +199,15 @@ RC_GTEST_PROP(Capsules, ContainsDecidesAsTheCapsuleDistance, ()) {
     const Vec3 a{coordinate(), coordinate(), coordinate()}, b{coordinate(), coordinate(), coordinate()};
     const float radius = static_cast<float>(*rc::gen::inRange(1, 40)) / 10.0f;
     const bool cap1 = *rc::gen::arbitrary<bool>(), cap2 = *rc::gen::arbitrary<bool>();
-    using feature_tests::of;
-    const feature_tests::Capsule<float> capsule(of(a), of(b), radius, cap1, cap2);
+    using lanes::of;
+    const lanes::Capsule<float> capsule(of(a), of(b), radius, cap1, cap2);
     for (int i = 0; i < 200; ++i) {
         // Half the points near the segment (where the boundary is), half anywhere.
         const float t = static_cast<float>(*rc::gen::inRange(-500, 1501)) / 1000.0f;
         const Vec3 near = a + (b - a) * t;
         const float spread = i % 2 ? 0.05f : 1.0f;
         const Vec3 q = near + Vec3{coordinate(), coordinate(), coordinate()} * spread;
-        const float d2 = feature_tests::capsule_distance2(of(a), of(b), of(q), cap1, cap2);
+        const float d2 = lanes::capsule_distance2(of(a), of(b), of(q), cap1, cap2);
         if (std::abs(d2 - radius * radius) > 1e-4f * radius * radius)
             RC_ASSERT((capsule.contains(of(q)) != 0) == (d2 <= radius * radius));
     }
