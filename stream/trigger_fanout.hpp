@@ -35,22 +35,27 @@ public:
         if (!pending_.empty() && (e.template_index < 0 || e.frame != frame_)) flush(deliver);
         if (e.template_index < 0) return;
         frame_ = e.frame;
+        ++templates_;
         for (int pattern : bank_.members(e.template_index))
             pending_.push_back(Trigger{pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
     }
     // deliver(trigger, i): the frame's i-th trigger.
     template <class Deliver>
     void flush(Deliver&& deliver) {
-        std::sort(pending_.begin(), pending_.end(),
-                  [](const Trigger& a, const Trigger& b) { return a.pattern < b.pattern; });
+        // One template's members come in pattern order already; several interleave.
+        if (templates_ > 1)
+            std::sort(pending_.begin(), pending_.end(),
+                      [](const Trigger& a, const Trigger& b) { return a.pattern < b.pattern; });
         for (std::size_t i = 0; i < pending_.size(); ++i) deliver(pending_[i], i);
         pending_.clear();
+        templates_ = 0;
     }
 
 private:
     const PatternBank& bank_;
     double fps_;
     std::int64_t frame_ = -1;
+    int templates_ = 0;  // templates in pending_
     std::vector<Trigger> pending_;
 };
 
