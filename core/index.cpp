@@ -63,14 +63,14 @@ void build_pairs(SetIndex& set) {
         for (std::uint32_t k = 0; k + 1 < seq.size(); ++k) {
             SetIndex::PairSlot& slot =
                 set.pair_slots[pair_slot(set.pair_slots, pair_key(seq[k].code, seq[k + 1].code))];
-            set.pair_entries[slot.end++] = make_ref(m, k);
+            set.pair_entries[slot.end++] = {set.code_base[m] + k, m};
         }
     }
 }
 
 }  // namespace
 
-std::span<const SegmentRef> SetIndex::pair_list(FeatureCode a, FeatureCode b) const {
+std::span<const SetIndex::PairEntry> SetIndex::pair_list(FeatureCode a, FeatureCode b) const {
     if (pair_slots.empty()) return {};
     const PairSlot& slot = pair_slots[pair_slot(pair_slots, pair_key(a, b))];
     return {pair_entries.data() + slot.begin, pair_entries.data() + slot.end};

@@ -50,7 +50,8 @@ struct SetIndex {
     std::vector<std::int32_t> starts;
     std::vector<std::uint32_t> code_base;  // per motion, the position of its first segment in codes
     // Pair lists: for each pair of codes (a, b) that follow each other in a motion, the
-    // sorted references of the segments a where b follows. An exact query starts from the
+    // segments a where b follows, in (motion, segment) order, each by its position in
+    // `codes` (a candidate's codes are then one load away, not two) and its motion. An exact query starts from the
     // shorter pair list at its rarest element, which holds fewer candidates than that
     // element's list (HDM05 repeated, |Q| = 5: about 400 against 1,000). Found through an
     // open-addressing table of the pairs; derived on load like the lists.
@@ -59,8 +60,11 @@ struct SetIndex {
         std::uint32_t key = kEmpty, begin = 0, end = 0;
     };
     std::vector<PairSlot> pair_slots;  // a power of two, at most half full
-    std::vector<SegmentRef> pair_entries;
-    std::span<const SegmentRef> pair_list(FeatureCode a, FeatureCode b) const;
+    struct PairEntry {
+        std::uint32_t position, motion;
+    };
+    std::vector<PairEntry> pair_entries;
+    std::span<const PairEntry> pair_list(FeatureCode a, FeatureCode b) const;
     std::size_t position(SegmentRef r) const { return code_base[ref_motion(r)] + ref_segment(r); }
     std::size_t segment_count() const { return entries.size(); }
     std::size_t nonempty_lists() const;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <tuple>
+#include <type_traits>
 
 namespace kinedex {
 
@@ -84,36 +85,33 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
 // table (which holds v_{m+n} directly) confirms or rejects it. O(|L_min| N) instead of
 // O(sum |L(A_n)|).
 void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
-    const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
-    // The hit of the n segments from `first`, at `position` in the code table.
-    auto add_hit = [&](SegmentRef first, std::size_t position) {
+    const std::size_t n = q.elements.size();
+    // The hit of the n segments of `motion` from `position` in the code table.
+    auto add_hit = [&](std::uint32_t motion, std::size_t position) {
         const std::int32_t* s = index.starts.data() + position;
-        hits.push_back({ref_motion(first), s[0], s[n], s[n - 1], 0.0});
+        hits.push_back({motion, s[0], s[n], s[n - 1], 0.0});
     };
+    // The wanted codes on the stack for all but very long queries (an allocation was a
+    // tenth of a 20-segment query). One pass over the elements gathers them: setup was
+    // two fifths of a 20-segment query while it took three (each a pointer chase per element).
+    std::array<FeatureCode, 64> short_want;
+    std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
+    FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
     bool single = true;
-    for (const auto& e : q.elements) single = single && e.allowed.size() == 1;
+    for (std::size_t k = 0; k < n && single; ++k) {
+        const auto& allowed = q.elements[k].allowed;
+        single = allowed.size() == 1;
+        want[k] = allowed[0];
+    }
     if (single) {  // exact: compare codes directly, read the list in place
-        // The wanted codes on the stack for all but very long queries (an allocation was a
-        // tenth of a 20-segment query).
-        std::array<FeatureCode, 64> short_want;
-        std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
-        FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
-        for (std::size_t k = 0; k < n; ++k) want[k] = q.elements[k].allowed[0];
-        // Candidates: the rarest element's list, or the shorter pair list it begins or ends,
-        // whose entries are at element `anchor` of the query.
-        std::span<const SegmentRef> candidates = index.list(want[rare]);
-        std::size_t anchor = rare;
-        if (rare + 1 < n) {
-            const auto after = index.pair_list(want[rare], want[rare + 1]);
-            if (after.size() < candidates.size()) candidates = after;
-        }
-        if (rare > 0) {
-            const auto before = index.pair_list(want[rare - 1], want[rare]);
-            if (before.size() < candidates.size()) candidates = before, anchor = rare - 1;
+        std::size_t rare = 0, rare_size = SIZE_MAX;
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::size_t size = index.list_begin[want[k] + 1] - index.list_begin[want[k]];
+            if (size < rare_size) rare = k, rare_size = size;
         }
         // Room for the common case in one allocation, not a doubling series (a reserve of the
         // whole list would be a fresh mapping per query for the long ones).
-        hits.reserve(std::min<std::size_t>(candidates.size(), 256));  // no-op when reused
+        hits.reserve(256);  // no-op when reused
         // Long queries are compared four codes at a time with no branch per code: where a
         // candidate first differs is random, and the branch that left a per-code loop there
         // was mispredicted about once a candidate (three quarters of a 20-segment query's
@@ -121,44 +119,70 @@ void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
         // compared, which is cheaper than loading them all (|Q| = 5 and 10: 0.9 and 0.45 us against
         // 1.1 and 0.55 us chunked; |Q| = 20: 0.4 against 0.3 us chunked).
         const std::size_t chunks = (n + 3) / 4;
-        if (n <= 12 || chunks > 16) {
-            for (SegmentRef r : candidates) {
-                if (ref_segment(r) < anchor) continue;
-                const std::size_t at = index.position(r) - anchor;
-                const FeatureCode* c = index.codes.data() + at;  // stops at kNoCode
-                std::size_t k = 0;
-                while (k < n && c[k] == want[k]) ++k;
-                if (k == n) add_hit(r - anchor, at);
-            }
-            return;
-        }
-        std::array<std::uint64_t, 16> value{}, mask{};
-        for (std::size_t k = 0; k < n; ++k) {
-            value[k / 4] |= static_cast<std::uint64_t>(want[k]) << (16 * (k % 4));
-            mask[k / 4] |= std::uint64_t{0xFFFF} << (16 * (k % 4));
-        }
-        for (SegmentRef r : candidates) {
-            if (ref_segment(r) < anchor) continue;
-            const std::size_t at = index.position(r) - anchor;
-            const FeatureCode* c = index.codes.data() + at;  // a kNoCode ends each motion
-            bool same;
-            if (at + 4 * chunks <= index.codes.size()) {
-                std::uint64_t diff = 0;
-                for (std::size_t j = 0; j < chunks; ++j) {
-                    std::uint64_t v;
-                    std::memcpy(&v, c + 4 * j, sizeof v);
-                    diff |= (v ^ value[j]) & mask[j];
+        std::array<std::uint64_t, 16> value, mask;  // chunked only, and only the first `chunks`
+        const bool chunked = n > 12 && chunks <= value.size();
+        if (chunked)  // each chunk built in registers (clearing the arrays first was a memset call)
+            for (std::size_t j = 0; j < chunks; ++j) {
+                std::uint64_t v = 0, m = 0;
+                for (std::size_t l = 0; l < 4 && 4 * j + l < n; ++l) {
+                    v |= static_cast<std::uint64_t>(want[4 * j + l]) << (16 * l);
+                    m |= std::uint64_t{0xFFFF} << (16 * l);
                 }
-                same = diff == 0;
-            } else {  // near the table's end: code by code
-                std::size_t k = 0;
-                while (k < n && c[k] == want[k]) ++k;
-                same = k == n;
+                value[j] = v, mask[j] = m;
             }
-            if (same) add_hit(r - anchor, at);
-        }
+        // The n codes at `at` are the query's (a kNoCode ends each motion, so a run never
+        // spans two).
+        auto same_codes = [&](auto is_chunked, std::size_t at) {
+            const FeatureCode* c = index.codes.data() + at;
+            if constexpr (decltype(is_chunked)::value)
+                if (at + 4 * chunks <= index.codes.size()) {  // else near the table's end
+                    std::uint64_t diff = 0;
+                    for (std::size_t j = 0; j < chunks; ++j) {
+                        std::uint64_t v;
+                        std::memcpy(&v, c + 4 * j, sizeof v);
+                        diff |= (v ^ value[j]) & mask[j];
+                    }
+                    return diff == 0;
+                }
+            std::size_t k = 0;
+            while (k < n && c[k] == want[k]) ++k;
+            return k == n;
+        };
+        // Each candidate's entry is at element `anchor` of the query.
+        auto confirm = [&](auto is_chunked, auto candidates, std::size_t anchor) {
+            for (const auto& e : candidates) {
+                if constexpr (std::is_same_v<std::decay_t<decltype(e)>, SetIndex::PairEntry>) {
+                    // The position is at hand (no load of the motion's base); a run that
+                    // would begin in the motion before meets its closing kNoCode.
+                    if (e.position < anchor) continue;
+                    if (same_codes(is_chunked, e.position - anchor)) add_hit(e.motion, e.position - anchor);
+                } else {
+                    if (ref_segment(e) < anchor) continue;
+                    const std::size_t at = index.position(e) - anchor;
+                    if (same_codes(is_chunked, at)) add_hit(ref_motion(e), at);
+                }
+            }
+        };
+        auto confirm_any = [&](auto candidates, std::size_t anchor) {
+            if (chunked)
+                confirm(std::true_type{}, candidates, anchor);
+            else
+                confirm(std::false_type{}, candidates, anchor);
+        };
+        // Candidates: the rarest element's list, or the shorter pair list it begins or ends.
+        const auto list = index.list(want[rare]);
+        std::span<const SetIndex::PairEntry> after, before;
+        if (rare + 1 < n) after = index.pair_list(want[rare], want[rare + 1]);
+        if (rare > 0) before = index.pair_list(want[rare - 1], want[rare]);
+        if (rare > 0 && before.size() < std::min(list.size(), rare + 1 < n ? after.size() : SIZE_MAX))
+            confirm_any(before, rare - 1);
+        else if (rare + 1 < n && after.size() < list.size())
+            confirm_any(after, rare);
+        else
+            confirm_any(list, rare);
         return;
     }
+    const std::size_t rare = rarest_element(index, q);
     const ElementBits bits(q);
     for (SegmentRef r : united(index, q.elements[rare])) {
         if (ref_segment(r) < rare) continue;
@@ -166,7 +190,7 @@ void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
         const FeatureCode* c = index.codes.data() + at;
         std::size_t k = 0;
         while (k < n && c[k] != SetIndex::kNoCode && bits.allows(k, c[k])) ++k;
-        if (k == n) add_hit(r - rare, at);
+        if (k == n) add_hit(ref_motion(r), at);
     }
     return;
 }
@@ -228,9 +252,10 @@ bool disjoint(const QueryElement& x, const QueryElement& y) {
 
 void check(const Query& q) {
     if (q.elements.empty()) throw std::invalid_argument("empty query");
+    const FeatureCode full = full_mask(q.set);
     for (const auto& e : q.elements) {
         if (e.allowed.empty()) throw std::invalid_argument("query element allows no feature vector");
-        if (e.allowed.back() > full_mask(q.set))  // sorted: the last is the largest
+        if (e.allowed.back() > full)  // sorted: the last is the largest
             throw std::invalid_argument("query element allows a feature vector outside its set");
     }
     // Adaptive queries must be admissible (consecutive elements disjoint, spec §7.3), which
