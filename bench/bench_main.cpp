@@ -284,6 +284,23 @@ void BM_ParseBvh(benchmark::State& state) {
     state.counters["file_bytes"] = static_cast<double>(text.size());
 }
 
+// The same on two cores: the frame lines cut in two, as `kinedex replay` reads a file.
+void BM_ParseBvhTwoCores(benchmark::State& state) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 28, 3));
+    const std::string text = format_bvh(s.motion);
+    const RunJobs on_threads = [](std::span<const std::function<void()>> jobs) {
+        std::vector<std::thread> others;
+        for (std::size_t k = 1; k < jobs.size(); ++k) others.emplace_back(jobs[k]);
+        jobs[0]();
+        for (auto& t : others) t.join();
+    };
+    for (auto _ : state) {
+        Motion m = parse_bvh("bench.bvh", text, on_threads);
+        benchmark::DoNotOptimize(m.channels.data());
+    }
+    state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
+}
+
 // Parsing the AMC files of HDM05 held in memory, skeletons given (the text part of
 // indexing from files, on one core).
 void BM_ParseAmc(benchmark::State& state) {
@@ -310,6 +327,7 @@ void BM_ParseAmc(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ParseBvh)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseBvhTwoCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ParseAmc)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexBuildFromPositions)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "cli/run_jobs.hpp"
 #include "core/error.hpp"
 
 namespace kinedex::cli {
@@ -10,6 +11,7 @@ LoadOptions MotionOptions::load() const {
     LoadOptions l;
     l.asf = asf;
     l.up = up == "y" ? UpAxis::y : up == "z" ? UpAxis::z : UpAxis::automatic;
+    l.run_jobs = run_jobs_on_threads;
     return l;
 }
 
@@ -34,8 +36,8 @@ ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& opti
 
 nlohmann::json hit_json(const IndexedMotion& m, std::int32_t start, std::int32_t end, std::int32_t fire,
                         const std::string& pattern, double score) {
-    return {{"file", m.path},         {"start", start}, {"end", end}, {"fire", fire}, {"start_s", start / m.fps},
-            {"end_s", end / m.fps}, {"pattern", pattern}, {"score", score}};
+    return {{"file", m.path},           {"start", start},       {"end", end},         {"fire", fire},
+            {"start_s", start / m.fps}, {"end_s", end / m.fps}, {"pattern", pattern}, {"score", score}};
 }
 
 void print_all(const std::string& text) {

@@ -1,5 +1,8 @@
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <span>
 
 #include "core/bvh.hpp"
 #include "core/error.hpp"
@@ -130,10 +133,18 @@ void parse_joint(HierarchyScanner& s, Skeleton& sk, int parent, std::string name
     if (!have_offset) s.fail("joint '" + sk.nodes[index].name + "' has no OFFSET");
 }
 
-}  // namespace
+// Everything before the frame lines.
+struct BvhHeader {
+    Motion motion;  // skeleton, rate and path; no frames yet
+    long declared = 0;
+    std::size_t header_lines = 0;   // the Frame Time line's number
+    std::size_t rest = 0;           // offset of the rest of the Frame Time line
+    std::vector<char> is_rotation;  // per channel: degrees, read as radians
+};
 
-Motion parse_bvh(const std::string& path, std::string_view text) {
-    Motion m;
+BvhHeader parse_header(const std::string& path, std::string_view text) {
+    BvhHeader h;
+    Motion& m = h.motion;
     m.path = path;
     HierarchyScanner s(path, text);
     std::string_view tok;
@@ -170,22 +181,58 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     // Frame times are written rounded (0.0083333 for 120 Hz): snap to a whole rate when close.
     m.fps = 1.0 / frame_time;
     if (std::abs(m.fps - std::round(m.fps)) < 0.01) m.fps = std::round(m.fps);
-    const std::size_t header_lines = s.line();
+    h.header_lines = s.line();
+    h.declared = static_cast<long>(frames);
+    h.rest = s.rest_of_line_offset();
+    h.is_rotation.assign(channel, 0);
+    for (const auto& n : m.skeleton.nodes)
+        for (const auto& r : n.rotation) h.is_rotation[r.channel] = 1;
+    return h;
+}
 
-    // Motion data: one frame per line.
-    const int nc = channel;
-    const long declared = static_cast<long>(frames);
+const float kDegreesToRadians = static_cast<float>(std::numbers::pi / 180.0);
+
+// One frame line of exactly `row`'s size in plain numbers, ended by LF, CR LF, a lone CR
+// or the text's end: stored in `row` and true, with p moved to the next line. False at
+// anything else (p unchanged, `row` partly written), which the line reader then takes.
+bool read_plain_frame(const char*& p, const char* end, std::span<const char> is_rotation, float* row) {
+    const char* q = p;
+    for (std::size_t c = 0; c < is_rotation.size(); ++c) {
+        while (q < end && is_space(*q)) ++q;
+        double x;
+        const char* after = q < end ? scan_number_in_line(q, end, x) : nullptr;
+        if (!after) return false;
+        row[c] = static_cast<float>(is_rotation[c] ? x * kDegreesToRadians : x);
+        q = after;
+    }
+    while (q < end && is_space(*q)) ++q;
+    if (q < end) {
+        if (*q == '\r') {
+            ++q;
+            if (q < end && *q == '\n') ++q;
+        } else if (*q == '\n') {
+            ++q;
+        } else {
+            return false;
+        }
+    }
+    p = q;
+    return true;
+}
+
+// The frame lines in one pass, every error reported at its line.
+Motion read_frames(const std::string& path, std::string_view text, BvhHeader h) {
+    Motion m = std::move(h.motion);
+    const int nc = m.skeleton.channel_count;
+    const long declared = h.declared;
     // From the rest of the Frame Time line on.
-    const std::string_view rest = text.substr(s.rest_of_line_offset());
+    const std::string_view rest = text.substr(h.rest);
     LineReader lines(rest);
     std::string_view line;
     m.channels.reserve(static_cast<std::size_t>(std::min<long>(declared, 10'000'000)) * nc);
     advise_huge_pages(m.channels.data(), m.channels.capacity() * sizeof(float));
-    std::vector<char> is_rotation(nc, 0);
-    for (const auto& n : m.skeleton.nodes)
-        for (const auto& r : n.rotation) is_rotation[r.channel] = 1;
-    const float to_rad = static_cast<float>(std::numbers::pi / 180.0);
-    std::size_t line_no = header_lines;
+    const std::span<const char> is_rotation = h.is_rotation;
+    std::size_t line_no = h.header_lines;
     // Frame lines of exactly nc plain numbers are read in one pass over the text, without
     // splitting it into lines first (two memchr calls a line were a fifth of parsing a
     // 90 MB file); at anything else (a blank line, a bad or missing value, a frame too many)
@@ -197,35 +244,10 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
         while (m.frames < declared && p < rest_end) {
             const std::size_t base = m.channels.size();
             m.channels.resize(base + nc);
-            float* row = m.channels.data() + base;
-            const char* q = p;
-            int c = 0;
-            for (; c < nc; ++c) {
-                while (q < rest_end && is_space(*q)) ++q;
-                double x;
-                const char* after = q < rest_end ? scan_number_in_line(q, rest_end, x) : nullptr;
-                if (!after) break;
-                row[c] = static_cast<float>(is_rotation[c] ? x * to_rad : x);
-                q = after;
-            }
-            while (q < rest_end && is_space(*q)) ++q;
-            // The line's end as the line reader sees it: LF, CR LF, a lone CR, or the text's end.
-            bool ended = c == nc;
-            if (ended && q < rest_end) {
-                if (*q == '\r') {
-                    ++q;
-                    if (q < rest_end && *q == '\n') ++q;
-                } else if (*q == '\n') {
-                    ++q;
-                } else {
-                    ended = false;
-                }
-            }
-            if (!ended) {
+            if (!read_plain_frame(p, rest_end, is_rotation, m.channels.data() + base)) {
                 m.channels.resize(base);
                 break;
             }
-            p = q;
             ++m.frames;
             ++read;
         }
@@ -256,7 +278,7 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
             line,
             [&](double x) {
                 if (c >= nc) fail_at_line(path, line_no, "frame has more than " + std::to_string(nc) + " values");
-                m.channels[base + c] = static_cast<float>(is_rotation[c] ? x * to_rad : x);
+                m.channels[base + c] = static_cast<float>(is_rotation[c] ? x * kDegreesToRadians : x);
                 ++c;
             },
             bad);
@@ -272,9 +294,75 @@ Motion parse_bvh(const std::string& path, std::string_view text) {
     return m;
 }
 
-Motion read_bvh(const std::string& path) {
+// The frame lines in two pieces at once, cut at an LF near the middle: the first read into
+// the motion, the second into a buffer of its own that is appended after (its first frame
+// is not known before the first piece is read; counting the LFs first cost more than the
+// copy). Only files of plain frame lines take this path (the common case, and the one
+// worth splitting): anything else, a blank line, a bad value, a count that does not add
+// up, returns nothing, and the one-pass reader reads the file again and says why.
+std::optional<Motion> read_frames_in_two_pieces(std::string_view text, const BvhHeader& h, const RunJobs& run_jobs) {
+    const auto nc = static_cast<std::size_t>(h.motion.skeleton.channel_count);
+    // The frame lines start on the line after Frame Time, which must hold nothing else.
+    std::string_view rest = text.substr(h.rest);
+    if (rest.empty() || nc == 0 || h.declared < 2) return std::nullopt;
+    rest.remove_prefix(rest[0] == '\r' && rest.size() > 1 && rest[1] == '\n' ? 2 : 1);
+    // A value takes at least two bytes: a count beyond that is wrong, and not reserved for.
+    const auto declared = static_cast<std::size_t>(h.declared);
+    if (declared * nc * 2 > rest.size() + 1) return std::nullopt;
+    const std::size_t lf = rest.find('\n', rest.size() / 2);
+    if (lf == std::string_view::npos || lf + 1 >= rest.size()) return std::nullopt;
+    const std::string_view pieces[2] = {rest.substr(0, lf + 1), rest.substr(lf + 1)};
+
+    Motion m = h.motion;
+    std::vector<float> second;
+    struct Piece {
+        std::vector<float>* channels;
+        std::size_t frames = 0;
+        bool whole = false;  // every line read, as plain frames
+    } done[2] = {{&m.channels}, {&second}};
+    auto read_piece = [&](int k) {
+        Piece& d = done[k];
+        std::vector<float>& out = *d.channels;
+        out.reserve(declared * nc);  // address space only: pages are taken as rows are written
+        advise_huge_pages(out.data(), out.capacity() * sizeof(float));
+        const char *p = pieces[k].data(), *const end = p + pieces[k].size();
+        while (p < end && d.frames < declared) {
+            out.resize(out.size() + nc);
+            if (!read_plain_frame(p, end, h.is_rotation, out.data() + d.frames * nc)) break;
+            ++d.frames;
+        }
+        // Blanks and line ends may close the file.
+        if (k == 1)
+            while (p < end && (is_space(*p) || is_line_end(*p))) ++p;
+        d.whole = p == end;
+    };
+    const std::function<void()> jobs[2] = {[&] { read_piece(0); }, [&] { read_piece(1); }};
+    run_jobs(jobs);
+    if (!done[0].whole || !done[1].whole || done[0].frames + done[1].frames != declared) return std::nullopt;
+    m.channels.insert(m.channels.end(), second.begin(),
+                      second.begin() + static_cast<std::ptrdiff_t>(done[1].frames * nc));
+    m.frames = static_cast<int>(declared);
+    return m;
+}
+
+}  // namespace
+
+std::optional<Motion> parse_bvh_in_two_pieces(const std::string& path, std::string_view text, const RunJobs& run_jobs) {
+    return read_frames_in_two_pieces(text, parse_header(path, text), run_jobs);
+}
+
+Motion parse_bvh(const std::string& path, std::string_view text, const RunJobs& run_jobs) {
+    BvhHeader h = parse_header(path, text);
+    // A thread costs tens of microseconds to start, a megabyte about a millisecond to read.
+    constexpr std::size_t kSplitFrom = 1u << 20;
+    if (run_jobs && text.size() - h.rest >= kSplitFrom)
+        if (auto m = read_frames_in_two_pieces(text, h, run_jobs)) return std::move(*m);
+    return read_frames(path, text, std::move(h));
+}
+
+Motion read_bvh(const std::string& path, const RunJobs& run_jobs) {
     const FileText file(path);
-    return parse_bvh(path, file.text());
+    return parse_bvh(path, file.text(), run_jobs);
 }
 
 }  // namespace kinedex

@@ -25,7 +25,7 @@ bool is_motion_file(const std::string& path) {
 
 Motion MotionLoader::read(const std::string& path) {
     const std::string e = extension_of(path);
-    if (e == ".bvh") return read_bvh(path);
+    if (e == ".bvh") return read_bvh(path, options_.run_jobs);
     if (e == ".amc") {
         if (!fs::exists(path)) fail_in_file(path, "no such file");
         if (!options_.asf.empty()) return read_amc(path, skeleton(options_.asf));

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/features.hpp"
+#include "core/jobs.hpp"
 #include "core/kinematics.hpp"
 #include "core/rig_map.hpp"
 #include "core/skeleton.hpp"
@@ -15,6 +16,7 @@ namespace kinedex {
 struct LoadOptions {
     std::string asf;  // skeleton for AMC files; empty: the contract's finding rule
     UpAxis up = UpAxis::automatic;
+    RunJobs run_jobs;  // for reading a large file on several cores (core has no threads)
 };
 
 // A motion with everything the features need.
