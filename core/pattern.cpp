@@ -281,32 +281,28 @@ Pattern mirrored(const Pattern& p) {
 
 MtMatcher::MtMatcher(const Pattern& p, float prune_above) : limit_(prune_above) {
     rows_ = static_cast<int>(p.quantized.size());
+    stride_ = kPad + rows_ + kLanes;
+    rows_codes_.assign(2 * static_cast<std::size_t>(rows_ + kLanes), 0);
+    d_.assign(3 * static_cast<std::size_t>(stride_), kInf);
+    s_.assign(d_.size(), 0);
     int total = 0;
-    for (const auto& q : p.quantized) {
+    for (int i = 0; i < rows_; ++i) {
         PatternCode care = 0, value = 0;
         for (int f = 0; f < feature_count(p.features); ++f) {
-            if (q[f] != 2) care |= PatternCode{1} << f;
-            if (q[f] == 1) value |= PatternCode{1} << f;
+            if (p.quantized[i][f] != 2) care |= PatternCode{1} << f;
+            if (p.quantized[i][f] == 1) value |= PatternCode{1} << f;
         }
-        care_.push_back(care);
-        value_.push_back(value);
+        rows_codes_[2 * i] = value, rows_codes_[2 * i + 1] = care;
         total += std::popcount(care);
     }
-    // Room for a last group of rows past the template (never kept).
-    care_.resize(care_.size() + kLanes, 0);
-    value_.resize(value_.size() + kLanes, 0);
     unit_ = total > 0 ? 1.0f / static_cast<float>(total) : 0.0f;
-    const std::size_t padded = static_cast<std::size_t>(kPad + rows_ + kLanes);
-    d0_.assign(padded, kInf), d1_ = d0_, d2_ = d0_;
-    s0_.assign(padded, 0), s1_ = s0_, s2_ = s0_;
     reset();
 }
 
 void MtMatcher::reset() {
-    std::fill(d0_.begin(), d0_.end(), kInf);
-    std::fill(d1_.begin(), d1_.end(), kInf);
-    std::fill(d2_.begin(), d2_.end(), kInf);
+    std::fill(d_.begin(), d_.end(), kInf);
     b0_ = b1_ = b2_ = {rows_, -1};
+    slot_ = 0;
     j_ = 0;
 }
 
@@ -317,17 +313,19 @@ void MtMatcher::reset() {
 float MtMatcher::push(PatternCode code, std::int64_t& start) {
     using F = FloatLanes;
     const int n = rows_;
-    float* const d0 = d0_.data() + kPad;
-    const float *const d1 = d1_.data() + kPad, *const d2 = d2_.data() + kPad;
-    std::uint32_t* const s0 = s0_.data() + kPad;
-    const std::uint32_t *const s1 = s1_.data() + kPad, *const s2 = s2_.data() + kPad;
-    // Clear what the reused buffer still holds from three columns back.
+    const int before = slot_ == 0 ? 2 : slot_ - 1, two_before = before == 0 ? 2 : before - 1;
+    float* const d0 = d(slot_);
+    const float *const d1 = d(before), *const d2 = d(two_before);
+    std::uint32_t* const s0 = s(slot_);
+    const std::uint32_t *const s1 = s(before), *const s2 = s(two_before);
+    const std::uint64_t* const rows = rows_codes_.data();  // value, care per template column
+    // Clear what the reused slot still holds from three columns back.
     for (int i = b0_.lo; i <= b0_.hi; ++i) d0[i] = kInf;
     Band band{n, -1};
     // Columns as 32 bits: a match spans at most twice the template, so the start is
     // recovered exactly from the difference however long the stream runs.
     const auto column = static_cast<std::uint32_t>(j_);
-    const float first = static_cast<float>(std::popcount((code ^ value_[0]) & care_[0])) * unit_;  // free start
+    const float first = static_cast<float>(std::popcount((code ^ rows[0]) & rows[1])) * unit_;  // free start
     if (first <= limit_) d0[0] = first, s0[0] = column, band = {0, 0};
     // Rows with a finite predecessor: (1,1) and (1,2) from row i-1, (2,1) from row i-2.
     const int lo = std::max(1, std::min(b1_.lo, b2_.lo) + 1);
@@ -336,7 +334,7 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
     for (int i = lo; i <= hi; i += kLanes) {
         F cost;
         for (int l = 0; l < kLanes; ++l)
-            cost[l] = static_cast<float>(std::popcount((code ^ value_[i + l]) & care_[i + l])) * unit_;
+            cost[l] = static_cast<float>(std::popcount((code ^ rows[2 * (i + l)]) & rows[2 * (i + l) + 1])) * unit_;
         F a, b, c;
         IntLanes sa, sb, sc;
         std::memcpy(&a, d1 + i - 1, sizeof a), std::memcpy(&b, d2 + i - 1, sizeof b);
@@ -351,9 +349,9 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
         best = m ? b : best, s = m ? sb : s;
         m = c < best;
         best = m ? c : best, s = m ? sc : s, w = m ? two : w;
-        const F d = best + w * cost;
-        const IntLanes keep = (best != inf) & (d <= limit) & (IntLanes{0, 1, 2, 3} + i < n);
-        const F kept = keep ? d : inf;
+        const F dd = best + w * cost;
+        const IntLanes keep = (best != inf) & (dd <= limit) & (IntLanes{0, 1, 2, 3} + i < n);
+        const F kept = keep ? dd : inf;
         std::memcpy(d0 + i, &kept, sizeof kept), std::memcpy(s0 + i, &s, sizeof s);
         if (const unsigned bits = lanes::lane_bits(keep)) {
             band.lo = std::min(band.lo, i + std::countr_zero(bits));
@@ -362,8 +360,7 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
     }
     const float out = d0[n - 1];
     start = j_ - static_cast<std::int64_t>(column - s0[n - 1]);
-    std::swap(d2_, d1_), std::swap(d1_, d0_);
-    std::swap(s2_, s1_), std::swap(s1_, s0_);
+    slot_ = slot_ == 2 ? 0 : slot_ + 1;  // the slot of column j-2 is written next
     const Band stale = b2_;
     b2_ = b1_, b1_ = band, b0_ = stale;
     ++j_;

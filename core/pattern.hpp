@@ -119,8 +119,8 @@ public:
     void resume_at(std::int64_t column) { j_ = column; }
     // The most mismatches row 0 may have for a cell there to be kept (-1: none).
     int row0_mismatch_limit() const;
-    PatternCode row0_care() const { return rows_ == 0 ? 0 : care_[0]; }
-    PatternCode row0_value() const { return rows_ == 0 ? 0 : value_[0]; }
+    PatternCode row0_care() const { return rows_ == 0 ? 0 : rows_codes_[1]; }
+    PatternCode row0_value() const { return rows_ == 0 ? 0 : rows_codes_[0]; }
 
 private:
     struct Band {  // rows with a finite distance: [lo, hi], empty when lo > hi
@@ -128,14 +128,21 @@ private:
     };
     static constexpr int kLanes = 4;  // rows per vector
     static constexpr int kPad = 2;    // infinite rows before row 0 (predecessors of rows 0 and 1)
-    int rows_ = 0;
-    std::vector<PatternCode> care_, value_;  // per template column: non-gray mask and its values
-    float unit_ = 0;                         // cost of one mismatch
+    // Per template column its value and non-gray mask side by side, kLanes rows of zeros
+    // past the last. Then three columns of D and three of the match start (a column
+    // number's low 32 bits), each `stride_` long with kPad rows before row 0 and kLanes
+    // after the last. The columns rotate instead of being swapped: slot slot_ is written,
+    // the slot before it holds column j-1, the one before that column j-2 (and, until
+    // cleared, j-3). Three arrays rather than eight: with thousands of templates the
+    // pushes are memory traffic.
+    std::vector<std::uint64_t> rows_codes_;
+    std::vector<float> d_;
+    std::vector<std::uint32_t> s_;
+    int rows_ = 0, stride_ = 0, slot_ = 0;
+    float* d(int slot) { return d_.data() + slot * stride_ + kPad; }
+    std::uint32_t* s(int slot) { return s_.data() + slot * stride_ + kPad; }
+    float unit_ = 0;  // cost of one mismatch
     float limit_;
-    // Columns j-1 and j-2 of D and of the match start (a column number's low 32 bits), and
-    // the buffer being overwritten; kPad rows before row 0 and kLanes after the last.
-    std::vector<float> d1_, d2_, d0_;
-    std::vector<std::uint32_t> s1_, s2_, s0_;
     Band b1_{}, b2_{}, b0_{};
     std::int64_t j_ = 0;
 };
