@@ -319,22 +319,30 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
     std::uint32_t* const s0 = s(slot_);
     const std::uint32_t *const s1 = s(before), *const s2 = s(two_before);
     const std::uint64_t* const rows = rows_codes_.data();  // value, care per template column
-    // Clear what the reused slot still holds from three columns back.
-    for (int i = b0_.lo; i <= b0_.hi; ++i) d0[i] = kInf;
-    Band band{n, -1};
     // Columns as 32 bits: a match spans at most twice the template, so the start is
     // recovered exactly from the difference however long the stream runs.
     const auto column = static_cast<std::uint32_t>(j_);
-    const float first = static_cast<float>(std::popcount((code ^ rows[0]) & rows[1])) * unit_;  // free start
-    if (first <= limit_) d0[0] = first, s0[0] = column, band = {0, 0};
     // Rows with a finite predecessor: (1,1) and (1,2) from row i-1, (2,1) from row i-2.
     const int lo = std::max(1, std::min(b1_.lo, b2_.lo) + 1);
     const int hi = std::min(n - 1, std::max(b1_.hi + 2, b2_.hi + 1));
-    const F limit = F{} + limit_, inf = F{} + kInf, one = F{} + 1.0f, two = F{} + 2.0f;
+    // The reused slot still holds column j-3's band: what the loop below does not write
+    // (it writes whole groups of kLanes rows from lo, row 0 not among them) is cleared.
+    // (Clearing the whole stale band first was a tenth of a push.)
+    const int written = lo <= hi ? lo + (hi - lo) / kLanes * kLanes + kLanes - 1 : lo - 1;
+    for (int i = b0_.lo; i <= std::min(b0_.hi, lo - 1); ++i) d0[i] = kInf;
+    for (int i = std::max(b0_.lo, written + 1); i <= b0_.hi; ++i) d0[i] = kInf;
+    Band band{n, -1};
+    const float first = static_cast<float>(std::popcount((code ^ rows[0]) & rows[1])) * unit_;  // free start
+    if (first <= limit_) d0[0] = first, s0[0] = column, band = {0, 0};
+    const F limit = F{} + limit_, inf = F{} + kInf, one = F{} + 1.0f, two = F{} + 2.0f, unit = F{} + unit_;
+    // The first and last groups with a row kept, and those rows.
+    int first_group = -1, last_group = -1;
+    unsigned first_bits = 0, last_bits = 0;
     for (int i = lo; i <= hi; i += kLanes) {
-        F cost;
+        IntLanes mismatches;
         for (int l = 0; l < kLanes; ++l)
-            cost[l] = static_cast<float>(std::popcount((code ^ rows[2 * (i + l)]) & rows[2 * (i + l) + 1])) * unit_;
+            mismatches[l] = std::popcount((code ^ rows[2 * (i + l)]) & rows[2 * (i + l) + 1]);
+        const F cost = __builtin_convertvector(mismatches, F) * unit;  // as float(count) * unit_, per lane
         F a, b, c;
         IntLanes sa, sb, sc;
         std::memcpy(&a, d1 + i - 1, sizeof a), std::memcpy(&b, d2 + i - 1, sizeof b);
@@ -354,9 +362,13 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
         const F kept = keep ? dd : inf;
         std::memcpy(d0 + i, &kept, sizeof kept), std::memcpy(s0 + i, &s, sizeof s);
         if (const unsigned bits = lanes::lane_bits(keep)) {
-            band.lo = std::min(band.lo, i + std::countr_zero(bits));
-            band.hi = std::max(band.hi, i + 31 - std::countl_zero(bits));
+            if (first_group < 0) first_group = i, first_bits = bits;
+            last_group = i, last_bits = bits;
         }
+    }
+    if (first_group >= 0) {
+        band.lo = std::min(band.lo, first_group + std::countr_zero(first_bits));
+        band.hi = std::max(band.hi, last_group + 31 - std::countl_zero(last_bits));
     }
     const float out = d0[n - 1];
     start = j_ - static_cast<std::int64_t>(column - s0[n - 1]);
