@@ -1,8 +1,13 @@
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <optional>
 #include <span>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "core/bvh.hpp"
 #include "core/error.hpp"
@@ -294,12 +299,30 @@ Motion read_frames(const std::string& path, std::string_view text, BvhHeader h) 
     return m;
 }
 
-// The frame lines in two pieces at once, cut at an LF near the middle: the first read into
-// the motion, the second into a buffer of its own that is appended after (its first frame
-// is not known before the first piece is read; counting the LFs first cost more than the
-// copy). Only files of plain frame lines take this path (the common case, and the one
-// worth splitting): anything else, a blank line, a bad value, a count that does not add
-// up, returns nothing, and the one-pass reader reads the file again and says why.
+// The number of LFs in `text`, sixteen bytes at a time where SSE2 is there.
+std::size_t count_line_feeds(std::string_view text) {
+    std::size_t n = 0, i = 0;
+#if defined(__SSE2__)
+    const __m128i lf = _mm_set1_epi8('\n');
+    for (; i + 16 <= text.size(); i += 16) {
+        const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(text.data() + i));
+        n += static_cast<std::size_t>(
+            std::popcount(static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, lf)))));
+    }
+#endif
+    for (; i < text.size(); ++i) n += text[i] == '\n';
+    return n;
+}
+
+// The frame lines in two pieces at once, cut at an LF past the middle, each written
+// straight into its place in one channel buffer (left uninitialized, so that each piece's
+// pages are first touched by its own thread): the second piece starts at the frame after
+// the first piece's LFs, which it counts before it reads. The first piece takes only
+// lines that end in LF, so it writes exactly that many frames and the two never meet.
+// Only files of plain frame lines take this path (the common case, and the one worth
+// splitting): anything else, a blank line, a lone CR in the first piece, a bad value, a
+// count that does not add up, returns nothing, and the one-pass reader reads the file
+// again and says why.
 std::optional<Motion> read_frames_in_two_pieces(std::string_view text, const BvhHeader& h, const RunJobs& run_jobs) {
     const auto nc = static_cast<std::size_t>(h.motion.skeleton.channel_count);
     // The frame lines start on the line after Frame Time, which must hold nothing else.
@@ -309,27 +332,29 @@ std::optional<Motion> read_frames_in_two_pieces(std::string_view text, const Bvh
     // A value takes at least two bytes: a count beyond that is wrong, and not reserved for.
     const auto declared = static_cast<std::size_t>(h.declared);
     if (declared * nc * 2 > rest.size() + 1) return std::nullopt;
-    const std::size_t lf = rest.find('\n', rest.size() / 2);
+    // The first piece a little longer than half: the second job first counts its LFs,
+    // which takes about an eighth of the time reading them does.
+    const std::size_t lf = rest.find('\n', rest.size() / 15 * 8);
     if (lf == std::string_view::npos || lf + 1 >= rest.size()) return std::nullopt;
     const std::string_view pieces[2] = {rest.substr(0, lf + 1), rest.substr(lf + 1)};
 
     Motion m = h.motion;
-    std::vector<float> second;
+    m.channels.reserve(declared * nc);
+    advise_huge_pages(m.channels.data(), m.channels.capacity() * sizeof(float));
+    m.channels.resize(declared * nc);  // uninitialized: written by the pieces below
     struct Piece {
-        std::vector<float>* channels;
-        std::size_t frames = 0;
-        bool whole = false;  // every line read, as plain frames
-    } done[2] = {{&m.channels}, {&second}};
+        std::size_t first = 0, frames = 0;  // frames from `first` on
+        bool whole = false;                 // every line read, as plain frames
+    } done[2];
     auto read_piece = [&](int k) {
         Piece& d = done[k];
-        std::vector<float>& out = *d.channels;
-        out.reserve(declared * nc);  // address space only: pages are taken as rows are written
-        advise_huge_pages(out.data(), out.capacity() * sizeof(float));
+        if (k == 1) d.first = count_line_feeds(pieces[0]);
+        if (d.first > declared) return;
         const char *p = pieces[k].data(), *const end = p + pieces[k].size();
-        while (p < end && d.frames < declared) {
-            out.resize(out.size() + nc);
-            if (!read_plain_frame(p, end, h.is_rotation, out.data() + d.frames * nc)) break;
+        while (p < end && d.first + d.frames < declared &&
+               read_plain_frame(p, end, h.is_rotation, m.channels.data() + (d.first + d.frames) * nc)) {
             ++d.frames;
+            if (k == 0 && p[-1] != '\n') return;  // a lone CR: the LF count is not the frame count
         }
         // Blanks and line ends may close the file.
         if (k == 1)
@@ -338,9 +363,9 @@ std::optional<Motion> read_frames_in_two_pieces(std::string_view text, const Bvh
     };
     const std::function<void()> jobs[2] = {[&] { read_piece(0); }, [&] { read_piece(1); }};
     run_jobs(jobs);
-    if (!done[0].whole || !done[1].whole || done[0].frames + done[1].frames != declared) return std::nullopt;
-    m.channels.insert(m.channels.end(), second.begin(),
-                      second.begin() + static_cast<std::ptrdiff_t>(done[1].frames * nc));
+    if (!done[0].whole || !done[1].whole || done[0].frames != done[1].first ||
+        done[1].first + done[1].frames != declared)
+        return std::nullopt;
     m.frames = static_cast<int>(declared);
     return m;
 }

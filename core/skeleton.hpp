@@ -3,7 +3,11 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <memory>
+#include <new>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace kinedex {
@@ -41,6 +45,31 @@ struct Skeleton {
     int find(const std::string& name) const;
 };
 
+// An allocator whose new elements are left uninitialized (default-initialized), for
+// buffers that their writer fills in full: a reader sizes a large file's channel buffer
+// once and its pieces are written on two threads, where zero-filling 50 MB first, on one
+// thread, cost more than reading a piece.
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+    using value_type = T;
+    template <class U>
+    struct rebind {
+        using other = UninitializedAllocator<U>;
+    };
+    UninitializedAllocator() = default;
+    template <class U>
+    UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using ChannelBuffer = std::vector<float, UninitializedAllocator<float>>;
+
 // Channel values of every frame, row-major: frame f, channel c at [f * channel_count + c].
 // Translations in file units times a length scale, rotations in radians.
 struct Motion {
@@ -48,10 +77,8 @@ struct Motion {
     Skeleton skeleton;
     double fps = 120.0;
     int frames = 0;
-    std::vector<float> channels;
-    const float* frame(int f) const {
-        return channels.data() + static_cast<std::size_t>(f) * skeleton.channel_count;
-    }
+    ChannelBuffer channels;
+    const float* frame(int f) const { return channels.data() + static_cast<std::size_t>(f) * skeleton.channel_count; }
 };
 
 }  // namespace kinedex

@@ -41,6 +41,13 @@ std::size_t frames_start(const std::string& text) {
     return text.find('\n', text.find("Frame Time")) + 1;
 }
 
+// The text with the line end at `where` (a fraction of the frame lines) a lone CR.
+std::string with_lone_cr(std::string text, double where) {
+    const std::size_t at = frames_start(text);
+    text[text.find('\n', at + static_cast<std::size_t>(where * static_cast<double>(text.size() - at)))] = '\r';
+    return text;
+}
+
 std::string error_of(const std::string& text, const RunJobs& jobs) {
     try {
         parse_bvh("t.bvh", text, jobs);
@@ -71,20 +78,14 @@ TEST(BvhPieces, TwoPiecesEqualOnePass) {
     while (no_final_end.back() == '\n') no_final_end.pop_back();
     expect_two_pieces_as_one_pass(no_final_end);
     expect_two_pieces_as_one_pass(sim_text() + "\n \n\t\n");
-    // A lone CR ending a line in either piece.
-    for (const double where : {0.1, 0.9}) {
-        std::string lone_cr = sim_text();
-        const std::size_t at = frames_start(lone_cr);
-        lone_cr[lone_cr.find('\n', at + static_cast<std::size_t>(where * static_cast<double>(lone_cr.size() - at)))] =
-            '\r';
-        expect_two_pieces_as_one_pass(lone_cr);
-    }
-    // Two frames, one a piece.
+    // A lone CR ending a line of the second piece.
+    expect_two_pieces_as_one_pass(with_lone_cr(sim_text(), 0.9));
+    // Three frames: two in the first piece (cut past the middle), one in the second.
     const sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 1, 2));
-    Motion two = s.motion;
-    two.frames = 2;
-    two.channels.resize(2 * static_cast<std::size_t>(two.skeleton.channel_count));
-    expect_two_pieces_as_one_pass(format_bvh(two));
+    Motion three = s.motion;
+    three.frames = 3;
+    three.channels.resize(3 * static_cast<std::size_t>(three.skeleton.channel_count));
+    expect_two_pieces_as_one_pass(format_bvh(three));
 }
 
 // Layouts the two-piece read declines, which parse_bvh then reads in one pass: the same
@@ -96,7 +97,8 @@ TEST(BvhPieces, OtherLayoutsAreDeclinedAndReadTheSame) {
     auto inserted = [&](std::size_t p, const char* what) { return text.substr(0, p) + what + text.substr(p); };
     const std::string blank_early = inserted(text.find('\n', at) + 1, "  \n"),
                       blank_late = inserted(text.find('\n', middle) + 1, "\n");
-    for (const std::string& t : {with_line_ends(text, "\r"), blank_early, blank_late}) {
+    // (A lone CR in the first piece: its LFs would no longer count its frames.)
+    for (const std::string& t : {with_line_ends(text, "\r"), blank_early, blank_late, with_lone_cr(text, 0.1)}) {
         EXPECT_FALSE(parse_bvh_in_two_pieces("t.bvh", t, run_on_threads).has_value());
         EXPECT_TRUE(parse_bvh("t.bvh", t, run_on_threads).channels == parse_bvh("t.bvh", t).channels);
     }
