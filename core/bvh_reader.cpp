@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <bit>
+#include <climits>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -331,7 +332,7 @@ std::optional<Motion> read_frames_in_two_pieces(std::string_view text, const Bvh
     rest.remove_prefix(rest[0] == '\r' && rest.size() > 1 && rest[1] == '\n' ? 2 : 1);
     // A value takes at least two bytes: a count beyond that is wrong, and not reserved for.
     const auto declared = static_cast<std::size_t>(h.declared);
-    if (declared * nc * 2 > rest.size() + 1) return std::nullopt;
+    if (declared * nc * 2 > rest.size() + 1 || declared > static_cast<std::size_t>(INT_MAX)) return std::nullopt;
     // The first piece a little longer than half: the second job first counts its LFs,
     // which takes about an eighth of the time reading them does.
     const std::size_t lf = rest.find('\n', rest.size() / 15 * 8);
