@@ -17,6 +17,7 @@
 #include "core/motion_file.hpp"
 #include "core/query.hpp"
 #include "core/text.hpp"
+#include "drivers/run_jobs.hpp"
 #include "sim/humanoid.hpp"
 
 namespace kinedex {
@@ -288,14 +289,8 @@ void BM_ParseBvh(benchmark::State& state) {
 void BM_ParseBvhTwoCores(benchmark::State& state) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 28, 3));
     const std::string text = format_bvh(s.motion);
-    const RunJobs on_threads = [](std::span<const std::function<void()>> jobs) {
-        std::vector<std::thread> others;
-        for (std::size_t k = 1; k < jobs.size(); ++k) others.emplace_back(jobs[k]);
-        jobs[0]();
-        for (auto& t : others) t.join();
-    };
     for (auto _ : state) {
-        Motion m = parse_bvh("bench.bvh", text, on_threads);
+        Motion m = parse_bvh("bench.bvh", text, drivers::run_jobs_on_threads);
         benchmark::DoNotOptimize(m.channels.data());
     }
     state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));

@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "cli/run_jobs.hpp"
 #include "core/error.hpp"
+#include "drivers/run_jobs.hpp"
 
 namespace kinedex::cli {
 
@@ -11,7 +11,7 @@ LoadOptions MotionOptions::load() const {
     LoadOptions l;
     l.asf = asf;
     l.up = up == "y" ? UpAxis::y : up == "z" ? UpAxis::z : UpAxis::automatic;
-    l.run_jobs = run_jobs_on_threads;
+    l.run_jobs = drivers::run_jobs_on_threads;
     return l;
 }
 

@@ -51,10 +51,11 @@ struct SetIndex {
     std::vector<std::uint32_t> code_base;  // per motion, the position of its first segment in codes
     // Pair lists: for each pair of codes (a, b) that follow each other in a motion, the
     // segments a where b follows, in (motion, segment) order, each by its position in
-    // `codes` (a candidate's codes are then one load away, not two) and its motion. An exact query starts from the
-    // shorter pair list at its rarest element, which holds fewer candidates than that
-    // element's list (HDM05 repeated, |Q| = 5: about 400 against 1,000). Found through an
-    // open-addressing table of the pairs; derived on load like the lists.
+    // `codes` (a candidate's codes are then one load away, not two) and its motion. An
+    // exact query starts from the shorter pair list at its rarest element, which holds
+    // fewer candidates than that element's list (HDM05 repeated, |Q| = 5: about 400
+    // against 1,000). Found through an open-addressing table of the pairs; derived on load
+    // like the lists.
     struct PairSlot {
         static constexpr std::uint32_t kEmpty = 0xFFFFFFFF;
         std::uint32_t key = kEmpty, begin = 0, end = 0;

@@ -3,23 +3,18 @@
 // blank lines and trailing text, and for a bad file the same error, naming the same line.
 #include <gtest/gtest.h>
 
-#include <thread>
-
 #include "core/bvh.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "drivers/run_jobs.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
 
-// Runs the jobs on threads, as the command line does.
-void run_on_threads(std::span<const std::function<void()>> jobs) {
-    std::vector<std::thread> threads;
-    for (const auto& job : jobs) threads.emplace_back(job);
-    for (auto& t : threads) t.join();
-}
+// The jobs on threads, as the command line runs them.
+constexpr auto run_on_threads = drivers::run_jobs_on_threads;
 
 // A sim session as BVH: well over the megabyte from which the reader splits.
 const std::string& sim_text() {

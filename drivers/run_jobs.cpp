@@ -1,10 +1,10 @@
-#include "cli/run_jobs.hpp"
+#include "drivers/run_jobs.hpp"
 
 #include <system_error>
 #include <thread>
 #include <vector>
 
-namespace kinedex::cli {
+namespace kinedex::drivers {
 
 void run_jobs_on_threads(std::span<const std::function<void()>> jobs) {
     if (jobs.empty()) return;
@@ -20,4 +20,4 @@ void run_jobs_on_threads(std::span<const std::function<void()>> jobs) {
     for (auto& t : others) t.join();
 }
 
-}  // namespace kinedex::cli
+}  // namespace kinedex::drivers

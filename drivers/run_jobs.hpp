@@ -1,0 +1,10 @@
+// core's RunJobs on threads, for reading a large file before it is replayed (or indexed):
+// the first job on the calling thread, each other on its own.
+#pragma once
+#include "core/jobs.hpp"
+
+namespace kinedex::drivers {
+
+void run_jobs_on_threads(std::span<const std::function<void()>> jobs);
+
+}  // namespace kinedex::drivers
