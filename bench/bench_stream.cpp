@@ -9,10 +9,12 @@
 
 #include "core/pattern.hpp"
 #include "core/rotation_fk.hpp"
+#include "core/segment_pattern.hpp"
 #include "core/template_features.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "sim/humanoid.hpp"
 #include "stream/online_matcher.hpp"
+#include "stream/online_segmenter.hpp"
 #include "stream/pipeline.hpp"
 
 namespace kinedex {
@@ -28,7 +30,39 @@ struct LiveCorpus {
     // labelled actions (as `learn` does with negatives). Most of them are dormant at any
     // moment, as in a real library.
     std::vector<Pattern> library;
+    // A large library of distinct segment patterns: one per window (0.5 to 2 s) of other
+    // performers' sessions, in one of the three sets, exact, adaptive, or adaptive over
+    // one side's features, as `learn --kind segments` makes them.
+    std::vector<Pattern> segment_library;
 };
+
+std::vector<Pattern> make_segment_library(std::size_t count) {
+    // Feature choices of a set a user might make: the whole set, or one side.
+    const std::vector<std::pair<FeatureSet, FeatureCode>> masks = {
+        {FeatureSet::lower, full_mask(FeatureSet::lower)}, {FeatureSet::upper, full_mask(FeatureSet::upper)},
+        {FeatureSet::mixed, full_mask(FeatureSet::mixed)}, {FeatureSet::lower, 0b00101010101},  // right leg
+        {FeatureSet::upper, 0b000101010101},                                                    // right arm
+        {FeatureSet::mixed, 0b00010101}};                                                       // right hand
+    std::vector<Pattern> library;
+    std::mt19937_64 rng(13);
+    for (std::uint64_t seed = 40; library.size() < count; ++seed) {
+        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+        RigMap rig = map_rig(t.motion.skeleton, "sim");
+        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+        for (int n = 0; n < 400 && library.size() < count; ++n) {
+            const int length = 60 + static_cast<int>(rng() % 181), at = static_cast<int>(rng() % (codes.size() - length));
+            const auto [set, mask] = masks[rng() % masks.size()];
+            const QueryMode mode = mask == full_mask(set) && rng() % 2 ? QueryMode::exact : QueryMode::adaptive;
+            Pattern p;
+            p.name = "segments" + std::to_string(library.size());
+            p.kind = PatternKind::segments;
+            p.segments = segment_pattern_from_example(std::span(codes).subspan(at, length), t.motion.fps, set, mask,
+                                                      mode, 2.0);
+            if (p.segments.values.size() >= 3) library.push_back(p);
+        }
+    }
+    return library;
+}
 
 const LiveCorpus& live_corpus() {
     static LiveCorpus c = [] {
@@ -71,6 +105,7 @@ const LiveCorpus& live_corpus() {
                     {std::vector<PatternCode>(codes.begin() + at, codes.begin() + at + length)}, negatives));
             }
         }
+        c.segment_library = make_segment_library(10000);
         return c;
     }();
     return c;
@@ -113,19 +148,21 @@ public:
 
 // range(0): how many patterns; range(1): 0 = the learned patterns repeated (copies, as
 // when one gesture drives several cues: the bank runs each template once), 1 = distinct
-// patterns from the library.
+// patterns from the library, 2 = distinct segment patterns.
 std::vector<Pattern> pattern_set(const benchmark::State& state) {
     const auto& c = live_corpus();
-    const auto n = static_cast<std::size_t>(state.range(0));
-    if (state.range(1) == 1) return {c.library.begin(), c.library.begin() + static_cast<std::ptrdiff_t>(n)};
+    const auto n = static_cast<std::ptrdiff_t>(state.range(0));
+    if (state.range(1) == 1) return {c.library.begin(), c.library.begin() + n};
+    if (state.range(1) == 2) return {c.segment_library.begin(), c.segment_library.begin() + n};
     std::vector<Pattern> copies;
-    for (std::size_t i = 0; i < n; ++i) copies.push_back(c.patterns[i % c.patterns.size()]);
+    for (std::ptrdiff_t i = 0; i < n; ++i) copies.push_back(c.patterns[i % c.patterns.size()]);
     return copies;
 }
 
 void BM_PipelineQuaternions(benchmark::State& state) {
     const std::vector<Pattern> patterns = pattern_set(state);
-    const int frames = state.range(0) * state.range(1) >= 10000 ? 5000 : 1000000;
+    // 10,000 distinct motion templates run at thousands of frames a second, not millions.
+    const int frames = state.range(0) >= 10000 && state.range(1) == 1 ? 5000 : 1000000;
     NullSink sink;
     stream::Summary sum;
     for (auto _ : state) {
@@ -220,16 +257,23 @@ void BM_StageMatcher(benchmark::State& state) {
     auto codes = compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
     const std::vector<Pattern> patterns = pattern_set(state);
     stream::OnlineMatcher matcher(patterns, c.motion.fps);
+    stream::OnlineSegmenter segmenter;  // segment events, for segment patterns
     double running = 0;
     std::int64_t f = 0, fired = 0;
     for (auto _ : state) {
-        matcher.push({combined_code(codes[f % codes.size()]), 0}, f, [&](const stream::Trigger&) { ++fired; });
-        running += static_cast<double>(matcher.bank().running());
+        const FrameCodes& frame = codes[f % codes.size()];
+        if (matcher.uses_segments())
+            segmenter.push(frame, f, [&](const stream::SegmentEvent& e) {
+                matcher.on_segment(e.set, e.code, e.start, [&](const stream::TemplateFire&) { ++fired; });
+            });
+        matcher.push({combined_code(frame), 0}, f, [&](const stream::Trigger&) { ++fired; });
+        running += static_cast<double>(matcher.bank().running() + matcher.segment_bank().chains());
         ++f;
     }
     state.counters["patterns"] = static_cast<double>(patterns.size());
     state.counters["running"] = running / static_cast<double>(f);  // matches under way, on average
     state.counters["templates"] = static_cast<double>(matcher.bank().templates());
+    state.counters["fired_per_s"] = static_cast<double>(fired) / (static_cast<double>(f) / c.motion.fps);
 }
 
 // The peer: continuous DTW against every template on every frame (as gesture toolkits
@@ -261,7 +305,7 @@ void BM_ContinuousDtwPeer(benchmark::State& state) {
 }
 
 BENCHMARK(BM_PipelineQuaternions)
-    ->ArgsProduct({{1, 100, 10000}, {0, 1}})
+    ->ArgsProduct({{1, 100, 10000}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
@@ -271,7 +315,7 @@ BENCHMARK(BM_StageForwardKinematics);
 BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
 BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
 BENCHMARK(BM_StageFeaturesOffline);
-BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1}});
+BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

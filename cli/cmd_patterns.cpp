@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +14,7 @@
 #include "core/index_file.hpp"
 #include "core/index_frames.hpp"
 #include "core/pattern.hpp"
+#include "core/segment_pattern.hpp"
 #include "core/template_features.hpp"
 #include "core/text.hpp"
 
@@ -20,7 +22,8 @@ namespace kinedex::cli {
 namespace {
 
 struct LearnArgs {
-    std::string out, name, set = "all", features = "relational31";
+    std::string out, name, set = "all", features = "relational31", kind = "template", mode = "adaptive", only;
+    double slack = 2.0, refractory = 0;
     std::vector<std::string> clips, negatives;
     MotionOptions motion;
     float gray_delta = LearnOptions{}.gray_delta;
@@ -48,7 +51,44 @@ std::pair<int, int> region_of(PatternFeatures features, FeatureSet region) {
     return {first, first + kSetSize[static_cast<int>(region)]};
 }
 
+// A segment pattern: the example's segments in one set (spec §7), as `query --example` makes them.
+int run_learn_segments(const LearnArgs& a) {
+    if (a.clips.size() != 1)
+        throw InputError("a segment pattern is learned from one example clip (" + std::to_string(a.clips.size()) +
+                         " given)");
+    if (!a.negatives.empty()) throw InputError("--negative is for motion templates (--kind template)");
+    const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.only);
+    int set = -1;
+    for (int s = 0; s < kSetCount; ++s)
+        if (masks[s]) {
+            if (set >= 0) throw InputError("a segment pattern looks at one set: choose --set lower, upper or mixed");
+            set = s;
+        }
+    if (set < 0) throw InputError("no features chosen for the pattern");
+    const ClipFeatures clip = clip_features(a.clips[0], a.motion.load());
+    const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
+    Pattern p;
+    p.name = a.name;
+    p.kind = PatternKind::segments;
+    p.examples = a.clips;
+    try {
+        p.segments = segment_pattern_from_example(clip.codes(), clip.motion.poses.fps, static_cast<FeatureSet>(set),
+                                                  masks[set], mode, a.slack);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(a.clips[0] + ": " + e.what());
+    }
+    p.segments.refractory_s = a.refractory;
+    write_file_atomic(a.out, pattern_to_json(p));
+    const SegmentPattern& sp = p.segments;
+    const std::string bounds = sp.max_s > 0 ? fmt::format("fires {:.2f}-{:.2f} s after its start", sp.min_s, sp.max_s)
+                                            : std::string("no duration bounds");
+    print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {} features), {}\n", a.out, p.name,
+                          kSetNames[set], a.mode, sp.values.size(), std::popcount(sp.mask), bounds));
+    return 0;
+}
+
 int run_learn(const LearnArgs& a) {
+    if (a.kind == "segments") return run_learn_segments(a);
     const PatternFeatures features = *parse_pattern_features(a.features);
     std::vector<std::vector<PatternCode>> ex, neg;
     for (const auto& c : a.clips) ex.push_back(clip_columns(c, a.motion.load(), features));
@@ -98,7 +138,8 @@ int run_search(const SearchArgs& a) {
     std::vector<Found> found;
     auto t0 = std::chrono::steady_clock::now();
     bool uses[2] = {false, false};
-    for (const Pattern& p : patterns) uses[static_cast<int>(p.features)] = true;
+    for (const Pattern& p : patterns)
+        if (p.kind == PatternKind::motion_template) uses[static_cast<int>(p.features)] = true;
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
         std::vector<PatternCode> codes[2];  // every frame's code per pattern feature set
         try {
@@ -108,8 +149,20 @@ int run_search(const SearchArgs& a) {
             throw InputError(a.db + ": " + e.what());
         }
         for (const Pattern& p : patterns)
-            for (const PatternHit& h : search_pattern(p, codes[static_cast<int>(p.features)], index.motions[m].fps))
-                found.push_back({m, &p, h});
+            if (p.kind == PatternKind::motion_template)
+                for (const PatternHit& h : search_pattern(p, codes[static_cast<int>(p.features)], index.motions[m].fps))
+                    found.push_back({m, &p, h});
+    }
+    // Segment patterns are answered from the index's lists.
+    for (const Pattern& p : patterns) {
+        if (p.kind != PatternKind::segments) continue;
+        std::vector<Hit> hits;
+        try {
+            hits = search_segment_pattern(index, p.segments);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(a.db + ": " + e.what());
+        }
+        for (const Hit& h : hits) found.push_back({h.motion, &p, PatternHit{h.start, h.end, h.fire, 0.0f}});
     }
     const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     std::stable_sort(found.begin(), found.end(),
@@ -124,7 +177,8 @@ int run_search(const SearchArgs& a) {
         j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
         out = j.dump() + "\n";
     } else {
-        out = fmt::format("{} hits in {:.1f} ms over {} motions (score: MT distance, smaller is closer)\n",
+        out = fmt::format("{} hits in {:.1f} ms over {} motions (score: MT distance, smaller is closer; 0 for segment "
+                          "patterns)\n",
                           found.size(), micros / 1000, index.motions.size());
         for (std::size_t i = 0; i < found.size() && i < a.limit; ++i) {
             const Found& f = found[i];
@@ -142,7 +196,23 @@ int run_search(const SearchArgs& a) {
 
 Command add_learn_command(CLI::App& app) {
     auto a = std::make_shared<LearnArgs>();
-    CLI::App* cmd = app.add_subcommand("learn", "Learn a pattern (motion template) from example clips of one action");
+    CLI::App* cmd = app.add_subcommand(
+        "learn", "Learn a pattern from example clips of one action: a motion template, or a segment pattern");
+    cmd->add_option("--kind", a->kind,
+                    "template (a motion template from one or more examples, the default) or segments (the F-segments "
+                    "of one example in one set, answered from the index and live on segment events)")
+        ->check(CLI::IsMember({"template", "segments"}));
+    cmd->add_option("--mode", a->mode, "Segment patterns: exact, fuzzy or adaptive (default)")
+        ->check(CLI::IsMember({"exact", "fuzzy", "adaptive"}));
+    cmd->add_option("--only", a->only,
+                    "Segment patterns: look at only these features of one set (comma-separated names); overrides --set");
+    cmd->add_option("--slack", a->slack,
+                    "Segment patterns: a hit's start-to-fire time may be the example's divided or multiplied by this "
+                    "(default 2; 0: no bounds)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--refractory", a->refractory,
+                    "Segment patterns: seconds after a fire before the pattern fires again (default 0)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("-o,--output", a->out, "Pattern file to write (JSON)")->required();
     cmd->add_option("--name", a->name, "The pattern's name (the trigger's name live)")->required();
     cmd->add_option("--set", a->set, "Features the pattern looks at: lower, upper, mixed or all")

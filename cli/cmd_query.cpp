@@ -28,19 +28,8 @@ int run_query_command(const QueryArgs& a) {
     const ClipFeatures clip = clip_features(a.example, a.motion.load());
     std::span<const FrameCodes> codes = clip.codes();
 
-    std::array<FeatureCode, kSetCount> masks{};
-    if (a.features.empty()) {
-        for (int s = 0; s < kSetCount; ++s)
-            if (a.set == "all" || a.set == kSetNames[s]) masks[s] = full_mask(static_cast<FeatureSet>(s));
-    } else {
-        std::stringstream ss(a.features);
-        for (std::string name; std::getline(ss, name, ',');) {
-            auto f = find_feature(name);
-            if (!f) throw InputError("unknown feature '" + name + "' (see kinedex features --help)");
-            masks[static_cast<int>(f->set)] |= static_cast<FeatureCode>(1u << f->bit);
-        }
-    }
-    const QueryMode mode = a.mode == "exact" ? QueryMode::exact : a.mode == "fuzzy" ? QueryMode::fuzzy : QueryMode::adaptive;
+    const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.features);
+    const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
 
     auto t0 = std::chrono::steady_clock::now();
     std::vector<std::vector<Hit>> per_set;

@@ -1,6 +1,7 @@
 #include "cli/options.hpp"
 
 #include <cstdio>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/run_jobs.hpp"
@@ -32,6 +33,22 @@ ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& opti
         throw InputError(clip_text + ": clip ends at frame " + std::to_string(c.end) + " but the file has " +
                          std::to_string(c.motion.poses.frames) + " frames");
     return c;
+}
+
+std::array<FeatureCode, kSetCount> feature_masks(const std::string& set, const std::string& names) {
+    std::array<FeatureCode, kSetCount> masks{};
+    if (names.empty()) {
+        for (int s = 0; s < kSetCount; ++s)
+            if (set == "all" || set == kSetNames[s]) masks[s] = full_mask(static_cast<FeatureSet>(s));
+        return masks;
+    }
+    std::stringstream ss(names);
+    for (std::string name; std::getline(ss, name, ',');) {
+        auto f = find_feature(name);
+        if (!f) throw InputError("unknown feature '" + name + "' (see kinedex features --help)");
+        masks[static_cast<int>(f->set)] |= static_cast<FeatureCode>(1u << f->bit);
+    }
+    return masks;
 }
 
 nlohmann::json hit_json(const IndexedMotion& m, std::int32_t start, std::int32_t end, std::int32_t fire,

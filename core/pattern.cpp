@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/lane_geometry.hpp"
+#include "core/segment_pattern_json.hpp"
 #include "core/template_features.hpp"
 
 namespace kinedex {
@@ -270,6 +271,10 @@ Pattern learn_pattern(const std::string& name, const std::vector<std::vector<Pat
 Pattern mirrored(const Pattern& p) {
     Pattern m = p;
     m.mirrored = !p.mirrored;
+    if (p.kind == PatternKind::segments) {
+        m.segments = mirrored(p.segments);
+        return m;
+    }
     const auto to = mirror_permutation(p.features);
     for (std::size_t i = 0; i < p.mt.size(); ++i)
         for (int f = 0; f < kMaxPatternFeatures; ++f) {
@@ -408,6 +413,12 @@ std::string pattern_to_json(const Pattern& p) {
     j["format"] = "kinedex-pattern";
     j["version"] = 1;
     j["name"] = p.name;
+    if (p.kind == PatternKind::segments) {
+        write_segment_fields(p.segments, j);
+        j["examples"] = p.examples;
+        j["mirrored"] = p.mirrored;
+        return j.dump(1) + "\n";
+    }
     j["rate_hz"] = kTemplateRate;
     const int count = feature_count(p.features);
     j["feature_set"] = feature_set_name(p.features);
@@ -442,6 +453,16 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
             fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
         Pattern p;
         p.name = j.at("name").get<std::string>();
+        p.examples = j.value("examples", std::vector<std::string>{});
+        p.mirrored = j.value("mirrored", false);
+        // Files written before the field hold motion templates.
+        const std::string kind = j.value("kind", std::string("motion_template"));
+        if (kind == "segments") {
+            p.kind = PatternKind::segments;
+            p.segments = read_segment_fields(path, j);
+            return p;
+        }
+        if (kind != "motion_template") fail_in_file(path, "unknown kind '" + kind + "' (motion_template or segments)");
         // Files written before the field are in the 31-feature set.
         const std::string set = j.value("feature_set", std::string(feature_set_name(PatternFeatures::relational31)));
         const auto features = parse_pattern_features(set);
@@ -460,8 +481,6 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
         p.min_seconds = j.at("duration_s")[0].get<double>();
         p.max_seconds = j.at("duration_s")[1].get<double>();
         p.example_distances = j.value("example_distances", std::vector<float>{});
-        p.examples = j.value("examples", std::vector<std::string>{});
-        p.mirrored = j.value("mirrored", false);
         p.gray_delta = j.value("gray_delta", 0.1f);  // files written before the field used 0.1
         if (!(p.gray_delta >= 0 && p.gray_delta < 0.5f)) fail_in_file(path, "gray_delta must lie in [0, 0.5)");
         quantize(p, p.gray_delta);

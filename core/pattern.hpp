@@ -13,6 +13,7 @@
 
 #include "core/feature_names.hpp"
 #include "core/features.hpp"
+#include "core/segment_pattern.hpp"
 
 namespace kinedex {
 
@@ -51,8 +52,14 @@ std::vector<PatternCode> relational_codes(std::span<const FrameCodes> frames);
 // Every frame's code in a feature set, computed from joint positions.
 std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, const BodyUnits& units);
 
+// A pattern file holds a motion template (spec §8) or a segment pattern (spec §7, see
+// core/segment_pattern.hpp).
+enum class PatternKind : std::uint8_t { motion_template = 0, segments = 1 };
+
 struct Pattern {
     std::string name;
+    PatternKind kind = PatternKind::motion_template;
+    SegmentPattern segments;  // kind segments: the pattern; the fields below are unused
     PatternFeatures features = PatternFeatures::relational31;
     // The motion template: per column the fraction of examples with each feature on
     // (features beyond the set's count are 0).

@@ -17,6 +17,7 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(
     std::vector<std::vector<int>> members;
     for (std::size_t p = 0; p < patterns.size(); ++p) {
         const Pattern& pt = patterns[p];
+        if (pt.kind != PatternKind::motion_template) continue;  // SegmentPatternBank's
         const auto [it, fresh] = seen.try_emplace({pt.features, pt.threshold, pt.quantized}, members.size());
         if (fresh) {
             members.emplace_back();

@@ -16,7 +16,8 @@ namespace kinedex {
 
 class PatternBank {
 public:
-    // The patterns must outlive the bank. Allocates everything here, nothing per frame.
+    // Takes the motion templates among the patterns (segment patterns are
+    // SegmentPatternBank's). The patterns must outlive the bank. Allocates everything here, nothing per frame.
     PatternBank(const std::vector<Pattern>& patterns, double fps);
 
     // Feeds frame `frame` (0-based, consecutive), its codes in both feature sets; calls

@@ -269,6 +269,17 @@ void check(const Query& q) {
 
 }  // namespace
 
+std::string_view query_mode_name(QueryMode m) {
+    constexpr std::string_view kNames[] = {"exact", "fuzzy", "adaptive"};
+    return kNames[static_cast<int>(m)];
+}
+
+std::optional<QueryMode> parse_query_mode(std::string_view name) {
+    for (QueryMode m : {QueryMode::exact, QueryMode::fuzzy, QueryMode::adaptive})
+        if (query_mode_name(m) == name) return m;
+    return std::nullopt;
+}
+
 void run_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
     check(q);
     hits.clear();

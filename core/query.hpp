@@ -1,7 +1,9 @@
 // Queries on the index (spec §7.2, §7.3): exact, fuzzy and adaptive fuzzy hits, and the
 // brute-force scan of the segment sequences that every mode is tested against.
 #pragma once
+#include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "core/index.hpp"
@@ -9,6 +11,8 @@
 namespace kinedex {
 
 enum class QueryMode { exact, fuzzy, adaptive };
+std::string_view query_mode_name(QueryMode m);  // "exact", "fuzzy", "adaptive"
+std::optional<QueryMode> parse_query_mode(std::string_view name);
 
 // One query element: the set of feature vectors it allows (sorted, no duplicates).
 struct QueryElement {

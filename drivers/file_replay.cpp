@@ -17,26 +17,28 @@ FileReplaySource::FileReplaySource(Motion motion, double speed, UpAxis up)
 
 void FileReplaySource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
     using clock = std::chrono::steady_clock;
-    // Paced, a frame at a time, each when its time comes; at full speed, blocks of frames
-    // (their kinematics in vector lanes).
-    const int block = speed_ > 0 ? 1 : stream::FramePort::kBlock;
-    std::array<stream::SkeletonFrame, stream::FramePort::kBlock> frames;
-    for (auto& f : frames) f.channel_count = motion_.skeleton.channel_count;
-    const auto start = clock::now();
-    for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); i += block) {
-        if (speed_ > 0)
-            std::this_thread::sleep_until(start + std::chrono::duration_cast<clock::duration>(
-                                                      std::chrono::duration<double>(i / (motion_.fps * speed_))));
-        const int count = std::min(block, motion_.frames - i);
-        for (int l = 0; l < count; ++l) {
-            const float* row = motion_.frame(i + l);
-            std::copy(row, row + frames[l].channel_count, frames[l].channels.begin());
-            frames[l].index = i + l;
+    if (speed_ <= 0) {
+        // Full speed: blocks of frames straight from the motion, which outlives the run
+        // (their kinematics in vector lanes, some on the per-frame thread).
+        const float* rows[stream::FramePort::kBlock];
+        for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); i += stream::FramePort::kBlock) {
+            const int count = std::min(stream::FramePort::kBlock, motion_.frames - i);
+            for (int l = 0; l < count; ++l) rows[l] = motion_.frame(i + l);
+            out.push_rows(rows, motion_.skeleton.channel_count, i, count);
         }
-        if (count == 1)
-            out.push(frames[0]);
-        else
-            out.push_block(frames.data(), count);
+        return;
+    }
+    // Paced, a frame at a time, each when its time comes.
+    stream::SkeletonFrame frame;
+    frame.channel_count = motion_.skeleton.channel_count;
+    const auto start = clock::now();
+    for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); ++i) {
+        std::this_thread::sleep_until(start + std::chrono::duration_cast<clock::duration>(
+                                                  std::chrono::duration<double>(i / (motion_.fps * speed_))));
+        const float* row = motion_.frame(i);
+        std::copy(row, row + frame.channel_count, frame.channels.begin());
+        frame.index = i;
+        out.push(frame);
     }
 }
 

@@ -22,11 +22,16 @@ for action in squat jump kick_left wave clap; do
   done
   "$kinedex" learn -o "$work/$action.json" --name "$action" "${examples[@]}" "${negatives[@]}" | cut -c1-110
 done
+echo "   and a segment pattern: the F-segments of one clap over three hand features (kinedex learn --kind segments)"
+clap=$(awk -F'\t' '$1 == "clap" {print $2 ":" $3; exit}' "$work/teach_1.labels.tsv")
+"$kinedex" learn --kind segments --only hands_touching,rhand_front,lhand_front -o "$work/clap_segments.json" \
+  --name clap_segments "$work/teach_1.bvh@$clap" | sed "s|$work/||g"
+patterns=("$work"/{squat,jump,kick_left,wave,clap,clap_segments}.json)
 
 echo
 echo "== 3. A new performer, live: 30 s replayed at 3x real time through the pipeline (kinedex replay)"
 "$kinedex" sim -o "$work/show.bvh" --seconds 30 --seed 99 >/dev/null
-"$kinedex" replay "$work/show.bvh" --speed 3 --patterns "$work"/{squat,jump,kick_left,wave,clap}.json | sed "s|$work/||g"
+"$kinedex" replay "$work/show.bvh" --speed 3 --patterns "${patterns[@]}" | sed "s|$work/||g"
 echo
 echo "   what the performer really did:"
 awk -F'\t' 'NR > 1 && $1 ~ /^(squat|jump|kick_left|wave|clap)$/ {printf "   %9.3f - %6.3f s  %s\n", $4, $5, $1}' "$work/show.labels.tsv"
@@ -34,7 +39,7 @@ awk -F'\t' 'NR > 1 && $1 ~ /^(squat|jump|kick_left|wave|clap)$/ {printf "   %9.3
 echo
 echo "== 4. The same patterns searched offline in an index (kinedex index, search): same frames"
 "$kinedex" index -o "$work/show.kdx" "$work/show.bvh" >/dev/null
-"$kinedex" search "$work/show.kdx" "$work"/{squat,jump,kick_left,wave,clap}.json | sed "s|$work/||g"
+"$kinedex" search "$work/show.kdx" "${patterns[@]}" | sed "s|$work/||g"
 
 echo
 echo "== 5. The feature matrix of the new performer, drawn to demo-features.png (kinedex features)"

@@ -25,6 +25,9 @@ struct SkeletonFrame {
 struct PoseFrame {
     std::int64_t index = 0;
     std::int64_t arrival_ns = 0;
+    // Set: the joints are not computed yet, and the per-frame stage runs the kinematics
+    // from these channel values (which outlive the stream: a file replayed at full speed).
+    const float* channels = nullptr;
     std::array<Vec3, kJointCount> joints{};
 };
 

@@ -29,8 +29,12 @@ void JsonLinesSink::finish(const Summary& s) {
 }
 
 void TextSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
-    std::fprintf(out_, "  %9.3f s  frame %7lld  %-16s (distance %.3f, %.0f us after the frame arrived)\n", t.t,
-                 static_cast<long long>(t.frame), p.name.c_str(), t.score, latency_us);
+    if (p.kind == PatternKind::segments)  // an exact match of its segments: no distance
+        std::fprintf(out_, "  %9.3f s  frame %7lld  %-16s (segments, %.0f us after the frame arrived)\n", t.t,
+                     static_cast<long long>(t.frame), p.name.c_str(), latency_us);
+    else
+        std::fprintf(out_, "  %9.3f s  frame %7lld  %-16s (distance %.3f, %.0f us after the frame arrived)\n", t.t,
+                     static_cast<long long>(t.frame), p.name.c_str(), t.score, latency_us);
     std::fflush(out_);
 }
 

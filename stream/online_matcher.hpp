@@ -1,10 +1,12 @@
-// The online matcher: every loaded pattern compiled into core's PatternBank, whose
-// decisions are those of `search`'s PatternTracker, so live triggers are exactly the
-// offline hits' fire frames.
+// The online matcher: the loaded motion templates compiled into core's PatternBank (fed
+// every frame; its decisions are those of `search`'s PatternTracker) and the segment
+// patterns into its SegmentPatternBank (fed segment events; its decisions are those of
+// search_segment_pattern), so live triggers are exactly the offline hits' fire frames.
 #pragma once
 #include <vector>
 
 #include "core/pattern_bank.hpp"
+#include "core/segment_pattern_bank.hpp"
 #include "stream/frame.hpp"
 #include "stream/trigger_fanout.hpp"
 
@@ -12,7 +14,7 @@ namespace kinedex::stream {
 
 class OnlineMatcher {
 public:
-    OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps) {}
+    OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps), segments_(patterns, fps) {}
     // Feeds one frame's features (both sets; the 39 only matter when uses_templates());
     // calls fire(trigger) for each pattern that fires on it.
     template <class Fire>
@@ -28,11 +30,22 @@ public:
             fire(TemplateFire{static_cast<std::int32_t>(t), frame, 0, hit.score});
         });
     }
+    // A segment event (the online segmenter's); calls fire(event) for each segment pattern
+    // that fires on it, as a TemplateFire naming the pattern.
+    template <class Fire>
+    void on_segment(FeatureSet set, FeatureCode code, std::int64_t frame, Fire&& fire) {
+        segments_.on_segment(set, code, frame, [&](int pattern, const Hit&) {
+            fire(TemplateFire{-1, frame, 0, 0, static_cast<std::int32_t>(pattern)});
+        });
+    }
     const PatternBank& bank() const { return bank_; }
+    const SegmentPatternBank& segment_bank() const { return segments_; }
+    bool uses_segments() const { return !segments_.empty(); }
     bool uses_templates() const { return bank_.uses(PatternFeatures::templates39); }
 
 private:
     PatternBank bank_;
+    SegmentPatternBank segments_;
 };
 
 }  // namespace kinedex::stream

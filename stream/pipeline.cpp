@@ -64,14 +64,18 @@ public:
     }
     // count (at most kFkLanes) frames at once, the same joints as run() on each.
     void run_block(const SkeletonFrame* f, int count, PoseFrame* out) {
+        const float* rows[kFkLanes];
+        for (int i = 0; i < count; ++i) rows[i] = f[i].channels.data();
+        run_rows(rows, count, out);
+    }
+    void run_rows(const float* const* rows, int count, PoseFrame* out) {
         if (rotations_) {
-            for (int i = 0; i < count; ++i) rotation_fk_.run(f[i].channels.data(), out[i].joints.data());
+            for (int i = 0; i < count; ++i) rotation_fk_.run(rows[i], out[i].joints.data());
             return;
         }
-        const float* channels[kFkLanes];
         Vec3* joints[kFkLanes];
-        for (int i = 0; i < count; ++i) channels[i] = f[i].channels.data(), joints[i] = out[i].joints.data();
-        fk_.run_frames(channels, count, joints);
+        for (int i = 0; i < count; ++i) joints[i] = out[i].joints.data();
+        fk_.run_frames(rows, count, joints);
     }
 
 private:
@@ -106,9 +110,26 @@ public:
         fk_.run_block(f, count, poses_.data());
         return enqueue(count);
     }
+    int push_rows(const float* const* rows, int, std::int64_t first, int count) override {
+        count = std::min(count, kBlock);
+        const std::int64_t arrival = now_ns();
+        // Every kDeferEvery-th block's kinematics run on the per-frame thread: at full
+        // speed the kinematics were the larger share of a frame's work, and that thread
+        // waited for this one (a 90 MB replay's pipeline part went from 1.9 to 2.6-3.2 M
+        // frames a second; every third or fifth block measured the same or slower).
+        const bool defer = ++row_blocks_ % kDeferEvery == 0;
+        for (int i = 0; i < count; ++i) {
+            poses_[i].index = first + i;
+            poses_[i].arrival_ns = arrival;
+            poses_[i].channels = defer ? rows[i] : nullptr;
+        }
+        if (!defer) fk_.run_rows(rows, count, poses_.data());
+        return enqueue(count);
+    }
     std::int64_t dropped() const { return dropped_.load(); }
 
 private:
+    static constexpr int kDeferEvery = 4;
     // Queues poses_[0, count): how many went in (the rest dropped, for a live source).
     int enqueue(int count) {
         int queued = 0, polls = 0;
@@ -130,6 +151,7 @@ private:
     bool live_;
     const std::atomic<bool>& stop_;
     std::atomic<std::int64_t> dropped_{0};
+    std::int64_t row_blocks_ = 0;
 };
 
 }  // namespace
@@ -150,12 +172,14 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     std::atomic<std::int64_t> trigger_drops{0};
     const bool live = source.live();
 
+    Kinematics deferred_fk(setup);  // for frames whose kinematics the source left to this stage
     FeatureTracker tracker(setup.units, setup.fps);
     OnlineSegmenter segmenter;
     OnlineMatcher matcher(patterns_, setup.fps);
     // The 39-feature set costs about as much as the 31, so it runs only for patterns in it.
     TemplateFeatureTracker template_tracker(setup.units, setup.fps);
     const bool track_templates = matcher.uses_templates();
+    const bool track_segments = matcher.uses_segments();
     auto histogram = std::make_unique<LatencyHistogram>();
     auto batch = std::make_unique<std::array<PoseFrame, kPoseBatch>>();
     std::int64_t processed = 0, segments = 0;
@@ -176,19 +200,14 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     // The per-frame stage: no allocation, no lock, no logging from here on.
     std::thread worker([&] {
         auto process = [&](const PoseFrame& f, const FrameCodes& codes) {
-            segmenter.push(codes, f.index, [&](const SegmentEvent&) { ++segments; });
-            const PatternFrame pattern_codes{combined_code(codes),
-                                             track_templates ? template_tracker.step(f.joints.data()) : 0};
             bool any = false;
             // Full trigger queue. Live: drop and count (the stage never waits). A replay
             // loses no trigger: wake the sinks and wait for room, as its source waits.
             auto send = [&](const TemplateFire& e) {
                 if (triggers.push(e)) return true;
                 if (live) {
-                    if (e.template_index >= 0)
-                        trigger_drops.fetch_add(
-                            static_cast<std::int64_t>(matcher.bank().members(e.template_index).size()),
-                            std::memory_order_relaxed);
+                    trigger_drops.fetch_add(static_cast<std::int64_t>(e.triggers(matcher.bank())),
+                                            std::memory_order_relaxed);
                     return false;
                 }
                 post();
@@ -196,6 +215,17 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
                 while (!triggers.push(e)) idle(true, full_polls);
                 return true;
             };
+            segmenter.push(codes, f.index, [&](const SegmentEvent& s) {
+                ++segments;
+                if (!track_segments) return;
+                matcher.on_segment(s.set, s.code, s.start, [&](TemplateFire e) {
+                    e.arrival_ns = f.arrival_ns;
+                    send(e);
+                    any = true;
+                });
+            });
+            const PatternFrame pattern_codes{combined_code(codes),
+                                             track_templates ? template_tracker.step(f.joints.data()) : 0};
             matcher.push_templates(pattern_codes, f.index, [&](TemplateFire e) {
                 e.arrival_ns = f.arrival_ns;
                 send(e);
@@ -217,6 +247,18 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
             // The features of frames that are there together go four at a time (one per
             // vector lane, the same codes as one at a time).
             if (const std::size_t n = frames.pop(batch->data(), batch->size())) {
+                for (std::size_t i = 0; i < n;) {  // deferred kinematics, a block at a time
+                    if (!(*batch)[i].channels) {
+                        ++i;
+                        continue;
+                    }
+                    const float* rows[kFkLanes];
+                    int count = 0;
+                    while (count < kFkLanes && i + count < n && (*batch)[i + count].channels)
+                        rows[count] = (*batch)[i + count].channels, ++count;
+                    deferred_fk.run_rows(rows, count, batch->data() + i);
+                    i += static_cast<std::size_t>(count);
+                }
                 for (std::size_t i = 0; i < n; i += FeatureTracker::kBlock) {
                     const int count = static_cast<int>(std::min<std::size_t>(FeatureTracker::kBlock, n - i));
                     const Vec3* joints[FeatureTracker::kBlock];
@@ -287,6 +329,18 @@ Summary Pipeline::run(Source& source, const std::atomic<bool>& stop) {
     sum.source_counters = source.counters();
     for (Sink* s : sinks_) s->finish(sum);
     return sum;
+}
+
+int FramePort::push_rows(const float* const* rows, int channel_count, std::int64_t first, int count) {
+    std::array<SkeletonFrame, kBlock> frames;
+    count = std::min(count, kBlock);
+    channel_count = std::min(channel_count, kMaxChannels);
+    for (int i = 0; i < count; ++i) {
+        frames[i].index = first + i;
+        frames[i].channel_count = channel_count;
+        std::copy(rows[i], rows[i] + channel_count, frames[i].channels.begin());
+    }
+    return push_block(frames.data(), count);
 }
 
 StreamSetup setup_for(const Motion& m, UpAxis up) {

@@ -30,6 +30,11 @@ public:
         for (int i = 0; i < count; ++i) queued += push(frames[i]) ? 1 : 0;
         return queued;
     }
+    // Up to kBlock frames whose channel values stay where they are until the stream ends
+    // (a file replayed at full speed): rows[i] is frame first + i, channel_count values.
+    // The port may leave some of their kinematics to the per-frame thread, which at full
+    // speed otherwise waits for this one. Returns how many were queued.
+    virtual int push_rows(const float* const* rows, int channel_count, std::int64_t first, int count);
 };
 
 class Source {

@@ -13,12 +13,19 @@
 
 namespace kinedex::stream {
 
-// A template that fired on a frame; template_index -1: the frame's last event.
+// A template that fired on a frame, or (pattern >= 0) a segment pattern; neither: the
+// frame's last event.
 struct TemplateFire {
     std::int32_t template_index = 0;
     std::int64_t frame = 0;
     std::int64_t arrival_ns = 0;
     float score = 0;
+    std::int32_t pattern = -1;
+    bool end_of_frame() const { return template_index < 0 && pattern < 0; }
+    // How many triggers the event stands for (for the drop counter).
+    std::size_t triggers(const PatternBank& bank) const {
+        return pattern >= 0 ? 1 : template_index >= 0 ? bank.members(template_index).size() : 0;
+    }
 };
 
 // On the sink thread: collects a frame's template events, then hands deliver(trigger) one
@@ -32,17 +39,21 @@ public:
     // stage may have dropped the marker), or at the end of the stream (flush).
     template <class Deliver>
     void add(const TemplateFire& e, Deliver&& deliver) {
-        if (!pending_.empty() && (e.template_index < 0 || e.frame != frame_)) flush(deliver);
-        if (e.template_index < 0) return;
+        if (!pending_.empty() && (e.end_of_frame() || e.frame != frame_)) flush(deliver);
+        if (e.end_of_frame()) return;
         frame_ = e.frame;
         ++templates_;
+        if (e.pattern >= 0) {
+            pending_.push_back(Trigger{e.pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
+            return;
+        }
         for (int pattern : bank_.members(e.template_index))
             pending_.push_back(Trigger{pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
     }
     // deliver(trigger, i): the frame's i-th trigger.
     template <class Deliver>
     void flush(Deliver&& deliver) {
-        // One template's members come in pattern order already; several interleave.
+        // One event's triggers come in pattern order already; several interleave.
         if (templates_ > 1)
             std::sort(pending_.begin(), pending_.end(),
                       [](const Trigger& a, const Trigger& b) { return a.pattern < b.pattern; });
@@ -55,7 +66,7 @@ private:
     const PatternBank& bank_;
     double fps_;
     std::int64_t frame_ = -1;
-    int templates_ = 0;  // templates in pending_
+    int templates_ = 0;  // events (templates or segment patterns) in pending_
     std::vector<Trigger> pending_;
 };
 

@@ -58,6 +58,31 @@ TEST(Cli, BadFileGivesOneLineAndNoOutput) {
     std::filesystem::remove(bad);
 }
 
+TEST(Cli, SegmentPatternsAreRefusedClearlyWhenTheyCannotBeLearned) {
+    const std::string bvh = temp("kinedex_cli_segments.bvh"), out = temp("kinedex_cli_segments.json");
+    ASSERT_EQ(run("sim -o " + bvh + " --seconds 5 --seed 3").status, 0);
+    auto refused = [&](const std::string& args, const std::string& message) {
+        CliRun r = run("learn --kind segments -o " + out + " --name x " + args);
+        EXPECT_EQ(r.status, 1) << args;
+        EXPECT_EQ(r.out, "");
+        EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out));
+    };
+    refused("--set lower " + bvh + " " + bvh, "a segment pattern is learned from one example clip (2 given)");
+    refused(bvh, "a segment pattern looks at one set: choose --set lower, upper or mixed");
+    refused("--only rknee_bent,rhand_front " + bvh, "a segment pattern looks at one set");
+    refused("--set lower --mode exact --only rknee_bent " + bvh, "exact patterns look at every feature of the set");
+    refused("--set lower --negative " + bvh + " " + bvh, "--negative is for motion templates");
+    // A pattern file damaged by hand names itself.
+    std::ofstream(out) << R"({"format": "kinedex-pattern", "version": 1, "name": "x", "kind": "segments",)"
+                       << R"( "set": "lower", "features": ["rknee_bent"], "elements": ["2"]})";
+    CliRun r = run("replay " + bvh + " --speed max --patterns " + out);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find(out + ": element 0 ('2') must have a 0 or 1 for each of the 1 listed features"), std::string::npos) << r.err;
+    std::filesystem::remove(out);
+}
+
 TEST(Cli, SimThenFeaturesJsonFollowsTheContract) {
     const std::string bvh = temp("kinedex_cli_sim.bvh");
     CliRun s = run("sim -o " + bvh + " --actions squat,wave --seed 5");
@@ -181,7 +206,7 @@ std::vector<std::pair<std::string, long>> trigger_lines(const std::string& out) 
 
 TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     // Teach: squats of two sim performers (clips from their label files).
-    std::string clips, negatives;
+    std::string clips, negatives, jump;
     for (int seed : {1, 2}) {
         const std::string f = temp("kinedex_teach_" + std::to_string(seed) + ".bvh");
         ASSERT_EQ(run("sim -o " + f + " --seconds 30 --seed " + std::to_string(seed)).status, 0);
@@ -192,6 +217,7 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
             std::stringstream ss(line);
             std::string action, start, end;
             ss >> action >> start >> end;
+            if (action == "jump" && jump.empty()) jump = f + "@" + start + ":" + end;
             (action == "squat" ? clips : negatives) +=
                 (action == "squat" ? " " : " --negative ") + f + "@" + start + ":" + end;
         }
@@ -201,7 +227,12 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     ASSERT_EQ(run("learn -o " + pattern39 + " --name squat39 --features templates39" + clips + negatives).status, 0);
     const std::string show = temp("kinedex_show.bvh");
     ASSERT_EQ(run("sim -o " + show + " --seconds 40 --seed 77").status, 0);
-    const std::string patterns = pattern + " " + pattern39;
+    // And a segment pattern: the legs' segments of one jump.
+    const std::string jump_pattern = temp("kinedex_jump_segments.json");
+    CliRun learned = run("learn --kind segments --only rfoot_raised,lfoot_raised,rknee_bent,lknee_bent -o " +
+                         jump_pattern + " --name jump_segments " + jump);
+    ASSERT_EQ(learned.status, 0) << learned.err;
+    const std::string patterns = pattern + " " + pattern39 + " " + jump_pattern;
     CliRun replay = run("replay " + show + " --patterns " + patterns + " --speed max --json");
     CliRun stream = run("stream --device 'sim:" + show + "?speed=max' --patterns " + patterns + " --json");
     ASSERT_EQ(replay.status, 0) << replay.err;
@@ -221,6 +252,7 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     std::sort(a.begin(), a.end());
     EXPECT_EQ(found, a);
     EXPECT_TRUE(std::any_of(a.begin(), a.end(), [](const auto& t) { return t.first == "squat39"; }));
+    EXPECT_TRUE(std::any_of(a.begin(), a.end(), [](const auto& t) { return t.first == "jump_segments"; }));
     // And with faults the stream keeps going and reports them.
     CliRun faulty = run("stream --device 'sim:" + show + "?speed=max&drop=0.05&corrupt=0.05&seed=2' --patterns " +
                         pattern + " --json");

@@ -6,6 +6,7 @@
 #include <thread>
 #include <tuple>
 
+#include "core/index.hpp"
 #include "core/motion_file.hpp"
 #include "core/pattern.hpp"
 #include "drivers/file_replay.hpp"
@@ -49,10 +50,19 @@ std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m)
     RigMap rig = map_rig(m.skeleton, m.path);
     const Poses poses = compute_poses(m, rig);
     const BodyUnits units = rest_body_units(m.skeleton, rig);
+    // Segment patterns are searched in an index of the motion, as `search` does.
+    MotionFeatures features{{m.path, m.frames, m.fps}, compute_features(poses, units), {}, {}};
+    const Index index = build_index({features});
     std::vector<Fire> out;
-    for (std::size_t p = 0; p < ps.size(); ++p)
+    for (std::size_t p = 0; p < ps.size(); ++p) {
+        if (ps[p].kind == PatternKind::segments) {
+            for (const Hit& h : search_segment_pattern(index, ps[p].segments))
+                out.emplace_back(static_cast<int>(p), h.fire);
+            continue;
+        }
         for (const auto& h : search_pattern(ps[p], pattern_codes(ps[p].features, poses, units), m.fps))
             out.emplace_back(static_cast<int>(p), h.fire);
+    }
     sort_fires(out);
     return out;
 }
@@ -94,6 +104,56 @@ const std::vector<Pattern>& sim_patterns() {
         return out;
     }();
     return patterns;
+}
+
+// Segment patterns from the labelled actions of sim performer 1: each clip's segments over
+// the legs' or the hands' features (as `learn --kind segments --only ...` makes them).
+const std::vector<Pattern>& sim_segment_patterns() {
+    static std::vector<Pattern> patterns = [] {
+        const std::pair<FeatureSet, const char*> choices[] = {
+            {FeatureSet::lower, "rfoot_raised,lfoot_raised,rknee_bent,lknee_bent"},
+            {FeatureSet::upper, "rhand_raised,lhand_raised,hands_touching,rhand_front,lhand_front"}};
+        sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, 1));
+        RigMap rig = map_rig(s.motion.skeleton, "sim");
+        const auto codes = compute_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
+        std::vector<Pattern> out;
+        for (const auto& l : s.labels)
+            for (const auto& [set, names] : choices) {
+                FeatureCode mask = 0;
+                for (std::string_view rest = names; !rest.empty();) {
+                    const std::string_view name = rest.substr(0, rest.find(','));
+                    mask |= static_cast<FeatureCode>(1u << find_feature(name)->bit);
+                    rest = name.size() < rest.size() ? rest.substr(name.size() + 1) : std::string_view{};
+                }
+                Pattern p;
+                p.kind = PatternKind::segments;
+                p.name = std::string(sim::action_name(l.action)) + "_" + std::string(kSetNames[static_cast<int>(set)]);
+                p.segments = segment_pattern_from_example(std::span(codes).subspan(l.start, l.end - l.start),
+                                                          s.motion.fps, set, mask, QueryMode::adaptive, 2.0);
+                p.segments.refractory_s = 0.5;
+                out.push_back(p);
+            }
+        return out;
+    }();
+    return patterns;
+}
+
+// Motion templates and segment patterns together.
+std::vector<Pattern> all_sim_patterns() {
+    std::vector<Pattern> ps = sim_patterns();
+    ps.insert(ps.end(), sim_segment_patterns().begin(), sim_segment_patterns().end());
+    return ps;
+}
+
+TEST(Stream, ReplayEqualsSearchWithSegmentPatterns) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 42));
+    const std::vector<Pattern> ps = all_sim_patterns();
+    auto offline = offline_fires(ps, s.motion);
+    const auto first_segment_pattern = static_cast<int>(sim_patterns().size());
+    EXPECT_GT(std::count_if(offline.begin(), offline.end(), [&](const Fire& f) { return f.first >= first_segment_pattern; }),
+              20)
+        << "the segment patterns fire in five minutes of another performer's actions";
+    EXPECT_EQ(replay_fires(ps, s.motion), offline);
 }
 
 TEST(Stream, ReplayEqualsSearchOnALongSimSession) {
@@ -150,13 +210,31 @@ TEST(Stream, ReplayEqualsSearchOnRealClips) {
     std::vector<Pattern> ps = {learn_pattern("squat", squat[0], kick[0]), learn_pattern("kick", kick[0], squat[0]),
                                learn_pattern("squat39", squat[1], kick[1], in39),
                                learn_pattern("kick39", kick[1], squat[1], in39)};
-    std::size_t total = 0;
+    // And segment patterns from bd's first squat: the knees alone, and the whole lower set.
+    {
+        Motion m = read_motion(data_dir() + "/hdm05/train/10/HDM_bd_squat1Reps_001_120.amc");
+        RigMap rig = map_rig(m.skeleton, m.path);
+        const auto codes = compute_features(compute_poses(m, rig), rest_body_units(m.skeleton, rig));
+        const FeatureCode knees = 1u << find_feature("rknee_bent")->bit | 1u << find_feature("lknee_bent")->bit;
+        for (FeatureCode mask : {knees, full_mask(FeatureSet::lower)}) {
+            Pattern p;
+            p.kind = PatternKind::segments;
+            p.name = "squat_segments" + std::to_string(mask);
+            p.segments = segment_pattern_from_example(codes, m.fps, FeatureSet::lower, mask, QueryMode::adaptive, 2.0);
+            ps.push_back(p);
+        }
+    }
+    std::size_t total = 0, segment_fires = 0;
     for (const Motion& m : others) {
         auto offline = offline_fires(ps, m);
         total += offline.size();
+        segment_fires += static_cast<std::size_t>(
+            std::count_if(offline.begin(), offline.end(), [](const Fire& f) { return f.first >= 4; }));
         EXPECT_EQ(replay_fires(ps, m), offline) << m.path;
     }
     EXPECT_GT(total, 5u);
+    // One example's exact order of knee bends is a narrow pattern: 4 of the others' clips.
+    EXPECT_GE(segment_fires, 3u) << "the segment patterns fire in other actors' clips";
 }
 
 // Pushes frames in two bursts and reads the allocation counter between them, after the
@@ -193,12 +271,16 @@ private:
 TEST(Stream, NoAllocationPerFrameOnceRunning) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 8));
     CaptureSink sink;
-    stream::Pipeline pipeline(sim_patterns(), {&sink});
+    stream::Pipeline pipeline(all_sim_patterns(), {&sink});
     BurstSource source(s.motion);
     std::atomic<bool> stop{false};
     stream::Summary sum = pipeline.run(source, stop);
     EXPECT_EQ(sum.frames, 12000);
     EXPECT_GT(sink.fired.size(), 3u) << "triggers fired during the measured burst too";
+    const auto segment_fires = std::count_if(sink.fired.begin(), sink.fired.end(), [](const Fire& f) {
+        return f.first >= static_cast<int>(sim_patterns().size()) && f.second >= 2000;
+    });
+    EXPECT_GT(segment_fires, 3) << "segment patterns fired during the measured burst";
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
 }
 

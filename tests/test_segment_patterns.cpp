@@ -1,0 +1,254 @@
+// Segment patterns: hand-worked streams with known fires; the live bank against the index
+// search and against the brute-force scan on sim and real motion; the file format.
+#include <random>
+#include <tuple>
+
+#include "core/error.hpp"
+#include "core/index.hpp"
+#include "core/motion_file.hpp"
+#include "core/pattern.hpp"
+#include "core/segment_pattern_bank.hpp"
+#include "sim/humanoid.hpp"
+#include "stream/online_segmenter.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+// (pattern, motion, start, fire)
+using Found = std::tuple<int, std::uint32_t, std::int32_t, std::int32_t>;
+
+Pattern segment_pattern(const std::string& name, SegmentPattern sp) {
+    Pattern p;
+    p.name = name;
+    p.kind = PatternKind::segments;
+    p.segments = std::move(sp);
+    return p;
+}
+
+// The live path: the online segmenter's events into one bank per motion.
+std::vector<Found> live_fires(const std::vector<Pattern>& ps, const std::vector<MotionFeatures>& motions) {
+    std::vector<Found> out;
+    for (std::uint32_t m = 0; m < motions.size(); ++m) {
+        SegmentPatternBank bank(ps, motions[m].motion.fps);
+        stream::OnlineSegmenter segmenter;
+        for (std::size_t f = 0; f < motions[m].codes.size(); ++f)
+            segmenter.push(motions[m].codes[f], static_cast<std::int64_t>(f), [&](const stream::SegmentEvent& e) {
+                bank.on_segment(e.set, e.code, e.start,
+                                [&](int p, const Hit& h) { out.emplace_back(p, m, h.start, h.fire); });
+            });
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::vector<Found> index_fires(const std::vector<Pattern>& ps, const Index& index, bool scan) {
+    std::vector<Found> out;
+    for (std::size_t p = 0; p < ps.size(); ++p)
+        for (const Hit& h : search_segment_pattern(index, ps[p].segments, scan))
+            out.emplace_back(static_cast<int>(p), h.motion, h.start, h.fire);
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// A motion whose lower-set codes are the given runs (code, frames); other sets stay 0.
+MotionFeatures runs_motion(const std::vector<std::pair<FeatureCode, int>>& runs, double fps = 100) {
+    MotionFeatures m;
+    m.motion.path = "runs";
+    m.motion.fps = fps;
+    for (const auto& [code, frames] : runs)
+        for (int i = 0; i < frames; ++i) m.codes.push_back(FrameCodes{code, 0, 0});
+    m.motion.frames = static_cast<std::int32_t>(m.codes.size());
+    return m;
+}
+
+constexpr FeatureCode A = 0b001, B = 0b010, C = 0b100, D = 0b110;
+
+TEST(SegmentPatterns, ExactFiresWhereTheLastElementBeginsWithinBoundsAndRefractoryTime) {
+    // Segments start at 0 A, 5 B, 8 C, 12 A, 14 B, 20 C, 21 D, 24 A, 26 B, 28 C (100 fps).
+    const std::vector<MotionFeatures> motions = {
+        runs_motion({{A, 5}, {B, 3}, {C, 4}, {A, 2}, {B, 6}, {C, 1}, {D, 3}, {A, 2}, {B, 2}, {C, 2}})};
+    const Index index = build_index(motions);
+    SegmentPattern abc;
+    abc.set = FeatureSet::lower;
+    abc.mode = QueryMode::exact;
+    abc.mask = full_mask(FeatureSet::lower);
+    abc.values = {A, B, C};
+    SegmentPattern bounded = abc, refractory = abc;
+    bounded.min_s = 0.05;       // 5 frames from start to fire: the third (24 to 28) is too quick
+    refractory.refractory_s = 0.15;  // 15 frames: the second (fire 20, 12 after 8) is too soon
+    SegmentPattern single = abc;
+    single.values = {D};
+    const std::vector<Pattern> ps = {segment_pattern("abc", abc), segment_pattern("bounded", bounded),
+                                     segment_pattern("refractory", refractory), segment_pattern("d", single)};
+    const std::vector<Found> expected = {{0, 0, 0, 8},  {0, 0, 12, 20}, {0, 0, 24, 28}, {1, 0, 0, 8},
+                                         {1, 0, 12, 20}, {2, 0, 0, 8},  {2, 0, 24, 28}, {3, 0, 21, 21}};
+    EXPECT_EQ(live_fires(ps, motions), expected);
+    EXPECT_EQ(index_fires(ps, index, false), expected);
+    EXPECT_EQ(index_fires(ps, index, true), expected);
+}
+
+TEST(SegmentPatterns, AdaptiveLooksOnlyAtItsFeaturesAndLimitsTheLeadIn) {
+    // Bit 0 and 1 are looked at; bit 2 flickers and must not split a run.
+    // Masked: 01 for frames 0-29 (bit 2 flickers at 10-12), 10 for 30-39, 11 for 40-44, 01 after.
+    const std::vector<MotionFeatures> motions = {
+        runs_motion({{0b001, 10}, {0b101, 3}, {0b001, 17}, {0b010, 4}, {0b110, 6}, {0b011, 5}, {0b001, 5}})};
+    const Index index = build_index(motions);
+    SegmentPattern p;
+    p.set = FeatureSet::lower;
+    p.mode = QueryMode::adaptive;
+    p.mask = 0b011;
+    p.values = {0b01, 0b10, 0b11};
+    const SegmentPattern whole = p;
+    p.lead_s = 0.08;  // 8 frames at 100 fps into the first run: the hit starts at 30 - 8
+    const std::vector<Pattern> ps = {segment_pattern("whole", whole), segment_pattern("lead", p)};
+    const std::vector<Found> expected = {{0, 0, 0, 40}, {1, 0, 22, 40}};
+    EXPECT_EQ(live_fires(ps, motions), expected);
+    EXPECT_EQ(index_fires(ps, index, false), expected);
+    EXPECT_EQ(index_fires(ps, index, true), expected);
+    // Fuzzy mode, one segment per element: the flicker is a segment of its own, so the
+    // sequence 01 (frames 13-29), 10 (30-33), 10 again (34-39), 11 is needed.
+    SegmentPattern fuzzy = whole;
+    fuzzy.mode = QueryMode::fuzzy;
+    fuzzy.values = {0b01, 0b10, 0b10, 0b11};  // equal neighbours are allowed here
+    const std::vector<Found> fuzzy_expected = {{0, 0, 13, 40}};
+    EXPECT_EQ(live_fires({segment_pattern("fuzzy", fuzzy)}, motions), fuzzy_expected);
+    EXPECT_EQ(index_fires({segment_pattern("fuzzy", fuzzy)}, index, false), fuzzy_expected);
+}
+
+// Random patterns cut from the motions themselves (so that many fire), in every set, mode
+// and a few masks, with and without bounds and refractory time.
+// `source`: the motion each pattern was cut from.
+std::vector<Pattern> random_patterns(const std::vector<MotionFeatures>& motions, int count, std::uint64_t seed,
+                                     std::vector<std::uint32_t>& source) {
+    std::mt19937_64 rng(seed);
+    std::vector<Pattern> out;
+    while (static_cast<int>(out.size()) < count) {
+        const auto from = static_cast<std::uint32_t>(rng() % motions.size());
+        const MotionFeatures& m = motions[from];
+        const int length = 30 + static_cast<int>(rng() % 200);
+        if (static_cast<int>(m.codes.size()) <= length) continue;
+        const auto at = static_cast<std::size_t>(rng() % (m.codes.size() - length));
+        const auto set = static_cast<FeatureSet>(rng() % kSetCount);
+        const int mode_pick = static_cast<int>(rng() % 3);
+        const QueryMode mode = static_cast<QueryMode>(mode_pick);
+        FeatureCode mask = full_mask(set);
+        if (mode != QueryMode::exact)
+            while (true) {
+                mask = static_cast<FeatureCode>(rng() & full_mask(set));
+                if (std::popcount(mask) >= 2) break;
+            }
+        const double slack = std::array{0.0, 1.5, 2.0}[rng() % 3];
+        SegmentPattern sp = segment_pattern_from_example(std::span(m.codes).subspan(at, length), m.motion.fps, set,
+                                                         mask, mode, slack);
+        sp.refractory_s = rng() % 2 ? 0.0 : 0.5;
+        out.push_back(segment_pattern("random" + std::to_string(out.size()), sp));
+        source.push_back(from);
+    }
+    return out;
+}
+
+void expect_live_equals_search(const std::vector<MotionFeatures>& motions, int patterns, std::size_t min_hits) {
+    const Index index = build_index(motions);
+    std::vector<std::uint32_t> source;
+    const std::vector<Pattern> ps = random_patterns(motions, patterns, 7, source);
+    const std::vector<Found> live = live_fires(ps, motions), searched = index_fires(ps, index, false);
+    EXPECT_EQ(live, searched);
+    EXPECT_EQ(index_fires(ps, index, true), searched);
+    // Not only each pattern finding its own example.
+    EXPECT_GT(live.size(), min_hits);
+    std::size_t elsewhere = 0;
+    for (const auto& f : live) elsewhere += std::get<1>(f) != source[std::get<0>(f)] ? 1 : 0;
+    EXPECT_GT(elsewhere, min_hits / 4) << "fires in motions other than the pattern's own";
+}
+
+std::vector<MotionFeatures> sim_motions() {
+    std::vector<MotionFeatures> out;
+    for (std::uint64_t seed : {61, 62, 63}) {
+        sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 90, seed));
+        MotionFeatures m;
+        m.motion = {"sim" + std::to_string(seed), s.motion.frames, s.motion.fps};
+        RigMap rig = map_rig(s.motion.skeleton, "sim");
+        m.codes = compute_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
+        out.push_back(std::move(m));
+    }
+    return out;
+}
+
+TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanOnSimMotion) {
+    expect_live_equals_search(sim_motions(), 300, 300);
+}
+
+TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanOnRealClips) {
+    KINEDEX_REQUIRE_DATA();
+    std::vector<MotionFeatures> motions;
+    const auto files = expand_motion_paths({data_dir() + "/hdm05/train/10", data_dir() + "/hdm05/train/6",
+                                            data_dir() + "/cmu/02_01.amc", data_dir() + "/cmu/131_01.bvh"});
+    for (const auto& f : files) {
+        const Motion motion = read_motion(f);
+        RigMap rig = map_rig(motion.skeleton, motion.path);
+        MotionFeatures m;
+        m.motion = {f, motion.frames, motion.fps};
+        m.codes = compute_features(compute_poses(motion, rig), rest_body_units(motion.skeleton, rig));
+        motions.push_back(std::move(m));
+    }
+    ASSERT_GT(motions.size(), 20u);
+    expect_live_equals_search(motions, 300, 200);
+}
+
+TEST(SegmentPatterns, FileRoundTripsAndMirrorSwapsSides) {
+    SegmentPattern sp;
+    sp.set = FeatureSet::lower;
+    sp.mode = QueryMode::adaptive;
+    sp.mask = 0b101;  // rfoot_front, rfoot_raised
+    sp.values = {0b000, 0b100, 0b101};
+    sp.lead_s = 0.5, sp.tail_s = 0.25, sp.min_s = 0.4, sp.max_s = 1.6, sp.refractory_s = 0.3;
+    Pattern p = segment_pattern("step", sp);
+    const Pattern back = pattern_from_json("step.json", pattern_to_json(p));
+    EXPECT_EQ(back.kind, PatternKind::segments);
+    EXPECT_EQ(back.name, "step");
+    EXPECT_EQ(back.segments.mask, sp.mask);
+    EXPECT_EQ(back.segments.values, sp.values);
+    EXPECT_EQ(back.segments.mode, sp.mode);
+    EXPECT_DOUBLE_EQ(back.segments.lead_s, 0.5);
+    EXPECT_DOUBLE_EQ(back.segments.max_s, 1.6);
+    EXPECT_DOUBLE_EQ(back.segments.refractory_s, 0.3);
+    // Right foot front/raised become left foot front (bit 1) and raised (bit 3).
+    const Pattern m = mirrored(p);
+    EXPECT_EQ(m.segments.mask, 0b1010);
+    EXPECT_EQ(m.segments.values, (std::vector<FeatureCode>{0b0000, 0b1000, 0b1010}));
+    EXPECT_EQ(mirrored(m).segments.values, sp.values);
+}
+
+TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {
+    const std::string head = R"({"format": "kinedex-pattern", "version": 1, "name": "x", "kind": "segments", )";
+    auto error_of = [&](const std::string& body) {
+        try {
+            pattern_from_json("bad.json", head + body + "}");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    const std::string features = R"("features": ["rfoot_front", "rfoot_raised"], )";
+    EXPECT_EQ(error_of(R"("set": "legs", "elements": ["0"])"), "bad.json: unknown set 'legs' (lower, upper or mixed)");
+    EXPECT_EQ(error_of(R"("set": "lower", "features": ["rhand_front"], "elements": ["1"])"),
+              "bad.json: feature 'rhand_front' is not one of the lower set");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "1"])"),
+              "bad.json: element 1 ('1') must have a 0 or 1 for each of the 2 listed features");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "0x"])"),
+              "bad.json: element 1 ('0x') must have a 0 or 1 for each of the 2 listed features");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "01"])"),
+              "bad.json: adaptive elements 0 and 1 are equal (not admissible)");
+    EXPECT_EQ(error_of(R"("set": "lower", "mode": "exact", )" + features + R"("elements": ["01"])"),
+              "bad.json: exact patterns look at every feature of the set; use fuzzy or adaptive");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": [])"),
+              "bad.json: a segment pattern needs at least one element");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01"], "duration_s": [2, 1])"),
+              "bad.json: duration bounds out of order");
+    EXPECT_NE(error_of(R"("set": "lower", "features": ["rfoot_front"])").find("bad.json: malformed pattern"),
+              std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinedex::test
