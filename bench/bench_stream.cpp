@@ -38,11 +38,12 @@ struct LiveCorpus {
 
 std::vector<Pattern> make_segment_library(std::size_t count) {
     // Feature choices of a set a user might make: the whole set, or one side.
-    const std::vector<std::pair<FeatureSet, FeatureCode>> masks = {
-        {FeatureSet::lower, full_mask(FeatureSet::lower)}, {FeatureSet::upper, full_mask(FeatureSet::upper)},
-        {FeatureSet::mixed, full_mask(FeatureSet::mixed)}, {FeatureSet::lower, 0b00101010101},  // right leg
-        {FeatureSet::upper, 0b000101010101},                                                    // right arm
-        {FeatureSet::mixed, 0b00010101}};                                                       // right hand
+    const std::vector<std::pair<FeatureSet, FeatureCode>> masks = {{FeatureSet::lower, full_mask(FeatureSet::lower)},
+                                                                   {FeatureSet::upper, full_mask(FeatureSet::upper)},
+                                                                   {FeatureSet::mixed, full_mask(FeatureSet::mixed)},
+                                                                   {FeatureSet::lower, 0b00101010101},   // right leg
+                                                                   {FeatureSet::upper, 0b000101010101},  // right arm
+                                                                   {FeatureSet::mixed, 0b00010101}};     // right hand
     std::vector<Pattern> library;
     std::mt19937_64 rng(13);
     for (std::uint64_t seed = 40; library.size() < count; ++seed) {
@@ -50,14 +51,15 @@ std::vector<Pattern> make_segment_library(std::size_t count) {
         RigMap rig = map_rig(t.motion.skeleton, "sim");
         auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
         for (int n = 0; n < 400 && library.size() < count; ++n) {
-            const int length = 60 + static_cast<int>(rng() % 181), at = static_cast<int>(rng() % (codes.size() - length));
+            const int length = 60 + static_cast<int>(rng() % 181),
+                      at = static_cast<int>(rng() % (codes.size() - length));
             const auto [set, mask] = masks[rng() % masks.size()];
             const QueryMode mode = mask == full_mask(set) && rng() % 2 ? QueryMode::exact : QueryMode::adaptive;
             Pattern p;
             p.name = "segments" + std::to_string(library.size());
             p.kind = PatternKind::segments;
-            p.segments = segment_pattern_from_example(std::span(codes).subspan(at, length), t.motion.fps, set, mask,
-                                                      mode, 2.0);
+            p.segments =
+                segment_pattern_from_example(std::span(codes).subspan(at, length), t.motion.fps, set, mask, mode, 2.0);
             if (p.segments.values.size() >= 3) library.push_back(p);
         }
     }

@@ -51,12 +51,8 @@ std::pair<int, int> region_of(PatternFeatures features, FeatureSet region) {
     return {first, first + kSetSize[static_cast<int>(region)]};
 }
 
-// A segment pattern: the example's segments in one set (spec §7), as `query --example` makes them.
+// A segment pattern: the segments in one set (spec §7) that the example clips share.
 int run_learn_segments(const LearnArgs& a) {
-    if (a.clips.size() != 1)
-        throw InputError("a segment pattern is learned from one example clip (" + std::to_string(a.clips.size()) +
-                         " given)");
-    if (!a.negatives.empty()) throw InputError("--negative is for motion templates (--kind template)");
     const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.only);
     int set = -1;
     for (int s = 0; s < kSetCount; ++s)
@@ -65,25 +61,47 @@ int run_learn_segments(const LearnArgs& a) {
             set = s;
         }
     if (set < 0) throw InputError("no features chosen for the pattern");
-    const ClipFeatures clip = clip_features(a.clips[0], a.motion.load());
+    std::vector<ClipFeatures> examples, negatives;
+    for (const auto& c : a.clips) examples.push_back(clip_features(c, a.motion.load()));
+    for (const auto& c : a.negatives) negatives.push_back(clip_features(c, a.motion.load()));
+    const double fps = examples[0].motion.poses.fps;
+    for (std::size_t i = 0; i < examples.size() + negatives.size(); ++i) {
+        const ClipFeatures& c = i < examples.size() ? examples[i] : negatives[i - examples.size()];
+        if (c.motion.poses.fps != fps)
+            throw InputError(
+                (i < examples.size() ? a.clips[i] : a.negatives[i - examples.size()]) + ": " +
+                fmt::format("{} frames a second, the first example {}: a segment pattern's clips share one rate",
+                            c.motion.poses.fps, fps));
+    }
+    std::vector<std::vector<FrameCodes>> codes, negative_codes;
+    for (const ClipFeatures& c : examples) codes.emplace_back(c.codes().begin(), c.codes().end());
+    for (const ClipFeatures& c : negatives) negative_codes.emplace_back(c.codes().begin(), c.codes().end());
     const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
     Pattern p;
     p.name = a.name;
     p.kind = PatternKind::segments;
     p.examples = a.clips;
+    SegmentLearning learning;
     try {
-        p.segments = segment_pattern_from_example(clip.codes(), clip.motion.poses.fps, static_cast<FeatureSet>(set),
-                                                  masks[set], mode, a.slack);
+        p.segments = learn_segment_pattern(codes, negative_codes, fps, static_cast<FeatureSet>(set), masks[set], mode,
+                                           a.slack, learning);
     } catch (const std::invalid_argument& e) {
         throw InputError(a.clips[0] + ": " + e.what());
     }
     p.segments.refractory_s = a.refractory;
     write_file_atomic(a.out, pattern_to_json(p));
     const SegmentPattern& sp = p.segments;
+    std::string features;
+    for (int b = 0; b < kSetSize[set]; ++b)
+        if (sp.mask >> b & 1)
+            features += std::string(features.empty() ? "" : ",") + std::string(feature_name(sp.set, b));
     const std::string bounds = sp.max_s > 0 ? fmt::format("fires {:.2f}-{:.2f} s after its start", sp.min_s, sp.max_s)
                                             : std::string("no duration bounds");
-    print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {} features), {}\n", a.out, p.name,
-                          kSetNames[set], a.mode, sp.values.size(), std::popcount(sp.mask), bounds));
+    std::string found = fmt::format("finds {} of {} examples", learning.examples_found, examples.size());
+    if (!negatives.empty())
+        found += fmt::format(" and {} of {} negatives", clips_found(sp, negative_codes, fps), negatives.size());
+    print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {}), {}; {}\n", a.out, p.name,
+                          kSetNames[set], a.mode, sp.values.size(), features, bounds, found));
     return 0;
 }
 
@@ -177,9 +195,10 @@ int run_search(const SearchArgs& a) {
         j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
         out = j.dump() + "\n";
     } else {
-        out = fmt::format("{} hits in {:.1f} ms over {} motions (score: MT distance, smaller is closer; 0 for segment "
-                          "patterns)\n",
-                          found.size(), micros / 1000, index.motions.size());
+        out = fmt::format(
+            "{} hits in {:.1f} ms over {} motions (score: MT distance, smaller is closer; 0 for segment "
+            "patterns)\n",
+            found.size(), micros / 1000, index.motions.size());
         for (std::size_t i = 0; i < found.size() && i < a.limit; ++i) {
             const Found& f = found[i];
             const auto& m = index.motions[f.motion];
@@ -204,8 +223,9 @@ Command add_learn_command(CLI::App& app) {
         ->check(CLI::IsMember({"template", "segments"}));
     cmd->add_option("--mode", a->mode, "Segment patterns: exact, fuzzy or adaptive (default)")
         ->check(CLI::IsMember({"exact", "fuzzy", "adaptive"}));
-    cmd->add_option("--only", a->only,
-                    "Segment patterns: look at only these features of one set (comma-separated names); overrides --set");
+    cmd->add_option(
+        "--only", a->only,
+        "Segment patterns: look at only these features of one set (comma-separated names); overrides --set");
     cmd->add_option("--slack", a->slack,
                     "Segment patterns: a hit's start-to-fire time may be the example's divided or multiplied by this "
                     "(default 2; 0: no bounds)")
@@ -221,7 +241,9 @@ Command add_learn_command(CLI::App& app) {
                     "Feature set: relational31 (the 2005 paper's, default) or templates39 (spec section 6; better "
                     "for kicks, hops, elbow to knee)")
         ->check(CLI::IsMember({"relational31", "templates39"}));
-    cmd->add_option("--negative", a->negatives, "Clips of other actions, for the null-rejection threshold");
+    cmd->add_option(
+        "--negative", a->negatives,
+        "Clips of other actions: a template's null-rejection threshold, a segment pattern's choice of features");
     cmd->add_option("--gray", a->gray_delta,
                     "Template entries within this of 0 or 1 are required, the rest do not care (default 0.05)")
         ->check(CLI::Range(0.0, 0.49));

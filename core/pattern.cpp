@@ -419,6 +419,7 @@ std::string pattern_to_json(const Pattern& p) {
         j["mirrored"] = p.mirrored;
         return j.dump(1) + "\n";
     }
+    j["kind"] = "motion_template";
     j["rate_hz"] = kTemplateRate;
     const int count = feature_count(p.features);
     j["feature_set"] = feature_set_name(p.features);

@@ -1,5 +1,6 @@
 // Gesture patterns learned from examples: motion templates (spec §8.1) over the 31
-// features or the 39 of spec §6, ranked by the MT distance (spec §8.2) with a learned threshold (null rejection).
+// features or the 39 of spec §6, ranked by the MT distance (spec §8.2) with a learned threshold (null rejection);
+// a pattern file may hold a segment pattern instead (core/segment_pattern.hpp).
 // Every decision is causal: the distance at a frame uses only frames up to it, so a live
 // matcher running the same streaming DTW fires on the same frames.
 #pragma once

@@ -1,11 +1,13 @@
 #include "core/segment_pattern.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <tuple>
 
+#include "core/index.hpp"
 #include "core/pattern.hpp"
 #include "core/segmentation.hpp"
 
@@ -42,7 +44,8 @@ SegmentTiming timing_at(const SegmentPattern& p, double fps) {
 void check_segment_pattern(const SegmentPattern& p) {
     const FeatureCode full = full_mask(p.set);
     if (p.values.empty()) throw std::invalid_argument("a segment pattern needs at least one element");
-    if (p.mask == 0 || (p.mask & ~full)) throw std::invalid_argument("the mask names no feature or one outside the set");
+    if (p.mask == 0 || (p.mask & ~full))
+        throw std::invalid_argument("the mask names no feature or one outside the set");
     if (p.mode == QueryMode::exact && p.mask != full)
         throw std::invalid_argument("exact patterns look at every feature of the set; use fuzzy or adaptive");
     for (std::size_t k = 0; k < p.values.size(); ++k) {
@@ -93,6 +96,122 @@ SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, do
     return p;
 }
 
+namespace {
+
+Index index_of(const std::vector<std::vector<FrameCodes>>& clips, double fps) {
+    std::vector<MotionFeatures> motions;
+    for (const auto& c : clips) {
+        MotionFeatures m;
+        m.motion = {"clip", static_cast<std::int32_t>(c.size()), fps};
+        m.codes = c;
+        motions.push_back(std::move(m));
+    }
+    return build_index(motions);
+}
+
+// How many of the clips (motions of `index`) the pattern fires in.
+int found_in(const Index& index, const SegmentPattern& p) {
+    if (index.motions.empty()) return 0;
+    std::vector<bool> found(index.motions.size(), false);
+    for (const Hit& h : search_segment_pattern(index, p)) found[h.motion] = true;
+    return static_cast<int>(std::count(found.begin(), found.end(), true));
+}
+
+struct Candidate {
+    SegmentPattern pattern;
+    SegmentLearning found{-1, 0};
+    bool better_than(const Candidate& o) const {
+        const int score = found.examples_found - found.negatives_found;
+        const int other = o.found.examples_found - o.found.negatives_found;
+        return score != other ? score > other : found.examples_found > o.found.examples_found;
+    }
+};
+
+class SegmentLearner {
+public:
+    SegmentLearner(const std::vector<std::vector<FrameCodes>>& examples,
+                   const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set, QueryMode mode)
+        : examples_(examples),
+          fps_(fps),
+          set_(set),
+          mode_(mode),
+          positives_(index_of(examples, fps)),
+          negatives_(index_of(negatives, fps)) {}
+
+    // The best pattern over exactly these features: each example's segments tried.
+    Candidate best_over(FeatureCode mask) const {
+        std::vector<SegmentPattern> tried;
+        for (const auto& e : examples_) tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
+        const bool any_long =
+            std::any_of(tried.begin(), tried.end(), [](const auto& p) { return p.values.size() > 1; });
+        Candidate best;
+        for (SegmentPattern& p : tried) {
+            if (any_long && p.values.size() < 2) continue;
+            Candidate c{std::move(p), {}};
+            // Durations aside: the bounds are set from the examples found afterwards.
+            c.found = {found_in(positives_, c.pattern), found_in(negatives_, c.pattern)};
+            if (best.found.examples_found < 0 || c.better_than(best)) best = std::move(c);
+        }
+        return best;
+    }
+    const Index& positives() const { return positives_; }
+
+private:
+    const std::vector<std::vector<FrameCodes>>& examples_;
+    double fps_;
+    FeatureSet set_;
+    QueryMode mode_;
+    Index positives_, negatives_;
+};
+
+}  // namespace
+
+int clips_found(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps) {
+    return found_in(index_of(clips, fps), p);
+}
+
+SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>& examples,
+                                     const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set,
+                                     FeatureCode mask, QueryMode mode, double slack, SegmentLearning& learning) {
+    if (examples.empty()) throw std::invalid_argument("no example to learn from");
+    const SegmentLearner learner(examples, negatives, fps, set, mode);
+    const int n = static_cast<int>(examples.size());
+    mask = static_cast<FeatureCode>(mask & full_mask(set));
+    Candidate best = learner.best_over(mask);
+    // Exact patterns keep every feature of the set; the others may drop features.
+    while (best.found.examples_found < n && mode != QueryMode::exact && std::popcount(mask) > 2) {
+        Candidate next = best;
+        FeatureCode next_mask = 0;
+        const int bits = kSetSize[static_cast<int>(set)];
+        for (int drop = 1; drop <= 2 && !next_mask; ++drop)  // one feature less, else two
+            for (int b = 0; b < bits; ++b)
+                for (int c = drop == 1 ? b : b + 1; c < (drop == 1 ? b + 1 : bits); ++c) {
+                    if (!(mask >> b & 1) || !(mask >> c & 1)) continue;
+                    const auto fewer = static_cast<FeatureCode>(mask & ~(1u << b) & ~(1u << c));
+                    Candidate candidate = learner.best_over(fewer);
+                    if (candidate.better_than(next)) next = std::move(candidate), next_mask = fewer;
+                }
+        if (!next_mask) break;  // dropping features finds no more examples
+        mask = next_mask, best = std::move(next);
+    }
+    // Bounds over every example the pattern finds: its start-to-fire time there.
+    SegmentPattern p = best.pattern;
+    if (slack > 0 && p.values.size() > 1) {
+        double shortest = 0, longest = 0;
+        bool any = false;
+        for (const Hit& h : search_segment_pattern(learner.positives(), p)) {
+            const double d = (h.fire - h.start) / fps;
+            shortest = any ? std::min(shortest, d) : d;
+            longest = any ? std::max(longest, d) : d;
+            any = true;
+        }
+        if (any && longest > 0) p.min_s = shortest / slack, p.max_s = longest * slack;
+    }
+    learning = best.found;
+    check_segment_pattern(p);
+    return p;
+}
+
 SegmentPattern mirrored(const SegmentPattern& p) {
     SegmentPattern m = p;
     m.mask = mirror_in_set(p.set, p.mask);
@@ -103,7 +222,8 @@ SegmentPattern mirrored(const SegmentPattern& p) {
 std::vector<Hit> search_segment_pattern(const Index& index, const SegmentPattern& p, bool scan) {
     check_segment_pattern(p);
     const SetIndex& set = index.sets[static_cast<int>(p.set)];
-    if (!set.present) throw std::invalid_argument("the index has no " + std::string(kSetNames[static_cast<int>(p.set)]) + " set");
+    if (!set.present)
+        throw std::invalid_argument("the index has no " + std::string(kSetNames[static_cast<int>(p.set)]) + " set");
     // Lead and tail are in frames, so motions at different rates are asked separately.
     std::vector<double> rates;
     for (const IndexedMotion& m : index.motions)

@@ -62,6 +62,24 @@ struct SegmentFiringRule {
 SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, double fps, FeatureSet set,
                                             FeatureCode mask, QueryMode mode, double slack);
 
+// A pattern learned from examples of one action (and optionally negatives: clips of other
+// actions): features of `mask` whose segments the examples share. Each example's segments
+// over the candidate features are tried as the pattern, and the one that finds the most
+// examples and the fewest negatives is kept; while that leaves examples unfound, the
+// feature (or, when no single one helps, the pair of features) whose removal finds more of
+// them goes: a performer's own way of moving shows in the features the examples disagree
+// on. A pattern has two elements at least (one fires wherever its vector begins) unless an
+// example has a single segment. Duration bounds span every example's, with the slack.
+struct SegmentLearning {
+    int examples_found = 0, negatives_found = 0;  // durations aside
+};
+SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>& examples,
+                                     const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set,
+                                     FeatureCode mask, QueryMode mode, double slack, SegmentLearning& learning);
+
+// How many of the clips (every frame's features, at one rate) the pattern fires in.
+int clips_found(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps);
+
 // Every hit of the pattern in an index, found in its set's lists (run_query at each
 // motion's rate; scan: by scan_query, the brute-force reference), the firing rule applied
 // per motion in fire order. Sorted by (motion, fire).

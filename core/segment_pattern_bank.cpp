@@ -23,9 +23,9 @@ SegmentPatternBank::SegmentPatternBank(const std::vector<Pattern>& patterns, dou
         rule_pattern_.push_back(static_cast<std::uint32_t>(p));
         // Exact patterns look at the whole set, where every segment changes the vector.
         Collected& c = grouped[{static_cast<int>(sp.set), sp.mask, sp.mode == QueryMode::fuzzy}];
-        const auto first = static_cast<std::uint32_t>(elements_.size()), n = static_cast<std::uint32_t>(sp.values.size());
-        for (std::uint32_t k = 0; k < n; ++k)
-            elements_.push_back({sp.values[k], k == n - 1, rule});
+        const auto first = static_cast<std::uint32_t>(elements_.size()),
+                   n = static_cast<std::uint32_t>(sp.values.size());
+        for (std::uint32_t k = 0; k < n; ++k) elements_.push_back({sp.values[k], k == n - 1, rule});
         if (n == 1)
             c.singles[sp.values[0]].push_back(first);
         else

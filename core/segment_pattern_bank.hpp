@@ -105,7 +105,7 @@ private:
     // Patterns with one set, mask and mode see the same events.
     struct Group {
         FeatureCode mask = 0;
-        bool every_segment = false;  // fuzzy: every segment of the set is an event
+        bool every_segment = false;     // fuzzy: every segment of the set is an event
         FeatureCode previous = 0xFFFF;  // the last event's masked vector (none yet)
         std::int64_t previous_start = 0;
         Slice pairs, singles;
@@ -127,8 +127,8 @@ private:
     std::vector<Range> pairs_, singles_;  // per group, sorted by key
     std::vector<PairStart> pair_starts_;
     std::vector<std::uint32_t> single_elements_;  // the elements of one-element patterns
-    std::vector<SegmentFiringRule> rules_;     // per pattern
-    std::vector<std::uint32_t> rule_pattern_;  // per pattern its index among all patterns
+    std::vector<SegmentFiringRule> rules_;        // per pattern
+    std::vector<std::uint32_t> rule_pattern_;     // per pattern its index among all patterns
 };
 
 }  // namespace kinedex

@@ -21,12 +21,13 @@ for action in squat jump kick_left wave clap; do
     done < "$work/teach_$seed.labels.tsv"
   done
   "$kinedex" learn -o "$work/$action.json" --name "$action" "${examples[@]}" "${negatives[@]}" | cut -c1-110
+  if [ "$action" = squat ]; then squat_examples=("${examples[@]}") squat_negatives=("${negatives[@]}"); fi
 done
-echo "   and a segment pattern: the F-segments of one clap over three hand features (kinedex learn --kind segments)"
-clap=$(awk -F'\t' '$1 == "clap" {print $2 ":" $3; exit}' "$work/teach_1.labels.tsv")
-"$kinedex" learn --kind segments --only hands_touching,rhand_front,lhand_front -o "$work/clap_segments.json" \
-  --name clap_segments "$work/teach_1.bvh@$clap" | sed "s|$work/||g"
-patterns=("$work"/{squat,jump,kick_left,wave,clap,clap_segments}.json)
+echo "   and a segment pattern: the F-segments of the lower body that the three performers' squats share"
+echo "   (kinedex learn --kind segments)"
+"$kinedex" learn --kind segments --set lower -o "$work/squat_segments.json" --name squat_segments \
+  "${squat_examples[@]}" "${squat_negatives[@]}" | sed "s|$work/||g" | fold -s -w 110 | sed '2,$s/^/     /'
+patterns=("$work"/{squat,jump,kick_left,wave,clap,squat_segments}.json)
 
 echo
 echo "== 3. A new performer, live: 30 s replayed at 3x real time through the pipeline (kinedex replay)"

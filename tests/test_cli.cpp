@@ -68,18 +68,18 @@ TEST(Cli, SegmentPatternsAreRefusedClearlyWhenTheyCannotBeLearned) {
         EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
         EXPECT_FALSE(std::filesystem::exists(out));
     };
-    refused("--set lower " + bvh + " " + bvh, "a segment pattern is learned from one example clip (2 given)");
     refused(bvh, "a segment pattern looks at one set: choose --set lower, upper or mixed");
     refused("--only rknee_bent,rhand_front " + bvh, "a segment pattern looks at one set");
     refused("--set lower --mode exact --only rknee_bent " + bvh, "exact patterns look at every feature of the set");
-    refused("--set lower --negative " + bvh + " " + bvh, "--negative is for motion templates");
     // A pattern file damaged by hand names itself.
     std::ofstream(out) << R"({"format": "kinedex-pattern", "version": 1, "name": "x", "kind": "segments",)"
                        << R"( "set": "lower", "features": ["rknee_bent"], "elements": ["2"]})";
     CliRun r = run("replay " + bvh + " --speed max --patterns " + out);
     EXPECT_EQ(r.status, 1);
     EXPECT_EQ(r.out, "");
-    EXPECT_NE(r.err.find(out + ": element 0 ('2') must have a 0 or 1 for each of the 1 listed features"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(out + ": element 0 ('2') must have a 0 or 1 for each of the 1 listed features"),
+              std::string::npos)
+        << r.err;
     std::filesystem::remove(out);
 }
 

@@ -1,5 +1,6 @@
 // Segment patterns: hand-worked streams with known fires; the live bank against the index
 // search and against the brute-force scan on sim and real motion; the file format.
+#include <bit>
 #include <random>
 #include <tuple>
 
@@ -75,14 +76,14 @@ TEST(SegmentPatterns, ExactFiresWhereTheLastElementBeginsWithinBoundsAndRefracto
     abc.mask = full_mask(FeatureSet::lower);
     abc.values = {A, B, C};
     SegmentPattern bounded = abc, refractory = abc;
-    bounded.min_s = 0.05;       // 5 frames from start to fire: the third (24 to 28) is too quick
+    bounded.min_s = 0.05;            // 5 frames from start to fire: the third (24 to 28) is too quick
     refractory.refractory_s = 0.15;  // 15 frames: the second (fire 20, 12 after 8) is too soon
     SegmentPattern single = abc;
     single.values = {D};
     const std::vector<Pattern> ps = {segment_pattern("abc", abc), segment_pattern("bounded", bounded),
                                      segment_pattern("refractory", refractory), segment_pattern("d", single)};
-    const std::vector<Found> expected = {{0, 0, 0, 8},  {0, 0, 12, 20}, {0, 0, 24, 28}, {1, 0, 0, 8},
-                                         {1, 0, 12, 20}, {2, 0, 0, 8},  {2, 0, 24, 28}, {3, 0, 21, 21}};
+    const std::vector<Found> expected = {{0, 0, 0, 8},   {0, 0, 12, 20}, {0, 0, 24, 28}, {1, 0, 0, 8},
+                                         {1, 0, 12, 20}, {2, 0, 0, 8},   {2, 0, 24, 28}, {3, 0, 21, 21}};
     EXPECT_EQ(live_fires(ps, motions), expected);
     EXPECT_EQ(index_fires(ps, index, false), expected);
     EXPECT_EQ(index_fires(ps, index, true), expected);
@@ -139,8 +140,8 @@ std::vector<Pattern> random_patterns(const std::vector<MotionFeatures>& motions,
                 if (std::popcount(mask) >= 2) break;
             }
         const double slack = std::array{0.0, 1.5, 2.0}[rng() % 3];
-        SegmentPattern sp = segment_pattern_from_example(std::span(m.codes).subspan(at, length), m.motion.fps, set,
-                                                         mask, mode, slack);
+        SegmentPattern sp =
+            segment_pattern_from_example(std::span(m.codes).subspan(at, length), m.motion.fps, set, mask, mode, slack);
         sp.refractory_s = rng() % 2 ? 0.0 : 0.5;
         out.push_back(segment_pattern("random" + std::to_string(out.size()), sp));
         source.push_back(from);
@@ -194,6 +195,70 @@ TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanOnRealClips) {
     }
     ASSERT_GT(motions.size(), 20u);
     expect_live_equals_search(motions, 300, 200);
+}
+
+// Learned from three sim performers' squats against their other actions, a pattern finds
+// every example and no negative, and in another performer's five minutes fires on every
+// squat and nowhere else; one example's segments over the whole set find almost none.
+TEST(SegmentPatterns, LearnedFromSeveralExamplesFindsAnotherPerformersSquats) {
+    std::vector<std::vector<FrameCodes>> squats, others;
+    auto features_of = [](const sim::Session& s) {
+        RigMap rig = map_rig(s.motion.skeleton, "sim");
+        return compute_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
+    };
+    for (std::uint64_t seed : {1, 2, 3}) {
+        const sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+        const auto codes = features_of(s);
+        for (const auto& l : s.labels)
+            (l.action == sim::Action::squat ? squats : others)
+                .emplace_back(codes.begin() + l.start, codes.begin() + l.end);
+    }
+    ASSERT_GE(squats.size(), 5u);
+    SegmentLearning learning;
+    const SegmentPattern learned = learn_segment_pattern(
+        squats, others, 120, FeatureSet::lower, full_mask(FeatureSet::lower), QueryMode::adaptive, 2, learning);
+    EXPECT_EQ(learning.examples_found, static_cast<int>(squats.size()));
+    EXPECT_EQ(learning.negatives_found, 0);
+    EXPECT_EQ(clips_found(learned, others, 120), 0);
+    EXPECT_LT(std::popcount(learned.mask), kSetSize[0]) << "features the performers disagree on are dropped";
+    const SegmentPattern one = segment_pattern_from_example(squats[0], 120, FeatureSet::lower,
+                                                            full_mask(FeatureSet::lower), QueryMode::adaptive, 2);
+
+    const sim::Session held = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 42));
+    MotionFeatures m;
+    m.motion = {"held", held.motion.frames, held.motion.fps};
+    m.codes = features_of(held);
+    const Index index = build_index({m});
+    auto on_a_squat = [&](const Hit& h) {
+        return std::any_of(held.labels.begin(), held.labels.end(), [&](const sim::Label& l) {
+            return l.action == sim::Action::squat && h.fire >= l.start && h.fire < l.end;
+        });
+    };
+    const auto squats_held = std::count_if(held.labels.begin(), held.labels.end(),
+                                           [](const sim::Label& l) { return l.action == sim::Action::squat; });
+    const std::vector<Hit> hits = search_segment_pattern(index, learned);
+    EXPECT_TRUE(std::all_of(hits.begin(), hits.end(), on_a_squat)) << "no fire outside a squat";
+    EXPECT_GE(static_cast<long>(hits.size()), squats_held - 1);  // measured: every one of 12
+    EXPECT_LT(search_segment_pattern(index, one).size(), hits.size() / 2);
+}
+
+// Dropping feature 1 would let one pattern find both examples, but it would find both
+// negatives too: the learner keeps every feature and the first example's segments.
+TEST(SegmentPatterns, LearningWeighsTheNegatives) {
+    const auto e1 = runs_motion({{0b000, 10}, {0b011, 10}, {0b000, 10}}).codes;
+    const auto e2 = runs_motion({{0b000, 10}, {0b001, 10}, {0b000, 10}}).codes;
+    SegmentLearning learning;
+    const SegmentPattern p =
+        learn_segment_pattern({e1, e2}, {e2, e2}, 100, FeatureSet::lower, 0b111, QueryMode::adaptive, 0, learning);
+    EXPECT_EQ(p.mask, 0b111);
+    EXPECT_EQ(p.values, (std::vector<FeatureCode>{0b000, 0b011, 0b000}));
+    EXPECT_EQ(learning.examples_found, 1);
+    EXPECT_EQ(learning.negatives_found, 0);
+    // Without the negatives, feature 1 goes and both examples are found.
+    const SegmentPattern both =
+        learn_segment_pattern({e1, e2}, {}, 100, FeatureSet::lower, 0b111, QueryMode::adaptive, 0, learning);
+    EXPECT_EQ(both.mask, 0b101);
+    EXPECT_EQ(learning.examples_found, 2);
 }
 
 TEST(SegmentPatterns, FileRoundTripsAndMirrorSwapsSides) {

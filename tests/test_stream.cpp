@@ -150,8 +150,9 @@ TEST(Stream, ReplayEqualsSearchWithSegmentPatterns) {
     const std::vector<Pattern> ps = all_sim_patterns();
     auto offline = offline_fires(ps, s.motion);
     const auto first_segment_pattern = static_cast<int>(sim_patterns().size());
-    EXPECT_GT(std::count_if(offline.begin(), offline.end(), [&](const Fire& f) { return f.first >= first_segment_pattern; }),
-              20)
+    EXPECT_GT(
+        std::count_if(offline.begin(), offline.end(), [&](const Fire& f) { return f.first >= first_segment_pattern; }),
+        20)
         << "the segment patterns fire in five minutes of another performer's actions";
     EXPECT_EQ(replay_fires(ps, s.motion), offline);
 }
@@ -282,6 +283,30 @@ TEST(Stream, NoAllocationPerFrameOnceRunning) {
     });
     EXPECT_GT(segment_fires, 3) << "segment patterns fired during the measured burst";
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
+}
+
+// A FramePort of one's own gets push_rows for free: the rows copied into frames and handed
+// to push_block, whole and in order.
+TEST(Stream, DefaultPushRowsHandsTheRowsToPushBlock) {
+    struct Recorder final : stream::FramePort {
+        bool push(stream::SkeletonFrame&) override { return false; }
+        int push_block(stream::SkeletonFrame* frames, int count) override {
+            for (int i = 0; i < count; ++i)
+                got.emplace_back(frames[i].index,
+                                 std::vector<float>(frames[i].channels.begin(),
+                                                    frames[i].channels.begin() + frames[i].channel_count));
+            return count;
+        }
+        std::vector<std::pair<std::int64_t, std::vector<float>>> got;
+    } port;
+    const std::vector<std::vector<float>> rows = {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}};
+    const float* pointers[] = {rows[0].data(), rows[1].data(), rows[2].data()};
+    EXPECT_EQ(port.push_rows(pointers, 3, 40, 3), 3);
+    ASSERT_EQ(port.got.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(port.got[i].first, 40 + i);
+        EXPECT_EQ(port.got[i].second, rows[i]);
+    }
 }
 
 TEST(Stream, OscReachesALoopbackReceiver) {
