@@ -58,7 +58,7 @@ TEST(Cli, BadFileGivesOneLineAndNoOutput) {
     std::filesystem::remove(bad);
 }
 
-TEST(Cli, SegmentPatternsAreRefusedClearlyWhenTheyCannotBeLearned) {
+TEST(Cli, SegmentPatternsRefuseBadInputClearly) {
     const std::string bvh = temp("kinedex_cli_segments.bvh"), out = temp("kinedex_cli_segments.json");
     ASSERT_EQ(run("sim -o " + bvh + " --seconds 5 --seed 3").status, 0);
     auto refused = [&](const std::string& args, const std::string& message) {
@@ -71,6 +71,16 @@ TEST(Cli, SegmentPatternsAreRefusedClearlyWhenTheyCannotBeLearned) {
     refused(bvh, "a segment pattern looks at one set: choose --set lower, upper or mixed");
     refused("--only rknee_bent,rhand_front " + bvh, "a segment pattern looks at one set");
     refused("--set lower --mode exact --only rknee_bent " + bvh, "exact patterns look at every feature of the set");
+    // An index without the pattern's set says so.
+    const std::string lower_only = temp("kinedex_cli_lower.kdx"), clap = temp("kinedex_cli_clap.json");
+    ASSERT_EQ(run("index --sets lower -o " + lower_only + " " + bvh).status, 0);
+    ASSERT_EQ(run("learn --kind segments --set upper -o " + clap + " --name clap " + bvh).status, 0);
+    CliRun missing = run("search " + lower_only + " " + clap);
+    EXPECT_EQ(missing.status, 1);
+    EXPECT_EQ(missing.out, "");
+    EXPECT_NE(missing.err.find(lower_only + ": the index has no upper set"), std::string::npos) << missing.err;
+    std::filesystem::remove(lower_only);
+    std::filesystem::remove(clap);
     // A pattern file damaged by hand names itself.
     std::ofstream(out) << R"({"format": "kinedex-pattern", "version": 1, "name": "x", "kind": "segments",)"
                        << R"( "set": "lower", "features": ["rknee_bent"], "elements": ["2"]})";
