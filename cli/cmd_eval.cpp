@@ -5,6 +5,7 @@
 // as found when the pattern hits it. Side by side: subsequence DTW on joint positions.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -16,7 +17,9 @@
 #include "cli/dtw_peer.hpp"
 #include "cli/library.hpp"
 #include "core/error.hpp"
+#include "core/index.hpp"
 #include "core/pattern.hpp"
+#include "core/segment_pattern.hpp"
 #include "core/template_features.hpp"
 
 namespace kinedex::cli {
@@ -28,6 +31,7 @@ struct Clip {
     std::array<std::vector<PatternCode>, 2> frames, columns;
     double fps = 120;
     std::vector<PoseVector> poses;  // 30 Hz normalized, for the DTW peer
+    std::vector<FrameCodes> codes;  // every frame's 31 features, for segment patterns
 };
 
 std::vector<Clip> read_labels(const std::string& dir, const std::string& labels) {
@@ -53,7 +57,7 @@ std::vector<Clip> read_labels(const std::string& dir, const std::string& labels)
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, '\t');) f.push_back(c);
         if (static_cast<int>(f.size()) <= std::max({cp, ca, cc})) fail_at_line(labels, n, "too few columns");
-        clips.push_back({dir + "/" + f[cp], f[ca], f[cc], {}, {}, 120, {}});
+        clips.push_back({dir + "/" + f[cp], f[ca], f[cc], {}, {}, 120, {}, {}});
     }
     return clips;
 }
@@ -114,6 +118,37 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     return counts;
 }
 
+// A segment pattern of class `cls` learned from `train` (its other classes as negatives)
+// in each index set; the set whose pattern finds the most training examples and the fewest
+// negatives is kept (`set` its initial), and the clips of `test` it finds are counted. All
+// clips at one rate.
+Counts learn_and_search_segments(const std::string& cls, const std::vector<const Clip*>& train,
+                                 const std::vector<const Clip*>& test, char& set, double& seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::vector<FrameCodes>> ex, neg;
+    for (const Clip* c : train) (c->cls == cls ? ex : neg).push_back(c->codes);
+    Counts counts;
+    if (ex.empty()) return counts;
+    SegmentPattern best;
+    SegmentLearning best_found{-1, 0};
+    for (int s = 0; s < kSetCount; ++s) {
+        const auto fs = static_cast<FeatureSet>(s);
+        SegmentLearning found;
+        SegmentPattern p =
+            learn_segment_pattern(ex, neg, train[0]->fps, fs, full_mask(fs), QueryMode::adaptive, 2, found);
+        if (best_found.examples_found < 0 || found.beats(best_found))
+            best = p, best_found = found, set = kSetNames[s][0];
+    }
+    std::vector<MotionFeatures> motions;
+    for (const Clip* c : test)
+        motions.push_back({{c->path, static_cast<std::int32_t>(c->codes.size()), c->fps}, c->codes, {}, {}});
+    std::vector<bool> found(test.size(), false);
+    for (const Hit& h : search_segment_pattern(build_index(motions), best)) found[h.motion] = true;
+    for (std::size_t i = 0; i < test.size(); ++i) counts.add(found[i], test[i]->cls == cls);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return counts;
+}
+
 // The feature set for a class, chosen inside the training actors alone: leave-one-actor-out
 // among them with each set, the higher F1 wins, a tie keeps the 31 (the paper's set, and
 // half the per-frame cost live).
@@ -152,15 +187,19 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
             c.frames[1] = compute_template_features(lm.poses, lm.units);
             for (int s = 0; s < 2; ++s) c.columns[s] = decimate(c.frames[s], k);
             c.fps = lm.poses.fps;
+            c.codes = codes;
             clips[i].poses = normalized_poses(lm.poses, lm.units.femur_l, k);
         },
         times);
     std::set<std::string> actors, classes;
     for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
+    // Segment patterns are learned from clips at one rate (their segments are in frames).
+    const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
 
-    std::map<std::string, Counts> mt, peer;
+    std::map<std::string, Counts> mt, peer, segments;
     std::map<std::string, std::string> chosen;  // per class, the set of each fold: "39 31 39"
-    double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0;
+    std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
+    double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0, segments_s = 0;
     for (const std::string& held : actors) {
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
@@ -172,6 +211,11 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
             mt[cls] += learn_and_search(cls, train, test, set, mt_learn_s, mt_search_s);
             chosen[cls] +=
                 std::string(chosen[cls].empty() ? "" : " ") + (set == PatternFeatures::templates39 ? "39" : "31");
+            if (one_rate) {
+                char segment_set = '-';
+                segments[cls] += learn_and_search_segments(cls, train, test, segment_set, segments_s);
+                segment_sets[cls] += std::string(segment_sets[cls].empty() ? "" : " ") + segment_set;
+            }
             auto t2 = clock::now();
 
             // The peer: the medoid example as template, its best threshold on the training set.
@@ -212,6 +256,15 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
                                {"fn", k.fn},
                                {"feature_sets", chosen[c]},
                                {"dtw_f1", peer[c].f1()}};
+        for (const auto& [c, k] : segments)
+            j["segment_patterns"][c] = {{"precision", k.precision()},
+                                        {"recall", k.recall()},
+                                        {"f1", k.f1()},
+                                        {"tp", k.tp},
+                                        {"fp", k.fp},
+                                        {"fn", k.fn},
+                                        {"sets", segment_sets[c]}};
+        if (!segments.empty()) j["segment_patterns_mean_f1"] = mean_f1(segments);
         for (const Sca06Row& r : kSca06)
             if (mt.count(r.ours))
                 j["sca06"][r.ours] = {{"class", r.theirs},
@@ -225,11 +278,9 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
         j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
         j["rate_hz"] = kTemplateRate;
         j["gray_delta"] = LearnOptions{}.gray_delta;
-        j["seconds"] = {{"kinedex_learn", mt_learn_s},
-                        {"kinedex_search", mt_search_s},
-                        {"dtw_learn", peer_learn_s},
-                        {"dtw_search", peer_search_s},
-                        {"read_features", times.read + times.features}};
+        j["seconds"] = {{"kinedex_learn", mt_learn_s},    {"kinedex_search", mt_search_s},
+                        {"dtw_learn", peer_learn_s},      {"dtw_search", peer_search_s},
+                        {"segment_patterns", segments_s}, {"read_features", times.read + times.features}};
         print_all(j.dump() + "\n");
         return 0;
     }
@@ -238,13 +289,22 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
                     clips.size(), classes.size(),
                     features ? std::string(feature_set_name(*features))
                              : "31 or 39 per class and fold, chosen on the training actors (sets: one per fold)");
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {}\n", "class", "P", "R", "F1", "DTW F1", "sets");
+    // Segment patterns (learned from the same examples, in the index set that suits the
+    // training actors best) side by side.
+    auto segment_f1 = [&](const std::string& c) {
+        return segments.count(c) ? fmt::format("{:.3f} ({})", segments.at(c).f1(), segment_sets[c]) : std::string("-");
+    };
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {:<8}   {}\n", "class", "P", "R", "F1", "DTW F1", "sets",
+                       "segment patterns F1 (sets)");
     for (const auto& [c, k] : mt)
-        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}   {}\n", c, k.precision(), k.recall(),
-                           k.f1(), peer[c].f1(), chosen[c]);
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}\n", "mean", "", "", mean_f1(mt), mean_f1(peer));
-    out += fmt::format("  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s\n",
-                       mt_learn_s, mt_search_s, peer_learn_s, peer_search_s);
+        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", c, k.precision(),
+                           k.recall(), k.f1(), peer[c].f1(), chosen[c], segment_f1(c));
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", "mean", "", "", mean_f1(mt),
+                       mean_f1(peer), "", segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(segments)));
+    out += fmt::format(
+        "  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s; segment patterns "
+        "{:.2f} s\n",
+        mt_learn_s, mt_search_s, peer_learn_s, peer_search_s, segments_s);
     std::string sca;
     for (const Sca06Row& r : kSca06)
         if (mt.count(r.ours))

@@ -120,11 +120,7 @@ int found_in(const Index& index, const SegmentPattern& p) {
 struct Candidate {
     SegmentPattern pattern;
     SegmentLearning found{-1, 0};
-    bool better_than(const Candidate& o) const {
-        const int score = found.examples_found - found.negatives_found;
-        const int other = o.found.examples_found - o.found.negatives_found;
-        return score != other ? score > other : found.examples_found > o.found.examples_found;
-    }
+    bool better_than(const Candidate& o) const { return found.beats(o.found); }
 };
 
 class SegmentLearner {

@@ -72,6 +72,11 @@ SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, do
 // example has a single segment. Duration bounds span every example's, with the slack.
 struct SegmentLearning {
     int examples_found = 0, negatives_found = 0;  // durations aside
+    // The better pattern: more examples found less negatives found, then more examples.
+    bool beats(const SegmentLearning& o) const {
+        const int score = examples_found - negatives_found, other = o.examples_found - o.negatives_found;
+        return score != other ? score > other : examples_found > o.examples_found;
+    }
 };
 SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>& examples,
                                      const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set,
