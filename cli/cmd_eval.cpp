@@ -75,6 +75,9 @@ struct Counts {
     double precision() const { return tp + fp ? static_cast<double>(tp) / (tp + fp) : 0; }
     double recall() const { return tp + fn ? static_cast<double>(tp) / (tp + fn) : 0; }
     double f1() const { return 2.0 * tp / std::max(1, 2 * tp + fp + fn); }
+    nlohmann::json json() const {
+        return {{"precision", precision()}, {"recall", recall()}, {"f1", f1()}, {"tp", tp}, {"fp", fp}, {"fn", fn}};
+    }
     Counts& operator+=(const Counts& o) {
         tp += o.tp, fp += o.fp, fn += o.fn;
         return *this;
@@ -247,23 +250,15 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
     };
     if (json) {
         nlohmann::json j;
-        for (const auto& [c, k] : mt)
-            j["classes"][c] = {{"precision", k.precision()},
-                               {"recall", k.recall()},
-                               {"f1", k.f1()},
-                               {"tp", k.tp},
-                               {"fp", k.fp},
-                               {"fn", k.fn},
-                               {"feature_sets", chosen[c]},
-                               {"dtw_f1", peer[c].f1()}};
-        for (const auto& [c, k] : segments)
-            j["segment_patterns"][c] = {{"precision", k.precision()},
-                                        {"recall", k.recall()},
-                                        {"f1", k.f1()},
-                                        {"tp", k.tp},
-                                        {"fp", k.fp},
-                                        {"fn", k.fn},
-                                        {"sets", segment_sets[c]}};
+        for (const auto& [c, k] : mt) {
+            j["classes"][c] = k.json();
+            j["classes"][c]["feature_sets"] = chosen[c];
+            j["classes"][c]["dtw_f1"] = peer[c].f1();
+        }
+        for (const auto& [c, k] : segments) {
+            j["segment_patterns"][c] = k.json();
+            j["segment_patterns"][c]["sets"] = segment_sets[c];
+        }
         if (!segments.empty()) j["segment_patterns_mean_f1"] = mean_f1(segments);
         for (const Sca06Row& r : kSca06)
             if (mt.count(r.ours))
