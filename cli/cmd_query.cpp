@@ -5,13 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "core/error.hpp"
 #include "core/index_file.hpp"
 #include "core/query.hpp"
+#include "core/segment_pattern.hpp"
 
 namespace kinedex::cli {
 namespace {

@@ -335,22 +335,6 @@ std::vector<Hit> scan_query(const SetIndex& index, const Query& q) {
     return hits;
 }
 
-Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode) {
-    mask &= full_mask(set);
-    if (mode == QueryMode::exact && mask != full_mask(set))
-        throw std::invalid_argument("exact queries use every feature of the set; use fuzzy or adaptive for a subset");
-    Query q;
-    q.set = set;
-    q.mode = mode;
-    SegmentSequence segs = segment(clip, set, mask);
-    for (const Segment& s : segs) q.elements.push_back(element_from_mask(set, mask, s.code));
-    if (mode == QueryMode::adaptive && !segs.empty()) {
-        q.lead_frames = 2 * segs.front().length;
-        q.tail_frames = 2 * segs.back().length;
-    }
-    return q;
-}
-
 std::vector<Hit> merge_hits(const std::vector<std::vector<Hit>>& per_set) {
     if (per_set.empty()) return {};
     std::vector<Hit> acc = per_set[0];

@@ -54,9 +54,8 @@ void run_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits);
 std::vector<Hit> scan_query(const SetIndex& index, const Query& q);
 void scan_query(const SetIndex& index, const Query& q, std::vector<Hit>& hits);
 
-// A query by example: the clip's features segmented by the features in `mask` only
-// (spec §7.3: admissible by construction). Exact mode needs the whole set in the mask.
-Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode);
+// A query by example: query_from_example (core/segment_pattern.hpp), the example's
+// segment pattern asked of the index.
 
 // Hits of sub-queries on several sets, kept where every set hits the same motion with
 // overlapping frames; the result spans their union and fires when the last one fires.

@@ -96,6 +96,13 @@ SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, do
     return p;
 }
 
+Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode) {
+    if (mode == QueryMode::exact && (mask & full_mask(set)) != full_mask(set))
+        throw std::invalid_argument("exact queries use every feature of the set; use fuzzy or adaptive for a subset");
+    // At one frame a second the pattern's times are its frame counts.
+    return query_of(segment_pattern_from_example(clip, 1.0, set, mask, mode, 0), 1.0);
+}
+
 namespace {
 
 Index index_of(const std::vector<std::vector<FrameCodes>>& clips, double fps) {

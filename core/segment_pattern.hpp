@@ -62,6 +62,11 @@ struct SegmentFiringRule {
 SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, double fps, FeatureSet set,
                                             FeatureCode mask, QueryMode mode, double slack);
 
+// A query by example: the clip's segments looking at the features in `mask` only (spec
+// §7.3: admissible by construction), lead and tail in frames. Exact mode needs the whole
+// set in the mask.
+Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode);
+
 // A pattern learned from examples of one action (and optionally negatives: clips of other
 // actions): features of `mask` whose segments the examples share. Each example's segments
 // over the candidate features are tried as the pattern, and the one that finds the most

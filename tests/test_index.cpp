@@ -6,6 +6,7 @@
 #include "core/index_frames.hpp"
 #include "core/motion_file.hpp"
 #include "core/query.hpp"
+#include "core/segment_pattern.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
