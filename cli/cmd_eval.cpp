@@ -17,7 +17,6 @@
 #include "cli/dtw_peer.hpp"
 #include "cli/library.hpp"
 #include "core/error.hpp"
-#include "core/index.hpp"
 #include "core/pattern.hpp"
 #include "core/segment_pattern.hpp"
 #include "core/template_features.hpp"
@@ -131,7 +130,7 @@ Counts learn_and_search_segments(const std::string& cls, const std::vector<const
     std::vector<std::vector<FrameCodes>> ex, neg;
     for (const Clip* c : train) (c->cls == cls ? ex : neg).push_back(c->codes);
     Counts counts;
-    if (ex.empty()) return counts;
+    if (ex.empty() || test.empty()) return counts;
     SegmentPattern best;
     SegmentLearning best_found{-1, 0};
     for (int s = 0; s < kSetCount; ++s) {
@@ -142,12 +141,10 @@ Counts learn_and_search_segments(const std::string& cls, const std::vector<const
         if (best_found.examples_found < 0 || found.beats(best_found))
             best = p, best_found = found, set = kSetNames[s][0];
     }
-    std::vector<MotionFeatures> motions;
-    for (const Clip* c : test)
-        motions.push_back({{c->path, static_cast<std::int32_t>(c->codes.size()), c->fps}, c->codes, {}, {}});
-    std::vector<bool> found(test.size(), false);
-    for (const Hit& h : search_segment_pattern(build_index(motions), best)) found[h.motion] = true;
-    for (std::size_t i = 0; i < test.size(); ++i) counts.add(found[i], test[i]->cls == cls);
+    std::vector<std::vector<FrameCodes>> test_codes;
+    for (const Clip* c : test) test_codes.push_back(c->codes);
+    const std::vector<bool> hit = clips_hit(best, test_codes, test[0]->fps);
+    for (std::size_t i = 0; i < test.size(); ++i) counts.add(hit[i], test[i]->cls == cls);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return counts;
 }

@@ -99,7 +99,8 @@ int run_learn_segments(const LearnArgs& a) {
                                             : std::string("no duration bounds");
     std::string found = fmt::format("finds {} of {} examples", learning.examples_found, examples.size());
     if (!negatives.empty())
-        found += fmt::format(" and {} of {} negatives", clips_found(sp, negative_codes, fps), negatives.size());
+        found += fmt::format(" and {} of {} negatives", std::ranges::count(clips_hit(sp, negative_codes, fps), true),
+                             negatives.size());
     print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {}), {}; {}\n", a.out, p.name,
                           kSetNames[set], a.mode, sp.values.size(), features, bounds, found));
     return 0;

@@ -116,12 +116,17 @@ Index index_of(const std::vector<std::vector<FrameCodes>>& clips, double fps) {
     return build_index(motions);
 }
 
-// How many of the clips (motions of `index`) the pattern fires in.
+// Which of the clips (motions of `index`) the pattern fires in.
+std::vector<bool> hit_in(const Index& index, const SegmentPattern& p) {
+    std::vector<bool> hit(index.motions.size(), false);
+    if (!index.motions.empty())
+        for (const Hit& h : search_segment_pattern(index, p)) hit[h.motion] = true;
+    return hit;
+}
+
 int found_in(const Index& index, const SegmentPattern& p) {
-    if (index.motions.empty()) return 0;
-    std::vector<bool> found(index.motions.size(), false);
-    for (const Hit& h : search_segment_pattern(index, p)) found[h.motion] = true;
-    return static_cast<int>(std::count(found.begin(), found.end(), true));
+    const std::vector<bool> hit = hit_in(index, p);
+    return static_cast<int>(std::count(hit.begin(), hit.end(), true));
 }
 
 struct Candidate {
@@ -169,8 +174,8 @@ private:
 
 }  // namespace
 
-int clips_found(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps) {
-    return found_in(index_of(clips, fps), p);
+std::vector<bool> clips_hit(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps) {
+    return hit_in(index_of(clips, fps), p);
 }
 
 SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>& examples,

@@ -87,8 +87,8 @@ SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>&
                                      const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set,
                                      FeatureCode mask, QueryMode mode, double slack, SegmentLearning& learning);
 
-// How many of the clips (every frame's features, at one rate) the pattern fires in.
-int clips_found(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps);
+// Which of the clips (every frame's features, at one rate) the pattern fires in.
+std::vector<bool> clips_hit(const SegmentPattern& p, const std::vector<std::vector<FrameCodes>>& clips, double fps);
 
 // Every hit of the pattern in an index, found in its set's lists (run_query at each
 // motion's rate; scan: by scan_query, the brute-force reference), the firing rule applied

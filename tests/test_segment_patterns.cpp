@@ -219,7 +219,7 @@ TEST(SegmentPatterns, LearnedFromSeveralExamplesFindsAnotherPerformersSquats) {
         squats, others, 120, FeatureSet::lower, full_mask(FeatureSet::lower), QueryMode::adaptive, 2, learning);
     EXPECT_EQ(learning.examples_found, static_cast<int>(squats.size()));
     EXPECT_EQ(learning.negatives_found, 0);
-    EXPECT_EQ(clips_found(learned, others, 120), 0);
+    EXPECT_EQ(std::ranges::count(clips_hit(learned, others, 120), true), 0);
     EXPECT_LT(std::popcount(learned.mask), kSetSize[0]) << "features the performers disagree on are dropped";
     const SegmentPattern one = segment_pattern_from_example(squats[0], 120, FeatureSet::lower,
                                                             full_mask(FeatureSet::lower), QueryMode::adaptive, 2);
