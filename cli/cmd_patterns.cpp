@@ -61,21 +61,23 @@ int run_learn_segments(const LearnArgs& a) {
             set = s;
         }
     if (set < 0) throw InputError("no features chosen for the pattern");
-    std::vector<ClipFeatures> examples, negatives;
-    for (const auto& c : a.clips) examples.push_back(clip_features(c, a.motion.load()));
-    for (const auto& c : a.negatives) negatives.push_back(clip_features(c, a.motion.load()));
-    const double fps = examples[0].motion.poses.fps;
-    for (std::size_t i = 0; i < examples.size() + negatives.size(); ++i) {
-        const ClipFeatures& c = i < examples.size() ? examples[i] : negatives[i - examples.size()];
-        if (c.motion.poses.fps != fps)
-            throw InputError(
-                (i < examples.size() ? a.clips[i] : a.negatives[i - examples.size()]) + ": " +
-                fmt::format("{} frames a second, the first example {}: a segment pattern's clips share one rate",
-                            c.motion.poses.fps, fps));
-    }
-    std::vector<std::vector<FrameCodes>> codes, negative_codes;
-    for (const ClipFeatures& c : examples) codes.emplace_back(c.codes().begin(), c.codes().end());
-    for (const ClipFeatures& c : negatives) negative_codes.emplace_back(c.codes().begin(), c.codes().end());
+    // Every clip's features; the segments are in frames, so the clips share one rate.
+    double fps = 0;
+    auto features_of = [&](const std::vector<std::string>& clips) {
+        std::vector<std::vector<FrameCodes>> out;
+        for (const auto& clip : clips) {
+            const ClipFeatures c = clip_features(clip, a.motion.load());
+            if (fps == 0) fps = c.motion.poses.fps;
+            if (c.motion.poses.fps != fps)
+                throw InputError(clip + ": " +
+                                 fmt::format("{} frames a second, the first example {}: a segment "
+                                             "pattern's clips share one rate",
+                                             c.motion.poses.fps, fps));
+            out.emplace_back(c.codes().begin(), c.codes().end());
+        }
+        return out;
+    };
+    const std::vector<std::vector<FrameCodes>> codes = features_of(a.clips), negative_codes = features_of(a.negatives);
     const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
     Pattern p;
     p.name = a.name;
@@ -97,10 +99,10 @@ int run_learn_segments(const LearnArgs& a) {
             features += std::string(features.empty() ? "" : ",") + std::string(feature_name(sp.set, b));
     const std::string bounds = sp.max_s > 0 ? fmt::format("fires {:.2f}-{:.2f} s after its start", sp.min_s, sp.max_s)
                                             : std::string("no duration bounds");
-    std::string found = fmt::format("finds {} of {} examples", learning.examples_found, examples.size());
-    if (!negatives.empty())
+    std::string found = fmt::format("finds {} of {} examples", learning.examples_found, codes.size());
+    if (!negative_codes.empty())
         found += fmt::format(" and {} of {} negatives", std::ranges::count(clips_hit(sp, negative_codes, fps), true),
-                             negatives.size());
+                             negative_codes.size());
     print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {}), {}; {}\n", a.out, p.name,
                           kSetNames[set], a.mode, sp.values.size(), features, bounds, found));
     return 0;

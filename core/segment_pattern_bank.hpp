@@ -67,8 +67,6 @@ public:
     }
 
     bool empty() const { return rules_.empty(); }
-    std::size_t patterns() const { return rules_.size(); }
-    std::size_t elements() const { return elements_.size(); }
     // Chains under way after the last event (for benchmarks).
     std::size_t chains() const {
         std::size_t n = 0;

@@ -71,6 +71,18 @@ TEST(Cli, SegmentPatternsRefuseBadInputClearly) {
     refused(bvh, "a segment pattern looks at one set: choose --set lower, upper or mixed");
     refused("--only rknee_bent,rhand_front " + bvh, "a segment pattern looks at one set");
     refused("--set lower --mode exact --only rknee_bent " + bvh, "exact patterns look at every feature of the set");
+    // The same motion at 60 frames a second: a segment pattern's clips share one rate.
+    const std::string slow = temp("kinedex_cli_segments60.bvh");
+    {
+        std::ifstream in(bvh);
+        std::string text((std::istreambuf_iterator<char>(in)), {});
+        const std::size_t at = text.find("Frame Time:");
+        ASSERT_NE(at, std::string::npos);
+        text.replace(at, text.find('\n', at) - at, "Frame Time: 0.0166667");
+        std::ofstream(slow) << text;
+    }
+    refused("--set lower " + bvh + " " + slow, slow + ": 60 frames a second, the first example 120");
+    std::filesystem::remove(slow);
     // An index without the pattern's set says so.
     const std::string lower_only = temp("kinedex_cli_lower.kdx"), clap = temp("kinedex_cli_clap.json");
     ASSERT_EQ(run("index --sets lower -o " + lower_only + " " + bvh).status, 0);

@@ -51,8 +51,10 @@ std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m)
     const Poses poses = compute_poses(m, rig);
     const BodyUnits units = rest_body_units(m.skeleton, rig);
     // Segment patterns are searched in an index of the motion, as `search` does.
-    MotionFeatures features{{m.path, m.frames, m.fps}, compute_features(poses, units), {}, {}};
-    const Index index = build_index({features});
+    const bool any_segments =
+        std::any_of(ps.begin(), ps.end(), [](const Pattern& p) { return p.kind == PatternKind::segments; });
+    const Index index =
+        any_segments ? build_index({{{m.path, m.frames, m.fps}, compute_features(poses, units), {}, {}}}) : Index{};
     std::vector<Fire> out;
     for (std::size_t p = 0; p < ps.size(); ++p) {
         if (ps[p].kind == PatternKind::segments) {
