@@ -97,6 +97,7 @@ public:
         f.arrival_ns = now_ns();
         poses_[0].index = f.index;
         poses_[0].arrival_ns = f.arrival_ns;
+        poses_[0].channels = nullptr;  // its joints are computed here (a push_rows block may have left a pointer)
         fk_.run(f, poses_[0].joints.data());
         return enqueue(1) == 1;
     }
@@ -106,6 +107,7 @@ public:
             f[i].arrival_ns = arrival;
             poses_[i].index = f[i].index;
             poses_[i].arrival_ns = arrival;
+            poses_[i].channels = nullptr;
         }
         fk_.run_block(f, count, poses_.data());
         return enqueue(count);

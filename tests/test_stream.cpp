@@ -287,6 +287,47 @@ TEST(Stream, NoAllocationPerFrameOnceRunning) {
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
 }
 
+// A source may hand rows in place for a while (some of their kinematics left to the
+// per-frame thread) and then frames one at a time: every frame's joints are its own.
+class MixedSource final : public stream::Source {
+public:
+    explicit MixedSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
+    stream::StreamSetup setup() override { return setup_; }
+    bool live() const override { return false; }
+    void run(stream::FramePort& out, const std::atomic<bool>&) override {
+        const int in_place = 64;  // 16 blocks of rows: four of them deferred
+        for (int i = 0; i < in_place; i += stream::FramePort::kBlock) {
+            const float* rows[stream::FramePort::kBlock];
+            for (int l = 0; l < stream::FramePort::kBlock; ++l) rows[l] = motion_.frame(i + l);
+            out.push_rows(rows, motion_.skeleton.channel_count, i, stream::FramePort::kBlock);
+        }
+        stream::SkeletonFrame f;
+        f.channel_count = motion_.skeleton.channel_count;
+        for (int i = in_place; i < motion_.frames; ++i) {
+            std::copy(motion_.frame(i), motion_.frame(i) + f.channel_count, f.channels.begin());
+            f.index = i;
+            out.push(f);
+        }
+    }
+
+private:
+    Motion motion_;
+    stream::StreamSetup setup_;
+};
+
+TEST(Stream, RowsInPlaceThenFramesOneAtATimeGiveTheSearchTriggers) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 42));
+    const auto offline = offline_fires(sim_patterns(), s.motion);
+    ASSERT_GT(offline.size(), 5u);
+    CaptureSink sink;
+    stream::Pipeline pipeline(sim_patterns(), {&sink});
+    MixedSource source(s.motion);
+    std::atomic<bool> stop{false};
+    pipeline.run(source, stop);
+    sort_fires(sink.fired);
+    EXPECT_EQ(sink.fired, offline);
+}
+
 // A FramePort of one's own gets push_rows for free: the rows copied into frames and handed
 // to push_block, whole and in order.
 TEST(Stream, DefaultPushRowsHandsTheRowsToPushBlock) {
