@@ -1,8 +1,9 @@
 // Between the per-frame stage and the sinks, triggers travel a template at a time: one
 // event stands for every pattern that shares the template (a gesture driving many cues),
 // and the sink thread expands it, so the per-frame stage's cost follows the templates that
-// fire, not the patterns. The sinks still see one trigger per pattern, in pattern order
-// within a frame, as the offline search lists them.
+// fire, not the patterns (a segment pattern travels as an event of its own). The sinks
+// still see one trigger per pattern, in pattern order within a frame, as the offline
+// search lists them.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -42,7 +43,7 @@ public:
         if (!pending_.empty() && (e.end_of_frame() || e.frame != frame_)) flush(deliver);
         if (e.end_of_frame()) return;
         frame_ = e.frame;
-        ++templates_;
+        ++events_;
         if (e.pattern >= 0) {
             pending_.push_back(Trigger{e.pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
             return;
@@ -54,19 +55,19 @@ public:
     template <class Deliver>
     void flush(Deliver&& deliver) {
         // One event's triggers come in pattern order already; several interleave.
-        if (templates_ > 1)
+        if (events_ > 1)
             std::sort(pending_.begin(), pending_.end(),
                       [](const Trigger& a, const Trigger& b) { return a.pattern < b.pattern; });
         for (std::size_t i = 0; i < pending_.size(); ++i) deliver(pending_[i], i);
         pending_.clear();
-        templates_ = 0;
+        events_ = 0;
     }
 
 private:
     const PatternBank& bank_;
     double fps_;
     std::int64_t frame_ = -1;
-    int templates_ = 0;  // events (templates or segment patterns) in pending_
+    int events_ = 0;  // events (templates or segment patterns) in pending_
     std::vector<Trigger> pending_;
 };
 
