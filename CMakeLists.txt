@@ -23,7 +23,8 @@ if(KINEDEX_ARCH)
   add_compile_options(-march=${KINEDEX_ARCH})
 endif()
 
-option(KINEDEX_SANITIZE "Build with a sanitizer: address (ASan+UBSan) or thread" "")
+set(KINEDEX_SANITIZE "" CACHE STRING "Build with a sanitizer: address (ASan+UBSan), thread, or empty for none")
+set_property(CACHE KINEDEX_SANITIZE PROPERTY STRINGS "" address thread)
 add_compile_options(-Wall -Wextra -Werror)
 # No fused multiply-add contraction: offline code runs vectorized over frames and live code
 # one frame at a time, and both must round alike (bit-identical features and hits).
@@ -42,6 +43,13 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+# Libraries without a CMake package, found once here (their imported targets are then
+# visible in every folder below).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 
 # Library targets, one per folder; dependencies point one way (see each folder's README).
 add_subdirectory(core)

@@ -11,12 +11,14 @@
 #include <random>
 #include <thread>
 
-#include "core/asf_amc.hpp"
-#include "core/bvh.hpp"
-#include "core/index_file.hpp"
-#include "core/motion_file.hpp"
-#include "core/query.hpp"
-#include "core/text.hpp"
+#include "core/offline/asf_amc.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/index_file.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/query.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/offline/text.hpp"
 #include "drivers/run_jobs.hpp"
 #include "sim/humanoid.hpp"
 

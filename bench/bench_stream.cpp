@@ -7,10 +7,15 @@
 #include <atomic>
 #include <random>
 
-#include "core/pattern.hpp"
-#include "core/rotation_fk.hpp"
-#include "core/segment_pattern.hpp"
-#include "core/template_features.hpp"
+#include "core/offline/pattern_learning.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/rotation_fk.hpp"
+#include "core/runtime/segment_pattern.hpp"
+#include "core/runtime/template_features.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "sim/humanoid.hpp"
 #include "stream/online_matcher.hpp"
@@ -55,12 +60,10 @@ std::vector<Pattern> make_segment_library(std::size_t count) {
                       at = static_cast<int>(rng() % (codes.size() - length));
             const auto [set, mask] = masks[rng() % masks.size()];
             const QueryMode mode = mask == full_mask(set) && rng() % 2 ? QueryMode::exact : QueryMode::adaptive;
-            Pattern p;
-            p.name = "segments" + std::to_string(library.size());
-            p.kind = PatternKind::segments;
-            p.segments =
+            SegmentPattern sp =
                 segment_pattern_from_example(std::span(codes).subspan(at, length), t.motion.fps, set, mask, mode, 2.0);
-            if (p.segments.values.size() >= 3) library.push_back(p);
+            if (sp.values.size() >= 3)
+                library.push_back({"segments" + std::to_string(library.size()), std::move(sp), {}, false});
         }
     }
     return library;

@@ -9,9 +9,11 @@
 #include "cli/commands.hpp"
 #include "cli/live.hpp"
 #include "cli/options.hpp"
-#include "core/error.hpp"
-#include "core/motion_file.hpp"
-#include "core/text.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/offline/text.hpp"
 #include "drivers/device_source.hpp"
 #include "drivers/file_replay.hpp"
 #include "drivers/hid_transport.hpp"
@@ -32,28 +34,40 @@ int run_devices(bool all, bool json) {
     std::string text;
     for (const auto& d : hids) {
         const std::string uri = drivers::device_uri("hid", d.vid, d.pid, d.serial);
-        j["devices"].push_back({{"uri", uri}, {"transport", "hid"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
-                                {"product", d.product}, {"manufacturer", d.manufacturer}, {"path", d.path}});
+        j["devices"].push_back({{"uri", uri},
+                                {"transport", "hid"},
+                                {"vid", d.vid},
+                                {"pid", d.pid},
+                                {"serial", d.serial},
+                                {"product", d.product},
+                                {"manufacturer", d.manufacturer},
+                                {"path", d.path}});
         text += fmt::format("  {:<28} {} {}\n", uri, d.manufacturer, d.product);
     }
     for (const auto& d : usbs) {
         const std::string uri = drivers::device_uri("usb", d.vid, d.pid, d.serial);
-        nlohmann::json e = {{"uri", uri}, {"transport", "usb"}, {"vid", d.vid}, {"pid", d.pid}, {"serial", d.serial},
-                            {"product", d.product}, {"bus", d.bus}, {"address", d.address}};
+        nlohmann::json e = {{"uri", uri},         {"transport", "usb"},   {"vid", d.vid}, {"pid", d.pid},
+                            {"serial", d.serial}, {"product", d.product}, {"bus", d.bus}, {"address", d.address}};
         if (!d.open_error.empty()) e["error"] = d.open_error;
         j["devices"].push_back(e);
-        text += fmt::format("  {:<28} bus {} address {} {}{}\n", uri, d.bus, d.address, d.product,
-                            d.open_error.empty() ? "" : " (cannot open: " + d.open_error +
-                                                            (d.open_error == "LIBUSB_ERROR_ACCESS" ? "; see docs/devices.md for the udev rule)" : ")"));
+        text += fmt::format(
+            "  {:<28} bus {} address {} {}{}\n", uri, d.bus, d.address, d.product,
+            d.open_error.empty()
+                ? ""
+                : " (cannot open: " + d.open_error +
+                      (d.open_error == "LIBUSB_ERROR_ACCESS" ? "; see docs/devices.md for the udev rule)" : ")"));
     }
     std::vector<std::string> notes;
     if (!hid_error.empty()) notes.push_back("hid: " + hid_error);
     if (!usb_error.empty()) notes.push_back("usb: " + usb_error);
     j["notes"] = notes;
-    if (json) print_all(j.dump() + "\n");
+    if (json)
+        print_all(j.dump() + "\n");
     else {
-        std::string out = j["devices"].empty() ? std::string(all ? "no HID or USB devices\n" : "no kinedex devices attached (1209:4b44); --all lists every device\n")
-                                               : fmt::format("{} device(s):\n{}", j["devices"].size(), text);
+        std::string out = j["devices"].empty()
+                              ? std::string(all ? "no HID or USB devices\n"
+                                                : "no kinedex devices attached (1209:4b44); --all lists every device\n")
+                              : fmt::format("{} device(s):\n{}", j["devices"].size(), text);
         for (const auto& n : notes) out += "  note: " + n + "\n";
         print_all(out);
     }
@@ -93,29 +107,46 @@ int run_stream(const StreamArgs& a) {
             double speed = 1;
             for (const auto& [k, v] : parse_query(uri.query)) {
                 double x;
-                if (k == "speed" && v == "max") { speed = 0; continue; }
+                if (k == "speed" && v == "max") {
+                    speed = 0;
+                    continue;
+                }
                 if (!parse_number(v, x)) throw InputError("device URI option " + k + "=" + v + ": not a number");
-                if (k == "drop") faults.drop = x;
-                else if (k == "corrupt") faults.corrupt = x;
-                else if (k == "duplicate") faults.duplicate = x;
-                else if (k == "reorder") faults.reorder = x;
-                else if (k == "jitter_ms") faults.jitter_ms = x;
-                else if (k == "disconnect_s") faults.disconnect_at_s = x;
-                else if (k == "reconnect_s") faults.reconnect_after_s = x;
-                else if (k == "seed") faults.seed = static_cast<std::uint64_t>(x);
-                else if (k == "speed") speed = x;
-                else throw InputError("unknown device URI option '" + k + "' (drop, corrupt, duplicate, reorder, jitter_ms, disconnect_s, reconnect_s, seed, speed)");
+                if (k == "drop")
+                    faults.drop = x;
+                else if (k == "corrupt")
+                    faults.corrupt = x;
+                else if (k == "duplicate")
+                    faults.duplicate = x;
+                else if (k == "reorder")
+                    faults.reorder = x;
+                else if (k == "jitter_ms")
+                    faults.jitter_ms = x;
+                else if (k == "disconnect_s")
+                    faults.disconnect_at_s = x;
+                else if (k == "reconnect_s")
+                    faults.reconnect_after_s = x;
+                else if (k == "seed")
+                    faults.seed = static_cast<std::uint64_t>(x);
+                else if (k == "speed")
+                    speed = x;
+                else
+                    throw InputError(
+                        "unknown device URI option '" + k +
+                        "' (drop, corrupt, duplicate, reorder, jitter_ms, disconnect_s, reconnect_s, seed, speed)");
             }
             const LoadOptions lo = a.motion.load();
             Motion m = read_motion(uri.path, lo);
             RigMap rig = map_rig(m.skeleton, m.path);
             const bool z_up = is_z_up(m, rig, lo.up);
-            source = std::make_unique<drivers::DeviceSource>(std::make_unique<sim::SimDevice>(std::move(m), z_up, speed, faults),
-                                                             speed > 0);
+            source = std::make_unique<drivers::DeviceSource>(
+                std::make_unique<sim::SimDevice>(std::move(m), z_up, speed, faults), speed > 0);
         } else if (uri.scheme == "hid") {
-            source = std::make_unique<drivers::DeviceSource>(std::make_unique<drivers::HidTransport>(uri.vid, uri.pid, uri.serial));
+            source = std::make_unique<drivers::DeviceSource>(
+                std::make_unique<drivers::HidTransport>(uri.vid, uri.pid, uri.serial));
         } else {
-            source = std::make_unique<drivers::DeviceSource>(std::make_unique<drivers::UsbTransport>(uri.vid, uri.pid, uri.serial));
+            source = std::make_unique<drivers::DeviceSource>(
+                std::make_unique<drivers::UsbTransport>(uri.vid, uri.pid, uri.serial));
         }
     } catch (const std::runtime_error& e) {
         if (dynamic_cast<const InputError*>(&e)) throw;

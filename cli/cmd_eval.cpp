@@ -16,10 +16,14 @@
 #include "cli/commands.hpp"
 #include "cli/dtw_peer.hpp"
 #include "cli/library.hpp"
-#include "core/error.hpp"
-#include "core/pattern.hpp"
-#include "core/segment_pattern.hpp"
-#include "core/template_features.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/pattern_learning.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/segment_pattern_learning.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/segment_pattern.hpp"
+#include "core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -114,7 +118,8 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     options.features = set;
     Pattern p = learn_pattern(cls, ex, neg, options);
     auto t1 = clock::now();
-    for (const Clip* c : test) counts.add(!search_pattern(p, c->frames[fs], c->fps).empty(), c->cls == cls);
+    for (const Clip* c : test)
+        counts.add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
     learn_s += std::chrono::duration<double>(t1 - t0).count();
     search_s += std::chrono::duration<double>(clock::now() - t1).count();
     return counts;
@@ -197,7 +202,7 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
     const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
 
     std::map<std::string, Counts> mt, peer, segments;
-    std::map<std::string, std::string> chosen;  // per class, the set of each fold: "39 31 39"
+    std::map<std::string, std::string> chosen;        // per class, the set of each fold: "39 31 39"
     std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
     double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0, segments_s = 0;
     for (const std::string& held : actors) {

@@ -6,8 +6,8 @@
 #include "cli/commands.hpp"
 #include "cli/feature_png.hpp"
 #include "cli/options.hpp"
-#include "core/error.hpp"
-#include "core/segmentation.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/segmentation.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -40,9 +40,8 @@ int run_features(const FeaturesArgs& a) {
                 std::string values(feats.size(), '0');
                 for (std::size_t f = 0; f < feats.size(); ++f)
                     if ((feats[f][s] >> b) & 1) values[f] = '1';
-                list.push_back({{"name", feature_name(static_cast<FeatureSet>(s), b)},
-                                {"set", kSetNames[s]},
-                                {"values", values}});
+                list.push_back(
+                    {{"name", feature_name(static_cast<FeatureSet>(s), b)}, {"set", kSetNames[s]}, {"values", values}});
             }
         for (int s = 0; s < kSetCount; ++s) j["segments"][std::string(kSetNames[s])] = segments[s];
         out = j.dump() + "\n";

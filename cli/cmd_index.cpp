@@ -9,8 +9,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/library.hpp"
-#include "core/error.hpp"
-#include "core/index_file.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/index_file.hpp"
 
 namespace kinedex::cli {
 namespace {

@@ -9,14 +9,22 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/atomic_file.hpp"
-#include "core/error.hpp"
-#include "core/index_file.hpp"
-#include "core/index_frames.hpp"
-#include "core/pattern.hpp"
-#include "core/segment_pattern.hpp"
-#include "core/template_features.hpp"
-#include "core/text.hpp"
+#include "core/offline/atomic_file.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/index_file.hpp"
+#include "core/offline/index_frames.hpp"
+#include "core/offline/mirror.hpp"
+#include "core/offline/pattern_json.hpp"
+#include "core/offline/pattern_learning.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/segment_pattern_learning.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/offline/text.hpp"
+#include "core/runtime/mt_matcher.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/segment_pattern.hpp"
+#include "core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -79,20 +87,17 @@ int run_learn_segments(const LearnArgs& a) {
     };
     const std::vector<std::vector<FrameCodes>> codes = features_of(a.clips), negative_codes = features_of(a.negatives);
     const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
-    Pattern p;
-    p.name = a.name;
-    p.kind = PatternKind::segments;
-    p.examples = a.clips;
     SegmentLearning learning;
+    SegmentPattern sp;
     try {
-        p.segments = learn_segment_pattern(codes, negative_codes, fps, static_cast<FeatureSet>(set), masks[set], mode,
-                                           a.slack, learning);
+        sp = learn_segment_pattern(codes, negative_codes, fps, static_cast<FeatureSet>(set), masks[set], mode, a.slack,
+                                   learning);
     } catch (const std::invalid_argument& e) {
         throw InputError(a.clips[0] + ": " + e.what());
     }
-    p.segments.refractory_s = a.refractory;
+    sp.refractory_s = a.refractory;
+    const Pattern p{a.name, sp, a.clips, false};
     write_file_atomic(a.out, pattern_to_json(p));
-    const SegmentPattern& sp = p.segments;
     std::string features;
     for (int b = 0; b < kSetSize[set]; ++b)
         if (sp.mask >> b & 1)
@@ -122,18 +127,20 @@ int run_learn(const LearnArgs& a) {
     if (a.set != "all") {
         // Features outside the chosen region do not care (0.5 quantizes to gray).
         const auto [first, end] = region_of(features, *parse_feature_set(a.set));
-        for (auto& col : p.mt)
-            for (int f = 0; f < feature_count(p.features); ++f)
+        MotionTemplate& t = *p.motion_template();
+        for (auto& col : t.mt)
+            for (int f = 0; f < feature_count(t.features); ++f)
                 if (f < first || f >= end) col[f] = 0.5f;
         p = pattern_from_json(a.out, pattern_to_json(p));
     }
     write_file_atomic(a.out, pattern_to_json(p));
+    const MotionTemplate& t = *p.motion_template();
     std::string dist;
-    for (float d : p.example_distances) dist += fmt::format(" {:.3f}", d);
+    for (float d : t.example_distances) dist += fmt::format(" {:.3f}", d);
     print_all(fmt::format(
         "{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}; "
         "leave-one-out distances of the examples:{}\n",
-        a.out, p.name, feature_count(p.features), p.columns(), p.columns() / kTemplateRate, p.threshold, dist));
+        a.out, p.name, feature_count(t.features), t.columns(), t.columns() / kTemplateRate, t.threshold, dist));
     return 0;
 }
 
@@ -160,7 +167,7 @@ int run_search(const SearchArgs& a) {
     auto t0 = std::chrono::steady_clock::now();
     bool uses[2] = {false, false};
     for (const Pattern& p : patterns)
-        if (p.kind == PatternKind::motion_template) uses[static_cast<int>(p.features)] = true;
+        if (const MotionTemplate* t = p.motion_template()) uses[static_cast<int>(t->features)] = true;
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
         std::vector<PatternCode> codes[2];  // every frame's code per pattern feature set
         try {
@@ -170,16 +177,18 @@ int run_search(const SearchArgs& a) {
             throw InputError(a.db + ": " + e.what());
         }
         for (const Pattern& p : patterns)
-            if (p.kind == PatternKind::motion_template)
-                for (const PatternHit& h : search_pattern(p, codes[static_cast<int>(p.features)], index.motions[m].fps))
+            if (const MotionTemplate* t = p.motion_template())
+                for (const PatternHit& h :
+                     search_pattern(*t, codes[static_cast<int>(t->features)], index.motions[m].fps))
                     found.push_back({m, &p, h});
     }
     // Segment patterns are answered from the index's lists.
     for (const Pattern& p : patterns) {
-        if (p.kind != PatternKind::segments) continue;
+        const SegmentPattern* sp = p.segment_pattern();
+        if (!sp) continue;
         std::vector<Hit> hits;
         try {
-            hits = search_segment_pattern(index, p.segments);
+            hits = search_segment_pattern(index, *sp);
         } catch (const std::invalid_argument& e) {
             throw InputError(a.db + ": " + e.what());
         }

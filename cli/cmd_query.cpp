@@ -8,10 +8,11 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/error.hpp"
-#include "core/index_file.hpp"
-#include "core/query.hpp"
-#include "core/segment_pattern.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/index_file.hpp"
+#include "core/offline/query.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/runtime/segment_pattern.hpp"
 
 namespace kinedex::cli {
 namespace {

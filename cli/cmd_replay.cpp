@@ -6,8 +6,8 @@
 #include "cli/commands.hpp"
 #include "cli/live.hpp"
 #include "cli/options.hpp"
-#include "core/error.hpp"
-#include "core/text.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/text.hpp"
 #include "drivers/file_replay.hpp"
 
 namespace kinedex::cli {

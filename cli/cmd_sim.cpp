@@ -6,11 +6,11 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/atomic_file.hpp"
-#include "core/asf_amc.hpp"
-#include "core/bvh.hpp"
-#include "core/error.hpp"
-#include "core/text.hpp"
+#include "core/offline/asf_amc.hpp"
+#include "core/offline/atomic_file.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/text.hpp"
 #include "sim/humanoid.hpp"
 
 namespace kinedex::cli {
@@ -40,7 +40,8 @@ int run_sim(const SimArgs& a) {
         for (auto k : sim::all_actions())
             if (k != sim::Action::idle) actions.push_back(k);
     sim::SessionSpec spec;
-    if (a.seconds > 0) spec = sim::spec_for_duration(actions, a.seconds, a.seed);
+    if (a.seconds > 0)
+        spec = sim::spec_for_duration(actions, a.seconds, a.seed);
     else {
         spec.actions = actions;
         spec.seed = a.seed;
@@ -68,7 +69,9 @@ int run_sim(const SimArgs& a) {
 Command add_sim_command(CLI::App& app) {
     auto args = std::make_shared<SimArgs>();
     CLI::App* cmd = app.add_subcommand("sim", "Generate a synthetic session of labelled actions");
-    cmd->add_option("-o,--output", args->out, "Output motion file: .bvh, or .amc with its .asf beside it; labels go to OUT.labels.tsv")->required();
+    cmd->add_option("-o,--output", args->out,
+                    "Output motion file: .bvh, or .amc with its .asf beside it; labels go to OUT.labels.tsv")
+        ->required();
     cmd->add_option("--actions", args->actions,
                     "Comma-separated actions (idle, walk, jog, jump, hop, squat, kick_left, kick_right, "
                     "punch, wave, clap, arms_raised); default all");

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/offline/poses.hpp"
+
 namespace kinedex::cli {
 namespace {
 

@@ -5,7 +5,8 @@
 #include <array>
 #include <vector>
 
-#include "core/kinematics.hpp"
+#include "core/offline/poses.hpp"
+#include "core/runtime/kinematics.hpp"
 
 namespace kinedex::cli {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "cli/raster.hpp"
-#include "core/segmentation.hpp"
+#include "core/offline/segmentation.hpp"
 
 namespace kinedex::cli {
 

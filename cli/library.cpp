@@ -9,7 +9,8 @@
 #include <mutex>
 #include <thread>
 
-#include "core/template_features.hpp"
+#include "core/offline/poses.hpp"
+#include "core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 

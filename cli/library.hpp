@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "cli/options.hpp"
-#include "core/index.hpp"
+#include "core/offline/index.hpp"
 
 namespace kinedex::cli {
 

@@ -4,9 +4,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "core/error.hpp"
-#include "core/pattern.hpp"
-#include "core/text.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/pattern_json.hpp"
+#include "core/offline/text.hpp"
+#include "core/runtime/pattern.hpp"
 #include "stream/json_sink.hpp"
 #include "stream/osc_sink.hpp"
 

@@ -5,17 +5,18 @@
 #include <vector>
 
 #include "cli/commands.hpp"
-#include "core/error.hpp"
+#include "core/offline/error.hpp"
 
 int main(int argc, char** argv) {
-    CLI::App app{"kinedex: content-based retrieval of motion capture data (relational features, "
-                 "F-segments, inverted-file index)"};
+    CLI::App app{
+        "kinedex: content-based retrieval of motion capture data (relational features, "
+        "F-segments, inverted-file index)"};
     app.require_subcommand(1);
     using namespace kinedex::cli;
     std::vector<Command> commands;
-    for (auto add : {add_features_command, add_sim_command, add_index_command, add_info_command,
-                     add_query_command, add_learn_command, add_search_command, add_eval_command, add_replay_command,
-                     add_devices_command, add_stream_command})
+    for (auto add : {add_features_command, add_sim_command, add_index_command, add_info_command, add_query_command,
+                     add_learn_command, add_search_command, add_eval_command, add_replay_command, add_devices_command,
+                     add_stream_command})
         commands.push_back(add(app));
     try {
         app.parse(argc, argv);

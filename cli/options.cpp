@@ -3,7 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "core/error.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/poses.hpp"
 #include "drivers/run_jobs.hpp"
 
 namespace kinedex::cli {

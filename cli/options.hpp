@@ -2,14 +2,13 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "core/index.hpp"
-#include "core/motion_file.hpp"
+#include "core/offline/index.hpp"
+#include "core/offline/motion_file.hpp"
 
 namespace kinedex::cli {
 
@@ -26,9 +25,7 @@ struct ClipFeatures {
     LoadedMotion motion;
     std::vector<FrameCodes> all;  // every frame of the file
     int start = 0, end = 0;
-    std::span<const FrameCodes> codes() const {
-        return {all.data() + start, static_cast<std::size_t>(end - start)};
-    }
+    std::span<const FrameCodes> codes() const { return {all.data() + start, static_cast<std::size_t>(end - start)}; }
 };
 ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options);
 

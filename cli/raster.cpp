@@ -6,11 +6,12 @@
 #include <filesystem>
 
 #include "cli/bitmap_font.hpp"
-#include "core/error.hpp"
+#include "core/offline/error.hpp"
 
 namespace kinedex::cli {
 
-Raster::Raster(int width, int height, Rgb bg) : w_(width), h_(height), px_(static_cast<std::size_t>(width) * height * 3) {
+Raster::Raster(int width, int height, Rgb bg)
+    : w_(width), h_(height), px_(static_cast<std::size_t>(width) * height * 3) {
     fill(0, 0, width, height, bg);
 }
 
@@ -47,8 +48,7 @@ void Raster::write_png(const std::string& path) const {
     png_set_IHDR(png, info, static_cast<png_uint_32>(w_), static_cast<png_uint_32>(h_), 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
-    for (int y = 0; y < h_; ++y)
-        png_write_row(png, const_cast<png_bytep>(&px_[static_cast<std::size_t>(y) * w_ * 3]));
+    for (int y = 0; y < h_; ++y) png_write_row(png, const_cast<png_bytep>(&px_[static_cast<std::size_t>(y) * w_ * 3]));
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     const bool ok = std::fclose(f) == 0;

@@ -1,9 +1,12 @@
-# core: skeletons, formats, kinematics, features, segmentation, index, queries, patterns.
-# No threads; no I/O but reading and writing files. Uses nothing of ours.
-add_library(kinedex_core
-  error.cpp text.cpp file_text.cpp skeleton.cpp asf_reader.cpp amc_reader.cpp asf_writer.cpp bvh_reader.cpp bvh_writer.cpp
-  atomic_file.cpp rig_map.cpp kinematics.cpp rotation_fk.cpp features.cpp template_features.cpp segmentation.cpp motion_file.cpp index.cpp query.cpp index_file.cpp index_frames.cpp pattern.cpp pattern_bank.cpp
-  segment_pattern.cpp segment_pattern_json.cpp segment_pattern_bank.cpp)
-target_include_directories(kinedex_core PUBLIC ${PROJECT_SOURCE_DIR})
-find_package(ZLIB REQUIRED)
-target_link_libraries(kinedex_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+# core: two rooms, each a target, linking downwards only (tests/check_layering.py checks
+# the includes against the same rule).
+#   runtime/  what the per-frame path runs: plans, trackers, matchers (no I/O, no JSON,
+#             no allocation after set-up). Uses nothing of ours.
+#   offline/  formats, rig mapping, whole-motion passes, the index and its file, queries,
+#             learning, pattern files. Uses runtime.
+add_subdirectory(runtime)
+add_subdirectory(offline)
+
+# Both rooms, for the folders above core.
+add_library(kinedex_core INTERFACE)
+target_link_libraries(kinedex_core INTERFACE kinedex_core_offline kinedex_core_runtime)

@@ -1,8 +1,5 @@
 # drivers: frame sources (file replay, devices over HID, USB or a simulated transport).
 # Uses stream and firmware_host.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
-pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 add_library(kinedex_drivers file_replay.cpp run_jobs.cpp device_source.cpp usb_ids.cpp hid_transport.cpp usb_transport.cpp)
 target_include_directories(kinedex_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kinedex_drivers PUBLIC kinedex_stream kinedex_firmware_host PRIVATE PkgConfig::LIBUSB PkgConfig::HIDAPI)

@@ -4,7 +4,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/rotation_fk.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/rotation_fk.hpp"
 #include "firmware_host/device_skeleton.hpp"
 
 namespace kinedex::drivers {

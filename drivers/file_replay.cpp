@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/offline/poses.hpp"
+
 namespace kinedex::drivers {
 
 FileReplaySource::FileReplaySource(Motion motion, double speed, UpAxis up)

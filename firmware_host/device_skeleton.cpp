@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/rotation.hpp"
-#include "core/rotation_fk.hpp"
+#include "core/runtime/rotation.hpp"
+#include "core/runtime/rotation_fk.hpp"
 
 namespace kinedex::proto {
 

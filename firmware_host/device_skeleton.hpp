@@ -3,7 +3,7 @@
 #pragma once
 #include <vector>
 
-#include "core/skeleton.hpp"
+#include "core/runtime/skeleton.hpp"
 #include "firmware_host/protocol.hpp"
 
 namespace kinedex::proto {

@@ -7,21 +7,40 @@
 #include <numbers>
 #include <random>
 
-#include "core/kinematics.hpp"
+#include "core/runtime/kinematics.hpp"
 
 namespace kinedex::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const char* const kActionNames[kActionCount] = {"idle",  "walk", "jog",  "jump", "hop",  "squat",
-                                                 "kick_left", "kick_right", "punch", "wave", "clap",
-                                                 "arms_raised"};
+const char* const kActionNames[kActionCount] = {"idle",      "walk",       "jog",   "jump", "hop",  "squat",
+                                                "kick_left", "kick_right", "punch", "wave", "clap", "arms_raised"};
 
 // The body's joints, in skeleton order.
 enum J : int {
-    hips, spine, chest_j, neck_j, head_j, lclav, larm, lfore, lhand, rclav, rarm, rfore, rhand,
-    lupleg, lleg, lfoot, ltoe, rupleg, rleg, rfoot, rtoe, kBodyJoints
+    hips,
+    spine,
+    chest_j,
+    neck_j,
+    head_j,
+    lclav,
+    larm,
+    lfore,
+    lhand,
+    rclav,
+    rarm,
+    rfore,
+    rhand,
+    lupleg,
+    lleg,
+    lfoot,
+    ltoe,
+    rupleg,
+    rleg,
+    rfoot,
+    rtoe,
+    kBodyJoints
 };
 
 struct Body {
@@ -32,8 +51,8 @@ struct Body {
 // Joint angles of one frame, degrees, about the joint's X, Y and Z axes.
 struct Pose {
     double angle[kBodyJoints][3] = {};
-    double flight = 0;    // root lift above ground contact, metres
-    double forward = 0;   // forward speed, metres per second
+    double flight = 0;   // root lift above ground contact, metres
+    double forward = 0;  // forward speed, metres per second
 };
 
 Body make_body(std::mt19937_64& rng) {
@@ -76,8 +95,10 @@ Body make_body(std::mt19937_64& rng) {
     end_site(head_j, V(0, 0.18 * s, 0));
     for (int side = 0; side < 2; ++side) {
         const double x = side == 0 ? 1 : -1;  // left is +X, the body faces +Z
-        const char* names[4][2] = {{"LeftShoulder", "RightShoulder"}, {"LeftArm", "RightArm"},
-                                   {"LeftForeArm", "RightForeArm"}, {"LeftHand", "RightHand"}};
+        const char* names[4][2] = {{"LeftShoulder", "RightShoulder"},
+                                   {"LeftArm", "RightArm"},
+                                   {"LeftForeArm", "RightForeArm"},
+                                   {"LeftHand", "RightHand"}};
         const J js[4] = {side == 0 ? lclav : rclav, side == 0 ? larm : rarm, side == 0 ? lfore : rfore,
                          side == 0 ? lhand : rhand};
         b.joint_node[js[0]] = add(names[0][side], chest_j, V(0.03 * x * s, 0.19 * s, 0), true);
@@ -88,8 +109,10 @@ Body make_body(std::mt19937_64& rng) {
     }
     for (int side = 0; side < 2; ++side) {
         const double x = side == 0 ? 1 : -1;
-        const char* names[4][2] = {{"LeftUpLeg", "RightUpLeg"}, {"LeftLeg", "RightLeg"},
-                                   {"LeftFoot", "RightFoot"}, {"LeftToeBase", "RightToeBase"}};
+        const char* names[4][2] = {{"LeftUpLeg", "RightUpLeg"},
+                                   {"LeftLeg", "RightLeg"},
+                                   {"LeftFoot", "RightFoot"},
+                                   {"LeftToeBase", "RightToeBase"}};
         const J js[4] = {side == 0 ? lupleg : rupleg, side == 0 ? lleg : rleg, side == 0 ? lfoot : rfoot,
                          side == 0 ? ltoe : rtoe};
         b.joint_node[js[0]] = add(names[0][side], hips, V(0.09 * x * s, -0.05 * s, 0), false);
@@ -102,9 +125,13 @@ Body make_body(std::mt19937_64& rng) {
     return b;
 }
 
-double smooth(double u) { return u <= 0 ? 0 : u >= 1 ? 1 : u * u * (3 - 2 * u); }
+double smooth(double u) {
+    return u <= 0 ? 0 : u >= 1 ? 1 : u * u * (3 - 2 * u);
+}
 // 0 -> 1 -> 0 over [0, 1] with flat ends: how far into the action the body is.
-double envelope(double u, double ramp = 0.2) { return smooth(u / ramp) * smooth((1 - u) / ramp); }
+double envelope(double u, double ramp = 0.2) {
+    return smooth(u / ramp) * smooth((1 - u) / ramp);
+}
 // A bump centred at c with half-width w.
 double bump(double u, double c, double w) {
     double d = std::abs(u - c) / w;
@@ -118,18 +145,29 @@ struct Variation {
 // Nominal duration of one performance, seconds.
 double duration(Action a) {
     switch (a) {
-        case Action::idle: return 1.0;
-        case Action::walk: return 2.4;
-        case Action::jog: return 2.1;
-        case Action::jump: return 1.4;
-        case Action::hop: return 1.8;
-        case Action::squat: return 1.6;
+        case Action::idle:
+            return 1.0;
+        case Action::walk:
+            return 2.4;
+        case Action::jog:
+            return 2.1;
+        case Action::jump:
+            return 1.4;
+        case Action::hop:
+            return 1.8;
+        case Action::squat:
+            return 1.6;
         case Action::kick_left:
-        case Action::kick_right: return 1.2;
-        case Action::punch: return 0.9;
-        case Action::wave: return 2.0;
-        case Action::clap: return 1.8;
-        case Action::arms_raised: return 1.6;
+        case Action::kick_right:
+            return 1.2;
+        case Action::punch:
+            return 0.9;
+        case Action::wave:
+            return 2.0;
+        case Action::clap:
+            return 1.8;
+        case Action::arms_raised:
+            return 1.6;
     }
     return 1.0;
 }
@@ -183,8 +221,10 @@ void pose_of(Action a, double u, double t, const Variation& v, Pose& p) {
             A[lleg][0] = A[rleg][0] = 1.4 * crouch;
             A[lfoot][0] = A[rfoot][0] = -0.5 * crouch;
             p.flight = (jump ? 0.35 : 0.12) * amp * bump(w, 0.57, 0.17) * e;
-            if (jump) A[larm][0] = A[rarm][0] = -150 * bump(w, 0.55, 0.3) * e;
-            else A[lfore][0] = A[rfore][0] = -60 * e;
+            if (jump)
+                A[larm][0] = A[rarm][0] = -150 * bump(w, 0.55, 0.3) * e;
+            else
+                A[lfore][0] = A[rfore][0] = -60 * e;
             break;
         }
         case Action::kick_left:
@@ -234,7 +274,9 @@ void pose_of(Action a, double u, double t, const Variation& v, Pose& p) {
 
 }  // namespace
 
-const char* action_name(Action a) { return kActionNames[static_cast<int>(a)]; }
+const char* action_name(Action a) {
+    return kActionNames[static_cast<int>(a)];
+}
 
 bool parse_action(const std::string& name, Action& out) {
     for (int i = 0; i < kActionCount; ++i)
@@ -281,8 +323,8 @@ Session make_session(const SessionSpec& spec) {
 
     double x = 0, z = 0, heading = heading_change(rng) * kPi / 180 * 3;
     std::vector<Eigen::Vector3d> positions;
-    const int foot_nodes[6] = {body.joint_node[lfoot], body.joint_node[rfoot], body.joint_node[ltoe],
-                               body.joint_node[rtoe], body.joint_node[ltoe] + 1, body.joint_node[rtoe] + 1};
+    const int foot_nodes[6] = {body.joint_node[lfoot], body.joint_node[rfoot],    body.joint_node[ltoe],
+                               body.joint_node[rtoe],  body.joint_node[ltoe] + 1, body.joint_node[rtoe] + 1};
     for (const Step& st : plan) {
         const int n = std::max(1, static_cast<int>(std::lround(st.seconds * spec.fps)));
         const int start = m.frames;
@@ -337,14 +379,32 @@ SessionSpec spec_for_duration(const std::vector<Action>& actions, double seconds
 }
 
 std::vector<std::string> asf_bone_names(const Skeleton& sk) {
-    static const std::pair<const char*, const char*> kNames[] = {
-        {"Hips", "root"},           {"Spine", "lowerback"},       {"Chest", "upperback"},     {"Neck", "thorax"},
-        {"Head", "upperneck"},      {"Head_end", "head"},         {"LeftShoulder", "lclavjoint"},
-        {"LeftArm", "lclavicle"},   {"LeftForeArm", "lhumerus"},  {"LeftHand", "lwrist"},     {"LeftHand_end", "lfingers"},
-        {"RightShoulder", "rclavjoint"}, {"RightArm", "rclavicle"}, {"RightForeArm", "rhumerus"}, {"RightHand", "rwrist"},
-        {"RightHand_end", "rfingers"}, {"LeftUpLeg", "lhipjoint"}, {"LeftLeg", "lfemur"},     {"LeftFoot", "ltibia"},
-        {"LeftToeBase", "lfoot"},   {"LeftToeBase_end", "ltoes"}, {"RightUpLeg", "rhipjoint"}, {"RightLeg", "rfemur"},
-        {"RightFoot", "rtibia"},    {"RightToeBase", "rfoot"},    {"RightToeBase_end", "rtoes"}};
+    static const std::pair<const char*, const char*> kNames[] = {{"Hips", "root"},
+                                                                 {"Spine", "lowerback"},
+                                                                 {"Chest", "upperback"},
+                                                                 {"Neck", "thorax"},
+                                                                 {"Head", "upperneck"},
+                                                                 {"Head_end", "head"},
+                                                                 {"LeftShoulder", "lclavjoint"},
+                                                                 {"LeftArm", "lclavicle"},
+                                                                 {"LeftForeArm", "lhumerus"},
+                                                                 {"LeftHand", "lwrist"},
+                                                                 {"LeftHand_end", "lfingers"},
+                                                                 {"RightShoulder", "rclavjoint"},
+                                                                 {"RightArm", "rclavicle"},
+                                                                 {"RightForeArm", "rhumerus"},
+                                                                 {"RightHand", "rwrist"},
+                                                                 {"RightHand_end", "rfingers"},
+                                                                 {"LeftUpLeg", "lhipjoint"},
+                                                                 {"LeftLeg", "lfemur"},
+                                                                 {"LeftFoot", "ltibia"},
+                                                                 {"LeftToeBase", "lfoot"},
+                                                                 {"LeftToeBase_end", "ltoes"},
+                                                                 {"RightUpLeg", "rhipjoint"},
+                                                                 {"RightLeg", "rfemur"},
+                                                                 {"RightFoot", "rtibia"},
+                                                                 {"RightToeBase", "rfoot"},
+                                                                 {"RightToeBase_end", "rtoes"}};
     std::vector<std::string> out;
     for (const auto& n : sk.nodes) {
         std::string name = n.name;

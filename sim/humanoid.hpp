@@ -4,13 +4,11 @@
 #include <string>
 #include <vector>
 
-#include "core/skeleton.hpp"
+#include "core/runtime/skeleton.hpp"
 
 namespace kinedex::sim {
 
-enum class Action {
-    idle, walk, jog, jump, hop, squat, kick_left, kick_right, punch, wave, clap, arms_raised
-};
+enum class Action { idle, walk, jog, jump, hop, squat, kick_left, kick_right, punch, wave, clap, arms_raised };
 inline constexpr int kActionCount = 12;
 const char* action_name(Action a);
 bool parse_action(const std::string& name, Action& out);

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/skeleton.hpp"
+#include "core/runtime/skeleton.hpp"
 #include "firmware_host/protocol.hpp"
 #include "firmware_host/transport.hpp"
 
@@ -17,9 +17,9 @@ namespace kinedex::sim {
 
 struct Faults {
     double drop = 0, duplicate = 0, reorder = 0, corrupt = 0;  // probabilities per frame message
-    double jitter_ms = 0;            // extra delay of a frame, uniform in [0, jitter]
-    double disconnect_at_s = -1;     // the device goes away once, at this stream time
-    double reconnect_after_s = 0.5;  // ...and comes back this much later
+    double jitter_ms = 0;                                      // extra delay of a frame, uniform in [0, jitter]
+    double disconnect_at_s = -1;                               // the device goes away once, at this stream time
+    double reconnect_after_s = 0.5;                            // ...and comes back this much later
     std::uint64_t seed = 1;
 };
 

@@ -5,10 +5,11 @@
 #include <cstdint>
 #include <string>
 
-#include "core/features.hpp"
-#include "core/kinematics.hpp"
-#include "core/rig_map.hpp"
-#include "core/skeleton.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/features.hpp"
+#include "core/runtime/kinematics.hpp"
+#include "core/runtime/skeleton.hpp"
 
 namespace kinedex::stream {
 

@@ -30,7 +30,7 @@ void JsonLinesSink::finish(const Summary& s) {
 
 void TextSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
     char match[32] = "segments";  // a segment pattern matches its segments exactly: no distance
-    if (p.kind == PatternKind::motion_template) std::snprintf(match, sizeof match, "distance %.3f", t.score);
+    if (p.motion_template()) std::snprintf(match, sizeof match, "distance %.3f", t.score);
     std::fprintf(out_, "  %9.3f s  frame %7lld  %-16s (%s, %.0f us after the frame arrived)\n", t.t,
                  static_cast<long long>(t.frame), p.name.c_str(), match, latency_us);
     std::fflush(out_);

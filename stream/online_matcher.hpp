@@ -5,8 +5,9 @@
 #pragma once
 #include <vector>
 
-#include "core/pattern_bank.hpp"
-#include "core/segment_pattern_bank.hpp"
+#include "core/runtime/mt_matcher.hpp"
+#include "core/runtime/pattern_bank.hpp"
+#include "core/runtime/segment_pattern_bank.hpp"
 #include "stream/frame.hpp"
 #include "stream/trigger_fanout.hpp"
 

@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "core/feature_names.hpp"
+#include "core/runtime/feature_names.hpp"
 
 namespace kinedex::stream {
 

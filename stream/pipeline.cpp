@@ -5,8 +5,11 @@
 #include <chrono>
 #include <thread>
 
-#include "core/rotation_fk.hpp"
-#include "core/template_features.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/rotation_fk.hpp"
+#include "core/runtime/template_features.hpp"
 #include "stream/latency_histogram.hpp"
 #include "stream/online_matcher.hpp"
 #include "stream/online_segmenter.hpp"

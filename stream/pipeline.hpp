@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/pattern.hpp"
+#include "core/runtime/pattern.hpp"
 #include "stream/frame.hpp"
 
 namespace kinedex::stream {

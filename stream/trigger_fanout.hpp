@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/pattern_bank.hpp"
+#include "core/runtime/pattern_bank.hpp"
 #include "stream/frame.hpp"
 
 namespace kinedex::stream {

@@ -10,3 +10,12 @@ target_link_libraries(kinedex_tests PRIVATE kinedex_core kinedex_stream kinedex_
 add_dependencies(kinedex_tests kinedex)
 include(GoogleTest)
 gtest_discover_tests(kinedex_tests DISCOVERY_TIMEOUT 60)
+
+# The folders' dependency rules, checked on the includes (and the check shown to refuse a
+# tree that breaks them).
+set(layering_check ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
+add_test(NAME Layering.EveryIncludeFollowsTheRules COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${layering_check})
+add_test(NAME Layering.ABreakIsRefusedByName
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violating -P ${layering_check})
+set_tests_properties(Layering.ABreakIsRefusedByName PROPERTIES PASS_REGULAR_EXPRESSION
+  "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*3 include.s. break")

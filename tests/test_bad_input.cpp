@@ -2,10 +2,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/asf_amc.hpp"
-#include "core/bvh.hpp"
-#include "core/error.hpp"
-#include "core/motion_file.hpp"
+#include "core/offline/asf_amc.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/rig_map.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -58,7 +59,8 @@ TEST(BadBvh, ZeroFramesAndTruncatedHierarchy) {
 
 TEST(BadAsfAmc, UnknownBoneAndWrongValueCount) {
     const std::string asf =
-        ":units\n length 1\n angle deg\n:root\n order TX TY TZ RX RY RZ\n axis XYZ\n position 0 0 0\n orientation 0 0 0\n"
+        ":units\n length 1\n angle deg\n:root\n order TX TY TZ RX RY RZ\n axis XYZ\n position 0 0 0\n orientation 0 0 "
+        "0\n"
         ":bonedata\n begin\n name b1\n direction 0 1 0\n length 1\n axis 0 0 0 XYZ\n dof rx ry\n end\n"
         ":hierarchy\n begin\n root b1\n end\n";
     Skeleton sk = parse_asf("s.asf", asf);
@@ -90,8 +92,10 @@ TEST(BadInput, MissingAsfAndMissingFile) {
 
 TEST(BadInput, RigWithoutLegsIsRefusedNamingMissingJoints) {
     const std::string text =
-        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nJOINT Spine\n{\nOFFSET 0 1 0\n"
-        "CHANNELS 3 Zrotation Xrotation Yrotation\nJOINT Head\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nJOINT Spine\n{\nOFFSET 0 1 "
+        "0\n"
+        "CHANNELS 3 Zrotation Xrotation Yrotation\nJOINT Head\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation "
+        "Yrotation\n"
         "End Site\n{\nOFFSET 0 1 0\n}\n}\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0 0 0 0 0 0 0\n";
     Motion m = parse_bvh("arms.bvh", text);
     std::string msg = error_of([&] { map_rig(m.skeleton, "arms.bvh"); });

@@ -3,9 +3,9 @@
 // blank lines and trailing text, and for a bad file the same error, naming the same line.
 #include <gtest/gtest.h>
 
-#include "core/bvh.hpp"
-#include "core/error.hpp"
-#include "core/text.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/text.hpp"
 #include "drivers/run_jobs.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"

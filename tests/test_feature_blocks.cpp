@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
-#include "core/error.hpp"
-#include "core/motion_file.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 

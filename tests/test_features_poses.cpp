@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "core/features.hpp"
-#include "core/lane_geometry.hpp"
+#include "core/runtime/detail/lane_geometry.hpp"
+#include "core/runtime/features.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -2,18 +2,20 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/asf_amc.hpp"
-#include "core/bvh.hpp"
-#include "core/error.hpp"
-#include "core/kinematics.hpp"
-#include "core/motion_file.hpp"
+#include "core/offline/asf_amc.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/kinematics.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
 
 const char* kTwoJointBvh =
-    "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+    "Yrotation\n"
     "  JOINT A\n  {\n\tOFFSET 0 2 0\n\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
     "\tEnd Site\n\t{\n\t\tOFFSET 1 0 0\n\t}\n  }\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n"
     "1 2 3 0 0 0 0 0 0\n1 2 3 90 0 0 0 0 90\n";
@@ -72,7 +74,8 @@ TEST(AsfAmc, ForwardKinematicsMatchesHandComputedChain) {
     Skeleton sk = parse_asf("t.asf", kAsf);
     ASSERT_EQ(sk.nodes.size(), 2u);
     EXPECT_EQ(sk.channel_count, 7);
-    Motion m = parse_amc("t.amc", ":FULLY-SPECIFIED\r\n:DEGREES\r\n1\nroot 0 0 0 0 0 0\r\nb1 0\n2\nroot 10 0 0 0 0 90\nb1 90\n", sk);
+    Motion m = parse_amc(
+        "t.amc", ":FULLY-SPECIFIED\r\n:DEGREES\r\n1\nroot 0 0 0 0 0 0\r\nb1 0\n2\nroot 10 0 0 0 0 90\nb1 90\n", sk);
     ASSERT_EQ(m.frames, 2);
     const double k = 0.0254;  // inches to metres at `length 1.0`
     std::vector<Eigen::Vector3d> p;
@@ -97,7 +100,8 @@ TEST(AsfAmc, FindsTheSkeletonByLongestPrefix) {
     fs::path dir = fs::temp_directory_path() / "kinedex_asf_rule";
     fs::remove_all(dir);
     fs::create_directories(dir);
-    for (const char* f : {"HDM_b.asf", "HDM_bd.asf", "HDM_bd_squat1Reps_001_120.AMC", "other.amc"}) std::ofstream(dir / f) << "";
+    for (const char* f : {"HDM_b.asf", "HDM_bd.asf", "HDM_bd_squat1Reps_001_120.AMC", "other.amc"})
+        std::ofstream(dir / f) << "";
     EXPECT_EQ(fs::path(find_asf_for((dir / "HDM_bd_squat1Reps_001_120.AMC").string())).filename(), "HDM_bd.asf");
     EXPECT_THROW(find_asf_for((dir / "other.amc").string()), InputError) << "two candidates, neither a prefix";
     fs::remove(dir / "HDM_b.asf");

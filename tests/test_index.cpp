@@ -1,12 +1,14 @@
 // The index against the brute-force scan, in every mode; the index file's integrity checks.
 #include <random>
 
-#include "core/error.hpp"
-#include "core/index_file.hpp"
-#include "core/index_frames.hpp"
-#include "core/motion_file.hpp"
-#include "core/query.hpp"
-#include "core/segment_pattern.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/index_file.hpp"
+#include "core/offline/index_frames.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/query.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/runtime/segment_pattern.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 

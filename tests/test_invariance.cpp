@@ -4,8 +4,10 @@
 // invariant flips on a large share of the frames.
 #include <cmath>
 
-#include "core/features.hpp"
-#include "core/motion_file.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/features.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 

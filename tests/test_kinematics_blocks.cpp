@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/motion_file.hpp"
-#include "core/sincos.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/sincos.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 

@@ -8,7 +8,8 @@
 #include <bit>
 #include <limits>
 
-#include "core/pattern.hpp"
+#include "core/runtime/mt_matcher.hpp"
+#include "core/runtime/pattern.hpp"
 
 namespace kinedex::test {
 namespace {
@@ -23,7 +24,7 @@ struct Cell {
 // Subsequence DTW, free start, steps (1,1), (1,2), (2,1) with weights 1, 1, 2, the cheapest
 // predecessor chosen before the weight (ties: the first in that order); local cost the
 // mismatches over the column's non-gray entries times one over all non-gray entries.
-std::vector<Cell> reference_last_row(const Pattern& p, const std::vector<PatternCode>& columns) {
+std::vector<Cell> reference_last_row(const MotionTemplate& p, const std::vector<PatternCode>& columns) {
     const int n = p.columns(), m = static_cast<int>(columns.size());
     std::vector<PatternCode> care(n), value(n);
     int total = 0;
@@ -60,7 +61,7 @@ RC_GTEST_PROP(MtMatcher, EqualsTheWholeDtwMatrix, ()) {
     const int alphabet = *rc::gen::inRange(1, 5);  // few distinct columns: ties and exact matches
     std::vector<PatternCode> letters;
     for (int a = 0; a < alphabet; ++a) letters.push_back(*rc::gen::inRange<PatternCode>(0, PatternCode{1} << features));
-    Pattern p;
+    MotionTemplate p;
     p.quantized.resize(n);
     p.mt.resize(n);
     for (int i = 0; i < n; ++i) {

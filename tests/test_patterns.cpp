@@ -1,10 +1,16 @@
 // Patterns: learned from sim examples, found in new sim sessions; causal decisions; files.
-#include "core/error.hpp"
-#include "core/kinematics.hpp"
-#include "core/pattern.hpp"
-#include "core/pattern_bank.hpp"
-#include "core/rig_map.hpp"
-#include "core/template_features.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/mirror.hpp"
+#include "core/offline/pattern_json.hpp"
+#include "core/offline/pattern_learning.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/kinematics.hpp"
+#include "core/runtime/mt_matcher.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/pattern_bank.hpp"
+#include "core/runtime/template_features.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
@@ -45,11 +51,11 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
         for (const auto& l : s.session.labels) (l.action == sim::Action::squat ? ex : neg).push_back(columns_of(s, l));
     }
     Pattern p = learn_pattern("squat", ex, neg);
-    ASSERT_GT(p.columns(), 5);
+    ASSERT_GT(tmpl(p).columns(), 5);
     int found = 0, squats = 0, false_hits = 0;
     for (std::uint64_t seed = 100; seed < 103; ++seed) {
         auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-        auto hits = search_pattern(p, relational_codes(s.codes), s.session.motion.fps);
+        auto hits = search_pattern(tmpl(p), relational_codes(s.codes), s.session.motion.fps);
         for (const auto& l : s.session.labels) {
             if (l.action != sim::Action::squat) continue;
             ++squats;
@@ -105,7 +111,8 @@ TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
     std::vector<std::tuple<int, std::int32_t, std::int32_t, float>> expected, got;
     const std::vector<PatternCode> codes[2] = {relational_codes(s.codes), s.templates};
     for (std::size_t p = 0; p < patterns.size(); ++p)
-        for (const PatternHit& h : search_pattern(patterns[p], codes[static_cast<int>(patterns[p].features)], fps))
+        for (const PatternHit& h :
+             search_pattern(tmpl(patterns[p]), codes[static_cast<int>(tmpl(patterns[p]).features)], fps))
             expected.emplace_back(static_cast<int>(p), h.fire, h.start, h.score);
     PatternBank bank(patterns, fps);
     EXPECT_LT(bank.templates(), patterns.size());
@@ -128,11 +135,11 @@ TEST(Patterns, DecisionsAreCausal) {
         if (l.action == sim::Action::wave || l.action == sim::Action::clap) ex.push_back(columns_of(s, l));
     Pattern p = learn_pattern("arms", ex, {});
     const std::vector<PatternCode> codes = relational_codes(s.codes);
-    auto full = search_pattern(p, codes, 120.0);
+    auto full = search_pattern(tmpl(p), codes, 120.0);
     ASSERT_FALSE(full.empty());
     // Cutting the motion right after a fire frame changes nothing before it.
     for (const auto& h : full) {
-        auto cut = search_pattern(p, std::span(codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
+        auto cut = search_pattern(tmpl(p), std::span(codes).first(static_cast<std::size_t>(h.fire) + 1), 120.0);
         ASSERT_FALSE(cut.empty());
         EXPECT_EQ(cut.back().fire, h.fire);
         EXPECT_EQ(cut.back().start, h.start);
@@ -142,32 +149,32 @@ TEST(Patterns, DecisionsAreCausal) {
 TEST(Patterns, JsonRoundTripAndMirror) {
     Pattern p;
     p.name = "k";
-    p.mt.assign(3, {});
-    p.mt[1][2] = 1.0f;  // rfoot_raised
-    p.mt[2][3] = 0.5f;
-    p.threshold = 0.07f;
+    tmpl(p).mt.assign(3, {});
+    tmpl(p).mt[1][2] = 1.0f;  // rfoot_raised
+    tmpl(p).mt[2][3] = 0.5f;
+    tmpl(p).threshold = 0.07f;
     Pattern q = pattern_from_json("p.json", pattern_to_json(p));
     EXPECT_EQ(q.name, "k");
-    EXPECT_EQ(q.columns(), 3);
-    EXPECT_FLOAT_EQ(q.threshold, 0.07f);
-    EXPECT_EQ(q.quantized[1][2], 1);
-    EXPECT_EQ(q.quantized[2][3], 2) << "0.5 is gray";
+    EXPECT_EQ(tmpl(q).columns(), 3);
+    EXPECT_FLOAT_EQ(tmpl(q).threshold, 0.07f);
+    EXPECT_EQ(tmpl(q).quantized[1][2], 1);
+    EXPECT_EQ(tmpl(q).quantized[2][3], 2) << "0.5 is gray";
     Pattern m = mirrored(q);
-    EXPECT_EQ(m.quantized[1][3], 1) << "rfoot_raised becomes lfoot_raised";
+    EXPECT_EQ(tmpl(m).quantized[1][3], 1) << "rfoot_raised becomes lfoot_raised";
     constexpr auto kRelational = PatternFeatures::relational31;
     EXPECT_EQ(mirror_code(kRelational, 1u << 11), 1u << 12) << "rhand_front <-> lhand_front";
     EXPECT_EQ(mirror_code(kRelational, 1u << 29), 1u << 29) << "torso_bent has no side";
     EXPECT_THROW(pattern_from_json("bad.json", "{\"format\": \"other\"}"), InputError);
     // A 39-feature pattern keeps its set and its 39 columns; 31 values are refused for it.
     Pattern t = p;
-    t.features = PatternFeatures::templates39;
-    t.mt[1][38] = 1.0f;  // root_very_fast
+    tmpl(t).features = PatternFeatures::templates39;
+    tmpl(t).mt[1][38] = 1.0f;  // root_very_fast
     const std::string text39 = pattern_to_json(t);
     Pattern t2 = pattern_from_json("t.json", text39);
-    EXPECT_EQ(t2.features, PatternFeatures::templates39);
-    EXPECT_EQ(t2.quantized[1][38], 1);
-    EXPECT_EQ(mirrored(t2).quantized[1][2], 0) << "F3 (rhand_above_neck) becomes F4";
-    EXPECT_EQ(mirrored(t2).quantized[1][3], 1);
+    EXPECT_EQ(tmpl(t2).features, PatternFeatures::templates39);
+    EXPECT_EQ(tmpl(t2).quantized[1][38], 1);
+    EXPECT_EQ(tmpl(mirrored(t2)).quantized[1][2], 0) << "F3 (rhand_above_neck) becomes F4";
+    EXPECT_EQ(tmpl(mirrored(t2)).quantized[1][3], 1);
     std::string short39 = text39;
     short39.replace(short39.find("\"feature_set\": \"templates39\""), 27, "\"feature_set\": \"relational31\"");
     EXPECT_THROW(pattern_from_json("short.json", short39), InputError);
@@ -179,21 +186,21 @@ TEST(Patterns, JsonRoundTripAndMirror) {
 TEST(Patterns, GrayLimitIsStoredAndOldFilesKeepTheirs) {
     Pattern p;
     p.name = "g";
-    p.mt.assign(2, {});
-    p.mt[0][4] = 0.93f;
-    p.threshold = 0.05f;
-    p.gray_delta = 0.05f;
+    tmpl(p).mt.assign(2, {});
+    tmpl(p).mt[0][4] = 0.93f;
+    tmpl(p).threshold = 0.05f;
+    tmpl(p).gray_delta = 0.05f;
     const std::string text = pattern_to_json(p);
     Pattern strict = pattern_from_json("p.json", text);
-    EXPECT_FLOAT_EQ(strict.gray_delta, 0.05f);
-    EXPECT_EQ(strict.quantized[0][4], 2);
+    EXPECT_FLOAT_EQ(tmpl(strict).gray_delta, 0.05f);
+    EXPECT_EQ(tmpl(strict).quantized[0][4], 2);
     std::string old = text;
     const auto at = old.find("\"gray_delta\"");
     ASSERT_NE(at, std::string::npos);
     old.erase(at, old.find(',', at) + 1 - at);
     Pattern before = pattern_from_json("old.json", old);
-    EXPECT_FLOAT_EQ(before.gray_delta, 0.1f);
-    EXPECT_EQ(before.quantized[0][4], 1);
+    EXPECT_FLOAT_EQ(tmpl(before).gray_delta, 0.1f);
+    EXPECT_EQ(tmpl(before).quantized[0][4], 1);
     EXPECT_THROW(
         pattern_from_json("bad.json", std::string(text).replace(text.find("0.05", text.find("gray_delta")), 4, "0.70")),
         InputError);

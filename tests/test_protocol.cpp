@@ -2,8 +2,9 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "core/motion_file.hpp"
-#include "core/rotation_fk.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/rotation_fk.hpp"
 #include "firmware_host/device_skeleton.hpp"
 #include "firmware_host/protocol.hpp"
 #include "sim/humanoid.hpp"

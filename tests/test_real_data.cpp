@@ -7,12 +7,13 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/asf_amc.hpp"
-#include "core/bvh.hpp"
-#include "core/error.hpp"
-#include "core/motion_file.hpp"
-#include "core/segmentation.hpp"
-#include "core/text.hpp"
+#include "core/offline/asf_amc.hpp"
+#include "core/offline/bvh.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/segmentation.hpp"
+#include "core/offline/text.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -4,11 +4,17 @@
 #include <random>
 #include <tuple>
 
-#include "core/error.hpp"
-#include "core/index.hpp"
-#include "core/motion_file.hpp"
-#include "core/pattern.hpp"
-#include "core/segment_pattern_bank.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/index.hpp"
+#include "core/offline/mirror.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/pattern_json.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/offline/segment_pattern_learning.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/segment_pattern_bank.hpp"
 #include "sim/humanoid.hpp"
 #include "stream/online_segmenter.hpp"
 #include "tests/test_support.hpp"
@@ -22,8 +28,8 @@ using Found = std::tuple<int, std::uint32_t, std::int32_t, std::int32_t>;
 Pattern segment_pattern(const std::string& name, SegmentPattern sp) {
     Pattern p;
     p.name = name;
-    p.kind = PatternKind::segments;
-    p.segments = std::move(sp);
+
+    p.body = std::move(sp);
     return p;
 }
 
@@ -46,7 +52,7 @@ std::vector<Found> live_fires(const std::vector<Pattern>& ps, const std::vector<
 std::vector<Found> index_fires(const std::vector<Pattern>& ps, const Index& index, bool scan) {
     std::vector<Found> out;
     for (std::size_t p = 0; p < ps.size(); ++p)
-        for (const Hit& h : search_segment_pattern(index, ps[p].segments, scan))
+        for (const Hit& h : search_segment_pattern(index, segs(ps[p]), scan))
             out.emplace_back(static_cast<int>(p), h.motion, h.start, h.fire);
     std::sort(out.begin(), out.end());
     return out;
@@ -270,19 +276,19 @@ TEST(SegmentPatterns, FileRoundTripsAndMirrorSwapsSides) {
     sp.lead_s = 0.5, sp.tail_s = 0.25, sp.min_s = 0.4, sp.max_s = 1.6, sp.refractory_s = 0.3;
     Pattern p = segment_pattern("step", sp);
     const Pattern back = pattern_from_json("step.json", pattern_to_json(p));
-    EXPECT_EQ(back.kind, PatternKind::segments);
+    ASSERT_NE(back.segment_pattern(), nullptr);
     EXPECT_EQ(back.name, "step");
-    EXPECT_EQ(back.segments.mask, sp.mask);
-    EXPECT_EQ(back.segments.values, sp.values);
-    EXPECT_EQ(back.segments.mode, sp.mode);
-    EXPECT_DOUBLE_EQ(back.segments.lead_s, 0.5);
-    EXPECT_DOUBLE_EQ(back.segments.max_s, 1.6);
-    EXPECT_DOUBLE_EQ(back.segments.refractory_s, 0.3);
+    EXPECT_EQ(segs(back).mask, sp.mask);
+    EXPECT_EQ(segs(back).values, sp.values);
+    EXPECT_EQ(segs(back).mode, sp.mode);
+    EXPECT_DOUBLE_EQ(segs(back).lead_s, 0.5);
+    EXPECT_DOUBLE_EQ(segs(back).max_s, 1.6);
+    EXPECT_DOUBLE_EQ(segs(back).refractory_s, 0.3);
     // Right foot front/raised become left foot front (bit 1) and raised (bit 3).
     const Pattern m = mirrored(p);
-    EXPECT_EQ(m.segments.mask, 0b1010);
-    EXPECT_EQ(m.segments.values, (std::vector<FeatureCode>{0b0000, 0b1000, 0b1010}));
-    EXPECT_EQ(mirrored(m).segments.values, sp.values);
+    EXPECT_EQ(segs(m).mask, 0b1010);
+    EXPECT_EQ(segs(m).values, (std::vector<FeatureCode>{0b0000, 0b1000, 0b1010}));
+    EXPECT_EQ(segs(mirrored(m)).values, sp.values);
 }
 
 TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {

@@ -6,9 +6,14 @@
 #include <thread>
 #include <tuple>
 
-#include "core/index.hpp"
-#include "core/motion_file.hpp"
-#include "core/pattern.hpp"
+#include "core/offline/index.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/pattern_learning.hpp"
+#include "core/offline/pattern_search.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/offline/segment_pattern_search.hpp"
+#include "core/runtime/pattern.hpp"
 #include "drivers/file_replay.hpp"
 #include "sim/humanoid.hpp"
 #include "stream/osc_sink.hpp"
@@ -51,18 +56,17 @@ std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m)
     const Poses poses = compute_poses(m, rig);
     const BodyUnits units = rest_body_units(m.skeleton, rig);
     // Segment patterns are searched in an index of the motion, as `search` does.
-    const bool any_segments =
-        std::any_of(ps.begin(), ps.end(), [](const Pattern& p) { return p.kind == PatternKind::segments; });
+    const bool any_segments = std::any_of(ps.begin(), ps.end(), [](const Pattern& p) { return p.segment_pattern(); });
     const Index index =
         any_segments ? build_index({{{m.path, m.frames, m.fps}, compute_features(poses, units), {}, {}}}) : Index{};
     std::vector<Fire> out;
     for (std::size_t p = 0; p < ps.size(); ++p) {
-        if (ps[p].kind == PatternKind::segments) {
-            for (const Hit& h : search_segment_pattern(index, ps[p].segments))
+        if (ps[p].segment_pattern()) {
+            for (const Hit& h : search_segment_pattern(index, segs(ps[p])))
                 out.emplace_back(static_cast<int>(p), h.fire);
             continue;
         }
-        for (const auto& h : search_pattern(ps[p], pattern_codes(ps[p].features, poses, units), m.fps))
+        for (const auto& h : search_pattern(tmpl(ps[p]), pattern_codes(tmpl(ps[p]).features, poses, units), m.fps))
             out.emplace_back(static_cast<int>(p), h.fire);
     }
     sort_fires(out);
@@ -128,11 +132,11 @@ const std::vector<Pattern>& sim_segment_patterns() {
                     rest = name.size() < rest.size() ? rest.substr(name.size() + 1) : std::string_view{};
                 }
                 Pattern p;
-                p.kind = PatternKind::segments;
+
                 p.name = std::string(sim::action_name(l.action)) + "_" + std::string(kSetNames[static_cast<int>(set)]);
-                p.segments = segment_pattern_from_example(std::span(codes).subspan(l.start, l.end - l.start),
-                                                          s.motion.fps, set, mask, QueryMode::adaptive, 2.0);
-                p.segments.refractory_s = 0.5;
+                p.body = segment_pattern_from_example(std::span(codes).subspan(l.start, l.end - l.start), s.motion.fps,
+                                                      set, mask, QueryMode::adaptive, 2.0);
+                segs(p).refractory_s = 0.5;
                 out.push_back(p);
             }
         return out;
@@ -221,9 +225,9 @@ TEST(Stream, ReplayEqualsSearchOnRealClips) {
         const FeatureCode knees = 1u << find_feature("rknee_bent")->bit | 1u << find_feature("lknee_bent")->bit;
         for (FeatureCode mask : {knees, full_mask(FeatureSet::lower)}) {
             Pattern p;
-            p.kind = PatternKind::segments;
+
             p.name = "squat_segments" + std::to_string(mask);
-            p.segments = segment_pattern_from_example(codes, m.fps, FeatureSet::lower, mask, QueryMode::adaptive, 2.0);
+            p.body = segment_pattern_from_example(codes, m.fps, FeatureSet::lower, mask, QueryMode::adaptive, 2.0);
             ps.push_back(p);
         }
     }

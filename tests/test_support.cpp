@@ -2,7 +2,7 @@
 
 #include <cstdlib>
 
-#include "core/feature_names.hpp"
+#include "core/runtime/feature_names.hpp"
 
 namespace kinedex::test {
 

@@ -6,18 +6,18 @@
 #include <filesystem>
 #include <string>
 
-#include "core/features.hpp"
-#include "core/joints.hpp"
+#include "core/runtime/features.hpp"
+#include "core/runtime/joints.hpp"
+#include "core/runtime/pattern.hpp"
 
 namespace kinedex::test {
 
 // ../shared/data beside the repository (or $KINEDEX_DATA); empty when absent.
 std::string data_dir();
 
-#define KINEDEX_REQUIRE_DATA()                                                              \
-    do {                                                                                    \
-        if (::kinedex::test::data_dir().empty())                                            \
-            GTEST_SKIP() << "../shared/data is absent: real-data test skipped";             \
+#define KINEDEX_REQUIRE_DATA()                                                                                       \
+    do {                                                                                                             \
+        if (::kinedex::test::data_dir().empty()) GTEST_SKIP() << "../shared/data is absent: real-data test skipped"; \
     } while (0)
 
 using Pose = std::array<Vec3, kJointCount>;
@@ -28,5 +28,19 @@ Pose t_pose();
 // Features of a single pose, hysteresis starting from 0 (so strict thresholds decide).
 FrameCodes features_of(const Pose& p);
 bool bit(const FrameCodes& c, const char* feature);
+
+// A pattern's motion template or segment pattern (the test fails on the other kind).
+inline MotionTemplate& tmpl(Pattern& p) {
+    return std::get<MotionTemplate>(p.body);
+}
+inline const MotionTemplate& tmpl(const Pattern& p) {
+    return std::get<MotionTemplate>(p.body);
+}
+inline SegmentPattern& segs(Pattern& p) {
+    return std::get<SegmentPattern>(p.body);
+}
+inline const SegmentPattern& segs(const Pattern& p) {
+    return std::get<SegmentPattern>(p.body);
+}
 
 }  // namespace kinedex::test

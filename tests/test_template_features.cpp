@@ -6,9 +6,12 @@
 #include <bit>
 #include <cmath>
 
-#include "core/motion_file.hpp"
-#include "core/pattern.hpp"
-#include "core/template_features.hpp"
+#include "core/offline/mirror.hpp"
+#include "core/offline/motion_file.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/template_features.hpp"
 #include "sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 

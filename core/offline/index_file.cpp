@@ -1,0 +1,289 @@
+#include "core/offline/index_file.hpp"
+
+#include <zlib.h>
+
+#include <bit>
+#include <cstring>
+
+#include "core/offline/atomic_file.hpp"
+#include "core/offline/error.hpp"
+#include "core/offline/text.hpp"
+
+namespace kinedex {
+namespace {
+
+constexpr char kMagic[8] = {'K', 'I', 'N', 'E', 'D', 'E', 'X', '\n'};
+constexpr std::uint32_t tag(const char (&t)[5]) {
+    return static_cast<std::uint32_t>(t[0]) | static_cast<std::uint32_t>(t[1]) << 8 |
+           static_cast<std::uint32_t>(t[2]) << 16 | static_cast<std::uint32_t>(t[3]) << 24;
+}
+constexpr std::uint32_t kMotionTag = tag("MOTN");
+constexpr std::uint32_t kSetTags[kSetCount] = {tag("SEG0"), tag("SEG1"), tag("SEG2")};
+constexpr std::uint32_t kTemplateTag = tag("TPL1");
+
+class Writer {
+public:
+    std::string bytes;
+    void u32(std::uint32_t v) { raw(&v, 4); }
+    void u64(std::uint64_t v) { raw(&v, 8); }
+    void f64(double v) { raw(&v, 8); }
+    void varint(std::uint64_t v) {
+        while (v >= 0x80) {
+            bytes += static_cast<char>((v & 0x7f) | 0x80);
+            v >>= 7;
+        }
+        bytes += static_cast<char>(v);
+    }
+    void raw(const void* p, std::size_t n) { bytes.append(static_cast<const char*>(p), n); }
+};
+
+class Reader {
+public:
+    Reader(const std::string& path, std::string_view data, std::size_t base) : path_(path), d_(data), base_(base) {}
+    [[noreturn]] void fail(const std::string& msg) const { fail_at_byte(path_, base_ + pos_, msg); }
+    void need(std::size_t n) const {
+        if (d_.size() - pos_ < n) fail("truncated (index file damaged)");
+    }
+    std::uint32_t u32() {
+        std::uint32_t v;
+        read(&v, 4);
+        return v;
+    }
+    std::uint64_t u64() {
+        std::uint64_t v;
+        read(&v, 8);
+        return v;
+    }
+    double f64() {
+        double v;
+        read(&v, 8);
+        return v;
+    }
+    std::uint64_t varint() {
+        std::uint64_t v = 0;
+        for (int shift = 0; shift < 64; shift += 7) {
+            need(1);
+            auto b = static_cast<unsigned char>(d_[pos_++]);
+            v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+            if (!(b & 0x80)) return v;
+        }
+        fail("malformed number (index file damaged)");
+    }
+    std::string_view take(std::size_t n) {
+        need(n);
+        auto s = d_.substr(pos_, n);
+        pos_ += n;
+        return s;
+    }
+    bool done() const { return pos_ == d_.size(); }
+    std::size_t pos() const { return pos_; }
+
+private:
+    void read(void* p, std::size_t n) {
+        need(n);
+        std::memcpy(p, d_.data() + pos_, n);
+        pos_ += n;
+    }
+    const std::string& path_;
+    std::string_view d_;
+    std::size_t base_;
+    std::size_t pos_ = 0;
+};
+
+std::string motion_section(const Index& index) {
+    Writer w;
+    w.varint(index.motions.size());
+    for (const auto& m : index.motions) {
+        w.varint(m.path.size());
+        w.raw(m.path.data(), m.path.size());
+        w.varint(static_cast<std::uint64_t>(m.frames));
+        w.f64(m.fps);
+    }
+    return w.bytes;
+}
+
+std::string set_section(const SetIndex& set) {
+    Writer w;
+    for (const auto& seq : set.segments) {
+        w.varint(seq.size());
+        for (const Segment& s : seq) {
+            w.varint(static_cast<std::uint64_t>(s.length));
+            w.varint(s.code);
+        }
+    }
+    return w.bytes;
+}
+
+// Per motion its run count, then per run its length and the features that changed from
+// the previous run's code (0 before the first), one byte each: the feature's number, and
+// 0x40 when another follows; 0x80 alone for none. Mostly one feature flips, so a run costs
+// two bytes, where the changed bits as one number took four (the high features).
+constexpr unsigned char kMoreChanges = 0x40, kNoChange = 0x80;
+
+std::string template_section(const Index& index) {
+    Writer w;
+    for (const auto& runs : index.templates) {
+        w.varint(runs.size());
+        TemplateCode previous = 0;
+        for (const TemplateRun& r : runs) {
+            w.varint(static_cast<std::uint64_t>(r.length));
+            TemplateCode changed = r.code ^ previous;
+            if (changed == 0) w.bytes += static_cast<char>(kNoChange);
+            while (changed != 0) {
+                const int f = std::countr_zero(changed);
+                changed &= changed - 1;
+                w.bytes += static_cast<char>(f | (changed != 0 ? kMoreChanges : 0));
+            }
+            previous = r.code;
+        }
+    }
+    return w.bytes;
+}
+
+void read_template_section(Reader& p, Index& index) {
+    for (const auto& m : index.motions) {
+        const std::uint64_t n = p.varint();
+        if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more 39-feature runs than frames");
+        std::vector<TemplateRun> runs(static_cast<std::size_t>(n));
+        std::int64_t frames = 0;
+        TemplateCode previous = 0;
+        for (TemplateRun& r : runs) {
+            const std::uint64_t length = p.varint();
+            if (length == 0 || length > static_cast<std::uint64_t>(m.frames))
+                p.fail("39-feature run length out of range");
+            r.length = static_cast<std::int32_t>(length);
+            r.code = previous;
+            for (unsigned char b = kMoreChanges; b & kMoreChanges;) {
+                b = static_cast<unsigned char>(p.take(1)[0]);
+                if (b == kNoChange) break;
+                if ((b & 0x3F) >= kTemplateFeatureCount || (b & 0x80)) p.fail("39-feature change out of range");
+                r.code ^= TemplateCode{1} << (b & 0x3F);
+            }
+            previous = r.code;
+            frames += r.length;
+        }
+        if (frames != m.frames) p.fail("39-feature runs do not cover the motion's frames");
+        index.templates.push_back(std::move(runs));
+    }
+    if (!p.done()) p.fail("trailing bytes in section");
+    index.has_templates = true;
+}
+
+void add_section(Writer& w, std::uint32_t t, const std::string& payload) {
+    w.u32(t);
+    w.u64(payload.size());
+    w.u32(static_cast<std::uint32_t>(
+        crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size()))));
+    w.raw(payload.data(), payload.size());
+}
+
+}  // namespace
+
+std::string encode_index(const Index& index) {
+    Writer w;
+    w.raw(kMagic, sizeof kMagic);
+    w.u32(kIndexFormatVersion);
+    std::uint32_t count = 1 + index.has_templates;
+    for (const auto& s : index.sets) count += s.present;
+    w.u32(count);
+    add_section(w, kMotionTag, motion_section(index));
+    for (int s = 0; s < kSetCount; ++s)
+        if (index.sets[s].present) add_section(w, kSetTags[s], set_section(index.sets[s]));
+    if (index.has_templates) add_section(w, kTemplateTag, template_section(index));
+    return w.bytes;
+}
+
+std::size_t template_section_bytes(const Index& index) {
+    return index.has_templates ? template_section(index).size() + 16 : 0;
+}
+
+std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
+    std::array<std::size_t, kSetCount> out{};
+    for (int s = 0; s < kSetCount; ++s)
+        if (index.sets[s].present) out[s] = set_section(index.sets[s]).size() + 16;
+    return out;
+}
+
+Index decode_index(const std::string& path, std::string_view bytes) {
+    Reader r(path, bytes, 0);
+    if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+        fail_at_byte(path, 0, "not a kinedex index (bad magic)");
+    r.take(sizeof kMagic);
+    const std::uint32_t version = r.u32();
+    if (version != kIndexFormatVersion)
+        fail_at_byte(path, 8,
+                     "index format version " + std::to_string(version) + ", this kinedex reads version " +
+                         std::to_string(kIndexFormatVersion) + " (rebuild the index)");
+    const std::uint32_t count = r.u32();
+    Index index;
+    bool have_motions = false;
+    for (std::uint32_t k = 0; k < count; ++k) {
+        const std::size_t at = r.pos();
+        const std::uint32_t t = r.u32();
+        const std::uint64_t len = r.u64();
+        const std::uint32_t crc = r.u32();
+        if (len > bytes.size()) fail_at_byte(path, at, "section longer than the file (index file truncated)");
+        std::string_view payload = r.take(static_cast<std::size_t>(len));
+        const auto actual = static_cast<std::uint32_t>(
+            crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size())));
+        if (actual != crc) fail_at_byte(path, at, "checksum mismatch (index file damaged)");
+        Reader p(path, payload, at + 16);
+        if (t == kMotionTag) {
+            const std::uint64_t n = p.varint();
+            if (n > payload.size()) p.fail("motion count out of range");
+            for (std::uint64_t i = 0; i < n; ++i) {
+                IndexedMotion m;
+                m.path = std::string(p.take(static_cast<std::size_t>(p.varint())));
+                m.frames = static_cast<std::int32_t>(p.varint());
+                m.fps = p.f64();
+                index.motions.push_back(std::move(m));
+            }
+            have_motions = true;
+            continue;
+        }
+        if (t == kTemplateTag) {
+            if (!have_motions) p.fail("39-feature runs before the motion table");
+            if (index.has_templates) p.fail("a second section of 39-feature runs");
+            read_template_section(p, index);
+            continue;
+        }
+        int s = -1;
+        for (int i = 0; i < kSetCount; ++i)
+            if (t == kSetTags[i]) s = i;
+        if (s < 0) continue;  // unknown sections of later minor versions are skipped
+        if (!have_motions) p.fail("segment table before the motion table");
+        SetIndex& set = index.sets[s];
+        set.present = true;
+        for (const auto& m : index.motions) {
+            const std::uint64_t n = p.varint();
+            if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more segments than frames");
+            SegmentSequence seq(static_cast<std::size_t>(n));
+            std::int32_t start = 0;
+            for (auto& seg : seq) {
+                seg.start = start;
+                seg.length = static_cast<std::int32_t>(p.varint());
+                const std::uint64_t code = p.varint();
+                if (code >> kSetSize[s]) p.fail("feature vector out of range");
+                seg.code = static_cast<FeatureCode>(code);
+                start += seg.length;
+            }
+            if (start != m.frames) p.fail("segments do not cover the motion's frames");
+            set.segments.push_back(std::move(seq));
+        }
+        if (!p.done()) p.fail("trailing bytes in section");
+        rebuild_lists(set, kSetSize[s]);
+    }
+    if (!have_motions) fail_in_file(path, "no motion table (index file damaged)");
+    if (!r.done()) r.fail("trailing bytes after the last section");
+    return index;
+}
+
+void write_index(const std::string& path, const Index& index) {
+    write_file_atomic(path, encode_index(index));
+}
+
+Index read_index(const std::string& path) {
+    return decode_index(path, read_file(path));
+}
+
+}  // namespace kinedex

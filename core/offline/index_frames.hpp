@@ -1,0 +1,15 @@
+// The per-frame features of an indexed motion, recovered exactly from its segment tables
+// (each segment is a run of one code), so pattern search needs no motion files.
+#pragma once
+#include <vector>
+
+#include "core/offline/index.hpp"
+
+namespace kinedex {
+
+// Needs all three sets in the index; throws std::invalid_argument otherwise.
+std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
+// Every frame's 39 features; needs the index's template runs (std::invalid_argument otherwise).
+std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
+
+}  // namespace kinedex

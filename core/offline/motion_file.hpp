@@ -1,0 +1,63 @@
+// Opening a motion file of any supported format, and the clip syntax FILE@START:END.
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/offline/jobs.hpp"
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "core/runtime/features.hpp"
+#include "core/runtime/kinematics.hpp"
+#include "core/runtime/skeleton.hpp"
+
+namespace kinedex {
+
+struct LoadOptions {
+    std::string asf;  // skeleton for AMC files; empty: the contract's finding rule
+    UpAxis up = UpAxis::automatic;
+    RunJobs run_jobs;  // for reading a large file on several cores (core has no threads)
+};
+
+// A motion with everything the features need.
+struct LoadedMotion {
+    Motion motion;
+    RigMap rig;
+    Poses poses;
+    BodyUnits units;
+};
+
+// Loads motion after motion, reading each folder's list of .asf files and each ASF
+// skeleton once: a library of clips shares a few skeletons, and reading them again per clip
+// was a tenth of indexing HDM05. One loader per thread (it is not shared).
+class MotionLoader {
+public:
+    explicit MotionLoader(LoadOptions options = {}) : options_(std::move(options)) {}
+    LoadedMotion load(const std::string& path);
+    Motion read(const std::string& path);
+
+private:
+    const Skeleton& skeleton(const std::string& asf_path);
+    LoadOptions options_;
+    std::map<std::string, std::vector<std::string>> asfs_;  // folder -> its .asf files
+    std::map<std::string, Skeleton> skeletons_;             // .asf path -> skeleton
+};
+
+bool is_motion_file(const std::string& path);  // .bvh or .amc, any case
+Motion read_motion(const std::string& path, const LoadOptions& options = {});
+LoadedMotion load_motion(const std::string& path, const LoadOptions& options = {});
+// Checks poses for NaN/infinite values and degenerate body sizes; throws naming the file.
+void validate_poses(const std::string& path, const Poses& poses, const BodyUnits& units);
+
+// Every motion file below the arguments: files as given, directories recursively, sorted.
+std::vector<std::string> expand_motion_paths(const std::vector<std::string>& args);
+
+struct Clip {
+    std::string file;
+    int start = 0;
+    std::optional<int> end;  // exclusive; none: to the end
+};
+Clip parse_clip(const std::string& text);  // throws InputError on a bad range
+
+}  // namespace kinedex

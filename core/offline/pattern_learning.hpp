@@ -1,0 +1,33 @@
+// Motion templates learned from examples (spec §8.1): averaged by DTW, quantized, and a
+// threshold chosen for null rejection.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/runtime/pattern.hpp"
+
+namespace kinedex {
+
+struct LearnOptions {
+    int iterations = 3;
+    // Stricter than the spec's 0.1: an entry is required only when all the examples (or
+    // all but one in twenty) agree. With the dozen examples of two performers that HDM05
+    // gives per class, 0.1 keeps entries where one example in ten disagrees, and unseen
+    // performers then mismatch exactly there (leave-one-actor-out mean F1 0.896 at 0.1,
+    // 0.932 at 0.05).
+    float gray_delta = 0.05f;
+    PatternFeatures features = PatternFeatures::relational31;
+};
+
+// Learns from example feature sequences (decimated combined codes); `negatives` (other
+// actions) let the threshold be chosen for null rejection; without them the threshold is
+// set from the examples' leave-one-out distances alone.
+// Examples and negatives are decimated codes in options.features.
+Pattern learn_pattern(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
+                      const std::vector<std::vector<PatternCode>>& negatives, const LearnOptions& options = {});
+
+// The F1-best threshold between distances of positives (accepted when at most it) and of
+// negatives, placed halfway to the next larger distance so that it is not on an edge.
+float choose_threshold(std::vector<float> positives, std::vector<float> negatives);
+
+}  // namespace kinedex

@@ -1,0 +1,50 @@
+#include "core/offline/text.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/offline/error.hpp"
+
+namespace kinedex {
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail_in_file(path, "cannot open file");
+    std::string data;
+    in.seekg(0, std::ios::end);
+    auto size = in.tellg();
+    if (size < 0) fail_in_file(path, "cannot read file");
+    data.resize(static_cast<std::size_t>(size));
+    in.seekg(0);
+    in.read(data.data(), size);
+    if (!in) fail_in_file(path, "cannot read file");
+    return data;
+}
+
+const char* scan_number_general(const char* p, const char* end, double& out) {
+    const char* q = p;
+    while (q < end && !is_space(*q)) ++q;
+    const std::string_view tok(p, static_cast<std::size_t>(q - p));
+    // A short exponent, as exporters write tiny values ("3.97569e-015"): the mantissa part
+    // through the fast path, then a multiplication by the power of ten.
+    const std::size_t e = tok.find_first_of("eE");
+    if (e != std::string_view::npos && e > 0 && e + 1 < tok.size()) {
+        long x = 0;
+        double m = 0;
+        const char* mantissa_end = p + e;
+        if (parse_int(tok.substr(e + 1), x) && x >= -22 && x <= 22 && scan_number(p, mantissa_end, m) == mantissa_end) {
+            out = x >= 0 ? m * kPow10[x] : m / kPow10[-x];
+            return q;
+        }
+    }
+    return parse_number(tok, out) ? q : nullptr;
+}
+
+std::string lower(std::string_view s) {
+    std::string out(s);
+    for (char& c : out)
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+    return out;
+}
+
+}  // namespace kinedex

@@ -1,0 +1,122 @@
+#include "core/runtime/mt_matcher.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "core/runtime/detail/lane_geometry.hpp"
+
+namespace kinedex {
+
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+}  // namespace
+
+MtMatcher::MtMatcher(const MotionTemplate& p, float prune_above) : limit_(prune_above) {
+    rows_ = static_cast<int>(p.quantized.size());
+    stride_ = kPad + rows_ + kLanes;
+    rows_codes_.assign(2 * static_cast<std::size_t>(rows_ + kLanes), 0);
+    d_.assign(3 * static_cast<std::size_t>(stride_), kInf);
+    s_.assign(d_.size(), 0);
+    int total = 0;
+    for (int i = 0; i < rows_; ++i) {
+        PatternCode care = 0, value = 0;
+        for (int f = 0; f < feature_count(p.features); ++f) {
+            if (p.quantized[i][f] != 2) care |= PatternCode{1} << f;
+            if (p.quantized[i][f] == 1) value |= PatternCode{1} << f;
+        }
+        rows_codes_[2 * i] = value, rows_codes_[2 * i + 1] = care;
+        total += std::popcount(care);
+    }
+    unit_ = total > 0 ? 1.0f / static_cast<float>(total) : 0.0f;
+    reset();
+}
+
+void MtMatcher::reset() {
+    std::fill(d_.begin(), d_.end(), kInf);
+    b0_ = b1_ = b2_ = {rows_, -1};
+    slot_ = 0;
+    j_ = 0;
+}
+
+// One column of the DTW. A cell needs only the two columns before (no cell of its own
+// column), so four rows go at once, one per vector lane, in the same float operations as
+// one row at a time; the predecessor choice is two compares and selects instead of two
+// branches that the data decides (mispredicted about every other row).
+float MtMatcher::push(PatternCode code, std::int64_t& start) {
+    using F = FloatLanes;
+    const int n = rows_;
+    const int before = slot_ == 0 ? 2 : slot_ - 1, two_before = before == 0 ? 2 : before - 1;
+    float* const d0 = d(slot_);
+    const float *const d1 = d(before), *const d2 = d(two_before);
+    std::uint32_t* const s0 = s(slot_);
+    const std::uint32_t *const s1 = s(before), *const s2 = s(two_before);
+    const std::uint64_t* const rows = rows_codes_.data();  // value, care per template column
+    // Columns as 32 bits: a match spans at most twice the template, so the start is
+    // recovered exactly from the difference however long the stream runs.
+    const auto column = static_cast<std::uint32_t>(j_);
+    // Rows with a finite predecessor: (1,1) and (1,2) from row i-1, (2,1) from row i-2.
+    const int lo = std::max(1, std::min(b1_.lo, b2_.lo) + 1);
+    const int hi = std::min(n - 1, std::max(b1_.hi + 2, b2_.hi + 1));
+    // The reused slot still holds column j-3's band: what the loop below does not write
+    // (it writes whole groups of kLanes rows from lo, row 0 not among them) is cleared.
+    // (Clearing the whole stale band first was a tenth of a push.)
+    const int written = lo <= hi ? lo + (hi - lo) / kLanes * kLanes + kLanes - 1 : lo - 1;
+    for (int i = b0_.lo; i <= std::min(b0_.hi, lo - 1); ++i) d0[i] = kInf;
+    for (int i = std::max(b0_.lo, written + 1); i <= b0_.hi; ++i) d0[i] = kInf;
+    Band band{n, -1};
+    const float first = static_cast<float>(std::popcount((code ^ rows[0]) & rows[1])) * unit_;  // free start
+    if (first <= limit_) d0[0] = first, s0[0] = column, band = {0, 0};
+    const F limit = F{} + limit_, inf = F{} + kInf, one = F{} + 1.0f, two = F{} + 2.0f, unit = F{} + unit_;
+    // The first and last groups with a row kept, and those rows.
+    int first_group = -1, last_group = -1;
+    unsigned first_bits = 0, last_bits = 0;
+    for (int i = lo; i <= hi; i += kLanes) {
+        IntLanes mismatches;
+        for (int l = 0; l < kLanes; ++l)
+            mismatches[l] = std::popcount((code ^ rows[2 * (i + l)]) & rows[2 * (i + l) + 1]);
+        const F cost = __builtin_convertvector(mismatches, F) * unit;  // as float(count) * unit_, per lane
+        F a, b, c;
+        IntLanes sa, sb, sc;
+        std::memcpy(&a, d1 + i - 1, sizeof a), std::memcpy(&b, d2 + i - 1, sizeof b);
+        std::memcpy(&c, d1 + i - 2, sizeof c);
+        std::memcpy(&sa, s1 + i - 1, sizeof sa), std::memcpy(&sb, s2 + i - 1, sizeof sb);
+        std::memcpy(&sc, s1 + i - 2, sizeof sc);
+        // Predecessors in list order (1,1), (1,2), (2,1); the step weight is added after
+        // choosing the cheapest (spec §8.2).
+        F best = a, w = one;
+        IntLanes s = sa;
+        IntLanes m = b < best;
+        best = m ? b : best, s = m ? sb : s;
+        m = c < best;
+        best = m ? c : best, s = m ? sc : s, w = m ? two : w;
+        const F dd = best + w * cost;
+        const IntLanes keep = (best != inf) & (dd <= limit) & (IntLanes{0, 1, 2, 3} + i < n);
+        const F kept = keep ? dd : inf;
+        std::memcpy(d0 + i, &kept, sizeof kept), std::memcpy(s0 + i, &s, sizeof s);
+        if (const unsigned bits = lanes::lane_bits(keep)) {
+            if (first_group < 0) first_group = i, first_bits = bits;
+            last_group = i, last_bits = bits;
+        }
+    }
+    if (first_group >= 0) {
+        band.lo = std::min(band.lo, first_group + std::countr_zero(first_bits));
+        band.hi = std::max(band.hi, last_group + 31 - std::countl_zero(last_bits));
+    }
+    const float out = d0[n - 1];
+    start = j_ - static_cast<std::int64_t>(column - s0[n - 1]);
+    slot_ = slot_ == 2 ? 0 : slot_ + 1;  // the slot of column j-2 is written next
+    const Band stale = b2_;
+    b2_ = b1_, b1_ = band, b0_ = stale;
+    ++j_;
+    return out;
+}
+
+int MtMatcher::row0_mismatch_limit() const {
+    // The same float test as push's, so that a skipped column is one push would not keep.
+    int m = -1;
+    while (m < kMaxPatternFeatures && static_cast<float>(m + 1) * unit_ <= limit_) ++m;
+    return m;
+}
+
+}  // namespace kinedex

@@ -1,0 +1,78 @@
+// A gesture pattern as the matchers take it: a name and one of two kinds, a motion
+// template (spec §8.1, matched by the MT-distance DTW of core/runtime/mt_matcher.hpp) or a
+// segment pattern (spec §7, core/runtime/segment_pattern.hpp). Plain data; learning, files
+// and offline search are core/offline's (pattern_learning, pattern_json, pattern_search).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "core/runtime/feature_names.hpp"
+#include "core/runtime/segment_pattern.hpp"
+
+namespace kinedex {
+
+inline constexpr double kTemplateRate = 30.0;  // template columns per second (spec §2.5)
+
+// The feature set a template is written in: the 31 relational features of the 2005 paper
+// (the three index sets side by side), or the 39 of the motion-templates paper (spec §6).
+enum class PatternFeatures : std::uint8_t { relational31 = 0, templates39 = 1 };
+inline constexpr int kMaxPatternFeatures = 39;
+// One frame's features in a pattern's set, feature f as bit f.
+using PatternCode = std::uint64_t;
+int feature_count(PatternFeatures set);
+std::string_view feature_set_name(PatternFeatures set);  // "relational31", "templates39"
+std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
+std::string_view pattern_feature_name(PatternFeatures set, int f);
+
+// The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
+std::uint32_t combined_code(const FrameCodes& c);
+
+// One frame's codes in both sets, as the per-frame path hands them to patterns.
+struct PatternFrame {
+    PatternCode relational31 = 0, templates39 = 0;
+    PatternCode code(PatternFeatures set) const {
+        return set == PatternFeatures::templates39 ? templates39 : relational31;
+    }
+};
+
+// Every k-th frame feeds a template, k = max(1, round(fps / 30)), starting at frame 0.
+int decimation_for(double fps);
+
+// A motion template (spec §8.1): per column the fraction of examples with each feature on,
+// and the threshold on the MT distance below which a match fires (null rejection).
+struct MotionTemplate {
+    PatternFeatures features = PatternFeatures::relational31;
+    // Features beyond the set's count are 0.
+    std::vector<std::array<float, kMaxPatternFeatures>> mt;
+    // Entries within gray_delta of 0 or 1 are required, the rest are "gray" (don't care).
+    float gray_delta = 0.1f;
+    // Quantized: 0, 1, or 2 for gray, per column and feature (from mt and gray_delta).
+    std::vector<std::array<std::uint8_t, kMaxPatternFeatures>> quantized;
+    float threshold = 0.1f;                   // accept a match when its MT distance is at most this
+    double min_seconds = 0, max_seconds = 0;  // example durations
+    std::vector<float> example_distances;     // leave-one-out distances of the examples
+    int columns() const { return static_cast<int>(mt.size()); }
+};
+
+// Sets `quantized` from `mt` and `delta` (and gray_delta to delta).
+void quantize(MotionTemplate& t, float delta);
+
+struct Pattern {
+    std::string name;
+    std::variant<MotionTemplate, SegmentPattern> body;  // its kind
+    std::vector<std::string> examples;                  // where it was learned from
+    bool mirrored = false;
+
+    // The template, or nullptr for a segment pattern (and the other way round).
+    const MotionTemplate* motion_template() const { return std::get_if<MotionTemplate>(&body); }
+    MotionTemplate* motion_template() { return std::get_if<MotionTemplate>(&body); }
+    const SegmentPattern* segment_pattern() const { return std::get_if<SegmentPattern>(&body); }
+    SegmentPattern* segment_pattern() { return std::get_if<SegmentPattern>(&body); }
+};
+
+}  // namespace kinedex

@@ -1,0 +1,108 @@
+#include "core/runtime/pattern_bank.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <map>
+#include <tuple>
+
+#include "core/runtime/mt_matcher.hpp"
+
+namespace kinedex {
+
+namespace {
+// Patterns with the same quantized template and threshold decide identically.
+using TemplateKey = std::tuple<PatternFeatures, float, std::vector<std::array<std::uint8_t, kMaxPatternFeatures>>>;
+}  // namespace
+
+PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(decimation_for(fps)) {
+    std::map<TemplateKey, int> seen;
+    std::vector<std::vector<int>> members;
+    for (std::size_t p = 0; p < patterns.size(); ++p) {
+        const MotionTemplate* mt = patterns[p].motion_template();
+        if (!mt) continue;  // a segment pattern: SegmentPatternBank's
+        const MotionTemplate& pt = *mt;
+        const auto [it, fresh] = seen.try_emplace({pt.features, pt.threshold, pt.quantized}, members.size());
+        if (fresh) {
+            members.emplace_back();
+            templates_.push_back({MtMatcher(pt, pt.threshold), FiringRule{pt.threshold}, pt.features});
+        }
+        uses_[static_cast<int>(pt.features)] = true;
+        members[it->second].push_back(static_cast<int>(p));
+    }
+    for (std::size_t t = 0; t < templates_.size(); ++t) {
+        templates_[t].first_member = static_cast<int>(members_.size());
+        templates_[t].members = static_cast<int>(members[t].size());
+        members_.insert(members_.end(), members[t].begin(), members[t].end());
+    }
+    // The wake index: templates grouped by their first column, most tolerant first.
+    std::map<std::tuple<PatternFeatures, PatternCode, PatternCode>, std::vector<std::pair<int, int>>> by_row0;
+    for (std::size_t t = 0; t < templates_.size(); ++t) {
+        const MtMatcher& m = templates_[t].matcher;
+        const int limit = m.row0_mismatch_limit();
+        if (limit >= 0)
+            by_row0[{templates_[t].features, m.row0_care(), m.row0_value()}].push_back({limit, static_cast<int>(t)});
+    }
+    for (auto& [key, list] : by_row0) {
+        std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+        const auto& [features, care, value] = key;
+        WakeGroup g{features, care, value, static_cast<int>(wake_order_.size()), 0};
+        for (const auto& [limit, t] : list) wake_order_.push_back(t), wake_limit_.push_back(limit);
+        g.end = static_cast<int>(wake_order_.size());
+        groups_.push_back(g);
+    }
+    woken_.reserve(templates_.size());
+    running_.reserve(templates_.size());
+    fired_.reserve(templates_.size());
+    patterns_fired_.reserve(patterns.size());
+}
+
+void PatternBank::wake_for(const PatternFrame& codes) {
+    woken_.clear();
+    for (const WakeGroup& g : groups_) {
+        const int mismatches = std::popcount((codes.code(g.features) ^ g.value) & g.care);
+        for (int i = g.begin; i < g.end && wake_limit_[i] >= mismatches; ++i) woken_.push_back(wake_order_[i]);
+    }
+}
+
+void PatternBank::step(const PatternFrame& codes, std::int64_t frame) {
+    fired_.clear();
+    if (!have_codes_ || codes.relational31 != codes_.relational31 || codes.templates39 != codes_.templates39)
+        wake_for(codes);
+    codes_ = codes, have_codes_ = true;
+    // Templates this column can start: resumed at this column (they were dormant, so the
+    // skipped columns are exactly pushes that would have kept nothing).
+    for (int t : woken_) {
+        Template& tp = templates_[t];
+        if (tp.running) continue;
+        tp.running = true;
+        tp.matcher.resume_at(column_);
+        running_.push_back(t);
+    }
+    std::size_t kept = 0;
+    for (int t : running_) {
+        Template& tp = templates_[t];
+        std::int64_t start;
+        const float d = tp.matcher.push(codes.code(tp.features), start);
+        PatternHit hit;
+        if (tp.rule.fires(d, start, column_, frame, k_, hit)) fired_.push_back({t, hit});
+        if (tp.matcher.dormant())
+            tp.running = false;
+        else
+            running_[kept++] = t;
+    }
+    running_.resize(kept);
+    std::sort(fired_.begin(), fired_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    ++column_;
+}
+
+const std::vector<std::pair<int, PatternHit>>& PatternBank::patterns_fired() {
+    patterns_fired_.clear();
+    for (const auto& [t, hit] : fired_)
+        for (int pattern : members(t)) patterns_fired_.push_back({pattern, hit});
+    if (fired_.size() > 1)
+        std::sort(patterns_fired_.begin(), patterns_fired_.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+    return patterns_fired_;
+}
+
+}  // namespace kinedex

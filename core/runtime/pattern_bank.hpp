@@ -1,0 +1,84 @@
+// Many patterns compiled into one matcher (the inverted-list idea applied to patterns):
+// identical templates share one DTW; a template takes work only while a match is under
+// way, and a new match can only begin at a template's first column, so each template is
+// filed under its first column's stable features and woken by the frames whose feature
+// vector it admits there. Per column the cost is the running matches plus, when the
+// feature vector changes, one test per distinct first column; dormant templates cost
+// nothing. The decisions are exactly those of one PatternTracker per pattern.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/runtime/mt_matcher.hpp"
+
+namespace kinedex {
+
+class PatternBank {
+public:
+    // Takes the motion templates among the patterns (segment patterns are
+    // SegmentPatternBank's). The patterns must outlive the bank. Allocates everything here, nothing per frame.
+    PatternBank(const std::vector<Pattern>& patterns, double fps);
+
+    // Feeds frame `frame` (0-based, consecutive), its codes in both feature sets; calls
+    // fire(pattern, hit) for every pattern that fires on it, in pattern order.
+    template <class Fire>
+    void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
+        if (frame % k_ != 0) return;
+        step(codes, frame);
+        for (const auto& [pattern, hit] : patterns_fired()) fire(pattern, hit);
+    }
+    // The same decisions a template at a time: fire(template, hit) for every template that
+    // fires, in template order; each stands for its patterns, members(template). (One
+    // gesture driving many cues then costs this thread one call, whoever expands it.)
+    template <class Fire>
+    void push_templates(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
+        if (frame % k_ != 0) return;
+        step(codes, frame);
+        for (const auto& [t, hit] : fired_) fire(t, hit);
+    }
+    // The patterns of a template, in pattern order.
+    std::span<const int> members(int t) const {
+        return {members_.data() + templates_[t].first_member, static_cast<std::size_t>(templates_[t].members)};
+    }
+
+    std::size_t templates() const { return templates_.size(); }
+    // Whether any pattern is written in the set (so the per-frame path computes it).
+    bool uses(PatternFeatures set) const { return uses_[static_cast<int>(set)]; }
+    // Templates with a match under way after the last column (for benchmarks).
+    std::size_t running() const { return running_.size(); }
+
+private:
+    struct Template {
+        MtMatcher matcher;
+        FiringRule rule;
+        PatternFeatures features;
+        int first_member = 0, members = 0;  // its patterns: members_[first_member ...]
+        bool running = false;
+    };
+    // Templates filed under one first column (care mask and values), most tolerant first.
+    struct WakeGroup {
+        PatternFeatures features;
+        PatternCode care = 0, value = 0;
+        int begin = 0, end = 0;  // into wake_order_
+    };
+    void step(const PatternFrame& codes, std::int64_t frame);
+    void wake_for(const PatternFrame& codes);
+    // fired_ expanded to patterns, in pattern order.
+    const std::vector<std::pair<int, PatternHit>>& patterns_fired();
+
+    std::vector<Template> templates_;
+    std::vector<int> members_;
+    std::vector<WakeGroup> groups_;
+    std::vector<int> wake_order_, wake_limit_;                // template, and its row-0 mismatch limit
+    std::vector<int> woken_, running_;                        // capacity: every template
+    std::vector<std::pair<int, PatternHit>> fired_;           // templates; capacity: every template
+    std::vector<std::pair<int, PatternHit>> patterns_fired_;  // capacity: every pattern
+    PatternFrame codes_;
+    bool have_codes_ = false;
+    bool uses_[2] = {false, false};
+    int k_ = 1;
+    std::int64_t column_ = 0;
+};
+
+}  // namespace kinedex

@@ -1,0 +1,75 @@
+#include "core/runtime/rotation_fk.hpp"
+
+#include <cstring>
+
+#include "core/runtime/kinematics.hpp"
+
+namespace kinedex {
+
+namespace {
+// Quaternions composed and applied directly: fewer operations per joint than rotation
+// matrices, and no normalization, which the frame's producer owes (unit quaternions). A
+// quaternion is one vector (w, x, y, z), a point (0, x, y, z), so each product is four
+// multiplies of shuffled copies (GCC vector extensions: SSE here, NEON elsewhere).
+using F = FloatLanes;
+using Lanes = IntLanes;
+
+inline F splat(const F& v, int lane) {
+    return __builtin_shuffle(v, Lanes{lane, lane, lane, lane});
+}
+
+// Hamilton product a b.
+inline F multiply(const F& a, const F& b) {
+    return splat(a, 0) * b + splat(a, 1) * __builtin_shuffle(b, Lanes{1, 0, 3, 2}) * F{-1, 1, -1, 1} +
+           splat(a, 2) * __builtin_shuffle(b, Lanes{2, 3, 0, 1}) * F{-1, 1, 1, -1} +
+           splat(a, 3) * __builtin_shuffle(b, Lanes{3, 2, 1, 0}) * F{-1, -1, 1, 1};
+}
+
+// The cross product of the vector parts (lane 0 stays 0 when b's is 0).
+inline F cross(const F& a, const F& b) {
+    return __builtin_shuffle(a, Lanes{0, 2, 3, 1}) * __builtin_shuffle(b, Lanes{0, 3, 1, 2}) -
+           __builtin_shuffle(a, Lanes{0, 3, 1, 2}) * __builtin_shuffle(b, Lanes{0, 2, 3, 1});
+}
+
+// q v q*, as v + w t + u x t with t = 2 u x v, u the vector part.
+inline F rotate(const F& q, const F& v) {
+    const F t = cross(q, v) * 2.0f;
+    return v + splat(q, 0) * t + cross(q, t);
+}
+}  // namespace
+
+RotationFkPlan::RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up) {
+    for_each_kept(sk, output_.keep(sk, map, z_up), [&](std::size_t i, int parent) {
+        const SkeletonNode& sn = sk.nodes[i];
+        const Eigen::Vector3f o = sn.offset.cast<float>();
+        nodes_.push_back({parent, static_cast<int>(i), sn.bone_end, F{0, o.x(), o.y(), o.z()}});
+    });
+    rot_.resize(nodes_.size());
+    pos_.resize(nodes_.size());
+    xyz_.resize(3 * nodes_.size() + 1);
+}
+
+void RotationFkPlan::run(const float* frame, Vec3* out) {
+    const float* quats = frame + kRotationFrameHeader;
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        const Node& n = nodes_[i];
+        const float* q = quats + 4 * n.source;
+        const F local{q[0], q[1], q[2], q[3]};
+        if (n.parent < 0) {
+            rot_[i] = local;
+            pos_[i] = F{0, frame[0], frame[1], frame[2]};  // the root position is absolute
+        } else {
+            const F parent = rot_[n.parent];
+            rot_[i] = multiply(parent, local);
+            // ASF: the bone vector is fixed in the bone's own rotated frame; BVH: the offset
+            // is in the parent's.
+            pos_[i] = pos_[n.parent] + rotate(n.bone_end ? rot_[i] : parent, n.offset);
+        }
+        // x, y, z to xyz_[3i ...]; the fourth lane lands on the next node's x, written next.
+        const F shifted = __builtin_shuffle(pos_[i], Lanes{1, 2, 3, 0});
+        std::memcpy(&xyz_[3 * i], &shifted, sizeof shifted);
+    }
+    output_.write_lane(xyz_.data(), 1, 0, out);
+}
+
+}  // namespace kinedex

@@ -1,0 +1,133 @@
+// Segment patterns compiled into one live matcher, indexed by feature vector (the inverted
+// list applied to patterns). A chain is a partial match: a pattern's first elements matched
+// by the last segments. A segment event touches only the chains under way (each extends
+// or ends) and the patterns whose first two elements are the previous segment's vector and
+// the new one (found in a table of such pairs, as the index's pair lists), which start a
+// chain. Patterns whose first element alone matches cost nothing until their second
+// element comes, and frames between segment events cost nothing. Its decisions are
+// exactly those of search_segment_pattern.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "core/runtime/hit.hpp"
+#include "core/runtime/pattern.hpp"
+#include "core/runtime/segment_pattern.hpp"
+
+namespace kinedex {
+
+class SegmentPatternBank {
+public:
+    // Takes the patterns of kind `segments` (the others are left to PatternBank); they
+    // must outlive the bank. Allocates everything here, nothing per event.
+    SegmentPatternBank(const std::vector<Pattern>& patterns, double fps);
+
+    // A segment of `set` starts at frame `start` with feature vector `code` (the online
+    // segmenter's event); calls fire(pattern, hit) for each pattern that fires on it.
+    template <class Fire>
+    void on_segment(FeatureSet set, FeatureCode code, std::int64_t start, Fire&& fire) {
+        const int s = static_cast<int>(set);
+        for (int g = group_begin_[s]; g < group_begin_[s + 1]; ++g) {
+            Group& grp = groups_[g];
+            const FeatureCode masked = code & grp.mask;
+            // A run-absorbing group sees an event only where its own features change.
+            if (!grp.every_segment && masked == grp.previous) continue;
+            const int cur = grp.current, nxt = 1 - cur;
+            std::vector<Chain>& next = grp.chains[nxt];
+            next.clear();
+            auto advance = [&](std::uint32_t element, std::int64_t chain_start) {
+                const Element& el = elements_[element];
+                if (el.last) {
+                    if (rules_[el.rule].fires(chain_start, start))
+                        fire(static_cast<int>(rule_pattern_[el.rule]),
+                             Hit{0, static_cast<std::int32_t>(chain_start), 0, static_cast<std::int32_t>(start), 0.0});
+                    return;
+                }
+                next.push_back({element + 1, elements_[element + 1].value, chain_start});
+            };
+            // Chains under way: each extends if this is the vector it needs, or ends.
+            // (Filing them under the vector they need, a table per group, measured slower:
+            // 1.76 against 1.27 us a frame with 10,000 patterns; so did gathering the ones
+            // that extend without a branch.)
+            for (const Chain& c : grp.chains[cur])
+                if (c.value == masked) advance(c.next, c.start);
+            // Chains begun at the previous event, whose second element is this vector.
+            if (const Range* r = find(pairs_, grp.pairs, pair_key(grp.previous, masked)))
+                for (std::uint32_t i = r->begin; i < r->end; ++i) {
+                    const PairStart& p = pair_starts_[i];
+                    advance(p.second, p.lead > 0 ? std::max(grp.previous_start, start - p.lead) : grp.previous_start);
+                }
+            // One-element patterns fire where their vector begins.
+            if (const Range* r = find(singles_, grp.singles, masked))
+                for (std::uint32_t i = r->begin; i < r->end; ++i) advance(single_elements_[i], start);
+            grp.current = nxt;
+            grp.previous = masked;
+            grp.previous_start = start;
+        }
+    }
+
+    bool empty() const { return rules_.empty(); }
+    // Chains under way after the last event (for benchmarks).
+    std::size_t chains() const {
+        std::size_t n = 0;
+        for (const Group& g : groups_) n += g.chains[g.current].size();
+        return n;
+    }
+
+private:
+    struct Chain {
+        std::uint32_t next;  // the element it needs next
+        FeatureCode value;   // that element's vector, at hand (5 % of the matcher at 10,000 patterns)
+        std::int64_t start;  // the frame a hit would start at
+    };
+    struct Element {
+        FeatureCode value;  // its masked feature vector
+        bool last;
+        std::uint32_t rule;  // its pattern among the bank's
+    };
+    // A pattern's second element, and (adaptive) how far a hit reaches into its first run
+    // (0: the whole run), beside it rather than in the pattern's rule: one cache miss
+    // less per chain started.
+    struct PairStart {
+        std::uint32_t second;
+        std::int32_t lead;
+    };
+    // A key (a vector, or a pair of them) and its elements, [begin, end) of a list.
+    struct Range {
+        std::uint32_t key, begin, end;
+    };
+    // A group's part of a table of Ranges sorted by key: [begin, end).
+    struct Slice {
+        std::uint32_t begin = 0, end = 0;
+    };
+    // Patterns with one set, mask and mode see the same events.
+    struct Group {
+        FeatureCode mask = 0;
+        bool every_segment = false;     // fuzzy: every segment of the set is an event
+        FeatureCode previous = 0xFFFF;  // the last event's masked vector (none yet)
+        std::int64_t previous_start = 0;
+        Slice pairs, singles;
+        // Chains after the last event, and room for the next event's: each element is in
+        // at most one chain, so neither grows past its reserved capacity.
+        std::vector<Chain> chains[2];
+        int current = 0;
+    };
+    static std::uint32_t pair_key(FeatureCode a, FeatureCode b) { return std::uint32_t{a} << 16 | b; }
+    static const Range* find(const std::vector<Range>& table, Slice slice, std::uint32_t key) {
+        const auto first = table.begin() + slice.begin, last = table.begin() + slice.end;
+        const auto it = std::lower_bound(first, last, key, [](const Range& r, std::uint32_t k) { return r.key < k; });
+        return it != last && it->key == key ? &*it : nullptr;
+    }
+
+    std::vector<Group> groups_;
+    int group_begin_[kSetCount + 1] = {};
+    std::vector<Element> elements_;
+    std::vector<Range> pairs_, singles_;  // per group, sorted by key
+    std::vector<PairStart> pair_starts_;
+    std::vector<std::uint32_t> single_elements_;  // the elements of one-element patterns
+    std::vector<SegmentFiringRule> rules_;        // per pattern
+    std::vector<std::uint32_t> rule_pattern_;     // per pattern its index among all patterns
+};
+
+}  // namespace kinedex

@@ -1,0 +1,2 @@
+// Breaks the rule that stream/ uses core only.
+#include "drivers/file_replay.hpp"
