@@ -130,14 +130,14 @@ public:
         return s;
     }
     bool live() const override { return false; }
-    void run(stream::FramePort& out, const std::atomic<bool>&) override {
+    void run(stream::FramePort& out, std::stop_token) override {
         const auto& c = live_corpus();
         stream::SkeletonFrame f;
         f.channel_count = rotation_frame_size(proto::skeleton_for(c.descriptor));
         for (int i = 0; i < frames_; ++i) {
             proto::rotation_frame_for(c.frames[i % c.frames.size()], f.channels.data());
             f.index = i;
-            out.push(f);
+            out.push_wait(f);
         }
     }
 
@@ -175,8 +175,7 @@ void BM_PipelineQuaternions(benchmark::State& state) {
         options.sink_poll = false;  // full speed: both cores for frames
         stream::Pipeline pipeline(patterns, {&sink}, options);
         QuaternionSource source(frames);
-        std::atomic<bool> stop{false};
-        sum = pipeline.run(source, stop);
+        sum = pipeline.run(source);
     }
     state.counters["patterns"] = static_cast<double>(patterns.size());
     state.counters["triggers"] = static_cast<double>(sum.triggers);
@@ -201,7 +200,8 @@ void BM_StageDecodeRotations(benchmark::State& state) {
 void BM_StageRotationKinematics(benchmark::State& state) {
     const auto& c = live_corpus();
     const Skeleton sk = proto::skeleton_for(c.descriptor);
-    RotationFkPlan fk(sk, map_rig(sk, "bench"), false);
+    const RotationFkPlan fk(sk, map_rig(sk, "bench"), false);
+    RotationFkPlan::Context context(fk);
     std::vector<std::vector<float>> frames;
     for (std::size_t i = 0; i < 512; ++i) {
         frames.emplace_back(rotation_frame_size(sk));
@@ -210,7 +210,7 @@ void BM_StageRotationKinematics(benchmark::State& state) {
     std::array<Vec3, kJointCount> joints;
     std::size_t i = 0;
     for (auto _ : state) {
-        fk.run(frames[i++ % frames.size()].data(), joints.data());
+        fk.run(frames[i++ % frames.size()], joints, context);
         benchmark::DoNotOptimize(joints.data());
     }
 }
@@ -218,11 +218,12 @@ void BM_StageRotationKinematics(benchmark::State& state) {
 void BM_StageForwardKinematics(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
-    FkPlan fk(c.motion.skeleton, rig, false);
+    const FkPlan fk(c.motion.skeleton, rig, false);
+    FkPlan::Context context(fk);
     std::array<Vec3, kJointCount> joints;
     int f = 0;
     for (auto _ : state) {
-        fk.run(c.motion.frame(f++ % c.motion.frames), joints.data());
+        fk.run(c.motion.frame_values(f++ % c.motion.frames), joints, context);
         benchmark::DoNotOptimize(joints.data());
     }
 }
@@ -269,9 +270,9 @@ void BM_StageMatcher(benchmark::State& state) {
         const FrameCodes& frame = codes[f % codes.size()];
         if (matcher.uses_segments())
             segmenter.push(frame, f, [&](const stream::SegmentEvent& e) {
-                matcher.on_segment(e.set, e.code, e.start, [&](const stream::TemplateFire&) { ++fired; });
+                matcher.on_segment(e.set, e.code, e.start, [&](int) { ++fired; });
             });
-        matcher.push({combined_code(frame), 0}, f, [&](const stream::Trigger&) { ++fired; });
+        matcher.push({combined_code(frame), 0}, f, [&](int, float) { ++fired; });
         running += static_cast<double>(matcher.bank().running() + matcher.segment_bank().chains());
         ++f;
     }

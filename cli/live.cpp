@@ -1,8 +1,11 @@
 #include "cli/live.hpp"
 
+#include <chrono>
 #include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stop_token>
+#include <thread>
 
 #include "core/offline/error.hpp"
 #include "core/offline/pattern_json.hpp"
@@ -14,9 +17,11 @@
 namespace kinedex::cli {
 namespace {
 
-std::atomic<bool> g_stop{false};
+// Ctrl-C sets the flag (all a signal handler may safely do); a watcher thread turns it
+// into a stop request for the pipeline.
+volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) {
-    g_stop.store(true);
+    g_interrupted = 1;
 }
 
 }  // namespace
@@ -60,11 +65,18 @@ int run_live(stream::Source& source, const LiveArgs& a, bool full_speed) {
     stream::PipelineOptions options;
     options.sink_poll = !full_speed;
     stream::Pipeline pipeline(std::move(patterns), sinks, options);
-    g_stop.store(false);
+    g_interrupted = 0;
     auto previous = std::signal(SIGINT, on_interrupt);
     if (!a.json)
         std::printf("%s: %zu patterns, Ctrl-C stops\n", source.setup().name.c_str(), pipeline.patterns().size());
-    pipeline.run(source, g_stop);
+    std::stop_source interrupt;
+    {
+        std::jthread watcher([&interrupt](std::stop_token done) {
+            while (!done.stop_requested() && !g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            if (g_interrupted) interrupt.request_stop();
+        });
+        pipeline.run(source, interrupt.get_token());
+    }
     std::signal(SIGINT, previous);
     return 0;
 }

@@ -62,11 +62,11 @@ bool DeviceSource::handshake(std::string& error) {
     return false;
 }
 
-void DeviceSource::reconnect(const std::atomic<bool>& stop) {
+void DeviceSource::reconnect(const std::stop_token& stop) {
     ++disconnects_;
     transport_->close();
     auto wait = std::chrono::milliseconds(20);
-    while (!stop.load(std::memory_order_relaxed)) {
+    while (!stop.stop_requested()) {
         std::this_thread::sleep_for(wait);
         std::string error;
         decoder_.clear();
@@ -83,7 +83,7 @@ void DeviceSource::reconnect(const std::atomic<bool>& stop) {
     }
 }
 
-void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
+void DeviceSource::run(stream::FramePort& out, std::stop_token stop) {
     std::vector<std::uint8_t> start;
     proto::encode_start(start);
     transport_->write(start.data(), start.size());
@@ -93,7 +93,7 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
     stream::SkeletonFrame f;
     f.channel_count = rotation_frame_size(setup_.skeleton);
     std::string error;
-    while (!stop.load(std::memory_order_relaxed)) {
+    while (!stop.stop_requested()) {
         const int n = transport_->read(buf, sizeof buf, 20);
         if (n < 0) {
             reconnect(stop);
@@ -120,7 +120,9 @@ void DeviceSource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
             proto::rotation_frame_for(frame, f.channels.data());
             f.index = static_cast<std::int64_t>(frame.sequence - first_sequence_);
             ++frames_;
-            if (!out.push(f)) ++dropped_by_pipeline_;
+            // A suit does not wait: a frame the pipeline has no room for is dropped. A
+            // simulated device at full speed is a replay, and waits.
+            if (!(live_ ? out.try_push(f) : out.push_wait(f))) ++dropped_by_pipeline_;
         }
     }
 }

@@ -17,14 +17,14 @@ public:
     // simulated device read as fast as possible, where nothing may be lost).
     explicit DeviceSource(std::unique_ptr<proto::Transport> transport, bool live = true);
     stream::StreamSetup setup() override { return setup_; }
-    void run(stream::FramePort& out, const std::atomic<bool>& stop) override;
+    void run(stream::FramePort& out, std::stop_token stop) override;
     bool live() const override { return live_; }
     std::vector<std::pair<std::string, std::int64_t>> counters() const override;
 
 private:
     // HELLO, then wait for the DESCRIPTOR; false on timeout or a bad descriptor.
     bool handshake(std::string& error);
-    void reconnect(const std::atomic<bool>& stop);
+    void reconnect(const std::stop_token& stop);
 
     std::unique_ptr<proto::Transport> transport_;
     bool live_;
@@ -33,7 +33,8 @@ private:
     proto::StreamDecoder decoder_;
     proto::SequenceTracker sequence_;
     proto::ClockMapper clock_;
-    std::int64_t frames_ = 0, malformed_ = 0, jitter_max_us_ = 0, disconnects_ = 0, reconnects_ = 0, dropped_by_pipeline_ = 0;
+    std::int64_t frames_ = 0, malformed_ = 0, jitter_max_us_ = 0, disconnects_ = 0, reconnects_ = 0,
+                 dropped_by_pipeline_ = 0;
     std::uint32_t first_sequence_ = 0;
     bool have_first_ = false;
 };

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/offline/poses.hpp"
+#include "stream/motion_setup.hpp"
 
 namespace kinedex::drivers {
 
@@ -17,16 +18,16 @@ FileReplaySource::FileReplaySource(Motion motion, double speed, UpAxis up)
                                     " channels, the pipeline carries at most " + std::to_string(stream::kMaxChannels));
 }
 
-void FileReplaySource::run(stream::FramePort& out, const std::atomic<bool>& stop) {
+void FileReplaySource::run(stream::FramePort& out, std::stop_token stop) {
     using clock = std::chrono::steady_clock;
     if (speed_ <= 0) {
         // Full speed: blocks of frames straight from the motion, which outlives the run
         // (their kinematics in vector lanes, some on the per-frame thread).
         const float* rows[stream::FramePort::kBlock];
-        for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); i += stream::FramePort::kBlock) {
+        for (int i = 0; i < motion_.frames && !stop.stop_requested(); i += stream::FramePort::kBlock) {
             const int count = std::min(stream::FramePort::kBlock, motion_.frames - i);
             for (int l = 0; l < count; ++l) rows[l] = motion_.frame(i + l);
-            out.push_rows(rows, motion_.skeleton.channel_count, i, count);
+            out.push_rows_wait(std::span(rows, static_cast<std::size_t>(count)), motion_.skeleton.channel_count, i);
         }
         return;
     }
@@ -34,13 +35,13 @@ void FileReplaySource::run(stream::FramePort& out, const std::atomic<bool>& stop
     stream::SkeletonFrame frame;
     frame.channel_count = motion_.skeleton.channel_count;
     const auto start = clock::now();
-    for (int i = 0; i < motion_.frames && !stop.load(std::memory_order_relaxed); ++i) {
+    for (int i = 0; i < motion_.frames && !stop.stop_requested(); ++i) {
         std::this_thread::sleep_until(start + std::chrono::duration_cast<clock::duration>(
                                                   std::chrono::duration<double>(i / (motion_.fps * speed_))));
         const float* row = motion_.frame(i);
         std::copy(row, row + frame.channel_count, frame.channels.begin());
         frame.index = i;
-        out.push(frame);
+        out.push_wait(frame);
     }
 }
 

@@ -11,7 +11,7 @@ public:
     // speed: 1 real time, 2 twice as fast, 0 as fast as possible.
     FileReplaySource(Motion motion, double speed, UpAxis up = UpAxis::automatic);
     stream::StreamSetup setup() override { return setup_; }
-    void run(stream::FramePort& out, const std::atomic<bool>& stop) override;
+    void run(stream::FramePort& out, std::stop_token stop) override;
     bool live() const override { return false; }
 
 private:

@@ -16,14 +16,20 @@ std::string narrow(const wchar_t* w) {
     for (; w && *w; ++w) s += *w < 128 ? static_cast<char>(*w) : '?';
     return s;
 }
-std::wstring widen(const std::string& s) { return std::wstring(s.begin(), s.end()); }
+std::wstring widen(const std::string& s) {
+    return std::wstring(s.begin(), s.end());
+}
 
 }  // namespace
 
 HidTransport::HidTransport(std::uint16_t vid, std::uint16_t pid, std::string serial)
     : IdentifiedTransport("hid", vid, pid, std::move(serial)) {}
 
-HidTransport::~HidTransport() { close(); }
+void HidTransport::Close::operator()(hid_device_* dev) const {
+    hid_close(dev);
+}
+
+HidTransport::~HidTransport() = default;
 
 bool HidTransport::open(std::string& error) {
     close();
@@ -32,23 +38,23 @@ bool HidTransport::open(std::string& error) {
         return false;
     }
     const std::wstring ws = widen(serial_);
-    dev_ = hid_open(vid_, pid_, serial_.empty() ? nullptr : ws.c_str());
+    dev_.reset(hid_open(vid_, pid_, serial_.empty() ? nullptr : ws.c_str()));
     if (!dev_) {
-        error = "no HID device " + describe().substr(4) + " (absent, or no permission: see docs/devices.md for the udev rule)";
+        error = "no HID device " + describe().substr(4) +
+                " (absent, or no permission: see docs/devices.md for the udev rule)";
         return false;
     }
     return true;
 }
 
 void HidTransport::close() {
-    if (dev_) hid_close(static_cast<hid_device*>(dev_));
-    dev_ = nullptr;
+    dev_.reset();
 }
 
 int HidTransport::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {
     if (!dev_) return -1;
     std::array<std::uint8_t, proto::kHidReport> report{};
-    const int n = hid_read_timeout(static_cast<hid_device*>(dev_), report.data(), report.size(), timeout_ms);
+    const int n = hid_read_timeout(dev_.get(), report.data(), report.size(), timeout_ms);
     if (n < 0) return -1;  // the device went away
     if (n == 0) return 0;
     auto bytes = proto::unchunk_hid(std::span(report).first(static_cast<std::size_t>(n)));
@@ -64,7 +70,7 @@ bool HidTransport::write(const std::uint8_t* data, std::size_t size) {
     for (const auto& r : reports) {
         std::array<std::uint8_t, proto::kHidReport + 1> out{};  // report id 0, then the report
         std::copy(r.begin(), r.end(), out.begin() + 1);
-        if (hid_write(static_cast<hid_device*>(dev_), out.data(), out.size()) < 0) return false;
+        if (hid_write(dev_.get(), out.data(), out.size()) < 0) return false;
     }
     return true;
 }

@@ -1,9 +1,12 @@
 // The protocol over USB HID (hidapi): 64-byte reports carrying chunks of the byte stream.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "drivers/usb_ids.hpp"
+
+struct hid_device_;  // hidapi's opaque device (hid_device)
 
 namespace kinedex::drivers {
 
@@ -17,7 +20,10 @@ public:
     bool write(const std::uint8_t* data, std::size_t size) override;
 
 private:
-    void* dev_ = nullptr;  // hid_device*
+    struct Close {
+        void operator()(hid_device_* dev) const;  // hid_close
+    };
+    std::unique_ptr<hid_device_, Close> dev_;  // open while connected
 };
 
 struct HidDeviceInfo {

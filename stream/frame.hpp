@@ -4,11 +4,11 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <variant>
 
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
 #include "core/runtime/features.hpp"
 #include "core/runtime/kinematics.hpp"
+#include "core/runtime/rig.hpp"
 #include "core/runtime/skeleton.hpp"
 
 namespace kinedex::stream {
@@ -22,15 +22,24 @@ struct SkeletonFrame {
     std::array<float, kMaxChannels> channels{};  // per the stream's FrameEncoding
 };
 
-// A frame after forward kinematics: what the pipeline's queue carries.
+// A frame after forward kinematics.
 struct PoseFrame {
     std::int64_t index = 0;
     std::int64_t arrival_ns = 0;
-    // Set: the joints are not computed yet, and the per-frame stage runs the kinematics
-    // from these channel values (which outlive the stream: a file replayed at full speed).
-    const float* channels = nullptr;
     std::array<Vec3, kJointCount> joints{};
 };
+
+// A frame whose kinematics the source left to the per-frame stage: its channel values
+// stay where they are until the stream ends (a file replayed at full speed).
+struct DeferredFrame {
+    std::int64_t index = 0;
+    std::int64_t arrival_ns = 0;
+    const float* channels = nullptr;  // the stream's frame size of values
+};
+
+// What the pipeline's frame queue carries: the per-frame stage turns a DeferredFrame into
+// a PoseFrame in place before it reads the joints.
+using QueuedFrame = std::variant<PoseFrame, DeferredFrame>;
 
 // What a frame's values are, agreed once for the stream.
 enum class FrameEncoding {
@@ -48,9 +57,6 @@ struct StreamSetup {
     BodyUnits units;
     std::string name;  // for messages: a file or a device
 };
-
-// The setup for a motion file's skeleton (rest-pose body units, as offline).
-StreamSetup setup_for(const Motion& m, UpAxis up = UpAxis::automatic);
 
 struct Trigger {
     std::int32_t pattern = 0;  // index into the pipeline's patterns

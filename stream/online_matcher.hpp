@@ -5,39 +5,33 @@
 #pragma once
 #include <vector>
 
-#include "core/runtime/mt_matcher.hpp"
 #include "core/runtime/pattern_bank.hpp"
 #include "core/runtime/segment_pattern_bank.hpp"
-#include "stream/frame.hpp"
-#include "stream/trigger_fanout.hpp"
 
 namespace kinedex::stream {
 
 class OnlineMatcher {
 public:
+    // The patterns must outlive the matcher. Allocates here only.
     OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps), segments_(patterns, fps) {}
     // Feeds one frame's features (both sets; the 39 only matter when uses_templates());
-    // calls fire(trigger) for each pattern that fires on it.
+    // calls fire(pattern, score) for each motion-template pattern that fires on it, in
+    // pattern order.
     template <class Fire>
     void push(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
-        bank_.push(codes, frame, [&](int pattern, const PatternHit& hit) {
-            fire(Trigger{static_cast<std::int32_t>(pattern), frame, 0.0, 0, hit.score});
-        });
+        bank_.push(codes, frame, [&](int pattern, const PatternHit& hit) { fire(pattern, hit.score); });
     }
-    // The same decisions a template at a time (see trigger_fanout.hpp).
+    // The same decisions a template at a time: calls fire(template, score) for each template that fires on it, in
+    // template order (each stands for its patterns, bank().members(template)).
     template <class Fire>
     void push_templates(const PatternFrame& codes, std::int64_t frame, Fire&& fire) {
-        bank_.push_templates(codes, frame, [&](int t, const PatternHit& hit) {
-            fire(TemplateFire{static_cast<std::int32_t>(t), frame, 0, hit.score});
-        });
+        bank_.push_templates(codes, frame, [&](int t, const PatternHit& hit) { fire(t, hit.score); });
     }
-    // A segment event (the online segmenter's); calls fire(event) for each segment pattern
-    // that fires on it, as a TemplateFire naming the pattern.
+    // A segment event (the online segmenter's); calls fire(pattern) for each segment
+    // pattern that fires on it.
     template <class Fire>
     void on_segment(FeatureSet set, FeatureCode code, std::int64_t frame, Fire&& fire) {
-        segments_.on_segment(set, code, frame, [&](int pattern, const Hit&) {
-            fire(TemplateFire{-1, frame, 0, 0, static_cast<std::int32_t>(pattern)});
-        });
+        segments_.on_segment(set, code, frame, [&](int pattern, const Hit&) { fire(pattern); });
     }
     const PatternBank& bank() const { return bank_; }
     const SegmentPatternBank& segment_bank() const { return segments_; }

@@ -6,19 +6,26 @@
 
 namespace kinedex::stream {
 
+struct OscSink::Address {
+    lo_address address;
+    explicit Address(lo_address a) : address(a) {}
+    Address(const Address&) = delete;
+    Address& operator=(const Address&) = delete;
+    ~Address() { lo_address_free(address); }
+};
+
 OscSink::OscSink(const std::string& host_port, OscRoute default_route, std::map<std::string, OscRoute> per_pattern)
     : default_(std::move(default_route)), routes_(std::move(per_pattern)) {
     const auto colon = host_port.rfind(':');
     if (colon == std::string::npos || colon == 0 || colon + 1 == host_port.size())
         throw std::invalid_argument("OSC target must be HOST:PORT, got '" + host_port + "'");
     const std::string host = host_port.substr(0, colon), port = host_port.substr(colon + 1);
-    address_ = lo_address_new(host.c_str(), port.c_str());
-    if (!address_) throw std::invalid_argument("cannot use OSC target '" + host_port + "'");
+    lo_address address = lo_address_new(host.c_str(), port.c_str());
+    if (!address) throw std::invalid_argument("cannot use OSC target '" + host_port + "'");
+    address_ = std::make_unique<Address>(address);
 }
 
-OscSink::~OscSink() {
-    if (address_) lo_address_free(static_cast<lo_address>(address_));
-}
+OscSink::~OscSink() = default;
 
 void OscSink::trigger(const Trigger& t, const Pattern& p, double) {
     auto it = routes_.find(p.name);
@@ -33,7 +40,7 @@ void OscSink::trigger(const Trigger& t, const Pattern& p, double) {
     } else {
         for (int a : route.int_args) lo_message_add_int32(m, a);
     }
-    const int r = lo_send_message(static_cast<lo_address>(address_), path.c_str(), m);
+    const int r = lo_send_message(address_->address, path.c_str(), m);
     lo_message_free(m);
     (r >= 0 ? sent_ : failed_)++;
 }

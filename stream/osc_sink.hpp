@@ -4,6 +4,7 @@
 // integer arguments given in the pattern's "osc" field), a TouchDesigner OSC In CHOP, ...
 #pragma once
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,8 @@ public:
     std::int64_t failed() const { return failed_; }
 
 private:
-    void* address_ = nullptr;  // lo_address
+    struct Address;  // liblo's lo_address, freed with the sink
+    std::unique_ptr<Address> address_;
     OscRoute default_;
     std::map<std::string, OscRoute> routes_;
     std::int64_t sent_ = 0, failed_ = 0;

@@ -11,23 +11,9 @@
 
 #include "core/runtime/pattern_bank.hpp"
 #include "stream/frame.hpp"
+#include "stream/match_event.hpp"
 
 namespace kinedex::stream {
-
-// A template that fired on a frame, or (pattern >= 0) a segment pattern; neither: the
-// frame's last event.
-struct TemplateFire {
-    std::int32_t template_index = 0;
-    std::int64_t frame = 0;
-    std::int64_t arrival_ns = 0;
-    float score = 0;
-    std::int32_t pattern = -1;
-    bool end_of_frame() const { return template_index < 0 && pattern < 0; }
-    // How many triggers the event stands for (for the drop counter).
-    std::size_t triggers(const PatternBank& bank) const {
-        return pattern >= 0 ? 1 : template_index >= 0 ? bank.members(template_index).size() : 0;
-    }
-};
 
 // On the sink thread: collects a frame's template events, then hands deliver(trigger) one
 // trigger per member pattern, in pattern order. Allocates only when constructed.
@@ -39,17 +25,23 @@ public:
     // A frame's events end with its marker, or at the next frame's first event (a live
     // stage may have dropped the marker), or at the end of the stream (flush).
     template <class Deliver>
-    void add(const TemplateFire& e, Deliver&& deliver) {
-        if (!pending_.empty() && (e.end_of_frame() || e.frame != frame_)) flush(deliver);
-        if (e.end_of_frame()) return;
-        frame_ = e.frame;
-        ++events_;
-        if (e.pattern >= 0) {
-            pending_.push_back(Trigger{e.pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
+    void add(const MatchEvent& e, Deliver&& deliver) {
+        if (std::holds_alternative<FrameEnd>(e)) {
+            if (!pending_.empty()) flush(deliver);
             return;
         }
-        for (int pattern : bank_.members(e.template_index))
-            pending_.push_back(Trigger{pattern, e.frame, static_cast<double>(e.frame) / fps_, e.arrival_ns, e.score});
+        const std::int64_t frame = std::visit([](const auto& f) { return f.frame; }, e);
+        if (!pending_.empty() && frame != frame_) flush(deliver);
+        frame_ = frame;
+        ++events_;
+        const double t = static_cast<double>(frame) / fps_;
+        if (const auto* s = std::get_if<SegmentPatternFired>(&e)) {
+            pending_.push_back(Trigger{s->pattern, frame, t, s->arrival_ns, 0.0f});
+            return;
+        }
+        const auto& fired = std::get<TemplateFired>(e);
+        for (int pattern : bank_.members(fired.template_index))
+            pending_.push_back(Trigger{pattern, frame, t, fired.arrival_ns, fired.score});
     }
     // deliver(trigger, i): the frame's i-th trigger.
     template <class Deliver>

@@ -35,11 +35,12 @@ TEST(SinCos, MatchesDoublePrecisionOverJointAngleRanges) {
 // Every frame of compute_poses (blocks of kFkLanes) equals FkPlan::run on that frame alone.
 void expect_blocks_equal_single_frames(const Motion& m, const RigMap& rig) {
     const Poses poses = compute_poses(m, rig);
-    FkPlan plan(m.skeleton, rig, is_z_up(m, rig, UpAxis::automatic));
+    const FkPlan plan(m.skeleton, rig, is_z_up(m, rig, UpAxis::automatic));
+    FkPlan::Context context(plan);
     std::array<Vec3, kJointCount> one;
     int differ = 0;
     for (int f = 0; f < m.frames; ++f) {
-        plan.run(m.frame(f), one.data());
+        plan.run(m.frame_values(f), one, context);
         differ += std::memcmp(one.data(), poses.frame(f), sizeof one) != 0;
     }
     EXPECT_EQ(differ, 0) << m.path << ": " << differ << " of " << m.frames << " frames differ";

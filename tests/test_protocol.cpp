@@ -239,8 +239,10 @@ void expect_rotation_fk_matches_channels(const Motion& m) {
     const RigMap rig = map_rig(m.skeleton, m.path);
     const Descriptor d = descriptor_for(m.skeleton, m.fps, false, "t");
     const Skeleton device = skeleton_for(d);
-    FkPlan channels(m.skeleton, rig, false);
-    RotationFkPlan rotations(device, map_rig(device, "device"), false);
+    const FkPlan channels(m.skeleton, rig, false);
+    const RotationFkPlan rotations(device, map_rig(device, "device"), false);
+    FkPlan::Context channels_context(channels);
+    RotationFkPlan::Context rotations_context(rotations);
     std::vector<float> frame(rotation_frame_size(device));
     std::array<Vec3, kJointCount> a, b;
     double worst = 0, scale = 0;
@@ -248,8 +250,8 @@ void expect_rotation_fk_matches_channels(const Motion& m) {
         DeviceFrame df;
         device_frame_for(m.skeleton, m.frame(f), df);
         rotation_frame_for(df, frame.data());
-        channels.run(m.frame(f), a.data());
-        rotations.run(frame.data(), b.data());
+        channels.run(m.frame_values(f), a, channels_context);
+        rotations.run(frame, b, rotations_context);
         for (std::size_t j = 0; j < kJointCount; ++j) {
             worst = std::max(worst, static_cast<double>(distance(a[j], b[j])));
             scale = std::max(scale, static_cast<double>(distance(a[j], a[root])));

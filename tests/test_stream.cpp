@@ -16,140 +16,15 @@
 #include "core/runtime/pattern.hpp"
 #include "drivers/file_replay.hpp"
 #include "sim/humanoid.hpp"
+#include "stream/motion_setup.hpp"
 #include "stream/osc_sink.hpp"
 #include "stream/pipeline.hpp"
 #include "tests/alloc_counter.hpp"
+#include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
-
-using Fire = std::pair<int, std::int64_t>;  // (pattern, frame)
-
-// Records every trigger; allocation-free after construction.
-class CaptureSink final : public stream::Sink {
-public:
-    CaptureSink() { fired.reserve(100000); }
-    void trigger(const stream::Trigger& t, const Pattern&, double) override { fired.emplace_back(t.pattern, t.frame); }
-    std::vector<Fire> fired;
-};
-
-// Every frame's code of a motion in a pattern feature set.
-std::vector<PatternCode> offline_codes(const Motion& m, PatternFeatures set) {
-    RigMap rig = map_rig(m.skeleton, m.path);
-    return pattern_codes(set, compute_poses(m, rig), rest_body_units(m.skeleton, rig));
-}
-
-LearnOptions in_set(PatternFeatures set) {
-    LearnOptions o;
-    o.features = set;
-    return o;
-}
-
-void sort_fires(std::vector<Fire>& f) {
-    std::sort(f.begin(), f.end(),
-              [](const Fire& a, const Fire& b) { return std::tie(a.second, a.first) < std::tie(b.second, b.first); });
-}
-
-std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m) {
-    RigMap rig = map_rig(m.skeleton, m.path);
-    const Poses poses = compute_poses(m, rig);
-    const BodyUnits units = rest_body_units(m.skeleton, rig);
-    // Segment patterns are searched in an index of the motion, as `search` does.
-    const bool any_segments = std::any_of(ps.begin(), ps.end(), [](const Pattern& p) { return p.segment_pattern(); });
-    const Index index =
-        any_segments ? build_index({{{m.path, m.frames, m.fps}, compute_features(poses, units), {}, {}}}) : Index{};
-    std::vector<Fire> out;
-    for (std::size_t p = 0; p < ps.size(); ++p) {
-        if (ps[p].segment_pattern()) {
-            for (const Hit& h : search_segment_pattern(index, segs(ps[p])))
-                out.emplace_back(static_cast<int>(p), h.fire);
-            continue;
-        }
-        for (const auto& h : search_pattern(tmpl(ps[p]), pattern_codes(tmpl(ps[p]).features, poses, units), m.fps))
-            out.emplace_back(static_cast<int>(p), h.fire);
-    }
-    sort_fires(out);
-    return out;
-}
-
-std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m) {
-    CaptureSink sink;
-    stream::Pipeline pipeline(ps, {&sink});
-    drivers::FileReplaySource source(std::move(m), 0);
-    std::atomic<bool> stop{false};
-    stream::Summary s = pipeline.run(source, stop);
-    EXPECT_EQ(s.dropped, 0);
-    sort_fires(sink.fired);
-    return sink.fired;
-}
-
-// Patterns learned from sim performers 1-3, with their other actions as negatives: five
-// actions in the 31-feature set, then the same five in the 39-feature set ("squat39").
-const std::vector<Pattern>& sim_patterns() {
-    static std::vector<Pattern> patterns = [] {
-        const sim::Action actions[] = {sim::Action::squat, sim::Action::wave, sim::Action::kick_left, sim::Action::clap,
-                                       sim::Action::jump};
-        std::vector<Pattern> out;
-        for (PatternFeatures set : {PatternFeatures::relational31, PatternFeatures::templates39}) {
-            std::vector<std::vector<std::vector<PatternCode>>> ex(std::size(actions)), neg(std::size(actions));
-            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-                sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-                auto codes = offline_codes(s.motion, set);
-                for (const auto& l : s.labels) {
-                    auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
-                    for (std::size_t a = 0; a < std::size(actions); ++a)
-                        (l.action == actions[a] ? ex[a] : neg[a]).push_back(cols);
-                }
-            }
-            for (std::size_t a = 0; a < std::size(actions); ++a)
-                out.push_back(learn_pattern(
-                    std::string(sim::action_name(actions[a])) + (set == PatternFeatures::templates39 ? "39" : ""),
-                    ex[a], neg[a], in_set(set)));
-        }
-        return out;
-    }();
-    return patterns;
-}
-
-// Segment patterns from the labelled actions of sim performer 1: each clip's segments over
-// the legs' or the hands' features (as `learn --kind segments --only ...` makes them).
-const std::vector<Pattern>& sim_segment_patterns() {
-    static std::vector<Pattern> patterns = [] {
-        const std::pair<FeatureSet, const char*> choices[] = {
-            {FeatureSet::lower, "rfoot_raised,lfoot_raised,rknee_bent,lknee_bent"},
-            {FeatureSet::upper, "rhand_raised,lhand_raised,hands_touching,rhand_front,lhand_front"}};
-        sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, 1));
-        RigMap rig = map_rig(s.motion.skeleton, "sim");
-        const auto codes = compute_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
-        std::vector<Pattern> out;
-        for (const auto& l : s.labels)
-            for (const auto& [set, names] : choices) {
-                FeatureCode mask = 0;
-                for (std::string_view rest = names; !rest.empty();) {
-                    const std::string_view name = rest.substr(0, rest.find(','));
-                    mask |= static_cast<FeatureCode>(1u << find_feature(name)->bit);
-                    rest = name.size() < rest.size() ? rest.substr(name.size() + 1) : std::string_view{};
-                }
-                Pattern p;
-
-                p.name = std::string(sim::action_name(l.action)) + "_" + std::string(kSetNames[static_cast<int>(set)]);
-                p.body = segment_pattern_from_example(std::span(codes).subspan(l.start, l.end - l.start), s.motion.fps,
-                                                      set, mask, QueryMode::adaptive, 2.0);
-                segs(p).refractory_s = 0.5;
-                out.push_back(p);
-            }
-        return out;
-    }();
-    return patterns;
-}
-
-// Motion templates and segment patterns together.
-std::vector<Pattern> all_sim_patterns() {
-    std::vector<Pattern> ps = sim_patterns();
-    ps.insert(ps.end(), sim_segment_patterns().begin(), sim_segment_patterns().end());
-    return ps;
-}
 
 TEST(Stream, ReplayEqualsSearchWithSegmentPatterns) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 42));
@@ -186,8 +61,7 @@ TEST(Stream, SharedTemplatesFanOutToEveryPatternInOrder) {
     options.trigger_queue = 8;
     stream::Pipeline pipeline(copies, {&sink}, options);
     drivers::FileReplaySource source(s.motion, 0);
-    std::atomic<bool> stop{false};
-    const stream::Summary sum = pipeline.run(source, stop);
+    const stream::Summary sum = pipeline.run(source);
     EXPECT_EQ(sum.dropped, 0);
     std::vector<Fire> in_order = sink.fired;
     sort_fires(in_order);
@@ -251,7 +125,7 @@ public:
     explicit BurstSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
     stream::StreamSetup setup() override { return setup_; }
     bool live() const override { return false; }
-    void run(stream::FramePort& out, const std::atomic<bool>&) override {
+    void run(stream::FramePort& out, std::stop_token) override {
         stream::SkeletonFrame f;
         f.channel_count = motion_.skeleton.channel_count;
         auto push_range = [&](int a, int b) {
@@ -259,7 +133,7 @@ public:
                 const float* row = motion_.frame(i % motion_.frames);
                 std::copy(row, row + f.channel_count, f.channels.begin());
                 f.index = i;
-                out.push(f);
+                out.push_wait(f);
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(300));
         };
@@ -280,8 +154,7 @@ TEST(Stream, NoAllocationPerFrameOnceRunning) {
     CaptureSink sink;
     stream::Pipeline pipeline(all_sim_patterns(), {&sink});
     BurstSource source(s.motion);
-    std::atomic<bool> stop{false};
-    stream::Summary sum = pipeline.run(source, stop);
+    stream::Summary sum = pipeline.run(source);
     EXPECT_EQ(sum.frames, 12000);
     EXPECT_GT(sink.fired.size(), 3u) << "triggers fired during the measured burst too";
     const auto segment_fires = std::count_if(sink.fired.begin(), sink.fired.end(), [](const Fire& f) {
@@ -298,19 +171,19 @@ public:
     explicit MixedSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
     stream::StreamSetup setup() override { return setup_; }
     bool live() const override { return false; }
-    void run(stream::FramePort& out, const std::atomic<bool>&) override {
+    void run(stream::FramePort& out, std::stop_token) override {
         const int in_place = 64;  // 16 blocks of rows: four of them deferred
         for (int i = 0; i < in_place; i += stream::FramePort::kBlock) {
             const float* rows[stream::FramePort::kBlock];
             for (int l = 0; l < stream::FramePort::kBlock; ++l) rows[l] = motion_.frame(i + l);
-            out.push_rows(rows, motion_.skeleton.channel_count, i, stream::FramePort::kBlock);
+            out.push_rows_wait(rows, motion_.skeleton.channel_count, i);
         }
         stream::SkeletonFrame f;
         f.channel_count = motion_.skeleton.channel_count;
         for (int i = in_place; i < motion_.frames; ++i) {
             std::copy(motion_.frame(i), motion_.frame(i) + f.channel_count, f.channels.begin());
             f.index = i;
-            out.push(f);
+            out.push_wait(f);
         }
     }
 
@@ -326,29 +199,27 @@ TEST(Stream, RowsInPlaceThenFramesOneAtATimeGiveTheSearchTriggers) {
     CaptureSink sink;
     stream::Pipeline pipeline(sim_patterns(), {&sink});
     MixedSource source(s.motion);
-    std::atomic<bool> stop{false};
-    pipeline.run(source, stop);
+    pipeline.run(source);
     sort_fires(sink.fired);
     EXPECT_EQ(sink.fired, offline);
 }
 
-// A FramePort of one's own gets push_rows for free: the rows copied into frames and handed
-// to push_block, whole and in order.
+// A FramePort of one's own gets push_rows_wait for free: the rows copied into frames and
+// handed to the block push_wait, whole and in order.
 TEST(Stream, DefaultPushRowsHandsTheRowsToPushBlock) {
     struct Recorder final : stream::FramePort {
-        bool push(stream::SkeletonFrame&) override { return false; }
-        int push_block(stream::SkeletonFrame* frames, int count) override {
-            for (int i = 0; i < count; ++i)
-                got.emplace_back(frames[i].index,
-                                 std::vector<float>(frames[i].channels.begin(),
-                                                    frames[i].channels.begin() + frames[i].channel_count));
-            return count;
+        bool try_push(stream::SkeletonFrame&) override { return false; }
+        bool push_wait(stream::SkeletonFrame&) override { return false; }
+        int push_wait(std::span<stream::SkeletonFrame> frames) override {
+            for (const auto& f : frames)
+                got.emplace_back(f.index, std::vector<float>(f.channels.begin(), f.channels.begin() + f.channel_count));
+            return static_cast<int>(frames.size());
         }
         std::vector<std::pair<std::int64_t, std::vector<float>>> got;
     } port;
     const std::vector<std::vector<float>> rows = {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}};
     const float* pointers[] = {rows[0].data(), rows[1].data(), rows[2].data()};
-    EXPECT_EQ(port.push_rows(pointers, 3, 40, 3), 3);
+    EXPECT_EQ(port.push_rows_wait(pointers, 3, 40), 3);
     ASSERT_EQ(port.got.size(), 3u);
     for (int i = 0; i < 3; ++i) {
         EXPECT_EQ(port.got[i].first, 40 + i);
@@ -385,8 +256,7 @@ TEST(Stream, OscReachesALoopbackReceiver) {
     stream::OscSink osc("127.0.0.1:" + port, {"/cue/{name}/start", {}});
     stream::Pipeline pipeline(squat_only, {&osc});
     drivers::FileReplaySource source(s.motion, 0);
-    std::atomic<bool> stop{false};
-    pipeline.run(source, stop);
+    pipeline.run(source);
     for (int i = 0; i < 100 && got.count < static_cast<int>(offline.size()); ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     lo_server_thread_stop(st);
@@ -412,8 +282,7 @@ std::vector<Fire> device_fires(const std::vector<Pattern>& ps, const Motion& m, 
     auto device = std::make_unique<sim::SimDevice>(m, false, 0, faults);
     sim::SimDevice* raw = device.get();
     drivers::DeviceSource source(std::move(device), false);
-    std::atomic<bool> stop{false};
-    sum = pipeline.run(source, stop);
+    sum = pipeline.run(source);
     dev = raw->counters();
     sort_fires(sink.fired);
     return sink.fired;

@@ -29,9 +29,13 @@ Poses compute_poses(const Motion& m, const RigMap& map, UpAxis up) {
     poses.joints.reserve(joints);
     advise_huge_pages(poses.joints.data(), joints * sizeof(Vec3));
     poses.joints.resize(joints);
-    FkPlan plan(m.skeleton, map, is_z_up(m, map, up));
-    for (int f = 0; f < m.frames; f += kFkLanes)
-        plan.run_block(m.frame(f), std::min(kFkLanes, m.frames - f), poses.frame(f));
+    const FkPlan plan(m.skeleton, map, is_z_up(m, map, up));
+    FkPlan::Context context(plan);
+    for (int f = 0; f < m.frames; f += kFkLanes) {
+        const int count = std::min(kFkLanes, m.frames - f);
+        plan.run_block(m.frame_values(f, count), count,
+                       std::span(poses.frame(f), static_cast<std::size_t>(count) * kJointCount), context);
+    }
     return poses;
 }
 

@@ -30,9 +30,10 @@ BodyUnits body_units(const Vec3* p) {
 }
 
 BodyUnits rest_body_units(const Skeleton& sk, const RigMap& map) {
-    FkPlan plan(sk, map, false);
+    const FkPlan plan(sk, map, false);
+    FkPlan::Context context(plan);
     std::array<Vec3, kJointCount> rest;
-    plan.run(nullptr, rest.data());
+    plan.run({}, rest, context);
     return body_units(rest.data());
 }
 

@@ -1,6 +1,7 @@
 #include "core/runtime/kinematics.hpp"
 
 #include <algorithm>
+#include <cassert>
 
 #include "core/runtime/joints.hpp"
 #include "core/runtime/rotation.hpp"
@@ -113,21 +114,36 @@ FkPlan::FkPlan(const Skeleton& sk, const RigMap& map, bool z_up) : channel_count
             if (n.rotations < 4) n.rotation[n.rotations++] = r;
         nodes_.push_back(n);
     });
-    // run_lanes: a sine and cosine per channel, then 9 rotation and 3 position values per node.
-    const std::size_t values = 2 * static_cast<std::size_t>(channel_count_) + 12 * nodes_.size();
-    block_.assign(values, FloatLanes{});
-    // run_one: sines and cosines (rounded up to whole vectors), then the flat positions.
-    const std::size_t padded = (static_cast<std::size_t>(channel_count_) + kFkLanes - 1) / kFkLanes * kFkLanes;
-    trig_.assign(2 * padded + 3 * nodes_.size(), 0.0f);
-    columns_.assign(4 * nodes_.size(), FloatLanes{});
+}
+
+namespace {
+// run_lanes: a sine and cosine per channel, then 9 rotation and 3 position values per node.
+std::size_t block_values(int channels, std::size_t nodes) {
+    return 2 * static_cast<std::size_t>(channels) + 12 * nodes;
+}
+// run_one: sines and cosines (rounded up to whole vectors), then the flat positions.
+std::size_t trig_values(int channels, std::size_t nodes) {
+    const std::size_t padded = (static_cast<std::size_t>(channels) + kFkLanes - 1) / kFkLanes * kFkLanes;
+    return 2 * padded + 3 * nodes;
+}
+}  // namespace
+
+FkPlan::Context::Context(const FkPlan& plan)
+    : block_(block_values(plan.channel_count_, plan.nodes_.size())),
+      trig_(trig_values(plan.channel_count_, plan.nodes_.size())),
+      columns_(4 * plan.nodes_.size()) {}
+
+bool FkPlan::fits(const Context& c) const {
+    return c.block_.size() == block_values(channel_count_, nodes_.size()) &&
+           c.trig_.size() == trig_values(channel_count_, nodes_.size()) && c.columns_.size() == 4 * nodes_.size();
 }
 
 // One frame per lane (kFkLanes frames). frames[l] == nullptr: the rest
 // pose in that lane. run_one performs the same operations on one frame, element by element.
-void FkPlan::run_lanes(const float* const* frames, Vec3* const* out) {
+void FkPlan::run_lanes(const float* const* frames, Vec3* const* out, Context& context) const {
     using F = FloatLanes;
     constexpr int W = kFkLanes;
-    F* scratch = block_.data();
+    F* scratch = context.block_.data();
     const int nc = channel_count_;
     F* sn = scratch;
     F* cs = sn + nc;
@@ -200,11 +216,11 @@ void FkPlan::run_lanes(const float* const* frames, Vec3* const* out) {
 // FloatLanes (x, y, z, 0), and sines go four channels at a time. Every element is computed
 // by the same operations in the same order as its lane in run_lanes, so both paths agree
 // bit for bit (tested); this one is several times faster than a scalar frame.
-void FkPlan::run_one(const float* channels, Vec3* out) {
+void FkPlan::run_one(const float* channels, Vec3* out, Context& context) const {
     const int nc = channel_count_;
     const bool rest = channels == nullptr || nc == 0;
     const int padded = (nc + kFkLanes - 1) / kFkLanes * kFkLanes;
-    float* sn = trig_.data();
+    float* sn = context.trig_.data();
     float* cs = sn + padded;
     for (int ch = 0; ch < nc; ch += kFkLanes) {
         FloatLanes x{}, s, c;
@@ -212,7 +228,7 @@ void FkPlan::run_one(const float* channels, Vec3* out) {
         sincos_float(x, s, c);
         for (int l = 0; l < kFkLanes; ++l) sn[ch + l] = s[l], cs[ch + l] = c[l];
     }
-    FloatLanes* col = columns_.data();          // [node][3]: rotation columns
+    FloatLanes* col = context.columns_.data();  // [node][3]: rotation columns
     FloatLanes* pos = col + 3 * nodes_.size();  // [node]: position
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];
@@ -260,21 +276,31 @@ void FkPlan::run_one(const float* channels, Vec3* out) {
     output_.write_lane(flat, 1, 0, out);
 }
 
-void FkPlan::run(const float* channels, Vec3* out) {
-    run_one(channels, out);
+void FkPlan::run(std::span<const float> channels, std::span<Vec3> out, Context& context) const {
+    assert(fits(context));
+    assert(channels.empty() || channels.size() >= static_cast<std::size_t>(channel_count_));
+    assert(out.size() >= static_cast<std::size_t>(kJointCount));
+    run_one(channels.empty() ? nullptr : channels.data(), out.data(), context);
 }
 
-void FkPlan::run_block(const float* channels, int count, Vec3* out) {
+void FkPlan::run_block(std::span<const float> channels, int count, std::span<Vec3> out, Context& context) const {
+    assert(count >= 1 && count <= kFkLanes);
+    assert(channels.size() >= static_cast<std::size_t>(count) * channel_count_);
+    assert(out.size() >= static_cast<std::size_t>(count) * kJointCount);
     const float* frames[kFkLanes] = {};
     Vec3* outs[kFkLanes] = {};
     for (int l = 0; l < count; ++l) {
-        frames[l] = channel_count_ > 0 ? channels + static_cast<std::size_t>(l) * channel_count_ : nullptr;
-        outs[l] = out + static_cast<std::size_t>(l) * kJointCount;
+        frames[l] = channel_count_ > 0 ? channels.data() + static_cast<std::size_t>(l) * channel_count_ : nullptr;
+        outs[l] = out.data() + static_cast<std::size_t>(l) * kJointCount;
     }
-    run_frames(frames, count, outs);
+    run_frames(std::span(frames, static_cast<std::size_t>(count)), std::span(outs, static_cast<std::size_t>(count)),
+               context);
 }
 
-void FkPlan::run_frames(const float* const* frames, int count, Vec3* const* out) {
+void FkPlan::run_frames(std::span<const float* const> frames, std::span<Vec3* const> out, Context& context) const {
+    assert(fits(context));
+    assert(!frames.empty() && frames.size() <= static_cast<std::size_t>(kFkLanes) && out.size() == frames.size());
+    const int count = static_cast<int>(frames.size());
     const float* lanes[kFkLanes];
     Vec3* outs[kFkLanes];
     for (int l = 0; l < kFkLanes; ++l) {
@@ -283,7 +309,7 @@ void FkPlan::run_frames(const float* const* frames, int count, Vec3* const* out)
         lanes[l] = channel_count_ > 0 ? frames[used ? l : count - 1] : nullptr;
         outs[l] = used ? out[l] : nullptr;
     }
-    run_lanes(lanes, outs);
+    run_lanes(lanes, outs, context);
 }
 
 }  // namespace kinedex

@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,23 +41,42 @@ void for_each_kept(const Skeleton& sk, const std::vector<int>& slot, Visit&& vis
 }
 
 // Forward kinematics prepared once for a skeleton and its rig map: constant matrices
-// precomputed, nodes that no standard joint depends on dropped, scratch allocated. Then
-// each frame is one call with no allocation. Offline, frames go through in blocks of
-// kFkLanes, one frame per vector lane (the arithmetic of one frame is a chain of small
-// dependent products, too short to vectorize within a frame); live, one frame at a time.
-// Both run the same per-lane float operations (no contraction, sincos_float), so they
-// give bit-identical positions.
+// precomputed, nodes that no standard joint depends on dropped. The plan is immutable
+// once built, so one plan serves every thread; what a run writes lives in a Context that
+// the caller owns (one per thread), sized once, so each frame is one call with no
+// allocation (ozz-animation's job and context split). Offline, frames go through in
+// blocks of kFkLanes, one frame per vector lane (the arithmetic of one frame is a chain
+// of small dependent products, too short to vectorize within a frame); live, one frame at
+// a time. Both run the same per-lane float operations (no contraction, sincos_float), so
+// they give bit-identical positions.
 inline constexpr int kFkLanes = sizeof(FloatLanes) / sizeof(float);
 class FkPlan {
 public:
+    // Scratch for runs of one plan: a block's sines, cosines, rotations and positions;
+    // one frame's sines, cosines and flat positions, its rotation columns and positions.
+    class Context {
+    public:
+        Context() = default;
+        explicit Context(const FkPlan& plan);
+
+    private:
+        friend class FkPlan;
+        std::vector<FloatLanes> block_;
+        std::vector<float> trig_;
+        std::vector<FloatLanes> columns_;
+    };
+
     FkPlan() = default;
     FkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
-    // Standard joints of one frame (nullptr: the rest pose).
-    void run(const float* channels, Vec3* out);
-    // Standard joints of `count` (at most kFkLanes) consecutive frames of channel values.
-    void run_block(const float* channels, int count, Vec3* out);
-    // The same for `count` (at most kFkLanes) frames anywhere: frames[l] to out[l].
-    void run_frames(const float* const* frames, int count, Vec3* const* out);
+    // Channel values a frame holds.
+    int channel_count() const { return channel_count_; }
+    // Standard joints of one frame (channels empty: the rest pose) into out[0, kJointCount).
+    void run(std::span<const float> channels, std::span<Vec3> out, Context& context) const;
+    // Standard joints of `count` (1 to kFkLanes) consecutive frames of channel values.
+    void run_block(std::span<const float> channels, int count, std::span<Vec3> out, Context& context) const;
+    // The same for frames anywhere (at most kFkLanes, each channel_count() values long):
+    // frames[l] to out[l] (kJointCount joints each).
+    void run_frames(std::span<const float* const> frames, std::span<Vec3* const> out, Context& context) const;
 
     struct Node {
         int parent = -1;
@@ -70,17 +90,13 @@ public:
     };
 
 private:
-    void run_lanes(const float* const* frames, Vec3* const* out);
-    void run_one(const float* channels, Vec3* out);
+    void run_lanes(const float* const* frames, Vec3* const* out, Context& context) const;
+    void run_one(const float* channels, Vec3* out, Context& context) const;
+    bool fits(const Context& context) const;  // sized for this plan
 
     std::vector<Node> nodes_;
     JointOutput output_;
     int channel_count_ = 0;
-    // Scratch: a block's sines, cosines, rotations and positions; one frame's sines,
-    // cosines and flat positions, and its rotation columns and positions.
-    std::vector<FloatLanes> block_;
-    std::vector<float> trig_;
-    std::vector<FloatLanes> columns_;
 };
 
 }  // namespace kinedex

@@ -1,5 +1,6 @@
 #include "core/runtime/rotation_fk.hpp"
 
+#include <cassert>
 #include <cstring>
 
 #include "core/runtime/kinematics.hpp"
@@ -38,38 +39,42 @@ inline F rotate(const F& q, const F& v) {
 }
 }  // namespace
 
-RotationFkPlan::RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up) {
+RotationFkPlan::RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up)
+    : frame_size_(rotation_frame_size(sk)) {
     for_each_kept(sk, output_.keep(sk, map, z_up), [&](std::size_t i, int parent) {
         const SkeletonNode& sn = sk.nodes[i];
         const Eigen::Vector3f o = sn.offset.cast<float>();
         nodes_.push_back({parent, static_cast<int>(i), sn.bone_end, F{0, o.x(), o.y(), o.z()}});
     });
-    rot_.resize(nodes_.size());
-    pos_.resize(nodes_.size());
-    xyz_.resize(3 * nodes_.size() + 1);
 }
 
-void RotationFkPlan::run(const float* frame, Vec3* out) {
-    const float* quats = frame + kRotationFrameHeader;
+RotationFkPlan::Context::Context(const RotationFkPlan& plan)
+    : rot_(plan.nodes_.size()), pos_(plan.nodes_.size()), xyz_(3 * plan.nodes_.size()) {}
+
+void RotationFkPlan::run(std::span<const float> frame, std::span<Vec3> out, Context& context) const {
+    assert(context.rot_.size() == nodes_.size() && context.xyz_.size() == 3 * nodes_.size());
+    assert(frame.size() >= static_cast<std::size_t>(frame_size_));
+    assert(out.size() >= static_cast<std::size_t>(kJointCount));
+    std::vector<FloatLanes>& rot = context.rot_;
+    std::vector<FloatLanes>& pos = context.pos_;
+    const float* quats = frame.data() + kRotationFrameHeader;
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& n = nodes_[i];
         const float* q = quats + 4 * n.source;
         const F local{q[0], q[1], q[2], q[3]};
         if (n.parent < 0) {
-            rot_[i] = local;
-            pos_[i] = F{0, frame[0], frame[1], frame[2]};  // the root position is absolute
+            rot[i] = local;
+            pos[i] = F{0, frame[0], frame[1], frame[2]};  // the root position is absolute
         } else {
-            const F parent = rot_[n.parent];
-            rot_[i] = multiply(parent, local);
+            const F parent = rot[n.parent];
+            rot[i] = multiply(parent, local);
             // ASF: the bone vector is fixed in the bone's own rotated frame; BVH: the offset
             // is in the parent's.
-            pos_[i] = pos_[n.parent] + rotate(n.bone_end ? rot_[i] : parent, n.offset);
+            pos[i] = pos[n.parent] + rotate(n.bone_end ? rot[i] : parent, n.offset);
         }
-        // x, y, z to xyz_[3i ...]; the fourth lane lands on the next node's x, written next.
-        const F shifted = __builtin_shuffle(pos_[i], Lanes{1, 2, 3, 0});
-        std::memcpy(&xyz_[3 * i], &shifted, sizeof shifted);
+        for (int a = 0; a < 3; ++a) context.xyz_[3 * i + a] = pos[i][a + 1];
     }
-    output_.write_lane(xyz_.data(), 1, 0, out);
+    output_.write_lane(context.xyz_.data(), 1, 0, out.data());
 }
 
 }  // namespace kinedex

@@ -4,6 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <span>
 #include <vector>
 
 #include "core/runtime/kinematics.hpp"
@@ -23,14 +24,31 @@ inline int rotation_frame_size(const Skeleton& sk) {
     return kRotationFrameHeader + 4 * static_cast<int>(sk.nodes.size());
 }
 
-// Prepared once per skeleton and rig map (nodes no standard joint depends on dropped,
-// scratch allocated); each frame is then one call without allocation.
+// Prepared once per skeleton and rig map (nodes no standard joint depends on dropped),
+// immutable after, and shared; a run writes only the caller's Context, so each frame is
+// one call without allocation.
 class RotationFkPlan {
 public:
+    // Scratch for runs of one plan: global rotations and positions, and the positions as
+    // JointOutput reads them.
+    class Context {
+    public:
+        Context() = default;
+        explicit Context(const RotationFkPlan& plan);
+
+    private:
+        friend class RotationFkPlan;
+        std::vector<FloatLanes> rot_;  // global rotations (w, x, y, z)
+        std::vector<FloatLanes> pos_;  // global positions (0, x, y, z)
+        std::vector<float> xyz_;
+    };
+
     RotationFkPlan() = default;
     RotationFkPlan(const Skeleton& sk, const RigMap& map, bool z_up);
-    // Standard joints of one frame laid out as above.
-    void run(const float* frame, Vec3* out);
+    // Values a frame holds (rotation_frame_size of the skeleton).
+    int frame_size() const { return frame_size_; }
+    // Standard joints of one frame laid out as above into out[0, kJointCount).
+    void run(std::span<const float> frame, std::span<Vec3> out, Context& context) const;
 
 private:
     struct Node {
@@ -41,9 +59,7 @@ private:
     };
     std::vector<Node> nodes_;
     JointOutput output_;
-    std::vector<FloatLanes> rot_;  // global rotations (w, x, y, z)
-    std::vector<FloatLanes> pos_;  // global positions (0, x, y, z)
-    std::vector<float> xyz_;       // the positions as JointOutput reads them
+    int frame_size_ = 0;
 };
 
 }  // namespace kinedex

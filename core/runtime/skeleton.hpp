@@ -5,6 +5,7 @@
 #include <array>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -79,6 +80,10 @@ struct Motion {
     int frames = 0;
     ChannelBuffer channels;
     const float* frame(int f) const { return channels.data() + static_cast<std::size_t>(f) * skeleton.channel_count; }
+    // Frame f's channel values, or frames [f, f + count).
+    std::span<const float> frame_values(int f, int count = 1) const {
+        return {frame(f), static_cast<std::size_t>(count) * static_cast<std::size_t>(skeleton.channel_count)};
+    }
 };
 
 }  // namespace kinedex

@@ -1,0 +1,117 @@
+// The per-frame stage: everything the pipeline does to a frame after its kinematics, on
+// one thread and testable without threads. Stream attributes are agreed once (setup),
+// then frames are pushed down (process), and finish() closes the stream, as in a PiPo
+// chain. Once set up it neither allocates nor locks nor logs.
+//
+//   frames -> [deferred kinematics] -> 31 (and 39) features, four frames a vector lane
+//          -> online segmenter -> segment-pattern bank (on segment events)
+//          -> motion-template bank (every frame) -> MatchEvents to emit
+#pragma once
+#include <cassert>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "core/runtime/template_features.hpp"
+#include "stream/clock.hpp"
+#include "stream/frame.hpp"
+#include "stream/latency_histogram.hpp"
+#include "stream/match_event.hpp"
+#include "stream/online_matcher.hpp"
+#include "stream/online_segmenter.hpp"
+#include "stream/stream_kinematics.hpp"
+
+namespace kinedex::stream {
+
+// What the stage counted over the stream.
+struct StageSummary {
+    std::int64_t frames = 0, segments = 0;
+    double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
+};
+
+class FrameStage {
+public:
+    // The patterns must outlive the stage.
+    explicit FrameStage(const std::vector<Pattern>& patterns) : patterns_(patterns) {}
+    // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
+    // pattern banks are built (and every buffer allocated) here.
+    void setup(const StreamSetup& setup);
+    bool ready() const { return matcher_ != nullptr; }
+    // The stream's kinematics plan (shared with the source's thread, which has its own
+    // context), the template bank (for the sinks' fan-out).
+    const StreamKinematics& kinematics() const { return *kinematics_; }
+    const PatternBank& bank() const { return matcher_->bank(); }
+
+    // Frames in stream order. Deferred frames get their joints here, in place. Calls
+    // emit(const MatchEvent&) for each template or segment pattern that fires, and a
+    // FrameEnd after every frame that had any. No allocation.
+    template <class Emit>
+    void process(std::span<QueuedFrame> frames, Emit&& emit);
+
+    // The end of the stream: what was counted. No frame may follow.
+    StageSummary finish();
+
+private:
+    void resolve_deferred(std::span<QueuedFrame> frames);
+    template <class Emit>
+    void process_pose(const PoseFrame& f, const FrameCodes& codes, Emit& emit);
+
+    const std::vector<Pattern>& patterns_;
+    std::optional<StreamKinematics> kinematics_;
+    StreamKinematics::Context context_;
+    FeatureTracker tracker_;
+    TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
+    OnlineSegmenter segmenter_;
+    std::unique_ptr<OnlineMatcher> matcher_;
+    std::unique_ptr<LatencyHistogram> latency_;
+    bool track_templates_ = false, track_segments_ = false, finished_ = false;
+    std::int64_t processed_ = 0, segments_ = 0;
+};
+
+template <class Emit>
+void FrameStage::process(std::span<QueuedFrame> frames, Emit&& emit) {
+    assert(ready() && !finished_);
+    resolve_deferred(frames);
+    // Frames that are here together go four at a time (one per vector lane, the same
+    // codes as one at a time).
+    for (std::size_t i = 0; i < frames.size(); i += FeatureTracker::kBlock) {
+        const int count = static_cast<int>(std::min<std::size_t>(FeatureTracker::kBlock, frames.size() - i));
+        const PoseFrame* poses[FeatureTracker::kBlock];
+        const Vec3* joints[FeatureTracker::kBlock];
+        FrameCodes codes[FeatureTracker::kBlock];
+        for (int l = 0; l < count; ++l) {
+            poses[l] = &std::get<PoseFrame>(frames[i + l]);
+            joints[l] = poses[l]->joints.data();
+        }
+        if (count == 1)
+            codes[0] = tracker_.step(joints[0]);
+        else
+            tracker_.step_block(joints, count, codes);
+        for (int l = 0; l < count; ++l) process_pose(*poses[l], codes[l], emit);
+    }
+}
+
+template <class Emit>
+void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit& emit) {
+    bool any = false;
+    segmenter_.push(codes, f.index, [&](const SegmentEvent& s) {
+        ++segments_;
+        if (!track_segments_) return;
+        matcher_->on_segment(s.set, s.code, s.start, [&](int pattern) {
+            emit(MatchEvent{SegmentPatternFired{pattern, f.index, f.arrival_ns}});
+            any = true;
+        });
+    });
+    const PatternFrame pattern_codes{combined_code(codes),
+                                     track_templates_ ? template_tracker_.step(f.joints.data()) : 0};
+    matcher_->push_templates(pattern_codes, f.index, [&](int t, float score) {
+        emit(MatchEvent{TemplateFired{t, f.index, f.arrival_ns, score}});
+        any = true;
+    });
+    if (any) emit(MatchEvent{FrameEnd{f.index}});
+    ++processed_;
+    latency_->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
+}
+
+}  // namespace kinedex::stream

@@ -1,0 +1,39 @@
+// What the per-frame stage tells the sink thread, one named event each: a motion template
+// fired (standing for every pattern that shares it), a segment pattern fired, or the end
+// of a frame's events. Fixed size, so they travel in a lock-free ring.
+#pragma once
+#include <cstdint>
+#include <variant>
+
+#include "core/runtime/pattern_bank.hpp"
+
+namespace kinedex::stream {
+
+struct TemplateFired {
+    std::int32_t template_index = 0;  // PatternBank's template; its patterns: bank.members()
+    std::int64_t frame = 0;
+    std::int64_t arrival_ns = 0;  // when the frame entered the pipeline
+    float score = 0;              // MT distance
+};
+
+struct SegmentPatternFired {
+    std::int32_t pattern = 0;  // index into the pipeline's patterns
+    std::int64_t frame = 0;
+    std::int64_t arrival_ns = 0;
+};
+
+// The frame's events are complete (sent after a frame with any, so that the sinks can
+// order its triggers without waiting for the next frame).
+struct FrameEnd {
+    std::int64_t frame = 0;
+};
+
+using MatchEvent = std::variant<TemplateFired, SegmentPatternFired, FrameEnd>;
+
+// How many triggers an event stands for (for the drop counter).
+inline std::size_t triggers_of(const MatchEvent& e, const PatternBank& bank) {
+    if (const auto* t = std::get_if<TemplateFired>(&e)) return bank.members(t->template_index).size();
+    return std::holds_alternative<SegmentPatternFired>(e) ? 1 : 0;
+}
+
+}  // namespace kinedex::stream

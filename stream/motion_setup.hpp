@@ -1,0 +1,11 @@
+// The stream attributes of a motion file replayed through the pipeline: its skeleton, rig
+// map, up axis, rate and rest-pose body units, as the offline path uses them.
+#pragma once
+#include "core/offline/poses.hpp"
+#include "stream/frame.hpp"
+
+namespace kinedex::stream {
+
+StreamSetup setup_for(const Motion& m, UpAxis up = UpAxis::automatic);
+
+}  // namespace kinedex::stream

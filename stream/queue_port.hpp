@@ -1,0 +1,47 @@
+// The pipeline's FramePort: stamps arrival, runs forward kinematics on the source's thread
+// (the queue then carries 24 joints rather than the channels, and two cores share the
+// work), and enqueues without allocating into the frame ring.
+#pragma once
+#include <array>
+#include <atomic>
+#include <boost/lockfree/spsc_queue.hpp>
+#include <stop_token>
+
+#include "stream/source.hpp"
+#include "stream/stream_kinematics.hpp"
+
+namespace kinedex::stream {
+
+// Boost.Lockfree's single-producer single-consumer ring: fixed capacity allocated once,
+// push and pop never allocate, and its atomics (unlike standalone fences) are visible to
+// ThreadSanitizer, so the TSan build can check the pipeline.
+using FrameQueue = boost::lockfree::spsc_queue<QueuedFrame>;
+
+class QueuePort final : public FramePort {
+public:
+    // `stop` ends every wait (the pipeline is stopping).
+    QueuePort(FrameQueue& queue, const StreamKinematics& kinematics, std::stop_token stop);
+    bool try_push(SkeletonFrame& frame) override;
+    bool push_wait(SkeletonFrame& frame) override;
+    int push_wait(std::span<SkeletonFrame> frames) override;
+    int push_rows_wait(std::span<const float* const> rows, int channel_count, std::int64_t first) override;
+    // Frames dropped: by try_push, or not queued because the pipeline stopped.
+    std::int64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+private:
+    // Every kDeferEvery-th block of rows leaves its kinematics to the per-frame thread.
+    static constexpr int kDeferEvery = 4;
+    PoseFrame& stage_pose(int slot, std::int64_t index, std::int64_t arrival);
+    // Queues staged_[0, count): how many went in; the rest dropped.
+    int enqueue(int count, bool wait);
+
+    FrameQueue& queue_;
+    const StreamKinematics& kinematics_;
+    StreamKinematics::Context context_;
+    std::stop_token stop_;
+    std::array<QueuedFrame, FramePort::kBlock> staged_;
+    std::atomic<std::int64_t> dropped_{0};
+    std::int64_t row_blocks_ = 0;
+};
+
+}  // namespace kinedex::stream

@@ -1,0 +1,32 @@
+// Where triggers go: sinks run on the pipeline's sink thread (the thread that called
+// Pipeline::run), never on the per-frame thread.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/runtime/pattern.hpp"
+#include "stream/frame.hpp"
+
+namespace kinedex::stream {
+
+struct Summary {
+    std::int64_t frames = 0, triggers = 0, dropped = 0, segments = 0;
+    double seconds = 0, frames_per_s = 0;
+    double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
+    // Frame arrival -> the trigger handed to the sinks.
+    double trigger_latency_p50_us = 0, trigger_latency_p99_us = 0, trigger_latency_max_us = 0;
+    std::vector<std::pair<std::string, std::int64_t>> source_counters;
+};
+
+class Sink {
+public:
+    virtual ~Sink() = default;
+    // One trigger, in frame order and pattern order within a frame; latency_us: arrival to
+    // now. An exception stops the pipeline and is rethrown by Pipeline::run.
+    virtual void trigger(const Trigger& t, const Pattern& p, double latency_us) = 0;
+    virtual void finish(const Summary&) {}
+};
+
+}  // namespace kinedex::stream

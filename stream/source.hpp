@@ -1,0 +1,56 @@
+// Where frames come from: a Source runs on its own thread and hands frames to a FramePort,
+// choosing per call what happens when the pipeline is behind.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <stop_token>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "stream/frame.hpp"
+
+namespace kinedex::stream {
+
+// Where a source delivers frames, from the source's thread only. Every push stamps the
+// frame's arrival time, runs forward kinematics on the calling thread, queues the joints
+// and never allocates. Two policies, named by the call:
+// - try_push (a live source: a suit, a tracker): never waits; when the pipeline is behind
+//   the frame is dropped and counted.
+// - push_wait (a replay): waits for room (back-pressure) and loses nothing, unless the
+//   pipeline is stopping.
+class FramePort {
+public:
+    static constexpr int kBlock = kFkLanes;
+    virtual ~FramePort() = default;
+    // false: dropped.
+    virtual bool try_push(SkeletonFrame& frame) = 0;
+    // false: the pipeline is stopping and the frame was not queued.
+    virtual bool push_wait(SkeletonFrame& frame) = 0;
+    // Up to kBlock frames at once, for a replay that has them together: the joints are
+    // those of one push each (the kinematics of a block run in vector lanes). Returns how
+    // many were queued.
+    virtual int push_wait(std::span<SkeletonFrame> frames);
+    // Up to kBlock frames whose values stay where they are until the stream ends (a file
+    // replayed at full speed): rows[i] is frame first + i, channel_count values. The port
+    // may leave some of their kinematics to the per-frame thread, which at full speed
+    // otherwise waits for this one. Returns how many were queued.
+    virtual int push_rows_wait(std::span<const float* const> rows, int channel_count, std::int64_t first);
+};
+
+class Source {
+public:
+    virtual ~Source() = default;
+    // The stream's attributes, agreed once before the first frame.
+    virtual StreamSetup setup() = 0;
+    // Delivers frames until the stream ends or `stop` is requested. Runs on its own
+    // thread; an exception it throws stops the pipeline and is rethrown by Pipeline::run.
+    virtual void run(FramePort& out, std::stop_token stop) = 0;
+    // A live source's stream does not wait for the pipeline: the pipeline then drops (and
+    // counts) triggers rather than holding up the per-frame stage. A replay loses nothing.
+    virtual bool live() const = 0;
+    // Counters of the source itself (device errors, reconnects, ...), for the summary.
+    virtual std::vector<std::pair<std::string, std::int64_t>> counters() const { return {}; }
+};
+
+}  // namespace kinedex::stream

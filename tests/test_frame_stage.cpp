@@ -1,0 +1,179 @@
+// The per-frame stage on one thread (no pipeline, no queues), and the pipeline's handling
+// of a source or a sink that throws.
+#include <chrono>
+#include <stdexcept>
+
+#include "core/offline/poses.hpp"
+#include "core/offline/rig_map.hpp"
+#include "sim/humanoid.hpp"
+#include "stream/frame_stage.hpp"
+#include "stream/motion_setup.hpp"
+#include "stream/pipeline.hpp"
+#include "stream/trigger_fanout.hpp"
+#include "tests/stream_fixtures.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+// The stage fed a motion's frames directly, in batches of `batch` (odd sizes, so that the
+// four-frame feature blocks straddle them), every third batch left to the stage's own
+// kinematics as deferred frames; its events expanded as the sink thread does.
+std::vector<Fire> stage_fires(const std::vector<Pattern>& ps, const Motion& m, std::size_t batch) {
+    const stream::StreamSetup setup = stream::setup_for(m);
+    stream::FrameStage stage(ps);
+    stage.setup(setup);
+    const stream::StreamKinematics& fk = stage.kinematics();
+    stream::StreamKinematics::Context context = fk.make_context();
+    stream::TriggerFanOut fan_out(stage.bank(), ps.size(), m.fps);
+    std::vector<Fire> out;
+    auto deliver = [&](const stream::Trigger& t, std::size_t) { out.emplace_back(t.pattern, t.frame); };
+    std::vector<stream::QueuedFrame> frames(batch);
+    for (int first = 0, n = 0; first < m.frames; first += static_cast<int>(batch), ++n) {
+        const int count = std::min(static_cast<int>(batch), m.frames - first);
+        for (int i = 0; i < count; ++i) {
+            if (n % 3 == 2) {
+                frames[i] = stream::DeferredFrame{first + i, stream::now_ns(), m.frame(first + i)};
+                continue;
+            }
+            stream::PoseFrame pose;
+            pose.index = first + i;
+            pose.arrival_ns = stream::now_ns();
+            fk.run(m.frame(first + i), pose.joints, context);
+            frames[i] = pose;
+        }
+        stage.process(std::span(frames.data(), static_cast<std::size_t>(count)),
+                      [&](const stream::MatchEvent& e) { fan_out.add(e, deliver); });
+    }
+    fan_out.flush(deliver);
+    const stream::StageSummary sum = stage.finish();
+    EXPECT_EQ(sum.frames, m.frames);
+    EXPECT_GT(sum.segments, 0);
+    sort_fires(out);
+    return out;
+}
+
+TEST(FrameStage, OnOneThreadGivesTheSearchTriggers) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 120, 44));
+    const std::vector<Pattern> ps = all_sim_patterns();
+    const std::vector<Fire> offline = offline_fires(ps, s.motion);
+    ASSERT_GT(offline.size(), 8u);
+    EXPECT_EQ(stage_fires(ps, s.motion, 7), offline);
+    EXPECT_EQ(stage_fires(ps, s.motion, 1), offline);
+}
+
+// Every event of a frame comes before its FrameEnd, and a FrameEnd follows only a frame
+// with events.
+TEST(FrameStage, EndsEachFrameWithEventsAndNoOther) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 45));
+    const std::vector<Pattern> ps = all_sim_patterns();
+    stream::FrameStage stage(ps);
+    stage.setup(stream::setup_for(s.motion));
+    stream::StreamKinematics::Context context = stage.kinematics().make_context();
+    std::int64_t open = -1;
+    int ends = 0, fires = 0;
+    for (int f = 0; f < s.motion.frames; ++f) {
+        stream::QueuedFrame q = stream::PoseFrame{f, 0, {}};
+        stage.kinematics().run(s.motion.frame(f), std::get<stream::PoseFrame>(q).joints, context);
+        stage.process(std::span(&q, 1), [&](const stream::MatchEvent& e) {
+            if (const auto* end = std::get_if<stream::FrameEnd>(&e)) {
+                EXPECT_EQ(end->frame, open) << "a frame end follows its frame's events";
+                open = -1;
+                ++ends;
+                return;
+            }
+            const std::int64_t frame = std::visit([](const auto& x) { return x.frame; }, e);
+            EXPECT_EQ(frame, f);
+            open = frame;
+            ++fires;
+        });
+        EXPECT_EQ(open, -1) << "frame " << f << " ended without its FrameEnd";
+    }
+    EXPECT_GT(ends, 5);
+    EXPECT_GE(fires, ends);
+}
+
+// A source that delivers some frames, then throws.
+class ThrowingSource final : public stream::Source {
+public:
+    explicit ThrowingSource(Motion m, bool wait_for_stop)
+        : motion_(std::move(m)), setup_(stream::setup_for(motion_)), wait_for_stop_(wait_for_stop) {}
+    stream::StreamSetup setup() override { return setup_; }
+    bool live() const override { return false; }
+    void run(stream::FramePort& out, std::stop_token stop) override {
+        stream::SkeletonFrame f;
+        f.channel_count = motion_.skeleton.channel_count;
+        for (int i = 0; i < motion_.frames && !stop.stop_requested(); ++i) {
+            std::copy(motion_.frame(i), motion_.frame(i) + f.channel_count, f.channels.begin());
+            f.index = i;
+            out.push_wait(f);
+            if (!wait_for_stop_ && i == 500) throw std::runtime_error("the suit's cable came out");
+        }
+        stopped = stop.stop_requested();
+    }
+    bool stopped = false;
+
+private:
+    Motion motion_;
+    stream::StreamSetup setup_;
+    bool wait_for_stop_;
+};
+
+class ThrowingSink final : public stream::Sink {
+public:
+    void trigger(const stream::Trigger&, const Pattern&, double) override {
+        if (++seen == 2) throw std::runtime_error("the OSC receiver went away");
+    }
+    int seen = 0;
+};
+
+TEST(Pipeline, ASourceThatThrowsStopsTheRunAndTheErrorComesBack) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 46));
+    CaptureSink sink;
+    stream::Pipeline pipeline(all_sim_patterns(), {&sink});
+    ThrowingSource source(s.motion, false);
+    EXPECT_THROW(
+        {
+            try {
+                pipeline.run(source);
+            } catch (const std::runtime_error& e) {
+                EXPECT_STREQ(e.what(), "the suit's cable came out");
+                throw;
+            }
+        },
+        std::runtime_error);
+}
+
+TEST(Pipeline, ASinkThatThrowsStopsTheSourceAndTheErrorComesBack) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 47));
+    ThrowingSink sink;
+    // A tiny event queue: the stage fills it while the sink is gone and must not wait for
+    // it forever; the source waits for room in the frame queue and must be stopped.
+    stream::PipelineOptions options;
+    options.trigger_queue = 2;
+    options.frame_queue = 16;
+    stream::Pipeline pipeline(all_sim_patterns(), {&sink}, options);
+    ThrowingSource source(s.motion, true);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_THROW(pipeline.run(source), std::runtime_error);
+    EXPECT_TRUE(source.stopped) << "the source was asked to stop, not run to its end";
+    EXPECT_EQ(sink.seen, 2);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
+}
+
+// A stop requested by the caller ends the source; what was queued is still delivered, and
+// the run returns normally.
+TEST(Pipeline, ACallersStopEndsTheRunNormally) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 48));
+    CaptureSink sink;
+    stream::Pipeline pipeline(all_sim_patterns(), {&sink});
+    ThrowingSource source(s.motion, true);
+    std::stop_source stop;
+    stop.request_stop();
+    const stream::Summary sum = pipeline.run(source, stop.get_token());
+    EXPECT_TRUE(source.stopped);
+    EXPECT_LT(sum.frames, s.motion.frames);
+}
+
+}  // namespace
+}  // namespace kinedex::test
