@@ -94,160 +94,199 @@ private:
     std::vector<Name> names_;
 };
 
-}  // namespace
+// The reading of one AMC text: its state in one place. The general path goes line by
+// line (header lines, frame numbers, bone lines, each error with its line); from the
+// second frame on, the fast path (RepeatedFrames) takes over for as long as the frames
+// repeat the first one's form, and hands the position back to the line reader.
+class AmcReader {
+public:
+    AmcReader(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps)
+        : path_(path),
+          text_(text),
+          sk_(skeleton),
+          nc_(skeleton.channel_count),
+          lines_(text),
+          seen_(skeleton.nodes.size(), 0),
+          repeated_(skeleton, order_, factor_) {
+        m_.path = path;
+        m_.skeleton = skeleton;
+        m_.fps = fps;
+        for (std::size_t i = 0; i < skeleton.nodes.size(); ++i)
+            node_of_.emplace(skeleton.nodes[i].name, static_cast<int>(i));
+        m_.channels.reserve(text.size() / 4);
+    }
 
-Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps) {
-    Motion m;
-    m.path = path;
-    m.skeleton = skeleton;
-    m.fps = fps;
-    const int nc = skeleton.channel_count;
+    Motion read() {
+        std::string_view line;
+        while (lines_.next(line)) {
+            line = trim(line);
+            if (line.empty() || line.front() == '#') continue;
+            long n;
+            if (line.front() == ':')
+                header_line(line);
+            else if (parse_int(line, n))  // a line of digits alone starts a frame
+                start_frame(n);
+            else
+                bone_line(line);
+        }
+        close_frame();
+        if (m_.frames == 0) fail_in_file(path_, "no frames");
+        return std::move(m_);
+    }
 
-    std::unordered_map<std::string_view, int> node_of;
-    for (std::size_t i = 0; i < skeleton.nodes.size(); ++i)
-        node_of.emplace(skeleton.nodes[i].name, static_cast<int>(i));
+private:
+    void header_line(std::string_view line) {
+        const std::string k = lower(line);
+        if (k.rfind(":degrees", 0) == 0)
+            degrees_ = true;
+        else if (k.rfind(":radians", 0) == 0)
+            degrees_ = false;
+    }
 
-    LineReader lines(text);
-    std::string_view line;
-    bool degrees = true;
-    // A line of digits alone starts a frame.
-    auto frame_number = [](std::string_view l, long& n) { return parse_int(l, n); };
-
-    std::vector<int> order;  // bone order of the first frame
-    std::size_t order_pos = 0;
     // Units: translations to the skeleton's length units, rotations to radians; the unit
     // is known from the header, before the first frame.
-    std::vector<double> factor;
-    bool in_frame = false;
-    long expected = 0;
-    std::vector<char> seen(skeleton.nodes.size(), 0);
-    int seen_count = 0, first_frame_bones = -1;
-    float* row = nullptr;
-    std::size_t frame_line = 0;
-    auto close_frame = [&]() {
-        if (!in_frame) return;
-        if (first_frame_bones < 0)
-            first_frame_bones = seen_count;
-        else if (seen_count != first_frame_bones)
-            fail_at_line(path, frame_line,
-                         "frame " + std::to_string(expected - 1) + " has " + std::to_string(seen_count) +
-                             " bones, the first frame " + std::to_string(first_frame_bones));
-    };
-    m.channels.reserve(text.size() / 4);
-    RepeatedFrames repeated(skeleton, order, factor);
-    // At the bone lines of a frame just begun: reads it and the frames after it for as long
-    // as they repeat the first frame's form, then hands the rest back to the line reader.
-    auto read_repeated_frames = [&] {
-        if (repeated.prepared() != order.size()) repeated.prepare();
-        const char* const begin = text.data();
-        const char* const end = begin + text.size();
-        const char* p = begin + lines.offset();
-        std::size_t line_no = lines.line_no();
-        while (true) {
-            const char* after = repeated.bones(p, end, row);
-            if (!after) {  // the general path reads this frame afresh
-                std::fill(row, row + nc, 0.0f);
-                break;
-            }
-            p = after;
-            line_no += order.size();
-            seen_count = first_frame_bones;
-            long n;
-            const char* next = RepeatedFrames::frame_number(p, end, n);
-            if (!next || n != expected) {  // this frame is complete; the next line is the reader's
-                for (int b : order) seen[b] = 1;
-                order_pos = order.size();
-                break;
-            }
-            p = next;
-            ++line_no;
-            ++expected;
-            frame_line = line_no;
-            m.channels.resize(m.channels.size() + nc, 0.0f);
-            row = m.channels.data() + m.channels.size() - nc;
-            ++m.frames;
+    void set_units() {
+        factor_.assign(nc_, degrees_ ? std::numbers::pi / 180.0 : 1.0);
+        for (const auto& nd : sk_.nodes)
+            for (int c : nd.translation)
+                if (c >= 0) factor_[c] = sk_.length_scale;
+    }
+
+    void start_frame(long n) {
+        close_frame();
+        if (!in_frame_) {
+            expected_ = n;  // files count from 1 (CMU, HDM05) or 0
+            set_units();
         }
-        lines.seek(static_cast<std::size_t>(p - begin), line_no);
-    };
-    while (lines.next(line)) {
-        line = trim(line);
-        if (line.empty() || line.front() == '#') continue;
-        if (line.front() == ':') {
-            std::string k = lower(line);
-            if (k.rfind(":degrees", 0) == 0)
-                degrees = true;
-            else if (k.rfind(":radians", 0) == 0)
-                degrees = false;
-            continue;
-        }
-        long n;
-        if (frame_number(line, n)) {
-            close_frame();
-            if (!in_frame) {
-                expected = n;  // files count from 1 (CMU, HDM05) or 0
-                factor.assign(nc, degrees ? std::numbers::pi / 180.0 : 1.0);
-                for (const auto& nd : skeleton.nodes)
-                    for (int c : nd.translation)
-                        if (c >= 0) factor[c] = skeleton.length_scale;
-            }
-            if (n != expected)
-                fail_at_line(path, lines.line_no(),
-                             "frame number " + std::to_string(n) + ", expected " + std::to_string(expected));
-            ++expected;
-            in_frame = true;
-            frame_line = lines.line_no();
-            m.channels.resize(m.channels.size() + nc, 0.0f);
-            row = m.channels.data() + m.channels.size() - nc;
-            std::fill(seen.begin(), seen.end(), 0);
-            seen_count = 0;
-            order_pos = 0;
-            ++m.frames;
-            if (first_frame_bones == static_cast<int>(order.size()) && !order.empty()) read_repeated_frames();
-            continue;
-        }
-        if (!in_frame) fail_at_line(path, lines.line_no(), "bone values before the first frame number");
+        if (n != expected_)
+            fail_at_line(path_, lines_.line_no(),
+                         "frame number " + std::to_string(n) + ", expected " + std::to_string(expected_));
+        ++expected_;
+        in_frame_ = true;
+        frame_line_ = lines_.line_no();
+        append_row();
+        std::fill(seen_.begin(), seen_.end(), 0);
+        seen_count_ = 0;
+        order_pos_ = 0;
+        if (first_frame_bones_ == static_cast<int>(order_.size()) && !order_.empty()) read_repeated_frames();
+    }
+
+    void append_row() {
+        m_.channels.resize(m_.channels.size() + nc_, 0.0f);
+        row_ = m_.channels.data() + m_.channels.size() - nc_;
+        ++m_.frames;
+    }
+
+    void close_frame() {
+        if (!in_frame_) return;
+        if (first_frame_bones_ < 0)
+            first_frame_bones_ = seen_count_;
+        else if (seen_count_ != first_frame_bones_)
+            fail_at_line(path_, frame_line_,
+                         "frame " + std::to_string(expected_ - 1) + " has " + std::to_string(seen_count_) +
+                             " bones, the first frame " + std::to_string(first_frame_bones_));
+    }
+
+    void bone_line(std::string_view line) {
+        if (!in_frame_) fail_at_line(path_, lines_.line_no(), "bone values before the first frame number");
         Tokens t(line);
         std::string_view name;
         t.next(name);
-        // Frames list their bones in the same order: try the bone that came next last time
-        // before the hash lookup.
-        int index;
-        if (order_pos < order.size() && skeleton.nodes[order[order_pos]].name == name) {
-            index = order[order_pos];
-        } else {
-            auto it = node_of.find(name);
-            if (it == node_of.end())
-                fail_at_line(path, lines.line_no(), "unknown bone '" + std::string(name) + "' (not in the skeleton)");
-            index = it->second;
-        }
-        if (m.frames == 1) order.push_back(index);
-        ++order_pos;
-        const SkeletonNode& node = skeleton.nodes[index];
-        if (seen[index]) fail_at_line(path, lines.line_no(), "bone '" + std::string(name) + "' twice in one frame");
-        seen[index] = 1;
-        ++seen_count;
+        const int index = bone_index(name);
+        if (m_.frames == 1) order_.push_back(index);
+        ++order_pos_;
+        const SkeletonNode& node = sk_.nodes[index];
+        if (seen_[index]) fail_at_line(path_, lines_.line_no(), "bone '" + std::string(name) + "' twice in one frame");
+        seen_[index] = 1;
+        ++seen_count_;
         int k = 0;
         std::string_view bad;
         const bool numbers = for_each_number(
             t.rest(),
             [&](double v) {
                 if (k >= node.channel_count)
-                    fail_at_line(path, lines.line_no(),
+                    fail_at_line(path_, lines_.line_no(),
                                  "bone '" + std::string(name) + "' has " + std::to_string(node.channel_count) +
                                      " dofs, more values given");
-                row[node.first_channel + k] = static_cast<float>(v * factor[node.first_channel + k]);
+                row_[node.first_channel + k] = static_cast<float>(v * factor_[node.first_channel + k]);
                 ++k;
             },
             bad);
-        if (!numbers) fail_at_line(path, lines.line_no(), "bad number '" + std::string(bad) + "'");
+        if (!numbers) fail_at_line(path_, lines_.line_no(), "bad number '" + std::string(bad) + "'");
         if (k != node.channel_count)
-            fail_at_line(path, lines.line_no(),
+            fail_at_line(path_, lines_.line_no(),
                          "bone '" + std::string(name) + "' needs " + std::to_string(node.channel_count) +
                              " values, found " + std::to_string(k));
     }
-    close_frame();
-    if (m.frames == 0) fail_in_file(path, "no frames");
-    return m;
+
+    // Frames list their bones in the same order: the bone that came next last time is
+    // tried before the hash lookup.
+    int bone_index(std::string_view name) const {
+        if (order_pos_ < order_.size() && sk_.nodes[order_[order_pos_]].name == name) return order_[order_pos_];
+        auto it = node_of_.find(name);
+        if (it == node_of_.end())
+            fail_at_line(path_, lines_.line_no(), "unknown bone '" + std::string(name) + "' (not in the skeleton)");
+        return it->second;
+    }
+
+    // At the bone lines of a frame just begun: reads it and the frames after it for as
+    // long as they repeat the first frame's form, then moves the line reader past them
+    // (the position and line count it would have reached).
+    void read_repeated_frames() {
+        if (repeated_.prepared() != order_.size()) repeated_.prepare();
+        const char* const begin = text_.data();
+        const char* const end = begin + text_.size();
+        const char* p = begin + lines_.offset();
+        std::size_t line_no = lines_.line_no();
+        while (true) {
+            const char* after = repeated_.bones(p, end, row_);
+            if (!after) {  // the general path reads this frame afresh
+                std::fill(row_, row_ + nc_, 0.0f);
+                break;
+            }
+            p = after;
+            line_no += order_.size();
+            seen_count_ = first_frame_bones_;
+            long n;
+            const char* next = RepeatedFrames::frame_number(p, end, n);
+            if (!next || n != expected_) {  // this frame is complete; the next line is the reader's
+                for (int b : order_) seen_[b] = 1;
+                order_pos_ = order_.size();
+                break;
+            }
+            p = next;
+            ++line_no;
+            ++expected_;
+            frame_line_ = line_no;
+            append_row();
+        }
+        lines_.seek(static_cast<std::size_t>(p - begin), line_no);
+    }
+
+    const std::string& path_;
+    std::string_view text_;
+    const Skeleton& sk_;
+    const int nc_;
+    Motion m_;
+    LineReader lines_;
+    std::unordered_map<std::string_view, int> node_of_;
+    bool degrees_ = true;
+    std::vector<int> order_;  // bone order of the first frame
+    std::size_t order_pos_ = 0;
+    std::vector<double> factor_;
+    bool in_frame_ = false;
+    long expected_ = 0;  // the next frame's number
+    std::vector<char> seen_;
+    int seen_count_ = 0, first_frame_bones_ = -1;
+    float* row_ = nullptr;  // the current frame's values
+    std::size_t frame_line_ = 0;
+    RepeatedFrames repeated_;
+};
+
+}  // namespace
+
+Motion parse_amc(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps) {
+    return AmcReader(path, text, skeleton, fps).read();
 }
 
 Motion read_amc(const std::string& path, const Skeleton& skeleton, double fps) {

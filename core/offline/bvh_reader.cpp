@@ -226,78 +226,101 @@ bool read_plain_frame(const char*& p, const char* end, std::span<const char> is_
     return true;
 }
 
-// The frame lines in one pass, every error reported at its line.
-Motion read_frames(const std::string& path, std::string_view text, BvhHeader h) {
-    Motion m = std::move(h.motion);
-    const int nc = m.skeleton.channel_count;
-    const long declared = h.declared;
-    // From the rest of the Frame Time line on.
-    const std::string_view rest = text.substr(h.rest);
-    LineReader lines(rest);
-    std::string_view line;
-    m.channels.reserve(static_cast<std::size_t>(std::min<long>(declared, 10'000'000)) * nc);
-    advise_huge_pages(m.channels.data(), m.channels.capacity() * sizeof(float));
-    const std::span<const char> is_rotation = h.is_rotation;
-    std::size_t line_no = h.header_lines;
-    // Frame lines of exactly nc plain numbers are read in one pass over the text, without
-    // splitting it into lines first (two memchr calls a line were a fifth of parsing a
-    // 90 MB file); at anything else (a blank line, a bad or missing value, a frame too many)
-    // the line reader takes the line and says what is wrong with it.
-    const char* const rest_end = rest.data() + rest.size();
-    auto read_plain_frames = [&] {
-        const char* p = rest.data() + lines.offset();
+// The frame lines in one pass, every error reported at its line: the reading's state in
+// one place. Frame lines of exactly nc plain numbers are read in one pass over the text,
+// without splitting it into lines first (read_plain_frames); at anything else (a blank
+// line, a bad or missing value, a frame too many) the line reader takes the line and says
+// what is wrong with it.
+class FrameLinesReader {
+public:
+    FrameLinesReader(const std::string& path, std::string_view text, BvhHeader h)
+        : path_(path),
+          m_(std::move(h.motion)),
+          nc_(m_.skeleton.channel_count),
+          declared_(h.declared),
+          rest_(text.substr(h.rest)),
+          lines_(rest_),
+          is_rotation_(std::move(h.is_rotation)),
+          line_no_(h.header_lines) {
+        m_.channels.reserve(static_cast<std::size_t>(std::min<long>(declared_, 10'000'000)) * nc_);
+        advise_huge_pages(m_.channels.data(), m_.channels.capacity() * sizeof(float));
+    }
+
+    Motion read() {
+        std::string_view line;
+        // The first "line" is the remainder of the Frame Time line.
+        if (lines_.next(line) && !trim(line).empty()) frame_line(line);
+        while (true) {
+            read_plain_frames();
+            if (!lines_.next(line)) break;
+            ++line_no_;
+            if (!trim(line).empty()) frame_line(line);
+        }
+        if (m_.frames != declared_)
+            fail_at_line(
+                path_, line_no_,
+                "'Frames: " + std::to_string(declared_) + "' but " + std::to_string(m_.frames) + " frame lines");
+        if (m_.frames == 0) fail_in_file(path_, "no frames");
+        return std::move(m_);
+    }
+
+private:
+    // From the line reader's position on, as many plain frame lines as there are; then
+    // moves the line reader past them (the position and line count it would have reached).
+    void read_plain_frames() {
+        const char* const rest_end = rest_.data() + rest_.size();
+        const char* p = rest_.data() + lines_.offset();
         std::size_t read = 0;
-        while (m.frames < declared && p < rest_end) {
-            const std::size_t base = m.channels.size();
-            m.channels.resize(base + nc);
-            if (!read_plain_frame(p, rest_end, is_rotation, m.channels.data() + base)) {
-                m.channels.resize(base);
+        while (m_.frames < declared_ && p < rest_end) {
+            const std::size_t base = m_.channels.size();
+            m_.channels.resize(base + nc_);
+            if (!read_plain_frame(p, rest_end, is_rotation_, m_.channels.data() + base)) {
+                m_.channels.resize(base);
                 break;
             }
-            ++m.frames;
+            ++m_.frames;
             ++read;
         }
-        if (read > 0) {
-            line_no += read;
-            lines.seek(static_cast<std::size_t>(p - rest.data()), lines.line_no() + read);
-        }
-    };
-    bool first = true;
-    while (true) {
-        if (!first) read_plain_frames();
-        if (!lines.next(line)) break;
-        // The first "line" is the remainder of the Frame Time line.
-        if (!first) ++line_no;
-        if (first && trim(line).empty()) {
-            first = false;
-            continue;
-        }
-        first = false;
+        if (read == 0) return;
+        line_no_ += read;
+        lines_.seek(static_cast<std::size_t>(p - rest_.data()), lines_.line_no() + read);
+    }
+
+    // One frame line the fast path declined: read, or refused with its line.
+    void frame_line(std::string_view line) {
+        if (m_.frames >= declared_)
+            fail_at_line(path_, line_no_, "more frame lines than 'Frames: " + std::to_string(declared_) + "'");
+        const std::size_t base = m_.channels.size();
+        m_.channels.resize(base + nc_);
         int c = 0;
-        if (trim(line).empty()) continue;
-        if (m.frames >= declared)
-            fail_at_line(path, line_no, "more frame lines than 'Frames: " + std::to_string(declared) + "'");
-        std::size_t base = m.channels.size();
-        m.channels.resize(base + nc);
         std::string_view bad;
         const bool numbers = for_each_number(
             line,
             [&](double x) {
-                if (c >= nc) fail_at_line(path, line_no, "frame has more than " + std::to_string(nc) + " values");
-                m.channels[base + c] = static_cast<float>(is_rotation[c] ? x * kDegreesToRadians : x);
+                if (c >= nc_) fail_at_line(path_, line_no_, "frame has more than " + std::to_string(nc_) + " values");
+                m_.channels[base + c] = static_cast<float>(is_rotation_[c] ? x * kDegreesToRadians : x);
                 ++c;
             },
             bad);
-        if (!numbers) fail_at_line(path, line_no, "bad number '" + std::string(bad) + "'");
-        if (c != nc)
-            fail_at_line(path, line_no, "frame has " + std::to_string(c) + " values, expected " + std::to_string(nc));
-        ++m.frames;
+        if (!numbers) fail_at_line(path_, line_no_, "bad number '" + std::string(bad) + "'");
+        if (c != nc_)
+            fail_at_line(path_, line_no_,
+                         "frame has " + std::to_string(c) + " values, expected " + std::to_string(nc_));
+        ++m_.frames;
     }
-    if (m.frames != declared)
-        fail_at_line(path, line_no,
-                     "'Frames: " + std::to_string(declared) + "' but " + std::to_string(m.frames) + " frame lines");
-    if (m.frames == 0) fail_in_file(path, "no frames");
-    return m;
+
+    const std::string& path_;
+    Motion m_;
+    const int nc_;
+    const long declared_;
+    const std::string_view rest_;  // from the rest of the Frame Time line on
+    LineReader lines_;
+    const std::vector<char> is_rotation_;
+    std::size_t line_no_;  // of the line last read
+};
+
+Motion read_frames(const std::string& path, std::string_view text, BvhHeader h) {
+    return FrameLinesReader(path, text, std::move(h)).read();
 }
 
 // The number of LFs in `text`, sixteen bytes at a time where SSE2 is there.

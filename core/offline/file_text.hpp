@@ -1,8 +1,7 @@
-// A whole file's text for a parser. Large files are memory-mapped read-only: reading a
-// 90 MB BVH into a string zero-filled and then copied it, 45 % of a full-speed replay.
-// Smaller ones are read, into a buffer that is not zero-filled first: for many small clips
-// on several threads mapping measured slower (0.40-0.47 against 0.53-0.69 M frames/s
-// indexing HDM05), unmapping being the cost.
+// A whole file's text for a parser. Large files are memory-mapped read-only (a string
+// would be zero-filled and then copied into); smaller ones are read, into a buffer that is
+// not zero-filled first (for many small clips on several threads, unmapping costs more
+// than reading). The measurements: docs/design.md.
 #pragma once
 #include <memory>
 #include <string>

@@ -29,8 +29,8 @@ struct LoadedMotion {
 };
 
 // Loads motion after motion, reading each folder's list of .asf files and each ASF
-// skeleton once: a library of clips shares a few skeletons, and reading them again per clip
-// was a tenth of indexing HDM05. One loader per thread (it is not shared).
+// skeleton once: a library of clips shares a few skeletons. One loader per thread (it is
+// not shared).
 class MotionLoader {
 public:
     explicit MotionLoader(LoadOptions options = {}) : options_(std::move(options)) {}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <span>
 #include <stdexcept>
 #include <tuple>
 #include <type_traits>
@@ -80,109 +81,116 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
     return best;
 }
 
-// Exact and fuzzy hits: the intersection of the shifted lists L(A_n) - n, computed from the
-// shortest one: each of its entries at element k proposes m = ref - k, and the segment
-// table (which holds v_{m+n} directly) confirms or rejects it. O(|L_min| N) instead of
-// O(sum |L(A_n)|).
-void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
-    const std::size_t n = q.elements.size();
-    // The hit of the n segments of `motion` from `position` in the code table.
-    auto add_hit = [&](std::uint32_t motion, std::size_t position) {
-        const std::int32_t* s = index.starts.data() + position;
-        hits.push_back({motion, s[0], s[n], s[n - 1], 0.0});
-    };
-    // The wanted codes on the stack for all but very long queries (an allocation was a
-    // tenth of a 20-segment query). One pass over the elements gathers them: setup was
-    // two fifths of a 20-segment query while it took three (each a pointer chase per element).
-    std::array<FeatureCode, 64> short_want;
-    std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
-    FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
-    bool single = true;
-    for (std::size_t k = 0; k < n && single; ++k) {
-        const auto& allowed = q.elements[k].allowed;
-        single = allowed.size() == 1;
-        want[k] = allowed[0];
-    }
-    if (single) {  // exact: compare codes directly, read the list in place
-        std::size_t rare = 0, rare_size = SIZE_MAX;
-        for (std::size_t k = 0; k < n; ++k) {
-            const std::size_t size = index.list_begin[want[k] + 1] - index.list_begin[want[k]];
-            if (size < rare_size) rare = k, rare_size = size;
+// The hit of the n segments of `motion` from `position` in the code table.
+void add_run_hit(const SetIndex& index, std::size_t n, std::uint32_t motion, std::size_t position,
+                 std::vector<Hit>& hits) {
+    const std::int32_t* s = index.starts.data() + position;
+    hits.push_back({motion, s[0], s[n], s[n - 1], 0.0});
+}
+
+// The query's codes, compared with the code table at a position: code by code (short
+// queries: most candidates fail at the first code, cheaper than loading them all), or,
+// Chunked, four codes at a time with no branch per code (long queries, where the place a
+// candidate first differs is random and a per-code branch is mispredicted about once a
+// candidate). Measurements: docs/design.md.
+class WantedCodes {
+public:
+    explicit WantedCodes(std::span<const FeatureCode> want) : want_(want), chunks_((want.size() + 3) / 4) {
+        chunked_ = want.size() > 12 && chunks_ <= value_.size();
+        if (!chunked_) return;
+        for (std::size_t j = 0; j < chunks_; ++j) {  // each chunk built in registers
+            std::uint64_t v = 0, m = 0;
+            for (std::size_t l = 0; l < 4 && 4 * j + l < want.size(); ++l) {
+                v |= static_cast<std::uint64_t>(want[4 * j + l]) << (16 * l);
+                m |= std::uint64_t{0xFFFF} << (16 * l);
+            }
+            value_[j] = v, mask_[j] = m;
         }
-        // Room for the common case in one allocation, not a doubling series (a reserve of the
-        // whole list would be a fresh mapping per query for the long ones).
-        hits.reserve(256);  // no-op when reused
-        // Long queries are compared four codes at a time with no branch per code: where a
-        // candidate first differs is random, and the branch that left a per-code loop there
-        // was mispredicted about once a candidate (three quarters of a 20-segment query's
-        // time). Short ones keep the per-code loop: most candidates fail at the first code
-        // compared, which is cheaper than loading them all (|Q| = 5 and 10: 0.9 and 0.45 us against
-        // 1.1 and 0.55 us chunked; |Q| = 20: 0.4 against 0.3 us chunked).
-        const std::size_t chunks = (n + 3) / 4;
-        std::array<std::uint64_t, 16> value, mask;  // chunked only, and only the first `chunks`
-        const bool chunked = n > 12 && chunks <= value.size();
-        if (chunked)  // each chunk built in registers (clearing the arrays first was a memset call)
-            for (std::size_t j = 0; j < chunks; ++j) {
-                std::uint64_t v = 0, m = 0;
-                for (std::size_t l = 0; l < 4 && 4 * j + l < n; ++l) {
-                    v |= static_cast<std::uint64_t>(want[4 * j + l]) << (16 * l);
-                    m |= std::uint64_t{0xFFFF} << (16 * l);
-                }
-                value[j] = v, mask[j] = m;
-            }
-        // The n codes at `at` are the query's (a kNoCode ends each motion, so a run never
-        // spans two).
-        auto same_codes = [&](auto is_chunked, std::size_t at) {
-            const FeatureCode* c = index.codes.data() + at;
-            if constexpr (decltype(is_chunked)::value)
-                if (at + 4 * chunks <= index.codes.size()) {  // else near the table's end
-                    std::uint64_t diff = 0;
-                    for (std::size_t j = 0; j < chunks; ++j) {
-                        std::uint64_t v;
-                        std::memcpy(&v, c + 4 * j, sizeof v);
-                        diff |= (v ^ value[j]) & mask[j];
-                    }
-                    return diff == 0;
-                }
-            std::size_t k = 0;
-            while (k < n && c[k] == want[k]) ++k;
-            return k == n;
-        };
-        // Each candidate's entry is at element `anchor` of the query.
-        auto confirm = [&](auto is_chunked, auto candidates, std::size_t anchor) {
-            for (const auto& e : candidates) {
-                if constexpr (std::is_same_v<std::decay_t<decltype(e)>, SetIndex::PairEntry>) {
-                    // The position is at hand (no load of the motion's base); a run that
-                    // would begin in the motion before meets its closing kNoCode.
-                    if (e.position < anchor) continue;
-                    if (same_codes(is_chunked, e.position - anchor)) add_hit(e.motion, e.position - anchor);
-                } else {
-                    if (ref_segment(e) < anchor) continue;
-                    const std::size_t at = index.position(e) - anchor;
-                    if (same_codes(is_chunked, at)) add_hit(ref_motion(e), at);
-                }
-            }
-        };
-        auto confirm_any = [&](auto candidates, std::size_t anchor) {
-            if (chunked)
-                confirm(std::true_type{}, candidates, anchor);
-            else
-                confirm(std::false_type{}, candidates, anchor);
-        };
-        // Candidates: the rarest element's list, or the shorter pair list it begins or ends.
-        const auto list = index.list(want[rare]);
-        std::span<const SetIndex::PairEntry> after, before;
-        if (rare + 1 < n) after = index.pair_list(want[rare], want[rare + 1]);
-        if (rare > 0) before = index.pair_list(want[rare - 1], want[rare]);
-        if (rare > 0 && before.size() < std::min(list.size(), rare + 1 < n ? after.size() : SIZE_MAX))
-            confirm_any(before, rare - 1);
-        else if (rare + 1 < n && after.size() < list.size())
-            confirm_any(after, rare);
-        else
-            confirm_any(list, rare);
-        return;
     }
-    const std::size_t rare = rarest_element(index, q);
+    bool chunked() const { return chunked_; }
+    // The codes at `at` are the query's (a kNoCode ends each motion, so a run never spans two).
+    template <bool Chunked>
+    bool match(const SetIndex& index, std::size_t at) const {
+        const FeatureCode* c = index.codes.data() + at;
+        if constexpr (Chunked)
+            if (at + 4 * chunks_ <= index.codes.size()) {  // else near the table's end
+                std::uint64_t diff = 0;
+                for (std::size_t j = 0; j < chunks_; ++j) {
+                    std::uint64_t v;
+                    std::memcpy(&v, c + 4 * j, sizeof v);
+                    diff |= (v ^ value_[j]) & mask_[j];
+                }
+                return diff == 0;
+            }
+        std::size_t k = 0;
+        while (k < want_.size() && c[k] == want_[k]) ++k;
+        return k == want_.size();
+    }
+
+private:
+    std::span<const FeatureCode> want_;
+    std::size_t chunks_;
+    bool chunked_ = false;
+    std::array<std::uint64_t, 16> value_, mask_;  // chunked only, and only the first chunks_
+};
+
+// Confirms candidates (list or pair-list entries) at element `anchor` of the query.
+template <bool Chunked, class Entries>
+void confirm_candidates(const SetIndex& index, const WantedCodes& want, std::size_t n, Entries candidates,
+                        std::size_t anchor, std::vector<Hit>& hits) {
+    for (const auto& e : candidates) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(e)>, SetIndex::PairEntry>) {
+            // The position is at hand (no load of the motion's base); a run that would begin
+            // in the motion before meets its closing kNoCode.
+            if (e.position < anchor) continue;
+            if (want.match<Chunked>(index, e.position - anchor))
+                add_run_hit(index, n, e.motion, e.position - anchor, hits);
+        } else {
+            if (ref_segment(e) < anchor) continue;
+            const std::size_t at = index.position(e) - anchor;
+            if (want.match<Chunked>(index, at)) add_run_hit(index, n, ref_motion(e), at, hits);
+        }
+    }
+}
+
+// Exact hits, one feature vector per element: the intersection of the shifted lists
+// L(v_k) - k, computed from the shortest list (or the shorter pair list, two consecutive
+// codes, at that element): each entry at element k proposes m = ref - k, and the code table
+// (which holds v_{m+n} directly) confirms or rejects it. O(|L_min| N) instead of
+// O(sum |L(v_k)|).
+void exact_hits(const SetIndex& index, std::span<const FeatureCode> want, std::vector<Hit>& hits) {
+    const std::size_t n = want.size();
+    std::size_t rare = 0, rare_size = SIZE_MAX;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t size = index.list_begin[want[k] + 1] - index.list_begin[want[k]];
+        if (size < rare_size) rare = k, rare_size = size;
+    }
+    // Room for the common case in one allocation, not a doubling series (a reserve of the
+    // whole list would be a fresh mapping per query for the long ones).
+    hits.reserve(256);  // no-op when reused
+    const WantedCodes codes(want);
+    auto confirm = [&](auto candidates, std::size_t anchor) {
+        if (codes.chunked())
+            confirm_candidates<true>(index, codes, n, candidates, anchor, hits);
+        else
+            confirm_candidates<false>(index, codes, n, candidates, anchor, hits);
+    };
+    const auto list = index.list(want[rare]);
+    std::span<const SetIndex::PairEntry> after, before;
+    if (rare + 1 < n) after = index.pair_list(want[rare], want[rare + 1]);
+    if (rare > 0) before = index.pair_list(want[rare - 1], want[rare]);
+    if (rare > 0 && before.size() < std::min(list.size(), rare + 1 < n ? after.size() : SIZE_MAX))
+        confirm(before, rare - 1);
+    else if (rare + 1 < n && after.size() < list.size())
+        confirm(after, rare);
+    else
+        confirm(list, rare);
+}
+
+// Fuzzy hits, several vectors per element: the rarest element's united list proposes
+// candidates, and each is confirmed element by element against the code table.
+void fuzzy_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
+    const std::size_t n = q.elements.size(), rare = rarest_element(index, q);
     const ElementBits bits(q);
     for (SegmentRef r : united(index, q.elements[rare])) {
         if (ref_segment(r) < rare) continue;
@@ -190,9 +198,25 @@ void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
         const FeatureCode* c = index.codes.data() + at;
         std::size_t k = 0;
         while (k < n && c[k] != SetIndex::kNoCode && bits.allows(k, c[k])) ++k;
-        if (k == n) add_hit(ref_motion(r), at);
+        if (k == n) add_run_hit(index, n, ref_motion(r), at, hits);
     }
-    return;
+}
+
+// One segment per element (exact, or fuzzy): exact_hits where every element allows one
+// vector, which a fuzzy query may too.
+void plain_hits(const SetIndex& index, const Query& q, std::vector<Hit>& hits) {
+    const std::size_t n = q.elements.size();
+    // The wanted codes on the stack for all but very long queries (no allocation per
+    // query), gathered in one pass over the elements.
+    std::array<FeatureCode, 64> short_want;
+    std::vector<FeatureCode> long_want(n > short_want.size() ? n : 0);
+    FeatureCode* want = n > short_want.size() ? long_want.data() : short_want.data();
+    for (std::size_t k = 0; k < n; ++k) {
+        const auto& allowed = q.elements[k].allowed;
+        if (allowed.size() != 1) return fuzzy_hits(index, q, hits);
+        want[k] = allowed[0];
+    }
+    exact_hits(index, {want, n}, hits);
 }
 
 // Adaptive hits (spec §7.3, run chaining): with consecutive elements disjoint, each

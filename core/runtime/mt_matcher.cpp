@@ -60,7 +60,7 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
     const int hi = std::min(n - 1, std::max(b1_.hi + 2, b2_.hi + 1));
     // The reused slot still holds column j-3's band: what the loop below does not write
     // (it writes whole groups of kLanes rows from lo, row 0 not among them) is cleared.
-    // (Clearing the whole stale band first was a tenth of a push.)
+    // (Clearing the whole stale band first cost more: docs/design.md.)
     const int written = lo <= hi ? lo + (hi - lo) / kLanes * kLanes + kLanes - 1 : lo - 1;
     for (int i = b0_.lo; i <= std::min(b0_.hi, lo - 1); ++i) d0[i] = kInf;
     for (int i = std::max(b0_.lo, written + 1); i <= b0_.hi; ++i) d0[i] = kInf;

@@ -14,8 +14,8 @@ namespace kinedex {
 // steps (1,1), (1,2), (2,1) with weights 1, 1, 2; free start). Per column O(template)
 // work and no allocation after construction. The local cost counts mismatches over the
 // template's non-gray entries divided by their total number (rather than per column as in
-// §8.2): a column with one stable feature then weighs one entry, not a whole column, which
-// measured better on HDM05 (mean F1 0.896 against 0.893).
+// §8.2): a column with one stable feature then weighs one entry, not a whole column (the
+// retrieval figures of both: docs/design.md).
 class MtMatcher {
 public:
     // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so

@@ -46,10 +46,8 @@ public:
                 }
                 next.push_back({element + 1, elements_[element + 1].value, chain_start});
             };
-            // Chains under way: each extends if this is the vector it needs, or ends.
-            // (Filing them under the vector they need, a table per group, measured slower:
-            // 1.76 against 1.27 us a frame with 10,000 patterns; so did gathering the ones
-            // that extend without a branch.)
+            // Chains under way: each extends if this is the vector it needs, or ends. (Two
+            // other layouts measured slower: docs/design.md, "Measurements behind the code".)
             for (const Chain& c : grp.chains[cur])
                 if (c.value == masked) advance(c.next, c.start);
             // Chains begun at the previous event, whose second element is this vector.
@@ -78,7 +76,7 @@ public:
 private:
     struct Chain {
         std::uint32_t next;  // the element it needs next
-        FeatureCode value;   // that element's vector, at hand (5 % of the matcher at 10,000 patterns)
+        FeatureCode value;   // that element's vector, at hand (one load less per chain)
         std::int64_t start;  // the frame a hit would start at
     };
     struct Element {

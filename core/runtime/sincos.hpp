@@ -8,8 +8,8 @@
 
 namespace kinedex {
 
-// Four frames' values of one quantity, one per lane: the SSE width (eight lanes, two
-// registers, measured slower here: 2.7 against 3.4 M frames/s).
+// Four frames' values of one quantity, one per lane: the SSE width (eight lanes in two
+// registers measured slower: docs/design.md).
 typedef float FloatLanes __attribute__((vector_size(16)));
 typedef int IntLanes __attribute__((vector_size(16)));
 

@@ -1,8 +1,8 @@
 // Large buffers written once from start to end (a parsed motion's channels, its joint
 // positions) are backed by huge pages where the kernel offers them on request
 // (Linux transparent huge pages in "madvise" mode): one page fault per 2 MB instead of one
-// per 4 KB when the buffer is first written. On this virtual machine a fault costs about a
-// microsecond, and the faults of a 34 MB channel buffer were a fifth of a 90 MB replay.
+// per 4 KB when the buffer is first written (what the faults cost: docs/design.md).
+// Private to core/offline.
 #pragma once
 #include <cstddef>
 #include <cstdint>
