@@ -174,15 +174,12 @@ PatternFeatures choose_features(const std::string& cls, const std::vector<const 
     return f1[1] > f1[0] ? PatternFeatures::templates39 : PatternFeatures::relational31;
 }
 
-// features: one set for every class, or none to choose per class and fold.
-int run_eval(const std::string& dir, std::string labels, bool json, std::optional<PatternFeatures> features) {
-    using clock = std::chrono::steady_clock;
-    if (labels.empty()) labels = dir + "/labels.tsv";
+// Every labelled clip's features, decimated columns and normalized poses.
+std::vector<Clip> read_clips(const std::string& dir, const std::string& labels, LibraryTimes& times) {
     std::vector<Clip> clips = read_labels(dir, labels);
     if (clips.empty()) throw InputError(labels + ": no clips");
     std::vector<std::string> files;
     for (const auto& c : clips) files.push_back(c.path);
-    LibraryTimes times;
     for_each_motion(
         files, {},
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
@@ -196,15 +193,63 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
             clips[i].poses = normalized_poses(lm.poses, lm.units.femur_l, k);
         },
         times);
-    std::set<std::string> actors, classes;
-    for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
-    // Segment patterns are learned from clips at one rate (their segments are in frames).
-    const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
+    return clips;
+}
 
+// What the evaluation counted, per class, over every fold.
+struct EvalResults {
     std::map<std::string, Counts> mt, peer, segments;
     std::map<std::string, std::string> chosen;        // per class, the set of each fold: "39 31 39"
     std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
-    double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0, segments_s = 0;
+    std::size_t folds = 0, clips = 0, classes = 0;
+    double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0, segments_s = 0, read_s = 0;
+};
+
+double mean_f1(const std::map<std::string, Counts>& m) {
+    double s = 0;
+    for (const auto& [c, k] : m) s += k.f1();
+    return m.empty() ? 0 : s / static_cast<double>(m.size());
+}
+
+// The peer for one class and fold: the medoid example as template, its best threshold on
+// the training set, then the held-out clips counted.
+Counts peer_counts(const std::string& cls, const std::vector<const Clip*>& ex_clips,
+                   const std::vector<const Clip*>& neg_clips, const std::vector<const Clip*>& test, double& learn_s,
+                   double& search_s) {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    std::size_t medoid = 0;
+    float best = std::numeric_limits<float>::infinity();
+    for (std::size_t a = 0; a < ex_clips.size(); ++a) {
+        float total = 0;
+        for (std::size_t b = 0; b < ex_clips.size(); ++b)
+            if (a != b) total += pose_dtw(ex_clips[a]->poses, ex_clips[b]->poses);
+        if (total < best) best = total, medoid = a;
+    }
+    const auto& tmpl = ex_clips[medoid]->poses;
+    std::vector<float> pos_d, neg_d;
+    for (std::size_t b = 0; b < ex_clips.size(); ++b)
+        if (b != medoid) pos_d.push_back(pose_subsequence_distance(tmpl, ex_clips[b]->poses));
+    for (const Clip* c : neg_clips) neg_d.push_back(pose_subsequence_distance(tmpl, c->poses));
+    const float tau = choose_threshold(pos_d, neg_d);
+    const auto t1 = clock::now();
+    Counts counts;
+    for (const Clip* c : test) counts.add(pose_subsequence_distance(tmpl, c->poses) <= tau, c->cls == cls);
+    learn_s += std::chrono::duration<double>(t1 - t0).count();
+    search_s += std::chrono::duration<double>(clock::now() - t1).count();
+    return counts;
+}
+
+// Leave-one-actor-out: each actor held out in turn, every class learned from the others.
+// features: one set for every class, or none to choose per class and fold.
+EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatures> features) {
+    EvalResults r;
+    std::set<std::string> actors, classes;
+    for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
+    r.folds = actors.size(), r.clips = clips.size(), r.classes = classes.size();
+    // Segment patterns are learned from clips at one rate (their segments are in frames).
+    const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
+    auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : " ") + item; };
     for (const std::string& held : actors) {
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
@@ -212,108 +257,93 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
-            const PatternFeatures set = features ? *features : choose_features(cls, train, mt_learn_s);
-            mt[cls] += learn_and_search(cls, train, test, set, mt_learn_s, mt_search_s);
-            chosen[cls] +=
-                std::string(chosen[cls].empty() ? "" : " ") + (set == PatternFeatures::templates39 ? "39" : "31");
+            const PatternFeatures set = features ? *features : choose_features(cls, train, r.mt_learn_s);
+            r.mt[cls] += learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s);
+            append(r.chosen[cls], set == PatternFeatures::templates39 ? "39" : "31");
             if (one_rate) {
                 char segment_set = '-';
-                segments[cls] += learn_and_search_segments(cls, train, test, segment_set, segments_s);
-                segment_sets[cls] += std::string(segment_sets[cls].empty() ? "" : " ") + segment_set;
+                r.segments[cls] += learn_and_search_segments(cls, train, test, segment_set, r.segments_s);
+                append(r.segment_sets[cls], std::string(1, segment_set));
             }
-            auto t2 = clock::now();
+            r.peer[cls] += peer_counts(cls, ex_clips, neg_clips, test, r.peer_learn_s, r.peer_search_s);
+        }
+    }
+    return r;
+}
 
-            // The peer: the medoid example as template, its best threshold on the training set.
-            std::size_t medoid = 0;
-            float best = std::numeric_limits<float>::infinity();
-            for (std::size_t a = 0; a < ex_clips.size(); ++a) {
-                float total = 0;
-                for (std::size_t b = 0; b < ex_clips.size(); ++b)
-                    if (a != b) total += pose_dtw(ex_clips[a]->poses, ex_clips[b]->poses);
-                if (total < best) best = total, medoid = a;
-            }
-            const auto& tmpl = ex_clips[medoid]->poses;
-            std::vector<float> pos_d, neg_d;
-            for (std::size_t b = 0; b < ex_clips.size(); ++b)
-                if (b != medoid) pos_d.push_back(pose_subsequence_distance(tmpl, ex_clips[b]->poses));
-            for (const Clip* c : neg_clips) neg_d.push_back(pose_subsequence_distance(tmpl, c->poses));
-            const float tau = choose_threshold(pos_d, neg_d);
-            auto t3 = clock::now();
-            for (const Clip* c : test) peer[cls].add(pose_subsequence_distance(tmpl, c->poses) <= tau, c->cls == cls);
-            auto t4 = clock::now();
-            peer_learn_s += std::chrono::duration<double>(t3 - t2).count();
-            peer_search_s += std::chrono::duration<double>(t4 - t3).count();
-        }
+std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
+    nlohmann::json j;
+    for (const auto& [c, k] : r.mt) {
+        j["classes"][c] = k.json();
+        j["classes"][c]["feature_sets"] = r.chosen[c];
+        j["classes"][c]["dtw_f1"] = r.peer[c].f1();
     }
-    auto mean_f1 = [&](const std::map<std::string, Counts>& m) {
-        double s = 0;
-        for (const auto& [c, k] : m) s += k.f1();
-        return m.empty() ? 0 : s / static_cast<double>(m.size());
-    };
-    if (json) {
-        nlohmann::json j;
-        for (const auto& [c, k] : mt) {
-            j["classes"][c] = k.json();
-            j["classes"][c]["feature_sets"] = chosen[c];
-            j["classes"][c]["dtw_f1"] = peer[c].f1();
-        }
-        for (const auto& [c, k] : segments) {
-            j["segment_patterns"][c] = k.json();
-            j["segment_patterns"][c]["sets"] = segment_sets[c];
-        }
-        if (!segments.empty()) j["segment_patterns_mean_f1"] = mean_f1(segments);
-        for (const Sca06Row& r : kSca06)
-            if (mt.count(r.ours))
-                j["sca06"][r.ours] = {{"class", r.theirs},
-                                      {"tau", r.tau},
-                                      {"precision", r.precision},
-                                      {"recall", r.recall},
-                                      {"f1", r.f1}};
-        j["mean_f1"] = mean_f1(mt);
-        j["dtw_mean_f1"] = mean_f1(peer);
-        j["folds"] = actors.size();
-        j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
-        j["rate_hz"] = kTemplateRate;
-        j["gray_delta"] = LearnOptions{}.gray_delta;
-        j["seconds"] = {{"kinedex_learn", mt_learn_s},    {"kinedex_search", mt_search_s},
-                        {"dtw_learn", peer_learn_s},      {"dtw_search", peer_search_s},
-                        {"segment_patterns", segments_s}, {"read_features", times.read + times.features}};
-        print_all(j.dump() + "\n");
-        return 0;
+    for (const auto& [c, k] : r.segments) {
+        j["segment_patterns"][c] = k.json();
+        j["segment_patterns"][c]["sets"] = r.segment_sets[c];
     }
-    std::string out =
-        fmt::format("leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", actors.size(),
-                    clips.size(), classes.size(),
-                    features ? std::string(feature_set_name(*features))
-                             : "31 or 39 per class and fold, chosen on the training actors (sets: one per fold)");
+    if (!r.segments.empty()) j["segment_patterns_mean_f1"] = mean_f1(r.segments);
+    for (const Sca06Row& row : kSca06)
+        if (r.mt.count(row.ours))
+            j["sca06"][row.ours] = {{"class", row.theirs},
+                                    {"tau", row.tau},
+                                    {"precision", row.precision},
+                                    {"recall", row.recall},
+                                    {"f1", row.f1}};
+    j["mean_f1"] = mean_f1(r.mt);
+    j["dtw_mean_f1"] = mean_f1(r.peer);
+    j["folds"] = r.folds;
+    j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
+    j["rate_hz"] = kTemplateRate;
+    j["gray_delta"] = LearnOptions{}.gray_delta;
+    j["seconds"] = {{"kinedex_learn", r.mt_learn_s}, {"kinedex_search", r.mt_search_s},  {"dtw_learn", r.peer_learn_s},
+                    {"dtw_search", r.peer_search_s}, {"segment_patterns", r.segments_s}, {"read_features", r.read_s}};
+    return j.dump() + "\n";
+}
+
+std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
+    std::string out = fmt::format(
+        "leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", r.folds, r.clips, r.classes,
+        features ? std::string(feature_set_name(*features))
+                 : "31 or 39 per class and fold, chosen on the training actors (sets: one per fold)");
     // Segment patterns (learned from the same examples, in the index set that suits the
     // training actors best) side by side.
     auto segment_f1 = [&](const std::string& c) {
-        return segments.count(c) ? fmt::format("{:.3f} ({})", segments.at(c).f1(), segment_sets[c]) : std::string("-");
+        return r.segments.count(c) ? fmt::format("{:.3f} ({})", r.segments.at(c).f1(), r.segment_sets[c])
+                                   : std::string("-");
     };
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {:<8}   {}\n", "class", "P", "R", "F1", "DTW F1", "sets",
                        "segment patterns F1 (sets)");
-    for (const auto& [c, k] : mt)
+    for (const auto& [c, k] : r.mt)
         out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", c, k.precision(),
-                           k.recall(), k.f1(), peer[c].f1(), chosen[c], segment_f1(c));
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", "mean", "", "", mean_f1(mt),
-                       mean_f1(peer), "", segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(segments)));
+                           k.recall(), k.f1(), r.peer[c].f1(), r.chosen[c], segment_f1(c));
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", "mean", "", "", mean_f1(r.mt),
+                       mean_f1(r.peer), "", r.segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.segments)));
     out += fmt::format(
         "  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s; segment patterns "
         "{:.2f} s\n",
-        mt_learn_s, mt_search_s, peer_learn_s, peer_search_s, segments_s);
+        r.mt_learn_s, r.mt_search_s, r.peer_learn_s, r.peer_search_s, r.segments_s);
     std::string sca;
-    for (const Sca06Row& r : kSca06)
-        if (mt.count(r.ours))
+    for (const Sca06Row& row : kSca06)
+        if (r.mt.count(row.ours))
             sca += fmt::format(
-                "  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   SCA'06 {} (tau {:.2f}): P {:.3f} R {:.3f} F1 {:.3f}\n", r.ours,
-                mt[r.ours].precision(), mt[r.ours].recall(), mt[r.ours].f1(), r.theirs, r.tau, r.precision, r.recall,
-                r.f1);
+                "  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   SCA'06 {} (tau {:.2f}): P {:.3f} R {:.3f} F1 {:.3f}\n", row.ours,
+                r.mt[row.ours].precision(), r.mt[row.ours].recall(), r.mt[row.ours].f1(), row.theirs, row.tau,
+                row.precision, row.recall, row.f1);
     if (!sca.empty())
         out +=
             "side by side with SCA'06 (their database, their best threshold per class, chosen on their test set):\n" +
             sca;
-    print_all(out);
+    return out;
+}
+
+int run_eval(const std::string& dir, std::string labels, bool json, std::optional<PatternFeatures> features) {
+    if (labels.empty()) labels = dir + "/labels.tsv";
+    LibraryTimes times;
+    const std::vector<Clip> clips = read_clips(dir, labels, times);
+    EvalResults r = evaluate(clips, features);
+    r.read_s = times.read + times.features;
+    print_all(json ? eval_json(r, features) : eval_text(r, features));
     return 0;
 }
 

@@ -81,9 +81,10 @@ std::size_t rarest_element(const SetIndex& index, const Query& q) {
     return best;
 }
 
-// The hit of the n segments of `motion` from `position` in the code table.
-void add_run_hit(const SetIndex& index, std::size_t n, std::uint32_t motion, std::size_t position,
-                 std::vector<Hit>& hits) {
+// The hit of the n segments of `motion` from `position` in the code table. Inlined by
+// force, as the helpers below: they run once a candidate or a hit (docs/design.md).
+[[gnu::always_inline]] inline void add_run_hit(const SetIndex& index, std::size_t n, std::uint32_t motion,
+                                               std::size_t position, std::vector<Hit>& hits) {
     const std::int32_t* s = index.starts.data() + position;
     hits.push_back({motion, s[0], s[n], s[n - 1], 0.0});
 }
@@ -110,7 +111,7 @@ public:
     bool chunked() const { return chunked_; }
     // The codes at `at` are the query's (a kNoCode ends each motion, so a run never spans two).
     template <bool Chunked>
-    bool match(const SetIndex& index, std::size_t at) const {
+    [[gnu::always_inline]] bool match(const SetIndex& index, std::size_t at) const {
         const FeatureCode* c = index.codes.data() + at;
         if constexpr (Chunked)
             if (at + 4 * chunks_ <= index.codes.size()) {  // else near the table's end
@@ -136,8 +137,9 @@ private:
 
 // Confirms candidates (list or pair-list entries) at element `anchor` of the query.
 template <bool Chunked, class Entries>
-void confirm_candidates(const SetIndex& index, const WantedCodes& want, std::size_t n, Entries candidates,
-                        std::size_t anchor, std::vector<Hit>& hits) {
+[[gnu::always_inline]] inline void confirm_candidates(const SetIndex& index, const WantedCodes& wanted, std::size_t n,
+                                                      Entries candidates, std::size_t anchor, std::vector<Hit>& hits) {
+    const WantedCodes& want = wanted;
     for (const auto& e : candidates) {
         if constexpr (std::is_same_v<std::decay_t<decltype(e)>, SetIndex::PairEntry>) {
             // The position is at hand (no load of the motion's base); a run that would begin
