@@ -15,29 +15,6 @@
 namespace kinedex::test {
 namespace {
 
-// Random feature streams with few distinct codes, so that queries find many hits.
-std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count) {
-    std::vector<MotionFeatures> out;
-    for (int m = 0; m < count; ++m) {
-        MotionFeatures mf;
-        mf.motion.path = std::to_string(m);  // ("m" + ...: a GCC 12 -Wrestrict false positive)
-        const int frames = 50 + static_cast<int>(rng() % 400);
-        FrameCodes c{};
-        TemplateCode t = 0;
-        for (int f = 0; f < frames; ++f) {
-            if (rng() % 5 == 0)
-                for (int s = 0; s < kSetCount; ++s) c[s] = static_cast<FeatureCode>(c[s] ^ (1u << (rng() % 3)));
-            for (int flips = static_cast<int>(rng() % 8); flips < 3; ++flips)  // runs of mostly one change
-                t ^= TemplateCode{1} << (rng() % kTemplateFeatureCount);
-            mf.codes.push_back(c);
-            mf.templates.push_back(t);
-        }
-        mf.motion.frames = frames;
-        out.push_back(std::move(mf));
-    }
-    return out;
-}
-
 void expect_same_hits(const SetIndex& set, const Query& q, std::size_t& total) {
     auto fast = run_query(set, q), slow = scan_query(set, q);
     ASSERT_EQ(fast.size(), slow.size());

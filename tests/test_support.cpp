@@ -51,4 +51,26 @@ bool bit(const FrameCodes& c, const char* feature) {
     return f && ((c[static_cast<int>(f->set)] >> f->bit) & 1);
 }
 
+std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count) {
+    std::vector<MotionFeatures> out;
+    for (int m = 0; m < count; ++m) {
+        MotionFeatures mf;
+        mf.motion.path = std::to_string(m);  // ("m" + ...: a GCC 12 -Wrestrict false positive)
+        const int frames = 50 + static_cast<int>(rng() % 400);
+        FrameCodes c{};
+        TemplateCode t = 0;
+        for (int f = 0; f < frames; ++f) {
+            if (rng() % 5 == 0)
+                for (int s = 0; s < kSetCount; ++s) c[s] = static_cast<FeatureCode>(c[s] ^ (1u << (rng() % 3)));
+            for (int flips = static_cast<int>(rng() % 8); flips < 3; ++flips)  // runs of mostly one change
+                t ^= TemplateCode{1} << (rng() % kTemplateFeatureCount);
+            mf.codes.push_back(c);
+            mf.templates.push_back(t);
+        }
+        mf.motion.frames = frames;
+        out.push_back(std::move(mf));
+    }
+    return out;
+}
+
 }  // namespace kinedex::test

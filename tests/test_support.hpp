@@ -4,8 +4,11 @@
 
 #include <array>
 #include <filesystem>
+#include <random>
 #include <string>
+#include <vector>
 
+#include "core/offline/index.hpp"
 #include "core/runtime/features.hpp"
 #include "core/runtime/joints.hpp"
 #include "core/runtime/pattern.hpp"
@@ -28,6 +31,10 @@ Pose t_pose();
 // Features of a single pose, hysteresis starting from 0 (so strict thresholds decide).
 FrameCodes features_of(const Pose& p);
 bool bit(const FrameCodes& c, const char* feature);
+
+// Random feature streams with few distinct codes (so that queries find many hits), and
+// runs of the 39 features, of 50 to 449 frames each.
+std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count);
 
 // A pattern's motion template or segment pattern (the test fails on the other kind).
 inline MotionTemplate& tmpl(Pattern& p) {

@@ -1,5 +1,6 @@
-// Writing a file so that readers never see a partial one: a temporary file beside it,
-// flushed, then renamed over the target.
+// Writing a file so that readers never see a partial one: a temporary file beside it
+// (PATH.tmp.PID), flushed, then renamed over the target. Temporary files of earlier
+// writers that were killed (their process gone) are removed first.
 #pragma once
 #include <string>
 #include <string_view>

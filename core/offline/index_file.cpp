@@ -2,7 +2,9 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <bit>
+#include <cstdint>
 #include <cstring>
 
 #include "core/offline/atomic_file.hpp"
@@ -76,6 +78,7 @@ public:
         return s;
     }
     bool done() const { return pos_ == d_.size(); }
+    std::size_t remaining() const { return d_.size() - pos_; }
     std::size_t pos() const { return pos_; }
 
 private:
@@ -144,12 +147,13 @@ void read_template_section(Reader& p, Index& index) {
     for (const auto& m : index.motions) {
         const std::uint64_t n = p.varint();
         if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more 39-feature runs than frames");
+        if (n > p.remaining() / 2) p.fail("more 39-feature runs than the section holds");  // two bytes a run at least
         std::vector<TemplateRun> runs(static_cast<std::size_t>(n));
         std::int64_t frames = 0;
         TemplateCode previous = 0;
         for (TemplateRun& r : runs) {
             const std::uint64_t length = p.varint();
-            if (length == 0 || length > static_cast<std::uint64_t>(m.frames))
+            if (length == 0 || length > static_cast<std::uint64_t>(m.frames - frames))
                 p.fail("39-feature run length out of range");
             r.length = static_cast<std::int32_t>(length);
             r.code = previous;
@@ -169,23 +173,91 @@ void read_template_section(Reader& p, Index& index) {
     index.has_templates = true;
 }
 
+std::uint32_t crc_of(std::string_view bytes) {
+    return static_cast<std::uint32_t>(
+        crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
+}
+
+// The CRC of the bytes written since `from`.
+void seal(Writer& w, std::size_t from) {
+    w.u32(crc_of(std::string_view(w.bytes).substr(from)));
+}
+
 void add_section(Writer& w, std::uint32_t t, const std::string& payload) {
+    const std::size_t at = w.bytes.size();
     w.u32(t);
     w.u64(payload.size());
-    w.u32(static_cast<std::uint32_t>(
-        crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size()))));
+    w.u32(crc_of(payload));
+    seal(w, at);
     w.raw(payload.data(), payload.size());
+}
+
+constexpr std::size_t kFileHeader = 20, kSectionHeader = 20;
+
+void read_motion_table(Reader& p, Index& index) {
+    const std::uint64_t n = p.varint();
+    // A motion takes ten bytes at least: its path's length, its frame count, its rate.
+    if (n > p.remaining() / 10) p.fail("motion count out of range");
+    index.motions.reserve(static_cast<std::size_t>(n));
+    for (std::uint64_t i = 0; i < n; ++i) {
+        IndexedMotion m;
+        m.path = std::string(p.take(static_cast<std::size_t>(std::min<std::uint64_t>(p.varint(), SIZE_MAX))));
+        const std::uint64_t frames = p.varint();
+        if (frames > static_cast<std::uint64_t>(kMaxIndexedFrames))
+            p.fail("motion " + std::to_string(i) + " has " + std::to_string(frames) +
+                   " frames, more than an index holds");
+        m.frames = static_cast<std::int32_t>(frames);
+        m.fps = p.f64();
+        if (!(m.fps > 0 && m.fps <= kMaxIndexedFps)) p.fail("motion " + std::to_string(i) + " has a bad frame rate");
+        index.motions.push_back(std::move(m));
+    }
+    if (!p.done()) p.fail("trailing bytes in section");
+}
+
+void read_set_section(Reader& p, Index& index, int s) {
+    SetIndex& set = index.sets[s];
+    set.present = true;
+    set.segments.reserve(index.motions.size());
+    for (const auto& m : index.motions) {
+        const std::uint64_t n = p.varint();
+        if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more segments than frames");
+        if (n > p.remaining() / 2) p.fail("more segments than the section holds");  // two bytes a segment at least
+        SegmentSequence seq(static_cast<std::size_t>(n));
+        std::int64_t start = 0;
+        for (auto& seg : seq) {
+            const std::uint64_t length = p.varint();
+            if (length == 0 || length > static_cast<std::uint64_t>(m.frames) - static_cast<std::uint64_t>(start))
+                p.fail("segment length out of range");
+            seg.start = static_cast<std::int32_t>(start);
+            seg.length = static_cast<std::int32_t>(length);
+            const std::uint64_t code = p.varint();
+            if (code >> kSetSize[s]) p.fail("feature vector out of range");
+            seg.code = static_cast<FeatureCode>(code);
+            start += seg.length;
+        }
+        if (start != m.frames) p.fail("segments do not cover the motion's frames");
+        set.segments.push_back(std::move(seq));
+    }
+    if (!p.done()) p.fail("trailing bytes in section");
+    rebuild_lists(set, kSetSize[s]);
 }
 
 }  // namespace
 
 std::string encode_index(const Index& index) {
+    for (const auto& m : index.motions) {
+        if (m.frames < 0 || m.frames > kMaxIndexedFrames)
+            fail_in_file(m.path, std::to_string(m.frames) + " frames: an index holds motions of at most " +
+                                     std::to_string(kMaxIndexedFrames));
+        if (!(m.fps > 0 && m.fps <= kMaxIndexedFps)) fail_in_file(m.path, "frame rate out of range for an index");
+    }
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
     std::uint32_t count = 1 + index.has_templates;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
+    seal(w, 0);
     add_section(w, kMotionTag, motion_section(index));
     for (int s = 0; s < kSetCount; ++s)
         if (index.sets[s].present) add_section(w, kSetTags[s], set_section(index.sets[s]));
@@ -194,13 +266,13 @@ std::string encode_index(const Index& index) {
 }
 
 std::size_t template_section_bytes(const Index& index) {
-    return index.has_templates ? template_section(index).size() + 16 : 0;
+    return index.has_templates ? template_section(index).size() + kSectionHeader : 0;
 }
 
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
     std::array<std::size_t, kSetCount> out{};
     for (int s = 0; s < kSetCount; ++s)
-        if (index.sets[s].present) out[s] = set_section(index.sets[s]).size() + 16;
+        if (index.sets[s].present) out[s] = set_section(index.sets[s]).size() + kSectionHeader;
     return out;
 }
 
@@ -215,63 +287,41 @@ Index decode_index(const std::string& path, std::string_view bytes) {
                      "index format version " + std::to_string(version) + ", this kinedex reads version " +
                          std::to_string(kIndexFormatVersion) + " (rebuild the index)");
     const std::uint32_t count = r.u32();
+    if (r.u32() != crc_of(bytes.substr(0, kFileHeader - 4)))
+        fail_at_byte(path, 0, "header checksum mismatch (index file damaged)");
+    // Each section has a header: a count beyond what the file holds is damage.
+    if (count > (bytes.size() - kFileHeader) / kSectionHeader)
+        fail_at_byte(path, 12, "section count out of range (index file damaged)");
     Index index;
     bool have_motions = false;
+    std::vector<std::uint32_t> seen;
     for (std::uint32_t k = 0; k < count; ++k) {
         const std::size_t at = r.pos();
         const std::uint32_t t = r.u32();
         const std::uint64_t len = r.u64();
         const std::uint32_t crc = r.u32();
-        if (len > bytes.size()) fail_at_byte(path, at, "section longer than the file (index file truncated)");
+        if (r.u32() != crc_of(bytes.substr(at, kSectionHeader - 4)))
+            fail_at_byte(path, at, "section header checksum mismatch (index file damaged)");
+        if (len > r.remaining()) fail_at_byte(path, at, "section longer than the file (index file truncated)");
         std::string_view payload = r.take(static_cast<std::size_t>(len));
-        const auto actual = static_cast<std::uint32_t>(
-            crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size())));
-        if (actual != crc) fail_at_byte(path, at, "checksum mismatch (index file damaged)");
-        Reader p(path, payload, at + 16);
+        if (crc_of(payload) != crc) fail_at_byte(path, at, "checksum mismatch (index file damaged)");
+        if (std::find(seen.begin(), seen.end(), t) != seen.end())
+            fail_at_byte(path, at, "a section repeated (index file damaged)");
+        seen.push_back(t);
+        Reader p(path, payload, at + kSectionHeader);
+        if (!have_motions && t != kMotionTag) fail_at_byte(path, at, "a section before the motion table");
         if (t == kMotionTag) {
-            const std::uint64_t n = p.varint();
-            if (n > payload.size()) p.fail("motion count out of range");
-            for (std::uint64_t i = 0; i < n; ++i) {
-                IndexedMotion m;
-                m.path = std::string(p.take(static_cast<std::size_t>(p.varint())));
-                m.frames = static_cast<std::int32_t>(p.varint());
-                m.fps = p.f64();
-                index.motions.push_back(std::move(m));
-            }
+            read_motion_table(p, index);
             have_motions = true;
             continue;
         }
         if (t == kTemplateTag) {
-            if (!have_motions) p.fail("39-feature runs before the motion table");
-            if (index.has_templates) p.fail("a second section of 39-feature runs");
             read_template_section(p, index);
             continue;
         }
-        int s = -1;
-        for (int i = 0; i < kSetCount; ++i)
-            if (t == kSetTags[i]) s = i;
-        if (s < 0) continue;  // unknown sections of later minor versions are skipped
-        if (!have_motions) p.fail("segment table before the motion table");
-        SetIndex& set = index.sets[s];
-        set.present = true;
-        for (const auto& m : index.motions) {
-            const std::uint64_t n = p.varint();
-            if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more segments than frames");
-            SegmentSequence seq(static_cast<std::size_t>(n));
-            std::int32_t start = 0;
-            for (auto& seg : seq) {
-                seg.start = start;
-                seg.length = static_cast<std::int32_t>(p.varint());
-                const std::uint64_t code = p.varint();
-                if (code >> kSetSize[s]) p.fail("feature vector out of range");
-                seg.code = static_cast<FeatureCode>(code);
-                start += seg.length;
-            }
-            if (start != m.frames) p.fail("segments do not cover the motion's frames");
-            set.segments.push_back(std::move(seq));
-        }
-        if (!p.done()) p.fail("trailing bytes in section");
-        rebuild_lists(set, kSetSize[s]);
+        for (int s = 0; s < kSetCount; ++s)
+            if (t == kSetTags[s]) read_set_section(p, index, s);
+        // Unknown sections of later minor versions are skipped.
     }
     if (!have_motions) fail_in_file(path, "no motion table (index file damaged)");
     if (!r.done()) r.fail("trailing bytes after the last section");

@@ -1,11 +1,16 @@
 // The index file (.kdx): magic, format version, then checksummed sections; written
 // atomically. Segment tables are stored as variable-length (length, code) pairs; the
 // inverted lists are derived from them on load, so the file holds each segment once.
+// Every byte is under a checksum, and a file whose checksums hold is still checked for
+// consistency (each count against the others and against the bounds below) before
+// anything is allocated from it.
 //
-//   "KINEDEX\n"  u32 version  u32 section count
-//   section: u32 tag, u64 payload length, u32 CRC-32 of the payload, payload
-//   tags: 'MOTN' motion table; 'SEG0'..'SEG2' segment tables of lower, upper, mixed;
-//         'TPL1' runs of the 39-feature set (optional; readers skip tags they do not know)
+//   "KINEDEX\n"  u32 version  u32 section count  u32 CRC-32 of the 16 bytes before
+//   section: u32 tag, u64 payload length, u32 CRC-32 of the payload,
+//            u32 CRC-32 of the section's 16 bytes before it, payload
+//   tags: 'MOTN' motion table (first); 'SEG0'..'SEG2' segment tables of lower, upper,
+//         mixed; 'TPL1' runs of the 39-feature set (optional); each tag at most once;
+//         readers skip tags they do not know
 #pragma once
 #include <string>
 
@@ -13,13 +18,20 @@
 
 namespace kinedex {
 
-inline constexpr std::uint32_t kIndexFormatVersion = 1;
+inline constexpr std::uint32_t kIndexFormatVersion = 2;
+// The longest motion an index holds (77 h at 120 Hz): a bound on what a file may make a
+// reader allocate for one motion's frames.
+inline constexpr std::int32_t kMaxIndexedFrames = 1 << 25;
+inline constexpr double kMaxIndexedFps = 100000.0;
 
+// Throws InputError for a motion the format cannot hold (more than kMaxIndexedFrames
+// frames, a rate that is not finite and positive).
 std::string encode_index(const Index& index);
 // Throws InputError naming `path` and the byte offset on a wrong magic or version, a bad
-// checksum, or a truncated or malformed section.
+// checksum, a truncated, repeated or malformed section, or counts that disagree.
 Index decode_index(const std::string& path, std::string_view bytes);
 
+// Atomically (core/offline/atomic_file.hpp).
 void write_index(const std::string& path, const Index& index);
 Index read_index(const std::string& path);
 
