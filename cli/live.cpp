@@ -1,6 +1,7 @@
 #include "cli/live.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -8,6 +9,7 @@
 #include <thread>
 
 #include "core/offline/error.hpp"
+#include "core/offline/json_fields.hpp"
 #include "core/offline/pattern_json.hpp"
 #include "core/offline/text.hpp"
 #include "core/runtime/pattern.hpp"
@@ -41,11 +43,19 @@ int run_live(stream::Source& source, const LiveArgs& a, bool full_speed) {
     for (const auto& path : a.patterns) {
         const std::string text = read_file(path);
         patterns.push_back(pattern_from_json(path, text));
-        auto j = nlohmann::json::parse(text, nullptr, false);
-        if (j.is_object() && j.contains("osc") && j["osc"].is_object()) {
+        const nlohmann::json j = parse_json_file(path, text);
+        if (j.contains("osc")) {
+            // {"osc": {"address": "/cue/{name}/start", "args": [1, 2]}}: checked like the
+            // pattern's own fields.
+            const JsonFields osc(path, j.at("osc"), "osc.");
             stream::OscRoute r;
-            r.address = j["osc"].value("address", a.osc_address);
-            r.int_args = j["osc"].value("args", std::vector<int>{});
+            r.address = osc.text_or("address", a.osc_address);
+            if (r.address.empty() || r.address[0] != '/') osc.fail("address", "must start with '/'");
+            if (osc.has("args"))
+                for (double v : osc.numbers("args", -2147483648.0, 2147483647.0)) {
+                    if (v != std::floor(v)) osc.fail("args", "must hold whole numbers (OSC int32)");
+                    r.int_args.push_back(static_cast<int>(v));
+                }
             routes[patterns.back().name] = r;
         }
     }

@@ -1,4 +1,7 @@
 // Patterns: learned from sim examples, found in new sim sessions; causal decisions; files.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
 #include "core/offline/error.hpp"
 #include "core/offline/mirror.hpp"
 #include "core/offline/pattern_json.hpp"
@@ -179,6 +182,50 @@ TEST(Patterns, JsonRoundTripAndMirror) {
     short39.replace(short39.find("\"feature_set\": \"templates39\""), 27, "\"feature_set\": \"relational31\"");
     EXPECT_THROW(pattern_from_json("short.json", short39), InputError);
     EXPECT_THROW(pattern_from_json("bad.json", "{not json"), InputError);
+}
+
+// A template file's every field is read with its type and range, and a refusal names the
+// file and the field (never a bare JSON library message).
+TEST(Patterns, HostileTemplateFieldsAreRefusedByName) {
+    Pattern p;
+    p.name = "k";
+    tmpl(p).mt.assign(2, {});
+    tmpl(p).threshold = 0.1f;
+    const std::string good = pattern_to_json(p);
+    ASSERT_NO_THROW(pattern_from_json("p.json", good));
+    auto error_of = [](const std::string& text) {
+        try {
+            pattern_from_json("p.json", text);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    auto with = [&](const std::string& field, const std::string& value) {
+        nlohmann::json j = nlohmann::json::parse(good);
+        j[field] = nlohmann::json::parse(value);
+        return j.dump();
+    };
+    std::string overflow = with("threshold", "7");
+    overflow.replace(overflow.find("\"threshold\":7"), 13, "\"threshold\":1e999");
+    EXPECT_EQ(error_of(overflow), "p.json: not valid JSON (number overflow parsing '1e999')");
+    EXPECT_EQ(error_of(with("threshold", "-0.5")),
+              "p.json: field 'threshold' must be a number from 0 to 1000, got -0.5");
+    EXPECT_EQ(error_of(with("threshold", "\"low\"")),
+              "p.json: field 'threshold' must be a number from 0 to 1000, got a string");
+    nlohmann::json big = nlohmann::json::parse(good);
+    big["template"][1][4] = 1.7e91;
+    EXPECT_EQ(error_of(big.dump()), "p.json: field 'template[1][4]' must be a number from 0 to 1, got 1.7e+91");
+    big["template"][1][4] = -0.25;
+    EXPECT_EQ(error_of(big.dump()), "p.json: field 'template[1][4]' must be a number from 0 to 1, got -0.25");
+    EXPECT_EQ(error_of(with("duration_s", "[0.5, 3.6e7]")),
+              "p.json: field 'duration_s[1]' must be a number from 0 to 3600, got 3.6e+07");
+    EXPECT_EQ(error_of(with("name", "5")), "p.json: field 'name' must be a string, got a number");
+    EXPECT_EQ(error_of("[1, 2]"), "p.json: the file must be a JSON object, got an array");
+    // Distances the writer wrote as null (none found: infinity) read back.
+    Pattern q = pattern_from_json("p.json", with("example_distances", "[0.1, null]"));
+    ASSERT_EQ(tmpl(q).example_distances.size(), 2u);
+    EXPECT_TRUE(std::isinf(tmpl(q).example_distances[1]));
 }
 
 // The gray limit travels with the pattern: 0.93 is required at 0.1 and gray at 0.05, and a

@@ -302,7 +302,8 @@ TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {
         return std::string("accepted");
     };
     const std::string features = R"("features": ["rfoot_front", "rfoot_raised"], )";
-    EXPECT_EQ(error_of(R"("set": "legs", "elements": ["0"])"), "bad.json: unknown set 'legs' (lower, upper or mixed)");
+    EXPECT_EQ(error_of(R"("set": "legs", "elements": ["0"])"),
+              "bad.json: field 'set' must be lower, upper or mixed, got 'legs'");
     EXPECT_EQ(error_of(R"("set": "lower", "features": ["rhand_front"], "elements": ["1"])"),
               "bad.json: feature 'rhand_front' is not one of the lower set");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "1"])"),
@@ -317,8 +318,35 @@ TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {
               "bad.json: a segment pattern needs at least one element");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01"], "duration_s": [2, 1])"),
               "bad.json: duration bounds out of order");
-    EXPECT_NE(error_of(R"("set": "lower", "features": ["rfoot_front"])").find("bad.json: malformed pattern"),
-              std::string::npos);
+    EXPECT_EQ(error_of(R"("set": "lower", "features": ["rfoot_front"])"), "bad.json: field 'elements' is missing");
+    // Hostile values: each field with its range, named.
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01"], "refractory_s": -1)"),
+              "bad.json: field 'refractory_s' must be a number from 0 to 3600, got -1");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01"], "duration_s": [0, 3.6e7])"),
+              "bad.json: field 'duration_s[1]' must be a number from 0 to 3600, got 3.6e+07");
+    EXPECT_EQ(error_of(R"("set": 5, )" + features + R"("elements": ["01"])"),
+              "bad.json: field 'set' must be a string, got a number");
+    EXPECT_EQ(error_of(R"("set": "lower", "features": "rfoot_front", "elements": ["1"])"),
+              "bad.json: field 'features' must be an array of strings, got a string");
+}
+
+}  // namespace
+}  // namespace kinedex::test
+
+namespace kinedex::test {
+namespace {
+
+// Times past an int32 of frames saturate rather than wrap (a bound of 3.6e7 s at 120 Hz
+// once became a negative frame count and the search found nothing).
+TEST(SegmentPatterns, LongTimesSaturateInFrames) {
+    SegmentPattern p;
+    p.max_s = 3.6e7;
+    p.refractory_s = 1e300;
+    p.min_s = 0.5;
+    const SegmentTiming t = timing_at(p, 120.0);
+    EXPECT_EQ(t.max, std::numeric_limits<std::int32_t>::max());
+    EXPECT_EQ(t.refractory, std::numeric_limits<std::int32_t>::max());
+    EXPECT_EQ(t.min, 60);
 }
 
 }  // namespace

@@ -4,7 +4,7 @@ add_library(kinedex_core_offline
   error.cpp text.cpp file_text.cpp atomic_file.cpp
   asf_reader.cpp amc_reader.cpp asf_writer.cpp bvh_reader.cpp bvh_writer.cpp motion_file.cpp rig_map.cpp poses.cpp
   segmentation.cpp index.cpp query.cpp index_file.cpp index_frames.cpp
-  pattern_search.cpp pattern_learning.cpp pattern_json.cpp mirror.cpp
+  pattern_search.cpp pattern_learning.cpp pattern_json.cpp json_fields.cpp mirror.cpp
   segment_pattern_search.cpp segment_pattern_learning.cpp segment_pattern_json.cpp)
 target_include_directories(kinedex_core_offline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kinedex_core_offline PUBLIC kinedex_core_runtime Eigen3::Eigen fmt::fmt

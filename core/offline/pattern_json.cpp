@@ -1,9 +1,13 @@
 #include "core/offline/pattern_json.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/offline/error.hpp"
+#include "core/offline/json_fields.hpp"
 #include "core/offline/segment_pattern_json.hpp"
 
 namespace kinedex {
@@ -43,53 +47,55 @@ std::string pattern_to_json(const Pattern& p) {
 }
 
 Pattern pattern_from_json(const std::string& path, const std::string& text) {
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-        fail_at_byte(path, e.byte, "not valid JSON");
-    }
-    try {
-        if (j.at("format") != "kinedex-pattern") fail_in_file(path, "not a kinedex pattern (format)");
-        if (j.at("version") != 1)
-            fail_in_file(path, "pattern version " + j.at("version").dump() + ", this kinedex reads 1");
-        Pattern p;
-        p.name = j.at("name").get<std::string>();
-        p.examples = j.value("examples", std::vector<std::string>{});
-        p.mirrored = j.value("mirrored", false);
-        // Files written before the field hold motion templates.
-        const std::string kind = j.value("kind", std::string("motion_template"));
-        if (kind == "segments") {
-            p.body = read_segment_fields(path, j);
-            return p;
-        }
-        if (kind != "motion_template") fail_in_file(path, "unknown kind '" + kind + "' (motion_template or segments)");
-        MotionTemplate& t = *p.motion_template();
-        // Files written before the field are in the 31-feature set.
-        const std::string set = j.value("feature_set", std::string(feature_set_name(PatternFeatures::relational31)));
-        const auto features = parse_pattern_features(set);
-        if (!features) fail_in_file(path, "unknown feature_set '" + set + "' (relational31 or templates39)");
-        t.features = *features;
-        const int count = feature_count(t.features);
-        for (const auto& col : j.at("template")) {
-            if (static_cast<int>(col.size()) != count)
-                fail_in_file(path, "template column without " + std::to_string(count) + " values (" + set + ")");
-            std::array<float, kMaxPatternFeatures> c{};
-            for (int f = 0; f < count; ++f) c[f] = col[f].get<float>();
-            t.mt.push_back(c);
-        }
-        if (t.mt.empty()) fail_in_file(path, "empty template");
-        t.threshold = j.at("threshold").get<float>();
-        t.min_seconds = j.at("duration_s")[0].get<double>();
-        t.max_seconds = j.at("duration_s")[1].get<double>();
-        t.example_distances = j.value("example_distances", std::vector<float>{});
-        t.gray_delta = j.value("gray_delta", 0.1f);  // files written before the field used 0.1
-        if (!(t.gray_delta >= 0 && t.gray_delta < 0.5f)) fail_in_file(path, "gray_delta must lie in [0, 0.5)");
-        quantize(t, t.gray_delta);
+    const nlohmann::json j = parse_json_file(path, text);
+    const JsonFields f(path, j);
+    if (f.text("format") != "kinedex-pattern") fail_in_file(path, "not a kinedex pattern (format)");
+    const double version = f.number("version", 0, 1e9);
+    if (version != 1) fail_in_file(path, fmt::format("pattern version {:g}, this kinedex reads 1", version));
+    Pattern p;
+    p.name = f.text("name");
+    if (p.name.empty()) f.fail("name", "is empty");
+    p.examples = f.texts_or("examples");
+    p.mirrored = f.flag_or("mirrored", false);
+    // Files written before the field hold motion templates.
+    const std::string kind = f.text_or("kind", "motion_template");
+    if (kind == "segments") {
+        p.body = read_segment_fields(path, j);
         return p;
-    } catch (const nlohmann::json::exception& e) {
-        fail_in_file(path, std::string("malformed pattern: ") + e.what());
     }
+    if (kind != "motion_template") f.fail("kind", "must be motion_template or segments, got '" + kind + "'");
+    MotionTemplate& t = *p.motion_template();
+    // Files written before the field are in the 31-feature set.
+    const std::string set = f.text_or("feature_set", std::string(feature_set_name(PatternFeatures::relational31)));
+    const auto features = parse_pattern_features(set);
+    if (!features) f.fail("feature_set", "must be relational31 or templates39, got '" + set + "'");
+    t.features = *features;
+    const int count = feature_count(t.features);
+    const nlohmann::json& columns = f.at("template");
+    if (!columns.is_array() || columns.empty()) f.fail("template", "must be a non-empty array of columns");
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+        // The fraction of examples with each feature on.
+        const std::vector<double> values = f.numbers_in(columns[c], fmt::format("template[{}]", c), 0, 1);
+        if (static_cast<int>(values.size()) != count)
+            f.fail(fmt::format("template[{}]", c),
+                   fmt::format("must hold {} values ({}), has {}", count, set, values.size()));
+        std::array<float, kMaxPatternFeatures> column{};
+        for (int k = 0; k < count; ++k) column[k] = static_cast<float>(values[k]);
+        t.mt.push_back(column);
+    }
+    t.threshold = static_cast<float>(f.number("threshold", 0, kMaxPatternDistance));
+    const std::vector<double> duration = f.numbers("duration_s", 0, kMaxPatternSeconds);
+    if (duration.size() != 2 || duration[0] > duration[1])
+        f.fail("duration_s", "must be [shortest, longest] example duration in seconds");
+    t.min_seconds = duration[0], t.max_seconds = duration[1];
+    // Leave-one-out distances; none found is written as null (infinity).
+    if (f.has("example_distances"))
+        for (double d : f.numbers("example_distances", 0, kMaxPatternDistance, std::numeric_limits<double>::infinity()))
+            t.example_distances.push_back(static_cast<float>(d));
+    // Files written before the field used 0.1.
+    const double gray = f.number_or("gray_delta", 0.1, 0, 0.4999);
+    quantize(t, static_cast<float>(gray));
+    return p;
 }
 
 }  // namespace kinedex

@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/offline/error.hpp"
+#include "core/offline/json_fields.hpp"
+#include "core/offline/pattern_json.hpp"
 
 namespace kinedex {
 
@@ -39,27 +41,29 @@ void write_segment_fields(const SegmentPattern& p, nlohmann::json& j) {
 }
 
 SegmentPattern read_segment_fields(const std::string& path, const nlohmann::json& j) {
+    const JsonFields f(path, j);
     SegmentPattern p;
-    const std::string set = j.at("set").get<std::string>();
+    const std::string set = f.text("set");
     const auto s = parse_feature_set(set);
-    if (!s) fail_in_file(path, "unknown set '" + set + "' (lower, upper or mixed)");
+    if (!s) f.fail("set", "must be lower, upper or mixed, got '" + set + "'");
     p.set = *s;
-    const std::string mode = j.value("mode", std::string("adaptive"));
+    const std::string mode = f.text_or("mode", "adaptive");
     const auto m = parse_query_mode(mode);
-    if (!m) fail_in_file(path, "unknown mode '" + mode + "' (exact, fuzzy or adaptive)");
+    if (!m) f.fail("mode", "must be exact, fuzzy or adaptive, got '" + mode + "'");
     p.mode = *m;
     std::vector<int> bits;
-    for (const auto& name : j.at("features")) {
-        const std::string n = name.get<std::string>();
-        const auto f = find_feature(n);
-        if (!f || f->set != p.set) fail_in_file(path, "feature '" + n + "' is not one of the " + set + " set");
-        if (p.mask >> f->bit & 1) fail_in_file(path, "feature '" + n + "' listed twice");
-        p.mask |= static_cast<FeatureCode>(1u << f->bit);
-        bits.push_back(f->bit);
+    for (const std::string& n : f.texts_or("features")) {
+        const auto feature = find_feature(n);
+        if (!feature || feature->set != p.set)
+            fail_in_file(path, "feature '" + n + "' is not one of the " + set + " set");
+        if (p.mask >> feature->bit & 1) fail_in_file(path, "feature '" + n + "' listed twice");
+        p.mask |= static_cast<FeatureCode>(1u << feature->bit);
+        bits.push_back(feature->bit);
     }
+    if (!f.has("features")) f.fail("features", "is missing");
+    if (!f.has("elements")) f.fail("elements", "is missing");
     std::size_t k = 0;
-    for (const auto& element : j.at("elements")) {
-        const std::string e = element.get<std::string>();
+    for (const std::string& e : f.texts_or("elements")) {
         if (e.size() != bits.size() || e.find_first_not_of("01") != std::string::npos)
             fail_in_file(path, "element " + std::to_string(k) + " ('" + e + "') must have a 0 or 1 for each of the " +
                                    std::to_string(bits.size()) + " listed features");
@@ -69,13 +73,14 @@ SegmentPattern read_segment_fields(const std::string& path, const nlohmann::json
         p.values.push_back(v);
         ++k;
     }
-    p.lead_s = j.value("lead_s", 0.0);
-    p.tail_s = j.value("tail_s", 0.0);
-    if (j.contains("duration_s")) {
-        p.min_s = j.at("duration_s").at(0).get<double>();
-        p.max_s = j.at("duration_s").at(1).get<double>();
+    p.lead_s = f.number_or("lead_s", 0.0, 0, kMaxPatternSeconds);
+    p.tail_s = f.number_or("tail_s", 0.0, 0, kMaxPatternSeconds);
+    if (f.has("duration_s")) {
+        const std::vector<double> d = f.numbers("duration_s", 0, kMaxPatternSeconds);
+        if (d.size() != 2) f.fail("duration_s", "must be [shortest, longest] in seconds");
+        p.min_s = d[0], p.max_s = d[1];
     }
-    p.refractory_s = j.value("refractory_s", 0.0);
+    p.refractory_s = f.number_or("refractory_s", 0.0, 0, kMaxPatternSeconds);
     try {
         check_segment_pattern(p);
     } catch (const std::invalid_argument& e) {

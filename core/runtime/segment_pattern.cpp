@@ -1,6 +1,7 @@
 #include "core/runtime/segment_pattern.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -8,8 +9,11 @@ namespace kinedex {
 
 namespace {
 
+// Saturating: a time too long for an int32 of frames is the longest one (no narrowing).
 std::int32_t frames_at(double seconds, double fps) {
-    return static_cast<std::int32_t>(std::lround(seconds * fps));
+    const double frames = std::round(seconds * fps);
+    if (!(frames >= 0)) return 0;
+    return frames >= 2147483647.0 ? std::numeric_limits<std::int32_t>::max() : static_cast<std::int32_t>(frames);
 }
 
 }  // namespace
