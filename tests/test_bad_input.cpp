@@ -86,7 +86,7 @@ TEST(BadInput, MissingAsfAndMissingFile) {
     std::string msg = error_of([&] { read_motion((dir / "lonely.amc").string()); });
     EXPECT_NE(msg.find("lonely.amc: no .asf skeleton"), std::string::npos) << msg;
     msg = error_of([&] { read_motion((dir / "absent.bvh").string()); });
-    EXPECT_NE(msg.find("absent.bvh: cannot open file"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("absent.bvh: no such file"), std::string::npos) << msg;
     fs::remove_all(dir);
 }
 

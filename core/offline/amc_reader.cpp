@@ -100,6 +100,7 @@ private:
 // repeat the first one's form, and hands the position back to the line reader.
 class AmcReader {
 public:
+    static constexpr long kMaxFrameNumber = 1L << 40;
     AmcReader(const std::string& path, std::string_view text, const Skeleton& skeleton, double fps)
         : path_(path),
           text_(text),
@@ -154,6 +155,10 @@ private:
 
     void start_frame(long n) {
         close_frame();
+        // Frame numbers count frames: far below a long's end, so that counting on from one
+        // cannot overflow.
+        if (n > kMaxFrameNumber)
+            fail_at_line(path_, lines_.line_no(), "frame number " + std::to_string(n) + " out of range");
         if (!in_frame_) {
             expected_ = n;  // files count from 1 (CMU, HDM05) or 0
             set_units();
@@ -291,7 +296,7 @@ Motion parse_amc(const std::string& path, std::string_view text, const Skeleton&
 
 Motion read_amc(const std::string& path, const Skeleton& skeleton, double fps) {
     const FileText file(path);
-    return parse_amc(path, file.text(), skeleton, fps);
+    return file.parse([&] { return parse_amc(path, file.text(), skeleton, fps); });
 }
 
 std::vector<std::string> asf_files_beside(const std::string& amc_path) {

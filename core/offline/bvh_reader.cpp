@@ -174,7 +174,8 @@ BvhHeader parse_header(const std::string& path, std::string_view text) {
     } else {
         s.fail("expected 'Frames:'");
     }
-    if (frames < 0 || frames != static_cast<long>(frames)) s.fail("bad frame count");
+    // Checked before any cast (a double past a long's range converts to nothing defined).
+    if (!(frames >= 0 && frames <= 2147483647.0) || frames != std::floor(frames)) s.fail("bad frame count");
     if (lower(s.expect("Frame Time:")) != "frame") s.fail("expected 'Frame Time:'");
     std::string t = lower(s.expect("Time:"));
     double frame_time;
@@ -184,6 +185,8 @@ BvhHeader parse_header(const std::string& path, std::string_view text) {
     } else
         s.fail("expected 'Frame Time:'");
     if (!(frame_time > 0)) s.fail("frame time must be positive");
+    if (!(frame_time >= 1e-5 && frame_time <= 1000))
+        s.fail("frame time out of range (from 0.00001 to 1000 seconds, a rate of 100 kHz to one frame in 1000 s)");
     // Frame times are written rounded (0.0083333 for 120 Hz): snap to a whole rate when close.
     m.fps = 1.0 / frame_time;
     if (std::abs(m.fps - std::round(m.fps)) < 0.01) m.fps = std::round(m.fps);
@@ -242,7 +245,10 @@ public:
           lines_(rest_),
           is_rotation_(std::move(h.is_rotation)),
           line_no_(h.header_lines) {
-        m_.channels.reserve(static_cast<std::size_t>(std::min<long>(declared_, 10'000'000)) * nc_);
+        // Reserved from what the text can hold (a value takes two bytes at least), not from
+        // what the header claims.
+        const std::size_t can_hold = nc_ > 0 ? rest_.size() / (2 * static_cast<std::size_t>(nc_)) + 1 : 1;
+        m_.channels.reserve(std::min(static_cast<std::size_t>(declared_), can_hold) * static_cast<std::size_t>(nc_));
         advise_huge_pages(m_.channels.data(), m_.channels.capacity() * sizeof(float));
     }
 
@@ -411,7 +417,7 @@ Motion parse_bvh(const std::string& path, std::string_view text, const RunJobs& 
 
 Motion read_bvh(const std::string& path, const RunJobs& run_jobs) {
     const FileText file(path);
-    return parse_bvh(path, file.text(), run_jobs);
+    return file.parse([&] { return parse_bvh(path, file.text(), run_jobs); });
 }
 
 }  // namespace kinedex

@@ -1,23 +1,29 @@
 #include "core/offline/text.hpp"
 
+#include <errno.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
 #include "core/offline/error.hpp"
+#include "core/offline/file_text.hpp"
 
 namespace kinedex {
 
 std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail_in_file(path, "cannot open file");
-    std::string data;
-    in.seekg(0, std::ios::end);
-    auto size = in.tellg();
-    if (size < 0) fail_in_file(path, "cannot read file");
-    data.resize(static_cast<std::size_t>(size));
-    in.seekg(0);
-    in.read(data.data(), size);
-    if (!in) fail_in_file(path, "cannot read file");
+    std::size_t size = 0;
+    const int fd = open_regular_file(path, size);
+    std::string data(size, '\0');
+    std::size_t got = 0;
+    while (got < size) {
+        const ssize_t n = ::read(fd, data.data() + got, size - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    if (got != size) fail_in_file(path, "cannot read file (it shrank while being read)");
     return data;
 }
 
