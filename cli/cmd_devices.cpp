@@ -2,6 +2,7 @@
 // kinedex stream --device URI --patterns PATTERN.json... [--osc HOST:PORT] [--json]
 #include <fmt/format.h>
 
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -91,6 +92,46 @@ struct StreamArgs {
     MotionOptions motion;
 };
 
+// A sim: URI's options, each a number in its range ("speed" also "max": as fast as read).
+sim::Faults sim_options(const std::string& query, double& speed) {
+    struct Option {
+        const char* name;
+        double lo, hi;
+        double* target;
+    };
+    sim::Faults faults;
+    double seed = static_cast<double>(faults.seed);
+    const Option options[] = {{"drop", 0, 1, &faults.drop},
+                              {"corrupt", 0, 1, &faults.corrupt},
+                              {"duplicate", 0, 1, &faults.duplicate},
+                              {"reorder", 0, 1, &faults.reorder},
+                              {"jitter_ms", 0, 10000, &faults.jitter_ms},
+                              {"disconnect_s", 0, 86400, &faults.disconnect_at_s},
+                              {"reconnect_s", 0, 3600, &faults.reconnect_after_s},
+                              {"seed", 0, 9007199254740992.0, &seed},
+                              {"speed", 0.001, 1000, &speed}};
+    for (const auto& [k, v] : parse_query(query)) {
+        if (k == "speed" && v == "max") {
+            speed = 0;
+            continue;
+        }
+        const Option* o =
+            std::find_if(std::begin(options), std::end(options), [&](const Option& x) { return k == x.name; });
+        if (o == std::end(options))
+            throw InputError(
+                "unknown device URI option '" + k +
+                "' (drop, corrupt, duplicate, reorder, jitter_ms, disconnect_s, reconnect_s, seed, speed)");
+        double x;
+        if (!parse_number(v, x) || !(x >= o->lo && x <= o->hi) || (k == "seed" && x != std::floor(x)))
+            throw InputError(fmt::format("device URI option {}={}: {} from {:g} to {:g}{}", k, v,
+                                         k == "seed" ? "a whole number" : "a number", o->lo, o->hi,
+                                         k == "speed" ? ", or max" : ""));
+        *o->target = x;
+    }
+    faults.seed = static_cast<std::uint64_t>(seed);
+    return faults;
+}
+
 int run_stream(const StreamArgs& a) {
     drivers::DeviceUri uri;
     try {
@@ -103,38 +144,8 @@ int run_stream(const StreamArgs& a) {
         if (uri.scheme == "file") {
             source = std::make_unique<drivers::FileReplaySource>(read_motion(uri.path, a.motion.load()), 1.0);
         } else if (uri.scheme == "sim") {
-            sim::Faults faults;
             double speed = 1;
-            for (const auto& [k, v] : parse_query(uri.query)) {
-                double x;
-                if (k == "speed" && v == "max") {
-                    speed = 0;
-                    continue;
-                }
-                if (!parse_number(v, x)) throw InputError("device URI option " + k + "=" + v + ": not a number");
-                if (k == "drop")
-                    faults.drop = x;
-                else if (k == "corrupt")
-                    faults.corrupt = x;
-                else if (k == "duplicate")
-                    faults.duplicate = x;
-                else if (k == "reorder")
-                    faults.reorder = x;
-                else if (k == "jitter_ms")
-                    faults.jitter_ms = x;
-                else if (k == "disconnect_s")
-                    faults.disconnect_at_s = x;
-                else if (k == "reconnect_s")
-                    faults.reconnect_after_s = x;
-                else if (k == "seed")
-                    faults.seed = static_cast<std::uint64_t>(x);
-                else if (k == "speed")
-                    speed = x;
-                else
-                    throw InputError(
-                        "unknown device URI option '" + k +
-                        "' (drop, corrupt, duplicate, reorder, jitter_ms, disconnect_s, reconnect_s, seed, speed)");
-            }
+            const sim::Faults faults = sim_options(uri.query, speed);
             const LoadOptions lo = a.motion.load();
             Motion m = read_motion(uri.path, lo);
             RigMap rig = map_rig(m.skeleton, m.path);

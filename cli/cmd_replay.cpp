@@ -21,8 +21,8 @@ struct ReplayArgs {
 
 int run_replay(const ReplayArgs& a) {
     double speed = 0;
-    if (a.speed != "max" && (!parse_number(a.speed, speed) || speed <= 0))
-        throw InputError("--speed must be a positive factor or 'max', got '" + a.speed + "'");
+    if (a.speed != "max" && (!parse_number(a.speed, speed) || !(speed >= 0.001 && speed <= 1000)))
+        throw InputError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + a.speed + "'");
     const LoadOptions lo = a.motion.load();
     drivers::FileReplaySource source(read_motion(a.file, lo), speed, lo.up);
     return run_live(source, a.live, a.speed == "max");

@@ -1,7 +1,11 @@
 #include "stream/osc_sink.hpp"
 
 #include <lo/lo.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <sys/types.h>
 
+#include <charconv>
 #include <stdexcept>
 
 namespace kinedex::stream {
@@ -20,6 +24,20 @@ OscSink::OscSink(const std::string& host_port, OscRoute default_route, std::map<
     if (colon == std::string::npos || colon == 0 || colon + 1 == host_port.size())
         throw std::invalid_argument("OSC target must be HOST:PORT, got '" + host_port + "'");
     const std::string host = host_port.substr(0, colon), port = host_port.substr(colon + 1);
+    int port_number = 0;
+    const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), port_number);
+    if (ec != std::errc() || end != port.data() + port.size() || port_number < 1 || port_number > 65535)
+        throw std::invalid_argument("OSC target '" + host_port + "': the port must be a number from 1 to 65535");
+    // Resolved now, so that a target that cannot be reached is an error at the start, not
+    // a silent failure at every trigger.
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_DGRAM;
+    addrinfo* found = nullptr;
+    if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
+        throw std::invalid_argument("OSC target '" + host_port + "': cannot resolve host '" + host + "' (" +
+                                    ::gai_strerror(e) + ")");
+    ::freeaddrinfo(found);
     lo_address address = lo_address_new(host.c_str(), port.c_str());
     if (!address) throw std::invalid_argument("cannot use OSC target '" + host_port + "'");
     address_ = std::make_unique<Address>(address);

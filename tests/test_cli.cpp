@@ -58,6 +58,34 @@ TEST(Cli, BadFileGivesOneLineAndNoOutput) {
     std::filesystem::remove(bad);
 }
 
+// Device URI options, replay speeds and OSC targets out of range: each refused at the
+// start, naming the parameter and its range (these once crashed, or were silently taken).
+TEST(Cli, OutOfRangeOptionsAndTargetsAreRefusedByName) {
+    const std::string motion = temp("kinedex_opts.bvh"), pattern = temp("kinedex_opts.json");
+    ASSERT_EQ(run("sim -o " + motion + " --seconds 5 --seed 4").status, 0);
+    ASSERT_EQ(run("learn -o " + pattern + " --name first " + motion + "@0:120").status, 0);
+    auto refused = [&](const std::string& args, const std::string& words) {
+        const CliRun r = run(args + " --patterns " + pattern);
+        EXPECT_EQ(r.status, 1) << args;
+        EXPECT_EQ(r.out, "") << args;
+        EXPECT_NE(r.err.find(words), std::string::npos) << args << ": " << r.err;
+    };
+    const std::string sim = "stream --device \"sim:" + motion;
+    refused(sim + "?disconnect_s=0&reconnect_s=1e10&speed=max\"", "reconnect_s=1e10: a number from 0 to 3600");
+    refused(sim + "?drop=2\"", "drop=2: a number from 0 to 1");
+    refused(sim + "?drop=-1\"", "drop=-1: a number from 0 to 1");
+    refused(sim + "?seed=-1\"", "seed=-1: a whole number");
+    refused(sim + "?seed=1e300\"", "seed=1e300: a whole number");
+    refused(sim + "?speed=0\"", "speed=0: a number from 0.001 to 1000, or max");
+    refused("replay " + motion + " --speed 1e-300", "--speed must be a factor from 0.001 to 1000");
+    refused("replay " + motion + " --speed max --osc localhost:abc", "the port must be a number from 1 to 65535");
+    refused("replay " + motion + " --speed max --osc localhost:99999", "the port must be a number from 1 to 65535");
+    refused("replay " + motion + " --speed max --osc localhost:-1", "the port must be a number from 1 to 65535");
+    refused("replay " + motion + " --speed max --osc 256.1.1.1:9000", "cannot resolve host '256.1.1.1'");
+    EXPECT_EQ(run("replay " + motion + " --speed max --osc 127.0.0.1:9 --patterns " + pattern).status, 0);
+    for (const auto& f : {motion, pattern, temp("kinedex_opts.labels.tsv")}) std::filesystem::remove(f);
+}
+
 TEST(Cli, SegmentPatternsRefuseBadInputClearly) {
     const std::string bvh = temp("kinedex_cli_segments.bvh"), out = temp("kinedex_cli_segments.json");
     ASSERT_EQ(run("sim -o " + bvh + " --seconds 5 --seed 3").status, 0);
