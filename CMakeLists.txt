@@ -25,6 +25,7 @@ endif()
 
 set(KINEDEX_SANITIZE "" CACHE STRING "Build with a sanitizer: address (ASan+UBSan), thread, or empty for none")
 set_property(CACHE KINEDEX_SANITIZE PROPERTY STRINGS "" address thread)
+option(KINEDEX_FUZZ "Build the fuzz harnesses with libFuzzer (Clang; scripts/test.sh --fuzz)" OFF)
 add_compile_options(-Wall -Wextra -Werror)
 # No fused multiply-add contraction: offline code runs vectorized over frames and live code
 # one frame at a time, and both must round alike (bit-identical features and hits).
@@ -63,6 +64,7 @@ include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  add_subdirectory(tests/fuzz)
 endif()
 
 option(KINEDEX_BENCH "Build the benchmarks" ON)

@@ -115,8 +115,9 @@ sim::Faults sim_options(const std::string& query, double& speed) {
             speed = 0;
             continue;
         }
+        const std::string& key = k;  // (Clang 14 does not capture a structured binding)
         const Option* o =
-            std::find_if(std::begin(options), std::end(options), [&](const Option& x) { return k == x.name; });
+            std::find_if(std::begin(options), std::end(options), [&](const Option& x) { return key == x.name; });
         if (o == std::end(options))
             throw InputError(
                 "unknown device URI option '" + k +

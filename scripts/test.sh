@@ -4,14 +4,39 @@
 #   scripts/test.sh            Release build in build/
 #   scripts/test.sh --asan     ASan+UBSan build in build-asan/
 #   scripts/test.sh --tsan     ThreadSanitizer build in build-tsan/
+#   scripts/test.sh --fuzz S   Clang build in build-fuzz/: every libFuzzer harness (tests/fuzz)
+#                              runs S seconds with ASan+UBSan; findings land in
+#                              tests/fuzz/regressions/NAME/ (commit them: the default test
+#                              command replays them)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 extra=()
 case "${1:-}" in
   --asan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-asan"; extra=(-DKINEDEX_SANITIZE=address -DKINEDEX_BENCH=OFF) ;;
   --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"; extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_BENCH=OFF) ;;
+  --fuzz)
+    seconds="${2:?usage: scripts/test.sh --fuzz SECONDS}"
+    kinedex_packages+=(clang libclang-rt-14-dev)
+    kinedex_install_packages
+    KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-fuzz"
+    CC=clang CXX=clang++ kinedex_build -DKINEDEX_FUZZ=ON -DKINEDEX_SANITIZE=address -DKINEDEX_BENCH=OFF \
+      -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
+    seeds="$KINEDEX_BUILD_DIR/fuzz-seeds"
+    cmake -DKINEDEX="$KINEDEX_BUILD_DIR/bin/kinedex" -DOUT="$seeds" -P "$KINEDEX_ROOT/tests/fuzz/make_seeds.cmake"
+    data="$KINEDEX_ROOT/../shared/data"
+    declare -A seed_dirs=([bvh]="$data/bvh-zoo" [asf]="$data/hdm05" [amc]="$seeds/amc" [index]="$seeds/index"
+      [index_resealed]="$seeds/index" [pattern]="$seeds/pattern" [device_uri]="$KINEDEX_ROOT/tests/fuzz/seeds/device_uri"
+      [protocol]="")
+    for h in bvh asf amc index index_resealed pattern device_uri protocol; do
+      corpus="$KINEDEX_BUILD_DIR/corpus/$h"; found="$KINEDEX_ROOT/tests/fuzz/regressions/$h"
+      mkdir -p "$corpus" "$found"
+      echo "== fuzz_$h: $seconds s"
+      "$KINEDEX_BUILD_DIR/fuzz/fuzz_$h" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 \
+        -artifact_prefix="$found/" "$corpus" "$found" ${seed_dirs[$h]} 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::|==|SUMMARY|INFO: Seed)" || true
+    done
+    exit 0 ;;
   "") ;;
-  *) echo "usage: scripts/test.sh [--asan|--tsan]" >&2; exit 2 ;;
+  *) echo "usage: scripts/test.sh [--asan|--tsan|--fuzz SECONDS]" >&2; exit 2 ;;
 esac
 kinedex_install_packages
 kinedex_build "${extra[@]}"

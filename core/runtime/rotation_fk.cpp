@@ -11,31 +11,41 @@ namespace {
 // Quaternions composed and applied directly: fewer operations per joint than rotation
 // matrices, and no normalization, which the frame's producer owes (unit quaternions). A
 // quaternion is one vector (w, x, y, z), a point (0, x, y, z), so each product is four
-// multiplies of shuffled copies (GCC vector extensions: SSE here, NEON elsewhere).
+// multiplies of shuffled copies (vector extensions: SSE here, NEON elsewhere).
 using F = FloatLanes;
-using Lanes = IntLanes;
 
-inline F splat(const F& v, int lane) {
-    return __builtin_shuffle(v, Lanes{lane, lane, lane, lane});
+// v's lanes in the order A, B, C, D (GCC and Clang spell the shuffle differently; both
+// compile it to one shufps).
+template <int A, int B, int C, int D>
+inline F shuffle(const F& v) {
+#if defined(__clang__)
+    return __builtin_shufflevector(v, v, A, B, C, D);
+#else
+    return __builtin_shuffle(v, IntLanes{A, B, C, D});
+#endif
+}
+
+template <int Lane>
+inline F splat(const F& v) {
+    return shuffle<Lane, Lane, Lane, Lane>(v);
 }
 
 // Hamilton product a b.
 inline F multiply(const F& a, const F& b) {
-    return splat(a, 0) * b + splat(a, 1) * __builtin_shuffle(b, Lanes{1, 0, 3, 2}) * F{-1, 1, -1, 1} +
-           splat(a, 2) * __builtin_shuffle(b, Lanes{2, 3, 0, 1}) * F{-1, 1, 1, -1} +
-           splat(a, 3) * __builtin_shuffle(b, Lanes{3, 2, 1, 0}) * F{-1, -1, 1, 1};
+    return splat<0>(a) * b + splat<1>(a) * shuffle<1, 0, 3, 2>(b) * F{-1, 1, -1, 1} +
+           splat<2>(a) * shuffle<2, 3, 0, 1>(b) * F{-1, 1, 1, -1} +
+           splat<3>(a) * shuffle<3, 2, 1, 0>(b) * F{-1, -1, 1, 1};
 }
 
 // The cross product of the vector parts (lane 0 stays 0 when b's is 0).
 inline F cross(const F& a, const F& b) {
-    return __builtin_shuffle(a, Lanes{0, 2, 3, 1}) * __builtin_shuffle(b, Lanes{0, 3, 1, 2}) -
-           __builtin_shuffle(a, Lanes{0, 3, 1, 2}) * __builtin_shuffle(b, Lanes{0, 2, 3, 1});
+    return shuffle<0, 2, 3, 1>(a) * shuffle<0, 3, 1, 2>(b) - shuffle<0, 3, 1, 2>(a) * shuffle<0, 2, 3, 1>(b);
 }
 
 // q v q*, as v + w t + u x t with t = 2 u x v, u the vector part.
 inline F rotate(const F& q, const F& v) {
     const F t = cross(q, v) * 2.0f;
-    return v + splat(q, 0) * t + cross(q, t);
+    return v + splat<0>(q) * t + cross(q, t);
 }
 }  // namespace
 
