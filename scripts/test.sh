@@ -32,7 +32,7 @@ case "${1:-}" in
       mkdir -p "$corpus" "$found"
       echo "== fuzz_$h: $seconds s"
       "$KINEDEX_BUILD_DIR/fuzz/fuzz_$h" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 \
-        -artifact_prefix="$found/" "$corpus" "$found" ${seed_dirs[$h]} 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::|==|SUMMARY|INFO: Seed)" || true
+        -artifact_prefix="$found/" "$corpus" "$found" ${seed_dirs[$h]} 2>&1 | grep -E "DONE|^stat::|^==|SUMMARY|INFO: Seed" || true
     done
     exit 0 ;;
   "") ;;

@@ -17,15 +17,6 @@ const std::string kHeader =
     " JOINT A\n {\n  OFFSET 0 2 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 1 0 0\n  }\n"
     " }\n}\nMOTION\n";
 
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
 void expect_error(const std::string& text, const std::string& place, const std::string& words) {
     std::string msg = error_of([&] { parse_bvh("bad.bvh", text); });
     EXPECT_NE(msg.find("bad.bvh:" + place), std::string::npos) << "message: " << msg;

@@ -21,15 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "accepted";
-}
-
 // A folder of its own for the test's files, removed at the end.
 struct Scratch {
     fs::path dir = fs::temp_directory_path() / ("kinedex-hostile-" + std::to_string(::getpid()));
@@ -110,7 +101,7 @@ TEST(HostileFiles, AMappedFileTruncatedWhileReadIsAnErrorNotASignal) {
     }
     ASSERT_GE(fs::file_size(path), FileText::kMapFrom) << "big enough to be mapped";
     const std::size_t whole = fs::file_size(path);
-    EXPECT_EQ(error_of([&] { read_bvh(path); }), "accepted");
+    EXPECT_EQ(error_of([&] { read_bvh(path); }), "");
     const FileText file(path);  // mapped; then another process cuts the file
     ASSERT_EQ(::truncate(path.c_str(), static_cast<off_t>(whole / 3)), 0);
     const std::string msg = error_of([&] { file.parse([&] { return parse_bvh(path, file.text()); }); });

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 
+#include "core/offline/error.hpp"
 #include "core/runtime/feature_names.hpp"
 
 namespace kinedex::test {
@@ -71,6 +72,15 @@ std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count) {
         out.push_back(std::move(mf));
     }
     return out;
+}
+
+std::string error_of(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
 }
 
 }  // namespace kinedex::test

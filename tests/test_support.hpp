@@ -4,6 +4,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ bool bit(const FrameCodes& c, const char* feature);
 // Random feature streams with few distinct codes (so that queries find many hits), and
 // runs of the 39 features, of 50 to 449 frames each.
 std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count);
+
+// The message of the InputError that f throws, "" when it throws none.
+std::string error_of(const std::function<void()>& f);
 
 // A pattern's motion template or segment pattern (the test fails on the other kind).
 inline MotionTemplate& tmpl(Pattern& p) {

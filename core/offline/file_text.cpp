@@ -98,6 +98,18 @@ int open_regular_file(const std::string& path, std::size_t& size) {
     return fd;
 }
 
+void read_whole_file(const std::string& path, int fd, char* out, std::size_t size) {
+    std::size_t got = 0;
+    while (got < size) {
+        const ssize_t n = ::read(fd, out + got, size - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    if (got != size) fail_in_file(path, "cannot read file (it shrank while being read)");
+}
+
 FileText::FileText(const std::string& path) : path_(path) {
     const int fd = open_regular_file(path, size_);
     if (size_ >= kMapFrom) {
@@ -114,15 +126,7 @@ FileText::FileText(const std::string& path) : path_(path) {
         }
     }
     copy_ = std::make_unique_for_overwrite<char[]>(size_);
-    std::size_t got = 0;
-    while (got < size_) {
-        const ssize_t n = ::read(fd, copy_.get() + got, size_ - got);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        got += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
-    if (got != size_) fail_in_file(path, "cannot read file (it shrank while being read)");
+    read_whole_file(path, fd, copy_.get(), size_);
 }
 
 void FileText::check_unchanged() const {

@@ -54,5 +54,8 @@ private:
 // Opens a regular file for reading (O_CLOEXEC); returns the descriptor and its size.
 // Throws InputError: "no such file", "is a directory", "not a regular file", ...
 int open_regular_file(const std::string& path, std::size_t& size);
+// Reads `size` bytes of the open file into `out` and closes it; a file that ends sooner
+// (it shrank since it was opened) is an InputError.
+void read_whole_file(const std::string& path, int fd, char* out, std::size_t size);
 
 }  // namespace kinedex

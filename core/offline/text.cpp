@@ -1,8 +1,5 @@
 #include "core/offline/text.hpp"
 
-#include <errno.h>
-#include <unistd.h>
-
 #include <fstream>
 #include <sstream>
 
@@ -15,15 +12,7 @@ std::string read_file(const std::string& path) {
     std::size_t size = 0;
     const int fd = open_regular_file(path, size);
     std::string data(size, '\0');
-    std::size_t got = 0;
-    while (got < size) {
-        const ssize_t n = ::read(fd, data.data() + got, size - got);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        got += static_cast<std::size_t>(n);
-    }
-    ::close(fd);
-    if (got != size) fail_in_file(path, "cannot read file (it shrank while being read)");
+    read_whole_file(path, fd, data.data(), size);
     return data;
 }
 
