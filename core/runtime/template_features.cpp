@@ -25,6 +25,12 @@ const float kCos60 = degrees_cos(60), kCos70 = degrees_cos(70);
 const float kCos110 = degrees_cos(110), kCos120 = degrees_cos(120);
 const float kCos150 = degrees_cos(150), kCos155 = degrees_cos(155);
 
+// |v_i| >= threshold, without a square root.
+template <class V>
+bool speed_at_least(const V& v, int i, float threshold) {
+    return dot(v[i], v[i]) >= threshold * threshold;
+}
+
 int window_for(double fps, double seconds) {
     return std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9)));
 }
@@ -54,7 +60,7 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
     const int slot = seen_ % kRing;
     track(p, history_[slot]);
     // Trailing-window velocities v(t) = (x(t) - x(t-k)) fs / k, k = min(t, w), per group.
-    std::array<Vec3, kTracked> v{};
+    Velocities v{};
     auto velocities = [&](int from, int to, int window) {
         const int k = std::min(seen_, window);
         if (k == 0) return;
@@ -65,13 +71,33 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
     velocities(kSlow, kSlow + kMedium, medium_window_);
     velocities(kSlow + kMedium, kTracked, 1);
     ++seen_;
-    auto speed_at_least = [&](int i, float threshold) { return dot(v[i], v[i]) >= threshold * threshold; };
-
     TemplateCode out = 0;
+    const Heights h = heights_of(p);
+    upper(p, v, out);
+    lower(p, v, h, out);
+    mixed(p, v, h, out);
+    return out;
+}
+
+// The lowest and highest joints, for the "foot high", "hand low" and "body low" features.
+TemplateFeatureTracker::Heights TemplateFeatureTracker::heights_of(const Vec3* p) {
+    float ymin_body = p[0].y, ymax = p[0].y;  // over all joints but the hands' two pairs
+    for (int j = 0; j < static_cast<int>(kJointCount); ++j) {
+        if (j == lwrist || j == lfingers || j == rwrist || j == rfingers) continue;
+        ymin_body = std::min(ymin_body, p[j].y);
+        ymax = std::max(ymax, p[j].y);
+    }
+    const float ymin_but_right = std::min({ymin_body, p[lwrist].y, p[lfingers].y});
+    const float ymin_but_left = std::min({ymin_body, p[rwrist].y, p[rfingers].y});
+    const float ymin = std::min(ymin_but_right, ymin_but_left);
+    ymax = std::max({ymax, p[lwrist].y, p[lfingers].y, p[rwrist].y, p[rfingers].y});
+    return {ymin_but_right, ymin_but_left, ymin, ymax};
+}
+
+// F1-F14 (bits 0-13).
+void TemplateFeatureTracker::upper(const Vec3* p, const Velocities& v, TemplateCode& out) {
     TemplateCode& s = state_;
     const float hl_l = u_.humerus_l, hl_r = u_.humerus_r;
-
-    // ---- upper, F1-F14 (bits 0-13) ----
     {
         // Hands moving forward: the torso's forward normal, velocity relative to lhip.
         const float fr = nmove_velocity(p[neck], p[rhip], p[lhip], v[0]);
@@ -106,27 +132,21 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
         robust(s, out, 10, ar >= 1.4f * hl_r, ar >= 1.2f * hl_r);
         robust(s, out, 11, al >= 1.4f * hl_r, al >= 1.2f * hl_r);
     }
-    robust(s, out, 12, speed_at_least(5, 2.5f * hl_r), speed_at_least(5, 2.0f * hl_r));
+    robust(s, out, 12, speed_at_least(v, 5, 2.5f * hl_r), speed_at_least(v, 5, 2.0f * hl_r));
     // F14 uses the left humerus (the reference scales by the right one: a bug, spec §0).
-    robust(s, out, 13, speed_at_least(6, 2.5f * hl_l), speed_at_least(6, 2.0f * hl_l));
+    robust(s, out, 13, speed_at_least(v, 6, 2.5f * hl_l), speed_at_least(v, 6, 2.0f * hl_l));
+}
 
-    // ---- lower, F15-F26 (bits 14-25) ----
-    float ymin_body = p[0].y, ymax = p[0].y;  // over all joints but the hands' two pairs
-    for (int j = 0; j < static_cast<int>(kJointCount); ++j) {
-        if (j == lwrist || j == lfingers || j == rwrist || j == rfingers) continue;
-        ymin_body = std::min(ymin_body, p[j].y);
-        ymax = std::max(ymax, p[j].y);
-    }
-    const float ymin_but_right = std::min({ymin_body, p[lwrist].y, p[lfingers].y});
-    const float ymin_but_left = std::min({ymin_body, p[rwrist].y, p[rfingers].y});
-    const float ymin = std::min(ymin_but_right, ymin_but_left);
-    ymax = std::max({ymax, p[lwrist].y, p[lfingers].y, p[rwrist].y, p[rfingers].y});
+// F15-F26 (bits 14-25).
+void TemplateFeatureTracker::lower(const Vec3* p, const Velocities& v, const Heights& h, TemplateCode& out) {
+    TemplateCode& s = state_;
+    const float hl_r = u_.humerus_r;
     {
         const float br = plane_distance(p[root], p[lhip], p[lankle], p[rankle]);
         const float bl = plane_distance(p[root], p[rankle], p[rhip], p[lankle]);
         robust(s, out, 14, br >= 0.375f * hl_r, br >= 0.0f);
         robust(s, out, 15, bl >= 0.375f * hl_r, bl >= 0.0f);
-        const float rr = p[rtoes].y - ymin, rl = p[ltoes].y - ymin;
+        const float rr = p[rtoes].y - h.ymin, rl = p[ltoes].y - h.ymin;
         robust(s, out, 16, rr >= 1.2f * hl_r, rr >= 1.0f * hl_r);
         robust(s, out, 17, rl >= 1.2f * hl_r, rl >= 1.0f * hl_r);
     }
@@ -148,12 +168,16 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
         robust(s, out, 22, vl - vr >= 1.5f * hl_r, vl - vr >= 1.3f * hl_r);
         robust(s, out, 23, vr - vl >= 1.5f * hl_r, vr - vl >= 1.3f * hl_r);
     }
-    robust(s, out, 24, speed_at_least(9, 2.5f * hl_r) && speed_at_least(10, 2.5f * hl_r),
-           speed_at_least(9, 2.0f * hl_r) && speed_at_least(10, 2.0f * hl_r));
-    robust(s, out, 25, speed_at_least(11, 2.5f * hl_r) && speed_at_least(12, 2.5f * hl_r),
-           speed_at_least(11, 2.0f * hl_r) && speed_at_least(12, 2.0f * hl_r));
+    robust(s, out, 24, speed_at_least(v, 9, 2.5f * hl_r) && speed_at_least(v, 10, 2.5f * hl_r),
+           speed_at_least(v, 9, 2.0f * hl_r) && speed_at_least(v, 10, 2.0f * hl_r));
+    robust(s, out, 25, speed_at_least(v, 11, 2.5f * hl_r) && speed_at_least(v, 12, 2.5f * hl_r),
+           speed_at_least(v, 11, 2.0f * hl_r) && speed_at_least(v, 12, 2.0f * hl_r));
+}
 
-    // ---- mixed, F27-F39 (bits 26-38) ----
+// F27-F39 (bits 26-38).
+void TemplateFeatureTracker::mixed(const Vec3* p, const Velocities& v, const Heights& h, TemplateCode& out) {
+    TemplateCode& s = state_;
+    const float hl_l = u_.humerus_l, hl_r = u_.humerus_r;
     const Vec3 spine = p[neck] - p[root];
     {
         // Humerus abducted: its angle to the spine below 150 degrees (more than 30 from hanging).
@@ -175,7 +199,7 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
         robust(s, out, 31, c <= kCos70, c <= kCos60);
     }
     {
-        const float lr = p[rfingers].y - ymin_but_right, ll = p[lfingers].y - ymin_but_left;
+        const float lr = p[rfingers].y - h.ymin_but_right, ll = p[lfingers].y - h.ymin_but_left;
         robust(s, out, 32, lr < 1.2f * hl_r, lr < 1.4f * hl_r);
         robust(s, out, 33, ll < 1.2f * hl_r, ll < 1.4f * hl_r);
     }
@@ -186,7 +210,7 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
         robust(s, out, 35, rot < -0.40f * hl_l, rot < -0.35f * hl_l);
     }
     {
-        const float extent = ymax - ymin;
+        const float extent = h.ymax - h.ymin;
         robust(s, out, 36, extent <= 0.8f * u_.body_length, extent <= 0.9f * u_.body_length);
         const Joint ends[6] = {lankle, rankle, lwrist, rwrist, headtop, root};
         float widest2 = 0;
@@ -197,8 +221,7 @@ TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
             }
         robust(s, out, 37, widest2 >= 3.25f * 3.25f * hl_r * hl_r, widest2 >= 3.0f * 3.0f * hl_r * hl_r);
     }
-    robust(s, out, 38, speed_at_least(15, 2.3f * hl_r), speed_at_least(15, 2.0f * hl_r));
-    return out;
+    robust(s, out, 38, speed_at_least(v, 15, 2.3f * hl_r), speed_at_least(v, 15, 2.0f * hl_r));
 }
 
 }  // namespace kinedex

@@ -44,6 +44,14 @@ private:
     static constexpr int kTracked = kSlow + kMedium + kInstant;
     static constexpr int kRing = 128;  // > the 250 ms window up to 500 Hz
     void track(const Vec3* p, std::array<Vec3, kTracked>& out) const;
+    using Velocities = std::array<Vec3, kTracked>;
+    struct Heights {
+        float ymin_but_right, ymin_but_left, ymin, ymax;  // lowest joint but the right (left) hand's; lowest; highest
+    };
+    static Heights heights_of(const Vec3* p);
+    void upper(const Vec3* p, const Velocities& v, TemplateCode& out);
+    void lower(const Vec3* p, const Velocities& v, const Heights& h, TemplateCode& out);
+    void mixed(const Vec3* p, const Velocities& v, const Heights& h, TemplateCode& out);
 
     BodyUnits u_;
     float fps_ = 120;
