@@ -83,6 +83,13 @@ TEST(Cli, OutOfRangeOptionsAndTargetsAreRefusedByName) {
     refused("replay " + motion + " --speed max --osc localhost:-1", "the port must be a number from 1 to 65535");
     refused("replay " + motion + " --speed max --osc 256.1.1.1:9000", "cannot resolve host '256.1.1.1'");
     EXPECT_EQ(run("replay " + motion + " --speed max --osc 127.0.0.1:9 --patterns " + pattern).status, 0);
+    // A pattern file's OSC route with a field of the wrong type names the file and the field.
+    {
+        nlohmann::json j = nlohmann::json::parse(std::ifstream(pattern));
+        j["osc"] = {{"address", 5}};
+        std::ofstream(pattern) << j.dump();
+    }
+    refused("replay " + motion + " --speed max", pattern + ": field 'osc.address' must be a string, got a number");
     for (const auto& f : {motion, pattern, temp("kinedex_opts.labels.tsv")}) std::filesystem::remove(f);
 }
 
@@ -210,6 +217,21 @@ TEST(Cli, IndexInfoQueryAndADamagedIndex) {
     EXPECT_EQ(bad.status, 1);
     EXPECT_EQ(bad.out, "");
     EXPECT_NE(bad.err.find("checksum mismatch"), std::string::npos) << bad.err;
+    // --append onto it reads it through the same checks first: refused, and the damaged
+    // file is left as it was (not replaced by an index that lost its motions).
+    CliRun append = run("index -o " + db + " --append " + b);
+    EXPECT_EQ(append.status, 1);
+    EXPECT_NE(append.err.find("checksum mismatch"), std::string::npos) << append.err;
+    std::string after;
+    {
+        std::ifstream in(db, std::ios::binary);
+        after.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    EXPECT_EQ(after, bytes);
+    // Searching a folder as if it were an index says what it is.
+    CliRun folder = run("info " + std::filesystem::temp_directory_path().string());
+    EXPECT_EQ(folder.status, 1);
+    EXPECT_NE(folder.err.find("is a directory, not a file"), std::string::npos) << folder.err;
     for (const auto& f : {a, b, db}) std::filesystem::remove(f);
 }
 
