@@ -19,16 +19,18 @@ PoseFrame& QueuePort::stage_pose(int slot, std::int64_t index, std::int64_t arri
     return pose;
 }
 
-bool QueuePort::try_push(SkeletonFrame& f) {
+bool QueuePort::push_one(SkeletonFrame& f, bool wait) {
     f.arrival_ns = now_ns();
     kinematics_.run(f.channels.data(), stage_pose(0, f.index, f.arrival_ns).joints, context_);
-    return enqueue(1, false) == 1;
+    return enqueue(1, wait) == 1;
+}
+
+bool QueuePort::try_push(SkeletonFrame& f) {
+    return push_one(f, false);
 }
 
 bool QueuePort::push_wait(SkeletonFrame& f) {
-    f.arrival_ns = now_ns();
-    kinematics_.run(f.channels.data(), stage_pose(0, f.index, f.arrival_ns).joints, context_);
-    return enqueue(1, true) == 1;
+    return push_one(f, true);
 }
 
 int QueuePort::push_wait(std::span<SkeletonFrame> frames) {

@@ -32,6 +32,8 @@ private:
     // Every kDeferEvery-th block of rows leaves its kinematics to the per-frame thread.
     static constexpr int kDeferEvery = 4;
     PoseFrame& stage_pose(int slot, std::int64_t index, std::int64_t arrival);
+    // One frame's kinematics, then queued: waiting for room, or dropped when there is none.
+    bool push_one(SkeletonFrame& frame, bool wait);
     // Queues staged_[0, count): how many went in; the rest dropped.
     int enqueue(int count, bool wait);
 
