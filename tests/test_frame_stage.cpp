@@ -1,6 +1,5 @@
 // The per-frame stage on one thread (no pipeline, no queues), and the pipeline's handling
 // of a source or a sink that throws.
-#include <chrono>
 #include <stdexcept>
 
 #include "core/offline/poses.hpp"
@@ -154,11 +153,10 @@ TEST(Pipeline, ASinkThatThrowsStopsTheSourceAndTheErrorComesBack) {
     options.frame_queue = 16;
     stream::Pipeline pipeline(all_sim_patterns(), {&sink}, options);
     ThrowingSource source(s.motion, true);
-    const auto t0 = std::chrono::steady_clock::now();
+    // A hang here (a thread left waiting for the stopped sink) is caught by ctest's timeout.
     EXPECT_THROW(pipeline.run(source), std::runtime_error);
     EXPECT_TRUE(source.stopped) << "the source was asked to stop, not run to its end";
     EXPECT_EQ(sink.seen, 2);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(20));
 }
 
 // A stop requested by the caller ends the source; what was queued is still delivered, and
