@@ -1,14 +1,20 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)
 project(kinedex VERSION 0.1.0 LANGUAGES CXX)
 
+# The libraries carry cxx_std_20 themselves (a consumer needs no setting of its own); these
+# are the project's own defaults, in its own directories only.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Static libraries that a Python module (a shared object) can link too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # The instruction set: on x86-64, x86-64-v2 (2008 on: SSE4.2 and POPCNT) by default. The
 # pattern matcher counts mismatches with popcount, which the baseline x86-64 turns into a
@@ -26,7 +32,13 @@ endif()
 set(KINEDEX_SANITIZE "" CACHE STRING "Build with a sanitizer: address (ASan+UBSan), thread, or empty for none")
 set_property(CACHE KINEDEX_SANITIZE PROPERTY STRINGS "" address thread)
 option(KINEDEX_FUZZ "Build the fuzz harnesses with libFuzzer (Clang; scripts/test.sh --fuzz)" OFF)
-add_compile_options(-Wall -Wextra -Werror)
+# Warnings are errors in kinedex's own builds; a project that adds kinedex as a
+# subdirectory (perhaps with a newer compiler) gets them as warnings.
+option(KINEDEX_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
+add_compile_options(-Wall -Wextra)
+if(KINEDEX_WERROR)
+  add_compile_options(-Werror)
+endif()
 # No fused multiply-add contraction: offline code runs vectorized over frames and live code
 # one frame at a time, and both must round alike (bit-identical features and hits).
 add_compile_options(-ffp-contract=off)
@@ -41,8 +53,6 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 # Libraries without a CMake package, found once here (their imported targets are then
@@ -53,22 +63,48 @@ pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 
 # Library targets, one per folder; dependencies point one way (see each folder's README).
+# Headers are included by their installed name, <kinedex/FOLDER/...>, inside the project
+# too: the build's include directory maps kinedex/ to this tree.
+include(GNUInstallDirs)
+include(cmake/kinedex_library.cmake)
 add_subdirectory(core)
 add_subdirectory(stream)
 add_subdirectory(firmware_host)
 add_subdirectory(drivers)
 add_subdirectory(sim)
-add_subdirectory(cli)
 
-include(CTest)
-if(BUILD_TESTING)
-  find_package(GTest REQUIRED)
-  add_subdirectory(tests)
-  add_subdirectory(tests/fuzz)
+# The command, and what only kinedex's own build has: tests, benchmarks, fuzz harnesses.
+option(KINEDEX_BUILD_CLI "Build the kinedex command" ${PROJECT_IS_TOP_LEVEL})
+if(KINEDEX_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  find_package(PNG REQUIRED)
+  add_subdirectory(cli)
 endif()
 
-option(KINEDEX_BENCH "Build the benchmarks" ON)
-if(KINEDEX_BENCH)
-  find_package(benchmark REQUIRED)
-  add_subdirectory(bench)
+option(KINEDEX_PYTHON "Build the Python module (pybind11), when Python and pybind11 are found" ${PROJECT_IS_TOP_LEVEL})
+if(KINEDEX_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "kinedex: no Python module (needs python3-dev and pybind11-dev)")
+  endif()
+endif()
+
+include(cmake/kinedex_package.cmake)
+
+if(PROJECT_IS_TOP_LEVEL)
+  include(CTest)
+  if(BUILD_TESTING)
+    find_package(GTest REQUIRED)
+    add_subdirectory(tests)
+    add_subdirectory(tests/fuzz)
+    add_subdirectory(examples)
+  endif()
+  option(KINEDEX_BENCH "Build the benchmarks" ON)
+  if(KINEDEX_BENCH)
+    find_package(benchmark REQUIRED)
+    add_subdirectory(bench)
+  endif()
 endif()

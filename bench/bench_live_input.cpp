@@ -6,15 +6,15 @@
 
 #include <thread>
 
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "drivers/vmc_decoder.hpp"
-#include "drivers/vmc_source.hpp"
-#include "sim/humanoid.hpp"
-#include "sim/vmc_performer.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/drivers/vmc_decoder.hpp"
+#include "kinedex/drivers/vmc_source.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/sim/vmc_performer.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex {
 namespace {

@@ -11,16 +11,16 @@
 #include <random>
 #include <thread>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/index_file.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/query.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/text.hpp"
-#include "drivers/run_jobs.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/query.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/drivers/run_jobs.hpp"
+#include "kinedex/sim/humanoid.hpp"
 
 namespace kinedex {
 namespace {

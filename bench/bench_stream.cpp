@@ -7,20 +7,20 @@
 #include <atomic>
 #include <random>
 
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/rotation_fk.hpp"
-#include "core/runtime/segment_pattern.hpp"
-#include "core/runtime/template_features.hpp"
-#include "firmware_host/device_skeleton.hpp"
-#include "sim/humanoid.hpp"
-#include "stream/online_matcher.hpp"
-#include "stream/online_segmenter.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
+#include "kinedex/firmware_host/device_skeleton.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/online_matcher.hpp"
+#include "kinedex/stream/online_segmenter.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex {
 namespace {

@@ -4,3 +4,5 @@ add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.c
 target_include_directories(kinedex PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(kinedex PRIVATE kinedex_core kinedex_stream kinedex_drivers kinedex_sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt PNG::PNG Threads::Threads)
+set_target_properties(kinedex PROPERTIES EXPORT_NAME kinedex)
+install(TARGETS kinedex EXPORT kinedexTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

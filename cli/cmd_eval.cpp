@@ -16,14 +16,14 @@
 #include "cli/commands.hpp"
 #include "cli/dtw_peer.hpp"
 #include "cli/library.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/segment_pattern_learning.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/segment_pattern.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/segment_pattern_learning.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 namespace {

@@ -6,8 +6,8 @@
 #include "cli/commands.hpp"
 #include "cli/feature_png.hpp"
 #include "cli/options.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/segmentation.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
 
 namespace kinedex::cli {
 namespace {

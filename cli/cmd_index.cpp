@@ -9,8 +9,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/library.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/index_file.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
 
 namespace kinedex::cli {
 namespace {

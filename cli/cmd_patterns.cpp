@@ -10,23 +10,24 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/offline/atomic_file.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/index_file.hpp"
-#include "core/offline/index_frames.hpp"
-#include "core/offline/labels.hpp"
-#include "core/offline/mirror.hpp"
-#include "core/offline/pattern_json.hpp"
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/segment_pattern_learning.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/offline/text.hpp"
-#include "core/runtime/mt_matcher.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/segment_pattern.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/offline/atomic_file.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/labels.hpp"
+#include "kinedex/core/offline/library_search.hpp"
+#include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/segment_pattern_learning.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -39,19 +40,6 @@ struct LearnArgs {
     MotionOptions motion;
     float gray_delta = LearnOptions{}.gray_delta;
 };
-
-// A clip's template columns; fps, when given, is set to the clip's frame rate.
-std::vector<PatternCode> clip_columns(const std::string& clip, const LoadOptions& o, PatternFeatures set,
-                                      double* fps = nullptr) {
-    ClipFeatures c = clip_features(clip, o);
-    if (fps) *fps = c.motion.poses.fps;
-    const int k = decimation_for(c.motion.poses.fps);
-    if (set == PatternFeatures::relational31) return decimate(c.codes(), k);
-    // The clip's frames of the whole motion's features: velocities and hysteresis carry in.
-    const auto all = compute_template_features(c.motion.poses, c.motion.units);
-    return decimate(
-        std::span(all).subspan(static_cast<std::size_t>(c.start), static_cast<std::size_t>(c.end - c.start)), k);
-}
 
 // The features of a body region in a pattern's set, [first, end): the 31 are lower, upper,
 // mixed one after another; the 39 are upper (F1-F14), lower (F15-F26), mixed (F27-F39).
@@ -150,8 +138,12 @@ int run_learn(const LearnArgs& given) {
     const PatternFeatures features = *parse_pattern_features(a.features);
     std::vector<std::vector<PatternCode>> ex, neg;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
-    for (const auto& c : a.clips) ex.push_back(clip_columns(c, a.motion.load(), features, fps == 0 ? &fps : nullptr));
-    for (const auto& c : a.negatives) neg.push_back(clip_columns(c, a.motion.load(), features));
+    for (const auto& c : a.clips) {
+        const ClipFeatures clip = clip_features(c, a.motion.load());
+        if (fps == 0) fps = clip.motion.poses.fps;
+        ex.push_back(template_columns(clip, features));
+    }
+    for (const auto& c : a.negatives) neg.push_back(template_columns(clip_features(c, a.motion.load()), features));
     LearnOptions options;
     options.gray_delta = a.gray_delta;
     options.features = features;
@@ -192,64 +184,38 @@ int run_search(const SearchArgs& a) {
         patterns.push_back(pattern_from_json(path, read_file(path)));
         if (a.mirror) patterns.push_back(mirrored(patterns.back()));
     }
-    struct Found {
-        std::uint32_t motion;
-        const Pattern* pattern;
-        PatternHit hit;
-    };
-    std::vector<Found> found;
     auto t0 = std::chrono::steady_clock::now();
-    bool uses[2] = {false, false};
-    for (const Pattern& p : patterns)
-        if (const MotionTemplate* t = p.motion_template()) uses[static_cast<int>(t->features)] = true;
-    for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
-        std::vector<PatternCode> codes[2];  // every frame's code per pattern feature set
-        try {
-            if (uses[0]) codes[0] = relational_codes(frames_of(index, m));
-            if (uses[1]) codes[1] = template_frames_of(index, m);
-        } catch (const std::invalid_argument& e) {
-            throw InputError(a.db + ": " + e.what());
-        }
-        for (const Pattern& p : patterns)
-            if (const MotionTemplate* t = p.motion_template())
-                for (const PatternHit& h :
-                     search_pattern(*t, codes[static_cast<int>(t->features)], index.motions[m].fps))
-                    found.push_back({m, &p, h});
-    }
-    // Segment patterns are answered from the index's lists.
-    for (const Pattern& p : patterns) {
-        const SegmentPattern* sp = p.segment_pattern();
-        if (!sp) continue;
-        std::vector<Hit> hits;
-        try {
-            hits = search_segment_pattern(index, *sp);
-        } catch (const std::invalid_argument& e) {
-            throw InputError(a.db + ": " + e.what());
-        }
-        for (const Hit& h : hits) found.push_back({h.motion, &p, PatternHit{h.start, h.end, h.fire, 0.0f}});
+    std::vector<LibraryHit> found;
+    try {
+        found = search_library(index, patterns);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(a.db + ": " + e.what());
     }
     const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    std::stable_sort(found.begin(), found.end(),
-                     [](const Found& x, const Found& y) { return x.hit.score < y.hit.score; });
     std::string out;
     if (a.json) {
         nlohmann::json j;
         j["hits"] = nlohmann::json::array();
-        for (const Found& f : found)
-            j["hits"].push_back(hit_json(index.motions[f.motion], f.hit.start, f.hit.end, f.hit.fire,
-                                         f.pattern->name + (f.pattern->mirrored ? "@mirrored" : ""), f.hit.score));
+        for (const LibraryHit& f : found) {
+            const Pattern& p = patterns[f.pattern];
+            j["hits"].push_back(hit_json(index.motions[f.motion], f.start, f.end, f.fire,
+                                         p.name + (p.mirrored ? "@mirrored" : ""), f.score));
+            j["hits"].back()["rank"] = f.rank;
+        }
         j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
         out = j.dump() + "\n";
     } else {
         out = fmt::format(
-            "{} in {:.1f} ms over {} (score: MT distance, smaller is closer; 0 for segment "
-            "patterns)\n",
+            "{} in {:.1f} ms over {} (rank: 0 is a pattern's ideal, 1 its limit; score: a "
+            "template's distance)\n",
             count_of(found.size(), "hit", "hits"), micros / 1000, count_of(index.motions.size(), "motion", "motions"));
         for (std::size_t i = 0; i < found.size() && i < a.limit; ++i) {
-            const Found& f = found[i];
+            const LibraryHit& f = found[i];
             const auto& m = index.motions[f.motion];
-            out += fmt::format("  {:.3f}  {:<14} {}@{}:{}  fire {}\n", f.hit.score, f.pattern->name, m.path,
-                               f.hit.start, f.hit.end, f.hit.fire);
+            const Pattern& p = patterns[f.pattern];
+            const std::string score = p.motion_template() ? fmt::format("{:.3f}", f.score) : std::string("-");
+            out += fmt::format("  {:.3f}  {:>5}  {:<14} {}@{}:{}  fire {}\n", f.rank, score,
+                               p.name + (p.mirrored ? "@mirrored" : ""), m.path, f.start, f.end, f.fire);
         }
         if (found.size() > a.limit) out += fmt::format("  ... {} more (--limit)\n", found.size() - a.limit);
     }

@@ -8,11 +8,12 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/index_file.hpp"
-#include "core/offline/query.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/library_search.hpp"
+#include "kinedex/core/offline/query.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -33,28 +34,12 @@ int run_query_command(const QueryArgs& a) {
     const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
 
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::vector<Hit>> per_set;
     std::size_t elements = 0;
-    for (int s = 0; s < kSetCount; ++s) {
-        if (!masks[s]) continue;
-        if (!index.sets[s].present) throw InputError(a.db + ": the index has no " + std::string(kSetNames[s]) + " set");
-        Query q;
-        try {
-            q = query_from_example(codes, static_cast<FeatureSet>(s), masks[s], mode);
-        } catch (const std::invalid_argument& e) {
-            throw InputError(std::string(e.what()));
-        }
-        elements += q.elements.size();
-        per_set.push_back(run_query(index.sets[s], q));
-    }
-    if (per_set.empty()) throw InputError("no features chosen for the query");
-    std::vector<Hit> hits = per_set.size() == 1 ? per_set[0] : merge_hits(per_set);
+    for (int s = 0; s < kSetCount; ++s)
+        if (masks[s] && !index.sets[s].present)
+            throw InputError(a.db + ": the index has no " + std::string(kSetNames[s]) + " set");
+    std::vector<Hit> hits = query_by_example(index, codes, masks, mode, &elements);
     const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-
-    // Best first: hits whose duration is closest to the example's.
-    const double qlen = static_cast<double>(codes.size());
-    for (Hit& h : hits) h.score = 1.0 / (1.0 + std::abs(std::log((h.end - h.start) / qlen)));
-    std::stable_sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.score > y.score; });
 
     std::string out;
     if (a.json) {

@@ -17,10 +17,10 @@
 #include "cli/live.hpp"
 #include "cli/options.hpp"
 #include "cli/sources.hpp"
-#include "core/offline/atomic_file.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "stream/recorder.hpp"
+#include "kinedex/core/offline/atomic_file.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/stream/recorder.hpp"
 
 namespace kinedex::cli {
 namespace {

@@ -7,9 +7,9 @@
 #include "cli/interrupt.hpp"
 #include "cli/live.hpp"
 #include "cli/options.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
-#include "drivers/file_replay.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/drivers/file_replay.hpp"
 
 namespace kinedex::cli {
 namespace {

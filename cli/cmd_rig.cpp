@@ -7,9 +7,9 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
 
 namespace kinedex::cli {
 namespace {

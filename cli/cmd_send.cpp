@@ -9,13 +9,13 @@
 #include "cli/commands.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/options.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/text.hpp"
-#include "drivers/net.hpp"
-#include "sim/axis_broadcaster.hpp"
-#include "sim/vmc_performer.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/drivers/net.hpp"
+#include "kinedex/sim/axis_broadcaster.hpp"
+#include "kinedex/sim/vmc_performer.hpp"
 
 namespace kinedex::cli {
 namespace {

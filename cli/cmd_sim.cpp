@@ -6,12 +6,12 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/atomic_file.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/atomic_file.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/sim/humanoid.hpp"
 
 namespace kinedex::cli {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/offline/poses.hpp"
+#include "kinedex/core/offline/poses.hpp"
 
 namespace kinedex::cli {
 namespace {

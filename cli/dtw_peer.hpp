@@ -5,8 +5,8 @@
 #include <array>
 #include <vector>
 
-#include "core/offline/poses.hpp"
-#include "core/runtime/kinematics.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
 
 namespace kinedex::cli {
 

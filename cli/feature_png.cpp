@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "cli/raster.hpp"
-#include "core/offline/segmentation.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
 
 namespace kinedex::cli {
 

@@ -4,7 +4,7 @@
 #include <span>
 #include <string>
 
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex::cli {
 

@@ -9,8 +9,9 @@
 #include <mutex>
 #include <thread>
 
-#include "core/offline/poses.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/offline/clip_features.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex::cli {
 
@@ -65,11 +66,7 @@ std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, 
     for_each_motion(
         files, options,
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
-            out[i] = {{files[i], lm.poses.frames, lm.poses.fps},
-                      std::move(codes),
-                      compute_template_features(lm.poses, lm.units),
-                      {}};
-            segment_all_sets(out[i]);  // here, on the reading threads
+            out[i] = index_entry(files[i], lm, std::move(codes));  // here, on the reading threads
         },
         times);
     return out;

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "cli/options.hpp"
-#include "core/offline/index.hpp"
+#include "kinedex/core/offline/index.hpp"
 
 namespace kinedex::cli {
 

@@ -11,13 +11,13 @@
 #include <thread>
 
 #include "cli/options.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/json_fields.hpp"
-#include "core/offline/pattern_json.hpp"
-#include "core/offline/text.hpp"
-#include "core/runtime/pattern.hpp"
-#include "stream/json_sink.hpp"
-#include "stream/osc_sink.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/json_fields.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/stream/json_sink.hpp"
+#include "kinedex/stream/osc_sink.hpp"
 
 namespace kinedex::cli {
 

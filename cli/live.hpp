@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "stream/pipeline.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex::cli {
 

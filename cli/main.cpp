@@ -6,7 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/suggest.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{

@@ -3,10 +3,10 @@
 #include <cstdio>
 #include <sstream>
 
-#include "core/offline/error.hpp"
-#include "core/offline/joint_map.hpp"
-#include "core/offline/poses.hpp"
-#include "drivers/run_jobs.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/joint_map.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/drivers/run_jobs.hpp"
 
 namespace kinedex::cli {
 
@@ -26,20 +26,6 @@ void add_motion_options(CLI::App& cmd, MotionOptions& o) {
     cmd.add_option("--map", o.map,
                    "Your joint table for a rig nothing can guess: a JSON object {\"standard joint\": \"rig joint\", "
                    "...}; the joints it names are taken as given (kinedex rig FILE shows the mapping)");
-}
-
-ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options) {
-    const Clip given = parse_clip(clip_text);
-    ClipFeatures c;
-    c.motion = load_motion(given.file, options);
-    const Clip clip = given.at_rate(c.motion.poses.fps);
-    c.all = compute_features(c.motion.poses, c.motion.units);
-    c.start = clip.start;
-    c.end = clip.end ? *clip.end : c.motion.poses.frames;
-    if (c.end > c.motion.poses.frames)
-        throw InputError(clip_text + ": clip ends at frame " + std::to_string(c.end) + " but the file has " +
-                         std::to_string(c.motion.poses.frames) + " frames");
-    return c;
 }
 
 std::array<FeatureCode, kSetCount> feature_masks(const std::string& set, const std::string& names) {

@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/index.hpp"
-#include "core/offline/motion_file.hpp"
+#include "kinedex/core/offline/clip_features.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
 
 namespace kinedex::cli {
 
@@ -19,16 +20,6 @@ struct MotionOptions {
     LoadOptions load() const;
 };
 void add_motion_options(CLI::App& cmd, MotionOptions& o);
-
-// The features of a clip FILE@START:END: the whole file's features restricted to the clip
-// (velocities and hysteresis see the frames before START).
-struct ClipFeatures {
-    LoadedMotion motion;
-    std::vector<FrameCodes> all;  // every frame of the file
-    int start = 0, end = 0;
-    std::span<const FrameCodes> codes() const { return {all.data() + start, static_cast<std::size_t>(end - start)}; }
-};
-ClipFeatures clip_features(const std::string& clip_text, const LoadOptions& options);
 
 // The features a query or segment pattern looks at, per set: every feature of `set` (a
 // set's name, or "all"), or, when `names` (comma-separated feature names) is given, those.

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "cli/bitmap_font.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex::cli {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "cli/options.hpp"
-#include "stream/source.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::cli {
 

@@ -8,5 +8,6 @@ add_subdirectory(runtime)
 add_subdirectory(offline)
 
 # Both rooms, for the folders above core.
-add_library(kinedex_core INTERFACE)
+kinedex_library(kinedex_core core)
 target_link_libraries(kinedex_core INTERFACE kinedex_core_offline kinedex_core_runtime)
+kinedex_headers(core)

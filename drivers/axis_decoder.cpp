@@ -1,4 +1,4 @@
-#include "drivers/axis_decoder.hpp"
+#include "kinedex/drivers/axis_decoder.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex::drivers {
 

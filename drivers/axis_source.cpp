@@ -1,4 +1,4 @@
-#include "drivers/axis_source.hpp"
+#include "kinedex/drivers/axis_source.hpp"
 
 #include <fmt/format.h>
 
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "drivers/uri_options.hpp"
-#include "stream/clock.hpp"
-#include "stream/motion_setup.hpp"
+#include "kinedex/drivers/uri_options.hpp"
+#include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/motion_setup.hpp"
 
 namespace kinedex::drivers {
 namespace {

@@ -9,12 +9,12 @@
 #include <stop_token>
 #include <string>
 
-#include "core/offline/motion_file.hpp"
-#include "drivers/axis_decoder.hpp"
-#include "drivers/frame_clock.hpp"
-#include "drivers/net.hpp"
-#include "drivers/source_watch.hpp"
-#include "stream/source.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/drivers/axis_decoder.hpp"
+#include "kinedex/drivers/frame_clock.hpp"
+#include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::drivers {
 

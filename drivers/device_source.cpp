@@ -1,12 +1,12 @@
-#include "drivers/device_source.hpp"
+#include "kinedex/drivers/device_source.hpp"
 
 #include <chrono>
 #include <stdexcept>
 #include <thread>
 
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/rotation_fk.hpp"
-#include "firmware_host/device_skeleton.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/firmware_host/device_skeleton.hpp"
 
 namespace kinedex::drivers {
 

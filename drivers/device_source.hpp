@@ -3,9 +3,9 @@
 #pragma once
 #include <memory>
 
-#include "firmware_host/protocol.hpp"
-#include "firmware_host/transport.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
+#include "kinedex/firmware_host/transport.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex::drivers {
 

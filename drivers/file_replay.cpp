@@ -1,4 +1,4 @@
-#include "drivers/file_replay.hpp"
+#include "kinedex/drivers/file_replay.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/offline/poses.hpp"
-#include "stream/motion_setup.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/stream/motion_setup.hpp"
 
 namespace kinedex::drivers {
 

@@ -1,8 +1,8 @@
 // Replays a motion file into the pipeline, paced at the recording's rate times a factor,
 // or as fast as the pipeline takes frames (speed 0: back-pressure, nothing lost).
 #pragma once
-#include "core/offline/poses.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex::drivers {
 

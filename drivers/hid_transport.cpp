@@ -1,4 +1,4 @@
-#include "drivers/hid_transport.hpp"
+#include "kinedex/drivers/hid_transport.hpp"
 
 #include <hidapi/hidapi.h>
 
@@ -6,7 +6,7 @@
 #include <array>
 #include <cwchar>
 
-#include "firmware_host/protocol.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
 
 namespace kinedex::drivers {
 namespace {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/usb_ids.hpp"
+#include "kinedex/drivers/usb_ids.hpp"
 
 struct hid_device_;  // hidapi's opaque device (hid_device)
 

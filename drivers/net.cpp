@@ -1,4 +1,4 @@
-#include "drivers/net.hpp"
+#include "kinedex/drivers/net.hpp"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

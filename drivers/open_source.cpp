@@ -1,13 +1,13 @@
-#include "drivers/open_source.hpp"
+#include "kinedex/drivers/open_source.hpp"
 
 #include <stdexcept>
 
-#include "drivers/axis_source.hpp"
-#include "drivers/device_source.hpp"
-#include "drivers/file_replay.hpp"
-#include "drivers/hid_transport.hpp"
-#include "drivers/usb_transport.hpp"
-#include "drivers/vmc_source.hpp"
+#include "kinedex/drivers/axis_source.hpp"
+#include "kinedex/drivers/device_source.hpp"
+#include "kinedex/drivers/file_replay.hpp"
+#include "kinedex/drivers/hid_transport.hpp"
+#include "kinedex/drivers/usb_transport.hpp"
+#include "kinedex/drivers/vmc_source.hpp"
 
 namespace kinedex::drivers {
 

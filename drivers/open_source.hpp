@@ -11,9 +11,9 @@
 #include <stop_token>
 #include <string>
 
-#include "core/offline/motion_file.hpp"
-#include "drivers/usb_ids.hpp"
-#include "stream/source.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/drivers/usb_ids.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::drivers {
 

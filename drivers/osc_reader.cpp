@@ -1,4 +1,4 @@
-#include "drivers/osc_reader.hpp"
+#include "kinedex/drivers/osc_reader.hpp"
 
 #include <array>
 #include <bit>

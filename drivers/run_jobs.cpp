@@ -1,4 +1,4 @@
-#include "drivers/run_jobs.hpp"
+#include "kinedex/drivers/run_jobs.hpp"
 
 #include <system_error>
 #include <thread>

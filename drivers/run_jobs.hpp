@@ -1,7 +1,7 @@
 // core's RunJobs on threads, for reading a large file before it is replayed (or indexed):
 // the first job on the calling thread, each other on its own.
 #pragma once
-#include "core/offline/jobs.hpp"
+#include "kinedex/core/offline/jobs.hpp"
 
 namespace kinedex::drivers {
 

@@ -1,11 +1,11 @@
-#include "drivers/uri_options.hpp"
+#include "kinedex/drivers/uri_options.hpp"
 
 #include <fmt/format.h>
 
 #include <sstream>
 #include <stdexcept>
 
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex::drivers {
 

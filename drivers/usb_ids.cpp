@@ -1,4 +1,4 @@
-#include "drivers/usb_ids.hpp"
+#include "kinedex/drivers/usb_ids.hpp"
 
 #include <charconv>
 #include <cstdio>

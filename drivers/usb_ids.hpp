@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "firmware_host/transport.hpp"
+#include "kinedex/firmware_host/transport.hpp"
 
 namespace kinedex::drivers {
 

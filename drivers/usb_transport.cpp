@@ -1,4 +1,4 @@
-#include "drivers/usb_transport.hpp"
+#include "kinedex/drivers/usb_transport.hpp"
 
 #include <libusb-1.0/libusb.h>
 
@@ -56,8 +56,10 @@ bool UsbTransport::open(std::string& error) {
             for (int e = 0; e < alt.bNumEndpoints; ++e) {
                 const auto& ep = alt.endpoint[e];
                 if ((ep.bmAttributes & 3) != LIBUSB_TRANSFER_TYPE_BULK) continue;
-                if (ep.bEndpointAddress & LIBUSB_ENDPOINT_IN) in_ = in_ ? in_ : ep.bEndpointAddress;
-                else out_ = out_ ? out_ : ep.bEndpointAddress;
+                if (ep.bEndpointAddress & LIBUSB_ENDPOINT_IN)
+                    in_ = in_ ? in_ : ep.bEndpointAddress;
+                else
+                    out_ = out_ ? out_ : ep.bEndpointAddress;
             }
             libusb_free_config_descriptor(cfg);
         }
@@ -85,8 +87,8 @@ void UsbTransport::close() {
 int UsbTransport::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {
     if (!handle_) return -1;
     int got = 0;
-    const int r = libusb_bulk_transfer(static_cast<libusb_device_handle*>(handle_), in_, buf, static_cast<int>(capacity),
-                                       &got, static_cast<unsigned>(timeout_ms));
+    const int r = libusb_bulk_transfer(static_cast<libusb_device_handle*>(handle_), in_, buf,
+                                       static_cast<int>(capacity), &got, static_cast<unsigned>(timeout_ms));
     if (r == LIBUSB_ERROR_TIMEOUT) return got;
     if (r != 0) return -1;  // LIBUSB_ERROR_NO_DEVICE and the like: gone
     return got;
@@ -113,7 +115,8 @@ std::vector<UsbDeviceInfo> list_usb_devices(std::uint16_t vid, std::uint16_t pid
         libusb_device_descriptor dd{};
         if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
         if ((vid && dd.idVendor != vid) || (pid && dd.idProduct != pid)) continue;
-        UsbDeviceInfo info{dd.idVendor, dd.idProduct, libusb_get_bus_number(list[i]), libusb_get_device_address(list[i]), {}, {}, {}};
+        UsbDeviceInfo info{
+            dd.idVendor, dd.idProduct, libusb_get_bus_number(list[i]), libusb_get_device_address(list[i]), {}, {}, {}};
         libusb_device_handle* h = nullptr;
         const int r = libusb_open(list[i], &h);
         if (r == 0) {

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/usb_ids.hpp"
+#include "kinedex/drivers/usb_ids.hpp"
 
 namespace kinedex::drivers {
 

@@ -1,4 +1,4 @@
-#include "drivers/vmc_decoder.hpp"
+#include "kinedex/drivers/vmc_decoder.hpp"
 
 #include <cmath>
 

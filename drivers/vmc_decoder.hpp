@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <span>
 
-#include "core/offline/humanoid_rig.hpp"
-#include "drivers/osc_reader.hpp"
+#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/drivers/osc_reader.hpp"
 
 namespace kinedex::drivers {
 

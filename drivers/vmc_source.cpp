@@ -1,4 +1,4 @@
-#include "drivers/vmc_source.hpp"
+#include "kinedex/drivers/vmc_source.hpp"
 
 #include <fmt/format.h>
 
@@ -7,10 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/runtime/features.hpp"
-#include "core/runtime/rotation_fk.hpp"
-#include "drivers/uri_options.hpp"
-#include "stream/clock.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/drivers/uri_options.hpp"
+#include "kinedex/stream/clock.hpp"
 
 namespace kinedex::drivers {
 namespace {

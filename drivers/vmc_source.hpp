@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/humanoid_rig.hpp"
-#include "drivers/frame_clock.hpp"
-#include "drivers/net.hpp"
-#include "drivers/source_watch.hpp"
-#include "drivers/vmc_decoder.hpp"
-#include "stream/source.hpp"
+#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/drivers/frame_clock.hpp"
+#include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/drivers/vmc_decoder.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::drivers {
 

@@ -1,10 +1,10 @@
-#include "firmware_host/device_skeleton.hpp"
+#include "kinedex/firmware_host/device_skeleton.hpp"
 
 #include <cmath>
 #include <cstring>
 
-#include "core/runtime/rotation.hpp"
-#include "core/runtime/rotation_fk.hpp"
+#include "kinedex/core/runtime/rotation.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
 
 namespace kinedex::proto {
 

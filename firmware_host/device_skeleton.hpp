@@ -3,8 +3,8 @@
 #pragma once
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
-#include "firmware_host/protocol.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
 
 namespace kinedex::proto {
 

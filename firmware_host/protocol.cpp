@@ -1,4 +1,4 @@
-#include "firmware_host/protocol.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
 
 #include <zlib.h>
 
@@ -109,8 +109,12 @@ void message(std::vector<std::uint8_t>& out, MessageType type, Body&& body) {
 void encode_hello(std::vector<std::uint8_t>& out) {
     message(out, MessageType::hello, [](Out& o) { o.u16(kProtocolVersion); });
 }
-void encode_start(std::vector<std::uint8_t>& out) { message(out, MessageType::start, [](Out&) {}); }
-void encode_stop(std::vector<std::uint8_t>& out) { message(out, MessageType::stop, [](Out&) {}); }
+void encode_start(std::vector<std::uint8_t>& out) {
+    message(out, MessageType::start, [](Out&) {});
+}
+void encode_stop(std::vector<std::uint8_t>& out) {
+    message(out, MessageType::stop, [](Out&) {});
+}
 
 void encode_descriptor(const Descriptor& d, std::vector<std::uint8_t>& out) {
     message(out, MessageType::descriptor, [&](Out& o) {
@@ -152,7 +156,8 @@ std::optional<Descriptor> decode_descriptor(std::span<const std::uint8_t> payloa
     Descriptor d;
     d.version = in.u16("protocol version");
     if (in.ok() && d.version != kProtocolVersion)
-        in.fail("protocol version " + std::to_string(d.version) + ", this host speaks " + std::to_string(kProtocolVersion));
+        in.fail("protocol version " + std::to_string(d.version) + ", this host speaks " +
+                std::to_string(kProtocolVersion));
     d.device_name = in.str("device name");
     d.fps = in.f32("frame rate");
     if (in.ok() && !(d.fps > 0 && d.fps < 10000)) in.fail("frame rate out of range");
@@ -186,7 +191,8 @@ bool decode_frame(std::span<const std::uint8_t> payload, std::size_t joints, Dev
     f.device_time_us = in.u64("device time");
     for (float& v : f.root_position) v = in.f32("root position");
     const std::uint16_t n = in.u16("joint count");
-    if (in.ok() && n != joints) in.fail("frame has " + std::to_string(n) + " joints, the descriptor " + std::to_string(joints));
+    if (in.ok() && n != joints)
+        in.fail("frame has " + std::to_string(n) + " joints, the descriptor " + std::to_string(joints));
     if (!in.ok()) return false;
     f.rotations.resize(n);
     for (auto& q : f.rotations)
@@ -304,7 +310,9 @@ std::array<std::int32_t, 4> to_fixed_quaternion(const double r[3][3]) {
         w = (r[1][0] - r[0][1]) / s, x = (r[0][2] + r[2][0]) / s, y = (r[1][2] + r[2][1]) / s, z = 0.25 * s;
     }
     const double n = std::sqrt(w * w + x * x + y * y + z * z);
-    auto fx = [&](double v) { return static_cast<std::int32_t>(std::lround(std::clamp(v / n, -1.0, 1.0) * (kQ30 - 1))); };
+    auto fx = [&](double v) {
+        return static_cast<std::int32_t>(std::lround(std::clamp(v / n, -1.0, 1.0) * (kQ30 - 1)));
+    };
     return {fx(w), fx(x), fx(y), fx(z)};
 }
 

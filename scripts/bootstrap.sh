@@ -10,6 +10,7 @@ kinedex_packages=(
   libeigen3-dev libfmt-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev
   libboost-dev liblo-dev libusb-1.0-0-dev libhidapi-dev
   googletest libgtest-dev libbenchmark-dev librapidcheck-dev
+  python3-dev pybind11-dev python3-numpy
 )
 
 kinedex_install_packages() {
@@ -34,7 +35,11 @@ kinedex_install_packages() {
 }
 
 # kinedex_build [extra cmake args...]
+# The Python module is built for Debian's python3, the one python3-numpy and pybind11-dev
+# are for (a python3 earlier on PATH, such as pyenv's, may have neither).
 kinedex_build() {
-  cmake -S "$KINEDEX_ROOT" -B "$KINEDEX_BUILD_DIR" -DCMAKE_BUILD_TYPE="${KINEDEX_BUILD_TYPE:-Release}" "$@" >/dev/null
+  local python=()
+  [ -x /usr/bin/python3 ] && python=(-DPython3_EXECUTABLE=/usr/bin/python3)
+  cmake -S "$KINEDEX_ROOT" -B "$KINEDEX_BUILD_DIR" -DCMAKE_BUILD_TYPE="${KINEDEX_BUILD_TYPE:-Release}" "${python[@]}" "$@" >/dev/null
   cmake --build "$KINEDEX_BUILD_DIR" -j"$(nproc)"
 }

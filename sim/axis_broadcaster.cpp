@@ -1,4 +1,4 @@
-#include "sim/axis_broadcaster.hpp"
+#include "kinedex/sim/axis_broadcaster.hpp"
 
 #include <fmt/format.h>
 #include <netdb.h>
@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sim/udp_sender.hpp"
+#include "kinedex/sim/udp_sender.hpp"
 
 namespace kinedex::sim {
 namespace {

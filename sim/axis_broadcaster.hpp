@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/humanoid.hpp"
+#include "kinedex/sim/humanoid.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
 
 namespace kinedex::sim {
 namespace {

@@ -1,9 +1,9 @@
-#include "sim/sim_device.hpp"
+#include "kinedex/sim/sim_device.hpp"
 
 #include <algorithm>
 #include <thread>
 
-#include "firmware_host/device_skeleton.hpp"
+#include "kinedex/firmware_host/device_skeleton.hpp"
 
 namespace kinedex::sim {
 
@@ -24,7 +24,9 @@ bool SimDevice::open(std::string& error) {
     return true;
 }
 
-void SimDevice::close() { connected_ = false; }
+void SimDevice::close() {
+    connected_ = false;
+}
 
 bool SimDevice::write(const std::uint8_t* data, std::size_t size) {
     if (!connected_) return false;
@@ -84,7 +86,8 @@ int SimDevice::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {
             std::this_thread::sleep_for(std::chrono::milliseconds(1));
             continue;
         }
-        if (!disconnected_once_ && faults_.disconnect_at_s >= 0 && next_frame_ / motion_.fps >= faults_.disconnect_at_s) {
+        if (!disconnected_once_ && faults_.disconnect_at_s >= 0 &&
+            next_frame_ / motion_.fps >= faults_.disconnect_at_s) {
             // Gone: the frames of the outage are lost; the host must reopen and handshake again.
             disconnected_once_ = true;
             ++counters_.disconnects;
@@ -104,7 +107,8 @@ int SimDevice::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {
         if (speed_ > 0) {
             std::uniform_real_distribution<double> jitter(0, faults_.jitter_ms / 1000.0);
             const double due = next_frame_ / (motion_.fps * speed_) + (faults_.jitter_ms > 0 ? jitter(rng_) : 0.0);
-            const auto due_at = start_ + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(due));
+            const auto due_at =
+                start_ + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(due));
             if (due_at > deadline) {
                 std::this_thread::sleep_until(deadline);
                 return 0;

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
-#include "firmware_host/protocol.hpp"
-#include "firmware_host/transport.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
+#include "kinedex/firmware_host/transport.hpp"
 
 namespace kinedex::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/udp_sender.hpp"
+#include "kinedex/sim/udp_sender.hpp"
 
 #include <netdb.h>
 #include <sys/socket.h>

@@ -1,4 +1,4 @@
-#include "sim/vmc_performer.hpp"
+#include "kinedex/sim/vmc_performer.hpp"
 
 #include <lo/lo.h>
 
@@ -10,9 +10,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/runtime/joints.hpp"
-#include "core/runtime/rotation.hpp"
-#include "sim/udp_sender.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/rotation.hpp"
+#include "kinedex/sim/udp_sender.hpp"
 
 namespace kinedex::sim {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/humanoid_rig.hpp"
-#include "core/runtime/rig.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex::sim {
 

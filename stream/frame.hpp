@@ -6,10 +6,10 @@
 #include <string>
 #include <variant>
 
-#include "core/runtime/features.hpp"
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/rig.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex::stream {
 

@@ -1,4 +1,4 @@
-#include "stream/frame_stage.hpp"
+#include "kinedex/stream/frame_stage.hpp"
 
 namespace kinedex::stream {
 

@@ -13,14 +13,14 @@
 #include <span>
 #include <vector>
 
-#include "core/runtime/template_features.hpp"
-#include "stream/clock.hpp"
-#include "stream/frame.hpp"
-#include "stream/latency_histogram.hpp"
-#include "stream/match_event.hpp"
-#include "stream/online_matcher.hpp"
-#include "stream/online_segmenter.hpp"
-#include "stream/stream_kinematics.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
+#include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/frame.hpp"
+#include "kinedex/stream/latency_histogram.hpp"
+#include "kinedex/stream/match_event.hpp"
+#include "kinedex/stream/online_matcher.hpp"
+#include "kinedex/stream/online_segmenter.hpp"
+#include "kinedex/stream/stream_kinematics.hpp"
 
 namespace kinedex::stream {
 

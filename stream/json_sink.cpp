@@ -1,4 +1,4 @@
-#include "stream/json_sink.hpp"
+#include "kinedex/stream/json_sink.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -2,7 +2,7 @@
 #pragma once
 #include <cstdio>
 
-#include "stream/pipeline.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex::stream {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <variant>
 
-#include "core/runtime/pattern_bank.hpp"
+#include "kinedex/core/runtime/pattern_bank.hpp"
 
 namespace kinedex::stream {
 

@@ -1,6 +1,6 @@
-#include "stream/motion_setup.hpp"
+#include "kinedex/stream/motion_setup.hpp"
 
-#include "core/offline/rig_map.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
 
 namespace kinedex::stream {
 

@@ -1,8 +1,8 @@
 // The stream attributes of a motion file replayed through the pipeline: its skeleton, rig
 // map, up axis, rate and rest-pose body units, as the offline path uses them.
 #pragma once
-#include "core/offline/poses.hpp"
-#include "stream/frame.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/stream/frame.hpp"
 
 namespace kinedex::stream {
 

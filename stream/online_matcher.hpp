@@ -5,8 +5,8 @@
 #pragma once
 #include <vector>
 
-#include "core/runtime/pattern_bank.hpp"
-#include "core/runtime/segment_pattern_bank.hpp"
+#include "kinedex/core/runtime/pattern_bank.hpp"
+#include "kinedex/core/runtime/segment_pattern_bank.hpp"
 
 namespace kinedex::stream {
 

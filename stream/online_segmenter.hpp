@@ -3,7 +3,7 @@
 #include <array>
 #include <cstdint>
 
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex::stream {
 

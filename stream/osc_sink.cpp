@@ -1,4 +1,4 @@
-#include "stream/osc_sink.hpp"
+#include "kinedex/stream/osc_sink.hpp"
 
 #include <lo/lo.h>
 #include <netdb.h>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stream/pipeline.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex::stream {
 

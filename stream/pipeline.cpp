@@ -1,4 +1,4 @@
-#include "stream/pipeline.hpp"
+#include "kinedex/stream/pipeline.hpp"
 
 #include <array>
 #include <atomic>
@@ -7,10 +7,10 @@
 #include <memory>
 #include <thread>
 
-#include "stream/frame_stage.hpp"
-#include "stream/queue_port.hpp"
-#include "stream/trigger_fanout.hpp"
-#include "stream/wait.hpp"
+#include "kinedex/stream/frame_stage.hpp"
+#include "kinedex/stream/queue_port.hpp"
+#include "kinedex/stream/trigger_fanout.hpp"
+#include "kinedex/stream/wait.hpp"
 
 namespace kinedex::stream {
 

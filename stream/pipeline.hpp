@@ -7,10 +7,10 @@
 #include <stop_token>
 #include <vector>
 
-#include "core/runtime/pattern.hpp"
-#include "stream/clock.hpp"
-#include "stream/sink.hpp"
-#include "stream/source.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/sink.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::stream {
 

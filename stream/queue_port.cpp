@@ -1,9 +1,9 @@
-#include "stream/queue_port.hpp"
+#include "kinedex/stream/queue_port.hpp"
 
 #include <algorithm>
 
-#include "stream/clock.hpp"
-#include "stream/wait.hpp"
+#include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/wait.hpp"
 
 namespace kinedex::stream {
 

@@ -7,8 +7,8 @@
 #include <boost/lockfree/spsc_queue.hpp>
 #include <stop_token>
 
-#include "stream/source.hpp"
-#include "stream/stream_kinematics.hpp"
+#include "kinedex/stream/source.hpp"
+#include "kinedex/stream/stream_kinematics.hpp"
 
 namespace kinedex::stream {
 

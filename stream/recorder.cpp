@@ -1,11 +1,11 @@
-#include "stream/recorder.hpp"
+#include "kinedex/stream/recorder.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "core/runtime/rotation_fk.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
 
 namespace kinedex::stream {
 namespace {

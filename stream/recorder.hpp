@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
-#include "stream/source.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/stream/source.hpp"
 
 namespace kinedex::stream {
 

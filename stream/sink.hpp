@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/runtime/pattern.hpp"
-#include "stream/frame.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/stream/frame.hpp"
 
 namespace kinedex::stream {
 

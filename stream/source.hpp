@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "stream/frame.hpp"
+#include "kinedex/stream/frame.hpp"
 
 namespace kinedex::stream {
 

@@ -1,4 +1,4 @@
-#include "stream/stream_kinematics.hpp"
+#include "kinedex/stream/stream_kinematics.hpp"
 
 #include <cassert>
 

@@ -4,9 +4,9 @@
 #pragma once
 #include <span>
 
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/rotation_fk.hpp"
-#include "stream/frame.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/stream/frame.hpp"
 
 namespace kinedex::stream {
 

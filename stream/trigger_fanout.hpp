@@ -9,9 +9,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/runtime/pattern_bank.hpp"
-#include "stream/frame.hpp"
-#include "stream/match_event.hpp"
+#include "kinedex/core/runtime/pattern_bank.hpp"
+#include "kinedex/stream/frame.hpp"
+#include "kinedex/stream/match_event.hpp"
 
 namespace kinedex::stream {
 

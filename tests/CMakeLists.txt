@@ -18,4 +18,4 @@ add_test(NAME Layering.EveryIncludeFollowsTheRules COMMAND ${CMAKE_COMMAND} -DRO
 add_test(NAME Layering.ABreakIsRefusedByName
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violating -P ${layering_check})
 set_tests_properties(Layering.ABreakIsRefusedByName PROPERTIES PASS_REGULAR_EXPRESSION
-  "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*3 include.s. break")
+  "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*stream/bad.cpp:4: a library header is included as .kinedex/core/offline/index.hpp.*4 include.s. break")

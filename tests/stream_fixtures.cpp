@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <tuple>
 
-#include "core/offline/index.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "drivers/file_replay.hpp"
-#include "sim/humanoid.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/drivers/file_replay.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/pipeline.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

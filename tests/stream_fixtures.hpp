@@ -5,10 +5,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/offline/pattern_learning.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/skeleton.hpp"
-#include "stream/sink.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/stream/sink.hpp"
 
 namespace kinedex::test {
 

@@ -3,11 +3,11 @@
 // blank lines and trailing text, and for a bad file the same error, naming the same line.
 #include <gtest/gtest.h>
 
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
-#include "drivers/run_jobs.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/drivers/run_jobs.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "core/runtime/detail/lane_geometry.hpp"
-#include "core/runtime/features.hpp"
+#include "kinedex/core/runtime/detail/lane_geometry.hpp"
+#include "kinedex/core/runtime/features.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

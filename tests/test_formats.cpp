@@ -2,12 +2,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/kinematics.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -2,13 +2,13 @@
 // of a source or a sink that throws.
 #include <stdexcept>
 
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "sim/humanoid.hpp"
-#include "stream/frame_stage.hpp"
-#include "stream/motion_setup.hpp"
-#include "stream/pipeline.hpp"
-#include "stream/trigger_fanout.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/frame_stage.hpp"
+#include "kinedex/stream/motion_setup.hpp"
+#include "kinedex/stream/pipeline.hpp"
+#include "kinedex/stream/trigger_fanout.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
 

@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/file_text.hpp"
-#include "core/offline/text.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/file_text.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -1,15 +1,15 @@
 // The index against the brute-force scan, in every mode; the index file's integrity checks.
 #include <random>
 
-#include "core/offline/error.hpp"
-#include "core/offline/index_file.hpp"
-#include "core/offline/index_frames.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/query.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/runtime/segment_pattern.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/query.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -11,9 +11,9 @@
 #include <fstream>
 #include <limits>
 
-#include "core/offline/error.hpp"
-#include "core/offline/index_file.hpp"
-#include "core/offline/query.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/query.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -4,11 +4,11 @@
 // invariant flips on a large share of the frames.
 #include <cmath>
 
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/features.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

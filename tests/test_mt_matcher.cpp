@@ -8,8 +8,8 @@
 #include <bit>
 #include <limits>
 
-#include "core/runtime/mt_matcher.hpp"
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex::test {
 namespace {

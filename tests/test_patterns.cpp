@@ -2,19 +2,19 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "core/offline/error.hpp"
-#include "core/offline/mirror.hpp"
-#include "core/offline/pattern_json.hpp"
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/mt_matcher.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/pattern_bank.hpp"
-#include "core/runtime/template_features.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern_bank.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

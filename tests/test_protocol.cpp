@@ -2,12 +2,12 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "core/offline/motion_file.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/rotation_fk.hpp"
-#include "firmware_host/device_skeleton.hpp"
-#include "firmware_host/protocol.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/firmware_host/device_skeleton.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

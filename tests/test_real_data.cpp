@@ -7,13 +7,13 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/segmentation.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
+#include "kinedex/core/offline/text.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

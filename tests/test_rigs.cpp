@@ -9,14 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/joint_map.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/joint_map.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

@@ -4,19 +4,19 @@
 #include <random>
 #include <tuple>
 
-#include "core/offline/error.hpp"
-#include "core/offline/index.hpp"
-#include "core/offline/mirror.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/pattern_json.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/segment_pattern_learning.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/segment_pattern_bank.hpp"
-#include "sim/humanoid.hpp"
-#include "stream/online_segmenter.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/segment_pattern_learning.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern_bank.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/online_segmenter.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

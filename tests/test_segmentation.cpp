@@ -3,7 +3,7 @@
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
 
-#include "core/offline/segmentation.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -56,7 +56,7 @@ TEST(Segmentation, SubsetSegmentsMergeRuns) {
 #include <cstdio>
 #include <cstring>
 
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex::test {
 namespace {

@@ -6,19 +6,19 @@
 #include <thread>
 #include <tuple>
 
-#include "core/offline/index.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/pattern_learning.hpp"
-#include "core/offline/pattern_search.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/segment_pattern_search.hpp"
-#include "core/runtime/pattern.hpp"
-#include "drivers/file_replay.hpp"
-#include "sim/humanoid.hpp"
-#include "stream/motion_setup.hpp"
-#include "stream/osc_sink.hpp"
-#include "stream/pipeline.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/drivers/file_replay.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/motion_setup.hpp"
+#include "kinedex/stream/osc_sink.hpp"
+#include "kinedex/stream/pipeline.hpp"
 #include "tests/alloc_counter.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -269,8 +269,8 @@ TEST(Stream, OscReachesALoopbackReceiver) {
 }  // namespace
 }  // namespace kinedex::test
 
-#include "drivers/device_source.hpp"
-#include "sim/sim_device.hpp"
+#include "kinedex/drivers/device_source.hpp"
+#include "kinedex/sim/sim_device.hpp"
 
 namespace kinedex::test {
 namespace {

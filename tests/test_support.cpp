@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "core/offline/error.hpp"
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex::test {
 

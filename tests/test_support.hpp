@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/index.hpp"
-#include "core/runtime/features.hpp"
-#include "core/runtime/joints.hpp"
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex::test {
 

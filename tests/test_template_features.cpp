@@ -6,13 +6,13 @@
 #include <bit>
 #include <cmath>
 
-#include "core/offline/mirror.hpp"
-#include "core/offline/motion_file.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/template_features.hpp"
-#include "sim/humanoid.hpp"
+#include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {

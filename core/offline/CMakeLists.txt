@@ -1,12 +1,12 @@
 # core/offline: formats, rig mapping, whole-motion passes, index, queries, learning,
 # pattern files. Uses core/runtime.
-add_library(kinedex_core_offline
+kinedex_library(kinedex_core_offline core_offline
   error.cpp text.cpp file_text.cpp atomic_file.cpp
   asf_reader.cpp amc_reader.cpp asf_writer.cpp bvh_reader.cpp bvh_writer.cpp motion_file.cpp rig_map.cpp humanoid_rig.cpp
   poses.cpp labels.cpp joint_map.cpp
+  clip_features.cpp library_search.cpp
   segmentation.cpp index.cpp query.cpp index_file.cpp index_frames.cpp
   pattern_search.cpp pattern_learning.cpp pattern_json.cpp json_fields.cpp mirror.cpp
   segment_pattern_search.cpp segment_pattern_learning.cpp segment_pattern_json.cpp)
-target_include_directories(kinedex_core_offline PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(kinedex_core_offline PUBLIC kinedex_core_runtime Eigen3::Eigen fmt::fmt
-  PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_link_libraries(kinedex_core_offline PUBLIC kinedex_core_runtime Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE ZLIB::ZLIB)

@@ -5,10 +5,10 @@
 #include <numbers>
 #include <unordered_map>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/file_text.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/file_text.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 

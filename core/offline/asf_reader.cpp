@@ -4,10 +4,10 @@
 #include <map>
 #include <numbers>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
-#include "core/runtime/rotation.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/runtime/rotation.hpp"
 
 namespace kinedex {
 namespace {

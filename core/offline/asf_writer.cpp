@@ -2,8 +2,8 @@
 
 #include <numbers>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex {
 namespace {

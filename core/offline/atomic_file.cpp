@@ -1,4 +1,4 @@
-#include "core/offline/atomic_file.hpp"
+#include "kinedex/core/offline/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string_view>
 
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex {
 

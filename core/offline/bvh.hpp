@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "core/offline/jobs.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/offline/jobs.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

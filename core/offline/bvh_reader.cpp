@@ -10,11 +10,11 @@
 #include <emmintrin.h>
 #endif
 
-#include "core/offline/bvh.hpp"
-#include "core/offline/detail/huge_pages.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/file_text.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/detail/huge_pages.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/file_text.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 namespace {

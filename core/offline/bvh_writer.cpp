@@ -2,8 +2,8 @@
 
 #include <numbers>
 
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex {
 namespace {

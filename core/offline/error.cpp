@@ -1,4 +1,4 @@
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 #include <cstdio>
 

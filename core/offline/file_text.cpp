@@ -1,4 +1,4 @@
-#include "core/offline/file_text.hpp"
+#include "kinedex/core/offline/file_text.hpp"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex {
 

@@ -1,4 +1,4 @@
-#include "core/offline/humanoid_rig.hpp"
+#include "kinedex/core/offline/humanoid_rig.hpp"
 
 #include <stdexcept>
 

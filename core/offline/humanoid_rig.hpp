@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/runtime/rig.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

@@ -1,4 +1,4 @@
-#include "core/offline/index.hpp"
+#include "kinedex/core/offline/index.hpp"
 
 namespace kinedex {
 

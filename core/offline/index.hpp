@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/segmentation.hpp"
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex {
 

@@ -1,4 +1,4 @@
-#include "core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_file.hpp"
 
 #include <zlib.h>
 
@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <cstring>
 
-#include "core/offline/atomic_file.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/atomic_file.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 namespace {

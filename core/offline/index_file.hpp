@@ -14,7 +14,7 @@
 #pragma once
 #include <string>
 
-#include "core/offline/index.hpp"
+#include "kinedex/core/offline/index.hpp"
 
 namespace kinedex {
 

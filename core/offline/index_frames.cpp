@@ -1,4 +1,4 @@
-#include "core/offline/index_frames.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
 
 #include <stdexcept>
 

@@ -3,7 +3,7 @@
 #pragma once
 #include <vector>
 
-#include "core/offline/index.hpp"
+#include "kinedex/core/offline/index.hpp"
 
 namespace kinedex {
 

@@ -1,13 +1,13 @@
-#include "core/offline/joint_map.hpp"
+#include "kinedex/core/offline/joint_map.hpp"
 
 #include <fmt/format.h>
 
 #include <nlohmann/json.hpp>
 
-#include "core/offline/error.hpp"
-#include "core/offline/json_fields.hpp"
-#include "core/offline/text.hpp"
-#include "core/runtime/joints.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/json_fields.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/runtime/joints.hpp"
 
 namespace kinedex {
 

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

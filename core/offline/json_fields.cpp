@@ -1,10 +1,10 @@
-#include "core/offline/json_fields.hpp"
+#include "kinedex/core/offline/json_fields.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 
 namespace kinedex {
 

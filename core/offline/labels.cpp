@@ -1,11 +1,11 @@
-#include "core/offline/labels.hpp"
+#include "kinedex/core/offline/labels.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <sstream>
 
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 namespace {

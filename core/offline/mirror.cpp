@@ -1,8 +1,8 @@
-#include "core/offline/mirror.hpp"
+#include "kinedex/core/offline/mirror.hpp"
 
 #include <stdexcept>
 
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 

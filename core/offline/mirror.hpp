@@ -1,6 +1,6 @@
 // Left and right exchanged: a code, a segment pattern, a pattern (`search --mirror`).
 #pragma once
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex {
 

@@ -1,15 +1,15 @@
-#include "core/offline/motion_file.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 namespace fs = std::filesystem;

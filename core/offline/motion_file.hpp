@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
-#include "core/offline/jobs.hpp"
-#include "core/offline/joint_map.hpp"
-#include "core/offline/poses.hpp"
-#include "core/offline/rig_map.hpp"
-#include "core/runtime/features.hpp"
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/offline/jobs.hpp"
+#include "kinedex/core/offline/joint_map.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

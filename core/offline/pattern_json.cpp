@@ -1,4 +1,4 @@
-#include "core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 
 #include <fmt/format.h>
 
@@ -6,9 +6,9 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "core/offline/error.hpp"
-#include "core/offline/json_fields.hpp"
-#include "core/offline/segment_pattern_json.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/json_fields.hpp"
+#include "kinedex/core/offline/segment_pattern_json.hpp"
 
 namespace kinedex {
 

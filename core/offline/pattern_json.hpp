@@ -2,7 +2,7 @@
 #pragma once
 #include <string>
 
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex {
 

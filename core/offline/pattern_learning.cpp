@@ -1,11 +1,11 @@
-#include "core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/offline/error.hpp"
-#include "core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
 
 namespace kinedex {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex {
 

@@ -1,11 +1,11 @@
-#include "core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
 
 #include <algorithm>
 #include <limits>
 
-#include "core/offline/poses.hpp"
-#include "core/runtime/mt_matcher.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 

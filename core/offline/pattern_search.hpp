@@ -4,9 +4,9 @@
 #include <span>
 #include <vector>
 
-#include "core/offline/poses.hpp"
-#include "core/runtime/features.hpp"
-#include "core/runtime/mt_matcher.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
 
 namespace kinedex {
 

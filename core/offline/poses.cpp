@@ -1,11 +1,11 @@
-#include "core/offline/poses.hpp"
+#include "kinedex/core/offline/poses.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/offline/detail/huge_pages.hpp"
-#include "core/runtime/features.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/offline/detail/huge_pages.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 

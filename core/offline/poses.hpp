@@ -4,9 +4,9 @@
 #pragma once
 #include <vector>
 
-#include "core/runtime/features.hpp"
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 

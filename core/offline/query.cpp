@@ -1,4 +1,4 @@
-#include "core/offline/query.hpp"
+#include "kinedex/core/offline/query.hpp"
 
 #include <algorithm>
 #include <array>

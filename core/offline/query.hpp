@@ -6,9 +6,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/offline/index.hpp"
-#include "core/runtime/hit.hpp"
-#include "core/runtime/query_mode.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/runtime/hit.hpp"
+#include "kinedex/core/runtime/query_mode.hpp"
 
 namespace kinedex {
 

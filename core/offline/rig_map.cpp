@@ -1,9 +1,9 @@
-#include "core/offline/rig_map.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
 
 #include <functional>
 
-#include "core/offline/error.hpp"
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
 namespace {

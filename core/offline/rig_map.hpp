@@ -9,9 +9,9 @@
 #include <array>
 #include <string>
 
-#include "core/runtime/joints.hpp"
-#include "core/runtime/rig.hpp"
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

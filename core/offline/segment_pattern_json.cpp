@@ -1,10 +1,10 @@
-#include "core/offline/segment_pattern_json.hpp"
+#include "kinedex/core/offline/segment_pattern_json.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include "core/offline/error.hpp"
-#include "core/offline/json_fields.hpp"
-#include "core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/json_fields.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 
 namespace kinedex {
 

@@ -4,7 +4,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 namespace kinedex {
 

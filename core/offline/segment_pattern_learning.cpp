@@ -1,11 +1,11 @@
-#include "core/offline/segment_pattern_learning.hpp"
+#include "kinedex/core/offline/segment_pattern_learning.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <stdexcept>
 #include <tuple>
 
-#include "core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
 
 namespace kinedex {
 

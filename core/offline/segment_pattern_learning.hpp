@@ -2,7 +2,7 @@
 #pragma once
 #include <vector>
 
-#include "core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
 
 namespace kinedex {
 

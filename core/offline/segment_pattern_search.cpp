@@ -1,11 +1,11 @@
-#include "core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <tuple>
 
-#include "core/offline/segmentation.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
 
 namespace kinedex {
 

@@ -4,9 +4,9 @@
 #include <span>
 #include <vector>
 
-#include "core/offline/index.hpp"
-#include "core/offline/query.hpp"
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/query.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 namespace kinedex {
 

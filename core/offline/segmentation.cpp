@@ -1,4 +1,4 @@
-#include "core/offline/segmentation.hpp"
+#include "kinedex/core/offline/segmentation.hpp"
 
 namespace kinedex {
 

@@ -4,7 +4,7 @@
 #include <span>
 #include <vector>
 
-#include "core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex {
 

@@ -1,10 +1,10 @@
-#include "core/offline/text.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 #include <fstream>
 #include <sstream>
 
-#include "core/offline/error.hpp"
-#include "core/offline/file_text.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/file_text.hpp"
 
 namespace kinedex {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/offline/detail/decimal_sse.hpp"
+#include "kinedex/core/offline/detail/decimal_sse.hpp"
 
 namespace kinedex {
 

@@ -1,6 +1,5 @@
 # core/runtime: the per-frame parts. No I/O, no JSON, no allocation after set-up.
-add_library(kinedex_core_runtime
+kinedex_library(kinedex_core_runtime core_runtime
   skeleton.cpp kinematics.cpp rotation_fk.cpp features.cpp template_features.cpp pattern.cpp mt_matcher.cpp
   pattern_bank.cpp segment_pattern.cpp segment_pattern_bank.cpp)
-target_include_directories(kinedex_core_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kinedex_core_runtime PUBLIC Eigen3::Eigen)

@@ -1,4 +1,4 @@
-#include "core/runtime/features.hpp"
+#include "kinedex/core/runtime/features.hpp"
 
 #if defined(__SSE__)
 #include <immintrin.h>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <iterator>
 
-#include "core/runtime/detail/feature_tests.hpp"
+#include "kinedex/core/runtime/detail/feature_tests.hpp"
 
 namespace kinedex {
 

@@ -5,13 +5,13 @@
 #include <array>
 #include <vector>
 
-#include "core/runtime/detail/lane_geometry.hpp"
-#include "core/runtime/feature_names.hpp"
-#include "core/runtime/joints.hpp"
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/rig.hpp"
-#include "core/runtime/skeleton.hpp"
-#include "core/runtime/vec3.hpp"
+#include "kinedex/core/runtime/detail/lane_geometry.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/vec3.hpp"
 
 namespace kinedex {
 

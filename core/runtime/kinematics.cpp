@@ -1,11 +1,11 @@
-#include "core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
 
 #include <algorithm>
 #include <cassert>
 
-#include "core/runtime/joints.hpp"
-#include "core/runtime/rotation.hpp"
-#include "core/runtime/sincos.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/rotation.hpp"
+#include "kinedex/core/runtime/sincos.hpp"
 
 namespace kinedex {
 namespace {

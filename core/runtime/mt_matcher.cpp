@@ -1,10 +1,10 @@
-#include "core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cstring>
 
-#include "core/runtime/detail/lane_geometry.hpp"
+#include "kinedex/core/runtime/detail/lane_geometry.hpp"
 
 namespace kinedex {
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex {
 

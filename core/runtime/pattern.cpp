@@ -1,9 +1,9 @@
-#include "core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 

@@ -11,8 +11,8 @@
 #include <variant>
 #include <vector>
 
-#include "core/runtime/feature_names.hpp"
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 namespace kinedex {
 

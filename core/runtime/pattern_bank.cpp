@@ -1,11 +1,11 @@
-#include "core/runtime/pattern_bank.hpp"
+#include "kinedex/core/runtime/pattern_bank.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <map>
 #include <tuple>
 
-#include "core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
 
 namespace kinedex {
 

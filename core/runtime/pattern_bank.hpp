@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
 
 namespace kinedex {
 

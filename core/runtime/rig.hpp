@@ -3,7 +3,7 @@
 #pragma once
 #include <array>
 
-#include "core/runtime/joints.hpp"
+#include "kinedex/core/runtime/joints.hpp"
 
 namespace kinedex {
 

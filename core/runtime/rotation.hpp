@@ -2,7 +2,7 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

@@ -1,9 +1,9 @@
-#include "core/runtime/rotation_fk.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
 
 #include <cassert>
 #include <cstring>
 
-#include "core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
 
 namespace kinedex {
 

@@ -7,11 +7,11 @@
 #include <span>
 #include <vector>
 
-#include "core/runtime/kinematics.hpp"
-#include "core/runtime/rig.hpp"
-#include "core/runtime/sincos.hpp"
-#include "core/runtime/skeleton.hpp"
-#include "core/runtime/vec3.hpp"
+#include "kinedex/core/runtime/kinematics.hpp"
+#include "kinedex/core/runtime/rig.hpp"
+#include "kinedex/core/runtime/sincos.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/vec3.hpp"
 
 namespace kinedex {
 

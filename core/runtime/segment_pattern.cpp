@@ -1,4 +1,4 @@
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 #include <cmath>
 #include <limits>

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/runtime/feature_names.hpp"
-#include "core/runtime/query_mode.hpp"
+#include "kinedex/core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/query_mode.hpp"
 
 namespace kinedex {
 

@@ -1,4 +1,4 @@
-#include "core/runtime/segment_pattern_bank.hpp"
+#include "kinedex/core/runtime/segment_pattern_bank.hpp"
 
 #include <map>
 #include <tuple>

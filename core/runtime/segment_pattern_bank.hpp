@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/runtime/hit.hpp"
-#include "core/runtime/pattern.hpp"
-#include "core/runtime/segment_pattern.hpp"
+#include "kinedex/core/runtime/hit.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
 
 namespace kinedex {
 

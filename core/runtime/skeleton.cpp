@@ -1,4 +1,4 @@
-#include "core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex {
 

@@ -1,4 +1,4 @@
-#include "core/runtime/template_features.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/runtime/features.hpp"
+#include "kinedex/core/runtime/features.hpp"
 
 namespace kinedex {
 

@@ -1,8 +1,8 @@
 // AMC with its skeleton: the input is an ASF text, a line "#%AMC", then an AMC text (so
 // the fuzzer explores both). Any bytes give a motion whose channels fill its frames, or an
 // InputError.
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

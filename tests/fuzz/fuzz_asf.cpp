@@ -1,7 +1,7 @@
 // ASF: any bytes give a skeleton (parents before children, channels in range) or an
 // InputError.
-#include "core/offline/asf_amc.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,7 +3,7 @@
 // what is held while a frame is incomplete stays bounded; never a crash.
 #include <cmath>
 
-#include "drivers/axis_decoder.hpp"
+#include "kinedex/drivers/axis_decoder.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 namespace {

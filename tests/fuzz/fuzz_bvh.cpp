@@ -3,8 +3,8 @@
 #include <functional>
 #include <span>
 
-#include "core/offline/bvh.hpp"
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/bvh.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,7 +1,7 @@
 // Device URIs: any string gives a URI of a known scheme or std::invalid_argument.
 #include <stdexcept>
 
-#include "drivers/usb_ids.hpp"
+#include "kinedex/drivers/usb_ids.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

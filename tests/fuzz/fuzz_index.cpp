@@ -1,6 +1,6 @@
 // Index files as they come: any bytes give an index that satisfies check_index, or an
 // InputError.
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "tests/fuzz/index_property.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

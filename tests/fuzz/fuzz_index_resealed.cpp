@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "core/offline/error.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "tests/fuzz/index_property.hpp"
 
 namespace {

@@ -1,7 +1,7 @@
 // Pattern files: any bytes give a pattern or an InputError; a pattern read round-trips
 // (written and read again, it writes the same file).
-#include "core/offline/error.hpp"
-#include "core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -2,7 +2,7 @@
 // payloads lie inside the decoder's buffer and decode or are refused; never a crash.
 #include <string>
 
-#include "firmware_host/protocol.hpp"
+#include "kinedex/firmware_host/protocol.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

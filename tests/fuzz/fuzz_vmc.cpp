@@ -2,7 +2,7 @@
 // completes has unit rotations and bounded positions; never a crash.
 #include <cmath>
 
-#include "drivers/vmc_decoder.hpp"
+#include "kinedex/drivers/vmc_decoder.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 namespace {

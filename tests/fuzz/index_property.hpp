@@ -2,9 +2,9 @@
 // brute-force scan, every motion's frames can be read back, and it encodes to a file that
 // decodes to the same segments.
 #pragma once
-#include "core/offline/index_file.hpp"
-#include "core/offline/index_frames.hpp"
-#include "core/offline/query.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/query.hpp"
 #include "tests/fuzz/fuzz.hpp"
 
 namespace kinedex::fuzz {

@@ -1,6 +1,7 @@
 # The dependency rules of the folders' READMEs, checked on every #include of the tree:
 # a folder includes only itself and the folders it may use, a detail/ header only its own
-# room, and core/runtime no JSON and no streams. Run as
+# room, core/runtime no JSON and no streams, and the libraries' headers by their installed
+# name, "kinedex/<folder>/..." (the build's include directory maps kinedex/ to the tree). Run as
 #   cmake -DROOT=<repository> -P check_layering.cmake
 # and fails (naming the file, the line and the rule) when an include breaks a rule.
 cmake_minimum_required(VERSION 3.20)
@@ -17,6 +18,7 @@ set(allowed_drivers "core/runtime;core/offline;stream;firmware_host")
 set(allowed_sim "core/runtime;core/offline;firmware_host")
 set(folders core/runtime core/offline stream firmware_host drivers sim)
 set(project_folders core/runtime core/offline stream firmware_host drivers sim cli tests bench examples)
+set(library_roots core stream firmware_host drivers sim)
 # What core/runtime must not use: JSON, streams (no I/O on the per-frame path).
 set(runtime_forbidden "nlohmann/" "fstream" "iostream" "cstdio" "filesystem" "thread" "mutex")
 
@@ -33,6 +35,12 @@ foreach(folder IN LISTS folders)
       math(EXPR n "${n} + 1")
       if(line MATCHES "^#include \"([^\"]+)\"")
         set(inc "${CMAKE_MATCH_1}")
+        string(REGEX MATCH "^[a-z_]+/" root "${inc}")
+        string(REPLACE "/" "" root "${root}")
+        if(root IN_LIST library_roots)
+          list(APPEND violations "${rel}:${n}: a library header is included as \"kinedex/${inc}\"")
+        endif()
+        string(REGEX REPLACE "^kinedex/" "" inc "${inc}")
         set(target_folder "")
         foreach(pf IN LISTS project_folders)
           string(LENGTH "${pf}/" len)
@@ -66,9 +74,24 @@ foreach(folder cli bench)
   file(GLOB_RECURSE files "${ROOT}/${folder}/*.hpp" "${ROOT}/${folder}/*.cpp")
   foreach(file IN LISTS files)
     file(RELATIVE_PATH rel "${ROOT}" "${file}")
-    file(STRINGS "${file}" lines REGEX "^#include \"core/[a-z]+/detail/")
+    file(STRINGS "${file}" lines REGEX "^#include \"kinedex/core/[a-z]+/detail/")
     foreach(line IN LISTS lines)
       list(APPEND violations "${rel}: ${line}: a detail/ header is private to its room")
+    endforeach()
+  endforeach()
+endforeach()
+
+# Outside the libraries too, their headers go by the installed name.
+foreach(folder cli tests bench examples python)
+  file(GLOB_RECURSE files "${ROOT}/${folder}/*.hpp" "${ROOT}/${folder}/*.cpp")
+  foreach(file IN LISTS files)
+    file(RELATIVE_PATH rel "${ROOT}" "${file}")
+    if(rel MATCHES "^tests/layering/")
+      continue()  # the check's own examples of broken trees
+    endif()
+    file(STRINGS "${file}" lines REGEX "^#include \"(core|stream|firmware_host|drivers|sim)/")
+    foreach(line IN LISTS lines)
+      list(APPEND violations "${rel}: ${line}: a library header is included as \"kinedex/...\"")
     endforeach()
   endforeach()
 endforeach()

@@ -5,8 +5,8 @@
 #pragma once
 #include <cmath>
 
-#include "core/runtime/detail/lane_geometry.hpp"
-#include "core/runtime/features.hpp"
+#include "kinedex/core/runtime/detail/lane_geometry.hpp"
+#include "kinedex/core/runtime/features.hpp"
 
 namespace kinedex::feature_tests {
 

@@ -11,8 +11,8 @@
 #include <cmath>
 #include <type_traits>
 
-#include "core/runtime/sincos.hpp"
-#include "core/runtime/vec3.hpp"
+#include "kinedex/core/runtime/sincos.hpp"
+#include "kinedex/core/runtime/vec3.hpp"
 
 namespace kinedex::lanes {
 

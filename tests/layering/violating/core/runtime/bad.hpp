@@ -2,4 +2,4 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
-#include "core/offline/index.hpp"
+#include "kinedex/core/offline/index.hpp"

@@ -1,0 +1,81 @@
+#include "kinedex/core/offline/library_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/query.hpp"
+#include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/segment_pattern.hpp"
+
+namespace kinedex {
+
+std::vector<Hit> query_by_example(const Index& index, std::span<const FrameCodes> example,
+                                  const std::array<FeatureCode, kSetCount>& masks, QueryMode mode,
+                                  std::size_t* elements) {
+    std::vector<std::vector<Hit>> per_set;
+    std::size_t element_count = 0;
+    for (int s = 0; s < kSetCount; ++s) {
+        if (!masks[s]) continue;
+        if (!index.sets[s].present) throw InputError("the index has no " + std::string(kSetNames[s]) + " set");
+        Query q;
+        try {
+            q = query_from_example(example, static_cast<FeatureSet>(s), masks[s], mode);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(std::string(e.what()));
+        }
+        element_count += q.elements.size();
+        per_set.push_back(run_query(index.sets[s], q));
+    }
+    if (per_set.empty()) throw InputError("no features chosen for the query");
+    if (elements) *elements = element_count;
+    std::vector<Hit> hits = per_set.size() == 1 ? per_set[0] : merge_hits(per_set);
+    const double length = static_cast<double>(example.size());
+    for (Hit& h : hits) h.score = 1.0 / (1.0 + std::abs(std::log((h.end - h.start) / length)));
+    std::stable_sort(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.score > y.score; });
+    return hits;
+}
+
+namespace {
+
+float segment_rank(const SegmentPattern& p, double seconds) {
+    if (p.max_s <= 0 || p.min_s <= 0 || seconds <= 0) return 0.5f;
+    const double typical = std::sqrt(p.min_s * p.max_s), reach = std::log(p.max_s / typical);
+    if (reach <= 0) return 0.0f;
+    return static_cast<float>(std::min(1.0, std::abs(std::log(seconds / typical)) / reach));
+}
+
+}  // namespace
+
+std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns) {
+    std::vector<LibraryHit> found;
+    bool uses[2] = {false, false};
+    for (const Pattern& p : patterns)
+        if (const MotionTemplate* t = p.motion_template()) uses[static_cast<int>(t->features)] = true;
+    for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
+        std::vector<PatternCode> codes[2];  // every frame's code per pattern feature set
+        if (uses[0]) codes[0] = relational_codes(frames_of(index, m));
+        if (uses[1]) codes[1] = template_frames_of(index, m);
+        for (std::size_t i = 0; i < patterns.size(); ++i)
+            if (const MotionTemplate* t = patterns[i].motion_template())
+                for (const PatternHit& h :
+                     search_pattern(*t, codes[static_cast<int>(t->features)], index.motions[m].fps))
+                    found.push_back(
+                        {m, i, h.start, h.end, h.fire, h.score, t->threshold > 0 ? h.score / t->threshold : 0});
+    }
+    // Segment patterns are answered from the index's lists.
+    for (std::size_t i = 0; i < patterns.size(); ++i)
+        if (const SegmentPattern* sp = patterns[i].segment_pattern())
+            for (const Hit& h : search_segment_pattern(index, *sp))
+                found.push_back({h.motion, i, h.start, h.end, h.fire, 0.0f,
+                                 segment_rank(*sp, (h.fire - h.start) / index.motions[h.motion].fps)});
+    std::stable_sort(found.begin(), found.end(),
+                     [](const LibraryHit& x, const LibraryHit& y) { return x.rank < y.rank; });
+    return found;
+}
+
+}  // namespace kinedex

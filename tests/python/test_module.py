@@ -1,0 +1,112 @@
+"""Tests of the installed `kinedex` Python module against the `kinedex` command.
+
+    python3 test_module.py KINEDEX_BINARY WORK_DIR
+
+(PYTHONPATH points at the install). Each check compares the module with the command
+that the contract fixes: features with `kinedex features --json`, index queries and
+searches with `kinedex query/search --json`, replay triggers with `kinedex replay --json`.
+"""
+import json
+import os
+import subprocess
+import sys
+import unittest
+
+import numpy as np
+
+import kinedex
+
+KINEDEX = sys.argv[1]
+WORK = sys.argv[2]
+
+
+def run_json(*args):
+    out = subprocess.run([KINEDEX, *args], check=True, capture_output=True, text=True).stdout
+    return [json.loads(line) for line in out.splitlines() if line.strip()]
+
+
+class Module(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORK, exist_ok=True)
+        os.chdir(WORK)
+        subprocess.run([KINEDEX, "sim", "-o", "session.bvh", "--seed", "3", "--seconds", "40"], check=True,
+                       capture_output=True)
+        subprocess.run([KINEDEX, "sim", "-o", "other.bvh", "--seed", "9", "--seconds", "30"], check=True,
+                       capture_output=True)
+        # sim's labels: action, start, end (frames), start_s, end_s.
+        cls.labels = [line.split("\t") for line in open("session.labels.tsv").read().splitlines()[1:]]
+
+    def clips(self, label):
+        return [f"session.bvh@{row[1]}:{row[2]}" for row in self.labels if row[0] == label]
+
+    def test_features_match_the_command(self):
+        m = kinedex.read("session.bvh")
+        want = run_json("features", "session.bvh", "--json")[0]
+        self.assertEqual(m.frames, want["frames"])
+        self.assertAlmostEqual(m.fps, want["fps"])
+        self.assertEqual(m.features.shape, (m.frames, 31))
+        self.assertEqual(m.features.dtype, np.uint8)
+        for k, f in enumerate(want["features"]):
+            self.assertEqual(kinedex.feature_names[k], f["name"])
+            got = "".join("1" if v else "0" for v in m.features[:, k])
+            self.assertEqual(got, f["values"], f["name"])
+        self.assertEqual(m.template_features.shape, (m.frames, 39))
+        for s in ("lower", "upper", "mixed"):
+            self.assertEqual(len(m.segments(s)), want["segments"][s], s)
+
+    def test_positions_are_a_body(self):
+        m = kinedex.read("session.bvh")
+        p = m.positions
+        self.assertEqual(p.shape, (m.frames, len(kinedex.joint_names), 3))
+        head, lfoot = kinedex.joint_names.index("head"), kinedex.joint_names.index("lankle")
+        # Standing: the head is above the ankle on every frame (y up).
+        self.assertTrue(np.all(p[:, head, 1] > p[:, lfoot, 1]))
+
+    def test_index_query_and_search_match_the_command(self):
+        idx = kinedex.Index.build(["session.bvh", "other.bvh"])
+        idx.save("lib.kdx")
+        self.assertEqual([m[0] for m in kinedex.Index.open("lib.kdx").motions], ["session.bvh", "other.bvh"])
+        example = self.clips("kick_left")[0]
+        got = idx.query(example, set="lower", mode="adaptive")
+        want = run_json("query", "lib.kdx", "--example", example, "--set", "lower", "--json")[0]["hits"]
+        self.assertGreater(len(want), 0)
+        self.assertEqual([(h["file"], h["start"], h["end"]) for h in got],
+                         [(h["file"], h["start"], h["end"]) for h in want])
+
+        kick = kinedex.learn("kick", self.clips("kick_left"), negatives=self.clips("squat") + self.clips("wave"))
+        kick.save("kick.json")
+        self.assertEqual(kinedex.load_pattern("kick.json").name, "kick")
+        got = idx.search([kick])
+        want = run_json("search", "lib.kdx", "kick.json", "--json")[0]["hits"]
+        self.assertGreater(len(want), 0)
+        self.assertEqual(sorted((h["file"], h["fire"]) for h in got), sorted((h["file"], h["fire"]) for h in want))
+
+    def test_replay_calls_back_what_the_command_fires(self):
+        patterns = [kinedex.learn(c, self.clips(c)) for c in ("wave", "clap", "squat")]
+        for p in patterns:
+            p.save(p.name + ".json")
+        fired = []
+        summary = kinedex.replay("other.bvh", patterns, lambda name, frame, t, latency: fired.append((name, frame)))
+        want = [(line["trigger"], line["frame"])
+                for line in run_json("replay", "other.bvh", "--patterns", "wave.json", "clap.json", "squat.json",
+                                     "--speed", "max", "--json") if "trigger" in line]
+        self.assertGreater(len(want), 0)
+        self.assertEqual(fired, want)
+        self.assertEqual(summary["triggers"], len(want))
+
+    def test_a_callback_error_comes_back(self):
+        def fail(*_):
+            raise RuntimeError("from the callback")
+        with self.assertRaisesRegex(RuntimeError, "from the callback"):
+            kinedex.replay("other.bvh", [kinedex.learn("wave", self.clips("wave"))], fail)
+
+    def test_bad_input_is_a_value_error_naming_the_file(self):
+        with self.assertRaisesRegex(ValueError, "missing.bvh"):
+            kinedex.read("missing.bvh")
+        with self.assertRaisesRegex(ValueError, "no feature set 'legs'"):
+            kinedex.read("session.bvh").segments("legs")
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
