@@ -2,6 +2,7 @@
 // performer at 120 Hz over loopback into the pipeline (packet arrival to trigger).
 #include <benchmark/benchmark.h>
 #include <lo/lo.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <thread>
@@ -83,9 +84,16 @@ public:
 
 // A sim performer sent at 120 Hz (real time) over loopback into a VMC source and the
 // pipeline with patterns that fire on it: packet arrival to processed frame, and to the
-// trigger handed to the sinks. One iteration is the whole session (30 s). Arg 0: the
-// pipeline's threads poll (the default); 1: they sleep until woken (where cores are few,
-// the polling threads and the source's compete for them: docs/design.md).
+// trigger handed to the sinks, and the process's CPU time over the session's (cpu_share: 1
+// is one core kept busy). One iteration is the whole session (30 s). Arg 0: the pipeline's
+// threads poll (`--low-latency`); 1: they sleep on a futex until woken (the default).
+double cpu_seconds() {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
+}
+
 void BM_VmcLoopbackLatency(benchmark::State& state) {
     const sim::Session& s = session(30);
     const RigMap rig = map_rig(s.motion.skeleton, s.motion.path);
@@ -127,7 +135,11 @@ void BM_VmcLoopbackLatency(benchmark::State& state) {
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
             stop.request_stop();
         });
+        const double cpu0 = cpu_seconds();
+        const auto t0 = std::chrono::steady_clock::now();
         sum = pipeline.run(source, stop.get_token());
+        state.counters["cpu_share"] =
+            (cpu_seconds() - cpu0) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     state.counters["frames"] = static_cast<double>(sum.frames);
     state.counters["triggers"] = static_cast<double>(sum.triggers);

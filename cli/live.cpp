@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,12 +24,98 @@ namespace kinedex::cli {
 
 void add_live_options(CLI::App& cmd, LiveArgs& a) {
     cmd.add_option("--patterns", a.patterns, "Pattern files (JSON, from kinedex learn)")->required();
-    cmd.add_option("--osc", a.osc, "Send each trigger as OSC over UDP to HOST:PORT");
+    cmd.add_option("--osc", a.osc,
+                   "Send each trigger as OSC over UDP to HOST:PORT, or HOST:PORT/ADDRESS with an address of its own "
+                   "(repeat for several targets)");
     cmd.add_option("--osc-address", a.osc_address,
-                   "OSC address, {name} standing for the pattern (default /kinedex/trigger NAME FRAME TIME); a "
-                   "pattern file's \"osc\": {\"address\": ..., \"args\": [ints]} overrides it");
+                   "OSC address for --osc targets, {name} standing for the pattern (default /kinedex/trigger NAME "
+                   "FRAME TIME); a pattern file's \"osc\": {\"address\": ..., \"args\": [...]} overrides it");
+    std::string presets;
+    for (auto n : stream::kOscPresetNames) presets += std::string(presets.empty() ? "" : ", ") + std::string(n);
+    cmd.add_option("--osc-preset", a.osc_presets,
+                   "OSC in the shape show software expects: NAME[@HOST[:PORT]], NAME one of " + presets +
+                       " (the software's usual port on 127.0.0.1 unless given; docs/osc.md); repeatable");
+    cmd.add_option("--continuous", a.continuous_hz,
+                   "Continuous outputs at HZ: per pattern the progress of a match under way, its distance over the "
+                   "threshold and on/off (JSON lines, and OSC targets)")
+        ->check(CLI::Range(0.1, 1000.0));
+    cmd.add_flag("--low-latency", a.low_latency,
+                 "Poll instead of sleeping between frames: about 0.1 ms sooner, at the cost of busy cores");
     cmd.add_flag("--json", a.json, "JSON lines: one per trigger, a summary last");
 }
+
+namespace {
+
+// A pattern file's "osc" object as routes: its address and args for plain and max targets,
+// and per preset name its own ({"osc": {"ableton": {"args": [1, 2]}, "qlab": {...}}}).
+// Arguments keep their JSON types: whole numbers int32, other numbers float, strings,
+// true and false; anything else is refused, naming the file.
+std::map<std::string, stream::OscRoute> routes_of(const std::string& path, const nlohmann::json& osc_json) {
+    auto route_of = [&](const nlohmann::json& j, const std::string& where) {
+        const JsonFields osc(path, j, where);
+        stream::OscRoute r;
+        r.address = osc.text_or("address", "");
+        if (!r.address.empty() && r.address[0] != '/') osc.fail("address", "must start with '/'");
+        if (osc.has("args")) {
+            const nlohmann::json& args = osc.at("args");
+            if (!args.is_array()) osc.fail("args", "must be an array");
+            r.args.emplace();
+            for (std::size_t i = 0; i < args.size(); ++i) {
+                const nlohmann::json& v = args[i];
+                const std::string item = fmt::format("args[{}]", i);
+                if (v.is_number_integer()) {
+                    if (v.is_number_unsigned()
+                            ? v.get<std::uint64_t>() > 2147483647u
+                            : v.get<std::int64_t>() < -2147483648LL || v.get<std::int64_t>() > 2147483647LL)
+                        osc.fail(item, "is a whole number beyond OSC's int32");
+                    r.args->emplace_back(static_cast<std::int32_t>(v.get<std::int64_t>()));
+                } else if (v.is_number_float()) {
+                    r.args->emplace_back(v.get<float>());
+                } else if (v.is_string()) {
+                    r.args->emplace_back(v.get<std::string>());
+                } else if (v.is_boolean()) {
+                    r.args->emplace_back(v.get<bool>());
+                } else {
+                    osc.fail(item, std::string("must be a number, a string, true or false, got ") + v.type_name());
+                }
+            }
+        }
+        return r;
+    };
+    std::map<std::string, stream::OscRoute> out;
+    out["plain"] = route_of(osc_json, "osc.");
+    for (auto name : stream::kOscPresetNames)
+        if (name != "plain" && osc_json.is_object() && osc_json.contains(std::string(name)))
+            out[std::string(name)] = route_of(osc_json.at(std::string(name)), "osc." + std::string(name) + ".");
+    return out;
+}
+
+// "NAME[@HOST[:PORT]]" as a target of that preset.
+stream::OscTarget preset_target(const std::string& text) {
+    const auto at = text.find('@');
+    const std::string name = text.substr(0, at);
+    const auto preset = stream::parse_osc_preset(name);
+    if (!preset) {
+        std::string names;
+        for (auto n : stream::kOscPresetNames) names += std::string(names.empty() ? "" : ", ") + std::string(n);
+        throw UsageError("--osc-preset " + text + ": no preset '" + name + "' (" + names + ")");
+    }
+    std::string host_port = at == std::string::npos ? "127.0.0.1" : text.substr(at + 1);
+    if (host_port.find(':') == std::string::npos) host_port += ":" + std::to_string(stream::preset_port(*preset));
+    return {host_port, *preset, {}, {}, false};
+}
+
+// "HOST:PORT[/ADDRESS]" as a plain target.
+stream::OscTarget plain_target(const std::string& text, const std::string& address) {
+    const auto slash = text.find('/');
+    return {text.substr(0, slash),
+            stream::OscPreset::plain,
+            {slash == std::string::npos ? address : text.substr(slash), std::nullopt},
+            {},
+            false};
+}
+
+}  // namespace
 
 void print_source_events(stream::Source& source, bool json) {
     const std::string name = source.setup().name;
@@ -45,7 +132,8 @@ void print_source_events(stream::Source& source, bool json) {
 
 int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bool full_speed) {
     std::vector<Pattern> patterns;
-    std::map<std::string, stream::OscRoute> routes;
+    // Per pattern name, its file's routes by preset name.
+    std::map<std::string, std::map<std::string, stream::OscRoute>> routes;
     std::map<std::string, std::string> file_of;  // a pattern's name -> its file
     for (const auto& path : a.patterns) {
         const std::string text = read_file(path);
@@ -55,36 +143,50 @@ int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bo
             std::fprintf(stderr, "kinedex: warning: %s and %s both name a pattern '%s': their triggers look alike\n",
                          seen->second.c_str(), path.c_str(), patterns.back().name.c_str());
         const nlohmann::json j = parse_json_file(path, text);
-        if (j.contains("osc")) {
-            // {"osc": {"address": "/cue/{name}/start", "args": [1, 2]}}: checked like the
-            // pattern's own fields.
-            const JsonFields osc(path, j.at("osc"), "osc.");
-            stream::OscRoute r;
-            r.address = osc.text_or("address", a.osc_address);
-            if (r.address.empty() || r.address[0] != '/') osc.fail("address", "must start with '/'");
-            if (osc.has("args"))
-                for (double v : osc.numbers("args", -2147483648.0, 2147483647.0)) {
-                    if (v != std::floor(v)) osc.fail("args", "must hold whole numbers (OSC int32)");
-                    r.int_args.push_back(static_cast<int>(v));
-                }
-            routes[patterns.back().name] = r;
+        if (j.contains("osc")) routes[patterns.back().name] = routes_of(path, j.at("osc"));
+    }
+    std::vector<stream::OscTarget> targets;
+    for (const auto& t : a.osc) targets.push_back(plain_target(t, a.osc_address));
+    for (const auto& t : a.osc_presets) targets.push_back(preset_target(t));
+    bool pulses = false;  // touchdesigner channels drop back to 0 at a continuous tick
+    for (stream::OscTarget& t : targets) {
+        const std::string preset(
+            stream::preset_name(t.preset == stream::OscPreset::max ? stream::OscPreset::plain : t.preset));
+        const std::string own(stream::preset_name(t.preset));
+        for (const auto& [pattern, by_preset] : routes) {
+            const auto it = by_preset.count(own) ? by_preset.find(own) : by_preset.find(preset);
+            if (it == by_preset.end()) continue;
+            stream::OscRoute r = it->second;
+            if (r.address.empty() && t.preset == stream::OscPreset::plain) r.address = t.route.address;
+            t.per_pattern[pattern] = std::move(r);
         }
+        t.continuous = a.continuous_hz > 0;
+        pulses = pulses || t.preset == stream::OscPreset::touchdesigner;
     }
     std::vector<stream::Sink*> sinks;
-    stream::JsonLinesSink json(stdout);
+    stream::JsonLinesSink json(stdout, a.continuous_hz > 0);
     stream::TextSink text(stdout);
     sinks.push_back(a.json ? static_cast<stream::Sink*>(&json) : &text);
     std::unique_ptr<stream::OscSink> osc;
-    if (!a.osc.empty()) {
+    if (!targets.empty()) {
+        const bool as_json = a.json;
         try {
-            osc = std::make_unique<stream::OscSink>(a.osc, stream::OscRoute{a.osc_address, {}}, routes);
+            osc = std::make_unique<stream::OscSink>(std::move(targets), [as_json](const std::string& what) {
+                const std::string line = as_json
+                                             ? nlohmann::json{{"event", "osc_failed"}, {"detail", what}}.dump() + "\n"
+                                             : "kinedex: " + what + "\n";
+                std::fputs(line.c_str(), as_json ? stdout : stderr);
+            });
         } catch (const std::invalid_argument& e) {
-            throw InputError(e.what());
+            throw UsageError(e.what());
         }
         sinks.push_back(osc.get());
     }
     stream::PipelineOptions options;
-    options.sink_poll = !full_speed;
+    options.poll = options.sink_poll = a.low_latency;
+    if (full_speed) options.sink_poll = false;  // an unpaced replay: both cores for frames
+    // A touchdesigner pulse needs ticks to fall back on: 30 a second at least.
+    options.continuous_hz = pulses ? std::max(a.continuous_hz, 30.0) : a.continuous_hz;
     stream::Pipeline pipeline(std::move(patterns), sinks, options);
     print_source_events(source, a.json);
     if (!a.json)

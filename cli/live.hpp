@@ -11,8 +11,11 @@ namespace kinedex::cli {
 
 struct LiveArgs {
     std::vector<std::string> patterns;
-    std::string osc, osc_address = "/kinedex/trigger";
-    bool json = false;
+    std::vector<std::string> osc;          // HOST:PORT[/ADDRESS], each a target
+    std::vector<std::string> osc_presets;  // NAME[@HOST[:PORT]], each a target
+    std::string osc_address = "/kinedex/trigger";
+    double continuous_hz = 0;  // continuous outputs' rate (0: none)
+    bool json = false, low_latency = false;
 };
 void add_live_options(CLI::App& cmd, LiveArgs& a);
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/options.hpp"
 #include "cli/suggest.hpp"
 #include "kinedex/core/offline/error.hpp"
 
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
     try {
         for (auto& c : commands)
             if (c.app->parsed()) return c.run();
+    } catch (const kinedex::cli::UsageError& e) {
+        std::cerr << "kinedex: " << e.what() << "\n";
+        return 2;
     } catch (const kinedex::InputError& e) {
         std::cerr << "kinedex: " << e.what() << "\n";
         return 1;

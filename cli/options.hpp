@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,13 @@
 #include "kinedex/core/offline/motion_file.hpp"
 
 namespace kinedex::cli {
+
+// A command line that cannot be carried out as given (exit status 2, as for a bad flag):
+// an OSC target that does not resolve or cannot be reached, a preset that does not exist.
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
 
 struct MotionOptions {
     std::string asf;

@@ -1,5 +1,8 @@
 #include "kinedex/stream/frame_stage.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace kinedex::stream {
 
 void FrameStage::setup(const StreamSetup& s) {
@@ -15,6 +18,11 @@ void FrameStage::setup(const StreamSetup& s) {
     processed_ = segments_ = filled_ = 0;
     last_index_ = -1;
     max_fill_ = static_cast<std::int64_t>(s.fps / 4);
+    continuous_every_ = continuous_hz_ > 0 ? std::max<std::int64_t>(1, std::llround(s.fps / continuous_hz_)) : 0;
+    segment_patterns_.clear();
+    for (std::size_t i = 0; i < patterns_.size(); ++i)
+        if (patterns_[i].segment_pattern()) segment_patterns_.push_back(static_cast<int>(i));
+    segment_progress_.assign(patterns_.size(), 0.0f);
     finished_ = false;
 }
 

@@ -32,8 +32,10 @@ struct StageSummary {
 
 class FrameStage {
 public:
-    // The patterns must outlive the stage.
-    explicit FrameStage(const std::vector<Pattern>& patterns) : patterns_(patterns) {}
+    // The patterns must outlive the stage. continuous_hz > 0: every pattern's progress is
+    // emitted at about that rate of the stream's frames (Progress events, then ProgressEnd).
+    explicit FrameStage(const std::vector<Pattern>& patterns, double continuous_hz = 0)
+        : patterns_(patterns), continuous_hz_(continuous_hz) {}
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
     // pattern banks are built (and every buffer allocated) here.
     void setup(const StreamSetup& setup);
@@ -61,7 +63,14 @@ private:
     template <class Emit>
     void process_pose(const PoseFrame& f, const FrameCodes& codes, Emit& emit);
 
+    template <class Emit>
+    void emit_progress(std::int64_t frame, Emit& emit);
+
     const std::vector<Pattern>& patterns_;
+    double continuous_hz_ = 0;
+    std::int64_t continuous_every_ = 0;    // frames between progress ticks (0: none)
+    std::vector<int> segment_patterns_;    // the segment patterns' indexes
+    std::vector<float> segment_progress_;  // per pattern (SegmentPatternBank::progress)
     std::optional<StreamKinematics> kinematics_;
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
@@ -139,9 +148,27 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
         any = true;
     });
     if (any) emit(MatchEvent{FrameEnd{f.index}});
+    if (continuous_every_ > 0 && f.index % continuous_every_ == 0) emit_progress(f.index, emit);
     last_index_ = f.index;
     last_pose_.joints = f.joints;
     latency_->add(static_cast<double>(now_ns() - f.arrival_ns) / 1000.0);
+}
+
+template <class Emit>
+void FrameStage::emit_progress(std::int64_t frame, Emit& emit) {
+    const PatternBank& bank = matcher_->bank();
+    for (std::size_t t = 0; t < bank.templates(); ++t) {
+        const MatchProgress p = bank.progress(static_cast<int>(t));
+        emit(MatchEvent{Progress{static_cast<std::int32_t>(t), false, p.progress, p.distance, frame}});
+    }
+    if (!segment_patterns_.empty()) {
+        matcher_->segment_bank().progress(segment_progress_);
+        for (int i : segment_patterns_) {
+            const float done = segment_progress_[static_cast<std::size_t>(i)];
+            emit(MatchEvent{Progress{i, true, done, done > 0 ? 0.0f : 1.0f, frame}});
+        }
+    }
+    emit(MatchEvent{ProgressEnd{frame}});
 }
 
 }  // namespace kinedex::stream

@@ -12,6 +12,18 @@ void JsonLinesSink::trigger(const Trigger& t, const Pattern& p, double latency_u
     std::fflush(out_);
 }
 
+void JsonLinesSink::continuous(const Continuous& c, std::span<const Pattern> patterns) {
+    if (!continuous_) return;
+    nlohmann::json values = nlohmann::json::object();
+    for (std::size_t i = 0; i < patterns.size(); ++i) {
+        const PatternProgress& v = c.patterns[i];
+        values[patterns[i].name] = {{"progress", v.progress}, {"distance", v.distance}, {"on", v.on}};
+    }
+    const nlohmann::json line = {{"continuous", {{"frame", c.frame}, {"t", c.t}, {"patterns", std::move(values)}}}};
+    std::fprintf(out_, "%s\n", line.dump().c_str());
+    std::fflush(out_);
+}
+
 void JsonLinesSink::finish(const Summary& s) {
     nlohmann::json j;
     j["summary"] = {

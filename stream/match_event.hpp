@@ -1,6 +1,6 @@
 // What the per-frame stage tells the sink thread, one named event each: a motion template
-// fired (standing for every pattern that shares it), a segment pattern fired, or the end
-// of a frame's events. Fixed size, so they travel in a lock-free ring.
+// fired (standing for every pattern that shares it), a segment pattern fired, the end of
+// a frame's events, and the continuous outputs' progress. Fixed size, so they travel in a lock-free ring.
 #pragma once
 #include <cstdint>
 #include <variant>
@@ -28,7 +28,19 @@ struct FrameEnd {
     std::int64_t frame = 0;
 };
 
-using MatchEvent = std::variant<TemplateFired, SegmentPatternFired, FrameEnd>;
+// Continuous outputs, at PipelineOptions::continuous_hz: how far a template's (or a segment
+// pattern's) match under way has come at this frame, one event each, then ProgressEnd.
+struct Progress {
+    std::int32_t index = 0;  // a template (PatternBank's), or a segment pattern (the pipeline's)
+    bool segment = false;
+    float progress = 0, distance = 1;  // MatchProgress
+    std::int64_t frame = 0;
+};
+struct ProgressEnd {
+    std::int64_t frame = 0;
+};
+
+using MatchEvent = std::variant<TemplateFired, SegmentPatternFired, FrameEnd, Progress, ProgressEnd>;
 
 // How many triggers an event stands for (for the drop counter).
 inline std::size_t triggers_of(const MatchEvent& e, const PatternBank& bank) {

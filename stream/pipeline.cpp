@@ -7,6 +7,7 @@
 #include <memory>
 #include <thread>
 
+#include "kinedex/stream/continuous.hpp"
 #include "kinedex/stream/frame_stage.hpp"
 #include "kinedex/stream/queue_port.hpp"
 #include "kinedex/stream/trigger_fanout.hpp"
@@ -46,25 +47,10 @@ private:
     std::exception_ptr error_;
 };
 
-// Events posted by the per-frame stage. Unless it polls, the sink thread sleeps on this
-// count (a futex: the stage only wakes it, which never blocks).
-class Doorbell {
-public:
-    void ring() {
-        posted_.fetch_add(1, std::memory_order_release);
-        posted_.notify_one();
-    }
-    std::uint32_t seen() const { return posted_.load(std::memory_order_acquire); }
-    void wait(std::uint32_t seen) const { posted_.wait(seen, std::memory_order_acquire); }
-
-private:
-    std::atomic<std::uint32_t> posted_{0};
-};
-
 // What a run's three threads share; everything allocated before the first frame.
 struct Run {
     Run(const std::vector<Pattern>& patterns, const StreamSetup& setup, const PipelineOptions& options)
-        : frames(options.frame_queue), events(options.trigger_queue), stage(patterns) {
+        : frames(options.frame_queue), events(options.trigger_queue), stage(patterns, options.continuous_hz) {
         stage.setup(setup);
     }
     FrameQueue frames;
@@ -73,7 +59,8 @@ struct Run {
     std::array<QueuedFrame, kBatch> batch;  // the per-frame thread's
     std::stop_source halt;                  // the caller's stop, or a failure
     FirstFailure failure;
-    Doorbell doorbell;
+    Doorbell doorbell;    // events posted for the sinks
+    Doorbell frame_bell;  // frames queued for the per-frame thread
     std::atomic<bool> source_done{false}, stage_done{false};
     std::atomic<std::int64_t> dropped_triggers{0};
 };
@@ -101,13 +88,17 @@ void run_stage(Run& r, bool live, bool poll) {
     };
     int polls = 0;
     while (!r.failure.failed()) {
+        const std::uint32_t seen = r.frame_bell.seen();  // before looking: a frame queued after it rings
         if (const std::size_t n = r.frames.pop(r.batch.data(), r.batch.size())) {
             r.stage.process(std::span(r.batch.data(), n), emit);
             polls = 0;
             continue;
         }
         if (r.source_done.load(std::memory_order_acquire) && r.frames.read_available() == 0) break;
-        idle(poll, polls);
+        if (poll)
+            idle(true, polls);
+        else
+            r.frame_bell.wait(seen);
     }
 }
 
@@ -122,6 +113,7 @@ SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<
                      bool poll) {
     SinkCounts counts;
     TriggerFanOut fan_out(r.stage.bank(), patterns.size(), fps);
+    ContinuousCollector continuous(r.stage.bank(), patterns.size(), fps);
     auto latency = std::make_unique<LatencyHistogram>();
     std::int64_t now = 0;
     auto deliver = [&](const Trigger& t, std::size_t i) {
@@ -138,8 +130,12 @@ SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<
     while (!r.failure.failed()) {
         const std::uint32_t seen = r.doorbell.seen();
         while (r.events.pop(e)) {
-            fan_out.add(e, deliver);
             polls = 0;
+            const bool continuous_event = continuous.add(e, [&](const Continuous& c) {
+                fan_out.flush(deliver);  // the frame's triggers first
+                for (Sink* s : sinks) s->continuous(c, patterns);
+            });
+            if (!continuous_event) fan_out.add(e, deliver);
         }
         if (r.stage_done.load(std::memory_order_acquire) && r.events.read_available() == 0) {
             fan_out.flush(deliver);
@@ -165,7 +161,12 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
     const StreamSetup setup = source.setup();
     auto r = std::make_unique<Run>(patterns_, setup, options_);
     std::stop_callback forward_stop(stop, [&r] { r->halt.request_stop(); });
-    QueuePort port(r->frames, r->stage.kinematics(), r->halt.get_token());
+    QueuePort port(r->frames, r->frame_bell, r->stage.kinematics(), r->halt.get_token());
+    // A stop or a failure wakes whichever thread sleeps.
+    std::stop_callback wake_on_halt(r->halt.get_token(), [&r] {
+        r->frame_bell.ring();
+        r->doorbell.ring();
+    });
     const bool live = source.live();
     SinkCounts sunk;
     const std::int64_t t0 = now_ns();
@@ -173,6 +174,7 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
         std::jthread source_thread([&] {
             r->failure.guard(r->halt, [&] { source.run(port, r->halt.get_token()); });
             r->source_done.store(true, std::memory_order_release);
+            r->frame_bell.ring();
         });
         std::jthread stage_thread([&] {
             r->failure.guard(r->halt, [&] { run_stage(*r, live, options_.poll); });

@@ -17,14 +17,17 @@ namespace kinedex::stream {
 struct PipelineOptions {
     std::size_t frame_queue = 1024;    // frames between source and per-frame stage
     std::size_t trigger_queue = 4096;  // events between per-frame stage and sinks
-    // The per-frame thread polls its queue (yielding now and then) instead of sleeping on
-    // it: a timer wake-up costs up to a millisecond, a poll a few microseconds. It keeps
-    // its core busy while the stream runs, as real-time audio threads do; false: nap.
-    bool poll = true;
-    // The sink thread polls for events (the lowest trigger latency, a core kept busy), or
-    // sleeps until the per-frame stage posts one (a futex wake-up): for replays at full
-    // speed, where both cores are better spent on frames.
-    bool sink_poll = true;
+    // How the per-frame thread waits for frames and the sink thread for events: asleep on
+    // a futex until the thread before it rings (false, the default: no core kept busy, on
+    // a performer's laptop that also runs the show software), or polling (true: the
+    // lowest latency, a core busy per polling thread while the stream runs, as real-time
+    // audio threads do; `--low-latency`). The wake-up's cost against polling's is measured
+    // in bench_live_input (docs/design.md, "Waiting").
+    bool poll = false;
+    bool sink_poll = false;
+    // Continuous outputs (Sink::continuous): every pattern's progress, at about this rate
+    // of the stream's frames; 0: none.
+    double continuous_hz = 0;
 };
 
 class Pipeline {

@@ -7,8 +7,12 @@
 
 namespace kinedex::stream {
 
-QueuePort::QueuePort(FrameQueue& queue, const StreamKinematics& kinematics, std::stop_token stop)
-    : queue_(queue), kinematics_(kinematics), context_(kinematics.make_context()), stop_(std::move(stop)) {}
+QueuePort::QueuePort(FrameQueue& queue, Doorbell& queued, const StreamKinematics& kinematics, std::stop_token stop)
+    : queue_(queue),
+      queued_(queued),
+      kinematics_(kinematics),
+      context_(kinematics.make_context()),
+      stop_(std::move(stop)) {}
 
 PoseFrame& QueuePort::stage_pose(int slot, std::int64_t index, std::int64_t arrival) {
     // The slot's joints are all overwritten: reuse a pose already there rather than clear one.
@@ -67,7 +71,10 @@ int QueuePort::push_rows_wait(std::span<const float* const> rows, int, std::int6
 int QueuePort::enqueue(int count, bool wait) {
     int queued = 0, polls = 0;
     while (queued < count) {
-        queued += static_cast<int>(queue_.push(staged_.data() + queued, static_cast<std::size_t>(count - queued)));
+        if (const auto n = queue_.push(staged_.data() + queued, static_cast<std::size_t>(count - queued))) {
+            queued += static_cast<int>(n);
+            queued_.ring();
+        }
         if (queued == count) break;
         if (!wait || stop_.stop_requested()) {
             dropped_.fetch_add(count - queued, std::memory_order_relaxed);

@@ -9,6 +9,7 @@
 
 #include "kinedex/stream/source.hpp"
 #include "kinedex/stream/stream_kinematics.hpp"
+#include "kinedex/stream/wait.hpp"
 
 namespace kinedex::stream {
 
@@ -19,8 +20,8 @@ using FrameQueue = boost::lockfree::spsc_queue<QueuedFrame>;
 
 class QueuePort final : public FramePort {
 public:
-    // `stop` ends every wait (the pipeline is stopping).
-    QueuePort(FrameQueue& queue, const StreamKinematics& kinematics, std::stop_token stop);
+    // `stop` ends every wait (the pipeline is stopping); `queued` is rung after frames go in.
+    QueuePort(FrameQueue& queue, Doorbell& queued, const StreamKinematics& kinematics, std::stop_token stop);
     bool try_push(SkeletonFrame& frame) override;
     bool push_wait(SkeletonFrame& frame) override;
     int push_wait(std::span<SkeletonFrame> frames) override;
@@ -38,6 +39,7 @@ private:
     int enqueue(int count, bool wait);
 
     FrameQueue& queue_;
+    Doorbell& queued_;
     const StreamKinematics& kinematics_;
     StreamKinematics::Context context_;
     std::stop_token stop_;

@@ -2,6 +2,7 @@
 // Pipeline::run), never on the per-frame thread.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,12 +21,30 @@ struct Summary {
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
 };
 
+// Continuous outputs (PipelineOptions::continuous_hz), per pattern: how far a match under
+// way has come (0 to 1: of a template's columns, or a segment pattern's elements), its
+// distance so far over the pattern's threshold (0 to 1; a segment pattern's chain is exact:
+// 0 while one is under way, 1 without), and whether a gesture is on (progress >= kOnProgress).
+struct PatternProgress {
+    float progress = 0, distance = 1;
+    bool on = false;
+};
+inline constexpr float kOnProgress = 0.5f;
+struct Continuous {
+    std::int64_t frame = 0;
+    double t = 0;                               // seconds in the stream
+    std::span<const PatternProgress> patterns;  // in the pipeline's pattern order
+};
+
 class Sink {
 public:
     virtual ~Sink() = default;
     // One trigger, in frame order and pattern order within a frame; latency_us: arrival to
     // now. An exception stops the pipeline and is rethrown by Pipeline::run.
     virtual void trigger(const Trigger& t, const Pattern& p, double latency_us) = 0;
+    // The continuous outputs at a tick, after the triggers of the same frame; patterns: the
+    // pipeline's. On the sink thread, like trigger().
+    virtual void continuous(const Continuous&, std::span<const Pattern>) {}
     virtual void finish(const Summary&) {}
 };
 

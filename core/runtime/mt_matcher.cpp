@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 
 #include "kinedex/core/runtime/detail/lane_geometry.hpp"
@@ -110,6 +111,14 @@ float MtMatcher::push(PatternCode code, std::int64_t& start) {
     b2_ = b1_, b1_ = band, b0_ = stale;
     ++j_;
     return out;
+}
+
+MatchProgress MtMatcher::progress() const {
+    if (rows_ == 0 || j_ == 0 || b1_.lo > b1_.hi) return {};
+    const int last = slot_ == 0 ? 2 : slot_ - 1;  // the slot the last push wrote
+    const float distance = d_[static_cast<std::size_t>(last * stride_ + kPad + b1_.hi)];
+    return {static_cast<float>(b1_.hi + 1) / static_cast<float>(rows_),
+            limit_ > 0 && std::isfinite(limit_) ? std::min(1.0f, distance / limit_) : 0.0f};
 }
 
 int MtMatcher::row0_mismatch_limit() const {

@@ -16,6 +16,14 @@ namespace kinedex {
 // template's non-gray entries divided by their total number (rather than per column as in
 // §8.2): a column with one stable feature then weighs one entry, not a whole column (the
 // retrieval figures of both: docs/design.md).
+// How far a match under way has come, for continuous outputs: the furthest template
+// column that a path within the matcher's limit has reached (progress, 0 to 1 of the
+// template), and that path's distance so far over the limit (0 to 1; 1 with none).
+struct MatchProgress {
+    float progress = 0;
+    float distance = 1;
+};
+
 class MtMatcher {
 public:
     // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so
@@ -28,6 +36,8 @@ public:
     // (infinity while none) and sets `start` to the column where that match began.
     float push(PatternCode code, std::int64_t& start);
     std::int64_t columns_seen() const { return j_; }
+    // After the last push (MatchProgress).
+    MatchProgress progress() const;
     // No cell within the limit in the last two columns: the next push can only start a
     // match at row 0, so a caller may skip pushes (columns whose row-0 cost exceeds the
     // limit) and resume at a later column; the answers are as if every column was pushed.

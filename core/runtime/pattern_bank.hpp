@@ -45,6 +45,11 @@ public:
     std::size_t templates() const { return templates_.size(); }
     // Whether any pattern is written in the set (so the per-frame path computes it).
     bool uses(PatternFeatures set) const { return uses_[static_cast<int>(set)]; }
+    // Template t's match under way after the last column (none while it is dormant).
+    MatchProgress progress(int t) const {
+        const Template& tp = templates_[static_cast<std::size_t>(t)];
+        return tp.running ? tp.matcher.progress() : MatchProgress{};
+    }
     // Templates with a match under way after the last column (for benchmarks).
     std::size_t running() const { return running_.size(); }
 

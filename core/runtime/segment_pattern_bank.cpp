@@ -27,6 +27,8 @@ SegmentPatternBank::SegmentPatternBank(const std::vector<Pattern>& patterns, dou
         const auto first = static_cast<std::uint32_t>(elements_.size()),
                    n = static_cast<std::uint32_t>(sp.values.size());
         for (std::uint32_t k = 0; k < n; ++k) elements_.push_back({sp.values[k], k == n - 1, rule});
+        rule_first_.push_back(first);
+        rule_length_.push_back(n);
         if (n == 1)
             c.singles[sp.values[0]].push_back(first);
         else

@@ -9,6 +9,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "kinedex/core/runtime/hit.hpp"
@@ -66,6 +67,19 @@ public:
     }
 
     bool empty() const { return rules_.empty(); }
+    // For each of its patterns, how far its furthest chain under way has come: elements
+    // matched over the pattern's elements (0 with none), into per_pattern[pattern] (an
+    // entry per pattern of all; the motion templates' entries are left alone).
+    void progress(std::span<float> per_pattern) const {
+        for (std::size_t r = 0; r < rules_.size(); ++r) per_pattern[rule_pattern_[r]] = 0;
+        for (const Group& g : groups_)
+            for (const Chain& c : g.chains[g.current]) {
+                const std::uint32_t r = elements_[c.next].rule;
+                const float done = static_cast<float>(c.next - rule_first_[r]) / static_cast<float>(rule_length_[r]);
+                float& out = per_pattern[rule_pattern_[r]];
+                out = std::max(out, done);
+            }
+    }
     // Chains under way after the last event (for benchmarks).
     std::size_t chains() const {
         std::size_t n = 0;
@@ -123,9 +137,10 @@ private:
     std::vector<Element> elements_;
     std::vector<Range> pairs_, singles_;  // per group, sorted by key
     std::vector<PairStart> pair_starts_;
-    std::vector<std::uint32_t> single_elements_;  // the elements of one-element patterns
-    std::vector<SegmentFiringRule> rules_;        // per pattern
-    std::vector<std::uint32_t> rule_pattern_;     // per pattern its index among all patterns
+    std::vector<std::uint32_t> single_elements_;           // the elements of one-element patterns
+    std::vector<SegmentFiringRule> rules_;                 // per pattern
+    std::vector<std::uint32_t> rule_pattern_;              // per pattern its index among all patterns
+    std::vector<std::uint32_t> rule_first_, rule_length_;  // per pattern its elements in elements_
 };
 
 }  // namespace kinedex
