@@ -18,6 +18,8 @@
 #include "kinedex/core/runtime/template_features.hpp"
 #include "kinedex/firmware_host/device_skeleton.hpp"
 #include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/frame_stage.hpp"
+#include "kinedex/stream/motion_setup.hpp"
 #include "kinedex/stream/online_matcher.hpp"
 #include "kinedex/stream/online_segmenter.hpp"
 #include "kinedex/stream/pipeline.hpp"
@@ -282,6 +284,37 @@ void BM_StageMatcher(benchmark::State& state) {
     state.counters["fired_per_s"] = static_cast<double>(fired) / (static_cast<double>(f) / c.motion.fps);
 }
 
+// The per-frame stage's cost with the continuous outputs (every pattern's progress emitted
+// at Arg 1 Hz, 0: off) for Arg 0 distinct templates, on poses ready from the kinematics.
+// Compare with Arg 1 = 0 in the same run: the difference is the outputs' cost per frame.
+void BM_StageContinuous(benchmark::State& state) {
+    const auto& c = live_corpus();
+    const auto n = static_cast<std::ptrdiff_t>(state.range(0));
+    const std::vector<Pattern> patterns(c.library.begin(), c.library.begin() + n);
+    stream::FrameStage stage(patterns, static_cast<double>(state.range(1)));
+    stage.setup(stream::setup_for(c.motion));
+    const stream::StreamKinematics& fk = stage.kinematics();
+    stream::StreamKinematics::Context context = fk.make_context();
+    std::vector<stream::QueuedFrame> poses(static_cast<std::size_t>(c.motion.frames));
+    for (int f = 0; f < c.motion.frames; ++f) {
+        stream::PoseFrame p;
+        fk.run(c.motion.frame(f), p.joints, context);
+        poses[static_cast<std::size_t>(f)] = p;
+    }
+    constexpr std::size_t kBatch = 16;
+    std::array<stream::QueuedFrame, kBatch> batch;
+    std::int64_t frame = 0, events = 0;
+    for (auto _ : state) {
+        for (std::size_t i = 0; i < kBatch; ++i, ++frame) {
+            batch[i] = poses[static_cast<std::size_t>(frame % c.motion.frames)];
+            std::get<stream::PoseFrame>(batch[i]).index = frame;
+        }
+        stage.process(std::span(batch), [&](const stream::MatchEvent&) { ++events; });
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kBatch));  // frames per second
+    state.counters["events_per_frame"] = static_cast<double>(events) / static_cast<double>(frame);
+}
+
 // The peer: continuous DTW against every template on every frame (as gesture toolkits
 // do), templates of normalized joint positions, one DTW column per frame and template.
 void BM_ContinuousDtwPeer(benchmark::State& state) {
@@ -322,6 +355,7 @@ BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
 BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
 BENCHMARK(BM_StageFeaturesOffline);
 BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2}});
+BENCHMARK(BM_StageContinuous)->ArgsProduct({{100, 10000}, {0, 30, 120}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

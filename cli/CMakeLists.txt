@@ -1,5 +1,5 @@
 # cli: the `kinedex` command. Uses every library; nothing uses it.
-add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp dtw_peer.cpp library.cpp live.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp
+add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp dtw_peer.cpp library.cpp progress.cpp live.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp
  )
 target_include_directories(kinedex PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}")

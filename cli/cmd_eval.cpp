@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,7 +17,9 @@
 #include "cli/commands.hpp"
 #include "cli/dtw_peer.hpp"
 #include "cli/library.hpp"
+#include "cli/progress.hpp"
 #include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/labels.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -30,6 +33,7 @@ namespace {
 
 struct Clip {
     std::string path, actor, cls;
+    int start = 0, end = -1;  // frames of the file (end exclusive; -1: to its end)
     // Per feature set (PatternFeatures): every frame's code, and every k-th (30 Hz).
     std::array<std::vector<PatternCode>, 2> frames, columns;
     double fps = 120;
@@ -60,9 +64,31 @@ std::vector<Clip> read_labels(const std::string& dir, const std::string& labels)
         std::stringstream ss(line);
         for (std::string c; std::getline(ss, c, '\t');) f.push_back(c);
         if (static_cast<int>(f.size()) <= std::max({cp, ca, cc})) fail_at_line(labels, n, "too few columns");
-        clips.push_back({dir + "/" + f[cp], f[ca], f[cc], {}, {}, 120, {}, {}});
+        clips.push_back({dir + "/" + f[cp], f[ca], f[cc], 0, -1, {}, {}, 120, {}, {}});
     }
     return clips;
+}
+
+// `kinedex sim`'s labels files, one session each: each session counts as an actor (a
+// performer of its own), its labelled ranges as clips.
+std::vector<Clip> read_sim_labels(const std::vector<std::string>& files) {
+    std::vector<Clip> clips;
+    for (const std::string& labels : files) {
+        const std::string actor = std::filesystem::path(labels).filename().string();
+        for (const LabelledClip& l : kinedex::read_labels(labels)) {
+            const kinedex::Clip c = parse_clip(l.clip);
+            clips.push_back({c.file, actor, l.label, c.start, c.end.value_or(-1), {}, {}, 120, {}, {}});
+        }
+    }
+    return clips;
+}
+
+// The header's first column: "action" in sim's labels files.
+bool is_sim_labels(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    return line.rfind("action\t", 0) == 0;
 }
 
 struct Counts {
@@ -175,22 +201,48 @@ PatternFeatures choose_features(const std::string& cls, const std::vector<const 
 }
 
 // Every labelled clip's features, decimated columns and normalized poses.
-std::vector<Clip> read_clips(const std::string& dir, const std::string& labels, LibraryTimes& times) {
-    std::vector<Clip> clips = read_labels(dir, labels);
-    if (clips.empty()) throw InputError(labels + ": no clips");
+// The clips of the labels files: HDM05's layout (one file, whole motions, paths relative
+// to DIR) or sim's (one file per session). Each motion file is read once, its features
+// computed over the whole file and cut to each of its clips.
+std::vector<Clip> read_clips(const std::string& dir, const std::vector<std::string>& labels, LibraryTimes& times) {
+    const bool sim = std::all_of(labels.begin(), labels.end(), is_sim_labels);
+    if (!sim && labels.size() != 1)
+        throw InputError(labels[1] + ": several labels files are sim's (action, start, end); this one is not");
+    std::vector<Clip> clips = sim ? read_sim_labels(labels) : read_labels(dir, labels[0]);
+    if (clips.empty()) throw InputError(labels[0] + ": no clips");
     std::vector<std::string> files;
-    for (const auto& c : clips) files.push_back(c.path);
+    std::vector<std::vector<std::size_t>> clips_of;  // per file, its clips
+    std::map<std::string, std::size_t> file_index;
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+        const auto [it, fresh] = file_index.emplace(clips[i].path, files.size());
+        if (fresh) files.push_back(clips[i].path), clips_of.emplace_back();
+        clips_of[it->second].push_back(i);
+    }
     for_each_motion(
         files, {},
-        [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
+        [&](std::size_t f, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
             const int k = decimation_for(lm.poses.fps);
-            Clip& c = clips[i];
-            c.frames[0] = relational_codes(codes);
-            c.frames[1] = compute_template_features(lm.poses, lm.units);
-            for (int s = 0; s < 2; ++s) c.columns[s] = decimate(c.frames[s], k);
-            c.fps = lm.poses.fps;
-            c.codes = codes;
-            clips[i].poses = normalized_poses(lm.poses, lm.units.femur_l, k);
+            const std::vector<TemplateCode> templates = compute_template_features(lm.poses, lm.units);
+            for (std::size_t i : clips_of[f]) {
+                Clip& c = clips[i];
+                const int end = c.end < 0 ? lm.poses.frames : c.end;
+                if (c.start < 0 || end > lm.poses.frames || c.start >= end)
+                    throw InputError(
+                        fmt::format("{}@{}:{}: the file has {} frames", c.path, c.start, end, lm.poses.frames));
+                const auto first = static_cast<std::size_t>(c.start), count = static_cast<std::size_t>(end - c.start);
+                c.codes.assign(codes.begin() + c.start, codes.begin() + end);
+                c.frames[0] = relational_codes(c.codes);
+                c.frames[1].assign(templates.begin() + c.start, templates.begin() + end);
+                for (int s = 0; s < 2; ++s) c.columns[s] = decimate(c.frames[s], k);
+                c.fps = lm.poses.fps;
+                Poses range;
+                range.fps = lm.poses.fps;
+                range.frames = end - c.start;
+                range.joints.assign(
+                    lm.poses.joints.begin() + static_cast<std::ptrdiff_t>(first * kJointCount),
+                    lm.poses.joints.begin() + static_cast<std::ptrdiff_t>((first + count) * kJointCount));
+                c.poses = normalized_poses(range, lm.units.femur_l, k);
+            }
         },
         times);
     return clips;
@@ -250,7 +302,10 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
     // Segment patterns are learned from clips at one rate (their segments are in frames).
     const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
     auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : " ") + item; };
+    Progress progress("folds", actors.size());
+    std::size_t fold = 0;
     for (const std::string& held : actors) {
+        progress.update(fold++);
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
         for (const std::string& cls : classes) {
@@ -337,8 +392,16 @@ std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
     return out;
 }
 
-int run_eval(const std::string& dir, std::string labels, bool json, std::optional<PatternFeatures> features) {
-    if (labels.empty()) labels = dir + "/labels.tsv";
+int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
+             std::optional<PatternFeatures> features) {
+    if (labels.empty() && std::filesystem::exists(dir + "/labels.tsv")) labels = {dir + "/labels.tsv"};
+    if (labels.empty() && std::filesystem::is_directory(dir)) {
+        // Sim sessions: every NAME.labels.tsv in DIR, in name order.
+        for (const auto& e : std::filesystem::directory_iterator(dir))
+            if (e.path().string().ends_with(".labels.tsv")) labels.push_back(e.path().string());
+        std::sort(labels.begin(), labels.end());
+    }
+    if (labels.empty()) throw InputError(dir + ": no labels.tsv, and no sim labels files (*.labels.tsv)");
     LibraryTimes times;
     const std::vector<Clip> clips = read_clips(dir, labels, times);
     EvalResults r = evaluate(clips, features);
@@ -351,13 +414,15 @@ int run_eval(const std::string& dir, std::string labels, bool json, std::optiona
 
 Command add_eval_command(CLI::App& app) {
     auto dir = std::make_shared<std::string>();
-    auto labels = std::make_shared<std::string>();
+    auto labels = std::make_shared<std::vector<std::string>>();
     auto json = std::make_shared<bool>(false);
     auto features = std::make_shared<std::string>("auto");
     CLI::App* cmd =
         app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
     cmd->add_option("DIR", *dir, "Directory of clips (paths in the labels file are relative to it)")->required();
-    cmd->add_option("--labels", *labels, "TSV with columns path, actor, class (default DIR/labels.tsv)");
+    cmd->add_option("--labels", *labels,
+                    "TSV with columns path, actor, class (default DIR/labels.tsv); or sim's labels files, one per "
+                    "session, each session an actor (default: DIR/*.labels.tsv)");
     cmd->add_flag("--json", *json, "Print one JSON object");
     cmd->add_option("--features", *features,
                     "Feature set of the patterns: relational31, templates39, or auto (per class, chosen on the "

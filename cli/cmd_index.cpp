@@ -61,7 +61,7 @@ struct IndexArgs {
     std::string out;
     std::string sets = "lower,upper,mixed";
     std::vector<std::string> paths;
-    bool append = false, json = false;
+    bool append = false, json = false, keep_going = false, strict = false;
     MotionOptions motion;
 };
 
@@ -77,7 +77,9 @@ int run_index(const IndexArgs& a) {
     auto files = expand_motion_paths(a.paths);
     if (files.empty()) throw InputError("no motion files (.bvh, .amc) under the given paths");
     LibraryTimes times;
-    auto motions = read_library(files, a.motion.load(), times);
+    std::vector<SkippedFile> skipped;
+    auto motions = read_library(files, a.motion.load(), times, a.keep_going ? &skipped : nullptr);
+    if (motions.empty()) throw InputError(fmt::format("no file could be read ({} skipped)", skipped.size()));
     auto t0 = clock::now();
     Index index;
     if (a.append && std::filesystem::exists(a.out)) {
@@ -90,12 +92,21 @@ int run_index(const IndexArgs& a) {
     const double index_s = std::chrono::duration<double>(clock::now() - t0).count();
     nlohmann::json j = summary(index);
     j["seconds"] = {{"read", times.read}, {"features", times.features}, {"index", index_s}};
-    if (a.json)
+    if (a.keep_going) {
+        j["skipped"] = nlohmann::json::array();
+        for (const SkippedFile& s : skipped) j["skipped"].push_back({{"file", s.path}, {"error", s.why}});
+    }
+    if (a.json) {
         print_all(j.dump() + "\n");
-    else
-        print_all(summary_text(a.out, j) + fmt::format("  seconds: read {:.3f}, features {:.3f}, index {:.3f}\n",
-                                                       times.read, times.features, index_s));
-    return 0;
+    } else {
+        std::string text =
+            summary_text(a.out, j) +
+            fmt::format("  seconds: read {:.3f}, features {:.3f}, index {:.3f}\n", times.read, times.features, index_s);
+        if (!skipped.empty()) text += fmt::format("  skipped {}:\n", count_of(skipped.size(), "file", "files"));
+        for (const SkippedFile& s : skipped) text += "    " + s.why + "\n";
+        print_all(text);
+    }
+    return a.strict && !skipped.empty() ? 1 : 0;
 }
 
 }  // namespace
@@ -107,6 +118,10 @@ Command add_index_command(CLI::App& app) {
     cmd->add_option("--sets", args->sets, "Feature sets to index: comma-separated of lower, upper, mixed");
     cmd->add_flag("--append", args->append, "Add the motions to an existing index without recomputing it");
     cmd->add_flag("--json", args->json, "Print one JSON object (files, frames, sets, seconds)");
+    cmd->add_flag("--keep-going", args->keep_going,
+                  "Index the files that read well and list the others with their errors (exit 0)");
+    cmd->add_flag("--strict", args->strict, "With --keep-going: exit 1 when a file was skipped")
+        ->needs(cmd->get_option("--keep-going"));
     cmd->add_option("PATH", args->paths, "Motion files or directories")->required();
     add_motion_options(*cmd, args->motion);
     return {cmd, [args] { return run_index(*args); }};

@@ -10,6 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/progress.hpp"
 #include "kinedex/core/offline/atomic_file.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/index_file.hpp"
@@ -75,9 +76,12 @@ int run_learn_segments(const LearnArgs& a) {
     if (set < 0) throw InputError("no features chosen for the pattern");
     // Every clip's features; the segments are in frames, so the clips share one rate.
     double fps = 0;
+    Progress progress("clips", a.clips.size() + a.negatives.size());
+    std::size_t read = 0;
     auto features_of = [&](const std::vector<std::string>& clips) {
         std::vector<std::vector<FrameCodes>> out;
         for (const auto& clip : clips) {
+            progress.update(read++);
             const ClipFeatures c = clip_features(clip, a.motion.load());
             if (fps == 0) fps = c.motion.poses.fps;
             if (c.motion.poses.fps != fps)
@@ -138,12 +142,17 @@ int run_learn(const LearnArgs& given) {
     const PatternFeatures features = *parse_pattern_features(a.features);
     std::vector<std::vector<PatternCode>> ex, neg;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
+    Progress progress("clips", a.clips.size() + a.negatives.size());
     for (const auto& c : a.clips) {
+        progress.update(ex.size());
         const ClipFeatures clip = clip_features(c, a.motion.load());
         if (fps == 0) fps = clip.motion.poses.fps;
         ex.push_back(template_columns(clip, features));
     }
-    for (const auto& c : a.negatives) neg.push_back(template_columns(clip_features(c, a.motion.load()), features));
+    for (const auto& c : a.negatives) {
+        progress.update(ex.size() + neg.size());
+        neg.push_back(template_columns(clip_features(c, a.motion.load()), features));
+    }
     LearnOptions options;
     options.gray_delta = a.gray_delta;
     options.features = features;

@@ -9,7 +9,9 @@
 #include <mutex>
 #include <thread>
 
+#include "cli/progress.hpp"
 #include "kinedex/core/offline/clip_features.hpp"
+#include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/runtime/template_features.hpp"
 
@@ -17,7 +19,7 @@ namespace kinedex::cli {
 
 void for_each_motion(const std::vector<std::string>& files, const LoadOptions& options,
                      const std::function<void(std::size_t, LoadedMotion&, std::vector<FrameCodes>&)>& fn,
-                     LibraryTimes& times) {
+                     LibraryTimes& times, std::vector<SkippedFile>* skipped) {
     using clock = std::chrono::steady_clock;
     std::vector<std::exception_ptr> errors(files.size());
     std::vector<double> read_s(files.size()), feat_s(files.size());
@@ -43,32 +45,40 @@ void for_each_motion(const std::vector<std::string>& files, const LoadOptions& o
         std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), static_cast<unsigned>(files.size())));
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < n; ++t) pool.emplace_back(work);
-    const bool tty = ::isatty(2);
-    while (tty && done < files.size()) {
-        const std::size_t d = done;
-        const int width = 40, filled = static_cast<int>(width * d / std::max<std::size_t>(1, files.size()));
-        std::fprintf(stderr, "\r[%s%s] %zu/%zu files", std::string(filled, '#').c_str(),
-                     std::string(width - filled, ' ').c_str(), d, files.size());
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    {
+        Progress progress("files", files.size());
+        while (done < files.size()) {
+            progress.update(done);
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        for (auto& t : pool) t.join();
     }
-    for (auto& t : pool) t.join();
-    if (tty) std::fprintf(stderr, "\r%*s\r", 70, "");
     for (std::size_t i = 0; i < files.size(); ++i) {
-        if (errors[i]) std::rethrow_exception(errors[i]);
+        if (errors[i]) {
+            if (!skipped) std::rethrow_exception(errors[i]);
+            try {
+                std::rethrow_exception(errors[i]);
+            } catch (const InputError& e) {
+                skipped->push_back({files[i], e.what()});
+            }
+            continue;
+        }
         times.read += read_s[i];
         times.features += feat_s[i];
     }
 }
 
 std::vector<MotionFeatures> read_library(const std::vector<std::string>& files, const LoadOptions& options,
-                                         LibraryTimes& times) {
+                                         LibraryTimes& times, std::vector<SkippedFile>* skipped) {
     std::vector<MotionFeatures> out(files.size());
     for_each_motion(
         files, options,
         [&](std::size_t i, LoadedMotion& lm, std::vector<FrameCodes>& codes) {
             out[i] = index_entry(files[i], lm, std::move(codes));  // here, on the reading threads
         },
-        times);
+        times, skipped);
+    if (skipped)  // the files that failed left empty entries
+        std::erase_if(out, [](const MotionFeatures& m) { return m.motion.path.empty(); });
     return out;
 }
 

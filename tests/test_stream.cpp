@@ -149,13 +149,29 @@ private:
     stream::StreamSetup setup_;
 };
 
+// Counts the continuous outputs' ticks and the gestures seen on.
+struct TickCounter final : stream::Sink {
+    std::int64_t ticks = 0, on = 0;
+    void trigger(const stream::Trigger&, const Pattern&, double) override {}
+    void continuous(const stream::Continuous& c, std::span<const Pattern>) override {
+        ++ticks;
+        for (const stream::PatternProgress& p : c.patterns) on += p.on;
+    }
+};
+
+// With the continuous outputs on (every pattern's progress at 60 Hz) as well.
 TEST(Stream, NoAllocationPerFrameOnceRunning) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 8));
     CaptureSink sink;
-    stream::Pipeline pipeline(all_sim_patterns(), {&sink});
+    TickCounter ticks;
+    stream::PipelineOptions options;
+    options.continuous_hz = 60;
+    stream::Pipeline pipeline(all_sim_patterns(), {&sink, &ticks}, options);
     BurstSource source(s.motion);
     stream::Summary sum = pipeline.run(source);
     EXPECT_EQ(sum.frames, 12000);
+    EXPECT_EQ(ticks.ticks, 12000 / 2);  // 120 fps at 60 Hz
+    EXPECT_GT(ticks.on, 0);
     EXPECT_GT(sink.fired.size(), 3u) << "triggers fired during the measured burst too";
     const auto segment_fires = std::count_if(sink.fired.begin(), sink.fired.end(), [](const Fire& f) {
         return f.first >= static_cast<int>(sim_patterns().size()) && f.second >= 2000;
