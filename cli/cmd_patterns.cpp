@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -156,6 +157,11 @@ int run_learn(const LearnArgs& given) {
     LearnOptions options;
     options.gray_delta = a.gray_delta;
     options.features = features;
+    if (ex.size() == 1)
+        std::fprintf(stderr,
+                     "kinedex: warning: '%s' is learned from one example: its threshold has no spread of examples "
+                     "to go by, and other performers may miss it (give several examples)\n",
+                     a.name.c_str());
     Pattern p = learn_pattern(a.name, ex, neg, options);
     p.examples = a.clips;
     if (a.set != "all") {
@@ -263,8 +269,10 @@ Command add_learn_command(CLI::App& app) {
                     "for kicks, hops, elbow to knee)")
         ->check(CLI::IsMember({"relational31", "templates39"}));
     cmd->add_option(
-        "--negative", a->negatives,
-        "Clips of other actions: a template's null-rejection threshold, a segment pattern's choice of features");
+           "--negative", a->negatives,
+           "A clip of another action, one per flag (repeat it): a template's null-rejection threshold, a segment "
+           "pattern's choice of features")
+        ->allow_extra_args(false);
     cmd->add_option("--gray", a->gray_delta,
                     "Template entries within this of 0 or 1 are required, the rest do not care (default 0.05)")
         ->check(CLI::Range(0.0, 0.49));

@@ -1,5 +1,6 @@
 // Replays a motion file into the pipeline, paced at the recording's rate times a factor,
-// or as fast as the pipeline takes frames (speed 0: back-pressure, nothing lost).
+// or as fast as the pipeline takes frames (speed 0: back-pressure, nothing lost). Owns the
+// motion; run() is called on the pipeline's source thread, once per Pipeline::run.
 #pragma once
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/stream/pipeline.hpp"

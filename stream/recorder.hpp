@@ -1,7 +1,9 @@
 // What a source delivers, kept as a BVH-style motion: the stream's skeleton and rate,
 // channel values per frame (a rotation frame's quaternions as the skeleton's Z-X-Y Euler
 // channels). A frame number the source skipped repeats the frame before, so the motion
-// keeps the stream's rate. A FramePort, so any source records without a pipeline.
+// keeps the stream's rate. A FramePort, so any source records without a pipeline. Owns the
+// frames it keeps; pushes come from the source's thread, and the motion is read after the
+// source's run() has returned.
 #pragma once
 #include <atomic>
 #include <cstdint>

@@ -46,9 +46,9 @@ TEST(Cli, OutOfRangeOptionsAndTargetsAreRefusedByName) {
     const std::string motion = temp("kinedex_opts.bvh"), pattern = temp("kinedex_opts.json");
     ASSERT_EQ(run("sim -o " + motion + " --seconds 5 --seed 4").status, 0);
     ASSERT_EQ(run("learn -o " + pattern + " --name first " + motion + "@0:120").status, 0);
-    auto refused = [&](const std::string& args, const std::string& words) {
+    auto refused = [&](const std::string& args, const std::string& words, int status = 1) {
         const CliRun r = run(args + " --patterns " + pattern);
-        EXPECT_EQ(r.status, 1) << args;
+        EXPECT_EQ(r.status, status) << args;
         EXPECT_EQ(r.out, "") << args;
         EXPECT_NE(r.err.find(words), std::string::npos) << args << ": " << r.err;
     };
@@ -60,10 +60,11 @@ TEST(Cli, OutOfRangeOptionsAndTargetsAreRefusedByName) {
     refused(sim + "?seed=1e300\"", "seed=1e300: a whole number");
     refused(sim + "?speed=0\"", "speed=0: a number from 0.001 to 1000, or max");
     refused("replay " + motion + " --speed 1e-300", "--speed must be a factor from 0.001 to 1000");
-    refused("replay " + motion + " --speed max --osc localhost:abc", "the port must be a number from 1 to 65535");
-    refused("replay " + motion + " --speed max --osc localhost:99999", "the port must be a number from 1 to 65535");
-    refused("replay " + motion + " --speed max --osc localhost:-1", "the port must be a number from 1 to 65535");
-    refused("replay " + motion + " --speed max --osc 256.1.1.1:9000", "cannot resolve host '256.1.1.1'");
+    // An OSC target that cannot work is bad usage (exit 2), refused before the run.
+    refused("replay " + motion + " --speed max --osc localhost:abc", "the port must be a number from 1 to 65535", 2);
+    refused("replay " + motion + " --speed max --osc localhost:99999", "the port must be a number from 1 to 65535", 2);
+    refused("replay " + motion + " --speed max --osc localhost:-1", "the port must be a number from 1 to 65535", 2);
+    refused("replay " + motion + " --speed max --osc 256.1.1.1:9000", "cannot resolve host '256.1.1.1'", 2);
     EXPECT_EQ(run("replay " + motion + " --speed max --osc 127.0.0.1:9 --patterns " + pattern).status, 0);
     // A pattern file's OSC route with a field of the wrong type names the file and the field.
     {

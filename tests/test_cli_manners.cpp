@@ -177,5 +177,19 @@ TEST(CliManners, AnAmcBesideSeveralSkeletonsNoneItsOwnIsRefusedByName) {
     EXPECT_EQ(run_kinedex("features --asf " + f / "bob.asf " + f / "take.amc").status, 0);
 }
 
+TEST(CliManners, NegativeTakesOneClipPerFlag) {
+    Folder f("negative");
+    ASSERT_EQ(run_kinedex("sim -o " + f / "s.bvh --seed 3 --seconds 20").status, 0);
+    // Before, the two example clips after --negative's clip were swallowed as negatives.
+    const CliRun r = run_kinedex("learn --name w -o " + f / "w.json --negative " + f / "s.bvh@600:800 " +
+                                 f / "s.bvh@0:200 " + f / "s.bvh@200:400");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(std::ifstream(f / "w.json"));
+    EXPECT_EQ(j["examples"].size(), 2u) << r.out;
+    EXPECT_EQ(r.err, "") << "several examples: no warning";
+    const CliRun one = run_kinedex("learn --name w -o " + f / "w1.json " + f / "s.bvh@0:200");
+    EXPECT_NE(one.err.find("warning: 'w' is learned from one example"), std::string::npos) << one.err;
+}
+
 }  // namespace
 }  // namespace kinedex::test
