@@ -1,7 +1,9 @@
 // On the sink thread: the continuous outputs' Progress events (a template's standing for
 // every pattern that shares it) gathered into one value per pattern, handed on at each
-// ProgressEnd. Allocates only when constructed.
+// ProgressEnd. A tick names only the matches under way; the other patterns read 0.
+// Allocates only when constructed.
 #pragma once
+#include <algorithm>
 #include <variant>
 #include <vector>
 
@@ -28,6 +30,7 @@ public:
         }
         if (const auto* end = std::get_if<ProgressEnd>(&e)) {
             tick(Continuous{end->frame, static_cast<double>(end->frame) / fps_, values_});
+            std::fill(values_.begin(), values_.end(), PatternProgress{});  // the next tick names only matches under way
             return true;
         }
         return false;

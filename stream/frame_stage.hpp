@@ -157,16 +157,17 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
 template <class Emit>
 void FrameStage::emit_progress(std::int64_t frame, Emit& emit) {
     const PatternBank& bank = matcher_->bank();
+    // Only matches under way: the others are 0 (ContinuousCollector starts each tick so).
     for (std::size_t t = 0; t < bank.templates(); ++t) {
         const MatchProgress p = bank.progress(static_cast<int>(t));
-        emit(MatchEvent{Progress{static_cast<std::int32_t>(t), false, p.progress, p.distance, frame}});
+        if (p.progress > 0)
+            emit(MatchEvent{Progress{static_cast<std::int32_t>(t), false, p.progress, p.distance, frame}});
     }
     if (!segment_patterns_.empty()) {
         matcher_->segment_bank().progress(segment_progress_);
-        for (int i : segment_patterns_) {
-            const float done = segment_progress_[static_cast<std::size_t>(i)];
-            emit(MatchEvent{Progress{i, true, done, done > 0 ? 0.0f : 1.0f, frame}});
-        }
+        for (int i : segment_patterns_)
+            if (const float done = segment_progress_[static_cast<std::size_t>(i)]; done > 0)
+                emit(MatchEvent{Progress{i, true, done, 0.0f, frame}});
     }
     emit(MatchEvent{ProgressEnd{frame}});
 }

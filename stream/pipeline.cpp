@@ -62,7 +62,7 @@ struct Run {
     Doorbell doorbell;    // events posted for the sinks
     Doorbell frame_bell;  // frames queued for the per-frame thread
     std::atomic<bool> source_done{false}, stage_done{false};
-    std::atomic<std::int64_t> dropped_triggers{0};
+    std::atomic<std::int64_t> dropped_triggers{0}, dropped_progress{0};
 };
 
 // The per-frame thread: frames from the ring through the stage, events into the event
@@ -70,8 +70,18 @@ struct Run {
 // counts (the stage never waits); a replay loses nothing, waking the sinks and waiting.
 void run_stage(Run& r, bool live, bool poll) {
     // One wake-up per frame that had events, however many patterns fired.
+    const std::size_t keep_free = r.events.write_available() / 2;  // the ring's half, kept for triggers
     auto emit = [&](const MatchEvent& e) {
-        const bool frame_end = std::holds_alternative<FrameEnd>(e);
+        // A live stream's continuous outputs never crowd out its triggers: a tick that finds
+        // the ring half full is dropped (counted), the triggers after it still find room.
+        if (live && (std::holds_alternative<Progress>(e) || std::holds_alternative<ProgressEnd>(e)) &&
+            r.events.write_available() < keep_free) {
+            r.dropped_progress.fetch_add(1, std::memory_order_relaxed);
+            r.doorbell.ring();  // whatever fills the ring, the sinks are awake to drain it
+            return;
+        }
+        // The ends of a frame's triggers and of a continuous tick wake the sinks.
+        const bool frame_end = std::holds_alternative<FrameEnd>(e) || std::holds_alternative<ProgressEnd>(e);
         if (r.events.push(e)) {
             if (frame_end) r.doorbell.ring();
             return;
@@ -79,6 +89,7 @@ void run_stage(Run& r, bool live, bool poll) {
         if (live) {
             r.dropped_triggers.fetch_add(static_cast<std::int64_t>(triggers_of(e, r.stage.bank())),
                                          std::memory_order_relaxed);
+            r.doorbell.ring();
             return;
         }
         r.doorbell.ring();
@@ -200,6 +211,7 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
     sum.trigger_latency_p99_us = sunk.p99_us;
     sum.trigger_latency_max_us = sunk.max_us;
     sum.source_counters = source.counters();
+    sum.continuous_dropped = r->dropped_progress.load();
     for (Sink* s : sinks_) s->finish(sum);
     return sum;
 }

@@ -19,6 +19,8 @@ struct Summary {
     // Frame arrival -> the trigger handed to the sinks.
     double trigger_latency_p50_us = 0, trigger_latency_p99_us = 0, trigger_latency_max_us = 0;
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
+    // Continuous outputs' events left out of a live stream's full event ring (triggers first).
+    std::int64_t continuous_dropped = 0;
 };
 
 // Continuous outputs (PipelineOptions::continuous_hz), per pattern: how far a match under

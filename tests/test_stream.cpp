@@ -180,6 +180,73 @@ TEST(Stream, NoAllocationPerFrameOnceRunning) {
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
 }
 
+// A paced replay that calls itself live: the per-frame stage then drops what finds no room.
+class LiveReplay final : public stream::Source {
+public:
+    LiveReplay(Motion m, double speed) : replay_(std::move(m), speed) {}
+    stream::StreamSetup setup() override { return replay_.setup(); }
+    bool live() const override { return true; }
+    void run(stream::FramePort& out, std::stop_token stop) override { replay_.run(out, stop); }
+
+private:
+    drivers::FileReplaySource replay_;
+};
+
+// When each tick reached the sinks, to see them arrive as the stream runs.
+struct TickTimes final : stream::Sink {
+    std::vector<std::int64_t> arrival_ns;
+    TickTimes() { arrival_ns.reserve(100000); }
+    void trigger(const stream::Trigger&, const Pattern&, double) override {}
+    void continuous(const stream::Continuous&, std::span<const Pattern>) override {
+        arrival_ns.push_back(stream::now_ns());
+    }
+};
+
+// Continuous outputs on every frame of a live stream through a small event ring: ticks are
+// dropped (counted) before any trigger is, and every trigger still comes.
+TEST(Stream, ContinuousOutputsNeverCrowdOutTriggers) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 20, 5));
+    const std::vector<Pattern> patterns = all_sim_patterns();
+    const std::vector<Fire> want = offline_fires(patterns, s.motion);
+    ASSERT_GT(want.size(), 3u);
+    CaptureSink sink;
+    TickTimes ticks;
+    stream::PipelineOptions options;
+    options.trigger_queue = 128;  // a tick of these patterns is up to 40 events
+    options.continuous_hz = 120;  // every frame
+    stream::Pipeline pipeline(patterns, {&sink, &ticks}, options);
+    LiveReplay source(s.motion, 20);
+    const stream::Summary sum = pipeline.run(source);
+    std::vector<Fire> got = sink.fired;
+    sort_fires(got);
+    EXPECT_EQ(got, want);
+    EXPECT_EQ(sum.dropped, 0);
+    // A tick on every frame of 40 events each overfills the ring now and then: ticks go first.
+    EXPECT_GT(ticks.arrival_ns.size(), static_cast<std::size_t>(s.motion.frames) / 4) << "many ticks still come";
+}
+
+// Each tick wakes the sleeping sinks: with no trigger at all in the stream, the ticks still
+// arrive as the stream runs (2 s here, a tick every 4 ms), not in a burst at its end.
+TEST(Stream, ContinuousTicksArriveWhileTheStreamRuns) {
+    sim::SessionSpec spec;
+    spec.actions = {sim::Action::walk, sim::Action::jog, sim::Action::hop, sim::Action::walk};
+    spec.seed = 12;
+    sim::Session s = sim::make_session(spec);
+    ASSERT_TRUE(offline_fires(sim_patterns(), s.motion).empty()) << "a stream without triggers";
+    TickTimes ticks;
+    stream::PipelineOptions options;
+    options.continuous_hz = 30;
+    stream::Pipeline pipeline(sim_patterns(), {&ticks}, options);
+    LiveReplay source(s.motion, s.motion.frames / s.motion.fps / 2.0);  // two seconds
+    pipeline.run(source);
+    ASSERT_GT(ticks.arrival_ns.size(), 100u);
+    std::int64_t widest = 0;
+    for (std::size_t i = 1; i < ticks.arrival_ns.size(); ++i)
+        widest = std::max(widest, ticks.arrival_ns[i] - ticks.arrival_ns[i - 1]);
+    EXPECT_LT(widest, 250'000'000) << "ns between two ticks";
+    EXPECT_GT(ticks.arrival_ns.back() - ticks.arrival_ns.front(), 1'000'000'000) << "spread over the run";
+}
+
 // A source may hand rows in place for a while (some of their kinematics left to the
 // per-frame thread) and then frames one at a time: every frame's joints are its own.
 class MixedSource final : public stream::Source {
