@@ -132,11 +132,13 @@ constexpr Sca06Row kSca06[] = {
 // Learns a pattern of class `cls` in `set` from `train` (its other classes as negatives)
 // and counts which clips of `test` it finds.
 Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& train,
-                        const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s) {
+                        const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s,
+                        bool negatives = true) {
     using clock = std::chrono::steady_clock;
     const int fs = static_cast<int>(set);
     std::vector<std::vector<PatternCode>> ex, neg;
     for (const Clip* c : train) (c->cls == cls ? ex : neg).push_back(c->columns[fs]);
+    if (!negatives) neg.clear();  // as a user with examples alone learns
     Counts counts;
     if (ex.empty()) return counts;
     auto t0 = clock::now();
@@ -294,7 +296,7 @@ Counts peer_counts(const std::string& cls, const std::vector<const Clip*>& ex_cl
 
 // Leave-one-actor-out: each actor held out in turn, every class learned from the others.
 // features: one set for every class, or none to choose per class and fold.
-EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatures> features) {
+EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatures> features, bool examples_only) {
     EvalResults r;
     std::set<std::string> actors, classes;
     for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
@@ -312,8 +314,11 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
-            const PatternFeatures set = features ? *features : choose_features(cls, train, r.mt_learn_s);
-            r.mt[cls] += learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s);
+            // Examples alone: no other classes to choose a feature set with, the 31 unless told.
+            const PatternFeatures set = features        ? *features
+                                        : examples_only ? PatternFeatures::relational31
+                                                        : choose_features(cls, train, r.mt_learn_s);
+            r.mt[cls] += learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only);
             append(r.chosen[cls], set == PatternFeatures::templates39 ? "39" : "31");
             if (one_rate) {
                 char segment_set = '-';
@@ -393,7 +398,7 @@ std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
 }
 
 int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
-             std::optional<PatternFeatures> features) {
+             std::optional<PatternFeatures> features, bool examples_only) {
     if (labels.empty() && std::filesystem::exists(dir + "/labels.tsv")) labels = {dir + "/labels.tsv"};
     if (labels.empty() && std::filesystem::is_directory(dir)) {
         // Sim sessions: every NAME.labels.tsv in DIR, in name order.
@@ -404,7 +409,7 @@ int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
     if (labels.empty()) throw InputError(dir + ": no labels.tsv, and no sim labels files (*.labels.tsv)");
     LibraryTimes times;
     const std::vector<Clip> clips = read_clips(dir, labels, times);
-    EvalResults r = evaluate(clips, features);
+    EvalResults r = evaluate(clips, features, examples_only);
     r.read_s = times.read + times.features;
     print_all(json ? eval_json(r, features) : eval_text(r, features));
     return 0;
@@ -416,6 +421,7 @@ Command add_eval_command(CLI::App& app) {
     auto dir = std::make_shared<std::string>();
     auto labels = std::make_shared<std::vector<std::string>>();
     auto json = std::make_shared<bool>(false);
+    auto examples_only = std::make_shared<bool>(false);
     auto features = std::make_shared<std::string>("auto");
     CLI::App* cmd =
         app.add_subcommand("eval", "Leave-one-actor-out evaluation of learned patterns on a labelled directory");
@@ -424,12 +430,15 @@ Command add_eval_command(CLI::App& app) {
                     "TSV with columns path, actor, class (default DIR/labels.tsv); or sim's labels files, one per "
                     "session, each session an actor (default: DIR/*.labels.tsv)");
     cmd->add_flag("--json", *json, "Print one JSON object");
+    cmd->add_flag("--examples-only", *examples_only,
+                  "Learn the templates from their examples alone, without the other classes as negatives (the "
+                  "threshold from the examples' own spread), as a user with a few takes of one gesture does");
     cmd->add_option("--features", *features,
                     "Feature set of the patterns: relational31, templates39, or auto (per class, chosen on the "
                     "training actors)")
         ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
-    return {cmd, [dir, labels, json, features] {
-                return run_eval(*dir, *labels, *json, parse_pattern_features(*features));
+    return {cmd, [dir, labels, json, features, examples_only] {
+                return run_eval(*dir, *labels, *json, parse_pattern_features(*features), *examples_only);
             }};
 }
 

@@ -177,6 +177,25 @@ TEST(CliManners, AnAmcBesideSeveralSkeletonsNoneItsOwnIsRefusedByName) {
     EXPECT_EQ(run_kinedex("features --asf " + f / "bob.asf " + f / "take.amc").status, 0);
 }
 
+TEST(CliManners, CountsReadAsEnglish) {
+    Folder f("plurals");
+    ASSERT_EQ(run_kinedex("sim -o " + f / "s.bvh --seed 3 --seconds 30").status, 0);
+    ASSERT_EQ(
+        run_kinedex("learn --labels " + f / "s.labels.tsv --class kick_left --name kick -o " + f / "kick.json").status,
+        0);
+    ASSERT_EQ(run_kinedex("learn --labels " + f / "s.labels.tsv --class wave --name wave -o " + f / "wave.json").status,
+              0);
+    ASSERT_EQ(run_kinedex("index -o " + f / "lib.kdx " + f / "s.bvh").status, 0);
+    // The session has one kick_left and two waves (sim seed 3).
+    EXPECT_EQ(run_kinedex("search " + f / "lib.kdx " + f / "kick.json").out.rfind("1 hit in ", 0), 0u);
+    EXPECT_EQ(run_kinedex("search " + f / "lib.kdx " + f / "wave.json").out.rfind("2 hits in ", 0), 0u);
+    EXPECT_NE(run_kinedex("replay " + f / "s.bvh --speed max --patterns " + f / "kick.json").out.find(": 1 pattern,"),
+              std::string::npos);
+    EXPECT_NE(run_kinedex("replay " + f / "s.bvh --speed max --patterns " + f / "kick.json " + f / "wave.json")
+                  .out.find(": 2 patterns,"),
+              std::string::npos);
+}
+
 TEST(CliManners, NegativeTakesOneClipPerFlag) {
     Folder f("negative");
     ASSERT_EQ(run_kinedex("sim -o " + f / "s.bvh --seed 3 --seconds 20").status, 0);
