@@ -26,12 +26,7 @@ using namespace std::chrono_literals;
 
 // A folder for the tests' files, removed when the tests end.
 fs::path scratch() {
-    static const struct Scratch {
-        fs::path dir = fs::temp_directory_path() / ("kinedex_live_cli_" + std::to_string(::getpid()));
-        Scratch() { fs::create_directories(dir); }
-        ~Scratch() { fs::remove_all(dir); }
-    } scratch;
-    return scratch.dir;
+    return scratch_dir("kinedex_live_cli");
 }
 
 // A kinedex process in the background: stdout and stderr to files, stdin from a file or

@@ -24,12 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-    static const struct Scratch {
-        fs::path dir = fs::temp_directory_path() / ("kinedex_osc_" + std::to_string(::getpid()));
-        Scratch() { fs::create_directories(dir); }
-        ~Scratch() { fs::remove_all(dir); }
-    } scratch;
-    return scratch.dir;
+    return scratch_dir("kinedex_osc");
 }
 
 struct Message {

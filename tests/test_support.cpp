@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <memory>
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/runtime/feature_names.hpp"
@@ -87,6 +89,20 @@ std::string error_of(const std::function<void()>& f) {
         return e.what();
     }
     return "";
+}
+
+std::filesystem::path scratch_dir(const std::string& name) {
+    struct Scratch {
+        std::filesystem::path dir;
+        explicit Scratch(std::filesystem::path d) : dir(std::move(d)) { std::filesystem::create_directories(dir); }
+        ~Scratch() { std::filesystem::remove_all(dir); }
+    };
+    static std::map<std::string, std::unique_ptr<Scratch>> made;
+    auto& s = made[name];
+    if (!s)
+        s = std::make_unique<Scratch>(std::filesystem::temp_directory_path() /
+                                      (name + "_" + std::to_string(::getpid())));
+    return s->dir;
 }
 
 CliRun run_kinedex(const std::string& args) {

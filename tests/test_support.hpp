@@ -37,6 +37,10 @@ bool bit(const FrameCodes& c, const char* feature);
 // runs of the 39 features, of 50 to 449 frames each.
 std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count);
 
+// A folder for scratch files, one per name and process (NAME_PID in the temp folder),
+// made on first use and removed when the tests end.
+std::filesystem::path scratch_dir(const std::string& name);
+
 // `kinedex ARGS` run to its end: exit status, stdout, stderr.
 struct CliRun {
     int status;
