@@ -100,7 +100,11 @@ if(PROJECT_IS_TOP_LEVEL)
     find_package(GTest REQUIRED)
     add_subdirectory(tests)
     add_subdirectory(tests/fuzz)
-    add_subdirectory(examples)
+    # The package as others build it: not in sanitizer builds, whose archives need the
+    # sanitizers' runtimes in every consumer (and in Python).
+    if(NOT KINEDEX_SANITIZE)
+      add_subdirectory(examples)
+    endif()
   endif()
   option(KINEDEX_BENCH "Build the benchmarks" ON)
   if(KINEDEX_BENCH)

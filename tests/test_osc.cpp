@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -67,20 +68,27 @@ public:
 private:
     static int handle(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* self) {
         Message m{path, types, {}};
-        for (int i = 0; i < argc; ++i) switch (types[i]) {
+        // liblo's arguments lie at 4-byte offsets in the message, lo_arg is 8-aligned:
+        // read them as bytes.
+        for (int i = 0; i < argc; ++i) {
+            const auto* bytes = reinterpret_cast<const char*>(argv[i]);
+            std::int32_t n = 0;
+            float f = 0;
+            switch (types[i]) {
                 case 'i':
-                    m.args.push_back(std::to_string(argv[i]->i));
+                    std::memcpy(&n, bytes, sizeof n), m.args.push_back(std::to_string(n));
                     break;
                 case 'f':
-                    m.args.push_back(std::to_string(argv[i]->f));
+                    std::memcpy(&f, bytes, sizeof f), m.args.push_back(std::to_string(f));
                     break;
                 case 's':
-                    m.args.push_back(&argv[i]->s);
+                    m.args.push_back(bytes);
                     break;
                 default:
                     m.args.push_back(std::string(1, types[i]));
                     break;
             }
+        }
         auto* r = static_cast<Receiver*>(self);
         std::lock_guard lock(r->mutex_);
         r->got_.push_back(std::move(m));
