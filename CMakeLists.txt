@@ -6,8 +6,16 @@ project(kinedex VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-# Static libraries that a Python module (a shared object) can link too.
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Static libraries that a Python module (a shared object) can link too. Without semantic
+# interposition, position-independent code still inlines and propagates across a file's
+# functions (with it, GCC may assume any global function is replaced at load time): the
+# full-speed pipeline lost a third of its frames a second without this flag.
+if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 if(PROJECT_IS_TOP_LEVEL)
   set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -166,7 +166,8 @@ std::vector<Pattern> pattern_set(const benchmark::State& state) {
     return copies;
 }
 
-void BM_PipelineQuaternions(benchmark::State& state) {
+// poll: the per-frame thread polls its ring instead of sleeping on it.
+void pipeline_quaternions(benchmark::State& state, bool poll) {
     const std::vector<Pattern> patterns = pattern_set(state);
     // 10,000 distinct motion templates run at thousands of frames a second, not millions.
     const int frames = state.range(0) >= 10000 && state.range(1) == 1 ? 5000 : 1000000;
@@ -175,6 +176,7 @@ void BM_PipelineQuaternions(benchmark::State& state) {
     for (auto _ : state) {
         stream::PipelineOptions options;
         options.sink_poll = false;  // full speed: both cores for frames
+        options.poll = poll;
         stream::Pipeline pipeline(patterns, {&sink}, options);
         QuaternionSource source(frames);
         sum = pipeline.run(source);
@@ -184,6 +186,15 @@ void BM_PipelineQuaternions(benchmark::State& state) {
     state.counters["frames_per_s"] = sum.frames_per_s;
     state.counters["us_per_frame"] = 1e6 / sum.frames_per_s;
     state.counters["dropped"] = static_cast<double>(sum.dropped);
+}
+// At full speed, as `kinedex replay --speed max` runs: the per-frame thread polls.
+void BM_PipelineQuaternions(benchmark::State& state) {
+    pipeline_quaternions(state, true);
+}
+// The same with the per-frame thread asleep between frames (the library's default, for a
+// device's rate), beside it in one run: the source then pays a barrier per frame.
+void BM_PipelineQuaternionsSleeping(benchmark::State& state) {
+    pipeline_quaternions(state, false);
 }
 
 // The per-frame stages one by one (one iteration is one frame), to see where a frame's
@@ -348,6 +359,7 @@ BENCHMARK(BM_PipelineQuaternions)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
+BENCHMARK(BM_PipelineQuaternionsSleeping)->Args({100, 0})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_StageDecodeRotations);
 BENCHMARK(BM_StageRotationKinematics);
 BENCHMARK(BM_StageForwardKinematics);

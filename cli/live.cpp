@@ -184,7 +184,9 @@ int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bo
     }
     stream::PipelineOptions options;
     options.poll = options.sink_poll = a.low_latency;
-    if (full_speed) options.sink_poll = false;  // an unpaced replay: both cores for frames
+    // An unpaced replay is batch work: the per-frame thread polls (it would find a frame on
+    // almost every look), the sink thread sleeps, both cores go to frames.
+    if (full_speed) options.poll = true, options.sink_poll = false;
     // A touchdesigner pulse needs ticks to fall back on: 30 a second at least.
     options.continuous_hz = pulses ? std::max(a.continuous_hz, 30.0) : a.continuous_hz;
     stream::Pipeline pipeline(std::move(patterns), sinks, options);

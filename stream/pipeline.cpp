@@ -98,18 +98,23 @@ void run_stage(Run& r, bool live, bool poll) {
         if (frame_end) r.doorbell.ring();
     };
     int polls = 0;
+    SpinThenSleep spin;
     while (!r.failure.failed()) {
         const std::uint32_t seen = r.frame_bell.seen();  // before looking: a frame queued after it rings
         if (const std::size_t n = r.frames.pop(r.batch.data(), r.batch.size())) {
             r.stage.process(std::span(r.batch.data(), n), emit);
             polls = 0;
+            spin.reset();
             continue;
         }
         if (r.source_done.load(std::memory_order_acquire) && r.frames.read_available() == 0) break;
         if (poll)
             idle(true, polls);
-        else
-            r.frame_bell.wait(seen);
+        else if (!spin.spin())
+            r.frame_bell.sleep(seen, [&] {
+                return r.frames.read_available() == 0 && !r.source_done.load(std::memory_order_acquire) &&
+                       !r.failure.failed();
+            });
     }
 }
 
@@ -152,6 +157,8 @@ SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<
             fan_out.flush(deliver);
             break;
         }
+        // Asleep at once, no spinning first: at full speed events come every few tens of
+        // microseconds, and a spinning sink thread would take a core from the frames.
         if (poll)
             idle(true, polls);
         else
@@ -172,7 +179,8 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
     const StreamSetup setup = source.setup();
     auto r = std::make_unique<Run>(patterns_, setup, options_);
     std::stop_callback forward_stop(stop, [&r] { r->halt.request_stop(); });
-    QueuePort port(r->frames, r->frame_bell, r->stage.kinematics(), r->halt.get_token());
+    // A polling per-frame thread needs no ring: the source then pays no barrier per frame.
+    QueuePort port(r->frames, options_.poll ? nullptr : &r->frame_bell, r->stage.kinematics(), r->halt.get_token());
     // A stop or a failure wakes whichever thread sleeps.
     std::stop_callback wake_on_halt(r->halt.get_token(), [&r] {
         r->frame_bell.ring();

@@ -7,7 +7,7 @@
 
 namespace kinedex::stream {
 
-QueuePort::QueuePort(FrameQueue& queue, Doorbell& queued, const StreamKinematics& kinematics, std::stop_token stop)
+QueuePort::QueuePort(FrameQueue& queue, Doorbell* queued, const StreamKinematics& kinematics, std::stop_token stop)
     : queue_(queue),
       queued_(queued),
       kinematics_(kinematics),
@@ -73,7 +73,7 @@ int QueuePort::enqueue(int count, bool wait) {
     while (queued < count) {
         if (const auto n = queue_.push(staged_.data() + queued, static_cast<std::size_t>(count - queued))) {
             queued += static_cast<int>(n);
-            queued_.ring();
+            if (queued_) queued_->ring_if_asleep();
         }
         if (queued == count) break;
         if (!wait || stop_.stop_requested()) {

@@ -20,8 +20,9 @@ using FrameQueue = boost::lockfree::spsc_queue<QueuedFrame>;
 
 class QueuePort final : public FramePort {
 public:
-    // `stop` ends every wait (the pipeline is stopping); `queued` is rung after frames go in.
-    QueuePort(FrameQueue& queue, Doorbell& queued, const StreamKinematics& kinematics, std::stop_token stop);
+    // `stop` ends every wait (the pipeline is stopping). `queued`, when the consumer sleeps
+    // (null when it polls), is rung after frames go in if the consumer has gone to sleep.
+    QueuePort(FrameQueue& queue, Doorbell* queued, const StreamKinematics& kinematics, std::stop_token stop);
     bool try_push(SkeletonFrame& frame) override;
     bool push_wait(SkeletonFrame& frame) override;
     int push_wait(std::span<SkeletonFrame> frames) override;
@@ -39,7 +40,7 @@ private:
     int enqueue(int count, bool wait);
 
     FrameQueue& queue_;
-    Doorbell& queued_;
+    Doorbell* queued_;
     const StreamKinematics& kinematics_;
     StreamKinematics::Context context_;
     std::stop_token stop_;

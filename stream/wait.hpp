@@ -26,21 +26,71 @@ inline void idle(bool poll, int& polls) {
 #endif
 }
 
+// How long a sleeping thread (PipelineOptions::poll false) spins on an empty ring before it
+// goes to sleep. At full speed the next frame comes sooner, so the thread never sleeps and
+// the producer never pays for a wake-up; at a device's rate (milliseconds between frames)
+// it sleeps after a small part of each frame's time.
+inline constexpr std::int64_t kSpinBeforeSleepNs = 50'000;
+
+// A thread's spinning since its ring went empty; reset() when it finds work.
+class SpinThenSleep {
+public:
+    void reset() { polls_ = 0; }
+    // Spins once; false once the ring has been empty for kSpinBeforeSleepNs: time to sleep.
+    bool spin() {
+        if (polls_++ % 256 == 0) {
+            const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now().time_since_epoch())
+                                         .count();
+            if (polls_ == 1) since_ = now;
+            if (now - since_ >= kSpinBeforeSleepNs) return false;
+        }
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+        return true;
+    }
+
+private:
+    int polls_ = 0;
+    std::int64_t since_ = 0;
+};
+
 // A count that one thread bumps and another sleeps on (a futex: C++20's atomic wait). The
-// ringing side never blocks, and costs a system call only when the other side sleeps
-// (libstdc++ counts waiters). The sleeper reads seen() before looking for work, then
-// waits on that value: a ring in between makes the wait return at once.
+// ringing side never blocks. The sleeper reads seen() before looking for work, then waits
+// on that value: a ring in between makes the wait return at once.
+// For a producer that would ring on every frame, ring_if_asleep() rings only when the
+// sleeper has announced its sleep (sleep()): otherwise a ring is a read-modify-write of a
+// cache line the sleeper reads on every look. The announcement and the producer's check
+// are ordered by fences, as in an eventcount: either the sleeper sees the new work, or the
+// producer sees the sleeper and rings. The producer's fence costs a full-speed replay about
+// a third of its frames a second (docs/design.md, "Waiting"): a consumer that polls takes
+// no ring at all.
 class Doorbell {
 public:
     void ring() {
         posted_.fetch_add(1, std::memory_order_release);
         posted_.notify_one();
     }
+    // After the work is visible (pushed).
+    void ring_if_asleep() {
+        std::atomic_thread_fence(std::memory_order_seq_cst);
+        if (asleep_.load(std::memory_order_relaxed)) ring();
+    }
     std::uint32_t seen() const { return posted_.load(std::memory_order_acquire); }
     void wait(std::uint32_t seen) const { posted_.wait(seen, std::memory_order_acquire); }
+    // Announces the sleep, looks again (no_work()), and sleeps unless there is work now.
+    template <class NoWork>
+    void sleep(std::uint32_t seen, NoWork&& no_work) {
+        asleep_.store(true, std::memory_order_relaxed);
+        std::atomic_thread_fence(std::memory_order_seq_cst);
+        if (no_work()) wait(seen);
+        asleep_.store(false, std::memory_order_relaxed);
+    }
 
 private:
     std::atomic<std::uint32_t> posted_{0};
+    std::atomic<bool> asleep_{false};
 };
 
 }  // namespace kinedex::stream
