@@ -66,6 +66,14 @@ private:
 // producer sees the sleeper and rings. The producer's fence costs a full-speed replay about
 // a third of its frames a second (docs/design.md, "Waiting"): a consumer that polls takes
 // no ring at all.
+#if defined(__SANITIZE_THREAD__)
+#define KINEDEX_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define KINEDEX_TSAN 1
+#endif
+#endif
+
 class Doorbell {
 public:
     void ring() {
@@ -74,23 +82,36 @@ public:
     }
     // After the work is visible (pushed).
     void ring_if_asleep() {
+#ifdef KINEDEX_TSAN
+        // ThreadSanitizer has no fences: a seq_cst read-modify-write orders the same.
+        if (asleep_.fetch_or(0, std::memory_order_seq_cst)) ring();
+#else
         std::atomic_thread_fence(std::memory_order_seq_cst);
         if (asleep_.load(std::memory_order_relaxed)) ring();
+#endif
     }
-    std::uint32_t seen() const { return posted_.load(std::memory_order_acquire); }
-    void wait(std::uint32_t seen) const { posted_.wait(seen, std::memory_order_acquire); }
+    std::uint32_t seen() const {
+        return posted_.load(std::memory_order_acquire);
+    }
+    void wait(std::uint32_t seen) const {
+        posted_.wait(seen, std::memory_order_acquire);
+    }
     // Announces the sleep, looks again (no_work()), and sleeps unless there is work now.
     template <class NoWork>
     void sleep(std::uint32_t seen, NoWork&& no_work) {
-        asleep_.store(true, std::memory_order_relaxed);
+#ifdef KINEDEX_TSAN
+        asleep_.exchange(1, std::memory_order_seq_cst);
+#else
+        asleep_.store(1, std::memory_order_relaxed);
         std::atomic_thread_fence(std::memory_order_seq_cst);
+#endif
         if (no_work()) wait(seen);
-        asleep_.store(false, std::memory_order_relaxed);
+        asleep_.store(0, std::memory_order_relaxed);
     }
 
 private:
     std::atomic<std::uint32_t> posted_{0};
-    std::atomic<bool> asleep_{false};
+    std::atomic<std::uint32_t> asleep_{0};  // 1 while the sleeper sleeps or is about to
 };
 
 }  // namespace kinedex::stream
