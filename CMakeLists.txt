@@ -8,8 +8,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 # Static libraries that a Python module (a shared object) can link too. Without semantic
 # interposition, position-independent code still inlines and propagates across a file's
-# functions (with it, GCC may assume any global function is replaced at load time): the
-# full-speed pipeline lost a third of its frames a second without this flag.
+# functions as other code does (with it, GCC may assume any global function is replaced at
+# load time).
 if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()

@@ -158,10 +158,9 @@ template <class Emit>
 void FrameStage::emit_progress(std::int64_t frame, Emit& emit) {
     const PatternBank& bank = matcher_->bank();
     // Only matches under way: the others are 0 (ContinuousCollector starts each tick so).
-    for (std::size_t t = 0; t < bank.templates(); ++t) {
-        const MatchProgress p = bank.progress(static_cast<int>(t));
-        if (p.progress > 0)
-            emit(MatchEvent{Progress{static_cast<std::int32_t>(t), false, p.progress, p.distance, frame}});
+    for (int t : bank.running_templates()) {
+        const MatchProgress p = bank.progress(t);
+        if (p.progress > 0) emit(MatchEvent{Progress{t, false, p.progress, p.distance, frame}});
     }
     if (!segment_patterns_.empty()) {
         matcher_->segment_bank().progress(segment_progress_);

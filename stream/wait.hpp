@@ -63,9 +63,8 @@ private:
 // sleeper has announced its sleep (sleep()): otherwise a ring is a read-modify-write of a
 // cache line the sleeper reads on every look. The announcement and the producer's check
 // are ordered by fences, as in an eventcount: either the sleeper sees the new work, or the
-// producer sees the sleeper and rings. The producer's fence costs a full-speed replay about
-// a third of its frames a second (docs/design.md, "Waiting"): a consumer that polls takes
-// no ring at all.
+// producer sees the sleeper and rings. The producer's fence is not free at full speed
+// (docs/design.md, "Waiting"), so a consumer that polls takes no ring at all.
 #if defined(__SANITIZE_THREAD__)
 #define KINEDEX_TSAN 1
 #elif defined(__has_feature)

@@ -50,7 +50,8 @@ public:
         const Template& tp = templates_[static_cast<std::size_t>(t)];
         return tp.running ? tp.matcher.progress() : MatchProgress{};
     }
-    // Templates with a match under way after the last column (for benchmarks).
+    // The templates with a match under way after the last column.
+    std::span<const int> running_templates() const { return running_; }
     std::size_t running() const { return running_.size(); }
 
 private:
