@@ -11,19 +11,56 @@ void FrameStage::setup(const StreamSetup& s) {
     tracker_.reset(s.units, s.fps);
     template_tracker_.reset(s.units, s.fps);
     segmenter_ = OnlineSegmenter{};
-    matcher_ = std::make_unique<OnlineMatcher>(patterns_, s.fps);
-    track_templates_ = matcher_->uses_templates();
-    track_segments_ = matcher_->uses_segments();
+    own_set_ = std::make_unique<PatternSet>(patterns_, s.fps);
+    set_ = own_set_.get();
+    // A stage that may be handed other patterns computes the 39 whatever the first set
+    // needs: a template learned later finds them, their windows and hysteresis warm.
+    const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
+    track_templates_ = set_->matcher.uses_templates() || kept > 0;
+    track_segments_ = set_->matcher.uses_segments();
+    kept_frames_.assign(kept, KeptFrame{});
+    kept_segments_.assign(kept * kSetCount, KeptSegment{});  // at most one event a set a frame
+    kept_frame_count_ = kept_segment_count_ = 0;
+    if (tap_) tap_->setup(s.fps);
     latency_ = std::make_unique<LatencyHistogram>();
     processed_ = segments_ = filled_ = 0;
     last_index_ = -1;
     max_fill_ = static_cast<std::int64_t>(s.fps / 4);
     continuous_every_ = continuous_hz_ > 0 ? std::max<std::int64_t>(1, std::llround(s.fps / continuous_hz_)) : 0;
-    segment_patterns_.clear();
-    for (std::size_t i = 0; i < patterns_.size(); ++i)
-        if (patterns_[i].segment_pattern()) segment_patterns_.push_back(static_cast<int>(i));
-    segment_progress_.assign(patterns_.size(), 0.0f);
     finished_ = false;
+}
+
+void FrameStage::keep(const PoseFrame& f, const PatternFrame& codes) {
+    kept_frames_[static_cast<std::size_t>(kept_frame_count_++ % std::ssize(kept_frames_))] = {f.index, codes};
+}
+
+const PatternSet& FrameStage::use(PatternSet& next) {
+    assert(ready() && !finished_);
+    const std::int64_t frames = std::min<std::int64_t>(kept_frame_count_, std::ssize(kept_frames_));
+    const std::int64_t segments = std::min<std::int64_t>(kept_segment_count_, std::ssize(kept_segments_));
+    const auto frame_at = [&](std::int64_t i) -> const KeptFrame& {
+        return kept_frames_[static_cast<std::size_t>((kept_frame_count_ - frames + i) % std::ssize(kept_frames_))];
+    };
+    const auto segment_at = [&](std::int64_t i) -> const KeptSegment& {
+        return kept_segments_[static_cast<std::size_t>((kept_segment_count_ - segments + i) %
+                                                       std::ssize(kept_segments_))];
+    };
+    // The history in the order the frames came: a frame's segment events, then its codes.
+    std::int64_t s = 0;
+    const bool segments_matter = next.matcher.uses_segments();
+    for (std::int64_t i = 0; i < frames; ++i) {
+        const KeptFrame& f = frame_at(i);
+        for (; s < segments && segment_at(s).frame <= f.frame; ++s) {
+            const KeptSegment& e = segment_at(s);
+            if (segments_matter && e.frame == f.frame) next.matcher.on_segment(e.set, e.code, e.start, [](int) {});
+        }
+        next.matcher.push_templates(f.codes, f.frame, [](int, float) {});
+    }
+    const PatternSet& before = *set_;
+    set_ = &next;
+    track_templates_ = track_templates_ || next.matcher.uses_templates();
+    track_segments_ = next.matcher.uses_segments();
+    return before;
 }
 
 // Deferred frames' kinematics, a run of consecutive ones (up to kFkLanes) at a time.

@@ -20,6 +20,8 @@
 #include "kinedex/stream/match_event.hpp"
 #include "kinedex/stream/online_matcher.hpp"
 #include "kinedex/stream/online_segmenter.hpp"
+#include "kinedex/stream/pattern_set.hpp"
+#include "kinedex/stream/pose_tap.hpp"
 #include "kinedex/stream/stream_kinematics.hpp"
 
 namespace kinedex::stream {
@@ -36,14 +38,32 @@ public:
     // emitted at about that rate of the stream's frames (Progress events, then ProgressEnd).
     explicit FrameStage(const std::vector<Pattern>& patterns, double continuous_hz = 0)
         : patterns_(patterns), continuous_hz_(continuous_hz) {}
+    // Before setup: keep the last `seconds` of the stream's features, so that a pattern set
+    // swapped in (use) is fed them first and takes over where the one before it was.
+    void keep_history(double seconds) { history_seconds_ = seconds; }
+    // Before setup: offer poses to a viewer (PoseTap::wants); the tap must outlive the stage.
+    void tap_poses(PoseTap* tap) { tap_ = tap; }
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
     // pattern banks are built (and every buffer allocated) here.
     void setup(const StreamSetup& setup);
-    bool ready() const { return matcher_ != nullptr; }
+    bool ready() const { return set_ != nullptr; }
     // The stream's kinematics plan (shared with the source's thread, which has its own
     // context), the template bank (for the sinks' fan-out).
     const StreamKinematics& kinematics() const { return *kinematics_; }
-    const PatternBank& bank() const { return matcher_->bank(); }
+    const PatternBank& bank() const { return set_->matcher.bank(); }
+    // The pattern set in use: the stage's own (built at setup) until use() replaces it.
+    const PatternSet& pattern_set() const { return *set_; }
+
+    // Between frames: the stage matches with `next` from the next frame on (it must outlive
+    // the stage, or the next use). `next` is first fed the kept history (keep_history),
+    // its fires ignored (they are in the past), so that a match under way for a pattern in
+    // both sets goes on: from then on `next` decides as it would had it run from the start,
+    // whenever each of its templates' matches began within the history (exact for every
+    // match shorter than it). Costs the history's frames through `next`, once; no
+    // allocation, no lock. Returns the set it replaced.
+    const PatternSet& use(PatternSet& next);
+    // The frame number the stage expects next.
+    std::int64_t next_frame() const { return last_index_ + 1; }
 
     // Frames in stream order. Deferred frames get their joints here, in place. Calls
     // emit(const MatchEvent&) for each template or segment pattern that fires, and a
@@ -65,18 +85,35 @@ private:
 
     template <class Emit>
     void emit_progress(std::int64_t frame, Emit& emit);
+    void keep(const PoseFrame& f, const PatternFrame& codes);
+
+    // The kept history (keep_history): the last frames' pattern codes, and the segment
+    // events raised on them, each a ring.
+    struct KeptFrame {
+        std::int64_t frame = 0;
+        PatternFrame codes;
+    };
+    struct KeptSegment {
+        std::int64_t frame = 0;  // the frame that raised it
+        FeatureSet set{};
+        FeatureCode code = 0;
+        std::int64_t start = 0;
+    };
 
     const std::vector<Pattern>& patterns_;
-    double continuous_hz_ = 0;
-    std::int64_t continuous_every_ = 0;    // frames between progress ticks (0: none)
-    std::vector<int> segment_patterns_;    // the segment patterns' indexes
-    std::vector<float> segment_progress_;  // per pattern (SegmentPatternBank::progress)
+    double continuous_hz_ = 0, history_seconds_ = 0;
+    std::int64_t continuous_every_ = 0;  // frames between progress ticks (0: none)
+    std::unique_ptr<PatternSet> own_set_;
+    PatternSet* set_ = nullptr;  // in use
+    PoseTap* tap_ = nullptr;
+    std::vector<KeptFrame> kept_frames_;
+    std::vector<KeptSegment> kept_segments_;
+    std::int64_t kept_frame_count_ = 0, kept_segment_count_ = 0;  // ever kept (ring positions)
     std::optional<StreamKinematics> kinematics_;
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
     TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
     OnlineSegmenter segmenter_;
-    std::unique_ptr<OnlineMatcher> matcher_;
     std::unique_ptr<LatencyHistogram> latency_;
     bool track_templates_ = false, track_segments_ = false, finished_ = false;
     std::int64_t processed_ = 0, segments_ = 0, filled_ = 0;
@@ -135,19 +172,24 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
     bool any = false;
     segmenter_.push(codes, f.index, [&](const SegmentEvent& s) {
         ++segments_;
+        if (!kept_segments_.empty())
+            kept_segments_[static_cast<std::size_t>(kept_segment_count_++ % std::ssize(kept_segments_))] = {
+                f.index, s.set, s.code, s.start};
         if (!track_segments_) return;
-        matcher_->on_segment(s.set, s.code, s.start, [&](int pattern) {
+        set_->matcher.on_segment(s.set, s.code, s.start, [&](int pattern) {
             emit(MatchEvent{SegmentPatternFired{pattern, f.index, f.arrival_ns}});
             any = true;
         });
     });
     const PatternFrame pattern_codes{combined_code(codes),
                                      track_templates_ ? template_tracker_.step(f.joints.data()) : 0};
-    matcher_->push_templates(pattern_codes, f.index, [&](int t, float score) {
+    set_->matcher.push_templates(pattern_codes, f.index, [&](int t, float score) {
         emit(MatchEvent{TemplateFired{t, f.index, f.arrival_ns, score}});
         any = true;
     });
     if (any) emit(MatchEvent{FrameEnd{f.index}});
+    if (!kept_frames_.empty()) keep(f, pattern_codes);
+    if (tap_ && tap_->wants(f.index)) tap_->offer(f.index, f.arrival_ns, f.joints, codes);
     if (continuous_every_ > 0 && f.index % continuous_every_ == 0) emit_progress(f.index, emit);
     last_index_ = f.index;
     last_pose_.joints = f.joints;
@@ -156,16 +198,16 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
 
 template <class Emit>
 void FrameStage::emit_progress(std::int64_t frame, Emit& emit) {
-    const PatternBank& bank = matcher_->bank();
+    const PatternBank& bank = set_->matcher.bank();
     // Only matches under way: the others are 0 (ContinuousCollector starts each tick so).
     for (int t : bank.running_templates()) {
         const MatchProgress p = bank.progress(t);
         if (p.progress > 0) emit(MatchEvent{Progress{t, false, p.progress, p.distance, frame}});
     }
-    if (!segment_patterns_.empty()) {
-        matcher_->segment_bank().progress(segment_progress_);
-        for (int i : segment_patterns_)
-            if (const float done = segment_progress_[static_cast<std::size_t>(i)]; done > 0)
+    if (!set_->segment_patterns.empty()) {
+        set_->matcher.segment_bank().progress(set_->segment_progress);
+        for (int i : set_->segment_patterns)
+            if (const float done = set_->segment_progress[static_cast<std::size_t>(i)]; done > 0)
                 emit(MatchEvent{Progress{i, true, done, 0.0f, frame}});
     }
     emit(MatchEvent{ProgressEnd{frame}});

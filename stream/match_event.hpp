@@ -1,6 +1,7 @@
 // What the per-frame stage tells the sink thread, one named event each: a motion template
 // fired (standing for every pattern that shares it), a segment pattern fired, the end of
-// a frame's events, and the continuous outputs' progress. Fixed size, so they travel in a lock-free ring.
+// a frame's events, the continuous outputs' progress, and a change of patterns. Fixed size, so they travel in a
+// lock-free ring.
 #pragma once
 #include <cstdint>
 #include <variant>
@@ -40,7 +41,16 @@ struct ProgressEnd {
     std::int64_t frame = 0;
 };
 
-using MatchEvent = std::variant<TemplateFired, SegmentPatternFired, FrameEnd, Progress, ProgressEnd>;
+struct PatternSet;
+// From this frame on the events are those of another pattern set (Pipeline::swap_patterns);
+// the sink thread retires `before` once it has delivered the events before this one.
+struct PatternsSwapped {
+    const PatternSet* before = nullptr;
+    const PatternSet* after = nullptr;
+    std::int64_t frame = 0;  // the first frame matched with `after`
+};
+
+using MatchEvent = std::variant<TemplateFired, SegmentPatternFired, FrameEnd, Progress, ProgressEnd, PatternsSwapped>;
 
 // How many triggers an event stands for (for the drop counter).
 inline std::size_t triggers_of(const MatchEvent& e, const PatternBank& bank) {

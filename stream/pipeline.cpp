@@ -5,6 +5,7 @@
 #include <boost/lockfree/spsc_queue.hpp>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "kinedex/stream/continuous.hpp"
@@ -14,8 +15,6 @@
 #include "kinedex/stream/wait.hpp"
 
 namespace kinedex::stream {
-
-namespace {
 
 using EventQueue = boost::lockfree::spsc_queue<MatchEvent>;
 // Frames the per-frame thread takes from the ring at once (whatever is there, up to this),
@@ -48,11 +47,18 @@ private:
 };
 
 // What a run's three threads share; everything allocated before the first frame.
-struct Run {
-    Run(const std::vector<Pattern>& patterns, const StreamSetup& setup, const PipelineOptions& options)
-        : frames(options.frame_queue), events(options.trigger_queue), stage(patterns, options.continuous_hz) {
+struct PipelineRun {
+    PipelineRun(const std::vector<Pattern>& patterns, const StreamSetup& setup, const PipelineOptions& options)
+        : setup(setup),
+          frames(options.frame_queue),
+          events(options.trigger_queue),
+          stage(patterns, options.continuous_hz) {
+        stage.keep_history(options.swap_history_s);
+        stage.tap_poses(options.pose_tap);
         stage.setup(setup);
+        first_set = &stage.pattern_set();
     }
+    StreamSetup setup;  // for the pattern sets swapped in
     FrameQueue frames;
     EventQueue events;
     FrameStage stage;
@@ -63,12 +69,17 @@ struct Run {
     Doorbell frame_bell;  // frames queued for the per-frame thread
     std::atomic<bool> source_done{false}, stage_done{false};
     std::atomic<std::int64_t> dropped_triggers{0}, dropped_progress{0};
+    const PatternSet* first_set = nullptr;
+    std::atomic<PatternSet*> next_set{nullptr};  // posted by swap_patterns, taken by the per-frame thread
+    std::atomic<std::int64_t> swaps{0};
 };
+
+namespace {
 
 // The per-frame thread: frames from the ring through the stage, events into the event
 // ring. No allocation, no lock, no logging. Full event ring: a live stream drops and
 // counts (the stage never waits); a replay loses nothing, waking the sinks and waiting.
-void run_stage(Run& r, bool live, bool poll) {
+void run_stage(PipelineRun& r, bool live, bool poll) {
     // One wake-up per frame that had events, however many patterns fired.
     const std::size_t keep_free = r.events.write_available() / 2;  // the ring's half, kept for triggers
     auto emit = [&](const MatchEvent& e) {
@@ -101,6 +112,15 @@ void run_stage(Run& r, bool live, bool poll) {
     SpinThenSleep spin;
     while (!r.failure.failed()) {
         const std::uint32_t seen = r.frame_bell.seen();  // before looking: a frame queued after it rings
+        // A pattern set posted by swap_patterns, taken between frames once the event ring has
+        // room for the event that tells the sinks (so that it is never dropped).
+        if (r.next_set.load(std::memory_order_relaxed) && r.events.write_available() > 0)
+            if (PatternSet* next = r.next_set.exchange(nullptr, std::memory_order_acq_rel)) {
+                const PatternSet& before = r.stage.use(*next);
+                r.events.push(MatchEvent{PatternsSwapped{&before, next, r.stage.next_frame()}});
+                r.swaps.fetch_add(1, std::memory_order_release);
+                r.doorbell.ring();
+            }
         if (const std::size_t n = r.frames.pop(r.batch.data(), r.batch.size())) {
             r.stage.process(std::span(r.batch.data(), n), emit);
             polls = 0;
@@ -125,11 +145,11 @@ struct SinkCounts {
 
 // The sink thread: events expanded to one trigger per pattern (TriggerFanOut) and handed to
 // every sink, until the stage has ended and its ring is empty.
-SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<Pattern>& patterns, double fps,
-                     bool poll) {
+SinkCounts run_sinks(PipelineRun& r, const std::vector<Sink*>& sinks, double fps, bool poll) {
     SinkCounts counts;
-    TriggerFanOut fan_out(r.stage.bank(), patterns.size(), fps);
-    ContinuousCollector continuous(r.stage.bank(), patterns.size(), fps);
+    const std::vector<Pattern>* patterns = &r.first_set->patterns;
+    std::optional<TriggerFanOut> fan_out(std::in_place, r.first_set->matcher.bank(), patterns->size(), fps);
+    std::optional<ContinuousCollector> continuous(std::in_place, r.first_set->matcher.bank(), patterns->size(), fps);
     auto latency = std::make_unique<LatencyHistogram>();
     std::int64_t now = 0;
     auto deliver = [&](const Trigger& t, std::size_t i) {
@@ -138,7 +158,7 @@ SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<
         if (i % 64 == 0) now = now_ns();
         const double us = static_cast<double>(now - t.arrival_ns) / 1000.0;
         latency->add(us);
-        for (Sink* s : sinks) s->trigger(t, patterns[t.pattern], us);
+        for (Sink* s : sinks) s->trigger(t, (*patterns)[static_cast<std::size_t>(t.pattern)], us);
         ++counts.triggers;
     };
     MatchEvent e;
@@ -147,14 +167,23 @@ SinkCounts run_sinks(Run& r, const std::vector<Sink*>& sinks, const std::vector<
         const std::uint32_t seen = r.doorbell.seen();
         while (r.events.pop(e)) {
             polls = 0;
-            const bool continuous_event = continuous.add(e, [&](const Continuous& c) {
-                fan_out.flush(deliver);  // the frame's triggers first
-                for (Sink* s : sinks) s->continuous(c, patterns);
+            if (const auto* swapped = std::get_if<PatternsSwapped>(&e)) {
+                fan_out->flush(deliver);  // the events before it are the set's before
+                patterns = &swapped->after->patterns;
+                fan_out.emplace(swapped->after->matcher.bank(), patterns->size(), fps);
+                continuous.emplace(swapped->after->matcher.bank(), patterns->size(), fps);
+                for (Sink* s : sinks) s->patterns_changed(*patterns);
+                swapped->before->retired.store(true, std::memory_order_release);
+                continue;
+            }
+            const bool continuous_event = continuous->add(e, [&](const Continuous& c) {
+                fan_out->flush(deliver);  // the frame's triggers first
+                for (Sink* s : sinks) s->continuous(c, *patterns);
             });
-            if (!continuous_event) fan_out.add(e, deliver);
+            if (!continuous_event) fan_out->add(e, deliver);
         }
         if (r.stage_done.load(std::memory_order_acquire) && r.events.read_available() == 0) {
-            fan_out.flush(deliver);
+            fan_out->flush(deliver);
             break;
         }
         // Asleep at once, no spinning first: at full speed events come every few tens of
@@ -177,7 +206,20 @@ Pipeline::Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, Pipe
 
 Summary Pipeline::run(Source& source, std::stop_token stop) {
     const StreamSetup setup = source.setup();
-    auto r = std::make_unique<Run>(patterns_, setup, options_);
+    auto r = std::make_unique<PipelineRun>(patterns_, setup, options_);
+    {
+        const std::lock_guard lock(swap_mutex_);
+        running_ = options_.swap_history_s > 0 ? r.get() : nullptr;
+    }
+    // Whatever way run() ends, swap_patterns stops posting to this run before it is freed.
+    struct EndSwaps {
+        Pipeline& p;
+        ~EndSwaps() {
+            const std::lock_guard lock(p.swap_mutex_);
+            p.running_ = nullptr;
+            p.swapped_in_.clear();
+        }
+    } end_swaps{*this};
     std::stop_callback forward_stop(stop, [&r] { r->halt.request_stop(); });
     // A polling per-frame thread needs no ring: the source then pays no barrier per frame.
     QueuePort port(r->frames, options_.poll ? nullptr : &r->frame_bell, r->stage.kinematics(), r->halt.get_token());
@@ -200,7 +242,7 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
             r->stage_done.store(true, std::memory_order_release);
             r->doorbell.ring();
         });
-        r->failure.guard(r->halt, [&] { sunk = run_sinks(*r, sinks_, patterns_, setup.fps, options_.sink_poll); });
+        r->failure.guard(r->halt, [&] { sunk = run_sinks(*r, sinks_, setup.fps, options_.sink_poll); });
     }  // both threads joined
     r->failure.rethrow();
 
@@ -220,8 +262,28 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
     sum.trigger_latency_max_us = sunk.max_us;
     sum.source_counters = source.counters();
     sum.continuous_dropped = r->dropped_progress.load();
+    sum.swaps = r->swaps.load();
     for (Sink* s : sinks_) s->finish(sum);
     return sum;
+}
+
+std::int64_t Pipeline::swaps() const {
+    const std::lock_guard lock(swap_mutex_);
+    return running_ ? running_->swaps.load(std::memory_order_acquire) : 0;
+}
+
+bool Pipeline::swap_patterns(std::vector<Pattern> patterns) {
+    const std::lock_guard lock(swap_mutex_);
+    if (!running_) return false;
+    auto set = std::make_unique<PatternSet>(std::move(patterns), running_->setup.fps);
+    // The sets the sink thread has moved past are freed here, on the caller's thread.
+    std::erase_if(swapped_in_, [](const auto& s) { return s->retired.load(std::memory_order_acquire); });
+    PatternSet* posted = set.get();
+    swapped_in_.push_back(std::move(set));
+    if (PatternSet* untaken = running_->next_set.exchange(posted, std::memory_order_acq_rel))
+        untaken->retired.store(true, std::memory_order_release);  // never used: freed at the next swap
+    running_->frame_bell.ring();                                  // an idle per-frame thread takes it now
+    return true;
 }
 
 }  // namespace kinedex::stream

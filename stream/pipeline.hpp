@@ -4,11 +4,15 @@
 // patterns, and run it (docs/embedding.md, examples/).
 #pragma once
 #include <cstddef>
+#include <memory>
+#include <mutex>
 #include <stop_token>
 #include <vector>
 
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/pattern_set.hpp"
+#include "kinedex/stream/pose_tap.hpp"
 #include "kinedex/stream/sink.hpp"
 #include "kinedex/stream/source.hpp"
 
@@ -28,7 +32,15 @@ struct PipelineOptions {
     // Continuous outputs (Sink::continuous): every pattern's progress, at about this rate
     // of the stream's frames; 0: none.
     double continuous_hz = 0;
+    // Patterns may be swapped while the stream runs (swap_patterns): the per-frame stage then
+    // keeps this many seconds of the stream's features to feed a new set first (and computes
+    // the 39 features whatever the first patterns need); 0: no swapping.
+    double swap_history_s = 0;
+    // A viewer's poses (PoseTap), offered by the per-frame thread; it must outlive the run.
+    PoseTap* pose_tap = nullptr;
 };
+
+struct PipelineRun;
 
 class Pipeline {
 public:
@@ -39,12 +51,26 @@ public:
     // exception on any thread (the source's, the per-frame stage's, a sink's) stops the
     // others at once and is rethrown here, after every thread has ended. One run at a time.
     Summary run(Source& source, std::stop_token stop = {});
+    // The patterns the pipeline was made with (a swap does not change them).
     const std::vector<Pattern>& patterns() const { return patterns_; }
+
+    // Any thread, while run() runs with options.swap_history_s > 0: the stream goes on with
+    // these patterns instead, without stopping. Their matcher is built here, on the calling
+    // thread; the per-frame thread takes it between frames (no lock, no allocation there),
+    // feeds it the kept history first (FrameStage::use), and the sinks see the new patterns
+    // from the frame it takes over (Sink::patterns_changed). A second swap before the first
+    // was taken replaces it. Returns false when no run is under way (or swapping is off).
+    bool swap_patterns(std::vector<Pattern> patterns);
+    // Swaps the per-frame thread has taken so far in this run.
+    std::int64_t swaps() const;
 
 private:
     std::vector<Pattern> patterns_;
     std::vector<Sink*> sinks_;
     PipelineOptions options_;
+    mutable std::mutex swap_mutex_;  // callers of swap_patterns and run()'s start and end, never a run's threads
+    PipelineRun* running_ = nullptr;
+    std::vector<std::unique_ptr<PatternSet>> swapped_in_;  // built by swap_patterns, freed when retired
 };
 
 }  // namespace kinedex::stream

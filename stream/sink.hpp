@@ -21,6 +21,7 @@ struct Summary {
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
     // Continuous outputs' events left out of a live stream's full event ring (triggers first).
     std::int64_t continuous_dropped = 0;
+    std::int64_t swaps = 0;  // pattern sets swapped in while the stream ran
 };
 
 // Continuous outputs (PipelineOptions::continuous_hz), per pattern: how far a match under
@@ -47,6 +48,9 @@ public:
     // The continuous outputs at a tick, after the triggers of the same frame; patterns: the
     // pipeline's. On the sink thread, like trigger().
     virtual void continuous(const Continuous&, std::span<const Pattern>) {}
+    // The pipeline's patterns from now on (Pipeline::swap_patterns): the triggers and ticks
+    // that follow index these. On the sink thread.
+    virtual void patterns_changed(std::span<const Pattern>) {}
     virtual void finish(const Summary&) {}
 };
 

@@ -1,0 +1,56 @@
+// The pipeline's poses for a viewer (a web page's skeleton and feature strip, an example
+// recorded from the stream): the per-frame thread offers a frame's joints and features to a
+// bounded single-producer single-consumer ring, and a side thread takes them at its own
+// pace. The per-frame thread never waits: a full ring drops the pose (counted).
+#pragma once
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <boost/lockfree/spsc_queue.hpp>
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "kinedex/core/runtime/feature_names.hpp"
+#include "kinedex/core/runtime/joints.hpp"
+#include "kinedex/core/runtime/vec3.hpp"
+
+namespace kinedex::stream {
+
+struct PoseSample {
+    std::int64_t frame = 0;
+    std::int64_t arrival_ns = 0;  // steady clock, when the frame entered the pipeline
+    std::array<Vec3, kJointCount> joints{};
+    FrameCodes codes{};  // the 31 features, by set
+};
+
+class PoseTap {
+public:
+    // capacity: poses the ring holds; offered_hz: about how many of the stream's frames a
+    // second are offered while not every frame is wanted (every_frame).
+    explicit PoseTap(std::size_t capacity = 4096, double offered_hz = 60) : ring_(capacity), hz_(offered_hz) {}
+    // Any thread: every frame is offered (recording an example), or about offered_hz.
+    void every_frame(bool on) { every_frame_.store(on, std::memory_order_relaxed); }
+
+    // The per-frame thread (FrameStage): the stream's rate, at setup.
+    void setup(double fps) { every_ = std::max<std::int64_t>(1, std::llround(fps / hz_)); }
+    bool wants(std::int64_t frame) const { return frame % every_ == 0 || every_frame_.load(std::memory_order_relaxed); }
+    void offer(std::int64_t frame, std::int64_t arrival_ns, const std::array<Vec3, kJointCount>& joints,
+               const FrameCodes& codes) {
+        if (!ring_.push(PoseSample{frame, arrival_ns, joints, codes}))
+            dropped_.store(dropped_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    }
+
+    // The side thread: the poses offered since the last take, oldest first, up to out's size.
+    std::size_t take(std::span<PoseSample> out) { return ring_.pop(out.data(), out.size()); }
+    std::int64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+private:
+    boost::lockfree::spsc_queue<PoseSample> ring_;
+    double hz_;
+    std::int64_t every_ = 1;
+    std::atomic<bool> every_frame_{false};
+    std::atomic<std::int64_t> dropped_{0};  // written by the per-frame thread only
+};
+
+}  // namespace kinedex::stream
