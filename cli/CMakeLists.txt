@@ -1,8 +1,12 @@
 # cli: the `kinedex` command. Uses every library; nothing uses it.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp dtw_peer.cpp library.cpp progress.cpp live.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp
- )
+  library_json.cpp event_hub.cpp serve_live.cpp serve_library.cpp cmd_serve.cpp)
 target_include_directories(kinedex PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}")
-target_link_libraries(kinedex PRIVATE kinedex_core kinedex_stream kinedex_drivers kinedex_sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt PNG::PNG Threads::Threads)
+target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}"
+  KINEDEX_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
+target_link_libraries(kinedex PRIVATE kinedex_core kinedex_stream kinedex_drivers kinedex_sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt PNG::PNG Threads::Threads PkgConfig::HTTPLIB)
 set_target_properties(kinedex PROPERTIES EXPORT_NAME kinedex)
 install(TARGETS kinedex EXPORT kinedexTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The web pages (kinedex serve), beside the command.
+install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kinedex/web)

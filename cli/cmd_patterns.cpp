@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/library_json.hpp"
 #include "cli/options.hpp"
 #include "cli/progress.hpp"
 #include "kinedex/core/offline/atomic_file.hpp"
@@ -199,26 +200,12 @@ int run_search(const SearchArgs& a) {
         patterns.push_back(pattern_from_json(path, read_file(path)));
         if (a.mirror) patterns.push_back(mirrored(patterns.back()));
     }
-    auto t0 = std::chrono::steady_clock::now();
-    std::vector<LibraryHit> found;
-    try {
-        found = search_library(index, patterns);
-    } catch (const std::invalid_argument& e) {
-        throw InputError(a.db + ": " + e.what());
-    }
-    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    const SearchAnswer answer = search_patterns(index, a.db, patterns);
+    const std::vector<LibraryHit>& found = answer.hits;
+    const double micros = answer.micros;
     std::string out;
     if (a.json) {
-        nlohmann::json j;
-        j["hits"] = nlohmann::json::array();
-        for (const LibraryHit& f : found) {
-            const Pattern& p = patterns[f.pattern];
-            j["hits"].push_back(hit_json(index.motions[f.motion], f.start, f.end, f.fire,
-                                         p.name + (p.mirrored ? "@mirrored" : ""), f.score));
-            j["hits"].back()["rank"] = f.rank;
-        }
-        j["stats"] = {{"micros", micros}, {"hits", found.size()}, {"motions", index.motions.size()}};
-        out = j.dump() + "\n";
+        out = answer.json.dump() + "\n";
     } else {
         out = fmt::format(
             "{} in {:.1f} ms over {} (rank: 0 is a pattern's ideal, 1 its limit; score: a "

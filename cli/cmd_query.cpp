@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/library_json.hpp"
 #include "cli/options.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/index_file.hpp"
@@ -33,25 +34,14 @@ int run_query_command(const QueryArgs& a) {
     const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.features);
     const QueryMode mode = *parse_query_mode(a.mode);  // the option checks the name
 
-    auto t0 = std::chrono::steady_clock::now();
-    std::size_t elements = 0;
-    for (int s = 0; s < kSetCount; ++s)
-        if (masks[s] && !index.sets[s].present)
-            throw InputError(a.db + ": the index has no " + std::string(kSetNames[s]) + " set");
-    std::vector<Hit> hits = query_by_example(index, codes, masks, mode, &elements);
-    const double micros = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-
+    const LibraryAnswer answer = query_library(index, a.db, codes, masks, mode);
+    const std::vector<Hit>& hits = answer.hits;
     std::string out;
     if (a.json) {
-        nlohmann::json j;
-        j["hits"] = nlohmann::json::array();
-        for (const Hit& h : hits)
-            j["hits"].push_back(hit_json(index.motions[h.motion], h.start, h.end, h.fire, "example", h.score));
-        j["stats"] = {{"micros", micros}, {"hits", hits.size()}, {"query_segments", elements}};
-        out = j.dump() + "\n";
+        out = answer.json.dump() + "\n";
     } else {
-        out = fmt::format("{} in {:.1f} us ({})\n", count_of(hits.size(), "hit", "hits"), micros,
-                          count_of(elements, "query segment", "query segments"));
+        out = fmt::format("{} in {:.1f} us ({})\n", count_of(hits.size(), "hit", "hits"), answer.micros,
+                          count_of(answer.elements, "query segment", "query segments"));
         for (std::size_t i = 0; i < hits.size() && i < a.limit; ++i) {
             const Hit& h = hits[i];
             const auto& m = index.motions[h.motion];

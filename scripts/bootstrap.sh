@@ -10,7 +10,7 @@ kinedex_packages=(
   libeigen3-dev libfmt-dev nlohmann-json3-dev libcli11-dev libpng-dev zlib1g-dev
   libboost-dev liblo-dev libusb-1.0-0-dev libhidapi-dev
   googletest libgtest-dev libbenchmark-dev librapidcheck-dev
-  python3-dev pybind11-dev python3-numpy
+  python3-dev pybind11-dev python3-numpy libcpp-httplib-dev
 )
 
 kinedex_install_packages() {

@@ -19,3 +19,17 @@ add_test(NAME Layering.ABreakIsRefusedByName
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violating -P ${layering_check})
 set_tests_properties(Layering.ABreakIsRefusedByName PROPERTIES PASS_REGULAR_EXPRESSION
   "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*stream/bad.cpp:4: a library header is included as .kinedex/core/offline/index.hpp.*4 include.s. break")
+
+# kinedex serve's pages in Debian's headless chromium, and its endpoints against the
+# command's own JSON (tests/web/test_web.py; the test command installs chromium). The
+# pages' screenshots land in the build's screenshots/ (scripts/screenshots.sh puts them in
+# docs/screenshots/).
+find_program(KINEDEX_TEST_PYTHON3 python3 REQUIRED)
+set(KINEDEX_SCREENSHOT_DIR ${CMAKE_BINARY_DIR}/screenshots CACHE PATH "Where the web tests save the pages' screenshots")
+file(MAKE_DIRECTORY ${KINEDEX_SCREENSHOT_DIR})
+foreach(web_case endpoints library live learn)
+  add_test(NAME Web.${web_case}
+           COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_web.py $<TARGET_FILE:kinedex> ${web_case}
+                   ${KINEDEX_SCREENSHOT_DIR})
+  set_tests_properties(Web.${web_case} PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FAILED|Traceback")
+endforeach()

@@ -1,0 +1,84 @@
+#include "cli/serve_library.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cli/library_json.hpp"
+#include "cli/pose_json.hpp"
+#include "kinedex/core/offline/clip_features.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/text.hpp"
+
+namespace kinedex::cli {
+
+LibraryService::LibraryService(std::string db, std::vector<std::string> pattern_files, MotionOptions motion)
+    : db_(std::move(db)), index_(read_index(db_)), pattern_files_(std::move(pattern_files)),
+      motion_options_(std::move(motion)) {}
+
+nlohmann::json LibraryService::info() const {
+    nlohmann::json motions = nlohmann::json::array();
+    for (std::size_t i = 0; i < index_.motions.size(); ++i) {
+        const IndexedMotion& m = index_.motions[i];
+        motions.push_back({{"id", i}, {"path", m.path}, {"frames", m.frames}, {"fps", m.fps}});
+    }
+    nlohmann::json sets = nlohmann::json::array();
+    for (int s = 0; s < kSetCount; ++s)
+        if (index_.sets[s].present) sets.push_back(std::string(kSetNames[s]));
+    return {{"index", db_}, {"motions", motions}, {"sets", sets}, {"patterns", pattern_files_}};
+}
+
+nlohmann::json LibraryService::query(const QueryRequest& q) {
+    if (!parse_query_mode(q.mode)) throw InputError("mode must be exact, fuzzy or adaptive, got '" + q.mode + "'");
+    if (q.set != "all" && !parse_feature_set(q.set))
+        throw InputError("set must be lower, upper, mixed or all, got '" + q.set + "'");
+    const ClipFeatures clip = clip_features(q.clip, motion_options_.load());
+    nlohmann::json out = query_library(index_, db_, clip.codes(), feature_masks(q.set, q.features),
+                                       *parse_query_mode(q.mode))
+                             .json;
+    out["clip"] = q.clip;
+    return out;
+}
+
+nlohmann::json LibraryService::search(const std::vector<std::string>& pattern_files) {
+    if (pattern_files.empty()) throw InputError("a search needs a pattern file");
+    std::vector<Pattern> patterns;
+    for (const auto& path : pattern_files) patterns.push_back(pattern_from_json(path, read_file(path)));
+    return search_patterns(index_, db_, patterns).json;
+}
+
+std::shared_ptr<const LoadedMotion> LibraryService::motion_at(std::size_t motion) {
+    if (motion >= index_.motions.size())
+        throw InputError(db_ + ": no motion " + std::to_string(motion) + " (it has " +
+                         std::to_string(index_.motions.size()) + ")");
+    {
+        const std::lock_guard lock(mutex_);
+        if (const auto it = kept_.find(motion); it != kept_.end()) return it->second;
+    }
+    auto loaded = std::make_shared<const LoadedMotion>(load_motion(index_.motions[motion].path, motion_options_.load()));
+    const std::lock_guard lock(mutex_);
+    if (kept_.size() >= 16) kept_.erase(kept_.begin());
+    kept_[motion] = loaded;
+    return loaded;
+}
+
+nlohmann::json LibraryService::poses(std::size_t motion, int start, int end, int step) {
+    const std::shared_ptr<const LoadedMotion> m = motion_at(motion);
+    const int frames = m->poses.frames;
+    start = std::clamp(start, 0, frames);
+    end = std::clamp(end < 0 ? frames : end, start, frames);
+    step = std::max(1, step);
+    if ((end - start) / step > 20000) throw InputError("at most 20000 frames at once: give a larger step");
+    const std::vector<FrameCodes> codes = compute_features(m->poses, m->units);
+    nlohmann::json joints = nlohmann::json::array(), features = nlohmann::json::array();
+    for (int f = start; f < end; f += step) {
+        joints.push_back(joints_json(m->poses.frame(f)));
+        features.push_back(feature_bits(codes[static_cast<std::size_t>(f)]));
+    }
+    return {{"motion", motion}, {"path", index_.motions[motion].path}, {"fps", m->poses.fps / step},
+            {"start", start},   {"end", end},                          {"step", step},
+            {"joints", joints}, {"features", features}};
+}
+
+}  // namespace kinedex::cli

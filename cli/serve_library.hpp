@@ -1,0 +1,46 @@
+// The library page's answers: an index's motions, a query by example or a pattern search
+// (the JSON of `kinedex query --json` and `kinedex search --json`), and a motion's poses
+// and features over a range, to draw a hit as a moving skeleton. Called from the HTTP
+// threads; motions read from files are kept (a few) for the next request.
+#pragma once
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/options.hpp"
+#include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/motion_file.hpp"
+
+namespace kinedex::cli {
+
+struct QueryRequest {
+    std::string clip;  // FILE@START:END (the contract's clip syntax)
+    std::string set = "all", mode = "adaptive", features;
+};
+
+class LibraryService {
+public:
+    // Reads the index (InputError for a bad one) and the pattern files offered for search.
+    LibraryService(std::string db, std::vector<std::string> pattern_files, MotionOptions motion);
+    nlohmann::json info() const;  // motions, sets, the offered pattern files
+    nlohmann::json query(const QueryRequest& q);
+    nlohmann::json search(const std::vector<std::string>& pattern_files);
+    // Motion `motion`'s frames [start, end) every `step`-th: joints (24 x 3 each, the body
+    // as the features see it) and the 31 features as a string of 0 and 1.
+    nlohmann::json poses(std::size_t motion, int start, int end, int step);
+
+private:
+    std::shared_ptr<const LoadedMotion> motion_at(std::size_t motion);
+
+    std::string db_;
+    Index index_;
+    std::vector<std::string> pattern_files_;
+    MotionOptions motion_options_;
+    std::mutex mutex_;  // the kept motions
+    std::map<std::size_t, std::shared_ptr<const LoadedMotion>> kept_;
+};
+
+}  // namespace kinedex::cli

@@ -1,0 +1,264 @@
+#include "cli/serve_live.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "cli/pose_json.hpp"
+#include "cli/sources.hpp"
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/stream/clock.hpp"
+
+namespace kinedex::cli {
+
+namespace {
+
+using namespace std::chrono_literals;
+
+// Wall-clock milliseconds (what a page's Date.now() reads) of a steady-clock instant.
+double wall_ms_of(std::int64_t steady_ns) {
+    const double wall_now =
+        std::chrono::duration<double, std::milli>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return wall_now - static_cast<double>(stream::now_ns() - steady_ns) / 1e6;
+}
+
+nlohmann::json pattern_names(std::span<const Pattern> patterns) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const Pattern& p : patterns)
+        names.push_back({{"name", p.name}, {"kind", p.segment_pattern() ? "segments" : "template"}});
+    return names;
+}
+
+// The pipeline's sink for the pages: triggers, progress and the summary, as events.
+class PageSink final : public stream::Sink {
+public:
+    PageSink(EventHub& hub, double fps) : hub_(hub), fps_(fps) {}
+    void trigger(const stream::Trigger& t, const Pattern& p, double latency_us) override {
+        hub_.publish("trigger", {{"pattern", p.name},
+                                 {"frame", t.frame},
+                                 {"t", t.t},
+                                 {"score", t.score},
+                                 {"latency_us", latency_us},
+                                 {"wall_ms", wall_ms_of(t.arrival_ns)}});
+    }
+    void continuous(const stream::Continuous& c, std::span<const Pattern> patterns) override {
+        nlohmann::json values = nlohmann::json::array();
+        for (std::size_t i = 0; i < patterns.size(); ++i)
+            values.push_back({{"name", patterns[i].name},
+                              {"progress", c.patterns[i].progress},
+                              {"distance", c.patterns[i].distance},
+                              {"on", c.patterns[i].on}});
+        hub_.publish("progress", {{"frame", c.frame}, {"t", c.t}, {"patterns", values}});
+    }
+    void patterns_changed(std::span<const Pattern> patterns) override {
+        hub_.publish("patterns", {{"patterns", pattern_names(patterns)}});
+    }
+    void finish(const stream::Summary& s) override {
+        hub_.publish("summary", {{"frames", s.frames},
+                                 {"triggers", s.triggers},
+                                 {"dropped", s.dropped},
+                                 {"seconds", s.seconds},
+                                 {"frames_per_s", s.frames_per_s},
+                                 {"latency_p50_us", s.latency_p50_us},
+                                 {"latency_p99_us", s.latency_p99_us},
+                                 {"trigger_latency_p50_us", s.trigger_latency_p50_us},
+                                 {"trigger_latency_p99_us", s.trigger_latency_p99_us},
+                                 {"swaps", s.swaps},
+                                 {"fps", fps_}});
+    }
+
+private:
+    EventHub& hub_;
+    double fps_;
+};
+
+}  // namespace
+
+LiveSession::LiveSession(LiveConfig config, EventHub& hub) : config_(std::move(config)), hub_(hub) {
+    for (const auto& path : config_.pattern_files) patterns_.push_back(pattern_from_json(path, read_file(path)));
+}
+
+LiveSession::~LiveSession() {
+    stream_thread_.request_stop();
+    view_thread_.request_stop();
+}
+
+void LiveSession::start(std::stop_token stop) {
+    stream_thread_ = std::jthread([this, stop](std::stop_token own) {
+        std::stop_source both;
+        const auto forward = [&] { both.request_stop(); };
+        std::stop_callback from_caller(stop, forward), from_owner(own, forward);
+        try {
+            run_stream(both.get_token());
+        } catch (const std::exception& e) {
+            hub_.publish("error", {{"detail", e.what()}});
+        }
+        view_thread_.request_stop();
+    });
+    view_thread_ = std::jthread([this](std::stop_token own) { view(own); });
+}
+
+void LiveSession::join() {
+    if (stream_thread_.joinable()) stream_thread_.join();
+    if (view_thread_.joinable()) view_thread_.join();
+}
+
+void LiveSession::run_stream(std::stop_token stop) {
+    do {
+        const std::unique_ptr<stream::Source> source = open_device(config_.device, config_.motion, stop);
+        const std::string name = source->setup().name;
+        source->on_event([this, name](const stream::SourceEvent& e) {
+            hub_.publish("source", {{"event", e.kind}, {"t", e.t}, {"source", name}, {"detail", e.detail}});
+        });
+        const stream::StreamSetup setup = source->setup();
+        stream::PipelineOptions options;
+        options.swap_history_s = 8;
+        options.pose_tap = &tap_;
+        options.continuous_hz = config_.continuous_hz;
+        PageSink sink(hub_, setup.fps);
+        std::optional<stream::Pipeline> pipeline;
+        {
+            const std::lock_guard lock(mutex_);
+            setup_ = setup;
+            have_setup_ = true;
+            pipeline.emplace(patterns_, std::vector<stream::Sink*>{&sink}, options);
+            pipeline_ = &*pipeline;
+            hub_.publish("stream", {{"source", name}, {"fps", setup.fps}, {"patterns", pattern_names(patterns_)}});
+        }
+        pipeline->run(*source, stop);
+        const std::lock_guard lock(mutex_);
+        pipeline_ = nullptr;
+    } while (config_.loop && !stop.stop_requested());
+    hub_.publish("end", nlohmann::json::object());
+}
+
+// Poses from the tap: all kept while recording, the latest sent at the display rate.
+void LiveSession::view(std::stop_token stop) {
+    std::vector<stream::PoseSample> taken(4096);
+    auto last_sent = std::chrono::steady_clock::now() - 1s;
+    const auto every = std::chrono::duration<double>(1.0 / config_.display_hz);
+    while (!stop.stop_requested()) {
+        const std::size_t n = tap_.take(taken);
+        if (n == 0) {
+            std::this_thread::sleep_for(5ms);
+            continue;
+        }
+        double fps = 0;
+        {
+            const std::lock_guard lock(mutex_);
+            fps = setup_.fps;
+            if (recording_)
+                for (std::size_t i = 0; i < n; ++i) {
+                    const stream::PoseSample& s = taken[i];
+                    // A pose the tap dropped repeats the one before (up to a second), so the
+                    // example keeps the stream's time.
+                    const std::int64_t missing =
+                        recording_next_ < 0 ? 0 : std::min<std::int64_t>(s.frame - recording_next_, std::llround(fps));
+                    for (std::int64_t m = 0; m < missing && recording_poses_.frames > 0; ++m) {
+                        const std::size_t at = recording_poses_.joints.size() - kJointCount;
+                        for (std::size_t j = 0; j < kJointCount; ++j)
+                            recording_poses_.joints.push_back(recording_poses_.joints[at + j]);
+                        ++recording_poses_.frames;
+                    }
+                    recording_poses_.joints.insert(recording_poses_.joints.end(), s.joints.begin(), s.joints.end());
+                    ++recording_poses_.frames;
+                    recording_next_ = s.frame + 1;
+                }
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_sent >= every) {
+            last_sent = now;
+            const stream::PoseSample& s = taken[n - 1];
+            hub_.publish("pose", {{"frame", s.frame},
+                                  {"t", fps > 0 ? static_cast<double>(s.frame) / fps : 0.0},
+                                  {"joints", joints_json(s.joints.data())},
+                                  {"features", feature_bits(s.codes)},
+                                  {"tap_dropped", tap_.dropped()}});
+        }
+        if (n < taken.size()) std::this_thread::sleep_for(5ms);
+    }
+}
+
+nlohmann::json LiveSession::state() const {
+    const std::lock_guard lock(mutex_);
+    nlohmann::json labels = nlohmann::json::object();
+    for (const Example& e : examples_) labels[e.label] = labels.value(e.label, 0) + 1;
+    return {{"device", config_.device},
+            {"running", pipeline_ != nullptr},
+            {"fps", have_setup_ ? setup_.fps : 0.0},
+            {"patterns", pattern_names(patterns_)},
+            {"recording", recording_},
+            {"examples", labels}};
+}
+
+void LiveSession::record_start() {
+    const std::lock_guard lock(mutex_);
+    if (!have_setup_) throw InputError("no stream to record from yet");
+    recording_ = true;
+    recording_poses_ = Poses{setup_.fps, 0, {}};
+    recording_next_ = -1;
+    tap_.every_frame(true);
+}
+
+nlohmann::json LiveSession::record_stop(const std::string& label) {
+    const std::lock_guard lock(mutex_);
+    if (!recording_) throw InputError("no recording under way");
+    recording_ = false;
+    tap_.every_frame(false);
+    if (label.empty()) throw InputError("an example needs a label");
+    // An example a template can be learned from: a few of its columns at least.
+    const int shortest = static_cast<int>(std::ceil(setup_.fps / 4));
+    if (recording_poses_.frames < shortest)
+        throw InputError(fmt::format("the recording has {} frames, an example needs {} (a quarter of a second)",
+                                     recording_poses_.frames, shortest));
+    examples_.push_back({label, std::move(recording_poses_)});
+    int of_label = 0;
+    for (const Example& e : examples_) of_label += e.label == label;
+    return {{"label", label}, {"frames", examples_.back().poses.frames}, {"examples_of_label", of_label}};
+}
+
+nlohmann::json LiveSession::learn(const std::string& label) {
+    std::unique_lock lock(mutex_);
+    std::vector<std::vector<PatternCode>> examples, negatives;
+    const int k = decimation_for(setup_.fps);
+    for (const Example& e : examples_)
+        (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
+    if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
+    Pattern p = learn_pattern(label, examples, negatives);
+    p.examples.assign(examples.size(), "recorded from " + config_.device);
+    const float threshold = p.motion_template()->threshold;
+    std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
+    patterns_.push_back(std::move(p));
+    // The pipeline takes it at its next frame; a run just starting (or just ending) refuses
+    // it for a moment: the next run starts with patterns_ anyway.
+    bool swapped = false;
+    for (int tries = 0; pipeline_ && !swapped && tries < 200; ++tries) {
+        swapped = pipeline_->swap_patterns(patterns_);
+        if (!swapped) std::this_thread::sleep_for(5ms);
+    }
+    nlohmann::json out = {{"pattern", label},
+                          {"examples", examples.size()},
+                          {"negatives", negatives.size()},
+                          {"threshold", threshold},
+                          {"live", swapped}};
+    if (examples.size() == 1)
+        out["warning"] = "learned from one example: other performers (or you, another day) may miss it";
+    return out;
+}
+
+std::string LiveSession::pattern_json(const std::string& name) const {
+    const std::lock_guard lock(mutex_);
+    for (const Pattern& p : patterns_)
+        if (p.name == name) return pattern_to_json(p);
+    throw InputError("no pattern named '" + name + "'");
+}
+
+}  // namespace kinedex::cli

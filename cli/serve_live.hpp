@@ -1,0 +1,72 @@
+// The live page's session: a device (or a replayed file) through a pipeline that takes new
+// patterns while it runs, the skeleton and features offered to a viewer thread that sends
+// them to the pages at the display rate, triggers and every pattern's progress as they
+// happen, and examples recorded from the stream, labelled and learned into a pattern that
+// goes live without a restart.
+#pragma once
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stop_token>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/event_hub.hpp"
+#include "cli/options.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/stream/pipeline.hpp"
+
+namespace kinedex::cli {
+
+struct LiveConfig {
+    std::string device;  // a device URI (cli/sources.hpp)
+    std::vector<std::string> pattern_files;
+    MotionOptions motion;
+    bool loop = false;        // a stream that ends is opened again
+    double display_hz = 30;   // poses sent to the pages a second
+    double continuous_hz = 30;
+};
+
+class LiveSession {
+public:
+    // Reads the pattern files (InputError for a bad one); nothing runs until start().
+    LiveSession(LiveConfig config, EventHub& hub);
+    ~LiveSession();
+    void start(std::stop_token stop);
+    void join();
+
+    // From the HTTP threads.
+    nlohmann::json state() const;  // patterns, recording, examples, the stream's setup
+    void record_start();
+    // The recording so far as an example of `label`; InputError when none is under way or
+    // it is too short.
+    nlohmann::json record_stop(const std::string& label);
+    // A motion template learned from the examples labelled `label` (the others as
+    // negatives), swapped into the running pipeline in place of any pattern of that name.
+    nlohmann::json learn(const std::string& label);
+    std::string pattern_json(const std::string& name) const;  // InputError when there is none
+
+private:
+    struct Example {
+        std::string label;
+        Poses poses;
+    };
+    void run_stream(std::stop_token stop);
+    void view(std::stop_token stop);
+
+    LiveConfig config_;
+    EventHub& hub_;
+    stream::PoseTap tap_;
+    mutable std::mutex mutex_;  // everything below; never taken on the per-frame thread
+    std::vector<Pattern> patterns_;
+    stream::Pipeline* pipeline_ = nullptr;  // while a run is under way
+    stream::StreamSetup setup_;
+    bool have_setup_ = false, recording_ = false;
+    Poses recording_poses_;
+    std::int64_t recording_next_ = -1;  // the next frame number expected while recording
+    std::vector<Example> examples_;
+    std::jthread stream_thread_, view_thread_;
+};
+
+}  // namespace kinedex::cli

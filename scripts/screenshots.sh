@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The pages' screenshots in docs/screenshots/, taken by the web tests' headless Chromium
+# (tests/web/test_web.py) against a sim session: run after scripts/test.sh has built.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+mkdir -p "$root/docs/screenshots"
+for page in library live; do
+  python3 "$root/tests/web/test_web.py" "${KINEDEX_BUILD_DIR:-$root/build}/bin/kinedex" "$page" "$root/docs/screenshots"
+done
