@@ -1,4 +1,4 @@
-// kinedex serve [--index DB.kdx] [--patterns P.json...] [--device URI] [--port 8080]
+// kinedex serve [--index DB.kdx] [--patterns P.json...] [--device URI | --replay FILE [--speed F|max]] [--port 8080]
 //               [--bind 127.0.0.1] [--loop] [--start-on-connect] [--web DIR]
 // An HTTP server for the web pages in cli/web/: the live view of a device's stream (and
 // recording and learning a gesture into the running pipeline), and the library browser.
@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 struct ServeArgs {
-    std::string index, device, bind = "127.0.0.1", web;
+    std::string index, device, replay, speed = "1", bind = "127.0.0.1", web;
     std::vector<std::string> patterns;
     int port = 8080;
     bool loop = false, on_connect = false;
@@ -48,7 +48,9 @@ fs::path web_dir(const std::string& given) {
     return KINEDEX_WEB_DIR;
 }
 
-void reply_json(httplib::Response& res, const nlohmann::json& j) { res.set_content(j.dump(), "application/json"); }
+void reply_json(httplib::Response& res, const nlohmann::json& j) {
+    res.set_content(j.dump(), "application/json");
+}
 
 // A handler whose errors come back as JSON: bad input 400 (its message), anything else 500.
 template <class Body>
@@ -80,12 +82,18 @@ std::string param(const httplib::Request& req, const std::string& name, const st
 }
 
 int run_serve(const ServeArgs& a) {
-    if (a.device.empty() && a.index.empty()) throw UsageError("serve needs --device URI, --index DB.kdx, or both");
+    if (a.device.empty() && a.replay.empty() && a.index.empty())
+        throw UsageError("serve needs --device URI (or --replay FILE), --index DB.kdx, or both");
+    if (!a.device.empty() && !a.replay.empty()) throw UsageError("--device and --replay: one live stream at a time");
+    double speed = 0;
+    if (a.speed != "max" && (!parse_number(a.speed, speed) || !(speed >= 0.001 && speed <= 1000)))
+        throw UsageError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + a.speed + "'");
     const fs::path pages = web_dir(a.web);
     Interrupt interrupt;
     EventHub hub;
     std::optional<LiveSession> live;
-    if (!a.device.empty()) live.emplace(LiveConfig{a.device, a.patterns, a.motion, a.loop}, hub);
+    if (!a.device.empty() || !a.replay.empty())
+        live.emplace(LiveConfig{a.device, a.replay, speed, a.patterns, a.motion, a.loop}, hub);
     std::optional<LibraryService> library;
     if (!a.index.empty()) library.emplace(a.index, a.patterns, a.motion);
 
@@ -99,7 +107,8 @@ int run_serve(const ServeArgs& a) {
         return nlohmann::json{{"live", live ? live->state() : nlohmann::json()},
                               {"library", library ? library->info() : nlohmann::json()}};
     };
-    server.Get("/api/state", answer([&](const httplib::Request&, httplib::Response& res) { reply_json(res, state()); }));
+    server.Get("/api/state",
+               answer([&](const httplib::Request&, httplib::Response& res) { reply_json(res, state()); }));
     server.Get("/api/events", [&](const httplib::Request&, httplib::Response& res) {
         auto seq = std::make_shared<std::uint64_t>(hub.head());
         auto hello = std::make_shared<bool>(true);
@@ -161,10 +170,11 @@ int run_serve(const ServeArgs& a) {
                                                         param_int(req, "end", -1), param_int(req, "step", 1)));
                }));
 
-    const int port = a.port == 0 ? server.bind_to_any_port(a.bind) : (server.bind_to_port(a.bind, a.port) ? a.port : -1);
+    const int port =
+        a.port == 0 ? server.bind_to_any_port(a.bind) : (server.bind_to_port(a.bind, a.port) ? a.port : -1);
     if (port < 0) throw InputError("cannot listen on " + a.bind + ":" + std::to_string(a.port) + " (in use?)");
-    std::printf("kinedex serve: http://%s:%d/ (%s%s%s), Ctrl-C stops\n", a.bind.c_str(), port,
-                live ? "live.html" : "", live && library ? ", " : "", library ? "library.html" : "");
+    std::printf("kinedex serve: http://%s:%d/ (%s%s%s), Ctrl-C stops\n", a.bind.c_str(), port, live ? "live.html" : "",
+                live && library ? ", " : "", library ? "library.html" : "");
     std::fflush(stdout);
     std::stop_callback on_interrupt(interrupt.token(), [&] {
         hub.close();
@@ -183,11 +193,14 @@ int run_serve(const ServeArgs& a) {
 
 Command add_serve_command(CLI::App& app) {
     auto a = std::make_shared<ServeArgs>();
-    CLI::App* cmd = app.add_subcommand("serve", "Web pages: the live stream, recording and learning gestures, and "
-                                                "browsing a library's hits as moving skeletons");
+    CLI::App* cmd = app.add_subcommand("serve",
+                                       "Web pages: the live stream, recording and learning gestures, and "
+                                       "browsing a library's hits as moving skeletons");
     cmd->add_option("--index", a->index, "Index file for the library page");
     cmd->add_option("--patterns", a->patterns, "Pattern files: live from the start, and offered for search");
     cmd->add_option("--device", a->device, std::string("Live stream for the live page: ") + kDeviceUriHelp);
+    cmd->add_option("--replay", a->replay, "Motion file for the live page, replayed through the pipeline");
+    cmd->add_option("--speed", a->speed, "--replay's pacing: its rate times FACTOR (default 1), or max");
     cmd->add_option("--port", a->port, "TCP port (0: any free one; the address is printed)")
         ->check(CLI::Range(0, 65535));
     cmd->add_option("--bind", a->bind, "Address to listen on (default loopback only)");

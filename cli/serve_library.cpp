@@ -14,7 +14,9 @@
 namespace kinedex::cli {
 
 LibraryService::LibraryService(std::string db, std::vector<std::string> pattern_files, MotionOptions motion)
-    : db_(std::move(db)), index_(read_index(db_)), pattern_files_(std::move(pattern_files)),
+    : db_(std::move(db)),
+      index_(read_index(db_)),
+      pattern_files_(std::move(pattern_files)),
       motion_options_(std::move(motion)) {}
 
 nlohmann::json LibraryService::info() const {
@@ -34,9 +36,8 @@ nlohmann::json LibraryService::query(const QueryRequest& q) {
     if (q.set != "all" && !parse_feature_set(q.set))
         throw InputError("set must be lower, upper, mixed or all, got '" + q.set + "'");
     const ClipFeatures clip = clip_features(q.clip, motion_options_.load());
-    nlohmann::json out = query_library(index_, db_, clip.codes(), feature_masks(q.set, q.features),
-                                       *parse_query_mode(q.mode))
-                             .json;
+    nlohmann::json out =
+        query_library(index_, db_, clip.codes(), feature_masks(q.set, q.features), *parse_query_mode(q.mode)).json;
     out["clip"] = q.clip;
     return out;
 }
@@ -56,7 +57,8 @@ std::shared_ptr<const LoadedMotion> LibraryService::motion_at(std::size_t motion
         const std::lock_guard lock(mutex_);
         if (const auto it = kept_.find(motion); it != kept_.end()) return it->second;
     }
-    auto loaded = std::make_shared<const LoadedMotion>(load_motion(index_.motions[motion].path, motion_options_.load()));
+    auto loaded =
+        std::make_shared<const LoadedMotion>(load_motion(index_.motions[motion].path, motion_options_.load()));
     const std::lock_guard lock(mutex_);
     if (kept_.size() >= 16) kept_.erase(kept_.begin());
     kept_[motion] = loaded;
@@ -76,9 +78,14 @@ nlohmann::json LibraryService::poses(std::size_t motion, int start, int end, int
         joints.push_back(joints_json(m->poses.frame(f)));
         features.push_back(feature_bits(codes[static_cast<std::size_t>(f)]));
     }
-    return {{"motion", motion}, {"path", index_.motions[motion].path}, {"fps", m->poses.fps / step},
-            {"start", start},   {"end", end},                          {"step", step},
-            {"joints", joints}, {"features", features}};
+    return {{"motion", motion},
+            {"path", index_.motions[motion].path},
+            {"fps", m->poses.fps / step},
+            {"start", start},
+            {"end", end},
+            {"step", step},
+            {"joints", joints},
+            {"features", features}};
 }
 
 }  // namespace kinedex::cli

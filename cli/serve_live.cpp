@@ -10,11 +10,12 @@
 #include "cli/pose_json.hpp"
 #include "cli/sources.hpp"
 #include "kinedex/core/offline/error.hpp"
-#include "kinedex/core/offline/text.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/text.hpp"
 #include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/drivers/file_replay.hpp"
 #include "kinedex/stream/clock.hpp"
 
 namespace kinedex::cli {
@@ -35,6 +36,20 @@ nlohmann::json pattern_names(std::span<const Pattern> patterns) {
     for (const Pattern& p : patterns)
         names.push_back({{"name", p.name}, {"kind", p.segment_pattern() ? "segments" : "template"}});
     return names;
+}
+
+nlohmann::json summary_json(const stream::Summary& s, double fps) {
+    return {{"frames", s.frames},
+            {"triggers", s.triggers},
+            {"dropped", s.dropped},
+            {"seconds", s.seconds},
+            {"frames_per_s", s.frames_per_s},
+            {"latency_p50_us", s.latency_p50_us},
+            {"latency_p99_us", s.latency_p99_us},
+            {"trigger_latency_p50_us", s.trigger_latency_p50_us},
+            {"trigger_latency_p99_us", s.trigger_latency_p99_us},
+            {"swaps", s.swaps},
+            {"fps", fps}};
 }
 
 // The pipeline's sink for the pages: triggers, progress and the summary, as events.
@@ -61,19 +76,7 @@ public:
     void patterns_changed(std::span<const Pattern> patterns) override {
         hub_.publish("patterns", {{"patterns", pattern_names(patterns)}});
     }
-    void finish(const stream::Summary& s) override {
-        hub_.publish("summary", {{"frames", s.frames},
-                                 {"triggers", s.triggers},
-                                 {"dropped", s.dropped},
-                                 {"seconds", s.seconds},
-                                 {"frames_per_s", s.frames_per_s},
-                                 {"latency_p50_us", s.latency_p50_us},
-                                 {"latency_p99_us", s.latency_p99_us},
-                                 {"trigger_latency_p50_us", s.trigger_latency_p50_us},
-                                 {"trigger_latency_p99_us", s.trigger_latency_p99_us},
-                                 {"swaps", s.swaps},
-                                 {"fps", fps_}});
-    }
+    void finish(const stream::Summary& s) override { hub_.publish("summary", summary_json(s, fps_)); }
 
 private:
     EventHub& hub_;
@@ -87,11 +90,15 @@ LiveSession::LiveSession(LiveConfig config, EventHub& hub) : config_(std::move(c
 }
 
 LiveSession::~LiveSession() {
+    // The stream's thread stops the viewer's when it ends: it goes first.
     stream_thread_.request_stop();
+    if (stream_thread_.joinable()) stream_thread_.join();
     view_thread_.request_stop();
 }
 
 void LiveSession::start(std::stop_token stop) {
+    // The viewer first: the stream's thread stops it when the stream ends.
+    view_thread_ = std::jthread([this](std::stop_token own) { view(own); });
     stream_thread_ = std::jthread([this, stop](std::stop_token own) {
         std::stop_source both;
         const auto forward = [&] { both.request_stop(); };
@@ -103,7 +110,6 @@ void LiveSession::start(std::stop_token stop) {
         }
         view_thread_.request_stop();
     });
-    view_thread_ = std::jthread([this](std::stop_token own) { view(own); });
 }
 
 void LiveSession::join() {
@@ -113,7 +119,12 @@ void LiveSession::join() {
 
 void LiveSession::run_stream(std::stop_token stop) {
     do {
-        const std::unique_ptr<stream::Source> source = open_device(config_.device, config_.motion, stop);
+        const bool full_speed = !config_.replay.empty() && config_.speed == 0;
+        const std::unique_ptr<stream::Source> source =
+            config_.replay.empty()
+                ? open_device(config_.device, config_.motion, stop)
+                : std::make_unique<drivers::FileReplaySource>(read_motion(config_.replay, config_.motion.load()),
+                                                              config_.speed, config_.motion.load().up);
         const std::string name = source->setup().name;
         source->on_event([this, name](const stream::SourceEvent& e) {
             hub_.publish("source", {{"event", e.kind}, {"t", e.t}, {"source", name}, {"detail", e.detail}});
@@ -121,8 +132,13 @@ void LiveSession::run_stream(std::stop_token stop) {
         const stream::StreamSetup setup = source->setup();
         stream::PipelineOptions options;
         options.swap_history_s = 8;
+        // What the page learns is in the 31 features (learn()): the 39 only if a file needs them.
+        options.swap_templates39 = false;
         options.pose_tap = &tap_;
-        options.continuous_hz = config_.continuous_hz;
+        // Bars at thousands of times real time would show nothing: an unpaced replay has none,
+        // and polls as `kinedex replay --speed max` does.
+        options.continuous_hz = full_speed ? 0 : config_.continuous_hz;
+        options.poll = full_speed;
         PageSink sink(hub_, setup.fps);
         std::optional<stream::Pipeline> pipeline;
         {
@@ -133,9 +149,10 @@ void LiveSession::run_stream(std::stop_token stop) {
             pipeline_ = &*pipeline;
             hub_.publish("stream", {{"source", name}, {"fps", setup.fps}, {"patterns", pattern_names(patterns_)}});
         }
-        pipeline->run(*source, stop);
+        const stream::Summary summary = pipeline->run(*source, stop);
         const std::lock_guard lock(mutex_);
         pipeline_ = nullptr;
+        summary_ = summary_json(summary, setup.fps);
     } while (config_.loop && !stop.stop_requested());
     hub_.publish("end", nlohmann::json::object());
 }
@@ -146,6 +163,14 @@ void LiveSession::view(std::stop_token stop) {
     auto last_sent = std::chrono::steady_clock::now() - 1s;
     const auto every = std::chrono::duration<double>(1.0 / config_.display_hz);
     while (!stop.stop_requested()) {
+        bool recording = false;
+        {
+            const std::lock_guard lock(mutex_);
+            recording = recording_;
+        }
+        // Recording takes every frame, often enough that the ring never fills; the display
+        // needs a pose a tick (a full ring costs the per-frame thread a failed push).
+        if (!recording) std::this_thread::sleep_for(every);
         const std::size_t n = tap_.take(taken);
         if (n == 0) {
             std::this_thread::sleep_for(5ms);
@@ -183,7 +208,7 @@ void LiveSession::view(std::stop_token stop) {
                                   {"features", feature_bits(s.codes)},
                                   {"tap_dropped", tap_.dropped()}});
         }
-        if (n < taken.size()) std::this_thread::sleep_for(5ms);
+        if (recording && n < taken.size()) std::this_thread::sleep_for(5ms);
     }
 }
 
@@ -191,7 +216,8 @@ nlohmann::json LiveSession::state() const {
     const std::lock_guard lock(mutex_);
     nlohmann::json labels = nlohmann::json::object();
     for (const Example& e : examples_) labels[e.label] = labels.value(e.label, 0) + 1;
-    return {{"device", config_.device},
+    return {{"device", config_.replay.empty() ? config_.device : config_.replay},
+            {"summary", summary_},
             {"running", pipeline_ != nullptr},
             {"fps", have_setup_ ? setup_.fps : 0.0},
             {"patterns", pattern_names(patterns_)},
@@ -233,7 +259,7 @@ nlohmann::json LiveSession::learn(const std::string& label) {
         (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
     Pattern p = learn_pattern(label, examples, negatives);
-    p.examples.assign(examples.size(), "recorded from " + config_.device);
+    p.examples.assign(examples.size(), "recorded from " + (config_.replay.empty() ? config_.device : config_.replay));
     const float threshold = p.motion_template()->threshold;
     std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
     patterns_.push_back(std::move(p));

@@ -20,11 +20,13 @@
 namespace kinedex::cli {
 
 struct LiveConfig {
-    std::string device;  // a device URI (cli/sources.hpp)
+    std::string device;  // a device URI (cli/sources.hpp), or
+    std::string replay;  // a motion file replayed at `speed` times its rate (0: as fast as it goes)
+    double speed = 1;
     std::vector<std::string> pattern_files;
     MotionOptions motion;
-    bool loop = false;        // a stream that ends is opened again
-    double display_hz = 30;   // poses sent to the pages a second
+    bool loop = false;       // a stream that ends is opened again
+    double display_hz = 30;  // poses sent to the pages a second
     double continuous_hz = 30;
 };
 
@@ -37,7 +39,7 @@ public:
     void join();
 
     // From the HTTP threads.
-    nlohmann::json state() const;  // patterns, recording, examples, the stream's setup
+    nlohmann::json state() const;  // patterns, recording, examples, the stream's rate, the last summary
     void record_start();
     // The recording so far as an example of `label`; InputError when none is under way or
     // it is too short.
@@ -66,6 +68,7 @@ private:
     Poses recording_poses_;
     std::int64_t recording_next_ = -1;  // the next frame number expected while recording
     std::vector<Example> examples_;
+    nlohmann::json summary_;  // the last finished run's (null before)
     std::jthread stream_thread_, view_thread_;
 };
 

@@ -16,7 +16,7 @@ void FrameStage::setup(const StreamSetup& s) {
     // A stage that may be handed other patterns computes the 39 whatever the first set
     // needs: a template learned later finds them, their windows and hysteresis warm.
     const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
-    track_templates_ = set_->matcher.uses_templates() || kept > 0;
+    track_templates_ = set_->matcher.uses_templates() || (kept > 0 && history_templates39_);
     track_segments_ = set_->matcher.uses_segments();
     kept_frames_.assign(kept, KeptFrame{});
     kept_segments_.assign(kept * kSetCount, KeptSegment{});  // at most one event a set a frame

@@ -40,7 +40,13 @@ public:
         : patterns_(patterns), continuous_hz_(continuous_hz) {}
     // Before setup: keep the last `seconds` of the stream's features, so that a pattern set
     // swapped in (use) is fed them first and takes over where the one before it was.
-    void keep_history(double seconds) { history_seconds_ = seconds; }
+    // templates39: compute the 39 features whatever the first set needs, so that a template
+    // in them swapped in later finds them (their windows and hysteresis) warm; without it
+    // such a template starts cold, and the stream pays for the 39 only when a set needs them.
+    void keep_history(double seconds, bool templates39 = true) {
+        history_seconds_ = seconds;
+        history_templates39_ = templates39;
+    }
     // Before setup: offer poses to a viewer (PoseTap::wants); the tap must outlive the stage.
     void tap_poses(PoseTap* tap) { tap_ = tap; }
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
@@ -115,7 +121,7 @@ private:
     TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
     OnlineSegmenter segmenter_;
     std::unique_ptr<LatencyHistogram> latency_;
-    bool track_templates_ = false, track_segments_ = false, finished_ = false;
+    bool track_templates_ = false, track_segments_ = false, finished_ = false, history_templates39_ = true;
     std::int64_t processed_ = 0, segments_ = 0, filled_ = 0;
     std::int64_t last_index_ = -1, max_fill_ = 0;
     PoseFrame last_pose_;

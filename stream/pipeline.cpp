@@ -53,7 +53,7 @@ struct PipelineRun {
           frames(options.frame_queue),
           events(options.trigger_queue),
           stage(patterns, options.continuous_hz) {
-        stage.keep_history(options.swap_history_s);
+        stage.keep_history(options.swap_history_s, options.swap_templates39);
         stage.tap_poses(options.pose_tap);
         stage.setup(setup);
         first_set = &stage.pattern_set();

@@ -36,6 +36,9 @@ struct PipelineOptions {
     // keeps this many seconds of the stream's features to feed a new set first (and computes
     // the 39 features whatever the first patterns need); 0: no swapping.
     double swap_history_s = 0;
+    // With swapping: the 39 features computed from the start (FrameStage::keep_history), for
+    // sets in them swapped in later; false when only the 31 will be (a cost saved per frame).
+    bool swap_templates39 = true;
     // A viewer's poses (PoseTap), offered by the per-frame thread; it must outlive the run.
     PoseTap* pose_tap = nullptr;
 };

@@ -8,7 +8,7 @@ const triggerList = document.getElementById('triggers');
 const $ = id => document.getElementById(id);
 
 // What the page has seen, for people and for its test (read through window.kinedex).
-const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null };
+const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [] };
 let fps = 0;
 const firedAt = new Map();  // pattern -> time its bar lit up
 
@@ -100,6 +100,7 @@ events.addEventListener('source', e => {
 });
 events.addEventListener('summary', e => {
   const s = kinedex.summary = JSON.parse(e.data);
+  kinedex.summaries.push(s);
   logEvent('stream ended: ' + s.frames + ' frames, ' + s.triggers + ' triggers, ' + s.dropped + ' dropped, trigger latency p50 ' +
     s.trigger_latency_p50_us.toFixed(0) + ' us, p99 ' + s.trigger_latency_p99_us.toFixed(0) + ' us');
 });

@@ -1,0 +1,106 @@
+"""Does a page slow the pipeline? The same full-speed replay (`--replay FILE --speed max
+--loop`, the bench's unpaced file stream) through `kinedex serve`, with no page and with
+the live page open in headless Chromium, side by side with `kinedex replay --speed max`
+(no server); every pass of the loop is a sample; prints JSON (medians, ratios).
+
+    python3 bench/serve_throughput.py build/bin/kinedex [--runs 5] [--seconds 600]"""
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "web"))
+import cdp  # noqa: E402
+
+parser = argparse.ArgumentParser()
+parser.add_argument("kinedex")
+parser.add_argument("--runs", type=int, default=5)
+parser.add_argument("--seconds", type=int, default=600, help="length of the sim session replayed")
+args = parser.parse_args()
+kinedex = os.path.abspath(args.kinedex)
+work = tempfile.mkdtemp(prefix="kinedex-serve-bench-")
+
+
+def run(*a):
+    return subprocess.run([kinedex, *a], cwd=work, check=True, capture_output=True, text=True).stdout
+
+
+def serve_once(with_page, settle=2.0, seconds=6.0):
+    """The summaries of the replay's passes (--loop) over `seconds`, once `settle` has passed
+    (with the page: after it has loaded, so that Chromium's start-up is not measured)."""
+    proc = subprocess.Popen([kinedex, "serve", "--port", "0", "--replay", "long.bvh", "--speed", "max", "--loop",
+                             "--patterns", *patterns], cwd=work, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            text=True)
+    url = proc.stdout.readline().split()[2]
+    browser = None
+    try:
+        if with_page:
+            browser = cdp.Browser()
+            page = browser.open(url + "live.html")
+            page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
+            time.sleep(settle)
+            first = page.eval("kinedex.summaries.length")
+            time.sleep(seconds)
+            summaries = page.eval("kinedex.summaries")[first:]
+            poses = page.eval("kinedex.poses")
+        else:
+            time.sleep(settle)
+            seen, summaries = None, []
+            deadline = time.time() + seconds
+            while time.time() < deadline:
+                with urllib.request.urlopen(url + "api/state") as r:
+                    summary = json.loads(r.read())["live"]["summary"]
+                if summary and summary != seen:
+                    summaries.append(summary)
+                    seen = summary
+                time.sleep(0.02)
+            poses = 0
+        return [x["frames_per_s"] for x in summaries], poses
+    finally:
+        if browser:
+            browser.close()
+        proc.terminate()
+        proc.wait()
+
+
+try:
+    run("sim", "-o", "long.bvh", "--seconds", str(args.seconds), "--seed", "7")
+    patterns = []
+    run("sim", "-o", "teach.bvh", "--seconds", "40", "--seed", "1")
+    with open(os.path.join(work, "teach.labels.tsv")) as f:
+        rows = [line.split("\t") for line in f][1:]
+    for action in ("squat", "jump", "wave"):
+        ex = [f"teach.bvh@{r[1]}:{r[2]}" for r in rows if r[0] == action]
+        neg = [x for r in rows if r[0] != action for x in ("--negative", f"teach.bvh@{r[1]}:{r[2]}")]
+        run("learn", "-o", f"{action}.json", "--name", action, *ex, *neg)
+        patterns.append(f"{action}.json")
+    results = {"replay": [], "serve_no_page": [], "serve_with_page": []}
+    frames = 0
+    poses = []
+    for _ in range(args.runs):  # interleaved, so that the machine's drift falls on all three
+        out = run("replay", "long.bvh", "--speed", "max", "--patterns", *patterns, "--json").splitlines()
+        summary = json.loads(out[-1])["summary"]
+        results["replay"].append(summary["frames_per_s"])
+        frames = summary["frames"]
+        results["serve_no_page"] += serve_once(False)[0]
+        passes, seen = serve_once(True)
+        results["serve_with_page"] += passes
+        poses.append(seen)
+    medians = {k: statistics.median(v) for k, v in results.items()}
+    print(json.dumps({
+        "frames": frames,
+        "runs": args.runs,
+        "passes": {k: len(v) for k, v in results.items()},
+        "median_frames_per_s": medians,
+        "with_page_over_no_page": medians["serve_with_page"] / medians["serve_no_page"],
+        "with_page_over_replay": medians["serve_with_page"] / medians["replay"],
+        "poses_drawn_by_page": poses,
+    }, indent=2))
+finally:
+    shutil.rmtree(work, ignore_errors=True)
