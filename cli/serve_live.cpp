@@ -53,18 +53,25 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
 }
 
 // The pipeline's sink for the pages: triggers, progress and the summary, as events.
+// Triggers go out at once, except in a burst (a replay far faster than real time fires
+// hundreds a second): within kBatch of the last message they wait for the next trigger,
+// tick or the end, and go out together, one message, so that the page (and the browser's
+// processes, on the same cores as the pipeline) wake once for them.
 class PageSink final : public stream::Sink {
 public:
-    PageSink(EventHub& hub, double fps) : hub_(hub), fps_(fps) {}
+    static constexpr auto kBatch = std::chrono::milliseconds(20);
+    PageSink(EventHub& hub, double fps) : hub_(hub), fps_(fps) { pending_ = nlohmann::json::array(); }
     void trigger(const stream::Trigger& t, const Pattern& p, double latency_us) override {
-        hub_.publish("trigger", {{"pattern", p.name},
-                                 {"frame", t.frame},
-                                 {"t", t.t},
-                                 {"score", t.score},
-                                 {"latency_us", latency_us},
-                                 {"wall_ms", wall_ms_of(t.arrival_ns)}});
+        pending_.push_back({{"pattern", p.name},
+                            {"frame", t.frame},
+                            {"t", t.t},
+                            {"score", t.score},
+                            {"latency_us", latency_us},
+                            {"wall_ms", wall_ms_of(t.arrival_ns)}});
+        if (std::chrono::steady_clock::now() - sent_ >= kBatch) flush();
     }
     void continuous(const stream::Continuous& c, std::span<const Pattern> patterns) override {
+        flush();
         nlohmann::json values = nlohmann::json::array();
         for (std::size_t i = 0; i < patterns.size(); ++i)
             values.push_back({{"name", patterns[i].name},
@@ -74,13 +81,25 @@ public:
         hub_.publish("progress", {{"frame", c.frame}, {"t", c.t}, {"patterns", values}});
     }
     void patterns_changed(std::span<const Pattern> patterns) override {
+        flush();
         hub_.publish("patterns", {{"patterns", pattern_names(patterns)}});
     }
-    void finish(const stream::Summary& s) override { hub_.publish("summary", summary_json(s, fps_)); }
+    void finish(const stream::Summary& s) override {
+        flush();
+        hub_.publish("summary", summary_json(s, fps_));
+    }
 
 private:
+    void flush() {
+        if (pending_.empty()) return;
+        hub_.publish("triggers", {{"triggers", pending_}});
+        pending_ = nlohmann::json::array();
+        sent_ = std::chrono::steady_clock::now();
+    }
     EventHub& hub_;
     double fps_;
+    nlohmann::json pending_;
+    std::chrono::steady_clock::time_point sent_{};
 };
 
 }  // namespace
@@ -138,7 +157,7 @@ void LiveSession::run_stream(std::stop_token stop) {
         // Bars at thousands of times real time would show nothing: an unpaced replay has none,
         // and polls as `kinedex replay --speed max` does.
         options.continuous_hz = full_speed ? 0 : config_.continuous_hz;
-        options.poll = full_speed;
+        options.poll = full_speed && getenv("KINEDEX_SERVE_POLL");
         PageSink sink(hub_, setup.fps);
         std::optional<stream::Pipeline> pipeline;
         {

@@ -13,12 +13,14 @@ let fps = 0;
 const firedAt = new Map();  // pattern -> time its bar lit up
 
 function setPatterns(patterns) {
-  kinedex.patterns = patterns.map(p => p.name);
+  const names = patterns.map(p => p.name);
+  if (names.join('\n') === kinedex.patterns.join('\n') && bars.children.length === names.length) return;
+  kinedex.patterns = names;
   bars.replaceChildren(...patterns.map(p => {
     const row = document.createElement('div');
     row.className = 'bar';
     row.dataset.pattern = p.name;
-    row.innerHTML = '<span></span><span class="track"><span class="fill" style="width:0%"></span></span><span class="limit">-</span>';
+    row.innerHTML = '<span></span><span class="track"><span class="fill"></span></span><span class="limit">-</span>';
     row.firstChild.textContent = p.name + (p.kind === 'segments' ? ' (segments)' : '');
     return row;
   }));
@@ -46,50 +48,111 @@ events.addEventListener('hello', e => {
     showExamples(s.live.examples);
   } else $('source').textContent = 'no live stream: start kinedex serve with --device';
 });
+// A looping replay starts a stream (and ends one, with a summary) on every pass: the page
+// says so once a second at most, so that a fast loop does not keep it busy.
+let lastStreamNote = 0;
 events.addEventListener('stream', e => {
   const s = JSON.parse(e.data);
   fps = s.fps;
   setPatterns(s.patterns);
+  const now = performance.now();
+  if (now - lastStreamNote < 1000) return;
+  lastStreamNote = now;
   $('source').textContent = s.source + ' at ' + s.fps + ' frames/s';
   logEvent('stream: ' + s.source);
 });
+// Events are drawn once per animation frame: a replay far faster than real time sends
+// hundreds of triggers a second, and the page keeps up by drawing only what shows.
+let latestPose = null;
+let newTriggers = [];
+let drawScheduled = false;
+// live.html?every=MS draws at most every MS milliseconds (a slow machine, or a page left open
+// beside a show: each frame drawn costs the browser a few milliseconds of a core).
+const drawEvery = Number(new URLSearchParams(location.search).get('every') || 0);
+let lastDraw = 0, lastFigures = 0;
+function scheduleDraw() {
+  if (drawScheduled) return;
+  drawScheduled = true;
+  const wait = lastDraw + drawEvery - performance.now();
+  if (wait > 0) setTimeout(() => requestAnimationFrame(draw), wait);
+  else requestAnimationFrame(draw);
+}
+function draw() {
+  drawScheduled = false;
+  lastDraw = performance.now();
+  if (latestProgress) {
+    drawProgress(latestProgress);
+    latestProgress = null;
+  }
+  if (latestPose) {
+    const p = latestPose;
+    latestPose = null;
+    view.draw(p.joints);
+    strip.push(p.features);
+    // Figures as text a few times a second: text changes cost a layout.
+    if (lastDraw - lastFigures > 250) {
+      lastFigures = lastDraw;
+      $('frame').textContent = 'frame ' + p.frame + ' (' + p.t.toFixed(1) + ' s)';
+      $('dropped').textContent = 'poses dropped ' + p.tap_dropped;
+    }
+  }
+  if (newTriggers.length) {
+    const shown = newTriggers.slice(-100);
+    newTriggers = [];
+    triggerList.prepend(...shown.reverse().map(({ t, delay }) => {
+      const li = document.createElement('li');
+      li.innerHTML = '<span class="trigger-name"></span> <span class="dim"></span>';
+      li.firstChild.textContent = t.pattern;
+      li.lastChild.textContent = 'frame ' + t.frame + ', ' + t.t.toFixed(2) + ' s, score ' + t.score.toFixed(3) +
+        ', ' + delay.toFixed(0) + ' ms after its frame';
+      return li;
+    }));
+    while (triggerList.children.length > 100) triggerList.lastChild.remove();
+    for (const { t } of shown) {
+      const row = bars.querySelector(`[data-pattern="${CSS.escape(t.pattern)}"]`);
+      if (row) { row.classList.add('fired'); firedAt.set(t.pattern, performance.now()); }
+    }
+    const recent = kinedex.triggers.slice(-50);
+    $('latency').textContent = 'trigger latency ' + median(recent.map(x => x.latency_us)).toFixed(0) + ' us';
+    $('delay').textContent = 'page delay ' + median(recent.map(x => x.delay_ms)).toFixed(0) + ' ms';
+  }
+}
 events.addEventListener('pose', e => {
-  const p = JSON.parse(e.data);
+  latestPose = JSON.parse(e.data);
   ++kinedex.poses;
-  view.draw(p.joints);
-  strip.push(p.features);
-  $('frame').textContent = 'frame ' + p.frame + ' (' + p.t.toFixed(1) + ' s)';
-  $('dropped').textContent = 'poses dropped ' + p.tap_dropped;
+  scheduleDraw();
 });
-events.addEventListener('trigger', e => {
-  const t = JSON.parse(e.data);
-  const delay = Date.now() - t.wall_ms;  // the frame's arrival in the pipeline -> shown here
-  kinedex.triggers.push({ pattern: t.pattern, frame: t.frame, delay_ms: delay, latency_us: t.latency_us });
-  const li = document.createElement('li');
-  li.innerHTML = '<span class="trigger-name"></span> <span class="dim"></span>';
-  li.firstChild.textContent = t.pattern;
-  li.lastChild.textContent = 'frame ' + t.frame + ', ' + t.t.toFixed(2) + ' s, score ' + t.score.toFixed(3) +
-    ', ' + delay.toFixed(0) + ' ms after its frame';
-  triggerList.prepend(li);
-  while (triggerList.children.length > 100) triggerList.lastChild.remove();
-  const row = bars.querySelector(`[data-pattern="${CSS.escape(t.pattern)}"]`);
-  if (row) { row.classList.add('fired'); firedAt.set(t.pattern, performance.now()); }
-  const recent = kinedex.triggers.slice(-50);
-  $('latency').textContent = 'trigger latency ' + median(recent.map(x => x.latency_us)).toFixed(0) + ' us';
-  $('delay').textContent = 'page delay ' + median(recent.map(x => x.delay_ms)).toFixed(0) + ' ms';
+events.addEventListener('triggers', e => {
+  const now = Date.now();
+  for (const t of JSON.parse(e.data).triggers) {
+    const delay = now - t.wall_ms;  // the frame's arrival in the pipeline -> here
+    kinedex.triggers.push({ pattern: t.pattern, frame: t.frame, delay_ms: delay, latency_us: t.latency_us });
+    newTriggers.push({ t, delay });
+  }
+  scheduleDraw();
 });
+let latestProgress = null;
 events.addEventListener('progress', e => {
-  const c = JSON.parse(e.data);
+  latestProgress = e.data;
+  scheduleDraw();
+});
+function drawProgress(data) {
+  const c = JSON.parse(data);
   const now = performance.now();
   for (const p of c.patterns) {
     const row = bars.querySelector(`[data-pattern="${CSS.escape(p.name)}"]`);
     if (!row) continue;
-    row.querySelector('.fill').style.width = (100 * p.progress).toFixed(0) + '%';
-    row.querySelector('.limit').textContent = p.progress > 0 ? (100 * (1 - p.distance)).toFixed(0) + '% left' : '-';
+    // A transform, not a width: the bar moves without a layout of the page.
+    const fill = row.querySelector('.fill');
+    const scale = 'scaleX(' + p.progress.toFixed(2) + ')';
+    if (fill.style.transform !== scale) fill.style.transform = scale;
+    const left = p.progress > 0 ? (100 * (1 - p.distance)).toFixed(0) + '% left' : '-';
+    const limit = row.querySelector('.limit');
+    if (limit.textContent !== left) limit.textContent = left;
     row.classList.toggle('on', p.on);
     if (row.classList.contains('fired') && now - (firedAt.get(p.name) || 0) > 400) row.classList.remove('fired');
   }
-});
+}
 events.addEventListener('patterns', e => {
   setPatterns(JSON.parse(e.data).patterns);
   logEvent('patterns now: ' + kinedex.patterns.join(', '));
@@ -98,9 +161,13 @@ events.addEventListener('source', e => {
   const s = JSON.parse(e.data);
   logEvent(s.t.toFixed(1) + ' s ' + s.event + ': ' + s.detail);
 });
+let lastSummaryNote = 0;
 events.addEventListener('summary', e => {
   const s = kinedex.summary = JSON.parse(e.data);
   kinedex.summaries.push(s);
+  const now = performance.now();
+  if (now - lastSummaryNote < 1000) return;
+  lastSummaryNote = now;
   logEvent('stream ended: ' + s.frames + ' frames, ' + s.triggers + ' triggers, ' + s.dropped + ' dropped, trigger latency p50 ' +
     s.trigger_latency_p50_us.toFixed(0) + ' us, p99 ' + s.trigger_latency_p99_us.toFixed(0) + ' us');
 });

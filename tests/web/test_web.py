@@ -124,6 +124,11 @@ class Events(threading.Thread):
         with self.lock:
             return [d for n, d in self.events if n == name]
 
+    def triggers(self, since=0, until=None):
+        """The triggers (each message holds one or more) of messages [since, until)."""
+        with self.lock:
+            return [t for n, d in self.events[since:until] if n == "triggers" for t in d["triggers"]]
+
     def wait(self, condition, timeout, what):
         deadline = time.time() + timeout
         while time.time() < deadline:
@@ -258,10 +263,10 @@ def case_learn():
         names = [p["name"] for p in events.of("patterns")[-1]["patterns"]]
         check(names == ["squat", "jump"], f"patterns after learning: {names}")
         # The next pass of the loop: the learned jump fires, and so does the squat, as before.
-        events.wait(lambda: any(n == "trigger" and d["pattern"] == "jump" for n, d in events.events[swapped_at:]), 60,
+        events.wait(lambda: any(t["pattern"] == "jump" for t in events.triggers(swapped_at)), 60,
                     "a trigger of the learned jump")
-        before = [d for n, d in events.events[:swapped_at] if n == "trigger" and d["pattern"] == "squat"]
-        events.wait(lambda: any(n == "trigger" and d["pattern"] == "squat" for n, d in events.events[swapped_at:]), 60,
+        before = [t for t in events.triggers(0, swapped_at) if t["pattern"] == "squat"]
+        events.wait(lambda: any(t["pattern"] == "squat" for t in events.triggers(swapped_at)), 60,
                     "a squat trigger after the swap")
         check(len(before) >= 1, "squat fired before the swap")
         status, pattern = server.get("api/pattern?name=jump")
