@@ -1,7 +1,9 @@
 """Does a page slow the pipeline? The same full-speed replay (`--replay FILE --speed max
---loop`, the bench's unpaced file stream) through `kinedex serve`, with no page and with
-the live page open in headless Chromium, side by side with `kinedex replay --speed max`
-(no server); every pass of the loop is a sample; prints JSON (medians, ratios).
+--loop`, the bench's unpaced file stream) through `kinedex serve`: with no page, with the
+live page open in headless Chromium, and with that browser drawing the same page for
+another server (its load on the cores, without a tie to the measured pipeline); side by
+side with `kinedex replay --speed max` (no server). Every pass of the loop is a sample;
+prints JSON (medians, ratios).
 
     python3 bench/serve_throughput.py build/bin/kinedex [--runs 5] [--seconds 600]"""
 import argparse
@@ -31,16 +33,28 @@ def run(*a):
     return subprocess.run([kinedex, *a], cwd=work, check=True, capture_output=True, text=True).stdout
 
 
-def serve_once(with_page, settle=2.0, seconds=6.0):
+def start_serve(*args):
+    proc = subprocess.Popen([kinedex, "serve", "--port", "0", *args, "--patterns", *patterns], cwd=work,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    return proc, proc.stdout.readline().split()[2]
+
+
+def serve_once(page_mode, settle=2.0, seconds=6.0):
     """The summaries of the replay's passes (--loop) over `seconds`, once `settle` has passed
-    (with the page: after it has loaded, so that Chromium's start-up is not measured)."""
-    proc = subprocess.Popen([kinedex, "serve", "--port", "0", "--replay", "long.bvh", "--speed", "max", "--loop",
-                             "--patterns", *patterns], cwd=work, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                            text=True)
-    url = proc.stdout.readline().split()[2]
+    (with the page: after it has loaded, so that Chromium's start-up is not measured).
+    page_mode: None (no browser), "connected" (the live page of this server), or "elsewhere"
+    (the same page drawing a paced sim stream of another server: the browser's load on the
+    cores without any tie to the measured pipeline)."""
+    proc, url = start_serve("--replay", "long.bvh", "--speed", "max", "--loop")
+    other = None
     browser = None
     try:
-        if with_page:
+        if page_mode == "elsewhere":
+            other, other_url = start_serve("--device", "sim:show.bvh", "--loop")
+            browser = cdp.Browser()
+            page = browser.open(other_url + "live.html")
+            page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
+        if page_mode == "connected":
             browser = cdp.Browser()
             page = browser.open(url + "live.html")
             page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
@@ -50,6 +64,7 @@ def serve_once(with_page, settle=2.0, seconds=6.0):
             summaries = page.eval("kinedex.summaries")[first:]
             poses = page.eval("kinedex.poses")
         else:
+            poses = page.eval("kinedex.poses") if browser else 0
             time.sleep(settle)
             seen, summaries = None, []
             deadline = time.time() + seconds
@@ -60,17 +75,21 @@ def serve_once(with_page, settle=2.0, seconds=6.0):
                     summaries.append(summary)
                     seen = summary
                 time.sleep(0.02)
-            poses = 0
+            if browser:
+                poses = page.eval("kinedex.poses") - poses
         return [x["frames_per_s"] for x in summaries], poses
     finally:
         if browser:
             browser.close()
-        proc.terminate()
-        proc.wait()
+        for p in (proc, other):
+            if p:
+                p.terminate()
+                p.wait()
 
 
 try:
     run("sim", "-o", "long.bvh", "--seconds", str(args.seconds), "--seed", "7")
+    run("sim", "-o", "show.bvh", "--seconds", "60", "--seed", "99")
     patterns = []
     run("sim", "-o", "teach.bvh", "--seconds", "40", "--seed", "1")
     with open(os.path.join(work, "teach.labels.tsv")) as f:
@@ -80,7 +99,7 @@ try:
         neg = [x for r in rows if r[0] != action for x in ("--negative", f"teach.bvh@{r[1]}:{r[2]}")]
         run("learn", "-o", f"{action}.json", "--name", action, *ex, *neg)
         patterns.append(f"{action}.json")
-    results = {"replay": [], "serve_no_page": [], "serve_with_page": []}
+    results = {"replay": [], "serve_no_page": [], "serve_with_page": [], "serve_page_elsewhere": []}
     frames = 0
     poses = []
     for _ in range(args.runs):  # interleaved, so that the machine's drift falls on all three
@@ -88,10 +107,11 @@ try:
         summary = json.loads(out[-1])["summary"]
         results["replay"].append(summary["frames_per_s"])
         frames = summary["frames"]
-        results["serve_no_page"] += serve_once(False)[0]
-        passes, seen = serve_once(True)
+        results["serve_no_page"] += serve_once(None)[0]
+        passes, seen = serve_once("connected")
         results["serve_with_page"] += passes
         poses.append(seen)
+        results["serve_page_elsewhere"] += serve_once("elsewhere")[0]
     medians = {k: statistics.median(v) for k, v in results.items()}
     print(json.dumps({
         "frames": frames,
@@ -100,6 +120,8 @@ try:
         "median_frames_per_s": medians,
         "with_page_over_no_page": medians["serve_with_page"] / medians["serve_no_page"],
         "with_page_over_replay": medians["serve_with_page"] / medians["replay"],
+        # The tie between page and pipeline alone: the same browser load, connected or not.
+        "with_page_over_page_elsewhere": medians["serve_with_page"] / medians["serve_page_elsewhere"],
         "poses_drawn_by_page": poses,
     }, indent=2))
 finally:

@@ -2,6 +2,7 @@
 # The demo itself (scripts/demo.sh builds first): everything comes from sim/, nothing from
 # outside the repository.
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/sim_clips.sh"
 kinedex="$1"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -12,14 +13,7 @@ for seed in 1 2 3; do "$kinedex" sim -o "$work/teach_$seed.bvh" --seconds 40 --s
 echo
 echo "== 2. Patterns learned from their examples (kinedex learn), other actions as negatives"
 for action in squat jump kick_left wave clap; do
-  examples=() negatives=()
-  for seed in 1 2 3; do
-    while IFS=$'\t' read -r a start end _; do
-      [ "$a" = action ] && continue
-      if [ "$a" = "$action" ]; then examples+=("$work/teach_$seed.bvh@$start:$end")
-      else negatives+=(--negative "$work/teach_$seed.bvh@$start:$end"); fi
-    done < "$work/teach_$seed.labels.tsv"
-  done
+  sim_clips "$action" "$work"/teach_{1,2,3}.bvh
   "$kinedex" learn -o "$work/$action.json" --name "$action" "${examples[@]}" "${negatives[@]}" | cut -c1-110
   if [ "$action" = squat ]; then squat_examples=("${examples[@]}") squat_negatives=("${negatives[@]}"); fi
 done

@@ -3,6 +3,7 @@
 # an index of their sessions, and a new performer looping live (scripts/demo.sh builds).
 #   scripts/serve-demo.sh [PORT]       then open http://127.0.0.1:PORT/live.html
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/sim_clips.sh"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 kinedex="${KINEDEX_BUILD_DIR:-$root/build}/bin/kinedex"
 work="$(mktemp -d)"
@@ -10,14 +11,7 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 for seed in 1 2 3; do "$kinedex" sim -o "teach_$seed.bvh" --seconds 40 --seed "$seed" >/dev/null; done
 for action in squat jump kick_left wave clap; do
-  examples=() negatives=()
-  for seed in 1 2 3; do
-    while IFS=$'\t' read -r a start end _; do
-      [ "$a" = action ] && continue
-      if [ "$a" = "$action" ]; then examples+=("teach_$seed.bvh@$start:$end")
-      else negatives+=(--negative "teach_$seed.bvh@$start:$end"); fi
-    done < "teach_$seed.labels.tsv"
-  done
+  sim_clips "$action" teach_{1,2,3}.bvh
   "$kinedex" learn -o "$action.json" --name "$action" "${examples[@]}" "${negatives[@]}" >/dev/null
 done
 "$kinedex" sim -o show.bvh --seconds 120 --seed 99 >/dev/null
