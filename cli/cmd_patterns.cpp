@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -42,6 +43,8 @@ struct LearnArgs {
     std::string labels, label_class;
     MotionOptions motion;
     float gray_delta = LearnOptions{}.gray_delta;
+    std::optional<float> threshold;  // the template's threshold as given, or
+    float sensitivity = 1;           // the learned one times this
 };
 
 // The features of a body region in a pattern's set, [first, end): the 31 are lower, upper,
@@ -140,7 +143,13 @@ LearnArgs with_labelled_clips(LearnArgs a) {
 
 int run_learn(const LearnArgs& given) {
     const LearnArgs a = with_labelled_clips(given);
-    if (a.kind == "segments") return run_learn_segments(a);
+    if (a.kind == "segments") {
+        if (a.threshold || a.sensitivity != 1)
+            throw UsageError(
+                "--threshold and --sensitivity are a motion template's: a segment pattern matches its "
+                "segments exactly (--mode and --slack loosen it)");
+        return run_learn_segments(a);
+    }
     const PatternFeatures features = *parse_pattern_features(a.features);
     std::vector<std::vector<PatternCode>> ex, neg;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
@@ -174,15 +183,23 @@ int run_learn(const LearnArgs& given) {
                 if (f < first || f >= end) col[f] = 0.5f;
         p = pattern_from_json(a.out, pattern_to_json(p));
     }
+    std::string threshold_note;
+    if (MotionTemplate& t = *p.motion_template(); a.threshold) {
+        threshold_note = fmt::format(" (--threshold; learned {:.3f})", t.threshold);
+        t.threshold = *a.threshold;
+    } else if (a.sensitivity != 1) {
+        threshold_note = fmt::format(" (learned {:.3f} x --sensitivity {})", t.threshold, a.sensitivity);
+        t.threshold = std::min(1.0f, t.threshold * a.sensitivity);
+    }
     write_file_atomic(a.out, pattern_to_json(p));
     const MotionTemplate& t = *p.motion_template();
     std::string dist;
     for (float d : t.example_distances) dist += fmt::format(" {:.3f}", d);
     print_all(
-        fmt::format("{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}; "
+        fmt::format("{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}{}; "
                     "leave-one-out distances of the examples:{}\n",
                     a.out, p.name, feature_count(t.features), t.columns(), t.columns() * decimation_for(fps) / fps,
-                    t.threshold, dist));
+                    t.threshold, threshold_note, dist));
     return 0;
 }
 
@@ -263,6 +280,15 @@ Command add_learn_command(CLI::App& app) {
     cmd->add_option("--gray", a->gray_delta,
                     "Template entries within this of 0 or 1 are required, the rest do not care (default 0.05)")
         ->check(CLI::Range(0.0, 0.49));
+    auto* threshold =
+        cmd->add_option("--threshold", a->threshold,
+                        "A template's threshold (MT distance at which it fires), instead of the learned one")
+            ->check(CLI::Range(0.0001, 1.0));
+    cmd->add_option("--sensitivity", a->sensitivity,
+                    "The learned threshold times this: above 1 fires more readily (other performers, sloppier "
+                    "moves), below 1 less (fewer false triggers)")
+        ->check(CLI::Range(0.1, 10.0))
+        ->excludes(threshold);
     cmd->add_option("CLIP", a->clips, "Example clips FILE or FILE@START:END");
     cmd->add_option("--labels", a->labels,
                     "A labels file (kinedex record --marks, kinedex sim, or HDM05's labels.tsv): with --class, its "

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "kinedex/core/offline/text.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -208,6 +209,35 @@ TEST(CliManners, NegativeTakesOneClipPerFlag) {
     EXPECT_EQ(r.err, "") << "several examples: no warning";
     const CliRun one = run_kinedex("learn --name w -o " + f / "w1.json " + f / "s.bvh@0:200");
     EXPECT_NE(one.err.find("warning: 'w' is learned from one example"), std::string::npos) << one.err;
+}
+
+// --threshold sets a template's threshold, --sensitivity scales the learned one; neither is
+// a segment pattern's, and the two exclude each other.
+TEST(CliManners, ThresholdAndSensitivityOverrideTheLearnedThreshold) {
+    Folder f("threshold");
+    ASSERT_EQ(run_kinedex("sim -o " + f / "s.bvh --seed 3 --seconds 20").status, 0);
+    const std::string examples = f / "s.bvh@0:200 " + f / "s.bvh@200:400 --negative " + f / "s.bvh@600:800";
+    auto threshold_of = [&](const std::string& file) {
+        return nlohmann::json::parse(read_file(f / file))["threshold"].get<double>();
+    };
+    ASSERT_EQ(run_kinedex("learn --name w -o " + f / "learned.json " + examples).status, 0);
+    const double learned = threshold_of("learned.json");
+    ASSERT_GT(learned, 0);
+
+    CliRun r = run_kinedex("learn --name w --threshold 0.125 -o " + f / "given.json " + examples);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_DOUBLE_EQ(threshold_of("given.json"), 0.125);
+    EXPECT_NE(r.out.find("threshold 0.125 (--threshold; learned"), std::string::npos) << r.out;
+
+    ASSERT_EQ(run_kinedex("learn --name w --sensitivity 1.5 -o " + f / "loose.json " + examples).status, 0);
+    EXPECT_NEAR(threshold_of("loose.json"), learned * 1.5, 1e-6);
+
+    r = run_kinedex("learn --name w --threshold 0.1 --sensitivity 2 -o " + f / "both.json " + examples);
+    EXPECT_EQ(r.status, 2) << "the two exclude each other";
+    r = run_kinedex("learn --kind segments --set lower --name w --threshold 0.1 -o " + f / "seg.json " + examples);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("segment pattern"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(f / "seg.json"));
 }
 
 }  // namespace
