@@ -6,6 +6,7 @@
 #include <bit>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -126,17 +127,54 @@ int run_learn_segments(const LearnArgs& a) {
     return 0;
 }
 
-// --labels FILE --class NAME: the clips labelled NAME are examples, the others negatives.
+// A folder among the clips stands for every motion file below it (whole files).
+std::vector<std::string> expand_folders(const std::vector<std::string>& clips) {
+    std::vector<std::string> out;
+    for (const std::string& c : clips) {
+        if (c.find('@') != std::string::npos || !std::filesystem::is_directory(c)) {
+            out.push_back(c);
+            continue;
+        }
+        const std::vector<std::string> files = expand_motion_paths({c});
+        if (files.empty()) throw InputError(c + ": no motion files (.bvh, .amc) in this folder");
+        out.insert(out.end(), files.begin(), files.end());
+    }
+    return out;
+}
+
+bool is_below(const std::string& file, const std::vector<std::string>& folders) {
+    const std::filesystem::path f = std::filesystem::weakly_canonical(file);
+    for (const std::string& d : folders) {
+        const std::filesystem::path folder = std::filesystem::weakly_canonical(d);
+        const auto [end, _] = std::mismatch(folder.begin(), folder.end(), f.begin(), f.end());
+        if (end == folder.end()) return true;
+    }
+    return false;
+}
+
+// --labels FILE --class NAME: the clips labelled NAME are examples, the others negatives;
+// with folders among the clips, only the labelled clips below them. Without labels a folder
+// is every motion file below it, as examples (or, after --negative, negatives).
 LearnArgs with_labelled_clips(LearnArgs a) {
     if (a.labels.empty() != a.label_class.empty()) throw InputError("--labels and --class go together");
     if (!a.labels.empty()) {
+        // Folders pick from the labelled clips; clips given stay examples as they are.
+        std::vector<std::string> folders, clips;
+        for (const std::string& c : a.clips)
+            (c.find('@') == std::string::npos && std::filesystem::is_directory(c) ? folders : clips).push_back(c);
+        a.clips = clips;
         std::size_t found = 0;
         for (const LabelledClip& c : read_labels(a.labels)) {
+            if (!folders.empty() && !is_below(parse_clip(c.clip).file, folders)) continue;
             (c.label == a.label_class ? a.clips : a.negatives).push_back(c.clip);
             found += c.label == a.label_class;
         }
-        if (found == 0) throw InputError(a.labels + ": no clip labelled '" + a.label_class + "'");
+        if (found == 0)
+            throw InputError(a.labels + ": no clip labelled '" + a.label_class + "'" +
+                             (folders.empty() ? "" : " below the folders given"));
     }
+    a.clips = expand_folders(a.clips);
+    a.negatives = expand_folders(a.negatives);
     if (a.clips.empty()) throw InputError("learn needs example clips (CLIP..., or --labels FILE --class NAME)");
     return a;
 }

@@ -211,6 +211,35 @@ TEST(CliManners, NegativeTakesOneClipPerFlag) {
     EXPECT_NE(one.err.find("warning: 'w' is learned from one example"), std::string::npos) << one.err;
 }
 
+// A folder among learn's clips is every motion file below it; with --labels, folders pick
+// the labelled clips below them.
+TEST(CliManners, LearnTakesFolders) {
+    Folder f("learn_folders");
+    fs::create_directories(f.dir / "ex");
+    fs::create_directories(f.dir / "one");
+    fs::create_directories(f.dir / "empty");
+    ASSERT_EQ(run_kinedex("sim -o " + f / "ex/a.bvh --seed 1 --seconds 4 --actions squat").status, 0);
+    ASSERT_EQ(run_kinedex("sim -o " + f / "ex/b.bvh --seed 2 --seconds 4 --actions squat").status, 0);
+    ASSERT_EQ(run_kinedex("sim -o " + f / "one/s.bvh --seed 3 --seconds 30").status, 0);
+
+    CliRun r = run_kinedex("learn --name w -o " + f / "w.json " + f / "ex");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto examples = nlohmann::json::parse(read_file(f / "w.json"))["examples"];
+    EXPECT_EQ(examples, nlohmann::json::array({f / "ex/a.bvh", f / "ex/b.bvh"}));
+
+    r = run_kinedex("learn --name q -o " + f / "q.json " + f / "one --labels " + f / "one/s.labels.tsv --class squat");
+    ASSERT_EQ(r.status, 0) << r.err;
+    for (const auto& e : nlohmann::json::parse(read_file(f / "q.json"))["examples"])
+        EXPECT_EQ(e.get<std::string>().rfind(f / "one/s.bvh@", 0), 0u) << e;
+
+    r = run_kinedex("learn --name q -o " + f / "q2.json " + f / "ex --labels " + f / "one/s.labels.tsv --class squat");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("below the folders given"), std::string::npos) << r.err;
+    r = run_kinedex("learn --name e -o " + f / "e.json " + f / "empty");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("no motion files"), std::string::npos) << r.err;
+}
+
 // --threshold sets a template's threshold, --sensitivity scales the learned one; neither is
 // a segment pattern's, and the two exclude each other.
 TEST(CliManners, ThresholdAndSensitivityOverrideTheLearnedThreshold) {
