@@ -69,12 +69,14 @@ def make_library():
 
 class Server:
     def __init__(self, *args):
+        self.err_path = os.path.join(WORK, f"serve-{time.monotonic_ns()}.err")
+        self.err = open(self.err_path, "w")
         self.proc = subprocess.Popen([KINEDEX, "serve", "--port", "0", *args], cwd=WORK, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
+                                     stderr=self.err, text=True)
         line = self.proc.stdout.readline()
         found = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
         if not found:
-            fail(f"serve did not print its address: {line!r} {self.proc.stderr.read()}")
+            fail(f"serve did not print its address: {line!r} {open(self.err_path).read()}")
         self.url = f"http://127.0.0.1:{found.group(1)}/"
 
     def get(self, path):
@@ -95,10 +97,16 @@ class Server:
     def stop(self):
         self.proc.terminate()
         try:
-            self.proc.wait(timeout=10)
+            self.proc.wait(timeout=30)
         except subprocess.TimeoutExpired:
             self.proc.kill()
-            fail("serve did not stop on SIGTERM within 10 s")
+            fail("serve did not stop on SIGTERM within 30 s")
+        self.err.close()
+        # A sanitizer build's findings in the server (its threads: HTTP, the pipeline's, the viewer's).
+        err = open(self.err_path).read()
+        for marker in ("WARNING: ThreadSanitizer", "ERROR: AddressSanitizer", "runtime error:", "ERROR: LeakSanitizer"):
+            if marker in err:
+                fail("serve: " + err[err.index(marker):][:3000])
 
 
 class Events(threading.Thread):
