@@ -131,11 +131,6 @@ void LiveSession::start(std::stop_token stop) {
     });
 }
 
-void LiveSession::join() {
-    if (stream_thread_.joinable()) stream_thread_.join();
-    if (view_thread_.joinable()) view_thread_.join();
-}
-
 void LiveSession::run_stream(std::stop_token stop) {
     do {
         const bool full_speed = !config_.replay.empty() && config_.speed == 0;
@@ -154,10 +149,11 @@ void LiveSession::run_stream(std::stop_token stop) {
         // What the page learns is in the 31 features (learn()): the 39 only if a file needs them.
         options.swap_templates39 = false;
         options.pose_tap = &tap_;
-        // Bars at thousands of times real time would show nothing: an unpaced replay has none,
-        // and polls as `kinedex replay --speed max` does.
+        // Bars at thousands of times real time would show nothing: an unpaced replay has none.
+        // Its threads sleep rather than poll (unlike `kinedex replay --speed max`): beside the
+        // server's and the browser's threads, a polling thread only takes a core from the
+        // one it waits for (docs/design.md).
         options.continuous_hz = full_speed ? 0 : config_.continuous_hz;
-        options.poll = full_speed && getenv("KINEDEX_SERVE_POLL");
         PageSink sink(hub_, setup.fps);
         std::optional<stream::Pipeline> pipeline;
         {

@@ -35,8 +35,8 @@ public:
     // Reads the pattern files (InputError for a bad one); nothing runs until start().
     LiveSession(LiveConfig config, EventHub& hub);
     ~LiveSession();
+    // Opens the stream and runs it on threads of its own until `stop` (or destruction).
     void start(std::stop_token stop);
-    void join();
 
     // From the HTTP threads.
     nlohmann::json state() const;  // patterns, recording, examples, the stream's rate, the last summary
