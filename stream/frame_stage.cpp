@@ -13,8 +13,9 @@ void FrameStage::setup(const StreamSetup& s) {
     segmenter_ = OnlineSegmenter{};
     own_set_ = std::make_unique<PatternSet>(patterns_, s.fps);
     set_ = own_set_.get();
-    // A stage that may be handed other patterns computes the 39 whatever the first set
-    // needs: a template learned later finds them, their windows and hysteresis warm.
+    // A stage that may be handed other patterns computes the 39 whatever the first set needs
+    // (unless keep_history said not to): a template in them swapped in later finds them,
+    // their windows and hysteresis, warm.
     const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
     track_templates_ = set_->matcher.uses_templates() || (kept > 0 && history_templates39_);
     track_segments_ = set_->matcher.uses_segments();

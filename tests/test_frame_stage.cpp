@@ -173,5 +173,38 @@ TEST(Pipeline, ACallersStopEndsTheRunNormally) {
     EXPECT_LT(sum.frames, s.motion.frames);
 }
 
+// The pose tap: about offered_hz of the stream's frames, every frame while recording; a
+// full ring drops (and counts) instead of waiting.
+TEST(FrameStage, OffersPosesToATapAndDropsWhenItIsFull) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 5, 46));
+    const std::vector<Pattern> ps = all_sim_patterns();
+    stream::PoseTap tap(16, 30);  // a 120 Hz stream: every 4th frame
+    stream::FrameStage stage(ps);
+    stage.tap_poses(&tap);
+    stage.setup(stream::setup_for(s.motion));
+    stream::StreamKinematics::Context context = stage.kinematics().make_context();
+    auto push = [&](int f) {
+        stream::QueuedFrame q = stream::PoseFrame{f, 0, {}};
+        stage.kinematics().run(s.motion.frame(f), std::get<stream::PoseFrame>(q).joints, context);
+        stage.process(std::span(&q, 1), [](const stream::MatchEvent&) {});
+        return std::get<stream::PoseFrame>(q);
+    };
+    std::vector<stream::PoseSample> taken(64);
+    for (int f = 0; f < 40; ++f) push(f);
+    ASSERT_EQ(tap.take(taken), 10u);
+    for (int i = 0; i < 10; ++i) EXPECT_EQ(taken[static_cast<std::size_t>(i)].frame, 4 * i);
+    tap.every_frame(true);
+    for (int f = 40; f < 100; ++f) push(f);
+    EXPECT_EQ(tap.take(taken), 16u) << "the ring's capacity";
+    EXPECT_EQ(tap.dropped(), 60 - 16);
+    EXPECT_EQ(taken[0].frame, 40);
+    EXPECT_EQ(taken[15].frame, 55);
+    tap.every_frame(false);
+    const stream::PoseFrame pose = push(100);
+    ASSERT_EQ(tap.take(taken), 1u);
+    EXPECT_EQ(taken[0].frame, 100);
+    for (std::size_t j = 0; j < kJointCount; ++j) EXPECT_EQ(taken[0].joints[j].y, pose.joints[j].y) << "joint " << j;
+}
+
 }  // namespace
 }  // namespace kinedex::test
