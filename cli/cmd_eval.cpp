@@ -130,10 +130,11 @@ constexpr Sca06Row kSca06[] = {
 };
 
 // Learns a pattern of class `cls` in `set` from `train` (its other classes as negatives)
-// and counts which clips of `test` it finds.
+// and counts which clips of `test` it finds; given `on_train`, also which of `train` (how
+// the pattern does on the performers it was learned from).
 Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& train,
                         const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s,
-                        bool negatives = true) {
+                        bool negatives = true, Counts* on_train = nullptr) {
     using clock = std::chrono::steady_clock;
     const int fs = static_cast<int>(set);
     std::vector<std::vector<PatternCode>> ex, neg;
@@ -148,6 +149,9 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     auto t1 = clock::now();
     for (const Clip* c : test)
         counts.add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
+    if (on_train)
+        for (const Clip* c : train)
+            on_train->add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
     learn_s += std::chrono::duration<double>(t1 - t0).count();
     search_s += std::chrono::duration<double>(clock::now() - t1).count();
     return counts;
@@ -251,8 +255,16 @@ std::vector<Clip> read_clips(const std::string& dir, const std::vector<std::stri
 }
 
 // What the evaluation counted, per class, over every fold.
+// One fold's motion templates, per class: on the held-out actor, and on the training
+// actors they were learned from.
+struct Fold {
+    std::string held;
+    std::map<std::string, Counts> held_out, on_train;
+};
+
 struct EvalResults {
     std::map<std::string, Counts> mt, peer, segments;
+    std::vector<Fold> per_fold;
     std::map<std::string, std::string> chosen;        // per class, the set of each fold: "39 31 39"
     std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
     std::size_t folds = 0, clips = 0, classes = 0;
@@ -310,6 +322,7 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
         progress.update(fold++);
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
+        Fold& f = r.per_fold.emplace_back(Fold{held, {}, {}});
         for (const std::string& cls : classes) {
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
@@ -318,7 +331,10 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             const PatternFeatures set = features        ? *features
                                         : examples_only ? PatternFeatures::relational31
                                                         : choose_features(cls, train, r.mt_learn_s);
-            r.mt[cls] += learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only);
+            const Counts held_out =
+                learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only, &f.on_train[cls]);
+            r.mt[cls] += held_out;
+            f.held_out[cls] = held_out;
             append(r.chosen[cls], set == PatternFeatures::templates39 ? "39" : "31");
             if (one_rate) {
                 char segment_set = '-';
@@ -352,6 +368,11 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
                                     {"f1", row.f1}};
     j["mean_f1"] = mean_f1(r.mt);
     j["dtw_mean_f1"] = mean_f1(r.peer);
+    // Whether the thresholds carry over to performers the pattern has not seen.
+    for (const Fold& f : r.per_fold)
+        j["generalization"].push_back({{"held_out_actor", f.held},
+                                       {"train_mean_f1", mean_f1(f.on_train)},
+                                       {"held_out_mean_f1", mean_f1(f.held_out)}});
     j["folds"] = r.folds;
     j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
     j["rate_hz"] = kTemplateRate;
@@ -379,6 +400,10 @@ std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
                            k.recall(), k.f1(), r.peer[c].f1(), r.chosen[c], segment_f1(c));
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", "mean", "", "", mean_f1(r.mt),
                        mean_f1(r.peer), "", r.segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.segments)));
+    out += "per fold, the motion templates' mean F1 on the actors they were learned from and on the one held out:\n";
+    for (const Fold& f : r.per_fold)
+        out += fmt::format("  held out {:<10} training actors {:.3f}   held-out actor {:.3f}\n", f.held,
+                           mean_f1(f.on_train), mean_f1(f.held_out));
     out += fmt::format(
         "  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s; segment patterns "
         "{:.2f} s\n",

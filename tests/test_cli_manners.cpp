@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "kinedex/core/offline/text.hpp"
@@ -102,6 +103,16 @@ TEST(CliManners, EvalTakesTheLabelsSimWrites) {
     EXPECT_EQ(j["folds"], 3) << "each session an actor";
     EXPECT_GE(j["classes"].size(), 8u);
     EXPECT_GE(j["mean_f1"].get<double>(), 0.9) << "sim's performers differ little";
+    // Per fold, the templates on their own training actors beside the held-out one.
+    ASSERT_EQ(j["generalization"].size(), 3u);
+    std::set<std::string> held;
+    for (const auto& g : j["generalization"]) {
+        held.insert(g["held_out_actor"].get<std::string>());
+        EXPECT_GE(g["train_mean_f1"].get<double>(), 0.9) << g;
+        EXPECT_GE(g["held_out_mean_f1"].get<double>(), 0.5) << g;
+        EXPECT_LE(g["held_out_mean_f1"].get<double>(), 1.0) << g;
+    }
+    EXPECT_EQ(held.size(), 3u) << "each actor held out once";
     // Named explicitly, the same.
     const CliRun named = run_kinedex("eval --json " + f.dir.string() + " --labels " + f / "perf3.labels.tsv" +
                                      " --labels " + f / "perf9.labels.tsv");
