@@ -240,8 +240,9 @@ TEST(CliManners, LearnTakesFolders) {
 
     r = run_kinedex("learn --name q -o " + f / "q.json " + f / "one --labels " + f / "one/s.labels.tsv --class squat");
     ASSERT_EQ(r.status, 0) << r.err;
-    for (const auto& e : nlohmann::json::parse(read_file(f / "q.json"))["examples"])
-        EXPECT_EQ(e.get<std::string>().rfind(f / "one/s.bvh@", 0), 0u) << e;
+    const auto picked = nlohmann::json::parse(read_file(f / "q.json"));
+    ASSERT_FALSE(picked["examples"].empty());
+    for (const auto& e : picked["examples"]) EXPECT_EQ(e.get<std::string>().rfind(f / "one/s.bvh@", 0), 0u) << e;
 
     r = run_kinedex("learn --name q -o " + f / "q2.json " + f / "ex --labels " + f / "one/s.labels.tsv --class squat");
     EXPECT_EQ(r.status, 1);
