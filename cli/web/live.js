@@ -66,9 +66,10 @@ events.addEventListener('stream', e => {
 let latestPose = null;
 let newTriggers = [];
 let drawScheduled = false;
-// live.html?every=MS draws at most every MS milliseconds (a slow machine, or a page left open
-// beside a show: each frame drawn costs the browser a few milliseconds of a core).
-const drawEvery = Number(new URLSearchParams(location.search).get('every') || 0);
+// The page draws at most every 33 ms, so that a pose and a progress tick arriving apart
+// make one frame, not two; live.html?every=MS changes it (a slow machine, or a page left
+// open beside a show: each frame drawn costs the browser a few milliseconds of a core).
+const drawEvery = Number(new URLSearchParams(location.search).get('every') || 33);  // the server's 30 poses a second
 let lastDraw = 0, lastFigures = 0;
 function scheduleDraw() {
   if (drawScheduled) return;
