@@ -98,9 +98,13 @@ function draw() {
     }
   }
   if (newTriggers.length) {
+    // On the page from now: the delay from the frame's arrival in the pipeline to here.
+    const drawn = Date.now();
+    for (const x of newTriggers) x.record.delay_ms = drawn - x.t.wall_ms;
     const shown = newTriggers.slice(-100);
     newTriggers = [];
-    triggerList.prepend(...shown.reverse().map(({ t, delay }) => {
+    triggerList.prepend(...shown.reverse().map(({ t, record }) => {
+      const delay = record.delay_ms;
       const li = document.createElement('li');
       li.innerHTML = '<span class="trigger-name"></span> <span class="dim"></span>';
       li.firstChild.textContent = t.pattern;
@@ -126,9 +130,12 @@ events.addEventListener('pose', e => {
 events.addEventListener('triggers', e => {
   const now = Date.now();
   for (const t of JSON.parse(e.data).triggers) {
-    const delay = now - t.wall_ms;  // the frame's arrival in the pipeline -> here
-    kinedex.triggers.push({ pattern: t.pattern, frame: t.frame, delay_ms: delay, latency_us: t.latency_us });
-    newTriggers.push({ t, delay });
+    // received_ms: the frame's arrival in the pipeline -> the event here; delay_ms (set when
+    // drawn): -> on the page.
+    const record = { pattern: t.pattern, frame: t.frame, received_ms: now - t.wall_ms, delay_ms: null,
+                     latency_us: t.latency_us };
+    kinedex.triggers.push(record);
+    newTriggers.push({ t, record });
   }
   scheduleDraw();
 });

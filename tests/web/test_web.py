@@ -231,10 +231,13 @@ def case_live():
         triggers = page.eval("kinedex.triggers")
         got = sorted((t["pattern"], t["frame"]) for t in triggers)
         check(got == sorted(expected), f"the page's triggers {got} differ from kinedex replay's {sorted(expected)}")
+        check(all(t["delay_ms"] is not None for t in triggers), "every trigger drawn on the page")
         delays = sorted(t["delay_ms"] for t in triggers)
-        check(delays[-1] < 100, f"a trigger reached the page {delays[-1]:.1f} ms after its frame (over 100 ms)")
-        print(f"live page: {len(triggers)} triggers, as kinedex replay; frame -> page delay "
-              f"median {delays[len(delays) // 2]:.1f} ms, max {delays[-1]:.1f} ms; skeleton {inked} pixels drawn")
+        received = sorted(t["received_ms"] for t in triggers)
+        check(delays[-1] < 100, f"a trigger showed on the page {delays[-1]:.1f} ms after its frame (over 100 ms)")
+        print(f"live page: {len(triggers)} triggers, as kinedex replay; frame -> event at the page median "
+              f"{received[len(received) // 2]:.1f} ms, max {received[-1]:.1f} ms; -> drawn median "
+              f"{delays[len(delays) // 2]:.1f} ms, max {delays[-1]:.1f} ms; skeleton {inked} pixels drawn")
     finally:
         browser.close()
         server.stop()
