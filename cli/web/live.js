@@ -50,7 +50,7 @@ events.addEventListener('hello', e => {
 });
 // A looping replay starts a stream (and ends one, with a summary) on every pass: the page
 // says so once a second at most, so that a fast loop does not keep it busy.
-let lastStreamNote = 0;
+let lastStreamNote = -Infinity;
 events.addEventListener('stream', e => {
   const s = JSON.parse(e.data);
   fps = s.fps;
@@ -169,7 +169,7 @@ events.addEventListener('source', e => {
   const s = JSON.parse(e.data);
   logEvent(s.t.toFixed(1) + ' s ' + s.event + ': ' + s.detail);
 });
-let lastSummaryNote = 0;
+let lastSummaryNote = -Infinity;
 events.addEventListener('summary', e => {
   const s = kinedex.summary = JSON.parse(e.data);
   kinedex.summaries.push(s);

@@ -221,6 +221,7 @@ def case_live():
     try:
         page = browser.open(server.url + "live.html")
         page.wait_for("window.kinedex && kinedex.triggers.length >= 2 && kinedex.poses > 20", 60, "poses and triggers")
+        check("at 120 frames/s" in page.eval("document.getElementById('source').textContent"), "the page names its stream")
         inked = page.eval("kinedexInkedPixels(document.getElementById('skeleton'))")
         strip = page.eval("kinedexInkedPixels(document.getElementById('strip'))")
         check(inked > 500, f"the skeleton canvas is blank ({inked} pixels drawn)")
@@ -267,9 +268,10 @@ def case_learn():
             events.wait(lambda: frame() >= end, 60, f"frame {end}")
             status, kept = server.post("api/record/stop?label=" + label)
             check(status == 200, f"record/stop: {kept}")
+        # The events from here on: the swap's may come before learn's answer does.
+        swapped_at = len(events.events)
         status, learned = server.post("api/learn?label=jump")
         check(status == 200 and learned["live"], f"learn: {learned}")
-        swapped_at = len(events.events)
         events.wait(lambda: any(n == "patterns" for n, _ in events.events[swapped_at:]), 20, "the new patterns")
         names = [p["name"] for p in events.of("patterns")[-1]["patterns"]]
         check(names == ["squat", "jump"], f"patterns after learning: {names}")
