@@ -25,7 +25,7 @@ class Browser:
             os.dup2(replies, 4)
 
         self.proc = subprocess.Popen(
-            [exe, "--headless=new", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu",
+            [exe, "--headless=new", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
              "--no-first-run", "--no-default-browser-check", "--disable-extensions",
              "--user-data-dir=" + self.profile, f"--window-size={width},{height}", "about:blank"],
             preexec_fn=fds, pass_fds=(3, 4),
