@@ -19,9 +19,8 @@ void FrameStage::setup(const StreamSetup& s) {
     const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
     track_templates_ = set_->matcher.uses_templates() || (kept > 0 && history_templates39_);
     track_segments_ = set_->matcher.uses_segments();
-    kept_frames_.assign(kept, KeptFrame{});
-    kept_segments_.assign(kept * kSetCount, KeptSegment{});  // at most one event a set a frame
-    kept_frame_count_ = kept_segment_count_ = 0;
+    kept_frames_.reset(kept);
+    kept_segments_.reset(kept * kSetCount);  // at most one event a set a frame
     if (tap_) tap_->setup(s.fps);
     latency_ = std::make_unique<LatencyHistogram>();
     processed_ = segments_ = filled_ = 0;
@@ -31,28 +30,15 @@ void FrameStage::setup(const StreamSetup& s) {
     finished_ = false;
 }
 
-void FrameStage::keep(const PoseFrame& f, const PatternFrame& codes) {
-    kept_frames_[static_cast<std::size_t>(kept_frame_count_++ % std::ssize(kept_frames_))] = {f.index, codes};
-}
-
 const PatternSet& FrameStage::use(PatternSet& next) {
     assert(ready() && !finished_);
-    const std::int64_t frames = std::min<std::int64_t>(kept_frame_count_, std::ssize(kept_frames_));
-    const std::int64_t segments = std::min<std::int64_t>(kept_segment_count_, std::ssize(kept_segments_));
-    const auto frame_at = [&](std::int64_t i) -> const KeptFrame& {
-        return kept_frames_[static_cast<std::size_t>((kept_frame_count_ - frames + i) % std::ssize(kept_frames_))];
-    };
-    const auto segment_at = [&](std::int64_t i) -> const KeptSegment& {
-        return kept_segments_[static_cast<std::size_t>((kept_segment_count_ - segments + i) %
-                                                       std::ssize(kept_segments_))];
-    };
     // The history in the order the frames came: a frame's segment events, then its codes.
     std::int64_t s = 0;
     const bool segments_matter = next.matcher.uses_segments();
-    for (std::int64_t i = 0; i < frames; ++i) {
-        const KeptFrame& f = frame_at(i);
-        for (; s < segments && segment_at(s).frame <= f.frame; ++s) {
-            const KeptSegment& e = segment_at(s);
+    for (std::int64_t i = 0; i < kept_frames_.size(); ++i) {
+        const KeptFrame& f = kept_frames_[i];
+        for (; s < kept_segments_.size() && kept_segments_[s].frame <= f.frame; ++s) {
+            const KeptSegment& e = kept_segments_[s];
             if (segments_matter && e.frame == f.frame) next.matcher.on_segment(e.set, e.code, e.start, [](int) {});
         }
         next.matcher.push_templates(f.codes, f.frame, [](int, float) {});

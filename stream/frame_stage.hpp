@@ -91,10 +91,22 @@ private:
 
     template <class Emit>
     void emit_progress(std::int64_t frame, Emit& emit);
-    void keep(const PoseFrame& f, const PatternFrame& codes);
 
+    // The last `capacity` items pushed, oldest first (an empty ring keeps nothing).
+    template <class T>
+    struct Ring {
+        std::vector<T> slots;
+        std::int64_t pushed = 0;  // ever
+        void reset(std::size_t capacity) { slots.assign(capacity, T{}), pushed = 0; }
+        bool keeps() const { return !slots.empty(); }
+        void push(const T& v) { slots[static_cast<std::size_t>(pushed++ % std::ssize(slots))] = v; }
+        std::int64_t size() const { return std::min<std::int64_t>(pushed, std::ssize(slots)); }
+        const T& operator[](std::int64_t i) const {
+            return slots[static_cast<std::size_t>((pushed - size() + i) % std::ssize(slots))];
+        }
+    };
     // The kept history (keep_history): the last frames' pattern codes, and the segment
-    // events raised on them, each a ring.
+    // events raised on them.
     struct KeptFrame {
         std::int64_t frame = 0;
         PatternFrame codes;
@@ -112,9 +124,8 @@ private:
     std::unique_ptr<PatternSet> own_set_;
     PatternSet* set_ = nullptr;  // in use
     PoseTap* tap_ = nullptr;
-    std::vector<KeptFrame> kept_frames_;
-    std::vector<KeptSegment> kept_segments_;
-    std::int64_t kept_frame_count_ = 0, kept_segment_count_ = 0;  // ever kept (ring positions)
+    Ring<KeptFrame> kept_frames_;
+    Ring<KeptSegment> kept_segments_;
     std::optional<StreamKinematics> kinematics_;
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
@@ -178,9 +189,7 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
     bool any = false;
     segmenter_.push(codes, f.index, [&](const SegmentEvent& s) {
         ++segments_;
-        if (!kept_segments_.empty())
-            kept_segments_[static_cast<std::size_t>(kept_segment_count_++ % std::ssize(kept_segments_))] = {
-                f.index, s.set, s.code, s.start};
+        if (kept_segments_.keeps()) kept_segments_.push({f.index, s.set, s.code, s.start});
         if (!track_segments_) return;
         set_->matcher.on_segment(s.set, s.code, s.start, [&](int pattern) {
             emit(MatchEvent{SegmentPatternFired{pattern, f.index, f.arrival_ns}});
@@ -194,7 +203,7 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
         any = true;
     });
     if (any) emit(MatchEvent{FrameEnd{f.index}});
-    if (!kept_frames_.empty()) keep(f, pattern_codes);
+    if (kept_frames_.keeps()) kept_frames_.push({f.index, pattern_codes});
     if (tap_ && tap_->wants(f.index)) tap_->offer(f.index, f.arrival_ns, f.joints, codes);
     if (continuous_every_ > 0 && f.index % continuous_every_ == 0) emit_progress(f.index, emit);
     last_index_ = f.index;

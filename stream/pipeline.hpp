@@ -33,8 +33,8 @@ struct PipelineOptions {
     // of the stream's frames; 0: none.
     double continuous_hz = 0;
     // Patterns may be swapped while the stream runs (swap_patterns): the per-frame stage then
-    // keeps this many seconds of the stream's features to feed a new set first (and computes
-    // the 39 features whatever the first patterns need); 0: no swapping.
+    // keeps this many seconds of the stream's features to feed a new set first; 0: no
+    // swapping.
     double swap_history_s = 0;
     // With swapping: the 39 features computed from the start (FrameStage::keep_history), for
     // sets in them swapped in later; false when only the 31 will be (a cost saved per frame).
