@@ -21,9 +21,7 @@ struct ReplayArgs {
 };
 
 int run_replay(const ReplayArgs& a) {
-    double speed = 0;
-    if (a.speed != "max" && (!parse_number(a.speed, speed) || !(speed >= 0.001 && speed <= 1000)))
-        throw InputError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + a.speed + "'");
+    const double speed = parse_speed(a.speed);
     const LoadOptions lo = a.motion.load();
     drivers::FileReplaySource source(read_motion(a.file, lo), speed, lo.up);
     Interrupt interrupt;

@@ -29,9 +29,7 @@ struct SendArgs {
 };
 
 int run_send(const SendArgs& a) {
-    double speed = 0;
-    if (a.speed != "max" && (!parse_number(a.speed, speed) || !(speed >= 0.001 && speed <= 1000)))
-        throw InputError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + a.speed + "'");
+    const double speed = parse_speed(a.speed);
     const auto colon = a.to.find(':');
     const std::string scheme = a.to.substr(0, colon), where = colon == std::string::npos ? "" : a.to.substr(colon + 1);
     drivers::HostPort target;

@@ -85,9 +85,7 @@ int run_serve(const ServeArgs& a) {
     if (a.device.empty() && a.replay.empty() && a.index.empty())
         throw UsageError("serve needs --device URI (or --replay FILE), --index DB.kdx, or both");
     if (!a.device.empty() && !a.replay.empty()) throw UsageError("--device and --replay: one live stream at a time");
-    double speed = 0;
-    if (a.speed != "max" && (!parse_number(a.speed, speed) || !(speed >= 0.001 && speed <= 1000)))
-        throw UsageError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + a.speed + "'");
+    const double speed = parse_speed(a.speed);
     const fs::path pages = web_dir(a.web);
     Interrupt interrupt;
     EventHub hub;

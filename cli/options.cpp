@@ -6,6 +6,7 @@
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/joint_map.hpp"
 #include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/text.hpp"
 #include "kinedex/drivers/run_jobs.hpp"
 
 namespace kinedex::cli {
@@ -52,6 +53,13 @@ nlohmann::json hit_json(const IndexedMotion& m, std::int32_t start, std::int32_t
 
 std::string count_of(std::size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+double parse_speed(const std::string& text) {
+    double speed = 0;
+    if (text != "max" && (!parse_number(text, speed) || !(speed >= 0.001 && speed <= 1000)))
+        throw InputError("--speed must be a factor from 0.001 to 1000 or 'max', got '" + text + "'");
+    return speed;
 }
 
 void print_all(const std::string& text) {

@@ -43,4 +43,8 @@ void print_all(const std::string& text);
 // "1 hit", "2 hits".
 std::string count_of(std::size_t n, const char* one, const char* many);
 
+// A replay's --speed: a factor of the recording's rate from 0.001 to 1000, or "max" (0: as
+// fast as it goes). Throws InputError for anything else.
+double parse_speed(const std::string& text);
+
 }  // namespace kinedex::cli
