@@ -254,7 +254,6 @@ std::vector<Clip> read_clips(const std::string& dir, const std::vector<std::stri
     return clips;
 }
 
-// What the evaluation counted, per class, over every fold.
 // One fold's motion templates, per class: on the held-out actor, and on the training
 // actors they were learned from.
 struct Fold {
@@ -262,6 +261,7 @@ struct Fold {
     std::map<std::string, Counts> held_out, on_train;
 };
 
+// What the evaluation counted, per class, over every fold.
 struct EvalResults {
     std::map<std::string, Counts> mt, peer, segments;
     std::vector<Fold> per_fold;

@@ -127,11 +127,16 @@ int run_learn_segments(const LearnArgs& a) {
     return 0;
 }
 
+// A clip argument that names a folder (no range).
+bool is_folder(const std::string& clip) {
+    return clip.find('@') == std::string::npos && std::filesystem::is_directory(clip);
+}
+
 // A folder among the clips stands for every motion file below it (whole files).
 std::vector<std::string> expand_folders(const std::vector<std::string>& clips) {
     std::vector<std::string> out;
     for (const std::string& c : clips) {
-        if (c.find('@') != std::string::npos || !std::filesystem::is_directory(c)) {
+        if (!is_folder(c)) {
             out.push_back(c);
             continue;
         }
@@ -160,8 +165,7 @@ LearnArgs with_labelled_clips(LearnArgs a) {
     if (!a.labels.empty()) {
         // Folders pick from the labelled clips; clips given stay examples as they are.
         std::vector<std::string> folders, clips;
-        for (const std::string& c : a.clips)
-            (c.find('@') == std::string::npos && std::filesystem::is_directory(c) ? folders : clips).push_back(c);
+        for (const std::string& c : a.clips) (is_folder(c) ? folders : clips).push_back(c);
         a.clips = clips;
         std::size_t found = 0;
         for (const LabelledClip& c : read_labels(a.labels)) {
