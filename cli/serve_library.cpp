@@ -49,7 +49,7 @@ nlohmann::json LibraryService::search(const std::vector<std::string>& pattern_fi
     return search_patterns(index_, db_, patterns).json;
 }
 
-std::shared_ptr<const LoadedMotion> LibraryService::motion_at(std::size_t motion) {
+std::shared_ptr<const LibraryService::KeptMotion> LibraryService::motion_at(std::size_t motion) {
     if (motion >= index_.motions.size())
         throw InputError(db_ + ": no motion " + std::to_string(motion) + " (it has " +
                          std::to_string(index_.motions.size()) + ")");
@@ -57,8 +57,9 @@ std::shared_ptr<const LoadedMotion> LibraryService::motion_at(std::size_t motion
         const std::lock_guard lock(mutex_);
         if (const auto it = kept_.find(motion); it != kept_.end()) return it->second;
     }
-    auto loaded =
-        std::make_shared<const LoadedMotion>(load_motion(index_.motions[motion].path, motion_options_.load()));
+    LoadedMotion m = load_motion(index_.motions[motion].path, motion_options_.load());
+    std::vector<FrameCodes> codes = compute_features(m.poses, m.units);
+    auto loaded = std::make_shared<const KeptMotion>(KeptMotion{std::move(m), std::move(codes)});
     const std::lock_guard lock(mutex_);
     if (kept_.size() >= 16) kept_.erase(kept_.begin());
     kept_[motion] = loaded;
@@ -66,17 +67,17 @@ std::shared_ptr<const LoadedMotion> LibraryService::motion_at(std::size_t motion
 }
 
 nlohmann::json LibraryService::poses(std::size_t motion, int start, int end, int step) {
-    const std::shared_ptr<const LoadedMotion> m = motion_at(motion);
+    const std::shared_ptr<const KeptMotion> kept = motion_at(motion);
+    const LoadedMotion* m = &kept->motion;
     const int frames = m->poses.frames;
     start = std::clamp(start, 0, frames);
     end = std::clamp(end < 0 ? frames : end, start, frames);
     step = std::max(1, step);
     if ((end - start) / step > 20000) throw InputError("at most 20000 frames at once: give a larger step");
-    const std::vector<FrameCodes> codes = compute_features(m->poses, m->units);
     nlohmann::json joints = nlohmann::json::array(), features = nlohmann::json::array();
     for (int f = start; f < end; f += step) {
         joints.push_back(joints_json(m->poses.frame(f)));
-        features.push_back(feature_bits(codes[static_cast<std::size_t>(f)]));
+        features.push_back(feature_bits(kept->codes[static_cast<std::size_t>(f)]));
     }
     return {{"motion", motion},
             {"path", index_.motions[motion].path},

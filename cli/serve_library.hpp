@@ -33,14 +33,19 @@ public:
     nlohmann::json poses(std::size_t motion, int start, int end, int step);
 
 private:
-    std::shared_ptr<const LoadedMotion> motion_at(std::size_t motion);
+    // A motion read from its file, with its 31 features (once per motion kept).
+    struct KeptMotion {
+        LoadedMotion motion;
+        std::vector<FrameCodes> codes;
+    };
+    std::shared_ptr<const KeptMotion> motion_at(std::size_t motion);
 
     std::string db_;
     Index index_;
     std::vector<std::string> pattern_files_;
     MotionOptions motion_options_;
     std::mutex mutex_;  // the kept motions
-    std::map<std::size_t, std::shared_ptr<const LoadedMotion>> kept_;
+    std::map<std::size_t, std::shared_ptr<const KeptMotion>> kept_;
 };
 
 }  // namespace kinedex::cli

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -196,22 +197,7 @@ void LiveSession::view(std::stop_token stop) {
             const std::lock_guard lock(mutex_);
             fps = setup_.fps;
             if (recording_)
-                for (std::size_t i = 0; i < n; ++i) {
-                    const stream::PoseSample& s = taken[i];
-                    // A pose the tap dropped repeats the one before (up to a second), so the
-                    // example keeps the stream's time.
-                    const std::int64_t missing =
-                        recording_next_ < 0 ? 0 : std::min<std::int64_t>(s.frame - recording_next_, std::llround(fps));
-                    for (std::int64_t m = 0; m < missing && recording_poses_.frames > 0; ++m) {
-                        const std::size_t at = recording_poses_.joints.size() - kJointCount;
-                        for (std::size_t j = 0; j < kJointCount; ++j)
-                            recording_poses_.joints.push_back(recording_poses_.joints[at + j]);
-                        ++recording_poses_.frames;
-                    }
-                    recording_poses_.joints.insert(recording_poses_.joints.end(), s.joints.begin(), s.joints.end());
-                    ++recording_poses_.frames;
-                    recording_next_ = s.frame + 1;
-                }
+                for (std::size_t i = 0; i < n; ++i) record(taken[i]);
         }
         const auto now = std::chrono::steady_clock::now();
         if (now - last_sent >= every) {
@@ -227,11 +213,28 @@ void LiveSession::view(std::stop_token stop) {
     }
 }
 
+void LiveSession::record(const stream::PoseSample& s) {
+    std::vector<Vec3>& joints = recording_poses_.joints;
+    // A pose the tap dropped repeats the one before (up to a second), so the example keeps
+    // the stream's time.
+    const std::int64_t missing =
+        recording_next_ < 0 ? 0 : std::min<std::int64_t>(s.frame - recording_next_, std::llround(setup_.fps));
+    if (missing > 0 && recording_poses_.frames > 0) {
+        std::array<Vec3, kJointCount> last;  // a copy: inserting a vector's own elements is not allowed
+        std::copy(joints.end() - kJointCount, joints.end(), last.begin());
+        for (std::int64_t m = 0; m < missing; ++m, ++recording_poses_.frames)
+            joints.insert(joints.end(), last.begin(), last.end());
+    }
+    joints.insert(joints.end(), s.joints.begin(), s.joints.end());
+    ++recording_poses_.frames;
+    recording_next_ = s.frame + 1;
+}
+
 nlohmann::json LiveSession::state() const {
     const std::lock_guard lock(mutex_);
     nlohmann::json labels = nlohmann::json::object();
     for (const Example& e : examples_) labels[e.label] = labels.value(e.label, 0) + 1;
-    return {{"device", config_.replay.empty() ? config_.device : config_.replay},
+    return {{"device", stream_name()},
             {"summary", summary_},
             {"running", pipeline_ != nullptr},
             {"fps", have_setup_ ? setup_.fps : 0.0},
@@ -267,14 +270,14 @@ nlohmann::json LiveSession::record_stop(const std::string& label) {
 }
 
 nlohmann::json LiveSession::learn(const std::string& label) {
-    std::unique_lock lock(mutex_);
+    const std::lock_guard lock(mutex_);
     std::vector<std::vector<PatternCode>> examples, negatives;
     const int k = decimation_for(setup_.fps);
     for (const Example& e : examples_)
         (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
     Pattern p = learn_pattern(label, examples, negatives);
-    p.examples.assign(examples.size(), "recorded from " + (config_.replay.empty() ? config_.device : config_.replay));
+    p.examples.assign(examples.size(), "recorded from " + stream_name());
     const float threshold = p.motion_template()->threshold;
     std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
     patterns_.push_back(std::move(p));

@@ -56,6 +56,8 @@ private:
     };
     void run_stream(std::stop_token stop);
     void view(std::stop_token stop);
+    void record(const stream::PoseSample& s);  // under mutex_
+    const std::string& stream_name() const { return config_.replay.empty() ? config_.device : config_.replay; }
 
     LiveConfig config_;
     EventHub& hub_;

@@ -9,7 +9,6 @@ const $ = id => document.getElementById(id);
 
 // What the page has seen, for people and for its test (read through window.kinedex).
 const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [] };
-let fps = 0;
 const firedAt = new Map();  // pattern -> time its bar lit up
 
 function setPatterns(patterns) {
@@ -44,7 +43,6 @@ events.addEventListener('hello', e => {
   const s = JSON.parse(e.data);
   if (s.live) {
     setPatterns(s.live.patterns);
-    fps = s.live.fps;
     showExamples(s.live.examples);
   } else $('source').textContent = 'no live stream: start kinedex serve with --device';
 });
@@ -53,7 +51,6 @@ events.addEventListener('hello', e => {
 let lastStreamNote = -Infinity;
 events.addEventListener('stream', e => {
   const s = JSON.parse(e.data);
-  fps = s.fps;
   setPatterns(s.patterns);
   const now = performance.now();
   if (now - lastStreamNote < 1000) return;
@@ -66,10 +63,10 @@ events.addEventListener('stream', e => {
 let latestPose = null;
 let newTriggers = [];
 let drawScheduled = false;
-// The page draws at most every 33 ms, so that a pose and a progress tick arriving apart
-// make one frame, not two; live.html?every=MS changes it (a slow machine, or a page left
-// open beside a show: each frame drawn costs the browser a few milliseconds of a core).
-const drawEvery = Number(new URLSearchParams(location.search).get('every') || 33);  // the server's 30 poses a second
+// The page draws at most once per pose (the server sends 30 a second), so that a pose and a
+// progress tick arriving apart make one frame, not two: each frame drawn costs the browser
+// CPU the pipeline may want (docs/design.md). live.html?every=MS changes the limit.
+const drawEvery = Number(new URLSearchParams(location.search).get('every') || 33);
 let lastDraw = 0, lastFigures = 0;
 function scheduleDraw() {
   if (drawScheduled) return;
