@@ -90,15 +90,10 @@ def serve_once(page_mode, settle=2.0, seconds=6.0):
 try:
     run("sim", "-o", "long.bvh", "--seconds", str(args.seconds), "--seed", "7")
     run("sim", "-o", "show.bvh", "--seconds", "60", "--seed", "99")
-    patterns = []
     run("sim", "-o", "teach.bvh", "--seconds", "40", "--seed", "1")
-    with open(os.path.join(work, "teach.labels.tsv")) as f:
-        rows = [line.split("\t") for line in f][1:]
+    patterns = [f"{action}.json" for action in ("squat", "jump", "wave")]
     for action in ("squat", "jump", "wave"):
-        ex = [f"teach.bvh@{r[1]}:{r[2]}" for r in rows if r[0] == action]
-        neg = [x for r in rows if r[0] != action for x in ("--negative", f"teach.bvh@{r[1]}:{r[2]}")]
-        run("learn", "-o", f"{action}.json", "--name", action, *ex, *neg)
-        patterns.append(f"{action}.json")
+        run("learn", "--labels", "teach.labels.tsv", "--class", action, "-o", f"{action}.json", "--name", action)
     results = {"replay": [], "serve_no_page": [], "serve_with_page": [], "serve_page_elsewhere": []}
     frames = 0
     poses = []

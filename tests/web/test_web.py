@@ -248,9 +248,7 @@ def case_learn():
     """Record a gesture from the running stream, learn it, and see it fire without a restart."""
     run("sim", "-o", "teach_1.bvh", "--seconds", "40", "--seed", "1")
     run("sim", "-o", "loop.bvh", "--actions", "jump,squat,wave,clap,kick_left", "--seconds", "30", "--seed", "5")
-    examples = [f"teach_1.bvh@{s}:{e}" for a, s, e in labels("teach_1.bvh") if a == "squat"]
-    negatives = [x for a, s, e in labels("teach_1.bvh") if a != "squat" for x in ("--negative", f"teach_1.bvh@{s}:{e}")]
-    run("learn", "-o", "squat.json", "--name", "squat", *examples, *negatives)
+    run("learn", "--labels", "teach_1.labels.tsv", "--class", "squat", "-o", "squat.json", "--name", "squat")
     acts = labels("loop.bvh")
     jumps = [(s, e) for a, s, e in acts if a == "jump"]
     others = [(s, e) for a, s, e in acts if a not in ("jump", "squat")]
