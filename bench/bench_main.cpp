@@ -8,13 +8,20 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "kinedex/core/offline/asf_amc.hpp"
 #include "kinedex/core/offline/bvh.hpp"
 #include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/query.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
@@ -275,6 +282,100 @@ void BM_IndexSize(benchmark::State& state) {
     state.counters["peak_rss_mb"] = peak_rss_mb();  // the whole run, paper-scale database included
 }
 
+// 100 distinct motion templates, learned as a user would: for HDM05, each from 3 random
+// examples of one of its classes (labels.tsv), the other classes' clips as negatives; for
+// sim motion, from 3 random labelled takes of one action across the sessions.
+const std::vector<Pattern>& search_templates() {
+    static std::vector<Pattern> patterns = [] {
+        const Corpus& c = corpus();
+        std::map<std::string, std::vector<std::vector<PatternCode>>> by_class;  // every clip's columns
+        auto columns_of = [](const LoadedMotion& m, int start, int end) {
+            const auto codes = compute_features(m.poses, m.units);
+            return decimate(
+                std::span(codes).subspan(static_cast<std::size_t>(start), static_cast<std::size_t>(end - start)),
+                decimation_for(m.poses.fps));
+        };
+        if (c.source == "hdm05") {
+            const std::string dir = std::string(KINEDEX_SOURCE_DIR) + "/../shared/data/hdm05";
+            std::map<std::string, std::string> class_of;  // file name -> class
+            std::ifstream in(dir + "/labels.tsv");
+            std::string line;
+            std::getline(in, line);  // its header names the columns: path, ..., class, ...
+            auto fields = [](const std::string& l) {
+                std::vector<std::string> f;
+                std::stringstream ss(l);
+                for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+                return f;
+            };
+            const std::vector<std::string> header = fields(line);
+            const auto column =
+                static_cast<std::size_t>(std::find(header.begin(), header.end(), "class") - header.begin());
+            while (std::getline(in, line))
+                if (const auto f = fields(line); f.size() > column)
+                    class_of[std::filesystem::path(f[0]).filename().string()] = f[column];
+            for (const auto& m : c.motions)
+                if (auto it = class_of.find(std::filesystem::path(m.motion.path).filename().string());
+                    it != class_of.end())
+                    by_class[it->second].push_back(columns_of(m, 0, m.poses.frames));
+        } else {
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed + 100));
+                LoadedMotion lm;
+                lm.rig = map_rig(t.motion.skeleton, "sim");
+                lm.poses = compute_poses(t.motion, lm.rig);
+                lm.units = rest_body_units(t.motion.skeleton, lm.rig);
+                for (const auto& l : t.labels)
+                    by_class[sim::action_name(l.action)].push_back(columns_of(lm, l.start, l.end));
+            }
+        }
+        std::mt19937 rng(5);
+        constexpr int kExamples = 3, kNegatives = 3;  // negatives per other class
+        std::vector<Pattern> out;
+        std::vector<std::string> classes;
+        for (const auto& [name, clips] : by_class)
+            if (clips.size() >= 3) classes.push_back(name);
+        for (int i = 0; i < 100 && !classes.empty(); ++i) {
+            const std::string& cls = classes[static_cast<std::size_t>(i) % classes.size()];
+            const auto& own = by_class[cls];
+            std::vector<std::vector<PatternCode>> examples, negatives;
+            for (int e = 0; e < kExamples; ++e) examples.push_back(own[rng() % own.size()]);
+            for (const auto& [name, clips] : by_class)
+                if (name != cls)
+                    for (int n = 0; n < kNegatives; ++n) negatives.push_back(clips[rng() % clips.size()]);
+            out.push_back(learn_pattern(cls + std::to_string(i), examples, negatives));
+        }
+        return out;
+    }();
+    return patterns;
+}
+
+// 100 distinct motion templates searched over the paper-scale index (search_library, as
+// `kinedex search` does): Arg 0 gated by their keyframes, found from the index's lists;
+// Arg 1 exhaustive, side by side. The gated run also counts the exhaustive hits it keeps
+// (same pattern, motion and fire frame).
+void BM_SearchTemplates(benchmark::State& state) {
+    const Index& index = paper_index();
+    const std::vector<Pattern>& patterns = search_templates();
+    const auto gating = state.range(0) ? TemplateGating::exhaustive : TemplateGating::keyframes;
+    std::vector<LibraryHit> hits;
+    for (auto _ : state) hits = search_library(index, patterns, gating);
+    state.counters["patterns"] = static_cast<double>(patterns.size());
+    state.counters["hits"] = static_cast<double>(hits.size());
+    state.counters["db_frames"] = static_cast<double>(index.frames());
+    if (gating == TemplateGating::keyframes) {
+        static const std::vector<LibraryHit> reference = search_library(index, patterns, TemplateGating::exhaustive);
+        auto key = [](const LibraryHit& h) { return std::tuple(h.pattern, h.motion, h.fire); };
+        std::set<std::tuple<std::size_t, std::uint32_t, std::int32_t>> got;
+        for (const LibraryHit& h : hits) got.insert(key(h));
+        std::size_t kept = 0;
+        for (const LibraryHit& h : reference) kept += got.count(key(h));
+        state.counters["exhaustive_hits"] = static_cast<double>(reference.size());
+        state.counters["hits_kept"] = static_cast<double>(kept);
+        state.counters["recall_loss"] = reference.empty() ? 0 : 1.0 - static_cast<double>(kept) / reference.size();
+    }
+    state.SetLabel(corpus().source);
+}
+
 // Parsing a BVH of about 2 MB held in memory (a sim/ session written as BVH).
 void BM_ParseBvh(benchmark::State& state) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 28, 3));
@@ -342,6 +443,7 @@ BENCHMARK(BM_Query<true>)
     ->Iterations(40);
 BENCHMARK(BM_IndexVsScan)->Arg(5)->Arg(10)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexSize)->Iterations(1);
+BENCHMARK(BM_SearchTemplates)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace kinedex

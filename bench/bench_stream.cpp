@@ -275,7 +275,9 @@ void BM_StageMatcher(benchmark::State& state) {
     RigMap rig = map_rig(c.motion.skeleton, "sim");
     auto codes = compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
     const std::vector<Pattern> patterns = pattern_set(state);
-    stream::OnlineMatcher matcher(patterns, c.motion.fps);
+    // range(2): the templates' DTW gated by their keyframes (0) or exhaustive (1), side by side.
+    stream::OnlineMatcher matcher(patterns, c.motion.fps,
+                                  state.range(2) ? TemplateGating::exhaustive : TemplateGating::keyframes);
     stream::OnlineSegmenter segmenter;  // segment events, for segment patterns
     double running = 0;
     std::int64_t f = 0, fired = 0;
@@ -366,7 +368,7 @@ BENCHMARK(BM_StageForwardKinematics);
 BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
 BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
 BENCHMARK(BM_StageFeaturesOffline);
-BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2}});
+BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2}, {0, 1}});
 BENCHMARK(BM_StageContinuous)->ArgsProduct({{100, 10000}, {0, 30, 120}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 

@@ -24,6 +24,7 @@ parser = argparse.ArgumentParser()
 parser.add_argument("kinedex")
 parser.add_argument("--runs", type=int, default=5)
 parser.add_argument("--seconds", type=int, default=600, help="length of the sim session replayed")
+parser.add_argument("--browser-nice", type=int, default=0, help="run Chromium at this niceness")
 args = parser.parse_args()
 kinedex = os.path.abspath(args.kinedex)
 work = tempfile.mkdtemp(prefix="kinedex-serve-bench-")
@@ -51,11 +52,11 @@ def serve_once(page_mode, settle=2.0, seconds=6.0):
     try:
         if page_mode == "elsewhere":
             other, other_url = start_serve("--device", "sim:show.bvh", "--loop")
-            browser = cdp.Browser()
+            browser = cdp.Browser(nice=args.browser_nice)
             page = browser.open(other_url + "live.html")
             page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
         if page_mode == "connected":
-            browser = cdp.Browser()
+            browser = cdp.Browser(nice=args.browser_nice)
             page = browser.open(url + "live.html")
             page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
             time.sleep(settle)

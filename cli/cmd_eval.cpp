@@ -113,6 +113,30 @@ struct Counts {
     }
 };
 
+// What the keyframe gate loses against the exhaustive DTW (the reference it is measured
+// by): the exhaustive search's hits, and how many of them the gated search also fires
+// (same frame); the clips it finds, and how many of them the gated search also finds.
+struct GateLoss {
+    std::int64_t hits = 0, hits_kept = 0, clips = 0, clips_kept = 0;
+    void add(const std::vector<PatternHit>& exhaustive, const std::vector<PatternHit>& gated) {
+        hits += static_cast<std::int64_t>(exhaustive.size());
+        for (const PatternHit& h : exhaustive)
+            hits_kept += std::any_of(gated.begin(), gated.end(), [&](const PatternHit& g) { return g.fire == h.fire; });
+        clips += !exhaustive.empty();
+        clips_kept += !exhaustive.empty() && !gated.empty();
+    }
+    GateLoss& operator+=(const GateLoss& o) {
+        hits += o.hits, hits_kept += o.hits_kept, clips += o.clips, clips_kept += o.clips_kept;
+        return *this;
+    }
+    double hit_loss() const { return hits ? 1.0 - static_cast<double>(hits_kept) / static_cast<double>(hits) : 0; }
+    double clip_loss() const { return clips ? 1.0 - static_cast<double>(clips_kept) / static_cast<double>(clips) : 0; }
+    nlohmann::json json() const {
+        return {{"exhaustive_hits", hits},   {"hits_kept", hits_kept},   {"hit_recall_loss", hit_loss()},
+                {"exhaustive_clips", clips}, {"clips_kept", clips_kept}, {"clip_recall_loss", clip_loss()}};
+    }
+};
+
 // Müller & Röder, SCA 2006 (spec §9.1): motion-template retrieval on their own evaluation
 // database, the best of their six thresholds per class (so chosen on the test set). P, R
 // and F1 from their hit counts; their classes are not always ours (hopping on the right
@@ -131,10 +155,11 @@ constexpr Sca06Row kSca06[] = {
 
 // Learns a pattern of class `cls` in `set` from `train` (its other classes as negatives)
 // and counts which clips of `test` it finds; given `on_train`, also which of `train` (how
-// the pattern does on the performers it was learned from).
+// the pattern does on the performers it was learned from); given `loss`, what the keyframe
+// gate loses on `test` against the exhaustive DTW.
 Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& train,
                         const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s,
-                        bool negatives = true, Counts* on_train = nullptr) {
+                        bool negatives = true, Counts* on_train = nullptr, GateLoss* loss = nullptr) {
     using clock = std::chrono::steady_clock;
     const int fs = static_cast<int>(set);
     std::vector<std::vector<PatternCode>> ex, neg;
@@ -149,11 +174,18 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     auto t1 = clock::now();
     for (const Clip* c : test)
         counts.add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
+    const auto t2 = clock::now();
+    if (loss)
+        for (const Clip* c : test)
+            loss->add(search_pattern(*p.motion_template(), c->frames[fs], c->fps, TemplateGating::exhaustive),
+                      search_pattern(*p.motion_template(), c->frames[fs], c->fps, TemplateGating::keyframes));
+    const auto t3 = clock::now();
     if (on_train)
         for (const Clip* c : train)
             on_train->add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
     learn_s += std::chrono::duration<double>(t1 - t0).count();
-    search_s += std::chrono::duration<double>(clock::now() - t1).count();
+    search_s +=
+        std::chrono::duration<double>(t2 - t1).count() + std::chrono::duration<double>(clock::now() - t3).count();
     return counts;
 }
 
@@ -259,6 +291,7 @@ std::vector<Clip> read_clips(const std::string& dir, const std::vector<std::stri
 struct Fold {
     std::string held;
     std::map<std::string, Counts> held_out, on_train;
+    GateLoss loss;  // the keyframe gate's, on the held-out actor
 };
 
 // What the evaluation counted, per class, over every fold.
@@ -322,7 +355,7 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
         progress.update(fold++);
         std::vector<const Clip*> train, test;
         for (const auto& c : clips) (c.actor == held ? test : train).push_back(&c);
-        Fold& f = r.per_fold.emplace_back(Fold{held, {}, {}});
+        Fold& f = r.per_fold.emplace_back(Fold{held, {}, {}, {}});
         for (const std::string& cls : classes) {
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
@@ -331,8 +364,8 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             const PatternFeatures set = features        ? *features
                                         : examples_only ? PatternFeatures::relational31
                                                         : choose_features(cls, train, r.mt_learn_s);
-            const Counts held_out =
-                learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only, &f.on_train[cls]);
+            const Counts held_out = learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only,
+                                                     &f.on_train[cls], &f.loss);
             r.mt[cls] += held_out;
             f.held_out[cls] = held_out;
             append(r.chosen[cls], set == PatternFeatures::templates39 ? "39" : "31");
@@ -372,7 +405,11 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
     for (const Fold& f : r.per_fold)
         j["generalization"].push_back({{"held_out_actor", f.held},
                                        {"train_mean_f1", mean_f1(f.on_train)},
-                                       {"held_out_mean_f1", mean_f1(f.held_out)}});
+                                       {"held_out_mean_f1", mean_f1(f.held_out)},
+                                       {"keyframes", f.loss.json()}});
+    GateLoss all;
+    for (const Fold& f : r.per_fold) all += f.loss;
+    j["keyframes"] = all.json();
     j["folds"] = r.folds;
     j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
     j["rate_hz"] = kTemplateRate;
@@ -401,9 +438,21 @@ std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7.3f}   {:<8}   {}\n", "mean", "", "", mean_f1(r.mt),
                        mean_f1(r.peer), "", r.segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.segments)));
     out += "per fold, the motion templates' mean F1 on the actors they were learned from and on the one held out:\n";
-    for (const Fold& f : r.per_fold)
+    GateLoss all;
+    for (const Fold& f : r.per_fold) {
         out += fmt::format("  held out {:<10} training actors {:.3f}   held-out actor {:.3f}\n", f.held,
                            mean_f1(f.on_train), mean_f1(f.held_out));
+        all += f.loss;
+    }
+    out +=
+        "the keyframe gate against the exhaustive DTW, per fold on the held-out actor (hits kept at their frame; "
+        "clips found):\n";
+    auto loss_line = [](const GateLoss& l) {
+        return fmt::format("{} of {} hits ({:.2f} % lost), {} of {} clips ({:.2f} % lost)", l.hits_kept, l.hits,
+                           100 * l.hit_loss(), l.clips_kept, l.clips, 100 * l.clip_loss());
+    };
+    for (const Fold& f : r.per_fold) out += fmt::format("  held out {:<10} {}\n", f.held, loss_line(f.loss));
+    out += fmt::format("  {:<19} {}\n", "all folds", loss_line(all));
     out += fmt::format(
         "  time: kinedex learn {:.2f} s, search {:.2f} s; DTW peer learn {:.2f} s, search {:.2f} s; segment patterns "
         "{:.2f} s\n",

@@ -48,18 +48,6 @@ struct LearnArgs {
     float sensitivity = 1;           // the learned one times this
 };
 
-// The features of a body region in a pattern's set, [first, end): the 31 are lower, upper,
-// mixed one after another; the 39 are upper (F1-F14), lower (F15-F26), mixed (F27-F39).
-std::pair<int, int> region_of(PatternFeatures features, FeatureSet region) {
-    if (features == PatternFeatures::templates39) {
-        constexpr std::pair<int, int> kRanges[kSetCount] = {{14, 26}, {0, 14}, {26, 39}};
-        return kRanges[static_cast<int>(region)];
-    }
-    int first = 0;
-    for (int k = 0; k < static_cast<int>(region); ++k) first += kSetSize[k];
-    return {first, first + kSetSize[static_cast<int>(region)]};
-}
-
 // A segment pattern: the segments in one set (spec §7) that the example clips share.
 int run_learn_segments(const LearnArgs& a) {
     const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.only);
@@ -218,11 +206,11 @@ int run_learn(const LearnArgs& given) {
     p.examples = a.clips;
     if (a.set != "all") {
         // Features outside the chosen region do not care (0.5 quantizes to gray).
-        const auto [first, end] = region_of(features, *parse_feature_set(a.set));
+        const PatternCode region = region_mask(features, *parse_feature_set(a.set));
         MotionTemplate& t = *p.motion_template();
         for (auto& col : t.mt)
             for (int f = 0; f < feature_count(t.features); ++f)
-                if (f < first || f >= end) col[f] = 0.5f;
+                if (!(region >> f & 1)) col[f] = 0.5f;
         p = pattern_from_json(a.out, pattern_to_json(p));
     }
     std::string threshold_note;
@@ -248,7 +236,7 @@ int run_learn(const LearnArgs& given) {
 struct SearchArgs {
     std::string db;
     std::vector<std::string> patterns;
-    bool json = false, mirror = false;
+    bool json = false, mirror = false, keyframes = false;
     std::size_t limit = 20;
 };
 
@@ -259,7 +247,8 @@ int run_search(const SearchArgs& a) {
         patterns.push_back(pattern_from_json(path, read_file(path)));
         if (a.mirror) patterns.push_back(mirrored(patterns.back()));
     }
-    const SearchAnswer answer = search_patterns(index, a.db, patterns);
+    const SearchAnswer answer =
+        search_patterns(index, a.db, patterns, a.keyframes ? TemplateGating::keyframes : TemplateGating::exhaustive);
     const std::vector<LibraryHit>& found = answer.hits;
     const double micros = answer.micros;
     std::string out;
@@ -346,6 +335,9 @@ Command add_search_command(CLI::App& app) {
     cmd->add_option("DB", a->db, "Index file")->required();
     cmd->add_option("PATTERN", a->patterns, "Pattern files (JSON)")->required();
     cmd->add_flag("--mirror", a->mirror, "Also search each pattern with left and right exchanged");
+    cmd->add_flag("--keyframes", a->keyframes,
+                  "Run each motion template's DTW only where its keyframe chain is alive, found from the index's "
+                  "lists (docs/design.md: what it saves and loses); replay --keyframes fires the same");
     cmd->add_option("--limit", a->limit, "Hits to print without --json");
     cmd->add_flag("--json", a->json, "Print one JSON object (hits, stats)");
     return {cmd, [a] { return run_search(*a); }};

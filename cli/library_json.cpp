@@ -30,11 +30,12 @@ LibraryAnswer query_library(const Index& index, const std::string& db, std::span
     return a;
 }
 
-SearchAnswer search_patterns(const Index& index, const std::string& db, std::span<const Pattern> patterns) {
+SearchAnswer search_patterns(const Index& index, const std::string& db, std::span<const Pattern> patterns,
+                             TemplateGating gating) {
     SearchAnswer a;
     const auto t0 = std::chrono::steady_clock::now();
     try {
-        a.hits = search_library(index, patterns);
+        a.hits = search_library(index, patterns, gating);
     } catch (const std::invalid_argument& e) {
         throw InputError(db + ": " + e.what());
     }

@@ -30,6 +30,7 @@ struct SearchAnswer {
     nlohmann::json json;
 };
 // Throws InputError naming `db` for an index that lacks what a pattern needs.
-SearchAnswer search_patterns(const Index& index, const std::string& db, std::span<const Pattern> patterns);
+SearchAnswer search_patterns(const Index& index, const std::string& db, std::span<const Pattern> patterns,
+                             TemplateGating gating = TemplateGating::exhaustive);
 
 }  // namespace kinedex::cli

@@ -41,6 +41,8 @@ void add_live_options(CLI::App& cmd, LiveArgs& a) {
         ->check(CLI::Range(0.1, 1000.0));
     cmd.add_flag("--low-latency", a.low_latency,
                  "Poll instead of sleeping between frames: about 0.1 ms sooner, at the cost of busy cores");
+    cmd.add_flag("--keyframes", a.keyframes,
+                 "Run each motion template's DTW only while its keyframe chain is alive (as search --keyframes)");
     cmd.add_flag("--json", a.json, "JSON lines: one per trigger, a summary last");
 }
 
@@ -184,6 +186,7 @@ int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bo
     }
     stream::PipelineOptions options;
     options.poll = options.sink_poll = a.low_latency;
+    options.gating = a.keyframes ? TemplateGating::keyframes : TemplateGating::exhaustive;
     // An unpaced replay is batch work: the per-frame thread polls (it would find a frame on
     // almost every look), the sink thread sleeps, both cores go to frames.
     if (full_speed) options.poll = true, options.sink_poll = false;

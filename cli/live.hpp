@@ -15,7 +15,7 @@ struct LiveArgs {
     std::vector<std::string> osc_presets;  // NAME[@HOST[:PORT]], each a target
     std::string osc_address = "/kinedex/trigger";
     double continuous_hz = 0;  // continuous outputs' rate (0: none)
-    bool json = false, low_latency = false;
+    bool json = false, low_latency = false, keyframes = false;
 };
 void add_live_options(CLI::App& cmd, LiveArgs& a);
 

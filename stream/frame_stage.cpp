@@ -11,7 +11,7 @@ void FrameStage::setup(const StreamSetup& s) {
     tracker_.reset(s.units, s.fps);
     template_tracker_.reset(s.units, s.fps);
     segmenter_ = OnlineSegmenter{};
-    own_set_ = std::make_unique<PatternSet>(patterns_, s.fps);
+    own_set_ = std::make_unique<PatternSet>(patterns_, s.fps, gating_);
     set_ = own_set_.get();
     // A stage that may be handed other patterns computes the 39 whatever the first set needs
     // (unless keep_history said not to): a template in them swapped in later finds them,

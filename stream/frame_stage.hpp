@@ -47,6 +47,8 @@ public:
         history_seconds_ = seconds;
         history_templates39_ = templates39;
     }
+    // Before setup: the templates' DTW gated by their keyframes, or exhaustive (the default).
+    void gate_templates(TemplateGating gating) { gating_ = gating; }
     // Before setup: offer poses to a viewer (PoseTap::wants); the tap must outlive the stage.
     void tap_poses(PoseTap* tap) { tap_ = tap; }
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
@@ -124,6 +126,7 @@ private:
     std::unique_ptr<PatternSet> own_set_;
     PatternSet* set_ = nullptr;  // in use
     PoseTap* tap_ = nullptr;
+    TemplateGating gating_ = TemplateGating::exhaustive;
     Ring<KeptFrame> kept_frames_;
     Ring<KeptSegment> kept_segments_;
     std::optional<StreamKinematics> kinematics_;
@@ -204,7 +207,7 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
     });
     if (any) emit(MatchEvent{FrameEnd{f.index}});
     if (kept_frames_.keeps()) kept_frames_.push({f.index, pattern_codes});
-    if (tap_ && tap_->wants(f.index)) tap_->offer(f.index, f.arrival_ns, f.joints, codes);
+    if (tap_ && tap_->wants(f.index, f.arrival_ns)) tap_->offer(f.index, f.arrival_ns, f.joints, codes);
     if (continuous_every_ > 0 && f.index % continuous_every_ == 0) emit_progress(f.index, emit);
     last_index_ = f.index;
     last_pose_.joints = f.joints;

@@ -1,5 +1,5 @@
 // The online matcher: the loaded motion templates compiled into core's PatternBank (fed
-// every frame; its decisions are those of `search`'s PatternTracker) and the segment
+// every frame; its decisions are those of `search`'s search_pattern) and the segment
 // patterns into its SegmentPatternBank (fed segment events; its decisions are those of
 // search_segment_pattern), so live triggers are exactly the offline hits' fire frames.
 #pragma once
@@ -13,7 +13,8 @@ namespace kinedex::stream {
 class OnlineMatcher {
 public:
     // The patterns must outlive the matcher. Allocates here only.
-    OnlineMatcher(const std::vector<Pattern>& patterns, double fps) : bank_(patterns, fps), segments_(patterns, fps) {}
+    OnlineMatcher(const std::vector<Pattern>& patterns, double fps, TemplateGating gating = TemplateGating::exhaustive)
+        : bank_(patterns, fps, gating), segments_(patterns, fps) {}
     // Feeds one frame's features (both sets; the 39 only matter when uses_templates());
     // calls fire(pattern, score) for each motion-template pattern that fires on it, in
     // pattern order.

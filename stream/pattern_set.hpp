@@ -13,7 +13,8 @@
 namespace kinedex::stream {
 
 struct PatternSet {
-    PatternSet(std::vector<Pattern> p, double fps) : patterns(std::move(p)), matcher(patterns, fps) {
+    PatternSet(std::vector<Pattern> p, double fps, TemplateGating gating = TemplateGating::exhaustive)
+        : patterns(std::move(p)), matcher(patterns, fps, gating) {
         for (std::size_t i = 0; i < patterns.size(); ++i)
             if (patterns[i].segment_pattern()) segment_patterns.push_back(static_cast<int>(i));
         segment_progress.assign(patterns.size(), 0.0f);

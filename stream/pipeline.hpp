@@ -41,6 +41,10 @@ struct PipelineOptions {
     bool swap_templates39 = true;
     // A viewer's poses (PoseTap), offered by the per-frame thread; it must outlive the run.
     PoseTap* pose_tap = nullptr;
+    // The templates' DTW everywhere a match can begin (exhaustive), or only where their
+    // keyframe chains are alive (core/runtime/keyframe_gate.hpp); `search` must be told the
+    // same for its hits to be the triggers.
+    TemplateGating gating = TemplateGating::exhaustive;
 };
 
 struct PipelineRun;

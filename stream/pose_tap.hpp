@@ -26,15 +26,25 @@ struct PoseSample {
 
 class PoseTap {
 public:
-    // capacity: poses the ring holds; offered_hz: about how many of the stream's frames a
-    // second are offered while not every frame is wanted (every_frame).
-    explicit PoseTap(std::size_t capacity = 4096, double offered_hz = 60) : ring_(capacity), hz_(offered_hz) {}
+    // capacity: poses the ring holds; offered_hz: about how many frames a second are offered
+    // while not every frame is wanted (every_frame): every k-th frame of the stream (k from
+    // its rate), and no two closer than half a period of the arrival clock, so that a
+    // replay faster than real time offers no more than a viewer can show (at 2 M frames a
+    // second, every k-th frame would be a million poses a second to copy and hand over).
+    explicit PoseTap(std::size_t capacity = 4096, double offered_hz = 60)
+        : ring_(capacity), hz_(offered_hz), spacing_ns_(static_cast<std::int64_t>(5e8 / offered_hz)) {}
     // Any thread: every frame is offered (recording an example), or about offered_hz.
     void every_frame(bool on) { every_frame_.store(on, std::memory_order_relaxed); }
 
     // The per-frame thread (FrameStage): the stream's rate, at setup.
     void setup(double fps) { every_ = std::max<std::int64_t>(1, std::llround(fps / hz_)); }
-    bool wants(std::int64_t frame) const { return frame % every_ == 0 || every_frame_.load(std::memory_order_relaxed); }
+    // Whether frame `frame`, which arrived at arrival_ns, is to be offered (then offer it).
+    bool wants(std::int64_t frame, std::int64_t arrival_ns) {
+        if (every_frame_.load(std::memory_order_relaxed)) return true;
+        if (frame % every_ != 0 || arrival_ns < next_ns_) return false;
+        next_ns_ = arrival_ns + spacing_ns_;
+        return true;
+    }
     void offer(std::int64_t frame, std::int64_t arrival_ns, const std::array<Vec3, kJointCount>& joints,
                const FrameCodes& codes) {
         if (!ring_.push(PoseSample{frame, arrival_ns, joints, codes}))
@@ -48,7 +58,8 @@ public:
 private:
     boost::lockfree::spsc_queue<PoseSample> ring_;
     double hz_;
-    std::int64_t every_ = 1;
+    std::int64_t spacing_ns_;
+    std::int64_t every_ = 1, next_ns_ = 0;  // the per-frame thread's
     std::atomic<bool> every_frame_{false};
     std::atomic<std::int64_t> dropped_{0};  // written by the per-frame thread only
 };

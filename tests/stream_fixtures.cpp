@@ -31,7 +31,7 @@ void sort_fires(std::vector<Fire>& f) {
               [](const Fire& a, const Fire& b) { return std::tie(a.second, a.first) < std::tie(b.second, b.first); });
 }
 
-std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m) {
+std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m, TemplateGating gating) {
     RigMap rig = map_rig(m.skeleton, m.path);
     const Poses poses = compute_poses(m, rig);
     const BodyUnits units = rest_body_units(m.skeleton, rig);
@@ -46,16 +46,19 @@ std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m)
                 out.emplace_back(static_cast<int>(p), h.fire);
             continue;
         }
-        for (const auto& h : search_pattern(tmpl(ps[p]), pattern_codes(tmpl(ps[p]).features, poses, units), m.fps))
+        for (const auto& h :
+             search_pattern(tmpl(ps[p]), pattern_codes(tmpl(ps[p]).features, poses, units), m.fps, gating))
             out.emplace_back(static_cast<int>(p), h.fire);
     }
     sort_fires(out);
     return out;
 }
 
-std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m) {
+std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m, TemplateGating gating) {
     CaptureSink sink;
-    stream::Pipeline pipeline(ps, {&sink});
+    stream::PipelineOptions options;
+    options.gating = gating;
+    stream::Pipeline pipeline(ps, {&sink}, options);
     drivers::FileReplaySource source(std::move(m), 0);
     stream::Summary s = pipeline.run(source);
     EXPECT_EQ(s.dropped, 0);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/runtime/gated_template.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/core/runtime/skeleton.hpp"
 #include "kinedex/stream/sink.hpp"
@@ -28,9 +29,11 @@ LearnOptions in_set(PatternFeatures set);
 // By frame, then pattern.
 void sort_fires(std::vector<Fire>& f);
 // What `search` fires (an index of the motion for segment patterns), sorted.
-std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m);
+std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m,
+                                TemplateGating gating = TemplateGating::exhaustive);
 // What a full-speed replay through the pipeline fires, sorted.
-std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m);
+std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m,
+                               TemplateGating gating = TemplateGating::exhaustive);
 // Motion templates learned from sim performers 1-3 (five actions, in the 31 and the 39).
 const std::vector<Pattern>& sim_patterns();
 // Segment patterns from sim performer 1's labelled actions.

@@ -308,6 +308,19 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     EXPECT_EQ(found, a);
     EXPECT_TRUE(std::any_of(a.begin(), a.end(), [](const auto& t) { return t.first == "squat39"; }));
     EXPECT_TRUE(std::any_of(a.begin(), a.end(), [](const auto& t) { return t.first == "jump_segments"; }));
+    // With --keyframes on both, replay and search agree again.
+    CliRun gated_replay = run("replay " + show + " --patterns " + patterns + " --speed max --json --keyframes");
+    CliRun gated_search = run("search " + db + " " + patterns + " --json --keyframes");
+    ASSERT_EQ(gated_replay.status, 0) << gated_replay.err;
+    ASSERT_EQ(gated_search.status, 0) << gated_search.err;
+    auto gated = trigger_lines(gated_replay.out);
+    std::vector<std::pair<std::string, long>> gated_found;
+    const auto gated_hits = nlohmann::json::parse(gated_search.out);
+    for (const auto& h : gated_hits["hits"]) gated_found.emplace_back(h["pattern"], h["fire"]);
+    std::sort(gated.begin(), gated.end());
+    std::sort(gated_found.begin(), gated_found.end());
+    EXPECT_FALSE(gated.empty());
+    EXPECT_EQ(gated_found, gated);
     // And with faults the stream keeps going and reports them.
     CliRun faulty = run("stream --device 'sim:" + show + "?speed=max&drop=0.05&corrupt=0.05&seed=2' --patterns " +
                         pattern + " --json");

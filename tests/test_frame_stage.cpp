@@ -183,8 +183,9 @@ TEST(FrameStage, OffersPosesToATapAndDropsWhenItIsFull) {
     stage.tap_poses(&tap);
     stage.setup(stream::setup_for(s.motion));
     stream::StreamKinematics::Context context = stage.kinematics().make_context();
+    std::int64_t period_ns = 1'000'000'000 / 120;  // frames arrive at the stream's rate
     auto push = [&](int f) {
-        stream::QueuedFrame q = stream::PoseFrame{f, 0, {}};
+        stream::QueuedFrame q = stream::PoseFrame{f, f * period_ns, {}};
         stage.kinematics().run(s.motion.frame(f), std::get<stream::PoseFrame>(q).joints, context);
         stage.process(std::span(&q, 1), [](const stream::MatchEvent&) {});
         return std::get<stream::PoseFrame>(q);
@@ -204,6 +205,19 @@ TEST(FrameStage, OffersPosesToATapAndDropsWhenItIsFull) {
     ASSERT_EQ(tap.take(taken), 1u);
     EXPECT_EQ(taken[0].frame, 100);
     for (std::size_t j = 0; j < kJointCount; ++j) EXPECT_EQ(taken[0].joints[j].y, pose.joints[j].y) << "joint " << j;
+    // Faster than real time (a replay at full speed, 1 µs a frame, from frame 101 at
+    // 841.7 ms): every 4th frame would be 250,000 poses a second; the arrival clock lets one
+    // through per half period of 30 Hz (16.7 ms) after frame 100's offer at 833.3 ms, so
+    // 50,000 frames (50 ms) offer 3: at 850.0, 866.7 and 883.3 ms.
+    tap.take(taken);
+    const std::int64_t at = 101 * period_ns;
+    period_ns = 1000;
+    for (int f = 101; f < 50101; ++f) {
+        stream::QueuedFrame q = stream::PoseFrame{f, at + (f - 101) * period_ns, {}};
+        stage.kinematics().run(s.motion.frame(f % s.motion.frames), std::get<stream::PoseFrame>(q).joints, context);
+        stage.process(std::span(&q, 1), [](const stream::MatchEvent&) {});
+    }
+    EXPECT_EQ(tap.take(taken), 3u);
 }
 
 }  // namespace

@@ -77,11 +77,14 @@ TEST(Patterns, LearnedFromSimExamplesFireOnNewSessionsAtTheRightIntervals) {
     EXPECT_EQ(false_hits, 0) << "no other action fires the squat pattern";
 }
 
-// The bank (shared templates, the first-column wake index, dormant templates skipped)
-// decides exactly as one tracker per pattern: every (pattern, hit) the same, in the same
-// frames, on a long session with learned (in both feature sets), mirrored, duplicated
+// The bank (shared templates, the first-column or first-keyframe wake index, dormant
+// templates skipped, gates catching up from the history) decides exactly as offline search
+// of one pattern at a time under the same gating: every (pattern, hit) the same, in the
+// same frames, on a long session with learned (in both feature sets), mirrored, duplicated
 // and snippet patterns.
-TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
+class PatternBankGated : public ::testing::TestWithParam<TemplateGating> {};
+TEST_P(PatternBankGated, DecidesExactlyAsSearchOnePatternAtATime) {
+    const TemplateGating gating = GetParam();
     std::vector<std::vector<std::vector<PatternCode>>> ex(sim::kActionCount), ex39(sim::kActionCount);
     std::vector<std::vector<PatternCode>> all;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -115,9 +118,9 @@ TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
     const std::vector<PatternCode> codes[2] = {relational_codes(s.codes), s.templates};
     for (std::size_t p = 0; p < patterns.size(); ++p)
         for (const PatternHit& h :
-             search_pattern(tmpl(patterns[p]), codes[static_cast<int>(tmpl(patterns[p]).features)], fps))
+             search_pattern(tmpl(patterns[p]), codes[static_cast<int>(tmpl(patterns[p]).features)], fps, gating))
             expected.emplace_back(static_cast<int>(p), h.fire, h.start, h.score);
-    PatternBank bank(patterns, fps);
+    PatternBank bank(patterns, fps, gating);
     EXPECT_LT(bank.templates(), patterns.size());
     EXPECT_TRUE(bank.uses(PatternFeatures::templates39));
     for (std::size_t f = 0; f < s.codes.size(); ++f)
@@ -130,6 +133,11 @@ TEST(PatternBank, DecidesExactlyAsOneTrackerPerPattern) {
     EXPECT_GT(expected.size(), 50u);
     EXPECT_EQ(got, expected);
 }
+INSTANTIATE_TEST_SUITE_P(PatternBank, PatternBankGated,
+                         ::testing::Values(TemplateGating::exhaustive, TemplateGating::keyframes),
+                         [](const auto& info) {
+                             return info.param == TemplateGating::exhaustive ? "exhaustive" : "keyframes";
+                         });
 
 TEST(Patterns, DecisionsAreCausal) {
     auto s = features_of_session(sim::spec_for_duration(sim::all_actions(), 20, 9));

@@ -48,6 +48,15 @@ TEST(Stream, ReplayEqualsSearchOnALongSimSession) {
     EXPECT_EQ(replay_fires(sim_patterns(), s.motion), offline);
 }
 
+// The same with every template gated by its keyframes: the live bank (woken by first
+// keyframes, catching up from its history of columns) fires exactly what search does.
+TEST(Stream, ReplayEqualsSearchWithKeyframes) {
+    sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 300, 43));
+    const std::vector<Fire> offline = offline_fires(sim_patterns(), s.motion, TemplateGating::keyframes);
+    ASSERT_GT(offline.size(), 20u);
+    EXPECT_EQ(replay_fires(sim_patterns(), s.motion, TemplateGating::keyframes), offline);
+}
+
 // Many patterns sharing templates (one gesture driving many cues) travel a template at a
 // time and are expanded on the sink thread: every pattern's trigger arrives, in pattern
 // order within a frame (not re-sorted here), through a trigger queue far smaller than a
@@ -160,13 +169,16 @@ struct TickCounter final : stream::Sink {
     }
 };
 
-// With the continuous outputs on (every pattern's progress at 60 Hz) as well.
-TEST(Stream, NoAllocationPerFrameOnceRunning) {
+// With the continuous outputs on (every pattern's progress at 60 Hz) as well, and the
+// templates exhaustive or gated by their keyframes (their history ring, their catch-up).
+class NoAllocation : public ::testing::TestWithParam<TemplateGating> {};
+TEST_P(NoAllocation, PerFrameOnceRunning) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 8));
     CaptureSink sink;
     TickCounter ticks;
     stream::PipelineOptions options;
     options.continuous_hz = 60;
+    options.gating = GetParam();
     stream::Pipeline pipeline(all_sim_patterns(), {&sink, &ticks}, options);
     BurstSource source(s.motion);
     stream::Summary sum = pipeline.run(source);
@@ -180,6 +192,10 @@ TEST(Stream, NoAllocationPerFrameOnceRunning) {
     EXPECT_GT(segment_fires, 3) << "segment patterns fired during the measured burst";
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while 10,000 frames went through";
 }
+INSTANTIATE_TEST_SUITE_P(Stream, NoAllocation, ::testing::Values(TemplateGating::exhaustive, TemplateGating::keyframes),
+                         [](const auto& info) {
+                             return info.param == TemplateGating::exhaustive ? "exhaustive" : "keyframes";
+                         });
 
 // A paced replay that calls itself live: the per-frame stage then drops what finds no room.
 class LiveReplay final : public stream::Source {

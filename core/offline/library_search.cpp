@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/keyframe_search.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/query.hpp"
 #include "kinedex/core/offline/segment_pattern_search.hpp"
@@ -51,21 +53,46 @@ float segment_rank(const SegmentPattern& p, double seconds) {
 
 }  // namespace
 
-std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns) {
+std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns, TemplateGating gating) {
     std::vector<LibraryHit> found;
-    bool uses[2] = {false, false};
-    for (const Pattern& p : patterns)
-        if (const MotionTemplate* t = p.motion_template()) uses[static_cast<int>(t->features)] = true;
+    // Per motion template: its gate and, where the lists can answer, the columns of each
+    // motion matching its first keyframe (none: every motion's columns are scanned for them).
+    struct Plan {
+        std::size_t pattern;
+        const MotionTemplate* t;
+        KeyframeGate gate;
+        std::optional<std::vector<std::vector<ColumnRange>>> openings;
+    };
+    std::vector<Plan> plans;
+    for (std::size_t i = 0; i < patterns.size(); ++i)
+        if (const MotionTemplate* t = patterns[i].motion_template()) {
+            Plan& p = plans.emplace_back(Plan{i, t, gate_for(*t, gating), std::nullopt});
+            if (!p.gate.empty()) p.openings = keyframe_columns(index, t->features, p.gate.keyframes().front());
+        }
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
-        std::vector<PatternCode> codes[2];  // every frame's code per pattern feature set
-        if (uses[0]) codes[0] = relational_codes(frames_of(index, m));
-        if (uses[1]) codes[1] = template_frames_of(index, m);
-        for (std::size_t i = 0; i < patterns.size(); ++i)
-            if (const MotionTemplate* t = patterns[i].motion_template())
-                for (const PatternHit& h :
-                     search_pattern(*t, codes[static_cast<int>(t->features)], index.motions[m].fps))
-                    found.push_back(
-                        {m, i, h.start, h.end, h.fire, h.score, t->threshold > 0 ? h.score / t->threshold : 0});
+        const int k = decimation_for(index.motions[m].fps);
+        std::optional<std::vector<PatternCode>> columns[2];  // per pattern feature set, when first needed
+        auto columns_of = [&](PatternFeatures set) -> const std::vector<PatternCode>& {
+            auto& c = columns[static_cast<int>(set)];
+            if (!c)
+                c = set == PatternFeatures::templates39 ? decimate(template_frames_of(index, m), k)
+                                                        : relational_columns(index, m, k);
+            return *c;
+        };
+        for (const Plan& p : plans) {
+            if (p.openings && (*p.openings)[m].empty()) continue;  // its chain never begins here
+            const std::vector<PatternCode>& codes = columns_of(p.t->features);
+            const ColumnRange all{0, static_cast<std::int64_t>(codes.size())};
+            const std::vector<ColumnRange> scanned = p.gate.empty() || p.openings
+                                                         ? std::vector<ColumnRange>{}
+                                                         : matching_columns(p.gate.keyframes().front(), codes);
+            const std::span<const ColumnRange> openings = p.openings       ? std::span((*p.openings)[m])
+                                                          : p.gate.empty() ? std::span(&all, 1)
+                                                                           : std::span(scanned);
+            for (const PatternHit& h : search_columns(*p.t, p.gate, codes, k, openings))
+                found.push_back(
+                    {m, p.pattern, h.start, h.end, h.fire, h.score, p.t->threshold > 0 ? h.score / p.t->threshold : 0});
+        }
     }
     // Segment patterns are answered from the index's lists.
     for (std::size_t i = 0; i < patterns.size(); ++i)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/runtime/gated_template.hpp"
 #include "kinedex/core/runtime/hit.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/core/runtime/query_mode.hpp"
@@ -35,7 +36,11 @@ struct LibraryHit {
 };
 
 // Every pattern's hits over the index, by rank (stable: ties in pattern, then motion order).
+// A motion template's DTW runs everywhere a match can begin (exhaustive), or where its
+// keyframe chain is alive, found from the index's lists (core/offline/keyframe_search.hpp):
+// the hits are those of search_pattern under the same gating, and of the live bank.
 // Throws std::invalid_argument for an index that lacks what a pattern needs.
-std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns);
+std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns,
+                                       TemplateGating gating = TemplateGating::exhaustive);
 
 }  // namespace kinedex

@@ -42,13 +42,50 @@ float min_distance(const MotionTemplate& p, const std::vector<PatternCode>& colu
     return best;
 }
 
-std::vector<PatternHit> search_pattern(const MotionTemplate& p, std::span<const PatternCode> frames, double fps) {
-    PatternTracker tracker(p, fps);
+std::vector<PatternHit> search_pattern(const MotionTemplate& p, std::span<const PatternCode> frames, double fps,
+                                       TemplateGating gating) {
+    const int k = decimation_for(fps);
+    const std::vector<PatternCode> columns = decimate(frames, k);
+    const KeyframeGate gate = gate_for(p, gating);
+    const ColumnRange all{0, static_cast<std::int64_t>(columns.size())};
+    if (gate.empty()) return search_columns(p, gate, columns, k, std::span(&all, 1));
+    return search_columns(p, gate, columns, k, matching_columns(gate.keyframes().front(), columns));
+}
+
+std::vector<PatternHit> search_columns(const MotionTemplate& t, const KeyframeGate& gate,
+                                       std::span<const PatternCode> columns, int k,
+                                       std::span<const ColumnRange> openings) {
+    GatedTemplate g(t, gate);
     std::vector<PatternHit> hits;
-    PatternHit h;
-    for (std::size_t f = 0; f < frames.size(); ++f)
-        if (tracker.push(frames[f], static_cast<std::int64_t>(f), h)) hits.push_back(h);
+    const auto n = static_cast<std::int64_t>(columns.size());
+    const auto earlier = [&](std::int64_t c) { return columns[static_cast<std::size_t>(c)]; };
+    std::int64_t next = 0;  // the first column not yet visited
+    for (const ColumnRange& r : openings) {
+        // Through the range, and on past it while the gate stays open.
+        for (std::int64_t c = std::max(r.begin, next); c < n;) {
+            PatternHit h;
+            bool fired;
+            const bool open = g.push(columns[static_cast<std::size_t>(c)], c, c * k, k, earlier, h, fired);
+            if (fired) hits.push_back(h);
+            ++c;
+            next = c;
+            if (!open && c >= r.end) break;
+        }
+    }
     return hits;
+}
+
+std::vector<ColumnRange> matching_columns(const Keyframe& key, std::span<const PatternCode> columns) {
+    std::vector<ColumnRange> out;
+    for (std::size_t c = 0; c < columns.size(); ++c)
+        if (keyframe_matches(key, columns[c])) {
+            const auto at = static_cast<std::int64_t>(c);
+            if (!out.empty() && out.back().end == at)
+                out.back().end = at + 1;
+            else
+                out.push_back({at, at + 1});
+        }
+    return out;
 }
 
 }  // namespace kinedex

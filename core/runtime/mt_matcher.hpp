@@ -96,22 +96,4 @@ struct FiringRule {
     }
 };
 
-class PatternTracker {
-public:
-    PatternTracker(const MotionTemplate& t, double fps)
-        : matcher_(t, t.threshold), rule_{t.threshold}, k_(decimation_for(fps)) {}
-    // Feeds frame `frame` (0-based, consecutive), its code in the pattern's feature set;
-    // true when the pattern fires on it.
-    bool push(PatternCode code, std::int64_t frame, PatternHit& hit) {
-        if (frame % k_ != 0) return false;
-        std::int64_t start;
-        const float d = matcher_.push(code, start);
-        return rule_.fires(d, start, matcher_.columns_seen() - 1, frame, k_, hit);
-    }
-
-private:
-    MtMatcher matcher_;
-    FiringRule rule_;
-    int k_;
-};
 }  // namespace kinedex

@@ -11,6 +11,18 @@ int feature_count(PatternFeatures set) {
     return set == PatternFeatures::templates39 ? kTemplateFeatureCount : 31;
 }
 
+PatternCode region_mask(PatternFeatures set, FeatureSet region) {
+    const auto r = static_cast<int>(region);
+    int first = 0, count = kSetSize[r];
+    if (set == PatternFeatures::templates39) {
+        constexpr int kFirst[kSetCount] = {14, 0, 26}, kCount[kSetCount] = {12, 14, 13};
+        first = kFirst[r], count = kCount[r];
+    } else {
+        for (int k = 0; k < r; ++k) first += kSetSize[k];
+    }
+    return ((PatternCode{1} << count) - 1) << first;
+}
+
 std::string_view feature_set_name(PatternFeatures set) {
     return set == PatternFeatures::templates39 ? "templates39" : "relational31";
 }

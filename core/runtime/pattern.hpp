@@ -29,6 +29,11 @@ std::string_view feature_set_name(PatternFeatures set);  // "relational31", "tem
 std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
 std::string_view pattern_feature_name(PatternFeatures set, int f);
 
+// The features of a body region in a pattern feature set, as a mask: the 31 are lower,
+// upper, mixed one after another; the 39 are upper (F1-F14), lower (F15-F26), mixed
+// (F27-F39) (spec §6).
+PatternCode region_mask(PatternFeatures set, FeatureSet region);
+
 // The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
 std::uint32_t combined_code(const FrameCodes& c);
 

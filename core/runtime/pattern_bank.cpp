@@ -14,7 +14,8 @@ namespace {
 using TemplateKey = std::tuple<PatternFeatures, float, std::vector<std::array<std::uint8_t, kMaxPatternFeatures>>>;
 }  // namespace
 
-PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(decimation_for(fps)) {
+PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps, TemplateGating gating)
+    : k_(decimation_for(fps)) {
     std::map<TemplateKey, int> seen;
     std::vector<std::vector<int>> members;
     for (std::size_t p = 0; p < patterns.size(); ++p) {
@@ -24,7 +25,7 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(
         const auto [it, fresh] = seen.try_emplace({pt.features, pt.threshold, pt.quantized}, members.size());
         if (fresh) {
             members.emplace_back();
-            templates_.push_back({MtMatcher(pt, pt.threshold), FiringRule{pt.threshold}, pt.features});
+            templates_.push_back({GatedTemplate(pt, gate_for(pt, gating)), pt.features});
         }
         uses_[static_cast<int>(pt.features)] = true;
         members[it->second].push_back(static_cast<int>(p));
@@ -34,15 +35,25 @@ PatternBank::PatternBank(const std::vector<Pattern>& patterns, double fps) : k_(
         templates_[t].members = static_cast<int>(members[t].size());
         members_.insert(members_.end(), members[t].begin(), members[t].end());
     }
-    // The wake index: templates grouped by their first column, most tolerant first.
-    std::map<std::tuple<PatternFeatures, PatternCode, PatternCode>, std::vector<std::pair<int, int>>> by_row0;
+    // The wake index: templates grouped by their first keyframe (or first column), most
+    // tolerant first.
+    std::map<std::tuple<PatternFeatures, PatternCode, PatternCode>, std::vector<std::pair<int, int>>> by_first;
+    int lookback = 0;
     for (std::size_t t = 0; t < templates_.size(); ++t) {
-        const MtMatcher& m = templates_[t].matcher;
-        const int limit = m.row0_mismatch_limit();
-        if (limit >= 0)
-            by_row0[{templates_[t].features, m.row0_care(), m.row0_value()}].push_back({limit, static_cast<int>(t)});
+        const GatedTemplate& g = templates_[t].gated;
+        const auto at = static_cast<int>(t);
+        if (!g.gate().empty()) {
+            const Keyframe& k = g.gate().keyframes().front();
+            by_first[{templates_[t].features, k.care, k.value}].push_back({k.tolerance, at});
+            lookback = std::max(lookback, g.gate().lookback());
+        } else if (const int limit = g.matcher().row0_mismatch_limit(); limit >= 0) {
+            by_first[{templates_[t].features, g.matcher().row0_care(), g.matcher().row0_value()}].push_back(
+                {limit, at});
+        }
     }
-    for (auto& [key, list] : by_row0) {
+    history_.resize(std::bit_ceil(static_cast<std::size_t>(lookback) + 1));
+    history_mask_ = static_cast<std::int64_t>(history_.size()) - 1;
+    for (auto& [key, list] : by_first) {
         std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
         const auto& [features, care, value] = key;
         WakeGroup g{features, care, value, static_cast<int>(wake_order_.size()), 0};
@@ -69,26 +80,26 @@ void PatternBank::step(const PatternFrame& codes, std::int64_t frame) {
     if (!have_codes_ || codes.relational31 != codes_.relational31 || codes.templates39 != codes_.templates39)
         wake_for(codes);
     codes_ = codes, have_codes_ = true;
-    // Templates this column can start: resumed at this column (they were dormant, so the
-    // skipped columns are exactly pushes that would have kept nothing).
+    history_[column_ & history_mask_] = codes;
+    // Templates this column can open (closed ones: opened by this column's push).
     for (int t : woken_) {
         Template& tp = templates_[t];
         if (tp.running) continue;
         tp.running = true;
-        tp.matcher.resume_at(column_);
         running_.push_back(t);
     }
     std::size_t kept = 0;
     for (int t : running_) {
         Template& tp = templates_[t];
-        std::int64_t start;
-        const float d = tp.matcher.push(codes.code(tp.features), start);
+        const PatternFeatures set = tp.features;
         PatternHit hit;
-        if (tp.rule.fires(d, start, column_, frame, k_, hit)) fired_.push_back({t, hit});
-        if (tp.matcher.dormant())
-            tp.running = false;
-        else
+        bool fired;
+        const auto earlier = [&](std::int64_t c) { return history_[c & history_mask_].code(set); };
+        if (tp.gated.push(codes.code(set), column_, frame, k_, earlier, hit, fired))
             running_[kept++] = t;
+        else
+            tp.running = false;
+        if (fired) fired_.push_back({t, hit});
     }
     running_.resize(kept);
     std::sort(fired_.begin(), fired_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

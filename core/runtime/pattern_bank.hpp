@@ -1,16 +1,19 @@
 // Many patterns compiled into one matcher (the inverted-list idea applied to patterns):
-// identical templates share one DTW; a template takes work only while a match is under
-// way, and a new match can only begin at a template's first column, so each template is
-// filed under its first column's stable features and woken by the frames whose feature
-// vector it admits there. Per column the cost is the running matches plus, when the
-// feature vector changes, one test per distinct first column; dormant templates cost
-// nothing. The decisions are exactly those of one PatternTracker per pattern.
+// identical templates share one DTW, and a template takes work only while a match can be
+// under way: exhaustive (the default, exact), a template is filed under its first column's
+// stable features, woken by the frames whose feature vector its first column admits, and
+// runs until no cell is within its threshold; gated by keyframes, while its keyframe chain
+// is alive (core/runtime/keyframe_gate.hpp): it is filed under its first keyframe, and on
+// opening its DTW catches up from a short history of columns. Per column the cost is the open templates plus, when
+// the feature vector changes, one test per distinct first keyframe (or first column);
+// closed templates cost nothing. The decisions are exactly those of offline search under
+// the same gating (core/offline/pattern_search.hpp).
 #pragma once
 #include <cstdint>
 #include <span>
 #include <vector>
 
-#include "kinedex/core/runtime/mt_matcher.hpp"
+#include "kinedex/core/runtime/gated_template.hpp"
 
 namespace kinedex {
 
@@ -18,7 +21,7 @@ class PatternBank {
 public:
     // Takes the motion templates among the patterns (segment patterns are
     // SegmentPatternBank's). The patterns must outlive the bank. Allocates everything here, nothing per frame.
-    PatternBank(const std::vector<Pattern>& patterns, double fps);
+    PatternBank(const std::vector<Pattern>& patterns, double fps, TemplateGating gating = TemplateGating::exhaustive);
 
     // Feeds frame `frame` (0-based, consecutive), its codes in both feature sets; calls
     // fire(pattern, hit) for every pattern that fires on it, in pattern order.
@@ -48,7 +51,7 @@ public:
     // Template t's match under way after the last column (none while it is dormant).
     MatchProgress progress(int t) const {
         const Template& tp = templates_[static_cast<std::size_t>(t)];
-        return tp.running ? tp.matcher.progress() : MatchProgress{};
+        return tp.running ? tp.gated.matcher().progress() : MatchProgress{};
     }
     // The templates with a match under way after the last column.
     std::span<const int> running_templates() const { return running_; }
@@ -56,13 +59,13 @@ public:
 
 private:
     struct Template {
-        MtMatcher matcher;
-        FiringRule rule;
+        GatedTemplate gated;
         PatternFeatures features;
         int first_member = 0, members = 0;  // its patterns: members_[first_member ...]
         bool running = false;
     };
-    // Templates filed under one first column (care mask and values), most tolerant first.
+    // Templates filed under one first keyframe or first column (care mask and values), most
+    // tolerant first.
     struct WakeGroup {
         PatternFeatures features;
         PatternCode care = 0, value = 0;
@@ -80,6 +83,8 @@ private:
     std::vector<int> woken_, running_;                        // capacity: every template
     std::vector<std::pair<int, PatternHit>> fired_;           // templates; capacity: every template
     std::vector<std::pair<int, PatternHit>> patterns_fired_;  // capacity: every pattern
+    std::vector<PatternFrame> history_;  // the last columns, for gates opening: column c at c & history_mask_
+    std::int64_t history_mask_ = 0;
     PatternFrame codes_;
     bool have_codes_ = false;
     bool uses_[2] = {false, false};

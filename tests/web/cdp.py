@@ -11,7 +11,7 @@ import time
 
 
 class Browser:
-    def __init__(self, width=1280, height=900):
+    def __init__(self, width=1280, height=900, nice=0):
         exe = shutil.which("chromium") or shutil.which("chromium-browser")
         if not exe:
             raise RuntimeError("chromium is not installed (the test command installs Debian's chromium)")
@@ -23,6 +23,8 @@ class Browser:
             commands, replies = os.dup(to_child_r), os.dup(from_child_w)
             os.dup2(commands, 3)
             os.dup2(replies, 4)
+            if nice:
+                os.nice(nice)
 
         self.proc = subprocess.Popen(
             [exe, "--headless=new", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
