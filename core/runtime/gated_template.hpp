@@ -6,6 +6,7 @@
 // column its first row admits, fed until no cell is within the threshold.
 #pragma once
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 
 #include "kinedex/core/runtime/keyframe_gate.hpp"
@@ -20,7 +21,10 @@ enum class TemplateGating { keyframes, exhaustive };
 class GatedTemplate {
 public:
     GatedTemplate(const MotionTemplate& t, KeyframeGate gate)
-        : matcher_(t, t.threshold), rule_{t.threshold}, gate_(std::move(gate)) {}
+        : matcher_(t, t.threshold),
+          rule_{t.threshold},
+          gate_(std::move(gate)),
+          row0_limit_(matcher_.row0_mismatch_limit()) {}
 
     const KeyframeGate& gate() const { return gate_; }
     const MtMatcher& matcher() const { return matcher_; }
@@ -56,7 +60,12 @@ public:
             }
             open_ = true;
         }
-        fired = feed(code, column, frame, k, hit);
+        // A DTW with no cell left needs this column only if a match can begin in it: the
+        // push would keep nothing otherwise, so resuming at the next column is the same.
+        if (matcher_.dormant() && std::popcount((code ^ matcher_.row0_value()) & matcher_.row0_care()) > row0_limit_)
+            matcher_.resume_at(column + 1);
+        else
+            fired = feed(code, column, frame, k, hit);
         fed_ = column + 1;
         return true;
     }
@@ -71,6 +80,7 @@ private:
     MtMatcher matcher_;
     FiringRule rule_;
     KeyframeGate gate_;
+    int row0_limit_;
     std::int64_t fed_ = 0;  // the next column the DTW expects
     bool open_ = false;
 };
