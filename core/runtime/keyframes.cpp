@@ -52,10 +52,11 @@ std::vector<Keyframe> choose_keyframes(const MotionTemplate& t, const KeyframeRu
     const float unit = entries > 0 ? 1.0f / static_cast<float>(entries) : 0.0f;
     int budget = -1;
     while (budget < kMaxPatternFeatures && static_cast<float>(budget + 1) * unit <= t.threshold) ++budget;
-    const auto tolerance = [&](int care) {
+    const auto tolerance = [&](int key_entries) {
         if (rule.full_budget) return std::max(0, budget);
-        const int share = static_cast<int>(std::lround(rule.threshold_share * t.threshold * static_cast<float>(care)));
-        return std::max(care >= rule.tolerant_from ? 1 : 0, share);
+        const int share =
+            static_cast<int>(std::lround(rule.threshold_share * t.threshold * static_cast<float>(key_entries)));
+        return std::max(key_entries >= rule.tolerant_from ? 1 : 0, share);
     };
     std::vector<Keyframe> keys;
     while (static_cast<int>(keys.size()) < rule.max_keyframes) {
