@@ -49,6 +49,7 @@ public:
     }
     // Before setup: the templates' DTW gated by their keyframes, or exhaustive (the default).
     void gate_templates(TemplateGating gating) { gating_ = gating; }
+    TemplateGating gating() const { return gating_; }
     // Before setup: offer poses to a viewer (PoseTap::wants); the tap must outlive the stage.
     void tap_poses(PoseTap* tap) { tap_ = tap; }
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both

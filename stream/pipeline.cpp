@@ -50,7 +50,6 @@ private:
 struct PipelineRun {
     PipelineRun(const std::vector<Pattern>& patterns, const StreamSetup& setup, const PipelineOptions& options)
         : setup(setup),
-          gating(options.gating),
           frames(options.frame_queue),
           events(options.trigger_queue),
           stage(patterns, options.continuous_hz) {
@@ -61,7 +60,6 @@ struct PipelineRun {
         first_set = &stage.pattern_set();
     }
     StreamSetup setup;  // for the pattern sets swapped in
-    TemplateGating gating;
     FrameQueue frames;
     EventQueue events;
     FrameStage stage;
@@ -278,7 +276,7 @@ std::int64_t Pipeline::swaps() const {
 bool Pipeline::swap_patterns(std::vector<Pattern> patterns) {
     const std::lock_guard lock(swap_mutex_);
     if (!running_) return false;
-    auto set = std::make_unique<PatternSet>(std::move(patterns), running_->setup.fps, running_->gating);
+    auto set = std::make_unique<PatternSet>(std::move(patterns), running_->setup.fps, running_->stage.gating());
     // The sets the sink thread has moved past are freed here, on the caller's thread.
     std::erase_if(swapped_in_, [](const auto& s) { return s->retired.load(std::memory_order_acquire); });
     PatternSet* posted = set.get();

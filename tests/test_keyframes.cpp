@@ -119,8 +119,7 @@ std::vector<PatternHit> gated_hits(const MotionTemplate& t, const KeyframeRule& 
     const int k = decimation_for(fps);
     const std::vector<PatternCode> columns = decimate(frames, k);
     const KeyframeGate gate = gate_for(t, TemplateGating::keyframes, rule);
-    if (gate.empty()) return search_pattern(t, frames, fps);
-    return search_columns(t, gate, columns, k, matching_columns(gate.keyframes().front(), columns));
+    return search_columns(t, gate, columns, k, openings_for(gate, columns));
 }
 
 // With the threshold's whole budget as tolerance, every hit of the exhaustive DTW is kept
@@ -162,7 +161,8 @@ TEST(KeyframeGate, TheWholeBudgetKeepsEveryExhaustiveHitAndTheDefaultLosesAtMost
     EXPECT_LT(static_cast<double>(open), 0.9 * static_cast<double>(columns)) << "open " << open << " of " << columns;
 }
 
-// The index's lists find exactly the columns a scan of the motion finds, and a library
+// The index's lists find exactly the columns a scan of the motion finds (from its segment
+// tables), and a library
 // search under keyframes (lists) hits exactly what search_pattern (scan) does per motion.
 TEST(KeyframeSearch, TheIndexListsFindTheColumnsAScanFinds) {
     std::vector<MotionFeatures> motions;
@@ -181,8 +181,7 @@ TEST(KeyframeSearch, TheIndexListsFindTheColumnsAScanFinds) {
     std::size_t ranges = 0;
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
         const int k = decimation_for(index.motions[m].fps);
-        const auto columns = relational_columns(index, m, k);
-        EXPECT_EQ(columns, decimate(relational_codes(frames_of(index, m)), k));
+        const auto columns = decimate(frames_of(index, m), k);
         for (const Pattern& p : patterns) {
             const MotionTemplate& t = tmpl(p);
             const KeyframeGate gate = gate_for(t, TemplateGating::keyframes);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <stdexcept>
 
 namespace kinedex {
 
@@ -40,20 +39,6 @@ std::optional<std::vector<std::vector<ColumnRange>>> keyframe_columns(const Inde
             else
                 ranges[kept++] = r;
         ranges.resize(kept);
-    }
-    return out;
-}
-
-std::vector<PatternCode> relational_columns(const Index& index, std::uint32_t motion, int k) {
-    const auto frames = static_cast<std::int64_t>(index.motions.at(motion).frames);
-    std::vector<PatternCode> out(static_cast<std::size_t>(columns_from(frames, k)), 0);
-    int offset = 0;
-    for (int s = 0; s < kSetCount; ++s) {
-        if (!index.sets[s].present) throw std::invalid_argument("the index lacks a feature set (index all three)");
-        for (const Segment& seg : index.sets[s].segments[motion])
-            for (std::int64_t c = columns_from(seg.start, k); c < columns_from(seg.start + seg.length, k); ++c)
-                out[static_cast<std::size_t>(c)] |= static_cast<PatternCode>(seg.code) << offset;
-        offset += kSetSize[s];
     }
     return out;
 }

@@ -19,7 +19,4 @@ namespace kinedex {
 std::optional<std::vector<std::vector<ColumnRange>>> keyframe_columns(const Index& index, PatternFeatures features,
                                                                       const Keyframe& key);
 
-// A motion's columns in the 31-feature set, from the index's segment tables.
-std::vector<PatternCode> relational_columns(const Index& index, std::uint32_t motion, int k);
-
 }  // namespace kinedex

@@ -76,19 +76,15 @@ std::vector<LibraryHit> search_library(const Index& index, std::span<const Patte
             auto& c = columns[static_cast<int>(set)];
             if (!c)
                 c = set == PatternFeatures::templates39 ? decimate(template_frames_of(index, m), k)
-                                                        : relational_columns(index, m, k);
+                                                        : decimate(frames_of(index, m), k);
             return *c;
         };
         for (const Plan& p : plans) {
             if (p.openings && (*p.openings)[m].empty()) continue;  // its chain never begins here
             const std::vector<PatternCode>& codes = columns_of(p.t->features);
-            const ColumnRange all{0, static_cast<std::int64_t>(codes.size())};
-            const std::vector<ColumnRange> scanned = p.gate.empty() || p.openings
-                                                         ? std::vector<ColumnRange>{}
-                                                         : matching_columns(p.gate.keyframes().front(), codes);
-            const std::span<const ColumnRange> openings = p.openings       ? std::span((*p.openings)[m])
-                                                          : p.gate.empty() ? std::span(&all, 1)
-                                                                           : std::span(scanned);
+            const std::vector<ColumnRange> scanned =
+                p.openings ? std::vector<ColumnRange>{} : openings_for(p.gate, codes);
+            const std::span<const ColumnRange> openings = p.openings ? std::span((*p.openings)[m]) : std::span(scanned);
             for (const PatternHit& h : search_columns(*p.t, p.gate, codes, k, openings))
                 found.push_back(
                     {m, p.pattern, h.start, h.end, h.fire, h.score, p.t->threshold > 0 ? h.score / p.t->threshold : 0});

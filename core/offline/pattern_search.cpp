@@ -47,9 +47,12 @@ std::vector<PatternHit> search_pattern(const MotionTemplate& p, std::span<const 
     const int k = decimation_for(fps);
     const std::vector<PatternCode> columns = decimate(frames, k);
     const KeyframeGate gate = gate_for(p, gating);
-    const ColumnRange all{0, static_cast<std::int64_t>(columns.size())};
-    if (gate.empty()) return search_columns(p, gate, columns, k, std::span(&all, 1));
-    return search_columns(p, gate, columns, k, matching_columns(gate.keyframes().front(), columns));
+    return search_columns(p, gate, columns, k, openings_for(gate, columns));
+}
+
+std::vector<ColumnRange> openings_for(const KeyframeGate& gate, std::span<const PatternCode> columns) {
+    if (gate.empty()) return {{0, static_cast<std::int64_t>(columns.size())}};
+    return matching_columns(gate.keyframes().front(), columns);
 }
 
 std::vector<PatternHit> search_columns(const MotionTemplate& t, const KeyframeGate& gate,

@@ -40,6 +40,9 @@ std::vector<PatternHit> search_columns(const MotionTemplate& t, const KeyframeGa
 // The columns matching a keyframe, as sorted disjoint ranges (a scan; core/offline/
 // keyframe_search.hpp finds them from an index's lists).
 std::vector<ColumnRange> matching_columns(const Keyframe& key, std::span<const PatternCode> columns);
+// Where search_columns must look, by a scan: every column for a gate without keyframes,
+// else the columns matching the first keyframe.
+std::vector<ColumnRange> openings_for(const KeyframeGate& gate, std::span<const PatternCode> columns);
 // The smallest MT distance anywhere in the motion (for thresholds and ranking).
 float min_distance(const MotionTemplate& t, const std::vector<PatternCode>& columns);
 

@@ -28,7 +28,6 @@ public:
 
     const KeyframeGate& gate() const { return gate_; }
     const MtMatcher& matcher() const { return matcher_; }
-    bool is_open() const { return open_; }
 
     // Column `column` (frame `frame`, every k-th), its code; history(c) gives the code of an
     // earlier column c, back to the lookback. Called for consecutive columns while open;

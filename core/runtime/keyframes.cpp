@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "kinedex/core/runtime/mt_matcher.hpp"
+
 namespace kinedex {
 
 namespace {
@@ -44,14 +46,8 @@ std::vector<Keyframe> choose_keyframes(const MotionTemplate& t, const KeyframeRu
             score[r * group_count + g] = (2.0f * static_cast<float>(ones) + 1.2f * static_cast<float>(zeros)) /
                                          static_cast<float>(std::popcount(groups[g])) * taper(r, rows, rule.border);
         }
-    // The mismatches one cell may have for a path through it to stay within the threshold:
-    // the matcher's own float test (MtMatcher::row0_mismatch_limit).
-    int entries = 0;
-    for (int r = 0; r < rows; ++r)
-        for (int f = 0; f < features; ++f) entries += t.quantized[r][f] != 2;
-    const float unit = entries > 0 ? 1.0f / static_cast<float>(entries) : 0.0f;
-    int budget = -1;
-    while (budget < kMaxPatternFeatures && static_cast<float>(budget + 1) * unit <= t.threshold) ++budget;
+    // The mismatches one cell may have for a path through it to stay within the threshold.
+    const int budget = mismatches_within(mismatch_cost(t), t.threshold);
     const auto tolerance = [&](int key_entries) {
         if (rule.full_budget) return std::max(0, budget);
         const int share =

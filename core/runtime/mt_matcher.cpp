@@ -13,13 +13,25 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 }  // namespace
 
+float mismatch_cost(const MotionTemplate& t) {
+    int entries = 0;
+    for (const auto& row : t.quantized)
+        for (int f = 0; f < feature_count(t.features); ++f) entries += row[f] != 2;
+    return entries > 0 ? 1.0f / static_cast<float>(entries) : 0.0f;
+}
+
+int mismatches_within(float cost, float limit) {
+    int m = -1;
+    while (m < kMaxPatternFeatures && static_cast<float>(m + 1) * cost <= limit) ++m;
+    return m;
+}
+
 MtMatcher::MtMatcher(const MotionTemplate& p, float prune_above) : limit_(prune_above) {
     rows_ = static_cast<int>(p.quantized.size());
     stride_ = kPad + rows_ + kLanes;
     rows_codes_.assign(2 * static_cast<std::size_t>(rows_ + kLanes), 0);
     d_.assign(3 * static_cast<std::size_t>(stride_), kInf);
     s_.assign(d_.size(), 0);
-    int total = 0;
     for (int i = 0; i < rows_; ++i) {
         PatternCode care = 0, value = 0;
         for (int f = 0; f < feature_count(p.features); ++f) {
@@ -27,9 +39,8 @@ MtMatcher::MtMatcher(const MotionTemplate& p, float prune_above) : limit_(prune_
             if (p.quantized[i][f] == 1) value |= PatternCode{1} << f;
         }
         rows_codes_[2 * i] = value, rows_codes_[2 * i + 1] = care;
-        total += std::popcount(care);
     }
-    unit_ = total > 0 ? 1.0f / static_cast<float>(total) : 0.0f;
+    unit_ = mismatch_cost(p);
     reset();
 }
 
@@ -123,9 +134,7 @@ MatchProgress MtMatcher::progress() const {
 
 int MtMatcher::row0_mismatch_limit() const {
     // The same float test as push's, so that a skipped column is one push would not keep.
-    int m = -1;
-    while (m < kMaxPatternFeatures && static_cast<float>(m + 1) * unit_ <= limit_) ++m;
-    return m;
+    return mismatches_within(unit_, limit_);
 }
 
 }  // namespace kinedex

@@ -19,6 +19,12 @@ namespace kinedex {
 // How far a match under way has come, for continuous outputs: the furthest template
 // column that a path within the matcher's limit has reached (progress, 0 to 1 of the
 // template), and that path's distance so far over the limit (0 to 1; 1 with none).
+// The cost of one mismatch in a template's MT distance: 1 / its non-gray entries (0 for none).
+float mismatch_cost(const MotionTemplate& t);
+// The most mismatches a cell of that cost may have for a path through it to stay within
+// `limit` (-1: none), by the same float test the matcher applies.
+int mismatches_within(float cost, float limit);
+
 struct MatchProgress {
     float progress = 0;
     float distance = 1;
