@@ -172,20 +172,20 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     options.features = set;
     Pattern p = learn_pattern(cls, ex, neg, options);
     auto t1 = clock::now();
-    for (const Clip* c : test)
-        counts.add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
-    const auto t2 = clock::now();
-    if (loss)
-        for (const Clip* c : test)
-            loss->add(search_pattern(*p.motion_template(), c->frames[fs], c->fps, TemplateGating::exhaustive),
-                      search_pattern(*p.motion_template(), c->frames[fs], c->fps, TemplateGating::keyframes));
-    const auto t3 = clock::now();
+    double gated_s = 0;  // the gate's own search, not the evaluation's
+    for (const Clip* c : test) {
+        const std::vector<PatternHit> hits = search_pattern(*p.motion_template(), c->frames[fs], c->fps);
+        counts.add(!hits.empty(), c->cls == cls);
+        if (!loss) continue;
+        const auto g0 = clock::now();
+        loss->add(hits, search_pattern(*p.motion_template(), c->frames[fs], c->fps, TemplateGating::keyframes));
+        gated_s += std::chrono::duration<double>(clock::now() - g0).count();
+    }
     if (on_train)
         for (const Clip* c : train)
             on_train->add(!search_pattern(*p.motion_template(), c->frames[fs], c->fps).empty(), c->cls == cls);
     learn_s += std::chrono::duration<double>(t1 - t0).count();
-    search_s +=
-        std::chrono::duration<double>(t2 - t1).count() + std::chrono::duration<double>(clock::now() - t3).count();
+    search_s += std::chrono::duration<double>(clock::now() - t1).count() - gated_s;
     return counts;
 }
 

@@ -29,8 +29,8 @@ public:
     // capacity: poses the ring holds; offered_hz: about how many frames a second are offered
     // while not every frame is wanted (every_frame): every k-th frame of the stream (k from
     // its rate), and no two closer than half a period of the arrival clock, so that a
-    // replay faster than real time offers no more than a viewer can show (at 2 M frames a
-    // second, every k-th frame would be a million poses a second to copy and hand over).
+    // replay faster than real time offers no more than a viewer can show rather than a
+    // pose copied and handed over for every k-th of its frames.
     explicit PoseTap(std::size_t capacity = 4096, double offered_hz = 60)
         : ring_(capacity), hz_(offered_hz), spacing_ns_(static_cast<std::int64_t>(5e8 / offered_hz)) {}
     // Any thread: every frame is offered (recording an example), or about offered_hz.

@@ -347,8 +347,8 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     // Segment patterns, learned from the same examples, side by side (measured 0.690).
     ASSERT_EQ(j["segment_patterns"].size(), 11u);
     EXPECT_GE(j["segment_patterns_mean_f1"].get<double>(), 0.65);
-    // The keyframe gate keeps at least 99 % of the exhaustive hits on every fold (measured:
-    // all of them, 57, 63 and 60).
+    // The keyframe gate keeps at least 99 % of the exhaustive hits on every fold (the
+    // issue's bound; docs/design.md has what it keeps).
     ASSERT_EQ(j["generalization"].size(), 3u);
     for (const auto& fold : j["generalization"]) {
         const auto& k = fold["keyframes"];
