@@ -118,8 +118,8 @@ std::vector<PatternHit> gated_hits(const MotionTemplate& t, const KeyframeRule& 
                                    std::span<const PatternCode> frames, double fps) {
     const int k = decimation_for(fps);
     const std::vector<PatternCode> columns = decimate(frames, k);
-    const KeyframeGate gate = gate_for(t, TemplateGating::keyframes, rule);
-    return search_columns(t, gate, columns, k, openings_for(gate, columns));
+    GatedTemplate g(t, gate_for(t, TemplateGating::keyframes, rule));
+    return search_columns(g, columns, k, openings_for(g.gate(), columns));
 }
 
 // With the threshold's whole budget as tolerance, every hit of the exhaustive DTW is kept

@@ -55,19 +55,21 @@ float segment_rank(const SegmentPattern& p, double seconds) {
 
 std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns, TemplateGating gating) {
     std::vector<LibraryHit> found;
-    // Per motion template: its gate and, where the lists can answer, the columns of each
-    // motion matching its first keyframe (none: every motion's columns are scanned for them).
+    // Per motion template: its matcher (built once, reset per motion) and, where the lists
+    // can answer, the columns of each motion matching its first keyframe (none: every
+    // motion's columns are scanned for them).
     struct Plan {
         std::size_t pattern;
         const MotionTemplate* t;
-        KeyframeGate gate;
+        GatedTemplate gated;
         std::optional<std::vector<std::vector<ColumnRange>>> openings;
     };
     std::vector<Plan> plans;
     for (std::size_t i = 0; i < patterns.size(); ++i)
         if (const MotionTemplate* t = patterns[i].motion_template()) {
-            Plan& p = plans.emplace_back(Plan{i, t, gate_for(*t, gating), std::nullopt});
-            if (!p.gate.empty()) p.openings = keyframe_columns(index, t->features, p.gate.keyframes().front());
+            Plan& p = plans.emplace_back(Plan{i, t, GatedTemplate(*t, gate_for(*t, gating)), std::nullopt});
+            if (const KeyframeGate& gate = p.gated.gate(); !gate.empty())
+                p.openings = keyframe_columns(index, t->features, gate.keyframes().front());
         }
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
         const int k = decimation_for(index.motions[m].fps);
@@ -79,13 +81,13 @@ std::vector<LibraryHit> search_library(const Index& index, std::span<const Patte
                                                         : decimate(frames_of(index, m), k);
             return *c;
         };
-        for (const Plan& p : plans) {
+        for (Plan& p : plans) {
             if (p.openings && (*p.openings)[m].empty()) continue;  // its chain never begins here
             const std::vector<PatternCode>& codes = columns_of(p.t->features);
             const std::vector<ColumnRange> scanned =
-                p.openings ? std::vector<ColumnRange>{} : openings_for(p.gate, codes);
+                p.openings ? std::vector<ColumnRange>{} : openings_for(p.gated.gate(), codes);
             const std::span<const ColumnRange> openings = p.openings ? std::span((*p.openings)[m]) : std::span(scanned);
-            for (const PatternHit& h : search_columns(*p.t, p.gate, codes, k, openings))
+            for (const PatternHit& h : search_columns(p.gated, codes, k, openings))
                 found.push_back(
                     {m, p.pattern, h.start, h.end, h.fire, h.score, p.t->threshold > 0 ? h.score / p.t->threshold : 0});
         }

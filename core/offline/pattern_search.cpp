@@ -46,8 +46,8 @@ std::vector<PatternHit> search_pattern(const MotionTemplate& p, std::span<const 
                                        TemplateGating gating) {
     const int k = decimation_for(fps);
     const std::vector<PatternCode> columns = decimate(frames, k);
-    const KeyframeGate gate = gate_for(p, gating);
-    return search_columns(p, gate, columns, k, openings_for(gate, columns));
+    GatedTemplate g(p, gate_for(p, gating));
+    return search_columns(g, columns, k, openings_for(g.gate(), columns));
 }
 
 std::vector<ColumnRange> openings_for(const KeyframeGate& gate, std::span<const PatternCode> columns) {
@@ -55,10 +55,9 @@ std::vector<ColumnRange> openings_for(const KeyframeGate& gate, std::span<const 
     return matching_columns(gate.keyframes().front(), columns);
 }
 
-std::vector<PatternHit> search_columns(const MotionTemplate& t, const KeyframeGate& gate,
-                                       std::span<const PatternCode> columns, int k,
+std::vector<PatternHit> search_columns(GatedTemplate& g, std::span<const PatternCode> columns, int k,
                                        std::span<const ColumnRange> openings) {
-    GatedTemplate g(t, gate);
+    g.reset();
     std::vector<PatternHit> hits;
     const auto n = static_cast<std::int64_t>(columns.size());
     const auto earlier = [&](std::int64_t c) { return columns[static_cast<std::size_t>(c)]; };

@@ -34,8 +34,8 @@ struct ColumnRange {
 // Hits over a motion's columns (frame c·k for column c), visiting only the columns where
 // the gate can open, `openings` (sorted, disjoint: for a gate with keyframes, at least every
 // column matching its first one; otherwise every column), and those it stays open over.
-std::vector<PatternHit> search_columns(const MotionTemplate& t, const KeyframeGate& gate,
-                                       std::span<const PatternCode> columns, int k,
+// The template is reset first, so one serves motion after motion.
+std::vector<PatternHit> search_columns(GatedTemplate& t, std::span<const PatternCode> columns, int k,
                                        std::span<const ColumnRange> openings);
 // The columns matching a keyframe, as sorted disjoint ranges (a scan; core/offline/
 // keyframe_search.hpp finds them from an index's lists).

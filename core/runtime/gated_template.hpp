@@ -26,6 +26,15 @@ public:
           gate_(std::move(gate)),
           row0_limit_(matcher_.row0_mismatch_limit()) {}
 
+    // As constructed: for another stream, without allocating.
+    void reset() {
+        matcher_.reset();
+        rule_.last_fire = -1;
+        gate_.reset();
+        fed_ = 0;
+        open_ = false;
+    }
+
     const KeyframeGate& gate() const { return gate_; }
     const MtMatcher& matcher() const { return matcher_; }
 
