@@ -18,6 +18,7 @@
 #include "kinedex/core/offline/asf_amc.hpp"
 #include "kinedex/core/offline/bvh.hpp"
 #include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
 #include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
@@ -28,6 +29,7 @@
 #include "kinedex/core/offline/text.hpp"
 #include "kinedex/drivers/run_jobs.hpp"
 #include "kinedex/sim/humanoid.hpp"
+#include "least_work.hpp"
 
 namespace kinedex {
 namespace {
@@ -349,21 +351,59 @@ const std::vector<Pattern>& search_templates() {
     return patterns;
 }
 
+// The reference the issue measures against: every template's streaming DTW fed every
+// column of every motion, no pruning, no gate (the same hits: pruning drops only cells
+// that cannot end within the threshold). Returns the hits' count.
+std::size_t plain_streaming_dtw(const Index& index, const std::vector<Pattern>& patterns) {
+    std::size_t hits = 0;
+    for (const Pattern& p : patterns) {
+        const MotionTemplate* t = p.motion_template();
+        if (!t) continue;
+        MtMatcher matcher(*t);
+        for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
+            const int k = decimation_for(index.motions[m].fps);
+            const std::vector<PatternCode> columns = t->features == PatternFeatures::templates39
+                                                         ? decimate(template_frames_of(index, m), k)
+                                                         : decimate(frames_of(index, m), k);
+            matcher.reset();
+            FiringRule rule{t->threshold};
+            PatternHit hit;
+            for (std::size_t c = 0; c < columns.size(); ++c) {
+                std::int64_t start;
+                const float d = matcher.push(columns[c], start);
+                hits += rule.fires(d, start, static_cast<std::int64_t>(c), static_cast<std::int64_t>(c) * k, k, hit);
+            }
+        }
+    }
+    return hits;
+}
+
 // 100 distinct motion templates searched over the paper-scale index (search_library, as
 // `kinedex search` does): Arg 0 gated by their keyframes, found from the index's lists;
-// Arg 1 exhaustive, side by side. The gated run also counts the exhaustive hits it keeps
-// (same pattern, motion and fire frame).
+// Arg 1 exhaustive (pruned: a template's DTW sleeps where no match can begin); Arg 2 the
+// plain streaming DTW, side by side. The gated run also counts the exhaustive hits it
+// keeps (same pattern, motion and fire frame). Every run reports the least work any gate
+// could do (least_work.hpp): dtw_columns, a template's DTW fed every column, over
+// least_columns, the columns of the real matches, is the most a prefilter could save.
 void BM_SearchTemplates(benchmark::State& state) {
     const Index& index = paper_index();
     const std::vector<Pattern>& patterns = search_templates();
+    static const std::vector<LibraryHit> reference = search_library(index, patterns, TemplateGating::exhaustive);
     const auto gating = state.range(0) ? TemplateGating::exhaustive : TemplateGating::keyframes;
     std::vector<LibraryHit> hits;
-    for (auto _ : state) hits = search_library(index, patterns, gating);
+    std::size_t found = 0;
+    for (auto _ : state) {
+        if (state.range(0) == 2) {
+            found = plain_streaming_dtw(index, patterns);
+        } else {
+            hits = search_library(index, patterns, gating);
+            found = hits.size();
+        }
+    }
     state.counters["patterns"] = static_cast<double>(patterns.size());
-    state.counters["hits"] = static_cast<double>(hits.size());
+    state.counters["hits"] = static_cast<double>(found);
     state.counters["db_frames"] = static_cast<double>(index.frames());
-    if (gating == TemplateGating::keyframes) {
-        static const std::vector<LibraryHit> reference = search_library(index, patterns, TemplateGating::exhaustive);
+    if (state.range(0) == 0) {
         auto key = [](const LibraryHit& h) { return std::tuple(h.pattern, h.motion, h.fire); };
         std::set<std::tuple<std::size_t, std::uint32_t, std::int32_t>> got;
         for (const LibraryHit& h : hits) got.insert(key(h));
@@ -373,6 +413,20 @@ void BM_SearchTemplates(benchmark::State& state) {
         state.counters["hits_kept"] = static_cast<double>(kept);
         state.counters["recall_loss"] = reference.empty() ? 0 : 1.0 - static_cast<double>(kept) / reference.size();
     }
+    std::map<std::pair<std::size_t, std::uint32_t>, std::vector<std::pair<std::int64_t, std::int64_t>>> spans;
+    for (const LibraryHit& h : reference) {
+        const int k = decimation_for(index.motions[h.motion].fps);
+        spans[{h.pattern, h.motion}].push_back({h.start / k, h.fire / k});
+    }
+    std::int64_t least = 0, all = 0;
+    for (auto& [key, list] : spans) least += bench::covered_columns(std::move(list));
+    for (const IndexedMotion& m : index.motions) {
+        const int k = decimation_for(m.fps);
+        all += (m.frames + k - 1) / k;
+    }
+    all *= static_cast<std::int64_t>(patterns.size());
+    state.counters["dtw_columns"] = static_cast<double>(all);
+    state.counters["least_columns"] = static_cast<double>(least);
     state.SetLabel(corpus().source);
 }
 
@@ -443,7 +497,7 @@ BENCHMARK(BM_Query<true>)
     ->Iterations(40);
 BENCHMARK(BM_IndexVsScan)->Arg(5)->Arg(10)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndexSize)->Iterations(1);
-BENCHMARK(BM_SearchTemplates)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_SearchTemplates)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace kinedex

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <random>
+#include <set>
+#include <string>
 
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
@@ -23,6 +25,7 @@
 #include "kinedex/stream/online_matcher.hpp"
 #include "kinedex/stream/online_segmenter.hpp"
 #include "kinedex/stream/pipeline.hpp"
+#include "least_work.hpp"
 
 namespace kinedex {
 namespace {
@@ -37,11 +40,50 @@ struct LiveCorpus {
     // labelled actions (as `learn` does with negatives). Most of them are dormant at any
     // moment, as in a real library.
     std::vector<Pattern> library;
+    // A library of distinct gestures a performer owns but mostly does not perform: the
+    // learned actions, then composites no session performs (the legs of one action's take,
+    // the arms and hands of another's: a jump while clapping, a kick while waving), learned
+    // as the snippets are. What a real library is like when only a few of its gestures
+    // are under way; the snippets above are all cut from the stream's own actions.
+    std::vector<Pattern> gestures;
     // A large library of distinct segment patterns: one per window (0.5 to 2 s) of other
     // performers' sessions, in one of the three sets, exact, adaptive, or adaptive over
     // one side's features, as `learn --kind segments` makes them.
     std::vector<Pattern> segment_library;
 };
+
+// `patterns`, then composites up to `count` (LiveCorpus::gestures).
+std::vector<Pattern> composite_gestures(const std::vector<Pattern>& patterns,
+                                        const std::vector<std::vector<PatternCode>>& negatives, std::size_t count) {
+    using sim::Action;
+    const std::vector<Action> legs = {Action::walk,  Action::jog,       Action::jump,      Action::hop,
+                                      Action::squat, Action::kick_left, Action::kick_right};
+    const std::vector<Action> arms = {Action::punch, Action::wave, Action::clap, Action::arms_raised};
+    constexpr PatternCode kLower = (1u << kSetSize[0]) - 1;  // combined_code: the lower set's bits first
+    std::vector<std::vector<std::vector<PatternCode>>> takes(sim::kActionCount);
+    for (std::uint64_t seed = 60; seed < 80; ++seed) {
+        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+        RigMap rig = map_rig(t.motion.skeleton, "sim");
+        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+        for (const auto& l : t.labels)
+            takes[static_cast<int>(l.action)].push_back(
+                decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+    }
+    std::vector<Pattern> library = patterns;
+    std::mt19937_64 rng(17);
+    while (library.size() < count) {
+        const auto& lower = takes[static_cast<int>(legs[rng() % legs.size()])];
+        const auto& upper = takes[static_cast<int>(arms[rng() % arms.size()])];
+        const auto& a = lower[rng() % lower.size()];
+        const auto& b = upper[rng() % upper.size()];
+        const std::size_t length = std::min({a.size(), b.size(), std::size_t{30} + rng() % 31});
+        const std::size_t at = rng() % (a.size() - length + 1), bt = rng() % (b.size() - length + 1);
+        std::vector<PatternCode> example(length);
+        for (std::size_t i = 0; i < length; ++i) example[i] = (a[at + i] & kLower) | (b[bt + i] & ~kLower);
+        library.push_back(learn_pattern("gesture" + std::to_string(library.size()), {example}, negatives));
+    }
+    return library;
+}
 
 std::vector<Pattern> make_segment_library(std::size_t count) {
     // Feature choices of a set a user might make: the whole set, or one side.
@@ -112,6 +154,7 @@ const LiveCorpus& live_corpus() {
                     {std::vector<PatternCode>(codes.begin() + at, codes.begin() + at + length)}, negatives));
             }
         }
+        c.gestures = composite_gestures(c.patterns, negatives, 10000);
         c.segment_library = make_segment_library(10000);
         return c;
     }();
@@ -155,12 +198,13 @@ public:
 
 // range(0): how many patterns; range(1): 0 = the learned patterns repeated (copies, as
 // when one gesture drives several cues: the bank runs each template once), 1 = distinct
-// patterns from the library, 2 = distinct segment patterns.
+// patterns from the library, 2 = distinct segment patterns, 3 = distinct gestures.
 std::vector<Pattern> pattern_set(const benchmark::State& state) {
     const auto& c = live_corpus();
     const auto n = static_cast<std::ptrdiff_t>(state.range(0));
     if (state.range(1) == 1) return {c.library.begin(), c.library.begin() + n};
     if (state.range(1) == 2) return {c.segment_library.begin(), c.segment_library.begin() + n};
+    if (state.range(1) == 3) return {c.gestures.begin(), c.gestures.begin() + n};
     std::vector<Pattern> copies;
     for (std::ptrdiff_t i = 0; i < n; ++i) copies.push_back(c.patterns[i % c.patterns.size()]);
     return copies;
@@ -270,6 +314,25 @@ void BM_StageFeaturesOffline(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations() * poses.frames);  // frames per second
 }
 
+// Per column, the templates whose DTW no gate can skip (least_work.hpp): those with a real
+// match under way, from its start to its fire, in one pass of the stream. Identical
+// templates (copies) count once, as the bank runs them once.
+double least_under_way(const std::vector<Pattern>& patterns, std::span<const FrameCodes> codes, double fps) {
+    const std::vector<PatternCode> frames = relational_codes(codes);
+    const int k = decimation_for(fps);
+    std::set<std::string> seen;
+    std::int64_t covered = 0;
+    for (const Pattern& p : patterns) {
+        const MotionTemplate* t = p.motion_template();
+        if (!t || !seen.insert(p.name).second) continue;
+        std::vector<std::pair<std::int64_t, std::int64_t>> spans;
+        for (const PatternHit& h : search_pattern(*t, frames, fps)) spans.push_back({h.start / k, h.fire / k});
+        covered += bench::covered_columns(std::move(spans));
+    }
+    const auto columns = static_cast<double>((static_cast<std::int64_t>(frames.size()) + k - 1) / k);
+    return static_cast<double>(covered) / columns;
+}
+
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
     RigMap rig = map_rig(c.motion.skeleton, "sim");
@@ -294,6 +357,7 @@ void BM_StageMatcher(benchmark::State& state) {
     state.counters["patterns"] = static_cast<double>(patterns.size());
     state.counters["running"] = running / static_cast<double>(f);  // matches under way, on average
     state.counters["templates"] = static_cast<double>(matcher.bank().templates());
+    if (state.range(1) != 2) state.counters["least_under_way"] = least_under_way(patterns, codes, c.motion.fps);
     state.counters["fired_per_s"] = static_cast<double>(fired) / (static_cast<double>(f) / c.motion.fps);
 }
 
@@ -368,7 +432,7 @@ BENCHMARK(BM_StageForwardKinematics);
 BENCHMARK(BM_StageFeatures<FeatureTracker>)->Name("BM_StageFeatures");
 BENCHMARK(BM_StageFeatures<TemplateFeatureTracker>)->Name("BM_StageTemplateFeatures");
 BENCHMARK(BM_StageFeaturesOffline);
-BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2}, {0, 1}});
+BENCHMARK(BM_StageMatcher)->ArgsProduct({{1, 100, 10000}, {0, 1, 2, 3}, {0, 1}});
 BENCHMARK(BM_StageContinuous)->ArgsProduct({{100, 10000}, {0, 30, 120}});
 BENCHMARK(BM_ContinuousDtwPeer)->Arg(1)->Arg(100)->Unit(benchmark::kMicrosecond);
 
