@@ -59,25 +59,21 @@ def serve_once(page_mode, settle=2.0, seconds=6.0):
             browser = cdp.Browser(nice=args.browser_nice)
             page = browser.open(url + "live.html")
             page.wait_for("window.kinedex && kinedex.poses > 0", 60, "the page's first pose")
-            time.sleep(settle)
-            first = page.eval("kinedex.summaries.length")
-            time.sleep(seconds)
-            summaries = page.eval("kinedex.summaries")[first:]
-            poses = page.eval("kinedex.poses")
-        else:
-            poses = page.eval("kinedex.poses") if browser else 0
-            time.sleep(settle)
-            seen, summaries = None, []
-            deadline = time.time() + seconds
-            while time.time() < deadline:
-                with urllib.request.urlopen(url + "api/state") as r:
-                    summary = json.loads(r.read())["live"]["summary"]
-                if summary and summary != seen:
-                    summaries.append(summary)
-                    seen = summary
-                time.sleep(0.02)
-            if browser:
-                poses = page.eval("kinedex.poses") - poses
+        # Every pass's summary, as the server keeps it (the same reading with or without a
+        # page; the page itself is sent at most four a second).
+        poses = page.eval("kinedex.poses") if page_mode == "connected" else 0
+        time.sleep(settle)
+        seen, summaries = None, []
+        deadline = time.time() + seconds
+        while time.time() < deadline:
+            with urllib.request.urlopen(url + "api/state") as r:
+                summary = json.loads(r.read())["live"]["summary"]
+            if summary and summary != seen:
+                summaries.append(summary)
+                seen = summary
+            time.sleep(0.02)
+        if page_mode == "connected":
+            poses = page.eval("kinedex.poses") - poses
         return [x["frames_per_s"] for x in summaries], poses
     finally:
         if browser:

@@ -53,23 +53,47 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
             {"fps", fps}};
 }
 
-// The pipeline's sink for the pages: triggers, progress and the summary, as events.
-// Triggers go out at once, except in a burst (a replay far faster than real time fires
-// hundreds a second): within kBatch of the last message they wait for the next trigger,
-// tick or the end, and go out together, one message, so that the page (and the browser's
-// processes, on the same cores as the pipeline) wake once for them.
+// The pipeline's sink for the pages: triggers, progress and the summary, as events; one
+// for all the passes of a loop. Triggers go out at once, except in a burst (a replay far
+// faster than real time fires thousands a second): within kBatch of the last message they
+// wait for the next trigger, tick, pass or the end, and go out together, one message, so
+// that the page (and the browser's processes, on the same cores as the pipeline) wake
+// once for them. A message lists at most kListed of them, the newest, and counts the
+// others ("unlisted"): a page shows the last hundred. A looping replay starts and ends a
+// stream on every pass, a hundred times a second at full speed: its `stream` and
+// `summary` events go out at most every kEvery (a different stream at once), the last
+// summary always.
 class PageSink final : public stream::Sink {
 public:
     static constexpr auto kBatch = std::chrono::milliseconds(20);
-    PageSink(EventHub& hub, double fps) : hub_(hub), fps_(fps) { pending_ = nlohmann::json::array(); }
+    static constexpr auto kEvery = std::chrono::milliseconds(250);
+    static constexpr std::size_t kListed = 20;
+    explicit PageSink(EventHub& hub) : hub_(hub) { pending_ = nlohmann::json::array(); }
+
+    // A pass begins: its stream, at `fps`.
+    void begin(const nlohmann::json& stream_event, double fps) {
+        fps_ = fps;
+        const auto now = std::chrono::steady_clock::now();
+        if (stream_event == last_stream_ && now - stream_sent_ < kEvery) return;
+        hub_.publish("stream", stream_event);
+        last_stream_ = stream_event, stream_sent_ = now;
+    }
+    // The last pass has ended: what waits goes out.
+    void end() {
+        flush();
+        if (!held_summary_.is_null()) hub_.publish("summary", held_summary_);
+        held_summary_ = nullptr;
+    }
+
     void trigger(const stream::Trigger& t, const Pattern& p, double latency_us) override {
+        if (pending_.size() == kListed) pending_.erase(pending_.begin()), ++unlisted_;
         pending_.push_back({{"pattern", p.name},
                             {"frame", t.frame},
                             {"t", t.t},
                             {"score", t.score},
                             {"latency_us", latency_us},
                             {"wall_ms", wall_ms_of(t.arrival_ns)}});
-        if (std::chrono::steady_clock::now() - sent_ >= kBatch) flush();
+        flush_if_due();
     }
     void continuous(const stream::Continuous& c, std::span<const Pattern> patterns) override {
         flush();
@@ -86,21 +110,30 @@ public:
         hub_.publish("patterns", {{"patterns", pattern_names(patterns)}});
     }
     void finish(const stream::Summary& s) override {
-        flush();
+        flush_if_due();
+        const auto now = std::chrono::steady_clock::now();
+        if (now - summary_sent_ < kEvery) return void(held_summary_ = summary_json(s, fps_));
         hub_.publish("summary", summary_json(s, fps_));
+        summary_sent_ = now, held_summary_ = nullptr;
     }
 
 private:
+    void flush_if_due() {
+        if (std::chrono::steady_clock::now() - sent_ >= kBatch) flush();
+    }
     void flush() {
         if (pending_.empty()) return;
-        hub_.publish("triggers", {{"triggers", pending_}});
+        hub_.publish("triggers", {{"triggers", pending_}, {"unlisted", unlisted_}});
         pending_ = nlohmann::json::array();
+        unlisted_ = 0;
         sent_ = std::chrono::steady_clock::now();
     }
     EventHub& hub_;
-    double fps_;
+    double fps_ = 0;
     nlohmann::json pending_;
-    std::chrono::steady_clock::time_point sent_{};
+    std::size_t unlisted_ = 0;
+    std::chrono::steady_clock::time_point sent_{}, stream_sent_{}, summary_sent_{};
+    nlohmann::json last_stream_, held_summary_;  // held: the newest summary, not yet sent
 };
 
 }  // namespace
@@ -133,13 +166,15 @@ void LiveSession::start(std::stop_token stop) {
 }
 
 void LiveSession::run_stream(std::stop_token stop) {
+    // A replayed file is read once; a loop replays it from memory.
+    std::optional<Motion> replayed;
+    if (!config_.replay.empty()) replayed = read_motion(config_.replay, config_.motion.load());
+    PageSink sink(hub_);
     do {
-        const bool full_speed = !config_.replay.empty() && config_.speed == 0;
+        const bool full_speed = replayed && config_.speed == 0;
         const std::unique_ptr<stream::Source> source =
-            config_.replay.empty()
-                ? open_device(config_.device, config_.motion, stop)
-                : std::make_unique<drivers::FileReplaySource>(read_motion(config_.replay, config_.motion.load()),
-                                                              config_.speed, config_.motion.load().up);
+            !replayed ? open_device(config_.device, config_.motion, stop)
+                      : std::make_unique<drivers::FileReplaySource>(*replayed, config_.speed, config_.motion.load().up);
         const std::string name = source->setup().name;
         source->on_event([this, name](const stream::SourceEvent& e) {
             hub_.publish("source", {{"event", e.kind}, {"t", e.t}, {"source", name}, {"detail", e.detail}});
@@ -155,7 +190,6 @@ void LiveSession::run_stream(std::stop_token stop) {
         // server's and the browser's threads, a polling thread only takes a core from the
         // one it waits for (docs/design.md).
         options.continuous_hz = full_speed ? 0 : config_.continuous_hz;
-        PageSink sink(hub_, setup.fps);
         std::optional<stream::Pipeline> pipeline;
         {
             const std::lock_guard lock(mutex_);
@@ -163,13 +197,14 @@ void LiveSession::run_stream(std::stop_token stop) {
             have_setup_ = true;
             pipeline.emplace(patterns_, std::vector<stream::Sink*>{&sink}, options);
             pipeline_ = &*pipeline;
-            hub_.publish("stream", {{"source", name}, {"fps", setup.fps}, {"patterns", pattern_names(patterns_)}});
+            sink.begin({{"source", name}, {"fps", setup.fps}, {"patterns", pattern_names(patterns_)}}, setup.fps);
         }
         const stream::Summary summary = pipeline->run(*source, stop);
         const std::lock_guard lock(mutex_);
         pipeline_ = nullptr;
         summary_ = summary_json(summary, setup.fps);
     } while (config_.loop && !stop.stop_requested());
+    sink.end();
     hub_.publish("end", nlohmann::json::object());
 }
 

@@ -7,8 +7,13 @@ const bars = document.getElementById('bars');
 const triggerList = document.getElementById('triggers');
 const $ = id => document.getElementById(id);
 
-// What the page has seen, for people and for its test (read through window.kinedex).
-const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [] };
+// What the page has seen, for people and for its test (read through window.kinedex): the
+// newest triggers and summaries (a full-speed replay brings thousands a second, and the
+// page may stay open for hours), and how many triggers the server did not list.
+const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [],
+                                   unlisted: 0 };
+const kKeptTriggers = 10000, kKeptSummaries = 1000;
+function keepNewest(list, n) { if (list.length > 2 * n) list.splice(0, list.length - n); }
 const firedAt = new Map();  // pattern -> time its bar lit up
 
 function setPatterns(patterns) {
@@ -75,6 +80,25 @@ function scheduleDraw() {
   if (wait > 0) setTimeout(() => requestAnimationFrame(draw), wait);
   else requestAnimationFrame(draw);
 }
+// The trigger list follows the triggers at once while they come at a pace people read;
+// a flood (a replay far faster than real time) updates it four times a second, since
+// every update costs the browser a layout of the list (docs/design.md). A token bucket:
+// a burst of five goes at once.
+const kListed = 100;
+let listTokens = 5, listRefilled = 0, listWaiting = false;
+function mayList(now) {
+  listTokens = Math.min(5, listTokens + (now - listRefilled) * 4 / 1000);
+  listRefilled = now;
+  if (listTokens >= 1) {
+    listTokens -= 1;
+    return true;
+  }
+  if (!listWaiting) {  // list what waits once a token is back
+    listWaiting = true;
+    setTimeout(() => { listWaiting = false; scheduleDraw(); }, (1 - listTokens) * 250);
+  }
+  return false;
+}
 function draw() {
   drawScheduled = false;
   lastDraw = performance.now();
@@ -94,11 +118,11 @@ function draw() {
       $('dropped').textContent = 'poses dropped ' + p.tap_dropped;
     }
   }
-  if (newTriggers.length) {
+  if (newTriggers.length && mayList(lastDraw)) {
     // On the page from now: the delay from the frame's arrival in the pipeline to here.
     const drawn = Date.now();
-    for (const x of newTriggers) x.record.delay_ms = drawn - x.t.wall_ms;
-    const shown = newTriggers.slice(-100);
+    const shown = newTriggers.slice(-kListed);
+    for (const x of shown) x.record.delay_ms = drawn - x.t.wall_ms;
     newTriggers = [];
     triggerList.prepend(...shown.reverse().map(({ t, record }) => {
       const delay = record.delay_ms;
@@ -109,7 +133,7 @@ function draw() {
         ', ' + delay.toFixed(0) + ' ms after its frame';
       return li;
     }));
-    while (triggerList.children.length > 100) triggerList.lastChild.remove();
+    while (triggerList.children.length > kListed) triggerList.lastChild.remove();
     for (const { t } of shown) {
       const row = bars.querySelector(`[data-pattern="${CSS.escape(t.pattern)}"]`);
       if (row) { row.classList.add('fired'); firedAt.set(t.pattern, performance.now()); }
@@ -117,6 +141,7 @@ function draw() {
     const recent = kinedex.triggers.slice(-50);
     $('latency').textContent = 'trigger latency ' + median(recent.map(x => x.latency_us)).toFixed(0) + ' us';
     $('delay').textContent = 'page delay ' + median(recent.map(x => x.delay_ms)).toFixed(0) + ' ms';
+    if (kinedex.unlisted) $('unlisted').textContent = '(' + kinedex.unlisted + ' more fired faster than listed)';
   }
 }
 events.addEventListener('pose', e => {
@@ -126,7 +151,8 @@ events.addEventListener('pose', e => {
 });
 events.addEventListener('triggers', e => {
   const now = Date.now();
-  for (const t of JSON.parse(e.data).triggers) {
+  const message = JSON.parse(e.data);
+  for (const t of message.triggers) {
     // received_ms: the frame's arrival in the pipeline -> the event here; delay_ms (set when
     // drawn): -> on the page.
     const record = { pattern: t.pattern, frame: t.frame, received_ms: now - t.wall_ms, delay_ms: null,
@@ -134,6 +160,9 @@ events.addEventListener('triggers', e => {
     kinedex.triggers.push(record);
     newTriggers.push({ t, record });
   }
+  if (newTriggers.length > kListed) newTriggers.splice(0, newTriggers.length - kListed);
+  keepNewest(kinedex.triggers, kKeptTriggers);
+  kinedex.unlisted += message.unlisted || 0;
   scheduleDraw();
 });
 let latestProgress = null;
@@ -170,6 +199,7 @@ let lastSummaryNote = -Infinity;
 events.addEventListener('summary', e => {
   const s = kinedex.summary = JSON.parse(e.data);
   kinedex.summaries.push(s);
+  keepNewest(kinedex.summaries, kKeptSummaries);
   const now = performance.now();
   if (now - lastSummaryNote < 1000) return;
   lastSummaryNote = now;

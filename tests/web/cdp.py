@@ -2,6 +2,7 @@
 commands on the child's fd 3, replies on its fd 4, each a JSON message ending in a NUL),
 so that the tests need nothing beyond Python's standard library and Debian's chromium."""
 import base64
+import ctypes
 import json
 import os
 import shutil
@@ -25,6 +26,11 @@ class Browser:
             os.dup2(replies, 4)
             if nice:
                 os.nice(nice)
+            # A user's browser cannot raise its own priority; run as root, Chromium would (its
+            # browser and GPU processes renice themselves to -8) and take the cores from a
+            # full-speed pipeline beside it. Dropping CAP_SYS_NICE before exec makes it a user's.
+            if os.geteuid() == 0:
+                ctypes.CDLL(None, use_errno=True).prctl(24, 23, 0, 0, 0)  # PR_CAPBSET_DROP, CAP_SYS_NICE
 
         self.proc = subprocess.Popen(
             [exe, "--headless=new", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",

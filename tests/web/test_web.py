@@ -1,7 +1,7 @@
 """kinedex serve's pages in a real browser (Debian's headless chromium) and its endpoints
 against the command's own output. One case per invocation (ctest runs each):
 
-    test_web.py KINEDEX CASE [SCREENSHOT_DIR]      CASE: endpoints, library, live, learn
+    test_web.py KINEDEX CASE [SCREENSHOT_DIR]      CASE: endpoints, library, live, flood, learn
 
 Every case makes its sim sessions, patterns and index in a scratch folder, starts
 `kinedex serve` on a free loopback port, and stops it at the end."""
@@ -244,6 +244,40 @@ def case_live():
         server.stop()
 
 
+def case_flood():
+    """A replay looped as fast as it goes fires thousands of triggers a second: the page
+    keeps drawing poses, lists the newest hundred and counts the rest, gets a summary at
+    most four times a second, and keeps a bounded record (it may stay open for hours)."""
+    patterns = make_library()
+    server = Server("--replay", "show.bvh", "--speed", "max", "--loop", "--patterns", *patterns)
+    browser = cdp.Browser()
+    try:
+        page = browser.open(server.url + "live.html")
+        page.wait_for("window.kinedex && kinedex.poses > 0 && kinedex.triggers.length > 0", 60, "poses and triggers")
+        poses, summaries, passes = page.eval("kinedex.poses"), page.eval("kinedex.summaries.length"), set()
+        start = time.time()
+        while time.time() < start + 3:
+            passes.add(json.dumps(server.get("api/state")[1]["live"]["summary"]))
+            time.sleep(0.01)
+        seconds = time.time() - start
+        poses, summaries = page.eval("kinedex.poses") - poses, page.eval("kinedex.summaries.length") - summaries
+        listed = page.eval("document.querySelectorAll('#triggers li').length")
+        kept, unlisted = page.eval("kinedex.triggers.length"), page.eval("kinedex.unlisted")
+        check(len(passes) > 4 * seconds + 2, f"the loop ran only {len(passes)} passes in {seconds:.1f} s")
+        check(summaries <= 4 * seconds + 2, f"{summaries} summaries reached the page in {seconds:.1f} s (at most 4/s)")
+        check(poses >= 15 * seconds, f"the page drew {poses} poses in {seconds:.1f} s under the flood")
+        check(0 < listed <= 100, f"{listed} triggers listed")
+        check(unlisted > 0, "the server listed every trigger of a flood")
+        check(kept <= 20000, f"the page keeps {kept} trigger records")
+        check("more fired faster than listed" in page.eval("document.getElementById('unlisted').textContent"),
+              "the page says how many it did not list")
+        print(f"flood: {len(passes)} passes seen in {seconds:.1f} s; the page got {summaries} summaries, drew "
+              f"{poses} poses, lists {listed} triggers, keeps {kept}, {unlisted} unlisted")
+    finally:
+        browser.close()
+        server.stop()
+
+
 def case_learn():
     """Record a gesture from the running stream, learn it, and see it fire without a restart."""
     run("sim", "-o", "teach_1.bvh", "--seconds", "40", "--seed", "1")
@@ -289,6 +323,7 @@ def case_learn():
 
 
 try:
-    {"endpoints": case_endpoints, "library": case_library, "live": case_live, "learn": case_learn}[CASE]()
+    {"endpoints": case_endpoints, "library": case_library, "live": case_live, "flood": case_flood,
+     "learn": case_learn}[CASE]()
 finally:
     shutil.rmtree(WORK, ignore_errors=True)
