@@ -110,8 +110,11 @@ int run_learn_segments(const LearnArgs& a) {
     if (!negative_codes.empty())
         found += fmt::format(" and {} of {} negatives", std::ranges::count(clips_hit(sp, negative_codes, fps), true),
                              negative_codes.size());
-    print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} elements over {}), {}; {}\n", a.out, p.name,
-                          kSetNames[set], a.mode, sp.values.size(), features, bounds, found));
+    const auto fuzzy = std::ranges::count_if(sp.alternatives, [](const auto& more) { return !more.empty(); });
+    const std::string elements = fuzzy > 0 ? fmt::format("{} elements, {} of them fuzzy,", sp.values.size(), fuzzy)
+                                           : fmt::format("{} elements", sp.values.size());
+    print_all(fmt::format("{}: segment pattern '{}' ({} set, {}, {} over {}), {}; {}\n", a.out, p.name, kSetNames[set],
+                          a.mode, elements, features, bounds, found));
     return 0;
 }
 

@@ -155,10 +155,63 @@ std::vector<Pattern> random_patterns(const std::vector<MotionFeatures>& motions,
     return out;
 }
 
-void expect_live_equals_search(const std::vector<MotionFeatures>& motions, int patterns, std::size_t min_hits) {
+// The same patterns with fuzzy elements (spec §7.2): in half of the fuzzy and adaptive
+// ones, each element allows one or two more vectors with probability 1/2, admissible for
+// adaptive ones: a vector that follows the element's own somewhere in the motions (so
+// that a run goes on in a second vector of the element), or any frame's.
+std::vector<Pattern> with_alternatives(std::vector<Pattern> ps, const std::vector<MotionFeatures>& motions,
+                                       std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    for (Pattern& pattern : ps) {
+        SegmentPattern& sp = std::get<SegmentPattern>(pattern.body);
+        if (sp.mode == QueryMode::exact || rng() % 2) continue;
+        sp.alternatives.assign(sp.values.size(), {});
+        for (std::size_t k = 0; k < sp.values.size(); ++k) {
+            if (rng() % 2) continue;
+            for (int more = 1 + static_cast<int>(rng() % 2); more > 0; --more) {
+                const MotionFeatures& m = motions[rng() % motions.size()];
+                const int set = static_cast<int>(sp.set);
+                std::size_t f = rng() % m.codes.size();
+                if (rng() % 2)  // the vector after the element's own, from a random frame on
+                    for (std::size_t g = f; g + 1 < m.codes.size(); ++g)
+                        if ((m.codes[g][set] & sp.mask) == sp.values[k] &&
+                            (m.codes[g + 1][set] & sp.mask) != sp.values[k]) {
+                            f = g + 1;
+                            break;
+                        }
+                const FeatureCode v = m.codes[f][set] & sp.mask;
+                auto& a = sp.alternatives[k];
+                const bool clash =
+                    sp.mode == QueryMode::adaptive && ((k > 0 && element_allows(sp, k - 1, v)) ||
+                                                       (k + 1 < sp.values.size() && element_allows(sp, k + 1, v)));
+                if (clash || element_allows(sp, k, v)) continue;
+                a.insert(std::lower_bound(a.begin(), a.end(), v), v);
+            }
+        }
+        check_segment_pattern(sp);
+    }
+    return ps;
+}
+
+void expect_live_equals_search(const std::vector<MotionFeatures>& motions, int patterns, std::size_t min_hits,
+                               bool fuzzy_elements = false) {
     const Index index = build_index(motions);
     std::vector<std::uint32_t> source;
-    const std::vector<Pattern> ps = random_patterns(motions, patterns, 7, source);
+    std::vector<Pattern> ps = random_patterns(motions, patterns, 7, source);
+    if (fuzzy_elements) {
+        const std::vector<Pattern> plain = ps;
+        ps = with_alternatives(ps, motions, 8);
+        std::size_t fuzzy = 0, fuzzy_first = 0;
+        for (const Pattern& p : ps) {
+            const SegmentPattern& sp = segs(p);
+            fuzzy += has_alternatives(sp);
+            fuzzy_first += has_alternatives(sp) && sp.mode == QueryMode::adaptive && !sp.alternatives[0].empty();
+        }
+        EXPECT_GT(fuzzy, ps.size() / 8) << "patterns with a fuzzy element";
+        EXPECT_GT(fuzzy_first, ps.size() / 30) << "adaptive patterns whose first element is fuzzy";
+        EXPECT_GT(index_fires(ps, index, false).size(), index_fires(plain, index, false).size())
+            << "more vectors per element, more hits";
+    }
     const std::vector<Found> live = live_fires(ps, motions), searched = index_fires(ps, index, false);
     EXPECT_EQ(live, searched);
     EXPECT_EQ(index_fires(ps, index, true), searched);
@@ -184,6 +237,10 @@ std::vector<MotionFeatures> sim_motions() {
 
 TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanOnSimMotion) {
     expect_live_equals_search(sim_motions(), 300, 300);
+}
+
+TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanWithFuzzyElements) {
+    expect_live_equals_search(sim_motions(), 300, 300, true);
 }
 
 TEST(SegmentPatterns, LiveEqualsIndexSearchAndScanOnRealClips) {
@@ -267,6 +324,26 @@ TEST(SegmentPatterns, LearningWeighsTheNegatives) {
     EXPECT_EQ(learning.examples_found, 2);
 }
 
+// Two features only, so none can go: the examples disagree on feature 1 in the middle
+// step, and the pattern's middle element allows both vectors (and the step's other
+// features stay as they were); a negative with a third vector there stays unfound.
+TEST(SegmentPatterns, FuzzyElementsFindWhatDroppingFeaturesCannot) {
+    const auto e1 = runs_motion({{0b000, 10}, {0b011, 10}, {0b000, 10}}).codes;
+    const auto e2 = runs_motion({{0b000, 10}, {0b001, 10}, {0b000, 10}}).codes;
+    const auto other = runs_motion({{0b000, 10}, {0b010, 10}, {0b000, 10}}).codes;
+    SegmentLearning learning;
+    const SegmentPattern p =
+        learn_segment_pattern({e1, e2}, {other}, 100, FeatureSet::lower, 0b011, QueryMode::adaptive, 0, learning);
+    EXPECT_EQ(p.mask, 0b011);
+    EXPECT_EQ(p.values, (std::vector<FeatureCode>{0b00, 0b11, 0b00}));
+    EXPECT_EQ(p.alternatives, (std::vector<std::vector<FeatureCode>>{{}, {0b01}, {}}));
+    EXPECT_EQ(learning.examples_found, 2);
+    EXPECT_EQ(learning.negatives_found, 0);
+    // Found by the live bank too (its own test is LiveEqualsIndexSearchAndScanWithFuzzyElements).
+    EXPECT_EQ(live_fires({segment_pattern("p", p)}, {runs_motion({{0b000, 10}, {0b001, 10}, {0b000, 10}})}),
+              (std::vector<Found>{{0, 0, 0, 20}}));
+}
+
 TEST(SegmentPatterns, FileRoundTripsAndMirrorSwapsSides) {
     SegmentPattern sp;
     sp.set = FeatureSet::lower;
@@ -289,6 +366,15 @@ TEST(SegmentPatterns, FileRoundTripsAndMirrorSwapsSides) {
     EXPECT_EQ(segs(m).mask, 0b1010);
     EXPECT_EQ(segs(m).values, (std::vector<FeatureCode>{0b0000, 0b1000, 0b1010}));
     EXPECT_EQ(segs(mirrored(m)).values, sp.values);
+    // Fuzzy elements: every vector of each, in the file and mirrored.
+    sp.alternatives = {{}, {0b001}, {}};
+    p = segment_pattern("step", sp);
+    const std::string text = pattern_to_json(p);
+    EXPECT_NE(text.find("\"01|10\""), std::string::npos) << text;  // rfoot_front, rfoot_raised: 100 | 001
+    const Pattern fuzzy = pattern_from_json("step.json", text);
+    EXPECT_EQ(segs(fuzzy).values, sp.values);
+    EXPECT_EQ(segs(fuzzy).alternatives, sp.alternatives);
+    EXPECT_EQ(segs(mirrored(fuzzy)).alternatives, (std::vector<std::vector<FeatureCode>>{{}, {0b0010}, {}}));
 }
 
 TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {
@@ -307,11 +393,20 @@ TEST(SegmentPatterns, BadFilesAreRefusedWithTheFileAndTheReason) {
     EXPECT_EQ(error_of(R"("set": "lower", "features": ["rhand_front"], "elements": ["1"])"),
               "bad.json: feature 'rhand_front' is not one of the lower set");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "1"])"),
-              "bad.json: element 1 ('1') must have a 0 or 1 for each of the 2 listed features");
+              "bad.json: element 1 ('1') must have a 0 or 1 for each of the 2 listed features (several vectors "
+              "separated by '|')");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "0x"])"),
-              "bad.json: element 1 ('0x') must have a 0 or 1 for each of the 2 listed features");
+              "bad.json: element 1 ('0x') must have a 0 or 1 for each of the 2 listed features (several vectors "
+              "separated by '|')");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["00", "01|01"])"),
+              "bad.json: element 1's alternatives must be sorted and distinct from its vector");
+    EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["00|01", "01|11"])"),
+              "bad.json: adaptive elements 0 and 1 share a vector (not admissible)");
+    EXPECT_EQ(error_of(R"("set": "lower", "mode": "fuzzy", )" + features + R"("elements": ["00|01", "01|"])"),
+              "bad.json: element 1 ('01|') must have a 0 or 1 for each of the 2 listed features (several vectors "
+              "separated by '|')");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": ["01", "01"])"),
-              "bad.json: adaptive elements 0 and 1 are equal (not admissible)");
+              "bad.json: adaptive elements 0 and 1 share a vector (not admissible)");
     EXPECT_EQ(error_of(R"("set": "lower", "mode": "exact", )" + features + R"("elements": ["01"])"),
               "bad.json: exact patterns look at every feature of the set; use fuzzy or adaptive");
     EXPECT_EQ(error_of(R"("set": "lower", )" + features + R"("elements": [])"),

@@ -1,5 +1,6 @@
 #include "kinedex/core/offline/mirror.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "kinedex/core/runtime/template_features.hpp"
@@ -51,6 +52,10 @@ SegmentPattern mirrored(const SegmentPattern& p) {
     SegmentPattern m = p;
     m.mask = mirror_in_set(p.set, p.mask);
     for (FeatureCode& v : m.values) v = mirror_in_set(p.set, v);
+    for (auto& a : m.alternatives) {
+        for (FeatureCode& v : a) v = mirror_in_set(p.set, v);
+        std::sort(a.begin(), a.end());
+    }
     return m;
 }
 

@@ -1,5 +1,6 @@
 #include "kinedex/core/offline/segment_pattern_json.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "kinedex/core/offline/error.hpp"
@@ -27,9 +28,13 @@ void write_segment_fields(const SegmentPattern& p, nlohmann::json& j) {
     const std::vector<int> bits = mask_bits(p.set, p.mask);
     std::vector<std::string> names, elements;
     for (int b : bits) names.emplace_back(feature_name(p.set, b));
-    for (FeatureCode v : p.values) {
+    // A fuzzy element lists its vectors separated by '|', its first vector first.
+    for (std::size_t k = 0; k < p.values.size(); ++k) {
         std::string e;
-        for (int b : bits) e += (v >> b & 1) ? '1' : '0';
+        for (FeatureCode v : element_vectors(p, k)) {
+            if (!e.empty()) e += '|';
+            for (int b : bits) e += (v >> b & 1) ? '1' : '0';
+        }
         elements.push_back(e);
     }
     j["features"] = names;
@@ -64,15 +69,26 @@ SegmentPattern read_segment_fields(const std::string& path, const nlohmann::json
     if (!f.has("elements")) f.fail("elements", "is missing");
     std::size_t k = 0;
     for (const std::string& e : f.texts_or("elements")) {
-        if (e.size() != bits.size() || e.find_first_not_of("01") != std::string::npos)
-            fail_in_file(path, "element " + std::to_string(k) + " ('" + e + "') must have a 0 or 1 for each of the " +
-                                   std::to_string(bits.size()) + " listed features");
-        FeatureCode v = 0;
-        for (std::size_t i = 0; i < bits.size(); ++i)
-            if (e[i] == '1') v |= static_cast<FeatureCode>(1u << bits[i]);
-        p.values.push_back(v);
+        std::vector<FeatureCode> vectors;
+        for (std::size_t from = 0; from <= e.size();) {
+            const std::size_t bar = std::min(e.find('|', from), e.size());
+            const std::string one = e.substr(from, bar - from);
+            if (one.size() != bits.size() || one.find_first_not_of("01") != std::string::npos)
+                fail_in_file(path, "element " + std::to_string(k) + " ('" + e +
+                                       "') must have a 0 or 1 for each of the " + std::to_string(bits.size()) +
+                                       " listed features (several vectors separated by '|')");
+            FeatureCode v = 0;
+            for (std::size_t i = 0; i < bits.size(); ++i)
+                if (one[i] == '1') v |= static_cast<FeatureCode>(1u << bits[i]);
+            vectors.push_back(v);
+            from = bar + 1;
+        }
+        p.values.push_back(vectors.front());
+        p.alternatives.emplace_back(vectors.begin() + 1, vectors.end());
+        std::sort(p.alternatives.back().begin(), p.alternatives.back().end());
         ++k;
     }
+    if (!has_alternatives(p)) p.alternatives.clear();
     p.lead_s = f.number_or("lead_s", 0.0, 0, kMaxPatternSeconds);
     p.tail_s = f.number_or("tail_s", 0.0, 0, kMaxPatternSeconds);
     if (f.has("duration_s")) {

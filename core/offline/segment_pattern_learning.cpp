@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 
@@ -35,6 +36,52 @@ int found_in(const Index& index, const SegmentPattern& p) {
     return static_cast<int>(std::count(hit.begin(), hit.end(), true));
 }
 
+// The pattern with fuzzy elements (spec §7.2): each example's segments over the pattern's
+// features aligned to its elements (in order, each element taking a run of one or more of
+// them, mismatches fewest: a small DTW). An element then allows every vector that agrees
+// with its own on the features where all the vectors aligned to it agree: the examples'
+// disagreement left open at that step only, where dropping a feature would open it at every
+// step. A vector a neighbour allows already is left out (adaptive patterns stay
+// admissible). Fuzzy mode takes one segment per element, so only examples with as many
+// segments align.
+SegmentPattern with_examples_vectors(SegmentPattern p, const std::vector<std::vector<FeatureCode>>& examples) {
+    const std::size_t n = p.values.size();
+    std::vector<FeatureCode> disagree(n, 0);  // per element, features an aligned vector differs on
+    for (const std::vector<FeatureCode>& x : examples) {
+        const std::size_t m = x.size();
+        if (m < n || (p.mode != QueryMode::adaptive && m != n)) continue;
+        // cost[j][i]: fewest mismatches with segment j aligned to element i.
+        constexpr int kFar = 1 << 20;
+        std::vector<std::vector<int>> cost(m, std::vector<int>(n, kFar));
+        auto miss = [&](std::size_t j, std::size_t i) { return x[j] == p.values[i] ? 0 : 1; };
+        cost[0][0] = miss(0, 0);
+        for (std::size_t j = 1; j < m; ++j)
+            for (std::size_t i = 0; i < n && i <= j; ++i) {
+                const int stay = p.mode == QueryMode::adaptive ? cost[j - 1][i] : kFar;
+                const int step = i > 0 ? cost[j - 1][i - 1] : kFar;
+                cost[j][i] = std::min(stay, step) + miss(j, i);
+            }
+        for (std::size_t j = m, i = n - 1; j-- > 0;) {
+            disagree[i] |= static_cast<FeatureCode>(x[j] ^ p.values[i]);
+            if (j > 0 && i > 0 && (p.mode != QueryMode::adaptive || cost[j - 1][i - 1] <= cost[j - 1][i])) --i;
+        }
+    }
+    p.alternatives.assign(n, {});
+    for (std::size_t i = 0; i < n; ++i) {
+        const FeatureCode open = disagree[i] & p.mask;
+        // Every vector differing from the element's own on open features only.
+        for (FeatureCode d = open; d != 0; d = static_cast<FeatureCode>((d - 1) & open)) {
+            const auto v = static_cast<FeatureCode>(p.values[i] ^ d);
+            const bool clash = p.mode == QueryMode::adaptive &&
+                               ((i > 0 && element_allows(p, i - 1, v)) || (i + 1 < n && p.values[i + 1] == v));
+            if (!clash) p.alternatives[i].push_back(v);
+        }
+        std::sort(p.alternatives[i].begin(), p.alternatives[i].end());
+    }
+    if (!has_alternatives(p)) p.alternatives.clear();
+    return p;
+}
+
 struct Candidate {
     SegmentPattern pattern;
     SegmentLearning found{-1, 0};
@@ -52,19 +99,31 @@ public:
           positives_(index_of(examples, fps)),
           negatives_(index_of(negatives, fps)) {}
 
-    // The best pattern over exactly these features: each example's segments tried.
-    Candidate best_over(FeatureCode mask) const {
+    // The best pattern over exactly these features: each example's segments tried, as
+    // they are and (fuzzy, not exact) with what all the examples show at each step.
+    Candidate best_over(FeatureCode mask, bool fuzzy_elements = false) const {
         std::vector<SegmentPattern> tried;
-        for (const auto& e : examples_) tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
+        std::vector<std::vector<FeatureCode>> sequences;  // each example's masked segment vectors
+        for (const auto& e : examples_) {
+            tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
+            sequences.push_back(tried.back().values);
+        }
         const bool any_long =
             std::any_of(tried.begin(), tried.end(), [](const auto& p) { return p.values.size() > 1; });
         Candidate best;
-        for (SegmentPattern& p : tried) {
-            if (any_long && p.values.size() < 2) continue;
+        auto consider = [&](SegmentPattern p) {
             Candidate c{std::move(p), {}};
             // Durations aside: the bounds are set from the examples found afterwards.
             c.found = {found_in(positives_, c.pattern), found_in(negatives_, c.pattern)};
             if (best.found.examples_found < 0 || c.better_than(best)) best = std::move(c);
+        };
+        for (SegmentPattern& p : tried) {
+            if (any_long && p.values.size() < 2) continue;
+            // The fuzzy one only where it does better (a tie keeps the plainer).
+            std::optional<SegmentPattern> fuzzy;
+            if (fuzzy_elements && mode_ != QueryMode::exact) fuzzy = with_examples_vectors(p, sequences);
+            consider(std::move(p));
+            if (fuzzy && has_alternatives(*fuzzy)) consider(std::move(*fuzzy));
         }
         return best;
     }
@@ -108,6 +167,11 @@ SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>&
         if (!next_mask) break;  // dropping features finds no more examples
         mask = next_mask, best = std::move(next);
     }
+    // Examples still unfound: each step allows what the examples show there (fuzzy
+    // elements). Only then: in place of dropping features, fuzzy elements found the
+    // training examples as well but other performers less (docs/design.md).
+    if (best.found.examples_found < n && mode != QueryMode::exact && n > 1)
+        if (Candidate fuzzy = learner.best_over(mask, true); fuzzy.better_than(best)) best = std::move(fuzzy);
     // Bounds over every example the pattern finds: its start-to-fire time there.
     SegmentPattern p = best.pattern;
     if (slack > 0 && p.values.size() > 1) {

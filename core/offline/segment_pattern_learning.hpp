@@ -12,7 +12,9 @@ namespace kinedex {
 // examples and the fewest negatives is kept; while that leaves examples unfound, the
 // feature (or, when no single one helps, the pair of features) whose removal finds more of
 // them goes: a performer's own way of moving shows in the features the examples disagree
-// on. A pattern has two elements at least (one fires wherever its vector begins) unless an
+// on. When examples are still unfound, its elements become fuzzy (spec §7.2): each allows
+// the vectors that agree with its own where all the examples aligned to it agree. A
+// pattern has two elements at least (one fires wherever its vector begins) unless an
 // example has a single segment. Duration bounds span every example's, with the slack.
 struct SegmentLearning {
     int examples_found = 0, negatives_found = 0;  // durations aside

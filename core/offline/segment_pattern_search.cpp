@@ -13,7 +13,15 @@ Query query_of(const SegmentPattern& p, double fps) {
     Query q;
     q.set = p.set;
     q.mode = p.mode;
-    for (FeatureCode v : p.values) q.elements.push_back(element_from_mask(p.set, p.mask, v));
+    for (std::size_t k = 0; k < p.values.size(); ++k) {
+        QueryElement e;
+        for (FeatureCode v : element_vectors(p, k)) {
+            const QueryElement one = element_from_mask(p.set, p.mask, v);
+            e.allowed.insert(e.allowed.end(), one.allowed.begin(), one.allowed.end());
+        }
+        std::sort(e.allowed.begin(), e.allowed.end());
+        q.elements.push_back(std::move(e));
+    }
     if (p.mode == QueryMode::adaptive) {
         const SegmentTiming t = timing_at(p, fps);
         q.lead_frames = t.lead;

@@ -4,6 +4,7 @@
 // (core/runtime/segment_pattern_bank.hpp). Both apply one firing rule, so a live trigger
 // is exactly an offline hit's fire frame.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +20,9 @@ struct SegmentPattern {
     QueryMode mode = QueryMode::adaptive;
     FeatureCode mask = 0;             // the features looked at
     std::vector<FeatureCode> values;  // per element its masked feature vector
+    // Fuzzy elements (spec §7.2): per element the further masked vectors it allows (sorted,
+    // values[k] not among them), as examples that disagree show them; empty: none anywhere.
+    std::vector<std::vector<FeatureCode>> alternatives;
     // Adaptive: a hit reaches at most this far into its first and last runs (0: the whole
     // run), as query_from_example sets them (twice the example's first and last segment).
     double lead_s = 0, tail_s = 0;
@@ -28,6 +32,15 @@ struct SegmentPattern {
     double refractory_s = 0;
 };
 
+// Whether element k allows the masked vector v (values[k] or one of its alternatives).
+bool element_allows(const SegmentPattern& p, std::size_t k, FeatureCode v);
+// The masked vectors element k allows, values[k] first.
+std::vector<FeatureCode> element_vectors(const SegmentPattern& p, std::size_t k);
+// Whether any element allows more than one vector.
+inline bool has_alternatives(const SegmentPattern& p) {
+    return std::any_of(p.alternatives.begin(), p.alternatives.end(), [](const auto& a) { return !a.empty(); });
+}
+
 // A segment pattern's times in frames at a motion's rate.
 struct SegmentTiming {
     std::int32_t lead = 0, tail = 0, min = 0, max = 0, refractory = 0;
@@ -35,7 +48,8 @@ struct SegmentTiming {
 SegmentTiming timing_at(const SegmentPattern& p, double fps);
 
 // Throws std::invalid_argument (with a reason) for a pattern no query could answer: no
-// element, a value outside its mask or set, or adaptive elements that do not change.
+// element, a value outside its mask or set, alternatives for an exact pattern or not one
+// list per element, or adaptive neighbours that share a vector (not admissible, §7.3).
 void check_segment_pattern(const SegmentPattern& p);
 
 // The firing rule, shared by search and the live matcher. Candidates come in fire order
