@@ -160,9 +160,10 @@ events.addEventListener('triggers', e => {
     kinedex.triggers.push(record);
     newTriggers.push({ t, record });
   }
-  if (newTriggers.length > kListed) newTriggers.splice(0, newTriggers.length - kListed);
-  keepNewest(kinedex.triggers, kKeptTriggers);
+  // Those the server did not list, and those more than a list's worth waiting here.
   kinedex.unlisted += message.unlisted || 0;
+  if (newTriggers.length > kListed) kinedex.unlisted += newTriggers.splice(0, newTriggers.length - kListed).length;
+  keepNewest(kinedex.triggers, kKeptTriggers);
   scheduleDraw();
 });
 let latestProgress = null;

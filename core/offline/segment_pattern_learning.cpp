@@ -43,8 +43,10 @@ int found_in(const Index& index, const SegmentPattern& p) {
 // disagreement left open at that step only, where dropping a feature would open it at every
 // step. A vector a neighbour allows already is left out (adaptive patterns stay
 // admissible). Fuzzy mode takes one segment per element, so only examples with as many
-// segments align.
-SegmentPattern with_examples_vectors(SegmentPattern p, const std::vector<std::vector<FeatureCode>>& examples) {
+// segments align. An element leaves at most kMostOpen features open (8 vectors): more
+// would be a step that hardly matters, and a long list for the file and the live bank.
+constexpr int kMostOpen = 3;
+SegmentPattern fuzzy_elements_from(SegmentPattern p, const std::vector<std::vector<FeatureCode>>& examples) {
     const std::size_t n = p.values.size();
     std::vector<FeatureCode> disagree(n, 0);  // per element, features an aligned vector differs on
     for (const std::vector<FeatureCode>& x : examples) {
@@ -69,6 +71,7 @@ SegmentPattern with_examples_vectors(SegmentPattern p, const std::vector<std::ve
     p.alternatives.assign(n, {});
     for (std::size_t i = 0; i < n; ++i) {
         const FeatureCode open = disagree[i] & p.mask;
+        if (std::popcount(open) > kMostOpen) continue;  // too many to list: the examples stay unfound
         // Every vector differing from the element's own on open features only.
         for (FeatureCode d = open; d != 0; d = static_cast<FeatureCode>((d - 1) & open)) {
             const auto v = static_cast<FeatureCode>(p.values[i] ^ d);
@@ -121,7 +124,7 @@ public:
             if (any_long && p.values.size() < 2) continue;
             // The fuzzy one only where it does better (a tie keeps the plainer).
             std::optional<SegmentPattern> fuzzy;
-            if (fuzzy_elements && mode_ != QueryMode::exact) fuzzy = with_examples_vectors(p, sequences);
+            if (fuzzy_elements && mode_ != QueryMode::exact) fuzzy = fuzzy_elements_from(p, sequences);
             consider(std::move(p));
             if (fuzzy && has_alternatives(*fuzzy)) consider(std::move(*fuzzy));
         }
