@@ -52,6 +52,22 @@ struct LiveCorpus {
     std::vector<Pattern> segment_library;
 };
 
+// Per action, its labelled takes (template columns, 31 features) in the sim sessions of
+// seeds [from, to), `seconds` long each.
+std::vector<std::vector<std::vector<PatternCode>>> takes_by_action(std::uint64_t from, std::uint64_t to,
+                                                                   double seconds) {
+    std::vector<std::vector<std::vector<PatternCode>>> takes(sim::kActionCount);
+    for (std::uint64_t seed = from; seed < to; ++seed) {
+        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), seconds, seed));
+        RigMap rig = map_rig(t.motion.skeleton, "sim");
+        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+        for (const auto& l : t.labels)
+            takes[static_cast<int>(l.action)].push_back(
+                decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+    }
+    return takes;
+}
+
 // `patterns`, then composites up to `count` (LiveCorpus::gestures).
 std::vector<Pattern> composite_gestures(const std::vector<Pattern>& patterns,
                                         const std::vector<std::vector<PatternCode>>& negatives, std::size_t count) {
@@ -60,15 +76,7 @@ std::vector<Pattern> composite_gestures(const std::vector<Pattern>& patterns,
                                       Action::squat, Action::kick_left, Action::kick_right};
     const std::vector<Action> arms = {Action::punch, Action::wave, Action::clap, Action::arms_raised};
     constexpr PatternCode kLower = (1u << kSetSize[0]) - 1;  // combined_code: the lower set's bits first
-    std::vector<std::vector<std::vector<PatternCode>>> takes(sim::kActionCount);
-    for (std::uint64_t seed = 60; seed < 80; ++seed) {
-        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
-        RigMap rig = map_rig(t.motion.skeleton, "sim");
-        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
-        for (const auto& l : t.labels)
-            takes[static_cast<int>(l.action)].push_back(
-                decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
-    }
+    const auto takes = takes_by_action(60, 80, 60);
     std::vector<Pattern> library = patterns;
     std::mt19937_64 rng(17);
     while (library.size() < count) {
@@ -125,15 +133,7 @@ const LiveCorpus& live_corpus() {
             c.frames.push_back(d);
         }
         // Patterns: examples from three other performers.
-        std::vector<std::vector<std::vector<PatternCode>>> ex(sim::kActionCount);
-        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
-            RigMap rig = map_rig(t.motion.skeleton, "sim");
-            auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
-            for (const auto& l : t.labels)
-                ex[static_cast<int>(l.action)].push_back(
-                    decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
-        }
+        const auto ex = takes_by_action(1, 4, 30);
         for (int a = 0; a < sim::kActionCount; ++a)
             if (!ex[a].empty())
                 c.patterns.push_back(learn_pattern(sim::action_name(static_cast<sim::Action>(a)), ex[a], {}));
