@@ -31,5 +31,8 @@ foreach(web_case endpoints library live flood learn)
   add_test(NAME Web.${web_case}
            COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_web.py $<TARGET_FILE:kinedex> ${web_case}
                    ${KINEDEX_SCREENSHOT_DIR})
-  set_tests_properties(Web.${web_case} PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FAILED|Traceback")
+  # One browser at a time: the pages' timings (a trigger drawn within 100 ms, poses drawn
+  # under a flood) assume a core for it, not two Chromiums beside each other on two cores.
+  set_tests_properties(Web.${web_case} PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FAILED|Traceback"
+                                                  RESOURCE_LOCK browser)
 endforeach()
