@@ -203,6 +203,7 @@ void LiveSession::run_stream(std::stop_token stop) {
         const std::lock_guard lock(mutex_);
         pipeline_ = nullptr;
         summary_ = summary_json(summary, setup.fps);
+        ++runs_;
     } while (config_.loop && !stop.stop_requested());
     sink.end();
     hub_.publish("end", nlohmann::json::object());
@@ -271,6 +272,7 @@ nlohmann::json LiveSession::state() const {
     for (const Example& e : examples_) labels[e.label] = labels.value(e.label, 0) + 1;
     return {{"device", stream_name()},
             {"summary", summary_},
+            {"runs", runs_},
             {"running", pipeline_ != nullptr},
             {"fps", have_setup_ ? setup_.fps : 0.0},
             {"patterns", pattern_names(patterns_)},

@@ -4,6 +4,7 @@
 // happen, and examples recorded from the stream, labelled and learned into a pattern that
 // goes live without a restart.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -71,6 +72,7 @@ private:
     std::int64_t recording_next_ = -1;  // the next frame number expected while recording
     std::vector<Example> examples_;
     nlohmann::json summary_;  // the last finished run's (null before)
+    std::int64_t runs_ = 0;   // runs finished (a loop's passes)
     std::jthread stream_thread_, view_thread_;
 };
 

@@ -254,25 +254,30 @@ def case_flood():
     try:
         page = browser.open(server.url + "live.html")
         page.wait_for("window.kinedex && kinedex.poses > 0 && kinedex.triggers.length > 0", 60, "poses and triggers")
-        poses, summaries, passes = page.eval("kinedex.poses"), page.eval("kinedex.summaries.length"), set()
+        poses, summaries = page.eval("kinedex.poses"), page.eval("kinedex.summaries.length")
+        first = server.get("api/state")[1]["live"]
         start = time.time()
-        while time.time() < start + 3:
-            passes.add(json.dumps(server.get("api/state")[1]["live"]["summary"]))
-            time.sleep(0.01)
+        time.sleep(3)
+        last = server.get("api/state")[1]["live"]
         seconds = time.time() - start
+        passes = last["runs"] - first["runs"]
         poses, summaries = page.eval("kinedex.poses") - poses, page.eval("kinedex.summaries.length") - summaries
         listed = page.eval("document.querySelectorAll('#triggers li').length")
         kept, unlisted = page.eval("kinedex.triggers.length"), page.eval("kinedex.unlisted")
-        check(len(passes) > 4 * seconds + 2, f"the loop ran only {len(passes)} passes in {seconds:.1f} s")
+        check(passes > 4 * seconds + 2, f"the loop ran only {passes} passes in {seconds:.1f} s")
         check(summaries <= 4 * seconds + 2, f"{summaries} summaries reached the page in {seconds:.1f} s (at most 4/s)")
         # 30 a second are sent; a list that held the drawing back would give 4.
         check(poses >= 8 * seconds, f"the page drew {poses} poses in {seconds:.1f} s under the flood")
         check(0 < listed <= 100, f"{listed} triggers listed")
-        check(unlisted > 0, "the server listed every trigger of a flood")
+        # Triggers fired a second: at most 20 a message and a message every 20 ms list 1,000
+        # a second, so past that some must go unlisted (a sanitizer's build may not get there).
+        fired = passes * last["summary"]["triggers"] / seconds
+        check(fired < 1200 or unlisted > 0, f"the server listed every trigger of {fired:.0f} a second")
         check(kept <= 20000, f"the page keeps {kept} trigger records")
         check("more fired faster than listed" in page.eval("document.getElementById('unlisted').textContent"),
               "the page says how many it did not list")
-        print(f"flood: {len(passes)} passes seen in {seconds:.1f} s; the page got {summaries} summaries, drew "
+        print(f"flood: {passes} passes in {seconds:.1f} s ({fired:.0f} triggers a second); "
+              f"the page got {summaries} summaries, drew "
               f"{poses} poses, lists {listed} triggers, keeps {kept}, {unlisted} unlisted")
     finally:
         browser.close()
