@@ -274,7 +274,7 @@ def case_flood():
         fired = passes * last["summary"]["triggers"] / seconds
         check(fired < 1200 or unlisted > 0, f"the server listed every trigger of {fired:.0f} a second")
         check(kept <= 20000, f"the page keeps {kept} trigger records")
-        check("more fired faster than listed" in page.eval("document.getElementById('unlisted').textContent"),
+        check(not unlisted or "more fired faster than listed" in page.eval("document.getElementById('unlisted').textContent"),
               "the page says how many it did not list")
         print(f"flood: {passes} passes in {seconds:.1f} s ({fired:.0f} triggers a second); "
               f"the page got {summaries} summaries, drew "
