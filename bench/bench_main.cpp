@@ -353,18 +353,23 @@ const std::vector<Pattern>& search_templates() {
 
 // The reference the issue measures against: every template's streaming DTW fed every
 // column of every motion, no pruning, no gate (the same hits: pruning drops only cells
-// that cannot end within the threshold). Returns the hits' count.
+// that cannot end within the threshold). A motion's columns are decoded once for all the
+// templates, as search_library does. Returns the hits' count.
 std::size_t plain_streaming_dtw(const Index& index, const std::vector<Pattern>& patterns) {
+    std::vector<std::pair<const MotionTemplate*, MtMatcher>> matchers;
+    for (const Pattern& p : patterns)
+        if (const MotionTemplate* t = p.motion_template()) matchers.emplace_back(t, MtMatcher(*t));
+    const bool any39 = std::any_of(matchers.begin(), matchers.end(),
+                                   [](const auto& tm) { return tm.first->features == PatternFeatures::templates39; });
     std::size_t hits = 0;
-    for (const Pattern& p : patterns) {
-        const MotionTemplate* t = p.motion_template();
-        if (!t) continue;
-        MtMatcher matcher(*t);
-        for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
-            const int k = decimation_for(index.motions[m].fps);
-            const std::vector<PatternCode> columns = t->features == PatternFeatures::templates39
-                                                         ? decimate(template_frames_of(index, m), k)
-                                                         : decimate(frames_of(index, m), k);
+    for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
+        const int k = decimation_for(index.motions[m].fps);
+        const std::vector<PatternCode> columns31 = decimate(frames_of(index, m), k),
+                                       columns39 = any39 ? decimate(template_frames_of(index, m), k)
+                                                         : std::vector<PatternCode>{};
+        for (auto& [t, matcher] : matchers) {
+            const std::vector<PatternCode>& columns =
+                t->features == PatternFeatures::templates39 ? columns39 : columns31;
             matcher.reset();
             FiringRule rule{t->threshold};
             PatternHit hit;
