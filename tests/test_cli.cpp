@@ -344,7 +344,7 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     ASSERT_EQ(j["classes"].size(), 11u);
     for (const auto& [name, c] : j["classes"].items()) EXPECT_GE(c["f1"].get<double>(), 0.75) << name;
     EXPECT_LT(j["dtw_mean_f1"].get<double>(), j["mean_f1"].get<double>()) << "the DTW peer on joint positions";
-    // Segment patterns, learned from the same examples, side by side (measured 0.690).
+    // Segment patterns, learned from the same examples, side by side (docs/design.md).
     ASSERT_EQ(j["segment_patterns"].size(), 11u);
     EXPECT_GE(j["segment_patterns_mean_f1"].get<double>(), 0.65);
     // The keyframe gate keeps at least 99 % of the exhaustive hits on every fold (the

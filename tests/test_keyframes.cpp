@@ -161,9 +161,9 @@ TEST(KeyframeGate, TheWholeBudgetKeepsEveryExhaustiveHitAndTheDefaultLosesAtMost
     EXPECT_LT(static_cast<double>(open), 0.9 * static_cast<double>(columns)) << "open " << open << " of " << columns;
 }
 
-// The index's lists find exactly the columns a scan of the motion finds (from its segment
-// tables), and a library
-// search under keyframes (lists) hits exactly what search_pattern (scan) does per motion.
+// The index's lists find exactly the columns a scan of the motion finds (its columns
+// decoded from the segment tables), and a library search under keyframes (lists) hits
+// exactly what search_pattern (scan) does per motion.
 TEST(KeyframeSearch, TheIndexListsFindTheColumnsAScanFinds) {
     std::vector<MotionFeatures> motions;
     for (std::uint64_t seed : {61, 62, 63}) {

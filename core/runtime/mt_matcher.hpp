@@ -10,26 +10,26 @@
 
 namespace kinedex {
 
-// Streaming subsequence DTW of a template against a sequence of columns (spec §8.2:
-// steps (1,1), (1,2), (2,1) with weights 1, 1, 2; free start). Per column O(template)
-// work and no allocation after construction. The local cost counts mismatches over the
-// template's non-gray entries divided by their total number (rather than per column as in
-// §8.2): a column with one stable feature then weighs one entry, not a whole column (the
-// retrieval figures of both: docs/design.md).
-// How far a match under way has come, for continuous outputs: the furthest template
-// column that a path within the matcher's limit has reached (progress, 0 to 1 of the
-// template), and that path's distance so far over the limit (0 to 1; 1 with none).
 // The cost of one mismatch in a template's MT distance: 1 / its non-gray entries (0 for none).
 float mismatch_cost(const MotionTemplate& t);
 // The most mismatches a cell of that cost may have for a path through it to stay within
 // `limit` (-1: none), by the same float test the matcher applies.
 int mismatches_within(float cost, float limit);
 
+// How far a match under way has come, for continuous outputs: the furthest template
+// column that a path within the matcher's limit has reached (progress, 0 to 1 of the
+// template), and that path's distance so far over the limit (0 to 1; 1 with none).
 struct MatchProgress {
     float progress = 0;
     float distance = 1;
 };
 
+// Streaming subsequence DTW of a template against a sequence of columns (spec §8.2:
+// steps (1,1), (1,2), (2,1) with weights 1, 1, 2; free start). Per column O(template)
+// work and no allocation after construction. The local cost counts mismatches over the
+// template's non-gray entries divided by their total number (rather than per column as in
+// §8.2): a column with one stable feature then weighs one entry, not a whole column (the
+// retrieval figures of both: docs/design.md).
 class MtMatcher {
 public:
     // prune_above: cells whose distance exceeds it are dropped. Costs are non-negative, so

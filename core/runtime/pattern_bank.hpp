@@ -6,8 +6,8 @@
 // is alive (core/runtime/keyframe_gate.hpp): it is filed under its first keyframe, and on
 // opening its DTW catches up from a short history of columns. Per column the cost is the
 // open templates plus, when the feature vector changes, one test per distinct first
-// keyframe (or first column); closed templates cost nothing. The decisions are exactly those of offline search under
-// the same gating (core/offline/pattern_search.hpp).
+// keyframe (or first column); closed templates cost nothing. The decisions are exactly
+// those of offline search under the same gating (core/offline/pattern_search.hpp).
 #pragma once
 #include <cstdint>
 #include <span>
