@@ -55,14 +55,14 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
 
 // The pipeline's sink for the pages: triggers, progress and the summary, as events; one
 // for all the passes of a loop. Triggers go out at once, except in a burst (a replay far
-// faster than real time fires thousands a second): within kBatch of the last message they
-// wait for the next trigger, tick, pass or the end, and go out together, one message, so
-// that the page (and the browser's processes, on the same cores as the pipeline) wake
-// once for them. A message lists at most kListed of them, the newest, and counts the
-// others ("unlisted"): a page shows the last hundred. A looping replay starts and ends a
-// stream on every pass, a hundred times a second at full speed: its `stream` and
-// `summary` events go out at most every kEvery (a different stream at once), the last
-// summary always.
+// faster than real time fires them faster than a page can show): within kBatch of the
+// last message they wait for the next trigger, tick, pass or the end, and go out
+// together, one message, so that the page (and the browser's processes, on the same cores
+// as the pipeline) wake once for them. A message lists at most kListed of them, the
+// newest, and counts the others ("unlisted"): a page shows the last hundred. A looping
+// replay starts and ends a stream on every pass, many times a second at full speed: its
+// `stream` and `summary` events go out at most every kEvery (a different stream at once),
+// the last summary always.
 class PageSink final : public stream::Sink {
 public:
     static constexpr auto kBatch = std::chrono::milliseconds(20);

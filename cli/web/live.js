@@ -8,8 +8,8 @@ const triggerList = document.getElementById('triggers');
 const $ = id => document.getElementById(id);
 
 // What the page has seen, for people and for its test (read through window.kinedex): the
-// newest triggers and summaries (a full-speed replay brings thousands a second, and the
-// page may stay open for hours), and how many triggers the server did not list.
+// newest triggers and summaries (a full-speed replay brings them faster than anyone reads,
+// and the page may stay open for hours), and how many triggers went unlisted.
 const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [],
                                    unlisted: 0 };
 const kKeptTriggers = 10000, kKeptSummaries = 1000;
@@ -64,7 +64,7 @@ events.addEventListener('stream', e => {
   logEvent('stream: ' + s.source);
 });
 // Events are drawn once per animation frame: a replay far faster than real time sends
-// hundreds of triggers a second, and the page keeps up by drawing only what shows.
+// triggers by the burst, and the page keeps up by drawing only what shows.
 let latestPose = null;
 let newTriggers = [];
 let drawScheduled = false;
