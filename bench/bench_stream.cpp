@@ -37,8 +37,8 @@ struct LiveCorpus {
     std::vector<Pattern> patterns;  // learned from sim examples, one per action
     // A large library of distinct gestures: one pattern per window (1 to 2 s) of other
     // performers' sessions, each with a threshold learned for null rejection against the
-    // labelled actions (as `learn` does with negatives). Most of them are dormant at any
-    // moment, as in a real library.
+    // labelled actions (as `learn` does with negatives). Cut from the very actions the
+    // stream performs, many of them match it (least_under_way; docs/design.md).
     std::vector<Pattern> library;
     // A library of distinct gestures a performer owns but mostly does not perform: the
     // learned actions, then composites no session performs (the legs of one action's take,
@@ -52,18 +52,23 @@ struct LiveCorpus {
     std::vector<Pattern> segment_library;
 };
 
+// Every frame's features of a sim motion.
+std::vector<FrameCodes> sim_features(const Motion& m) {
+    const RigMap rig = map_rig(m.skeleton, "sim");
+    return compute_features(compute_poses(m, rig), rest_body_units(m.skeleton, rig));
+}
+
 // Per action, its labelled takes (template columns, 31 features) in the sim sessions of
 // seeds [from, to), `seconds` long each.
 std::vector<std::vector<std::vector<PatternCode>>> takes_by_action(std::uint64_t from, std::uint64_t to,
                                                                    double seconds) {
     std::vector<std::vector<std::vector<PatternCode>>> takes(sim::kActionCount);
     for (std::uint64_t seed = from; seed < to; ++seed) {
-        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), seconds, seed));
-        RigMap rig = map_rig(t.motion.skeleton, "sim");
-        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+        const sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), seconds, seed));
+        const auto codes = sim_features(t.motion);
         for (const auto& l : t.labels)
             takes[static_cast<int>(l.action)].push_back(
-                decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+                decimate(std::span(codes).subspan(l.start, l.end - l.start), decimation_for(t.motion.fps)));
     }
     return takes;
 }
@@ -104,9 +109,8 @@ std::vector<Pattern> make_segment_library(std::size_t count) {
     std::vector<Pattern> library;
     std::mt19937_64 rng(13);
     for (std::uint64_t seed = 40; library.size() < count; ++seed) {
-        sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
-        RigMap rig = map_rig(t.motion.skeleton, "sim");
-        auto codes = compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig));
+        const sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
+        const auto codes = sim_features(t.motion);
         for (int n = 0; n < 400 && library.size() < count; ++n) {
             const int length = 60 + static_cast<int>(rng() % 181),
                       at = static_cast<int>(rng() % (codes.size() - length));
@@ -143,9 +147,7 @@ const LiveCorpus& live_corpus() {
         std::mt19937_64 rng(11);
         for (std::uint64_t seed = 20; c.library.size() < 10000; ++seed) {
             sim::Session t = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, seed));
-            RigMap rig = map_rig(t.motion.skeleton, "sim");
-            auto codes =
-                decimate(compute_features(compute_poses(t.motion, rig), rest_body_units(t.motion.skeleton, rig)), 4);
+            const auto codes = decimate(sim_features(t.motion), decimation_for(t.motion.fps));
             for (int n = 0; n < 400 && c.library.size() < 10000; ++n) {
                 const int length = 30 + static_cast<int>(rng() % 31),
                           at = static_cast<int>(rng() % (codes.size() - length));
@@ -335,8 +337,7 @@ double least_under_way(const std::vector<Pattern>& patterns, std::span<const Fra
 
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
-    RigMap rig = map_rig(c.motion.skeleton, "sim");
-    auto codes = compute_features(compute_poses(c.motion, rig), rest_body_units(c.motion.skeleton, rig));
+    const auto codes = sim_features(c.motion);
     const std::vector<Pattern> patterns = pattern_set(state);
     // range(2): the templates' DTW gated by their keyframes (0) or exhaustive (1), side by side.
     stream::OnlineMatcher matcher(patterns, c.motion.fps,
