@@ -106,11 +106,10 @@ public:
     // they are and (fuzzy, not exact) with what all the examples show at each step.
     Candidate best_over(FeatureCode mask, bool fuzzy_elements = false) const {
         std::vector<SegmentPattern> tried;
+        for (const auto& e : examples_) tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
         std::vector<std::vector<FeatureCode>> sequences;  // each example's masked segment vectors
-        for (const auto& e : examples_) {
-            tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
-            sequences.push_back(tried.back().values);
-        }
+        if (fuzzy_elements)
+            for (const SegmentPattern& p : tried) sequences.push_back(p.values);
         const bool any_long =
             std::any_of(tried.begin(), tried.end(), [](const auto& p) { return p.values.size() > 1; });
         Candidate best;
