@@ -56,15 +56,24 @@ private:
     std::int64_t since_ = 0;
 };
 
-// A count that one thread bumps and another sleeps on (a futex: C++20's atomic wait). The
-// ringing side never blocks. The sleeper reads seen() before looking for work, then waits
-// on that value: a ring in between makes the wait return at once.
-// For a producer that would ring on every frame, ring_if_asleep() rings only when the
-// sleeper has announced its sleep (sleep()): otherwise a ring is a read-modify-write of a
-// cache line the sleeper reads on every look. The announcement and the producer's check
-// are ordered by fences, as in an eventcount: either the sleeper sees the new work, or the
-// producer sees the sleeper and rings. The producer's fence is not free at full speed
-// (docs/design.md, "Waiting"), so a consumer that polls takes no ring at all.
+// Sleeping on a 32-bit word until it is no longer `expected` (or a spurious wake-up), and
+// waking one sleeper. On Linux a private futex: std::atomic's wait first spins with
+// sched_yield, and its shared futex makes every wake-up pin the page (get_futex_key), which
+// in a virtual machine cost the producer of a full-speed replay a third of its core
+// (docs/design.md, "Waking without a shared futex").
+void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected);
+void futex_wake_one(std::atomic<std::uint32_t>& word);
+
+// A count that one thread bumps and another sleeps on. The ringing side never blocks, and
+// makes a system call only when the other thread sleeps or is about to. The sleeper reads
+// seen() before looking for work, then sleeps on that value: a ring in between makes the
+// sleep return at once.
+// For a producer that would ring on every frame, ring_if_asleep() checks for a sleeper
+// without a read-modify-write: a ring is one on a cache line the sleeper reads on every
+// look. The sleeper's announcement and the ringer's check are ordered by fences, as in an
+// eventcount: either the sleeper sees the new work, or the ringer sees the sleeper and
+// wakes it. The ringer's fence is not free at full speed (docs/design.md, "Waiting"), so a
+// consumer that polls takes no ring at all.
 #if defined(__SANITIZE_THREAD__)
 #define KINEDEX_TSAN 1
 #elif defined(__has_feature)
@@ -75,11 +84,11 @@ private:
 
 class Doorbell {
 public:
-    void ring() {
-        posted_.fetch_add(1, std::memory_order_release);
-        posted_.notify_one();
-    }
     // After the work is visible (pushed).
+    void ring() {
+        posted_.fetch_add(1, std::memory_order_seq_cst);
+        if (asleep_.load(std::memory_order_seq_cst)) futex_wake_one(posted_);
+    }
     void ring_if_asleep() {
 #ifdef KINEDEX_TSAN
         // ThreadSanitizer has no fences: a seq_cst read-modify-write orders the same.
@@ -92,10 +101,12 @@ public:
     std::uint32_t seen() const {
         return posted_.load(std::memory_order_acquire);
     }
-    void wait(std::uint32_t seen) const {
-        posted_.wait(seen, std::memory_order_acquire);
+    // Sleeps until a ring after seen() (at once if there was one).
+    void wait(std::uint32_t seen) {
+        sleep(seen, [] { return true; });
     }
-    // Announces the sleep, looks again (no_work()), and sleeps unless there is work now.
+    // Announces the sleep, looks again (no_work()), and sleeps unless there is work now or
+    // a ring came after seen().
     template <class NoWork>
     void sleep(std::uint32_t seen, NoWork&& no_work) {
 #ifdef KINEDEX_TSAN
@@ -104,7 +115,7 @@ public:
         asleep_.store(1, std::memory_order_relaxed);
         std::atomic_thread_fence(std::memory_order_seq_cst);
 #endif
-        if (no_work()) wait(seen);
+        if (no_work()) futex_wait(posted_, seen);
         asleep_.store(0, std::memory_order_relaxed);
     }
 
