@@ -55,10 +55,11 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
 
 // The pipeline's sink for the pages: triggers, progress and the summary, as events; one
 // for all the passes of a loop. Triggers go out at once, except in a burst (a replay far
-// faster than real time fires them faster than a page can show): within kBatch of the
+// faster than real time fires them faster than a page can show): within `batch` of the
 // last message they wait for the next trigger, tick, pass or the end, and go out
 // together, one message, so that the page (and the browser's processes, on the same cores
-// as the pipeline) wake once for them. A message lists at most kListed of them, the
+// as the pipeline) wake once for them. A paced stream's batch is kBatch; a replay as fast
+// as it goes, which fires all the time, sends its triggers every kEvery. A message lists at most kListed of them, the
 // newest, and counts the others ("unlisted"): a page shows the last hundred. A looping
 // replay starts and ends a stream on every pass, many times a second at full speed: its
 // `stream` and `summary` events go out at most every kEvery (a different stream at once),
@@ -68,7 +69,9 @@ public:
     static constexpr auto kBatch = std::chrono::milliseconds(20);
     static constexpr auto kEvery = std::chrono::milliseconds(250);
     static constexpr std::size_t kListed = 20;
-    explicit PageSink(EventHub& hub) : hub_(hub) { pending_ = nlohmann::json::array(); }
+    PageSink(EventHub& hub, std::chrono::milliseconds batch) : hub_(hub), batch_(batch) {
+        pending_ = nlohmann::json::array();
+    }
 
     // A pass begins: its stream, at `fps`.
     void begin(const nlohmann::json& stream_event, double fps) {
@@ -119,7 +122,7 @@ public:
 
 private:
     void flush_if_due() {
-        if (std::chrono::steady_clock::now() - sent_ >= kBatch) flush();
+        if (std::chrono::steady_clock::now() - sent_ >= batch_) flush();
     }
     void flush() {
         if (pending_.empty()) return;
@@ -129,6 +132,7 @@ private:
         sent_ = std::chrono::steady_clock::now();
     }
     EventHub& hub_;
+    std::chrono::milliseconds batch_;
     double fps_ = 0;
     nlohmann::json pending_;
     std::size_t unlisted_ = 0;
@@ -169,9 +173,9 @@ void LiveSession::run_stream(std::stop_token stop) {
     // A replayed file is read once; a loop replays it from memory.
     std::optional<Motion> replayed;
     if (!config_.replay.empty()) replayed = read_motion(config_.replay, config_.motion.load());
-    PageSink sink(hub_);
+    PageSink sink(hub_, config_.unpaced() ? PageSink::kEvery : PageSink::kBatch);
     do {
-        const bool full_speed = replayed && config_.speed == 0;
+        const bool full_speed = config_.unpaced();
         const std::unique_ptr<stream::Source> source =
             !replayed ? open_device(config_.device, config_.motion, stop)
                       : std::make_unique<drivers::FileReplaySource>(*replayed, config_.speed, config_.motion.load().up);
@@ -197,7 +201,11 @@ void LiveSession::run_stream(std::stop_token stop) {
             have_setup_ = true;
             pipeline.emplace(patterns_, std::vector<stream::Sink*>{&sink}, options);
             pipeline_ = &*pipeline;
-            sink.begin({{"source", name}, {"fps", setup.fps}, {"patterns", pattern_names(patterns_)}}, setup.fps);
+            sink.begin({{"source", name},
+                        {"fps", setup.fps},
+                        {"display_hz", config_.unpaced() ? config_.unpaced_display_hz : config_.display_hz},
+                        {"patterns", pattern_names(patterns_)}},
+                       setup.fps);
         }
         const stream::Summary summary = pipeline->run(*source, stop);
         const std::lock_guard lock(mutex_);
@@ -213,7 +221,8 @@ void LiveSession::run_stream(std::stop_token stop) {
 void LiveSession::view(std::stop_token stop) {
     std::vector<stream::PoseSample> taken(4096);
     auto last_sent = std::chrono::steady_clock::now() - 1s;
-    const auto every = std::chrono::duration<double>(1.0 / config_.display_hz);
+    const auto every =
+        std::chrono::duration<double>(1.0 / (config_.unpaced() ? config_.unpaced_display_hz : config_.display_hz));
     while (!stop.stop_requested()) {
         bool recording = false;
         {

@@ -28,6 +28,11 @@ struct LiveConfig {
     MotionOptions motion;
     bool loop = false;       // a stream that ends is opened again
     double display_hz = 30;  // poses sent to the pages a second
+    // The same for a replay as fast as it goes: its poses lie far apart in the motion, each
+    // unrelated to the one before, and every one drawn costs the browser CPU that the
+    // pipeline wants (docs/design.md, "A page beside a full-speed replay").
+    double unpaced_display_hz = 5;
+    bool unpaced() const { return !replay.empty() && speed == 0; }
     double continuous_hz = 30;
 };
 

@@ -10,7 +10,7 @@ const $ = id => document.getElementById(id);
 // What the page has seen, for people and for its test (read through window.kinedex): the
 // newest triggers and summaries (a full-speed replay brings them faster than anyone reads,
 // and the page may stay open for hours), and how many triggers went unlisted.
-const kinedex = window.kinedex = { triggers: [], poses: 0, ended: false, patterns: [], summary: null, summaries: [],
+const kinedex = window.kinedex = { triggers: [], poses: 0, drawn: 0, ended: false, patterns: [], summary: null, summaries: [],
                                    unlisted: 0 };
 const kKeptTriggers = 10000, kKeptSummaries = 1000;
 function keepNewest(list, n) { if (list.length > 2 * n) list.splice(0, list.length - n); }
@@ -60,7 +60,10 @@ events.addEventListener('stream', e => {
   const now = performance.now();
   if (now - lastStreamNote < 1000) return;
   lastStreamNote = now;
-  $('source').textContent = s.source + ' at ' + s.fps + ' frames/s';
+  // A replay as fast as it goes sends a few poses a second: far apart in the motion, one
+  // unrelated to the next, they show the stream, not a movement.
+  $('source').textContent = s.source + ' at ' + s.fps + ' frames/s' +
+    (s.display_hz < 30 ? ', as fast as it goes: the skeleton shows ' + s.display_hz + ' poses a second' : '');
   logEvent('stream: ' + s.source);
 });
 // Events are drawn once per animation frame: a replay far faster than real time sends
@@ -110,6 +113,7 @@ function draw() {
     const p = latestPose;
     latestPose = null;
     view.draw(p.joints);
+    ++kinedex.drawn;
     strip.push(p.features);
     // Figures as text a few times a second: text changes cost a layout.
     if (lastDraw - lastFigures > 250) {
@@ -120,9 +124,9 @@ function draw() {
   }
   if (newTriggers.length && mayList(lastDraw)) {
     // On the page from now: the delay from the frame's arrival in the pipeline to here.
-    const drawn = Date.now();
+    const drawnAt = Date.now();
     const shown = newTriggers.slice(-kListed);
-    for (const x of shown) x.record.delay_ms = drawn - x.t.wall_ms;
+    for (const x of shown) x.record.delay_ms = drawnAt - x.t.wall_ms;
     newTriggers = [];
     triggerList.prepend(...shown.reverse().map(({ t, record }) => {
       const delay = record.delay_ms;

@@ -245,9 +245,11 @@ def case_live():
 
 
 def case_flood():
-    """A replay looped as fast as it goes fires thousands of triggers a second: the page
-    keeps drawing poses, lists the newest hundred and counts the rest, gets a summary at
-    most four times a second, and keeps a bounded record (it may stay open for hours)."""
+    """A replay looped as fast as it goes fires thousands of triggers a second: the server
+    sends five poses a second and the triggers four times a second, the page draws every
+    pose it gets and says why there are few, lists the newest hundred triggers and counts
+    the rest, gets a summary at most four times a second, and keeps a bounded record (it
+    may stay open for hours)."""
     patterns = make_library()
     server = Server("--replay", "show.bvh", "--speed", "max", "--loop", "--patterns", *patterns)
     browser = cdp.Browser()
@@ -255,6 +257,7 @@ def case_flood():
         page = browser.open(server.url + "live.html")
         page.wait_for("window.kinedex && kinedex.poses > 0 && kinedex.triggers.length > 0", 60, "poses and triggers")
         poses, summaries = page.eval("kinedex.poses"), page.eval("kinedex.summaries.length")
+        drawn = page.eval("kinedex.drawn")
         first = server.get("api/state")[1]["live"]
         start = time.time()
         time.sleep(3)
@@ -262,23 +265,27 @@ def case_flood():
         seconds = time.time() - start
         passes = last["runs"] - first["runs"]
         poses, summaries = page.eval("kinedex.poses") - poses, page.eval("kinedex.summaries.length") - summaries
+        drawn = page.eval("kinedex.drawn") - drawn
         listed = page.eval("document.querySelectorAll('#triggers li').length")
         kept, unlisted = page.eval("kinedex.triggers.length"), page.eval("kinedex.unlisted")
         check(passes > 4 * seconds + 2, f"the loop ran only {passes} passes in {seconds:.1f} s")
         check(summaries <= 4 * seconds + 2, f"{summaries} summaries reached the page in {seconds:.1f} s (at most 4/s)")
-        # 30 a second are sent; a list that held the drawing back would give 4.
-        check(poses >= 8 * seconds, f"the page drew {poses} poses in {seconds:.1f} s under the flood")
+        check(3 * seconds <= poses <= 5 * seconds + 2, f"{poses} poses reached the page in {seconds:.1f} s (5/s)")
+        # A list that held the drawing back would leave poses undrawn.
+        check(drawn >= poses - 1, f"the page drew {drawn} of the {poses} poses it got under the flood")
+        check("the skeleton shows 5 poses a second" in page.eval("document.getElementById('source').textContent"),
+              "the page does not say why it shows few poses")
         check(0 < listed <= 100, f"{listed} triggers listed")
-        # Triggers fired a second: at most 20 a message and a message every 20 ms list 1,000
-        # a second, so past that some must go unlisted (a sanitizer's build may not get there).
+        # Triggers fired a second: at most 20 a message and a message every 250 ms list 80 a
+        # second, so past that some must go unlisted (a sanitizer's build may not get there).
         fired = passes * last["summary"]["triggers"] / seconds
-        check(fired < 1200 or unlisted > 0, f"the server listed every trigger of {fired:.0f} a second")
+        check(fired < 100 or unlisted > 0, f"the server listed every trigger of {fired:.0f} a second")
         check(kept <= 20000, f"the page keeps {kept} trigger records")
         check(not unlisted or "more fired faster than listed" in page.eval("document.getElementById('unlisted').textContent"),
               "the page says how many it did not list")
         print(f"flood: {passes} passes in {seconds:.1f} s ({fired:.0f} triggers a second); "
               f"the page got {summaries} summaries, drew "
-              f"{poses} poses, lists {listed} triggers, keeps {kept}, {unlisted} unlisted")
+              f"{drawn} of {poses} poses, lists {listed} triggers, keeps {kept}, {unlisted} unlisted")
     finally:
         browser.close()
         server.stop()
