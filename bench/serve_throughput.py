@@ -1,8 +1,9 @@
 """Does a page slow the pipeline? The same full-speed replay (`--replay FILE --speed max
 --loop`, the bench's unpaced file stream) through `kinedex serve`: with no page, with the
 live page open in headless Chromium, and with that browser drawing the same page for
-another server (its load on the cores, without a tie to the measured pipeline); side by
-side with `kinedex replay --speed max` (no server). Every pass of the loop is a sample;
+another server's paced stream (a browser's load on the cores without a tie to the measured
+pipeline: 30 poses a second, more than the 5 a full-speed replay sends); side by side
+with `kinedex replay --speed max` (no server). Every pass of the loop is a sample;
 prints JSON (medians, ratios).
 
     python3 bench/serve_throughput.py build/bin/kinedex [--runs 5] [--seconds 600]"""
@@ -44,8 +45,8 @@ def serve_once(page_mode, settle=2.0, seconds=6.0):
     """The summaries of the replay's passes (--loop) over `seconds`, once `settle` has passed
     (with the page: after it has loaded, so that Chromium's start-up is not measured).
     page_mode: None (no browser), "connected" (the live page of this server), or "elsewhere"
-    (the same page drawing a paced sim stream of another server: the browser's load on the
-    cores without any tie to the measured pipeline)."""
+    (the same page drawing a paced sim stream of another server: a browser's load on the
+    cores without any tie to the measured pipeline, at 30 poses a second)."""
     proc, url = start_serve("--replay", "long.bvh", "--speed", "max", "--loop")
     other = None
     browser = None
@@ -112,7 +113,7 @@ try:
         "median_frames_per_s": medians,
         "with_page_over_no_page": medians["serve_with_page"] / medians["serve_no_page"],
         "with_page_over_replay": medians["serve_with_page"] / medians["replay"],
-        # The tie between page and pipeline alone: the same browser load, connected or not.
+        # Against a browser drawing a performer's pace (30 poses a second) for another server.
         "with_page_over_page_elsewhere": medians["serve_with_page"] / medians["serve_page_elsewhere"],
         "poses_drawn_by_page": poses,
     }, indent=2))
