@@ -203,6 +203,7 @@ void LiveSession::run_stream(std::stop_token stop) {
             pipeline_ = &*pipeline;
             sink.begin({{"source", name},
                         {"fps", setup.fps},
+                        {"unpaced", config_.unpaced()},
                         {"display_hz", config_.unpaced() ? config_.unpaced_display_hz : config_.display_hz},
                         {"patterns", pattern_names(patterns_)}},
                        setup.fps);

@@ -63,7 +63,7 @@ events.addEventListener('stream', e => {
   // A replay as fast as it goes sends a few poses a second: far apart in the motion, one
   // unrelated to the next, they show the stream, not a movement.
   $('source').textContent = s.source + ' at ' + s.fps + ' frames/s' +
-    (s.display_hz < 30 ? ', as fast as it goes: the skeleton shows ' + s.display_hz + ' poses a second' : '');
+    (s.unpaced ? ', as fast as it goes: the skeleton shows ' + s.display_hz + ' poses a second' : '');
   logEvent('stream: ' + s.source);
 });
 // Events are drawn once per animation frame: a replay far faster than real time sends
