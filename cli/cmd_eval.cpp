@@ -153,15 +153,27 @@ constexpr Sca06Row kSca06[] = {
     {"kickLFront1Reps", "KickFrontRFoot", 0.04, 12.0 / 26, 12.0 / 15, 0.585},
 };
 
-// Learns a pattern of class `cls` in `set` from `train` (its other classes as negatives)
+// What a class's template is learned over: a feature set, and one body region of it or
+// every feature.
+struct TemplateChoice {
+    PatternFeatures features = PatternFeatures::relational31;
+    std::optional<FeatureSet> region;
+    // "31", "39", or with a region's initial: "31l", "39u".
+    std::string name() const {
+        return std::string(features == PatternFeatures::templates39 ? "39" : "31") +
+               (region ? std::string(1, kSetNames[static_cast<int>(*region)][0]) : "");
+    }
+};
+
+// Learns a pattern of class `cls` over `choice` from `train` (its other classes as negatives)
 // and counts which clips of `test` it finds; given `on_train`, also which of `train` (how
 // the pattern does on the performers it was learned from); given `loss`, what the keyframe
 // gate loses on `test` against the exhaustive DTW.
 Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& train,
-                        const std::vector<const Clip*>& test, PatternFeatures set, double& learn_s, double& search_s,
-                        bool negatives = true, Counts* on_train = nullptr, GateLoss* loss = nullptr) {
+                        const std::vector<const Clip*>& test, const TemplateChoice& choice, double& learn_s,
+                        double& search_s, bool negatives = true, Counts* on_train = nullptr, GateLoss* loss = nullptr) {
     using clock = std::chrono::steady_clock;
-    const int fs = static_cast<int>(set);
+    const int fs = static_cast<int>(choice.features);
     std::vector<std::vector<PatternCode>> ex, neg;
     for (const Clip* c : train) (c->cls == cls ? ex : neg).push_back(c->columns[fs]);
     if (!negatives) neg.clear();  // as a user with examples alone learns
@@ -169,7 +181,8 @@ Counts learn_and_search(const std::string& cls, const std::vector<const Clip*>& 
     if (ex.empty()) return counts;
     auto t0 = clock::now();
     LearnOptions options;
-    options.features = set;
+    options.features = choice.features;
+    options.region = choice.region;
     Pattern p = learn_pattern(cls, ex, neg, options);
     auto t1 = clock::now();
     double gated_s = 0;  // the gate's own search, not the evaluation's
@@ -218,24 +231,40 @@ Counts learn_and_search_segments(const std::string& cls, const std::vector<const
     return counts;
 }
 
-// The feature set for a class, chosen inside the training actors alone: leave-one-actor-out
-// among them with each set, the higher F1 wins, a tie keeps the 31 (the paper's set, and
-// half the per-frame cost live).
-PatternFeatures choose_features(const std::string& cls, const std::vector<const Clip*>& train, double& seconds) {
+// The feature set and region for a class, chosen inside the training actors alone:
+// leave-one-actor-out among them with each. Of every feature in the 31 or the 39, the
+// higher F1 wins, a tie keeps the 31 (the paper's set, and half the per-frame cost live).
+// A body region replaces it only when it gets at least two clips more right in those inner
+// folds (a dozen examples a class: one clip is within their noise), the region with the
+// higher F1 first.
+TemplateChoice choose_template(const std::string& cls, const std::vector<const Clip*>& train, double& seconds) {
     std::set<std::string> actors;
     for (const Clip* c : train) actors.insert(c->actor);
-    double f1[2] = {0, 0}, unused = 0;
-    for (int fs = 0; fs < 2; ++fs) {
+    double unused = 0;
+    auto inner = [&](const TemplateChoice& choice) {
         Counts total;
         for (const std::string& held : actors) {
             std::vector<const Clip*> inner_train, inner_test;
             for (const Clip* c : train) (c->actor == held ? inner_test : inner_train).push_back(c);
-            total += learn_and_search(cls, inner_train, inner_test, static_cast<PatternFeatures>(fs), seconds, unused);
+            total += learn_and_search(cls, inner_train, inner_test, choice, seconds, unused);
         }
-        f1[fs] = total.f1();
-    }
+        return total;
+    };
+    constexpr PatternFeatures kSets[] = {PatternFeatures::relational31, PatternFeatures::templates39};
+    TemplateChoice best;
+    Counts best_counts;
+    double best_f1 = -1;
+    for (const PatternFeatures features : kSets)
+        if (const Counts c = inner({features, std::nullopt}); c.f1() > best_f1)
+            best = {features, std::nullopt}, best_counts = c, best_f1 = c.f1();
+    const int all_errors = best_counts.fp + best_counts.fn;
+    double region_f1 = -1;
+    for (const PatternFeatures features : kSets)
+        for (const FeatureSet region : {FeatureSet::lower, FeatureSet::upper})
+            if (const Counts c = inner({features, region}); c.fp + c.fn + 2 <= all_errors && c.f1() > region_f1)
+                best = {features, region}, region_f1 = c.f1();
     seconds += unused;
-    return f1[1] > f1[0] ? PatternFeatures::templates39 : PatternFeatures::relational31;
+    return best;
 }
 
 // Every labelled clip's features, decimated columns and normalized poses.
@@ -361,14 +390,14 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
             // Examples alone: no other classes to choose a feature set with, the 31 unless told.
-            const PatternFeatures set = features        ? *features
-                                        : examples_only ? PatternFeatures::relational31
-                                                        : choose_features(cls, train, r.mt_learn_s);
-            const Counts held_out = learn_and_search(cls, train, test, set, r.mt_learn_s, r.mt_search_s, !examples_only,
-                                                     &f.on_train[cls], &f.loss);
+            const TemplateChoice choice = features        ? TemplateChoice{*features, std::nullopt}
+                                          : examples_only ? TemplateChoice{}
+                                                          : choose_template(cls, train, r.mt_learn_s);
+            const Counts held_out = learn_and_search(cls, train, test, choice, r.mt_learn_s, r.mt_search_s,
+                                                     !examples_only, &f.on_train[cls], &f.loss);
             r.mt[cls] += held_out;
             f.held_out[cls] = held_out;
-            append(r.chosen[cls], set == PatternFeatures::templates39 ? "39" : "31");
+            append(r.chosen[cls], choice.name());
             if (one_rate) {
                 char segment_set = '-';
                 r.segments[cls] += learn_and_search_segments(cls, train, test, segment_set, r.segments_s);
@@ -423,7 +452,8 @@ std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
     std::string out = fmt::format(
         "leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", r.folds, r.clips, r.classes,
         features ? std::string(feature_set_name(*features))
-                 : "31 or 39 per class and fold, chosen on the training actors (sets: one per fold)");
+                 : "31 or 39 per class and fold, all of them or one body region's (l, u), chosen on the training "
+                   "actors (sets: one per fold)");
     // Segment patterns (learned from the same examples, in the index set that suits the
     // training actors best) side by side.
     auto segment_f1 = [&](const std::string& c) {

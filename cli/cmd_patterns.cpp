@@ -200,6 +200,7 @@ int run_learn(const LearnArgs& given) {
     LearnOptions options;
     options.gray_delta = a.gray_delta;
     options.features = features;
+    if (a.set != "all") options.region = *parse_feature_set(a.set);
     if (ex.size() == 1)
         std::fprintf(stderr,
                      "kinedex: warning: '%s' is learned from one example: its threshold has no spread of examples "
@@ -207,15 +208,6 @@ int run_learn(const LearnArgs& given) {
                      a.name.c_str());
     Pattern p = learn_pattern(a.name, ex, neg, options);
     p.examples = a.clips;
-    if (a.set != "all") {
-        // Features outside the chosen region do not care (0.5 quantizes to gray).
-        const PatternCode region = region_mask(features, *parse_feature_set(a.set));
-        MotionTemplate& t = *p.motion_template();
-        for (auto& col : t.mt)
-            for (int f = 0; f < feature_count(t.features); ++f)
-                if (!(region >> f & 1)) col[f] = 0.5f;
-        p = pattern_from_json(a.out, pattern_to_json(p));
-    }
     std::string threshold_note;
     if (MotionTemplate& t = *p.motion_template(); a.threshold) {
         threshold_note = fmt::format(" (--threshold; learned {:.3f})", t.threshold);

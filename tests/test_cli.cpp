@@ -332,17 +332,20 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
     EXPECT_GT(summary["frames"].get<int>(), 3000);
 }
 
-// The retrieval targets of the patterns issue on HDM05 (leave-one-actor-out): mean F1 at
-// least 0.90 and no class below 0.75, with the per-class choice of feature set made on the
-// training actors; and ahead of the DTW peer.
+// The retrieval targets on HDM05 (leave-one-actor-out, with negatives): mean F1 at least
+// 0.96 and no class below 0.85, with the per-class choice of feature set and body region
+// made on the training actors; and ahead of the DTW peer.
 TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     KINEDEX_REQUIRE_DATA();
     CliRun eval = run("eval " + data_dir() + "/hdm05 --json");
     ASSERT_EQ(eval.status, 0) << eval.err;
     const auto j = nlohmann::json::parse(eval.out);
-    EXPECT_GE(j["mean_f1"].get<double>(), 0.90);
+    EXPECT_GE(j["mean_f1"].get<double>(), 0.96);
     ASSERT_EQ(j["classes"].size(), 11u);
-    for (const auto& [name, c] : j["classes"].items()) EXPECT_GE(c["f1"].get<double>(), 0.75) << name;
+    for (const auto& [name, c] : j["classes"].items()) EXPECT_GE(c["f1"].get<double>(), 0.85) << name;
+    // The kick is found by its legs: learned from two performers, every feature insists
+    // on what their arms did (docs/design.md, "A template's region").
+    EXPECT_NE(j["classes"]["kickLFront1Reps"]["feature_sets"].get<std::string>().find('l'), std::string::npos);
     EXPECT_LT(j["dtw_mean_f1"].get<double>(), j["mean_f1"].get<double>()) << "the DTW peer on joint positions";
     // Segment patterns, learned from the same examples, side by side (docs/design.md).
     ASSERT_EQ(j["segment_patterns"].size(), 11u);

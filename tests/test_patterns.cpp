@@ -157,6 +157,36 @@ TEST(Patterns, DecisionsAreCausal) {
     }
 }
 
+// Three takes agree on the legs (rfoot_raised, bit 2, in the middle columns) and on the
+// arms (bit 12 on throughout); a new performer raises the foot the same way with the arms
+// otherwise. A template of every feature insists on the arms; one of the lower body's
+// leaves them gray, in its threshold's distances too.
+TEST(Patterns, ARegionTemplateIgnoresWhatTheOtherFeaturesDid) {
+    auto take = [](bool arm) {
+        std::vector<PatternCode> s;
+        for (int i = 0; i < 12; ++i)
+            s.push_back((i >= 4 && i < 8 ? PatternCode{1} << 2 : 0) | (arm ? PatternCode{1} << 12 : 0));
+        return s;
+    };
+    const std::vector<std::vector<PatternCode>> ex = {take(true), take(true), take(true)};
+    LearnOptions legs;
+    legs.region = FeatureSet::lower;
+    const Pattern all = learn_pattern("kick", ex, {}), lower = learn_pattern("kick", ex, {}, legs);
+    const std::vector<PatternCode> other = take(false);
+    EXPECT_GT(min_distance(tmpl(all), other), tmpl(all).threshold) << "every feature: the arms differ";
+    EXPECT_FLOAT_EQ(min_distance(tmpl(lower), other), 0.0f);
+    EXPECT_LE(min_distance(tmpl(lower), other), tmpl(lower).threshold);
+    int required_legs = 0;
+    for (const auto& column : tmpl(lower).quantized) {
+        for (int f = 11; f < 31; ++f) EXPECT_EQ(column[f], 2) << "feature " << f << " is outside the lower body";
+        for (int f = 0; f < 11; ++f) required_legs += column[f] != 2;
+    }
+    EXPECT_GT(required_legs, 0);
+    // The region survives the pattern file (its entries are gray).
+    const Pattern read = pattern_from_json("p.json", pattern_to_json(lower));
+    EXPECT_EQ(tmpl(read).quantized, tmpl(lower).quantized);
+}
+
 TEST(Patterns, JsonRoundTripAndMirror) {
     Pattern p;
     p.name = "k";

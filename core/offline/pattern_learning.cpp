@@ -114,6 +114,12 @@ MotionTemplate template_of(const std::vector<Sequence>& examples, const LearnOpt
     MotionTemplate p;
     p.features = o.features;
     p.mt = average_template(examples, feature_count(o.features), o.iterations);
+    if (o.region) {
+        const PatternCode kept = region_mask(o.features, *o.region);
+        for (auto& column : p.mt)
+            for (int f = 0; f < feature_count(o.features); ++f)
+                if (!(kept >> f & 1)) column[f] = 0.5f;  // gray at any gray_delta
+    }
     quantize(p, o.gray_delta);
     trim_steady_ends(p);
     return p;

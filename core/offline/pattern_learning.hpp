@@ -1,6 +1,7 @@
 // Motion templates learned from examples (spec §8.1): averaged by DTW, quantized, and a
 // threshold chosen for null rejection.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,11 @@ struct LearnOptions {
     // 0.932 at 0.05).
     float gray_delta = 0.05f;
     PatternFeatures features = PatternFeatures::relational31;
+    // The body region the template looks at (none: every feature); the other features are
+    // gray (don't care), in its threshold's distances too. A kick learned from two
+    // performers otherwise insists on what their arms did, and a third who holds them
+    // otherwise lies farther from it than a jog does (docs/design.md, "A template's region").
+    std::optional<FeatureSet> region;
 };
 
 // Learns from example feature sequences (decimated combined codes); `negatives` (other
