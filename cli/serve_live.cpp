@@ -59,11 +59,11 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
 // last message they wait for the next trigger, tick, pass or the end, and go out
 // together, one message, so that the page (and the browser's processes, on the same cores
 // as the pipeline) wake once for them. A paced stream's batch is kBatch; a replay as fast
-// as it goes, which fires all the time, sends its triggers every kEvery. A message lists at most kListed of them, the
-// newest, and counts the others ("unlisted"): a page shows the last hundred. A looping
-// replay starts and ends a stream on every pass, many times a second at full speed: its
-// `stream` and `summary` events go out at most every kEvery (a different stream at once),
-// the last summary always.
+// as it goes, which fires all the time, sends its triggers every kEvery. A message lists
+// at most kListed of them, the newest, and counts the others ("unlisted"): a page shows
+// the last hundred. A looping replay starts and ends a stream on every pass, many times a
+// second at full speed: its `stream` and `summary` events go out at most every kEvery (a
+// different stream at once), the last summary always.
 class PageSink final : public stream::Sink {
 public:
     static constexpr auto kBatch = std::chrono::milliseconds(20);

@@ -58,9 +58,9 @@ private:
 
 // Sleeping on a 32-bit word until it is no longer `expected` (or a spurious wake-up), and
 // waking one sleeper. On Linux a private futex: std::atomic's wait first spins with
-// sched_yield, and its shared futex makes every wake-up pin the page (get_futex_key), which
-// in a virtual machine cost the producer of a full-speed replay a third of its core
-// (docs/design.md, "Waking without a shared futex").
+// sched_yield, and its shared futex makes every wake-up look up the page (get_futex_key),
+// which a virtual machine makes dear for the producer that rings (docs/design.md, "Waking
+// without a shared futex").
 void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected);
 void futex_wake_one(std::atomic<std::uint32_t>& word);
 
@@ -84,7 +84,7 @@ void futex_wake_one(std::atomic<std::uint32_t>& word);
 
 class Doorbell {
 public:
-    // After the work is visible (pushed).
+    // Either ring: after the work is visible (pushed).
     void ring() {
         posted_.fetch_add(1, std::memory_order_seq_cst);
         if (asleep_.load(std::memory_order_seq_cst)) futex_wake_one(posted_);

@@ -10,8 +10,8 @@ const $ = id => document.getElementById(id);
 // What the page has seen, for people and for its test (read through window.kinedex): the
 // newest triggers and summaries (a full-speed replay brings them faster than anyone reads,
 // and the page may stay open for hours), and how many triggers went unlisted.
-const kinedex = window.kinedex = { triggers: [], poses: 0, drawn: 0, ended: false, patterns: [], summary: null, summaries: [],
-                                   unlisted: 0 };
+const kinedex = window.kinedex = { triggers: [], poses: 0, drawn: 0, ended: false, patterns: [], summary: null,
+                                   summaries: [], unlisted: 0 };
 const kKeptTriggers = 10000, kKeptSummaries = 1000;
 function keepNewest(list, n) { if (list.length > 2 * n) list.splice(0, list.length - n); }
 const firedAt = new Map();  // pattern -> time its bar lit up
