@@ -175,7 +175,6 @@ void LiveSession::run_stream(std::stop_token stop) {
     if (!config_.replay.empty()) replayed = read_motion(config_.replay, config_.motion.load());
     PageSink sink(hub_, config_.unpaced() ? PageSink::kEvery : PageSink::kBatch);
     do {
-        const bool full_speed = config_.unpaced();
         const std::unique_ptr<stream::Source> source =
             !replayed ? open_device(config_.device, config_.motion, stop)
                       : std::make_unique<drivers::FileReplaySource>(*replayed, config_.speed, config_.motion.load().up);
@@ -193,7 +192,7 @@ void LiveSession::run_stream(std::stop_token stop) {
         // Its threads sleep rather than poll (unlike `kinedex replay --speed max`): beside the
         // server's and the browser's threads, a polling thread only takes a core from the
         // one it waits for (docs/design.md).
-        options.continuous_hz = full_speed ? 0 : config_.continuous_hz;
+        options.continuous_hz = config_.unpaced() ? 0 : config_.continuous_hz;
         std::optional<stream::Pipeline> pipeline;
         {
             const std::lock_guard lock(mutex_);
@@ -204,7 +203,7 @@ void LiveSession::run_stream(std::stop_token stop) {
             sink.begin({{"source", name},
                         {"fps", setup.fps},
                         {"unpaced", config_.unpaced()},
-                        {"display_hz", config_.unpaced() ? config_.unpaced_display_hz : config_.display_hz},
+                        {"display_hz", config_.pose_hz()},
                         {"patterns", pattern_names(patterns_)}},
                        setup.fps);
         }
@@ -222,8 +221,7 @@ void LiveSession::run_stream(std::stop_token stop) {
 void LiveSession::view(std::stop_token stop) {
     std::vector<stream::PoseSample> taken(4096);
     auto last_sent = std::chrono::steady_clock::now() - 1s;
-    const auto every =
-        std::chrono::duration<double>(1.0 / (config_.unpaced() ? config_.unpaced_display_hz : config_.display_hz));
+    const auto every = std::chrono::duration<double>(1.0 / config_.pose_hz());
     while (!stop.stop_requested()) {
         bool recording = false;
         {

@@ -33,6 +33,7 @@ struct LiveConfig {
     // pipeline wants (docs/design.md, "A page beside a full-speed replay").
     double unpaced_display_hz = 5;
     bool unpaced() const { return !replay.empty() && speed == 0; }
+    double pose_hz() const { return unpaced() ? unpaced_display_hz : display_hz; }  // what the pages get
     double continuous_hz = 30;
 };
 
