@@ -250,16 +250,13 @@ TemplateChoice choose_template(const std::string& cls, const std::vector<const C
         }
         return total;
     };
-    constexpr PatternFeatures kSets[] = {PatternFeatures::relational31, PatternFeatures::templates39};
-    TemplateChoice best;
-    Counts best_counts;
-    double best_f1 = -1;
-    for (const PatternFeatures features : kSets)
-        if (const Counts c = inner({features, std::nullopt}); c.f1() > best_f1)
-            best = {features, std::nullopt}, best_counts = c, best_f1 = c.f1();
+    TemplateChoice best;  // the 31, every feature
+    Counts best_counts = inner(best);
+    if (const Counts c = inner({PatternFeatures::templates39, std::nullopt}); c.f1() > best_counts.f1())
+        best = {PatternFeatures::templates39, std::nullopt}, best_counts = c;
     const int all_errors = best_counts.fp + best_counts.fn;
     double region_f1 = -1;
-    for (const PatternFeatures features : kSets)
+    for (const PatternFeatures features : {PatternFeatures::relational31, PatternFeatures::templates39})
         for (const FeatureSet region : {FeatureSet::lower, FeatureSet::upper})
             if (const Counts c = inner({features, region}); c.fp + c.fn + 2 <= all_errors && c.f1() > region_f1)
                 best = {features, region}, region_f1 = c.f1();
