@@ -82,13 +82,23 @@ TEST(Doorbell, AWaiterIsWokenByEveryRing) {
     EXPECT_GT(h.slept, 100) << "the consumer hardly slept: the sleeping path was not tried";
 }
 
+// A ring between seen() and the sleep (nobody asleep yet, so no wake-up call) still ends
+// the sleep: the count has moved on. A sleeper that missed it would sleep until the
+// watchdog's ring, and the test says so.
 TEST(Doorbell, ARingBeforeTheSleepEndsItAtOnce) {
     Doorbell bell;
     const std::uint32_t seen = bell.seen();
-    bell.ring();  // nobody asleep: no wake-up is needed, but the count moves on
-    const auto start = std::chrono::steady_clock::now();
-    bell.wait(seen);
-    EXPECT_LT(std::chrono::steady_clock::now() - start, 1s);
+    bell.ring();
+    std::atomic<bool> returned{false};
+    std::jthread sleeper([&] {
+        bell.wait(seen);
+        returned.store(true);
+    });
+    for (int i = 0; i < 200 && !returned.load(); ++i) std::this_thread::sleep_for(10ms);
+    const bool at_once = returned.load();
+    if (!at_once) bell.ring();  // frees the sleeper, so that the test ends and says why
+    sleeper.join();
+    EXPECT_TRUE(at_once) << "the sleep missed a ring that came before it";
 }
 
 }  // namespace
