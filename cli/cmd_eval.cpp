@@ -327,6 +327,7 @@ struct EvalResults {
     std::map<std::string, std::string> chosen;        // per class, the set of each fold: "39 31 39"
     std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
     std::size_t folds = 0, clips = 0, classes = 0;
+    bool examples_only = false;
     double mt_learn_s = 0, mt_search_s = 0, peer_learn_s = 0, peer_search_s = 0, segments_s = 0, read_s = 0;
 };
 
@@ -372,6 +373,7 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
     std::set<std::string> actors, classes;
     for (const auto& c : clips) actors.insert(c.actor), classes.insert(c.cls);
     r.folds = actors.size(), r.clips = clips.size(), r.classes = classes.size();
+    r.examples_only = examples_only;
     // Segment patterns are learned from clips at one rate (their segments are in frames).
     const bool one_rate = std::all_of(clips.begin(), clips.end(), [&](const Clip& c) { return c.fps == clips[0].fps; });
     auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : " ") + item; };
@@ -386,10 +388,11 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
-            // Examples alone: no other classes to choose a feature set with, the 31 unless told.
-            const TemplateChoice choice = features        ? TemplateChoice{*features, std::nullopt}
-                                          : examples_only ? TemplateChoice{}
-                                                          : choose_template(cls, train, r.mt_learn_s);
+            // Examples alone: no other classes to choose a feature set with, learn's default.
+            const TemplateChoice choice = features ? TemplateChoice{*features, std::nullopt}
+                                          : examples_only
+                                              ? TemplateChoice{default_template_features(false), std::nullopt}
+                                              : choose_template(cls, train, r.mt_learn_s);
             const Counts held_out = learn_and_search(cls, train, test, choice, r.mt_learn_s, r.mt_search_s,
                                                      !examples_only, &f.on_train[cls], &f.loss);
             r.mt[cls] += held_out;
@@ -437,7 +440,10 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
     for (const Fold& f : r.per_fold) all += f.loss;
     j["keyframes"] = all.json();
     j["folds"] = r.folds;
-    j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
+    j["features"] = features          ? std::string(feature_set_name(*features))
+                    : r.examples_only ? std::string(feature_set_name(default_template_features(false)))
+                                      : "chosen per class on the training actors";
+    j["examples_only"] = r.examples_only;
     j["rate_hz"] = kTemplateRate;
     j["gray_delta"] = LearnOptions{}.gray_delta;
     j["seconds"] = {{"kinedex_learn", r.mt_learn_s}, {"kinedex_search", r.mt_search_s},  {"dtw_learn", r.peer_learn_s},
@@ -448,9 +454,10 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
 std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
     std::string out = fmt::format(
         "leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", r.folds, r.clips, r.classes,
-        features ? std::string(feature_set_name(*features))
-                 : "31 or 39 per class and fold, all of them or one body region's (l, u), chosen on the training "
-                   "actors (sets: one per fold)");
+        features          ? std::string(feature_set_name(*features))
+        : r.examples_only ? "the 39, learned from examples alone (no other classes to choose a set with)"
+                          : "31 or 39 per class and fold, all of them or one body region's (l, u), chosen on the "
+                            "training actors (sets: one per fold)");
     // Segment patterns (learned from the same examples, in the index set that suits the
     // training actors best) side by side.
     auto segment_f1 = [&](const std::string& c) {

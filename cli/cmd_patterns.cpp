@@ -38,7 +38,7 @@ namespace kinedex::cli {
 namespace {
 
 struct LearnArgs {
-    std::string out, name, set = "all", features = "relational31", kind = "template", mode = "adaptive", only;
+    std::string out, name, set = "all", features = "auto", kind = "template", mode = "adaptive", only;
     double slack = 2.0, refractory = 0;
     std::vector<std::string> clips, negatives;
     std::string labels, label_class;
@@ -183,7 +183,8 @@ int run_learn(const LearnArgs& given) {
                 "segments exactly (--mode and --slack loosen it)");
         return run_learn_segments(a);
     }
-    const PatternFeatures features = *parse_pattern_features(a.features);
+    const PatternFeatures features =
+        parse_pattern_features(a.features).value_or(default_template_features(!a.negatives.empty()));
     std::vector<std::vector<PatternCode>> ex, neg;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
     Progress progress("clips", a.clips.size() + a.negatives.size());
@@ -295,9 +296,10 @@ Command add_learn_command(CLI::App& app) {
     cmd->add_option("--set", a->set, "Features the pattern looks at: lower, upper, mixed or all")
         ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
     cmd->add_option("--features", a->features,
-                    "Feature set: relational31 (the 2005 paper's, default) or templates39 (spec section 6; better "
-                    "for kicks, hops, elbow to knee)")
-        ->check(CLI::IsMember({"relational31", "templates39"}));
+                    "Feature set: relational31 (the 2005 paper's), templates39 (spec section 6; better for kicks, "
+                    "hops, elbow to knee), or auto (default: relational31 with --negative, templates39 from "
+                    "examples alone)")
+        ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
     cmd->add_option(
            "--negative", a->negatives,
            "A clip of another action, one per flag (repeat it): a template's null-rejection threshold, a segment "

@@ -204,8 +204,10 @@ PYBIND11_MODULE(kinedex, m) {
             for (const auto& c : negatives) neg.push_back(clip_features(c, {}));
             Pattern p;
             if (kind == "template") {
-                const auto pf = parse_pattern_features(features);
-                if (!pf) throw py::value_error("no pattern features '" + features + "' (relational31 or templates39)");
+                const auto pf = features == "auto" ? default_template_features(!negatives.empty())
+                                                   : parse_pattern_features(features);
+                if (!pf)
+                    throw py::value_error("no pattern features '" + features + "' (auto, relational31 or templates39)");
                 std::vector<std::vector<PatternCode>> e, n;
                 for (const auto& c : ex) e.push_back(template_columns(c, *pf));
                 for (const auto& c : neg) n.push_back(template_columns(c, *pf));
@@ -230,7 +232,7 @@ PYBIND11_MODULE(kinedex, m) {
             return p;
         },
         py::arg("name"), py::arg("examples"), py::arg("negatives") = std::vector<std::string>{},
-        py::arg("kind") = "template", py::arg("features") = "relational31", py::arg("set") = "lower",
+        py::arg("kind") = "template", py::arg("features") = "auto", py::arg("set") = "lower",
         "Learns a pattern from example clips (FILE or FILE@START:END), with negatives for its threshold.");
 
     py::class_<Index>(m, "Index", "The inverted-file index of a motion library.")

@@ -360,6 +360,26 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     }
 }
 
+// From examples alone (no other class to reject): the 39 features and a threshold kept
+// within SCA'06's range carry over to the held-out performer (docs/design.md, "Examples
+// alone"). With the 31 and the examples' spread alone this was 0.822.
+TEST(Cli, EvalOnHdm05FromExamplesAloneMeetsItsTarget) {
+    KINEDEX_REQUIRE_DATA();
+    CliRun eval = run("eval " + data_dir() + "/hdm05 --examples-only --json");
+    ASSERT_EQ(eval.status, 0) << eval.err;
+    const auto j = nlohmann::json::parse(eval.out);
+    EXPECT_TRUE(j["examples_only"].get<bool>());
+    EXPECT_EQ(j["features"], "templates39");
+    EXPECT_GE(j["mean_f1"].get<double>(), 0.92);
+    ASSERT_EQ(j["generalization"].size(), 3u);
+    for (const auto& fold : j["generalization"]) {
+        EXPECT_GE(fold["held_out_mean_f1"].get<double>(), 0.78) << fold["held_out_actor"];
+        const auto& k = fold["keyframes"];
+        EXPECT_GE(k["hits_kept"].get<double>(), 0.98 * k["exhaustive_hits"].get<double>()) << fold["held_out_actor"];
+    }
+    EXPECT_GE(j["keyframes"]["hits_kept"].get<double>(), 0.99 * j["keyframes"]["exhaustive_hits"].get<double>());
+}
+
 }  // namespace
 }  // namespace kinedex::test
 
@@ -467,7 +487,8 @@ TEST(CliManners, ATwentyFourFpsExampleLastsWhatItsFramesSay) {
     out << "Frames: " << rows.size() << "\nFrame Time: 0.0416667\n";
     for (const auto& r : rows) out << r << "\n";
     out.close();
-    const CliRun r = run_kinedex("learn --name w -o " + dir + "/w.json " + dir + "/s24.bvh@0:100");
+    const CliRun r =
+        run_kinedex("learn --features relational31 --name w -o " + dir + "/w.json " + dir + "/s24.bvh@0:100");
     ASSERT_EQ(r.status, 0) << r.err;
     // 99 columns of 24 a second (the seconds said 3.30 before: columns / 30).
     EXPECT_NE(r.out.find("99 template columns (4.12 s)"), std::string::npos) << r.out;

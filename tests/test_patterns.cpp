@@ -1,4 +1,5 @@
 // Patterns: learned from sim examples, found in new sim sessions; causal decisions; files.
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -157,15 +158,46 @@ TEST(Patterns, DecisionsAreCausal) {
     }
 }
 
+// Without negatives the threshold comes from the examples' spread, kept within SCA'06's
+// range: takes that agree exactly would otherwise admit no other performer, and one odd
+// take would admit other actions. Hand-made takes of 10 columns, 31 features each.
+TEST(Patterns, AThresholdFromExamplesAloneStaysWithinThePapersRange) {
+    auto take = [](PatternCode arms) {  // columns 3-6 raise the foot; `arms` on throughout
+        std::vector<PatternCode> s;
+        for (int i = 0; i < 10; ++i) s.push_back((i >= 3 && i < 7 ? PatternCode{1} << 2 : 0) | arms << 12);
+        return s;
+    };
+    const Pattern same = learn_pattern("same", {take(0), take(0), take(0)}, {});
+    EXPECT_FLOAT_EQ(tmpl(same).example_distances.back(), 0.0f);
+    EXPECT_FLOAT_EQ(tmpl(same).threshold, kExamplesOnlyThresholds.lo) << "agreeing takes: the floor";
+    const Pattern one = learn_pattern("one", {take(0)}, {});
+    EXPECT_FLOAT_EQ(tmpl(one).threshold, kExamplesOnlyThresholds.lo) << "a single take: the floor";
+    // A take with two arm features on lies about 2 of 31 entries per column from the
+    // others' template: within the range, the usual rule (halfway above the largest) holds.
+    const Pattern spread = learn_pattern("spread", {take(0), take(0), take(0), take(0b11)}, {});
+    const auto& d = tmpl(spread).example_distances;
+    const float largest = *std::max_element(d.begin(), d.end());
+    EXPECT_GE(largest, 2.0f / 31);
+    EXPECT_LT(largest * 1.125f + 0.0025f, kExamplesOnlyThresholds.hi);
+    EXPECT_FLOAT_EQ(tmpl(spread).threshold, largest * 1.125f + 0.0025f);
+    // A take unlike the rest (every arm feature on) widens the spread past the range: the ceiling.
+    const Pattern wide = learn_pattern("wide", {take(0), take(0), take(0), take(0xfff)}, {});
+    EXPECT_FLOAT_EQ(tmpl(wide).threshold, kExamplesOnlyThresholds.hi);
+    // With negatives the range does not apply: the threshold is chosen against them (one
+    // arm feature: 1/31 away, halfway to it).
+    const Pattern against = learn_pattern("against", {take(0), take(0), take(0)}, {take(1)});
+    EXPECT_NEAR(tmpl(against).threshold, 0.5f / 31, 1e-4);
+}
+
 // Three takes agree on the legs (rfoot_raised, bit 2, in the middle columns) and on the
-// arms (bit 12 on throughout); a new performer raises the foot the same way with the arms
-// otherwise. A template of every feature insists on the arms; one of the lower body's
+// arms (bits 12-15 on throughout); a new performer raises the foot the same way with the
+// arms otherwise. A template of every feature insists on the arms; one of the lower body's
 // leaves them gray, in its threshold's distances too.
 TEST(Patterns, ARegionTemplateIgnoresWhatTheOtherFeaturesDid) {
     auto take = [](bool arm) {
         std::vector<PatternCode> s;
         for (int i = 0; i < 12; ++i)
-            s.push_back((i >= 4 && i < 8 ? PatternCode{1} << 2 : 0) | (arm ? PatternCode{1} << 12 : 0));
+            s.push_back((i >= 4 && i < 8 ? PatternCode{1} << 2 : 0) | (arm ? PatternCode{0xf} << 12 : 0));
         return s;
     };
     const std::vector<std::vector<PatternCode>> ex = {take(true), take(true), take(true)};

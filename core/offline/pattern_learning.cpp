@@ -127,6 +127,10 @@ MotionTemplate template_of(const std::vector<Sequence>& examples, const LearnOpt
 
 }  // namespace
 
+PatternFeatures default_template_features(bool with_negatives) {
+    return with_negatives ? PatternFeatures::relational31 : PatternFeatures::templates39;
+}
+
 float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
     std::vector<float> all = pos;
     all.insert(all.end(), neg.begin(), neg.end());
@@ -166,6 +170,7 @@ Pattern learn_pattern(const std::string& name, const std::vector<std::vector<Pat
     for (const auto& n : negatives)
         if (!n.empty()) neg.push_back(min_distance(p, n));
     p.threshold = choose_threshold(p.example_distances, neg);
+    if (neg.empty()) p.threshold = std::clamp(p.threshold, kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
     double lo = 1e9, hi = 0;
     for (const auto& e : usable) {
         lo = std::min(lo, e.size() / kTemplateRate);

@@ -27,10 +27,27 @@ struct LearnOptions {
 
 // Learns from example feature sequences (decimated combined codes); `negatives` (other
 // actions) let the threshold be chosen for null rejection; without them the threshold is
-// set from the examples' leave-one-out distances alone.
+// set from the examples' leave-one-out distances alone, within kExamplesOnlyThresholds.
 // Examples and negatives are decimated codes in options.features.
 Pattern learn_pattern(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
                       const std::vector<std::vector<PatternCode>>& negatives, const LearnOptions& options = {});
+
+// Without negatives, the threshold halfway above the examples' largest leave-one-out
+// distance is kept within SCA'06's best thresholds per class (spec §9.1: 0.04 for hops and
+// front kicks, 0.06 elbow to knee, 0.08 lying down). Two performers' dozen examples agree
+// more closely than a third performer does with them (a squat's spread gives 0.006), and a
+// spread widened by one odd take admits other actions (docs/design.md, "Examples alone").
+struct ThresholdRange {
+    float lo, hi;
+};
+inline constexpr ThresholdRange kExamplesOnlyThresholds{0.04f, 0.08f};
+
+// The feature set a template is learned over when none is named. With negatives, the 31
+// (half the 39's per-frame cost live, and the threshold is chosen against the negatives
+// whichever set it is). From examples alone, the 39 of the motion-template paper: with no
+// negatives the distance alone must keep other actions out, and the 39's velocity and
+// extra relations set them further apart.
+PatternFeatures default_template_features(bool with_negatives);
 
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
