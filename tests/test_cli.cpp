@@ -375,9 +375,9 @@ TEST(Cli, EvalOnHdm05FromExamplesAloneMeetsItsTarget) {
     for (const auto& fold : j["generalization"]) {
         EXPECT_GE(fold["held_out_mean_f1"].get<double>(), 0.78) << fold["held_out_actor"];
         const auto& k = fold["keyframes"];
-        EXPECT_GE(k["hits_kept"].get<double>(), 0.98 * k["exhaustive_hits"].get<double>()) << fold["held_out_actor"];
+        // The bound on every fold: the keyframes' tolerance grows with the threshold.
+        EXPECT_GE(k["hits_kept"].get<double>(), 0.99 * k["exhaustive_hits"].get<double>()) << fold["held_out_actor"];
     }
-    EXPECT_GE(j["keyframes"]["hits_kept"].get<double>(), 0.99 * j["keyframes"]["exhaustive_hits"].get<double>());
 }
 
 }  // namespace

@@ -35,8 +35,8 @@ Pattern learn_pattern(const std::string& name, const std::vector<std::vector<Pat
 // Without negatives, the threshold halfway above the examples' largest leave-one-out
 // distance is kept within SCA'06's best thresholds per class (spec §9.1: 0.04 for hops and
 // front kicks, 0.06 elbow to knee, 0.08 lying down). Two performers' dozen examples agree
-// more closely than a third performer does with them (a squat's spread gives 0.006), and a
-// spread widened by one odd take admits other actions (docs/design.md, "Examples alone").
+// more closely than a third performer does with them, and a spread widened by one odd take
+// admits other actions (docs/design.md, "Examples alone").
 struct ThresholdRange {
     float lo, hi;
 };

@@ -35,7 +35,7 @@ struct KeyframeRule {
     int min_separation = 5;
     float border = 0.2f;
     int tolerant_from = 4;
-    float threshold_share = 1.5f;
+    float threshold_share = 2.0f;
     bool full_budget = false;
 };
 
