@@ -216,6 +216,11 @@ int run_learn(const LearnArgs& given) {
     } else if (a.sensitivity != 1) {
         threshold_note = fmt::format(" (learned {:.3f} x --sensitivity {})", t.threshold, a.sensitivity);
         t.threshold = std::min(1.0f, t.threshold * a.sensitivity);
+    } else if (neg.empty() &&
+               (t.threshold == kExamplesOnlyThresholds.lo || t.threshold == kExamplesOnlyThresholds.hi)) {
+        // The examples' spread alone would have set another: say why it is this one.
+        threshold_note = fmt::format(" (examples alone: kept within {:.2f}-{:.2f})", kExamplesOnlyThresholds.lo,
+                                     kExamplesOnlyThresholds.hi);
     }
     write_file_atomic(a.out, pattern_to_json(p));
     const MotionTemplate& t = *p.motion_template();

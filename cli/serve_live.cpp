@@ -345,6 +345,7 @@ nlohmann::json LiveSession::learn(const std::string& label) {
                           {"examples", examples.size()},
                           {"negatives", negatives.size()},
                           {"threshold", threshold},
+                          {"features", feature_set_name(options.features)},
                           {"live", swapped}};
     if (examples.size() == 1)
         out["warning"] = "learned from one example: other performers (or you, another day) may miss it";

@@ -218,8 +218,13 @@ TEST(CliManners, NegativeTakesOneClipPerFlag) {
     const auto j = nlohmann::json::parse(std::ifstream(f / "w.json"));
     EXPECT_EQ(j["examples"].size(), 2u) << r.out;
     EXPECT_EQ(r.err, "") << "several examples: no warning";
+    EXPECT_EQ(j["feature_set"], "relational31") << "with negatives, the 31 (--features auto)";
     const CliRun one = run_kinedex("learn --name w -o " + f / "w1.json " + f / "s.bvh@0:200");
     EXPECT_NE(one.err.find("warning: 'w' is learned from one example"), std::string::npos) << one.err;
+    // From examples alone: the 39, and a threshold no lower than the range's floor, said so.
+    EXPECT_NE(one.out.find("(39 features)"), std::string::npos) << one.out;
+    EXPECT_NE(one.out.find("threshold 0.040 (examples alone: kept within 0.04-0.08)"), std::string::npos) << one.out;
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(f / "w1.json"))["feature_set"], "templates39");
 }
 
 // A folder among learn's clips is every motion file below it; with --labels, folders pick
