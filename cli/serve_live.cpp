@@ -16,7 +16,6 @@
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/text.hpp"
 #include "kinedex/core/runtime/mt_matcher.hpp"
-#include "kinedex/core/runtime/template_features.hpp"
 #include "kinedex/drivers/file_replay.hpp"
 #include "kinedex/stream/clock.hpp"
 
@@ -319,15 +318,14 @@ nlohmann::json LiveSession::learn(const std::string& label) {
     const std::lock_guard lock(mutex_);
     std::vector<std::vector<PatternCode>> examples, negatives;
     const int k = decimation_for(setup_.fps);
-    // Other labels' recordings are the negatives, and with them the set is the 31 (learn's default).
+    // Other labels' recordings are the negatives. The set is the 31 even without them (not
+    // learn's default then): the stream computes the 39 only when a file needs them, so a
+    // template in them would start cold (run_stream), and one performer's own takes carry
+    // over better in the 31 (docs/design.md, "Examples alone").
     LearnOptions options;
-    options.features = default_template_features(
-        std::any_of(examples_.begin(), examples_.end(), [&](const Example& e) { return e.label != label; }));
+    options.features = PatternFeatures::relational31;
     for (const Example& e : examples_)
-        (e.label == label ? examples : negatives)
-            .push_back(options.features == PatternFeatures::templates39
-                           ? decimate(compute_template_features(e.poses, setup_.units), k)
-                           : decimate(compute_features(e.poses, setup_.units), k));
+        (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
     Pattern p = learn_pattern(label, examples, negatives, options);
     p.examples.assign(examples.size(), "recorded from " + stream_name());

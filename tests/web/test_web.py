@@ -317,6 +317,7 @@ def case_learn():
         swapped_at = len(events.events)
         status, learned = server.post("api/learn?label=jump")
         check(status == 200 and learned["live"], f"learn: {learned}")
+        check(learned["negatives"] == 3 and learned["features"] == "relational31", f"learn: {learned}")
         events.wait(lambda: any(n == "patterns" for n, _ in events.events[swapped_at:]), 20, "the new patterns")
         names = [p["name"] for p in events.of("patterns")[-1]["patterns"]]
         check(names == ["squat", "jump"], f"patterns after learning: {names}")
