@@ -204,8 +204,7 @@ PYBIND11_MODULE(kinedex, m) {
             for (const auto& c : negatives) neg.push_back(clip_features(c, {}));
             Pattern p;
             if (kind == "template") {
-                const auto pf = features == "auto" ? default_template_features(!negatives.empty())
-                                                   : parse_pattern_features(features);
+                const auto pf = learn_features_named(features, !negatives.empty());
                 if (!pf)
                     throw py::value_error("no pattern features '" + features + "' (auto, relational31 or templates39)");
                 std::vector<std::vector<PatternCode>> e, n;

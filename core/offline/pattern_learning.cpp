@@ -131,6 +131,10 @@ PatternFeatures default_template_features(bool with_negatives) {
     return with_negatives ? PatternFeatures::relational31 : PatternFeatures::templates39;
 }
 
+std::optional<PatternFeatures> learn_features_named(std::string_view name, bool with_negatives) {
+    return name == "auto" ? default_template_features(with_negatives) : parse_pattern_features(name);
+}
+
 float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
     std::vector<float> all = pos;
     all.insert(all.end(), neg.begin(), neg.end());

@@ -3,6 +3,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinedex/core/runtime/pattern.hpp"
@@ -48,6 +49,9 @@ inline constexpr ThresholdRange kExamplesOnlyThresholds{0.04f, 0.08f};
 // negatives the distance alone must keep other actions out, and the 39's velocity and
 // extra relations set them further apart.
 PatternFeatures default_template_features(bool with_negatives);
+// A set by name for learning: relational31, templates39, or auto (default_template_features);
+// none for another name.
+std::optional<PatternFeatures> learn_features_named(std::string_view name, bool with_negatives);
 
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
