@@ -183,8 +183,7 @@ int run_learn(const LearnArgs& given) {
                 "segments exactly (--mode and --slack loosen it)");
         return run_learn_segments(a);
     }
-    const PatternFeatures features =
-        parse_pattern_features(a.features).value_or(default_template_features(!a.negatives.empty()));
+    const PatternFeatures features = *learn_features_named(a.features, !a.negatives.empty());
     std::vector<std::vector<PatternCode>> ex, neg;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
     Progress progress("clips", a.clips.size() + a.negatives.size());
@@ -216,8 +215,7 @@ int run_learn(const LearnArgs& given) {
     } else if (a.sensitivity != 1) {
         threshold_note = fmt::format(" (learned {:.3f} x --sensitivity {})", t.threshold, a.sensitivity);
         t.threshold = std::min(1.0f, t.threshold * a.sensitivity);
-    } else if (neg.empty() &&
-               (t.threshold == kExamplesOnlyThresholds.lo || t.threshold == kExamplesOnlyThresholds.hi)) {
+    } else if (neg.empty() && t.threshold != choose_threshold(t.example_distances, {})) {
         // The examples' spread alone would have set another: say why it is this one.
         threshold_note = fmt::format(" (examples alone: kept within {:.2f}-{:.2f})", kExamplesOnlyThresholds.lo,
                                      kExamplesOnlyThresholds.hi);
