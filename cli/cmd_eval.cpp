@@ -388,11 +388,8 @@ EvalResults evaluate(const std::vector<Clip>& clips, std::optional<PatternFeatur
             std::vector<const Clip*> ex_clips, neg_clips;
             for (const Clip* c : train) (c->cls == cls ? ex_clips : neg_clips).push_back(c);
             if (ex_clips.empty()) continue;
-            // Examples alone: no other classes to choose a feature set with, learn's default.
-            const TemplateChoice choice = features ? TemplateChoice{*features, std::nullopt}
-                                          : examples_only
-                                              ? TemplateChoice{default_template_features(false), std::nullopt}
-                                              : choose_template(cls, train, r.mt_learn_s);
+            const TemplateChoice choice =
+                features ? TemplateChoice{*features, std::nullopt} : choose_template(cls, train, r.mt_learn_s);
             const Counts held_out = learn_and_search(cls, train, test, choice, r.mt_learn_s, r.mt_search_s,
                                                      !examples_only, &f.on_train[cls], &f.loss);
             r.mt[cls] += held_out;
@@ -440,9 +437,7 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
     for (const Fold& f : r.per_fold) all += f.loss;
     j["keyframes"] = all.json();
     j["folds"] = r.folds;
-    j["features"] = features          ? std::string(feature_set_name(*features))
-                    : r.examples_only ? std::string(feature_set_name(default_template_features(false)))
-                                      : "chosen per class on the training actors";
+    j["features"] = features ? std::string(feature_set_name(*features)) : "chosen per class on the training actors";
     j["examples_only"] = r.examples_only;
     j["rate_hz"] = kTemplateRate;
     j["gray_delta"] = LearnOptions{}.gray_delta;
@@ -454,10 +449,9 @@ std::string eval_json(EvalResults& r, std::optional<PatternFeatures> features) {
 std::string eval_text(EvalResults& r, std::optional<PatternFeatures> features) {
     std::string out = fmt::format(
         "leave-one-actor-out over {} actors, {} clips, {} classes, 30 Hz; features: {}\n", r.folds, r.clips, r.classes,
-        features          ? std::string(feature_set_name(*features))
-        : r.examples_only ? "the 39, learned from examples alone (no other classes to choose a set with)"
-                          : "31 or 39 per class and fold, all of them or one body region's (l, u), chosen on the "
-                            "training actors (sets: one per fold)");
+        features ? std::string(feature_set_name(*features)) + (r.examples_only ? ", learned from examples alone" : "")
+                 : "31 or 39 per class and fold, all of them or one body region's (l, u), chosen on the training "
+                   "actors (sets: one per fold)");
     // Segment patterns (learned from the same examples, in the index set that suits the
     // training actors best) side by side.
     auto segment_f1 = [&](const std::string& c) {
@@ -517,6 +511,8 @@ int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
     if (labels.empty()) throw InputError(dir + ": no labels.tsv, and no sim labels files (*.labels.tsv)");
     LibraryTimes times;
     const std::vector<Clip> clips = read_clips(dir, labels, times);
+    // Examples alone leave no other classes to choose a set with: learn's default then.
+    if (examples_only && !features) features = default_template_features(false);
     EvalResults r = evaluate(clips, features, examples_only);
     r.read_s = times.read + times.features;
     print_all(json ? eval_json(r, features) : eval_text(r, features));
