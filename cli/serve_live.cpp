@@ -322,14 +322,13 @@ nlohmann::json LiveSession::learn(const std::string& label) {
     // learn's default then): the stream computes the 39 only when a file needs them, so a
     // template in them would start cold (run_stream), and one performer's own takes carry
     // over better in the 31 (docs/design.md, "Examples alone").
-    LearnOptions options;
-    options.features = PatternFeatures::relational31;
     for (const Example& e : examples_)
         (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
-    Pattern p = learn_pattern(label, examples, negatives, options);
+    Pattern p = learn_pattern(label, examples, negatives);
     p.examples.assign(examples.size(), "recorded from " + stream_name());
     const float threshold = p.motion_template()->threshold;
+    const PatternFeatures features = p.motion_template()->features;
     std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
     patterns_.push_back(std::move(p));
     // The pipeline takes it at its next frame; a run just starting (or just ending) refuses
@@ -343,7 +342,7 @@ nlohmann::json LiveSession::learn(const std::string& label) {
                           {"examples", examples.size()},
                           {"negatives", negatives.size()},
                           {"threshold", threshold},
-                          {"features", feature_set_name(options.features)},
+                          {"features", feature_set_name(features)},
                           {"live", swapped}};
     if (examples.size() == 1)
         out["warning"] = "learned from one example: other performers (or you, another day) may miss it";
