@@ -362,7 +362,7 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
 
 // From examples alone (no other class to reject): the 39 features and a threshold kept
 // within SCA'06's range carry over to the held-out performer (docs/design.md, "Examples
-// alone"). With the 31 and the examples' spread alone this was 0.822.
+// alone").
 TEST(Cli, EvalOnHdm05FromExamplesAloneMeetsItsTarget) {
     KINEDEX_REQUIRE_DATA();
     CliRun eval = run("eval " + data_dir() + "/hdm05 --examples-only --json");
