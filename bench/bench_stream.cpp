@@ -335,6 +335,32 @@ double least_under_way(const std::vector<Pattern>& patterns, std::span<const Fra
     return static_cast<double>(covered) / columns;
 }
 
+// Template rows per distinct prefix (least_work.hpp): how many times fewer rows a prefix
+// tree over the templates would run than one DTW per template. Identical templates count
+// once, as the bank runs them once.
+double rows_per_prefix(const std::vector<Pattern>& patterns) {
+    using Row = std::pair<PatternCode, PatternCode>;  // a row's required features, their values
+    std::set<std::vector<Row>> templates;
+    for (const Pattern& p : patterns)
+        if (const MotionTemplate* t = p.motion_template()) {
+            std::vector<Row> rows;
+            for (const auto& q : t->quantized) {
+                Row r{0, 0};
+                for (int f = 0; f < feature_count(t->features); ++f) {
+                    r.first |= PatternCode{q[f] != 2} << f;
+                    r.second |= PatternCode{q[f] == 1} << f;
+                }
+                rows.push_back(r);
+            }
+            templates.insert(std::move(rows));
+        }
+    std::int64_t rows = 0;
+    for (const auto& t : templates) rows += static_cast<std::int64_t>(t.size());
+    const std::int64_t prefixes =
+        bench::distinct_prefixes(std::vector<std::vector<Row>>(templates.begin(), templates.end()));
+    return prefixes > 0 ? static_cast<double>(rows) / static_cast<double>(prefixes) : 1.0;
+}
+
 void BM_StageMatcher(benchmark::State& state) {
     const auto& c = live_corpus();
     const auto codes = sim_features(c.motion);
@@ -358,7 +384,10 @@ void BM_StageMatcher(benchmark::State& state) {
     state.counters["patterns"] = static_cast<double>(patterns.size());
     state.counters["running"] = running / static_cast<double>(f);  // matches under way, on average
     state.counters["templates"] = static_cast<double>(matcher.bank().templates());
-    if (state.range(1) != 2) state.counters["least_under_way"] = least_under_way(patterns, codes, c.motion.fps);
+    if (state.range(1) != 2) {
+        state.counters["least_under_way"] = least_under_way(patterns, codes, c.motion.fps);
+        state.counters["rows_per_prefix"] = rows_per_prefix(patterns);
+    }
     state.counters["fired_per_s"] = static_cast<double>(fired) / (static_cast<double>(f) / c.motion.fps);
 }
 
