@@ -336,28 +336,16 @@ double least_under_way(const std::vector<Pattern>& patterns, std::span<const Fra
 }
 
 // Template rows per distinct prefix (least_work.hpp): how many times fewer rows a prefix
-// tree over the templates would run than one DTW per template. Identical templates count
-// once, as the bank runs them once.
+// tree over the templates would run than one DTW per template. Templates with the same
+// rows count once, as a tree holds them once.
 double rows_per_prefix(const std::vector<Pattern>& patterns) {
-    using Row = std::pair<PatternCode, PatternCode>;  // a row's required features, their values
-    std::set<std::vector<Row>> templates;
+    using Rows = decltype(MotionTemplate::quantized);
+    std::set<Rows> templates;
     for (const Pattern& p : patterns)
-        if (const MotionTemplate* t = p.motion_template()) {
-            std::vector<Row> rows;
-            for (const auto& q : t->quantized) {
-                Row r{0, 0};
-                for (int f = 0; f < feature_count(t->features); ++f) {
-                    r.first |= PatternCode{q[f] != 2} << f;
-                    r.second |= PatternCode{q[f] == 1} << f;
-                }
-                rows.push_back(r);
-            }
-            templates.insert(std::move(rows));
-        }
+        if (const MotionTemplate* t = p.motion_template()) templates.insert(t->quantized);
     std::int64_t rows = 0;
-    for (const auto& t : templates) rows += static_cast<std::int64_t>(t.size());
-    const std::int64_t prefixes =
-        bench::distinct_prefixes(std::vector<std::vector<Row>>(templates.begin(), templates.end()));
+    for (const Rows& t : templates) rows += static_cast<std::int64_t>(t.size());
+    const std::int64_t prefixes = bench::distinct_prefixes(std::vector<Rows>(templates.begin(), templates.end()));
     return prefixes > 0 ? static_cast<double>(rows) / static_cast<double>(prefixes) : 1.0;
 }
 
