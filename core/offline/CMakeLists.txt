@@ -4,6 +4,7 @@ kinedex_library(kinedex_core_offline core_offline
   error.cpp text.cpp file_text.cpp atomic_file.cpp
   asf_reader.cpp amc_reader.cpp asf_writer.cpp bvh_reader.cpp bvh_writer.cpp motion_file.cpp rig_map.cpp humanoid_rig.cpp
   poses.cpp labels.cpp joint_map.cpp
+  dtw_classifier.cpp dtw_poses.cpp
   clip_features.cpp library_search.cpp
   segmentation.cpp index.cpp query.cpp index_file.cpp index_frames.cpp
   pattern_search.cpp keyframe_search.cpp pattern_learning.cpp pattern_json.cpp json_fields.cpp mirror.cpp
