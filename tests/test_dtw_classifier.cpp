@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <set>
@@ -207,6 +208,26 @@ TEST(DtwClassifier, FoldCountsAreTruePositivesFalsePositivesAndMissesPerClass) {
     EXPECT_DOUBLE_EQ(counts.at("b").f1(), 0);
 }
 
+TEST(DtwClassifier, TrainingDistancesAreComputedOnceForEveryFoldAndLookedUp) {
+    const std::vector<DtwExample> ex = {
+        {scalar({0, 2, 0}), "a"}, {scalar({1, 0, 1}), "a"}, {scalar({4}), "b"}, {scalar({0, 1}), "a"}};
+    const std::vector<const DtwExample*> all = pointers(ex);
+    std::size_t jobs_run = 0;
+    const DtwTrainingDistances known(all, [&](std::span<const std::function<void()>> jobs) {
+        for (std::size_t j = jobs.size(); j-- > 0;) jobs[j](), ++jobs_run;  // any order
+    });
+    EXPECT_EQ(jobs_run, ex.size());
+    EXPECT_DOUBLE_EQ(known(all[0], all[1]), 7.0 / 4);  // as in TiesOnTheWayBackGoAsGrtsDo
+    EXPECT_DOUBLE_EQ(known(all[1], all[0]), 8.0 / 4);
+    EXPECT_DOUBLE_EQ(known(all[3], all[1]), dtw_distance(ex[3].series, ex[1].series));
+    const std::vector<const DtwExample*> fold = {all[0], all[1], all[3], all[2]};
+    const DtwClassifier computed(fold, {true, 3}), looked_up(fold, {true, 3}, &known);
+    for (std::size_t k = 0; k < 2; ++k) {
+        EXPECT_EQ(looked_up.templates()[k].example, computed.templates()[k].example);
+        EXPECT_DOUBLE_EQ(looked_up.templates()[k].threshold, computed.templates()[k].threshold);
+    }
+}
+
 TEST(DtwPoses, RootRelativeHipAxisOnXInHeightsAt30Hz) {
     const test::Pose t = test::t_pose();
     Poses poses;
@@ -277,11 +298,14 @@ std::map<double, std::map<std::string, DtwClassCounts>> leave_one_actor_out(cons
                                                                             const std::vector<double>& coefficients) {
     std::set<std::string> actors;
     for (const ActorClip& c : clips) actors.insert(c.actor);
+    std::vector<const DtwExample*> all;
+    for (const ActorClip& c : clips) all.push_back(&c.example);
+    const DtwTrainingDistances known(all);
     std::map<double, std::map<std::string, DtwClassCounts>> out;
     for (const std::string& held : actors) {
         std::vector<const DtwExample*> train, test;
         for (const ActorClip& c : clips) (c.actor == held ? test : train).push_back(&c.example);
-        DtwClassifier classifier(train);
+        DtwClassifier classifier(train, {}, &known);
         std::vector<std::vector<double>> distances;
         for (const DtwExample* e : test) distances.push_back(classifier.distances(e->series));
         for (const double coefficient : coefficients) {
@@ -320,12 +344,18 @@ TEST(DtwClassifierRealData, Hdm05LeaveOneActorOut) {
     print_sweep("hdm05", sweep);
     // GRT's own DTW at commit 2ab6bea on the same clips so prepared: 0.946 (issue 36).
     EXPECT_NEAR(mean_f1(sweep.at(5)), 0.946, 0.02);
-    // The fold helper counts as the sweep does.
+    // The fold helper, with the distances computed for it or looked up, counts as the sweep.
     std::vector<const DtwExample*> train, test;
     for (const ActorClip& c : clips) (c.actor == "bd" ? test : train).push_back(&c.example);
-    const auto fold = dtw_fold_counts(train, test);
+    const DtwTrainingDistances known(train);
+    const auto fold = dtw_fold_counts(train, test), looked_up = dtw_fold_counts(train, test, {}, &known);
     int tp = 0;
-    for (const auto& [c, k] : fold) tp += k.tp;
+    for (const auto& [c, k] : fold) {
+        tp += k.tp;
+        EXPECT_EQ(looked_up.at(c).tp, k.tp) << c;
+        EXPECT_EQ(looked_up.at(c).fp, k.fp) << c;
+        EXPECT_EQ(looked_up.at(c).fn, k.fn) << c;
+    }
     EXPECT_GT(tp, static_cast<int>(test.size()) * 8 / 10);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 
 namespace kinedex {
 namespace {
@@ -97,9 +98,40 @@ std::pair<double, double> dtw_distances_both_ways(const TimeSeries& a, const Tim
     return {out[0], out[1]};
 }
 
-DtwClassifier::DtwClassifier(std::span<const DtwExample* const> examples, DtwOptions options) : options_(options) {
+DtwTrainingDistances::DtwTrainingDistances(std::span<const DtwExample* const> examples, const RunJobs& run_jobs) {
+    // Each job fills its own slots: the map is built before and only read after.
+    std::vector<std::vector<std::pair<const DtwExample*, std::pair<double, double>>>> rows(examples.size());
+    std::vector<std::function<void()>> jobs;
+    for (std::size_t x = 0; x < examples.size(); ++x)
+        jobs.push_back([&, x] {
+            DtwRows dtw_rows;
+            for (std::size_t y = x + 1; y < examples.size(); ++y)
+                if (examples[y]->label == examples[x]->label)
+                    rows[x].push_back(
+                        {examples[y], dtw_distances_both_ways(examples[x]->series, examples[y]->series, dtw_rows)});
+        });
+    if (run_jobs)
+        run_jobs(jobs);
+    else
+        for (const auto& job : jobs) job();
+    for (std::size_t x = 0; x < examples.size(); ++x)
+        for (const auto& [y, d] : rows[x]) {
+            distances_[{examples[x], y}] = d.first;
+            distances_[{y, examples[x]}] = d.second;
+        }
+}
+
+double DtwTrainingDistances::operator()(const DtwExample* a, const DtwExample* b) const {
+    const auto it = distances_.find({a, b});
+    assert(it != distances_.end());
+    return it->second;
+}
+
+DtwClassifier::DtwClassifier(std::span<const DtwExample* const> examples, DtwOptions options,
+                             const DtwTrainingDistances* known)
+    : options_(options) {
     assert(!examples.empty());
-    std::vector<std::vector<const TimeSeries*>> members;
+    std::vector<std::vector<const DtwExample*>> members;
     for (const DtwExample* e : examples) {
         assert(e->series.dims == examples[0]->series.dims && e->series.frames() > 0);
         const auto k =
@@ -107,16 +139,20 @@ DtwClassifier::DtwClassifier(std::span<const DtwExample* const> examples, DtwOpt
                                                   [&](const DtwTemplate& t) { return t.label == e->label; }) -
                                      templates_.begin());
         if (k == templates_.size()) templates_.push_back({e->label, {}, 0, 0, 0, 0}), members.emplace_back();
-        members[k].push_back(&e->series);
+        members[k].push_back(e);
     }
     DtwRows rows;
     for (std::size_t k = 0; k < templates_.size(); ++k) {
-        const std::vector<const TimeSeries*>& s = members[k];
+        const std::vector<const DtwExample*>& s = members[k];
         const std::size_t n = s.size();
         std::vector<double> dist(n * n, 0);  // dist[x * n + y]: x as the template
         for (std::size_t x = 0; x < n; ++x)
             for (std::size_t y = x + 1; y < n; ++y)
-                std::tie(dist[x * n + y], dist[y * n + x]) = dtw_distances_both_ways(*s[x], *s[y], rows);
+                if (known)
+                    dist[x * n + y] = (*known)(s[x], s[y]), dist[y * n + x] = (*known)(s[y], s[x]);
+                else
+                    std::tie(dist[x * n + y], dist[y * n + x]) =
+                        dtw_distances_both_ways(s[x]->series, s[y]->series, rows);
         // The example closest on average to the others (the first of equals).
         std::size_t best = 0;
         double best_mean = 0;
@@ -127,7 +163,7 @@ DtwClassifier::DtwClassifier(std::span<const DtwExample* const> examples, DtwOpt
                 best = x, best_mean = mean;
         }
         DtwTemplate& t = templates_[k];
-        t.series = *s[best];
+        t.series = s[best]->series;
         t.example = best;
         if (n > 2) {
             t.mean = best_mean;
@@ -169,8 +205,9 @@ std::optional<std::string> DtwClassifier::classify(const TimeSeries& s) const {
 }
 
 std::map<std::string, DtwClassCounts> dtw_fold_counts(std::span<const DtwExample* const> train,
-                                                      std::span<const DtwExample* const> test, DtwOptions options) {
-    const DtwClassifier classifier(train, options);
+                                                      std::span<const DtwExample* const> test, DtwOptions options,
+                                                      const DtwTrainingDistances* known) {
+    const DtwClassifier classifier(train, options, known);
     std::map<std::string, DtwClassCounts> counts;
     for (const DtwTemplate& t : classifier.templates()) counts[t.label];
     for (const DtwExample* e : test) {

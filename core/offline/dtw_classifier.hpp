@@ -15,6 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include "kinedex/core/offline/jobs.hpp"
+
 namespace kinedex {
 
 // Frames of `dims` values each, frame after frame.
@@ -59,6 +61,20 @@ struct DtwTemplate {
     double threshold = 0;  // mean + coefficient · sigma
 };
 
+// What training compares (both ways between every two examples of one class), computed
+// once for every fold that trains on some of the same examples.
+class DtwTrainingDistances {
+public:
+    // The examples stay where they are (they are known by address). run_jobs: the pairs
+    // cut into one job per example.
+    explicit DtwTrainingDistances(std::span<const DtwExample* const> examples, const RunJobs& run_jobs = {});
+    // dtw_distance(a->series, b->series), a and b two of the examples, of one class.
+    double operator()(const DtwExample* a, const DtwExample* b) const;
+
+private:
+    std::map<std::pair<const DtwExample*, const DtwExample*>, double> distances_;
+};
+
 struct DtwOptions {
     bool null_rejection = true;
     double null_rejection_coefficient = 5;  // chosen by leave-one-actor-out on HDM05 (docs/design.md)
@@ -66,8 +82,10 @@ struct DtwOptions {
 
 class DtwClassifier {
 public:
-    // Classes in the order of their first example. Every example has the same dims.
-    explicit DtwClassifier(std::span<const DtwExample* const> examples, DtwOptions options = {});
+    // Classes in the order of their first example. Every example has the same dims. Given
+    // `known`, the training distances are looked up there (it holds the examples).
+    explicit DtwClassifier(std::span<const DtwExample* const> examples, DtwOptions options = {},
+                           const DtwTrainingDistances* known = nullptr);
 
     const std::vector<DtwTemplate>& templates() const { return templates_; }
     // Thresholds for another coefficient, from the same training distances.
@@ -99,6 +117,7 @@ struct DtwClassCounts {
 // (of either side): a test clip of class c given c is a tp of c; given another class d, a fp
 // of d and a fn of c; given none, a fn of c.
 std::map<std::string, DtwClassCounts> dtw_fold_counts(std::span<const DtwExample* const> train,
-                                                      std::span<const DtwExample* const> test, DtwOptions options = {});
+                                                      std::span<const DtwExample* const> test, DtwOptions options = {},
+                                                      const DtwTrainingDistances* known = nullptr);
 
 }  // namespace kinedex
