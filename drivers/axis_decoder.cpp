@@ -10,8 +10,6 @@ namespace kinedex::drivers {
 namespace {
 
 constexpr std::size_t kMaxBuffer = 1 << 20;  // bytes held while a frame is incomplete
-constexpr std::size_t kMaxStringFrame = 1 << 18;
-constexpr int kMaxValues = 4096;
 constexpr float kMaxValue = 1e6f;
 
 std::uint16_t le16(const std::uint8_t* p) {
@@ -28,7 +26,7 @@ AxisDecoder::AxisDecoder(const Skeleton& skeleton, std::vector<float> rest, List
     rest_.resize(static_cast<std::size_t>(skeleton.channel_count), 0.0f);
     channels_.resize(rest_.size());
     values_.reserve(kMaxValues);
-    buffer_.reserve(65536);  // grows, on the source's thread, up to kMaxBuffer for a long string frame
+    buffer_.reserve(kMaxStringFrame + kFeedBytes);  // the most held, unless one feed is longer than kFeedBytes
     is_rotation_.assign(rest_.size(), 0);
     joint_of_channel_.assign(rest_.size(), -1);
     slot_in_joint_.assign(rest_.size(), -1);
@@ -108,19 +106,29 @@ long AxisDecoder::binary_frame(std::span<const std::uint8_t> b) {
     return static_cast<long>(total);
 }
 
-long AxisDecoder::string_frame(std::span<const std::uint8_t> b) {
+long AxisDecoder::string_frame(std::span<const std::uint8_t> b, std::size_t at) {
+    // The frame's end: searched for only in what came since the last search (a drip of
+    // digits must not have the whole buffer searched again for every byte), and given up
+    // after kMaxStringFrame bytes.
     const std::string_view text(reinterpret_cast<const char*>(b.data()), b.size());
-    const auto end = text.find("||");
-    if (end == std::string_view::npos) return b.size() > kMaxStringFrame ? -1 : 0;
+    const std::size_t from = searched_to_ > at ? searched_to_ - at : 0;
+    const auto end = text.find("||", from);
+    if (end == std::string_view::npos) {
+        if (b.size() > kMaxStringFrame) return -static_cast<long>(b.size());
+        searched_to_ = at + b.size() - 1;  // a '|' at the end may begin "||"
+        return 0;
+    }
+    const long whole = static_cast<long>(end + 2);
     const char* p = text.data();
     const char* const stop = text.data() + end;
     auto skip_space = [&] {
         while (p < stop && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')) ++p;
     };
-    // The avatar's index and name, then the values.
+    // The avatar's index and name, then the values. A frame that cannot be read is skipped
+    // whole: read again from its next byte, a run of digits would cost its length squared.
     int index = 0;
     auto r = std::from_chars(p, stop, index);
-    if (r.ec != std::errc()) return -1;
+    if (r.ec != std::errc()) return -whole;
     p = r.ptr;
     skip_space();
     while (p < stop && *p != ' ' && *p != '\t') ++p;
@@ -130,19 +138,20 @@ long AxisDecoder::string_frame(std::span<const std::uint8_t> b) {
         r = std::from_chars(p, stop, x);
         if (r.ec != std::errc() || values_.size() >= static_cast<std::size_t>(kMaxValues)) {
             ++counters_.bad_values;
-            return static_cast<long>(end + 2);
+            return whole;
         }
         values_.push_back(x);
         p = r.ptr;
     }
     deliver(values_, false, -1);
-    return static_cast<long>(end + 2);
+    return whole;
 }
 
 void AxisDecoder::feed(std::span<const std::uint8_t> bytes) {
     if (buffer_.size() + bytes.size() > kMaxBuffer) {
         counters_.garbage_bytes += static_cast<std::int64_t>(buffer_.size());
         buffer_.clear();
+        searched_to_ = 0;
     }
     buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
     std::size_t at = 0;
@@ -153,21 +162,22 @@ void AxisDecoder::feed(std::span<const std::uint8_t> bytes) {
             continue;
         }
         const std::span<const std::uint8_t> rest(buffer_.data() + at, buffer_.size() - at);
-        const long used = c == 0xFF ? binary_frame(rest) : (c >= '0' && c <= '9') ? string_frame(rest) : -1;
+        const long used = c == 0xFF ? binary_frame(rest) : (c >= '0' && c <= '9') ? string_frame(rest, at) : -1;
         if (used == 0) break;  // the rest of the frame is still to come
-        if (used < 0) {
-            ++counters_.garbage_bytes;
-            ++at;
+        if (used < 0) {        // that many bytes of garbage
+            counters_.garbage_bytes -= used;
+            at += static_cast<std::size_t>(-used);
             continue;
         }
         at += static_cast<std::size_t>(used);
     }
     buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(at));
+    searched_to_ = searched_to_ > at ? searched_to_ - at : 0;
 }
 
 void AxisDecoder::end_of_datagram() {
     counters_.garbage_bytes += static_cast<std::int64_t>(buffer_.size());
-    buffer_.clear();
+    clear();
 }
 
 }  // namespace kinedex::drivers

@@ -18,6 +18,20 @@ namespace kinedex::drivers {
 
 inline constexpr int kAxisHeaderBytes = 64;
 
+// Limits on what the decoder holds and reads (docs/devices.md, "Limits").
+class AxisLimits {
+public:
+    // Values in a frame: 6 per joint for 682 joints, ten times a full Perception Neuron
+    // body with fingers (59 joints, 354 values).
+    static constexpr int kMaxValues = 4096;
+    // A string frame's bytes before its "||": kMaxValues values of 16 characters
+    // ("-179.123456" and a space is 12). Past it the search gives up and the bytes are
+    // garbage, so a sender of digits without an end costs each byte one look.
+    static constexpr std::size_t kMaxStringFrame = 16 * static_cast<std::size_t>(kMaxValues);
+    // Bytes of one feed (a TCP read) the decoder has room for without growing.
+    static constexpr std::size_t kFeedBytes = 65536;
+};
+
 struct AxisCounters {
     std::int64_t frames = 0;
     std::int64_t garbage_bytes = 0;  // skipped while looking for a frame
@@ -25,7 +39,7 @@ struct AxisCounters {
     std::int64_t bad_values = 0;     // not finite or huge
 };
 
-class AxisDecoder {
+class AxisDecoder : public AxisLimits {
 public:
     class Listener {
     public:
@@ -40,13 +54,17 @@ public:
     void feed(std::span<const std::uint8_t> bytes);
     // A datagram ends what it holds: what is left is garbage.
     void end_of_datagram();
-    void clear() { buffer_.clear(); }
+    void clear() {
+        buffer_.clear();
+        searched_to_ = 0;
+    }
     const AxisCounters& counters() const { return counters_; }
 
 private:
     // How many bytes a frame at the buffer's start takes; 0: not all here yet; -1: garbage.
+    // Negative: that many bytes are garbage.
     long binary_frame(std::span<const std::uint8_t> b);
-    long string_frame(std::span<const std::uint8_t> b);
+    long string_frame(std::span<const std::uint8_t> b, std::size_t at);
     void deliver(std::span<const float> values, bool displacement, std::int64_t sequence);
 
     const Skeleton& skeleton_;
@@ -55,6 +73,7 @@ private:
     std::vector<int> joint_of_channel_, slot_in_joint_;
     int joints_ = 0;
     std::vector<std::uint8_t> buffer_;
+    std::size_t searched_to_ = 0;  // no "||" begins before this index of buffer_ (past a frame's start)
     Listener& listener_;
     AxisCounters counters_;
 };

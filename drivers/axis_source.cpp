@@ -13,7 +13,7 @@
 
 namespace kinedex::drivers {
 namespace {
-constexpr std::size_t kReadBytes = 65536;
+constexpr std::size_t kReadBytes = AxisDecoder::kFeedBytes;
 }  // namespace
 
 AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions& load) {
@@ -37,8 +37,11 @@ AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions&
                 o.fps = uri_number(k, v, 1, 1000);
             else if (k == "wait")
                 o.wait_s = uri_number(k, v, 0, 86400);
+            else if (k == "sender" && udp)
+                o.sender = parse_sender_address(v, scheme + " option sender");
             else
-                throw std::invalid_argument("unknown " + scheme + " option '" + k + "' (skeleton, fps, wait)");
+                throw std::invalid_argument("unknown " + scheme + " option '" + k + "' (skeleton, fps, wait" +
+                                            (udp ? ", sender)" : ")"));
         }
     if (skeleton.empty())
         throw std::invalid_argument(scheme + rest + ": needs ?skeleton=FILE.bvh, the BVH the suit's software exports");
@@ -51,7 +54,8 @@ AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions&
 AxisSource::AxisSource(AxisOptions options, std::stop_token stop)
     : options_(std::move(options)),
       setup_(stream::setup_for(options_.skeleton, options_.up)),
-      clock_(options_.fps > 0 ? options_.fps : options_.skeleton.fps) {
+      clock_(options_.fps > 0 ? options_.fps : options_.skeleton.fps),
+      lock_(options_.sender) {
     if (setup_.skeleton.channel_count > stream::kMaxChannels)
         throw std::runtime_error(fmt::format("{}: {} channels, the pipeline carries at most {}", options_.skeleton.path,
                                              setup_.skeleton.channel_count, stream::kMaxChannels));
@@ -78,6 +82,22 @@ AxisSource::AxisSource(AxisOptions options, std::stop_token stop)
                                  (stop.stop_requested() ? std::string("stopped before the server accepted")
                                                         : "no server accepted (is the BVH broadcast on, over TCP, "
                                                           "to this port?)"));
+}
+
+std::string AxisSource::warning() const {
+    if (!udp_) return {};
+    const std::string what = fmt::format("axis+udp:{}:{}", options_.host, udp_->port());
+    if (is_loopback_host(options_.host)) return {};
+    return options_.sender.empty()
+               ? fmt::format(
+                     "{} listens beyond this computer: anyone on the network can send frames to UDP port {} "
+                     "that fire the triggers, and can become the stream's sender while yours is silent (add "
+                     "&sender=ADDRESS to take only your suit software's)",
+                     what, udp_->port())
+               : fmt::format(
+                     "{} listens beyond this computer: it takes frames only from {}, but anyone on the "
+                     "network who forges that address can send frames to UDP port {} that fire the triggers",
+                     what, options_.sender.text(), udp_->port());
 }
 
 double AxisSource::seconds() const {
@@ -123,7 +143,39 @@ void AxisSource::watch() {
                fmt::format("skipped so far: {} garbage bytes, {} frames of a wrong value count, {} with bad values",
                            c.garbage_bytes, c.wrong_counts, c.bad_values),
                seconds());
+    if (watch_.others_to_report(lock_.refused(), now))
+        report("other_sender",
+               fmt::format("{} datagrams from other senders ignored so far (the last from {}): the stream is {}'s",
+                           lock_.refused(), lock_.last_refused().text(), lock_.owner().text()),
+               seconds());
+    if (watch_.jumps_to_report(clock_.jumps(), now))
+        report("clock_jump",
+               fmt::format("the sender's frame sequence jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a "
+                           "new run, not lost frames",
+                           clock_.last_jump_s(), clock_.jumps(), FrameClock::kMaxJumpS),
+               seconds());
     if (watch_.silence_begins(now)) report("silent", "no frame for 1 s", seconds());
+}
+
+void AxisSource::receive_datagram() {
+    bool truncated = false;
+    SenderAddress from;
+    const int n = udp_->receive_from(buffer_.data(), buffer_.size(), 20, truncated, from);
+    if (n <= 0) return;
+    arrival_ns_ = stream::now_ns();
+    const SenderLock::Verdict verdict = lock_.admit(from, arrival_ns_);
+    if (verdict == SenderLock::Verdict::refused) return;  // counted by the lock, never decoded
+    if (verdict == SenderLock::Verdict::taken) {
+        if (!lock_.previous_owner().empty()) clock_.restart();
+        report("connected",
+               lock_.previous_owner().empty()
+                   ? "Axis sender " + lock_.owner().text()
+                   : fmt::format("Axis sender {} (after {} was silent for {:g} s)", lock_.owner().text(),
+                                 lock_.previous_owner().text(), static_cast<double>(SenderLock::kReleaseNs) * 1e-9),
+               seconds());
+    }
+    decoder_->feed({buffer_.data(), static_cast<std::size_t>(n)});
+    decoder_->end_of_datagram();
 }
 
 void AxisSource::run(stream::FramePort& out, std::stop_token stop) {
@@ -132,15 +184,7 @@ void AxisSource::run(stream::FramePort& out, std::stop_token stop) {
     while (!stop.stop_requested()) {
         int n = 0;
         if (udp_) {
-            bool truncated = false;
-            std::string sender;
-            n = udp_->receive(buffer_.data(), buffer_.size(), 20, truncated, sender);
-            if (!sender.empty()) report("connected", "Axis sender " + sender, seconds());
-            if (n > 0) {
-                arrival_ns_ = stream::now_ns();
-                decoder_->feed({buffer_.data(), static_cast<std::size_t>(n)});
-                decoder_->end_of_datagram();
-            }
+            receive_datagram();
         } else {
             n = tcp_.read(buffer_.data(), buffer_.size(), 20);
             if (n < 0) {
@@ -171,6 +215,8 @@ std::vector<std::pair<std::string, std::int64_t>> AxisSource::counters() const {
             {"bad_values", c.bad_values},
             {"disconnects", disconnects_},
             {"reconnects", reconnects_},
+            {"other_senders", lock_.refused()},
+            {"clock_jumps", clock_.jumps()},
             {"dropped_by_pipeline", dropped_by_pipeline_}};
 }
 

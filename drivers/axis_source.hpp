@@ -13,6 +13,7 @@
 #include "kinedex/drivers/axis_decoder.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/sender_lock.hpp"
 #include "kinedex/drivers/source_watch.hpp"
 #include "kinedex/stream/source.hpp"
 
@@ -28,8 +29,9 @@ struct AxisOptions {
     double fps = 0;     // 0: the BVH file's
     double wait_s = 0;  // TCP: for the server to accept; 0: until `stop`
     UpAxis up = UpAxis::automatic;
+    SenderAddress sender;  // UDP: only this sender's datagrams (port 0: any port); empty: the first heard
 };
-// After "axis:" or "axis+udp:": [HOST:]PORT?skeleton=FILE.bvh[&fps=F&wait=S].
+// After "axis:" or "axis+udp:": [HOST:]PORT?skeleton=FILE.bvh[&fps=F&wait=S] (UDP: &sender=ADDR).
 AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions& load);
 
 class AxisSource final : public stream::Source, private AxisDecoder::Listener {
@@ -37,6 +39,9 @@ public:
     // TCP: connects (retrying until wait_s or `stop`); UDP: binds. Throws std::runtime_error.
     AxisSource(AxisOptions options, std::stop_token stop);
     int port() const { return udp_ ? udp_->port() : options_.port; }
+    // UDP: the warning for a listener the network can reach; empty on loopback and for TCP
+    // (a client of the suit software's server).
+    std::string warning() const;
     stream::StreamSetup setup() override { return setup_; }
     void run(stream::FramePort& out, std::stop_token stop) override;
     bool live() const override { return true; }
@@ -46,6 +51,7 @@ private:
     void frame(const float* channels, std::int64_t sequence) override;
     bool connect(const std::stop_token& stop, double wait_s);
     void watch();
+    void receive_datagram();
     double seconds() const;
 
     AxisOptions options_;
@@ -58,6 +64,7 @@ private:
     stream::SkeletonFrame scratch_;
     std::vector<std::uint8_t> buffer_;
     SourceWatch watch_;
+    SenderLock lock_;
     std::int64_t opened_ns_ = 0, arrival_ns_ = 0;
     std::int64_t dropped_by_pipeline_ = 0, disconnects_ = 0, reconnects_ = 0;
 };

@@ -117,6 +117,23 @@ int UdpReceiver::receive(std::uint8_t* buf, std::size_t capacity, int timeout_ms
     return static_cast<int>(n);
 }
 
+int UdpReceiver::receive_from(std::uint8_t* buf, std::size_t capacity, int timeout_ms, bool& truncated,
+                              SenderAddress& from) {
+    truncated = false;
+    from = {};
+    if (!wait_readable(fd_, timeout_ms)) return 0;
+    sockaddr_storage address{};
+    socklen_t len = sizeof address;
+    const ssize_t n = ::recvfrom(fd_, buf, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&address), &len);
+    if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
+    from = sender_address_of(&address, len);
+    if (static_cast<std::size_t>(n) > capacity) {
+        truncated = true;
+        return static_cast<int>(capacity);
+    }
+    return static_cast<int>(n);
+}
+
 bool TcpConnection::connect(const std::string& host, int port, int timeout_ms, std::string& error) {
     close();
     AddrInfo ai = resolve(host, port, SOCK_STREAM, false, error);

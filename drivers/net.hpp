@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "kinedex/drivers/sender_address.hpp"
+
 namespace kinedex::drivers {
 
 // "HOST:PORT", "PORT" (then default_host) or "[V6]:PORT"; throws std::invalid_argument.
@@ -27,6 +29,9 @@ public:
     // `truncated` is set when it was longer than capacity; `new_sender` names the sender
     // when it is another than the last datagram's (and is left alone otherwise).
     int receive(std::uint8_t* buf, std::size_t capacity, int timeout_ms, bool& truncated, std::string& new_sender);
+    // As receive, with the address of every datagram in `from` (no allocation): for a
+    // source that takes one sender's datagrams only.
+    int receive_from(std::uint8_t* buf, std::size_t capacity, int timeout_ms, bool& truncated, SenderAddress& from);
 
 private:
     int fd_ = -1;

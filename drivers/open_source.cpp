@@ -1,5 +1,6 @@
 #include "kinedex/drivers/open_source.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 #include "kinedex/drivers/axis_source.hpp"
@@ -10,13 +11,34 @@
 #include "kinedex/drivers/vmc_source.hpp"
 
 namespace kinedex::drivers {
+namespace {
+
+void warn(const SourceOptions& options, const std::string& warning) {
+    if (warning.empty()) return;
+    if (options.warn)
+        options.warn(warning);
+    else
+        std::fprintf(stderr, "kinedex: warning: %s\n", warning.c_str());
+}
+
+}  // namespace
 
 std::unique_ptr<stream::Source> open_source(const std::string& uri, const SourceOptions& options) {
     const auto colon = uri.find(':');
     const std::string scheme = uri.substr(0, colon), rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
-    if (scheme == "vmc") return std::make_unique<VmcSource>(parse_vmc_uri(rest), options.stop);
-    if (scheme == "axis" || scheme == "axis+udp")
-        return std::make_unique<AxisSource>(parse_axis_uri(rest, scheme == "axis+udp", options.load), options.stop);
+    if (scheme == "vmc") {
+        // Bound, warned about, then waited on: the warning comes before the wait for a sender.
+        auto source = std::make_unique<VmcSource>(parse_vmc_uri(rest));
+        warn(options, source->warning());
+        source->wait_for_sender(options.stop);
+        return source;
+    }
+    if (scheme == "axis" || scheme == "axis+udp") {
+        auto source =
+            std::make_unique<AxisSource>(parse_axis_uri(rest, scheme == "axis+udp", options.load), options.stop);
+        warn(options, source->warning());
+        return source;
+    }
     const DeviceUri d = parse_device_uri(uri);
     if (d.scheme == "file")
         return std::make_unique<FileReplaySource>(read_motion(d.path, options.load), 1.0, options.load.up);

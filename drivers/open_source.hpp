@@ -2,9 +2,9 @@
 //   file:PATH                       a motion file replayed at its rate
 //   sim:PATH[?faults]               the simulated suit (made by the caller's `simulated`)
 //   hid:VID:PID[:SERIAL], usb:...   a kinedex suit
-//   vmc:[ADDRESS:]PORT[?fps=F&wait=S]        a VMC performer (OSC over UDP)
+//   vmc:[ADDRESS:]PORT[?fps=F&wait=S&sender=ADDR]  a VMC performer (OSC over UDP)
 //   axis:HOST:PORT?skeleton=FILE.bvh         Axis Neuron / Axis Studio BVH broadcast (TCP)
-//   axis+udp:[ADDRESS:]PORT?skeleton=FILE.bvh  ... over UDP
+//   axis+udp:[ADDRESS:]PORT?skeleton=FILE.bvh[&sender=ADDR]  ... over UDP
 #pragma once
 #include <functional>
 #include <memory>
@@ -22,6 +22,9 @@ struct SourceOptions {
     std::stop_token stop;  // ends the waiting for a network sender
     // sim: URIs; without it they are refused (the simulated suit lives in sim/).
     std::function<std::unique_ptr<stream::Source>(const DeviceUri&)> simulated;
+    // A one-line warning for the operator, at set-up: a listener (vmc:, axis+udp:) bound
+    // to an address the network can reach. Unset: written to stderr as "kinedex: warning: ...".
+    std::function<void(const std::string&)> warn;
 };
 
 // Throws std::invalid_argument for a malformed URI, std::runtime_error when the source

@@ -1,9 +1,25 @@
 // What a network source tells as it happens, decided in one place: a silence (no frame for
-// a second) and its end, and new faults at most once a second.
+// a second) and its end, and new faults, other senders and clock jumps each at most once a
+// second (a flood of any of them makes one event a second, with the counts so far).
 #pragma once
 #include <cstdint>
 
 namespace kinedex::drivers {
+
+// True when a count grew since it was last reported, at most once per kIntervalNs.
+class CountReport {
+public:
+    static constexpr std::int64_t kIntervalNs = 1'000'000'000;
+    bool due(std::int64_t count, std::int64_t now_ns) {
+        if (count <= reported_ || (last_ns_ != 0 && now_ns - last_ns_ <= kIntervalNs)) return false;
+        reported_ = count;
+        last_ns_ = now_ns;
+        return true;
+    }
+
+private:
+    std::int64_t reported_ = 0, last_ns_ = 0;
+};
 
 class SourceWatch {
 public:
@@ -21,17 +37,14 @@ public:
         silent_ = true;
         return true;
     }
-    // True when the count of faults grew since the last report, at most once a second.
-    bool faults_to_report(std::int64_t faults, std::int64_t now_ns) {
-        if (faults <= reported_faults_ || now_ns - last_report_ns_ <= kSilenceNs) return false;
-        reported_faults_ = faults;
-        last_report_ns_ = now_ns;
-        return true;
-    }
+    bool faults_to_report(std::int64_t faults, std::int64_t now_ns) { return faults_.due(faults, now_ns); }
+    bool others_to_report(std::int64_t datagrams, std::int64_t now_ns) { return others_.due(datagrams, now_ns); }
+    bool jumps_to_report(std::int64_t jumps, std::int64_t now_ns) { return jumps_.due(jumps, now_ns); }
 
 private:
-    std::int64_t last_frame_ns_ = 0, last_report_ns_ = 0, reported_faults_ = 0;
+    std::int64_t last_frame_ns_ = 0;
     bool silent_ = false;
+    CountReport faults_, others_, jumps_;
 };
 
 }  // namespace kinedex::drivers

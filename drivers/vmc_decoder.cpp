@@ -36,6 +36,12 @@ bool VmcDecoder::has_required() const {
     return true;
 }
 
+void VmcDecoder::restart() {
+    bones_in_frame_ = bones_in_last_frame_ = 0;
+    pending_time_ = false;
+    ++frame_number_;
+}
+
 void VmcDecoder::bundle_end() {
     // A frame is the outermost bundle that carried bones.
     if (--depth_ == 0 && bones_in_frame_ > 0) close_frame();

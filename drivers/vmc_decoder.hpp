@@ -45,6 +45,9 @@ public:
     const VmcCounters& counters() const { return counters_; }
     // Every required bone has been sent.
     bool has_required() const;
+    // Drops the frame being assembled (a new sender's bones must not complete it); the
+    // bones sent so far stay known.
+    void restart();
 
 private:
     void bundle_begin() override { ++depth_; }

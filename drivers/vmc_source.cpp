@@ -83,13 +83,29 @@ VmcOptions parse_vmc_uri(const std::string& rest) {
                 o.fps = uri_number(k, v, 1, 1000);
             else if (k == "wait")
                 o.wait_s = uri_number(k, v, 0, 86400);
+            else if (k == "sender")
+                o.sender = parse_sender_address(v, "vmc: option sender");
             else
-                throw std::invalid_argument("unknown vmc: option '" + k + "' (fps, wait)");
+                throw std::invalid_argument("unknown vmc: option '" + k + "' (fps, wait, sender)");
         }
     return o;
 }
 
-VmcSource::VmcSource(const VmcOptions& options) : options_(options), socket_(options.host, options.port) {
+std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned) {
+    if (is_loopback_host(host)) return {};
+    if (!pinned.empty())
+        return fmt::format(
+            "{} listens beyond this computer: it takes poses only from {}, but anyone on the network who forges that "
+            "address can send poses to UDP port {} that fire the triggers",
+            what, pinned.text(), port);
+    return fmt::format(
+        "{} listens beyond this computer: anyone on the network can send poses to UDP port {} that fire the triggers, "
+        "and can become the stream's sender while yours is silent (add ?sender=ADDRESS to take only your tracker's)",
+        what, port);
+}
+
+VmcSource::VmcSource(const VmcOptions& options)
+    : options_(options), socket_(options.host, options.port), lock_(options.sender) {
     buffer_.resize(kDatagramBytes);
     early_.reserve(kEarlyFrames + 1);
     opened_ns_ = stream::now_ns();
@@ -97,6 +113,11 @@ VmcSource::VmcSource(const VmcOptions& options) : options_(options), socket_(opt
 
 VmcSource::VmcSource(const VmcOptions& options, std::stop_token stop) : VmcSource(options) {
     wait_for_sender(stop);
+}
+
+std::string VmcSource::warning() const {
+    return exposure_warning(fmt::format("vmc:{}:{}", options_.host, socket_.port()), options_.host, socket_.port(),
+                            options_.sender);
 }
 
 double VmcSource::seconds() const {
@@ -107,11 +128,18 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
     const std::string where = fmt::format("vmc:{}:{}", options_.host, socket_.port());
     auto heard = [this] {
         const VmcCounters& c = decoder_.counters();
-        if (c.packets == 0) return std::string("nothing was received");
-        return fmt::format(
-            "{} packets received: {} not OSC, {} with wrong arguments, {} bad values, {} unknown bones, "
-            "{} frames before every required bone had come",
-            c.packets, c.malformed_packets, c.wrong_arguments, c.bad_values, c.unknown_bones, c.incomplete_frames);
+        const std::string others = lock_.refused() == 0
+                                       ? std::string()
+                                       : fmt::format("; {} from other senders than {}, ignored", lock_.refused(),
+                                                     (lock_.owner().empty() ? lock_.pinned() : lock_.owner()).text());
+        if (c.packets == 0) return "nothing was received" + others;
+        return others.empty()
+                   ? fmt::format(
+                         "{} packets received: {} not OSC, {} with wrong arguments, {} bad values, {} unknown bones, "
+                         "{} frames before every required bone had come",
+                         c.packets, c.malformed_packets, c.wrong_arguments, c.bad_values, c.unknown_bones,
+                         c.incomplete_frames)
+                   : fmt::format("{} packets received{}", c.packets, others);
     };
     while (!clock_) {
         if (stop.stop_requested())
@@ -213,13 +241,23 @@ void VmcSource::frame(const VmcFrame& f) {
 
 void VmcSource::receive(int timeout_ms) {
     bool truncated = false;
-    std::string sender;
-    const int n = socket_.receive(buffer_.data(), buffer_.size(), timeout_ms, truncated, sender);
+    SenderAddress from;
+    const int n = socket_.receive_from(buffer_.data(), buffer_.size(), timeout_ms, truncated, from);
     if (n <= 0) return;
     arrival_ns_ = stream::now_ns();
-    if (!sender.empty()) {
-        sender_ = sender;
-        if (out_) report("connected", "VMC sender " + sender_, seconds());
+    switch (lock_.admit(from, arrival_ns_)) {
+        case SenderLock::Verdict::refused:
+            return;  // counted by the lock, never decoded
+        case SenderLock::Verdict::taken:
+            // Another sender's half-sent frame and clock are not this one's.
+            if (!lock_.previous_owner().empty()) {
+                decoder_.restart();
+                if (clock_) clock_->restart();
+            }
+            if (out_) report_sender();
+            break;
+        case SenderLock::Verdict::owner:
+            break;
     }
     if (truncated) {
         ++oversized_;
@@ -227,6 +265,16 @@ void VmcSource::receive(int timeout_ms) {
     }
     std::size_t offset = 0;
     if (!decoder_.feed({buffer_.data(), static_cast<std::size_t>(n)}, offset)) last_error_offset_ = offset;
+}
+
+void VmcSource::report_sender() {
+    const SenderLock& l = lock_;
+    report("connected",
+           l.previous_owner().empty()
+               ? "VMC sender " + l.owner().text()
+               : fmt::format("VMC sender {} (after {} was silent for {:g} s)", l.owner().text(),
+                             l.previous_owner().text(), static_cast<double>(SenderLock::kReleaseNs) * 1e-9),
+           seconds());
 }
 
 void VmcSource::report_news() {
@@ -240,12 +288,27 @@ void VmcSource::report_news() {
                            faults, c.malformed_packets, last_error_offset_, c.wrong_arguments, c.bad_values,
                            c.unknown_bones, oversized_),
                seconds());
+    if (watch_.others_to_report(lock_.refused(), now))
+        report(
+            "other_sender",
+            fmt::format("{} packets from other senders ignored so far (the last from {}): the stream is {}'s{}",
+                        lock_.refused(), lock_.last_refused().text(), lock_.owner().text(),
+                        lock_.pinned().empty() ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
+                                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
+                                               : std::string()),
+            seconds());
+    if (clock_ && watch_.jumps_to_report(clock_->jumps(), now))
+        report("clock_jump",
+               fmt::format("the sender's clock jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a new run, "
+                           "not lost frames",
+                           clock_->last_jump_s(), clock_->jumps(), FrameClock::kMaxJumpS),
+               seconds());
     if (watch_.silence_begins(now)) report("silent", "no frame for 1 s", seconds());
 }
 
 void VmcSource::run(stream::FramePort& out, std::stop_token stop) {
     out_ = &out;
-    report("connected", "VMC sender " + sender_, seconds());
+    report_sender();
     for (Early& e : early_) {
         const std::int64_t n = clock_->number(e.arrival_ns, e.sender_time);
         if (n < 0) continue;
@@ -274,6 +337,8 @@ std::vector<std::pair<std::string, std::int64_t>> VmcSource::counters() const {
             {"unknown_bones", c.unknown_bones},
             {"incomplete_frames", c.incomplete_frames},
             {"oversized", oversized_},
+            {"other_senders", lock_.refused()},
+            {"clock_jumps", clock_ ? clock_->jumps() : 0},
             {"dropped_by_pipeline", dropped_by_pipeline_}};
 }
 

@@ -12,6 +12,7 @@
 #include "kinedex/core/offline/humanoid_rig.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/sender_lock.hpp"
 #include "kinedex/drivers/source_watch.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
 #include "kinedex/stream/source.hpp"
@@ -25,9 +26,15 @@ struct VmcOptions {
     int port = kVmcDefaultPort;      // 0: a free port (tests)
     double fps = 0;                  // 0: measured at the start
     double wait_s = 0;               // for the first frame; 0: until `stop`
+    SenderAddress sender;            // only this sender's datagrams (port 0: any port); empty: the first heard
 };
-// "vmc:[ADDRESS:]PORT[?fps=F&wait=S]" after the scheme, i.e. "39539" or "0.0.0.0:39539?fps=60".
+// "vmc:[ADDRESS:]PORT[?fps=F&wait=S&sender=ADDR]" after the scheme, i.e. "39539" or
+// "0.0.0.0:39539?fps=60&sender=192.168.1.20".
 VmcOptions parse_vmc_uri(const std::string& rest);
+
+// The one-line warning for a listener on `host` that the network can reach (empty for
+// loopback): what anyone there can then do. `what` names the listener ("vmc:0.0.0.0:39539").
+std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned);
 
 class VmcSource final : public stream::Source, private VmcDecoder::Listener {
 public:
@@ -40,6 +47,8 @@ public:
     // The waiting of the first constructor, for one made with the second.
     void wait_for_sender(std::stop_token stop);
     int port() const { return socket_.port(); }
+    // The warning for a listener the network can reach; empty on loopback.
+    std::string warning() const;
     stream::StreamSetup setup() override { return setup_; }
     void run(stream::FramePort& out, std::stop_token stop) override;
     bool live() const override { return true; }
@@ -52,6 +61,7 @@ private:
     // Reads one datagram (or waits timeout_ms) and decodes it.
     void receive(int timeout_ms);
     void report_news();
+    void report_sender();
     double seconds() const;
 
     VmcOptions options_;
@@ -72,10 +82,10 @@ private:
     stream::SkeletonFrame scratch_;
     std::vector<std::uint8_t> buffer_;
     SourceWatch watch_;
+    SenderLock lock_;
     std::int64_t opened_ns_ = 0, arrival_ns_ = 0;
     std::int64_t dropped_by_pipeline_ = 0, oversized_ = 0;
     std::size_t last_error_offset_ = 0;
-    std::string sender_;  // the last datagram's
 };
 
 }  // namespace kinedex::drivers

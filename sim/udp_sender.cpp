@@ -1,6 +1,7 @@
 #include "kinedex/sim/udp_sender.hpp"
 
 #include <netdb.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -27,6 +28,14 @@ UdpSender::~UdpSender() {
 
 bool UdpSender::send(const std::vector<std::uint8_t>& packet) {
     return ::send(fd_, packet.data(), packet.size(), 0) == static_cast<ssize_t>(packet.size());
+}
+
+int UdpSender::local_port() const {
+    sockaddr_storage local{};
+    socklen_t len = sizeof local;
+    if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &len) != 0) return 0;
+    return ntohs(local.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&local)->sin6_port
+                                             : reinterpret_cast<sockaddr_in*>(&local)->sin_port);
 }
 
 }  // namespace kinedex::sim

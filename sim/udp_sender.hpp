@@ -15,6 +15,8 @@ public:
     UdpSender& operator=(const UdpSender&) = delete;
     // A datagram; false when it could not be sent (nobody listening is not an error for UDP).
     bool send(const std::vector<std::uint8_t>& packet);
+    // The port datagrams are sent from (the receiver sees this sender as HOST:PORT).
+    int local_port() const;
 
 private:
     int fd_ = -1;

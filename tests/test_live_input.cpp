@@ -33,6 +33,7 @@
 #include "kinedex/sim/vmc_performer.hpp"
 #include "kinedex/stream/pipeline.hpp"
 #include "kinedex/stream/recorder.hpp"
+#include "tests/live_fixtures.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
 
@@ -116,69 +117,6 @@ TEST(OscReader, EveryTruncationAndCorruptionIsRefusedWholeWithItsOffset) {
 }
 
 // ---- VMC ----
-
-// A Unity avatar in a T-pose, facing +Z, its left at -X (Unity's axes), metres.
-sim::VmcFramePoses unity_t_pose() {
-    sim::VmcFramePoses f;
-    using B = HumanoidBone;
-    auto at = [&f](B b, float x, float y, float z) { f.bones[static_cast<int>(b)].p = {x, y, z}; };
-    at(B::hips, 0, 1.0f, 0);
-    at(B::spine, 0, 0.1f, 0);
-    at(B::chest, 0, 0.15f, 0);
-    at(B::upper_chest, 0, 0.15f, 0);
-    at(B::neck, 0, 0.1f, 0);
-    at(B::head, 0, 0.1f, 0);
-    for (float side : {-1.0f, 1.0f}) {  // left, then right
-        const bool left = side < 0;
-        at(left ? B::left_upper_leg : B::right_upper_leg, side * 0.1f, -0.05f, 0);
-        at(left ? B::left_lower_leg : B::right_lower_leg, 0, -0.43f, 0);
-        at(left ? B::left_foot : B::right_foot, 0, -0.42f, 0);
-        at(left ? B::left_toes : B::right_toes, 0, -0.06f, 0.12f);
-        at(left ? B::left_shoulder : B::right_shoulder, side * 0.03f, 0.1f, 0);
-        at(left ? B::left_upper_arm : B::right_upper_arm, side * 0.12f, 0, 0);
-        at(left ? B::left_lower_arm : B::right_lower_arm, side * 0.28f, 0, 0);
-        at(left ? B::left_hand : B::right_hand, side * 0.25f, 0, 0);
-        at(left ? B::left_middle_proximal : B::right_middle_proximal, side * 0.09f, 0, 0);
-    }
-    return f;
-}
-
-// Records what a source delivers.
-class CapturePort final : public stream::FramePort {
-public:
-    bool try_push(stream::SkeletonFrame& f) override { return push_wait(f); }
-    bool push_wait(stream::SkeletonFrame& f) override {
-        std::lock_guard lock(mutex_);
-        frames_.push_back(f);
-        return true;
-    }
-    std::vector<stream::SkeletonFrame> frames() const {
-        std::lock_guard lock(mutex_);
-        return frames_;
-    }
-    std::size_t size() const {
-        std::lock_guard lock(mutex_);
-        return frames_.size();
-    }
-
-private:
-    mutable std::mutex mutex_;
-    std::vector<stream::SkeletonFrame> frames_;
-};
-
-// Runs a source into a capture until `count` frames came (or `patience` passed).
-std::vector<stream::SkeletonFrame> capture(stream::Source& source, std::size_t count,
-                                           std::chrono::milliseconds patience = 10s) {
-    CapturePort port;
-    std::stop_source stop;
-    std::jthread runner([&] { source.run(port, stop.get_token()); });
-    for (auto until = std::chrono::steady_clock::now() + patience;
-         port.size() < count && std::chrono::steady_clock::now() < until;)
-        std::this_thread::sleep_for(5ms);
-    stop.request_stop();
-    runner.join();
-    return port.frames();
-}
 
 Pose joints_of(const stream::StreamSetup& s, const stream::SkeletonFrame& f) {
     const RotationFkPlan plan(s.skeleton, s.rig, s.z_up);
