@@ -13,10 +13,10 @@
 namespace kinedex::drivers {
 namespace {
 
-void warn(const SourceOptions& options, const std::string& warning) {
+void warn(const std::function<void(const std::string&)>& to, const std::string& warning) {
     if (warning.empty()) return;
-    if (options.warn)
-        options.warn(warning);
+    if (to)
+        to(warning);
     else
         std::fprintf(stderr, "kinedex: warning: %s\n", warning.c_str());
 }
@@ -28,15 +28,17 @@ std::unique_ptr<stream::Source> open_source(const std::string& uri, const Source
     const std::string scheme = uri.substr(0, colon), rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
     if (scheme == "vmc") {
         // Bound, warned about, then waited on: the warning comes before the wait for a sender.
-        auto source = std::make_unique<VmcSource>(parse_vmc_uri(rest));
-        warn(options, source->warning());
+        VmcOptions vmc = parse_vmc_uri(rest);
+        vmc.notice = [to = options.warn](const std::string& line) { warn(to, line); };
+        auto source = std::make_unique<VmcSource>(vmc);
+        warn(options.warn, source->warning());
         source->wait_for_sender(options.stop);
         return source;
     }
     if (scheme == "axis" || scheme == "axis+udp") {
         auto source =
             std::make_unique<AxisSource>(parse_axis_uri(rest, scheme == "axis+udp", options.load), options.stop);
-        warn(options, source->warning());
+        warn(options.warn, source->warning());
         return source;
     }
     const DeviceUri d = parse_device_uri(uri);

@@ -23,7 +23,8 @@ struct SourceOptions {
     // sim: URIs; without it they are refused (the simulated suit lives in sim/).
     std::function<std::unique_ptr<stream::Source>(const DeviceUri&)> simulated;
     // A one-line warning for the operator, at set-up: a listener (vmc:, axis+udp:) bound
-    // to an address the network can reach. Unset: written to stderr as "kinedex: warning: ...".
+    // to an address the network can reach, or a VMC sender whose packets make no frame
+    // (its missing bones named). Unset: written to stderr as "kinedex: warning: ...".
     std::function<void(const std::string&)> warn;
 };
 

@@ -2,7 +2,9 @@
 
 #include <array>
 #include <bit>
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace kinedex::drivers {
 namespace {
@@ -171,6 +173,35 @@ bool OscMessage::next_int(std::int32_t& out) {
     if (next_type_ >= types_.size() || types_[next_type_] != 'i' || offset_ + 4 > args_.size()) return false;
     out = static_cast<std::int32_t>(be32(args_.data() + offset_));
     offset_ += 4;
+    ++next_type_;
+    return true;
+}
+
+bool OscMessage::number_next() const {
+    if (next_type_ >= types_.size()) return false;
+    const char t = types_[next_type_];
+    return t == 'f' || t == 'i' || t == 'd' || t == 'h';
+}
+
+bool OscMessage::next_number(float& out) {
+    if (!number_next()) return false;
+    const char t = types_[next_type_];
+    const std::size_t n = t == 'f' || t == 'i' ? 4 : 8;
+    if (offset_ + n > args_.size()) return false;
+    const std::uint8_t* p = args_.data() + offset_;
+    if (t == 'f') {
+        out = std::bit_cast<float>(be32(p));
+    } else if (t == 'i') {
+        out = static_cast<float>(static_cast<std::int32_t>(be32(p)));
+    } else {
+        const std::uint64_t bits = (std::uint64_t{be32(p)} << 32) | be32(p + 4);
+        const double d = t == 'd' ? std::bit_cast<double>(bits) : static_cast<double>(static_cast<std::int64_t>(bits));
+        // Past a float's range (undefined as a conversion): infinite, which no reader accepts.
+        out = std::isnan(d) || std::fabs(d) <= std::numeric_limits<float>::max()
+                  ? static_cast<float>(d)
+                  : std::copysign(std::numeric_limits<float>::infinity(), static_cast<float>(d > 0 ? 1 : -1));
+    }
+    offset_ += n;
     ++next_type_;
     return true;
 }

@@ -23,6 +23,11 @@ public:
     bool next_string(std::string_view& out);
     bool next_float(float& out);
     bool next_int(std::int32_t& out);
+    // A number of any numeric type (f, i, d, h) as a float: senders type whole numbers as
+    // integers (node-osc does by default).
+    bool next_number(float& out);
+    // Whether the next argument is a number next_number reads.
+    bool number_next() const;
 
 private:
     std::string_view address_, types_;

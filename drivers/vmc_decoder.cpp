@@ -23,6 +23,7 @@ bool plausible(const UnityPose& pose) {
 bool VmcDecoder::feed(std::span<const std::uint8_t> packet, std::size_t& error_offset) {
     ++counters_.packets;
     depth_ = 0;
+    clock_in_bundle_ = false;
     if (!read_osc_packet(packet, *this, error_offset)) {
         ++counters_.malformed_packets;
         return false;
@@ -36,21 +37,35 @@ bool VmcDecoder::has_required() const {
     return true;
 }
 
+std::string VmcDecoder::missing_required() const {
+    std::string out;
+    if (!any_bone_) return out;
+    for (int b = 0; b < kHumanoidBoneCount; ++b)
+        if (kHumanoidBones[b].required && !frame_.present[b])
+            out += (out.empty() ? "" : ", ") + std::string(kHumanoidBones[b].name);
+    return out;
+}
+
 void VmcDecoder::restart() {
     bones_in_frame_ = bones_in_last_frame_ = 0;
     pending_time_ = false;
+    clock_in_bundle_ = false;
     ++frame_number_;
 }
 
 void VmcDecoder::bundle_end() {
-    // A frame is the outermost bundle that carried bones.
-    if (--depth_ == 0 && bones_in_frame_ > 0) close_frame();
+    if (--depth_ != 0) return;
+    // A sender with a clock: its frame is complete when the bundle with the clock is.
+    if (clock_in_bundle_ && bones_in_frame_ > 0) close_frame();
+    clock_in_bundle_ = false;
 }
 
 bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out) {
     UnityPose pose;
-    for (float& v : pose.p) m.next_float(v);
-    for (float& v : pose.q) m.next_float(v);
+    for (float& v : pose.p)
+        if (!m.next_number(v)) return false;
+    for (float& v : pose.q)
+        if (!m.next_number(v)) return false;
     if (!plausible(pose)) {
         ++counters_.bad_values;
         return false;
@@ -62,13 +77,24 @@ bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out) {
     return true;
 }
 
+namespace {
+
+// A name and seven numbers first (what follows is ignored: v2.1's Root/Pos adds six).
+bool pose_arguments(std::string_view types) {
+    if (types.size() < 8 || types[0] != 's') return false;
+    for (std::size_t i = 1; i < 8; ++i)
+        if (types[i] != 'f' && types[i] != 'i' && types[i] != 'd' && types[i] != 'h') return false;
+    return true;
+}
+
+}  // namespace
+
 void VmcDecoder::message(OscMessage& m) {
     const std::string_view address = m.address();
     if (address == "/VMC/Ext/Bone/Pos") {
         bone(m);
     } else if (address == "/VMC/Ext/Root/Pos") {
-        // (s "root", 7 floats) or, since v2.1, 6 more (MR scale and offset, not needed).
-        if (m.types() != "sfffffff" && m.types() != "sfffffffffffff") {
+        if (!pose_arguments(m.types())) {
             ++counters_.wrong_arguments;
             return;
         }
@@ -81,18 +107,25 @@ void VmcDecoder::message(OscMessage& m) {
         frame_.has_root = true;
     } else if (address == "/VMC/Ext/T") {
         float t = 0;
-        if (m.types() != "f" || !m.next_float(t) || !std::isfinite(t)) {
+        if (!m.next_number(t)) {
             ++counters_.wrong_arguments;
             return;
         }
+        if (!std::isfinite(t)) {
+            ++counters_.bad_values;
+            return;
+        }
+        if (depth_ == 0 && bones_in_frame_ > 0) close_frame();  // a loose sender's clock begins its next frame
         frame_.sender_time = t;
         pending_time_ = true;
+        has_clock_ = true;
+        clock_in_bundle_ = depth_ > 0;
     }
     // Other messages (/VMC/Ext/OK, blend shapes, trackers, cameras) are not poses.
 }
 
 void VmcDecoder::bone(OscMessage& m) {
-    if (m.types() != "sfffffff") {
+    if (!pose_arguments(m.types())) {
         ++counters_.wrong_arguments;
         return;
     }
@@ -104,14 +137,16 @@ void VmcDecoder::bone(OscMessage& m) {
         return;
     }
     if (*b < 0) return;  // a humanoid bone the joints do not need (fingers, eyes)
-    // Loose messages: a bone sent twice begins the next frame.
-    if (depth_ == 0 && sent_in_[*b] == frame_number_) close_frame();
+    // A bone sent twice begins the next frame.
+    if (sent_in_[*b] == frame_number_) close_frame();
     if (!read_pose(m, frame_.bones[*b])) return;
     frame_.present[*b] = true;
+    any_bone_ = true;
     if (sent_in_[*b] != frame_number_) ++bones_in_frame_;
     sent_in_[*b] = frame_number_;
-    // Loose messages: as many bones as the last frame had closes this one without waiting.
-    if (depth_ == 0 && bones_in_frame_ == bones_in_last_frame_) close_frame();
+    // As many bones as the last frame had closes this one without waiting: loose messages,
+    // and bundles of a sender without a clock (whose bundles need not be frames).
+    if ((depth_ == 0 || !has_clock_) && bones_in_frame_ == bones_in_last_frame_) close_frame();
 }
 
 void VmcDecoder::close_frame() {

@@ -1,12 +1,20 @@
 // The VMC protocol's performer-to-marionette messages, assembled into frames: a bone's
 // local pose (/VMC/Ext/Bone/Pos), the avatar's root (/VMC/Ext/Root/Pos) and the sender's
-// clock (/VMC/Ext/T), in Unity's axes as sent. A frame is one bundle; a sender of loose
-// messages has its frame closed when a bone repeats, when Root/Pos follows bones, or when
-// as many bones have come as in its last frame.
+// clock (/VMC/Ext/T), in Unity's axes as sent. Senders lay a frame out differently:
+// SlimeVR and kinedex send one bundle (the clock first); Virtual Motion Capture tears it
+// (bundles of 13 bones, then a root bundle with the rest nested in it and the clock last);
+// others send loose messages. So a frame ends
+// - for a sender with a clock, at the end of the outermost bundle that carried it;
+// - when a bone repeats (any sender);
+// - for a sender without a clock, or loose messages, when as many bones have come as in
+//   its last frame; for loose messages also when Root/Pos or the clock follows bones.
+// Numbers are read whatever their numeric type (f, i, d, h), and arguments past those a
+// message needs are ignored, as the protocol says.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include "kinedex/core/offline/humanoid_rig.hpp"
 #include "kinedex/drivers/osc_reader.hpp"
@@ -25,9 +33,9 @@ struct VmcFrame {
 struct VmcCounters {
     std::int64_t packets = 0, frames = 0;
     std::int64_t malformed_packets = 0;  // not OSC
-    std::int64_t wrong_arguments = 0;    // a VMC message with other argument types or counts
-    std::int64_t bad_values = 0;         // not finite, huge, or a rotation that is not one
-    std::int64_t unknown_bones = 0;      // not a HumanBodyBones name
+    std::int64_t wrong_arguments = 0;  // a VMC message without the arguments it needs (too few, a string for a number)
+    std::int64_t bad_values = 0;       // not finite, huge, or a rotation that is not one
+    std::int64_t unknown_bones = 0;    // not a HumanBodyBones name
     std::int64_t incomplete_frames = 0;  // a frame before every required bone had come
 };
 
@@ -45,6 +53,11 @@ public:
     const VmcCounters& counters() const { return counters_; }
     // Every required bone has been sent.
     bool has_required() const;
+    // The required bones never sent, by name ("Head, LeftHand"); empty when none is missing
+    // or no bone came at all. Allocates: for reports.
+    std::string missing_required() const;
+    // Whether any bone has come.
+    bool any_bone() const { return any_bone_; }
     // Drops the frame being assembled (a new sender's bones must not complete it); the
     // bones sent so far stay known.
     void restart();
@@ -65,6 +78,9 @@ private:
     int depth_ = 0;
     int bones_in_frame_ = 0, bones_in_last_frame_ = 0;
     bool pending_time_ = false;
+    bool has_clock_ = false;        // a /VMC/Ext/T has come in the stream
+    bool clock_in_bundle_ = false;  // ... in the outermost bundle being read
+    bool any_bone_ = false;
 };
 
 }  // namespace kinedex::drivers

@@ -64,6 +64,10 @@ double period_of(const std::vector<double>& t) {
 
 constexpr std::size_t kDatagramBytes = 65536;
 constexpr int kEarlyFrames = 30;
+// Packets without a complete frame this long, and the operator is told why: a sender's
+// first frames have filled in by then (a frame takes at most 1/24 s), and it is said
+// within a second.
+constexpr std::int64_t kSetupNoticeNs = 500'000'000;
 constexpr std::int64_t kEarlyNs = 500'000'000;
 
 }  // namespace
@@ -141,18 +145,39 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
                          c.incomplete_frames)
                    : fmt::format("{} packets received{}", c.packets, others);
     };
+    // What is wrong when packets come but no frame: the bones missing, if that is it.
+    auto why = [this, &heard] {
+        const std::string missing = decoder_.missing_required();
+        return missing.empty() ? heard()
+                               : fmt::format(
+                                     "the sender's bones lack ones the 24 standard joints need: {} (is its "
+                                     "avatar humanoid, and its every bone sent?); {}",
+                                     missing, heard());
+    };
+    std::int64_t first_packet_ns = 0;
+    bool told = false;
     while (!clock_) {
         if (stop.stop_requested())
-            throw std::runtime_error(where + ": stopped before a complete VMC frame came (" + heard() + ")");
+            throw std::runtime_error(where + ": stopped before a complete VMC frame came (" + why() + ")");
         if (options_.wait_s > 0 && seconds() > options_.wait_s)
-            throw std::runtime_error(fmt::format(
-                "{}: no complete VMC frame within {:g} s ({}; is the sender's VMC output on, and sending to this "
-                "port?)",
-                where, options_.wait_s, heard()));
+            throw std::runtime_error(
+                decoder_.counters().packets == 0
+                    ? fmt::format("{}: no complete VMC frame within {:g} s ({}; is the sender's VMC output on, and "
+                                  "sending to this port?)",
+                                  where, options_.wait_s, heard())
+                    : fmt::format("{}: no complete VMC frame within {:g} s ({})", where, options_.wait_s, why()));
         try {
             receive(100);
         } catch (const std::invalid_argument& e) {
             throw std::runtime_error(where + ": " + e.what());
+        }
+        // Packets but no frame for kSetupNoticeNs: said at once, not at the end of the wait.
+        if (!told && early_.empty() && decoder_.counters().packets > 0) {
+            if (first_packet_ns == 0) first_packet_ns = arrival_ns_;
+            if (stream::now_ns() - first_packet_ns > kSetupNoticeNs) {
+                told = true;
+                if (options_.notice) options_.notice(where + ": no complete frame yet: " + why());
+            }
         }
         if (!have_skeleton_ || early_.empty()) continue;
         const bool enough =

@@ -4,6 +4,7 @@
 // from the sender's clock or the arrivals of the first half second (or is given).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -27,6 +28,9 @@ struct VmcOptions {
     double fps = 0;                  // 0: measured at the start
     double wait_s = 0;               // for the first frame; 0: until `stop`
     SenderAddress sender;            // only this sender's datagrams (port 0: any port); empty: the first heard
+    // While waiting for the first frame, a line for the operator when packets come but no
+    // frame within half a second (the bones missing, say); unset: nothing is said until the wait ends.
+    std::function<void(const std::string&)> notice;
 };
 // "vmc:[ADDRESS:]PORT[?fps=F&wait=S&sender=ADDR]" after the scheme, i.e. "39539" or
 // "0.0.0.0:39539?fps=60&sender=192.168.1.20".

@@ -218,7 +218,7 @@ TEST(VmcDecoder, BadMessagesAreCountedAndSkippedAndAHalfFrameIsNotAFrame) {
     decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1e9f, 0, 0, 0, 0, 1}, "Hips"), offset);  // huge
     decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 0}, "Hips"), offset);     // no rotation
     decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 1}, "Tail"), offset);     // unknown
-    decoder.feed(message("/VMC/Ext/Root/Pos", "s", {0, 0, 0, 0, 0, 0, 1, 1}, "root"), offset);  // 8 floats
+    decoder.feed(message("/VMC/Ext/Root/Pos", "s", {0, 0, 0, 0, 0, 1}, "root"), offset);  // 6 floats, not 7
     const std::vector<std::uint8_t> garbage = {'/', 'V', 'M', 'C', 1, 2, 3};
     EXPECT_FALSE(decoder.feed(garbage, offset));
     // Frames without the left hand (loose messages: the second closes the first): nothing
