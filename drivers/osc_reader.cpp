@@ -184,6 +184,7 @@ bool OscMessage::number_next() const {
 }
 
 bool OscMessage::next_number(float& out) {
+    if (next_type_ < types_.size() && types_[next_type_] == 'f') return next_float(out);
     if (!number_next()) return false;
     const char t = types_[next_type_];
     const std::size_t n = t == 'f' || t == 'i' ? 4 : 8;

@@ -18,6 +18,22 @@ bool plausible(const UnityPose& pose) {
     return n2 >= 0.25f && n2 <= 4.0f;
 }
 
+// A name and seven numbers first (what follows is ignored: v2.1's Root/Pos adds six).
+enum class PoseArguments { wrong, floats, numbers };
+PoseArguments pose_arguments(std::string_view types) {
+    if (types.size() < 8 || types[0] != 's') return PoseArguments::wrong;
+    if (types.compare(1, 7, "fffffff") == 0) return PoseArguments::floats;  // what nearly every sender sends
+    for (std::size_t i = 1; i < 8; ++i)
+        if (types[i] != 'f' && types[i] != 'i' && types[i] != 'd' && types[i] != 'h') return PoseArguments::wrong;
+    return PoseArguments::numbers;
+}
+
+// Seven numbers of other types (integers, doubles): rare, kept out of the floats' path.
+[[gnu::noinline]] void read_numbers(OscMessage& m, UnityPose& pose) {
+    for (float& v : pose.p) m.next_number(v);
+    for (float& v : pose.q) m.next_number(v);
+}
+
 }  // namespace
 
 bool VmcDecoder::feed(std::span<const std::uint8_t> packet, std::size_t& error_offset) {
@@ -39,7 +55,7 @@ bool VmcDecoder::has_required() const {
 
 std::string VmcDecoder::missing_required() const {
     std::string out;
-    if (!any_bone_) return out;
+    if (!any_bone()) return out;
     for (int b = 0; b < kHumanoidBoneCount; ++b)
         if (kHumanoidBones[b].required && !frame_.present[b])
             out += (out.empty() ? "" : ", ") + std::string(kHumanoidBones[b].name);
@@ -60,12 +76,15 @@ void VmcDecoder::bundle_end() {
     clock_in_bundle_ = false;
 }
 
-bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out) {
+bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out, bool floats) {
+    // Checked by pose_arguments: seven numbers follow; seven floats nearly always.
     UnityPose pose;
-    for (float& v : pose.p)
-        if (!m.next_number(v)) return false;
-    for (float& v : pose.q)
-        if (!m.next_number(v)) return false;
+    if (floats) {
+        for (float& v : pose.p) m.next_float(v);
+        for (float& v : pose.q) m.next_float(v);
+    } else {
+        read_numbers(m, pose);
+    }
     if (!plausible(pose)) {
         ++counters_.bad_values;
         return false;
@@ -77,24 +96,13 @@ bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out) {
     return true;
 }
 
-namespace {
-
-// A name and seven numbers first (what follows is ignored: v2.1's Root/Pos adds six).
-bool pose_arguments(std::string_view types) {
-    if (types.size() < 8 || types[0] != 's') return false;
-    for (std::size_t i = 1; i < 8; ++i)
-        if (types[i] != 'f' && types[i] != 'i' && types[i] != 'd' && types[i] != 'h') return false;
-    return true;
-}
-
-}  // namespace
-
 void VmcDecoder::message(OscMessage& m) {
     const std::string_view address = m.address();
     if (address == "/VMC/Ext/Bone/Pos") {
         bone(m);
     } else if (address == "/VMC/Ext/Root/Pos") {
-        if (!pose_arguments(m.types())) {
+        const PoseArguments arguments = pose_arguments(m.types());
+        if (arguments == PoseArguments::wrong) {
             ++counters_.wrong_arguments;
             return;
         }
@@ -102,7 +110,7 @@ void VmcDecoder::message(OscMessage& m) {
         std::string_view name;
         m.next_string(name);
         UnityPose root;
-        if (!read_pose(m, root)) return;
+        if (!read_pose(m, root, arguments == PoseArguments::floats)) return;
         frame_.root = root;
         frame_.has_root = true;
     } else if (address == "/VMC/Ext/T") {
@@ -125,7 +133,8 @@ void VmcDecoder::message(OscMessage& m) {
 }
 
 void VmcDecoder::bone(OscMessage& m) {
-    if (!pose_arguments(m.types())) {
+    const PoseArguments arguments = pose_arguments(m.types());
+    if (arguments == PoseArguments::wrong) {
         ++counters_.wrong_arguments;
         return;
     }
@@ -139,14 +148,13 @@ void VmcDecoder::bone(OscMessage& m) {
     if (*b < 0) return;  // a humanoid bone the joints do not need (fingers, eyes)
     // A bone sent twice begins the next frame.
     if (sent_in_[*b] == frame_number_) close_frame();
-    if (!read_pose(m, frame_.bones[*b])) return;
+    if (!read_pose(m, frame_.bones[*b], arguments == PoseArguments::floats)) return;
     frame_.present[*b] = true;
-    any_bone_ = true;
     if (sent_in_[*b] != frame_number_) ++bones_in_frame_;
     sent_in_[*b] = frame_number_;
     // As many bones as the last frame had closes this one without waiting: loose messages,
     // and bundles of a sender without a clock (whose bundles need not be frames).
-    if ((depth_ == 0 || !has_clock_) && bones_in_frame_ == bones_in_last_frame_) close_frame();
+    if (bones_in_frame_ == bones_in_last_frame_ && (depth_ == 0 || !has_clock_)) close_frame();
 }
 
 void VmcDecoder::close_frame() {

@@ -57,7 +57,11 @@ public:
     // or no bone came at all. Allocates: for reports.
     std::string missing_required() const;
     // Whether any bone has come.
-    bool any_bone() const { return any_bone_; }
+    bool any_bone() const {
+        for (bool p : frame_.present)
+            if (p) return true;
+        return false;
+    }
     // Drops the frame being assembled (a new sender's bones must not complete it); the
     // bones sent so far stay known.
     void restart();
@@ -67,7 +71,7 @@ private:
     void bundle_end() override;
     void message(OscMessage& m) override;
     void bone(OscMessage& m);
-    bool read_pose(OscMessage& m, UnityPose& out);
+    bool read_pose(OscMessage& m, UnityPose& out, bool floats);
     void close_frame();
 
     Listener& listener_;
@@ -80,7 +84,6 @@ private:
     bool pending_time_ = false;
     bool has_clock_ = false;        // a /VMC/Ext/T has come in the stream
     bool clock_in_bundle_ = false;  // ... in the outermost bundle being read
-    bool any_bone_ = false;
 };
 
 }  // namespace kinedex::drivers
