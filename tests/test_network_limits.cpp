@@ -402,6 +402,49 @@ TEST(AxisDecoder, AFrameThatCannotBeReadIsSkippedWholeNotByteByByte) {
     EXPECT_EQ(got.count, 1);
 }
 
+TEST(AxisSource, AServerDrippingDigitsIsCountedAndTheNextFrameRead) {
+    // The reproducer over TCP: digits without a frame end pinned a core at 88-99 %.
+    const Motion m = axis_motion();
+    const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::bind(server, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    ASSERT_EQ(::listen(server, 1), 0);
+    socklen_t len = sizeof addr;
+    ::getsockname(server, reinterpret_cast<sockaddr*>(&addr), &len);
+    constexpr std::size_t kDigits = 300000;
+    std::jthread peer([&](std::stop_token stop) {
+        const int client = ::accept(server, nullptr, nullptr);
+        const std::string digits(4096, '7');
+        for (std::size_t sent = 0; sent < kDigits; sent += digits.size()) {
+            // The first 4,096 a byte at a time, then in pieces.
+            if (sent == 0)
+                for (std::size_t i = 0; i < digits.size(); ++i) ::send(client, digits.data(), 1, MSG_NOSIGNAL);
+            else
+                ::send(client, digits.data(), digits.size(), MSG_NOSIGNAL);
+        }
+        std::vector<std::uint8_t> frames = {'\n'};
+        for (int i = 0; i < 2; ++i) {
+            const auto f = sim::axis_frame_packet(m, 3, 0, sim::AxisFormat::string);
+            frames.insert(frames.end(), f.begin(), f.end());
+        }
+        ::send(client, frames.data(), frames.size(), MSG_NOSIGNAL);
+        while (!stop.stop_requested()) std::this_thread::sleep_for(10ms);
+        ::close(client);
+    });
+    drivers::AxisOptions o;
+    o.port = ntohs(addr.sin_port);
+    o.skeleton = m;
+    drivers::AxisSource source(o, {});
+    const auto frames = capture(source, 1, 10s);
+    ASSERT_EQ(frames.size(), 1u) << "the frame after the drip (and the one the held digits ran into)";
+    EXPECT_GE(counter(source, "garbage_bytes"), static_cast<std::int64_t>(kDigits));
+    peer.request_stop();
+    peer.join();
+    ::close(server);
+}
+
 TEST(AxisSource, OverUdpASecondSenderAndAForgedSequenceAreBounded) {
     const Motion m = axis_motion();
     drivers::AxisOptions o;
