@@ -18,11 +18,28 @@ bool plausible(const UnityPose& pose) {
     return n2 >= 0.25f && n2 <= 4.0f;
 }
 
+// A name and seven numbers first (what follows is ignored: v2.1's Root/Pos adds six).
+enum class PoseArguments { wrong, floats, numbers };
+PoseArguments pose_arguments(std::string_view types) {
+    if (types.size() < 8 || types[0] != 's') return PoseArguments::wrong;
+    if (types.compare(1, 7, "fffffff") == 0) return PoseArguments::floats;  // what nearly every sender sends
+    for (std::size_t i = 1; i < 8; ++i)
+        if (types[i] != 'f' && types[i] != 'i' && types[i] != 'd' && types[i] != 'h') return PoseArguments::wrong;
+    return PoseArguments::numbers;
+}
+
+// Seven numbers of other types (integers, doubles): rare, kept out of the floats' path.
+[[gnu::noinline]] void read_numbers(OscMessage& m, UnityPose& pose) {
+    for (float& v : pose.p) m.next_number(v);
+    for (float& v : pose.q) m.next_number(v);
+}
+
 }  // namespace
 
 bool VmcDecoder::feed(std::span<const std::uint8_t> packet, std::size_t& error_offset) {
     ++counters_.packets;
     depth_ = 0;
+    clock_in_bundle_ = false;
     if (!read_osc_packet(packet, *this, error_offset)) {
         ++counters_.malformed_packets;
         return false;
@@ -36,15 +53,38 @@ bool VmcDecoder::has_required() const {
     return true;
 }
 
-void VmcDecoder::bundle_end() {
-    // A frame is the outermost bundle that carried bones.
-    if (--depth_ == 0 && bones_in_frame_ > 0) close_frame();
+std::string VmcDecoder::missing_required() const {
+    std::string out;
+    if (!any_bone()) return out;
+    for (int b = 0; b < kHumanoidBoneCount; ++b)
+        if (kHumanoidBones[b].required && !frame_.present[b])
+            out += (out.empty() ? "" : ", ") + std::string(kHumanoidBones[b].name);
+    return out;
 }
 
-bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out) {
+void VmcDecoder::restart() {
+    bones_in_frame_ = bones_in_last_frame_ = 0;
+    pending_time_ = false;
+    clock_in_bundle_ = false;
+    ++frame_number_;
+}
+
+void VmcDecoder::bundle_end() {
+    if (--depth_ != 0) return;
+    // A sender with a clock: its frame is complete when the bundle with the clock is.
+    if (clock_in_bundle_ && bones_in_frame_ > 0) close_frame();
+    clock_in_bundle_ = false;
+}
+
+bool VmcDecoder::read_pose(OscMessage& m, UnityPose& out, bool floats) {
+    // Checked by pose_arguments: seven numbers follow; seven floats nearly always.
     UnityPose pose;
-    for (float& v : pose.p) m.next_float(v);
-    for (float& v : pose.q) m.next_float(v);
+    if (floats) {
+        for (float& v : pose.p) m.next_float(v);
+        for (float& v : pose.q) m.next_float(v);
+    } else {
+        read_numbers(m, pose);
+    }
     if (!plausible(pose)) {
         ++counters_.bad_values;
         return false;
@@ -61,8 +101,8 @@ void VmcDecoder::message(OscMessage& m) {
     if (address == "/VMC/Ext/Bone/Pos") {
         bone(m);
     } else if (address == "/VMC/Ext/Root/Pos") {
-        // (s "root", 7 floats) or, since v2.1, 6 more (MR scale and offset, not needed).
-        if (m.types() != "sfffffff" && m.types() != "sfffffffffffff") {
+        const PoseArguments arguments = pose_arguments(m.types());
+        if (arguments == PoseArguments::wrong) {
             ++counters_.wrong_arguments;
             return;
         }
@@ -70,23 +110,31 @@ void VmcDecoder::message(OscMessage& m) {
         std::string_view name;
         m.next_string(name);
         UnityPose root;
-        if (!read_pose(m, root)) return;
+        if (!read_pose(m, root, arguments == PoseArguments::floats)) return;
         frame_.root = root;
         frame_.has_root = true;
     } else if (address == "/VMC/Ext/T") {
         float t = 0;
-        if (m.types() != "f" || !m.next_float(t) || !std::isfinite(t)) {
+        if (!m.next_number(t)) {
             ++counters_.wrong_arguments;
             return;
         }
+        if (!std::isfinite(t)) {
+            ++counters_.bad_values;
+            return;
+        }
+        if (depth_ == 0 && bones_in_frame_ > 0) close_frame();  // a loose sender's clock begins its next frame
         frame_.sender_time = t;
         pending_time_ = true;
+        has_clock_ = true;
+        clock_in_bundle_ = depth_ > 0;
     }
     // Other messages (/VMC/Ext/OK, blend shapes, trackers, cameras) are not poses.
 }
 
 void VmcDecoder::bone(OscMessage& m) {
-    if (m.types() != "sfffffff") {
+    const PoseArguments arguments = pose_arguments(m.types());
+    if (arguments == PoseArguments::wrong) {
         ++counters_.wrong_arguments;
         return;
     }
@@ -98,14 +146,15 @@ void VmcDecoder::bone(OscMessage& m) {
         return;
     }
     if (*b < 0) return;  // a humanoid bone the joints do not need (fingers, eyes)
-    // Loose messages: a bone sent twice begins the next frame.
-    if (depth_ == 0 && sent_in_[*b] == frame_number_) close_frame();
-    if (!read_pose(m, frame_.bones[*b])) return;
+    // A bone sent twice begins the next frame.
+    if (sent_in_[*b] == frame_number_) close_frame();
+    if (!read_pose(m, frame_.bones[*b], arguments == PoseArguments::floats)) return;
     frame_.present[*b] = true;
     if (sent_in_[*b] != frame_number_) ++bones_in_frame_;
     sent_in_[*b] = frame_number_;
-    // Loose messages: as many bones as the last frame had closes this one without waiting.
-    if (depth_ == 0 && bones_in_frame_ == bones_in_last_frame_) close_frame();
+    // As many bones as the last frame had closes this one without waiting: loose messages,
+    // and bundles of a sender without a clock (whose bundles need not be frames).
+    if (bones_in_frame_ == bones_in_last_frame_ && (depth_ == 0 || !has_clock_)) close_frame();
 }
 
 void VmcDecoder::close_frame() {
