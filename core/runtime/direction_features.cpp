@@ -1,0 +1,117 @@
+#include "kinedex/core/runtime/direction_features.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kinedex {
+
+namespace {
+
+// Hysteresis (spec §3.8) on bit `bit`.
+inline void robust(DirectionCode& state, DirectionCode& out, int bit, bool strict, bool lenient) {
+    const auto m = static_cast<DirectionCode>(1u << bit);
+    const bool on = (state & m) ? lenient : strict;
+    state = static_cast<DirectionCode>(on ? (state | m) : (state & ~m));
+    out = static_cast<DirectionCode>(on ? (out | m) : out);
+}
+
+int window_for(double fps, double seconds, int most) {
+    return std::min(most, std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9))));
+}
+
+constexpr float kDegreesPerRadian = 57.2957795130823f;
+
+}  // namespace
+
+void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
+    u_ = units;
+    fps_ = static_cast<float>(fps);
+    turn_window_ = window_for(fps, kTurnWindowS, kRing - 1);
+    travel_window_ = window_for(fps, kTravelWindowS, kRing - 1);
+    wave_window_ = window_for(fps, kWaveWindowS, kRing - 1);
+    seen_ = 0;
+    state_ = 0;
+    values_ = {};
+}
+
+DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
+    const int slot = seen_ % kRing;
+    Tracked& now = history_[slot];
+    // The pelvis's frame: left along the hip axis, forward = left x up, both horizontal.
+    const Vec3 hips = p[lhip] - p[rhip];
+    const float across = std::sqrt(hips.x * hips.x + hips.z * hips.z);
+    const float left_x = across > 0 ? hips.x / across : 0, left_z = across > 0 ? hips.z / across : 0;
+    now.root = p[root];
+    now.facing_x = -left_z, now.facing_z = left_x;
+    // Sideways for the hands: the shoulders' axis, towards the left shoulder.
+    const Vec3 shoulders = p[lshoulder] - p[rshoulder];
+    const float width = norm(shoulders);
+    const Vec3 side = width > 0 ? shoulders * (1.0f / width) : Vec3{};
+    now.rwrist_rel = p[rwrist] - p[neck];
+    now.lwrist_rel = p[lwrist] - p[neck];
+    if (seen_ > 0) {
+        const Tracked& before = history_[(seen_ - 1) % kRing];
+        now.sideways_r = dot(side, now.rwrist_rel - before.rwrist_rel);
+        now.sideways_l = dot(side, now.lwrist_rel - before.lwrist_rel);
+    } else {
+        now.sideways_r = now.sideways_l = 0;
+    }
+
+    DirectionValues& v = values_;
+    {
+        // Turning: the signed angle from the facing k frames ago to now, + to the left.
+        const int k = std::min(seen_, turn_window_);
+        const Tracked& old = history_[(seen_ - k) % kRing];
+        const float s = old.facing_z * now.facing_x - old.facing_x * now.facing_z;
+        const float c = old.facing_x * now.facing_x + old.facing_z * now.facing_z;
+        v.turn_dps = k > 0 ? std::atan2(s, c) * kDegreesPerRadian * (fps_ / static_cast<float>(k)) : 0;
+    }
+    {
+        // Travel: the root's trailing-window velocity in the current facing frame.
+        const int k = std::min(seen_, travel_window_);
+        const Vec3 vel = relational::trailing_velocity(now.root, history_[(seen_ - k) % kRing].root, k, fps_);
+        const float hl = u_.humerus_r;
+        v.forward = (vel.x * now.facing_x + vel.z * now.facing_z) / hl;
+        v.leftward = (vel.x * left_x + vel.z * left_z) / hl;
+    }
+    v.rhand_over = (p[rwrist].y - p[headtop].y) / u_.humerus_r;
+    v.lhand_over = (p[lwrist].y - p[headtop].y) / u_.humerus_l;
+    {
+        // Waving: each wrist's sideways path over the window (relative to the neck) less its
+        // net sideways displacement: what went back and forth. Summed afresh each frame, so
+        // that a stream started anywhere agrees with the file.
+        const int k = std::min(seen_, wave_window_);
+        float path_r = 0, net_r = 0, path_l = 0, net_l = 0;
+        for (int i = 0; i < k; ++i) {
+            const Tracked& t = history_[(seen_ - i) % kRing];
+            path_r += std::abs(t.sideways_r), net_r += t.sideways_r;
+            path_l += std::abs(t.sideways_l), net_l += t.sideways_l;
+        }
+        const float per_second = k > 0 ? fps_ / static_cast<float>(k) : 0;
+        v.rhand_waving = (path_r - std::abs(net_r)) * per_second / u_.humerus_r;
+        v.lhand_waving = (path_l - std::abs(net_l)) * per_second / u_.humerus_l;
+    }
+    ++seen_;
+
+    DirectionCode out = 0;
+    DirectionCode& s = state_;
+    robust(s, out, 0, v.turn_dps >= kTurnOnDps, v.turn_dps >= kTurnOffDps);
+    robust(s, out, 1, v.turn_dps <= -kTurnOnDps, v.turn_dps <= -kTurnOffDps);
+    // Moving one way: fast enough along it, and within a cone about it.
+    const float ahead = v.forward, aside = v.leftward;
+    const auto moving = [&](int bit, float along, float across) {
+        robust(s, out, bit, along >= kTravelOn && std::abs(across) <= kTravelConeOn * along,
+               along >= kTravelOff && std::abs(across) <= kTravelConeOff * along);
+    };
+    moving(2, ahead, aside);
+    moving(3, -ahead, aside);
+    moving(4, aside, ahead);
+    moving(5, -aside, ahead);
+    robust(s, out, 6, v.rhand_over >= kAboveHeadOn, v.rhand_over >= kAboveHeadOff);
+    robust(s, out, 7, v.lhand_over >= kAboveHeadOn, v.lhand_over >= kAboveHeadOff);
+    robust(s, out, 8, v.rhand_waving >= kWaveOn, v.rhand_waving >= kWaveOff);
+    robust(s, out, 9, v.lhand_waving >= kWaveOn, v.lhand_waving >= kWaveOff);
+    return out;
+}
+
+}  // namespace kinedex

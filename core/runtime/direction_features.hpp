@@ -1,0 +1,79 @@
+// Ten features that tell apart what the 31 and the 39 cannot, being invariant to facing and
+// mirror-symmetric by design: which way the body turns, which way it travels relative to
+// where it faces, and which hand is over the head or waving (docs/design.md, "The
+// directional49 set"). Each is relational: invariant to position, to facing (a rotation
+// about the vertical) and to body size (thresholds in humerus lengths or degrees, per
+// second). Like the other trackers, one incremental step serves offline and live
+// computation alike, with causal trailing windows and the skeleton's rest-pose units.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "kinedex/core/runtime/features.hpp"
+
+namespace kinedex {
+
+inline constexpr int kDirectionFeatureCount = 10;
+// A frame's ten direction features, feature d as bit d.
+using DirectionCode = std::uint16_t;
+
+inline constexpr std::array<std::string_view, kDirectionFeatureCount> kDirectionFeatureNames = {
+    "turning_left",     "turning_right",    "moving_forward", "moving_backward", "moving_left",
+    "moving_right",     "rhand_above_head", "lhand_above_head", "rhand_waving",  "lhand_waving"};
+
+// Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
+// backward are their own mirror images.
+inline constexpr std::array<int, kDirectionFeatureCount> kDirectionMirror = {1, 0, 2, 3, 5, 4, 7, 6, 9, 8};
+
+// Windows (seconds) and thresholds (on, off) of the ten features (docs/design.md).
+inline constexpr double kTurnWindowS = 1.0;                 // turning: the facing's change over this
+inline constexpr float kTurnOnDps = 30, kTurnOffDps = 20;   // degrees per second
+inline constexpr double kTravelWindowS = 0.5;               // moving: the root's displacement over this
+inline constexpr float kTravelOn = 1.0f, kTravelOff = 0.75f;  // hl(R) per second
+// Moving in a direction: within 45 degrees of it (on), within 60 (off): the other
+// component at most tan(45) = 1 (on), tan(60) (off) times this one.
+inline constexpr float kTravelConeOn = 1.0f, kTravelConeOff = 1.7320508f;
+inline constexpr float kAboveHeadOn = 0.0f, kAboveHeadOff = -0.25f;  // wrist above the head top, in hl
+inline constexpr double kWaveWindowS = 0.8;                 // waving: back-and-forth sideways travel over this
+inline constexpr float kWaveOn = 1.0f, kWaveOff = 0.75f;    // hl per second
+
+// The quantities the features threshold, for one frame (for tests and calibration).
+struct DirectionValues {
+    float turn_dps = 0;                    // the facing's rotation rate, + to the left
+    float forward = 0, leftward = 0;       // the root's velocity in the facing frame, hl(R)/s
+    float rhand_over = 0, lhand_over = 0;  // wrist height above the head top, in its humerus
+    // Back-and-forth sideways speed of each wrist relative to the neck, in its humerus per
+    // second: the sideways path over the window less its net sideways displacement.
+    float rhand_waving = 0, lhand_waving = 0;
+};
+
+class DirectionFeatureTracker {
+public:
+    DirectionFeatureTracker() = default;
+    DirectionFeatureTracker(const BodyUnits& units, double fps) { reset(units, fps); }
+    void reset(const BodyUnits& units, double fps);
+    // Features of the next frame; no allocation.
+    DirectionCode step(const Vec3* joints);
+    // The values behind the last step's features.
+    const DirectionValues& values() const { return values_; }
+
+private:
+    static constexpr int kRing = 512;  // > the longest window up to 500 Hz
+    struct Tracked {
+        Vec3 root;
+        float facing_x = 0, facing_z = 0;  // the pelvis's horizontal forward direction, unit (or 0)
+        float sideways_r = 0, sideways_l = 0;  // sideways displacement of each wrist since the frame before
+        Vec3 rwrist_rel, lwrist_rel;            // wrist - neck
+    };
+
+    BodyUnits u_;
+    float fps_ = 120;
+    int turn_window_ = 120, travel_window_ = 60, wave_window_ = 96;
+    int seen_ = 0;
+    std::array<Tracked, kRing> history_{};
+    DirectionValues values_;
+    DirectionCode state_ = 0;  // hysteresis state
+};
+
+}  // namespace kinedex
