@@ -31,7 +31,8 @@ int run_sim(const SimArgs& a) {
         sim::Action act;
         if (!sim::parse_action(name, act)) {
             std::string known;
-            for (auto k : sim::all_actions()) known += std::string(known.empty() ? "" : ", ") + sim::action_name(k);
+            for (int k = 0; k < sim::kActionCount; ++k)
+                known += std::string(known.empty() ? "" : ", ") + sim::action_name(static_cast<sim::Action>(k));
             throw InputError("unknown action '" + name + "' (known: " + known + ")");
         }
         actions.push_back(act);
@@ -74,7 +75,8 @@ Command add_sim_command(CLI::App& app) {
         ->required();
     cmd->add_option("--actions", args->actions,
                     "Comma-separated actions (idle, walk, jog, jump, hop, squat, kick_left, kick_right, "
-                    "punch, wave, clap, arms_raised); default all");
+                    "punch, wave, clap, arms_raised, walk_turn_left, walk_turn_right); default all but the "
+                    "turning walks");
     cmd->add_option("--seed", args->seed, "Seed: body size, speed, amplitude, timing and noise follow from it");
     cmd->add_option("--seconds", args->seconds, "Repeat the actions in shuffled order to fill this many seconds");
     return {cmd, [args] { return run_sim(*args); }};

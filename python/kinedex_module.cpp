@@ -133,6 +133,9 @@ PYBIND11_MODULE(kinedex, m) {
     for (auto n : kJointNames) joints.emplace_back(n);
     m.attr("feature_names") = features;
     m.attr("template_feature_names") = templates;
+    std::vector<std::string> directions;
+    for (auto n : kDirectionFeatureNames) directions.emplace_back(n);
+    m.attr("direction_feature_names") = directions;
     m.attr("joint_names") = joints;
 
     py::class_<PyMotion>(m, "Motion", "A motion file read with its rig mapped, poses and features computed.")
@@ -162,6 +165,15 @@ PYBIND11_MODULE(kinedex, m) {
                                   [&](std::size_t f, std::size_t k) { return (codes[f] >> k) & 1; });
             },
             "The 39 features of motion templates, frames x 39 (0/1), in template_feature_names' order.")
+        .def_property_readonly(
+            "direction_features",
+            [](const PyMotion& p) {
+                const auto codes = compute_direction_features(p.loaded.poses, p.loaded.units);
+                return bit_matrix(codes.size(), kDirectionFeatureCount,
+                                  [&](std::size_t f, std::size_t k) { return (codes[f] >> k) & 1; });
+            },
+            "The ten direction features (the directional49 set's beyond the 39), frames x 10 (0/1), in "
+            "direction_feature_names' order.")
         .def(
             "segments",
             [](const PyMotion& p, const std::string& set) {
@@ -206,7 +218,7 @@ PYBIND11_MODULE(kinedex, m) {
             if (kind == "template") {
                 const auto pf = learn_features_named(features, !negatives.empty());
                 if (!pf)
-                    throw py::value_error("no pattern features '" + features + "' (auto, relational31 or templates39)");
+                    throw py::value_error("no pattern features '" + features + "' (auto, relational31, templates39 or directional49)");
                 std::vector<std::vector<PatternCode>> e, n;
                 for (const auto& c : ex) e.push_back(template_columns(c, *pf));
                 for (const auto& c : neg) n.push_back(template_columns(c, *pf));

@@ -14,8 +14,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const char* const kActionNames[kActionCount] = {"idle",      "walk",       "jog",   "jump", "hop",  "squat",
-                                                "kick_left", "kick_right", "punch", "wave", "clap", "arms_raised"};
+const char* const kActionNames[kActionCount] = {"idle",           "walk",           "jog",        "jump",  "hop",
+                                                "squat",          "kick_left",      "kick_right", "punch", "wave",
+                                                "clap",           "arms_raised",    "walk_turn_left",
+                                                "walk_turn_right"};
+// The actions of a default session (all_actions): the first ones.
+constexpr int kSessionActionCount = 12;
 
 // The body's joints, in skeleton order.
 enum J : int {
@@ -53,6 +57,7 @@ struct Pose {
     double angle[kBodyJoints][3] = {};
     double flight = 0;   // root lift above ground contact, metres
     double forward = 0;  // forward speed, metres per second
+    double turn = 0;     // heading change, degrees per second, + towards the body's left
 };
 
 Body make_body(std::mt19937_64& rng) {
@@ -148,6 +153,8 @@ double duration(Action a) {
         case Action::idle:
             return 1.0;
         case Action::walk:
+        case Action::walk_turn_left:
+        case Action::walk_turn_right:
             return 2.4;
         case Action::jog:
             return 2.1;
@@ -185,8 +192,13 @@ void pose_of(Action a, double u, double t, const Variation& v, Pose& p) {
             A[spine][0] = 2 * std::sin(2 * kPi * t * 0.5);
             break;
         case Action::walk:
+        case Action::walk_turn_left:
+        case Action::walk_turn_right:
         case Action::jog: {
             const bool jog = a == Action::jog;
+            // Turning walks: the heading turns at up to 50 degrees a second, about 100 in all.
+            if (a == Action::walk_turn_left) p.turn = 50 * e;
+            if (a == Action::walk_turn_right) p.turn = -50 * e;
             const double period = (jog ? 0.7 : 1.1) / v.speed;
             const double ph = 2 * kPi * t / period;
             const double hip_amp = (jog ? 35 : 24) * amp * e, knee_amp = (jog ? 70 : 45) * amp * e;
@@ -289,7 +301,7 @@ bool parse_action(const std::string& name, Action& out) {
 
 std::vector<Action> all_actions() {
     std::vector<Action> v;
-    for (int i = 0; i < kActionCount; ++i) v.push_back(static_cast<Action>(i));
+    for (int i = 0; i < kSessionActionCount; ++i) v.push_back(static_cast<Action>(i));
     return v;
 }
 
@@ -333,6 +345,7 @@ Session make_session(const SessionSpec& spec) {
             const double u = n > 1 ? static_cast<double>(i) / (n - 1) : 0.0, t = i / spec.fps;
             Pose p;
             pose_of(st.action, u, t, st.var, p);
+            heading += p.turn * kPi / 180 / spec.fps;
             x += std::sin(heading) * p.forward / spec.fps;
             z += std::cos(heading) * p.forward / spec.fps;
             m.channels.resize(m.channels.size() + nc, 0.0f);

@@ -8,10 +8,27 @@
 
 namespace kinedex::sim {
 
-enum class Action { idle, walk, jog, jump, hop, squat, kick_left, kick_right, punch, wave, clap, arms_raised };
-inline constexpr int kActionCount = 12;
+enum class Action {
+    idle,
+    walk,
+    jog,
+    jump,
+    hop,
+    squat,
+    kick_left,
+    kick_right,
+    punch,
+    wave,
+    clap,
+    arms_raised,
+    walk_turn_left,  // walking while the heading turns to the body's left (about 100 degrees)
+    walk_turn_right
+};
+inline constexpr int kActionCount = 14;
 const char* action_name(Action a);
 bool parse_action(const std::string& name, Action& out);
+// The actions of a default session: all but the turning walks, which are performed when
+// asked for (adding them would change every seeded session).
 std::vector<Action> all_actions();
 
 struct Label {

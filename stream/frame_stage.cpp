@@ -10,6 +10,7 @@ void FrameStage::setup(const StreamSetup& s) {
     context_ = kinematics_->make_context();
     tracker_.reset(s.units, s.fps);
     template_tracker_.reset(s.units, s.fps);
+    direction_tracker_.reset(s.units, s.fps);
     segmenter_ = OnlineSegmenter{};
     own_set_ = std::make_unique<PatternSet>(patterns_, s.fps, gating_);
     set_ = own_set_.get();
@@ -18,6 +19,7 @@ void FrameStage::setup(const StreamSetup& s) {
     // their windows and hysteresis, warm.
     const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
     track_templates_ = set_->matcher.uses_templates() || (kept > 0 && history_templates39_);
+    track_directions_ = set_->matcher.uses_directions() || (kept > 0 && history_templates39_);
     track_segments_ = set_->matcher.uses_segments();
     kept_frames_.reset(kept);
     kept_segments_.reset(kept * kSetCount);  // at most one event a set a frame
@@ -46,6 +48,7 @@ const PatternSet& FrameStage::use(PatternSet& next) {
     const PatternSet& before = *set_;
     set_ = &next;
     track_templates_ = track_templates_ || next.matcher.uses_templates();
+    track_directions_ = track_directions_ || next.matcher.uses_directions();
     track_segments_ = next.matcher.uses_segments();
     return before;
 }

@@ -13,6 +13,7 @@
 #include <span>
 #include <vector>
 
+#include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/template_features.hpp"
 #include "kinedex/stream/clock.hpp"
 #include "kinedex/stream/frame.hpp"
@@ -40,9 +41,10 @@ public:
         : patterns_(patterns), continuous_hz_(continuous_hz) {}
     // Before setup: keep the last `seconds` of the stream's features, so that a pattern set
     // swapped in (use) is fed them first and takes over where the one before it was.
-    // templates39: compute the 39 features whatever the first set needs, so that a template
-    // in them swapped in later finds them (their windows and hysteresis) warm; without it
-    // such a template starts cold, and the stream pays for the 39 only when a set needs them.
+    // templates39: compute the 39 features (and the 49's ten more) whatever the first set
+    // needs, so that a template in them swapped in later finds them (their windows and
+    // hysteresis) warm; without it such a template starts cold, and the stream pays for
+    // them only when a set needs them.
     void keep_history(double seconds, bool templates39 = true) {
         history_seconds_ = seconds;
         history_templates39_ = templates39;
@@ -134,9 +136,11 @@ private:
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
     TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
+    DirectionFeatureTracker direction_tracker_;  // the 49's ten beyond the 39: only for patterns in them
     OnlineSegmenter segmenter_;
     std::unique_ptr<LatencyHistogram> latency_;
-    bool track_templates_ = false, track_segments_ = false, finished_ = false, history_templates39_ = true;
+    bool track_templates_ = false, track_directions_ = false, track_segments_ = false, finished_ = false,
+         history_templates39_ = true;
     std::int64_t processed_ = 0, segments_ = 0, filled_ = 0;
     std::int64_t last_index_ = -1, max_fill_ = 0;
     PoseFrame last_pose_;
@@ -201,7 +205,8 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
         });
     });
     const PatternFrame pattern_codes{combined_code(codes),
-                                     track_templates_ ? template_tracker_.step(f.joints.data()) : 0};
+                                     track_templates_ ? template_tracker_.step(f.joints.data()) : 0,
+                                     track_directions_ ? direction_tracker_.step(f.joints.data()) : 0u};
     set_->matcher.push_templates(pattern_codes, f.index, [&](int t, float score) {
         emit(MatchEvent{TemplateFired{t, f.index, f.arrival_ns, score}});
         any = true;

@@ -9,8 +9,11 @@
 namespace kinedex {
 
 MotionFeatures index_entry(const std::string& path, const LoadedMotion& m, std::vector<FrameCodes> codes) {
-    MotionFeatures out{
-        {path, m.poses.frames, m.poses.fps}, std::move(codes), compute_template_features(m.poses, m.units), {}};
+    MotionFeatures out{{path, m.poses.frames, m.poses.fps},
+                       std::move(codes),
+                       compute_template_features(m.poses, m.units),
+                       {},
+                       compute_direction_features(m.poses, m.units)};
     segment_all_sets(out);
     return out;
 }
@@ -33,7 +36,7 @@ std::vector<PatternCode> template_columns(const ClipFeatures& c, PatternFeatures
     const int k = decimation_for(c.motion.poses.fps);
     if (set == PatternFeatures::relational31) return decimate(c.codes(), k);
     // The clip's frames of the whole motion's features: velocities and hysteresis carry in.
-    const auto all = compute_template_features(c.motion.poses, c.motion.units);
+    const auto all = pattern_codes(set, c.motion.poses, c.motion.units);
     return decimate(
         std::span(all).subspan(static_cast<std::size_t>(c.start), static_cast<std::size_t>(c.end - c.start)), k);
 }

@@ -108,13 +108,24 @@ void rebuild_lists(SetIndex& set, int bits) {
     build_pairs(set);
 }
 
-std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames) {
+namespace {
+template <class Code>
+std::vector<TemplateRun> runs_of(std::span<const Code> frames) {
     std::vector<TemplateRun> runs;
     for (std::size_t f = 0; f < frames.size(); ++f) {
         if (runs.empty() || frames[f] != runs.back().code) runs.push_back({0, frames[f]});
         ++runs.back().length;
     }
     return runs;
+}
+}  // namespace
+
+std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames) {
+    return runs_of(frames);
+}
+
+std::vector<TemplateRun> direction_runs(std::span<const DirectionCode> frames) {
+    return runs_of(frames);
 }
 
 void segment_all_sets(MotionFeatures& m) {
@@ -124,7 +135,7 @@ void segment_all_sets(MotionFeatures& m) {
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
-    index.has_templates = true;
+    index.has_templates = index.has_directions = true;
     append_to_index(index, motions);
     return index;
 }
@@ -133,11 +144,17 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
     for (const auto& m : motions) {
         index.motions.push_back(m.motion);
         if (m.templates.size() != m.codes.size()) index.has_templates = false;
+        if (m.directions.size() != m.codes.size()) index.has_directions = false;
     }
     if (index.has_templates) {
         for (const auto& m : motions) index.templates.push_back(template_runs(m.templates));
     } else {
         index.templates.clear();
+    }
+    if (index.has_directions) {
+        for (const auto& m : motions) index.directions.push_back(direction_runs(m.directions));
+    } else {
+        index.directions.clear();
     }
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];

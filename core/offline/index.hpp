@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "kinedex/core/offline/segmentation.hpp"
+#include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex {
@@ -84,6 +85,7 @@ struct TemplateRun {
     friend bool operator==(const TemplateRun&, const TemplateRun&) = default;
 };
 std::vector<TemplateRun> template_runs(std::span<const TemplateCode> frames);
+std::vector<TemplateRun> direction_runs(std::span<const DirectionCode> frames);
 
 struct Index {
     std::vector<IndexedMotion> motions;
@@ -92,6 +94,9 @@ struct Index {
     // them lack the section, and so do their appended motions).
     bool has_templates = false;
     std::vector<std::vector<TemplateRun>> templates;
+    // Likewise the runs of the ten direction features (core/runtime/direction_features.hpp).
+    bool has_directions = false;
+    std::vector<std::vector<TemplateRun>> directions;
     std::size_t frames() const;
 };
 
@@ -103,6 +108,7 @@ struct MotionFeatures {
     // Optional: each set's segments of `codes`, when the caller computed them already (on
     // its threads, with the features: core has none); empty ones are computed here.
     std::array<SegmentSequence, kSetCount> segments;
+    std::vector<DirectionCode> directions;  // every frame's ten direction features, or empty
 };
 
 // Fills m.segments from m.codes (for callers that segment on their own threads).

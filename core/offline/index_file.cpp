@@ -22,6 +22,7 @@ constexpr std::uint32_t tag(const char (&t)[5]) {
 constexpr std::uint32_t kMotionTag = tag("MOTN");
 constexpr std::uint32_t kSetTags[kSetCount] = {tag("SEG0"), tag("SEG1"), tag("SEG2")};
 constexpr std::uint32_t kTemplateTag = tag("TPL1");
+constexpr std::uint32_t kDirectionTag = tag("DIR1");
 
 class Writer {
 public:
@@ -123,9 +124,9 @@ std::string set_section(const SetIndex& set) {
 // two bytes, where the changed bits as one number took four (the high features).
 constexpr unsigned char kMoreChanges = 0x40, kNoChange = 0x80;
 
-std::string template_section(const Index& index) {
+std::string runs_section(const std::vector<std::vector<TemplateRun>>& motions) {
     Writer w;
-    for (const auto& runs : index.templates) {
+    for (const auto& runs : motions) {
         w.varint(runs.size());
         TemplateCode previous = 0;
         for (const TemplateRun& r : runs) {
@@ -143,34 +144,41 @@ std::string template_section(const Index& index) {
     return w.bytes;
 }
 
-void read_template_section(Reader& p, Index& index) {
+std::string template_section(const Index& index) {
+    return runs_section(index.templates);
+}
+
+// `features` bits a run's code may hold; `what` names them in errors.
+std::vector<std::vector<TemplateRun>> read_runs_section(Reader& p, const Index& index, int features,
+                                                        const std::string& what) {
+    std::vector<std::vector<TemplateRun>> out;
     for (const auto& m : index.motions) {
         const std::uint64_t n = p.varint();
-        if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more 39-feature runs than frames");
-        if (n > p.remaining() / 2) p.fail("more 39-feature runs than the section holds");  // two bytes a run at least
+        if (n > static_cast<std::uint64_t>(m.frames)) p.fail("more " + what + " runs than frames");
+        if (n > p.remaining() / 2) p.fail("more " + what + " runs than the section holds");  // two bytes a run at least
         std::vector<TemplateRun> runs(static_cast<std::size_t>(n));
         std::int64_t frames = 0;
         TemplateCode previous = 0;
         for (TemplateRun& r : runs) {
             const std::uint64_t length = p.varint();
             if (length == 0 || length > static_cast<std::uint64_t>(m.frames - frames))
-                p.fail("39-feature run length out of range");
+                p.fail(what + " run length out of range");
             r.length = static_cast<std::int32_t>(length);
             r.code = previous;
             for (unsigned char b = kMoreChanges; b & kMoreChanges;) {
                 b = static_cast<unsigned char>(p.take(1)[0]);
                 if (b == kNoChange) break;
-                if ((b & 0x3F) >= kTemplateFeatureCount || (b & 0x80)) p.fail("39-feature change out of range");
+                if ((b & 0x3F) >= features || (b & 0x80)) p.fail(what + " change out of range");
                 r.code ^= TemplateCode{1} << (b & 0x3F);
             }
             previous = r.code;
             frames += r.length;
         }
-        if (frames != m.frames) p.fail("39-feature runs do not cover the motion's frames");
-        index.templates.push_back(std::move(runs));
+        if (frames != m.frames) p.fail(what + " runs do not cover the motion's frames");
+        out.push_back(std::move(runs));
     }
     if (!p.done()) p.fail("trailing bytes in section");
-    index.has_templates = true;
+    return out;
 }
 
 std::uint32_t crc_of(std::string_view bytes) {
@@ -254,7 +262,7 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count = 1 + index.has_templates;
+    std::uint32_t count = 1 + index.has_templates + index.has_directions;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     seal(w, 0);
@@ -262,6 +270,7 @@ std::string encode_index(const Index& index) {
     for (int s = 0; s < kSetCount; ++s)
         if (index.sets[s].present) add_section(w, kSetTags[s], set_section(index.sets[s]));
     if (index.has_templates) add_section(w, kTemplateTag, template_section(index));
+    if (index.has_directions) add_section(w, kDirectionTag, runs_section(index.directions));
     return w.bytes;
 }
 
@@ -316,7 +325,13 @@ Index decode_index(const std::string& path, std::string_view bytes) {
             continue;
         }
         if (t == kTemplateTag) {
-            read_template_section(p, index);
+            index.templates = read_runs_section(p, index, kTemplateFeatureCount, "39-feature");
+            index.has_templates = true;
+            continue;
+        }
+        if (t == kDirectionTag) {
+            index.directions = read_runs_section(p, index, kDirectionFeatureCount, "direction-feature");
+            index.has_directions = true;
             continue;
         }
         for (int s = 0; s < kSetCount; ++s)

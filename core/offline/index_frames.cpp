@@ -1,5 +1,6 @@
 #include "kinedex/core/offline/index_frames.hpp"
 
+#include <cassert>
 #include <stdexcept>
 
 namespace kinedex {
@@ -20,6 +21,19 @@ std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t m
     std::vector<TemplateCode> out;
     out.reserve(static_cast<std::size_t>(index.motions.at(motion).frames));
     for (const TemplateRun& r : index.templates.at(motion)) out.insert(out.end(), r.length, r.code);
+    return out;
+}
+
+std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set) {
+    assert(set != PatternFeatures::relational31);
+    std::vector<PatternCode> out = template_frames_of(index, motion);
+    if (set != PatternFeatures::directional49) return out;
+    if (!index.has_directions)
+        throw std::invalid_argument("the index has no direction-feature runs (built before them: rebuild it)");
+    std::size_t f = 0;
+    for (const TemplateRun& r : index.directions.at(motion))
+        for (std::int32_t i = 0; i < r.length; ++i, ++f)
+            out[f] = PatternFrame{0, out[f], r.code}.code(PatternFeatures::directional49);
     return out;
 }
 

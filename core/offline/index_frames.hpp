@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
 
 namespace kinedex {
 
@@ -11,5 +12,8 @@ namespace kinedex {
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
 // Every frame's 39 features; needs the index's template runs (std::invalid_argument otherwise).
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
+// Every frame's code in a template feature set (templates39 or directional49); needs the
+// index's runs of it (std::invalid_argument otherwise).
+std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set);
 
 }  // namespace kinedex

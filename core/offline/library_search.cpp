@@ -73,12 +73,12 @@ std::vector<LibraryHit> search_library(const Index& index, std::span<const Patte
         }
     for (std::uint32_t m = 0; m < index.motions.size(); ++m) {
         const int k = decimation_for(index.motions[m].fps);
-        std::optional<std::vector<PatternCode>> columns[2];  // per pattern feature set, when first needed
+        std::optional<std::vector<PatternCode>> columns[kPatternFeatureSets];  // per set, when first needed
         auto columns_of = [&](PatternFeatures set) -> const std::vector<PatternCode>& {
             auto& c = columns[static_cast<int>(set)];
             if (!c)
-                c = set == PatternFeatures::templates39 ? decimate(template_frames_of(index, m), k)
-                                                        : decimate(frames_of(index, m), k);
+                c = set == PatternFeatures::relational31 ? decimate(frames_of(index, m), k)
+                                                         : decimate(pattern_frames_of(index, m, set), k);
             return *c;
         };
         for (Plan& p : plans) {

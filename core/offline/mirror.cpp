@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
@@ -17,8 +18,11 @@ constexpr int kMirrorPairs[][2] = {{0, 1},   {2, 3},   {4, 5},   {6, 7},   {8, 9
 std::array<int, kMaxPatternFeatures> mirror_permutation(PatternFeatures set) {
     std::array<int, kMaxPatternFeatures> to{};
     for (int f = 0; f < kMaxPatternFeatures; ++f) to[f] = f;
-    if (set == PatternFeatures::templates39) {
+    if (set != PatternFeatures::relational31) {
         for (int f = 0; f < kTemplateFeatureCount; ++f) to[f] = kTemplateMirror[f] - 1;
+        if (set == PatternFeatures::directional49)
+            for (int d = 0; d < kDirectionFeatureCount; ++d)
+                to[kTemplateFeatureCount + d] = kTemplateFeatureCount + kDirectionMirror[d];
     } else {
         for (const auto& p : kMirrorPairs) to[p[0]] = p[1], to[p[1]] = p[0];
     }

@@ -1,6 +1,7 @@
 #include "kinedex/core/offline/pattern_search.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <limits>
 
 #include "kinedex/core/offline/poses.hpp"
@@ -29,8 +30,19 @@ std::vector<PatternCode> relational_codes(std::span<const FrameCodes> frames) {
     return out;
 }
 
+std::vector<PatternCode> directional_codes(std::span<const TemplateCode> templates,
+                                           std::span<const DirectionCode> directions) {
+    assert(templates.size() == directions.size());
+    std::vector<PatternCode> out(templates.size());
+    for (std::size_t f = 0; f < out.size(); ++f)
+        out[f] = PatternFrame{0, templates[f], directions[f]}.code(PatternFeatures::directional49);
+    return out;
+}
+
 std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, const BodyUnits& units) {
     if (set == PatternFeatures::templates39) return compute_template_features(poses, units);
+    if (set == PatternFeatures::directional49)
+        return directional_codes(compute_template_features(poses, units), compute_direction_features(poses, units));
     return relational_codes(compute_features(poses, units));
 }
 

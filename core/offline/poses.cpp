@@ -56,4 +56,8 @@ std::vector<TemplateCode> compute_template_features(const Poses& poses, const Bo
     return track_poses<TemplateFeatureTracker>(poses, units);
 }
 
+std::vector<DirectionCode> compute_direction_features(const Poses& poses, const BodyUnits& units) {
+    return track_poses<DirectionFeatureTracker>(poses, units);
+}
+
 }  // namespace kinedex

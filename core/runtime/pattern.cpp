@@ -3,38 +3,67 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/template_features.hpp"
 
 namespace kinedex {
 
+static_assert(kTemplateFeatureCount + kDirectionFeatureCount == kMaxPatternFeatures);
+
 int feature_count(PatternFeatures set) {
-    return set == PatternFeatures::templates39 ? kTemplateFeatureCount : 31;
+    switch (set) {
+        case PatternFeatures::templates39:
+            return kTemplateFeatureCount;
+        case PatternFeatures::directional49:
+            return kTemplateFeatureCount + kDirectionFeatureCount;
+        case PatternFeatures::relational31:
+            break;
+    }
+    return 31;
 }
 
 PatternCode region_mask(PatternFeatures set, FeatureSet region) {
     const auto r = static_cast<int>(region);
     int first = 0, count = kSetSize[r];
-    if (set == PatternFeatures::templates39) {
+    if (set != PatternFeatures::relational31) {
         constexpr int kFirst[kSetCount] = {14, 0, 26}, kCount[kSetCount] = {12, 14, 13};
         first = kFirst[r], count = kCount[r];
     } else {
         for (int k = 0; k < r; ++k) first += kSetSize[k];
     }
-    return ((PatternCode{1} << count) - 1) << first;
+    PatternCode mask = ((PatternCode{1} << count) - 1) << first;
+    if (set == PatternFeatures::directional49) {
+        // Direction features 0-5 (turning, travel) are mixed, 6-9 (the hands) upper.
+        constexpr PatternCode kBody = PatternCode{0x3F} << kTemplateFeatureCount;
+        constexpr PatternCode kHands = PatternCode{0x3C0} << kTemplateFeatureCount;
+        if (region == FeatureSet::mixed) mask |= kBody;
+        if (region == FeatureSet::upper) mask |= kHands;
+    }
+    return mask;
 }
 
 std::string_view feature_set_name(PatternFeatures set) {
-    return set == PatternFeatures::templates39 ? "templates39" : "relational31";
+    switch (set) {
+        case PatternFeatures::templates39:
+            return "templates39";
+        case PatternFeatures::directional49:
+            return "directional49";
+        case PatternFeatures::relational31:
+            break;
+    }
+    return "relational31";
 }
 
 std::optional<PatternFeatures> parse_pattern_features(std::string_view name) {
-    if (name == "relational31") return PatternFeatures::relational31;
-    if (name == "templates39") return PatternFeatures::templates39;
+    for (int s = 0; s < kPatternFeatureSets; ++s)
+        if (name == feature_set_name(static_cast<PatternFeatures>(s))) return static_cast<PatternFeatures>(s);
     return std::nullopt;
 }
 
 std::string_view pattern_feature_name(PatternFeatures set, int f) {
-    if (set == PatternFeatures::templates39) return kTemplateFeatureNames[f];
+    if (set == PatternFeatures::directional49 && f >= kTemplateFeatureCount)
+        return kDirectionFeatureNames[f - kTemplateFeatureCount];
+    if (set != PatternFeatures::relational31) return kTemplateFeatureNames[f];
     for (int s = 0; s < kSetCount; ++s) {
         if (f < kSetSize[s]) return feature_name(static_cast<FeatureSet>(s), f);
         f -= kSetSize[s];

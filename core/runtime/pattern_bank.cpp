@@ -77,7 +77,8 @@ void PatternBank::wake_for(const PatternFrame& codes) {
 
 void PatternBank::step(const PatternFrame& codes, std::int64_t frame) {
     fired_.clear();
-    if (!have_codes_ || codes.relational31 != codes_.relational31 || codes.templates39 != codes_.templates39)
+    if (!have_codes_ || codes.relational31 != codes_.relational31 || codes.templates39 != codes_.templates39 ||
+        codes.directions != codes_.directions)
         wake_for(codes);
     codes_ = codes, have_codes_ = true;
     history_[column_ & history_mask_] = codes;

@@ -87,7 +87,7 @@ private:
     std::int64_t history_mask_ = 0;
     PatternFrame codes_;
     bool have_codes_ = false;
-    bool uses_[2] = {false, false};
+    bool uses_[kPatternFeatureSets] = {};
     int k_ = 1;
     std::int64_t column_ = 0;
 };

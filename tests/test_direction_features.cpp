@@ -1,0 +1,374 @@
+// The ten direction features of the directional49 set on constructed motion worked out by
+// hand (the T-pose of test_support: hl = 0.28, +x its left, +z forward), each also turned
+// about the vertical, moved and scaled (the features are relational: the same bits), on sim
+// walks turning left and right, and the set through the files, the index and the stream.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "kinedex/core/offline/index_file.hpp"
+#include "kinedex/core/offline/index_frames.hpp"
+#include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/direction_features.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "tests/stream_fixtures.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+
+// Bit of a direction feature by name.
+DirectionCode D(std::string_view name) {
+    for (int d = 0; d < kDirectionFeatureCount; ++d)
+        if (kDirectionFeatureNames[d] == name) return static_cast<DirectionCode>(1u << d);
+    ADD_FAILURE() << "no direction feature " << name;
+    return 0;
+}
+
+// A rigid placement: turned by `yaw` radians about the vertical through the origin (+ from
+// +z towards +x, the T-pose's left), scaled, then moved.
+struct Placement {
+    float yaw = 0, scale = 1;
+    Vec3 offset;
+    Vec3 operator()(Vec3 p) const {
+        const float c = std::cos(yaw), s = std::sin(yaw);
+        const Vec3 r{c * p.x + s * p.z, p.y, -s * p.x + c * p.z};
+        return r * scale + offset;
+    }
+    Pose operator()(const Pose& p) const {
+        Pose out;
+        for (std::size_t j = 0; j < kJointCount; ++j) out[j] = (*this)(p[j]);
+        return out;
+    }
+};
+
+// The placements every expectation must survive.
+const Placement kPlacements[] = {{0, 1, {}}, {2.1f, 1, {3, 0, -4}}, {-0.7f, 1.6f, {-1, 0.2f, 2}}, {kPi, 0.7f, {}}};
+
+// Each frame's codes, the frames given by frame(f) (a pose) at fps, under a placement.
+template <class Frame>
+std::vector<DirectionCode> run(int frames, double fps, const Placement& at, Frame&& frame) {
+    BodyUnits units = body_units(at(t_pose()).data());
+    DirectionFeatureTracker tracker(units, fps);
+    std::vector<DirectionCode> out;
+    for (int f = 0; f < frames; ++f) {
+        const Pose p = at(frame(f));
+        out.push_back(tracker.step(p.data()));
+    }
+    return out;
+}
+
+// The T-pose turned about the vertical through its root by `radians`.
+Pose turned(float radians) {
+    return Placement{radians, 1, {}}(t_pose());
+}
+
+TEST(DirectionFeatures, TurningLeftAndRightAtSixtyDegreesASecond) {
+    // 2 degrees a frame at 30 Hz is 60 degrees a second, at least 30 (on): the facing's
+    // angle over the window (up to a second) grows with it, so the rate is 60 from the
+    // second frame on. Positive yaw turns +z towards +x, the body's left.
+    for (const Placement& at : kPlacements) {
+        const auto left = run(60, 30, at, [](int f) { return turned(2.0f * f * kPi / 180); });
+        const auto right = run(60, 30, at, [](int f) { return turned(-2.0f * f * kPi / 180); });
+        EXPECT_EQ(left[0], 0) << "no turning in one frame";
+        for (int f = 1; f < 60; ++f) {
+            EXPECT_EQ(left[f], D("turning_left")) << f;
+            EXPECT_EQ(right[f], D("turning_right")) << f;
+        }
+    }
+}
+
+TEST(DirectionFeatures, TurningHasHysteresisInDegreesPerSecond) {
+    // 25 degrees a second is between off (20) and on (30): not turning from rest, still
+    // turning after a faster turn; 15 ends it.
+    DirectionFeatureTracker tracker(body_units(t_pose().data()), 10.0);
+    float yaw = 0;
+    auto step = [&](float dps) {
+        yaw += dps / 10 * kPi / 180;
+        return tracker.step(turned(yaw).data()) & D("turning_left");
+    };
+    EXPECT_EQ(step(0), 0);
+    for (int f = 0; f < 20; ++f) EXPECT_EQ(step(25), 0) << "25 degrees/s from rest";
+    for (int f = 0; f < 10; ++f) step(50);  // a second at 50: the window's rate is 50
+    EXPECT_NE(step(50), 0);
+    // The window's mean falls from 50 towards 25 a frame at a time: on throughout.
+    for (int f = 0; f < 20; ++f) EXPECT_NE(step(25), 0) << f;
+    EXPECT_NEAR(tracker.values().turn_dps, 25, 0.01);
+    for (int f = 0; f < 10; ++f) step(15);
+    EXPECT_EQ(step(15), 0) << "15 degrees/s is below off";
+}
+
+// The T-pose moved by `v` metres a second in its own frame (x its left, z forward) for
+// frame f at fps.
+Pose travelled(Vec3 v, int f, double fps) {
+    Pose p = t_pose();
+    const float t = static_cast<float>(f / fps);
+    for (Vec3& j : p) j = j + v * t;
+    return p;
+}
+
+TEST(DirectionFeatures, ForwardsBackwardsAndSidewaysInTheFacingFrame) {
+    // 0.6 m/s is 2.14 hl/s, at least 1 (on); within 45 degrees of one direction.
+    struct Case {
+        Vec3 v;
+        const char* feature;
+    };
+    const Case cases[] = {{{0, 0, 0.6f}, "moving_forward"},
+                          {{0, 0, -0.6f}, "moving_backward"},
+                          {{0.6f, 0, 0}, "moving_left"},
+                          {{-0.6f, 0, 0}, "moving_right"},
+                          // 30 degrees off forward towards the left: forward only.
+                          {{0.3f, 0, 0.52f}, "moving_forward"}};
+    for (const Placement& at : kPlacements)
+        for (const Case& c : cases) {
+            const auto codes = run(30, 30, at, [&](int f) { return travelled(c.v, f, 30); });
+            EXPECT_EQ(codes[0], 0);
+            for (int f = 1; f < 30; ++f) EXPECT_EQ(codes[f], D(c.feature)) << c.feature << " frame " << f;
+        }
+    // Standing still or walking slowly (0.2 m/s = 0.71 hl/s, below on): nothing.
+    const auto slow = run(30, 30, {}, [&](int f) { return travelled({0, 0, 0.2f}, f, 30); });
+    for (DirectionCode c : slow) EXPECT_EQ(c, 0);
+}
+
+TEST(DirectionFeatures, TheVelocityIsTheRootsInBodySizesPerSecond) {
+    DirectionFeatureTracker tracker(body_units(t_pose().data()), 30.0);
+    for (int f = 0; f < 20; ++f) tracker.step(travelled({-0.28f, 0, 0.56f}, f, 30).data());
+    EXPECT_NEAR(tracker.values().forward, 2.0f, 1e-4);    // 0.56 m/s over hl = 0.28
+    EXPECT_NEAR(tracker.values().leftward, -1.0f, 1e-4);  // to its right
+    // 27 degrees off forward: forward only, though the sideways part reaches on (1 hl/s).
+    EXPECT_EQ(tracker.step(travelled({-0.28f, 0, 0.56f}, 20, 30).data()), D("moving_forward"));
+}
+
+TEST(DirectionFeatures, HandsAboveTheHeadOneOrBoth) {
+    // The head top at 1.78: a wrist 0.1 above it is 0.36 hl above (>= 0, on); 0.05 below
+    // (-0.18 hl) is between off (-0.25) and on: not from rest.
+    auto raised = [](float right, float left) {
+        Pose p = t_pose();
+        p[relbow] = {-0.22f, 1.7f, 0}, p[rwrist] = {-0.2f, 1.78f + right, 0}, p[rfingers] = {-0.2f, 1.9f + right, 0};
+        p[lelbow] = {0.22f, 1.7f, 0}, p[lwrist] = {0.2f, 1.78f + left, 0}, p[lfingers] = {0.2f, 1.9f + left, 0};
+        return p;
+    };
+    for (const Placement& at : kPlacements) {
+        EXPECT_EQ(run(1, 30, at, [&](int) { return raised(0.1f, -0.6f); })[0], D("rhand_above_head"));
+        EXPECT_EQ(run(1, 30, at, [&](int) { return raised(-0.6f, 0.1f); })[0], D("lhand_above_head"));
+        EXPECT_EQ(run(1, 30, at, [&](int) { return raised(0.1f, 0.1f); })[0],
+                  D("rhand_above_head") | D("lhand_above_head"));
+        EXPECT_EQ(run(1, 30, at, [&](int) { return raised(-0.05f, -0.05f); })[0], 0);
+        // Raised, then lowered to 0.05 below: still above (off at -0.25 hl = -0.07).
+        const auto lowered = run(2, 30, at, [&](int f) { return raised(f == 0 ? 0.1f : -0.05f, -0.6f); });
+        EXPECT_EQ(lowered[1], D("rhand_above_head"));
+    }
+    EXPECT_EQ(run(1, 30, {}, [](int) { return t_pose(); })[0], 0) << "the T-pose: hands at shoulder height";
+}
+
+// The right wrist going sideways (along the shoulders) at `speed` m/s relative to the
+// body, reversing every `leg` frames (never, for leg 0); the body itself moving sideways
+// at `body` m/s. At 120 Hz.
+Pose waving(int f, float speed, int leg, float body = 0) {
+    Pose p = t_pose();
+    p[relbow] = {-0.3f, 1.55f, 0.1f};
+    const int in_leg = leg > 0 ? f % leg : f, legs = leg > 0 ? f / leg : 0;
+    const float along = (legs % 2 == 0 ? static_cast<float>(in_leg) : static_cast<float>(leg - in_leg)) * speed / 120;
+    p[rwrist] = {-0.3f - along, 1.8f, 0.1f};
+    p[rfingers] = {-0.3f - along, 1.95f, 0.1f};
+    for (Vec3& j : p) j.x += body * static_cast<float>(f) / 120;
+    return p;
+}
+
+TEST(DirectionFeatures, WavingIsBackAndForthSidewaysRelativeToTheBody) {
+    // 0.6 m/s reversing every 0.2 s (24 frames): over the 0.8 s window (96 frames) the
+    // sideways path is 0.48 m and, on whole legs, the net 0: 0.6 m/s = 2.14 hl/s (>= 1,
+    // on); anywhere else the net is at most a leg (0.12 m): >= 1.6 hl/s, on.
+    for (const Placement& at : kPlacements) {
+        const auto wave = run(200, 120, at, [](int f) { return waving(f, 0.6f, 24); });
+        for (int f = 96; f < 200; ++f) EXPECT_EQ(wave[f], D("rhand_waving")) << f;
+        // The same speed one way only (a hand raised sideways) goes nowhere back: not waving.
+        const auto sweep = run(96, 120, at, [](int f) { return waving(f, 0.6f, 0); });
+        for (DirectionCode c : sweep) EXPECT_EQ(c & D("rhand_waving"), 0);
+        // A body walking sideways with a still hand: moving, not waving.
+        const auto walk = run(96, 120, at, [](int f) { return waving(f, 0, 0, 0.6f); });
+        EXPECT_EQ(walk[95], D("moving_left"));
+    }
+    DirectionFeatureTracker tracker(body_units(t_pose().data()), 120.0);
+    for (int f = 0; f <= 96; ++f) tracker.step(waving(f, 0.6f, 24).data());
+    EXPECT_NEAR(tracker.values().rhand_waving, 0.6f / 0.28f, 1e-3) << "frame 96: four whole legs";
+    EXPECT_NEAR(tracker.values().lhand_waving, 0, 1e-6);
+}
+
+TEST(DirectionFeatures, MirrorExchangesLeftAndRight) {
+    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << (kTemplateFeatureCount + 0)),
+              PatternCode{1} << (kTemplateFeatureCount + 1))
+        << "turning_left becomes turning_right";
+    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << (kTemplateFeatureCount + 2)),
+              PatternCode{1} << (kTemplateFeatureCount + 2))
+        << "moving_forward stays";
+    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << 2), PatternCode{1} << 3)
+        << "the 39's permutation within the 49";
+    for (int d = 0; d < kDirectionFeatureCount; ++d) EXPECT_EQ(kDirectionMirror[kDirectionMirror[d]], d);
+    // Mirrored motion: the T-pose turning left, mirrored (x negated, sides exchanged), turns right.
+    const auto left = run(10, 30, {}, [](int f) { return turned(2.0f * f * kPi / 180); });
+    const auto mirrored_left = run(10, 30, {}, [](int f) {
+        Pose p = turned(2.0f * f * kPi / 180);
+        for (Vec3& j : p) j.x = -j.x;
+        for (auto [l, r] : {std::pair{lhip, rhip}, {lshoulder, rshoulder}, {lwrist, rwrist}, {lelbow, relbow},
+                            {lknee, rknee}, {lankle, rankle}, {ltoes, rtoes}, {lfingers, rfingers}})
+            std::swap(p[l], p[r]);
+        return p;
+    });
+    for (int f = 1; f < 10; ++f) {
+        EXPECT_EQ(left[f], D("turning_left"));
+        EXPECT_EQ(mirrored_left[f], D("turning_right"));
+    }
+}
+
+TEST(DirectionFeatures, TheSetByNameRegionsAndFeatureNames) {
+    EXPECT_EQ(parse_pattern_features("directional49"), PatternFeatures::directional49);
+    EXPECT_EQ(feature_set_name(PatternFeatures::directional49), "directional49");
+    EXPECT_EQ(feature_count(PatternFeatures::directional49), 49);
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 2), "rhand_above_neck");
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 39), "turning_left");
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 48), "lhand_waving");
+    PatternCode all = 0;
+    for (int r = 0; r < kSetCount; ++r) {
+        const PatternCode m = region_mask(PatternFeatures::directional49, static_cast<FeatureSet>(r));
+        EXPECT_EQ(m & all, 0u) << "regions are disjoint";
+        all |= m;
+        EXPECT_EQ(m & ((PatternCode{1} << 39) - 1), region_mask(PatternFeatures::templates39, static_cast<FeatureSet>(r)));
+    }
+    EXPECT_EQ(all, (PatternCode{1} << 49) - 1);
+    EXPECT_NE(region_mask(PatternFeatures::directional49, FeatureSet::mixed) & (PatternCode{1} << 39), 0u)
+        << "turning is the whole body's";
+    EXPECT_NE(region_mask(PatternFeatures::directional49, FeatureSet::upper) & (PatternCode{1} << 45), 0u)
+        << "a hand above the head is the upper body's";
+}
+
+// A sim session of walks turning left and right and straight, for performer `seed`.
+sim::Session turning_session(std::uint64_t seed) {
+    sim::SessionSpec spec;
+    spec.seed = seed;
+    for (int i = 0; i < 2; ++i)
+        for (sim::Action a : {sim::Action::walk_turn_left, sim::Action::walk, sim::Action::walk_turn_right,
+                              sim::Action::wave, sim::Action::arms_raised})
+            spec.actions.push_back(a);
+    return sim::make_session(spec);
+}
+
+TEST(DirectionFeatures, SimWalksTurningLeftAndRight) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const sim::Session s = turning_session(seed);
+        RigMap rig = map_rig(s.motion.skeleton, "sim");
+        const auto codes = compute_direction_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
+        for (const sim::Label& l : s.labels) {
+            int left = 0, right = 0, forward = 0, waving = 0;
+            for (int f = l.start; f < l.end; ++f) {
+                left += (codes[f] & D("turning_left")) != 0;
+                right += (codes[f] & D("turning_right")) != 0;
+                forward += (codes[f] & D("moving_forward")) != 0;
+                waving += (codes[f] & D("rhand_waving")) != 0;
+            }
+            const int n = l.end - l.start;
+            const std::string what = std::string(sim::action_name(l.action)) + " seed " + std::to_string(seed);
+            switch (l.action) {
+                case sim::Action::walk_turn_left:
+                    EXPECT_GE(left, n / 3) << what;
+                    EXPECT_EQ(right, 0) << what;
+                    EXPECT_GE(forward, n / 2) << what;
+                    break;
+                case sim::Action::walk_turn_right:
+                    EXPECT_GE(right, n / 3) << what;
+                    EXPECT_EQ(left, 0) << what;
+                    EXPECT_GE(forward, n / 2) << what;
+                    break;
+                case sim::Action::walk:
+                    EXPECT_EQ(left + right, 0) << what;
+                    EXPECT_GE(forward, n / 2) << what;
+                    break;
+                case sim::Action::wave:
+                    EXPECT_GE(waving, n / 3) << what;
+                    break;
+                default:
+                    EXPECT_EQ(left + right + forward, 0) << what;
+            }
+        }
+    }
+}
+
+// Patterns in the 49 learned on performers 1-3's turning walks (the other actions as
+// negatives): on performer 4 the live stream fires exactly what search finds, the left
+// pattern on left turns only, the right on right turns only.
+TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
+    std::vector<std::vector<PatternCode>> ex[2], neg[2];
+    const sim::Action turns[2] = {sim::Action::walk_turn_left, sim::Action::walk_turn_right};
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const sim::Session s = turning_session(seed);
+        const auto codes = offline_codes(s.motion, PatternFeatures::directional49);
+        for (const sim::Label& l : s.labels) {
+            const auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
+            for (int t = 0; t < 2; ++t) (l.action == turns[t] ? ex[t] : neg[t]).push_back(cols);
+        }
+    }
+    const std::vector<Pattern> ps = {
+        learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional49)),
+        learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional49))};
+    const sim::Session held = turning_session(4);
+    const std::vector<Fire> offline = offline_fires(ps, held.motion);
+    EXPECT_EQ(replay_fires(ps, held.motion), offline);
+    int on_side = 0;
+    for (const auto& [pattern, frame] : offline) {
+        const auto label = std::find_if(held.labels.begin(), held.labels.end(),
+                                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+        ASSERT_NE(label, held.labels.end()) << "a fire outside any action, frame " << frame;
+        EXPECT_EQ(label->action, turns[pattern]) << ps[pattern].name << " at frame " << frame;
+        on_side += label->action == turns[pattern];
+    }
+    EXPECT_GE(on_side, 3) << "of the four turns";
+}
+
+TEST(DirectionFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
+    const sim::Session s = turning_session(5);
+    RigMap rig = map_rig(s.motion.skeleton, "sim");
+    const Poses poses = compute_poses(s.motion, rig);
+    const BodyUnits units = rest_body_units(s.motion.skeleton, rig);
+    MotionFeatures m{{"turns", s.motion.frames, s.motion.fps},
+                     compute_features(poses, units),
+                     compute_template_features(poses, units),
+                     {},
+                     compute_direction_features(poses, units)};
+    const Index index = decode_index("turns.kdx", encode_index(build_index({m})));
+    ASSERT_TRUE(index.has_directions);
+    EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::directional49),
+              pattern_codes(PatternFeatures::directional49, poses, units));
+    EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::templates39),
+              pattern_codes(PatternFeatures::templates39, poses, units));
+    // Built without them (as before the set): the 39 still answer, the 49 say to rebuild.
+    m.directions.clear();
+    const Index old = decode_index("old.kdx", encode_index(build_index({m})));
+    EXPECT_FALSE(old.has_directions);
+    EXPECT_NO_THROW(pattern_frames_of(old, 0, PatternFeatures::templates39));
+    EXPECT_THROW(pattern_frames_of(old, 0, PatternFeatures::directional49), std::invalid_argument);
+}
+
+TEST(DirectionFeatures, APatternFileInTheSetRoundTrips) {
+    std::vector<std::vector<PatternCode>> ex = {{PatternCode{1} << 39 | 1, PatternCode{1} << 45},
+                                                {PatternCode{1} << 39 | 1, PatternCode{1} << 45}};
+    const Pattern p = learn_pattern("turn", ex, {}, in_set(PatternFeatures::directional49));
+    const std::string json = pattern_to_json(p);
+    EXPECT_NE(json.find("\"feature_set\": \"directional49\""), std::string::npos) << json;
+    const Pattern back = pattern_from_json("turn.json", json);
+    ASSERT_TRUE(back.motion_template());
+    EXPECT_EQ(back.motion_template()->features, PatternFeatures::directional49);
+    EXPECT_EQ(back.motion_template()->quantized, p.motion_template()->quantized);
+    EXPECT_EQ(back.motion_template()->quantized[0][39], 1) << "turning_left required in the first column";
+}
+
+}  // namespace
+}  // namespace kinedex::test
