@@ -300,10 +300,10 @@ Command add_learn_command(CLI::App& app) {
         ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
     cmd->add_option("--features", a->features,
                     "Feature set: relational31 (the 2005 paper's), templates39 (spec section 6; better for kicks, "
-                    "hops, elbow to knee), directional49 (the 39 and ten that tell turning left from right, "
+                    "hops, elbow to knee), directional51 (the 39 and twelve that tell turning left from right, "
                     "travel direction, a hand over the head, waving), or auto (default: relational31 with "
                     "--negative, templates39 from examples alone)")
-        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional49"}));
+        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51"}));
     cmd->add_option(
            "--negative", a->negatives,
            "A clip of another action, one per flag (repeat it): a template's null-rejection threshold, a segment "

@@ -172,7 +172,7 @@ PYBIND11_MODULE(kinedex, m) {
                 return bit_matrix(codes.size(), kDirectionFeatureCount,
                                   [&](std::size_t f, std::size_t k) { return (codes[f] >> k) & 1; });
             },
-            "The ten direction features (the directional49 set's beyond the 39), frames x 10 (0/1), in "
+            "The twelve direction features (the directional51 set's beyond the 39), frames x 12 (0/1), in "
             "direction_feature_names' order.")
         .def(
             "segments",
@@ -218,7 +218,7 @@ PYBIND11_MODULE(kinedex, m) {
             if (kind == "template") {
                 const auto pf = learn_features_named(features, !negatives.empty());
                 if (!pf)
-                    throw py::value_error("no pattern features '" + features + "' (auto, relational31, templates39 or directional49)");
+                    throw py::value_error("no pattern features '" + features + "' (auto, relational31, templates39 or directional51)");
                 std::vector<std::vector<PatternCode>> e, n;
                 for (const auto& c : ex) e.push_back(template_columns(c, *pf));
                 for (const auto& c : neg) n.push_back(template_columns(c, *pf));

@@ -41,7 +41,7 @@ public:
         : patterns_(patterns), continuous_hz_(continuous_hz) {}
     // Before setup: keep the last `seconds` of the stream's features, so that a pattern set
     // swapped in (use) is fed them first and takes over where the one before it was.
-    // templates39: compute the 39 features (and the 49's ten more) whatever the first set
+    // templates39: compute the 39 features (and the 51's twelve more) whatever the first set
     // needs, so that a template in them swapped in later finds them (their windows and
     // hysteresis) warm; without it such a template starts cold, and the stream pays for
     // them only when a set needs them.
@@ -136,7 +136,7 @@ private:
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
     TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
-    DirectionFeatureTracker direction_tracker_;  // the 49's ten beyond the 39: only for patterns in them
+    DirectionFeatureTracker direction_tracker_;  // the 51's twelve beyond the 39: only for patterns in them
     OnlineSegmenter segmenter_;
     std::unique_ptr<LatencyHistogram> latency_;
     bool track_templates_ = false, track_directions_ = false, track_segments_ = false, finished_ = false,

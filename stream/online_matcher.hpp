@@ -37,9 +37,9 @@ public:
     const PatternBank& bank() const { return bank_; }
     const SegmentPatternBank& segment_bank() const { return segments_; }
     bool uses_segments() const { return !segments_.empty(); }
-    // Whether a template needs the 39 (the 49 include them), and the ten direction features.
+    // Whether a template needs the 39 (the 51 include them), and the twelve direction features.
     bool uses_templates() const { return bank_.uses(PatternFeatures::templates39) || uses_directions(); }
-    bool uses_directions() const { return bank_.uses(PatternFeatures::directional49); }
+    bool uses_directions() const { return bank_.uses(PatternFeatures::directional51); }
 
 private:
     PatternBank bank_;

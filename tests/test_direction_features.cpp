@@ -1,4 +1,4 @@
-// The ten direction features of the directional49 set on constructed motion worked out by
+// The twelve direction features of the directional51 set on constructed motion worked out by
 // hand (the T-pose of test_support: hl = 0.28, +x its left, +z forward), each also turned
 // about the vertical, moved and scaled (the features are relational: the same bits), on sim
 // walks turning left and right, and the set through the files, the index and the stream.
@@ -80,9 +80,10 @@ TEST(DirectionFeatures, TurningLeftAndRightAtSixtyDegreesASecond) {
         const auto left = run(60, 30, at, [](int f) { return turned(2.0f * f * kPi / 180); });
         const auto right = run(60, 30, at, [](int f) { return turned(-2.0f * f * kPi / 180); });
         EXPECT_EQ(left[0], 0) << "no turning in one frame";
+        // Turned: 2f degrees since frame 0 (the window is two seconds), at least 45 from frame 23.
         for (int f = 1; f < 60; ++f) {
-            EXPECT_EQ(left[f], D("turning_left")) << f;
-            EXPECT_EQ(right[f], D("turning_right")) << f;
+            EXPECT_EQ(left[f], D("turning_left") | (f >= 23 ? D("turned_left") : 0)) << f;
+            EXPECT_EQ(right[f], D("turning_right") | (f >= 23 ? D("turned_right") : 0)) << f;
         }
     }
 }
@@ -178,8 +179,8 @@ Pose waving(int f, float speed, int leg, float body = 0) {
     p[relbow] = {-0.3f, 1.55f, 0.1f};
     const int in_leg = leg > 0 ? f % leg : f, legs = leg > 0 ? f / leg : 0;
     const float along = (legs % 2 == 0 ? static_cast<float>(in_leg) : static_cast<float>(leg - in_leg)) * speed / 120;
-    p[rwrist] = {-0.3f - along, 1.8f, 0.1f};
-    p[rfingers] = {-0.3f - along, 1.95f, 0.1f};
+    p[rwrist] = {-0.3f - along, 1.7f, 0.1f};  // 0.08 below the head top: not above it
+    p[rfingers] = {-0.3f - along, 1.85f, 0.1f};
     for (Vec3& j : p) j.x += body * static_cast<float>(f) / 120;
     return p;
 }
@@ -205,14 +206,14 @@ TEST(DirectionFeatures, WavingIsBackAndForthSidewaysRelativeToTheBody) {
 }
 
 TEST(DirectionFeatures, MirrorExchangesLeftAndRight) {
-    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << (kTemplateFeatureCount + 0)),
+    EXPECT_EQ(mirror_code(PatternFeatures::directional51, PatternCode{1} << (kTemplateFeatureCount + 0)),
               PatternCode{1} << (kTemplateFeatureCount + 1))
         << "turning_left becomes turning_right";
-    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << (kTemplateFeatureCount + 2)),
-              PatternCode{1} << (kTemplateFeatureCount + 2))
+    EXPECT_EQ(mirror_code(PatternFeatures::directional51, PatternCode{1} << (kTemplateFeatureCount + 4)),
+              PatternCode{1} << (kTemplateFeatureCount + 4))
         << "moving_forward stays";
-    EXPECT_EQ(mirror_code(PatternFeatures::directional49, PatternCode{1} << 2), PatternCode{1} << 3)
-        << "the 39's permutation within the 49";
+    EXPECT_EQ(mirror_code(PatternFeatures::directional51, PatternCode{1} << 2), PatternCode{1} << 3)
+        << "the 39's permutation within the 51";
     for (int d = 0; d < kDirectionFeatureCount; ++d) EXPECT_EQ(kDirectionMirror[kDirectionMirror[d]], d);
     // Mirrored motion: the T-pose turning left, mirrored (x negated, sides exchanged), turns right.
     const auto left = run(10, 30, {}, [](int f) { return turned(2.0f * f * kPi / 180); });
@@ -231,30 +232,34 @@ TEST(DirectionFeatures, MirrorExchangesLeftAndRight) {
 }
 
 TEST(DirectionFeatures, TheSetByNameRegionsAndFeatureNames) {
-    EXPECT_EQ(parse_pattern_features("directional49"), PatternFeatures::directional49);
-    EXPECT_EQ(feature_set_name(PatternFeatures::directional49), "directional49");
-    EXPECT_EQ(feature_count(PatternFeatures::directional49), 49);
-    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 2), "rhand_above_neck");
-    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 39), "turning_left");
-    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional49, 48), "lhand_waving");
+    EXPECT_EQ(parse_pattern_features("directional51"), PatternFeatures::directional51);
+    EXPECT_EQ(feature_set_name(PatternFeatures::directional51), "directional51");
+    EXPECT_EQ(feature_count(PatternFeatures::directional51), 51);
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional51, 2), "rhand_above_neck");
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional51, 39), "turning_left");
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional51, 41), "turned_left");
+    EXPECT_EQ(pattern_feature_name(PatternFeatures::directional51, 50), "lhand_waving");
     PatternCode all = 0;
     for (int r = 0; r < kSetCount; ++r) {
-        const PatternCode m = region_mask(PatternFeatures::directional49, static_cast<FeatureSet>(r));
+        const PatternCode m = region_mask(PatternFeatures::directional51, static_cast<FeatureSet>(r));
         EXPECT_EQ(m & all, 0u) << "regions are disjoint";
         all |= m;
         EXPECT_EQ(m & ((PatternCode{1} << 39) - 1), region_mask(PatternFeatures::templates39, static_cast<FeatureSet>(r)));
     }
-    EXPECT_EQ(all, (PatternCode{1} << 49) - 1);
-    EXPECT_NE(region_mask(PatternFeatures::directional49, FeatureSet::mixed) & (PatternCode{1} << 39), 0u)
+    EXPECT_EQ(all, (PatternCode{1} << 51) - 1);
+    EXPECT_NE(region_mask(PatternFeatures::directional51, FeatureSet::mixed) & (PatternCode{1} << 39), 0u)
         << "turning is the whole body's";
-    EXPECT_NE(region_mask(PatternFeatures::directional49, FeatureSet::upper) & (PatternCode{1} << 45), 0u)
+    EXPECT_NE(region_mask(PatternFeatures::directional51, FeatureSet::upper) & (PatternCode{1} << 47), 0u)
         << "a hand above the head is the upper body's";
 }
 
-// A sim session of walks turning left and right and straight, for performer `seed`.
+// A sim session of walks turning left and right and straight, for performer `seed`. The
+// sim turns its performer at once at the start of each idle: idles of 2.1 s at least let
+// that turn leave the two-second window before the next action.
 sim::Session turning_session(std::uint64_t seed) {
     sim::SessionSpec spec;
     spec.seed = seed;
+    spec.idle_between = 3.0;
     for (int i = 0; i < 2; ++i)
         for (sim::Action a : {sim::Action::walk_turn_left, sim::Action::walk, sim::Action::walk_turn_right,
                               sim::Action::wave, sim::Action::arms_raised})
@@ -270,8 +275,8 @@ TEST(DirectionFeatures, SimWalksTurningLeftAndRight) {
         for (const sim::Label& l : s.labels) {
             int left = 0, right = 0, forward = 0, waving = 0;
             for (int f = l.start; f < l.end; ++f) {
-                left += (codes[f] & D("turning_left")) != 0;
-                right += (codes[f] & D("turning_right")) != 0;
+                left += (codes[f] & (D("turning_left") | D("turned_left"))) != 0;
+                right += (codes[f] & (D("turning_right") | D("turned_right"))) != 0;
                 forward += (codes[f] & D("moving_forward")) != 0;
                 waving += (codes[f] & D("rhand_waving")) != 0;
             }
@@ -302,7 +307,7 @@ TEST(DirectionFeatures, SimWalksTurningLeftAndRight) {
     }
 }
 
-// Patterns in the 49 learned on performers 1-3's turning walks (the other actions as
+// Patterns in the 51 learned on performers 1-3's turning walks (the other actions as
 // negatives): on performer 4 the live stream fires exactly what search finds, the left
 // pattern on left turns only, the right on right turns only.
 TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
@@ -310,15 +315,15 @@ TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
     const sim::Action turns[2] = {sim::Action::walk_turn_left, sim::Action::walk_turn_right};
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
         const sim::Session s = turning_session(seed);
-        const auto codes = offline_codes(s.motion, PatternFeatures::directional49);
+        const auto codes = offline_codes(s.motion, PatternFeatures::directional51);
         for (const sim::Label& l : s.labels) {
             const auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
             for (int t = 0; t < 2; ++t) (l.action == turns[t] ? ex[t] : neg[t]).push_back(cols);
         }
     }
     const std::vector<Pattern> ps = {
-        learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional49)),
-        learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional49))};
+        learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional51)),
+        learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional51))};
     const sim::Session held = turning_session(4);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
@@ -345,27 +350,27 @@ TEST(DirectionFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
                      compute_direction_features(poses, units)};
     const Index index = decode_index("turns.kdx", encode_index(build_index({m})));
     ASSERT_TRUE(index.has_directions);
-    EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::directional49),
-              pattern_codes(PatternFeatures::directional49, poses, units));
+    EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::directional51),
+              pattern_codes(PatternFeatures::directional51, poses, units));
     EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::templates39),
               pattern_codes(PatternFeatures::templates39, poses, units));
-    // Built without them (as before the set): the 39 still answer, the 49 say to rebuild.
+    // Built without them (as before the set): the 39 still answer, the 51 say to rebuild.
     m.directions.clear();
     const Index old = decode_index("old.kdx", encode_index(build_index({m})));
     EXPECT_FALSE(old.has_directions);
     EXPECT_NO_THROW(pattern_frames_of(old, 0, PatternFeatures::templates39));
-    EXPECT_THROW(pattern_frames_of(old, 0, PatternFeatures::directional49), std::invalid_argument);
+    EXPECT_THROW(pattern_frames_of(old, 0, PatternFeatures::directional51), std::invalid_argument);
 }
 
 TEST(DirectionFeatures, APatternFileInTheSetRoundTrips) {
-    std::vector<std::vector<PatternCode>> ex = {{PatternCode{1} << 39 | 1, PatternCode{1} << 45},
-                                                {PatternCode{1} << 39 | 1, PatternCode{1} << 45}};
-    const Pattern p = learn_pattern("turn", ex, {}, in_set(PatternFeatures::directional49));
+    std::vector<std::vector<PatternCode>> ex = {{PatternCode{1} << 39 | 1, PatternCode{1} << 47},
+                                                {PatternCode{1} << 39 | 1, PatternCode{1} << 47}};
+    const Pattern p = learn_pattern("turn", ex, {}, in_set(PatternFeatures::directional51));
     const std::string json = pattern_to_json(p);
-    EXPECT_NE(json.find("\"feature_set\": \"directional49\""), std::string::npos) << json;
+    EXPECT_NE(json.find("\"feature_set\": \"directional51\""), std::string::npos) << json;
     const Pattern back = pattern_from_json("turn.json", json);
     ASSERT_TRUE(back.motion_template());
-    EXPECT_EQ(back.motion_template()->features, PatternFeatures::directional49);
+    EXPECT_EQ(back.motion_template()->features, PatternFeatures::directional51);
     EXPECT_EQ(back.motion_template()->quantized, p.motion_template()->quantized);
     EXPECT_EQ(back.motion_template()->quantized[0][39], 1) << "turning_left required in the first column";
 }

@@ -13,7 +13,7 @@
 namespace kinedex {
 
 // A motion as the index stores it: its 31 features (`codes`, computed by the caller, who
-// may have them already), its 39, its ten direction features and its segments in every set.
+// may have them already), its 39, its twelve direction features and its segments in every set.
 MotionFeatures index_entry(const std::string& path, const LoadedMotion& motion, std::vector<FrameCodes> codes);
 
 struct ClipFeatures {

@@ -94,7 +94,7 @@ struct Index {
     // them lack the section, and so do their appended motions).
     bool has_templates = false;
     std::vector<std::vector<TemplateRun>> templates;
-    // Likewise the runs of the ten direction features (core/runtime/direction_features.hpp).
+    // Likewise the runs of the twelve direction features (core/runtime/direction_features.hpp).
     bool has_directions = false;
     std::vector<std::vector<TemplateRun>> directions;
     std::size_t frames() const;
@@ -108,7 +108,7 @@ struct MotionFeatures {
     // Optional: each set's segments of `codes`, when the caller computed them already (on
     // its threads, with the features: core has none); empty ones are computed here.
     std::array<SegmentSequence, kSetCount> segments;
-    std::vector<DirectionCode> directions;  // every frame's ten direction features, or empty
+    std::vector<DirectionCode> directions = {};  // every frame's direction features, or empty
 };
 
 // Fills m.segments from m.codes (for callers that segment on their own threads).

@@ -9,7 +9,7 @@
 //   section: u32 tag, u64 payload length, u32 CRC-32 of the payload,
 //            u32 CRC-32 of the section's 16 bytes before it, payload
 //   tags: 'MOTN' motion table (first); 'SEG0'..'SEG2' segment tables of lower, upper,
-//         mixed; 'TPL1' runs of the 39-feature set (optional); 'DIR1' runs of the ten
+//         mixed; 'TPL1' runs of the 39-feature set (optional); 'DIR1' runs of the twelve
 //         direction features, in TPL1's encoding (optional); each tag at most once;
 //         readers skip tags they do not know
 #pragma once

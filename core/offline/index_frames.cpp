@@ -27,13 +27,13 @@ std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t m
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set) {
     assert(set != PatternFeatures::relational31);
     std::vector<PatternCode> out = template_frames_of(index, motion);
-    if (set != PatternFeatures::directional49) return out;
+    if (set != PatternFeatures::directional51) return out;
     if (!index.has_directions)
         throw std::invalid_argument("the index has no direction-feature runs (built before them: rebuild it)");
     std::size_t f = 0;
     for (const TemplateRun& r : index.directions.at(motion))
         for (std::int32_t i = 0; i < r.length; ++i, ++f)
-            out[f] = PatternFrame{0, out[f], r.code}.code(PatternFeatures::directional49);
+            out[f] = PatternFrame{0, out[f], r.code}.code(PatternFeatures::directional51);
     return out;
 }
 

@@ -12,7 +12,7 @@ namespace kinedex {
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
 // Every frame's 39 features; needs the index's template runs (std::invalid_argument otherwise).
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
-// Every frame's code in a template feature set (templates39 or directional49); needs the
+// Every frame's code in a template feature set (templates39 or directional51); needs the
 // index's runs of it (std::invalid_argument otherwise).
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set);
 

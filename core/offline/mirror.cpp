@@ -20,7 +20,7 @@ std::array<int, kMaxPatternFeatures> mirror_permutation(PatternFeatures set) {
     for (int f = 0; f < kMaxPatternFeatures; ++f) to[f] = f;
     if (set != PatternFeatures::relational31) {
         for (int f = 0; f < kTemplateFeatureCount; ++f) to[f] = kTemplateMirror[f] - 1;
-        if (set == PatternFeatures::directional49)
+        if (set == PatternFeatures::directional51)
             for (int d = 0; d < kDirectionFeatureCount; ++d)
                 to[kTemplateFeatureCount + d] = kTemplateFeatureCount + kDirectionMirror[d];
     } else {

@@ -35,13 +35,13 @@ std::vector<PatternCode> directional_codes(std::span<const TemplateCode> templat
     assert(templates.size() == directions.size());
     std::vector<PatternCode> out(templates.size());
     for (std::size_t f = 0; f < out.size(); ++f)
-        out[f] = PatternFrame{0, templates[f], directions[f]}.code(PatternFeatures::directional49);
+        out[f] = PatternFrame{0, templates[f], directions[f]}.code(PatternFeatures::directional51);
     return out;
 }
 
 std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, const BodyUnits& units) {
     if (set == PatternFeatures::templates39) return compute_template_features(poses, units);
-    if (set == PatternFeatures::directional49)
+    if (set == PatternFeatures::directional51)
         return directional_codes(compute_template_features(poses, units), compute_direction_features(poses, units));
     return relational_codes(compute_features(poses, units));
 }

@@ -16,7 +16,7 @@ std::vector<PatternCode> decimate(std::span<const PatternCode> frames, int k);
 std::vector<PatternCode> decimate(std::span<const FrameCodes> frames, int k);  // in the 31-feature set
 // Per-frame codes of the 31-feature set.
 std::vector<PatternCode> relational_codes(std::span<const FrameCodes> frames);
-// The 49's codes of frames whose 39 and ten direction features are given (same length).
+// The 51's codes of frames whose 39 and twelve direction features are given (same length).
 std::vector<PatternCode> directional_codes(std::span<const TemplateCode> templates,
                                            std::span<const DirectionCode> directions);
 // Every frame's code in a feature set, computed from joint positions.

@@ -47,7 +47,7 @@ std::vector<FrameCodes> compute_features(const Poses& poses, const BodyUnits& un
 // The 39 features of every frame (spec §6).
 std::vector<TemplateCode> compute_template_features(const Poses& poses, const BodyUnits& units);
 
-// The ten direction features of every frame (core/runtime/direction_features.hpp).
+// The twelve direction features of every frame (core/runtime/direction_features.hpp).
 std::vector<DirectionCode> compute_direction_features(const Poses& poses, const BodyUnits& units);
 
 }  // namespace kinedex

@@ -27,6 +27,7 @@ void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
     u_ = units;
     fps_ = static_cast<float>(fps);
     turn_window_ = window_for(fps, kTurnWindowS, kRing - 1);
+    turned_window_ = window_for(fps, kTurnedWindowS, kRing - 1);
     travel_window_ = window_for(fps, kTravelWindowS, kRing - 1);
     wave_window_ = window_for(fps, kWaveWindowS, kRing - 1);
     seen_ = 0;
@@ -58,13 +59,17 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     }
 
     DirectionValues& v = values_;
-    {
-        // Turning: the signed angle from the facing k frames ago to now, + to the left.
-        const int k = std::min(seen_, turn_window_);
+    // The signed angle from the facing k frames ago to now, degrees, + to the left.
+    const auto turned_over = [&](int k) {
         const Tracked& old = history_[(seen_ - k) % kRing];
         const float s = old.facing_z * now.facing_x - old.facing_x * now.facing_z;
         const float c = old.facing_x * now.facing_x + old.facing_z * now.facing_z;
-        v.turn_dps = k > 0 ? std::atan2(s, c) * kDegreesPerRadian * (fps_ / static_cast<float>(k)) : 0;
+        return std::atan2(s, c) * kDegreesPerRadian;
+    };
+    {
+        const int k = std::min(seen_, turn_window_);
+        v.turn_dps = k > 0 ? turned_over(k) * (fps_ / static_cast<float>(k)) : 0;
+        v.turned_deg = turned_over(std::min(seen_, turned_window_));
     }
     {
         // Travel: the root's trailing-window velocity in the current facing frame.
@@ -97,20 +102,22 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     DirectionCode& s = state_;
     robust(s, out, 0, v.turn_dps >= kTurnOnDps, v.turn_dps >= kTurnOffDps);
     robust(s, out, 1, v.turn_dps <= -kTurnOnDps, v.turn_dps <= -kTurnOffDps);
+    robust(s, out, 2, v.turned_deg >= kTurnedOnDeg, v.turned_deg >= kTurnedOffDeg);
+    robust(s, out, 3, v.turned_deg <= -kTurnedOnDeg, v.turned_deg <= -kTurnedOffDeg);
     // Moving one way: fast enough along it, and within a cone about it.
     const float ahead = v.forward, aside = v.leftward;
     const auto moving = [&](int bit, float along, float across) {
         robust(s, out, bit, along >= kTravelOn && std::abs(across) <= kTravelConeOn * along,
                along >= kTravelOff && std::abs(across) <= kTravelConeOff * along);
     };
-    moving(2, ahead, aside);
-    moving(3, -ahead, aside);
-    moving(4, aside, ahead);
-    moving(5, -aside, ahead);
-    robust(s, out, 6, v.rhand_over >= kAboveHeadOn, v.rhand_over >= kAboveHeadOff);
-    robust(s, out, 7, v.lhand_over >= kAboveHeadOn, v.lhand_over >= kAboveHeadOff);
-    robust(s, out, 8, v.rhand_waving >= kWaveOn, v.rhand_waving >= kWaveOff);
-    robust(s, out, 9, v.lhand_waving >= kWaveOn, v.lhand_waving >= kWaveOff);
+    moving(4, ahead, aside);
+    moving(5, -ahead, aside);
+    moving(6, aside, ahead);
+    moving(7, -aside, ahead);
+    robust(s, out, 8, v.rhand_over >= kAboveHeadOn, v.rhand_over >= kAboveHeadOff);
+    robust(s, out, 9, v.lhand_over >= kAboveHeadOn, v.lhand_over >= kAboveHeadOff);
+    robust(s, out, 10, v.rhand_waving >= kWaveOn, v.rhand_waving >= kWaveOff);
+    robust(s, out, 11, v.lhand_waving >= kWaveOn, v.lhand_waving >= kWaveOff);
     return out;
 }
 

@@ -1,7 +1,7 @@
-// Ten features that tell apart what the 31 and the 39 cannot, being invariant to facing and
-// mirror-symmetric by design: which way the body turns, which way it travels relative to
-// where it faces, and which hand is over the head or waving (docs/design.md, "The
-// directional49 set"). Each is relational: invariant to position, to facing (a rotation
+// Twelve features that tell apart what the 31 and the 39 cannot, being invariant to facing
+// and mirror-symmetric by design: which way the body turns (now, and over the last two
+// seconds), which way it travels relative to where it faces, and which hand is over the
+// head or waving (docs/design.md, "The directional51 set"). Each is relational: invariant to position, to facing (a rotation
 // about the vertical) and to body size (thresholds in humerus lengths or degrees, per
 // second). Like the other trackers, one incremental step serves offline and live
 // computation alike, with causal trailing windows and the skeleton's rest-pose units.
@@ -14,21 +14,23 @@
 
 namespace kinedex {
 
-inline constexpr int kDirectionFeatureCount = 10;
-// A frame's ten direction features, feature d as bit d.
+inline constexpr int kDirectionFeatureCount = 12;
+// A frame's twelve direction features, feature d as bit d.
 using DirectionCode = std::uint16_t;
 
 inline constexpr std::array<std::string_view, kDirectionFeatureCount> kDirectionFeatureNames = {
-    "turning_left",     "turning_right",    "moving_forward", "moving_backward", "moving_left",
-    "moving_right",     "rhand_above_head", "lhand_above_head", "rhand_waving",  "lhand_waving"};
+    "turning_left",   "turning_right",   "turned_left",      "turned_right",     "moving_forward", "moving_backward",
+    "moving_left",    "moving_right",    "rhand_above_head", "lhand_above_head", "rhand_waving",   "lhand_waving"};
 
 // Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
 // backward are their own mirror images.
-inline constexpr std::array<int, kDirectionFeatureCount> kDirectionMirror = {1, 0, 2, 3, 5, 4, 7, 6, 9, 8};
+inline constexpr std::array<int, kDirectionFeatureCount> kDirectionMirror = {1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10};
 
-// Windows (seconds) and thresholds (on, off) of the ten features (docs/design.md).
+// Windows (seconds) and thresholds (on, off) of the twelve features (docs/design.md).
 inline constexpr double kTurnWindowS = 1.0;                 // turning: the facing's change over this
 inline constexpr float kTurnOnDps = 30, kTurnOffDps = 20;   // degrees per second
+inline constexpr double kTurnedWindowS = 2.0;               // turned: the facing's change over this
+inline constexpr float kTurnedOnDeg = 45, kTurnedOffDeg = 30;  // degrees
 inline constexpr double kTravelWindowS = 0.5;               // moving: the root's displacement over this
 inline constexpr float kTravelOn = 1.0f, kTravelOff = 0.75f;  // hl(R) per second
 // Moving in a direction: within 45 degrees of it (on), within 60 (off): the other
@@ -41,6 +43,7 @@ inline constexpr float kWaveOn = 1.0f, kWaveOff = 0.75f;    // hl per second
 // The quantities the features threshold, for one frame (for tests and calibration).
 struct DirectionValues {
     float turn_dps = 0;                    // the facing's rotation rate, + to the left
+    float turned_deg = 0;                  // the facing's rotation over the turned window, + to the left
     float forward = 0, leftward = 0;       // the root's velocity in the facing frame, hl(R)/s
     float rhand_over = 0, lhand_over = 0;  // wrist height above the head top, in its humerus
     // Back-and-forth sideways speed of each wrist relative to the neck, in its humerus per
@@ -59,7 +62,7 @@ public:
     const DirectionValues& values() const { return values_; }
 
 private:
-    static constexpr int kRing = 512;  // > the longest window up to 500 Hz
+    static constexpr int kRing = 1024;  // > the longest window (turned, 2 s) up to 500 Hz
     struct Tracked {
         Vec3 root;
         float facing_x = 0, facing_z = 0;  // the pelvis's horizontal forward direction, unit (or 0)
@@ -69,7 +72,7 @@ private:
 
     BodyUnits u_;
     float fps_ = 120;
-    int turn_window_ = 120, travel_window_ = 60, wave_window_ = 96;
+    int turn_window_ = 120, turned_window_ = 240, travel_window_ = 60, wave_window_ = 96;
     int seen_ = 0;
     std::array<Tracked, kRing> history_{};
     DirectionValues values_;

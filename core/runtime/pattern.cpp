@@ -14,7 +14,7 @@ int feature_count(PatternFeatures set) {
     switch (set) {
         case PatternFeatures::templates39:
             return kTemplateFeatureCount;
-        case PatternFeatures::directional49:
+        case PatternFeatures::directional51:
             return kTemplateFeatureCount + kDirectionFeatureCount;
         case PatternFeatures::relational31:
             break;
@@ -32,10 +32,10 @@ PatternCode region_mask(PatternFeatures set, FeatureSet region) {
         for (int k = 0; k < r; ++k) first += kSetSize[k];
     }
     PatternCode mask = ((PatternCode{1} << count) - 1) << first;
-    if (set == PatternFeatures::directional49) {
-        // Direction features 0-5 (turning, travel) are mixed, 6-9 (the hands) upper.
-        constexpr PatternCode kBody = PatternCode{0x3F} << kTemplateFeatureCount;
-        constexpr PatternCode kHands = PatternCode{0x3C0} << kTemplateFeatureCount;
+    if (set == PatternFeatures::directional51) {
+        // Direction features 0-7 (turning, turned, travel) are mixed, 8-11 (the hands) upper.
+        constexpr PatternCode kBody = PatternCode{0xFF} << kTemplateFeatureCount;
+        constexpr PatternCode kHands = PatternCode{0xF00} << kTemplateFeatureCount;
         if (region == FeatureSet::mixed) mask |= kBody;
         if (region == FeatureSet::upper) mask |= kHands;
     }
@@ -46,8 +46,8 @@ std::string_view feature_set_name(PatternFeatures set) {
     switch (set) {
         case PatternFeatures::templates39:
             return "templates39";
-        case PatternFeatures::directional49:
-            return "directional49";
+        case PatternFeatures::directional51:
+            return "directional51";
         case PatternFeatures::relational31:
             break;
     }
@@ -61,7 +61,7 @@ std::optional<PatternFeatures> parse_pattern_features(std::string_view name) {
 }
 
 std::string_view pattern_feature_name(PatternFeatures set, int f) {
-    if (set == PatternFeatures::directional49 && f >= kTemplateFeatureCount)
+    if (set == PatternFeatures::directional51 && f >= kTemplateFeatureCount)
         return kDirectionFeatureNames[f - kTemplateFeatureCount];
     if (set != PatternFeatures::relational31) return kTemplateFeatureNames[f];
     for (int s = 0; s < kSetCount; ++s) {
