@@ -18,6 +18,9 @@
 #include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/sim/humanoid.hpp"
+#include "kinedex/stream/frame_stage.hpp"
+#include "kinedex/stream/motion_setup.hpp"
+#include "tests/alloc_counter.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
 
@@ -336,6 +339,39 @@ TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
         on_side += label->action == turns[pattern];
     }
     EXPECT_GE(on_side, 3) << "of the four turns";
+}
+
+// The per-frame stage with patterns in the 51 (so it runs the direction tracker) allocates
+// nothing once set up, and fires what search finds.
+TEST(DirectionFeatures, TheLiveStageAllocatesNothingPerFrame) {
+    std::vector<std::vector<PatternCode>> ex, neg;
+    const sim::Session s = turning_session(1);
+    const auto codes = offline_codes(s.motion, PatternFeatures::directional51);
+    for (const sim::Label& l : s.labels)
+        (l.action == sim::Action::walk_turn_left ? ex : neg)
+            .push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+    const std::vector<Pattern> ps = {learn_pattern("left", ex, neg, in_set(PatternFeatures::directional51))};
+    const sim::Session held = turning_session(2);
+    stream::FrameStage stage(ps);
+    stage.setup(stream::setup_for(held.motion));
+    const stream::StreamKinematics& fk = stage.kinematics();
+    stream::StreamKinematics::Context context = fk.make_context();
+    std::vector<stream::QueuedFrame> frame(1);
+    std::vector<Fire> fired;
+    fired.reserve(1000);  // the test's own record, before the measured frames
+    std::uint64_t before = 0;
+    for (int f = 0; f < held.motion.frames; ++f) {
+        if (f == 100) before = allocations();
+        stream::PoseFrame& pose = frame[0].emplace<stream::PoseFrame>();
+        pose.index = f;
+        fk.run(held.motion.frame(f), pose.joints, context);
+        stage.process(frame, [&](const stream::MatchEvent& e) {
+            if (const auto* t = std::get_if<stream::TemplateFired>(&e)) fired.emplace_back(0, t->frame);
+        });
+    }
+    EXPECT_EQ(allocations() - before, 0u) << "heap allocations per frame";
+    EXPECT_EQ(fired, offline_fires(ps, held.motion));
+    EXPECT_FALSE(fired.empty());
 }
 
 TEST(DirectionFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
