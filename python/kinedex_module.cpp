@@ -218,7 +218,8 @@ PYBIND11_MODULE(kinedex, m) {
             if (kind == "template") {
                 const auto pf = learn_features_named(features, !negatives.empty());
                 if (!pf)
-                    throw py::value_error("no pattern features '" + features + "' (auto, relational31, templates39 or directional51)");
+                    throw py::value_error("no pattern features '" + features +
+                                          "' (auto, relational31, templates39 or directional51)");
                 std::vector<std::vector<PatternCode>> e, n;
                 for (const auto& c : ex) e.push_back(template_columns(c, *pf));
                 for (const auto& c : neg) n.push_back(template_columns(c, *pf));

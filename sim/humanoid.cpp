@@ -14,10 +14,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const char* const kActionNames[kActionCount] = {"idle",           "walk",           "jog",        "jump",  "hop",
-                                                "squat",          "kick_left",      "kick_right", "punch", "wave",
-                                                "clap",           "arms_raised",    "walk_turn_left",
-                                                "walk_turn_right"};
+const char* const kActionNames[kActionCount] = {
+    "idle",       "walk",  "jog",  "jump", "hop",         "squat",          "kick_left",
+    "kick_right", "punch", "wave", "clap", "arms_raised", "walk_turn_left", "walk_turn_right"};
 // The actions of a default session (all_actions): the first ones.
 constexpr int kSessionActionCount = 12;
 

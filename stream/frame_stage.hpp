@@ -135,7 +135,7 @@ private:
     std::optional<StreamKinematics> kinematics_;
     StreamKinematics::Context context_;
     FeatureTracker tracker_;
-    TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
+    TemplateFeatureTracker template_tracker_;    // the 39 cost about what the 31 do: run only for patterns in them
     DirectionFeatureTracker direction_tracker_;  // the 51's twelve beyond the 39: only for patterns in them
     OnlineSegmenter segmenter_;
     std::unique_ptr<LatencyHistogram> latency_;

@@ -223,8 +223,14 @@ TEST(DirectionFeatures, MirrorExchangesLeftAndRight) {
     const auto mirrored_left = run(10, 30, {}, [](int f) {
         Pose p = turned(2.0f * f * kPi / 180);
         for (Vec3& j : p) j.x = -j.x;
-        for (auto [l, r] : {std::pair{lhip, rhip}, {lshoulder, rshoulder}, {lwrist, rwrist}, {lelbow, relbow},
-                            {lknee, rknee}, {lankle, rankle}, {ltoes, rtoes}, {lfingers, rfingers}})
+        for (auto [l, r] : {std::pair{lhip, rhip},
+                            {lshoulder, rshoulder},
+                            {lwrist, rwrist},
+                            {lelbow, relbow},
+                            {lknee, rknee},
+                            {lankle, rankle},
+                            {ltoes, rtoes},
+                            {lfingers, rfingers}})
             std::swap(p[l], p[r]);
         return p;
     });
@@ -247,7 +253,8 @@ TEST(DirectionFeatures, TheSetByNameRegionsAndFeatureNames) {
         const PatternCode m = region_mask(PatternFeatures::directional51, static_cast<FeatureSet>(r));
         EXPECT_EQ(m & all, 0u) << "regions are disjoint";
         all |= m;
-        EXPECT_EQ(m & ((PatternCode{1} << 39) - 1), region_mask(PatternFeatures::templates39, static_cast<FeatureSet>(r)));
+        EXPECT_EQ(m & ((PatternCode{1} << 39) - 1),
+                  region_mask(PatternFeatures::templates39, static_cast<FeatureSet>(r)));
     }
     EXPECT_EQ(all, (PatternCode{1} << 51) - 1);
     EXPECT_NE(region_mask(PatternFeatures::directional51, FeatureSet::mixed) & (PatternCode{1} << 39), 0u)
@@ -274,7 +281,8 @@ TEST(DirectionFeatures, SimWalksTurningLeftAndRight) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
         const sim::Session s = turning_session(seed);
         RigMap rig = map_rig(s.motion.skeleton, "sim");
-        const auto codes = compute_direction_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
+        const auto codes =
+            compute_direction_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
         for (const sim::Label& l : s.labels) {
             int left = 0, right = 0, forward = 0, waving = 0;
             for (int f = l.start; f < l.end; ++f) {
@@ -324,9 +332,8 @@ TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
             for (int t = 0; t < 2; ++t) (l.action == turns[t] ? ex[t] : neg[t]).push_back(cols);
         }
     }
-    const std::vector<Pattern> ps = {
-        learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional51)),
-        learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional51))};
+    const std::vector<Pattern> ps = {learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional51)),
+                                     learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional51))};
     const sim::Session held = turning_session(4);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);

@@ -1,10 +1,11 @@
 // Twelve features that tell apart what the 31 and the 39 cannot, being invariant to facing
 // and mirror-symmetric by design: which way the body turns (now, and over the last two
 // seconds), which way it travels relative to where it faces, and which hand is over the
-// head or waving (docs/design.md, "The directional51 set"). Each is relational: invariant to position, to facing (a rotation
-// about the vertical) and to body size (thresholds in humerus lengths or degrees, per
-// second). Like the other trackers, one incremental step serves offline and live
-// computation alike, with causal trailing windows and the skeleton's rest-pose units.
+// head or waving (docs/design.md, "The directional51 set"). Each is relational: invariant
+// to position, to facing (a rotation about the vertical) and to body size (thresholds in
+// humerus lengths or degrees, per second). Like the other trackers, one incremental step
+// serves offline and live computation alike, with causal trailing windows and the
+// skeleton's rest-pose units.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -19,26 +20,26 @@ inline constexpr int kDirectionFeatureCount = 12;
 using DirectionCode = std::uint16_t;
 
 inline constexpr std::array<std::string_view, kDirectionFeatureCount> kDirectionFeatureNames = {
-    "turning_left",   "turning_right",   "turned_left",      "turned_right",     "moving_forward", "moving_backward",
-    "moving_left",    "moving_right",    "rhand_above_head", "lhand_above_head", "rhand_waving",   "lhand_waving"};
+    "turning_left", "turning_right", "turned_left",      "turned_right",     "moving_forward", "moving_backward",
+    "moving_left",  "moving_right",  "rhand_above_head", "lhand_above_head", "rhand_waving",   "lhand_waving"};
 
 // Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
 // backward are their own mirror images.
 inline constexpr std::array<int, kDirectionFeatureCount> kDirectionMirror = {1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10};
 
 // Windows (seconds) and thresholds (on, off) of the twelve features (docs/design.md).
-inline constexpr double kTurnWindowS = 1.0;                 // turning: the facing's change over this
-inline constexpr float kTurnOnDps = 30, kTurnOffDps = 20;   // degrees per second
-inline constexpr double kTurnedWindowS = 2.0;               // turned: the facing's change over this
+inline constexpr double kTurnWindowS = 1.0;                    // turning: the facing's change over this
+inline constexpr float kTurnOnDps = 30, kTurnOffDps = 20;      // degrees per second
+inline constexpr double kTurnedWindowS = 2.0;                  // turned: the facing's change over this
 inline constexpr float kTurnedOnDeg = 45, kTurnedOffDeg = 30;  // degrees
-inline constexpr double kTravelWindowS = 0.5;               // moving: the root's displacement over this
-inline constexpr float kTravelOn = 1.0f, kTravelOff = 0.75f;  // hl(R) per second
+inline constexpr double kTravelWindowS = 0.5;                  // moving: the root's displacement over this
+inline constexpr float kTravelOn = 1.0f, kTravelOff = 0.75f;   // hl(R) per second
 // Moving in a direction: within 45 degrees of it (on), within 60 (off): the other
 // component at most tan(45) = 1 (on), tan(60) (off) times this one.
 inline constexpr float kTravelConeOn = 1.0f, kTravelConeOff = 1.7320508f;
 inline constexpr float kAboveHeadOn = 0.0f, kAboveHeadOff = -0.25f;  // wrist above the head top, in hl
-inline constexpr double kWaveWindowS = 0.8;                 // waving: back-and-forth sideways travel over this
-inline constexpr float kWaveOn = 1.0f, kWaveOff = 0.75f;    // hl per second
+inline constexpr double kWaveWindowS = 0.8;                          // waving: back-and-forth sideways travel over this
+inline constexpr float kWaveOn = 1.0f, kWaveOff = 0.75f;             // hl per second
 
 // The quantities the features threshold, for one frame (for tests and calibration).
 struct DirectionValues {
@@ -65,9 +66,9 @@ private:
     static constexpr int kRing = 1024;  // > the longest window (turned, 2 s) up to 500 Hz
     struct Tracked {
         Vec3 root;
-        float facing_x = 0, facing_z = 0;  // the pelvis's horizontal forward direction, unit (or 0)
+        float facing_x = 0, facing_z = 0;      // the pelvis's horizontal forward direction, unit (or 0)
         float sideways_r = 0, sideways_l = 0;  // sideways displacement of each wrist since the frame before
-        Vec3 rwrist_rel, lwrist_rel;            // wrist - neck
+        Vec3 rwrist_rel, lwrist_rel;           // wrist - neck
     };
 
     BodyUnits u_;
