@@ -1,6 +1,6 @@
 # cli: the `kinedex` command. Uses every library; nothing uses it.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp dtw_peer.cpp library.cpp progress.cpp live.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp
+add_executable(kinedex main.cpp suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp library.cpp progress.cpp live.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp
   library_json.cpp event_hub.cpp serve_live.cpp serve_library.cpp cmd_serve.cpp)
 target_include_directories(kinedex PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}"

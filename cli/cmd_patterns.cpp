@@ -23,6 +23,7 @@
 #include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -38,9 +39,11 @@ namespace kinedex::cli {
 namespace {
 
 struct LearnArgs {
-    std::string out, name, set = "all", features = "auto", kind = "template", mode = "adaptive", only;
+    std::string out, name, set = "auto", features = "auto", kind = "template", mode = "adaptive", only;
     double slack = 2.0, refractory = 0;
     std::vector<std::string> clips, negatives;
+    // Who performed each clip (empty: not known), beside clips and negatives once read.
+    std::vector<std::string> clip_performers, negative_performers;
     std::string labels, label_class;
     MotionOptions motion;
     float gray_delta = LearnOptions{}.gray_delta;
@@ -50,7 +53,7 @@ struct LearnArgs {
 
 // A segment pattern: the segments in one set (spec §7) that the example clips share.
 int run_learn_segments(const LearnArgs& a) {
-    const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set, a.only);
+    const std::array<FeatureCode, kSetCount> masks = feature_masks(a.set == "auto" ? "all" : a.set, a.only);
     int set = -1;
     for (int s = 0; s < kSetCount; ++s)
         if (masks[s]) {
@@ -123,19 +126,25 @@ bool is_folder(const std::string& clip) {
     return clip.find('@') == std::string::npos && std::filesystem::is_directory(clip);
 }
 
-// A folder among the clips stands for every motion file below it (whole files).
-std::vector<std::string> expand_folders(const std::vector<std::string>& clips) {
-    std::vector<std::string> out;
-    for (const std::string& c : clips) {
+// A folder among the clips stands for every motion file below it (whole files). Each
+// clip's performer: `given` (the labels'), else with several folders among the clips the
+// folder it came from (one folder per performer), else none.
+void expand_folders(std::vector<std::string>& clips, std::vector<std::string>& performers) {
+    performers.resize(clips.size());
+    const auto folders = std::count_if(clips.begin(), clips.end(), is_folder);
+    std::vector<std::string> out, who;
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+        const std::string& c = clips[i];
         if (!is_folder(c)) {
-            out.push_back(c);
+            out.push_back(c), who.push_back(performers[i]);
             continue;
         }
         const std::vector<std::string> files = expand_motion_paths({c});
         if (files.empty()) throw InputError(c + ": no motion files (.bvh, .amc) in this folder");
         out.insert(out.end(), files.begin(), files.end());
+        who.insert(who.end(), files.size(), folders > 1 ? c : std::string());
     }
-    return out;
+    clips = out, performers = who;
 }
 
 bool is_below(const std::string& file, const std::vector<std::string>& folders) {
@@ -158,18 +167,22 @@ LearnArgs with_labelled_clips(LearnArgs a) {
         std::vector<std::string> folders, clips;
         for (const std::string& c : a.clips) (is_folder(c) ? folders : clips).push_back(c);
         a.clips = clips;
+        a.clip_performers.assign(a.clips.size(), "");
+        a.negative_performers.assign(a.negatives.size(), "");
         std::size_t found = 0;
         for (const LabelledClip& c : read_labels(a.labels)) {
             if (!folders.empty() && !is_below(parse_clip(c.clip).file, folders)) continue;
-            (c.label == a.label_class ? a.clips : a.negatives).push_back(c.clip);
-            found += c.label == a.label_class;
+            const bool example = c.label == a.label_class;
+            (example ? a.clips : a.negatives).push_back(c.clip);
+            (example ? a.clip_performers : a.negative_performers).push_back(c.performer);
+            found += example;
         }
         if (found == 0)
             throw InputError(a.labels + ": no clip labelled '" + a.label_class + "'" +
                              (folders.empty() ? "" : " below the folders given"));
     }
-    a.clips = expand_folders(a.clips);
-    a.negatives = expand_folders(a.negatives);
+    expand_folders(a.clips, a.clip_performers);
+    expand_folders(a.negatives, a.negative_performers);
     if (a.clips.empty()) throw InputError("learn needs example clips (CLIP..., or --labels FILE --class NAME)");
     return a;
 }
@@ -183,30 +196,48 @@ int run_learn(const LearnArgs& given) {
                 "segments exactly (--mode and --slack loosen it)");
         return run_learn_segments(a);
     }
-    const PatternFeatures features = *learn_features_named(a.features, !a.negatives.empty());
-    std::vector<std::vector<PatternCode>> ex, neg;
+    // Every clip's columns in every set learn may choose (or the one named), read once.
+    const std::optional<PatternFeatures> named =
+        a.features == "auto" ? std::nullopt : parse_pattern_features(a.features);
+    std::vector<PatternFeatures> sets(std::begin(kCandidateFeatures), std::end(kCandidateFeatures));
+    if (named) sets = {*named};
+    std::vector<ClipColumns> ex_columns, neg_columns;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
     Progress progress("clips", a.clips.size() + a.negatives.size());
-    for (const auto& c : a.clips) {
-        progress.update(ex.size());
+    auto columns_of = [&](const std::string& c) {
+        progress.update(ex_columns.size() + neg_columns.size());
         const ClipFeatures clip = clip_features(c, a.motion.load());
         if (fps == 0) fps = clip.motion.poses.fps;
-        ex.push_back(template_columns(clip, features));
-    }
-    for (const auto& c : a.negatives) {
-        progress.update(ex.size() + neg.size());
-        neg.push_back(template_columns(clip_features(c, a.motion.load()), features));
-    }
-    LearnOptions options;
-    options.gray_delta = a.gray_delta;
-    options.features = features;
-    if (a.set != "all") options.region = *parse_feature_set(a.set);
+        ClipColumns out;
+        for (const PatternFeatures s : sets) {
+            out.resize(std::max(out.size(), static_cast<std::size_t>(s) + 1));
+            out[static_cast<std::size_t>(s)] = template_columns(clip, s);
+        }
+        return out;
+    };
+    for (const auto& c : a.clips) ex_columns.push_back(columns_of(c));
+    for (const auto& c : a.negatives) neg_columns.push_back(columns_of(c));
+    std::vector<LearnClip> ex, neg;
+    for (std::size_t i = 0; i < ex_columns.size(); ++i) ex.push_back({&ex_columns[i], a.clip_performers[i]});
+    for (std::size_t i = 0; i < neg_columns.size(); ++i) neg.push_back({&neg_columns[i], a.negative_performers[i]});
     if (ex.size() == 1)
         std::fprintf(stderr,
                      "kinedex: warning: '%s' is learned from one example: its threshold has no spread of examples "
                      "to go by, and other performers may miss it (give several examples)\n",
                      a.name.c_str());
-    Pattern p = learn_pattern(a.name, ex, neg, options);
+    Pattern p;
+    LearnChoice choice;
+    LearnTemplateJob job;
+    job.name = a.name;
+    job.examples = ex;
+    job.negatives = neg;
+    job.options.gray_delta = a.gray_delta;
+    job.options.features = named;
+    job.options.choose_region = a.set == "auto";
+    if (a.set != "auto" && a.set != "all") job.options.region = *parse_feature_set(a.set);
+    job.pattern = &p;
+    job.choice = &choice;
+    job.Run();
     p.examples = a.clips;
     std::string threshold_note;
     if (MotionTemplate& t = *p.motion_template(); a.threshold) {
@@ -215,7 +246,7 @@ int run_learn(const LearnArgs& given) {
     } else if (a.sensitivity != 1) {
         threshold_note = fmt::format(" (learned {:.3f} x --sensitivity {})", t.threshold, a.sensitivity);
         t.threshold = std::min(1.0f, t.threshold * a.sensitivity);
-    } else if (neg.empty() && t.threshold != choose_threshold(t.example_distances, {})) {
+    } else if (choice.performers < 2 && neg.empty() && t.threshold != choose_threshold(t.example_distances, {})) {
         // The examples' spread alone would have set another: say why it is this one.
         threshold_note = fmt::format(" (examples alone: kept within {:.2f}-{:.2f})", kExamplesOnlyThresholds.lo,
                                      kExamplesOnlyThresholds.hi);
@@ -226,9 +257,10 @@ int run_learn(const LearnArgs& given) {
     for (float d : t.example_distances) dist += fmt::format(" {:.3f}", d);
     print_all(
         fmt::format("{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}{}; "
-                    "leave-one-out distances of the examples:{}\n",
+                    "{} distances of the examples:{}\nchosen: {}\n",
                     a.out, p.name, feature_count(t.features), t.columns(), t.columns() * decimation_for(fps) / fps,
-                    t.threshold, threshold_note, dist));
+                    t.threshold, threshold_note, choice.performers < 2 ? "leave-one-out" : "leave-one-performer-out",
+                    dist, choice.why));
     return 0;
 }
 
@@ -296,12 +328,14 @@ Command add_learn_command(CLI::App& app) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("-o,--output", a->out, "Pattern file to write (JSON)")->required();
     cmd->add_option("--name", a->name, "The pattern's name (the trigger's name live)")->required();
-    cmd->add_option("--set", a->set, "Features the pattern looks at: lower, upper, mixed or all")
-        ->check(CLI::IsMember({"lower", "upper", "mixed", "all"}));
+    cmd->add_option("--set", a->set,
+                    "Features the pattern looks at: lower, upper, mixed, all, or auto (default: a template's region "
+                    "chosen from its examples' performers, docs/patterns.md; a segment pattern needs one set)")
+        ->check(CLI::IsMember({"lower", "upper", "mixed", "all", "auto"}));
     cmd->add_option("--features", a->features,
                     "Feature set: relational31 (the 2005 paper's), templates39 (spec section 6; better for kicks, "
-                    "hops, elbow to knee), or auto (default: relational31 with --negative, templates39 from "
-                    "examples alone)")
+                    "hops, elbow to knee), or auto (default: chosen from the examples' performers when they have "
+                    "several, docs/patterns.md; else relational31 with --negative, templates39 from examples alone)")
         ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
     cmd->add_option(
            "--negative", a->negatives,
@@ -323,7 +357,8 @@ Command add_learn_command(CLI::App& app) {
     cmd->add_option("CLIP", a->clips, "Example clips FILE or FILE@START:END");
     cmd->add_option("--labels", a->labels,
                     "A labels file (kinedex record --marks, kinedex sim, or HDM05's labels.tsv): with --class, its "
-                    "clips of that class are examples and the others negatives");
+                    "clips of that class are examples and the others negatives; an actor column says who performed "
+                    "each (otherwise several folders among the clips are one performer each)");
     cmd->add_option("--class", a->label_class, "The label of the examples in --labels");
     add_motion_options(*cmd, a->motion);
     return {cmd, [a] { return run_learn(*a); }};

@@ -12,6 +12,7 @@
 #include "cli/sources.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/text.hpp"
@@ -325,7 +326,7 @@ nlohmann::json LiveSession::learn(const std::string& label) {
     for (const Example& e : examples_)
         (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
-    Pattern p = learn_pattern(label, examples, negatives);
+    Pattern p = learn_template(label, examples, negatives, PatternFeatures::relational31);
     p.examples.assign(examples.size(), "recorded from " + stream_name());
     const float threshold = p.motion_template()->threshold;
     const PatternFeatures features = p.motion_template()->features;

@@ -18,6 +18,7 @@
 #include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/segment_pattern_learning.hpp"
@@ -197,24 +198,51 @@ PYBIND11_MODULE(kinedex, m) {
     m.def(
         "learn",
         [](const std::string& name, const std::vector<std::string>& examples, const std::vector<std::string>& negatives,
-           const std::string& kind, const std::string& features, const std::string& set) {
+           const std::string& kind, const std::string& features, const std::string& set,
+           const std::vector<std::string>& performers, const std::vector<std::string>& negative_performers) {
             if (examples.empty()) throw py::value_error("learn needs at least one example clip");
+            if (!performers.empty() && performers.size() != examples.size())
+                throw py::value_error("performers: one per example clip");
+            if (!negative_performers.empty() && negative_performers.size() != negatives.size())
+                throw py::value_error("negative_performers: one per negative clip");
             std::vector<ClipFeatures> ex, neg;
             for (const auto& c : examples) ex.push_back(clip_features(c, {}));
             for (const auto& c : negatives) neg.push_back(clip_features(c, {}));
             Pattern p;
             if (kind == "template") {
-                const auto pf = learn_features_named(features, !negatives.empty());
-                if (!pf)
+                // As kinedex learn: every candidate set's columns, the choice core's.
+                const std::optional<PatternFeatures> named =
+                    features == "auto" ? std::nullopt : parse_pattern_features(features);
+                if (features != "auto" && !named)
                     throw py::value_error("no pattern features '" + features + "' (auto, relational31 or templates39)");
-                std::vector<std::vector<PatternCode>> e, n;
-                for (const auto& c : ex) e.push_back(template_columns(c, *pf));
-                for (const auto& c : neg) n.push_back(template_columns(c, *pf));
-                LearnOptions options;
-                options.features = *pf;
-                p = learn_pattern(name, e, n, options);
+                std::vector<PatternFeatures> sets(std::begin(kCandidateFeatures), std::end(kCandidateFeatures));
+                if (named) sets = {*named};
+                auto columns_of = [&](const ClipFeatures& c) {
+                    ClipColumns out;
+                    for (const PatternFeatures s : sets) {
+                        out.resize(std::max(out.size(), static_cast<std::size_t>(s) + 1));
+                        out[static_cast<std::size_t>(s)] = template_columns(c, s);
+                    }
+                    return out;
+                };
+                std::vector<ClipColumns> ec, nc;
+                for (const auto& c : ex) ec.push_back(columns_of(c));
+                for (const auto& c : neg) nc.push_back(columns_of(c));
+                std::vector<LearnClip> e, n;
+                for (std::size_t i = 0; i < ec.size(); ++i) e.push_back({&ec[i], performers.empty() ? "" : performers[i]});
+                for (std::size_t i = 0; i < nc.size(); ++i)
+                    n.push_back({&nc[i], negative_performers.empty() ? "" : negative_performers[i]});
+                LearnTemplateJob job;
+                job.name = name;
+                job.examples = e;
+                job.negatives = n;
+                job.options.features = named;
+                job.options.choose_region = set == "auto";
+                if (set != "auto" && set != "all") job.options.region = set_named(set);
+                job.pattern = &p;
+                job.Run();
             } else if (kind == "segments") {
-                const FeatureSet s = set_named(set == "all" ? "lower" : set);
+                const FeatureSet s = set_named(set == "all" || set == "auto" ? "lower" : set);
                 std::vector<std::vector<FrameCodes>> e, n;
                 for (const auto& c : ex) e.emplace_back(c.codes().begin(), c.codes().end());
                 for (const auto& c : neg) n.emplace_back(c.codes().begin(), c.codes().end());
@@ -231,8 +259,11 @@ PYBIND11_MODULE(kinedex, m) {
             return p;
         },
         py::arg("name"), py::arg("examples"), py::arg("negatives") = std::vector<std::string>{},
-        py::arg("kind") = "template", py::arg("features") = "auto", py::arg("set") = "lower",
-        "Learns a pattern from example clips (FILE or FILE@START:END), with negatives for its threshold.");
+        py::arg("kind") = "template", py::arg("features") = "auto", py::arg("set") = "auto",
+        py::arg("performers") = std::vector<std::string>{}, py::arg("negative_performers") = std::vector<std::string>{},
+        "Learns a pattern from example clips (FILE or FILE@START:END), with negatives for its threshold, as kinedex "
+        "learn does: with performers (one per example) the set, region and threshold are chosen leaving each "
+        "performer out in turn (docs/patterns.md).");
 
     py::class_<Index>(m, "Index", "The inverted-file index of a motion library.")
         .def_static(

@@ -35,7 +35,8 @@ std::vector<LabelledClip> read_labels(const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::vector<std::string> header = split_tabs(line);
     const int file = column(header, {"file", "path"}), label = column(header, {"label", "action", "class"}),
-              start = column(header, {"start"}), end = column(header, {"end"});
+              start = column(header, {"start"}), end = column(header, {"end"}),
+              performer = column(header, {"actor", "performer"});
     if (label < 0 || (start < 0) != (end < 0))
         fail_in_file(path,
                      "line 1: expected a header with file, start, end, label (kinedex record), action, start, "
@@ -59,7 +60,7 @@ std::vector<LabelledClip> read_labels(const std::string& path) {
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty()) continue;
         const std::vector<std::string> f = split_tabs(line);
-        const auto need = static_cast<std::size_t>(std::max({file, label, start, end}) + 1);
+        const auto need = static_cast<std::size_t>(std::max({file, label, start, end, performer}) + 1);
         if (f.size() < need)
             fail_in_file(path, "line " + std::to_string(number) + ": " + std::to_string(f.size()) +
                                    " fields, expected " + std::to_string(need));
@@ -72,7 +73,8 @@ std::vector<LabelledClip> read_labels(const std::string& path) {
                 fail_in_file(path, "line " + std::to_string(number) + ": start and end must be frames, start < end");
             clip += "@" + f[static_cast<std::size_t>(start)] + ":" + f[static_cast<std::size_t>(end)];
         }
-        out.push_back({clip, f[static_cast<std::size_t>(label)]});
+        out.push_back({clip, f[static_cast<std::size_t>(label)],
+                       performer >= 0 ? f[static_cast<std::size_t>(performer)] : std::string()});
     }
     return out;
 }

@@ -4,6 +4,7 @@
 // - `kinedex sim`: action, start, end, ... (the clips of the motion beside the labels file,
 //   NAME.labels.tsv labelling NAME.bvh or NAME.amc);
 // - HDM05's labels.tsv: path, ..., class, ... (whole files).
+// Any layout may have an actor (or performer) column: who performed the clip.
 // Files are relative to the labels file's folder.
 #pragma once
 #include <string>
@@ -14,6 +15,7 @@ namespace kinedex {
 struct LabelledClip {
     std::string clip;  // FILE or FILE@START:END, as the commands take clips
     std::string label;
+    std::string performer;  // an "actor" or "performer" column's (HDM05's actor); else empty
 };
 
 // Throws InputError naming the file and line of anything it cannot read.

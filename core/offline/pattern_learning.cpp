@@ -1,6 +1,8 @@
 #include "kinedex/core/offline/pattern_learning.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -12,7 +14,7 @@ namespace kinedex {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-using Column = std::array<float, kMaxPatternFeatures>;
+using Column = TemplateColumn;
 using Sequence = std::vector<PatternCode>;
 
 // Features past a set's count are 0 in every code and column, so they never cost.
@@ -65,17 +67,34 @@ float align(const std::vector<Column>& t, const Sequence& e, int features, std::
     return at(n - 1, m - 1) / static_cast<float>(n + m);
 }
 
+// Classic DTW cost of one example against another, as `align` computes it with the first
+// as the template (a binary column costs the features that differ, a popcount), per step.
+float example_cost(const Sequence& a, const Sequence& b, int features) {
+    const std::size_t n = a.size(), m = b.size();
+    std::vector<float> prev(m), row(m);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t j = 0; j < m; ++j) {
+            const float c = static_cast<float>(std::popcount(a[i] ^ b[j])) / static_cast<float>(features);
+            float best = i == 0 && j == 0 ? 0 : kInf;
+            if (i > 0) best = std::min(best, prev[j]);
+            if (j > 0) best = std::min(best, row[j - 1]);
+            if (i > 0 && j > 0) best = std::min(best, prev[j - 1]);
+            row[j] = best + c;
+        }
+        std::swap(prev, row);
+    }
+    return prev[m - 1] / static_cast<float>(n + m);
+}
+
 std::vector<Column> average_template(const std::vector<Sequence>& examples, int features, int iterations) {
     // Start from the medoid: the example closest (DTW) to all others.
     std::size_t medoid = 0;
     float best = kInf;
     std::vector<std::vector<int>> matched;
     for (std::size_t a = 0; a < examples.size(); ++a) {
-        std::vector<Column> ta;
-        for (auto c : examples[a]) ta.push_back(to_column(c));
         float total = 0;
         for (std::size_t b = 0; b < examples.size(); ++b)
-            if (b != a) total += align(ta, examples[b], features, matched);
+            if (b != a) total += example_cost(examples[a], examples[b], features);
         if (total < best) best = total, medoid = a;
     }
     std::vector<Column> t;
@@ -111,21 +130,32 @@ void trim_steady_ends(MotionTemplate& p) {
 }
 
 MotionTemplate template_of(const std::vector<Sequence>& examples, const LearnOptions& o) {
-    MotionTemplate p;
-    p.features = o.features;
-    p.mt = average_template(examples, feature_count(o.features), o.iterations);
-    if (o.region) {
-        const PatternCode kept = region_mask(o.features, *o.region);
-        for (auto& column : p.mt)
-            for (int f = 0; f < feature_count(o.features); ++f)
-                if (!(kept >> f & 1)) column[f] = 0.5f;  // gray at any gray_delta
-    }
-    quantize(p, o.gray_delta);
-    trim_steady_ends(p);
-    return p;
+    return finished_template(averaged_columns(examples, o.features, o.iterations), o.features, o.region, o.gray_delta);
 }
 
 }  // namespace
+
+std::vector<TemplateColumn> averaged_columns(const std::vector<std::vector<PatternCode>>& examples,
+                                             PatternFeatures features, int iterations) {
+    assert(!examples.empty());
+    return average_template(examples, feature_count(features), iterations);
+}
+
+MotionTemplate finished_template(std::vector<TemplateColumn> columns, PatternFeatures features,
+                                 std::optional<FeatureSet> region, float gray_delta) {
+    MotionTemplate p;
+    p.features = features;
+    p.mt = std::move(columns);
+    if (region) {
+        const PatternCode kept = region_mask(features, *region);
+        for (auto& column : p.mt)
+            for (int f = 0; f < feature_count(features); ++f)
+                if (!(kept >> f & 1)) column[f] = 0.5f;  // gray at any gray_delta
+    }
+    quantize(p, gray_delta);
+    trim_steady_ends(p);
+    return p;
+}
 
 PatternFeatures default_template_features(bool with_negatives) {
     return with_negatives ? PatternFeatures::relational31 : PatternFeatures::templates39;

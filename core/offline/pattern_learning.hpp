@@ -53,6 +53,17 @@ PatternFeatures default_template_features(bool with_negatives);
 // none for another name.
 std::optional<PatternFeatures> learn_features_named(std::string_view name, bool with_negatives);
 
+// A template's columns as averaged from examples (in `features`, decimated codes): the
+// medoid example as the start, then `iterations` rounds of aligning every example to it and
+// averaging what lands on each column. No region, not quantized.
+using TemplateColumn = std::array<float, kMaxPatternFeatures>;
+std::vector<TemplateColumn> averaged_columns(const std::vector<std::vector<PatternCode>>& examples,
+                                             PatternFeatures features, int iterations);
+// The template of averaged columns: outside `region` (none: every feature) gray, quantized
+// at gray_delta, the steady lead-in and lead-out trimmed. No threshold yet.
+MotionTemplate finished_template(std::vector<TemplateColumn> columns, PatternFeatures features,
+                                 std::optional<FeatureSet> region, float gray_delta);
+
 // The F1-best threshold between distances of positives (accepted when at most it) and of
 // negatives, placed halfway to the next larger distance so that it is not on an edge.
 float choose_threshold(std::vector<float> positives, std::vector<float> negatives);

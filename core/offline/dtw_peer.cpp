@@ -1,11 +1,11 @@
-#include "cli/dtw_peer.hpp"
+#include "kinedex/core/offline/dtw_peer.hpp"
 
 #include <cmath>
 #include <limits>
 
 #include "kinedex/core/offline/poses.hpp"
 
-namespace kinedex::cli {
+namespace kinedex {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -74,4 +74,4 @@ float pose_subsequence_distance(const std::vector<PoseVector>& t, const std::vec
     return best;
 }
 
-}  // namespace kinedex::cli
+}  // namespace kinedex

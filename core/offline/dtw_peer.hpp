@@ -8,7 +8,7 @@
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/runtime/kinematics.hpp"
 
-namespace kinedex::cli {
+namespace kinedex {
 
 using PoseVector = std::array<Vec3, kJointCount>;
 
@@ -21,4 +21,4 @@ float pose_dtw(const std::vector<PoseVector>& a, const std::vector<PoseVector>& 
 // divided by the template length.
 float pose_subsequence_distance(const std::vector<PoseVector>& t, const std::vector<PoseVector>& s);
 
-}  // namespace kinedex::cli
+}  // namespace kinedex

@@ -1,0 +1,248 @@
+#include "kinedex/core/offline/pattern_choice.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cassert>
+#include <set>
+
+#include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+
+namespace kinedex {
+namespace {
+
+using Sequence = std::vector<PatternCode>;
+
+Sequence sequence(const LearnClip& c, PatternFeatures set) {
+    const std::span<const PatternCode> s = columns_in(*c.columns, set);
+    return {s.begin(), s.end()};
+}
+
+// Clips found and missed at a threshold.
+struct Tally {
+    long tp = 0, fp = 0, fn = 0;
+    double f1() const { return 2.0 * static_cast<double>(tp) / std::max(1.0, 2.0 * tp + fp + fn); }
+    long errors() const { return fp + fn; }
+};
+
+Tally tally(const std::vector<float>& pos, const std::vector<float>& neg, float tau) {
+    Tally t;
+    t.tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= tau; });
+    t.fn = static_cast<long>(pos.size()) - t.tp;
+    t.fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= tau; });
+    return t;
+}
+
+// One candidate's distances over the inner folds: every example's to the template learned
+// without its performer, and the negatives' to the template of the fold they count in.
+struct Candidate {
+    TemplateChoice choice;
+    std::vector<float> pos, neg;
+    float threshold = 0;
+    Tally at_threshold;
+};
+
+// Without negatives the threshold comes from the examples' distances alone, kept within
+// the range of SCA'06's best thresholds (pattern_learning.hpp).
+float examples_only_threshold(const std::vector<float>& pos) {
+    return std::clamp(choose_threshold(pos, {}), kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
+}
+
+// The set a template is learned in when nothing can be measured (one performer, or no
+// negatives): learn's default for it, if the clips have it; else the first candidate.
+PatternFeatures rule_set(const std::vector<PatternFeatures>& candidates, bool with_negatives) {
+    const PatternFeatures preferred = default_template_features(with_negatives);
+    return std::find(candidates.begin(), candidates.end(), preferred) != candidates.end() ? preferred
+                                                                                          : candidates.front();
+}
+
+std::vector<std::optional<FeatureSet>> candidate_regions(const LearnChoiceOptions& o) {
+    if (!o.choose_region) return {o.region};
+    return {std::nullopt, FeatureSet::lower, FeatureSet::upper};
+}
+
+double seconds_of(std::size_t columns) { return static_cast<double>(columns) / kTemplateRate; }
+
+void set_durations(MotionTemplate& t, std::span<const LearnClip> examples) {
+    double lo = 1e9, hi = 0;
+    for (const LearnClip& e : examples) {
+        const std::size_t n = columns_in(*e.columns, t.features).size();
+        if (n == 0) continue;
+        lo = std::min(lo, seconds_of(n)), hi = std::max(hi, seconds_of(n));
+    }
+    t.min_seconds = lo, t.max_seconds = hi;
+}
+
+// One performer: leave-one-example-out distances and learn_pattern's threshold.
+Pattern learn_one_performer(const LearnTemplateJob& job, const std::vector<PatternFeatures>& candidates,
+                            LearnChoice& choice) {
+    const bool with_negatives = !job.negatives.empty();
+    LearnOptions o;
+    o.gray_delta = job.options.gray_delta;
+    o.iterations = job.options.iterations;
+    o.features = job.options.features ? *job.options.features : rule_set(candidates, with_negatives);
+    o.region = job.options.choose_region ? std::nullopt : job.options.region;
+    std::vector<Sequence> ex, neg;
+    for (const LearnClip& c : job.examples) ex.push_back(sequence(c, o.features));
+    for (const LearnClip& c : job.negatives) neg.push_back(sequence(c, o.features));
+    choice.chosen = {o.features, o.region};
+    choice.why = fmt::format(
+        "one performer: {} by the rule for one performer ({}), threshold from the examples' leave-one-out distances{}",
+        choice.chosen.name(), with_negatives ? "with negatives the 31" : "from examples alone the 39",
+        with_negatives ? " against the negatives" : fmt::format(" kept within {:.2f}-{:.2f}", kExamplesOnlyThresholds.lo,
+                                                                kExamplesOnlyThresholds.hi));
+    return learn_pattern(job.name, ex, neg, o);
+}
+
+std::string score_list(const std::vector<Candidate>& all, const TemplateChoice& chosen) {
+    std::string out;
+    for (const Candidate& c : all)
+        if (!(c.choice == chosen))
+            out += fmt::format("{}{} {:.3f}", out.empty() ? "" : ", ", c.choice.name(), c.at_threshold.f1());
+    return out;
+}
+
+}  // namespace
+
+std::string TemplateChoice::name() const {
+    return std::to_string(feature_count(features)) +
+           (region ? std::string(1, kSetNames[static_cast<int>(*region)][0]) : std::string());
+}
+
+std::span<const PatternCode> columns_in(const ClipColumns& c, PatternFeatures set) {
+    const auto i = static_cast<std::size_t>(set);
+    return i < c.size() ? std::span<const PatternCode>(c[i]) : std::span<const PatternCode>();
+}
+
+std::vector<PatternFeatures> candidate_features(std::span<const LearnClip> examples,
+                                                std::span<const LearnClip> negatives,
+                                                const LearnChoiceOptions& options) {
+    if (options.features) return {*options.features};
+    std::vector<PatternFeatures> out;
+    for (const PatternFeatures set : kCandidateFeatures) {
+        auto has = [&](const LearnClip& c) { return !columns_in(*c.columns, set).empty(); };
+        if (std::all_of(examples.begin(), examples.end(), has) && std::all_of(negatives.begin(), negatives.end(), has))
+            out.push_back(set);
+    }
+    return out;
+}
+
+Pattern learn_template(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
+                       const std::vector<std::vector<PatternCode>>& negatives, PatternFeatures set) {
+    const auto at = static_cast<std::size_t>(set);
+    std::vector<ClipColumns> columns;
+    for (const auto* list : {&examples, &negatives})
+        for (const auto& e : *list) columns.emplace_back(at + 1)[at] = e;
+    std::vector<LearnClip> ex, neg;
+    for (std::size_t i = 0; i < columns.size(); ++i) (i < examples.size() ? ex : neg).push_back({&columns[i], ""});
+    Pattern p;
+    LearnTemplateJob job;
+    job.name = name;
+    job.examples = ex;
+    job.negatives = neg;
+    job.options.features = set;
+    job.pattern = &p;
+    job.Run();
+    return p;
+}
+
+std::vector<TemplateColumn> LearnTemplateJob::averaged_over(std::span<const LearnClip> clips, PatternFeatures set,
+                                                             const std::function<bool(const LearnClip&)>& keep) const {
+    std::vector<Sequence> train;
+    std::vector<const void*> key;
+    for (const LearnClip& e : clips)
+        if (keep(e)) train.push_back(sequence(e, set)), key.push_back(e.columns);
+    auto compute = [&] { return averaged_columns(train, set, options.iterations); };
+    if (!averaged) return compute();
+    return averaged->get({set, options.iterations, key}, compute);
+}
+
+bool LearnTemplateJob::Validate() const {
+    auto set = [](const LearnClip& c) { return c.columns != nullptr; };
+    return pattern != nullptr && !examples.empty() && std::all_of(examples.begin(), examples.end(), set) &&
+           std::all_of(negatives.begin(), negatives.end(), set);
+}
+
+void LearnTemplateJob::Run() const {
+    assert(Validate());
+    const std::vector<PatternFeatures> candidates = candidate_features(examples, negatives, options);
+    if (candidates.empty()) throw InputError("learn: no feature set that every example and negative has columns in");
+    LearnChoice local;
+    LearnChoice& out = choice ? *choice : local;
+    std::set<std::string> performers;
+    for (const LearnClip& e : examples) performers.insert(e.performer);
+    out.performers = performers.size();
+    if (performers.size() < 2) {
+        *pattern = learn_one_performer(*this, candidates, out);
+        return;
+    }
+    // Every candidate's distances, each performer left out in turn. Without negatives
+    // nothing tells candidates apart: the rule's set, every feature (or the region given).
+    std::vector<std::optional<FeatureSet>> regions = candidate_regions(options);
+    std::vector<PatternFeatures> sets = candidates;
+    if (negatives.empty()) sets = {rule_set(candidates, false)}, regions.resize(1);
+    std::vector<Candidate> all;
+    for (const PatternFeatures set : sets)
+        for (const auto& region : regions) all.push_back({{set, region}, {}, {}, 0, {}});
+    for (const std::string& held : performers) {
+        std::size_t c = 0;
+        for (const PatternFeatures set : sets) {
+            const std::vector<TemplateColumn> averaged =
+                averaged_over(examples, set, [&](const LearnClip& e) { return e.performer != held; });
+            for (const auto& region : regions) {
+                Candidate& k = all[c++];
+                const MotionTemplate t = finished_template(averaged, set, region, options.gray_delta);
+                for (const LearnClip& e : examples)
+                    if (e.performer == held) k.pos.push_back(min_distance(t, sequence(e, set)));
+                // A negative counts in its performer's fold, or in every fold when its
+                // performer is none of the examples'.
+                for (const LearnClip& n : negatives)
+                    if (n.performer == held || !performers.count(n.performer))
+                        k.neg.push_back(min_distance(t, sequence(n, set)));
+            }
+        }
+    }
+    const Candidate* best = nullptr;
+    if (negatives.empty()) {
+        all.front().threshold = examples_only_threshold(all.front().pos);
+        best = &all.front();
+        out.why = fmt::format(
+            "{} by the rule for examples alone; threshold {:.3f} from {} performers' examples, each measured against a "
+            "template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f}",
+            best->choice.name(), best->threshold, performers.size(),
+            *std::max_element(best->pos.begin(), best->pos.end()), kExamplesOnlyThresholds.lo,
+            kExamplesOnlyThresholds.hi);
+    } else {
+        for (Candidate& k : all) {
+            k.threshold = choose_threshold(k.pos, k.neg);
+            k.at_threshold = tally(k.pos, k.neg, k.threshold);
+        }
+        // Of every feature of a set, the higher F1 wins (a tie keeps the earlier set). A
+        // region replaces it only with at least two clips fewer wrong: one clip is within
+        // the noise of a dozen examples.
+        for (const Candidate& k : all)
+            if (!k.choice.region && (!best || k.at_threshold.f1() > best->at_threshold.f1())) best = &k;
+        if (!best) best = &all.front();  // a region was given
+        const long all_errors = best->at_threshold.errors();
+        double region_f1 = -1;
+        for (const Candidate& k : all)
+            if (k.choice.region && k.at_threshold.errors() + 2 <= all_errors && k.at_threshold.f1() > region_f1)
+                best = &k, region_f1 = k.at_threshold.f1();
+        const std::string others = score_list(all, best->choice);
+        out.why = fmt::format(
+            "{}: each of {} performers left out in turn, F1 {:.3f} on their examples and the negatives at threshold "
+            "{:.3f}{}",
+            best->choice.name(), performers.size(), best->at_threshold.f1(), best->threshold,
+            others.empty() ? "" : " (" + others + ")");
+    }
+    out.chosen = best->choice;
+    MotionTemplate t = finished_template(averaged_over(examples, best->choice.features, [](const LearnClip&) { return true; }),
+                                         best->choice.features, best->choice.region, options.gray_delta);
+    t.threshold = best->threshold;
+    t.example_distances = best->pos;
+    set_durations(t, examples);
+    *pattern = Pattern{name, std::move(t), {}, false};
+}
+
+}  // namespace kinedex

@@ -1,0 +1,99 @@
+// Learning a motion template as every front end does it (`kinedex learn`, `kinedex eval`,
+// the live page's Learn, `kinedex.learn` in Python): the feature set, the body region and
+// the threshold chosen from the examples themselves (docs/patterns.md, "How learn chooses").
+// With examples of several performers, each performer is left out in turn: a template
+// learned from the others is measured on the left-out performer's examples (and the
+// negatives), and the choice and the threshold are what holds for a performer left out.
+// With one performer, a stated rule.
+#pragma once
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/template_cache.hpp"
+#include "kinedex/core/runtime/pattern.hpp"
+
+namespace kinedex {
+
+// The feature sets a template may be learned in, in order of preference: of two that do
+// equally well, the earlier is kept. A new set is one more entry here.
+inline constexpr PatternFeatures kCandidateFeatures[] = {PatternFeatures::relational31,
+                                                         PatternFeatures::templates39};
+
+// One clip's template columns (decimated codes) per feature set, at index
+// static_cast<int>(set); a set's entry missing or empty when not computed.
+using ClipColumns = std::vector<std::vector<PatternCode>>;
+
+// An example or a negative: its columns, and who performed it (empty: not known).
+struct LearnClip {
+    const ClipColumns* columns = nullptr;  // outlives the job
+    std::string performer;
+};
+
+// What a template is learned over: a feature set, and every feature of it or one region's.
+struct TemplateChoice {
+    PatternFeatures features = PatternFeatures::relational31;
+    std::optional<FeatureSet> region;
+    // The set's feature count, with a region's initial: "31", "39u".
+    std::string name() const;
+    bool operator==(const TemplateChoice&) const = default;
+};
+
+struct LearnChoiceOptions {
+    float gray_delta = LearnOptions{}.gray_delta;
+    int iterations = LearnOptions{}.iterations;
+    // A set given: only it. Otherwise every set of kCandidateFeatures that every clip has
+    // columns in.
+    std::optional<PatternFeatures> features;
+    // Whether the region is chosen (every feature, the lower or the upper body); if not,
+    // `region` (none: every feature).
+    bool choose_region = true;
+    std::optional<FeatureSet> region;
+};
+
+// What was chosen, and why in one line.
+struct LearnChoice {
+    TemplateChoice chosen;
+    std::size_t performers = 0;  // distinct performers among the examples
+    std::string why;
+};
+
+// The learning job. Inputs: the pattern's name, its examples and negatives, the options;
+// outputs (caller-owned): the pattern, and optionally what was chosen.
+struct LearnTemplateJob {
+    std::string name;
+    std::span<const LearnClip> examples, negatives;
+    LearnChoiceOptions options;
+    // Optional: templates averaged by other jobs over the same clips (which then outlive
+    // the store), reused; the pattern is the same with or without it.
+    AveragedTemplates* averaged = nullptr;
+    Pattern* pattern = nullptr;
+    LearnChoice* choice = nullptr;
+
+    // Examples given, every clip's columns set, an output to write.
+    bool Validate() const;
+    // Throws InputError when no example has columns in a candidate set.
+    void Run() const;
+
+private:
+    std::vector<TemplateColumn> averaged_over(std::span<const LearnClip> clips, PatternFeatures set,
+                                              const std::function<bool(const LearnClip&)>& keep) const;
+};
+
+// The job for examples and negatives of one performer in one set (the live page's
+// recordings): the same pattern as LearnTemplateJob learns from them.
+Pattern learn_template(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,
+                       const std::vector<std::vector<PatternCode>>& negatives, PatternFeatures set);
+
+// The candidate sets of a job's clips and options (kCandidateFeatures, or the one given).
+std::vector<PatternFeatures> candidate_features(std::span<const LearnClip> examples,
+                                                std::span<const LearnClip> negatives,
+                                                const LearnChoiceOptions& options);
+
+// The clip's columns in one set (empty when not computed).
+std::span<const PatternCode> columns_in(const ClipColumns& c, PatternFeatures set);
+
+}  // namespace kinedex
