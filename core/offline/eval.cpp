@@ -133,8 +133,11 @@ double mean_f1(const std::map<std::string, Counts>& m) {
 std::optional<std::string> left_right_twin(const std::string& cls) {
     const std::string l = lower(cls);
     for (const auto& [from, to] : {std::pair{"left", "right"}, std::pair{"right", "left"}})
-        if (const auto at = l.find(from); at != std::string::npos)
-            return cls.substr(0, at) + to + cls.substr(at + std::string_view(from).size());
+        if (const auto at = l.find(from); at != std::string::npos) {
+            std::string twin = to;
+            if (std::isupper(static_cast<unsigned char>(cls[at]))) twin[0] = static_cast<char>(std::toupper(twin[0]));
+            return cls.substr(0, at) + twin + cls.substr(at + std::string_view(from).size());
+        }
     return std::nullopt;
 }
 

@@ -34,11 +34,13 @@ Tally tally(const std::vector<float>& pos, const std::vector<float>& neg, float 
     return t;
 }
 
-// One candidate's distances over the inner folds: every example's to the template learned
-// without its performer, and the negatives' to the template of the fold they count in.
+// One candidate: every example's distance to the template learned without its performer
+// (what a performer never seen is measured by), and the negatives' to the template learned
+// from every example (what a false hit is measured by).
 struct Candidate {
     TemplateChoice choice;
     std::vector<float> pos, neg;
+    MotionTemplate final;  // from every example
     float threshold = 0;
     Tally at_threshold;
 };
@@ -184,7 +186,7 @@ void LearnTemplateJob::Run() const {
     if (negatives.empty()) sets = {rule_set(candidates, false)}, regions.resize(1);
     std::vector<Candidate> all;
     for (const PatternFeatures set : sets)
-        for (const auto& region : regions) all.push_back({{set, region}, {}, {}, 0, {}});
+        for (const auto& region : regions) all.emplace_back().choice = {set, region};
     for (const std::string& held : performers) {
         std::size_t c = 0;
         for (const PatternFeatures set : sets) {
@@ -195,11 +197,20 @@ void LearnTemplateJob::Run() const {
                 const MotionTemplate t = finished_template(averaged, set, region, options.gray_delta);
                 for (const LearnClip& e : examples)
                     if (e.performer == held) k.pos.push_back(min_distance(t, sequence(e, set)));
-                // A negative counts in its performer's fold, or in every fold when its
-                // performer is none of the examples'.
-                for (const LearnClip& n : negatives)
-                    if (n.performer == held || !performers.count(n.performer))
-                        k.neg.push_back(min_distance(t, sequence(n, set)));
+            }
+        }
+    }
+    // The template each candidate would be, from every example, and how near the negatives
+    // come to it: a false hit is a negative's distance to the template in use.
+    {
+        std::size_t c = 0;
+        for (const PatternFeatures set : sets) {
+            const std::vector<TemplateColumn> averaged =
+                averaged_over(examples, set, [](const LearnClip&) { return true; });
+            for (const auto& region : regions) {
+                Candidate& k = all[c++];
+                k.final = finished_template(averaged, set, region, options.gray_delta);
+                for (const LearnClip& n : negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
             }
         }
     }
@@ -231,14 +242,13 @@ void LearnTemplateJob::Run() const {
                 best = &k, region_f1 = k.at_threshold.f1();
         const std::string others = score_list(all, best->choice);
         out.why = fmt::format(
-            "{}: each of {} performers left out in turn, F1 {:.3f} on their examples and the negatives at threshold "
+            "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and the negatives) at threshold "
             "{:.3f}{}",
             best->choice.name(), performers.size(), best->at_threshold.f1(), best->threshold,
             others.empty() ? "" : " (" + others + ")");
     }
     out.chosen = best->choice;
-    MotionTemplate t = finished_template(averaged_over(examples, best->choice.features, [](const LearnClip&) { return true; }),
-                                         best->choice.features, best->choice.region, options.gray_delta);
+    MotionTemplate t = best->final;
     t.threshold = best->threshold;
     t.example_distances = best->pos;
     set_durations(t, examples);
