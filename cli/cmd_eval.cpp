@@ -8,8 +8,8 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
@@ -26,8 +26,8 @@ namespace kinedex::cli {
 namespace {
 
 nlohmann::json counts_json(const Counts& k) {
-    return {{"precision", k.precision()}, {"recall", k.recall()}, {"f1", k.f1()},
-            {"tp", k.tp},                {"fp", k.fp},            {"fn", k.fn}};
+    return {
+        {"precision", k.precision()}, {"recall", k.recall()}, {"f1", k.f1()}, {"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}};
 }
 
 nlohmann::json loss_json(const GateLoss& l) {
@@ -121,8 +121,8 @@ std::string eval_text(const EvalResults& r, std::optional<PatternFeatures> featu
                        (r.peer_name.empty() ? "peer" : r.peer_name) + " F1", "sets (per fold)",
                        "segment patterns F1 (sets)");
     for (const auto& [c, k] : r.mt)
-        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7}   {:<20}   {}\n", c, k.precision(),
-                           k.recall(), k.f1(), peer_f1(c), r.chosen.at(c), segment_f1(c));
+        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7}   {:<20}   {}\n", c, k.precision(), k.recall(),
+                           k.f1(), peer_f1(c), r.chosen.at(c), segment_f1(c));
     out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7}   {:<20}   {}\n", "mean", "", "", mean_f1(r.mt),
                        r.peer.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.peer)), "",
                        r.segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.segments)));
@@ -215,8 +215,9 @@ Command add_eval_command(CLI::App& app) {
                     "class, from the training actors)")
         ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
     auto threads = std::make_shared<unsigned>(all_cores());
-    cmd->add_option("--threads", *threads, "Threads for the folds and classes (default: every core); the results do "
-                                           "not depend on it")
+    cmd->add_option("--threads", *threads,
+                    "Threads for the folds and classes (default: every core); the results do "
+                    "not depend on it")
         ->check(CLI::Range(1u, 256u));
     return {cmd, [dir, labels, json, features, examples_only, threads] {
                 return run_eval(*dir, *labels, *json, parse_pattern_features(*features), *examples_only, *threads);

@@ -22,8 +22,8 @@
 #include "kinedex/core/offline/labels.hpp"
 #include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/mirror.hpp"
-#include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -255,12 +255,11 @@ int run_learn(const LearnArgs& given) {
     const MotionTemplate& t = *p.motion_template();
     std::string dist;
     for (float d : t.example_distances) dist += fmt::format(" {:.3f}", d);
-    print_all(
-        fmt::format("{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}{}; "
-                    "{} distances of the examples:{}\nchosen: {}\n",
-                    a.out, p.name, feature_count(t.features), t.columns(), t.columns() * decimation_for(fps) / fps,
-                    t.threshold, threshold_note, choice.performers < 2 ? "leave-one-out" : "leave-one-performer-out",
-                    dist, choice.why));
+    print_all(fmt::format(
+        "{}: pattern '{}' ({} features), {} template columns ({:.2f} s), threshold {:.3f}{}; "
+        "{} distances of the examples:{}\nchosen: {}\n",
+        a.out, p.name, feature_count(t.features), t.columns(), t.columns() * decimation_for(fps) / fps, t.threshold,
+        threshold_note, choice.performers < 2 ? "leave-one-out" : "leave-one-performer-out", dist, choice.why));
     return 0;
 }
 

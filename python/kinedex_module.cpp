@@ -17,8 +17,8 @@
 #include "kinedex/core/offline/index_file.hpp"
 #include "kinedex/core/offline/library_search.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
-#include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/segment_pattern_learning.hpp"
@@ -229,7 +229,8 @@ PYBIND11_MODULE(kinedex, m) {
                 for (const auto& c : ex) ec.push_back(columns_of(c));
                 for (const auto& c : neg) nc.push_back(columns_of(c));
                 std::vector<LearnClip> e, n;
-                for (std::size_t i = 0; i < ec.size(); ++i) e.push_back({&ec[i], performers.empty() ? "" : performers[i]});
+                for (std::size_t i = 0; i < ec.size(); ++i)
+                    e.push_back({&ec[i], performers.empty() ? "" : performers[i]});
                 for (std::size_t i = 0; i < nc.size(); ++i)
                     n.push_back({&nc[i], negative_performers.empty() ? "" : negative_performers[i]});
                 LearnTemplateJob job;

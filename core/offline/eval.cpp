@@ -19,7 +19,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // One class in one fold.
 struct Task {
@@ -51,7 +53,8 @@ Counts segments_found(const std::string& cls, std::span<const EvalClip> clips, c
         const auto fs = static_cast<FeatureSet>(s);
         SegmentLearning found;
         SegmentPattern p = learn_segment_pattern(ex, neg, fps, fs, full_mask(fs), QueryMode::adaptive, 2, found);
-        if (best_found.examples_found < 0 || found.beats(best_found)) best = p, best_found = found, set = kSetNames[s][0];
+        if (best_found.examples_found < 0 || found.beats(best_found))
+            best = p, best_found = found, set = kSetNames[s][0];
     }
     std::vector<std::vector<FrameCodes>> test_codes;
     for (std::size_t i : test) test_codes.push_back(clips[i].codes);
@@ -115,7 +118,9 @@ void run_task(Task& task, std::span<const EvalClip> clips, const std::vector<std
     }
 }
 
-void append(std::string& list, const std::string& item) { list += (list.empty() ? "" : " ") + item; }
+void append(std::string& list, const std::string& item) {
+    list += (list.empty() ? "" : " ") + item;
+}
 
 std::string lower(std::string s) {
     for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -141,7 +146,9 @@ std::optional<std::string> left_right_twin(const std::string& cls) {
     return std::nullopt;
 }
 
-bool EvalJob::Validate() const { return !clips.empty() && results != nullptr; }
+bool EvalJob::Validate() const {
+    return !clips.empty() && results != nullptr;
+}
 
 void EvalJob::Run() const {
     assert(Validate());
@@ -184,8 +191,7 @@ void EvalJob::Run() const {
     for (std::size_t i : order)
         jobs.emplace_back([&, i] {
             try {
-                run_task(tasks[i], clips, train[tasks[i].fold], test[tasks[i].fold], options, peer, one_rate,
-                         averaged);
+                run_task(tasks[i], clips, train[tasks[i].fold], test[tasks[i].fold], options, peer, one_rate, averaged);
             } catch (...) {
                 errors[i] = std::current_exception();
             }

@@ -37,8 +37,8 @@ struct EvalFold {
 struct EvalResults {
     std::map<std::string, Counts> mt, peer, segments;
     std::vector<EvalFold> per_fold;
-    std::map<std::string, std::string> chosen;        // per class, learn's choice in each fold: "39 31u 39"
-    std::map<std::string, std::string> segment_sets;  // per class, the index set of each fold: "l u l"
+    std::map<std::string, std::string> chosen;            // per class, learn's choice in each fold: "39 31u 39"
+    std::map<std::string, std::string> segment_sets;      // per class, the index set of each fold: "l u l"
     std::map<std::string, std::vector<std::string>> why;  // per class and fold, learn's line
     // Hits of a pattern whose class names "left" on held-out clips of the class named the
     // same with "right", and the reverse; and how many such clips were searched.

@@ -78,6 +78,8 @@ private:
 
 }  // namespace
 
-std::unique_ptr<EvalPeer> pose_dtw_peer() { return std::make_unique<PoseDtwPeer>(); }
+std::unique_ptr<EvalPeer> pose_dtw_peer() {
+    return std::make_unique<PoseDtwPeer>();
+}
 
 }  // namespace kinedex

@@ -8,7 +8,9 @@
 
 namespace kinedex {
 
-unsigned all_cores() { return std::max(1u, std::thread::hardware_concurrency()); }
+unsigned all_cores() {
+    return std::max(1u, std::thread::hardware_concurrency());
+}
 
 RunJobs jobs_on_threads(unsigned threads) {
     assert(threads >= 1);

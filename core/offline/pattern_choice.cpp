@@ -64,7 +64,9 @@ std::vector<std::optional<FeatureSet>> candidate_regions(const LearnChoiceOption
     return {std::nullopt, FeatureSet::lower, FeatureSet::upper};
 }
 
-double seconds_of(std::size_t columns) { return static_cast<double>(columns) / kTemplateRate; }
+double seconds_of(std::size_t columns) {
+    return static_cast<double>(columns) / kTemplateRate;
+}
 
 void set_durations(MotionTemplate& t, std::span<const LearnClip> examples) {
     double lo = 1e9, hi = 0;
@@ -92,8 +94,9 @@ Pattern learn_one_performer(const LearnTemplateJob& job, const std::vector<Patte
     choice.why = fmt::format(
         "one performer: {} by the rule for one performer ({}), threshold from the examples' leave-one-out distances{}",
         choice.chosen.name(), with_negatives ? "with negatives the 31" : "from examples alone the 39",
-        with_negatives ? " against the negatives" : fmt::format(" kept within {:.2f}-{:.2f}", kExamplesOnlyThresholds.lo,
-                                                                kExamplesOnlyThresholds.hi));
+        with_negatives
+            ? " against the negatives"
+            : fmt::format(" kept within {:.2f}-{:.2f}", kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi));
     return learn_pattern(job.name, ex, neg, o);
 }
 
@@ -150,7 +153,7 @@ Pattern learn_template(const std::string& name, const std::vector<std::vector<Pa
 }
 
 std::vector<TemplateColumn> LearnTemplateJob::averaged_over(std::span<const LearnClip> clips, PatternFeatures set,
-                                                             const std::function<bool(const LearnClip&)>& keep) const {
+                                                            const std::function<bool(const LearnClip&)>& keep) const {
     std::vector<Sequence> train;
     std::vector<const void*> key;
     for (const LearnClip& e : clips)

@@ -2,8 +2,8 @@
 
 namespace kinedex {
 
-const std::vector<TemplateColumn>& AveragedTemplates::get(
-    const Key& key, const std::function<std::vector<TemplateColumn>()>& compute) {
+const std::vector<TemplateColumn>& AveragedTemplates::get(const Key& key,
+                                                          const std::function<std::vector<TemplateColumn>()>& compute) {
     std::shared_ptr<Slot> slot;
     {
         const std::lock_guard lock(mutex_);

@@ -20,8 +20,7 @@ public:
     // The examples by the address of their columns, in the order averaged (which matters).
     using Key = std::tuple<PatternFeatures, int, std::vector<const void*>>;
     // The columns stored under `key`, computed by `compute` the first time (once).
-    const std::vector<TemplateColumn>& get(const Key& key,
-                                           const std::function<std::vector<TemplateColumn>()>& compute);
+    const std::vector<TemplateColumn>& get(const Key& key, const std::function<std::vector<TemplateColumn>()>& compute);
 
 private:
     struct Slot {

@@ -82,6 +82,36 @@ class Module(unittest.TestCase):
         self.assertGreater(len(want), 0)
         self.assertEqual(sorted((h["file"], h["fire"]) for h in got), sorted((h["file"], h["fire"]) for h in want))
 
+    def other_clips(self, label):
+        rows = [line.split("\t") for line in open("other.labels.tsv").read().splitlines()[1:]]
+        return [f"other.bvh@{row[1]}:{row[2]}" for row in rows if row[0] == label]
+
+    def test_learn_with_performers_is_the_command_with_labels(self):
+        # Two sessions, two performers: the same pattern as kinedex learn from a labels
+        # file with an actor column.
+        examples = self.clips("squat") + self.other_clips("squat")
+        negatives = self.clips("wave") + self.other_clips("wave")
+        performers = ["a"] * len(self.clips("squat")) + ["b"] * len(self.other_clips("squat"))
+        negative_performers = ["a"] * len(self.clips("wave")) + ["b"] * len(self.other_clips("wave"))
+        p = kinedex.learn("squat", examples, negatives=negatives, performers=performers,
+                          negative_performers=negative_performers)
+        p.save("squat_performers.json")
+        with open("performers.tsv", "w") as f:
+            f.write("file\tstart\tend\tlabel\tactor\n")
+            for clips, label, who in ((examples, "squat", performers), (negatives, "wave", negative_performers)):
+                for clip, actor in zip(clips, who):
+                    file, span = clip.split("@")
+                    start, end = span.split(":")
+                    f.write(f"{file}\t{start}\t{end}\t{label}\t{actor}\n")
+        out = subprocess.run([KINEDEX, "learn", "--name", "squat", "-o", "squat_cli.json", "--labels", "performers.tsv",
+                              "--class", "squat"], check=True, capture_output=True, text=True).stdout
+        self.assertIn("each of 2 performers left out in turn", out)
+        mine, theirs = json.load(open("squat_performers.json")), json.load(open("squat_cli.json"))
+        for field in ("feature_set", "template", "threshold", "example_distances"):
+            self.assertEqual(mine[field], theirs[field], field)
+        with self.assertRaises(ValueError):
+            kinedex.learn("squat", examples, performers=["a"])
+
     def test_replay_calls_back_what_the_command_fires(self):
         patterns = [kinedex.learn(c, self.clips(c)) for c in ("wave", "clap", "squat")]
         for p in patterns:

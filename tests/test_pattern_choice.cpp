@@ -1,0 +1,199 @@
+// Learning as every front end does it (core/offline/pattern_choice.hpp): with several
+// performers each is left out in turn; with one, learn_pattern's rule. And the pieces eval
+// runs it with: the shared store of averaged templates, the job pool, left/right twins.
+#include <atomic>
+#include <fstream>
+#include <map>
+
+#include "kinedex/core/offline/eval.hpp"
+#include "kinedex/core/offline/job_pool.hpp"
+#include "kinedex/core/offline/labels.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/poses.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/template_features.hpp"
+#include "kinedex/sim/humanoid.hpp"
+#include "tests/test_support.hpp"
+
+namespace kinedex::test {
+namespace {
+
+// Sim sessions' labelled clips as learn's clips: the columns in both sets, the seed as
+// the performer.
+struct SimClips {
+    std::vector<ClipColumns> columns;
+    std::vector<std::string> performer;
+    std::vector<sim::Action> action;
+};
+
+SimClips sim_clips(std::initializer_list<std::uint64_t> seeds) {
+    SimClips out;
+    for (const std::uint64_t seed : seeds) {
+        const sim::Session session = sim::make_session(sim::spec_for_duration(sim::all_actions(), 30, seed));
+        const RigMap rig = map_rig(session.motion.skeleton, "sim");
+        const Poses poses = compute_poses(session.motion, rig);
+        const BodyUnits units = rest_body_units(session.motion.skeleton, rig);
+        const std::vector<PatternCode> r31 = relational_codes(compute_features(poses, units));
+        const std::vector<PatternCode> t39 = compute_template_features(poses, units);
+        const int k = decimation_for(session.motion.fps);
+        for (const sim::Label& l : session.labels) {
+            const auto n = static_cast<std::size_t>(l.end - l.start), at = static_cast<std::size_t>(l.start);
+            out.columns.push_back(
+                {decimate(std::span(r31).subspan(at, n), k), decimate(std::span(t39).subspan(at, n), k)});
+            out.performer.push_back("seed" + std::to_string(seed));
+            out.action.push_back(l.action);
+        }
+    }
+    return out;
+}
+
+struct Split {
+    std::vector<LearnClip> examples, negatives;
+};
+
+Split split(const SimClips& c, sim::Action action, const std::string& without = "") {
+    Split s;
+    for (std::size_t i = 0; i < c.columns.size(); ++i)
+        if (c.performer[i] != without)
+            (c.action[i] == action ? s.examples : s.negatives).push_back({&c.columns[i], c.performer[i]});
+    return s;
+}
+
+Pattern learned(const Split& s, const LearnChoiceOptions& options, LearnChoice* choice = nullptr,
+                AveragedTemplates* store = nullptr) {
+    Pattern p;
+    LearnTemplateJob job;
+    job.name = "squat";
+    job.examples = s.examples;
+    job.negatives = s.negatives;
+    job.options = options;
+    job.averaged = store;
+    job.pattern = &p;
+    job.choice = choice;
+    EXPECT_TRUE(job.Validate());
+    job.Run();
+    return p;
+}
+
+// Each example's distance is the one it has to the template learned without its
+// performer: what a performer never seen will be measured by.
+TEST(PatternChoice, EachExampleIsMeasuredAgainstATemplateLearnedWithoutItsPerformer) {
+    const SimClips clips = sim_clips({1, 2, 3});
+    LearnChoiceOptions fixed;
+    fixed.features = PatternFeatures::relational31;
+    fixed.choose_region = false;
+    LearnChoice choice;
+    const Pattern p = learned(split(clips, sim::Action::squat), fixed, &choice);
+    EXPECT_EQ(choice.performers, 3u);
+    EXPECT_NE(choice.why.find("each of 3 performers left out in turn"), std::string::npos) << choice.why;
+    std::vector<float> expected;
+    for (const std::string held : {"seed1", "seed2", "seed3"}) {
+        const Pattern without = learned(split(clips, sim::Action::squat, held), fixed);
+        for (std::size_t i = 0; i < clips.columns.size(); ++i)
+            if (clips.performer[i] == held && clips.action[i] == sim::Action::squat)
+                expected.push_back(min_distance(tmpl(without), clips.columns[i][0]));
+    }
+    EXPECT_EQ(tmpl(p).example_distances, expected);
+    // The threshold lets in every left-out performer's examples the negatives allow: sim's
+    // squats are far from its other actions.
+    for (float d : expected) EXPECT_LE(d, tmpl(p).threshold);
+}
+
+// One performer: nothing to leave out, so learn_pattern's rule (docs/patterns.md).
+TEST(PatternChoice, OnePerformerIsLearnedByTheRule) {
+    const SimClips clips = sim_clips({4});
+    const Split s = split(clips, sim::Action::squat);
+    LearnChoice choice;
+    const Pattern p = learned(s, {}, &choice);
+    std::vector<std::vector<PatternCode>> ex, neg;
+    for (const LearnClip& c : s.examples) ex.push_back((*c.columns)[0]);
+    for (const LearnClip& c : s.negatives) neg.push_back((*c.columns)[0]);
+    const Pattern rule = learn_pattern("squat", ex, neg, LearnOptions{});
+    EXPECT_EQ(choice.chosen.name(), "31");
+    EXPECT_EQ(tmpl(p).mt, tmpl(rule).mt);
+    EXPECT_EQ(tmpl(p).threshold, tmpl(rule).threshold);
+    EXPECT_EQ(tmpl(p).example_distances, tmpl(rule).example_distances);
+    // The live page's call is the same job.
+    const Pattern live = learn_template("squat", ex, neg, PatternFeatures::relational31);
+    EXPECT_EQ(tmpl(live).mt, tmpl(rule).mt);
+    EXPECT_EQ(tmpl(live).threshold, tmpl(rule).threshold);
+    // From examples alone the rule's set is the 39.
+    Split alone = s;
+    alone.negatives.clear();
+    EXPECT_EQ(tmpl(learned(alone, {}, &choice)).features, PatternFeatures::templates39);
+}
+
+// Learned with every choice open from four performers, the pattern finds the squats of
+// sessions it has never seen and nothing else.
+TEST(PatternChoice, TheChosenPatternCarriesOverToNewPerformers) {
+    const SimClips train = sim_clips({1, 2, 3, 4}), fresh = sim_clips({100, 101});
+    LearnChoice choice;
+    const Pattern p = learned(split(train, sim::Action::squat), {}, &choice);
+    EXPECT_FALSE(choice.why.empty());
+    int found = 0, squats = 0, false_hits = 0;
+    const auto set = static_cast<std::size_t>(tmpl(p).features);
+    for (std::size_t i = 0; i < fresh.columns.size(); ++i) {
+        const bool hit = min_distance(tmpl(p), fresh.columns[i][set]) <= tmpl(p).threshold;
+        const bool squat = fresh.action[i] == sim::Action::squat;
+        squats += squat, found += hit && squat, false_hits += hit && !squat;
+    }
+    EXPECT_GE(squats, 2);
+    EXPECT_EQ(found, squats);
+    EXPECT_EQ(false_hits, 0);
+}
+
+TEST(PatternChoice, SharedAveragedTemplatesChangeNothingAndAreComputedOnce) {
+    const SimClips clips = sim_clips({1, 2, 3});
+    AveragedTemplates store;
+    const Pattern alone = learned(split(clips, sim::Action::squat), {});
+    const Pattern shared = learned(split(clips, sim::Action::squat), {}, nullptr, &store);
+    const Pattern again = learned(split(clips, sim::Action::squat), {}, nullptr, &store);
+    for (const Pattern* p : {&shared, &again}) {
+        EXPECT_EQ(tmpl(*p).mt, tmpl(alone).mt);
+        EXPECT_EQ(tmpl(*p).threshold, tmpl(alone).threshold);
+        EXPECT_EQ(tmpl(*p).example_distances, tmpl(alone).example_distances);
+    }
+    int computed = 0;
+    const AveragedTemplates::Key key{PatternFeatures::relational31, 3, {&clips}};
+    for (int i = 0; i < 3; ++i) store.get(key, [&] { return std::vector<TemplateColumn>(++computed); });
+    EXPECT_EQ(computed, 1);
+    EXPECT_EQ(store.get(key, [] { return std::vector<TemplateColumn>(); }).size(), 1u);
+}
+
+TEST(PatternChoice, TheJobPoolRunsEveryJobOnce) {
+    for (const unsigned threads : {1u, 2u, 7u}) {
+        for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{5}, std::size_t{100}}) {
+            std::vector<std::atomic<int>> runs(n);
+            std::vector<std::function<void()>> jobs;
+            for (std::size_t i = 0; i < n; ++i) jobs.emplace_back([&, i] { ++runs[i]; });
+            jobs_on_threads(threads)(jobs);
+            for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(runs[i], 1) << threads << " threads, job " << i;
+        }
+    }
+}
+
+TEST(PatternChoice, LeftAndRightTwins) {
+    EXPECT_EQ(left_right_twin("walk-turn-left"), "walk-turn-right");
+    EXPECT_EQ(left_right_twin("raise-up-right-hand"), "raise-up-left-hand");
+    EXPECT_EQ(left_right_twin("kickLeftFoot"), "kickRightFoot");
+    EXPECT_EQ(left_right_twin("walk"), std::nullopt);
+    EXPECT_EQ(left_right_twin("kickLFront1Reps"), std::nullopt) << "an initial is not a side";
+}
+
+TEST(PatternChoice, LabelsSayWhoPerformedEachClip) {
+    const auto dir = scratch_dir("labels_actor");
+    {
+        std::ofstream f(dir / "labels.tsv");
+        f << "path\tactor\tclass\na.bvh\tbd\tsquat\nb.bvh\tdg\tjog\n";
+    }
+    const std::vector<LabelledClip> l = read_labels((dir / "labels.tsv").string());
+    ASSERT_EQ(l.size(), 2u);
+    EXPECT_EQ(l[0].performer, "bd");
+    EXPECT_EQ(l[1].performer, "dg");
+    EXPECT_EQ(l[1].label, "jog");
+}
+
+}  // namespace
+}  // namespace kinedex::test
