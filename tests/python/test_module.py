@@ -83,7 +83,8 @@ class Module(unittest.TestCase):
         self.assertEqual(sorted((h["file"], h["fire"]) for h in got), sorted((h["file"], h["fire"]) for h in want))
 
     def other_clips(self, label):
-        rows = [line.split("\t") for line in open("other.labels.tsv").read().splitlines()[1:]]
+        with open("other.labels.tsv") as f:
+            rows = [line.split("\t") for line in f.read().splitlines()[1:]]
         return [f"other.bvh@{row[1]}:{row[2]}" for row in rows if row[0] == label]
 
     def test_learn_with_performers_is_the_command_with_labels(self):
@@ -106,7 +107,8 @@ class Module(unittest.TestCase):
         out = subprocess.run([KINEDEX, "learn", "--name", "squat", "-o", "squat_cli.json", "--labels", "performers.tsv",
                               "--class", "squat"], check=True, capture_output=True, text=True).stdout
         self.assertIn("each of 2 performers left out in turn", out)
-        mine, theirs = json.load(open("squat_performers.json")), json.load(open("squat_cli.json"))
+        with open("squat_performers.json") as a, open("squat_cli.json") as b:
+            mine, theirs = json.load(a), json.load(b)
         for field in ("feature_set", "template", "threshold", "example_distances"):
             self.assertEqual(mine[field], theirs[field], field)
         with self.assertRaises(ValueError):
