@@ -87,22 +87,11 @@ float example_cost(const Sequence& a, const Sequence& b, int features) {
 }
 
 std::vector<Column> average_template(const std::vector<Sequence>& examples, int features, int iterations) {
-    // Start from the medoid: the example closest (DTW) to all others, among those of a
-    // length the others can match. The template keeps its start's length, and the MT
-    // distance warps by at most a factor two (steps (1,1), (1,2), (2,1)): a template longer
-    // than twice an example cannot match that example's pace at all, one shorter than half
-    // an example matches only part of it. So the start is at most twice the shortest
-    // example, and at least half the longest where some example is both.
-    std::size_t shortest = examples[0].size(), longest = 0;
-    for (const Sequence& e : examples) shortest = std::min(shortest, e.size()), longest = std::max(longest, e.size());
-    auto fits_short = [&](const Sequence& e) { return e.size() <= 2 * shortest; };
-    auto fits_both = [&](const Sequence& e) { return fits_short(e) && 2 * e.size() >= longest; };
-    const bool any_fits_both = std::any_of(examples.begin(), examples.end(), fits_both);
+    // Start from the medoid: the example closest (DTW) to all others.
     std::size_t medoid = 0;
     float best = kInf;
     std::vector<std::vector<int>> matched;
     for (std::size_t a = 0; a < examples.size(); ++a) {
-        if (!(any_fits_both ? fits_both(examples[a]) : fits_short(examples[a]))) continue;
         float total = 0;
         for (std::size_t b = 0; b < examples.size(); ++b)
             if (b != a) total += example_cost(examples[a], examples[b], features);
