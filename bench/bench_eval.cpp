@@ -41,7 +41,7 @@ void eval_bench(benchmark::State& state, const std::string& name) {
     }
     const unsigned threads = state.range(0) == 0 ? all_cores() : static_cast<unsigned>(state.range(0));
     for (auto _ : state) {
-        const std::unique_ptr<EvalPeer> peer = pose_dtw_peer();
+        const std::unique_ptr<EvalPeer> peer = grt_dtw_peer();
         EvalResults r;
         EvalJob job;
         job.clips = *clips;

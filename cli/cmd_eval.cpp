@@ -174,7 +174,7 @@ int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<EvalClip> clips = read_eval_clips(dir, labels, run_jobs);
     const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::unique_ptr<EvalPeer> peer = pose_dtw_peer();
+    const std::unique_ptr<EvalPeer> peer = grt_dtw_peer();
     EvalResults r;
     EvalJob job;
     job.clips = clips;
@@ -211,9 +211,9 @@ Command add_eval_command(CLI::App& app) {
                   "Learn the templates from their examples alone, without the other classes as negatives (the "
                   "threshold from the examples' own spread), as a user with a few takes of one gesture does");
     cmd->add_option("--features", *features,
-                    "Feature set of the patterns: relational31, templates39, or auto (as kinedex learn chooses: per "
+                    "Feature set of the patterns: relational31, templates39, directional51, or auto (as kinedex learn chooses: per "
                     "class, from the training actors)")
-        ->check(CLI::IsMember({"auto", "relational31", "templates39"}));
+        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51"}));
     auto threads = std::make_shared<unsigned>(all_cores());
     cmd->add_option("--threads", *threads,
                     "Threads for the folds and classes (default: every core); the results do "

@@ -1,85 +1,82 @@
 #include "kinedex/core/offline/eval_peer.hpp"
 
-#include <atomic>
 #include <functional>
-#include <limits>
+#include <future>
+#include <map>
+#include <mutex>
 
-#include "kinedex/core/offline/dtw_peer.hpp"
-#include "kinedex/core/offline/pattern_learning.hpp"
+#include "kinedex/core/offline/dtw_classifier.hpp"
+#include "kinedex/core/offline/dtw_poses.hpp"
 
 namespace kinedex {
 namespace {
 
-class PoseDtwPeer final : public EvalPeer {
+class GrtDtwPeer final : public EvalPeer {
 public:
-    std::string name() const override { return "DTW"; }
+    std::string name() const override { return "DTW (GRT)"; }
 
     void prepare(std::span<const EvalClip> clips, const RunJobs& run_jobs) override {
-        poses_.assign(clips.size(), {});
-        cls_.assign(clips.size(), {});
-        n_ = clips.size();
-        dtw_ = std::vector<std::atomic<float>>(n_ * n_);
-        subsequence_ = std::vector<std::atomic<float>>(n_ * n_);
-        for (auto* m : {&dtw_, &subsequence_})
-            for (auto& d : *m) d.store(kUnknown);
+        examples_.assign(clips.size(), {});
         std::vector<std::function<void()>> jobs;
-        for (std::size_t i = 0; i < clips.size(); ++i) {
-            cls_[i] = clips[i].cls;
+        for (std::size_t i = 0; i < clips.size(); ++i)
             jobs.emplace_back([&, i] {
-                poses_[i] = normalized_poses(clips[i].poses, clips[i].units.femur_l, decimation_for(clips[i].fps));
+                examples_[i] = {dtw_pose_series(clips[i].poses, clips[i].units.body_length), clips[i].cls};
             });
-        }
         if (run_jobs)
             run_jobs(jobs);
         else
             for (const auto& j : jobs) j();
+        std::vector<const DtwExample*> all;
+        for (const DtwExample& e : examples_) all.push_back(&e);
+        known_ = std::make_unique<DtwTrainingDistances>(all, run_jobs);
     }
 
     std::vector<bool> found(const std::string& cls, std::span<const std::size_t> train,
                             std::span<const std::size_t> test) const override {
-        std::vector<std::size_t> ex, neg;
-        for (std::size_t i : train) (cls_[i] == cls ? ex : neg).push_back(i);
-        std::vector<bool> out(test.size(), false);
-        if (ex.empty()) return out;
-        std::size_t medoid = 0;
-        float best = std::numeric_limits<float>::infinity();
-        for (std::size_t a = 0; a < ex.size(); ++a) {
-            float total = 0;
-            for (std::size_t b = 0; b < ex.size(); ++b)
-                if (a != b) total += cached(dtw_, ex[a], ex[b], pose_dtw);
-            if (total < best) best = total, medoid = a;
-        }
-        std::vector<float> pos_d, neg_d;
-        for (std::size_t b = 0; b < ex.size(); ++b)
-            if (b != medoid) pos_d.push_back(cached(subsequence_, ex[medoid], ex[b], pose_subsequence_distance));
-        for (std::size_t n : neg) neg_d.push_back(cached(subsequence_, ex[medoid], n, pose_subsequence_distance));
-        const float tau = choose_threshold(pos_d, neg_d);
-        for (std::size_t t = 0; t < test.size(); ++t)
-            out[t] = cached(subsequence_, ex[medoid], test[t], pose_subsequence_distance) <= tau;
+        const std::vector<std::optional<std::string>>& given = classes_given(train, test);
+        std::vector<bool> out(test.size());
+        for (std::size_t t = 0; t < test.size(); ++t) out[t] = given[t] == cls;
         return out;
     }
 
 private:
-    static constexpr float kUnknown = -1;  // distances are never negative
-    using Distance = float (*)(const std::vector<PoseVector>&, const std::vector<PoseVector>&);
-    // The distance of clip a's poses (as template) to clip b's, computed once: folds share
-    // templates and clips. Two threads may both compute one; they store the same value.
-    float cached(std::vector<std::atomic<float>>& m, std::size_t a, std::size_t b, Distance d) const {
-        std::atomic<float>& slot = m[a * n_ + b];
-        float v = slot.load(std::memory_order_relaxed);
-        if (v == kUnknown) slot.store(v = d(poses_[a], poses_[b]), std::memory_order_relaxed);
-        return v;
+    using Given = std::vector<std::optional<std::string>>;
+    // The class each of `test` is given by the classifier trained on `train`: worked out
+    // once per fold, whichever class's call comes first (the others wait for it).
+    const Given& classes_given(std::span<const std::size_t> train, std::span<const std::size_t> test) const {
+        std::vector<std::size_t> key(train.begin(), train.end());
+        key.push_back(examples_.size());  // a separator no index equals
+        key.insert(key.end(), test.begin(), test.end());
+        std::promise<Given> mine;
+        std::shared_future<Given> result;
+        bool first = false;
+        {
+            const std::lock_guard lock(mutex_);
+            auto [it, fresh] = folds_.try_emplace(key);
+            if (fresh) it->second = mine.get_future().share(), first = true;
+            result = it->second;
+        }
+        if (first) {
+            std::vector<const DtwExample*> train_examples;
+            for (std::size_t i : train) train_examples.push_back(&examples_[i]);
+            const DtwClassifier classifier(train_examples, DtwOptions{}, known_.get());
+            Given given;
+            for (std::size_t i : test) given.push_back(classifier.classify(examples_[i].series));
+            mine.set_value(std::move(given));
+        }
+        return result.get();  // the map keeps the shared state
     }
-    std::size_t n_ = 0;
-    mutable std::vector<std::atomic<float>> dtw_, subsequence_;
-    std::vector<std::vector<PoseVector>> poses_;
-    std::vector<std::string> cls_;
+
+    std::vector<DtwExample> examples_;
+    std::unique_ptr<DtwTrainingDistances> known_;
+    mutable std::mutex mutex_;
+    mutable std::map<std::vector<std::size_t>, std::shared_future<Given>> folds_;
 };
 
 }  // namespace
 
-std::unique_ptr<EvalPeer> pose_dtw_peer() {
-    return std::make_unique<PoseDtwPeer>();
+std::unique_ptr<EvalPeer> grt_dtw_peer() {
+    return std::make_unique<GrtDtwPeer>();
 }
 
 }  // namespace kinedex

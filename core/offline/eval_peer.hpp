@@ -1,7 +1,7 @@
 // A method `kinedex eval` sets beside the motion templates in its table: learned per class
 // and fold from the training clips (the class's as examples, the others as negatives), it
-// says which held-out clips it finds. The peer of today is subsequence DTW on normalized
-// joint positions (dtw_peer.hpp); another is one more implementation of this interface.
+// says which held-out clips it finds. Today's peer is GRT's DTW classifier (grt_dtw_peer);
+// another is one more implementation of this interface.
 #pragma once
 #include <memory>
 #include <span>
@@ -26,8 +26,10 @@ public:
                                     std::span<const std::size_t> test) const = 0;
 };
 
-// Subsequence DTW on joint positions: the medoid example as template, the F1-best
-// threshold on the training clips.
-std::unique_ptr<EvalPeer> pose_dtw_peer();
+// The Gesture Recognition Toolkit's DTW classifier (dtw_classifier.hpp) on joint positions
+// prepared as its users prepare them (dtw_poses.hpp): trained on every class of the
+// training clips, each held-out clip given the class of its closest template or none; a
+// clip is found as `cls` when it is given `cls`. The peer of eval's table.
+std::unique_ptr<EvalPeer> grt_dtw_peer();
 
 }  // namespace kinedex
