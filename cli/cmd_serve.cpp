@@ -1,8 +1,13 @@
 // kinedex serve [--index DB.kdx] [--patterns P.json...] [--device URI | --replay FILE [--speed F|max]] [--port 8080]
-//               [--bind 127.0.0.1] [--loop] [--start-on-connect] [--web DIR]
+//               [--bind 127.0.0.1] [--loop] [--start-on-connect] [--web DIR] [--record-limit SECONDS]
 // An HTTP server for the web pages in cli/web/: the live view of a device's stream (and
 // recording and learning a gesture into the running pipeline), and the library browser.
-#include <cmath>
+// Who may call it and its limits: cli/http_guard.hpp, cli/http_server.hpp, docs/web.md.
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -10,16 +15,17 @@
 
 #include "cli/commands.hpp"
 #include "cli/event_hub.hpp"
+#include "cli/http_guard.hpp"
 #include "cli/interrupt.hpp"
 #include "cli/options.hpp"
+#include "cli/serve_api.hpp"
 #include "cli/serve_library.hpp"
 #include "cli/serve_live.hpp"
 #include "cli/sources.hpp"
 #include "kinedex/core/offline/error.hpp"
-#include "kinedex/core/offline/text.hpp"
 
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
-#include <httplib.h>
+#include "cli/http_server.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -29,6 +35,7 @@ using namespace std::chrono_literals;
 
 struct ServeArgs {
     std::string index, device, replay, speed = "1", bind = "127.0.0.1", web;
+    double record_limit = kDefaultRecordSeconds;
     std::vector<std::string> patterns;
     int port = 8080;
     bool loop = false, on_connect = false;
@@ -48,38 +55,52 @@ fs::path web_dir(const std::string& given) {
     return KINEDEX_WEB_DIR;
 }
 
-void reply_json(httplib::Response& res, const nlohmann::json& j) {
-    res.set_content(j.dump(), "application/json");
+bool is_loopback(const std::string& host) {
+    return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
-// A handler whose errors come back as JSON: bad input 400 (its message), anything else 500.
-template <class Body>
-httplib::Server::Handler answer(Body body) {
-    return [body](const httplib::Request& req, httplib::Response& res) {
-        try {
-            body(req, res);
-        } catch (const InputError& e) {
-            res.status = 400;
-            reply_json(res, {{"error", e.what()}});
-        } catch (const std::exception& e) {
-            res.status = 500;
-            reply_json(res, {{"error", e.what()}});
-        }
-    };
+// The addresses a wildcard bind answers on: every interface's (IPv4, and IPv6 in brackets).
+std::vector<std::string> interface_addresses() {
+    std::vector<std::string> out;
+    ifaddrs* list = nullptr;
+    if (::getifaddrs(&list) != 0) return out;
+    for (const ifaddrs* i = list; i; i = i->ifa_next) {
+        if (!i->ifa_addr) continue;
+        char text[INET6_ADDRSTRLEN] = {};
+        if (i->ifa_addr->sa_family == AF_INET)
+            ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+        else if (i->ifa_addr->sa_family == AF_INET6)
+            ::inet_ntop(AF_INET6, &reinterpret_cast<const sockaddr_in6*>(i->ifa_addr)->sin6_addr, text, sizeof text);
+        else
+            continue;
+        const std::string a = i->ifa_addr->sa_family == AF_INET6 ? "[" + std::string(text) + "]" : text;
+        if (std::find(out.begin(), out.end(), a) == out.end()) out.push_back(a);
+    }
+    ::freeifaddrs(list);
+    return out;
 }
 
-int param_int(const httplib::Request& req, const std::string& name, int fallback) {
-    if (!req.has_param(name.c_str())) return fallback;
-    const std::string text = req.get_param_value(name.c_str());
-    double v = 0;
-    if (!parse_number(text, v) || v != std::floor(v) || std::abs(v) > 1e9)
-        throw InputError(name + " must be a whole number, got '" + text + "'");
-    return static_cast<int>(v);
+// The Host values the server answers to: the bound address (every interface's for a
+// wildcard), and localhost beside a loopback one.
+std::vector<std::string> answered_hosts(const std::string& bind, int port) {
+    const std::string p = ":" + std::to_string(port);
+    std::vector<std::string> hosts;
+    if (bind == "0.0.0.0" || bind == "::" || bind.empty()) {
+        hosts.push_back("127.0.0.1" + p);
+        for (const std::string& a : interface_addresses()) hosts.push_back(a + p);
+    } else {
+        hosts.push_back((bind.find(':') != std::string::npos ? "[" + bind + "]" : bind) + p);
+    }
+    if (is_loopback(bind) || bind == "0.0.0.0" || bind == "::" || bind.empty()) hosts.push_back("localhost" + p);
+    return hosts;
 }
 
-std::string param(const httplib::Request& req, const std::string& name, const std::string& fallback = "") {
-    return req.has_param(name.c_str()) ? req.get_param_value(name.c_str()) : fallback;
-}
+// One slot of kMaxEventStreams, given back when its response is done with.
+struct EventStreamSlot {
+    explicit EventStreamSlot(std::atomic<std::size_t>& n) : n_(n) {}
+    ~EventStreamSlot() { --n_; }
+    std::atomic<std::size_t>& n_;
+};
 
 int run_serve(const ServeArgs& a) {
     if (a.device.empty() && a.replay.empty() && a.index.empty())
@@ -90,32 +111,42 @@ int run_serve(const ServeArgs& a) {
     Interrupt interrupt;
     EventHub hub;
     std::optional<LiveSession> live;
-    if (!a.device.empty() || !a.replay.empty())
-        live.emplace(LiveConfig{a.device, a.replay, speed, a.patterns, a.motion, a.loop}, hub);
+    if (!a.device.empty() || !a.replay.empty()) {
+        LiveConfig config{a.device, a.replay, speed, a.patterns, a.motion, a.loop};
+        config.record_limit_s = a.record_limit;
+        live.emplace(std::move(config), hub);
+    }
     std::optional<LibraryService> library;
     if (!a.index.empty()) library.emplace(a.index, a.patterns, a.motion);
 
-    httplib::Server server;
-    // A page holds one connection for its events; a few pages and their requests at once.
-    server.new_task_queue = [] { return new httplib::ThreadPool(32); };
-    if (!server.set_mount_point("/", pages.string())) throw InputError(pages.string() + ": cannot serve the pages");
+    GuardedServer server;
+    const int port = server.bind_exclusive(a.bind, a.port);
+    const HttpGuard guard(answered_hosts(a.bind, port), new_token());
+    server.set_guard(&guard);
+    const ServeApi api(guard, pages, live ? &*live : nullptr, library ? &*library : nullptr);
 
     std::once_flag started;
-    auto state = [&] {
-        return nlohmann::json{{"live", live ? live->state() : nlohmann::json()},
-                              {"library", library ? library->info() : nlohmann::json()}};
-    };
-    server.Get("/api/state",
-               answer([&](const httplib::Request&, httplib::Response& res) { reply_json(res, state()); }));
+    std::atomic<std::size_t> streams{0};
     server.Get("/api/events", [&](const httplib::Request&, httplib::Response& res) {
+        GuardedServer::answering();  // the head has passed the guard (the server's pre-routing)
+        if (++streams > kMaxEventStreams) {
+            --streams;
+            GuardedServer::send(
+                error_reply(503, "too many event streams open (" + std::to_string(kMaxEventStreams) +
+                                     "): close a page"),
+                res);
+            return;
+        }
+        auto slot = std::make_shared<EventStreamSlot>(streams);
         auto seq = std::make_shared<std::uint64_t>(hub.head());
         auto hello = std::make_shared<bool>(true);
         res.set_header("Cache-Control", "no-cache");
-        res.set_chunked_content_provider("text/event-stream", [&, seq, hello](std::size_t, httplib::DataSink& sink) {
+        res.set_header("X-Content-Type-Options", "nosniff");
+        res.set_chunked_content_provider("text/event-stream", [&, slot, seq, hello](std::size_t, httplib::DataSink& sink) {
             std::vector<std::string> messages;
             if (*hello) {
                 *hello = false;
-                messages.push_back(sse_message("hello", state()));
+                messages.push_back(sse_message("hello", api.state()));
                 if (live && a.on_connect) std::call_once(started, [&] { live->start(interrupt.token()); });
             } else {
                 messages = hub.next(*seq, 500ms);
@@ -130,49 +161,21 @@ int run_serve(const ServeArgs& a) {
             return true;
         });
     });
-    auto need_live = [&]() -> LiveSession& {
-        if (!live) throw InputError("no live stream: start kinedex serve with --device URI");
-        return *live;
+    const auto answer = [&](const httplib::Request& req, httplib::Response& res) {
+        GuardedServer::answering();
+        GuardedServer::send(api.respond(GuardedServer::request_of(req)), res);
     };
-    auto need_library = [&]() -> LibraryService& {
-        if (!library) throw InputError("no library: start kinedex serve with --index DB.kdx");
-        return *library;
-    };
-    server.Post("/api/record/start", answer([&](const httplib::Request&, httplib::Response& res) {
-                    need_live().record_start();
-                    reply_json(res, {{"recording", true}});
-                }));
-    server.Post("/api/record/stop", answer([&](const httplib::Request& req, httplib::Response& res) {
-                    reply_json(res, need_live().record_stop(param(req, "label")));
-                }));
-    server.Post("/api/learn", answer([&](const httplib::Request& req, httplib::Response& res) {
-                    reply_json(res, need_live().learn(param(req, "label")));
-                }));
-    server.Get("/api/pattern", answer([&](const httplib::Request& req, httplib::Response& res) {
-                   res.set_content(need_live().pattern_json(param(req, "name")), "application/json");
-               }));
-    server.Get("/api/query", answer([&](const httplib::Request& req, httplib::Response& res) {
-                   reply_json(res, need_library().query({param(req, "clip"), param(req, "set", "all"),
-                                                         param(req, "mode", "adaptive"), param(req, "features")}));
-               }));
-    server.Get("/api/search", answer([&](const httplib::Request& req, httplib::Response& res) {
-                   std::vector<std::string> files;
-                   for (std::size_t i = 0; i < req.get_param_value_count("pattern"); ++i)
-                       files.push_back(req.get_param_value("pattern", i));
-                   reply_json(res, need_library().search(files));
-               }));
-    server.Get("/api/poses", answer([&](const httplib::Request& req, httplib::Response& res) {
-                   const int motion = param_int(req, "motion", -1);
-                   if (motion < 0) throw InputError("poses needs motion=ID");
-                   reply_json(res, need_library().poses(static_cast<std::size_t>(motion), param_int(req, "start", 0),
-                                                        param_int(req, "end", -1), param_int(req, "step", 1)));
-               }));
+    server.Get(".*", answer);
+    server.Post(".*", answer);
 
-    const int port =
-        a.port == 0 ? server.bind_to_any_port(a.bind) : (server.bind_to_port(a.bind, a.port) ? a.port : -1);
-    if (port < 0) throw InputError("cannot listen on " + a.bind + ":" + std::to_string(a.port) + " (in use?)");
-    std::printf("kinedex serve: http://%s:%d/ (%s%s%s), Ctrl-C stops\n", a.bind.c_str(), port, live ? "live.html" : "",
-                live && library ? ", " : "", library ? "library.html" : "");
+    if (!is_loopback(a.bind))
+        std::fprintf(stderr,
+                     "kinedex serve: warning: listening on %s, not loopback only: anyone on the network can load the "
+                     "pages, and anyone who sees the address with its token can record, learn and replace patterns\n",
+                     a.bind.c_str());
+    const std::string address = "http://" + guard.hosts().front() + "/";
+    std::printf("kinedex serve: %s?token=%s (%s%s%s), Ctrl-C stops\n", address.c_str(), guard.token().c_str(),
+                live ? "live.html" : "", live && library ? ", " : "", library ? "library.html" : "");
     std::fflush(stdout);
     std::stop_callback on_interrupt(interrupt.token(), [&] {
         hub.close();
@@ -206,6 +209,9 @@ Command add_serve_command(CLI::App& app) {
     cmd->add_flag("--start-on-connect", a->on_connect,
                   "Open the device when the first page connects (a replayed file then plays from its start)");
     cmd->add_option("--web", a->web, "Folder of the pages (default: installed beside the command)");
+    cmd->add_option("--record-limit", a->record_limit,
+                    "Longest recording from the page, in seconds of the stream (default 60): it stops growing there")
+        ->check(CLI::Range(1.0, kMaxRecordSeconds));
     add_motion_options(*cmd, a->motion);
     return {cmd, [a] { return run_serve(*a); }};
 }

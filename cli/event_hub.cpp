@@ -2,11 +2,14 @@
 
 #include <algorithm>
 
+#include "cli/http_guard.hpp"
+
 namespace kinedex::cli {
 
 std::string sse_message(std::string_view event, const nlohmann::json& data) {
-    // dump() escapes newlines, so the data is one line.
-    return "event: " + std::string(event) + "\ndata: " + data.dump() + "\n\n";
+    // The text escapes newlines, so the data is one line; a device's bytes that are not
+    // UTF-8 (a bone name from the network) are replaced, never thrown over.
+    return "event: " + std::string(event) + "\ndata: " + json_text(data) + "\n\n";
 }
 
 void EventHub::publish(std::string_view event, const nlohmann::json& data) {

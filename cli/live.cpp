@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <stop_token>
 #include <thread>
+#include <variant>
 
 #include "cli/options.hpp"
 #include "kinedex/core/offline/error.hpp"
-#include "kinedex/core/offline/json_fields.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/text.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
@@ -48,47 +48,22 @@ void add_live_options(CLI::App& cmd, LiveArgs& a) {
 
 namespace {
 
-// A pattern file's "osc" object as routes: its address and args for plain and max targets,
-// and per preset name its own ({"osc": {"ableton": {"args": [1, 2]}, "qlab": {...}}}).
-// Arguments keep their JSON types: whole numbers int32, other numbers float, strings,
-// true and false; anything else is refused, naming the file.
-std::map<std::string, stream::OscRoute> routes_of(const std::string& path, const nlohmann::json& osc_json) {
-    auto route_of = [&](const nlohmann::json& j, const std::string& where) {
-        const JsonFields osc(path, j, where);
-        stream::OscRoute r;
-        r.address = osc.text_or("address", "");
-        if (!r.address.empty() && r.address[0] != '/') osc.fail("address", "must start with '/'");
-        if (osc.has("args")) {
-            const nlohmann::json& args = osc.at("args");
-            if (!args.is_array()) osc.fail("args", "must be an array");
-            r.args.emplace();
-            for (std::size_t i = 0; i < args.size(); ++i) {
-                const nlohmann::json& v = args[i];
-                const std::string item = fmt::format("args[{}]", i);
-                if (v.is_number_integer()) {
-                    if (v.is_number_unsigned()
-                            ? v.get<std::uint64_t>() > 2147483647u
-                            : v.get<std::int64_t>() < -2147483648LL || v.get<std::int64_t>() > 2147483647LL)
-                        osc.fail(item, "is a whole number beyond OSC's int32");
-                    r.args->emplace_back(static_cast<std::int32_t>(v.get<std::int64_t>()));
-                } else if (v.is_number_float()) {
-                    r.args->emplace_back(v.get<float>());
-                } else if (v.is_string()) {
-                    r.args->emplace_back(v.get<std::string>());
-                } else if (v.is_boolean()) {
-                    r.args->emplace_back(v.get<bool>());
-                } else {
-                    osc.fail(item, std::string("must be a number, a string, true or false, got ") + v.type_name());
-                }
-            }
+// A pattern file's "osc" routes (read and checked with the pattern) per preset name:
+// plain's for plain and max targets, a preset's own where the file names it.
+std::map<std::string, stream::OscRoute> routes_of(const PatternOsc& osc) {
+    auto route_of = [](const PatternOscRoute& r) {
+        stream::OscRoute out{r.address, std::nullopt};
+        if (r.args) {
+            out.args.emplace();
+            for (const PatternOscArg& v : *r.args) std::visit([&](const auto& x) { out.args->emplace_back(x); }, v);
         }
-        return r;
+        return out;
     };
     std::map<std::string, stream::OscRoute> out;
-    out["plain"] = route_of(osc_json, "osc.");
+    out["plain"] = route_of(osc.plain);
     for (auto name : stream::kOscPresetNames)
-        if (name != "plain" && osc_json.is_object() && osc_json.contains(std::string(name)))
-            out[std::string(name)] = route_of(osc_json.at(std::string(name)), "osc." + std::string(name) + ".");
+        if (const auto it = osc.named.find(std::string(name)); name != "plain" && it != osc.named.end())
+            out[std::string(name)] = route_of(it->second);
     return out;
 }
 
@@ -138,14 +113,13 @@ int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bo
     std::map<std::string, std::map<std::string, stream::OscRoute>> routes;
     std::map<std::string, std::string> file_of;  // a pattern's name -> its file
     for (const auto& path : a.patterns) {
-        const std::string text = read_file(path);
-        patterns.push_back(pattern_from_json(path, text));
+        PatternFile file = pattern_file_from_json(path, read_file(path));
+        patterns.push_back(std::move(file.pattern));
         const auto [seen, fresh] = file_of.emplace(patterns.back().name, path);
         if (!fresh)
             std::fprintf(stderr, "kinedex: warning: %s and %s both name a pattern '%s': their triggers look alike\n",
                          seen->second.c_str(), path.c_str(), patterns.back().name.c_str());
-        const nlohmann::json j = parse_json_file(path, text);
-        if (j.contains("osc")) routes[patterns.back().name] = routes_of(path, j.at("osc"));
+        if (file.osc) routes[patterns.back().name] = routes_of(*file.osc);
     }
     std::vector<stream::OscTarget> targets;
     for (const auto& t : a.osc) targets.push_back(plain_target(t, a.osc_address));

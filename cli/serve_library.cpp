@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "cli/library_json.hpp"
 #include "cli/pose_json.hpp"
@@ -13,11 +14,28 @@
 
 namespace kinedex::cli {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// The folders a client may name files in: the index's, its motions', the patterns'.
+std::vector<fs::path> named_folders(const std::string& db, const Index& index, const std::vector<std::string>& patterns) {
+    std::vector<fs::path> out{fs::absolute(db).parent_path()};
+    for (const IndexedMotion& m : index.motions) out.push_back(fs::absolute(m.path).parent_path());
+    for (const std::string& p : patterns) out.push_back(fs::absolute(p).parent_path());
+    return out;
+}
+
+const char* kOutside = "not a file in the folders kinedex serve was given (the index's, its motions', the patterns')";
+
+}  // namespace
+
 LibraryService::LibraryService(std::string db, std::vector<std::string> pattern_files, MotionOptions motion)
     : db_(std::move(db)),
       index_(read_index(db_)),
       pattern_files_(std::move(pattern_files)),
-      motion_options_(std::move(motion)) {}
+      motion_options_(std::move(motion)),
+      folders_(named_folders(db_, index_, pattern_files_)) {}
 
 nlohmann::json LibraryService::info() const {
     nlohmann::json motions = nlohmann::json::array();
@@ -35,7 +53,12 @@ nlohmann::json LibraryService::query(const QueryRequest& q) {
     if (!parse_query_mode(q.mode)) throw InputError("mode must be exact, fuzzy or adaptive, got '" + q.mode + "'");
     if (q.set != "all" && !parse_feature_set(q.set))
         throw InputError("set must be lower, upper, mixed or all, got '" + q.set + "'");
-    const ClipFeatures clip = clip_features(q.clip, motion_options_.load());
+    // FILE@RANGE: the file must be in the folders; the range is clip_features' to read.
+    const auto at = q.clip.rfind('@');
+    const std::string file = q.clip.substr(0, at);
+    const std::string range = at == std::string::npos ? "" : q.clip.substr(at);
+    const fs::path found = folders_.resolve(file, "clip " + file + ": " + kOutside);
+    const ClipFeatures clip = clip_features(found.string() + range, motion_options_.load());
     nlohmann::json out =
         query_library(index_, db_, clip.codes(), feature_masks(q.set, q.features), *parse_query_mode(q.mode)).json;
     out["clip"] = q.clip;
@@ -45,7 +68,8 @@ nlohmann::json LibraryService::query(const QueryRequest& q) {
 nlohmann::json LibraryService::search(const std::vector<std::string>& pattern_files) {
     if (pattern_files.empty()) throw InputError("a search needs a pattern file");
     std::vector<Pattern> patterns;
-    for (const auto& path : pattern_files) patterns.push_back(pattern_from_json(path, read_file(path)));
+    for (const auto& path : pattern_files)
+        patterns.push_back(read_pattern_file(folders_.resolve(path, "pattern " + path + ": " + kOutside)).pattern);
     return search_patterns(index_, db_, patterns).json;
 }
 

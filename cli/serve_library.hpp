@@ -1,7 +1,9 @@
 // The library page's answers: an index's motions, a query by example or a pattern search
 // (the JSON of `kinedex query --json` and `kinedex search --json`), and a motion's poses
 // and features over a range, to draw a hit as a moving skeleton. Called from the HTTP
-// threads; motions read from files are kept (a few) for the next request.
+// threads; motions read from files are kept (a few) for the next request. The files a
+// request names (a clip's, a pattern's) are read only inside the folders of the index,
+// of its motions and of the pattern files the server was given.
 #pragma once
 #include <map>
 #include <memory>
@@ -10,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/http_guard.hpp"
 #include "cli/options.hpp"
 #include "kinedex/core/offline/index.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
@@ -44,6 +47,7 @@ private:
     Index index_;
     std::vector<std::string> pattern_files_;
     MotionOptions motion_options_;
+    AllowedFolders folders_;
     std::mutex mutex_;  // the kept motions
     std::map<std::size_t, std::shared_ptr<const KeptMotion>> kept_;
 };

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <optional>
 
+#include "cli/http_guard.hpp"
 #include "cli/pose_json.hpp"
 #include "cli/sources.hpp"
 #include "kinedex/core/offline/error.hpp"
@@ -143,7 +144,7 @@ private:
 }  // namespace
 
 LiveSession::LiveSession(LiveConfig config, EventHub& hub) : config_(std::move(config)), hub_(hub) {
-    for (const auto& path : config_.pattern_files) patterns_.push_back(pattern_from_json(path, read_file(path)));
+    for (const auto& path : config_.pattern_files) patterns_.push_back(read_pattern_file(path).pattern);
 }
 
 LiveSession::~LiveSession() {
@@ -259,6 +260,8 @@ void LiveSession::view(std::stop_token stop) {
 
 void LiveSession::record(const stream::PoseSample& s) {
     std::vector<Vec3>& joints = recording_poses_.joints;
+    const auto limit = static_cast<int>(std::llround(config_.record_limit_s * std::max(setup_.fps, 1.0)));
+    if (recording_poses_.frames >= limit) return void(recording_full_ = true);
     // A pose the tap dropped repeats the one before (up to a second), so the example keeps
     // the stream's time.
     const std::int64_t missing =
@@ -266,7 +269,7 @@ void LiveSession::record(const stream::PoseSample& s) {
     if (missing > 0 && recording_poses_.frames > 0) {
         std::array<Vec3, kJointCount> last;  // a copy: inserting a vector's own elements is not allowed
         std::copy(joints.end() - kJointCount, joints.end(), last.begin());
-        for (std::int64_t m = 0; m < missing; ++m, ++recording_poses_.frames)
+        for (std::int64_t m = 0; m < missing && recording_poses_.frames < limit; ++m, ++recording_poses_.frames)
             joints.insert(joints.end(), last.begin(), last.end());
     }
     joints.insert(joints.end(), s.joints.begin(), s.joints.end());
@@ -285,13 +288,20 @@ nlohmann::json LiveSession::state() const {
             {"fps", have_setup_ ? setup_.fps : 0.0},
             {"patterns", pattern_names(patterns_)},
             {"recording", recording_},
+            {"recording_s", setup_.fps > 0 ? recording_poses_.frames / setup_.fps : 0.0},
+            {"recording_full", recording_full_},
+            {"record_limit_s", config_.record_limit_s},
             {"examples", labels}};
 }
 
 void LiveSession::record_start() {
     const std::lock_guard lock(mutex_);
     if (!have_setup_) throw InputError("no stream to record from yet");
+    if (examples_.size() >= kMaxExamples)
+        throw InputError(fmt::format("{} examples are kept already, the most a session keeps: learn, or restart serve",
+                                     kMaxExamples));
     recording_ = true;
+    recording_full_ = false;
     recording_poses_ = Poses{setup_.fps, 0, {}};
     recording_next_ = -1;
     tap_.every_frame(true);
@@ -302,7 +312,7 @@ nlohmann::json LiveSession::record_stop(const std::string& label) {
     if (!recording_) throw InputError("no recording under way");
     recording_ = false;
     tap_.every_frame(false);
-    if (label.empty()) throw InputError("an example needs a label");
+    if (!is_valid_name(label)) throw InputError(std::string("a label is a name: ") + kNameRule);
     // An example a template can be learned from: a few of its columns at least.
     const int shortest = static_cast<int>(std::ceil(setup_.fps / 4));
     if (recording_poses_.frames < shortest)
@@ -311,31 +321,51 @@ nlohmann::json LiveSession::record_stop(const std::string& label) {
     examples_.push_back({label, std::move(recording_poses_)});
     int of_label = 0;
     for (const Example& e : examples_) of_label += e.label == label;
-    return {{"label", label}, {"frames", examples_.back().poses.frames}, {"examples_of_label", of_label}};
+    nlohmann::json out = {{"label", label}, {"frames", examples_.back().poses.frames}, {"examples_of_label", of_label}};
+    if (recording_full_)
+        out["warning"] = fmt::format("the recording reached its limit of {:g} s: the example is its first {:g} s",
+                                     config_.record_limit_s, config_.record_limit_s);
+    return out;
 }
 
 nlohmann::json LiveSession::learn(const std::string& label) {
-    const std::lock_guard lock(mutex_);
+    // The examples are copied under the lock and learned from without it: the page's
+    // requests, the viewer and the recording go on meanwhile.
+    if (!is_valid_name(label)) throw InputError(std::string("a label is a name: ") + kNameRule);
+    std::vector<Example> kept;
+    stream::StreamSetup setup;
+    {
+        const std::lock_guard lock(mutex_);
+        kept = examples_;
+        setup = setup_;
+    }
     std::vector<std::vector<PatternCode>> examples, negatives;
-    const int k = decimation_for(setup_.fps);
+    const int k = decimation_for(setup.fps);
     // Other labels' recordings are the negatives. The set is the 31 even without them (not
     // learn's default then): the stream computes the 39 only when a file needs them, so a
     // template in them would start cold (run_stream), and one performer's own takes carry
     // over better in the 31 (docs/design.md, "Examples alone").
-    for (const Example& e : examples_)
-        (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup_.units), k));
+    for (const Example& e : kept)
+        (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
     Pattern p = learn_pattern(label, examples, negatives);
     p.examples.assign(examples.size(), "recorded from " + stream_name());
     const float threshold = p.motion_template()->threshold;
     const PatternFeatures features = p.motion_template()->features;
-    std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
-    patterns_.push_back(std::move(p));
+    {
+        const std::lock_guard lock(mutex_);
+        std::erase_if(patterns_, [&](const Pattern& q) { return q.name == label; });
+        patterns_.push_back(std::move(p));
+    }
     // The pipeline takes it at its next frame; a run just starting (or just ending) refuses
     // it for a moment: the next run starts with patterns_ anyway.
     bool swapped = false;
-    for (int tries = 0; pipeline_ && !swapped && tries < 200; ++tries) {
-        swapped = pipeline_->swap_patterns(patterns_);
+    for (int tries = 0; !swapped && tries < 200; ++tries) {
+        {
+            const std::lock_guard lock(mutex_);
+            if (!pipeline_) break;
+            swapped = pipeline_->swap_patterns(patterns_);
+        }
         if (!swapped) std::this_thread::sleep_for(5ms);
     }
     nlohmann::json out = {{"pattern", label},

@@ -20,6 +20,13 @@
 
 namespace kinedex::cli {
 
+// A recording keeps at most its limit of the stream's time (a default, serve's
+// --record-limit up to kMaxRecordSeconds): a forgotten one, or one of a replay far faster
+// than real time, stops growing there. At most kMaxExamples are kept.
+inline constexpr double kDefaultRecordSeconds = 60;
+inline constexpr double kMaxRecordSeconds = 600;
+inline constexpr std::size_t kMaxExamples = 100;
+
 struct LiveConfig {
     std::string device;  // a device URI (cli/sources.hpp), or
     std::string replay;  // a motion file replayed at `speed` times its rate (0: as fast as it goes)
@@ -35,6 +42,7 @@ struct LiveConfig {
     bool unpaced() const { return !replay.empty() && speed == 0; }
     double pose_hz() const { return unpaced() ? unpaced_display_hz : display_hz; }  // what the pages get
     double continuous_hz = 30;
+    double record_limit_s = kDefaultRecordSeconds;
 };
 
 class LiveSession {
@@ -48,8 +56,8 @@ public:
     // From the HTTP threads.
     nlohmann::json state() const;  // patterns, recording, examples, the stream's rate, the last summary
     void record_start();
-    // The recording so far as an example of `label`; InputError when none is under way or
-    // it is too short.
+    // The recording so far as an example of `label` (a name: http_guard.hpp); InputError
+    // when none is under way or it is too short.
     nlohmann::json record_stop(const std::string& label);
     // A motion template learned from the examples labelled `label` (the others as
     // negatives), swapped into the running pipeline in place of any pattern of that name.
@@ -73,7 +81,7 @@ private:
     std::vector<Pattern> patterns_;
     stream::Pipeline* pipeline_ = nullptr;  // while a run is under way
     stream::StreamSetup setup_;
-    bool have_setup_ = false, recording_ = false;
+    bool have_setup_ = false, recording_ = false, recording_full_ = false;
     Poses recording_poses_;
     std::int64_t recording_next_ = -1;  // the next frame number expected while recording
     std::vector<Example> examples_;

@@ -11,6 +11,11 @@ add_dependencies(kinedex_tests kinedex)
 include(GoogleTest)
 gtest_discover_tests(kinedex_tests DISCOVERY_TIMEOUT 60)
 
+# The web server's rules and answers, called directly (cli/http_guard.hpp, cli/serve_api.hpp).
+add_executable(kinedex_http_tests test_http_guard.cpp test_support.cpp)
+target_link_libraries(kinedex_http_tests PRIVATE kinedex_cli GTest::gtest_main)
+gtest_discover_tests(kinedex_http_tests DISCOVERY_TIMEOUT 60)
+
 # The folders' dependency rules, checked on the includes (and the check shown to refuse a
 # tree that breaks them).
 set(layering_check ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
@@ -27,7 +32,7 @@ set_tests_properties(Layering.ABreakIsRefusedByName PROPERTIES PASS_REGULAR_EXPR
 find_program(KINEDEX_TEST_PYTHON3 python3 REQUIRED)
 set(KINEDEX_SCREENSHOT_DIR ${CMAKE_BINARY_DIR}/screenshots CACHE PATH "Where the web tests save the pages' screenshots")
 file(MAKE_DIRECTORY ${KINEDEX_SCREENSHOT_DIR})
-foreach(web_case endpoints library live flood learn)
+foreach(web_case endpoints library live flood learn hostile limits crossorigin)
   add_test(NAME Web.${web_case}
            COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_web.py $<TARGET_FILE:kinedex> ${web_case}
                    ${KINEDEX_SCREENSHOT_DIR})

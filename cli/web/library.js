@@ -9,12 +9,7 @@ const players = new Set();  // {view, clip, t0}
 
 function motionOf(path) { return library.motions.find(m => m.path === path); }
 
-async function getJson(url) {
-  const r = await fetch(url);
-  const body = await r.json();
-  if (!r.ok) throw new Error(body.error);
-  return body;
-}
+const getJson = kinedexApi.get;
 
 // A clip's poses at about 30 frames a second.
 function posesOf(motion, start, end) {

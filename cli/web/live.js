@@ -43,12 +43,13 @@ function median(values) {
   return s[Math.floor(s.length / 2)];
 }
 
-const events = new EventSource('api/events');
+const events = kinedexApi.events();
 events.addEventListener('hello', e => {
   const s = JSON.parse(e.data);
   if (s.live) {
     setPatterns(s.live.patterns);
     showExamples(s.live.examples);
+    $('record-limit').textContent = 'a recording keeps at most ' + s.live.record_limit_s + ' s';
   } else $('source').textContent = 'no live stream: start kinedex serve with --device';
 });
 // A looping replay starts a stream (and ends one, with a summary) on every pass: the page
@@ -219,12 +220,7 @@ function showExamples(examples) {
   const names = Object.keys(examples || {});
   $('examples').textContent = names.length ? names.map(n => n + ': ' + examples[n]).join(', ') : 'no examples yet';
 }
-async function post(path) {
-  const r = await fetch(path, { method: 'POST' });
-  const body = await r.json();
-  if (!r.ok) throw new Error(body.error);
-  return body;
-}
+const post = kinedexApi.post;
 function say(text, error) {
   $('record-status').textContent = text;
   $('record-status').className = error ? 'error' : 'dim';
@@ -243,9 +239,10 @@ async function toggleRecording() {
       $('record').textContent = 'Record';
       $('record').classList.remove('recording');
       const label = $('label').value.trim();
-      const r = await post('api/record/stop?label=' + encodeURIComponent(label));
-      say('kept ' + r.frames + ' frames as an example of ' + r.label + ' (' + r.examples_of_label + ' so far)');
-      const s = await (await fetch('api/state')).json();
+      const r = await post('api/record/stop', { label });
+      say('kept ' + r.frames + ' frames as an example of ' + r.label + ' (' + r.examples_of_label + ' so far)' +
+        (r.warning ? '; ' + r.warning : ''));
+      const s = await kinedexApi.get('api/state');
       showExamples(s.live.examples);
     }
   } catch (err) { say(err.message, true); }
@@ -254,7 +251,7 @@ $('record').addEventListener('click', toggleRecording);
 document.addEventListener('keydown', e => { if (e.key === 'r' && e.target.tagName !== 'INPUT') toggleRecording(); });
 $('learn').addEventListener('click', async () => {
   try {
-    const r = await post('api/learn?label=' + encodeURIComponent($('label').value.trim()));
+    const r = await post('api/learn', { label: $('label').value.trim() });
     say('learned ' + r.pattern + ' from ' + r.examples + ' examples and ' + r.negatives + ' negatives (threshold ' +
       r.threshold.toFixed(3) + ')' + (r.live ? ', live now' : '') + (r.warning ? '; ' + r.warning : ''));
   } catch (err) { say(err.message, true); }

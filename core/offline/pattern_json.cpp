@@ -3,14 +3,58 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/json_fields.hpp"
 #include "kinedex/core/offline/segment_pattern_json.hpp"
+#include "kinedex/core/offline/text.hpp"
 
 namespace kinedex {
+
+namespace {
+
+PatternOscRoute osc_route(const std::string& path, const nlohmann::json& j, const std::string& where) {
+    const JsonFields osc(path, j, where);
+    PatternOscRoute r;
+    r.address = osc.text_or("address", "");
+    if (!r.address.empty() && r.address[0] != '/') osc.fail("address", "must start with '/'");
+    if (!osc.has("args")) return r;
+    const nlohmann::json& args = osc.at("args");
+    if (!args.is_array()) osc.fail("args", "must be an array");
+    r.args.emplace();
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const nlohmann::json& v = args[i];
+        const std::string item = fmt::format("args[{}]", i);
+        if (v.is_number_integer()) {
+            if (v.is_number_unsigned() ? v.get<std::uint64_t>() > 2147483647u
+                                       : v.get<std::int64_t>() < -2147483648LL || v.get<std::int64_t>() > 2147483647LL)
+                osc.fail(item, "is a whole number beyond OSC's int32");
+            r.args->emplace_back(static_cast<std::int32_t>(v.get<std::int64_t>()));
+        } else if (v.is_number_float()) {
+            r.args->emplace_back(v.get<float>());
+        } else if (v.is_string()) {
+            r.args->emplace_back(v.get<std::string>());
+        } else if (v.is_boolean()) {
+            r.args->emplace_back(v.get<bool>());
+        } else {
+            osc.fail(item, std::string("must be a number, a string, true or false, got ") + v.type_name());
+        }
+    }
+    return r;
+}
+
+PatternOsc osc_routes(const std::string& path, const nlohmann::json& j) {
+    PatternOsc out;
+    out.plain = osc_route(path, j, "osc.");
+    for (const auto& [name, value] : j.items())
+        if (value.is_object()) out.named[name] = osc_route(path, value, "osc." + name + ".");
+    return out;
+}
+
+}  // namespace
 
 std::string pattern_to_json(const Pattern& p) {
     nlohmann::json j;
@@ -46,13 +90,17 @@ std::string pattern_to_json(const Pattern& p) {
     return j.dump(1) + "\n";
 }
 
-Pattern pattern_from_json(const std::string& path, const std::string& text) {
+PatternFile pattern_file_from_json(const std::string& path, const std::string& text) {
+    if (text.size() > kMaxPatternFileBytes)
+        fail_in_file(path, fmt::format("{} bytes, a pattern file holds at most {}", text.size(), kMaxPatternFileBytes));
     const nlohmann::json j = parse_json_file(path, text);
     const JsonFields f(path, j);
     if (f.text("format") != "kinedex-pattern") fail_in_file(path, "not a kinedex pattern (format)");
     const double version = f.number("version", 0, 1e9);
     if (version != 1) fail_in_file(path, fmt::format("pattern version {:g}, this kinedex reads 1", version));
-    Pattern p;
+    PatternFile file;
+    if (f.has("osc")) file.osc = osc_routes(path, j.at("osc"));
+    Pattern& p = file.pattern;
     p.name = f.text("name");
     if (p.name.empty()) f.fail("name", "is empty");
     p.examples = f.texts_or("examples");
@@ -61,7 +109,7 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
     const std::string kind = f.text_or("kind", "motion_template");
     if (kind == "segments") {
         p.body = read_segment_fields(path, j);
-        return p;
+        return file;
     }
     if (kind != "motion_template") f.fail("kind", "must be motion_template or segments, got '" + kind + "'");
     MotionTemplate& t = *p.motion_template();
@@ -73,6 +121,8 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
     const int count = feature_count(t.features);
     const nlohmann::json& columns = f.at("template");
     if (!columns.is_array() || columns.empty()) f.fail("template", "must be a non-empty array of columns");
+    if (columns.size() > kMaxTemplateColumns)
+        f.fail("template", fmt::format("has {} columns, a pattern holds at most {}", columns.size(), kMaxTemplateColumns));
     for (std::size_t c = 0; c < columns.size(); ++c) {
         // The fraction of examples with each feature on.
         const std::vector<double> values = f.numbers_in(columns[c], fmt::format("template[{}]", c), 0, 1);
@@ -95,7 +145,19 @@ Pattern pattern_from_json(const std::string& path, const std::string& text) {
     // Files written before the field used 0.1.
     const double gray = f.number_or("gray_delta", 0.1, 0, 0.4999);
     quantize(t, static_cast<float>(gray));
-    return p;
+    return file;
+}
+
+Pattern pattern_from_json(const std::string& path, const std::string& text) {
+    return pattern_file_from_json(path, text).pattern;
+}
+
+PatternFile read_pattern_file(const std::string& path) {
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (!ec && bytes > kMaxPatternFileBytes)
+        fail_in_file(path, fmt::format("{} bytes, a pattern file holds at most {}", bytes, kMaxPatternFileBytes));
+    return pattern_file_from_json(path, read_file(path));
 }
 
 }  // namespace kinedex

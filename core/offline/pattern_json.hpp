@@ -1,6 +1,12 @@
 // Pattern files: documented, versioned JSON (docs/patterns.md), either kind.
 #pragma once
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "kinedex/core/runtime/pattern.hpp"
 
@@ -11,8 +17,37 @@ namespace kinedex {
 inline constexpr double kMaxPatternDistance = 1000.0;
 inline constexpr double kMaxPatternSeconds = 3600.0;
 
+// The largest pattern a file may hold: a motion template of kMaxTemplateColumns columns
+// (100 s at kTemplateRate; a learned gesture is a few seconds), in a file of at most
+// kMaxPatternFileBytes (such a template in the 39 features is under 1 MB). A file past
+// either is refused before its pattern is built (docs/patterns.md).
+inline constexpr std::size_t kMaxTemplateColumns = 3000;
+inline constexpr std::size_t kMaxPatternFileBytes = 4u << 20;
+
+// A pattern file's "osc" field (docs/osc.md): the route for plain targets, and per other
+// member that is an object (a preset's name: "ableton", "qlab", ...) its own. Arguments
+// keep their JSON types: whole numbers int32, other numbers float, strings, booleans.
+using PatternOscArg = std::variant<std::int32_t, float, std::string, bool>;
+struct PatternOscRoute {
+    std::string address;  // empty, or starting with '/'
+    std::optional<std::vector<PatternOscArg>> args;
+};
+struct PatternOsc {
+    PatternOscRoute plain;
+    std::map<std::string, PatternOscRoute> named;
+};
+// A pattern file as read: the pattern and its OSC routes, if it has any.
+struct PatternFile {
+    Pattern pattern;
+    std::optional<PatternOsc> osc;
+};
+
 std::string pattern_to_json(const Pattern& p);
-// Throws InputError naming `path` (and the field) for a file that is not a valid pattern.
+// Throws InputError naming `path` (and the field) for a file that is not a valid pattern,
+// its "osc" field included: every command that reads patterns refuses the same files.
+PatternFile pattern_file_from_json(const std::string& path, const std::string& text);
 Pattern pattern_from_json(const std::string& path, const std::string& text);
+// Reads and checks the file, refusing one past kMaxPatternFileBytes before reading it.
+PatternFile read_pattern_file(const std::string& path);
 
 }  // namespace kinedex

@@ -74,25 +74,33 @@ class Server:
         self.proc = subprocess.Popen([KINEDEX, "serve", "--port", "0", *args], cwd=WORK, stdout=subprocess.PIPE,
                                      stderr=self.err, text=True)
         line = self.proc.stdout.readline()
-        found = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+        found = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32}) ", line)
         if not found:
-            fail(f"serve did not print its address: {line!r} {open(self.err_path).read()}")
-        self.url = f"http://127.0.0.1:{found.group(1)}/"
+            fail(f"serve did not print its address with its token: {line!r} {open(self.err_path).read()}")
+        self.port = int(found.group(1))
+        self.url = f"http://127.0.0.1:{self.port}/"
+        self.token = found.group(2)
 
-    def get(self, path):
-        try:
-            with urllib.request.urlopen(self.url + path, timeout=30) as r:
-                return r.status, json.loads(r.read())
-        except urllib.error.HTTPError as e:
-            return e.code, json.loads(e.read())
+    def page(self, path):
+        """The address the operator opens: the page with the run's token."""
+        return self.url + path + ("&" if "?" in path else "?") + "token=" + self.token
 
-    def post(self, path):
-        request = urllib.request.Request(self.url + path, data=b"", method="POST")
+    def request(self, path, data=None, method="GET", headers=None):
+        hdrs = {"X-Kinedex-Token": self.token, **(headers or {})}
+        if data is not None:
+            hdrs.setdefault("Content-Type", "application/json")
+        request = urllib.request.Request(self.url + path, data=data, method=method, headers=hdrs)
         try:
             with urllib.request.urlopen(request, timeout=30) as r:
                 return r.status, json.loads(r.read())
         except urllib.error.HTTPError as e:
             return e.code, json.loads(e.read())
+
+    def get(self, path):
+        return self.request(path)
+
+    def post(self, path, body=None):
+        return self.request(path, data=json.dumps(body or {}).encode(), method="POST")
 
     def stop(self):
         self.proc.terminate()
@@ -114,7 +122,7 @@ class Events(threading.Thread):
 
     def __init__(self, url):
         super().__init__(daemon=True)
-        self.response = urllib.request.urlopen(url + "api/events", timeout=120)
+        self.response = urllib.request.urlopen(url, timeout=120)
         self.events, self.lock = [], threading.Lock()
         self.start()
 
@@ -189,7 +197,7 @@ def case_library():
     server = Server("--index", "lib.kdx", "--patterns", *patterns)
     browser = cdp.Browser()
     try:
-        page = browser.open(server.url + f"library.html?motion=0&start={start}&end={end}")
+        page = browser.open(server.page(f"library.html?motion=0&start={start}&end={end}"))
         shown = min(60, len(expected["hits"]))
         page.wait_for(f"window.kinedex && kinedex.drawn === {shown}", 60, "every hit card's clip")
         hits = page.eval("kinedex.hits")
@@ -219,7 +227,7 @@ def case_live():
     server = Server("--device", "sim:show.bvh?speed=2", "--patterns", *patterns, "--start-on-connect")
     browser = cdp.Browser()
     try:
-        page = browser.open(server.url + "live.html")
+        page = browser.open(server.page("live.html"))
         page.wait_for("window.kinedex && kinedex.triggers.length >= 2 && kinedex.poses > 20", 60, "poses and triggers")
         check("at 120 frames/s" in page.eval("document.getElementById('source').textContent"), "the page names its stream")
         inked = page.eval("kinedexInkedPixels(document.getElementById('skeleton'))")
@@ -254,7 +262,7 @@ def case_flood():
     server = Server("--replay", "show.bvh", "--speed", "max", "--loop", "--patterns", *patterns)
     browser = cdp.Browser()
     try:
-        page = browser.open(server.url + "live.html")
+        page = browser.open(server.page("live.html"))
         page.wait_for("window.kinedex && kinedex.poses > 0 && kinedex.triggers.length > 0", 60, "poses and triggers")
         poses, summaries = page.eval("kinedex.poses"), page.eval("kinedex.summaries.length")
         drawn = page.eval("kinedex.drawn")
@@ -302,7 +310,7 @@ def case_learn():
     check(len(jumps) >= 2, "the looped show has two jumps")
     server = Server("--device", "sim:loop.bvh?speed=3", "--loop", "--patterns", "squat.json", "--start-on-connect")
     try:
-        events = Events(server.url)
+        events = Events(server.url + "api/events?token=" + server.token)
         frame = lambda: (events.of("pose") or [{"frame": -1}])[-1]["frame"]  # noqa: E731
         # Examples as a performer makes them: press record as the move starts, stop as it ends.
         plan = sorted([(s, e, "jump") for s, e in jumps[:2]] + [(s, e, "other") for s, e in others[:3]])
@@ -311,11 +319,11 @@ def case_learn():
             status, _ = server.post("api/record/start")
             check(status == 200, "record/start")
             events.wait(lambda: frame() >= end, 60, f"frame {end}")
-            status, kept = server.post("api/record/stop?label=" + label)
+            status, kept = server.post("api/record/stop", {"label": label})
             check(status == 200, f"record/stop: {kept}")
         # The events from here on: the swap's may come before learn's answer does.
         swapped_at = len(events.events)
-        status, learned = server.post("api/learn?label=jump")
+        status, learned = server.post("api/learn", {"label": "jump"})
         check(status == 200 and learned["live"], f"learn: {learned}")
         check(learned["negatives"] == 3 and learned["features"] == "relational31", f"learn: {learned}")
         events.wait(lambda: any(n == "patterns" for n, _ in events.events[swapped_at:]), 20, "the new patterns")
@@ -336,8 +344,335 @@ def case_learn():
         server.stop()
 
 
+# Hostile clients (issue 33): raw sockets on loopback, every count and time bounded.
+import socket  # noqa: E402
+
+
+def raw(port, data, timeout=5.0, read=True):
+    """Sends bytes on a fresh connection; the answer's status and JSON body (None, None when closed without one)."""
+    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
+        s.sendall(data)
+        if not read:
+            return None, None
+        answer = b""
+        try:
+            while True:
+                chunk = s.recv(65536)
+                if not chunk:
+                    break
+                answer += chunk
+                head, _, body = answer.partition(b"\r\n\r\n")
+                length = re.search(rb"Content-Length: (\d+)", head, re.I)
+                if length and len(body) >= int(length.group(1)):
+                    break
+        except socket.timeout:
+            pass
+    if not answer:
+        return None, None
+    head, _, body = answer.partition(b"\r\n\r\n")
+    status = int(head.split(b" ")[1])
+    return status, json.loads(body) if body else None
+
+
+def make_small_library():
+    run("sim", "-o", "teach_1.bvh", "--seconds", "20", "--seed", "1")
+    run("learn", "--labels", "teach_1.labels.tsv", "--class", "squat", "-o", "squat.json", "--name", "squat")
+    run("index", "-o", "lib.kdx", "teach_1.bvh")
+
+
+def timed(what, limit, f):
+    t0 = time.time()
+    out = f()
+    took = time.time() - t0
+    check(took < limit, f"{what}: took {took:.1f} s (over {limit} s)")
+    return out
+
+
+def case_hostile():
+    make_small_library()
+    web = os.path.join(WORK, "web")
+    shutil.copytree(os.path.join(os.path.dirname(KINEDEX), "..", "share", "kinedex", "web")
+                    if os.path.isdir(os.path.join(os.path.dirname(KINEDEX), "..", "share", "kinedex", "web"))
+                    else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "cli", "web"), web)
+    with open(os.path.join(WORK, "secret.txt"), "w") as f:
+        f.write("the operator's secret")
+    os.symlink(os.path.join(WORK, "secret.txt"), os.path.join(web, "out.html"))
+    server = Server("--replay", "teach_1.bvh", "--loop", "--index", "lib.kdx", "--patterns", "squat.json", "--web", web)
+    port, token = server.port, server.token
+    host = f"127.0.0.1:{port}"
+
+    def req(method, path, headers=(), body=b""):
+        lines = [f"{method} {path} HTTP/1.1", f"Host: {host}", *headers]
+        return ("\r\n".join(lines) + "\r\n\r\n").encode() + body
+
+    def api_post(path, body, extra=()):
+        data = body if isinstance(body, bytes) else json.dumps(body).encode()
+        return raw(port, req("POST", path, [f"X-Kinedex-Token: {token}", "Content-Type: application/json",
+                                             f"Content-Length: {len(data)}", *extra], data))
+
+    def alive(what):
+        status, state = timed(f"/api/state after {what}", 3, lambda: server.get("api/state"))
+        check(status == 200 and state["live"]["device"] == "teach_1.bvh", f"after {what}: /api/state {status} {state}")
+    try:
+        # Finding 1: record, stop with label=%FF, the events: refused, and the server serves on.
+        time.sleep(0.5)
+        status, body = api_post("/api/record/start", {})
+        check(status == 200, f"record/start: {status} {body}")
+        time.sleep(0.5)
+        status, body = raw(port, req("POST", "/api/record/stop?label=%FF", [f"X-Kinedex-Token: {token}",
+                                                                           "Content-Length: 0"]))
+        check(status in (400, 415) and "error" in body, f"record/stop?label=%FF: {status} {body}")
+        for label in (b'"\xff"', b'"\\u00ff"', b'"a b"', b'"' + b"a" * 65 + b'"', b'5'):
+            status, body = api_post("/api/record/stop", b'{"label": ' + label + b'}')
+            check(status == 400 and "error" in body, f"record/stop label {label!r}: {status} {body}")
+        status, body = api_post("/api/learn", b'{"label": "\xff"}')
+        check(status == 400 and "error" in body, f"learn label %FF: {status} {body}")
+        events = Events(server.url + "api/events?token=" + token)
+        events.wait(lambda: events.of("hello") and events.of("pose"), 10, "the event stream after a bad label")
+        alive("a bad label")
+        print("finding 1: labels %FF and others refused with JSON errors; events and state still served")
+
+        # Finding 2: Host (DNS rebinding), Origin (another site's page), the token, POST JSON only.
+        for path in ("/api/state", "/api/events?token=" + token, "/api/pattern?name=squat", "/live.html"):
+            status, body = raw(port, req("GET", path, [f"X-Kinedex-Token: {token}"]).replace(
+                f"Host: {host}".encode(), b"Host: evil.example"))
+            check(status == 403 and "Host" in body["error"], f"Host evil.example {path}: {status} {body}")
+        status, body = raw(port, req("GET", "/api/state"))
+        check(status == 403 and "token" in body["error"], f"no token: {status} {body}")
+        status, body = api_post("/api/learn", {"label": "squat"}, ["Origin: http://evil.example"])
+        check(status == 403, f"Origin evil.example: {status} {body}")
+        form = b"label=squat"
+        status, body = raw(port, req("POST", "/api/learn", [f"X-Kinedex-Token: {token}",
+                                                            "Content-Type: application/x-www-form-urlencoded",
+                                                            f"Content-Length: {len(form)}"], form))
+        check(status == 415, f"a form POST: {status} {body}")
+        status, body = raw(port, req("GET", "/api/record/start", [f"X-Kinedex-Token: {token}"]))
+        check(status == 404 and "error" in body, f"GET of a change: {status} {body}")
+        print("finding 2: Host, Origin, token and JSON-only POST refused with 403/415")
+
+        # Finding 6: a client's paths only inside the folders kinedex serve was given.
+        answers = []
+        os.symlink("/etc/passwd", os.path.join(WORK, "link.json"))
+        for path in ("/etc/shadow", "/etc/passwd", "/etc/no-such-file", "/etc", "/dev/zero", "../secret.txt",
+                     "link.json"):
+            status, body = server.get("api/search?" + urllib.parse.urlencode({"pattern": path}))
+            check(status == 400, f"search pattern={path}: {status} {body}")
+            answers.append(body["error"].replace(path, "PATH"))
+            status, body = server.get("api/query?" + urllib.parse.urlencode({"clip": path + "@0:10"}))
+            check(status == 400, f"query clip={path}: {status} {body}")
+            answers.append(body["error"].replace(path, "PATH"))
+        check(len(set(answers[0::2])) == 1 and len(set(answers[1::2])) == 1,
+              f"the refusals tell files apart: {set(answers)}")
+        status, body = server.get("api/search?pattern=squat.json")
+        check(status == 200, f"search of an offered pattern: {status} {body}")
+        print("finding 6: /etc/shadow, missing files, folders, devices refused alike: " + answers[0])
+
+        # Finding 7 (server): symlinks out of --web, %00, Content-Length -5, POST without length, a bind in use.
+        status, body = raw(port, req("GET", "/out.html"))
+        check(status == 404 and "secret" not in json.dumps(body), f"a link out of --web: {status} {body}")
+        status, body = raw(port, req("GET", "/live.html%00.js"))
+        check(status == 400 and "error" in body, f"/live.html%00.js: {status} {body}")
+        status, body = timed("Content-Length: -5", 2, lambda: raw(port, req("POST", "/api/learn", [
+            f"X-Kinedex-Token: {token}", "Content-Type: application/json", "Content-Length: -5"])))
+        check(status == 400 and "Content-Length" in body["error"], f"Content-Length -5: {status} {body}")
+        status, body = raw(port, req("POST", "/api/record/start", [f"X-Kinedex-Token: {token}",
+                                                                  "Content-Type: application/json"]))
+        check(status == 411 and "Content-Length" in body["error"], f"POST without Content-Length: {status} {body}")
+        second = subprocess.run([KINEDEX, "serve", "--port", str(port), "--index", "lib.kdx"], cwd=WORK,
+                                capture_output=True, text=True, timeout=30)
+        check(second.returncode != 0 and "address in use" in second.stderr,
+              f"a second server on port {port}: {second.returncode} {second.stderr}")
+        print("finding 7: links out of --web, %00, Content-Length -5, a POST without length refused; "
+              "a second server on the port: " + second.stderr.strip().splitlines()[-1])
+
+        # Finding 5: bodies: a 100 MB one refused from its head, before it is sent; a chunked one refused.
+        with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+            s.sendall(req("POST", "/api/learn", [f"X-Kinedex-Token: {token}", "Content-Type: application/json",
+                                                 "Content-Length: 100000000"]))
+            answer = s.recv(4096)
+            check(b" 413 " in answer.split(b"\r\n")[0], f"a 100 MB body's head: {answer[:200]!r}")
+        status, body = raw(port, req("POST", "/api/learn", [f"X-Kinedex-Token: {token}",
+                                                            "Content-Type: application/json",
+                                                            "Transfer-Encoding: chunked"], b"ffffff\r\n" + b"x" * 4096))
+        check(status == 411, f"a chunked body: {status} {body}")
+        status, body = raw(port, req("POST", "/api/learn", [f"X-Kinedex-Token: {token}",
+                                                            "Content-Type: application/json",
+                                                            f"Content-Length: {70 * 1024}"], b" " * (70 * 1024)))
+        check(status == 413, f"a 70 KiB body: {status} {body}")
+        print("finding 5: a 100 MB body refused at its head (413), a chunked body 411, 70 KiB 413")
+
+        # Finding 4: held connections. 40 slowloris (a header line a second) and 300 idle connections: the page
+        # and the API still answer at once, and the slow ones are closed within the request time.
+        slow = []
+        for _ in range(40):
+            s = socket.create_connection(("127.0.0.1", port), timeout=10)
+            s.sendall(f"GET /live.html HTTP/1.1\r\nHost: {host}\r\n".encode())
+            slow.append(s)
+        idle = [socket.create_connection(("127.0.0.1", port), timeout=10) for _ in range(300)]
+        t0 = time.time()
+        while time.time() - t0 < 8:
+            for s in slow:
+                try:
+                    s.sendall(b"X-Drip: 1\r\n")
+                except OSError:
+                    pass
+            status, _ = timed("/live.html beside 340 held connections", 2,
+                              lambda: (urllib.request.urlopen(server.page("live.html"), timeout=5).status, None))
+            check(status == 200, "live.html")
+            alive("340 held connections")
+            time.sleep(1)
+        closed_by_server = 0
+        for s in slow + idle:
+            s.settimeout(0.2)
+            try:
+                closed_by_server += s.recv(1) == b""
+            except (ConnectionResetError, BrokenPipeError):
+                closed_by_server += 1
+            except socket.timeout:
+                pass
+            s.close()
+        check(closed_by_server >= 300, f"only {closed_by_server} of the 340 held connections were closed by the server")
+        # Event streams: the token holder's at most 8; past them a JSON 503, and the API still answers.
+        streams = []
+        for i in range(12):
+            s = socket.create_connection(("127.0.0.1", port), timeout=5)
+            s.sendall(req("GET", "/api/events?token=" + token))
+            head = s.recv(4096)
+            streams.append((s, head))
+        opened = sum(b" 200 " in h.split(b"\r\n")[0] for _, h in streams)
+        refused = sum(b" 503 " in h.split(b"\r\n")[0] for _, h in streams)
+        check(opened <= 8 and opened + refused == 12 and refused >= 4, f"event streams: {opened} opened, {refused} refused")
+        alive("the event streams' limit")
+        for s, _ in streams:
+            s.close()
+        print(f"finding 4: 40 slowloris and 300 idle connections: pages and API answered within 2 s each, "
+              f"{closed_by_server} of 340 closed by the server; event streams {opened} (1 is the test's) + {refused} refused")
+    finally:
+        server.stop()
+
+
+def case_limits():
+    """Recording length (--record-limit) under a replay as fast as it goes; pattern size on load; one pattern
+    reader (search and replay refuse the same osc field); the --bind warning."""
+    make_small_library()
+    server = Server("--replay", "teach_1.bvh", "--speed", "max", "--loop", "--record-limit", "2")
+    try:
+        time.sleep(0.5)
+        status, _ = server.post("api/record/start")
+        check(status == 200, "record/start")
+        time.sleep(3)
+        status, state = server.get("api/state")
+        live = state["live"]
+        check(live["recording_full"] and live["recording_s"] <= 2.0 and live["record_limit_s"] == 2,
+              f"a recording past its limit: {live}")
+        status, kept = server.post("api/record/stop", {"label": "a"})
+        check(status == 200 and kept["frames"] <= 2 * live["fps"] and "limit" in kept["warning"], f"stop: {kept}")
+        rss = int(re.search(r"VmRSS:\s+(\d+)", open(f"/proc/{server.proc.pid}/status").read()).group(1)) // 1024
+        check(rss < 400, f"the server holds {rss} MB after a full-speed recording")
+        print(f"recording at --speed max: stopped at {kept['frames']} frames ({live['recording_s']:.2f} s, "
+              f"limit 2 s); server RSS {rss} MB")
+    finally:
+        server.stop()
+    pattern = json.load(open(os.path.join(WORK, "squat.json")))
+    big = dict(pattern, template=[pattern["template"][0]] * 3001)
+    json.dump(big, open(os.path.join(WORK, "big.json"), "w"))
+    for args in (["serve", "--port", "0", "--index", "lib.kdx", "--patterns", "big.json"],
+                 ["search", "lib.kdx", "big.json"]):
+        r = subprocess.run([KINEDEX, *args], cwd=WORK, capture_output=True, text=True, timeout=30)
+        check(r.returncode != 0 and "3001 columns" in r.stderr, f"{args[0]} with 3001 columns: {r.returncode} {r.stderr}")
+    json.dump(dict(pattern, osc={"address": "no-slash"}), open(os.path.join(WORK, "osc.json"), "w"))
+    errors = []
+    for args in (["search", "lib.kdx", "osc.json"], ["replay", "teach_1.bvh", "--speed", "max", "--patterns", "osc.json"]):
+        r = subprocess.run([KINEDEX, *args], cwd=WORK, capture_output=True, text=True, timeout=60)
+        check(r.returncode != 0 and "osc.address" in r.stderr, f"{args[0]} with a wrong osc field: {r.stderr}")
+        errors.append(r.stderr.strip().splitlines()[-1])
+    check(errors[0] == errors[1], f"search and replay refuse the osc field differently: {errors}")
+    print("patterns: 3001 columns refused by serve and search; a wrong osc field by search and replay alike: "
+          + errors[0])
+    wide = Server("--index", "lib.kdx", "--bind", "0.0.0.0")
+    wide.stop()
+    warning = open(wide.err_path).read()
+    check("warning" in warning and "anyone on the network" in warning, f"--bind 0.0.0.0: {warning!r}")
+    print("--bind 0.0.0.0: " + warning.strip())
+
+
+def case_crossorigin():
+    """Another site's page in the operator's browser (a second loopback origin) tries everything a page can:
+    fetch, no-cors POSTs, a text/plain form that spells JSON, an <img>, an EventSource, even with the token.
+    None is obeyed: no recording starts, the operator's pattern stays as it was."""
+    make_small_library()
+    server = Server("--replay", "teach_1.bvh", "--loop", "--patterns", "squat.json")
+    hostile_dir = os.path.join(WORK, "hostile")
+    os.makedirs(hostile_dir)
+    browser = cdp.Browser()
+    other = None
+    try:
+        page = browser.open(server.page("live.html"))
+        page.wait_for("window.kinedex && kinedex.poses > 5", 30, "the operator's page")
+        check(page.eval("location.search.includes('token')") is False, "the token stays in the address bar")
+        # An example labelled squat: a learn of squat from anyone would now replace the operator's pattern.
+        check(server.post("api/record/start")[0] == 200, "record/start")
+        time.sleep(1)
+        check(server.post("api/record/stop", {"label": "squat"})[0] == 200, "record/stop")
+        before = server.get("api/pattern?name=squat")[1]
+        a = server.url
+        with open(os.path.join(hostile_dir, "index.html"), "w") as f:
+            f.write(f"""<!doctype html><html><body><iframe name="sink"></iframe>
+<form id="f" action="{a}api/learn?label=squat&token={server.token}" method="POST" enctype="text/plain" target="sink">
+<input name='{{"label":"squat","x":"' value='"}}'></form>
+<script>
+const A = '{a}', T = '{server.token}';
+window.results = {{}};
+async function attempt(name, f) {{
+  try {{ const r = await f(); results[name] = r.type === 'opaque' ? 'opaque' : r.status; }}
+  catch (e) {{ results[name] = 'blocked'; }}
+}}
+(async () => {{
+  await attempt('state', () => fetch(A + 'api/state?token=' + T));
+  await attempt('state_header', () => fetch(A + 'api/state', {{ headers: {{ 'X-Kinedex-Token': T }} }}));
+  await attempt('record', () => fetch(A + 'api/record/start', {{ method: 'POST', mode: 'no-cors', body: '{{}}' }}));
+  await attempt('learn', () => fetch(A + 'api/learn?label=squat&token=' + T,
+                                     {{ method: 'POST', mode: 'no-cors', body: '{{"label":"squat"}}' }}));
+  await attempt('learn_json', () => fetch(A + 'api/learn', {{ method: 'POST', body: '{{"label":"squat"}}',
+      headers: {{ 'Content-Type': 'application/json', 'X-Kinedex-Token': T }} }}));
+  new Image().src = A + 'api/record/start?token=' + T;
+  document.getElementById('f').submit();
+  const es = new EventSource(A + 'api/events?token=' + T);
+  es.addEventListener('hello', () => {{ results.events = 'open'; }});
+  es.onerror = () => {{ results.events = results.events || 'refused'; es.close(); }};
+  setTimeout(() => {{ window.done = true; }}, 2000);
+}})();
+</script></body></html>""")
+        other = subprocess.Popen([sys.executable, "-m", "http.server", "0", "--bind", "127.0.0.1"], cwd=hostile_dir,
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        line = other.stdout.readline()
+        other_port = int(re.search(r"port (\d+)", line).group(1))
+        check(other_port != server.port, "a second origin")
+        hostile = browser.open(f"http://127.0.0.1:{other_port}/index.html")
+        hostile.wait_for("window.done === true", 30, "the hostile page's attempts")
+        results = hostile.eval("window.results")
+        check(all(v in ("blocked", "opaque", "refused") for v in results.values()) and results.get("events") != "open",
+              f"the hostile page read an answer: {results}")
+        time.sleep(0.5)
+        status, state = server.get("api/state")
+        live = state["live"]
+        check(not live["recording"], "a hostile page started a recording")
+        check(live["examples"] == {"squat": 1}, f"examples changed: {live['examples']}")
+        after = server.get("api/pattern?name=squat")[1]
+        check(after == before, "a hostile page replaced the operator's squat pattern")
+        check(page.eval("kinedex.poses") > 5, "the operator's page")
+        print(f"cross-origin: the hostile page on port {other_port} got {results}; no recording, "
+              f"the squat pattern unchanged")
+    finally:
+        browser.close()
+        if other:
+            other.terminate()
+            other.wait()
+        server.stop()
+
+
 try:
-    {"endpoints": case_endpoints, "library": case_library, "live": case_live, "flood": case_flood,
+    {"hostile": case_hostile, "limits": case_limits, "crossorigin": case_crossorigin, "endpoints": case_endpoints, "library": case_library, "live": case_live, "flood": case_flood,
      "learn": case_learn}[CASE]()
 finally:
     shutil.rmtree(WORK, ignore_errors=True)
