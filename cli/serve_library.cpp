@@ -35,7 +35,10 @@ LibraryService::LibraryService(std::string db, std::vector<std::string> pattern_
       index_(read_index(db_)),
       pattern_files_(std::move(pattern_files)),
       motion_options_(std::move(motion)),
-      folders_(named_folders(db_, index_, pattern_files_)) {}
+      folders_(named_folders(db_, index_, pattern_files_)) {
+    // The offered patterns are read at start, so that a bad one stops the server there.
+    for (const std::string& p : pattern_files_) read_pattern_file(p);
+}
 
 nlohmann::json LibraryService::info() const {
     nlohmann::json motions = nlohmann::json::array();

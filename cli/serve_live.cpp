@@ -272,6 +272,7 @@ void LiveSession::record(const stream::PoseSample& s) {
         for (std::int64_t m = 0; m < missing && recording_poses_.frames < limit; ++m, ++recording_poses_.frames)
             joints.insert(joints.end(), last.begin(), last.end());
     }
+    if (recording_poses_.frames >= limit) return void(recording_full_ = true);
     joints.insert(joints.end(), s.joints.begin(), s.joints.end());
     ++recording_poses_.frames;
     recording_next_ = s.frame + 1;

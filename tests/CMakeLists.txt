@@ -12,7 +12,7 @@ include(GoogleTest)
 gtest_discover_tests(kinedex_tests DISCOVERY_TIMEOUT 60)
 
 # The web server's rules and answers, called directly (cli/http_guard.hpp, cli/serve_api.hpp).
-add_executable(kinedex_http_tests test_http_guard.cpp test_support.cpp)
+add_executable(kinedex_http_tests test_http_guard.cpp)
 target_link_libraries(kinedex_http_tests PRIVATE kinedex_cli GTest::gtest_main)
 gtest_discover_tests(kinedex_http_tests DISCOVERY_TIMEOUT 60)
 

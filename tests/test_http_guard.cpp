@@ -3,6 +3,7 @@
 // error), and the pattern reader's limits. tests/web/test_web.py (case hostile) sends the
 // same over sockets to a running kinedex serve.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,6 @@
 #include "cli/serve_api.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
-#include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
@@ -150,13 +150,15 @@ TEST(HttpGuard, TokensAreFreshAndLong) {
 class ServeApiTest : public ::testing::Test {
 protected:
     void SetUp() override {
-        root = scratch_dir("kinedex_http_guard");
+        root = fs::temp_directory_path() / ("kinedex_http_guard_" + std::to_string(::getpid()));
+        fs::remove_all(root);
         pages = root / "web";
         fs::create_directories(pages);
         std::ofstream(pages / "index.html") << "<p>kinedex</p>";
         std::ofstream(root / "secret.txt") << "secret";
         fs::create_symlink(root / "secret.txt", pages / "out.html");
     }
+    void TearDown() override { fs::remove_all(root); }
     cli::HttpGuard rules = guard();
     fs::path root, pages;
 };
@@ -172,7 +174,9 @@ TEST_F(ServeApiTest, EveryAnswerIsJsonAndEveryRefusalAnError) {
         EXPECT_EQ(reply.status, expected[i]) << requests[i].path << ": " << reply.body;
         EXPECT_EQ(reply.content_type, "application/json");
         const nlohmann::json j = nlohmann::json::parse(reply.body);
-        if (reply.status != 200) EXPECT_TRUE(j.at("error").is_string()) << reply.body;
+        if (reply.status != 200) {
+            EXPECT_TRUE(j.at("error").is_string()) << reply.body;
+        }
     }
     EXPECT_NE(api.respond(post("/api/record/stop", R"({"label":"\u00ff"})")).body.find("A-Z a-z 0-9"),
               std::string::npos);
