@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <random>
 
@@ -32,10 +33,14 @@ bool is_valid_utf8(std::string_view text) {
         }
         std::size_t len = 0;
         std::uint32_t cp = 0, least = 0;
-        if ((c & 0xE0) == 0xC0) len = 2, cp = c & 0x1F, least = 0x80;
-        else if ((c & 0xF0) == 0xE0) len = 3, cp = c & 0x0F, least = 0x800;
-        else if ((c & 0xF8) == 0xF0) len = 4, cp = c & 0x07, least = 0x10000;
-        else return false;
+        if ((c & 0xE0) == 0xC0)
+            len = 2, cp = c & 0x1F, least = 0x80;
+        else if ((c & 0xF0) == 0xE0)
+            len = 3, cp = c & 0x0F, least = 0x800;
+        else if ((c & 0xF8) == 0xF0)
+            len = 4, cp = c & 0x07, least = 0x10000;
+        else
+            return false;
         if (i + len > n) return false;
         for (std::size_t k = 1; k < len; ++k) {
             if ((s[i + k] & 0xC0) != 0x80) return false;
@@ -49,8 +54,9 @@ bool is_valid_utf8(std::string_view text) {
 }
 
 bool is_clean_text(std::string_view text) {
-    return is_valid_utf8(text) &&
-           std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7F; });
+    return is_valid_utf8(text) && std::none_of(text.begin(), text.end(), [](char c) {
+               return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
+           });
 }
 
 std::string json_text(const nlohmann::json& j, int indent) {
@@ -110,14 +116,14 @@ std::optional<HttpRefusal> HttpGuard::refuse_head(const HttpRequest& req, Access
     if (!is_clean_text(req.path)) return HttpRefusal{400, "the path is not clean UTF-8 text"};
     const std::string host = lower(req.header("host"));
     if (std::find(hosts_.begin(), hosts_.end(), host) == hosts_.end())
-        return HttpRefusal{403, "Host " + quoted(req.header("host")) + " is not this server's address (" +
-                                    hosts_.front() + ")"};
+        return HttpRefusal{
+            403, "Host " + quoted(req.header("host")) + " is not this server's address (" + hosts_.front() + ")"};
     if (req.has_header("origin")) {
         const std::string origin = lower(req.header("origin"));
-        const bool ours = std::any_of(hosts_.begin(), hosts_.end(), [&](const std::string& h) {
-            return origin == "http://" + h;
-        });
-        if (!ours) return HttpRefusal{403, "a request from another site's page (Origin " + quoted(req.header("origin")) + ")"};
+        const bool ours =
+            std::any_of(hosts_.begin(), hosts_.end(), [&](const std::string& h) { return origin == "http://" + h; });
+        if (!ours)
+            return HttpRefusal{403, "a request from another site's page (Origin " + quoted(req.header("origin")) + ")"};
     }
     for (const auto& [name, value] : req.params)
         if (!is_clean_text(name) || !is_clean_text(value) || value.size() > kMaxParamBytes || name.size() > 64)
@@ -127,10 +133,9 @@ std::optional<HttpRefusal> HttpGuard::refuse_head(const HttpRequest& req, Access
         if (req.method != "GET" && req.method != "HEAD") return HttpRefusal{405, "the pages are read with GET"};
         return std::nullopt;
     }
-    const std::string given = req.has_header("x-kinedex-token") ? req.header("x-kinedex-token")
-                              : access == Access::read && req.params.count("token")
-                                  ? req.params.find("token")->second
-                                  : std::string();
+    const std::string given = req.has_header("x-kinedex-token")                     ? req.header("x-kinedex-token")
+                              : access == Access::read && req.params.count("token") ? req.params.find("token")->second
+                                                                                    : std::string();
     if (!same_text(given, token_))
         return HttpRefusal{403, std::string(given.empty() ? "no" : "a wrong") +
                                     " token: open the address kinedex serve printed (…?token=…)"};
@@ -157,7 +162,8 @@ std::optional<HttpRefusal> HttpGuard::refuse_head(const HttpRequest& req, Access
 std::optional<HttpRefusal> HttpGuard::refuse(const HttpRequest& req, Access access) const {
     if (auto r = refuse_head(req, access)) return r;
     if (access != Access::change) return std::nullopt;
-    if (req.body.size() > kMaxBodyBytes) return HttpRefusal{413, fmt::format("a body of at most {} bytes", kMaxBodyBytes)};
+    if (req.body.size() > kMaxBodyBytes)
+        return HttpRefusal{413, fmt::format("a body of at most {} bytes", kMaxBodyBytes)};
     if (!is_valid_utf8(req.body)) return HttpRefusal{400, "the body is not UTF-8"};
     const nlohmann::json j = nlohmann::json::parse(req.body, nullptr, false);
     if (j.is_discarded() || !j.is_object()) return HttpRefusal{400, req.path + " takes a JSON object as its body"};

@@ -30,16 +30,16 @@
 namespace kinedex::cli {
 
 // The limits (docs/web.md, "Limits", gives each one's reason).
-inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;       // a JSON body
-inline constexpr std::size_t kMaxHeadBytes = 16 * 1024;       // the request line and headers, in all
-inline constexpr std::size_t kMaxParamBytes = 4096;           // one query parameter's value
-inline constexpr std::size_t kMaxNameBytes = 64;              // a label or a pattern's name
-inline constexpr auto kRequestReadTime = std::chrono::seconds(5);  // to send a request, head and body
-inline constexpr auto kKeepAliveIdle = std::chrono::seconds(5);    // between requests on one connection
-inline constexpr std::size_t kMaxConnections = 48;            // open at once, from everyone
-inline constexpr std::size_t kMaxConnectionsPerClient = 32;   // from one address
-inline constexpr std::size_t kMaxUnansweredPerClient = 8;     // still sending their request, one address
-inline constexpr std::size_t kMaxEventStreams = 8;            // /api/events at once
+inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;             // a JSON body
+inline constexpr std::size_t kMaxHeadBytes = 16 * 1024;             // the request line and headers, in all
+inline constexpr std::size_t kMaxParamBytes = 4096;                 // one query parameter's value
+inline constexpr std::size_t kMaxNameBytes = 64;                    // a label or a pattern's name
+inline constexpr auto kRequestReadTime = std::chrono::seconds(5);   // to send a request, head and body
+inline constexpr auto kKeepAliveIdle = std::chrono::seconds(5);     // between requests on one connection
+inline constexpr std::size_t kMaxConnections = 48;                  // open at once, from everyone
+inline constexpr std::size_t kMaxConnectionsPerClient = 32;         // from one address
+inline constexpr std::size_t kMaxUnansweredPerClient = 8;           // still sending their request, one address
+inline constexpr std::size_t kMaxEventStreams = 8;                  // /api/events at once
 inline constexpr std::size_t kServerThreads = kMaxConnections + 4;  // the spare ones refuse the rest
 
 // The rule for names from clients: 1 to kMaxNameBytes of A-Z a-z 0-9 _ . - (a file name
@@ -56,7 +56,7 @@ std::string json_text(const nlohmann::json& j, int indent = -1);
 
 struct HttpRequest {
     std::string method;
-    std::string path;  // decoded, without the query
+    std::string path;                                 // decoded, without the query
     std::multimap<std::string, std::string> params;   // the query's, decoded
     std::multimap<std::string, std::string> headers;  // names in lower case
     std::string body;

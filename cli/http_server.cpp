@@ -1,3 +1,5 @@
+#include "cli/http_server.hpp"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -8,7 +10,6 @@
 #include <cerrno>
 #include <cstring>
 
-#include "cli/http_server.hpp"
 #include "kinedex/core/offline/error.hpp"
 
 namespace kinedex::cli {
@@ -36,9 +37,7 @@ public:
     void disarm() { armed_ = false; }
 
     bool is_readable() const override { return wait(POLLIN, read_wait()) > 0; }
-    bool is_writable() const override {
-        return wait(POLLOUT, static_cast<int>(write_timeout_.count())) > 0;
-    }
+    bool is_writable() const override { return wait(POLLOUT, static_cast<int>(write_timeout_.count())) > 0; }
     ssize_t read(char* ptr, size_t size) override {
         if (armed_ && bytes_left_ == 0) return -1;  // past kMaxHeadBytes + kMaxBodyBytes
         if (wait(POLLIN, read_wait()) <= 0) return -1;
@@ -182,7 +181,8 @@ int GuardedServer::bind_exclusive(const std::string& host, int port) {
         const int e = errno;
         throw InputError("cannot listen on " + host + ":" + std::to_string(port) + ": " +
                          (e == EADDRINUSE ? std::string("address in use (another server on that port?)")
-                                          : e ? std::string(std::strerror(e)) : std::string("no such address")));
+                          : e             ? std::string(std::strerror(e))
+                                          : std::string("no such address")));
     }
     return bound;
 }
@@ -207,7 +207,8 @@ std::uint64_t GuardedServer::admit(const std::string& client, int sock) {
     auto oldest_waiting = [&](bool same_client) {
         Connection* best = nullptr;
         for (Connection& c : open_)
-            if (!c.pushed_out && !c.answering && (!same_client || c.client == client) && (!best || c.since < best->since))
+            if (!c.pushed_out && !c.answering && (!same_client || c.client == client) &&
+                (!best || c.since < best->since))
                 best = &c;
         return best;
     };
@@ -270,7 +271,8 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
                     if (c.id == id) c.answering = false, c.since = Clock::now();
             }
             bool ready = false;
-            for (auto until = Clock::now() + kKeepAliveIdle; !ready && Clock::now() < until && svr_sock_ != INVALID_SOCKET;) {
+            for (auto until = Clock::now() + kKeepAliveIdle;
+                 !ready && Clock::now() < until && svr_sock_ != INVALID_SOCKET;) {
                 pollfd p{sock, POLLIN, 0};
                 ready = ::poll(&p, 1, 100) > 0;
             }

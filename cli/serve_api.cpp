@@ -14,11 +14,13 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string type_of_file(const fs::path& file) {
-    static const std::map<std::string, std::string> types = {
-        {".html", "text/html; charset=utf-8"}, {".js", "text/javascript; charset=utf-8"},
-        {".css", "text/css; charset=utf-8"},   {".png", "image/png"},
-        {".svg", "image/svg+xml"},             {".json", "application/json"},
-        {".txt", "text/plain; charset=utf-8"}};
+    static const std::map<std::string, std::string> types = {{".html", "text/html; charset=utf-8"},
+                                                             {".js", "text/javascript; charset=utf-8"},
+                                                             {".css", "text/css; charset=utf-8"},
+                                                             {".png", "image/png"},
+                                                             {".svg", "image/svg+xml"},
+                                                             {".json", "application/json"},
+                                                             {".txt", "text/plain; charset=utf-8"}};
     const auto it = types.find(file.extension().string());
     return it == types.end() ? "application/octet-stream" : it->second;
 }

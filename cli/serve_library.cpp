@@ -19,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // The folders a client may name files in: the index's, its motions', the patterns'.
-std::vector<fs::path> named_folders(const std::string& db, const Index& index, const std::vector<std::string>& patterns) {
+std::vector<fs::path> named_folders(const std::string& db, const Index& index,
+                                    const std::vector<std::string>& patterns) {
     std::vector<fs::path> out{fs::absolute(db).parent_path()};
     for (const IndexedMotion& m : index.motions) out.push_back(fs::absolute(m.path).parent_path());
     for (const std::string& p : patterns) out.push_back(fs::absolute(p).parent_path());

@@ -319,10 +319,11 @@ nlohmann::json LiveSession::record_stop(const std::string& label) {
     if (recording_poses_.frames < shortest)
         throw InputError(fmt::format("the recording has {} frames, an example needs {} (a quarter of a second)",
                                      recording_poses_.frames, shortest));
-    examples_.push_back({label, std::move(recording_poses_)});
+    examples_.push_back({label, std::make_shared<const Poses>(std::move(recording_poses_))});
     int of_label = 0;
     for (const Example& e : examples_) of_label += e.label == label;
-    nlohmann::json out = {{"label", label}, {"frames", examples_.back().poses.frames}, {"examples_of_label", of_label}};
+    nlohmann::json out = {
+        {"label", label}, {"frames", examples_.back().poses->frames}, {"examples_of_label", of_label}};
     if (recording_full_)
         out["warning"] = fmt::format("the recording reached its limit of {:g} s: the example is its first {:g} s",
                                      config_.record_limit_s, config_.record_limit_s);
@@ -330,8 +331,8 @@ nlohmann::json LiveSession::record_stop(const std::string& label) {
 }
 
 nlohmann::json LiveSession::learn(const std::string& label) {
-    // The examples are copied under the lock and learned from without it: the page's
-    // requests, the viewer and the recording go on meanwhile.
+    // The examples (shared, never changed once kept) are taken under the lock and learned
+    // from without it: the page's requests, the viewer and the recording go on meanwhile.
     if (!is_valid_name(label)) throw InputError(std::string("a label is a name: ") + kNameRule);
     std::vector<Example> kept;
     stream::StreamSetup setup;
@@ -347,7 +348,7 @@ nlohmann::json LiveSession::learn(const std::string& label) {
     // template in them would start cold (run_stream), and one performer's own takes carry
     // over better in the 31 (docs/design.md, "Examples alone").
     for (const Example& e : kept)
-        (e.label == label ? examples : negatives).push_back(decimate(compute_features(e.poses, setup.units), k));
+        (e.label == label ? examples : negatives).push_back(decimate(compute_features(*e.poses, setup.units), k));
     if (examples.empty()) throw InputError("no example labelled '" + label + "' has been recorded");
     Pattern p = learn_pattern(label, examples, negatives);
     p.examples.assign(examples.size(), "recorded from " + stream_name());

@@ -67,7 +67,7 @@ public:
 private:
     struct Example {
         std::string label;
-        Poses poses;
+        std::shared_ptr<const Poses> poses;  // shared: learn() reads them without the lock
     };
     void run_stream(std::stop_token stop);
     void view(std::stop_token stop);

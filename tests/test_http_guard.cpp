@@ -165,9 +165,12 @@ protected:
 
 TEST_F(ServeApiTest, EveryAnswerIsJsonAndEveryRefusalAnError) {
     const cli::ServeApi api(rules, pages, nullptr, nullptr);
-    const std::vector<HttpRequest> requests = {get("/api/state"), get("/api/nothing"), post("/api/record/start", "{}"),
+    const std::vector<HttpRequest> requests = {get("/api/state"),
+                                               get("/api/nothing"),
+                                               post("/api/record/start", "{}"),
                                                post("/api/record/stop", R"({"label":"\u00ff"})"),
-                                               post("/api/learn", "{}"), with(get("/api/state"), "host", "evil:1")};
+                                               post("/api/learn", "{}"),
+                                               with(get("/api/state"), "host", "evil:1")};
     const std::vector<int> expected = {200, 404, 400, 400, 400, 403};
     for (std::size_t i = 0; i < requests.size(); ++i) {
         const cli::HttpReply reply = api.respond(requests[i]);
@@ -216,8 +219,8 @@ TEST_F(ServeApiTest, FoldersRefuseEverythingOutsideThemAlike) {
 
 // A pattern file of a valid template with `extra` fields.
 std::string pattern_text(const std::string& extra, std::size_t columns = 3) {
-    nlohmann::json j = {{"format", "kinedex-pattern"}, {"version", 1}, {"name", "p"}, {"kind", "motion_template"},
-                        {"threshold", 0.1}, {"duration_s", {0.5, 1.0}}};
+    nlohmann::json j = {{"format", "kinedex-pattern"}, {"version", 1},     {"name", "p"},
+                        {"kind", "motion_template"},   {"threshold", 0.1}, {"duration_s", {0.5, 1.0}}};
     j["template"] = nlohmann::json::array();
     for (std::size_t c = 0; c < columns; ++c) j["template"].push_back(std::vector<double>(31, 0.5));
     std::string text = j.dump();
@@ -238,11 +241,12 @@ TEST(PatternLimits, ALongTemplateIsRefusedNamingItsColumns) {
 
 TEST(PatternLimits, AWrongOscFieldIsRefusedByTheOneReader) {
     EXPECT_NO_THROW(pattern_from_json("p.json", pattern_text(R"("osc": {"address": "/go", "args": [1, "a"]})")));
-    for (const char* bad : {R"("osc": {"address": 5})", R"("osc": {"address": "go"})", R"("osc": [1])",
-                            R"("osc": {"args": [null]})", R"("osc": {"qlab": {"address": "x"}})",
-                            R"("osc": {"args": [4294967296]})"})
+    for (const char* bad :
+         {R"("osc": {"address": 5})", R"("osc": {"address": "go"})", R"("osc": [1])", R"("osc": {"args": [null]})",
+          R"("osc": {"qlab": {"address": "x"}})", R"("osc": {"args": [4294967296]})"})
         EXPECT_THROW(pattern_from_json("p.json", pattern_text(bad)), InputError) << bad;
-    const PatternFile f = pattern_file_from_json("p.json", pattern_text(R"("osc": {"address": "/a", "qlab": {"args": [true]}})"));
+    const PatternFile f =
+        pattern_file_from_json("p.json", pattern_text(R"("osc": {"address": "/a", "qlab": {"args": [true]}})"));
     ASSERT_TRUE(f.osc);
     EXPECT_EQ(f.osc->plain.address, "/a");
     ASSERT_TRUE(f.osc->named.at("qlab").args);

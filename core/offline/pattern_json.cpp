@@ -122,7 +122,8 @@ PatternFile pattern_file_from_json(const std::string& path, const std::string& t
     const nlohmann::json& columns = f.at("template");
     if (!columns.is_array() || columns.empty()) f.fail("template", "must be a non-empty array of columns");
     if (columns.size() > kMaxTemplateColumns)
-        f.fail("template", fmt::format("has {} columns, a pattern holds at most {}", columns.size(), kMaxTemplateColumns));
+        f.fail("template",
+               fmt::format("has {} columns, a pattern holds at most {}", columns.size(), kMaxTemplateColumns));
     for (std::size_t c = 0; c < columns.size(); ++c) {
         // The fraction of examples with each feature on.
         const std::vector<double> values = f.numbers_in(columns[c], fmt::format("template[{}]", c), 0, 1);

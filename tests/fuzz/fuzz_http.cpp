@@ -82,7 +82,8 @@ cli::HttpRequest request_of(const std::uint8_t* data, std::size_t size) {
         const auto amp = query.find('&');
         const std::string_view pair = query.substr(0, amp);
         const auto eq = pair.find('=');
-        r.params.emplace(std::string(pair.substr(0, eq)), eq == std::string_view::npos ? "" : std::string(pair.substr(eq + 1)));
+        r.params.emplace(std::string(pair.substr(0, eq)),
+                         eq == std::string_view::npos ? "" : std::string(pair.substr(eq + 1)));
         query = amp == std::string_view::npos ? std::string_view() : query.substr(amp + 1);
     }
     for (std::string_view line = next_line(rest); !line.empty(); line = next_line(rest)) {

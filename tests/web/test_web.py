@@ -1,7 +1,10 @@
 """kinedex serve's pages in a real browser (Debian's headless chromium) and its endpoints
 against the command's own output. One case per invocation (ctest runs each):
 
-    test_web.py KINEDEX CASE [SCREENSHOT_DIR]      CASE: endpoints, library, live, flood, learn
+    test_web.py KINEDEX CASE [SCREENSHOT_DIR]
+
+CASE: endpoints, library, live, flood, learn; hostile, limits, crossorigin (issue 33: the
+server against hostile clients, its limits, and another site's page in the same browser).
 
 Every case makes its sim sessions, patterns and index in a scratch folder, starts
 `kinedex serve` on a free loopback port, and stops it at the end."""
