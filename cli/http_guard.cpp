@@ -113,6 +113,13 @@ Access access_of(const HttpRequest& req) {
 }
 
 std::optional<HttpRefusal> HttpGuard::refuse_head(const HttpRequest& req, Access access) const {
+    // The head's size as sent, near enough: the connection has read at most kMaxHeadBytes
+    // + kMaxBodyBytes of it (cli/http_server.cpp), the rules allow kMaxHeadBytes.
+    std::size_t head = req.method.size() + req.path.size();
+    for (const auto& [name, value] : req.params) head += name.size() + value.size() + 2;
+    for (const auto& [name, value] : req.headers) head += name.size() + value.size() + 4;
+    if (head > kMaxHeadBytes)
+        return HttpRefusal{431, fmt::format("a request head of about {} bytes: at most {}", head, kMaxHeadBytes)};
     if (!is_clean_text(req.path)) return HttpRefusal{400, "the path is not clean UTF-8 text"};
     const std::string host = lower(req.header("host"));
     if (std::find(hosts_.begin(), hosts_.end(), host) == hosts_.end())

@@ -136,6 +136,9 @@ TEST(HttpGuard, PathsAndParametersAreCleanText) {
     HttpRequest bad = get("/api/pattern");
     bad.params.emplace("name", "\xFF");
     EXPECT_EQ(status_of(bad), 400);
+    HttpRequest padded = get("/live.html");
+    for (int i = 0; i < 20; ++i) padded.headers.emplace("x-pad-" + std::to_string(i), std::string(1000, 'a'));
+    EXPECT_EQ(status_of(padded), 431);
     HttpRequest long_one = get("/api/query");
     long_one.params.emplace("clip", std::string(cli::kMaxParamBytes + 1, 'a'));
     EXPECT_EQ(status_of(long_one), 400);

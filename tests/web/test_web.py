@@ -502,7 +502,15 @@ def case_hostile():
                                                             "Content-Type: application/json",
                                                             f"Content-Length: {70 * 1024}"], b" " * (70 * 1024)))
         check(status == 413, f"a 70 KiB body: {status} {body}")
-        print("finding 5: a 100 MB body refused at its head (413), a chunked body 411, 70 KiB 413")
+        # Heads: 30 header lines of 1,000 bytes (past kMaxHeadBytes, 16 KiB), and one line of 9,000 bytes.
+        status, body = timed("a 30 KB head", 3, lambda: raw(port, req("GET", "/live.html",
+                                                                      [f"X-Pad-{i}: " + "a" * 1000 for i in range(30)])))
+        check(status == 431 and "error" in body, f"a 30 KB head: {status} {body}")
+        status, body = raw(port, req("GET", "/live.html", ["X-Long: " + "a" * 9000]))
+        check(status == 400 and "error" in body, f"a 9,000-byte header line: {status} {body}")
+        alive("long heads")
+        print("finding 5: a 100 MB body refused at its head (413), a chunked body 411, 70 KiB 413; "
+              "a 30 KB head 431, a 9,000-byte header line 400")
 
         # Finding 4: held connections. 40 slowloris (a header line a second) and 300 idle connections: the page
         # and the API still answer at once, and the slow ones are closed within the request time.
