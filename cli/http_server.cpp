@@ -143,6 +143,9 @@ GuardedServer::GuardedServer() {
         ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     });
     set_payload_max_length(kMaxBodyBytes);
+    // What the answers' Keep-Alive header says; process_and_close_socket keeps to it.
+    set_keep_alive_max_count(kRequestsPerConnection);
+    set_keep_alive_timeout(std::chrono::duration_cast<std::chrono::seconds>(kKeepAliveIdle).count());
     set_read_timeout(kReadTimeout);
     set_write_timeout(kWriteTimeout);
     set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
