@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cctype>
+#include <cmath>
 #include <random>
 
 #include "kinedex/core/offline/error.hpp"
@@ -210,7 +211,8 @@ int int_param(const HttpRequest& req, const std::string& name, int fallback) {
     const auto it = req.params.find(name);
     if (it == req.params.end()) return fallback;
     double v = 0;
-    if (!parse_number(it->second, v) || v != static_cast<double>(static_cast<long long>(v)) || v > 1e9 || v < -1e9)
+    // The range first (NaN fails it): a cast of a double past int's range is undefined.
+    if (!parse_number(it->second, v) || !(std::abs(v) <= 1e9) || v != std::floor(v))
         throw InputError(name + " must be a whole number, got " + quoted(it->second));
     return static_cast<int>(v);
 }
