@@ -50,6 +50,17 @@ endif()
 # No fused multiply-add contraction: offline code runs vectorized over frames and live code
 # one frame at a time, and both must round alike (bit-identical features and hits).
 add_compile_options(-ffp-contract=off)
+# Assertions (the preconditions, as asserts) in a Release build: on in the sanitizer and
+# fuzz builds, which exist to find what the default build does not check.
+if(KINEDEX_SANITIZE OR KINEDEX_FUZZ)
+  set(_kinedex_asserts_default ON)
+else()
+  set(_kinedex_asserts_default OFF)
+endif()
+option(KINEDEX_ASSERTS "Compile assert()s in whatever the build type (-UNDEBUG)" ${_kinedex_asserts_default})
+if(KINEDEX_ASSERTS)
+  add_compile_options(-UNDEBUG)
+endif()
 if(KINEDEX_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -63,6 +74,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+# Boost.Lockfree (header-only) is in stream's public headers (pose_tap.hpp, queue_port.hpp).
+find_package(Boost 1.65 REQUIRED CONFIG)
 # Libraries without a CMake package, found once here (their imported targets are then
 # visible in every folder below).
 find_package(PkgConfig REQUIRED)
@@ -80,6 +93,9 @@ add_subdirectory(stream)
 add_subdirectory(firmware_host)
 add_subdirectory(drivers)
 add_subdirectory(sim)
+# The live pipeline links core/runtime alone (tests/layering checks the includes).
+include(cmake/kinedex_link_rules.cmake)
+kinedex_links_within(kinedex_stream kinedex_core_runtime)
 
 # The command, and what only kinedex's own build has: tests, benchmarks, fuzz harnesses.
 option(KINEDEX_BUILD_CLI "Build the kinedex command" ${PROJECT_IS_TOP_LEVEL})

@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -21,7 +22,6 @@
 #include "kinedex/firmware_host/device_skeleton.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
-#include "kinedex/stream/motion_setup.hpp"
 #include "kinedex/stream/online_matcher.hpp"
 #include "kinedex/stream/online_segmenter.hpp"
 #include "kinedex/stream/pipeline.hpp"
@@ -386,8 +386,8 @@ void BM_StageContinuous(benchmark::State& state) {
     const auto& c = live_corpus();
     const auto n = static_cast<std::ptrdiff_t>(state.range(0));
     const std::vector<Pattern> patterns(c.library.begin(), c.library.begin() + n);
-    stream::FrameStage stage(patterns, static_cast<double>(state.range(1)));
-    stage.setup(stream::setup_for(c.motion));
+    stream::FrameStage stage(patterns, {.continuous_hz = static_cast<double>(state.range(1))});
+    stage.setup(setup_for(c.motion));
     const stream::StreamKinematics& fk = stage.kinematics();
     stream::StreamKinematics::Context context = fk.make_context();
     std::vector<stream::QueuedFrame> poses(static_cast<std::size_t>(c.motion.frames));

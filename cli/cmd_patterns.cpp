@@ -94,7 +94,7 @@ int run_learn_segments(const LearnArgs& a) {
     try {
         sp = learn_segment_pattern(codes, negative_codes, fps, static_cast<FeatureSet>(set), masks[set], mode, a.slack,
                                    learning);
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         throw InputError(a.clips[0] + ": " + e.what());
     }
     sp.refractory_s = a.refractory;

@@ -56,7 +56,7 @@ int run_record(const RecordArgs& a) {
     std::unique_ptr<stream::Recorder> recorder;
     try {
         recorder = std::make_unique<stream::Recorder>(source->setup());
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         throw InputError(e.what());
     }
     print_source_events(*source, false);

@@ -35,7 +35,7 @@ int run_send(const SendArgs& a) {
     drivers::HostPort target;
     try {
         target = drivers::parse_host_port(where, "127.0.0.1", "--to " + scheme + ":");
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         throw InputError(e.what());
     }
     const LoadOptions lo = a.motion.load();

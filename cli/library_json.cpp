@@ -36,7 +36,7 @@ SearchAnswer search_patterns(const Index& index, const std::string& db, std::spa
     const auto t0 = std::chrono::steady_clock::now();
     try {
         a.hits = search_library(index, patterns, gating);
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         throw InputError(db + ": " + e.what());
     }
     a.micros = micros_since(t0);

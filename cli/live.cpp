@@ -179,7 +179,7 @@ int run_live(stream::Source& source, const LiveArgs& a, std::stop_token stop, bo
                                              : "kinedex: " + what + "\n";
                 std::fputs(line.c_str(), as_json ? stdout : stderr);
             });
-        } catch (const std::invalid_argument& e) {
+        } catch (const Error& e) {
             throw UsageError(e.what());
         }
         sinks.push_back(osc.get());

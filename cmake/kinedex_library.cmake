@@ -22,8 +22,9 @@ function(kinedex_library target export_name)
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
-# kinedex_headers(FOLDER): installs FOLDER's headers as <kinedex/FOLDER/...>.
+# kinedex_headers(FOLDER): installs FOLDER's public headers as <kinedex/FOLDER/...>; a
+# detail/ folder is private to its room (no public header includes one) and stays out.
 function(kinedex_headers folder)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kinedex/${folder}
-          FILES_MATCHING PATTERN "*.hpp")
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "detail" EXCLUDE)
 endfunction()

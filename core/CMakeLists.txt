@@ -1,5 +1,5 @@
-# core: two rooms, each a target, linking downwards only (tests/check_layering.py checks
-# the includes against the same rule).
+# core: two rooms, each a target, linking downwards only (tests/layering/check_layering.cmake
+# checks the includes against the same rule, cmake/kinedex_link_rules.cmake the links).
 #   runtime/  what the per-frame path runs: plans, trackers, matchers (no I/O, no JSON,
 #             no allocation after set-up). Uses nothing of ours.
 #   offline/  formats, rig mapping, whole-motion passes, the index and its file, queries,

@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <stdexcept>
 #include <thread>
 
+#include "kinedex/core/offline/motion_setup.hpp"
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/drivers/uri_options.hpp"
 #include "kinedex/stream/clock.hpp"
-#include "kinedex/stream/motion_setup.hpp"
 
 namespace kinedex::drivers {
 namespace {
@@ -38,23 +38,23 @@ AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions&
             else if (k == "wait")
                 o.wait_s = uri_number(k, v, 0, 86400);
             else
-                throw std::invalid_argument("unknown " + scheme + " option '" + k + "' (skeleton, fps, wait)");
+                throw Error("unknown " + scheme + " option '" + k + "' (skeleton, fps, wait)");
         }
     if (skeleton.empty())
-        throw std::invalid_argument(scheme + rest + ": needs ?skeleton=FILE.bvh, the BVH the suit's software exports");
+        throw Error(scheme + rest + ": needs ?skeleton=FILE.bvh, the BVH the suit's software exports");
     o.skeleton = read_motion(skeleton, load);
     if (o.skeleton.skeleton.nodes.empty() || o.skeleton.skeleton.nodes[0].bone_end)
-        throw std::invalid_argument(skeleton + ": the skeleton of an Axis stream is a BVH file");
+        throw Error(skeleton + ": the skeleton of an Axis stream is a BVH file");
     return o;
 }
 
 AxisSource::AxisSource(AxisOptions options, std::stop_token stop)
     : options_(std::move(options)),
-      setup_(stream::setup_for(options_.skeleton, options_.up)),
+      setup_(setup_for(options_.skeleton, options_.up)),
       clock_(options_.fps > 0 ? options_.fps : options_.skeleton.fps) {
     if (setup_.skeleton.channel_count > stream::kMaxChannels)
-        throw std::runtime_error(fmt::format("{}: {} channels, the pipeline carries at most {}", options_.skeleton.path,
-                                             setup_.skeleton.channel_count, stream::kMaxChannels));
+        throw Error(fmt::format("{}: {} channels, the pipeline carries at most {}", options_.skeleton.path,
+                                setup_.skeleton.channel_count, stream::kMaxChannels));
     setup_.fps = clock_.fps();
     std::vector<float> rest(static_cast<std::size_t>(setup_.skeleton.channel_count), 0.0f);
     if (options_.skeleton.frames > 0) {
@@ -74,10 +74,10 @@ AxisSource::AxisSource(AxisOptions options, std::stop_token stop)
         return;
     }
     if (!connect(stop, options_.wait_s))
-        throw std::runtime_error(where + ": " +
-                                 (stop.stop_requested() ? std::string("stopped before the server accepted")
-                                                        : "no server accepted (is the BVH broadcast on, over TCP, "
-                                                          "to this port?)"));
+        throw Error(where + ": " +
+                    (stop.stop_requested() ? std::string("stopped before the server accepted")
+                                           : "no server accepted (is the BVH broadcast on, over TCP, "
+                                             "to this port?)"));
 }
 
 double AxisSource::seconds() const {
@@ -88,11 +88,12 @@ bool AxisSource::connect(const std::stop_token& stop, double wait_s) {
     auto wait = std::chrono::milliseconds(50);
     const std::int64_t start = stream::now_ns();
     while (!stop.stop_requested()) {
-        std::string error;
-        if (tcp_.connect(options_.host, options_.port, 500, error)) {
+        try {
+            tcp_.connect(options_.host, options_.port, 500);
             decoder_->clear();
             if (out_) report("connected", fmt::format("Axis server {}:{}", options_.host, options_.port), seconds());
             return true;
+        } catch (const Error&) {  // not there yet: try again after the back-off
         }
         if (wait_s > 0 && static_cast<double>(stream::now_ns() - start) * 1e-9 > wait_s) return false;
         std::this_thread::sleep_for(wait);

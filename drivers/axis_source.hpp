@@ -34,7 +34,7 @@ AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions&
 
 class AxisSource final : public stream::Source, private AxisDecoder::Listener {
 public:
-    // TCP: connects (retrying until wait_s or `stop`); UDP: binds. Throws std::runtime_error.
+    // TCP: connects (retrying until wait_s or `stop`); UDP: binds. Throws Error.
     AxisSource(AxisOptions options, std::stop_token stop);
     int port() const { return udp_ ? udp_->port() : options_.port; }
     stream::StreamSetup setup() override { return setup_; }

@@ -1,7 +1,6 @@
 #include "kinedex/drivers/device_source.hpp"
 
 #include <chrono>
-#include <stdexcept>
 #include <thread>
 
 #include "kinedex/core/offline/rig_map.hpp"
@@ -12,12 +11,15 @@ namespace kinedex::drivers {
 
 DeviceSource::DeviceSource(std::unique_ptr<proto::Transport> transport, bool live)
     : transport_(std::move(transport)), live_(live) {
-    std::string error;
-    if (!transport_->open(error)) throw std::runtime_error(transport_->describe() + ": " + error);
-    if (!handshake(error)) throw std::runtime_error(transport_->describe() + ": " + error);
+    try {
+        transport_->open();
+        handshake();
+    } catch (const Error& e) {
+        throw Error(transport_->describe() + ": " + e.what());
+    }
     setup_.skeleton = proto::skeleton_for(descriptor_);
     if (rotation_frame_size(setup_.skeleton) > stream::kMaxChannels)
-        throw std::runtime_error(transport_->describe() + ": skeleton has too many joints for the pipeline");
+        throw Error(transport_->describe() + ": skeleton has too many joints for the pipeline");
     setup_.rig = map_rig(setup_.skeleton, transport_->describe());
     setup_.z_up = descriptor_.z_up;
     setup_.encoding = stream::FrameEncoding::local_rotations;  // forward kinematics straight from the quaternions
@@ -26,40 +28,29 @@ DeviceSource::DeviceSource(std::unique_ptr<proto::Transport> transport, bool liv
     setup_.name = transport_->describe() + " (" + descriptor_.device_name + ")";
 }
 
-bool DeviceSource::handshake(std::string& error) {
+void DeviceSource::handshake() {
     std::vector<std::uint8_t> hello;
     proto::encode_hello(hello);
-    if (!transport_->write(hello.data(), hello.size())) {
-        error = "device went away during the handshake";
-        return false;
-    }
+    if (!transport_->write(hello.data(), hello.size())) throw Error("device went away during the handshake");
     std::uint8_t buf[4096];
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
     while (std::chrono::steady_clock::now() < deadline) {
         const int n = transport_->read(buf, sizeof buf, 50);
-        if (n < 0) {
-            error = "device went away during the handshake";
-            return false;
-        }
+        if (n < 0) throw Error("device went away during the handshake");
         decoder_.feed({buf, static_cast<std::size_t>(n)});
         proto::Message m;
         while (decoder_.next(m)) {
             if (m.type != proto::MessageType::descriptor) continue;
+            std::string error;
             auto d = proto::decode_descriptor(m.payload, error);
-            if (!d) {
-                error = "bad descriptor: " + error;
-                return false;
-            }
-            if (!descriptor_.joints.empty() && d->joints.size() != descriptor_.joints.size()) {
-                error = "the device came back with another skeleton";
-                return false;
-            }
+            if (!d) throw Error("bad descriptor: " + error);
+            if (!descriptor_.joints.empty() && d->joints.size() != descriptor_.joints.size())
+                throw Error("the device came back with another skeleton");
             descriptor_ = std::move(*d);
-            return true;
+            return;
         }
     }
-    error = "no descriptor within 2 s of HELLO (not a kinedex device, or protocol mismatch)";
-    return false;
+    throw Error("no descriptor within 2 s of HELLO (not a kinedex device, or protocol mismatch)");
 }
 
 void DeviceSource::reconnect(const std::stop_token& stop) {
@@ -68,15 +59,17 @@ void DeviceSource::reconnect(const std::stop_token& stop) {
     auto wait = std::chrono::milliseconds(20);
     while (!stop.stop_requested()) {
         std::this_thread::sleep_for(wait);
-        std::string error;
         decoder_.clear();
-        if (transport_->open(error) && handshake(error)) {
+        try {
+            transport_->open();
+            handshake();
             std::vector<std::uint8_t> start;
             proto::encode_start(start);
             if (transport_->write(start.data(), start.size())) {
                 ++reconnects_;
                 return;
             }
+        } catch (const Error&) {  // still away: try again after the back-off
         }
         transport_->close();
         wait = std::min(wait * 2, std::chrono::milliseconds(1000));  // back-off

@@ -11,7 +11,7 @@ namespace kinedex::drivers {
 
 class DeviceSource final : public stream::Source {
 public:
-    // Opens the transport and performs the handshake; throws std::runtime_error with a
+    // Opens the transport and performs the handshake; throws Error with a
     // clear message when the device is absent or answers wrongly.
     // live: drop frames when the pipeline is behind (a real device); false: wait (a
     // simulated device read as fast as possible, where nothing may be lost).
@@ -23,7 +23,7 @@ public:
 
 private:
     // HELLO, then wait for the DESCRIPTOR; false on timeout or a bad descriptor.
-    bool handshake(std::string& error);
+    void handshake();  // throws Error saying why
     void reconnect(const std::stop_token& stop);
 
     std::unique_ptr<proto::Transport> transport_;

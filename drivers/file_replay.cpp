@@ -3,19 +3,19 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <stdexcept>
 #include <thread>
 
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/poses.hpp"
-#include "kinedex/stream/motion_setup.hpp"
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex::drivers {
 
 FileReplaySource::FileReplaySource(Motion motion, double speed, UpAxis up)
-    : motion_(std::move(motion)), speed_(speed), setup_(stream::setup_for(motion_, up)) {
+    : motion_(std::move(motion)), speed_(speed), setup_(setup_for(motion_, up)) {
     if (motion_.skeleton.channel_count > stream::kMaxChannels)
-        throw std::invalid_argument(motion_.path + ": " + std::to_string(motion_.skeleton.channel_count) +
-                                    " channels, the pipeline carries at most " + std::to_string(stream::kMaxChannels));
+        throw Error(motion_.path + ": " + std::to_string(motion_.skeleton.channel_count) +
+                    " channels, the pipeline carries at most " + std::to_string(stream::kMaxChannels));
 }
 
 void FileReplaySource::run(stream::FramePort& out, std::stop_token stop) {

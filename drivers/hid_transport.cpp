@@ -31,20 +31,14 @@ void HidTransport::Close::operator()(hid_device_* dev) const {
 
 HidTransport::~HidTransport() = default;
 
-bool HidTransport::open(std::string& error) {
+void HidTransport::open() {
     close();
-    if (hid_init() != 0) {
-        error = "hidapi could not start";
-        return false;
-    }
+    if (hid_init() != 0) throw Error("hidapi could not start");
     const std::wstring ws = widen(serial_);
     dev_.reset(hid_open(vid_, pid_, serial_.empty() ? nullptr : ws.c_str()));
-    if (!dev_) {
-        error = "no HID device " + describe().substr(4) +
-                " (absent, or no permission: see docs/devices.md for the udev rule)";
-        return false;
-    }
-    return true;
+    if (!dev_)
+        throw Error("no HID device " + describe().substr(4) +
+                    " (absent, or no permission: see docs/devices.md for the udev rule)");
 }
 
 void HidTransport::close() {

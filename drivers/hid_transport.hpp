@@ -14,7 +14,7 @@ class HidTransport final : public IdentifiedTransport {
 public:
     HidTransport(std::uint16_t vid, std::uint16_t pid, std::string serial);
     ~HidTransport() override;
-    bool open(std::string& error) override;
+    void open() override;
     void close() override;
     int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
     bool write(const std::uint8_t* data, std::size_t size) override;

@@ -12,7 +12,6 @@
 #include <charconv>
 #include <cstring>
 #include <memory>
-#include <stdexcept>
 
 namespace kinedex::drivers {
 namespace {
@@ -22,7 +21,7 @@ struct AddrInfoFree {
 };
 using AddrInfo = std::unique_ptr<addrinfo, AddrInfoFree>;
 
-AddrInfo resolve(const std::string& host, int port, int socktype, bool passive, std::string& error) {
+AddrInfo resolve(const std::string& host, int port, int socktype, bool passive) {
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = socktype;
@@ -30,10 +29,7 @@ AddrInfo resolve(const std::string& host, int port, int socktype, bool passive, 
     addrinfo* out = nullptr;
     const std::string service = std::to_string(port);
     const int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(), service.c_str(), &hints, &out);
-    if (rc != 0) {
-        error = "cannot resolve '" + host + "': " + gai_strerror(rc);
-        return nullptr;
-    }
+    if (rc != 0) throw Error("cannot resolve '" + host + "': " + gai_strerror(rc));
     return AddrInfo(out);
 }
 
@@ -50,33 +46,31 @@ HostPort parse_host_port(const std::string& text, const std::string& default_hos
     if (!text.empty() && text[0] == '[') {
         const auto close = text.find(']');
         if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
-            throw std::invalid_argument(what + " '" + text + "': expected [ADDRESS]:PORT");
+            throw Error(what + " '" + text + "': expected [ADDRESS]:PORT");
         out.host = text.substr(1, close - 1);
         port = text.substr(close + 2);
     } else if (const auto colon = text.rfind(':'); colon != std::string::npos) {
         out.host = text.substr(0, colon);
         port = text.substr(colon + 1);
-        if (out.host.empty()) throw std::invalid_argument(what + " '" + text + "': empty address before the port");
+        if (out.host.empty()) throw Error(what + " '" + text + "': empty address before the port");
     }
     int p = -1;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), p);
     if (ec != std::errc() || end != port.data() + port.size() || p < 0 || p > 65535)
-        throw std::invalid_argument(what + " '" + text + "': '" + port + "' is not a port (0-65535)");
+        throw Error(what + " '" + text + "': '" + port + "' is not a port (0-65535)");
     out.port = p;
     return out;
 }
 
 UdpReceiver::UdpReceiver(const std::string& host, int port) {
-    std::string error;
-    AddrInfo ai = resolve(host, port, SOCK_DGRAM, true, error);
-    if (!ai) throw std::runtime_error(error);
+    AddrInfo ai = resolve(host, port, SOCK_DGRAM, true);
     fd_ = ::socket(ai->ai_family, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+    if (fd_ < 0) throw Error(std::string("socket: ") + std::strerror(errno));
     if (::bind(fd_, ai->ai_addr, ai->ai_addrlen) != 0) {
         const int e = errno;
         ::close(fd_);
-        throw std::runtime_error("cannot listen on " + host + ":" + std::to_string(port) + " (UDP): " +
-                                 std::strerror(e) + (e == EADDRINUSE ? " (another program has the port)" : ""));
+        throw Error("cannot listen on " + host + ":" + std::to_string(port) + " (UDP): " + std::strerror(e) +
+                    (e == EADDRINUSE ? " (another program has the port)" : ""));
     }
     // A roomy receive buffer: a fast sender's frames must not be lost while this thread is
     // held up for a moment.
@@ -117,10 +111,10 @@ int UdpReceiver::receive(std::uint8_t* buf, std::size_t capacity, int timeout_ms
     return static_cast<int>(n);
 }
 
-bool TcpConnection::connect(const std::string& host, int port, int timeout_ms, std::string& error) {
+void TcpConnection::connect(const std::string& host, int port, int timeout_ms) {
     close();
-    AddrInfo ai = resolve(host, port, SOCK_STREAM, false, error);
-    if (!ai) return false;
+    AddrInfo ai = resolve(host, port, SOCK_STREAM, false);
+    std::string error;
     for (addrinfo* a = ai.get(); a; a = a->ai_next) {
         const int fd = ::socket(a->ai_family, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
         if (fd < 0) continue;
@@ -139,10 +133,9 @@ bool TcpConnection::connect(const std::string& host, int port, int timeout_ms, s
             continue;
         }
         fd_ = fd;
-        return true;
+        return;
     }
-    if (error.empty()) error = "no address to connect to";
-    return false;
+    throw Error(error.empty() ? "no address to connect to" : error);
 }
 
 int TcpConnection::read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) {

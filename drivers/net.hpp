@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <string>
 
+#include "kinedex/core/runtime/error.hpp"
+
 namespace kinedex::drivers {
 
-// "HOST:PORT", "PORT" (then default_host) or "[V6]:PORT"; throws std::invalid_argument.
+// "HOST:PORT", "PORT" (then default_host) or "[V6]:PORT"; throws Error naming `what`.
 struct HostPort {
     std::string host;
     int port = 0;
@@ -17,7 +19,7 @@ HostPort parse_host_port(const std::string& text, const std::string& default_hos
 
 class UdpReceiver {
 public:
-    // Binds host:port (port 0: a free one); throws std::runtime_error with the reason.
+    // Binds host:port (port 0: a free one); throws Error with the reason.
     UdpReceiver(const std::string& host, int port);
     ~UdpReceiver();
     UdpReceiver(const UdpReceiver&) = delete;
@@ -41,8 +43,9 @@ public:
     ~TcpConnection() { close(); }
     TcpConnection(const TcpConnection&) = delete;
     TcpConnection& operator=(const TcpConnection&) = delete;
-    // false with the reason in error.
-    bool connect(const std::string& host, int port, int timeout_ms, std::string& error);
+    // Throws Error with the reason when no address of host:port took the connection
+    // within timeout_ms.
+    void connect(const std::string& host, int port, int timeout_ms);
     bool connected() const { return fd_ >= 0; }
     // Bytes read, 0 when none came within timeout_ms, -1 when the peer closed or failed.
     int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms);

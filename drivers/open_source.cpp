@@ -1,7 +1,6 @@
 #include "kinedex/drivers/open_source.hpp"
 
-#include <stdexcept>
-
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/drivers/axis_source.hpp"
 #include "kinedex/drivers/device_source.hpp"
 #include "kinedex/drivers/file_replay.hpp"
@@ -21,7 +20,7 @@ std::unique_ptr<stream::Source> open_source(const std::string& uri, const Source
     if (d.scheme == "file")
         return std::make_unique<FileReplaySource>(read_motion(d.path, options.load), 1.0, options.load.up);
     if (d.scheme == "sim") {
-        if (!options.simulated) throw std::invalid_argument("device URI '" + uri + "': no simulated suit here");
+        if (!options.simulated) throw Error("device URI '" + uri + "': no simulated suit here");
         return options.simulated(d);
     }
     if (d.scheme == "hid")

@@ -24,8 +24,8 @@ struct SourceOptions {
     std::function<std::unique_ptr<stream::Source>(const DeviceUri&)> simulated;
 };
 
-// Throws std::invalid_argument for a malformed URI, std::runtime_error when the source
-// cannot be opened (both name the URI and the reason).
+// Throws Error for a malformed URI or a source that cannot be opened (a VMC source's own
+// waits still fail as std::runtime_error); each names the URI and the reason.
 std::unique_ptr<stream::Source> open_source(const std::string& uri, const SourceOptions& options);
 
 }  // namespace kinedex::drivers

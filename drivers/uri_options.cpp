@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "kinedex/core/offline/text.hpp"
+#include "kinedex/core/runtime/text.hpp"
 
 namespace kinedex::drivers {
 

@@ -2,7 +2,8 @@
 
 #include <charconv>
 #include <cstdio>
-#include <stdexcept>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex::drivers {
 
@@ -11,7 +12,7 @@ std::uint16_t hex16(const std::string& s, const std::string& uri) {
     unsigned v = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v, 16);
     if (ec != std::errc() || p != s.data() + s.size() || v > 0xFFFF || s.empty())
-        throw std::invalid_argument("device URI '" + uri + "': '" + s + "' is not a hexadecimal USB id");
+        throw Error("device URI '" + uri + "': '" + s + "' is not a hexadecimal USB id");
     return static_cast<std::uint16_t>(v);
 }
 }  // namespace
@@ -26,14 +27,13 @@ DeviceUri parse_device_uri(const std::string& uri) {
     DeviceUri d;
     const auto colon = uri.find(':');
     if (colon == std::string::npos)
-        throw std::invalid_argument("device URI '" + uri +
-                                    "' has no scheme (hid:, usb:, sim:, file:, vmc:, axis:, axis+udp:)");
+        throw Error("device URI '" + uri + "' has no scheme (hid:, usb:, sim:, file:, vmc:, axis:, axis+udp:)");
     d.scheme = uri.substr(0, colon);
     const std::string rest = uri.substr(colon + 1);
     if (d.scheme == "hid" || d.scheme == "usb") {
         const auto c1 = rest.find(':');
         if (c1 == std::string::npos)
-            throw std::invalid_argument("device URI '" + uri + "': expected " + d.scheme + ":VID:PID[:SERIAL]");
+            throw Error("device URI '" + uri + "': expected " + d.scheme + ":VID:PID[:SERIAL]");
         const auto c2 = rest.find(':', c1 + 1);
         d.vid = hex16(rest.substr(0, c1), uri);
         d.pid = hex16(rest.substr(c1 + 1, c2 == std::string::npos ? std::string::npos : c2 - c1 - 1), uri);
@@ -42,10 +42,10 @@ DeviceUri parse_device_uri(const std::string& uri) {
         const auto q = rest.find('?');
         d.path = rest.substr(0, q);
         if (q != std::string::npos) d.query = rest.substr(q + 1);
-        if (d.path.empty()) throw std::invalid_argument("device URI '" + uri + "' names no file");
+        if (d.path.empty()) throw Error("device URI '" + uri + "' names no file");
     } else {
-        throw std::invalid_argument("device URI '" + uri + "': unknown scheme '" + d.scheme +
-                                    "' (hid, usb, sim, file, vmc, axis, axis+udp)");
+        throw Error("device URI '" + uri + "': unknown scheme '" + d.scheme +
+                    "' (hid, usb, sim, file, vmc, axis, axis+udp)");
     }
     return d;
 }

@@ -34,7 +34,7 @@ struct DeviceUri {
     std::string query;   // sim: drop=P&corrupt=P&...
 };
 // hid:VID:PID[:SERIAL] (hex), usb:VID:PID[:SERIAL], sim:PATH[?k=v&...], file:PATH.
-// Throws std::invalid_argument naming what is wrong.
+// Throws Error naming what is wrong.
 DeviceUri parse_device_uri(const std::string& uri);
 
 }  // namespace kinedex::drivers

@@ -24,17 +24,16 @@ UsbTransport::~UsbTransport() {
     if (ctx_) libusb_exit(static_cast<libusb_context*>(ctx_));
 }
 
-bool UsbTransport::open(std::string& error) {
+void UsbTransport::open() {
     close();
     if (!ctx_ && libusb_init(reinterpret_cast<libusb_context**>(&ctx_)) != 0) {
         ctx_ = nullptr;
-        error = "libusb could not start";
-        return false;
+        throw Error("libusb could not start");
     }
     auto* ctx = static_cast<libusb_context*>(ctx_);
     libusb_device** list = nullptr;
     const ssize_t n = libusb_get_device_list(ctx, &list);
-    error = "no USB device " + describe().substr(4);
+    std::string error = "no USB device " + describe().substr(4);
     for (ssize_t i = 0; i < n && !handle_; ++i) {
         libusb_device_descriptor dd{};
         if (libusb_get_device_descriptor(list[i], &dd) != 0 || dd.idVendor != vid_ || dd.idProduct != pid_) continue;
@@ -72,7 +71,7 @@ bool UsbTransport::open(std::string& error) {
         handle_ = h;
     }
     libusb_free_device_list(list, 1);
-    return handle_ != nullptr;
+    if (!handle_) throw Error(error);
 }
 
 void UsbTransport::close() {

@@ -11,7 +11,7 @@ class UsbTransport final : public IdentifiedTransport {
 public:
     UsbTransport(std::uint16_t vid, std::uint16_t pid, std::string serial);
     ~UsbTransport() override;
-    bool open(std::string& error) override;
+    void open() override;
     void close() override;
     int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
     bool write(const std::uint8_t* data, std::size_t size) override;

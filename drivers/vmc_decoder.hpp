@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <span>
 
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/osc_reader.hpp"
 
 namespace kinedex::drivers {

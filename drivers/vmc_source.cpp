@@ -123,7 +123,7 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
                 where, options_.wait_s, heard()));
         try {
             receive(100);
-        } catch (const std::invalid_argument& e) {
+        } catch (const Error& e) {
             throw std::runtime_error(where + ": " + e.what());
         }
         if (!have_skeleton_ || early_.empty()) continue;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
 #include "kinedex/drivers/source_watch.hpp"

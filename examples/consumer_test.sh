@@ -1,13 +1,23 @@
 #!/usr/bin/env bash
 # A test of kinedex as another project uses it (examples/CMakeLists.txt):
-#   consumer_test.sh install|subdirectory|pkg-config SOURCE_DIR BUILD_DIR WORK_DIR PREFIX KINEDEX
+#   consumer_test.sh install|subdirectory|pkg-config|headers SOURCE_DIR BUILD_DIR WORK_DIR PREFIX KINEDEX
 # builds examples/embed that way, runs it on a sim session with patterns learned from the
 # session's labels, and checks that it fires what `kinedex replay` fires, on the same frames.
+# install also builds examples/count_feature (the offline component alone) and checks its
+# counts against `kinedex features --json`; headers compiles each installed public header
+# on its own (examples/headers).
 set -euo pipefail
 mode=$1 src=$2 build=$3 work=$4 prefix=$5 kinedex=$6
 rm -rf "$work"
 mkdir -p "$work"
 cd "$work"
+
+if [ "$mode" = headers ]; then
+  cmake -S "$src/examples/headers" -B headers -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Debug >/dev/null
+  cmake --build headers -j"$(nproc)" >/dev/null
+  echo "every installed public header compiles on its own"
+  exit 0
+fi
 
 "$kinedex" sim -o session.bvh --seed 3 --seconds 40 >/dev/null
 patterns=()
@@ -24,7 +34,23 @@ case "$mode" in
     cmake --install "$build" --prefix "$prefix" >/dev/null
     cmake -S "$src/examples/embed" -B consumer -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
     cmake --build consumer -j"$(nproc)" >/dev/null
-    exe=consumer/embed ;;
+    exe=consumer/embed
+    # The offline face: a feature counted from the file, as `kinedex features` has it.
+    cmake -S "$src/examples/count_feature" -B offline -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake --build offline -j"$(nproc)" >/dev/null
+    "$kinedex" features session.bvh --json >features.json
+    for feature in rhand_raised lknee_bent hands_touching; do
+      want=$(python3 -c 'import json, sys
+f = json.load(open("features.json"))
+v = next(x["values"] for x in f["features"] if x["name"] == sys.argv[1])
+print("%s: %d of %d frames" % (sys.argv[1], v.count("1"), f["frames"]))' "$feature")
+      got=$(offline/count_feature session.bvh "$feature")
+      if [ "$got" != "$want" ]; then
+        echo "FAIL: count_feature says '$got', kinedex features '$want'" >&2; exit 1
+      fi
+      case "$want" in *": 0 of"*) echo "FAIL: $feature never holds: nothing compared" >&2; exit 1 ;; esac
+      echo "$got, as kinedex features has it"
+    done ;;
   subdirectory)
     cmake -S "$src/examples/embed" -B consumer -DKINEDEX_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE=Release >/dev/null
     cmake --build consumer -j"$(nproc)" >/dev/null
@@ -34,7 +60,7 @@ case "$mode" in
     # shellcheck disable=SC2046  # pkg-config's flags are words
     c++ -O2 "$src/examples/embed/main.cpp" -o embed $(PKG_CONFIG_PATH="$libdir" pkg-config --cflags --libs kinedex)
     exe=./embed ;;
-  *) echo "usage: consumer_test.sh install|subdirectory|pkg-config ..." >&2; exit 2 ;;
+  *) echo "usage: consumer_test.sh install|subdirectory|pkg-config|headers ..." >&2; exit 2 ;;
 esac
 
 "$exe" session.bvh "${patterns[@]}" >out.txt

@@ -5,13 +5,16 @@
 #include <cstdint>
 #include <string>
 
+#include "kinedex/core/runtime/error.hpp"
+
 namespace kinedex::proto {
 
 class Transport {
 public:
     virtual ~Transport() = default;
-    // Opens (or reopens after a disconnect); false with `error` set when the device is absent.
-    virtual bool open(std::string& error) = 0;
+    // Opens (or reopens after a disconnect); throws Error saying why when the device is
+    // absent or cannot be opened.
+    virtual void open() = 0;
     virtual void close() = 0;
     // Reads stream bytes: the count, 0 on timeout, -1 when the device went away.
     virtual int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) = 0;

@@ -2,24 +2,24 @@
 # The test command: installs what is missing, builds, runs every test (ctest).
 # Tests that need ../shared/data say so and skip when it is absent.
 #   scripts/test.sh            Release build in build/
-#   scripts/test.sh --asan     ASan+UBSan build in build-asan/
-#   scripts/test.sh --tsan     ThreadSanitizer build in build-tsan/
+#   scripts/test.sh --asan     ASan+UBSan build in build-asan/, assertions on
+#   scripts/test.sh --tsan     ThreadSanitizer build in build-tsan/, assertions on
 #   scripts/test.sh --fuzz S   Clang build in build-fuzz/: every libFuzzer harness (tests/fuzz)
-#                              runs S seconds with ASan+UBSan; findings land in
+#                              runs S seconds with ASan+UBSan and assertions; findings land in
 #                              tests/fuzz/regressions/NAME/ (commit them: the default test
 #                              command replays them)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 extra=()
 case "${1:-}" in
-  --asan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-asan"; extra=(-DKINEDEX_SANITIZE=address -DKINEDEX_BENCH=OFF) ;;
-  --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"; extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_BENCH=OFF) ;;
+  --asan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-asan"; extra=(-DKINEDEX_SANITIZE=address -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF) ;;
+  --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"; extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF) ;;
   --fuzz)
     seconds="${2:?usage: scripts/test.sh --fuzz SECONDS}"
     kinedex_packages+=(clang libclang-rt-14-dev)
     kinedex_install_packages
     KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-fuzz"
-    CC=clang CXX=clang++ kinedex_build -DKINEDEX_FUZZ=ON -DKINEDEX_SANITIZE=address -DKINEDEX_BENCH=OFF \
+    CC=clang CXX=clang++ kinedex_build -DKINEDEX_FUZZ=ON -DKINEDEX_SANITIZE=address -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF \
       -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link
     seeds="$KINEDEX_BUILD_DIR/fuzz-seeds"
     cmake -DKINEDEX="$KINEDEX_BUILD_DIR/bin/kinedex" -DOUT="$seeds" -P "$KINEDEX_ROOT/tests/fuzz/make_seeds.cmake"

@@ -12,16 +12,12 @@ SimDevice::SimDevice(Motion motion, bool z_up, double speed, Faults faults)
     descriptor_ = proto::descriptor_for(motion_.skeleton, motion_.fps, z_up_, "kinedex sim suit");
 }
 
-bool SimDevice::open(std::string& error) {
-    if (clock::now() < away_until_) {
-        error = "device not present (simulated disconnect)";
-        return false;
-    }
+void SimDevice::open() {
+    if (clock::now() < away_until_) throw Error("device not present (simulated disconnect)");
     connected_ = true;
     streaming_ = false;
     out_.clear();
     from_host_.clear();
-    return true;
 }
 
 void SimDevice::close() {

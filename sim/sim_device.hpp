@@ -31,7 +31,7 @@ class SimDevice final : public proto::Transport {
 public:
     // speed: 1 real time, 0 as fast as the host reads.
     SimDevice(Motion motion, bool z_up, double speed, Faults faults);
-    bool open(std::string& error) override;
+    void open() override;
     void close() override;
     int read(std::uint8_t* buf, std::size_t capacity, int timeout_ms) override;
     bool write(const std::uint8_t* data, std::size_t size) override;

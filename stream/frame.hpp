@@ -3,13 +3,10 @@
 #pragma once
 #include <array>
 #include <cstdint>
-#include <string>
 #include <variant>
 
-#include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/kinematics.hpp"
-#include "kinedex/core/runtime/rig.hpp"
-#include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/core/runtime/stream_setup.hpp"
 
 namespace kinedex::stream {
 
@@ -44,22 +41,9 @@ struct DeferredFrame {
 // a PoseFrame in place before it reads the joints.
 using QueuedFrame = std::variant<PoseFrame, DeferredFrame>;
 
-// What a frame's values are, agreed once for the stream.
-enum class FrameEncoding {
-    channels,         // the skeleton's channel values (radians), as in its file
-    local_rotations,  // root position, then a unit quaternion per node (core/rotation_fk.hpp)
-};
-
-// Stream attributes: the skeleton, its mapping, rate and body units, fixed for the stream.
-struct StreamSetup {
-    Skeleton skeleton;
-    RigMap rig;
-    bool z_up = false;
-    FrameEncoding encoding = FrameEncoding::channels;
-    double fps = 120.0;
-    BodyUnits units;
-    std::string name;  // for messages: a file or a device
-};
+// The stream's attributes and its frames' encoding: plain runtime objects (core/runtime).
+using kinedex::FrameEncoding;
+using kinedex::StreamSetup;
 
 struct Trigger {
     std::int32_t pattern = 0;  // index into the pipeline's patterns

@@ -2,22 +2,73 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex::stream {
 
+namespace {
+[[noreturn]] void refuse(const std::string& what) {
+    throw Error("frame stage: " + what);
+}
+bool within(double x, double lo, double hi) {
+    return std::isfinite(x) && x >= lo && x <= hi;
+}
+}  // namespace
+
+void validate(const FrameStageOptions& o) {
+    if (!within(o.continuous_hz, 0, kMaxContinuousHz))
+        refuse("continuous_hz " + std::to_string(o.continuous_hz) + " is not a rate from 0 to " +
+               std::to_string(kMaxContinuousHz) + " Hz");
+    if (!within(o.history_s, 0, kMaxHistorySeconds))
+        refuse("history_s " + std::to_string(o.history_s) + " is not a time from 0 to " +
+               std::to_string(kMaxHistorySeconds) + " s");
+    if (o.gating != TemplateGating::exhaustive && o.gating != TemplateGating::keyframes)
+        refuse("gating " + std::to_string(static_cast<int>(o.gating)) + " is no TemplateGating");
+}
+
+void validate(const StreamSetup& s) {
+    const std::string name = s.name.empty() ? "the stream" : s.name;
+    const auto& nodes = s.skeleton.nodes;
+    if (nodes.empty()) refuse(name + ": the skeleton has no node");
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+        if (i == 0 ? nodes[i].parent != -1 : nodes[i].parent < 0 || static_cast<std::size_t>(nodes[i].parent) >= i)
+            refuse(name + ": skeleton node " + std::to_string(i) + " ('" + nodes[i].name + "') has parent " +
+                   std::to_string(nodes[i].parent) + " (the root's is -1, every other's comes before it)");
+    for (std::size_t j = 0; j < kJointCount; ++j)
+        if (s.rig.node[j] < 0 || static_cast<std::size_t>(s.rig.node[j]) >= nodes.size())
+            refuse(name + ": standard joint " + std::to_string(j) + " is mapped to node " +
+                   std::to_string(s.rig.node[j]) + " of a skeleton of " + std::to_string(nodes.size()));
+    if (!within(s.fps, 0, kMaxStreamFps) || s.fps == 0)
+        refuse(name + ": fps " + std::to_string(s.fps) + " is not a rate above 0 and up to " +
+               std::to_string(kMaxStreamFps));
+    const BodyUnits& u = s.units;
+    for (float x :
+         {u.humerus_l, u.humerus_r, u.shoulder_width, u.hip_width, u.femur_l, u.femur_r, u.chest_length, u.body_length})
+        if (!std::isfinite(x)) refuse(name + ": a body unit is not finite");
+}
+
+FrameStage::FrameStage(const std::vector<Pattern>& patterns, const FrameStageOptions& options)
+    : patterns_(patterns), options_(options), tap_(options.pose_tap) {
+    validate(options_);
+}
+
 void FrameStage::setup(const StreamSetup& s) {
+    validate(s);
     kinematics_.emplace(s);
     context_ = kinematics_->make_context();
     tracker_.reset(s.units, s.fps);
     template_tracker_.reset(s.units, s.fps);
     segmenter_ = OnlineSegmenter{};
-    own_set_ = std::make_unique<PatternSet>(patterns_, s.fps, gating_);
+    own_set_ = std::make_unique<PatternSet>(patterns_, s.fps, options_.gating);
     set_ = own_set_.get();
     // A stage that may be handed other patterns computes the 39 whatever the first set needs
-    // (unless keep_history said not to): a template in them swapped in later finds them,
-    // their windows and hysteresis, warm.
-    const std::size_t kept = history_seconds_ > 0 ? static_cast<std::size_t>(std::ceil(history_seconds_ * s.fps)) : 0;
-    track_templates_ = set_->matcher.uses_templates() || (kept > 0 && history_templates39_);
+    // (unless options.history_templates39 said not to): a template in them swapped in later
+    // finds them, their windows and hysteresis, warm.
+    const double history_s = options_.history_s;
+    const std::size_t kept = history_s > 0 ? static_cast<std::size_t>(std::ceil(history_s * s.fps)) : 0;
+    track_templates_ = set_->matcher.uses_templates() || (kept > 0 && options_.history_templates39);
     track_segments_ = set_->matcher.uses_segments();
     kept_frames_.reset(kept);
     kept_segments_.reset(kept * kSetCount);  // at most one event a set a frame
@@ -26,7 +77,8 @@ void FrameStage::setup(const StreamSetup& s) {
     processed_ = segments_ = filled_ = 0;
     last_index_ = -1;
     max_fill_ = static_cast<std::int64_t>(s.fps / 4);
-    continuous_every_ = continuous_hz_ > 0 ? std::max<std::int64_t>(1, std::llround(s.fps / continuous_hz_)) : 0;
+    const double hz = options_.continuous_hz;
+    continuous_every_ = hz > 0 ? std::max<std::int64_t>(1, std::llround(s.fps / hz)) : 0;
     finished_ = false;
 }
 

@@ -32,28 +32,49 @@ struct StageSummary {
     double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;  // frame arrival -> processed
 };
 
+// How a stage runs, fixed when it is made and checked then (validate), as ozz's builders
+// check what they are given before they build.
+struct FrameStageOptions {
+    // > 0: every pattern's progress is emitted at about this rate of the stream's frames
+    // (Progress events, then ProgressEnd); 0: none.
+    double continuous_hz = 0;
+    // Keep the last this many seconds of the stream's features, so that a pattern set
+    // swapped in (FrameStage::use) is fed them first and takes over where the one before it
+    // was; 0: no history.
+    double history_s = 0;
+    // With a history: compute the 39 features whatever the first set needs, so that a
+    // template in them swapped in later finds them (their windows and hysteresis) warm;
+    // without it such a template starts cold, and the stream pays for the 39 only when a set
+    // needs them.
+    bool history_templates39 = true;
+    // The templates' DTW gated by their keyframes, or exhaustive (the default).
+    TemplateGating gating = TemplateGating::exhaustive;
+    // Poses offered to a viewer (PoseTap::wants); none when null.
+    PoseTap* pose_tap = nullptr;
+};
+// The limits the options are checked against.
+inline constexpr double kMaxContinuousHz = 1000;   // above any stream's rate
+inline constexpr double kMaxHistorySeconds = 600;  // the kept history is allocated at setup
+// Throws Error naming the first option out of range: a rate or a history that is negative,
+// not finite or above its limit, a gating that is none of TemplateGating's.
+void validate(const FrameStageOptions& options);
+// Throws Error naming what makes `setup` no stream the kinematics plans can run: no
+// skeleton node, a parent that is not before its child, a standard joint mapped to no node
+// of the skeleton, a rate that is not finite and positive (up to kMaxStreamFps), body units
+// that are not finite.
+inline constexpr double kMaxStreamFps = 10000;
+void validate(const StreamSetup& setup);
+
 class FrameStage {
 public:
-    // The patterns must outlive the stage. continuous_hz > 0: every pattern's progress is
-    // emitted at about that rate of the stream's frames (Progress events, then ProgressEnd).
-    explicit FrameStage(const std::vector<Pattern>& patterns, double continuous_hz = 0)
-        : patterns_(patterns), continuous_hz_(continuous_hz) {}
-    // Before setup: keep the last `seconds` of the stream's features, so that a pattern set
-    // swapped in (use) is fed them first and takes over where the one before it was.
-    // templates39: compute the 39 features whatever the first set needs, so that a template
-    // in them swapped in later finds them (their windows and hysteresis) warm; without it
-    // such a template starts cold, and the stream pays for the 39 only when a set needs them.
-    void keep_history(double seconds, bool templates39 = true) {
-        history_seconds_ = seconds;
-        history_templates39_ = templates39;
-    }
-    // Before setup: the templates' DTW gated by their keyframes, or exhaustive (the default).
-    void gate_templates(TemplateGating gating) { gating_ = gating; }
-    TemplateGating gating() const { return gating_; }
-    // Before setup: offer poses to a viewer (PoseTap::wants); the tap must outlive the stage.
-    void tap_poses(PoseTap* tap) { tap_ = tap; }
+    // The patterns (and options.pose_tap) must outlive the stage. Throws Error naming the
+    // option that is out of range (validate).
+    explicit FrameStage(const std::vector<Pattern>& patterns, const FrameStageOptions& options = {});
+    const FrameStageOptions& options() const { return options_; }
+    TemplateGating gating() const { return options_.gating; }
     // Agrees the stream's attributes: the kinematics plan, the feature trackers and both
-    // pattern banks are built (and every buffer allocated) here.
+    // pattern banks are built (and every buffer allocated) here. Throws Error when the
+    // attributes are not a stream (validate).
     void setup(const StreamSetup& setup);
     bool ready() const { return set_ != nullptr; }
     // The stream's kinematics plan (shared with the source's thread, which has its own
@@ -64,7 +85,7 @@ public:
     const PatternSet& pattern_set() const { return *set_; }
 
     // Between frames: the stage matches with `next` from the next frame on (it must outlive
-    // the stage, or the next use). `next` is first fed the kept history (keep_history),
+    // the stage, or the next use). `next` is first fed the kept history (options.history_s),
     // its fires ignored (they are in the past), so that a match under way for a pattern in
     // both sets goes on: from then on `next` decides as it would had it run from the start,
     // whenever each of its templates' matches began within the history (exact for every
@@ -108,7 +129,7 @@ private:
             return slots[static_cast<std::size_t>((pushed - size() + i) % std::ssize(slots))];
         }
     };
-    // The kept history (keep_history): the last frames' pattern codes, and the segment
+    // The kept history (options.history_s): the last frames' pattern codes, and the segment
     // events raised on them.
     struct KeptFrame {
         std::int64_t frame = 0;
@@ -122,12 +143,11 @@ private:
     };
 
     const std::vector<Pattern>& patterns_;
-    double continuous_hz_ = 0, history_seconds_ = 0;
+    FrameStageOptions options_;
+    PoseTap* tap_ = nullptr;             // options_.pose_tap
     std::int64_t continuous_every_ = 0;  // frames between progress ticks (0: none)
     std::unique_ptr<PatternSet> own_set_;
     PatternSet* set_ = nullptr;  // in use
-    PoseTap* tap_ = nullptr;
-    TemplateGating gating_ = TemplateGating::exhaustive;
     Ring<KeptFrame> kept_frames_;
     Ring<KeptSegment> kept_segments_;
     std::optional<StreamKinematics> kinematics_;
@@ -136,7 +156,7 @@ private:
     TemplateFeatureTracker template_tracker_;  // the 39 cost about what the 31 do: run only for patterns in them
     OnlineSegmenter segmenter_;
     std::unique_ptr<LatencyHistogram> latency_;
-    bool track_templates_ = false, track_segments_ = false, finished_ = false, history_templates39_ = true;
+    bool track_templates_ = false, track_segments_ = false, finished_ = false;
     std::int64_t processed_ = 0, segments_ = 0, filled_ = 0;
     std::int64_t last_index_ = -1, max_fill_ = 0;
     PoseFrame last_pose_;

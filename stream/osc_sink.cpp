@@ -11,7 +11,8 @@
 #include <charconv>
 #include <chrono>
 #include <cstring>
-#include <stdexcept>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex::stream {
 
@@ -55,19 +56,18 @@ namespace {
 void check_target(const std::string& host_port) {
     const auto colon = host_port.rfind(':');
     if (colon == std::string::npos || colon == 0 || colon + 1 == host_port.size())
-        throw std::invalid_argument("OSC target must be HOST:PORT, got '" + host_port + "'");
+        throw Error("OSC target must be HOST:PORT, got '" + host_port + "'");
     const std::string host = host_port.substr(0, colon), port = host_port.substr(colon + 1);
     int port_number = 0;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), port_number);
     if (ec != std::errc() || end != port.data() + port.size() || port_number < 1 || port_number > 65535)
-        throw std::invalid_argument("OSC target '" + host_port + "': the port must be a number from 1 to 65535");
+        throw Error("OSC target '" + host_port + "': the port must be a number from 1 to 65535");
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_DGRAM;
     addrinfo* found = nullptr;
     if (const int e = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &found); e != 0)
-        throw std::invalid_argument("OSC target '" + host_port + "': cannot resolve host '" + host + "' (" +
-                                    ::gai_strerror(e) + ")");
+        throw Error("OSC target '" + host_port + "': cannot resolve host '" + host + "' (" + ::gai_strerror(e) + ")");
     std::string why;
     bool routed = false;
     for (addrinfo* a = found; a && !routed; a = a->ai_next) {
@@ -78,7 +78,7 @@ void check_target(const std::string& host_port) {
         ::close(fd);
     }
     ::freeaddrinfo(found);
-    if (!routed) throw std::invalid_argument("OSC target '" + host_port + "' cannot be reached: " + why);
+    if (!routed) throw Error("OSC target '" + host_port + "' cannot be reached: " + why);
 }
 
 void add_arg(lo_message m, const OscArg& a) {
@@ -108,7 +108,7 @@ struct OscSink::Destination {
     explicit Destination(OscTarget t) : target(std::move(t)) {
         const auto colon = target.host_port.rfind(':');
         address = lo_address_new(target.host_port.substr(0, colon).c_str(), target.host_port.substr(colon + 1).c_str());
-        if (!address) throw std::invalid_argument("cannot use OSC target '" + target.host_port + "'");
+        if (!address) throw Error("cannot use OSC target '" + target.host_port + "'");
     }
     ~Destination() { lo_address_free(address); }
     const OscRoute* own_route(const std::string& name) const {

@@ -54,7 +54,7 @@ public:
     // How long a touchdesigner channel stays at 1 (at least: it drops at a tick).
     static constexpr double kHoldSeconds = 0.05;
     // Resolves every target and checks that it has a route (a UDP socket connected to it):
-    // throws std::invalid_argument naming the target and the reason otherwise. on_error,
+    // throws Error naming the target and the reason otherwise. on_error,
     // when given, hears of failed sends as they happen (the first, then at most one line
     // a second with the count), on the sink thread.
     explicit OscSink(std::vector<OscTarget> targets, std::function<void(const std::string&)> on_error = {});

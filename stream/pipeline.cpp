@@ -52,10 +52,11 @@ struct PipelineRun {
         : setup(setup),
           frames(options.frame_queue),
           events(options.trigger_queue),
-          stage(patterns, options.continuous_hz) {
-        stage.keep_history(options.swap_history_s, options.swap_templates39);
-        stage.tap_poses(options.pose_tap);
-        stage.gate_templates(options.gating);
+          stage(patterns, {.continuous_hz = options.continuous_hz,
+                           .history_s = options.swap_history_s,
+                           .history_templates39 = options.swap_templates39,
+                           .gating = options.gating,
+                           .pose_tap = options.pose_tap}) {
         stage.setup(setup);
         first_set = &stage.pattern_set();
     }

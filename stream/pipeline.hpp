@@ -36,7 +36,7 @@ struct PipelineOptions {
     // keeps this many seconds of the stream's features to feed a new set first; 0: no
     // swapping.
     double swap_history_s = 0;
-    // With swapping: the 39 features computed from the start (FrameStage::keep_history), for
+    // With swapping: the 39 features computed from the start (FrameStageOptions::history_templates39), for
     // sets in them swapped in later; false when only the 31 will be (a cost saved per frame).
     bool swap_templates39 = true;
     // A viewer's poses (PoseTap), offered by the per-frame thread; it must outlive the run.

@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 
 namespace kinedex::stream {
@@ -30,11 +30,11 @@ Recorder::Recorder(const StreamSetup& setup) : setup_(setup) {
     const Skeleton& sk = setup_.skeleton;
     if (sk.nodes.empty() ||
         std::any_of(sk.nodes.begin(), sk.nodes.end(), [](const SkeletonNode& n) { return n.bone_end; }))
-        throw std::invalid_argument(setup_.name + ": an ASF-style skeleton (bone ends) cannot be recorded as BVH");
+        throw Error(setup_.name + ": an ASF-style skeleton (bone ends) cannot be recorded as BVH");
     if (setup_.encoding == FrameEncoding::local_rotations)
         for (const SkeletonNode& n : sk.nodes)
             if (!n.end_site && !is_zxy(n))
-                throw std::invalid_argument(setup_.name + ": joint " + n.name + " has no Z-X-Y rotation channels");
+                throw Error(setup_.name + ": joint " + n.name + " has no Z-X-Y rotation channels");
     row_.resize(static_cast<std::size_t>(sk.channel_count));
 }
 

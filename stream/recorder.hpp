@@ -16,7 +16,7 @@ namespace kinedex::stream {
 
 class Recorder final : public FramePort {
 public:
-    // Throws std::invalid_argument for a skeleton that is not BVH-style (ASF bone ends).
+    // Throws Error for a skeleton that is not BVH-style (ASF bone ends).
     explicit Recorder(const StreamSetup& setup);
     // The source's thread only. Grows its buffer (amortized): a recording is not the
     // real-time path.

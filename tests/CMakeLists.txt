@@ -2,7 +2,7 @@
 find_package(rapidcheck REQUIRED)
 add_executable(kinedex_tests
   test_support.cpp stream_fixtures.cpp test_frame_stage.cpp test_index_file_hostile.cpp test_hostile_files.cpp test_features_poses.cpp test_template_features.cpp test_invariance.cpp test_formats.cpp test_bad_input.cpp
-  test_osc.cpp test_cli_manners.cpp test_live_input.cpp test_live_cli.cpp test_rigs.cpp test_segmentation.cpp test_real_data.cpp test_cli.cpp test_index.cpp test_patterns.cpp test_stream.cpp test_protocol.cpp test_kinematics_blocks.cpp test_feature_blocks.cpp test_mt_matcher.cpp test_bvh_pieces.cpp test_segment_patterns.cpp test_pattern_swap.cpp test_keyframes.cpp test_doorbell.cpp test_least_work.cpp alloc_counter.cpp)
+  test_osc.cpp test_cli_manners.cpp test_live_input.cpp test_live_cli.cpp test_rigs.cpp test_segmentation.cpp test_real_data.cpp test_cli.cpp test_index.cpp test_patterns.cpp test_stream.cpp test_protocol.cpp test_kinematics_blocks.cpp test_feature_blocks.cpp test_mt_matcher.cpp test_bvh_pieces.cpp test_segment_patterns.cpp test_pattern_swap.cpp test_keyframes.cpp test_doorbell.cpp test_least_work.cpp alloc_counter.cpp test_checks.cpp)
 target_include_directories(kinedex_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex_tests PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   KINEDEX_BINARY="$<TARGET_FILE:kinedex>")
@@ -18,7 +18,14 @@ add_test(NAME Layering.EveryIncludeFollowsTheRules COMMAND ${CMAKE_COMMAND} -DRO
 add_test(NAME Layering.ABreakIsRefusedByName
          COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violating -P ${layering_check})
 set_tests_properties(Layering.ABreakIsRefusedByName PROPERTIES PASS_REGULAR_EXPRESSION
-  "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*stream/bad.cpp:4: a library header is included as .kinedex/core/offline/index.hpp.*4 include.s. break")
+  "core/runtime/bad.hpp:3: core/runtime does no I/O.*core/runtime/bad.hpp:5: core/runtime may not include core/offline/index.hpp.*core/offline/public.hpp:3: a public header includes core/offline/detail/decimal_sse.hpp.*stream/bad.cpp:2: stream may not include drivers/file_replay.hpp.*stream/bad.cpp:4: a library header is included as .kinedex/core/offline/index.hpp.*stream/offline.hpp:3: stream may not include core/offline/poses.hpp.*7 include.s. break")
+# The same rule for the link graph (cmake/kinedex_link_rules.cmake): a stream library that
+# links the offline room is refused when configured.
+add_test(NAME Layering.AStreamLinkingOfflineIsRefused
+         COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/layering/violating_links
+                 -B ${CMAKE_CURRENT_BINARY_DIR}/layering_violating_links -DKINEDEX_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.AStreamLinkingOfflineIsRefused PROPERTIES PASS_REGULAR_EXPRESSION
+  "kinedex_stream links kinedex_core; it may link only kinedex_core_runtime")
 
 # kinedex serve's pages in Debian's headless chromium, and its endpoints against the
 # command's own JSON (tests/web/test_web.py; the test command installs chromium). The

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "kinedex/core/runtime/detail/lane_geometry.hpp"
+#include "kinedex/core/runtime/detail/relational.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "tests/test_support.hpp"
 

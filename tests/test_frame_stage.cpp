@@ -2,11 +2,11 @@
 // of a source or a sink that throws.
 #include <stdexcept>
 
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
-#include "kinedex/stream/motion_setup.hpp"
 #include "kinedex/stream/pipeline.hpp"
 #include "kinedex/stream/trigger_fanout.hpp"
 #include "tests/stream_fixtures.hpp"
@@ -19,7 +19,7 @@ namespace {
 // four-frame feature blocks straddle them), every third batch left to the stage's own
 // kinematics as deferred frames; its events expanded as the sink thread does.
 std::vector<Fire> stage_fires(const std::vector<Pattern>& ps, const Motion& m, std::size_t batch) {
-    const stream::StreamSetup setup = stream::setup_for(m);
+    const stream::StreamSetup setup = setup_for(m);
     stream::FrameStage stage(ps);
     stage.setup(setup);
     const stream::StreamKinematics& fk = stage.kinematics();
@@ -67,7 +67,7 @@ TEST(FrameStage, EndsEachFrameWithEventsAndNoOther) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 60, 45));
     const std::vector<Pattern> ps = all_sim_patterns();
     stream::FrameStage stage(ps);
-    stage.setup(stream::setup_for(s.motion));
+    stage.setup(setup_for(s.motion));
     stream::StreamKinematics::Context context = stage.kinematics().make_context();
     std::int64_t open = -1;
     int ends = 0, fires = 0;
@@ -96,7 +96,7 @@ TEST(FrameStage, EndsEachFrameWithEventsAndNoOther) {
 class ThrowingSource final : public stream::Source {
 public:
     explicit ThrowingSource(Motion m, bool wait_for_stop)
-        : motion_(std::move(m)), setup_(stream::setup_for(motion_)), wait_for_stop_(wait_for_stop) {}
+        : motion_(std::move(m)), setup_(setup_for(motion_)), wait_for_stop_(wait_for_stop) {}
     stream::StreamSetup setup() override { return setup_; }
     bool live() const override { return false; }
     void run(stream::FramePort& out, std::stop_token stop) override {
@@ -179,9 +179,8 @@ TEST(FrameStage, OffersPosesToATapAndDropsWhenItIsFull) {
     sim::Session s = sim::make_session(sim::spec_for_duration(sim::all_actions(), 5, 46));
     const std::vector<Pattern> ps = all_sim_patterns();
     stream::PoseTap tap(16, 30);  // a 120 Hz stream: every 4th frame
-    stream::FrameStage stage(ps);
-    stage.tap_poses(&tap);
-    stage.setup(stream::setup_for(s.motion));
+    stream::FrameStage stage(ps, {.pose_tap = &tap});
+    stage.setup(setup_for(s.motion));
     stream::StreamKinematics::Context context = stage.kinematics().make_context();
     std::int64_t period_ns = 1'000'000'000 / 120;  // frames arrive at the stream's rate
     auto push = [&](int f) {

@@ -115,7 +115,7 @@ TEST(Index, AQueryOutsideItsSetIsRefused) {
     q.set = FeatureSet::mixed;  // 8 features: codes below 256
     q.mode = QueryMode::exact;
     q.elements = {QueryElement{{1}}, QueryElement{{256}}};
-    EXPECT_THROW(run_query(index.sets[2], q), std::invalid_argument);
+    EXPECT_THROW(run_query(index.sets[2], q), Error);
 }
 
 TEST(Index, ExactHitsOfAClipIncludeTheClipItself) {
@@ -198,7 +198,7 @@ TEST(IndexFile, RoundTripAppendAndCompactness) {
     for (auto& m : bare) m.templates.clear();
     append_to_index(grown, bare);
     EXPECT_FALSE(grown.has_templates);
-    EXPECT_THROW(template_frames_of(grown, 0), std::invalid_argument);
+    EXPECT_THROW(template_frames_of(grown, 0), Error);
 }
 
 TEST(IndexFile, DamagedFilesAreRefused) {

@@ -16,10 +16,10 @@
 
 #include "kinedex/core/offline/bvh.hpp"
 #include "kinedex/core/offline/error.hpp"
-#include "kinedex/core/offline/humanoid_rig.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/axis_decoder.hpp"
 #include "kinedex/drivers/axis_source.hpp"
@@ -309,7 +309,7 @@ TEST(HumanoidRig, MissingBonesAreNamedAndOptionalOnesMayBeAbsent) {
     EXPECT_EQ(error_of([&] {
                   try {
                       humanoid_skeleton(present, at);
-                  } catch (const std::invalid_argument& e) {
+                  } catch (const Error& e) {
                       throw InputError(e.what());
                   }
               }),

@@ -6,9 +6,9 @@
 #include <string>
 #include <thread>
 
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
-#include "kinedex/stream/motion_setup.hpp"
 #include "kinedex/stream/pipeline.hpp"
 #include "kinedex/stream/trigger_fanout.hpp"
 #include "tests/alloc_counter.hpp"
@@ -44,9 +44,8 @@ struct SwapRun {
 // A stage fed the motion frame by frame, with `first` until frame `at`, then with `then`.
 SwapRun stage_with_swap(const std::vector<Pattern>& first, const std::vector<Pattern>& then, const Motion& m, int at,
                         double history_s) {
-    stream::FrameStage stage(first);
-    stage.keep_history(history_s);
-    stage.setup(stream::setup_for(m));
+    stream::FrameStage stage(first, {.history_s = history_s});
+    stage.setup(setup_for(m));
     stream::PatternSet next(then, m.fps);
     stream::StreamKinematics::Context context = stage.kinematics().make_context();
     stream::TriggerFanOut before(stage.bank(), first.size(), m.fps), after(next.matcher.bank(), then.size(), m.fps);
@@ -135,7 +134,7 @@ TEST(PatternSwap, WithoutHistoryAMatchUnderWayIsLost) {
 class PausingSource final : public stream::Source {
 public:
     PausingSource(const Motion& m, int at, std::function<void()> hook) : m_(m), at_(at), hook_(std::move(hook)) {}
-    stream::StreamSetup setup() override { return stream::setup_for(m_); }
+    stream::StreamSetup setup() override { return setup_for(m_); }
     bool live() const override { return false; }
     void run(stream::FramePort& out, std::stop_token stop) override {
         stream::SkeletonFrame frame;

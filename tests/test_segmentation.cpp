@@ -56,6 +56,7 @@ TEST(Segmentation, SubsetSegmentsMergeRuns) {
 #include <cstdio>
 #include <cstring>
 
+#include "kinedex/core/offline/detail/number_scan.hpp"
 #include "kinedex/core/offline/text.hpp"
 
 namespace kinedex::test {

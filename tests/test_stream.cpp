@@ -9,6 +9,7 @@
 
 #include "kinedex/core/offline/index.hpp"
 #include "kinedex/core/offline/motion_file.hpp"
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -17,7 +18,6 @@
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/drivers/file_replay.hpp"
 #include "kinedex/sim/humanoid.hpp"
-#include "kinedex/stream/motion_setup.hpp"
 #include "kinedex/stream/osc_sink.hpp"
 #include "kinedex/stream/pipeline.hpp"
 #include "tests/alloc_counter.hpp"
@@ -132,7 +132,7 @@ TEST(Stream, ReplayEqualsSearchOnRealClips) {
 // pipeline has drained each burst.
 class BurstSource final : public stream::Source {
 public:
-    explicit BurstSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
+    explicit BurstSource(Motion m) : motion_(std::move(m)), setup_(setup_for(motion_)) {}
     stream::StreamSetup setup() override { return setup_; }
     bool live() const override { return false; }
     void run(stream::FramePort& out, std::stop_token) override {
@@ -269,7 +269,7 @@ TEST(Stream, ContinuousTicksArriveWhileTheStreamRuns) {
 // per-frame thread) and then frames one at a time: every frame's joints are its own.
 class MixedSource final : public stream::Source {
 public:
-    explicit MixedSource(Motion m) : motion_(std::move(m)), setup_(stream::setup_for(motion_)) {}
+    explicit MixedSource(Motion m) : motion_(std::move(m)), setup_(setup_for(motion_)) {}
     stream::StreamSetup setup() override { return setup_; }
     bool live() const override { return false; }
     void run(stream::FramePort& out, std::stop_token) override {

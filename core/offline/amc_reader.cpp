@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "kinedex/core/offline/asf_amc.hpp"
+#include "kinedex/core/offline/detail/number_scan.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/file_text.hpp"
 #include "kinedex/core/offline/text.hpp"

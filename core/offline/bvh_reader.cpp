@@ -12,6 +12,7 @@
 
 #include "kinedex/core/offline/bvh.hpp"
 #include "kinedex/core/offline/detail/huge_pages.hpp"
+#include "kinedex/core/offline/detail/number_scan.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/file_text.hpp"
 #include "kinedex/core/offline/text.hpp"

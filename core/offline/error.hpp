@@ -1,16 +1,18 @@
-// The one error type of core: every failure names the file and the place in it,
-// so the command line can print one clear line and exit 1.
+// Errors in what the user named (a file, an option, an argument): kinedex's one error type
+// (core/runtime/error.hpp), of input whose message names the file and the place in it, so
+// that the command line prints it as one clear line and exits 1.
 #pragma once
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "kinedex/core/runtime/error.hpp"
+
 namespace kinedex {
 
-class InputError : public std::runtime_error {
+class InputError : public Error {
 public:
-    using std::runtime_error::runtime_error;
+    using Error::Error;
 };
 
 // The text with any byte that is not part of valid UTF-8, and any control character but a

@@ -1,13 +1,13 @@
 #include "kinedex/core/offline/index_frames.hpp"
 
-#include <stdexcept>
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion) {
     std::vector<FrameCodes> out(static_cast<std::size_t>(index.motions.at(motion).frames));
     for (int s = 0; s < kSetCount; ++s) {
-        if (!index.sets[s].present) throw std::invalid_argument("the index lacks a feature set (index all three)");
+        if (!index.sets[s].present) throw Error("the index lacks a feature set (index all three)");
         for (const Segment& seg : index.sets[s].segments[motion])
             for (std::int32_t f = seg.start; f < seg.start + seg.length; ++f) out[f][s] = seg.code;
     }
@@ -15,8 +15,7 @@ std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion) {
 }
 
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion) {
-    if (!index.has_templates)
-        throw std::invalid_argument("the index has no 39-feature runs (built before them: rebuild it)");
+    if (!index.has_templates) throw Error("the index has no 39-feature runs (built before them: rebuild it)");
     std::vector<TemplateCode> out;
     out.reserve(static_cast<std::size_t>(index.motions.at(motion).frames));
     for (const TemplateRun& r : index.templates.at(motion)) out.insert(out.end(), r.length, r.code);

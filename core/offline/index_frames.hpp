@@ -7,9 +7,9 @@
 
 namespace kinedex {
 
-// Needs all three sets in the index; throws std::invalid_argument otherwise.
+// Needs all three sets in the index; throws Error otherwise.
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
-// Every frame's 39 features; needs the index's template runs (std::invalid_argument otherwise).
+// Every frame's 39 features; needs the index's template runs (Error otherwise).
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
 
 }  // namespace kinedex

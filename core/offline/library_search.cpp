@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
 #include "kinedex/core/offline/error.hpp"
@@ -27,7 +26,7 @@ std::vector<Hit> query_by_example(const Index& index, std::span<const FrameCodes
         Query q;
         try {
             q = query_from_example(example, static_cast<FeatureSet>(s), masks[s], mode);
-        } catch (const std::invalid_argument& e) {
+        } catch (const Error& e) {
             throw InputError(std::string(e.what()));
         }
         element_count += q.elements.size();

@@ -39,7 +39,7 @@ struct LibraryHit {
 // A motion template's DTW runs everywhere a match can begin (exhaustive), or where its
 // keyframe chain is alive, found from the index's lists (core/offline/keyframe_search.hpp):
 // the hits are those of search_pattern under the same gating, and of the live bank.
-// Throws std::invalid_argument for an index that lacks what a pattern needs.
+// Throws Error for an index that lacks what a pattern needs.
 std::vector<LibraryHit> search_library(const Index& index, std::span<const Pattern> patterns,
                                        TemplateGating gating = TemplateGating::exhaustive);
 

@@ -4,9 +4,10 @@
 #include <array>
 #include <cstring>
 #include <span>
-#include <stdexcept>
 #include <tuple>
 #include <type_traits>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
@@ -277,20 +278,20 @@ bool disjoint(const QueryElement& x, const QueryElement& y) {
 }
 
 void check(const Query& q) {
-    if (q.elements.empty()) throw std::invalid_argument("empty query");
+    if (q.elements.empty()) throw Error("empty query");
     const FeatureCode full = full_mask(q.set);
     for (const auto& e : q.elements) {
-        if (e.allowed.empty()) throw std::invalid_argument("query element allows no feature vector");
+        if (e.allowed.empty()) throw Error("query element allows no feature vector");
         if (e.allowed.back() > full)  // sorted: the last is the largest
-            throw std::invalid_argument("query element allows a feature vector outside its set");
+            throw Error("query element allows a feature vector outside its set");
     }
     // Adaptive queries must be admissible (consecutive elements disjoint, spec §7.3), which
     // makes every element's run forced; queries made by masking an example always are.
     if (q.mode == QueryMode::adaptive)
         for (std::size_t k = 1; k < q.elements.size(); ++k)
             if (!disjoint(q.elements[k - 1], q.elements[k]))
-                throw std::invalid_argument("adaptive query elements " + std::to_string(k - 1) + " and " +
-                                            std::to_string(k) + " overlap (not admissible)");
+                throw Error("adaptive query elements " + std::to_string(k - 1) + " and " + std::to_string(k) +
+                            " overlap (not admissible)");
 }
 
 }  // namespace

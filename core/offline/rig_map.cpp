@@ -1,6 +1,8 @@
 #include "kinedex/core/offline/rig_map.hpp"
 
 #include <functional>
+#include <utility>
+#include <vector>
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/text.hpp"
@@ -167,6 +169,175 @@ bool is_finger_word(const std::string& b) {
     return false;
 }
 
+// What the finders decide, before anything explains it or the user overrides it.
+struct LimbDecision {  // one side's arm and leg
+    int wrist = -1, elbow = -1, shoulder = -1, clavicle = -1, fingers = -1;
+    int ankle = -1, knee = -1, hip = -1, toes = -1;
+};
+struct SpineDecision {
+    int head = -1, neck = -1, headtop = -1, chest = -1, belly = -1;
+    bool headtop_extrapolated = false;  // no end site above the head: one head length above it
+    int root = 0;                       // the pelvis, or the file's root
+};
+
+// One side's limbs: the wrist and the ankle by name, then up the chain to elbow, shoulder
+// (and clavicle), knee and hip; the fingers and toes are the chains' ends below.
+LimbDecision find_limbs(const RigContext& rc, char side) {
+    LimbDecision d;
+    auto sided = [&](int i) { return rc.parts[i].side == side; };
+    d.wrist = rc.shallowest([&](int i) { return sided(i) && contains(rc.parts[i].base, "wrist"); });
+    if (d.wrist < 0)
+        d.wrist = rc.shallowest([&](int i) {
+            const auto& b = rc.parts[i].base;
+            return sided(i) && contains(b, "hand") && !is_finger_word(b);
+        });
+    d.elbow = rc.up_bone(d.wrist), d.shoulder = rc.up_bone(d.elbow);
+    d.clavicle = d.shoulder >= 0 && rc.up(d.shoulder) >= 0 && sided(rc.up(d.shoulder)) ? rc.up(d.shoulder) : d.shoulder;
+    if (d.wrist >= 0) {
+        for (auto word : {"middle", "mid", "finger", "index", "hand"}) {
+            int f = rc.shallowest(
+                [&](int i) { return i != d.wrist && rc.under(i, d.wrist) && contains(rc.parts[i].base, word); });
+            if (f >= 0) {
+                d.fingers = rc.leaf(f);
+                break;
+            }
+        }
+        if (d.fingers < 0 && !rc.children[d.wrist].empty()) d.fingers = rc.leaf(d.wrist);
+    }
+    d.ankle = rc.shallowest([&](int i) { return sided(i) && contains(rc.parts[i].base, "ankle"); });
+    if (d.ankle < 0)
+        d.ankle = rc.shallowest([&](int i) {
+            const auto& b = rc.parts[i].base;
+            return sided(i) && contains(b, "foot") && !contains(b, "forefoot") && !contains(b, "toe");
+        });
+    d.knee = rc.up_bone(d.ankle), d.hip = rc.up_bone(d.knee);
+    if (d.ankle >= 0 && !rc.children[d.ankle].empty()) {
+        int t = rc.children[d.ankle].front();
+        for (int c : rc.children[d.ankle])
+            if (!rc.is_end(c)) {
+                t = c;
+                break;
+            }
+        d.toes = rc.leaf(t);
+    }
+    return d;
+}
+
+// The head by name and what hangs around it: the neck (by name, else the head's base),
+// the head top (an end site, else one head length above), the chest the arms hang from,
+// the pelvis both legs and the spine hang from, and the belly halfway up the spine.
+SpineDecision find_spine(const RigContext& rc, const LimbDecision& left, const LimbDecision& right) {
+    SpineDecision d;
+    auto headish = [&](int i) {
+        const auto& b = rc.parts[i].base;
+        return rc.parts[i].side == 0 && contains(b, "head") && !contains(b, "top") && !contains(b, "end") &&
+               !contains(b, "nub") && !contains(b, "face");
+    };
+    d.head = rc.shallowest(headish);
+    d.neck = rc.shallowest([&](int i) {
+        return rc.parts[i].side == 0 && contains(rc.parts[i].base, "neck") && (d.head < 0 || rc.under(d.head, i));
+    });
+    // No neck joint (spine -> head): the neck is the head's base. Taking the joint below
+    // the head put the neck on a low spine joint and the chest on the root, and "hand
+    // raised" fired with the wrist well below the shoulder.
+    if (d.neck < 0) d.neck = d.head;
+    if (d.head >= 0) {
+        for (int c : rc.children[d.head]) {
+            const auto& b = rc.parts[c].base;
+            if (rc.is_end(c) || contains(b, "top") || contains(b, "end") || contains(b, "nub")) {
+                d.headtop = c;
+                break;
+            }
+        }
+        if (d.headtop < 0 && d.neck >= 0) {
+            // No end site above the head (Second Life Bento): extrapolate one head length.
+            d.headtop = d.head;
+            d.headtop_extrapolated = true;
+        }
+    }
+    // The chest is the spine joint the arms hang from (the clavicles' parent, else the
+    // upper arms'); without arms to go by, the joint below the neck.
+    for (auto [l, r] : {std::pair{left.clavicle, right.clavicle}, std::pair{left.shoulder, right.shoulder}})
+        if (d.chest < 0 && l >= 0 && r >= 0 && l != r) d.chest = rc.common_ancestor(l, r);
+    // A chest at the neck's very place (a zero-length bone between them) is the joint below.
+    if (d.chest < 0 || d.chest == d.neck || (d.neck >= 0 && (rc.rest[d.chest] - rc.rest[d.neck]).norm() < 1e-9))
+        d.chest = rc.up(d.neck);
+    // The body's root is the joint both legs and the spine hang from (the pelvis), not
+    // the file's root when that is a point on the floor above which the hips hang
+    // (Unreal's root -> pelvis, many Unity and Blender exports): measured from the floor
+    // point, "foot raised" was on in every frame of a walk. The file's root transform
+    // still applies above it (forward kinematics runs from the file's root).
+    if (left.hip >= 0 && right.hip >= 0 && d.chest >= 0)
+        d.root = rc.common_ancestor(rc.common_ancestor(left.hip, right.hip), d.chest);
+    // belly: the spine joint halfway between root and chest.
+    d.belly = d.chest;
+    if (d.chest >= 0) {
+        std::vector<int> spine;
+        for (int a = d.chest; a >= 0 && a != d.root && rc.under(a, d.root); a = rc.up(a)) spine.push_back(a);
+        if (!spine.empty()) d.belly = spine[spine.size() / 2];
+    }
+    return d;
+}
+
+// The map the decisions make: a limb must hang from the body, not be the root itself.
+RigMap map_of(const LimbDecision& left, const LimbDecision& right, const SpineDecision& spine) {
+    RigMap map;
+    map.node.fill(-1);
+    for (const auto& [d, l] : {std::pair{&left, true}, std::pair{&right, false}}) {
+        map.node[l ? lwrist : rwrist] = d->wrist;
+        map.node[l ? lelbow : relbow] = d->elbow;
+        map.node[l ? lshoulder : rshoulder] = d->shoulder;
+        map.node[l ? lclavicle : rclavicle] = d->clavicle;
+        map.node[l ? lfingers : rfingers] = d->fingers;
+        map.node[l ? lankle : rankle] = d->ankle;
+        map.node[l ? lknee : rknee] = d->knee;
+        map.node[l ? lhip : rhip] = d->hip;
+        map.node[l ? ltoes : rtoes] = d->toes;
+    }
+    map.node[root] = spine.root;
+    map.node[head] = spine.head;
+    map.node[headtop] = spine.headtop;
+    map.node[neck] = spine.neck;
+    map.node[chest] = spine.chest;
+    map.node[belly] = spine.belly;
+    map.headtop_extrapolation = spine.headtop_extrapolated ? 1.0f : 0.0f;
+    for (Joint j : {lhip, rhip, lshoulder, rshoulder})
+        if (map.node[j] == map.node[root]) map.node[j] = -1;
+    return map;
+}
+
+// Why each standard joint is the node it is: the rule that decided it.
+RigReport explain(const RigContext& rc, const LimbDecision& left, const LimbDecision& right,
+                  const SpineDecision& spine) {
+    RigReport r;
+    for (const auto& [d, l] : {std::pair{&left, true}, std::pair{&right, false}}) {
+        auto parts_note = [&](int lower) {
+            return rc.up(lower) != rc.up_bone(lower) ? " (its numbered parts taken as one bone)" : "";
+        };
+        const std::string s = l ? "left" : "right";
+        r.why[l ? lwrist : rwrist] = "named " + s + " wrist or hand";
+        r.why[l ? lelbow : relbow] = "the limb joint above the wrist" + std::string(parts_note(d->wrist));
+        r.why[l ? lshoulder : rshoulder] = "the limb joint above the elbow" + std::string(parts_note(d->elbow));
+        r.why[l ? lclavicle : rclavicle] = d->clavicle == d->shoulder ? "the shoulder (no " + s + " joint above it)"
+                                                                      : "the " + s + " joint above the shoulder";
+        r.why[l ? lfingers : rfingers] = "the chain's end below the wrist";
+        r.why[l ? lankle : rankle] = "named " + s + " ankle or foot";
+        r.why[l ? lknee : rknee] = "the limb joint above the ankle" + std::string(parts_note(d->ankle));
+        r.why[l ? lhip : rhip] = "the limb joint above the knee" + std::string(parts_note(d->knee));
+        r.why[l ? ltoes : rtoes] = "the chain's end below the ankle";
+    }
+    r.why[head] = "named head";
+    r.why[headtop] = spine.headtop_extrapolated ? "one neck-to-head length above the head (no end site)"
+                                                : "the end of the chain above the head";
+    r.why[neck] = spine.neck == spine.head ? "the head's base (the rig has no neck joint)" : "named neck";
+    r.why[chest] = "the spine joint the arms hang from";
+    r.why[belly] = "the spine joint halfway between the root and the chest";
+    r.why[root] = spine.root != 0 ? "the joint both legs and the spine hang from (the file's root, " +
+                                        rc.sk.nodes[0].name + ", is above it)"
+                                  : "the file's root, which both legs and the spine hang from";
+    return r;
+}
+
 }  // namespace
 
 RigMap map_rig(const Skeleton& sk, const std::string& path, RigReport* report) {
@@ -174,7 +345,6 @@ RigMap map_rig(const Skeleton& sk, const std::string& path, RigReport* report) {
     map.node.fill(-1);
     RigReport local;
     RigReport& r = report ? *report : local;
-    auto why = [&r](Joint j, std::string text) { r.why[j] = std::move(text); };
     const bool asf = !sk.nodes.empty() && sk.nodes[0].bone_end;
     if (asf) {
         for (std::size_t j = 0; j < kJointCount; ++j) {
@@ -182,147 +352,13 @@ RigMap map_rig(const Skeleton& sk, const std::string& path, RigReport* report) {
             r.why[j] = std::string("the ASF bone table (spec 2.2): the end of ") + kAsfBones[j];
         }
     } else if (!sk.nodes.empty()) {
-        RigContext rc(sk);
-        map.node[root] = 0;
-        why(root, "the file's root");
-        for (char side : {'L', 'R'}) {
-            const bool left = side == 'L';
-            auto sided = [&](int i) { return rc.parts[i].side == side; };
-            int wrist = rc.shallowest([&](int i) { return sided(i) && contains(rc.parts[i].base, "wrist"); });
-            if (wrist < 0)
-                wrist = rc.shallowest([&](int i) {
-                    const auto& b = rc.parts[i].base;
-                    return sided(i) && contains(b, "hand") && !is_finger_word(b);
-                });
-            int elbow = rc.up_bone(wrist), shoulder = rc.up_bone(elbow);
-            int clavicle = shoulder >= 0 && rc.up(shoulder) >= 0 && sided(rc.up(shoulder)) ? rc.up(shoulder) : shoulder;
-            int fingers = -1;
-            if (wrist >= 0) {
-                for (auto word : {"middle", "mid", "finger", "index", "hand"}) {
-                    int f = rc.shallowest(
-                        [&](int i) { return i != wrist && rc.under(i, wrist) && contains(rc.parts[i].base, word); });
-                    if (f >= 0) {
-                        fingers = rc.leaf(f);
-                        break;
-                    }
-                }
-                if (fingers < 0 && !rc.children[wrist].empty()) fingers = rc.leaf(wrist);
-            }
-            int ankle = rc.shallowest([&](int i) { return sided(i) && contains(rc.parts[i].base, "ankle"); });
-            if (ankle < 0)
-                ankle = rc.shallowest([&](int i) {
-                    const auto& b = rc.parts[i].base;
-                    return sided(i) && contains(b, "foot") && !contains(b, "forefoot") && !contains(b, "toe");
-                });
-            int knee = rc.up_bone(ankle), hip = rc.up_bone(knee);
-            int toes = -1;
-            if (ankle >= 0 && !rc.children[ankle].empty()) {
-                int t = rc.children[ankle].front();
-                for (int c : rc.children[ankle])
-                    if (!rc.is_end(c)) {
-                        t = c;
-                        break;
-                    }
-                toes = rc.leaf(t);
-            }
-            map.node[left ? lwrist : rwrist] = wrist;
-            map.node[left ? lelbow : relbow] = elbow;
-            map.node[left ? lshoulder : rshoulder] = shoulder;
-            map.node[left ? lclavicle : rclavicle] = clavicle;
-            map.node[left ? lfingers : rfingers] = fingers;
-            map.node[left ? lankle : rankle] = ankle;
-            map.node[left ? lknee : rknee] = knee;
-            map.node[left ? lhip : rhip] = hip;
-            map.node[left ? ltoes : rtoes] = toes;
-            auto parts_note = [&](int lower) {
-                return rc.up(lower) != rc.up_bone(lower) ? " (its numbered parts taken as one bone)" : "";
-            };
-            const std::string s = left ? "left" : "right";
-            why(left ? lwrist : rwrist, "named " + s + " wrist or hand");
-            why(left ? lelbow : relbow, "the limb joint above the wrist" + std::string(parts_note(wrist)));
-            why(left ? lshoulder : rshoulder, "the limb joint above the elbow" + std::string(parts_note(elbow)));
-            why(left ? lclavicle : rclavicle, clavicle == shoulder ? "the shoulder (no " + s + " joint above it)"
-                                                                   : "the " + s + " joint above the shoulder");
-            why(left ? lfingers : rfingers, "the chain's end below the wrist");
-            why(left ? lankle : rankle, "named " + s + " ankle or foot");
-            why(left ? lknee : rknee, "the limb joint above the ankle" + std::string(parts_note(ankle)));
-            why(left ? lhip : rhip, "the limb joint above the knee" + std::string(parts_note(knee)));
-            why(left ? ltoes : rtoes, "the chain's end below the ankle");
-        }
-        auto headish = [&](int i) {
-            const auto& b = rc.parts[i].base;
-            return rc.parts[i].side == 0 && contains(b, "head") && !contains(b, "top") && !contains(b, "end") &&
-                   !contains(b, "nub") && !contains(b, "face");
-        };
-        int headj = rc.shallowest(headish);
-        int neckj = rc.shallowest([&](int i) {
-            return rc.parts[i].side == 0 && contains(rc.parts[i].base, "neck") && (headj < 0 || rc.under(headj, i));
-        });
-        // No neck joint (spine -> head): the neck is the head's base. Taking the joint below
-        // the head put the neck on a low spine joint and the chest on the root, and "hand
-        // raised" fired with the wrist well below the shoulder.
-        if (neckj < 0) neckj = headj;
-        int top = -1;
-        if (headj >= 0) {
-            for (int c : rc.children[headj]) {
-                const auto& b = rc.parts[c].base;
-                if (rc.is_end(c) || contains(b, "top") || contains(b, "end") || contains(b, "nub")) {
-                    top = c;
-                    break;
-                }
-            }
-            if (top < 0 && neckj >= 0) {
-                // No end site above the head (Second Life Bento): extrapolate one head length.
-                top = headj;
-                map.headtop_extrapolation = 1.0f;
-            }
-        }
-        // The chest is the spine joint the arms hang from (the clavicles' parent, else the
-        // upper arms'); without arms to go by, the joint below the neck.
-        int chestj = -1;
-        for (Joint arm : {lclavicle, lshoulder}) {
-            const int left_arm = map.node[arm], right_arm = map.node[arm == lclavicle ? rclavicle : rshoulder];
-            if (chestj < 0 && left_arm >= 0 && right_arm >= 0 && left_arm != right_arm)
-                chestj = rc.common_ancestor(left_arm, right_arm);
-        }
-        // A chest at the neck's very place (a zero-length bone between them) is the joint below.
-        if (chestj < 0 || chestj == neckj || (neckj >= 0 && (rc.rest[chestj] - rc.rest[neckj]).norm() < 1e-9))
-            chestj = rc.up(neckj);
-        // belly: the spine joint halfway between root and chest.
-        int bellyj = chestj;
-        // The body's root is the joint both legs and the spine hang from (the pelvis), not
-        // the file's root when that is a point on the floor above which the hips hang
-        // (Unreal's root -> pelvis, many Unity and Blender exports): measured from the floor
-        // point, "foot raised" was on in every frame of a walk. The file's root transform
-        // still applies above it (forward kinematics runs from the file's root).
-        if (map.node[lhip] >= 0 && map.node[rhip] >= 0 && chestj >= 0)
-            map.node[root] = rc.common_ancestor(rc.common_ancestor(map.node[lhip], map.node[rhip]), chestj);
-        if (chestj >= 0) {
-            std::vector<int> spine;
-            for (int a = chestj; a >= 0 && a != map.node[root] && rc.under(a, map.node[root]); a = rc.up(a))
-                spine.push_back(a);
-            if (!spine.empty()) bellyj = spine[spine.size() / 2];
-        }
-        map.node[head] = headj;
-        map.node[headtop] = top;
-        map.node[neck] = neckj;
-        map.node[chest] = chestj;
-        map.node[belly] = bellyj;
-        why(head, "named head");
-        why(headtop, map.headtop_extrapolation > 0 ? "one neck-to-head length above the head (no end site)"
-                                                   : "the end of the chain above the head");
-        why(neck, neckj == headj ? "the head's base (the rig has no neck joint)" : "named neck");
-        why(chest, "the spine joint the arms hang from");
-        why(belly, "the spine joint halfway between the root and the chest");
-        if (map.node[root] != 0)
-            why(root,
-                "the joint both legs and the spine hang from (the file's root, " + sk.nodes[0].name + ", is above it)");
-        else
-            why(root, "the file's root, which both legs and the spine hang from");
-        // A limb must hang from the body, not be the root itself.
-        for (Joint j : {lhip, rhip, lshoulder, rshoulder})
-            if (map.node[j] == map.node[root]) map.node[j] = -1;
+        const RigContext rc(sk);
+        const LimbDecision left = find_limbs(rc, 'L'), right = find_limbs(rc, 'R');
+        const SpineDecision spine = find_spine(rc, left, right);
+        map = map_of(left, right, spine);
+        r = explain(rc, left, right, spine);
     }
+    // The user's joints are taken as given.
     for (const auto& [joint, node] : sk.assigned) {
         map.node[static_cast<std::size_t>(joint)] = node;
         r.why[static_cast<std::size_t>(joint)] = "your joint map";

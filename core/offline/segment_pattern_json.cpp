@@ -99,7 +99,7 @@ SegmentPattern read_segment_fields(const std::string& path, const nlohmann::json
     p.refractory_s = f.number_or("refractory_s", 0.0, 0, kMaxPatternSeconds);
     try {
         check_segment_pattern(p);
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         fail_in_file(path, e.what());
     }
     return p;

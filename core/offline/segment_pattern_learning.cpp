@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <bit>
 #include <optional>
-#include <stdexcept>
 #include <tuple>
 
 #include "kinedex/core/offline/segment_pattern_search.hpp"
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
@@ -148,7 +148,7 @@ std::vector<bool> clips_hit(const SegmentPattern& p, const std::vector<std::vect
 SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>& examples,
                                      const std::vector<std::vector<FrameCodes>>& negatives, double fps, FeatureSet set,
                                      FeatureCode mask, QueryMode mode, double slack, SegmentLearning& learning) {
-    if (examples.empty()) throw std::invalid_argument("no example to learn from");
+    if (examples.empty()) throw Error("no example to learn from");
     const SegmentLearner learner(examples, negatives, fps, set, mode);
     const int n = static_cast<int>(examples.size());
     mask = static_cast<FeatureCode>(mask & full_mask(set));

@@ -1,11 +1,11 @@
 #include "kinedex/core/offline/segment_pattern_search.hpp"
 
 #include <algorithm>
-#include <stdexcept>
 #include <string>
 #include <tuple>
 
 #include "kinedex/core/offline/segmentation.hpp"
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
@@ -54,7 +54,7 @@ SegmentPattern segment_pattern_from_example(std::span<const FrameCodes> clip, do
 
 Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, FeatureCode mask, QueryMode mode) {
     if (mode == QueryMode::exact && (mask & full_mask(set)) != full_mask(set))
-        throw std::invalid_argument("exact queries use every feature of the set; use fuzzy or adaptive for a subset");
+        throw Error("exact queries use every feature of the set; use fuzzy or adaptive for a subset");
     // At one frame a second the pattern's times are its frame counts.
     return query_of(segment_pattern_from_example(clip, 1.0, set, mask, mode, 0), 1.0);
 }
@@ -62,8 +62,7 @@ Query query_from_example(std::span<const FrameCodes> clip, FeatureSet set, Featu
 std::vector<Hit> search_segment_pattern(const Index& index, const SegmentPattern& p, bool scan) {
     check_segment_pattern(p);
     const SetIndex& set = index.sets[static_cast<int>(p.set)];
-    if (!set.present)
-        throw std::invalid_argument("the index has no " + std::string(kSetNames[static_cast<int>(p.set)]) + " set");
+    if (!set.present) throw Error("the index has no " + std::string(kSetNames[static_cast<int>(p.set)]) + " set");
     // Lead and tail are in frames, so motions at different rates are asked separately.
     std::vector<double> rates;
     for (const IndexedMotion& m : index.motions)

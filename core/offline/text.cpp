@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "kinedex/core/offline/detail/number_scan.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/file_text.hpp"
 
@@ -33,13 +34,6 @@ const char* scan_number_general(const char* p, const char* end, double& out) {
         }
     }
     return parse_number(tok, out) ? q : nullptr;
-}
-
-std::string lower(std::string_view s) {
-    std::string out(s);
-    for (char& c : out)
-        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-    return out;
 }
 
 }  // namespace kinedex

@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "kinedex/core/runtime/detail/feature_tests.hpp"
+#include "kinedex/core/runtime/detail/relational.hpp"
 
 namespace kinedex {
 

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <string>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
@@ -37,35 +38,33 @@ SegmentTiming timing_at(const SegmentPattern& p, double fps) {
 
 void check_segment_pattern(const SegmentPattern& p) {
     const FeatureCode full = full_mask(p.set);
-    if (p.values.empty()) throw std::invalid_argument("a segment pattern needs at least one element");
-    if (p.mask == 0 || (p.mask & ~full))
-        throw std::invalid_argument("the mask names no feature or one outside the set");
+    if (p.values.empty()) throw Error("a segment pattern needs at least one element");
+    if (p.mask == 0 || (p.mask & ~full)) throw Error("the mask names no feature or one outside the set");
     if (p.mode == QueryMode::exact && p.mask != full)
-        throw std::invalid_argument("exact patterns look at every feature of the set; use fuzzy or adaptive");
+        throw Error("exact patterns look at every feature of the set; use fuzzy or adaptive");
     if (!p.alternatives.empty() && p.alternatives.size() != p.values.size())
-        throw std::invalid_argument("alternatives must list one set per element");
+        throw Error("alternatives must list one set per element");
     if (p.mode == QueryMode::exact && has_alternatives(p))
-        throw std::invalid_argument("exact patterns allow one vector per element; use fuzzy or adaptive");
+        throw Error("exact patterns allow one vector per element; use fuzzy or adaptive");
     for (std::size_t k = 0; k < p.values.size(); ++k) {
         const std::string element = "element " + std::to_string(k);
         for (FeatureCode v : element_vectors(p, k))
-            if (v & ~p.mask) throw std::invalid_argument(element + " sets a feature outside the mask");
+            if (v & ~p.mask) throw Error(element + " sets a feature outside the mask");
         if (k < p.alternatives.size()) {
             const auto& a = p.alternatives[k];
             if (!std::is_sorted(a.begin(), a.end()) || std::adjacent_find(a.begin(), a.end()) != a.end() ||
                 std::binary_search(a.begin(), a.end(), p.values[k]))
-                throw std::invalid_argument(element + "'s alternatives must be sorted and distinct from its vector");
+                throw Error(element + "'s alternatives must be sorted and distinct from its vector");
         }
         // Adaptive runs are forced only when consecutive elements share no vector (admissible, §7.3).
         if (p.mode == QueryMode::adaptive && k > 0)
             for (FeatureCode v : element_vectors(p, k))
                 if (element_allows(p, k - 1, v))
-                    throw std::invalid_argument("adaptive elements " + std::to_string(k - 1) + " and " +
-                                                std::to_string(k) + " share a vector (not admissible)");
+                    throw Error("adaptive elements " + std::to_string(k - 1) + " and " + std::to_string(k) +
+                                " share a vector (not admissible)");
     }
-    if (p.lead_s < 0 || p.tail_s < 0 || p.min_s < 0 || p.max_s < 0 || p.refractory_s < 0)
-        throw std::invalid_argument("negative time");
-    if (p.max_s > 0 && p.max_s < p.min_s) throw std::invalid_argument("duration bounds out of order");
+    if (p.lead_s < 0 || p.tail_s < 0 || p.min_s < 0 || p.max_s < 0 || p.refractory_s < 0) throw Error("negative time");
+    if (p.max_s > 0 && p.max_s < p.min_s) throw Error("duration bounds out of order");
 }
 
 }  // namespace kinedex

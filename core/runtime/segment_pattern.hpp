@@ -47,7 +47,7 @@ struct SegmentTiming {
 };
 SegmentTiming timing_at(const SegmentPattern& p, double fps);
 
-// Throws std::invalid_argument (with a reason) for a pattern no query could answer: no
+// Throws Error (with a reason) for a pattern no query could answer: no
 // element, a value outside its mask or set, alternatives for an exact pattern or not one
 // list per element, or adaptive neighbours that share a vector (not admissible, §7.3).
 void check_segment_pattern(const SegmentPattern& p);

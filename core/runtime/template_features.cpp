@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kinedex/core/runtime/detail/relational.hpp"
+
 namespace kinedex {
 
 using namespace relational;

@@ -1,6 +1,6 @@
 # The dependency rules of the folders' READMEs, checked on every #include of the tree:
 # a folder includes only itself and the folders it may use, a detail/ header only its own
-# room, core/runtime no JSON and no streams, and the libraries' headers by their installed
+# room and only from its sources (detail/ is not installed), core/runtime no JSON and no streams, and the libraries' headers by their installed
 # name, "kinedex/<folder>/..." (the build's include directory maps kinedex/ to the tree). Run as
 #   cmake -DROOT=<repository> -P check_layering.cmake
 # and fails (naming the file, the line and the rule) when an include breaks a rule.
@@ -12,7 +12,9 @@ endif()
 # Folder -> the project folders its files may include (besides itself).
 set(allowed_core_runtime "")
 set(allowed_core_offline "core/runtime")
-set(allowed_stream "core/runtime;core/offline")
+# stream: the live pipeline runs on core/runtime alone (whoever embeds it gets no file
+# formats, JSON or zlib); a motion file becomes a stream on the offline side.
+set(allowed_stream "core/runtime")
 set(allowed_firmware_host "core/runtime;core/offline")
 set(allowed_drivers "core/runtime;core/offline;stream;firmware_host")
 set(allowed_sim "core/runtime;core/offline;firmware_host")
@@ -55,6 +57,8 @@ foreach(folder IN LISTS folders)
         endif()
         if(inc MATCHES "^(core/[a-z]+)/detail/" AND NOT CMAKE_MATCH_1 STREQUAL folder)
           list(APPEND violations "${rel}:${n}: ${inc} is private to ${CMAKE_MATCH_1}")
+        elseif(inc MATCHES "/detail/" AND rel MATCHES "\\.hpp$" AND NOT rel MATCHES "/detail/")
+          list(APPEND violations "${rel}:${n}: a public header includes ${inc}, which is not installed")
         endif()
       elseif(folder STREQUAL "core/runtime" AND line MATCHES "^#include <([^>]+)>")
         set(inc "${CMAKE_MATCH_1}")

@@ -64,7 +64,7 @@ struct HumanoidSkeleton {
     std::array<int, kHumanoidBoneCount> node{};
 };
 // present[b]: bone b was sent; local_position[b]: its local position, already right-handed.
-// Throws std::invalid_argument naming the required bones that are missing.
+// Throws Error naming the required bones that are missing.
 HumanoidSkeleton humanoid_skeleton(const std::array<bool, kHumanoidBoneCount>& present,
                                    const std::array<Eigen::Vector3d, kHumanoidBoneCount>& local_position);
 

@@ -1,6 +1,6 @@
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 
-#include <stdexcept>
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
@@ -92,7 +92,7 @@ HumanoidSkeleton humanoid_skeleton(const std::array<bool, kHumanoidBoneCount>& p
     for (int b = 0; b < kHumanoidBoneCount; ++b)
         if (kHumanoidBones[b].required && !present[b])
             missing += std::string(missing.empty() ? "" : ", ") + std::string(kHumanoidBones[b].name);
-    if (!missing.empty()) throw std::invalid_argument("the stream lacks bones the 24 standard joints need: " + missing);
+    if (!missing.empty()) throw Error("the stream lacks bones the 24 standard joints need: " + missing);
 
     HumanoidSkeleton out;
     out.node.fill(-1);

@@ -1,8 +1,8 @@
-#include "kinedex/stream/motion_setup.hpp"
+#include "kinedex/core/offline/motion_setup.hpp"
 
 #include "kinedex/core/offline/rig_map.hpp"
 
-namespace kinedex::stream {
+namespace kinedex {
 
 StreamSetup setup_for(const Motion& m, UpAxis up) {
     StreamSetup s;
@@ -15,4 +15,4 @@ StreamSetup setup_for(const Motion& m, UpAxis up) {
     return s;
 }
 
-}  // namespace kinedex::stream
+}  // namespace kinedex
