@@ -13,7 +13,7 @@ mkdir -p "$work"
 cd "$work"
 
 if [ "$mode" = headers ]; then
-  cmake -S "$src/examples/headers" -B headers -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Debug >/dev/null
+  cmake -S "$src/examples/headers" -B headers -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
   cmake --build headers -j"$(nproc)" >/dev/null
   echo "every installed public header compiles on its own"
   exit 0

@@ -23,5 +23,9 @@ foreach(header IN LISTS headers)
   list(APPEND sources "${source}")
 endforeach()
 message(STATUS "${count} public headers, each compiled on its own")
+# What is tested is that each unit compiles, not its code: each is parsed and checked only
+# (-fsyntax-only), its object file an empty stand-in.
+set(CMAKE_CXX_COMPILE_OBJECT
+    "<CMAKE_CXX_COMPILER> <DEFINES> <INCLUDES> <FLAGS> -fsyntax-only -c <SOURCE> && \"${CMAKE_COMMAND}\" -E touch <OBJECT>")
 add_library(each_header OBJECT ${sources})
 target_link_libraries(each_header PRIVATE kinedex::drivers kinedex::sim)
