@@ -16,7 +16,7 @@
 #include <span>
 #include <string>
 
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/osc_reader.hpp"
 
 namespace kinedex::drivers {

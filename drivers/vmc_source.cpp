@@ -168,7 +168,7 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
                     : fmt::format("{}: no complete VMC frame within {:g} s ({})", where, options_.wait_s, why()));
         try {
             receive(100);
-        } catch (const std::invalid_argument& e) {
+        } catch (const Error& e) {
             throw std::runtime_error(where + ": " + e.what());
         }
         // Packets but no frame for kSetupNoticeNs: said at once, not at the end of the wait.

@@ -1,14 +1,15 @@
 #include "kinedex/core/offline/index_frames.hpp"
 
 #include <cassert>
-#include <stdexcept>
+
+#include "kinedex/core/runtime/error.hpp"
 
 namespace kinedex {
 
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion) {
     std::vector<FrameCodes> out(static_cast<std::size_t>(index.motions.at(motion).frames));
     for (int s = 0; s < kSetCount; ++s) {
-        if (!index.sets[s].present) throw std::invalid_argument("the index lacks a feature set (index all three)");
+        if (!index.sets[s].present) throw Error("the index lacks a feature set (index all three)");
         for (const Segment& seg : index.sets[s].segments[motion])
             for (std::int32_t f = seg.start; f < seg.start + seg.length; ++f) out[f][s] = seg.code;
     }
@@ -16,8 +17,7 @@ std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion) {
 }
 
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion) {
-    if (!index.has_templates)
-        throw std::invalid_argument("the index has no 39-feature runs (built before them: rebuild it)");
+    if (!index.has_templates) throw Error("the index has no 39-feature runs (built before them: rebuild it)");
     std::vector<TemplateCode> out;
     out.reserve(static_cast<std::size_t>(index.motions.at(motion).frames));
     for (const TemplateRun& r : index.templates.at(motion)) out.insert(out.end(), r.length, r.code);
@@ -29,7 +29,7 @@ std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t mot
     std::vector<PatternCode> out = template_frames_of(index, motion);
     if (set != PatternFeatures::directional51) return out;
     if (!index.has_directions)
-        throw std::invalid_argument("the index has no direction-feature runs (built before them: rebuild it)");
+        throw Error("the index has no direction-feature runs (built before them: rebuild it)");
     std::size_t f = 0;
     for (const TemplateRun& r : index.directions.at(motion))
         for (std::int32_t i = 0; i < r.length; ++i, ++f)
