@@ -1,6 +1,6 @@
-// kinedex send --to vmc:HOST:PORT|axis:[HOST:]PORT|axis+udp:HOST:PORT FILE [--speed F|max] [--loop]
-//              [--jitter-ms J] [--drop P] [--reorder P] [--seed N] [--loose] [--no-clock]
-//              [--axis-format binary|string] [--json]
+// kinedex send --to vmc:HOST:PORT|xsens:HOST:PORT|axis:[HOST:]PORT|axis+udp:HOST:PORT FILE [--speed F|max]
+//              [--loop] [--jitter-ms J] [--drop P] [--reorder P] [--seed N] [--loose] [--no-clock]
+//              [--axis-format binary|string] [--character ID] [--split N] [--truncate P] [--json]
 // Plays a motion file as a tracker would send it: for checking a set-up, and for tests.
 #include <fmt/format.h>
 
@@ -16,6 +16,7 @@
 #include "kinedex/drivers/net.hpp"
 #include "kinedex/sim/axis_broadcaster.hpp"
 #include "kinedex/sim/vmc_performer.hpp"
+#include "kinedex/sim/xsens_performer.hpp"
 
 namespace kinedex::cli {
 namespace {
@@ -23,7 +24,8 @@ namespace {
 struct SendArgs {
     std::string to, file, speed = "1", axis_format = "binary";
     bool loop = false, loose = false, no_clock = false, json = false;
-    double jitter_ms = 0, drop = 0, reorder = 0;
+    double jitter_ms = 0, drop = 0, reorder = 0, truncate = 0;
+    int character = 0, split = sim::kMvnSegments;
     std::uint64_t seed = 1;
     MotionOptions motion;
 };
@@ -57,6 +59,24 @@ int run_send(const SendArgs& a) {
             o.seed = a.seed;
             const sim::SendCounters c = sim::send_vmc(performer, target.host, target.port, o, interrupt.token());
             summary.update({{"frames", c.frames}, {"dropped", c.dropped}, {"reordered", c.reordered}});
+        } else if (scheme == "xsens") {
+            const RigMap rig = map_rig(m.skeleton, m.path);
+            const sim::XsensPerformer performer(sim::VmcPerformer(m, rig, is_z_up(m, rig, lo.up)));
+            sim::XsensSendOptions o;
+            o.speed = speed;
+            o.loop = a.loop;
+            o.drop = a.drop;
+            o.reorder = a.reorder;
+            o.truncate = a.truncate;
+            o.per_datagram = a.split;
+            o.character = a.character;
+            o.seed = a.seed;
+            const sim::XsensSendCounters c = sim::send_xsens(performer, target.host, target.port, o, interrupt.token());
+            summary.update({{"frames", c.frames},
+                            {"dropped", c.dropped},
+                            {"reordered", c.reordered},
+                            {"truncated", c.truncated},
+                            {"datagrams", c.datagrams}});
         } else if (scheme == "axis" || scheme == "axis+udp") {
             if (m.skeleton.nodes.empty() || m.skeleton.nodes[0].bone_end)
                 throw InputError(a.file + ": an Axis broadcast carries a BVH file's channels; give a .bvh file");
@@ -76,7 +96,7 @@ int run_send(const SendArgs& a) {
                 frames = sim::send_axis_udp(m, target.host, target.port, o, interrupt.token());
             summary["frames"] = frames;
         } else {
-            throw InputError("--to '" + a.to + "': expected vmc:HOST:PORT, axis:[HOST:]PORT or axis+udp:HOST:PORT");
+            throw InputError("--to '" + a.to + "': expected vmc:HOST:PORT, xsens:HOST:PORT, axis:[HOST:]PORT or axis+udp:HOST:PORT");
         }
     } catch (const std::runtime_error& e) {
         if (dynamic_cast<const InputError*>(&e)) throw;
@@ -96,9 +116,10 @@ int run_send(const SendArgs& a) {
 
 Command add_send_command(CLI::App& app) {
     auto a = std::make_shared<SendArgs>();
-    CLI::App* cmd = app.add_subcommand("send", "Play a motion file as a VMC performer or an Axis BVH broadcast");
+    CLI::App* cmd = app.add_subcommand("send", "Play a motion file as a VMC performer, Xsens MVN's network streamer or an Axis BVH broadcast");
     cmd->add_option("--to", a->to,
-                    "vmc:HOST:PORT (OSC bundles over UDP, Unity's axes and HumanBodyBones names), axis:[HOST:]PORT "
+                    "vmc:HOST:PORT (OSC bundles over UDP, Unity's axes and HumanBodyBones names), xsens:HOST:PORT (MVN's "
+                    "pose as quaternions, MXTP02 over UDP, 23 segments; MVN's port is 9763), axis:[HOST:]PORT "
                     "(serve an Axis BVH broadcast over TCP; loopback unless HOST says otherwise), or "
                     "axis+udp:HOST:PORT")
         ->required();
@@ -108,13 +129,19 @@ Command add_send_command(CLI::App& app) {
     cmd->add_option("--jitter-ms", a->jitter_ms, "VMC: send each frame up to J ms late (uniformly)")
         ->check(CLI::Range(0.0, 10000.0));
     cmd->add_option("--drop", a->drop, "Probability a frame is not sent")->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--reorder", a->reorder, "VMC: probability a frame is held back and sent after the next")
+    cmd->add_option("--reorder", a->reorder, "VMC, xsens: probability a frame is held back and sent after the next")
         ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--seed", a->seed, "Seed of the faults");
     cmd->add_flag("--loose", a->loose, "VMC: every message its own packet (senders that do not bundle)");
     cmd->add_flag("--no-clock", a->no_clock, "VMC: no /VMC/Ext/T (senders that send no clock)");
     cmd->add_option("--axis-format", a->axis_format, "Axis: binary (default) or string")
         ->check(CLI::IsMember({"binary", "string"}));
+    cmd->add_option("--character", a->character, "xsens: MVN's character id (0 for the first character)")
+        ->check(CLI::Range(0, 255));
+    cmd->add_option("--split", a->split, "xsens: at most N segments a datagram (a pose split, the last flagged)")
+        ->check(CLI::Range(1, sim::kMvnSegments));
+    cmd->add_option("--truncate", a->truncate, "xsens: probability a datagram is cut short")
+        ->check(CLI::Range(0.0, 1.0));
     cmd->add_flag("--json", a->json, "Print one JSON object when done");
     add_motion_options(*cmd, a->motion);
     return {cmd, [a] { return run_send(*a); }};

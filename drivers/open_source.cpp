@@ -9,6 +9,7 @@
 #include "kinedex/drivers/hid_transport.hpp"
 #include "kinedex/drivers/usb_transport.hpp"
 #include "kinedex/drivers/vmc_source.hpp"
+#include "kinedex/drivers/xsens_source.hpp"
 
 namespace kinedex::drivers {
 namespace {
@@ -31,6 +32,14 @@ std::unique_ptr<stream::Source> open_source(const std::string& uri, const Source
         VmcOptions vmc = parse_vmc_uri(rest);
         vmc.notice = [to = options.warn](const std::string& line) { warn(to, line); };
         auto source = std::make_unique<VmcSource>(vmc);
+        warn(options.warn, source->warning());
+        source->wait_for_sender(options.stop);
+        return source;
+    }
+    if (scheme == "xsens") {
+        XsensOptions xsens = parse_xsens_uri(rest);
+        xsens.notice = [to = options.warn](const std::string& line) { warn(to, line); };
+        auto source = std::make_unique<XsensSource>(xsens);
         warn(options.warn, source->warning());
         source->wait_for_sender(options.stop);
         return source;

@@ -3,6 +3,7 @@
 //   sim:PATH[?faults]               the simulated suit (made by the caller's `simulated`)
 //   hid:VID:PID[:SERIAL], usb:...   a kinedex suit
 //   vmc:[ADDRESS:]PORT[?fps=F&wait=S&sender=ADDR]  a VMC performer (OSC over UDP)
+//   xsens:[ADDRESS:]PORT[?actor=ID&fps=F&wait=S&sender=ADDR]  Xsens MVN's network streamer (MXTP02 over UDP)
 //   axis:HOST:PORT?skeleton=FILE.bvh         Axis Neuron / Axis Studio BVH broadcast (TCP)
 //   axis+udp:[ADDRESS:]PORT?skeleton=FILE.bvh[&sender=ADDR]  ... over UDP
 #pragma once
@@ -22,7 +23,7 @@ struct SourceOptions {
     std::stop_token stop;  // ends the waiting for a network sender
     // sim: URIs; without it they are refused (the simulated suit lives in sim/).
     std::function<std::unique_ptr<stream::Source>(const DeviceUri&)> simulated;
-    // A one-line warning for the operator, at set-up: a listener (vmc:, axis+udp:) bound
+    // A one-line warning for the operator, at set-up: a listener (vmc:, xsens:, axis+udp:) bound
     // to an address the network can reach, or a VMC sender whose packets make no frame
     // (its missing bones named). Unset: written to stderr as "kinedex: warning: ...".
     std::function<void(const std::string&)> warn;

@@ -1,0 +1,104 @@
+// Frames from Xsens MVN Analyze/Animate's network streamer: the pose as quaternions
+// (MXTP02) over UDP, bound to loopback unless told otherwise. One character of those
+// sharing the port (?actor=ID, or the first heard, which is said). The stream's skeleton
+// comes from the segments' positions in the first pose (MVN's segments are rigid, so a
+// joint's place in its parent segment is fixed), its rate from MVN's time code over the
+// first poses (or is given). MVN's Z-up world is turned to a right-handed Y-up one once,
+// here; the 23 segments map onto the humanoid bones the 24 standard joints are read from.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/drivers/frame_clock.hpp"
+#include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/sender_lock.hpp"
+#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/drivers/xsens_decoder.hpp"
+#include "kinedex/stream/source.hpp"
+
+namespace kinedex::drivers {
+
+struct XsensOptions {
+    std::string host = "127.0.0.1";  // 0.0.0.0: every interface (the LAN)
+    int port = kMvnDefaultPort;      // 0: a free port (tests)
+    int actor = -1;                  // MVN's character id; -1: the first heard
+    double fps = 0;                  // 0: from the time code of the first poses
+    double wait_s = 0;               // for the first pose; 0: until `stop`
+    SenderAddress sender;            // only this sender's datagrams; empty: the first heard
+    // While waiting: a line for the operator when datagrams come but no pose within half a
+    // second, and which character is followed when none was asked for.
+    std::function<void(const std::string&)> notice;
+};
+// "xsens:[ADDRESS:]PORT[?actor=ID&fps=F&wait=S&sender=ADDR]" after the scheme.
+XsensOptions parse_xsens_uri(const std::string& rest);
+
+// MVN's world (Z up, X forward) to the right-handed Y-up one the features read, on a
+// position and on a quaternion's w, x, y, z: (x, y, z) becomes (y, z, x). A rotation of
+// the axes (no mirror), so left stays left.
+inline std::array<float, 3> mvn_to_y_up(const std::array<float, 3>& p) {
+    return {p[1], p[2], p[0]};
+}
+inline std::array<float, 4> mvn_to_y_up(const std::array<float, 4>& q) {
+    return {q[0], q[2], q[3], q[1]};
+}
+
+// The humanoid bone each MVN segment stands for (-1: none; L3 lies between L5 and T12).
+extern const std::array<int, kMvnSegmentCount> kMvnHumanoidBone;
+
+class XsensSource final : public stream::Source, private XsensDecoder::Listener {
+public:
+    // Binds, then waits for the first poses; throws std::runtime_error (the port taken, no
+    // pose within wait_s, a stop).
+    XsensSource(const XsensOptions& options, std::stop_token stop);
+    // Binds only (a test's sender learns the port first).
+    explicit XsensSource(const XsensOptions& options);
+    void wait_for_sender(std::stop_token stop);
+    int port() const { return socket_.port(); }
+    int character() const { return decoder_.character(); }
+    std::string warning() const;
+    stream::StreamSetup setup() override { return setup_; }
+    void run(stream::FramePort& out, std::stop_token stop) override;
+    bool live() const override { return true; }
+    std::vector<std::pair<std::string, std::int64_t>> counters() const override;
+
+private:
+    void pose(const MvnPose& p) override;
+    void build_skeleton(const MvnPose& p);
+    void convert(const MvnPose& p, stream::SkeletonFrame& out) const;
+    void receive(int timeout_ms);
+    void report_news();
+    void report_sender();
+    std::string heard() const;
+    double seconds() const;
+
+    XsensOptions options_;
+    UdpReceiver socket_;
+    XsensDecoder decoder_;
+    HumanoidSkeleton humanoid_;
+    stream::StreamSetup setup_;
+    bool have_skeleton_ = false;
+    std::array<float, 3> spine_carries_{};  // T12's place in L5's frame in the first pose (Y up)
+    std::optional<FrameClock> clock_;
+    struct Early {
+        stream::SkeletonFrame frame;
+        std::int64_t arrival_ns;
+        double sender_time;
+    };
+    std::vector<Early> early_;
+    stream::FramePort* out_ = nullptr;
+    stream::SkeletonFrame scratch_;
+    std::vector<std::uint8_t> buffer_;
+    SourceWatch watch_;
+    SenderLock lock_;
+    std::int64_t opened_ns_ = 0, arrival_ns_ = 0;
+    std::int64_t dropped_by_pipeline_ = 0, oversized_ = 0;
+    std::size_t last_error_offset_ = 0;
+};
+
+}  // namespace kinedex::drivers

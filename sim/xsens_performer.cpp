@@ -1,0 +1,170 @@
+#include "kinedex/sim/xsens_performer.hpp"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "kinedex/sim/udp_sender.hpp"
+
+namespace kinedex::sim {
+namespace {
+
+using B = HumanoidBone;
+
+// The humanoid bone each MVN segment is sent from, by id - 1; L3 (-1) is made between.
+constexpr B kFromBone[kMvnSegments] = {
+    B::hips,           B::spine,           B::spine,           B::chest,           B::upper_chest,
+    B::neck,           B::head,            B::right_shoulder,  B::right_upper_arm, B::right_lower_arm,
+    B::right_hand,     B::left_shoulder,   B::left_upper_arm,  B::left_lower_arm,  B::left_hand,
+    B::right_upper_leg, B::right_lower_leg, B::right_foot,     B::right_toes,      B::left_upper_leg,
+    B::left_lower_leg, B::left_foot,       B::left_toes};
+constexpr int kL3 = 2;
+
+struct Placed {
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q;
+};
+
+// Unity's pose to a right-handed Y-up one (the X axis mirrored, humanoid_rig.hpp).
+Placed right_handed(const UnityPose& u) {
+    float p[3] = {u.p[0], u.p[1], u.p[2]};
+    float q[4] = {u.q[3], u.q[0], u.q[1], u.q[2]};
+    mirror_x_position(p);
+    mirror_x_quaternion_wxyz(q);
+    return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
+}
+
+// Right-handed Y up to MVN's Z up, X forward: (x, y, z) becomes (z, x, y), the body facing
+// +Z (Unity's forward) then facing +X.
+std::array<float, 3> to_mvn(const Eigen::Vector3d& v) {
+    return {static_cast<float>(v.z()), static_cast<float>(v.x()), static_cast<float>(v.y())};
+}
+std::array<float, 4> to_mvn(const Eigen::Quaterniond& q) {
+    return {static_cast<float>(q.w()), static_cast<float>(q.z()), static_cast<float>(q.x()),
+            static_cast<float>(q.y())};
+}
+
+void put32(std::vector<std::uint8_t>& out, std::uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<std::uint8_t>(v >> shift));
+}
+void put_float(std::vector<std::uint8_t>& out, float f) {
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &f, 4);
+    put32(out, bits);
+}
+
+}  // namespace
+
+const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent = {
+    "Pelvis",         "L5",             "L3",              "T12",           "T8",
+    "Neck",           "Head",           "Right Shoulder",  "Right Upper Arm", "Right Forearm",
+    "Right Hand",     "Left Shoulder",  "Left Upper Arm",  "Left Forearm",  "Left Hand",
+    "Right Upper Leg", "Right Lower Leg", "Right Foot",    "Right Toe",     "Left Upper Leg",
+    "Left Lower Leg", "Left Foot",      "Left Toe"};
+
+XsensPerformer::XsensPerformer(const VmcPerformer& performer) : fps_(performer.fps()) {
+    frames_.resize(static_cast<std::size_t>(performer.frames()));
+    for (int f = 0; f < performer.frames(); ++f) {
+        const VmcFramePoses& in = performer.frame(f);
+        std::array<Placed, kHumanoidBoneCount> world;
+        const Placed root = right_handed(in.root);
+        for (int b = 0; b < kHumanoidBoneCount; ++b) {  // parents come first
+            const Placed local = right_handed(in.bones[b]);
+            const int parent = kHumanoidBones[b].parent;
+            const Placed& up = parent < 0 ? root : world[parent];
+            world[b] = {up.p + up.q * local.p, (up.q * local.q).normalized()};
+        }
+        MvnFramePose& out = frames_[static_cast<std::size_t>(f)];
+        for (int s = 0; s < kMvnSegments; ++s) {
+            const Placed& w = world[static_cast<int>(kFromBone[s])];
+            out.p[s] = to_mvn(w.p);
+            out.q[s] = to_mvn(w.q);
+        }
+        // L3 halfway up the spine bone, turned as it is.
+        const Placed& spine = world[static_cast<int>(B::spine)];
+        out.p[kL3] = to_mvn(0.5 * (spine.p + world[static_cast<int>(B::chest)].p));
+    }
+}
+
+std::vector<std::vector<std::uint8_t>> mvn_pose_datagrams(const MvnFramePose& pose, std::uint32_t sample,
+                                                          std::uint32_t time_ms, int character, int per_datagram) {
+    std::vector<std::vector<std::uint8_t>> out;
+    const int per = per_datagram < 1 ? kMvnSegments : per_datagram;
+    for (int first = 0, index = 0; first < kMvnSegments; first += per, ++index) {
+        const int count = std::min(per, kMvnSegments - first);
+        const bool last = first + count >= kMvnSegments;
+        std::vector<std::uint8_t> d = {'M', 'X', 'T', 'P', '0', '2'};
+        put32(d, sample);
+        d.push_back(static_cast<std::uint8_t>(index | (last ? 0x80 : 0)));
+        d.push_back(static_cast<std::uint8_t>(count));
+        put32(d, time_ms);
+        d.push_back(static_cast<std::uint8_t>(character));
+        d.push_back(kMvnSegments);  // body segments
+        d.push_back(0);             // props
+        d.push_back(0);             // finger tracking segments
+        d.push_back(0);             // reserved
+        d.push_back(0);
+        const std::uint32_t payload = static_cast<std::uint32_t>(count) * 32;
+        d.push_back(static_cast<std::uint8_t>(payload >> 8));
+        d.push_back(static_cast<std::uint8_t>(payload));
+        for (int s = first; s < first + count; ++s) {
+            put32(d, static_cast<std::uint32_t>(s + 1));
+            for (float v : pose.p[s]) put_float(d, v);
+            for (float v : pose.q[s]) put_float(d, v);
+        }
+        out.push_back(std::move(d));
+    }
+    return out;
+}
+
+XsensSendCounters send_xsens(const XsensPerformer& performer, const std::string& host, int port,
+                             const XsensSendOptions& o, std::stop_token stop) {
+    using clock = std::chrono::steady_clock;
+    UdpSender socket(host, port);
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> unit(0, 1);
+    XsensSendCounters counters;
+    std::vector<std::vector<std::uint8_t>> held;
+    auto send = [&](std::vector<std::vector<std::uint8_t>>& datagrams) {
+        for (auto& d : datagrams) {
+            if (o.truncate > 0 && unit(rng) < o.truncate) {
+                d.resize(d.size() / 2);
+                ++counters.truncated;
+            }
+            socket.send(d);
+            ++counters.datagrams;
+        }
+    };
+    const auto start = clock::now();
+    const double period = 1.0 / performer.fps();
+    std::int64_t sent = 0;
+    for (int round = 0; !stop.stop_requested() && (round == 0 || o.loop); ++round) {
+        for (int i = 0; i < performer.frames() && !stop.stop_requested(); ++i, ++sent) {
+            const double t = static_cast<double>(sent) * period;
+            if (o.speed > 0)
+                std::this_thread::sleep_until(
+                    start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(t / o.speed)));
+            if (o.drop > 0 && unit(rng) < o.drop) {
+                ++counters.dropped;
+                continue;
+            }
+            auto datagrams = mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(sent),
+                                                static_cast<std::uint32_t>(std::lround(t * 1000)), o.character,
+                                                o.per_datagram);
+            ++counters.frames;
+            if (held.empty() && o.reorder > 0 && unit(rng) < o.reorder) {
+                held = std::move(datagrams);
+                ++counters.reordered;
+                continue;
+            }
+            send(datagrams);
+            if (!held.empty()) send(held), held.clear();
+        }
+    }
+    if (!held.empty()) send(held);
+    return counters;
+}
+
+}  // namespace kinedex::sim

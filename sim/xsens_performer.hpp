@@ -1,0 +1,62 @@
+// Any motion file played as Xsens MVN's network streamer plays a character: the pose as
+// quaternions (MXTP02): 23 segments in MVN's order, absolute positions (metres) and
+// orientations in MVN's Z-up, X-forward, right-handed world, big-endian, one datagram a
+// pose (or split, the last flagged), MVN's sample counter and time code (ms); faults
+// injected on purpose (drops, reordering, truncation). The 24 standard joints come from
+// the VMC performer's humanoid bones; L3, which no standard joint needs, lies halfway
+// between L5 and T12. An encoder of its own, independent of drivers/xsens_decoder.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "kinedex/sim/vmc_performer.hpp"
+
+namespace kinedex::sim {
+
+inline constexpr int kMvnSegments = 23;
+// MVN's segment names by id - 1 ("Pelvis" is id 1).
+extern const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent;
+
+struct MvnFramePose {
+    std::array<std::array<float, 3>, kMvnSegments> p{};  // metres, MVN's world
+    std::array<std::array<float, 4>, kMvnSegments> q{};  // re, i, j, k
+};
+
+class XsensPerformer {
+public:
+    explicit XsensPerformer(const VmcPerformer& performer);
+    int frames() const { return static_cast<int>(frames_.size()); }
+    double fps() const { return fps_; }
+    const MvnFramePose& frame(int i) const { return frames_[static_cast<std::size_t>(i)]; }
+
+private:
+    std::vector<MvnFramePose> frames_;
+    double fps_;
+};
+
+// A pose as MXTP02 datagrams of at most `per_datagram` segments each (23: one datagram).
+std::vector<std::vector<std::uint8_t>> mvn_pose_datagrams(const MvnFramePose& pose, std::uint32_t sample,
+                                                          std::uint32_t time_ms, int character, int per_datagram);
+
+struct XsensSendOptions {
+    double speed = 1;  // 0: as fast as sent
+    bool loop = false;
+    double drop = 0;      // probability a pose is not sent
+    double reorder = 0;   // probability a pose is held back and sent after the next
+    double truncate = 0;  // probability a datagram is cut short (and its pose lost)
+    int per_datagram = kMvnSegments;
+    int character = 0;  // MVN's character id
+    std::uint64_t seed = 1;
+};
+struct XsensSendCounters {
+    std::int64_t frames = 0, dropped = 0, reordered = 0, truncated = 0, datagrams = 0;
+};
+
+// Plays the performer to host:port over UDP until its end (or forever with loop) or a stop.
+XsensSendCounters send_xsens(const XsensPerformer& performer, const std::string& host, int port,
+                             const XsensSendOptions& options, std::stop_token stop);
+
+}  // namespace kinedex::sim
