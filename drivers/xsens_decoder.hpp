@@ -70,7 +70,7 @@ struct XsensCounters {
     std::int64_t wrong_sizes = 0;       // longer than its items, or a payload size that disagrees
     std::int64_t bad_values = 0;        // a segment id out of range, or a value not finite, huge or not a rotation
     std::int64_t incomplete_poses = 0;  // a pose whose datagrams did not all come
-    std::int64_t late = 0;              // a datagram of a pose older than the last delivered
+    std::int64_t late = 0;              // datagrams of a pose older than the last delivered (reordered)
     std::int64_t other_types = 0;       // meta data, scale, joint angles...: read past
     std::int64_t other_characters = 0;  // datagrams of characters not followed
 };
@@ -79,9 +79,10 @@ struct XsensCounters {
 struct XsensLimits {
     static constexpr float kMaxPosition = 1e4f;  // metres from MVN's origin
     static constexpr float kUnitTolerance = 1e-2f;
-    // Datagrams of one pose: MVN sends one (760 bytes) for a body; 23 segments, props and
-    // 40 finger segments at 32 bytes a segment in datagrams near 1,500 bytes take 3.
-    static constexpr int kMaxDatagramsPerPose = 16;
+    // Datagrams of one pose, as many as the decoder keeps track of: MVN sends one (760
+    // bytes) for a body; 23 segments, 4 props and 40 finger segments at 32 bytes a segment in
+    // datagrams near 1,500 bytes take 2.
+    static constexpr int kMaxDatagramsPerPose = 32;
 };
 
 class XsensDecoder : public XsensLimits {

@@ -157,9 +157,11 @@ void XsensSource::wait_for_sender(std::stop_token stop) {
         if (options_.fps > 0) {
             clock_.emplace(options_.fps);
         } else if (enough && early_.size() >= 3) {
-            // MVN's time code is in ms: the rate over the first poses, to the nearest frame a second.
+            // Samples counted over MVN's time code (ms) across the first poses, to the nearest
+            // frame a second: poses lost on the way are still counted by the sample counter.
             const double span = early_.back().sender_time - early_.front().sender_time;
-            const double fps = span > 0 ? std::round(static_cast<double>(early_.size() - 1) / span) : 60.0;
+            const auto samples = static_cast<std::uint32_t>(early_.back().sample - early_.front().sample);
+            const double fps = span > 0 ? std::round(static_cast<double>(samples) / span) : 60.0;
             clock_.emplace(std::clamp(fps, 10.0, 1000.0));
         }
     }
@@ -234,7 +236,7 @@ void XsensSource::pose(const MvnPose& p) {
     const double sender_time = static_cast<double>(p.time_ms) * 1e-3;
     if (!clock_) {
         if (early_.size() < early_.capacity()) {
-            early_.push_back({{}, arrival_ns_, sender_time});
+            early_.push_back({{}, arrival_ns_, sender_time, p.sample});
             convert(p, early_.back().frame);
         }
         return;
@@ -341,7 +343,8 @@ std::vector<std::pair<std::string, std::int64_t>> XsensSource::counters() const 
     return {{"datagrams", c.datagrams},
             {"frames", c.poses},
             {"lost", clock_ ? clock_->lost() : 0},
-            {"late", (clock_ ? clock_->late() : 0) + c.late},
+            {"late", clock_ ? clock_->late() : 0},
+            {"late_datagrams", c.late},
             {"not_mxtp", c.not_mxtp},
             {"truncated", c.truncated},
             {"wrong_sizes", c.wrong_sizes},

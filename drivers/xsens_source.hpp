@@ -89,6 +89,7 @@ private:
         stream::SkeletonFrame frame;
         std::int64_t arrival_ns;
         double sender_time;
+        std::uint32_t sample;
     };
     std::vector<Early> early_;
     stream::FramePort* out_ = nullptr;
