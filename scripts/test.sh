@@ -26,8 +26,9 @@ case "${1:-}" in
     data="$KINEDEX_ROOT/../shared/data"
     declare -A seed_dirs=([bvh]="$data/bvh-zoo" [asf]="$data/hdm05" [amc]="$seeds/amc" [index]="$seeds/index"
       [index_resealed]="$seeds/index" [pattern]="$seeds/pattern" [device_uri]="$KINEDEX_ROOT/tests/fuzz/seeds/device_uri"
-      [protocol]="" [vmc]="$KINEDEX_ROOT/tests/fuzz/seeds/vmc" [axis]="$KINEDEX_ROOT/tests/fuzz/seeds/axis")
-    for h in bvh asf amc index index_resealed pattern device_uri protocol vmc axis; do
+      [protocol]="" [vmc]="$KINEDEX_ROOT/tests/fuzz/seeds/vmc" [axis]="$KINEDEX_ROOT/tests/fuzz/seeds/axis"
+      [xsens]="$KINEDEX_ROOT/tests/fuzz/seeds/xsens")
+    for h in bvh asf amc index index_resealed pattern device_uri protocol vmc axis xsens; do
       corpus="$KINEDEX_BUILD_DIR/corpus/$h"; found="$KINEDEX_ROOT/tests/fuzz/regressions/$h"
       mkdir -p "$corpus" "$found"
       echo "== fuzz_$h: $seconds s"

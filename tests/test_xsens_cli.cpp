@@ -202,7 +202,7 @@ TEST(XsensCli, DropsReorderingAndTruncationOnTheWayAreCountedAndTheGesturesStill
         stream_while_sending(patterns, clip, "--speed 4 --split 12 --drop 0.01 --reorder 0.01 --truncate 0.01");
     const auto& c = got.summary["source"];
     EXPECT_GT(c["truncated"].get<int>(), 0);
-    EXPECT_GT(c["late"].get<int>(), 0);
+    EXPECT_GT(c["late_datagrams"].get<int>(), 0);  // the reordered poses
     EXPECT_GT(c["lost"].get<int>(), 0);
     EXPECT_GT(c["incomplete_poses"].get<int>(), 0);  // a truncated half of a split pose
     EXPECT_GE(got.triggers.size(), replay(clip, patterns).triggers.size() / 2);

@@ -2,7 +2,7 @@
 # --fuzz SECONDS runs them). Otherwise: the same harnesses with a replay driver, run by
 # ctest over their seeds and regression inputs and a few seconds of random changes, so
 # that the default build keeps them compiling and exercises every earlier finding.
-set(fuzz_harnesses bvh asf amc index index_resealed pattern device_uri protocol vmc axis)
+set(fuzz_harnesses bvh asf amc index index_resealed pattern device_uri protocol vmc axis xsens)
 set(fuzz_libs_bvh kinedex_core)
 set(fuzz_libs_asf kinedex_core)
 set(fuzz_libs_amc kinedex_core)
@@ -13,6 +13,7 @@ set(fuzz_libs_device_uri kinedex_drivers)
 set(fuzz_libs_protocol kinedex_firmware_host)
 set(fuzz_libs_vmc kinedex_drivers)
 set(fuzz_libs_axis kinedex_drivers)
+set(fuzz_libs_xsens kinedex_drivers)
 
 # Seeds: the real data beside the repository (never copied into it), and the test's own.
 set(shared_data ${PROJECT_SOURCE_DIR}/../shared/data)
@@ -26,6 +27,7 @@ set(fuzz_seeds_device_uri ${CMAKE_CURRENT_SOURCE_DIR}/seeds/device_uri)
 set(fuzz_seeds_protocol ${CMAKE_CURRENT_BINARY_DIR}/seeds/protocol)
 set(fuzz_seeds_vmc ${CMAKE_CURRENT_SOURCE_DIR}/seeds/vmc)
 set(fuzz_seeds_axis ${CMAKE_CURRENT_SOURCE_DIR}/seeds/axis)
+set(fuzz_seeds_xsens ${CMAKE_CURRENT_SOURCE_DIR}/seeds/xsens)
 
 foreach(h IN LISTS fuzz_harnesses)
   if(KINEDEX_FUZZ)
