@@ -13,8 +13,10 @@
 #include "kinedex/core/offline/rig_map.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
 #include "kinedex/drivers/vmc_source.hpp"
+#include "kinedex/drivers/xsens_decoder.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/sim/vmc_performer.hpp"
+#include "kinedex/sim/xsens_performer.hpp"
 #include "kinedex/stream/pipeline.hpp"
 
 namespace kinedex {
@@ -75,6 +77,41 @@ void BM_VmcDecodeFrameLiblo(benchmark::State& state) {
     }
     lo_server_free(server);
     ::unlink(path.c_str());
+}
+
+struct CountPoses final : drivers::XsensDecoder::Listener {
+    std::int64_t poses = 0;
+    void pose(const drivers::MvnPose&) override { ++poses; }
+};
+
+// One iteration: one body's pose (MXTP02, 23 segments) read, checked and assembled; Arg:
+// segments a datagram (23: one datagram of 760 bytes, MVN's usual; 9: three datagrams).
+void BM_XsensDecodeFrame(benchmark::State& state) {
+    const Motion& m = session(30).motion;
+    const RigMap rig = map_rig(m.skeleton, m.path);
+    const sim::XsensPerformer performer(sim::VmcPerformer(m, rig, false));
+    std::vector<std::vector<std::vector<std::uint8_t>>> poses;
+    for (int i = 0; i < 256; ++i)
+        poses.push_back(sim::mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(i),
+                                                static_cast<std::uint32_t>(i * 1000 / 120), 0,
+                                                static_cast<int>(state.range(0))));
+    CountPoses count;
+    drivers::XsensDecoder decoder(count);
+    std::uint32_t sample = 0;
+    std::size_t offset = 0;
+    for (auto _ : state) {
+        // The sample counter moves on each pose (a repeated one would be skipped unread).
+        auto& pose = poses[sample % poses.size()];
+        for (auto& d : pose) {
+            d[6] = static_cast<std::uint8_t>(sample >> 24), d[7] = static_cast<std::uint8_t>(sample >> 16);
+            d[8] = static_cast<std::uint8_t>(sample >> 8), d[9] = static_cast<std::uint8_t>(sample);
+            decoder.feed(d, offset);
+        }
+        ++sample;
+        benchmark::DoNotOptimize(count.poses);
+    }
+    if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
+    state.counters["datagrams"] = static_cast<double>(poses[0].size());
 }
 
 class NullSink final : public stream::Sink {
@@ -152,6 +189,7 @@ void BM_VmcLoopbackLatency(benchmark::State& state) {
 
 BENCHMARK(BM_VmcDecodeFrame);
 BENCHMARK(BM_VmcDecodeFrameLiblo);
+BENCHMARK(BM_XsensDecodeFrame)->Arg(23)->Arg(9);
 BENCHMARK(BM_VmcLoopbackLatency)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
