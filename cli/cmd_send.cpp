@@ -96,7 +96,8 @@ int run_send(const SendArgs& a) {
                 frames = sim::send_axis_udp(m, target.host, target.port, o, interrupt.token());
             summary["frames"] = frames;
         } else {
-            throw InputError("--to '" + a.to + "': expected vmc:HOST:PORT, xsens:HOST:PORT, axis:[HOST:]PORT or axis+udp:HOST:PORT");
+            throw InputError("--to '" + a.to +
+                             "': expected vmc:HOST:PORT, xsens:HOST:PORT, axis:[HOST:]PORT or axis+udp:HOST:PORT");
         }
     } catch (const std::runtime_error& e) {
         if (dynamic_cast<const InputError*>(&e)) throw;
@@ -116,12 +117,14 @@ int run_send(const SendArgs& a) {
 
 Command add_send_command(CLI::App& app) {
     auto a = std::make_shared<SendArgs>();
-    CLI::App* cmd = app.add_subcommand("send", "Play a motion file as a VMC performer, Xsens MVN's network streamer or an Axis BVH broadcast");
-    cmd->add_option("--to", a->to,
-                    "vmc:HOST:PORT (OSC bundles over UDP, Unity's axes and HumanBodyBones names), xsens:HOST:PORT (MVN's "
-                    "pose as quaternions, MXTP02 over UDP, 23 segments; MVN's port is 9763), axis:[HOST:]PORT "
-                    "(serve an Axis BVH broadcast over TCP; loopback unless HOST says otherwise), or "
-                    "axis+udp:HOST:PORT")
+    CLI::App* cmd = app.add_subcommand(
+        "send", "Play a motion file as a VMC performer, Xsens MVN's network streamer or an Axis BVH broadcast");
+    cmd->add_option(
+           "--to", a->to,
+           "vmc:HOST:PORT (OSC bundles over UDP, Unity's axes and HumanBodyBones names), xsens:HOST:PORT (MVN's "
+           "pose as quaternions, MXTP02 over UDP, 23 segments; MVN's port is 9763), axis:[HOST:]PORT "
+           "(serve an Axis BVH broadcast over TCP; loopback unless HOST says otherwise), or "
+           "axis+udp:HOST:PORT")
         ->required();
     cmd->add_option("FILE", a->file, "Motion file (BVH or ASF/AMC; a BVH file for axis)")->required();
     cmd->add_option("--speed", a->speed, "Pacing: the recording's rate times FACTOR (1 = real time), or max");

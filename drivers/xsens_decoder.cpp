@@ -25,12 +25,29 @@ bool is_digit(std::uint8_t c) {
 
 }  // namespace
 
-const std::array<const char*, kMvnSegmentCount> kMvnSegmentNames = {
-    "Pelvis",          "L5",           "L3",          "T12",           "T8",
-    "Neck",            "Head",         "Right Shoulder", "Right Upper Arm", "Right Forearm",
-    "Right Hand",      "Left Shoulder", "Left Upper Arm", "Left Forearm",  "Left Hand",
-    "Right Upper Leg", "Right Lower Leg", "Right Foot", "Right Toe",      "Left Upper Leg",
-    "Left Lower Leg",  "Left Foot",    "Left Toe"};
+const std::array<const char*, kMvnSegmentCount> kMvnSegmentNames = {"Pelvis",
+                                                                    "L5",
+                                                                    "L3",
+                                                                    "T12",
+                                                                    "T8",
+                                                                    "Neck",
+                                                                    "Head",
+                                                                    "Right Shoulder",
+                                                                    "Right Upper Arm",
+                                                                    "Right Forearm",
+                                                                    "Right Hand",
+                                                                    "Left Shoulder",
+                                                                    "Left Upper Arm",
+                                                                    "Left Forearm",
+                                                                    "Left Hand",
+                                                                    "Right Upper Leg",
+                                                                    "Right Lower Leg",
+                                                                    "Right Foot",
+                                                                    "Right Toe",
+                                                                    "Left Upper Leg",
+                                                                    "Left Lower Leg",
+                                                                    "Left Foot",
+                                                                    "Left Toe"};
 
 bool XsensDecoder::fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset) {
     ++counter;
@@ -109,7 +126,8 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
         float norm = 0;
         for (int k = 0; k < 7; ++k) {
             const float v = be_float(s + 4 + 4 * k);
-            if (!(std::fabs(v) <= kMaxPosition)) return fault(counters_.bad_values, error_offset, s - d.data() + 4 + 4 * k);
+            if (!(std::fabs(v) <= kMaxPosition))
+                return fault(counters_.bad_values, error_offset, s - d.data() + 4 + 4 * k);
             if (k >= 3) norm += v * v;
         }
         if (!(std::fabs(norm - 1) <= kUnitTolerance))

@@ -113,7 +113,7 @@ private:
     XsensCounters counters_;
     MvnPose pending_;
     bool have_pending_ = false;
-    std::uint32_t have_segments_ = 0;  // bit s: segment s of the pending pose came
+    std::uint32_t have_segments_ = 0;   // bit s: segment s of the pending pose came
     std::uint32_t have_datagrams_ = 0;  // bit d: datagram d of the pending pose came
     int last_datagram_ = -1;            // the index of the pose's flagged last datagram, once it came
     bool delivered_any_ = false;

@@ -63,13 +63,29 @@ Quat turning(const Vec& a, const Vec& b) {
 
 }  // namespace
 
-const std::array<int, kMvnSegmentCount> kMvnHumanoidBone = {
-    bone(B::hips),           bone(B::spine),           -1,                        bone(B::chest),
-    bone(B::upper_chest),    bone(B::neck),            bone(B::head),             bone(B::right_shoulder),
-    bone(B::right_upper_arm), bone(B::right_lower_arm), bone(B::right_hand),      bone(B::left_shoulder),
-    bone(B::left_upper_arm), bone(B::left_lower_arm),  bone(B::left_hand),        bone(B::right_upper_leg),
-    bone(B::right_lower_leg), bone(B::right_foot),     bone(B::right_toes),       bone(B::left_upper_leg),
-    bone(B::left_lower_leg), bone(B::left_foot),       bone(B::left_toes)};
+const std::array<int, kMvnSegmentCount> kMvnHumanoidBone = {bone(B::hips),
+                                                            bone(B::spine),
+                                                            -1,
+                                                            bone(B::chest),
+                                                            bone(B::upper_chest),
+                                                            bone(B::neck),
+                                                            bone(B::head),
+                                                            bone(B::right_shoulder),
+                                                            bone(B::right_upper_arm),
+                                                            bone(B::right_lower_arm),
+                                                            bone(B::right_hand),
+                                                            bone(B::left_shoulder),
+                                                            bone(B::left_upper_arm),
+                                                            bone(B::left_lower_arm),
+                                                            bone(B::left_hand),
+                                                            bone(B::right_upper_leg),
+                                                            bone(B::right_lower_leg),
+                                                            bone(B::right_foot),
+                                                            bone(B::right_toes),
+                                                            bone(B::left_upper_leg),
+                                                            bone(B::left_lower_leg),
+                                                            bone(B::left_foot),
+                                                            bone(B::left_toes)};
 
 XsensOptions parse_xsens_uri(const std::string& rest) {
     XsensOptions o;
@@ -97,10 +113,7 @@ XsensOptions parse_xsens_uri(const std::string& rest) {
 }
 
 XsensSource::XsensSource(const XsensOptions& options)
-    : options_(options),
-      socket_(options.host, options.port),
-      decoder_(*this, options.actor),
-      lock_(options.sender) {
+    : options_(options), socket_(options.host, options.port), decoder_(*this, options.actor), lock_(options.sender) {
     buffer_.resize(kDatagramBytes);
     early_.reserve(kEarlyFrames + 1);
     opened_ns_ = stream::now_ns();
@@ -295,21 +308,21 @@ void XsensSource::report_news() {
     const std::int64_t faults = c.not_mxtp + c.truncated + c.wrong_sizes + c.bad_values + oversized_;
     const std::int64_t now = stream::now_ns();
     if (watch_.faults_to_report(faults, now))
-        report("malformed",
-               fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
-                           "wrong size, {} with bad values, {} oversized",
-                           faults, c.not_mxtp, last_error_offset_, c.truncated, c.wrong_sizes, c.bad_values,
-                           oversized_),
-               seconds());
+        report(
+            "malformed",
+            fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
+                        "wrong size, {} with bad values, {} oversized",
+                        faults, c.not_mxtp, last_error_offset_, c.truncated, c.wrong_sizes, c.bad_values, oversized_),
+            seconds());
     if (watch_.others_to_report(lock_.refused(), now))
-        report("other_sender",
-               fmt::format("{} datagrams from other senders ignored so far (the last from {}): the stream is {}'s{}",
-                           lock_.refused(), lock_.last_refused().text(), lock_.owner().text(),
-                           lock_.pinned().empty()
-                               ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
-                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
-                               : std::string()),
-               seconds());
+        report(
+            "other_sender",
+            fmt::format("{} datagrams from other senders ignored so far (the last from {}): the stream is {}'s{}",
+                        lock_.refused(), lock_.last_refused().text(), lock_.owner().text(),
+                        lock_.pinned().empty() ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
+                                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
+                                               : std::string()),
+            seconds());
     if (clock_ && watch_.jumps_to_report(clock_->jumps(), now))
         report("clock_jump",
                fmt::format("MVN's time code jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a new run, not "

@@ -15,11 +15,10 @@ using B = HumanoidBone;
 
 // The humanoid bone each MVN segment is sent from, by id - 1; L3 (-1) is made between.
 constexpr B kFromBone[kMvnSegments] = {
-    B::hips,           B::spine,           B::spine,           B::chest,           B::upper_chest,
-    B::neck,           B::head,            B::right_shoulder,  B::right_upper_arm, B::right_lower_arm,
-    B::right_hand,     B::left_shoulder,   B::left_upper_arm,  B::left_lower_arm,  B::left_hand,
-    B::right_upper_leg, B::right_lower_leg, B::right_foot,     B::right_toes,      B::left_upper_leg,
-    B::left_lower_leg, B::left_foot,       B::left_toes};
+    B::hips,           B::spine,          B::spine,           B::chest,           B::upper_chest,     B::neck,
+    B::head,           B::right_shoulder, B::right_upper_arm, B::right_lower_arm, B::right_hand,      B::left_shoulder,
+    B::left_upper_arm, B::left_lower_arm, B::left_hand,       B::right_upper_leg, B::right_lower_leg, B::right_foot,
+    B::right_toes,     B::left_upper_leg, B::left_lower_leg,  B::left_foot,       B::left_toes};
 constexpr int kL3 = 2;
 
 struct Placed {
@@ -42,8 +41,7 @@ std::array<float, 3> to_mvn(const Eigen::Vector3d& v) {
     return {static_cast<float>(v.z()), static_cast<float>(v.x()), static_cast<float>(v.y())};
 }
 std::array<float, 4> to_mvn(const Eigen::Quaterniond& q) {
-    return {static_cast<float>(q.w()), static_cast<float>(q.z()), static_cast<float>(q.x()),
-            static_cast<float>(q.y())};
+    return {static_cast<float>(q.w()), static_cast<float>(q.z()), static_cast<float>(q.x()), static_cast<float>(q.y())};
 }
 
 void put32(std::vector<std::uint8_t>& out, std::uint32_t v) {
@@ -57,12 +55,29 @@ void put_float(std::vector<std::uint8_t>& out, float f) {
 
 }  // namespace
 
-const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent = {
-    "Pelvis",         "L5",             "L3",              "T12",           "T8",
-    "Neck",           "Head",           "Right Shoulder",  "Right Upper Arm", "Right Forearm",
-    "Right Hand",     "Left Shoulder",  "Left Upper Arm",  "Left Forearm",  "Left Hand",
-    "Right Upper Leg", "Right Lower Leg", "Right Foot",    "Right Toe",     "Left Upper Leg",
-    "Left Lower Leg", "Left Foot",      "Left Toe"};
+const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent = {"Pelvis",
+                                                                    "L5",
+                                                                    "L3",
+                                                                    "T12",
+                                                                    "T8",
+                                                                    "Neck",
+                                                                    "Head",
+                                                                    "Right Shoulder",
+                                                                    "Right Upper Arm",
+                                                                    "Right Forearm",
+                                                                    "Right Hand",
+                                                                    "Left Shoulder",
+                                                                    "Left Upper Arm",
+                                                                    "Left Forearm",
+                                                                    "Left Hand",
+                                                                    "Right Upper Leg",
+                                                                    "Right Lower Leg",
+                                                                    "Right Foot",
+                                                                    "Right Toe",
+                                                                    "Left Upper Leg",
+                                                                    "Left Lower Leg",
+                                                                    "Left Foot",
+                                                                    "Left Toe"};
 
 XsensPerformer::XsensPerformer(const VmcPerformer& performer) : fps_(performer.fps()) {
     frames_.resize(static_cast<std::size_t>(performer.frames()));
@@ -150,9 +165,9 @@ XsensSendCounters send_xsens(const XsensPerformer& performer, const std::string&
                 ++counters.dropped;
                 continue;
             }
-            auto datagrams = mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(sent),
-                                                static_cast<std::uint32_t>(std::lround(t * 1000)), o.character,
-                                                o.per_datagram);
+            auto datagrams =
+                mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(sent),
+                                   static_cast<std::uint32_t>(std::lround(t * 1000)), o.character, o.per_datagram);
             ++counters.frames;
             if (held.empty() && o.reorder > 0 && unit(rng) < o.reorder) {
                 held = std::move(datagrams);

@@ -267,7 +267,7 @@ Motion sim_motion(double seconds, std::uint64_t seed) {
     return sim::make_session(sim::spec_for_duration({sim::Action::idle}, seconds, seed)).motion;
 }
 
-TEST(XsensPerformer, SendsMvnsWorldZUpXForwardLeftAtPlusYInMetres) {
+TEST(XsensPerformer, SendsMvnsWorldZUpRightHandedInMetres) {
     const sim::XsensPerformer perf = performer_of(sim_motion(1, 5));
     const sim::MvnFramePose& f = perf.frame(0);
     auto at = [&f](drivers::MvnSegment s) { return f.p[static_cast<std::size_t>(s)]; };
@@ -345,7 +345,7 @@ TEST(XsensSource, DropsReorderingAndTruncationAreCountedAndSurvived) {
     ASSERT_GT(s.sent.reordered, 0);
     ASSERT_GT(s.sent.truncated, 0);
     EXPECT_EQ(counter(s.source, "truncated"), s.sent.truncated);
-    EXPECT_GT(counter(s.source, "late_datagrams"), 0);  // the reordered poses
+    EXPECT_GT(counter(s.source, "late_datagrams"), 0);    // the reordered poses
     EXPECT_GT(counter(s.source, "incomplete_poses"), 0);  // a half of a pose truncated
     EXPECT_GT(counter(s.source, "lost"), 0);
     EXPECT_GT(frames.size(), static_cast<std::size_t>(perf.frames()) * 3 / 4);
@@ -363,9 +363,8 @@ TEST(XsensSource, ActorTakesOneCharacterOfThoseSharingThePort) {
     std::jthread feeding([&](std::stop_token stop) {
         for (int i = 0; i < perf.frames() && !stop.stop_requested(); ++i) {
             for (int character : {0, 1})
-                for (const auto& d :
-                     sim::mvn_pose_datagrams(perf.frame(i), static_cast<std::uint32_t>(i),
-                                             static_cast<std::uint32_t>(i * 1000 / 120), character, 23))
+                for (const auto& d : sim::mvn_pose_datagrams(perf.frame(i), static_cast<std::uint32_t>(i),
+                                                             static_cast<std::uint32_t>(i * 1000 / 120), character, 23))
                     sender.send(d);
             std::this_thread::sleep_for(2ms);
         }

@@ -116,7 +116,7 @@ Streamed stream_while_sending(const std::string& patterns, const std::string& cl
 
 // MVN has no finger segment: the stream puts the fingers on the forearm's line past the
 // wrist, where the clip has them at the hand's own bone, so a feature of the hands may
-// change a few frames apart (measured: at most 4 frames of 120 on the sim clip).
+// change a few frames apart.
 constexpr int kFramesApart = 5;
 
 void expect_same_triggers(const std::vector<Trigger>& want, const std::vector<Trigger>& got) {
