@@ -17,7 +17,7 @@ namespace {
 
 using Quat = std::array<float, 4>;  // w, x, y, z
 
-// Unity's x, y, z, w as a right-handed w, x, y, z (core/offline/humanoid_rig.hpp).
+// Unity's x, y, z, w as a right-handed w, x, y, z (core/runtime/humanoid_rig.hpp).
 Quat right_handed(const UnityPose& pose) {
     Quat q{pose.q[3], pose.q[0], pose.q[1], pose.q[2]};
     mirror_x_quaternion_wxyz(q.data());

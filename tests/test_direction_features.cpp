@@ -19,7 +19,7 @@
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
-#include "kinedex/stream/motion_setup.hpp"
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "tests/alloc_counter.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -360,7 +360,7 @@ TEST(DirectionFeatures, TheLiveStageAllocatesNothingPerFrame) {
     const std::vector<Pattern> ps = {learn_pattern("left", ex, neg, in_set(PatternFeatures::directional51))};
     const sim::Session held = turning_session(2);
     stream::FrameStage stage(ps);
-    stage.setup(stream::setup_for(held.motion));
+    stage.setup(setup_for(held.motion));
     const stream::StreamKinematics& fk = stage.kinematics();
     stream::StreamKinematics::Context context = fk.make_context();
     std::vector<stream::QueuedFrame> frame(1);

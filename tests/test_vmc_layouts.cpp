@@ -7,7 +7,7 @@
 #include <future>
 #include <thread>
 
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
 #include "kinedex/drivers/vmc_source.hpp"
 #include "kinedex/sim/udp_sender.hpp"
