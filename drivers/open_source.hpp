@@ -29,8 +29,8 @@ struct SourceOptions {
     std::function<void(const std::string&)> warn;
 };
 
-// Throws Error for a malformed URI or a source that cannot be opened (a VMC source's own
-// waits still fail as std::runtime_error); each names the URI and the reason.
+// Throws Error for a malformed URI or a source that cannot be opened;
+// each names the URI and the reason.
 std::unique_ptr<stream::Source> open_source(const std::string& uri, const SourceOptions& options);
 
 }  // namespace kinedex::drivers

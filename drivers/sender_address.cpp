@@ -10,6 +10,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "kinedex/core/runtime/error.hpp"
+
 namespace kinedex::drivers {
 namespace {
 
@@ -64,10 +66,10 @@ SenderAddress parse_sender_address(const std::string& text, const std::string& w
     std::string host = text, port;
     if (!text.empty() && text[0] == '[') {
         const auto close = text.find(']');
-        if (close == std::string::npos) throw std::invalid_argument(what + " '" + text + "': no ']' after the address");
+        if (close == std::string::npos) throw Error(what + " '" + text + "': no ']' after the address");
         host = text.substr(1, close - 1);
         if (close + 1 < text.size()) {
-            if (text[close + 1] != ':') throw std::invalid_argument(what + " '" + text + "': expected [ADDRESS]:PORT");
+            if (text[close + 1] != ':') throw Error(what + " '" + text + "': expected [ADDRESS]:PORT");
             port = text.substr(close + 2);
         }
     } else if (const auto colon = text.find(':');
@@ -86,13 +88,13 @@ SenderAddress parse_sender_address(const std::string& text, const std::string& w
             a.family = 4;
         }
     } else {
-        throw std::invalid_argument(what + " '" + text + "': '" + host + "' is not a numeric IPv4 or IPv6 address");
+        throw Error(what + " '" + text + "': '" + host + "' is not a numeric IPv4 or IPv6 address");
     }
     if (!port.empty() || (text.size() > host.size() && text.back() == ':')) {
         int p = -1;
         const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), p);
         if (ec != std::errc() || end != port.data() + port.size() || p < 1 || p > 65535)
-            throw std::invalid_argument(what + " '" + text + "': '" + port + "' is not a port (1-65535)");
+            throw Error(what + " '" + text + "': '" + port + "' is not a port (1-65535)");
         a.port = p;
     }
     return a;

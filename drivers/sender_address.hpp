@@ -20,7 +20,7 @@ struct SenderAddress {
 
 // From a sockaddr (sockaddr_in or sockaddr_in6) of `size` bytes; empty for another family.
 SenderAddress sender_address_of(const void* sockaddr, std::size_t size);
-// "ADDRESS", "ADDRESS:PORT", "V6" or "[V6]:PORT", numeric; throws std::invalid_argument
+// "ADDRESS", "ADDRESS:PORT", "V6" or "[V6]:PORT", numeric; throws Error
 // naming `what`.
 SenderAddress parse_sender_address(const std::string& text, const std::string& what);
 // A datagram from `from` is the `pattern`'s: the same address, and port, unless the

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/core/runtime/text.hpp"
 
 namespace kinedex::drivers {
@@ -15,7 +16,7 @@ std::map<std::string, std::string> parse_uri_options(const std::string& query) {
     for (std::string kv; std::getline(ss, kv, '&');) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos)
-            throw std::invalid_argument("device URI option '" + kv + "' needs a value (key=value)");
+            throw Error("device URI option '" + kv + "' needs a value (key=value)");
         out[kv.substr(0, eq)] = kv.substr(eq + 1);
     }
     return out;
@@ -24,7 +25,7 @@ std::map<std::string, std::string> parse_uri_options(const std::string& query) {
 double uri_number(const std::string& key, const std::string& value, double lo, double hi) {
     double x = 0;
     if (!parse_number(value, x) || !(x >= lo && x <= hi))
-        throw std::invalid_argument(
+        throw Error(
             fmt::format("device URI option {}={}: a number from {:g} to {:g}", key, value, lo, hi));
     return x;
 }

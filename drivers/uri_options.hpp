@@ -5,9 +5,9 @@
 
 namespace kinedex::drivers {
 
-// Throws std::invalid_argument for a pair without '='.
+// Throws Error for a pair without '='.
 std::map<std::string, std::string> parse_uri_options(const std::string& query);
-// A number in [lo, hi]; throws std::invalid_argument naming the option and its range.
+// A number in [lo, hi]; throws Error naming the option and its range.
 double uri_number(const std::string& key, const std::string& value, double lo, double hi);
 
 }  // namespace kinedex::drivers

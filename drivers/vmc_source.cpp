@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
@@ -90,7 +91,7 @@ VmcOptions parse_vmc_uri(const std::string& rest) {
             else if (k == "sender")
                 o.sender = parse_sender_address(v, "vmc: option sender");
             else
-                throw std::invalid_argument("unknown vmc: option '" + k + "' (fps, wait, sender)");
+                throw Error("unknown vmc: option '" + k + "' (fps, wait, sender)");
         }
     return o;
 }
@@ -158,9 +159,9 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
     bool told = false;
     while (!clock_) {
         if (stop.stop_requested())
-            throw std::runtime_error(where + ": stopped before a complete VMC frame came (" + why() + ")");
+            throw Error(where + ": stopped before a complete VMC frame came (" + why() + ")");
         if (options_.wait_s > 0 && seconds() > options_.wait_s)
-            throw std::runtime_error(
+            throw Error(
                 decoder_.counters().packets == 0
                     ? fmt::format("{}: no complete VMC frame within {:g} s ({}; is the sender's VMC output on, and "
                                   "sending to this port?)",
@@ -169,7 +170,7 @@ void VmcSource::wait_for_sender(std::stop_token stop) {
         try {
             receive(100);
         } catch (const Error& e) {
-            throw std::runtime_error(where + ": " + e.what());
+            throw Error(where + ": " + e.what());
         }
         // Packets but no frame for kSetupNoticeNs: said at once, not at the end of the wait.
         if (!told && early_.empty() && decoder_.counters().packets > 0) {

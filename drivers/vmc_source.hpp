@@ -43,7 +43,7 @@ std::string exposure_warning(const std::string& what, const std::string& host, i
 class VmcSource final : public stream::Source, private VmcDecoder::Listener {
 public:
     // Binds the port, then waits for the first complete frame (and measures the rate);
-    // throws std::runtime_error when the port is taken, no sender came within wait_s, the
+    // throws Error when the port is taken, no sender came within wait_s, the
     // stream lacks bones the joints need, or `stop` was requested.
     VmcSource(const VmcOptions& options, std::stop_token stop);
     // Binds only: the port is known (for a test's sender) before the waiting begins.

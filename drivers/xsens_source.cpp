@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "kinedex/core/runtime/error.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
@@ -107,7 +108,7 @@ XsensOptions parse_xsens_uri(const std::string& rest) {
             else if (k == "sender")
                 o.sender = parse_sender_address(v, "xsens: option sender");
             else
-                throw std::invalid_argument("unknown xsens: option '" + k + "' (actor, fps, wait, sender)");
+                throw Error("unknown xsens: option '" + k + "' (actor, fps, wait, sender)");
         }
     return o;
 }
@@ -150,9 +151,9 @@ void XsensSource::wait_for_sender(std::stop_token stop) {
     bool told = false;
     while (!clock_) {
         if (stop.stop_requested())
-            throw std::runtime_error(where + ": stopped before an MVN pose came (" + heard() + ")");
+            throw Error(where + ": stopped before an MVN pose came (" + heard() + ")");
         if (options_.wait_s > 0 && seconds() > options_.wait_s)
-            throw std::runtime_error(fmt::format(
+            throw Error(fmt::format(
                 "{}: no MVN pose within {:g} s ({}; is MVN's Network Streamer on, sending \"Position + Orientation "
                 "(Quaternion)\" over UDP to this port?)",
                 where, options_.wait_s, heard()));

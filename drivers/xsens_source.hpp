@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "kinedex/core/offline/humanoid_rig.hpp"
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
 #include "kinedex/drivers/sender_lock.hpp"
@@ -53,7 +53,7 @@ extern const std::array<int, kMvnSegmentCount> kMvnHumanoidBone;
 
 class XsensSource final : public stream::Source, private XsensDecoder::Listener {
 public:
-    // Binds, then waits for the first poses; throws std::runtime_error (the port taken, no
+    // Binds, then waits for the first poses; throws Error (the port taken, no
     // pose within wait_s, a stop).
     XsensSource(const XsensOptions& options, std::stop_token stop);
     // Binds only (a test's sender learns the port first).

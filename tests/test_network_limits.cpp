@@ -323,9 +323,9 @@ TEST(NetworkSource, AListenerTheNetworkCanReachWarnsInOneLine) {
     std::stop_source stop;
     stop.request_stop();
     options.stop = stop.get_token();
-    EXPECT_THROW(drivers::open_source("vmc:127.0.0.1:0", options), std::runtime_error);
+    EXPECT_THROW(drivers::open_source("vmc:127.0.0.1:0", options), Error);
     EXPECT_TRUE(warnings.empty());
-    EXPECT_THROW(drivers::open_source("vmc:0.0.0.0:0", options), std::runtime_error);
+    EXPECT_THROW(drivers::open_source("vmc:0.0.0.0:0", options), Error);
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_EQ(warnings[0].find('\n'), std::string::npos);
     EXPECT_TRUE(warnings[0].starts_with("vmc:0.0.0.0:")) << warnings[0];

@@ -171,7 +171,7 @@ TEST(VmcLayouts, ASenderMissingBonesIsNamedWithinASecond) {
     std::jthread waiter([&] {
         try {
             source.wait_for_sender(stop.get_token());
-        } catch (const std::runtime_error& e) {
+        } catch (const Error& e) {
             error = e.what();
         }
     });
