@@ -63,13 +63,7 @@ double period_of(const std::vector<double>& t) {
     return den > 0 ? num / den : 0;
 }
 
-constexpr std::size_t kDatagramBytes = 65536;
-constexpr int kEarlyFrames = 30;
-// Packets without a complete frame this long, and the operator is told why: a sender's
-// first frames have filled in by then (a frame takes at most 1/24 s), and it is said
-// within a second.
-constexpr std::int64_t kSetupNoticeNs = 500'000'000;
-constexpr std::int64_t kEarlyNs = 500'000'000;
+constexpr UdpStreamWording kVmcWording{"vmc", "packets", "the sender's clock", "frame", "frames"};
 
 }  // namespace
 
@@ -96,109 +90,70 @@ VmcOptions parse_vmc_uri(const std::string& rest) {
     return o;
 }
 
-std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned) {
-    if (is_loopback_host(host)) return {};
-    if (!pinned.empty())
-        return fmt::format(
-            "{} listens beyond this computer: it takes poses only from {}, but anyone on the network who forges that "
-            "address can send poses to UDP port {} that fire the triggers",
-            what, pinned.text(), port);
-    return fmt::format(
-        "{} listens beyond this computer: anyone on the network can send poses to UDP port {} that fire the triggers, "
-        "and can become the stream's sender while yours is silent (add ?sender=ADDRESS to take only your tracker's)",
-        what, port);
-}
-
 VmcSource::VmcSource(const VmcOptions& options)
-    : options_(options), socket_(options.host, options.port), lock_(options.sender) {
-    buffer_.resize(kDatagramBytes);
-    early_.reserve(kEarlyFrames + 1);
-    opened_ns_ = stream::now_ns();
-}
+    : UdpSenderSource(options.host, options.port, options.sender, kVmcWording), options_(options) {}
 
 VmcSource::VmcSource(const VmcOptions& options, std::stop_token stop) : VmcSource(options) {
     wait_for_sender(stop);
 }
 
-std::string VmcSource::warning() const {
-    return exposure_warning(fmt::format("vmc:{}:{}", options_.host, socket_.port()), options_.host, socket_.port(),
-                            options_.sender);
+std::string VmcSource::heard() const {
+    const VmcCounters& c = decoder_.counters();
+    const std::string others = lock_.refused() == 0
+                                   ? std::string()
+                                   : fmt::format("; {} from other senders than {}, ignored", lock_.refused(),
+                                                 (lock_.owner().empty() ? lock_.pinned() : lock_.owner()).text());
+    if (c.packets == 0) return "nothing was received" + others;
+    return others.empty()
+               ? fmt::format(
+                     "{} packets received: {} not OSC, {} with wrong arguments, {} bad values, {} unknown bones, "
+                     "{} frames before every required bone had come",
+                     c.packets, c.malformed_packets, c.wrong_arguments, c.bad_values, c.unknown_bones,
+                     c.incomplete_frames)
+               : fmt::format("{} packets received{}", c.packets, others);
 }
 
-double VmcSource::seconds() const {
-    return static_cast<double>(stream::now_ns() - opened_ns_) * 1e-9;
+// What is wrong when packets come but no frame: the bones missing, if that is it.
+std::string VmcSource::why() const {
+    const std::string missing = decoder_.missing_required();
+    return missing.empty() ? heard()
+                           : fmt::format(
+                                 "the sender's bones lack ones the 24 standard joints need: {} (is its "
+                                 "avatar humanoid, and its every bone sent?); {}",
+                                 missing, heard());
+}
+
+std::string VmcSource::wait_stopped() const {
+    return where() + ": stopped before a complete VMC frame came (" + why() + ")";
+}
+
+std::string VmcSource::wait_timed_out() const {
+    return decoder_.counters().packets == 0
+               ? fmt::format(
+                     "{}: no complete VMC frame within {:g} s ({}; is the sender's VMC output on, and "
+                     "sending to this port?)",
+                     where(), options_.wait_s, heard())
+               : fmt::format("{}: no complete VMC frame within {:g} s ({})", where(), options_.wait_s, why());
+}
+
+std::string VmcSource::wait_notice() const {
+    return where() + ": no complete frame yet: " + why();
+}
+
+// The rate from the sender's clock when every early frame carried it, else from the
+// arrivals.
+double VmcSource::rate_of_early() const {
+    const bool timed =
+        std::all_of(early_.begin(), early_.end(), [](const Early& e) { return !std::isnan(e.sender_time); });
+    std::vector<double> times;
+    for (const Early& e : early_)
+        times.push_back(timed ? e.sender_time : static_cast<double>(e.arrival_ns - early_[0].arrival_ns) * 1e-9);
+    const double period = period_of(times);
+    return period > 0 ? snap_rate(1.0 / period) : 60.0;
 }
 
 void VmcSource::wait_for_sender(std::stop_token stop) {
-    const std::string where = fmt::format("vmc:{}:{}", options_.host, socket_.port());
-    auto heard = [this] {
-        const VmcCounters& c = decoder_.counters();
-        const std::string others = lock_.refused() == 0
-                                       ? std::string()
-                                       : fmt::format("; {} from other senders than {}, ignored", lock_.refused(),
-                                                     (lock_.owner().empty() ? lock_.pinned() : lock_.owner()).text());
-        if (c.packets == 0) return "nothing was received" + others;
-        return others.empty()
-                   ? fmt::format(
-                         "{} packets received: {} not OSC, {} with wrong arguments, {} bad values, {} unknown bones, "
-                         "{} frames before every required bone had come",
-                         c.packets, c.malformed_packets, c.wrong_arguments, c.bad_values, c.unknown_bones,
-                         c.incomplete_frames)
-                   : fmt::format("{} packets received{}", c.packets, others);
-    };
-    // What is wrong when packets come but no frame: the bones missing, if that is it.
-    auto why = [this, &heard] {
-        const std::string missing = decoder_.missing_required();
-        return missing.empty() ? heard()
-                               : fmt::format(
-                                     "the sender's bones lack ones the 24 standard joints need: {} (is its "
-                                     "avatar humanoid, and its every bone sent?); {}",
-                                     missing, heard());
-    };
-    std::int64_t first_packet_ns = 0;
-    bool told = false;
-    while (!clock_) {
-        if (stop.stop_requested())
-            throw Error(where + ": stopped before a complete VMC frame came (" + why() + ")");
-        if (options_.wait_s > 0 && seconds() > options_.wait_s)
-            throw Error(
-                decoder_.counters().packets == 0
-                    ? fmt::format("{}: no complete VMC frame within {:g} s ({}; is the sender's VMC output on, and "
-                                  "sending to this port?)",
-                                  where, options_.wait_s, heard())
-                    : fmt::format("{}: no complete VMC frame within {:g} s ({})", where, options_.wait_s, why()));
-        try {
-            receive(100);
-        } catch (const Error& e) {
-            throw Error(where + ": " + e.what());
-        }
-        // Packets but no frame for kSetupNoticeNs: said at once, not at the end of the wait.
-        if (!told && early_.empty() && decoder_.counters().packets > 0) {
-            if (first_packet_ns == 0) first_packet_ns = arrival_ns_;
-            if (stream::now_ns() - first_packet_ns > kSetupNoticeNs) {
-                told = true;
-                if (options_.notice) options_.notice(where + ": no complete frame yet: " + why());
-            }
-        }
-        if (!have_skeleton_ || early_.empty()) continue;
-        const bool enough =
-            static_cast<int>(early_.size()) >= kEarlyFrames || stream::now_ns() - early_.front().arrival_ns > kEarlyNs;
-        if (options_.fps > 0) {
-            clock_.emplace(options_.fps);
-        } else if (enough && early_.size() >= 3) {
-            // The rate from the sender's clock when every early frame carried it, else from
-            // the arrivals.
-            const bool timed =
-                std::all_of(early_.begin(), early_.end(), [](const Early& e) { return !std::isnan(e.sender_time); });
-            std::vector<double> times;
-            for (const Early& e : early_)
-                times.push_back(timed ? e.sender_time
-                                      : static_cast<double>(e.arrival_ns - early_[0].arrival_ns) * 1e-9);
-            const double period = period_of(times);
-            clock_.emplace(period > 0 ? snap_rate(1.0 / period) : 60.0);
-        }
-    }
-    setup_.fps = clock_->fps();
+    wait_for_clock(stop, options_.fps, options_.wait_s, options_.notice);
 }
 
 void VmcSource::build_skeleton(const VmcFrame& f) {
@@ -213,7 +168,7 @@ void VmcSource::build_skeleton(const VmcFrame& f) {
     setup_.z_up = false;
     setup_.encoding = stream::FrameEncoding::local_rotations;
     setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
-    setup_.name = fmt::format("vmc:{}:{}", options_.host, socket_.port());
+    setup_.name = where();
     have_skeleton_ = true;
 }
 
@@ -247,50 +202,11 @@ void VmcSource::convert(const VmcFrame& f, stream::SkeletonFrame& out) const {
 
 void VmcSource::frame(const VmcFrame& f) {
     if (!have_skeleton_) build_skeleton(f);
-    const double sender_time = f.has_time ? f.sender_time : std::nan("");
-    if (!clock_) {
-        if (early_.size() < early_.capacity()) {
-            early_.push_back({{}, arrival_ns_, sender_time});
-            convert(f, early_.back().frame);
-        }
-        return;
-    }
-    const std::int64_t n = clock_->number(arrival_ns_, sender_time);
-    if (n < 0 || !out_) return;
-    if (const double gap = watch_.frame(arrival_ns_))
-        report("resumed", fmt::format("frames again after {:.1f} s", gap), seconds());
-    convert(f, scratch_);
-    scratch_.index = n;
-    scratch_.received_ns = arrival_ns_;
-    if (!out_->try_push(scratch_)) ++dropped_by_pipeline_;
+    take(f.has_time ? f.sender_time : std::nan(""), 0, [&](stream::SkeletonFrame& out) { convert(f, out); });
 }
 
-void VmcSource::receive(int timeout_ms) {
-    bool truncated = false;
-    SenderAddress from;
-    const int n = socket_.receive_from(buffer_.data(), buffer_.size(), timeout_ms, truncated, from);
-    if (n <= 0) return;
-    arrival_ns_ = stream::now_ns();
-    switch (lock_.admit(from, arrival_ns_)) {
-        case SenderLock::Verdict::refused:
-            return;  // counted by the lock, never decoded
-        case SenderLock::Verdict::taken:
-            // Another sender's half-sent frame and clock are not this one's.
-            if (!lock_.previous_owner().empty()) {
-                decoder_.restart();
-                if (clock_) clock_->restart();
-            }
-            if (out_) report_sender();
-            break;
-        case SenderLock::Verdict::owner:
-            break;
-    }
-    if (truncated) {
-        ++oversized_;
-        return;
-    }
-    std::size_t offset = 0;
-    if (!decoder_.feed({buffer_.data(), static_cast<std::size_t>(n)}, offset)) last_error_offset_ = offset;
+bool VmcSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
+    return decoder_.feed(datagram, offset);
 }
 
 void VmcSource::report_sender() {
@@ -303,69 +219,31 @@ void VmcSource::report_sender() {
            seconds());
 }
 
-void VmcSource::report_news() {
+void VmcSource::report_faults(std::int64_t now_ns) {
     const VmcCounters& c = decoder_.counters();
     const std::int64_t faults = c.malformed_packets + c.wrong_arguments + c.bad_values + c.unknown_bones + oversized_;
-    const std::int64_t now = stream::now_ns();
-    if (watch_.faults_to_report(faults, now))
+    if (watch_.faults_to_report(faults, now_ns))
         report("malformed",
                fmt::format("{} skipped so far: {} packets not OSC (last fault at byte {}), {} with wrong arguments, "
                            "{} bad values, {} unknown bones, {} oversized",
                            faults, c.malformed_packets, last_error_offset_, c.wrong_arguments, c.bad_values,
                            c.unknown_bones, oversized_),
                seconds());
-    if (watch_.others_to_report(lock_.refused(), now))
-        report(
-            "other_sender",
-            fmt::format("{} packets from other senders ignored so far (the last from {}): the stream is {}'s{}",
-                        lock_.refused(), lock_.last_refused().text(), lock_.owner().text(),
-                        lock_.pinned().empty() ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
-                                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
-                                               : std::string()),
-            seconds());
-    if (clock_ && watch_.jumps_to_report(clock_->jumps(), now))
-        report("clock_jump",
-               fmt::format("the sender's clock jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a new run, "
-                           "not lost frames",
-                           clock_->last_jump_s(), clock_->jumps(), FrameClock::kMaxJumpS),
-               seconds());
-    if (watch_.silence_begins(now)) report("silent", "no frame for 1 s", seconds());
-}
-
-void VmcSource::run(stream::FramePort& out, std::stop_token stop) {
-    out_ = &out;
-    report_sender();
-    for (Early& e : early_) {
-        const std::int64_t n = clock_->number(e.arrival_ns, e.sender_time);
-        if (n < 0) continue;
-        e.frame.index = n;
-        e.frame.received_ns = e.arrival_ns;
-        watch_.frame(e.arrival_ns);
-        if (!out.try_push(e.frame)) ++dropped_by_pipeline_;
-    }
-    early_.clear();
-    while (!stop.stop_requested()) {
-        receive(20);
-        report_news();
-    }
-    out_ = nullptr;
 }
 
 std::vector<std::pair<std::string, std::int64_t>> VmcSource::counters() const {
     const VmcCounters& c = decoder_.counters();
-    return {{"packets", c.packets},
-            {"frames", c.frames},
-            {"lost", clock_ ? clock_->lost() : 0},
-            {"late", clock_ ? clock_->late() : 0},
-            {"malformed", c.malformed_packets},
-            {"wrong_arguments", c.wrong_arguments},
-            {"bad_values", c.bad_values},
-            {"unknown_bones", c.unknown_bones},
-            {"incomplete_frames", c.incomplete_frames},
-            {"oversized", oversized_},
-            {"other_senders", lock_.refused()},
-            {"clock_jumps", clock_ ? clock_->jumps() : 0},
-            {"dropped_by_pipeline", dropped_by_pipeline_}};
+    std::vector<std::pair<std::string, std::int64_t>> out = {{"packets", c.packets},
+                                                             {"frames", c.frames},
+                                                             {"lost", lost()},
+                                                             {"late", late()},
+                                                             {"malformed", c.malformed_packets},
+                                                             {"wrong_arguments", c.wrong_arguments},
+                                                             {"bad_values", c.bad_values},
+                                                             {"unknown_bones", c.unknown_bones},
+                                                             {"incomplete_frames", c.incomplete_frames}};
+    append_stream_counters(out);
+    return out;
 }
 
 }  // namespace kinedex::drivers

@@ -5,18 +5,14 @@
 #pragma once
 #include <cstdint>
 #include <functional>
-#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
 
 #include "kinedex/core/runtime/humanoid_rig.hpp"
-#include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
-#include "kinedex/drivers/sender_lock.hpp"
-#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/drivers/udp_sender_source.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
-#include "kinedex/stream/source.hpp"
 
 namespace kinedex::drivers {
 
@@ -36,11 +32,7 @@ struct VmcOptions {
 // "0.0.0.0:39539?fps=60&sender=192.168.1.20".
 VmcOptions parse_vmc_uri(const std::string& rest);
 
-// The one-line warning for a listener on `host` that the network can reach (empty for
-// loopback): what anyone there can then do. `what` names the listener ("vmc:0.0.0.0:39539").
-std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned);
-
-class VmcSource final : public stream::Source, private VmcDecoder::Listener {
+class VmcSource final : public UdpSenderSource, private VmcDecoder::Listener {
 public:
     // Binds the port, then waits for the first complete frame (and measures the rate);
     // throws Error when the port is taken, no sender came within wait_s, the
@@ -50,46 +42,27 @@ public:
     explicit VmcSource(const VmcOptions& options);
     // The waiting of the first constructor, for one made with the second.
     void wait_for_sender(std::stop_token stop);
-    int port() const { return socket_.port(); }
-    // The warning for a listener the network can reach; empty on loopback.
-    std::string warning() const;
-    stream::StreamSetup setup() override { return setup_; }
-    void run(stream::FramePort& out, std::stop_token stop) override;
-    bool live() const override { return true; }
     std::vector<std::pair<std::string, std::int64_t>> counters() const override;
 
 private:
     void frame(const VmcFrame& f) override;
     void build_skeleton(const VmcFrame& f);
     void convert(const VmcFrame& f, stream::SkeletonFrame& out) const;
-    // Reads one datagram (or waits timeout_ms) and decodes it.
-    void receive(int timeout_ms);
-    void report_news();
-    void report_sender();
-    double seconds() const;
+    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    void restart_decoder() override { decoder_.restart(); }
+    std::int64_t datagrams_decoded() const override { return decoder_.counters().packets; }
+    void report_sender() override;
+    void report_faults(std::int64_t now_ns) override;
+    std::string wait_stopped() const override;
+    std::string wait_timed_out() const override;
+    std::string wait_notice() const override;
+    double rate_of_early() const override;
+    std::string heard() const;
+    std::string why() const;
 
     VmcOptions options_;
-    UdpReceiver socket_;
     VmcDecoder decoder_{*this};
     HumanoidSkeleton humanoid_;
-    stream::StreamSetup setup_;
-    bool have_skeleton_ = false;
-    std::optional<FrameClock> clock_;
-    // Frames of the start, before the rate is known, delivered when the run begins.
-    struct Early {
-        stream::SkeletonFrame frame;
-        std::int64_t arrival_ns;
-        double sender_time;
-    };
-    std::vector<Early> early_;
-    stream::FramePort* out_ = nullptr;
-    stream::SkeletonFrame scratch_;
-    std::vector<std::uint8_t> buffer_;
-    SourceWatch watch_;
-    SenderLock lock_;
-    std::int64_t opened_ns_ = 0, arrival_ns_ = 0;
-    std::int64_t dropped_by_pipeline_ = 0, oversized_ = 0;
-    std::size_t last_error_offset_ = 0;
 };
 
 }  // namespace kinedex::drivers

@@ -10,7 +10,6 @@
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
-#include "kinedex/drivers/vmc_source.hpp"
 #include "kinedex/stream/clock.hpp"
 
 namespace kinedex::drivers {
@@ -21,10 +20,7 @@ using Vec = std::array<float, 3>;
 using B = HumanoidBone;
 using S = MvnSegment;
 
-constexpr std::size_t kDatagramBytes = 65536;
-constexpr int kEarlyFrames = 30;
-constexpr std::int64_t kEarlyNs = 500'000'000;
-constexpr std::int64_t kSetupNoticeNs = 500'000'000;
+constexpr UdpStreamWording kXsensWording{"xsens", "datagrams", "MVN's time code", "pose", "poses"};
 
 constexpr int seg(S s) {
     return static_cast<int>(s);
@@ -114,23 +110,12 @@ XsensOptions parse_xsens_uri(const std::string& rest) {
 }
 
 XsensSource::XsensSource(const XsensOptions& options)
-    : options_(options), socket_(options.host, options.port), decoder_(*this, options.actor), lock_(options.sender) {
-    buffer_.resize(kDatagramBytes);
-    early_.reserve(kEarlyFrames + 1);
-    opened_ns_ = stream::now_ns();
-}
+    : UdpSenderSource(options.host, options.port, options.sender, kXsensWording),
+      options_(options),
+      decoder_(*this, options.actor) {}
 
 XsensSource::XsensSource(const XsensOptions& options, std::stop_token stop) : XsensSource(options) {
     wait_for_sender(stop);
-}
-
-std::string XsensSource::warning() const {
-    return exposure_warning(fmt::format("xsens:{}:{}", options_.host, socket_.port()), options_.host, socket_.port(),
-                            options_.sender);
-}
-
-double XsensSource::seconds() const {
-    return static_cast<double>(stream::now_ns() - opened_ns_) * 1e-9;
 }
 
 std::string XsensSource::heard() const {
@@ -145,44 +130,35 @@ std::string XsensSource::heard() const {
         c.incomplete_poses, lock_.refused());
 }
 
+std::string XsensSource::wait_stopped() const {
+    return where() + ": stopped before an MVN pose came (" + heard() + ")";
+}
+
+std::string XsensSource::wait_timed_out() const {
+    return fmt::format(
+        "{}: no MVN pose within {:g} s ({}; is MVN's Network Streamer on, sending \"Position + Orientation "
+        "(Quaternion)\" over UDP to this port?)",
+        where(), options_.wait_s, heard());
+}
+
+std::string XsensSource::wait_notice() const {
+    return where() + ": no complete pose yet: " + heard();
+}
+
+// Samples counted over MVN's time code (ms) across the first poses, to the nearest frame a
+// second: poses lost on the way are still counted by the sample counter.
+double XsensSource::rate_of_early() const {
+    const double span = early_.back().sender_time - early_.front().sender_time;
+    const auto samples = static_cast<std::uint32_t>(early_.back().sample - early_.front().sample);
+    const double fps = span > 0 ? std::round(static_cast<double>(samples) / span) : 60.0;
+    return std::clamp(fps, 10.0, 1000.0);
+}
+
 void XsensSource::wait_for_sender(std::stop_token stop) {
-    const std::string where = fmt::format("xsens:{}:{}", options_.host, socket_.port());
-    std::int64_t first_datagram_ns = 0;
-    bool told = false;
-    while (!clock_) {
-        if (stop.stop_requested())
-            throw Error(where + ": stopped before an MVN pose came (" + heard() + ")");
-        if (options_.wait_s > 0 && seconds() > options_.wait_s)
-            throw Error(fmt::format(
-                "{}: no MVN pose within {:g} s ({}; is MVN's Network Streamer on, sending \"Position + Orientation "
-                "(Quaternion)\" over UDP to this port?)",
-                where, options_.wait_s, heard()));
-        receive(100);
-        if (!told && early_.empty() && decoder_.counters().datagrams > 0) {
-            if (first_datagram_ns == 0) first_datagram_ns = arrival_ns_;
-            if (stream::now_ns() - first_datagram_ns > kSetupNoticeNs) {
-                told = true;
-                if (options_.notice) options_.notice(where + ": no complete pose yet: " + heard());
-            }
-        }
-        if (!have_skeleton_ || early_.empty()) continue;
-        const bool enough =
-            static_cast<int>(early_.size()) >= kEarlyFrames || stream::now_ns() - early_.front().arrival_ns > kEarlyNs;
-        if (options_.fps > 0) {
-            clock_.emplace(options_.fps);
-        } else if (enough && early_.size() >= 3) {
-            // Samples counted over MVN's time code (ms) across the first poses, to the nearest
-            // frame a second: poses lost on the way are still counted by the sample counter.
-            const double span = early_.back().sender_time - early_.front().sender_time;
-            const auto samples = static_cast<std::uint32_t>(early_.back().sample - early_.front().sample);
-            const double fps = span > 0 ? std::round(static_cast<double>(samples) / span) : 60.0;
-            clock_.emplace(std::clamp(fps, 10.0, 1000.0));
-        }
-    }
-    setup_.fps = clock_->fps();
+    wait_for_clock(stop, options_.fps, options_.wait_s, options_.notice);
     if (options_.actor < 0 && options_.notice)
-        options_.notice(fmt::format("{}: following MVN character {}, the first heard (?actor=ID takes another)", where,
-                                    decoder_.character()));
+        options_.notice(fmt::format("{}: following MVN character {}, the first heard (?actor=ID takes another)",
+                                    where(), decoder_.character()));
 }
 
 void XsensSource::build_skeleton(const MvnPose& p) {
@@ -247,49 +223,11 @@ void XsensSource::convert(const MvnPose& p, stream::SkeletonFrame& out) const {
 
 void XsensSource::pose(const MvnPose& p) {
     if (!have_skeleton_) build_skeleton(p);
-    const double sender_time = static_cast<double>(p.time_ms) * 1e-3;
-    if (!clock_) {
-        if (early_.size() < early_.capacity()) {
-            early_.push_back({{}, arrival_ns_, sender_time, p.sample});
-            convert(p, early_.back().frame);
-        }
-        return;
-    }
-    const std::int64_t n = clock_->number(arrival_ns_, sender_time);
-    if (n < 0 || !out_) return;
-    if (const double gap = watch_.frame(arrival_ns_))
-        report("resumed", fmt::format("poses again after {:.1f} s", gap), seconds());
-    convert(p, scratch_);
-    scratch_.index = n;
-    scratch_.received_ns = arrival_ns_;
-    if (!out_->try_push(scratch_)) ++dropped_by_pipeline_;
+    take(static_cast<double>(p.time_ms) * 1e-3, p.sample, [&](stream::SkeletonFrame& out) { convert(p, out); });
 }
 
-void XsensSource::receive(int timeout_ms) {
-    bool truncated = false;
-    SenderAddress from;
-    const int n = socket_.receive_from(buffer_.data(), buffer_.size(), timeout_ms, truncated, from);
-    if (n <= 0) return;
-    arrival_ns_ = stream::now_ns();
-    switch (lock_.admit(from, arrival_ns_)) {
-        case SenderLock::Verdict::refused:
-            return;  // counted by the lock, never decoded
-        case SenderLock::Verdict::taken:
-            if (!lock_.previous_owner().empty()) {
-                decoder_.restart();
-                if (clock_) clock_->restart();
-            }
-            if (out_) report_sender();
-            break;
-        case SenderLock::Verdict::owner:
-            break;
-    }
-    if (truncated) {
-        ++oversized_;
-        return;
-    }
-    std::size_t offset = 0;
-    if (!decoder_.feed({buffer_.data(), static_cast<std::size_t>(n)}, offset)) last_error_offset_ = offset;
+bool XsensSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
+    return decoder_.feed(datagram, offset);
 }
 
 void XsensSource::report_sender() {
@@ -304,72 +242,34 @@ void XsensSource::report_sender() {
            seconds());
 }
 
-void XsensSource::report_news() {
+void XsensSource::report_faults(std::int64_t now_ns) {
     const XsensCounters& c = decoder_.counters();
     const std::int64_t faults = c.not_mxtp + c.truncated + c.wrong_sizes + c.bad_values + oversized_;
-    const std::int64_t now = stream::now_ns();
-    if (watch_.faults_to_report(faults, now))
+    if (watch_.faults_to_report(faults, now_ns))
         report(
             "malformed",
             fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
                         "wrong size, {} with bad values, {} oversized",
                         faults, c.not_mxtp, last_error_offset_, c.truncated, c.wrong_sizes, c.bad_values, oversized_),
             seconds());
-    if (watch_.others_to_report(lock_.refused(), now))
-        report(
-            "other_sender",
-            fmt::format("{} datagrams from other senders ignored so far (the last from {}): the stream is {}'s{}",
-                        lock_.refused(), lock_.last_refused().text(), lock_.owner().text(),
-                        lock_.pinned().empty() ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
-                                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
-                                               : std::string()),
-            seconds());
-    if (clock_ && watch_.jumps_to_report(clock_->jumps(), now))
-        report("clock_jump",
-               fmt::format("MVN's time code jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a new run, not "
-                           "lost frames",
-                           clock_->last_jump_s(), clock_->jumps(), FrameClock::kMaxJumpS),
-               seconds());
-    if (watch_.silence_begins(now)) report("silent", "no pose for 1 s", seconds());
-}
-
-void XsensSource::run(stream::FramePort& out, std::stop_token stop) {
-    out_ = &out;
-    report_sender();
-    for (Early& e : early_) {
-        const std::int64_t n = clock_->number(e.arrival_ns, e.sender_time);
-        if (n < 0) continue;
-        e.frame.index = n;
-        e.frame.received_ns = e.arrival_ns;
-        watch_.frame(e.arrival_ns);
-        if (!out.try_push(e.frame)) ++dropped_by_pipeline_;
-    }
-    early_.clear();
-    while (!stop.stop_requested()) {
-        receive(20);
-        report_news();
-    }
-    out_ = nullptr;
 }
 
 std::vector<std::pair<std::string, std::int64_t>> XsensSource::counters() const {
     const XsensCounters& c = decoder_.counters();
-    return {{"datagrams", c.datagrams},
-            {"frames", c.poses},
-            {"lost", clock_ ? clock_->lost() : 0},
-            {"late", clock_ ? clock_->late() : 0},
-            {"late_datagrams", c.late},
-            {"not_mxtp", c.not_mxtp},
-            {"truncated", c.truncated},
-            {"wrong_sizes", c.wrong_sizes},
-            {"bad_values", c.bad_values},
-            {"incomplete_poses", c.incomplete_poses},
-            {"other_types", c.other_types},
-            {"other_characters", c.other_characters},
-            {"oversized", oversized_},
-            {"other_senders", lock_.refused()},
-            {"clock_jumps", clock_ ? clock_->jumps() : 0},
-            {"dropped_by_pipeline", dropped_by_pipeline_}};
+    std::vector<std::pair<std::string, std::int64_t>> out = {{"datagrams", c.datagrams},
+                                                             {"frames", c.poses},
+                                                             {"lost", lost()},
+                                                             {"late", late()},
+                                                             {"late_datagrams", c.late},
+                                                             {"not_mxtp", c.not_mxtp},
+                                                             {"truncated", c.truncated},
+                                                             {"wrong_sizes", c.wrong_sizes},
+                                                             {"bad_values", c.bad_values},
+                                                             {"incomplete_poses", c.incomplete_poses},
+                                                             {"other_types", c.other_types},
+                                                             {"other_characters", c.other_characters}};
+    append_stream_counters(out);
+    return out;
 }
 
 }  // namespace kinedex::drivers

@@ -9,18 +9,14 @@
 #include <array>
 #include <cstdint>
 #include <functional>
-#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
 
 #include "kinedex/core/runtime/humanoid_rig.hpp"
-#include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
-#include "kinedex/drivers/sender_lock.hpp"
-#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/drivers/udp_sender_source.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
-#include "kinedex/stream/source.hpp"
 
 namespace kinedex::drivers {
 
@@ -51,7 +47,7 @@ inline std::array<float, 4> mvn_to_y_up(const std::array<float, 4>& q) {
 // The humanoid bone each MVN segment stands for (-1: none; L3 lies between L5 and T12).
 extern const std::array<int, kMvnSegmentCount> kMvnHumanoidBone;
 
-class XsensSource final : public stream::Source, private XsensDecoder::Listener {
+class XsensSource final : public UdpSenderSource, private XsensDecoder::Listener {
 public:
     // Binds, then waits for the first poses; throws Error (the port taken, no
     // pose within wait_s, a stop).
@@ -59,47 +55,28 @@ public:
     // Binds only (a test's sender learns the port first).
     explicit XsensSource(const XsensOptions& options);
     void wait_for_sender(std::stop_token stop);
-    int port() const { return socket_.port(); }
     int character() const { return decoder_.character(); }
-    std::string warning() const;
-    stream::StreamSetup setup() override { return setup_; }
-    void run(stream::FramePort& out, std::stop_token stop) override;
-    bool live() const override { return true; }
     std::vector<std::pair<std::string, std::int64_t>> counters() const override;
 
 private:
     void pose(const MvnPose& p) override;
     void build_skeleton(const MvnPose& p);
     void convert(const MvnPose& p, stream::SkeletonFrame& out) const;
-    void receive(int timeout_ms);
-    void report_news();
-    void report_sender();
+    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    void restart_decoder() override { decoder_.restart(); }
+    std::int64_t datagrams_decoded() const override { return decoder_.counters().datagrams; }
+    void report_sender() override;
+    void report_faults(std::int64_t now_ns) override;
+    std::string wait_stopped() const override;
+    std::string wait_timed_out() const override;
+    std::string wait_notice() const override;
+    double rate_of_early() const override;
     std::string heard() const;
-    double seconds() const;
 
     XsensOptions options_;
-    UdpReceiver socket_;
     XsensDecoder decoder_;
     HumanoidSkeleton humanoid_;
-    stream::StreamSetup setup_;
-    bool have_skeleton_ = false;
     std::array<float, 3> spine_carries_{};  // T12's place in L5's frame in the first pose (Y up)
-    std::optional<FrameClock> clock_;
-    struct Early {
-        stream::SkeletonFrame frame;
-        std::int64_t arrival_ns;
-        double sender_time;
-        std::uint32_t sample;
-    };
-    std::vector<Early> early_;
-    stream::FramePort* out_ = nullptr;
-    stream::SkeletonFrame scratch_;
-    std::vector<std::uint8_t> buffer_;
-    SourceWatch watch_;
-    SenderLock lock_;
-    std::int64_t opened_ns_ = 0, arrival_ns_ = 0;
-    std::int64_t dropped_by_pipeline_ = 0, oversized_ = 0;
-    std::size_t last_error_offset_ = 0;
 };
 
 }  // namespace kinedex::drivers

@@ -12,6 +12,7 @@
 
 #include "kinedex/core/runtime/joints.hpp"
 #include "kinedex/core/runtime/rotation.hpp"
+#include "kinedex/sim/paced_frames.hpp"
 #include "kinedex/sim/udp_sender.hpp"
 
 namespace kinedex::sim {
@@ -222,44 +223,18 @@ std::vector<std::vector<std::uint8_t>> vmc_frame_packets(const VmcFramePoses& f,
 
 SendCounters send_vmc(const VmcPerformer& performer, const std::string& host, int port, const SendOptions& o,
                       std::stop_token stop) {
-    using clock = std::chrono::steady_clock;
     UdpSender socket(host, port);
     std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> unit(0, 1);
-    SendCounters counters;
-    std::vector<std::vector<std::uint8_t>> held;  // a frame kept back, sent after the next
-    auto send = [&socket](const std::vector<std::vector<std::uint8_t>>& packets) {
-        for (const auto& p : packets) socket.send(p);
-    };
-    const auto start = clock::now();
-    const double period = 1.0 / performer.fps();
-    std::int64_t sent = 0;
-    for (int round = 0; !stop.stop_requested() && (round == 0 || o.loop); ++round) {
-        for (int i = 0; i < performer.frames() && !stop.stop_requested(); ++i, ++sent) {
-            // The sender's clock is the frame's time in the performance.
-            const double t = static_cast<double>(sent) * period;
-            if (o.speed > 0) {
-                const double late = o.jitter_ms > 0 ? unit(rng) * o.jitter_ms * 1e-3 : 0.0;
-                std::this_thread::sleep_until(start + std::chrono::duration_cast<clock::duration>(
-                                                          std::chrono::duration<double>(t / o.speed + late)));
-            }
-            if (o.drop > 0 && unit(rng) < o.drop) {
-                ++counters.dropped;
-                continue;
-            }
-            auto packets = vmc_frame_packets(performer.frame(i), o.send_time ? t : -1, o.loose);
-            ++counters.frames;
-            if (held.empty() && o.reorder > 0 && unit(rng) < o.reorder) {
-                held = std::move(packets);
-                ++counters.reordered;
-                continue;
-            }
-            send(packets);
-            if (!held.empty()) send(held), held.clear();
-        }
-    }
-    if (!held.empty()) send(held);
-    return counters;
+    const PacingCounters c = play_paced(
+        performer.frames(), performer.fps(), {o.speed, o.loop, o.jitter_ms, o.drop, o.reorder}, rng, stop,
+        // The sender's clock is the frame's time in the performance.
+        [&](int i, std::int64_t, double t) {
+            return vmc_frame_packets(performer.frame(i), o.send_time ? t : -1, o.loose);
+        },
+        [&socket](const Datagrams& packets) {
+            for (const auto& p : packets) socket.send(p);
+        });
+    return {c.frames, c.dropped, c.reordered};
 }
 
 }  // namespace kinedex::sim

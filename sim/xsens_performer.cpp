@@ -6,6 +6,7 @@
 #include <random>
 #include <thread>
 
+#include "kinedex/sim/paced_frames.hpp"
 #include "kinedex/sim/udp_sender.hpp"
 
 namespace kinedex::sim {
@@ -136,49 +137,29 @@ std::vector<std::vector<std::uint8_t>> mvn_pose_datagrams(const MvnFramePose& po
 
 XsensSendCounters send_xsens(const XsensPerformer& performer, const std::string& host, int port,
                              const XsensSendOptions& o, std::stop_token stop) {
-    using clock = std::chrono::steady_clock;
     UdpSender socket(host, port);
     std::mt19937_64 rng(o.seed);
     std::uniform_real_distribution<double> unit(0, 1);
     XsensSendCounters counters;
-    std::vector<std::vector<std::uint8_t>> held;
-    auto send = [&](std::vector<std::vector<std::uint8_t>>& datagrams) {
-        for (auto& d : datagrams) {
-            if (o.truncate > 0 && unit(rng) < o.truncate) {
-                d.resize(d.size() / 2);
-                ++counters.truncated;
+    const PacingCounters c = play_paced(
+        performer.frames(), performer.fps(), {o.speed, o.loop, 0, o.drop, o.reorder}, rng, stop,
+        [&](int i, std::int64_t sent, double t) {
+            return mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(sent),
+                                      static_cast<std::uint32_t>(std::lround(t * 1000)), o.character, o.per_datagram);
+        },
+        [&](Datagrams& datagrams) {
+            for (auto& d : datagrams) {
+                if (o.truncate > 0 && unit(rng) < o.truncate) {
+                    d.resize(d.size() / 2);
+                    ++counters.truncated;
+                }
+                socket.send(d);
+                ++counters.datagrams;
             }
-            socket.send(d);
-            ++counters.datagrams;
-        }
-    };
-    const auto start = clock::now();
-    const double period = 1.0 / performer.fps();
-    std::int64_t sent = 0;
-    for (int round = 0; !stop.stop_requested() && (round == 0 || o.loop); ++round) {
-        for (int i = 0; i < performer.frames() && !stop.stop_requested(); ++i, ++sent) {
-            const double t = static_cast<double>(sent) * period;
-            if (o.speed > 0)
-                std::this_thread::sleep_until(
-                    start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(t / o.speed)));
-            if (o.drop > 0 && unit(rng) < o.drop) {
-                ++counters.dropped;
-                continue;
-            }
-            auto datagrams =
-                mvn_pose_datagrams(performer.frame(i), static_cast<std::uint32_t>(sent),
-                                   static_cast<std::uint32_t>(std::lround(t * 1000)), o.character, o.per_datagram);
-            ++counters.frames;
-            if (held.empty() && o.reorder > 0 && unit(rng) < o.reorder) {
-                held = std::move(datagrams);
-                ++counters.reordered;
-                continue;
-            }
-            send(datagrams);
-            if (!held.empty()) send(held), held.clear();
-        }
-    }
-    if (!held.empty()) send(held);
+        });
+    counters.frames = c.frames;
+    counters.dropped = c.dropped;
+    counters.reordered = c.reordered;
     return counters;
 }
 

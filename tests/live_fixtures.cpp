@@ -1,7 +1,23 @@
 #include "tests/live_fixtures.hpp"
 
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
+
+#include "tests/alloc_counter.hpp"
+#include "tests/test_support.hpp"
 
 namespace kinedex::test {
 
@@ -127,6 +143,133 @@ std::int64_t counter(const stream::Source& source, const std::string& name) {
     for (const auto& [n, v] : source.counters())
         if (n == name) return v;
     return -1;
+}
+
+RunAllocations allocations_while_running(stream::Source& source, std::size_t count,
+                                         const std::function<void(std::size_t)>& send) {
+    using namespace std::chrono_literals;
+    CountingPort port;
+    std::stop_source stop;
+    std::jthread runner([&] { source.run(port, stop.get_token()); });
+    send(1);
+    while (port.count.load() < 2) std::this_thread::sleep_for(1ms);  // "connected" reported, the run under way
+    const std::uint64_t before = allocations();
+    for (std::size_t i = 2; i < count; ++i) {
+        if (i == 150) send(140);  // late: numbered -1 and skipped
+        send(i);
+        std::this_thread::sleep_for(200us);
+    }
+    for (auto until = std::chrono::steady_clock::now() + 5s;
+         port.count.load() < static_cast<std::int64_t>(count) && std::chrono::steady_clock::now() < until;)
+        std::this_thread::sleep_for(1ms);
+    const std::uint64_t after = allocations();
+    stop.request_stop();
+    runner.join();
+    return {port.count.load(), after - before};
+}
+
+int free_local_port(int type) {
+    const int fd = ::socket(AF_INET, type, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t len = sizeof a;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    ::close(fd);
+    return ntohs(a.sin_port);
+}
+
+KinedexProcess::KinedexProcess(const std::string& args, bool piped_stdin) {
+    static int n = 0;
+    const std::string tag = std::to_string(++n);
+    const std::filesystem::path dir = scratch_dir("kinedex_processes");
+    out_ = dir / ("out" + tag), err_ = dir / ("err" + tag);
+    int in[2] = {-1, -1};
+    if (piped_stdin && ::pipe(in) != 0) throw std::runtime_error("pipe");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+        if (piped_stdin)
+            ::dup2(in[0], 0);
+        else
+            ::dup2(::open("/dev/null", O_RDONLY), 0);
+        ::dup2(::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
+        ::dup2(::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
+        const std::string cmd = std::string("exec ") + KINEDEX_BINARY + " " + args;
+        ::execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+        ::_exit(127);
+    }
+    if (piped_stdin) {
+        ::close(in[0]);
+        stdin_ = in[1];
+    }
+}
+
+KinedexProcess::~KinedexProcess() {
+    if (pid_ > 0 && !waited_) interrupt();
+    if (stdin_ >= 0) ::close(stdin_);
+}
+
+void KinedexProcess::write_line(const std::string& line) const {
+    const std::string l = line + "\n";
+    ASSERT_EQ(::write(stdin_, l.data(), l.size()), static_cast<ssize_t>(l.size()));
+}
+
+int KinedexProcess::interrupt() {
+    ::kill(pid_, SIGINT);
+    return wait();
+}
+
+int KinedexProcess::wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    waited_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+namespace {
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+}  // namespace
+
+std::string KinedexProcess::out() const {
+    return slurp(out_);
+}
+std::string KinedexProcess::err() const {
+    return slurp(err_);
+}
+
+StreamedLines parse_json_lines(const std::string& text) {
+    StreamedLines s;
+    std::stringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+        const auto j = nlohmann::json::parse(line);
+        if (j.contains("trigger")) s.triggers.push_back({j["trigger"], j["frame"]});
+        if (j.contains("event")) s.events.push_back(j["event"]);
+        if (j.contains("summary")) s.summary = j["summary"];
+    }
+    return s;
+}
+
+void expect_same_triggers(const std::vector<StreamedTrigger>& want, const std::vector<StreamedTrigger>& got,
+                          int frames) {
+    auto missing = [frames](const std::vector<StreamedTrigger>& a, const std::vector<StreamedTrigger>& b) {
+        int n = 0;
+        for (const StreamedTrigger& t : a)
+            n += std::none_of(b.begin(), b.end(), [&](const StreamedTrigger& u) {
+                return u.name == t.name && std::abs(u.frame - t.frame) <= frames;
+            });
+        return n;
+    };
+    EXPECT_GE(want.size(), 1u);
+    std::string listing;
+    for (const StreamedTrigger& t : want) listing += " " + t.name + "@" + std::to_string(t.frame);
+    listing += " | streamed:";
+    for (const StreamedTrigger& t : got) listing += " " + t.name + "@" + std::to_string(t.frame);
+    EXPECT_EQ(missing(want, got), 0) << "replay:" << listing;
+    EXPECT_EQ(missing(got, want), 0) << "replay:" << listing;
 }
 
 }  // namespace kinedex::test

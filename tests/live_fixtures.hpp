@@ -2,10 +2,16 @@
 // delivers, and OSC packets written by hand (an encoder independent of the decoder's, for
 // the layouts other senders use: nested bundles, integer arguments, extra arguments).
 #pragma once
+#include <sys/types.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <variant>
 #include <vector>
@@ -64,5 +70,71 @@ std::vector<std::uint8_t> vmc_bone(const std::string& name, const UnityPose& pos
 
 // A counter of a source by name (-1 when it has none of that name).
 std::int64_t counter(const stream::Source& source, const std::string& name);
+
+// Counts frames without allocating.
+class CountingPort final : public stream::FramePort {
+public:
+    bool try_push(stream::SkeletonFrame&) override {
+        count.fetch_add(1);
+        return true;
+    }
+    bool push_wait(stream::SkeletonFrame& f) override { return try_push(f); }
+    std::atomic<std::int64_t> count{0};
+};
+
+// A source already past its waiting (frame 0 sent) run into a CountingPort while
+// send(i) sends frames 1 to count - 1, 200 us apart, and frame 140 again after 149 (late:
+// skipped). Counts the heap allocations from the second frame delivered (the "connected"
+// report and the start of the run done) until `count` frames came or 5 s passed.
+struct RunAllocations {
+    std::int64_t frames = 0;
+    std::uint64_t allocations = 0;
+};
+RunAllocations allocations_while_running(stream::Source& source, std::size_t count,
+                                         const std::function<void(std::size_t)>& send);
+
+// ---- the CLI's live commands, run as processes ----
+
+// A port nobody uses now (the kernel's choice for a loopback socket of `type`, bound to 0).
+int free_local_port(int type);
+
+// A kinedex process in the background: stdout and stderr to files, stdin from /dev/null or
+// a pipe the test writes. Ctrl-C ends it when it is dropped still running.
+class KinedexProcess {
+public:
+    explicit KinedexProcess(const std::string& args, bool piped_stdin = false);
+    ~KinedexProcess();
+    KinedexProcess(const KinedexProcess&) = delete;
+    KinedexProcess& operator=(const KinedexProcess&) = delete;
+    void write_line(const std::string& line) const;
+    // Ctrl-C, then the exit status (-1: it did not exit).
+    int interrupt();
+    int wait();
+    std::string out() const;
+    std::string err() const;
+
+private:
+    pid_t pid_ = -1;
+    int stdin_ = -1;
+    bool waited_ = false;
+    std::filesystem::path out_, err_;
+};
+
+// What `stream --json` and `replay --json` print: triggers, events and the summary.
+struct StreamedTrigger {
+    std::string name;
+    long frame;
+};
+struct StreamedLines {
+    std::vector<StreamedTrigger> triggers;
+    std::vector<std::string> events;
+    nlohmann::json summary;
+};
+StreamedLines parse_json_lines(const std::string& text);
+
+// The stream's triggers against replay's: each within `frames` of one of the same name,
+// both ways.
+void expect_same_triggers(const std::vector<StreamedTrigger>& want, const std::vector<StreamedTrigger>& got,
+                          int frames);
 
 }  // namespace kinedex::test

@@ -1,12 +1,7 @@
 // The live commands end to end, as a performer runs them: `kinedex send` into
 // `kinedex stream` over loopback (VMC and Axis), faults on the way, `record`, then
 // `learn --labels`, then a new performer streamed.
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <signal.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -16,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/live_fixtures.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -29,102 +25,12 @@ fs::path scratch() {
     return scratch_dir("kinedex_live_cli");
 }
 
-// A kinedex process in the background: stdout and stderr to files, stdin from a file or
-// a pipe the test writes.
-class Process {
-public:
-    explicit Process(const std::string& args, bool piped_stdin = false) {
-        static int n = 0;
-        const std::string tag = std::to_string(++n);
-        out_ = scratch() / ("out" + tag), err_ = scratch() / ("err" + tag);
-        int in[2] = {-1, -1};
-        if (piped_stdin && ::pipe(in) != 0) throw std::runtime_error("pipe");
-        pid_ = ::fork();
-        if (pid_ == 0) {
-            if (piped_stdin)
-                ::dup2(in[0], 0);
-            else
-                ::dup2(::open("/dev/null", O_RDONLY), 0);
-            ::dup2(::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
-            ::dup2(::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
-            const std::string cmd = std::string("exec ") + KINEDEX_BINARY + " " + args;
-            ::execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-            ::_exit(127);
-        }
-        if (piped_stdin) {
-            ::close(in[0]);
-            stdin_ = in[1];
-        }
-    }
-    ~Process() {
-        if (pid_ > 0 && !waited_) interrupt();
-        if (stdin_ >= 0) ::close(stdin_);
-    }
-    void write_line(const std::string& line) const {
-        const std::string l = line + "\n";
-        ASSERT_EQ(::write(stdin_, l.data(), l.size()), static_cast<ssize_t>(l.size()));
-    }
-    // Ctrl-C, then the exit status.
-    int interrupt() {
-        ::kill(pid_, SIGINT);
-        return wait();
-    }
-    int wait() {
-        int status = 0;
-        ::waitpid(pid_, &status, 0);
-        waited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    }
-    std::string out() const { return slurp(out_); }
-    std::string err() const { return slurp(err_); }
-
-private:
-    static std::string slurp(const fs::path& p) {
-        std::ifstream in(p);
-        return {std::istreambuf_iterator<char>(in), {}};
-    }
-    pid_t pid_ = -1;
-    int stdin_ = -1;
-    bool waited_ = false;
-    fs::path out_, err_;
-};
+using Process = KinedexProcess;
+using Stream = StreamedLines;
+using Trigger = StreamedTrigger;
 
 int run(const std::string& args) {
     return run_kinedex(args).status;
-}
-
-// A port nobody uses now (the kernel's choice for a socket bound to port 0).
-int free_port(int type) {
-    const int fd = ::socket(AF_INET, type, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    ::close(fd);
-    return ntohs(a.sin_port);
-}
-
-struct Trigger {
-    std::string name;
-    long frame;
-};
-struct Stream {
-    std::vector<Trigger> triggers;
-    std::vector<std::string> events;
-    nlohmann::json summary;
-};
-Stream parse_lines(const std::string& text) {
-    Stream s;
-    std::stringstream lines(text);
-    for (std::string line; std::getline(lines, line);) {
-        const auto j = nlohmann::json::parse(line);
-        if (j.contains("trigger")) s.triggers.push_back({j["trigger"], j["frame"]});
-        if (j.contains("event")) s.events.push_back(j["event"]);
-        if (j.contains("summary")) s.summary = j["summary"];
-    }
-    return s;
 }
 
 std::string sim_file(const std::string& name, int seed, int seconds) {
@@ -168,25 +74,6 @@ std::string learned_patterns(const std::string& labels, const std::vector<std::s
 
 const std::vector<std::string> kClasses = {"wave", "clap", "kick_left", "squat", "jump", "punch"};
 
-// The stream's triggers against replay's: each within `frames` of one of the same name.
-void expect_same_triggers(const std::vector<Trigger>& want, const std::vector<Trigger>& got, int frames) {
-    auto missing = [frames](const std::vector<Trigger>& a, const std::vector<Trigger>& b) {
-        int n = 0;
-        for (const Trigger& t : a)
-            n += std::none_of(b.begin(), b.end(), [&](const Trigger& u) {
-                return u.name == t.name && std::abs(u.frame - t.frame) <= frames;
-            });
-        return n;
-    };
-    EXPECT_GE(want.size(), 1u);
-    std::string listing;
-    for (const Trigger& t : want) listing += " " + t.name + "@" + std::to_string(t.frame);
-    listing += " | streamed:";
-    for (const Trigger& t : got) listing += " " + t.name + "@" + std::to_string(t.frame);
-    EXPECT_EQ(missing(want, got), 0) << "replay:" << listing;
-    EXPECT_EQ(missing(got, want), 0);
-}
-
 // `stream --device URI` while `send` plays FILE; the streamed JSON lines.
 Stream stream_while_sending(const std::string& device, const std::string& patterns, const std::string& send) {
     Process receiver("stream --device '" + device + "' --patterns" + patterns + " --json");
@@ -194,19 +81,19 @@ Stream stream_while_sending(const std::string& device, const std::string& patter
     EXPECT_EQ(run("send " + send), 0);
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
-    return parse_lines(receiver.out());
+    return parse_json_lines(receiver.out());
 }
 
 Stream replay(const std::string& file, const std::string& patterns) {
     Process p("replay " + file + " --speed max --json --patterns" + patterns);
     EXPECT_EQ(p.wait(), 0) << p.err();
-    return parse_lines(p.out());
+    return parse_json_lines(p.out());
 }
 
 TEST(LiveCli, VmcSentAtRealTimeFiresWhatReplayFires) {
     const std::string a = sim_file("perf_a.bvh", 3, 40), clip = sim_file("perf_c.bvh", 13, 12);
     const std::string patterns = learned_patterns(fs::path(a).replace_extension(".labels.tsv").string(), kClasses);
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 1");
     expect_same_triggers(replay(clip, patterns).triggers, got.triggers, 1);
@@ -233,7 +120,7 @@ TEST(LiveCli, VmcOfARealClipFiresWhatReplayFires) {
     for (const auto& e : fs::directory_iterator(hdm))
         if (e.path().filename().string().starts_with("HDM_bd_kickLFront1Reps_005")) clip = e.path().string();
     ASSERT_FALSE(clip.empty());
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 2");
     expect_same_triggers(replay(clip, patterns).triggers, got.triggers, 1);
@@ -244,7 +131,7 @@ TEST(LiveCli, AxisBinaryAndStringFireWhatReplayFires) {
     const std::string patterns = learned_patterns(fs::path(a).replace_extension(".labels.tsv").string(), kClasses);
     const std::vector<Trigger> want = replay(clip, patterns).triggers;
     for (const char* format : {"binary", "string"}) {
-        const int port = free_port(SOCK_STREAM);
+        const int port = free_local_port(SOCK_STREAM);
         // The string form numbers no frame: its receiver counts them at the stream's rate, so it is sent at it.
         const std::string speed = format == std::string("binary") ? "4" : "1";
         Process server("send --to axis:" + std::to_string(port) + " " + clip + " --speed " + speed + " --axis-format " +
@@ -255,7 +142,7 @@ TEST(LiveCli, AxisBinaryAndStringFireWhatReplayFires) {
         EXPECT_EQ(server.wait(), 0) << server.err();
         std::this_thread::sleep_for(300ms);
         EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
-        const Stream got = parse_lines(receiver.out());
+        const Stream got = parse_json_lines(receiver.out());
         expect_same_triggers(want, got.triggers, format == std::string("binary") ? 0 : 1);
     }
 }
@@ -263,7 +150,7 @@ TEST(LiveCli, AxisBinaryAndStringFireWhatReplayFires) {
 TEST(LiveCli, JitterDropsAndReorderingStillFireAndAreCounted) {
     const std::string a = sim_file("perf_a.bvh", 3, 40), clip = sim_file("perf_c.bvh", 13, 12);
     const std::string patterns = learned_patterns(fs::path(a).replace_extension(".labels.tsv").string(), kClasses);
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip +
                                                 " --speed 2 --jitter-ms 6 --drop 0.03 --reorder 0.03 --seed 4");
@@ -279,7 +166,7 @@ TEST(LiveCli, RecordLearnFromLabelsThenANewPerformerFires) {
     // never seen, streamed over VMC.
     const std::string a = sim_file("perf_a.bvh", 3, 40), b = sim_file("perf_b.bvh", 9, 40);
     const std::string rec = (scratch() / "rec_a.bvh").string();
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     {
         Process recorder("record --device 'vmc:" + std::to_string(port) + "?fps=120' -o " + rec);
         std::this_thread::sleep_for(300ms);
@@ -320,7 +207,7 @@ TEST(LiveCli, RecordLearnFromLabelsThenANewPerformerFires) {
 TEST(LiveCli, RecordMarksExamplesWithEnter) {
     const std::string clip = sim_file("perf_c.bvh", 13, 12);
     const std::string rec = (scratch() / "marked.bvh").string();
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     Process recorder("record --marks --device 'vmc:" + std::to_string(port) + "?fps=120' -o " + rec, true);
     std::this_thread::sleep_for(300ms);
     Process sender("send --to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 1");
@@ -347,7 +234,7 @@ TEST(LiveCli, RecordMarksExamplesWithEnter) {
 }
 
 TEST(LiveCli, NoSenderAndBadUrisAreClearErrors) {
-    const int port = free_port(SOCK_DGRAM);
+    const int port = free_local_port(SOCK_DGRAM);
     Process waiting("stream --device 'vmc:" + std::to_string(port) + "?wait=0.5' --patterns x.json");
     EXPECT_EQ(waiting.wait(), 1);
     EXPECT_NE(waiting.err().find("no complete VMC frame within 0.5 s (nothing was received"), std::string::npos)

@@ -479,17 +479,6 @@ TEST(AxisSource, OverUdpASecondSenderAndAForgedSequenceAreBounded) {
 
 // ---- the datagram path allocates nothing once running ----
 
-// Counts frames without allocating.
-class CountingPort final : public stream::FramePort {
-public:
-    bool try_push(stream::SkeletonFrame&) override {
-        count.fetch_add(1);
-        return true;
-    }
-    bool push_wait(stream::SkeletonFrame& f) override { return try_push(f); }
-    std::atomic<std::int64_t> count{0};
-};
-
 TEST(VmcSource, ReceivingLockingDecodingAndNumberingAllocateNothing) {
     drivers::VmcSource source(on_free_port());
     sim::UdpSender sender("127.0.0.1", source.port());
@@ -498,25 +487,10 @@ TEST(VmcSource, ReceivingLockingDecodingAndNumberingAllocateNothing) {
     for (int i = 0; i < 301; ++i) bundles.push_back(frame_bundle(a, 10 + i / 120.0));
     sender.send(bundles[0]);
     source.wait_for_sender({});
-    CountingPort port;
-    std::stop_source stop;
-    std::jthread runner([&] { source.run(port, stop.get_token()); });
-    sender.send(bundles[1]);
-    while (port.count.load() < 2) std::this_thread::sleep_for(1ms);  // "connected" reported, the run under way
-    const std::uint64_t before = allocations();
-    for (std::size_t i = 2; i < bundles.size(); ++i) {
-        if (i == 150) sender.send(bundles[140]);  // late: numbered -1 and skipped
-        sender.send(bundles[i]);
-        std::this_thread::sleep_for(200us);
-    }
-    for (auto until = std::chrono::steady_clock::now() + 5s;
-         port.count.load() < 301 && std::chrono::steady_clock::now() < until;)
-        std::this_thread::sleep_for(1ms);
-    const std::uint64_t after = allocations();
-    stop.request_stop();
-    runner.join();
-    EXPECT_EQ(port.count.load(), 301);
-    EXPECT_EQ(after - before, 0u) << "heap allocations while 300 datagrams were received and decoded";
+    const RunAllocations run =
+        allocations_while_running(source, bundles.size(), [&](std::size_t i) { sender.send(bundles[i]); });
+    EXPECT_EQ(run.frames, 301);
+    EXPECT_EQ(run.allocations, 0u) << "heap allocations while 300 datagrams were received and decoded";
 }
 
 TEST(AxisDecoder, DecodingAStreamInPiecesAllocatesNothing) {

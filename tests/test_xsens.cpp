@@ -423,17 +423,6 @@ TEST(XsensSource, TheUriNamesItsOptionsAndRefusesOthers) {
     EXPECT_NE(refusal("9763?actor=300").find("actor=300"), std::string::npos);
 }
 
-// Counts frames without allocating.
-class CountingPort final : public stream::FramePort {
-public:
-    bool try_push(stream::SkeletonFrame&) override {
-        count.fetch_add(1);
-        return true;
-    }
-    bool push_wait(stream::SkeletonFrame& f) override { return try_push(f); }
-    std::atomic<std::int64_t> count{0};
-};
-
 TEST(XsensSource, ReceivingDecodingAndNumberingAllocateNothing) {
     const sim::XsensPerformer perf = performer_of(sim_motion(3, 15));
     ASSERT_GE(perf.frames(), 301);
@@ -450,26 +439,10 @@ TEST(XsensSource, ReceivingDecodingAndNumberingAllocateNothing) {
     };
     send(0);
     source.wait_for_sender({});
-    CountingPort port;
-    std::stop_source stop;
-    std::jthread runner([&] { source.run(port, stop.get_token()); });
-    send(1);
-    while (port.count.load() < 2) std::this_thread::sleep_for(1ms);  // "connected" reported, the run under way
-    const std::uint64_t before = allocations();
-    for (std::size_t i = 2; i < poses.size(); ++i) {
-        if (i == 150) send(140);  // late: counted and skipped
-        send(i);
-        std::this_thread::sleep_for(200us);
-    }
-    for (auto until = std::chrono::steady_clock::now() + 5s;
-         port.count.load() < 301 && std::chrono::steady_clock::now() < until;)
-        std::this_thread::sleep_for(1ms);
-    const std::uint64_t after = allocations();
-    stop.request_stop();
-    runner.join();
-    EXPECT_EQ(port.count.load(), 301);
+    const RunAllocations run = allocations_while_running(source, poses.size(), send);
+    EXPECT_EQ(run.frames, 301);
     EXPECT_EQ(counter(source, "late_datagrams"), 2);  // both halves of the late pose
-    EXPECT_EQ(after - before, 0u) << "heap allocations while 300 poses in 900 datagrams were received and decoded";
+    EXPECT_EQ(run.allocations, 0u) << "heap allocations while 300 poses in 900 datagrams were received and decoded";
 }
 
 }  // namespace

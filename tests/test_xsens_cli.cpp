@@ -1,12 +1,7 @@
 // `kinedex send --to xsens:` into `kinedex stream --device xsens:` over loopback fires the
 // triggers `kinedex replay` fires on the same clip: sim motion and a real HDM05 clip, a pose
 // whole or split over datagrams, and with drops, reordering and truncation on the way.
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <signal.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -15,6 +10,7 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/live_fixtures.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -27,91 +23,24 @@ fs::path scratch() {
     return scratch_dir("kinedex_xsens_cli");
 }
 
-// `kinedex ARGS` in the background, its stdout to a file; Ctrl-C ends it.
-class Background {
-public:
-    explicit Background(const std::string& args) : out_(scratch() / ("out" + std::to_string(++count_))) {
-        pid_ = ::fork();
-        if (pid_ == 0) {
-            ::dup2(::open("/dev/null", O_RDONLY), 0);
-            ::dup2(::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
-            ::dup2(::open((out_.string() + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
-            const std::string cmd = std::string("exec ") + KINEDEX_BINARY + " " + args;
-            ::execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-            ::_exit(127);
-        }
-    }
-    ~Background() {
-        if (!done_) interrupt();
-    }
-    int interrupt() {
-        ::kill(pid_, SIGINT);
-        int status = 0;
-        ::waitpid(pid_, &status, 0);
-        done_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    }
-    std::string out() const {
-        std::ifstream in(out_);
-        return {std::istreambuf_iterator<char>(in), {}};
-    }
-
-private:
-    static inline int count_ = 0;
-    fs::path out_;
-    pid_t pid_ = -1;
-    bool done_ = false;
-};
-
-int free_udp_port() {
-    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-    ::close(fd);
-    return ntohs(a.sin_port);
-}
-
-struct Trigger {
-    std::string name;
-    long frame;
-};
-struct Streamed {
-    std::vector<Trigger> triggers;
-    std::vector<std::string> events;
-    nlohmann::json summary;
-};
-Streamed parse_lines(const std::string& text) {
-    Streamed s;
-    std::stringstream lines(text);
-    for (std::string line; std::getline(lines, line);) {
-        const auto j = nlohmann::json::parse(line);
-        if (j.contains("trigger")) s.triggers.push_back({j["trigger"], j["frame"]});
-        if (j.contains("event")) s.events.push_back(j["event"]);
-        if (j.contains("summary")) s.summary = j["summary"];
-    }
-    return s;
-}
+using Streamed = StreamedLines;
 
 Streamed replay(const std::string& clip, const std::string& patterns) {
     const CliRun r = run_kinedex("replay " + clip + " --speed max --json --patterns" + patterns);
     EXPECT_EQ(r.status, 0) << r.err;
-    return parse_lines(r.out);
+    return parse_json_lines(r.out);
 }
 
 Streamed stream_while_sending(const std::string& patterns, const std::string& clip, const std::string& send_options) {
-    const int port = free_udp_port();
-    Background receiver("stream --device xsens:" + std::to_string(port) + " --patterns" + patterns + " --json");
+    const int port = free_local_port(SOCK_DGRAM);
+    KinedexProcess receiver("stream --device xsens:" + std::to_string(port) + " --patterns" + patterns + " --json");
     std::this_thread::sleep_for(300ms);
     const CliRun sent =
         run_kinedex("send --to xsens:127.0.0.1:" + std::to_string(port) + " " + clip + " " + send_options);
     EXPECT_EQ(sent.status, 0) << sent.err;
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(receiver.interrupt(), 0);
-    return parse_lines(receiver.out());
+    return parse_json_lines(receiver.out());
 }
 
 // MVN has no finger segment: the stream puts the fingers on the forearm's line past the
@@ -119,22 +48,8 @@ Streamed stream_while_sending(const std::string& patterns, const std::string& cl
 // change a few frames apart.
 constexpr int kFramesApart = 5;
 
-void expect_same_triggers(const std::vector<Trigger>& want, const std::vector<Trigger>& got) {
-    auto missing = [](const std::vector<Trigger>& a, const std::vector<Trigger>& b) {
-        int n = 0;
-        for (const Trigger& t : a)
-            n += std::none_of(b.begin(), b.end(), [&](const Trigger& u) {
-                return u.name == t.name && std::abs(u.frame - t.frame) <= kFramesApart;
-            });
-        return n;
-    };
-    EXPECT_GE(want.size(), 1u);
-    std::string listing;
-    for (const Trigger& t : want) listing += " " + t.name + "@" + std::to_string(t.frame);
-    listing += " | streamed:";
-    for (const Trigger& t : got) listing += " " + t.name + "@" + std::to_string(t.frame);
-    EXPECT_EQ(missing(want, got), 0) << "replay:" << listing;
-    EXPECT_EQ(missing(got, want), 0) << "replay:" << listing;
+void expect_same_triggers(const std::vector<StreamedTrigger>& want, const std::vector<StreamedTrigger>& got) {
+    test::expect_same_triggers(want, got, kFramesApart);
 }
 
 std::string sim_file(const std::string& name, int seed, int seconds) {
@@ -165,7 +80,7 @@ std::string sim_patterns() {
 
 TEST(XsensCli, SimMotionSentFiresWhatReplayFiresWholeOrSplit) {
     const std::string patterns = sim_patterns(), clip = sim_file("perf_c.bvh", 13, 12);
-    const std::vector<Trigger> want = replay(clip, patterns).triggers;
+    const std::vector<StreamedTrigger> want = replay(clip, patterns).triggers;
     for (const char* options : {"--speed 4", "--speed 4 --split 9"}) {
         SCOPED_TRACE(options);
         const Streamed got = stream_while_sending(patterns, clip, options);

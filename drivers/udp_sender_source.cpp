@@ -1,0 +1,161 @@
+#include "kinedex/drivers/udp_sender_source.hpp"
+
+#include <fmt/format.h>
+
+#include "kinedex/core/runtime/error.hpp"
+#include "kinedex/stream/clock.hpp"
+
+namespace kinedex::drivers {
+namespace {
+
+constexpr std::size_t kDatagramBytes = 65536;
+// Datagrams without a complete frame this long, and the operator is told why: a sender's
+// first frames have filled in by then (a frame takes at most 1/24 s), and it is said
+// within a second.
+constexpr std::int64_t kSetupNoticeNs = 500'000'000;
+
+}  // namespace
+
+std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned) {
+    if (is_loopback_host(host)) return {};
+    if (!pinned.empty())
+        return fmt::format(
+            "{} listens beyond this computer: it takes poses only from {}, but anyone on the network who forges that "
+            "address can send poses to UDP port {} that fire the triggers",
+            what, pinned.text(), port);
+    return fmt::format(
+        "{} listens beyond this computer: anyone on the network can send poses to UDP port {} that fire the triggers, "
+        "and can become the stream's sender while yours is silent (add ?sender=ADDRESS to take only your tracker's)",
+        what, port);
+}
+
+UdpSenderSource::UdpSenderSource(const std::string& host, int port, const SenderAddress& sender,
+                                 const UdpStreamWording& wording)
+    : host_(host), sender_(sender), wording_(wording), socket_(host, port), lock_(sender) {
+    buffer_.resize(kDatagramBytes);
+    early_.reserve(kEarlyFrames + 1);
+    opened_ns_ = stream::now_ns();
+}
+
+std::string UdpSenderSource::where() const {
+    return fmt::format("{}:{}:{}", wording_.scheme, host_, socket_.port());
+}
+
+std::string UdpSenderSource::warning() const {
+    return exposure_warning(where(), host_, socket_.port(), sender_);
+}
+
+double UdpSenderSource::seconds() const {
+    return static_cast<double>(stream::now_ns() - opened_ns_) * 1e-9;
+}
+
+void UdpSenderSource::wait_for_clock(std::stop_token stop, double fps, double wait_s,
+                                     const std::function<void(const std::string&)>& notice) {
+    std::int64_t first_datagram_ns = 0;
+    bool told = false;
+    while (!clock_) {
+        if (stop.stop_requested()) throw Error(wait_stopped());
+        if (wait_s > 0 && seconds() > wait_s) throw Error(wait_timed_out());
+        try {
+            receive(100);
+        } catch (const Error& e) {
+            throw Error(where() + ": " + e.what());
+        }
+        // Datagrams but no frame for kSetupNoticeNs: said at once, not at the end of the wait.
+        if (!told && early_.empty() && datagrams_decoded() > 0) {
+            if (first_datagram_ns == 0) first_datagram_ns = arrival_ns_;
+            if (stream::now_ns() - first_datagram_ns > kSetupNoticeNs) {
+                told = true;
+                if (notice) notice(wait_notice());
+            }
+        }
+        if (!have_skeleton_ || early_.empty()) continue;
+        const bool enough =
+            static_cast<int>(early_.size()) >= kEarlyFrames || stream::now_ns() - early_.front().arrival_ns > kEarlyNs;
+        if (fps > 0)
+            clock_.emplace(fps);
+        else if (enough && early_.size() >= 3)
+            clock_.emplace(rate_of_early());
+    }
+    setup_.fps = clock_->fps();
+}
+
+void UdpSenderSource::receive(int timeout_ms) {
+    bool truncated = false;
+    SenderAddress from;
+    const int n = socket_.receive_from(buffer_.data(), buffer_.size(), timeout_ms, truncated, from);
+    if (n <= 0) return;
+    arrival_ns_ = stream::now_ns();
+    switch (lock_.admit(from, arrival_ns_)) {
+        case SenderLock::Verdict::refused:
+            return;  // counted by the lock, never decoded
+        case SenderLock::Verdict::taken:
+            // Another sender's half-sent frame and clock are not this one's.
+            if (!lock_.previous_owner().empty()) {
+                restart_decoder();
+                if (clock_) clock_->restart();
+            }
+            if (out_) report_sender();
+            break;
+        case SenderLock::Verdict::owner:
+            break;
+    }
+    if (truncated) {
+        ++oversized_;
+        return;
+    }
+    std::size_t offset = 0;
+    if (!decode({buffer_.data(), static_cast<std::size_t>(n)}, offset)) last_error_offset_ = offset;
+}
+
+void UdpSenderSource::report_resumed(double gap_s) {
+    report("resumed", fmt::format("{} again after {:.1f} s", wording_.frames, gap_s), seconds());
+}
+
+void UdpSenderSource::report_news() {
+    const std::int64_t now = stream::now_ns();
+    report_faults(now);
+    if (watch_.others_to_report(lock_.refused(), now))
+        report(
+            "other_sender",
+            fmt::format("{} {} from other senders ignored so far (the last from {}): the stream is {}'s{}",
+                        lock_.refused(), wording_.datagrams, lock_.last_refused().text(), lock_.owner().text(),
+                        lock_.pinned().empty() ? fmt::format(" until it is silent for {:g} s (?sender=ADDRESS chooses)",
+                                                             static_cast<double>(SenderLock::kReleaseNs) * 1e-9)
+                                               : std::string()),
+            seconds());
+    if (clock_ && watch_.jumps_to_report(clock_->jumps(), now))
+        report("clock_jump",
+               fmt::format("{} jumped {:+.1f} s ({} jumps so far): past {:g} s a jump is a new run, not lost frames",
+                           wording_.clock, clock_->last_jump_s(), clock_->jumps(), FrameClock::kMaxJumpS),
+               seconds());
+    if (watch_.silence_begins(now)) report("silent", fmt::format("no {} for 1 s", wording_.frame), seconds());
+}
+
+void UdpSenderSource::run(stream::FramePort& out, std::stop_token stop) {
+    out_ = &out;
+    report_sender();
+    for (Early& e : early_) {
+        const std::int64_t n = clock_->number(e.arrival_ns, e.sender_time);
+        if (n < 0) continue;
+        e.frame.index = n;
+        e.frame.received_ns = e.arrival_ns;
+        watch_.frame(e.arrival_ns);
+        if (!out.try_push(e.frame)) ++dropped_by_pipeline_;
+    }
+    early_.clear();
+    while (!stop.stop_requested()) {
+        receive(20);
+        report_news();
+    }
+    out_ = nullptr;
+}
+
+void UdpSenderSource::append_stream_counters(std::vector<std::pair<std::string, std::int64_t>>& out) const {
+    out.insert(out.end(), {{"oversized", oversized_},
+                           {"other_senders", lock_.refused()},
+                           {"clock_jumps", clock_ ? clock_->jumps() : 0},
+                           {"dropped_by_pipeline", dropped_by_pipeline_}});
+}
+
+}  // namespace kinedex::drivers

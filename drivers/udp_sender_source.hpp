@@ -1,0 +1,162 @@
+// One UDP sender's stream of poses, the part the VMC and Xsens MVN sources share: the
+// socket, the one sender it follows (SenderLock), the numbering of its frames (FrameClock,
+// after the rate is known), the frames that came before it was known (delivered when the
+// run begins), the run loop, and the events of a network stream (connected, resumed,
+// other_sender, clock_jump, silent). A source derives from it and keeps what is its own:
+// its decoder, its counters, its skeleton and conversion, its wording of the malformed
+// report and of its waiting.
+//
+// Threads: the constructor, wait_for_clock() and setup() run on the thread that opens the
+// source; run() and everything it calls (receive, take, the report_ hooks) on the
+// pipeline's source thread, after the opening is done. Nothing is shared between the two
+// at the same time.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "kinedex/drivers/frame_clock.hpp"
+#include "kinedex/drivers/net.hpp"
+#include "kinedex/drivers/sender_lock.hpp"
+#include "kinedex/drivers/source_watch.hpp"
+#include "kinedex/stream/source.hpp"
+
+namespace kinedex::drivers {
+
+// The one-line warning for a listener on `host` that the network can reach (empty for
+// loopback): what anyone there can then do. `what` names the listener ("vmc:0.0.0.0:39539").
+std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned);
+
+// The words a source's events use for its own things.
+struct UdpStreamWording {
+    const char* scheme;     // of the listener's name: "vmc" gives "vmc:HOST:PORT"
+    const char* datagrams;  // what arrives: "packets"
+    const char* clock;      // what jumps: "the sender's clock"
+    const char* frame;      // "no frame for 1 s"
+    const char* frames;     // "frames again after 2.0 s"
+};
+
+class UdpSenderSource : public stream::Source {
+public:
+    // Opening thread, allocates. The port may be 0 (a free one, tests).
+    int port() const { return socket_.port(); }
+    // Opening thread, allocates: the warning for a listener the network can reach; empty
+    // on loopback.
+    std::string warning() const;
+    // Opening thread, allocates (a copy).
+    stream::StreamSetup setup() override { return setup_; }
+    // Source thread: reports the sender, delivers the early frames, then reads datagrams
+    // and reports what is new until `stop`. Allocates only in the events it reports (rare).
+    void run(stream::FramePort& out, std::stop_token stop) final;
+    bool live() const final { return true; }
+
+protected:
+    // Opening thread, allocates: binds host:port (throws Error when taken).
+    UdpSenderSource(const std::string& host, int port, const SenderAddress& sender, const UdpStreamWording& wording);
+
+    // Opening thread, allocates: reads datagrams until the rate is known: `fps` when given,
+    // else measured over the first kEarlyFrames frames or kEarlyNs (rate_of_early). Throws
+    // Error on `stop`, on wait_s passing (0: no limit) and on a socket's failure.
+    void wait_for_clock(std::stop_token stop, double fps, double wait_s,
+                        const std::function<void(const std::string&)>& notice);
+
+    // What the waiting says, in the source's words (opening thread, allocate).
+    virtual std::string wait_stopped() const = 0;    // the error when `stop` came first
+    virtual std::string wait_timed_out() const = 0;  // the error when wait_s passed first
+    virtual std::string wait_notice() const = 0;     // the line when datagrams but no frame came
+    // The rate from the early frames (at least 3) when no fps was given (opening thread).
+    virtual double rate_of_early() const = 0;
+
+    // Hooks of the derived source, called on whichever thread reads (receive).
+    // Decodes one datagram from the sender; false with `offset` at the fault when it was
+    // malformed. Must not allocate once running.
+    virtual bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) = 0;
+    // Forgets a half-decoded frame: the sender changed.
+    virtual void restart_decoder() = 0;
+    // The datagrams decoded so far (the waiting's notice comes once some came).
+    virtual std::int64_t datagrams_decoded() const = 0;
+    // Reports "connected" for lock_.owner() (source thread; allocates, rare).
+    virtual void report_sender() = 0;
+    // Reports "malformed" when watch_.faults_to_report says so (source thread, once per
+    // datagram read; allocates only when it reports).
+    virtual void report_faults(std::int64_t now_ns) = 0;
+
+    // Per frame, from the decoder's listener (either thread; no allocation once running):
+    // before the rate is known, keeps the frame for run() (up to kEarlyFrames + 1); after,
+    // numbers it, reports a resumption and pushes it (counted when the pipeline is full).
+    // convert(frame) writes the frame's channels.
+    template <class Convert>
+    void take(double sender_time, std::uint32_t sample, Convert&& convert) {
+        if (!clock_) {
+            if (early_.size() < early_.capacity()) {
+                early_.push_back({{}, arrival_ns_, sender_time, sample});
+                convert(early_.back().frame);
+            }
+            return;
+        }
+        const std::int64_t n = clock_->number(arrival_ns_, sender_time);
+        if (n < 0 || !out_) return;
+        if (const double gap = watch_.frame(arrival_ns_)) report_resumed(gap);
+        convert(scratch_);
+        scratch_.index = n;
+        scratch_.received_ns = arrival_ns_;
+        if (!out_->try_push(scratch_)) ++dropped_by_pipeline_;
+    }
+
+    // "vmc:HOST:PORT" (allocates).
+    std::string where() const;
+    // Seconds since the source was opened, for the events (any thread, no allocation).
+    double seconds() const;
+    // The counters every such stream has, for counters() (allocate).
+    std::int64_t lost() const { return clock_ ? clock_->lost() : 0; }
+    std::int64_t late() const { return clock_ ? clock_->late() : 0; }
+    // Appends oversized, other_senders, clock_jumps and dropped_by_pipeline, in that order.
+    void append_stream_counters(std::vector<std::pair<std::string, std::int64_t>>& out) const;
+
+    static constexpr int kEarlyFrames = 30;
+    static constexpr std::int64_t kEarlyNs = 500'000'000;
+
+    // A frame that came before the rate was known: written on the opening thread, read
+    // and cleared by run() (no allocation: reserved at the opening).
+    struct Early {
+        stream::SkeletonFrame frame;
+        std::int64_t arrival_ns;
+        double sender_time;    // NaN: the sender sent none
+        std::uint32_t sample;  // the sender's frame counter (0: none)
+    };
+
+    std::string host_;  // opening thread
+    SenderAddress sender_;
+    UdpStreamWording wording_;
+    UdpReceiver socket_;
+    stream::StreamSetup setup_;  // written by the derived source while waiting
+    bool have_skeleton_ = false;
+    std::optional<FrameClock> clock_;  // set once, when the rate is known
+    std::vector<Early> early_;
+    SenderLock lock_;
+    SourceWatch watch_;
+    std::int64_t arrival_ns_ = 0;  // of the datagram being decoded
+    std::int64_t oversized_ = 0;   // datagrams larger than the buffer, not decoded
+    std::size_t last_error_offset_ = 0;
+
+private:
+    // Reads one datagram (or waits timeout_ms) and hands it to decode() if its sender is
+    // the stream's (no allocation; the "connected" report allocates).
+    void receive(int timeout_ms);
+    // The shared reports: other_sender, clock_jump, silent (allocate only when reporting).
+    void report_news();
+    void report_resumed(double gap_s);
+
+    stream::FramePort* out_ = nullptr;  // source thread, while run() runs
+    stream::SkeletonFrame scratch_;
+    std::vector<std::uint8_t> buffer_;  // one datagram
+    std::int64_t opened_ns_ = 0;
+    std::int64_t dropped_by_pipeline_ = 0;
+};
+
+}  // namespace kinedex::drivers
