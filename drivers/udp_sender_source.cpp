@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 
 #include "kinedex/core/runtime/error.hpp"
+#include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/rotation_fk.hpp"
+#include "kinedex/drivers/uri_options.hpp"
 #include "kinedex/stream/clock.hpp"
 
 namespace kinedex::drivers {
@@ -15,6 +18,19 @@ constexpr std::size_t kDatagramBytes = 65536;
 constexpr std::int64_t kSetupNoticeNs = 500'000'000;
 
 }  // namespace
+
+std::map<std::string, std::string> parse_listener_uri(const std::string& rest, std::string& host, int& port,
+                                                      const std::string& what) {
+    const auto q = rest.find('?');
+    const std::string where = rest.substr(0, q);
+    if (!where.empty()) {
+        const HostPort hp = parse_host_port(where, host, what);
+        host = hp.host;
+        port = hp.port;
+    }
+    if (q == std::string::npos) return {};
+    return parse_uri_options(rest.substr(q + 1));
+}
 
 std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned) {
     if (is_loopback_host(host)) return {};
@@ -47,6 +63,29 @@ std::string UdpSenderSource::warning() const {
 
 double UdpSenderSource::seconds() const {
     return static_cast<double>(stream::now_ns() - opened_ns_) * 1e-9;
+}
+
+void UdpSenderSource::adopt_humanoid(const std::array<bool, kHumanoidBoneCount>& present,
+                                     const std::array<Eigen::Vector3d, kHumanoidBoneCount>& local, std::string name) {
+    humanoid_ = humanoid_skeleton(present, local);
+    setup_.skeleton = humanoid_.skeleton;
+    setup_.rig = humanoid_.rig;
+    setup_.z_up = false;
+    setup_.encoding = stream::FrameEncoding::local_rotations;
+    setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
+    setup_.name = std::move(name);
+    have_skeleton_ = true;
+}
+
+float* UdpSenderSource::identity_rotations(stream::SkeletonFrame& out) const {
+    const auto& nodes = setup_.skeleton.nodes;
+    out.channel_count = rotation_frame_size(setup_.skeleton);
+    float* q = out.channels.data() + kRotationFrameHeader;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        q[4 * i] = 1;
+        q[4 * i + 1] = q[4 * i + 2] = q[4 * i + 3] = 0;
+    }
+    return q;
 }
 
 void UdpSenderSource::wait_for_clock(std::stop_token stop, double fps, double wait_s,

@@ -14,12 +14,14 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <span>
 #include <stop_token>
 #include <string>
 #include <vector>
 
+#include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
 #include "kinedex/drivers/sender_lock.hpp"
@@ -31,6 +33,12 @@ namespace kinedex::drivers {
 // The one-line warning for a listener on `host` that the network can reach (empty for
 // loopback): what anyone there can then do. `what` names the listener ("vmc:0.0.0.0:39539").
 std::string exposure_warning(const std::string& what, const std::string& host, int port, const SenderAddress& pinned);
+
+// "[ADDRESS:]PORT[?OPTIONS]" after a listener's scheme: sets host and port when given (what
+// names the address in errors: "vmc: address"), and returns the options (opening thread,
+// allocates; throws Error).
+std::map<std::string, std::string> parse_listener_uri(const std::string& rest, std::string& host, int& port,
+                                                      const std::string& what);
 
 // The words a source's events use for its own things.
 struct UdpStreamWording {
@@ -108,6 +116,14 @@ protected:
         if (!out_->try_push(scratch_)) ++dropped_by_pipeline_;
     }
 
+    // The stream's skeleton from the bones present and their places in their parents, as
+    // local rotations in a right-handed Y-up world (opening thread, allocates).
+    void adopt_humanoid(const std::array<bool, kHumanoidBoneCount>& present,
+                        const std::array<Eigen::Vector3d, kHumanoidBoneCount>& local, std::string name);
+    // Sizes `out` to the stream's frame and sets every node's rotation to the identity;
+    // returns the first rotation (w, x, y, z per node). Any thread, no allocation.
+    float* identity_rotations(stream::SkeletonFrame& out) const;
+
     // "vmc:HOST:PORT" (allocates).
     std::string where() const;
     // Seconds since the source was opened, for the events (any thread, no allocation).
@@ -134,7 +150,8 @@ protected:
     SenderAddress sender_;
     UdpStreamWording wording_;
     UdpReceiver socket_;
-    stream::StreamSetup setup_;  // written by the derived source while waiting
+    stream::StreamSetup setup_;  // written by adopt_humanoid while waiting
+    HumanoidSkeleton humanoid_;  // likewise
     bool have_skeleton_ = false;
     std::optional<FrameClock> clock_;  // set once, when the rate is known
     std::vector<Early> early_;

@@ -69,24 +69,16 @@ constexpr UdpStreamWording kVmcWording{"vmc", "packets", "the sender's clock", "
 
 VmcOptions parse_vmc_uri(const std::string& rest) {
     VmcOptions o;
-    const auto q = rest.find('?');
-    const std::string where = rest.substr(0, q);
-    if (!where.empty()) {
-        const HostPort hp = parse_host_port(where, o.host, "vmc: address");
-        o.host = hp.host;
-        o.port = hp.port;
+    for (const auto& [k, v] : parse_listener_uri(rest, o.host, o.port, "vmc: address")) {
+        if (k == "fps")
+            o.fps = uri_number(k, v, 1, 1000);
+        else if (k == "wait")
+            o.wait_s = uri_number(k, v, 0, 86400);
+        else if (k == "sender")
+            o.sender = parse_sender_address(v, "vmc: option sender");
+        else
+            throw Error("unknown vmc: option '" + k + "' (fps, wait, sender)");
     }
-    if (q != std::string::npos)
-        for (const auto& [k, v] : parse_uri_options(rest.substr(q + 1))) {
-            if (k == "fps")
-                o.fps = uri_number(k, v, 1, 1000);
-            else if (k == "wait")
-                o.wait_s = uri_number(k, v, 0, 86400);
-            else if (k == "sender")
-                o.sender = parse_sender_address(v, "vmc: option sender");
-            else
-                throw Error("unknown vmc: option '" + k + "' (fps, wait, sender)");
-        }
     return o;
 }
 
@@ -162,24 +154,11 @@ void VmcSource::build_skeleton(const VmcFrame& f) {
         const auto p = right_handed_position(f.bones[b]);
         local[b] = Eigen::Vector3d(p[0], p[1], p[2]);
     }
-    humanoid_ = humanoid_skeleton(f.present, local);
-    setup_.skeleton = humanoid_.skeleton;
-    setup_.rig = humanoid_.rig;
-    setup_.z_up = false;
-    setup_.encoding = stream::FrameEncoding::local_rotations;
-    setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
-    setup_.name = where();
-    have_skeleton_ = true;
+    adopt_humanoid(f.present, local, where());
 }
 
 void VmcSource::convert(const VmcFrame& f, stream::SkeletonFrame& out) const {
-    const auto& nodes = setup_.skeleton.nodes;
-    out.channel_count = rotation_frame_size(setup_.skeleton);
-    float* q = out.channels.data() + kRotationFrameHeader;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-        q[4 * i] = 1;
-        q[4 * i + 1] = q[4 * i + 2] = q[4 * i + 3] = 0;
-    }
+    float* q = identity_rotations(out);
     for (int b = 0; b < kHumanoidBoneCount; ++b) {
         const int node = humanoid_.node[b];
         if (node < 0) continue;

@@ -62,7 +62,6 @@ private:
 
     VmcOptions options_;
     VmcDecoder decoder_{*this};
-    HumanoidSkeleton humanoid_;
 };
 
 }  // namespace kinedex::drivers

@@ -86,26 +86,18 @@ const std::array<int, kMvnSegmentCount> kMvnHumanoidBone = {bone(B::hips),
 
 XsensOptions parse_xsens_uri(const std::string& rest) {
     XsensOptions o;
-    const auto q = rest.find('?');
-    const std::string where = rest.substr(0, q);
-    if (!where.empty()) {
-        const HostPort hp = parse_host_port(where, o.host, "xsens: address");
-        o.host = hp.host;
-        o.port = hp.port;
+    for (const auto& [k, v] : parse_listener_uri(rest, o.host, o.port, "xsens: address")) {
+        if (k == "actor")
+            o.actor = static_cast<int>(uri_number(k, v, 0, 255));
+        else if (k == "fps")
+            o.fps = uri_number(k, v, 1, 1000);
+        else if (k == "wait")
+            o.wait_s = uri_number(k, v, 0, 86400);
+        else if (k == "sender")
+            o.sender = parse_sender_address(v, "xsens: option sender");
+        else
+            throw Error("unknown xsens: option '" + k + "' (actor, fps, wait, sender)");
     }
-    if (q != std::string::npos)
-        for (const auto& [k, v] : parse_uri_options(rest.substr(q + 1))) {
-            if (k == "actor")
-                o.actor = static_cast<int>(uri_number(k, v, 0, 255));
-            else if (k == "fps")
-                o.fps = uri_number(k, v, 1, 1000);
-            else if (k == "wait")
-                o.wait_s = uri_number(k, v, 0, 86400);
-            else if (k == "sender")
-                o.sender = parse_sender_address(v, "xsens: option sender");
-            else
-                throw Error("unknown xsens: option '" + k + "' (actor, fps, wait, sender)");
-        }
     return o;
 }
 
@@ -185,24 +177,12 @@ void XsensSource::build_skeleton(const MvnPose& p) {
         local[b] = Eigen::Vector3d(o[0], o[1], o[2]);
     }
     spine_carries_ = rotate(conjugate(turn[seg(S::l5)]), minus(at[seg(S::t12)], at[seg(S::l5)]));
-    humanoid_ = humanoid_skeleton(present, local);
-    setup_.skeleton = humanoid_.skeleton;
-    setup_.rig = humanoid_.rig;
-    setup_.z_up = false;
-    setup_.encoding = stream::FrameEncoding::local_rotations;
-    setup_.units = rest_body_units(setup_.skeleton, setup_.rig);
-    setup_.name = fmt::format("xsens:{}:{} (character {})", options_.host, socket_.port(), p.character);
-    have_skeleton_ = true;
+    adopt_humanoid(present, local,
+                   fmt::format("xsens:{}:{} (character {})", options_.host, socket_.port(), p.character));
 }
 
 void XsensSource::convert(const MvnPose& p, stream::SkeletonFrame& out) const {
-    const auto& nodes = setup_.skeleton.nodes;
-    out.channel_count = rotation_frame_size(setup_.skeleton);
-    float* q = out.channels.data() + kRotationFrameHeader;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-        q[4 * i] = 1;
-        q[4 * i + 1] = q[4 * i + 2] = q[4 * i + 3] = 0;
-    }
+    float* q = identity_rotations(out);
     std::array<Quat, kHumanoidBoneCount> world;
     for (int s = 0; s < kMvnSegmentCount; ++s)
         if (kMvnHumanoidBone[s] >= 0) world[kMvnHumanoidBone[s]] = mvn_to_y_up(p.segments[s].q);

@@ -75,7 +75,6 @@ private:
 
     XsensOptions options_;
     XsensDecoder decoder_;
-    HumanoidSkeleton humanoid_;
     std::array<float, 3> spine_carries_{};  // T12's place in L5's frame in the first pose (Y up)
 };
 
