@@ -141,27 +141,31 @@ int run_serve(const ServeArgs& a) {
         auto hello = std::make_shared<bool>(true);
         res.set_header("Cache-Control", "no-cache");
         res.set_header("X-Content-Type-Options", "nosniff");
-        res.set_chunked_content_provider("text/event-stream",
-                                         [&, slot, seq, hello](std::size_t, httplib::DataSink& sink) {
-                                             std::vector<std::string> messages;
-                                             if (*hello) {
-                                                 *hello = false;
-                                                 messages.push_back(sse_message("hello", api.state()));
-                                                 if (live && a.on_connect)
-                                                     std::call_once(started, [&] { live->start(interrupt.token()); });
-                                             } else {
-                                                 messages = hub.next(*seq, 500ms);
-                                                 if (hub.closed()) {
-                                                     sink.done();
-                                                     return false;
-                                                 }
-                                                 if (messages.empty())
-                                                     messages.push_back(": idle\n\n");  // finds a page that has gone
-                                             }
-                                             for (const std::string& m : messages)
-                                                 if (!sink.write(m.data(), m.size())) return false;
-                                             return true;
-                                         });
+        res.set_chunked_content_provider(
+            "text/event-stream", [&, slot, seq, hello](std::size_t, httplib::DataSink& sink) {
+                // httplib calls this outside its routes' try: an
+                // exception (out of memory) ends this stream only.
+                try {
+                    std::vector<std::string> messages;
+                    if (*hello) {
+                        *hello = false;
+                        messages.push_back(sse_message("hello", api.state()));
+                        if (live && a.on_connect) std::call_once(started, [&] { live->start(interrupt.token()); });
+                    } else {
+                        messages = hub.next(*seq, 500ms);
+                        if (hub.closed()) {
+                            sink.done();
+                            return false;
+                        }
+                        if (messages.empty()) messages.push_back(": idle\n\n");  // finds a page that has gone
+                    }
+                    for (const std::string& m : messages)
+                        if (!sink.write(m.data(), m.size())) return false;
+                    return true;
+                } catch (...) {
+                    return false;
+                }
+            });
     });
     const auto answer = [&](const httplib::Request& req, httplib::Response& res) {
         GuardedServer::answering();

@@ -284,7 +284,11 @@ bool GuardedServer::process_and_close_socket(socket_t sock) {
         stream.arm();
         this_connection.close_after = false;
         bool closed = false;
-        ok = process_request(stream, n + 1 == kRequestsPerConnection, closed, nullptr);
+        try {  // a content provider runs outside httplib's routes' try: the connection ends, not the server
+            ok = process_request(stream, n + 1 == kRequestsPerConnection, closed, nullptr);
+        } catch (...) {
+            ok = false;
+        }
         if (!ok || closed || this_connection.close_after) break;
     }
     this_connection = {};

@@ -157,7 +157,13 @@ LiveSession::~LiveSession() {
 
 void LiveSession::start(std::stop_token stop) {
     // The viewer first: the stream's thread stops it when the stream ends.
-    view_thread_ = std::jthread([this](std::stop_token own) { view(own); });
+    view_thread_ = std::jthread([this](std::stop_token own) {
+        try {  // the viewer allocates (recordings, events): out of memory ends the view, not serve
+            view(own);
+        } catch (const std::exception& e) {
+            hub_.publish("error", {{"detail", std::string("the viewer stopped: ") + e.what()}});
+        }
+    });
     stream_thread_ = std::jthread([this, stop](std::stop_token own) {
         std::stop_source both;
         const auto forward = [&] { both.request_stop(); };

@@ -334,9 +334,9 @@ TEST(Cli, LearnReplayAndStreamFromTheSimulatedSuitAgree) {
 
 // HDM05 leave-one-actor-out through learn's path (each class's pattern learned as kinedex
 // learn learns it from the training actors, negatives their other classes): the figures
-// of docs/design.md ("eval through learn's path") with a margin, below the issue's targets
-// (mean 0.97, every class 0.85) they do not yet meet; and ahead of the DTW peer.
-TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
+// of docs/performance.md with a margin, below issue 36's targets (mean 0.97, every class
+// 0.85), which they do not yet meet; and ahead of the DTW peer.
+TEST(Cli, EvalOnHdm05HoldsItsMeasuredFigures) {
     KINEDEX_REQUIRE_DATA();
     CliRun eval = run("eval " + data_dir() + "/hdm05 --json");
     ASSERT_EQ(eval.status, 0) << eval.err;
@@ -347,12 +347,12 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     // The kick is found by its legs: learned from two performers, every feature insists
     // on what their arms did (docs/design.md, "A template's region").
     EXPECT_NE(j["classes"]["kickLFront1Reps"]["feature_sets"].get<std::string>().find('l'), std::string::npos);
-    EXPECT_LT(j["dtw_mean_f1"].get<double>(), j["mean_f1"].get<double>()) << "the DTW peer on joint positions";
+    EXPECT_LT(j["dtw_mean_f1"].get<double>(), j["mean_f1"].get<double>()) << "GRT's DTW classifier on joint positions";
     // Segment patterns, learned from the same examples, side by side (docs/design.md).
     ASSERT_EQ(j["segment_patterns"].size(), 11u);
     EXPECT_GE(j["segment_patterns_mean_f1"].get<double>(), 0.65);
-    // The keyframe gate keeps at least 99 % of the exhaustive hits on every fold (the
-    // issue's bound; docs/design.md has what it keeps).
+    // The keyframe gate keeps at least 98 % of the exhaustive hits on every fold (issue 17
+    // asked 99 %; learn's more lenient thresholds lose one hit on two folds, docs/design.md).
     ASSERT_EQ(j["generalization"].size(), 3u);
     for (const auto& fold : j["generalization"]) {
         const auto& k = fold["keyframes"];
@@ -361,10 +361,10 @@ TEST(Cli, EvalOnHdm05MeetsTheRetrievalTargets) {
     }
 }
 
-// From examples alone (no other class to reject): the 39 features and a threshold kept
+// From examples alone (no other class to reject; issue 36 asks 0.92): the 39 features and a threshold kept
 // within SCA'06's range carry over to the held-out performer (docs/design.md, "Examples
 // alone").
-TEST(Cli, EvalOnHdm05FromExamplesAloneMeetsItsTarget) {
+TEST(Cli, EvalOnHdm05FromExamplesAloneHoldsItsMeasuredFigure) {
     KINEDEX_REQUIRE_DATA();
     CliRun eval = run("eval " + data_dir() + "/hdm05 --examples-only --json");
     ASSERT_EQ(eval.status, 0) << eval.err;

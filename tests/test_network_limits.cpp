@@ -137,7 +137,7 @@ TEST(FrameClock, JumpsWithinTheBoundFillNoMoreThanTheTimeThatPassed) {
 }
 
 // The reproducer: one bundle (the clock at `forged`, and the hips) from the sender's own
-// address amid a 120 Hz stream. Before the bound, T = 2000 made 240,000 frames to fill.
+// address amid a 120 Hz stream (issue 33, finding 3): one frame more, not a gap to fill.
 TEST(VmcSource, ASendersForgedClockAddsOneFrameNotThousands) {
     for (float forged : {2000.0f, 1e7f}) {
         drivers::VmcSource source(on_free_port());

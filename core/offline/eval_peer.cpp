@@ -57,12 +57,16 @@ private:
             result = it->second;
         }
         if (first) {
-            std::vector<const DtwExample*> train_examples;
-            for (std::size_t i : train) train_examples.push_back(&examples_[i]);
-            const DtwClassifier classifier(train_examples, DtwOptions{}, known_.get());
-            Given given;
-            for (std::size_t i : test) given.push_back(classifier.classify(examples_[i].series));
-            mine.set_value(std::move(given));
+            try {
+                std::vector<const DtwExample*> train_examples;
+                for (std::size_t i : train) train_examples.push_back(&examples_[i]);
+                const DtwClassifier classifier(train_examples, DtwOptions{}, known_.get());
+                Given given;
+                for (std::size_t i : test) given.push_back(classifier.classify(examples_[i].series));
+                mine.set_value(std::move(given));
+            } catch (...) {
+                mine.set_exception(std::current_exception());  // the other classes' calls see the cause
+            }
         }
         return result.get();  // the map keeps the shared state
     }
