@@ -28,11 +28,12 @@ public:
     explicit FrameClock(double fps) : fps_(fps) {}
     double fps() const { return fps_; }
     // The number of a frame, or -1 for one older than the last (late: reordered or
-    // duplicated). sender_time: seconds, or NaN when the sender sends no clock.
+    // duplicated). sender_time: seconds, or NaN when the sender sends no clock; an infinite
+    // one is no clock either (it would make the run's origin infinite).
     std::int64_t number(std::int64_t arrival_ns, double sender_time) {
         if (first_arrival_ns_ < 0) first_arrival_ns_ = arrival_ns;
         std::int64_t n = last_ + 1;
-        if (!std::isnan(sender_time)) {
+        if (std::isfinite(sender_time)) {
             // A stream resumed after silence, or a new sender, goes on from the next number.
             const bool silent = last_ >= 0 && arrival_ns - last_arrival_ns_ > kSilence_ns;
             if (last_ < 0 || silent || restart_) start_run(sender_time);

@@ -101,7 +101,7 @@ protected:
     template <class Convert>
     void take(double sender_time, std::uint32_t sample, Convert&& convert) {
         if (!clock_) {
-            if (early_.size() < early_.capacity()) {
+            if (early_.size() < static_cast<std::size_t>(kEarlyFrames) + 1) {
                 early_.push_back({{}, arrival_ns_, sender_time, sample});
                 convert(early_.back().frame);
             }

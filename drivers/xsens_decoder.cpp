@@ -1,5 +1,6 @@
 #include "kinedex/drivers/xsens_decoder.hpp"
 
+#include <cassert>
 #include <cmath>
 #include <cstring>
 
@@ -58,6 +59,15 @@ bool XsensDecoder::fault(std::int64_t& counter, std::size_t& error_offset, std::
 void XsensDecoder::restart() {
     have_pending_ = false;
     delivered_any_ = false;
+    character_ = requested_character_;
+}
+
+bool XsensDecoder::is_restart(std::uint32_t sample, std::uint32_t time_ms, std::uint32_t than_sample,
+                              std::uint32_t than_time_ms) {
+    const auto since = static_cast<std::int32_t>(sample - than_sample);
+    const auto time_since = static_cast<std::int32_t>(time_ms - than_time_ms);
+    assert(since < 0);
+    return since < -kMaxLateSamples || time_since < -kMaxLateTimeMs;
 }
 
 void XsensDecoder::start_pose(std::uint32_t sample, std::uint32_t time_ms) {
@@ -104,16 +114,24 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
         const auto since = static_cast<std::int32_t>(sample - last_delivered_);
         if (since == 0) return true;  // the rest of a pose delivered (props, fingers)
         if (since < 0) {
-            ++counters_.late;
-            return true;
+            if (!is_restart(sample, time_ms, last_delivered_, last_delivered_time_ms_)) {
+                ++counters_.late;
+                return true;
+            }
+            ++counters_.sender_restarts;
+            delivered_any_ = false;
+            have_pending_ = false;
         }
     }
     if (have_pending_ && sample != pending_.sample) {
         if (static_cast<std::int32_t>(sample - pending_.sample) < 0) {
-            ++counters_.late;
-            return true;
+            if (!is_restart(sample, time_ms, pending_.sample, pending_.time_ms)) {
+                ++counters_.late;
+                return true;
+            }
+            ++counters_.sender_restarts;
         }
-        ++counters_.incomplete_poses;  // a newer pose began before this one was whole
+        ++counters_.incomplete_poses;  // a newer pose (or a new run) began before this one was whole
         have_pending_ = false;
     }
 
@@ -153,6 +171,7 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
         have_pending_ = false;
         delivered_any_ = true;
         last_delivered_ = sample;
+        last_delivered_time_ms_ = pending_.time_ms;
         ++counters_.poses;
         listener_.pose(pending_);
         return true;

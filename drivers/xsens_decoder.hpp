@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <span>
 
+#include "kinedex/drivers/frame_clock.hpp"
+
 namespace kinedex::drivers {
 
 inline constexpr int kMvnHeaderBytes = 24;
@@ -73,6 +75,7 @@ struct XsensCounters {
     std::int64_t late = 0;              // datagrams of a pose older than the last delivered (reordered)
     std::int64_t other_types = 0;       // meta data, scale, joint angles...: read past
     std::int64_t other_characters = 0;  // datagrams of characters not followed
+    std::int64_t sender_restarts = 0;   // the sample counter or time code went back past the bound: a new run
 };
 
 // Limits on what a datagram may say (docs/devices.md, "Limits").
@@ -83,6 +86,12 @@ struct XsensLimits {
     // bytes) for a body; 23 segments, 4 props and 40 finger segments at 32 bytes a segment in
     // datagrams near 1,500 bytes take 2.
     static constexpr int kMaxDatagramsPerPose = 32;
+    // A step back of the sample counter by more than this many samples (over a second at
+    // MVN's highest rate, 240 Hz), or of the time code by more than FrameClock::kMaxJumpS, is
+    // the sender's run starting again (MVN restarted on the same address and port), not a
+    // reordered datagram: the pose is taken and the stream goes on from it.
+    static constexpr std::int32_t kMaxLateSamples = 240;
+    static constexpr std::int32_t kMaxLateTimeMs = static_cast<std::int32_t>(FrameClock::kMaxJumpS * 1000);
 };
 
 class XsensDecoder : public XsensLimits {
@@ -94,22 +103,29 @@ public:
         virtual void pose(const MvnPose& p) = 0;
     };
     // character: the one to follow; -1: the first heard.
-    explicit XsensDecoder(Listener& listener, int character = -1) : listener_(listener), character_(character) {}
+    explicit XsensDecoder(Listener& listener, int character = -1)
+        : listener_(listener), requested_character_(character), character_(character) {}
     // One datagram. false when it was refused as a fault, with the byte offset of what was
     // wrong in `error_offset`. No allocation.
     bool feed(std::span<const std::uint8_t> datagram, std::size_t& error_offset);
     // The character followed, -1 until one is heard (without one asked for).
     int character() const { return character_; }
-    // A new sender: its counters and half-sent pose are not the last one's.
+    // A new sender: its counters, half-sent pose and (without one asked for) character are
+    // not the last one's.
     void restart();
     const XsensCounters& counters() const { return counters_; }
 
 private:
     bool fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset);
     void start_pose(std::uint32_t sample, std::uint32_t time_ms);
+    // Whether a datagram at (sample, time_ms), older than a pose at (than_sample,
+    // than_time_ms), is the sender's run starting again rather than a late datagram.
+    static bool is_restart(std::uint32_t sample, std::uint32_t time_ms, std::uint32_t than_sample,
+                           std::uint32_t than_time_ms);
 
     Listener& listener_;
-    int character_;
+    int requested_character_;  // the one asked for; -1: the first heard
+    int character_;            // the one followed
     XsensCounters counters_;
     MvnPose pending_;
     bool have_pending_ = false;
@@ -118,6 +134,7 @@ private:
     int last_datagram_ = -1;            // the index of the pose's flagged last datagram, once it came
     bool delivered_any_ = false;
     std::uint32_t last_delivered_ = 0;
+    std::uint32_t last_delivered_time_ms_ = 0;
 };
 
 }  // namespace kinedex::drivers

@@ -247,7 +247,8 @@ std::vector<std::pair<std::string, std::int64_t>> XsensSource::counters() const 
                                                              {"bad_values", c.bad_values},
                                                              {"incomplete_poses", c.incomplete_poses},
                                                              {"other_types", c.other_types},
-                                                             {"other_characters", c.other_characters}};
+                                                             {"other_characters", c.other_characters},
+                                                             {"sender_restarts", c.sender_restarts}};
     append_stream_counters(out);
     return out;
 }

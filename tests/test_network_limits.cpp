@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "kinedex/drivers/axis_decoder.hpp"
@@ -119,6 +120,20 @@ TEST(FrameClock, AJumpOfTheSendersClockIsANewRunNotAGapToFill) {
     EXPECT_EQ(clock.number(arrival += 92 * kMs, 10.0 + 112 / 120.0), 114);
     EXPECT_EQ(clock.lost(), 10);
     EXPECT_EQ(clock.jumps(), 4);
+}
+
+TEST(FrameClock, AnInfiniteOrNanSendersClockIsNoClock) {
+    drivers::FrameClock clock(120);
+    std::int64_t arrival = 5000 * kMs;
+    for (int i = 0; i < 10; ++i) ASSERT_EQ(clock.number(arrival += 8 * kMs, 10.0 + i / 120.0), i);
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(clock.number(arrival += 8 * kMs, inf), 10) << "counted as it came";
+    EXPECT_EQ(clock.number(arrival += 8 * kMs, -inf), 11);
+    EXPECT_EQ(clock.number(arrival += 8 * kMs, std::numeric_limits<double>::quiet_NaN()), 12);
+    EXPECT_EQ(clock.number(arrival += 8 * kMs, 10.0 + 13 / 120.0), 13) << "the sender's clock again, same run";
+    EXPECT_EQ(clock.lost(), 0);
+    EXPECT_EQ(clock.late(), 0);
+    EXPECT_EQ(clock.jumps(), 0) << "no clock is no jump";
 }
 
 TEST(FrameClock, JumpsWithinTheBoundFillNoMoreThanTheTimeThatPassed) {

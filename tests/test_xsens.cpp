@@ -10,6 +10,7 @@
 
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
 #include "kinedex/drivers/xsens_source.hpp"
 #include "kinedex/sim/humanoid.hpp"
@@ -210,6 +211,52 @@ TEST(XsensDecoder, LateAndRepeatedPosesAreCountedNotDelivered) {
     feed(w, whole_pose(0xFFFFFFFFu));
     EXPECT_EQ(wrapped.got.size(), 2u);
     EXPECT_EQ(w.counters().late, 1);
+}
+
+TEST(XsensDecoder, ASenderRestartingItsCountersIsANewRunNotLatePoses) {
+    // MVN restarted on the same address and port: the sample counter and time code begin
+    // again from 0, over a thousand samples and eight seconds behind.
+    Poses poses;
+    drivers::XsensDecoder d(poses);
+    for (std::uint32_t s = 1000; s < 1010; ++s) feed(d, whole_pose(s));
+    for (std::uint32_t s = 0; s < 5; ++s) feed(d, whole_pose(s));
+    ASSERT_EQ(poses.got.size(), 15u);
+    EXPECT_EQ(poses.got.back().sample, 4u);
+    EXPECT_EQ(d.counters().late, 0);
+    EXPECT_EQ(d.counters().sender_restarts, 1);
+    // The time code alone going back past the bound (the sample counter by fewer than
+    // kMaxLateSamples) is a restart too; a step back within both bounds is a late pose.
+    const auto back_ms = static_cast<std::uint32_t>(drivers::FrameClock::kMaxJumpS * 1000) + 500;
+    const std::uint32_t t = 1000 + 8 * 4;
+    feed(d, datagram("MXTP02", 2, 0x80, t - 8, 0, segments(1, 23)));
+    EXPECT_EQ(d.counters().late, 1);
+    feed(d, datagram("MXTP02", 3, 0x80, t - back_ms, 0, segments(1, 23)));
+    ASSERT_EQ(poses.got.size(), 16u);
+    EXPECT_EQ(poses.got.back().sample, 3u);
+    EXPECT_EQ(d.counters().sender_restarts, 2);
+    EXPECT_EQ(d.counters().late, 1);
+}
+
+TEST(XsensDecoder, ANewSenderIsFollowedInItsOwnCharacterUnlessOneWasAskedFor) {
+    Poses poses, asked;
+    drivers::XsensDecoder any(poses), one(asked, 0);
+    for (std::uint32_t s = 0; s < 3; ++s) {
+        feed(any, whole_pose(s, 0));
+        feed(one, whole_pose(s, 0));
+    }
+    any.restart();
+    one.restart();
+    for (std::uint32_t s = 0; s < 3; ++s) {
+        feed(any, whole_pose(s, 5));
+        feed(one, whole_pose(s, 5));
+    }
+    EXPECT_EQ(any.character(), 5) << "the first heard of the new sender";
+    ASSERT_EQ(poses.got.size(), 6u);
+    EXPECT_EQ(poses.got.back().character, 5);
+    EXPECT_EQ(any.counters().other_characters, 0);
+    EXPECT_EQ(one.character(), 0) << "the one asked for stays";
+    EXPECT_EQ(asked.got.size(), 3u);
+    EXPECT_EQ(one.counters().other_characters, 3);
 }
 
 TEST(XsensDecoder, CharactersSharingThePortAreToldApart) {
