@@ -10,16 +10,17 @@
 #include "kinedex/core/offline/index_file.hpp"
 #include "kinedex/core/offline/index_frames.hpp"
 #include "kinedex/core/offline/mirror.hpp"
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/core/runtime/detail/ring_cursor.hpp"
 #include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
-#include "kinedex/core/offline/motion_setup.hpp"
 #include "tests/alloc_counter.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -109,6 +110,56 @@ TEST(DirectionFeatures, TurningHasHysteresisInDegreesPerSecond) {
     EXPECT_NEAR(tracker.values().turn_dps, 25, 0.01);
     for (int f = 0; f < 10; ++f) step(15);
     EXPECT_EQ(step(15), 0) << "15 degrees/s is below off";
+}
+
+// The trackers' ring cursor: the slot and the frames held stay within the ring however long
+// the stream (no counter that grows with it), and back(k) is the slot k frames ago.
+TEST(DirectionFeatures, TheRingCursorStaysInTheRingOnAnyLength) {
+    detail::RingCursor ring;
+    ring.reset(5);
+    for (int n = 0; n < 1000; ++n) {
+        ASSERT_EQ(ring.slot(), n % 5) << n;
+        ASSERT_EQ(ring.held(), std::min(n, 4)) << n;
+        for (int k = 0; k <= ring.held(); ++k) {
+            ASSERT_EQ(ring.back(k), (n - k) % 5) << n << " back " << k;
+            ASSERT_TRUE(ring.back(k) >= 0 && ring.back(k) < 5);
+        }
+        ring.advance();
+    }
+    ring.reset(5);
+    EXPECT_EQ(ring.slot(), 0);
+    EXPECT_EQ(ring.held(), 0) << "reset starts afresh";
+}
+
+// At 1 kHz "turned" still covers two seconds (2000 frames, beyond the 1023 a fixed ring of
+// 1024 held): 25 degrees a second (below turning's 30) is 45 degrees turned at 1.8 s and 50
+// from 2 s on, through the ring's wrap (2500 frames); the offline pass gives the same codes.
+TEST(DirectionFeatures, TurnedCoversTwoSecondsAtOneKilohertzLiveAndOffline) {
+    constexpr double kFps = 1000;
+    constexpr int kFrames = 2500;
+    const BodyUnits units = body_units(t_pose().data());
+    Poses poses;
+    poses.fps = kFps;
+    poses.frames = kFrames;
+    poses.joints.resize(static_cast<std::size_t>(kFrames) * kJointCount);
+    for (int f = 0; f < kFrames; ++f) {
+        const Pose p = turned(25.0f * static_cast<float>(f) / 1000 * kPi / 180);
+        std::copy(p.begin(), p.end(), poses.frame(f));
+    }
+    DirectionFeatureTracker tracker(units, kFps);
+    std::vector<DirectionCode> live;
+    for (int f = 0; f < kFrames; ++f) {
+        live.push_back(tracker.step(poses.frame(f)));
+        if (f == 1500) {
+            EXPECT_NEAR(tracker.values().turned_deg, 37.5f, 0.05f);
+        }
+    }
+    EXPECT_NEAR(tracker.values().turned_deg, 50.0f, 0.05f) << "two seconds at 25 degrees/s";
+    for (int f = 0; f < kFrames; ++f) {
+        if (f == 1800) continue;  // 45 exactly: on or off by rounding
+        EXPECT_EQ(live[f], f > 1800 ? D("turned_left") : 0) << f;
+    }
+    EXPECT_EQ(compute_direction_features(poses, units), live);
 }
 
 // The T-pose moved by `v` metres a second in its own frame (x its left, z forward) for

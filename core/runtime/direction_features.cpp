@@ -1,6 +1,7 @@
 #include "kinedex/core/runtime/direction_features.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "kinedex/core/runtime/detail/relational.hpp"
@@ -17,8 +18,8 @@ inline void robust(DirectionCode& state, DirectionCode& out, int bit, bool stric
     out = static_cast<DirectionCode>(on ? (out | m) : out);
 }
 
-int window_for(double fps, double seconds, int most) {
-    return std::min(most, std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9))));
+int window_for(double fps, double seconds) {
+    return std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9)));
 }
 
 constexpr float kDegreesPerRadian = 57.2957795130823f;
@@ -26,20 +27,25 @@ constexpr float kDegreesPerRadian = 57.2957795130823f;
 }  // namespace
 
 void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
+    assert(fps > 0 && std::isfinite(fps));
     u_ = units;
     fps_ = static_cast<float>(fps);
-    turn_window_ = window_for(fps, kTurnWindowS, kRing - 1);
-    turned_window_ = window_for(fps, kTurnedWindowS, kRing - 1);
-    travel_window_ = window_for(fps, kTravelWindowS, kRing - 1);
-    wave_window_ = window_for(fps, kWaveWindowS, kRing - 1);
-    seen_ = 0;
+    turn_window_ = window_for(fps, kTurnWindowS);
+    turned_window_ = window_for(fps, kTurnedWindowS);
+    travel_window_ = window_for(fps, kTravelWindowS);
+    wave_window_ = window_for(fps, kWaveWindowS);
+    const int longest = std::max({turn_window_, turned_window_, travel_window_, wave_window_});
+    history_.resize(static_cast<std::size_t>(longest) + 1);
+    ring_.reset(longest + 1);
     state_ = 0;
     values_ = {};
 }
 
 DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
-    const int slot = seen_ % kRing;
-    Tracked& now = history_[slot];
+    assert(!history_.empty() && "reset() before step()");
+    const int seen = ring_.held();  // frames before this one in the ring (min with a window is exact)
+    const auto at = [&](int k) -> Tracked& { return history_[static_cast<std::size_t>(ring_.back(k))]; };
+    Tracked& now = at(0);
     // The pelvis's frame: left along the hip axis, forward = left x up, both horizontal.
     const Vec3 hips = p[lhip] - p[rhip];
     const float across = std::sqrt(hips.x * hips.x + hips.z * hips.z);
@@ -52,8 +58,8 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     const Vec3 side = width > 0 ? shoulders * (1.0f / width) : Vec3{};
     now.rwrist_rel = p[rwrist] - p[neck];
     now.lwrist_rel = p[lwrist] - p[neck];
-    if (seen_ > 0) {
-        const Tracked& before = history_[(seen_ - 1) % kRing];
+    if (seen > 0) {
+        const Tracked& before = at(1);
         now.sideways_r = dot(side, now.rwrist_rel - before.rwrist_rel);
         now.sideways_l = dot(side, now.lwrist_rel - before.lwrist_rel);
     } else {
@@ -63,20 +69,20 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     DirectionValues& v = values_;
     // The signed angle from the facing k frames ago to now, degrees, + to the left.
     const auto turned_over = [&](int k) {
-        const Tracked& old = history_[(seen_ - k) % kRing];
+        const Tracked& old = at(k);
         const float s = old.facing_z * now.facing_x - old.facing_x * now.facing_z;
         const float c = old.facing_x * now.facing_x + old.facing_z * now.facing_z;
         return std::atan2(s, c) * kDegreesPerRadian;
     };
     {
-        const int k = std::min(seen_, turn_window_);
+        const int k = std::min(seen, turn_window_);
         v.turn_dps = k > 0 ? turned_over(k) * (fps_ / static_cast<float>(k)) : 0;
-        v.turned_deg = turned_over(std::min(seen_, turned_window_));
+        v.turned_deg = turned_over(std::min(seen, turned_window_));
     }
     {
         // Travel: the root's trailing-window velocity in the current facing frame.
-        const int k = std::min(seen_, travel_window_);
-        const Vec3 vel = relational::trailing_velocity(now.root, history_[(seen_ - k) % kRing].root, k, fps_);
+        const int k = std::min(seen, travel_window_);
+        const Vec3 vel = relational::trailing_velocity(now.root, at(k).root, k, fps_);
         const float hl = u_.humerus_r;
         v.forward = (vel.x * now.facing_x + vel.z * now.facing_z) / hl;
         v.leftward = (vel.x * left_x + vel.z * left_z) / hl;
@@ -87,10 +93,10 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         // Waving: each wrist's sideways path over the window (relative to the neck) less its
         // net sideways displacement: what went back and forth. Summed afresh each frame, so
         // that a stream started anywhere agrees with the file.
-        const int k = std::min(seen_, wave_window_);
+        const int k = std::min(seen, wave_window_);
         float path_r = 0, net_r = 0, path_l = 0, net_l = 0;
         for (int i = 0; i < k; ++i) {
-            const Tracked& t = history_[(seen_ - i) % kRing];
+            const Tracked& t = at(i);
             path_r += std::abs(t.sideways_r), net_r += t.sideways_r;
             path_l += std::abs(t.sideways_l), net_l += t.sideways_l;
         }
@@ -98,7 +104,7 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         v.rhand_waving = (path_r - std::abs(net_r)) * per_second / u_.humerus_r;
         v.lhand_waving = (path_l - std::abs(net_l)) * per_second / u_.humerus_l;
     }
-    ++seen_;
+    ring_.advance();
 
     DirectionCode out = 0;
     DirectionCode& s = state_;

@@ -10,7 +10,9 @@
 #include <array>
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
+#include "kinedex/core/runtime/detail/ring_cursor.hpp"
 #include "kinedex/core/runtime/features.hpp"
 
 namespace kinedex {
@@ -63,7 +65,6 @@ public:
     const DirectionValues& values() const { return values_; }
 
 private:
-    static constexpr int kRing = 1024;  // > the longest window (turned, 2 s) up to 500 Hz
     struct Tracked {
         Vec3 root;
         float facing_x = 0, facing_z = 0;      // the pelvis's horizontal forward direction, unit (or 0)
@@ -74,8 +75,10 @@ private:
     BodyUnits u_;
     float fps_ = 120;
     int turn_window_ = 120, turned_window_ = 240, travel_window_ = 60, wave_window_ = 96;
-    int seen_ = 0;
-    std::array<Tracked, kRing> history_{};
+    // The trailing frames, sized at reset() to the longest window + 1 at the rate (no
+    // allocation per frame), so that every window covers its seconds at any rate.
+    std::vector<Tracked> history_;
+    detail::RingCursor ring_;
     DirectionValues values_;
     DirectionCode state_ = 0;  // hysteresis state
 };

@@ -44,7 +44,7 @@ void TemplateFeatureTracker::reset(const BodyUnits& units, double fps) {
     fps_ = static_cast<float>(fps);
     slow_window_ = std::min(window_for(fps, 0.25), kRing - 1);
     medium_window_ = std::min(window_for(fps, 0.1), kRing - 1);
-    seen_ = 0;
+    ring_.reset(kRing);
     state_ = 0;
 }
 
@@ -59,20 +59,20 @@ void TemplateFeatureTracker::track(const Vec3* p, std::array<Vec3, kTracked>& ou
 }
 
 TemplateCode TemplateFeatureTracker::step(const Vec3* p) {
-    const int slot = seen_ % kRing;
+    const int slot = ring_.slot();
     track(p, history_[slot]);
     // Trailing-window velocities v(t) = (x(t) - x(t-k)) fs / k, k = min(t, w), per group.
     Velocities v{};
     auto velocities = [&](int from, int to, int window) {
-        const int k = std::min(seen_, window);
+        const int k = std::min(ring_.held(), window);
         if (k == 0) return;
-        const auto& old = history_[(seen_ - k) % kRing];
+        const auto& old = history_[ring_.back(k)];
         for (int i = from; i < to; ++i) v[i] = trailing_velocity(history_[slot][i], old[i], k, fps_);
     };
     velocities(0, kSlow, slow_window_);
     velocities(kSlow, kSlow + kMedium, medium_window_);
     velocities(kSlow + kMedium, kTracked, 1);
-    ++seen_;
+    ring_.advance();
     TemplateCode out = 0;
     const Heights h = heights_of(p);
     upper(p, v, out);
