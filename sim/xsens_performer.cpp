@@ -56,30 +56,6 @@ void put_float(std::vector<std::uint8_t>& out, float f) {
 
 }  // namespace
 
-const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent = {"Pelvis",
-                                                                    "L5",
-                                                                    "L3",
-                                                                    "T12",
-                                                                    "T8",
-                                                                    "Neck",
-                                                                    "Head",
-                                                                    "Right Shoulder",
-                                                                    "Right Upper Arm",
-                                                                    "Right Forearm",
-                                                                    "Right Hand",
-                                                                    "Left Shoulder",
-                                                                    "Left Upper Arm",
-                                                                    "Left Forearm",
-                                                                    "Left Hand",
-                                                                    "Right Upper Leg",
-                                                                    "Right Lower Leg",
-                                                                    "Right Foot",
-                                                                    "Right Toe",
-                                                                    "Left Upper Leg",
-                                                                    "Left Lower Leg",
-                                                                    "Left Foot",
-                                                                    "Left Toe"};
-
 XsensPerformer::XsensPerformer(const VmcPerformer& performer) : fps_(performer.fps()) {
     frames_.resize(static_cast<std::size_t>(performer.frames()));
     for (int f = 0; f < performer.frames(); ++f) {

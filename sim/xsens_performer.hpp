@@ -17,8 +17,6 @@
 namespace kinedex::sim {
 
 inline constexpr int kMvnSegments = 23;
-// MVN's segment names by id - 1 ("Pelvis" is id 1).
-extern const std::array<const char*, kMvnSegments> kMvnSegmentNamesSent;
 
 struct MvnFramePose {
     std::array<std::array<float, 3>, kMvnSegments> p{};  // metres, MVN's world

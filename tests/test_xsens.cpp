@@ -284,7 +284,6 @@ TEST(XsensDecoder, TheSimSendersDatagramsReadBackExactly) {
         pose.p[s] = {0.01f * s, -0.02f * s, 1.0f + 0.03f * s};
         const float a = 0.1f * s;
         pose.q[s] = {std::cos(a), std::sin(a), 0, 0};
-        EXPECT_STREQ(sim::kMvnSegmentNamesSent[s], drivers::kMvnSegmentNames[s]);
     }
     for (int split : {23, 10, 1}) {
         Poses poses;
