@@ -16,7 +16,7 @@
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
-#include "kinedex/core/runtime/detail/ring_cursor.hpp"
+#include "kinedex/core/runtime/ring_cursor.hpp"
 #include "kinedex/core/runtime/direction_features.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/sim/humanoid.hpp"
@@ -115,7 +115,7 @@ TEST(DirectionFeatures, TurningHasHysteresisInDegreesPerSecond) {
 // The trackers' ring cursor: the slot and the frames held stay within the ring however long
 // the stream (no counter that grows with it), and back(k) is the slot k frames ago.
 TEST(DirectionFeatures, TheRingCursorStaysInTheRingOnAnyLength) {
-    detail::RingCursor ring;
+    RingCursor ring;
     ring.reset(5);
     for (int n = 0; n < 1000; ++n) {
         ASSERT_EQ(ring.slot(), n % 5) << n;

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "kinedex/core/runtime/detail/ring_cursor.hpp"
+#include "kinedex/core/runtime/ring_cursor.hpp"
 #include "kinedex/core/runtime/features.hpp"
 
 namespace kinedex {
@@ -78,7 +78,7 @@ private:
     // The trailing frames, sized at reset() to the longest window + 1 at the rate (no
     // allocation per frame), so that every window covers its seconds at any rate.
     std::vector<Tracked> history_;
-    detail::RingCursor ring_;
+    RingCursor ring_;
     DirectionValues values_;
     DirectionCode state_ = 0;  // hysteresis state
 };

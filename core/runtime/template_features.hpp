@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "kinedex/core/runtime/detail/ring_cursor.hpp"
+#include "kinedex/core/runtime/ring_cursor.hpp"
 #include "kinedex/core/runtime/features.hpp"
 
 namespace kinedex {
@@ -57,7 +57,7 @@ private:
     BodyUnits u_;
     float fps_ = 120;
     int slow_window_ = 30, medium_window_ = 12;
-    detail::RingCursor ring_;
+    RingCursor ring_;
     std::array<std::array<Vec3, kTracked>, kRing> history_{};
     TemplateCode state_ = 0;  // hysteresis state
 };

@@ -5,7 +5,7 @@
 #pragma once
 #include <cassert>
 
-namespace kinedex::detail {
+namespace kinedex {
 
 class RingCursor {
 public:
@@ -33,4 +33,4 @@ private:
     int size_ = 1, slot_ = 0, held_ = 0;
 };
 
-}  // namespace kinedex::detail
+}  // namespace kinedex
