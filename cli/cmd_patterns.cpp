@@ -199,8 +199,7 @@ int run_learn(const LearnArgs& given) {
     // Every clip's columns in every set learn may choose (or the one named), read once.
     const std::optional<PatternFeatures> named =
         a.features == "auto" ? std::nullopt : parse_pattern_features(a.features);
-    std::vector<PatternFeatures> sets(std::begin(kCandidateFeatures), std::end(kCandidateFeatures));
-    if (named) sets = {*named};
+    const std::vector<PatternFeatures> sets = learning_sets(named);
     std::vector<ClipColumns> ex_columns, neg_columns;
     double fps = 0;  // the first example's: the columns' duration is columns x decimation / rate
     Progress progress("clips", a.clips.size() + a.negatives.size());
@@ -208,12 +207,7 @@ int run_learn(const LearnArgs& given) {
         progress.update(ex_columns.size() + neg_columns.size());
         const ClipFeatures clip = clip_features(c, a.motion.load());
         if (fps == 0) fps = clip.motion.poses.fps;
-        ClipColumns out;
-        for (const PatternFeatures s : sets) {
-            out.resize(std::max(out.size(), static_cast<std::size_t>(s) + 1));
-            out[static_cast<std::size_t>(s)] = template_columns(clip, s);
-        }
-        return out;
+        return clip_columns(clip, sets);
     };
     for (const auto& c : a.clips) ex_columns.push_back(columns_of(c));
     for (const auto& c : a.negatives) neg_columns.push_back(columns_of(c));
@@ -334,7 +328,8 @@ Command add_learn_command(CLI::App& app) {
     cmd->add_option("--features", a->features,
                     "Feature set: relational31 (the 2005 paper's), templates39 (spec section 6; better for kicks, "
                     "hops, elbow to knee), directional51 (the 39 and twelve that tell turning left from right, "
-                    "travel direction, a hand over the head, waving), or auto (default: chosen from the examples' performers when they have "
+                    "travel direction, a hand over the head, waving), or auto (default: chosen from the examples' "
+                    "performers when they have "
                     "several, docs/patterns.md; else relational31 with --negative, templates39 from examples alone)")
         ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51"}));
     cmd->add_option(

@@ -227,19 +227,10 @@ PYBIND11_MODULE(kinedex, m) {
                     features == "auto" ? std::nullopt : parse_pattern_features(features);
                 if (features != "auto" && !named)
                     throw py::value_error("no pattern features '" + features + "' (auto, relational31, templates39 or directional51)");
-                std::vector<PatternFeatures> sets(std::begin(kCandidateFeatures), std::end(kCandidateFeatures));
-                if (named) sets = {*named};
-                auto columns_of = [&](const ClipFeatures& c) {
-                    ClipColumns out;
-                    for (const PatternFeatures s : sets) {
-                        out.resize(std::max(out.size(), static_cast<std::size_t>(s) + 1));
-                        out[static_cast<std::size_t>(s)] = template_columns(c, s);
-                    }
-                    return out;
-                };
+                const std::vector<PatternFeatures> sets = learning_sets(named);
                 std::vector<ClipColumns> ec, nc;
-                for (const auto& c : ex) ec.push_back(columns_of(c));
-                for (const auto& c : neg) nc.push_back(columns_of(c));
+                for (const auto& c : ex) ec.push_back(clip_columns(c, sets));
+                for (const auto& c : neg) nc.push_back(clip_columns(c, sets));
                 std::vector<LearnClip> e, n;
                 for (std::size_t i = 0; i < ec.size(); ++i)
                     e.push_back({&ec[i], performers.empty() ? "" : performers[i]});

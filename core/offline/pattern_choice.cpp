@@ -120,6 +120,20 @@ std::span<const PatternCode> columns_in(const ClipColumns& c, PatternFeatures se
     return i < c.size() ? std::span<const PatternCode>(c[i]) : std::span<const PatternCode>();
 }
 
+std::vector<PatternFeatures> learning_sets(std::optional<PatternFeatures> named) {
+    if (named) return {*named};
+    return {std::begin(kCandidateFeatures), std::end(kCandidateFeatures)};
+}
+
+ClipColumns clip_columns(const ClipFeatures& clip, std::span<const PatternFeatures> sets) {
+    ClipColumns out;
+    for (const PatternFeatures s : sets) {
+        out.resize(std::max(out.size(), static_cast<std::size_t>(s) + 1));
+        out[static_cast<std::size_t>(s)] = template_columns(clip, s);
+    }
+    return out;
+}
+
 std::vector<PatternFeatures> candidate_features(std::span<const LearnClip> examples,
                                                 std::span<const LearnClip> negatives,
                                                 const LearnChoiceOptions& options) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/core/offline/clip_features.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/template_cache.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
@@ -21,7 +22,7 @@ namespace kinedex {
 // The feature sets a template may be learned in, in order of preference: of two that do
 // equally well, the earlier is kept. A new set is one more entry here.
 inline constexpr PatternFeatures kCandidateFeatures[] = {PatternFeatures::relational31, PatternFeatures::templates39,
-                                                      PatternFeatures::directional51};
+                                                         PatternFeatures::directional51};
 
 // One clip's template columns (decimated codes) per feature set, at index
 // static_cast<int>(set); a set's entry missing or empty when not computed.
@@ -92,6 +93,11 @@ Pattern learn_template(const std::string& name, const std::vector<std::vector<Pa
 std::vector<PatternFeatures> candidate_features(std::span<const LearnClip> examples,
                                                 std::span<const LearnClip> negatives,
                                                 const LearnChoiceOptions& options);
+
+// The sets a clip's columns are wanted in for learning: the one named, or every candidate.
+std::vector<PatternFeatures> learning_sets(std::optional<PatternFeatures> named);
+// A clip's columns in each of `sets` (the others empty), as learning reads them.
+ClipColumns clip_columns(const ClipFeatures& clip, std::span<const PatternFeatures> sets);
 
 // The clip's columns in one set (empty when not computed).
 std::span<const PatternCode> columns_in(const ClipColumns& c, PatternFeatures set);
