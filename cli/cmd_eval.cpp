@@ -5,6 +5,7 @@
 // held-out actor searched. Here: the options, and the table.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -167,20 +168,26 @@ std::string eval_text(const EvalResults& r, std::optional<PatternFeatures> featu
 }
 
 int run_eval(const std::string& dir, std::vector<std::string> labels, bool json,
-             std::optional<PatternFeatures> features, bool examples_only, bool choose_kind, unsigned threads) {
+             std::optional<PatternFeatures> features, bool examples_only, bool choose_kind, unsigned threads,
+             const std::vector<std::string>& only_classes, bool beside) {
     if (labels.empty()) labels = labels_files_of(dir);
     if (labels.empty()) throw InputError(dir + ": no labels.tsv, and no sim labels files (*.labels.tsv)");
     const RunJobs run_jobs = jobs_on_threads(threads);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<EvalClip> clips = read_eval_clips(dir, labels, run_jobs);
     const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::unique_ptr<EvalPeer> peer = grt_dtw_peer();
+    for (const std::string& c : only_classes)
+        if (std::none_of(clips.begin(), clips.end(), [&](const EvalClip& k) { return k.cls == c; }))
+            throw InputError("--class " + c + ": no clip of that class in the labels");
+    const std::unique_ptr<EvalPeer> peer = beside ? grt_dtw_peer() : nullptr;
     EvalResults r;
     EvalJob job;
     job.clips = clips;
     job.options.features = features;
     job.options.examples_only = examples_only;
     job.options.choose_kind = choose_kind;
+    job.options.only_classes = only_classes;
+    job.options.segments = beside;
     job.peer = peer.get();
     job.run_jobs = run_jobs;
     job.results = &r;
@@ -226,9 +233,17 @@ Command add_eval_command(CLI::App& app) {
                     "Threads for the folds and classes (default: every core); the results do "
                     "not depend on it")
         ->check(CLI::Range(1u, 256u));
-    return {cmd, [dir, labels, json, features, examples_only, kind, threads] {
+    auto only_classes = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--class", *only_classes,
+                    "Evaluate only this class (repeat for more); the other classes' clips are still negatives and "
+                    "searched");
+    auto no_beside = std::make_shared<bool>(false);
+    cmd->add_flag("--no-beside", *no_beside,
+                  "Leave out the columns beside the patterns learn writes (the DTW peer and the segment patterns), "
+                  "to measure faster");
+    return {cmd, [dir, labels, json, features, examples_only, kind, threads, only_classes, no_beside] {
                 return run_eval(*dir, *labels, *json, parse_pattern_features(*features), *examples_only,
-                                *kind == "auto", *threads);
+                                *kind == "auto", *threads, *only_classes, !*no_beside);
             }};
 }
 

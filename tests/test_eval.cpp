@@ -42,6 +42,25 @@ TEST(Eval, TheTableIsTheSameOnOneThreadAndOnTwo) {
     EXPECT_EQ(run_kinedex("eval --threads 0 " + dir.string()).status, 2) << "at least one thread";
 }
 
+// --class evaluates the classes named alone, with the figures they have in the whole table
+// (the other classes' clips still negatives and searched); an unknown class is refused.
+TEST(Eval, OneClassAloneHasTheFiguresItHasInTheWholeTable) {
+    const std::filesystem::path dir = sim_sessions("eval_one_class");
+    const CliRun all = run_kinedex("eval --json --no-beside " + dir.string());
+    ASSERT_EQ(all.status, 0) << all.err;
+    const auto whole = nlohmann::json::parse(all.out);
+    const std::string cls = whole["classes"].begin().key();
+    const CliRun one = run_kinedex("eval --json --no-beside --class " + cls + " " + dir.string());
+    ASSERT_EQ(one.status, 0) << one.err;
+    const auto alone = nlohmann::json::parse(one.out);
+    ASSERT_EQ(alone["classes"].size(), 1u);
+    EXPECT_EQ(alone["classes"][cls], whole["classes"][cls]);
+    EXPECT_FALSE(whole.contains("dtw_mean_f1")) << "--no-beside leaves the peer out";
+    const CliRun bad = run_kinedex("eval --class no-such-class " + dir.string());
+    EXPECT_NE(bad.status, 0);
+    EXPECT_NE(bad.err.find("--class no-such-class"), std::string::npos) << bad.err;
+}
+
 // Two folders of examples are two performers: learn leaves each out in turn and says so.
 TEST(Eval, LearnFromFoldersOfPerformersSaysWhatItChose) {
     const std::filesystem::path dir = scratch_dir("learn_performers");

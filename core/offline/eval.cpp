@@ -183,6 +183,8 @@ void EvalJob::Run() const {
     std::vector<Task> tasks;
     for (std::size_t f = 0; f < folds.size(); ++f)
         for (const std::string& cls : classes) {
+            const auto& only = options.only_classes;
+            if (!only.empty() && std::find(only.begin(), only.end(), cls) == only.end()) continue;
             Task& t = tasks.emplace_back();
             t.fold = f, t.cls = cls;
         }

@@ -25,6 +25,7 @@ struct EvalOptions {
     bool examples_only = false;               // learned without negatives
     bool segments = true;                     // segment patterns beside (clips at one rate only)
     bool choose_kind = true;                  // learn's choice of kind; false: templates only
+    std::vector<std::string> only_classes;    // evaluate these classes alone (every clip still searched); empty: all
 };
 
 // One fold's motion templates, per class: on the held-out actor, and on the training
