@@ -75,8 +75,11 @@ case "$mode" in
     cmake --build offline -j"$(nproc)" >/dev/null
     counts_as_kinedex_features offline/count_feature ;;
   subdirectory)
-    cmake -S "$src/examples/embed" -B consumer -DKINEDEX_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE=Release >/dev/null
-    cmake --build consumer -j"$(nproc)" >/dev/null
+    # A whole build of the libraries: only what embed needs, unoptimised, assertions on
+    # (what is tested is that the tree builds and links as a subdirectory, not its speed).
+    cmake -S "$src/examples/embed" -B consumer -DKINEDEX_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE=Debug \
+      -DCMAKE_CXX_FLAGS_DEBUG=-O0 >/dev/null
+    cmake --build consumer -j"$(nproc)" --target embed >/dev/null
     exe=consumer/embed ;;
   pkg-config)
     libdir=$(find "$prefix" -name kinedex.pc -printf '%h\n')
