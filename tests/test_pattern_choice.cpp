@@ -1,6 +1,7 @@
 // Learning as every front end does it (core/offline/pattern_choice.hpp): with several
 // performers each is left out in turn; with one, learn_pattern's rule. And the pieces eval
 // runs it with: the shared store of averaged templates, the job pool, left/right twins.
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <map>
@@ -100,6 +101,58 @@ TEST(PatternChoice, EachExampleIsMeasuredAgainstATemplateLearnedWithoutItsPerfor
     // The threshold lets in every left-out performer's examples the negatives allow: sim's
     // squats are far from its other actions.
     for (float d : expected) EXPECT_LE(d, tmpl(p).threshold);
+}
+
+// The counts of a pattern as it is written: its examples' left-out distances and the
+// negatives' against it, at its threshold.
+Counts written_counts(const Pattern& p, const Split& s) {
+    const MotionTemplate& t = tmpl(p);
+    Counts c;
+    for (float d : t.example_distances) c.add(d <= t.threshold, true);
+    const auto set = static_cast<std::size_t>(t.features);
+    for (const LearnClip& n : s.negatives) c.add(min_distance(t, (*n.columns)[set]) <= t.threshold, false);
+    return c;
+}
+
+// With three performers and negatives of theirs, the set is chosen by the pattern each
+// set would write (its F1 counted here from the pattern itself), the higher F1 winning and
+// a tie keeping the earlier set; what a performer left out gets at the inner cuts is
+// measured (for the kind) but does not choose it.
+TEST(PatternChoice, SeveralPerformersChooseTheSetByThePatternWritten) {
+    const SimClips clips = sim_clips({1, 2, 3});
+    LearnChoiceOptions every_feature;
+    every_feature.choose_region = false;
+    int compared = 0, differed = 0;  // actions compared; of them, where the sets' F1 differ
+    for (const sim::Action action : sim::all_actions()) {
+        const Split s = split(clips, action);
+        if (s.examples.empty()) continue;
+        LearnChoice free;
+        const Pattern p = learned(s, every_feature, &free);
+        ASSERT_TRUE(free.held_out) << free.why;
+        EXPECT_NE(free.why.find("for a performer left out, the threshold cut without it"), std::string::npos)
+            << free.why;
+        // The mirror images, when negatives, are judged in the widest set: each set alone
+        // below would judge them in itself. Compared where no run made them negatives.
+        bool alike = !free.mirror_negatives;
+        double best_f1 = -1, worst_f1 = 2;
+        PatternFeatures best = PatternFeatures::relational31;
+        for (const PatternFeatures f : {PatternFeatures::relational31, PatternFeatures::templates39}) {
+            LearnChoiceOptions fixed = every_feature;
+            fixed.features = f;
+            LearnChoice one;
+            const double f1 = written_counts(learned(s, fixed, &one), s).f1();
+            alike = alike && !one.mirror_negatives;
+            if (f1 > best_f1) best_f1 = f1, best = f;
+            worst_f1 = std::min(worst_f1, f1);
+        }
+        if (!alike) continue;
+        EXPECT_EQ(free.chosen.features, best) << free.why;
+        EXPECT_EQ(written_counts(p, s).f1(), best_f1) << free.why;
+        ++compared;
+        differed += worst_f1 < best_f1;
+    }
+    EXPECT_GE(compared, 3);
+    EXPECT_GE(differed, 1) << "no action where the choice matters";
 }
 
 // One performer: nothing to leave out, so learn_pattern's rule (docs/patterns.md).

@@ -397,9 +397,13 @@ void LearnTemplateJob::Run() const {
             k.at_threshold = tally(k.pos, k.neg, k.threshold);
             if (measured) k.held_out = held_out_counts(k, performers, neg_performer, apart);
         }
-        // Measured: what a performer left out gets; else the examples' left-out distances
-        // and the negatives' against the template in use, at the threshold.
-        auto score = [&](const Candidate& k) { return measured ? k.held_out : counts_of(k.at_threshold); };
+        // Every candidate is judged as it would be written: the examples' left-out
+        // distances and the negatives' against the template in use, at the threshold cut
+        // over every performer. What a performer left out gets at the inner cuts (measured)
+        // is noisier (each cut from one performer fewer) and compares a threshold that is
+        // never written; it chooses the kind (pattern_kind_choice.hpp), not the set
+        // (docs/design.md, "Set and region by the pattern written").
+        auto score = [](const Candidate& k) { return counts_of(k.at_threshold); };
         auto errors = [](const Counts& c) { return c.fp + c.fn; };
         // Of every feature of a set, the higher F1 wins (a tie keeps the earlier set). A
         // region replaces it only with kRegionMarginClips fewer wrong.
@@ -413,11 +417,14 @@ void LearnTemplateJob::Run() const {
                 best = &k, region_f1 = score(k).f1();
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(
-            "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and {}) at threshold "
-            "{:.3f}{}{}",
-            best->choice.name(), performers.size(), score(*best).f1(),
-            measured ? "their negatives, the threshold cut without them" : "the negatives", best->threshold,
-            others.empty() ? "" : " (" + others + ")", mirror_note);
+            "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and the negatives) at threshold "
+            "{:.3f}{}{}{}",
+            best->choice.name(), performers.size(), score(*best).f1(), best->threshold,
+            others.empty() ? "" : " (" + others + ")",
+            measured
+                ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
+                : std::string(),
+            mirror_note);
         if (measured) out.held_out = best->held_out;
     }
     out.chosen = best->choice;
