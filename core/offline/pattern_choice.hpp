@@ -62,7 +62,7 @@ struct LearnChoiceOptions {
 };
 
 // The fewest performers among the examples for LearnChoice::held_out to be measured (and
-// the threshold scaled, and the kind chosen by it): with two, each performer left out is
+// the kind chosen by it): with two, each performer left out is
 // measured against a pattern learned from one, which tells how one performer's takes carry
 // over, not how a pattern of several does.
 inline constexpr std::size_t kMeasuredPerformers = 3;
@@ -77,7 +77,8 @@ struct LearnChoice {
     // chosen template learned from the others' examples (its threshold from their
     // distances and negatives) against the left-out performer's examples and negatives,
     // summed over the performers: what a performer never seen would get. What
-    // pattern_kind_choice.hpp compares kinds by.
+    // pattern_kind_choice.hpp compares kinds by (not what the set and region are chosen by:
+    // the pattern written, docs/patterns.md).
     std::optional<Counts> held_out;
 };
 
