@@ -222,7 +222,7 @@ Command add_eval_command(CLI::App& app) {
                     "Feature set of the patterns: relational31, templates39, directional51, or auto (as kinedex learn "
                     "chooses: per "
                     "class, from the training actors)")
-        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20"}));
+        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11"}));
     auto kind = std::make_shared<std::string>("auto");
     cmd->add_option("--kind", *kind,
                     "Kind of the patterns: auto (as kinedex learn chooses it per class, a template or a segment "

@@ -41,6 +41,7 @@ nlohmann::json summary(const Index& index) {
     if (index.has_directions)
         j["directions12"] = {{"runs", runs_of(index.directions)}, {"bytes", direction_section_bytes(index)}};
     if (index.has_hands) j["hands8"] = {{"runs", runs_of(index.hands)}, {"bytes", hand_section_bytes(index)}};
+    if (index.has_gait) j["gait3"] = {{"runs", runs_of(index.gait)}, {"bytes", gait_section_bytes(index)}};
     return j;
 }
 
@@ -65,8 +66,9 @@ std::string summary_text(const std::string& path, const nlohmann::json& j) {
             t["bytes"].get<std::size_t>(), t["bytes"].get<double>() / std::max(1.0, runs));
     }
     const std::pair<const char*, const char*> more[] = {
-        {"directions12", "direction-feature runs (directional51, gestures20)"},
-        {"hands8", "hand-feature runs (gestures20)"}};
+        {"directions12", "direction-feature runs (directional51, gestures20, gait11)"},
+        {"hands8", "hand-feature runs (gestures20)"},
+        {"gait3", "gait-feature runs (gait11)"}};
     for (const auto& [key, what] : more) {
         if (!j.contains(key)) continue;
         const auto& t = j[key];

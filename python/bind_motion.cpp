@@ -90,10 +90,11 @@ void bind_motion(py::module_& m) {
         .def_property_readonly(
             "direction_features",
             [](const PyMotion& p) {
-                return code_rows(compute_direction_features(p.loaded.poses, p.loaded.units), p, kGestureFeatureCount);
+                return code_rows(compute_direction_features(p.loaded.poses, p.loaded.units), p, kTrackerFeatureCount);
             },
-            "The direction tracker's twenty features (the first twelve are the directional51 set's beyond the 39; "
-            "all twenty the gestures20 set), frames x 20 (0/1), in direction_feature_names' order.")
+            "The direction tracker's features (the first twelve are the directional51 set's beyond the 39; "
+            "the first twenty the gestures20 set; then gait11's three gait features), frames x 23 (0/1), in "
+            "direction_feature_names' order.")
         .def(
             "segments",
             [](const PyMotion& p, const std::string& set) {

@@ -43,7 +43,8 @@ public:
         return bank_.uses(PatternFeatures::templates39) || bank_.uses(PatternFeatures::directional51);
     }
     bool uses_directions() const {
-        return bank_.uses(PatternFeatures::directional51) || bank_.uses(PatternFeatures::gestures20);
+        return bank_.uses(PatternFeatures::directional51) || bank_.uses(PatternFeatures::gestures20) ||
+               bank_.uses(PatternFeatures::gait11);
     }
 
 private:

@@ -36,7 +36,7 @@ constexpr float kPi = std::numbers::pi_v<float>;
 
 // Bit of a direction feature by name.
 DirectionCode D(std::string_view name) {
-    for (int d = 0; d < kGestureFeatureCount; ++d)
+    for (int d = 0; d < kTrackerFeatureCount; ++d)
         if (kDirectionFeatureNames[d] == name) return static_cast<DirectionCode>(1u << d);
     ADD_FAILURE() << "no direction feature " << name;
     return 0;
@@ -405,11 +405,12 @@ TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
     EXPECT_GE(on_side, 3) << "of the four turns";
 }
 
-// The per-frame stage with patterns in the 51 or the 20 (so it runs the direction tracker)
+// The per-frame stage with patterns in the 51, the 20 or gait11 (so it runs the direction tracker)
 // allocates nothing once set up, and fires what search finds.
 class DirectionSets : public ::testing::TestWithParam<PatternFeatures> {};
 INSTANTIATE_TEST_SUITE_P(DirectionFeatures, DirectionSets,
-                         ::testing::Values(PatternFeatures::directional51, PatternFeatures::gestures20));
+                         ::testing::Values(PatternFeatures::directional51, PatternFeatures::gestures20,
+                                           PatternFeatures::gait11));
 
 TEST_P(DirectionSets, TheLiveStageAllocatesNothingPerFrame) {
     std::vector<std::vector<PatternCode>> ex, neg;

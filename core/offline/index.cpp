@@ -136,6 +136,12 @@ std::vector<TemplateRun> hand_runs(std::span<const DirectionCode> frames) {
     return runs_of(std::span<const DirectionCode>(eight));
 }
 
+std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames) {
+    std::vector<DirectionCode> three(frames.begin(), frames.end());
+    for (DirectionCode& c : three) c = c >> kGestureFeatureCount & ((DirectionCode{1} << kGaitFeatureCount) - 1);
+    return runs_of(std::span<const DirectionCode>(three));
+}
+
 void segment_all_sets(MotionFeatures& m) {
     for (int s = 0; s < kSetCount; ++s) m.segments[s] = segment(m.codes, static_cast<FeatureSet>(s));
 }
@@ -143,7 +149,7 @@ void segment_all_sets(MotionFeatures& m) {
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
-    index.has_templates = index.has_directions = index.has_hands = true;
+    index.has_templates = index.has_directions = index.has_hands = index.has_gait = true;
     append_to_index(index, motions);
     return index;
 }
@@ -152,7 +158,7 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
     for (const auto& m : motions) {
         index.motions.push_back(m.motion);
         if (m.templates.size() != m.codes.size()) index.has_templates = false;
-        if (m.directions.size() != m.codes.size()) index.has_directions = index.has_hands = false;
+        if (m.directions.size() != m.codes.size()) index.has_directions = index.has_hands = index.has_gait = false;
     }
     if (index.has_templates) {
         for (const auto& m : motions) index.templates.push_back(template_runs(m.templates));
@@ -168,6 +174,11 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
         for (const auto& m : motions) index.hands.push_back(hand_runs(m.directions));
     } else {
         index.hands.clear();
+    }
+    if (index.has_gait) {
+        for (const auto& m : motions) index.gait.push_back(gait_runs(m.directions));
+    } else {
+        index.gait.clear();
     }
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];

@@ -90,6 +90,9 @@ std::vector<TemplateRun> direction_runs(std::span<const DirectionCode> frames);
 // gestures20 adds), as bits 0-7.
 inline constexpr int kHandFeatureCount = kGestureFeatureCount - kDirectionFeatureCount;
 std::vector<TemplateRun> hand_runs(std::span<const DirectionCode> frames);
+// The three gait features (the tracker's features 20-22, which gait11 adds to bits 0-7 of
+// the twelve), as bits 0-2.
+std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames);
 
 struct Index {
     std::vector<IndexedMotion> motions;
@@ -105,6 +108,10 @@ struct Index {
     // gestures20 code. Indexes written before them lack the section.
     bool has_hands = false;
     std::vector<std::vector<TemplateRun>> hands;
+    // And the runs of the three gait features (gait_runs): with the twelve, every frame's
+    // gait11 code. Indexes written before them lack the section.
+    bool has_gait = false;
+    std::vector<std::vector<TemplateRun>> gait;
     std::size_t frames() const;
 };
 

@@ -24,6 +24,7 @@ constexpr std::uint32_t kSetTags[kSetCount] = {tag("SEG0"), tag("SEG1"), tag("SE
 constexpr std::uint32_t kTemplateTag = tag("TPL1");
 constexpr std::uint32_t kDirectionTag = tag("DIR1");
 constexpr std::uint32_t kHandTag = tag("HND1");
+constexpr std::uint32_t kGaitTag = tag("GAI1");
 
 class Writer {
 public:
@@ -263,7 +264,7 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands;
+    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     seal(w, 0);
@@ -273,6 +274,7 @@ std::string encode_index(const Index& index) {
     if (index.has_templates) add_section(w, kTemplateTag, template_section(index));
     if (index.has_directions) add_section(w, kDirectionTag, runs_section(index.directions));
     if (index.has_hands) add_section(w, kHandTag, runs_section(index.hands));
+    if (index.has_gait) add_section(w, kGaitTag, runs_section(index.gait));
     return w.bytes;
 }
 
@@ -286,6 +288,10 @@ std::size_t direction_section_bytes(const Index& index) {
 
 std::size_t hand_section_bytes(const Index& index) {
     return index.has_hands ? runs_section(index.hands).size() + kSectionHeader : 0;
+}
+
+std::size_t gait_section_bytes(const Index& index) {
+    return index.has_gait ? runs_section(index.gait).size() + kSectionHeader : 0;
 }
 
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
@@ -347,6 +353,11 @@ Index decode_index(const std::string& path, std::string_view bytes) {
         if (t == kHandTag) {
             index.hands = read_runs_section(p, index, kHandFeatureCount, "hand-feature");
             index.has_hands = true;
+            continue;
+        }
+        if (t == kGaitTag) {
+            index.gait = read_runs_section(p, index, kGaitFeatureCount, "gait-feature");
+            index.has_gait = true;
             continue;
         }
         for (int s = 0; s < kSetCount; ++s)

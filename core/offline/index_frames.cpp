@@ -42,11 +42,28 @@ std::vector<PatternCode> gesture_frames_of(const Index& index, std::uint32_t mot
     return out;
 }
 
+// The twelve's runs (their bits 0-7), then the three gait features' runs above them.
+std::vector<PatternCode> gait_frames_of(const Index& index, std::uint32_t motion) {
+    if (!index.has_directions || !index.has_gait)
+        throw Error("the index has no gait11 runs (built before them: rebuild it)");
+    std::vector<PatternCode> out(static_cast<std::size_t>(index.motions.at(motion).frames));
+    std::size_t f = 0;
+    for (const TemplateRun& r : index.directions.at(motion))
+        for (std::int32_t i = 0; i < r.length; ++i) out[f++] = r.code & kGaitTravel;
+    assert(f == out.size());
+    f = 0;
+    for (const TemplateRun& r : index.gait.at(motion))
+        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << kGaitFirstBit;
+    assert(f == out.size());
+    return out;
+}
+
 }  // namespace
 
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set) {
     assert(set != PatternFeatures::relational31);
     if (set == PatternFeatures::gestures20) return gesture_frames_of(index, motion);
+    if (set == PatternFeatures::gait11) return gait_frames_of(index, motion);
     std::vector<PatternCode> out = template_frames_of(index, motion);
     if (set != PatternFeatures::directional51) return out;
     if (!index.has_directions) throw Error("the index has no direction-feature runs (built before them: rebuild it)");

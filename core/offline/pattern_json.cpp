@@ -157,7 +157,8 @@ PatternFile pattern_file_from_json(const std::string& path, const std::string& t
     const std::string set = f.text_or("feature_set", std::string(feature_set_name(PatternFeatures::relational31)));
     const auto features = parse_pattern_features(set);
     if (!features)
-        f.fail("feature_set", "must be relational31, templates39, directional51 or gestures20, got '" + set + "'");
+        f.fail("feature_set",
+               "must be relational31, templates39, directional51, gestures20 or gait11, got '" + set + "'");
     t.features = *features;
     const int count = feature_count(t.features);
     const nlohmann::json& columns = f.at("template");

@@ -43,9 +43,11 @@ std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, 
     if (set == PatternFeatures::templates39) return compute_template_features(poses, units);
     if (set == PatternFeatures::directional51)
         return directional_codes(compute_template_features(poses, units), compute_direction_features(poses, units));
-    if (set == PatternFeatures::gestures20) {
+    if (set == PatternFeatures::gestures20 || set == PatternFeatures::gait11) {
         const std::vector<DirectionCode> d = compute_direction_features(poses, units);
-        return {d.begin(), d.end()};
+        std::vector<PatternCode> out(d.size());
+        for (std::size_t f = 0; f < out.size(); ++f) out[f] = PatternFrame{0, 0, d[f]}.code(set);
+        return out;
     }
     return relational_codes(compute_features(poses, units));
 }

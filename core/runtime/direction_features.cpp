@@ -35,7 +35,11 @@ void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
     travel_window_ = window_for(fps, kTravelWindowS);
     wave_window_ = window_for(fps, kWaveWindowS);
     rise_window_ = window_for(fps, kRiseWindowS);
-    const int longest = std::max({turn_window_, turned_window_, travel_window_, wave_window_, rise_window_});
+    velocity_window_ = velocity_window(fps);
+    ground_window_ = window_for(fps, kGroundWindowS);
+    per_leg_ = 2.0f / (units.femur_l + units.femur_r);
+    const int longest = std::max(
+        {turn_window_, turned_window_, travel_window_, wave_window_, rise_window_, velocity_window_, ground_window_});
     history_.resize(static_cast<std::size_t>(longest) + 1);
     ring_.reset(longest + 1);
     state_ = 0;
@@ -59,6 +63,8 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     const Vec3 side = width > 0 ? shoulders * (1.0f / width) : Vec3{};
     now.rwrist_rel = p[rwrist] - p[neck];
     now.lwrist_rel = p[lwrist] - p[neck];
+    now.lankle = p[lankle], now.rankle = p[rankle];
+    now.lowest_foot = std::min({p[lankle].y, p[ltoes].y, p[rankle].y, p[rtoes].y});
     if (seen > 0) {
         const Tracked& before = at(1);
         now.sideways_r = dot(side, now.rwrist_rel - before.rwrist_rel);
@@ -87,6 +93,20 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         const float hl = u_.humerus_r;
         v.forward = (vel.x * now.facing_x + vel.z * now.facing_z) / hl;
         v.leftward = (vel.x * left_x + vel.z * left_z) / hl;
+        v.travel_speed = std::sqrt(vel.x * vel.x + vel.z * vel.z) * per_leg_;
+    }
+    {
+        // The gait: the slower ankle's speed, and the higher foot above the trailing ground
+        // (the lowest foot point over the window, this frame's included): both feet above it
+        // is flight.
+        const int k = std::min(seen, velocity_window_);
+        const Tracked& old = at(k);
+        const float l = norm(relational::trailing_velocity(now.lankle, old.lankle, k, fps_));
+        const float r = norm(relational::trailing_velocity(now.rankle, old.rankle, k, fps_));
+        v.slower_foot = std::min(l, r) * per_leg_;
+        float ground = now.lowest_foot;
+        for (int i = 1; i <= std::min(seen, ground_window_); ++i) ground = std::min(ground, at(i).lowest_foot);
+        v.feet_above_ground = (now.lowest_foot - ground) * per_leg_;
     }
     v.rhand_over = (p[rwrist].y - p[headtop].y) / u_.humerus_r;
     v.lhand_over = (p[lwrist].y - p[headtop].y) / u_.humerus_l;
@@ -148,6 +168,9 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     robust(s, out, 17, v.lhand_rise >= kRiseOn, v.lhand_rise >= kRiseOff);
     robust(s, out, 18, v.rhand_rise <= -kRiseOn, v.rhand_rise <= -kRiseOff);
     robust(s, out, 19, v.lhand_rise <= -kRiseOn, v.lhand_rise <= -kRiseOff);
+    robust(s, out, 20, v.travel_speed >= kFastTravelOn, v.travel_speed >= kFastTravelOff);
+    robust(s, out, 21, v.slower_foot >= kFootMovingOn, v.slower_foot >= kFootMovingOff);
+    robust(s, out, 22, v.feet_above_ground >= kFlightOn, v.feet_above_ground >= kFlightOff);
     return out;
 }
 

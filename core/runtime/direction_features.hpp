@@ -21,20 +21,43 @@ inline constexpr int kDirectionFeatureCount = 12;
 // The tracker's twenty features: the twelve, then eight hand levels and hand motions that a
 // gesture keeps whatever the style (the gestures20 set, docs/design.md, "The gestures20 set").
 inline constexpr int kGestureFeatureCount = 20;
-// A frame's twenty features, feature d as bit d; the twelve of the 51 are bits 0-11.
+// And three gait features beyond them (bits 20-22): how fast the body travels for its size,
+// whether no foot is planted, a flight phase (the gait11 set, docs/design.md, "The gait11
+// set"). The tracker's features in all:
+inline constexpr int kGaitFeatureCount = 3;
+inline constexpr int kTrackerFeatureCount = kGestureFeatureCount + kGaitFeatureCount;
+// A frame's features, feature d as bit d; the twelve of the 51 are bits 0-11.
 using DirectionCode = std::uint32_t;
 inline constexpr DirectionCode kDirectionTwelveMask = (DirectionCode{1} << kDirectionFeatureCount) - 1;
 
-inline constexpr std::array<std::string_view, kGestureFeatureCount> kDirectionFeatureNames = {
-    "turning_left",         "turning_right", "turned_left",       "turned_right",      "moving_forward",
-    "moving_backward",      "moving_left",   "moving_right",      "rhand_above_head",  "lhand_above_head",
-    "rhand_waving",         "lhand_waving",  "rhand_above_elbow", "lhand_above_elbow", "rhand_above_shoulder",
-    "lhand_above_shoulder", "rhand_rising",  "lhand_rising",      "rhand_lowering",    "lhand_lowering"};
+inline constexpr std::array<std::string_view, kTrackerFeatureCount> kDirectionFeatureNames = {"turning_left",
+                                                                                              "turning_right",
+                                                                                              "turned_left",
+                                                                                              "turned_right",
+                                                                                              "moving_forward",
+                                                                                              "moving_backward",
+                                                                                              "moving_left",
+                                                                                              "moving_right",
+                                                                                              "rhand_above_head",
+                                                                                              "lhand_above_head",
+                                                                                              "rhand_waving",
+                                                                                              "lhand_waving",
+                                                                                              "rhand_above_elbow",
+                                                                                              "lhand_above_elbow",
+                                                                                              "rhand_above_shoulder",
+                                                                                              "lhand_above_shoulder",
+                                                                                              "rhand_rising",
+                                                                                              "lhand_rising",
+                                                                                              "rhand_lowering",
+                                                                                              "lhand_lowering",
+                                                                                              "travelling_fast",
+                                                                                              "no_foot_planted",
+                                                                                              "flight"};
 
 // Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
-// backward are their own mirror images.
-inline constexpr std::array<int, kGestureFeatureCount> kDirectionMirror = {1,  0,  3,  2,  4,  5,  7,  6,  9,  8,
-                                                                           11, 10, 13, 12, 15, 14, 17, 16, 19, 18};
+// backward, and the three gait features, are their own mirror images.
+inline constexpr std::array<int, kTrackerFeatureCount> kDirectionMirror = {
+    1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16, 19, 18, 20, 21, 22};
 
 // Windows (seconds) and thresholds (on, off) of the twelve features (docs/design.md).
 inline constexpr double kTurnWindowS = 1.0;                    // turning: the facing's change over this
@@ -55,6 +78,18 @@ inline constexpr float kAboveShoulderOn = 0.0f, kAboveShoulderOff = -0.2f;
 inline constexpr double kRiseWindowS = 0.25;             // rising, lowering: the wrist's height change over this
 inline constexpr float kRiseOn = 0.8f, kRiseOff = 0.5f;  // relative to the neck, hl per second
 
+// The gait features, in the mean femur length fl of the two legs: travelling fast, the
+// root's horizontal speed over the travel window, about where people change from walking to
+// running (a Froude number v^2 / (g leg) of 0.5, docs/design.md);
+inline constexpr float kFastTravelOn = 4.5f, kFastTravelOff = 4.0f;  // fl per second
+// no foot planted, the slower ankle's speed over the 100 ms velocity window (a planted
+// foot's ankle is nearly still, so walking, which always has one, keeps it off);
+inline constexpr float kFootMovingOn = 1.5f, kFootMovingOff = 1.2f;  // fl per second
+// flight, the lowest point of both feet (ankles and toes) above the ground: the lowest any
+// foot point was over the trailing ground window (so a floor at any height serves).
+inline constexpr double kGroundWindowS = 1.0;
+inline constexpr float kFlightOn = 0.1f, kFlightOff = 0.05f;  // fl
+
 // The quantities the features threshold, for one frame (for tests and calibration).
 struct DirectionValues {
     float turn_dps = 0;                    // the facing's rotation rate, + to the left
@@ -67,7 +102,10 @@ struct DirectionValues {
     float rhand_over_elbow = 0, lhand_over_elbow = 0;        // wrist height above the elbow, in its humerus
     float rhand_over_shoulder = 0, lhand_over_shoulder = 0;  // wrist height above the shoulder, in its humerus
     float rhand_rise = 0,
-          lhand_rise = 0;  // (wrist - neck)'s height change over the rise window, its humerus per second
+          lhand_rise = 0;         // (wrist - neck)'s height change over the rise window, its humerus per second
+    float travel_speed = 0;       // the root's horizontal speed over the travel window, fl/s
+    float slower_foot = 0;        // the slower ankle's speed over the velocity window, fl/s
+    float feet_above_ground = 0;  // the lowest foot point above the trailing ground, fl
 };
 
 class DirectionFeatureTracker {
@@ -86,11 +124,15 @@ private:
         float facing_x = 0, facing_z = 0;      // the pelvis's horizontal forward direction, unit (or 0)
         float sideways_r = 0, sideways_l = 0;  // sideways displacement of each wrist since the frame before
         Vec3 rwrist_rel, lwrist_rel;           // wrist - neck
+        Vec3 lankle, rankle;
+        float lowest_foot = 0;  // the lowest of the ankles' and toes' heights
     };
 
     BodyUnits u_;
     float fps_ = 120;
     int turn_window_ = 120, turned_window_ = 240, travel_window_ = 60, wave_window_ = 96, rise_window_ = 30;
+    int velocity_window_ = 12, ground_window_ = 120;
+    float per_leg_ = 1;  // 1 / the mean femur length
     // The trailing frames, sized at reset() to the longest window + 1 at the rate (no
     // allocation per frame), so that every window covers its seconds at any rate.
     std::vector<Tracked> history_;

@@ -10,6 +10,10 @@ namespace kinedex {
 
 static_assert(kTemplateFeatureCount + kDirectionFeatureCount == kMaxPatternFeatures);
 static_assert(kDirectionTwelve == kDirectionTwelveMask && kGestureFeatureCount <= kMaxPatternFeatures);
+static_assert(kGestureTwenty == (PatternCode{1} << kGestureFeatureCount) - 1);
+static_assert(kGaitFirstTrackerBit == kGestureFeatureCount && kGaitThree == (PatternCode{1} << kGaitFeatureCount) - 1);
+static_assert(kGaitSetCount == kGaitFirstBit + kGaitFeatureCount &&
+              kGaitTravel == (PatternCode{1} << kGaitFirstBit) - 1);
 
 int feature_count(PatternFeatures set) {
     switch (set) {
@@ -19,6 +23,8 @@ int feature_count(PatternFeatures set) {
             return kTemplateFeatureCount + kDirectionFeatureCount;
         case PatternFeatures::gestures20:
             return kGestureFeatureCount;
+        case PatternFeatures::gait11:
+            return kGaitSetCount;
         case PatternFeatures::relational31:
             break;
     }
@@ -30,6 +36,11 @@ PatternCode region_mask(PatternFeatures set, FeatureSet region) {
     if (set == PatternFeatures::gestures20) {
         // Travel (bits 4-7) lower, turning (0-3) mixed, the hands (8-19) upper.
         constexpr PatternCode kRegion[kSetCount] = {0xF0, 0xFFF00, 0x0F};
+        return kRegion[r];
+    }
+    if (set == PatternFeatures::gait11) {
+        // Travel (bits 4-7) and gait (8-10) lower, turning (0-3) mixed, upper all of them.
+        constexpr PatternCode kRegion[kSetCount] = {0x7F0, 0x7FF, 0x0F};
         return kRegion[r];
     }
     int first = 0, count = kSetSize[r];
@@ -58,6 +69,8 @@ std::string_view feature_set_name(PatternFeatures set) {
             return "directional51";
         case PatternFeatures::gestures20:
             return "gestures20";
+        case PatternFeatures::gait11:
+            return "gait11";
         case PatternFeatures::relational31:
             break;
     }
@@ -74,6 +87,8 @@ std::string_view pattern_feature_name(PatternFeatures set, int f) {
     if (set == PatternFeatures::directional51 && f >= kTemplateFeatureCount)
         return kDirectionFeatureNames[f - kTemplateFeatureCount];
     if (set == PatternFeatures::gestures20) return kDirectionFeatureNames[f];
+    if (set == PatternFeatures::gait11)
+        return kDirectionFeatureNames[f < kGaitFirstBit ? f : f - kGaitFirstBit + kGaitFirstTrackerBit];
     if (set != PatternFeatures::relational31) return kTemplateFeatureNames[f];
     for (int s = 0; s < kSetCount; ++s) {
         if (f < kSetSize[s]) return feature_name(static_cast<FeatureSet>(s), f);

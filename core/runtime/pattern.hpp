@@ -23,31 +23,50 @@ inline constexpr double kTemplateRate = 30.0;  // template columns per second (s
 // those 39 followed by the twelve direction features (core/runtime/direction_features.hpp):
 // turning, turned and travel direction, a hand above the head, waving (docs/design.md); or
 // gestures20, those twelve and eight hand levels and motions without the 39's postures (the
-// same tracker, docs/design.md, "The gestures20 set").
-enum class PatternFeatures : std::uint8_t { relational31 = 0, templates39 = 1, directional51 = 2, gestures20 = 3 };
-inline constexpr int kPatternFeatureSets = 4;
+// same tracker, docs/design.md, "The gestures20 set"); or gait11, the tracker's turning,
+// turned and travel features and three gait features (travelling fast for the body's size,
+// no foot planted, flight), without any of the hands' or the postures (docs/design.md, "The
+// gait11 set").
+enum class PatternFeatures : std::uint8_t {
+    relational31 = 0,
+    templates39 = 1,
+    directional51 = 2,
+    gestures20 = 3,
+    gait11 = 4
+};
+inline constexpr int kPatternFeatureSets = 5;
 inline constexpr int kMaxPatternFeatures = 51;
 // One frame's features in a pattern's set, feature f as bit f.
 using PatternCode = std::uint64_t;
-// The twelve direction features of the 51 among the direction tracker's twenty.
+// The twelve direction features of the 51 among the direction tracker's features; the
+// twenty of gestures20; gait11's: the turning, turned and travel features (bits 0-7) and
+// the three gait features (the tracker's bits 20-22, gait11's 8-10).
 inline constexpr PatternCode kDirectionTwelve = 0xFFF;
+inline constexpr PatternCode kGestureTwenty = 0xFFFFF;
+inline constexpr PatternCode kGaitTravel = 0xFF;
+inline constexpr int kGaitFirstTrackerBit = 20, kGaitFirstBit = 8;
+inline constexpr PatternCode kGaitThree = 0x7;
+inline constexpr int kGaitSetCount = 11;
 int feature_count(PatternFeatures set);
-std::string_view feature_set_name(PatternFeatures set);  // "relational31", "templates39", "directional51", "gestures20"
+// "relational31", "templates39", "directional51", "gestures20", "gait11"
+std::string_view feature_set_name(PatternFeatures set);
 std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
 std::string_view pattern_feature_name(PatternFeatures set, int f);
 
 // The features of a body region in a pattern feature set, as a mask: the 31 are lower,
 // upper, mixed one after another; the 39 are upper (F1-F14), lower (F15-F26), mixed
 // (F27-F39) (spec §6); in the 51, the hands' direction features are upper, turning and
-// travel mixed; in the 20, the hands' are upper, travel lower, turning mixed.
+// travel mixed; in the 20, the hands' are upper, travel lower, turning mixed; in gait11,
+// travel and gait lower, turning mixed, and upper every feature (it has none of the upper
+// body's: so a region chosen never leaves a template without features).
 PatternCode region_mask(PatternFeatures set, FeatureSet region);
 
 // The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
 std::uint32_t combined_code(const FrameCodes& c);
 
 // One frame's codes in every set, as the per-frame path hands them to patterns: the 31,
-// the 39, and the direction tracker's twenty (its first twelve are bits 39-50 of the 51's
-// code; all twenty are the gestures20 code).
+// the 39, and the direction tracker's features (its first twelve are bits 39-50 of the 51's
+// code; its first twenty are the gestures20 code; gait11's are its bits 0-7 and 20-22).
 struct PatternFrame {
     PatternCode relational31 = 0, templates39 = 0, directions = 0;
     PatternCode code(PatternFeatures set) const {
@@ -57,7 +76,9 @@ struct PatternFrame {
             case PatternFeatures::directional51:
                 return templates39 | (directions & kDirectionTwelve) << kTemplateFeatureCount;
             case PatternFeatures::gestures20:
-                return directions;
+                return directions & kGestureTwenty;
+            case PatternFeatures::gait11:
+                return (directions & kGaitTravel) | (directions >> kGaitFirstTrackerBit & kGaitThree) << kGaitFirstBit;
             case PatternFeatures::relational31:
                 break;
         }
