@@ -664,7 +664,10 @@ TEST(GestureFeatures, TheIndexKeepsTheHandFeaturesBesideTheTwelve) {
                      compute_template_features(poses, units),
                      {},
                      compute_direction_features(poses, units)};
-    const Index built = build_index({m});
+    // Without gait11's GAI1 (written after HND1): the file as h-index wrote it, HND1 last.
+    Index built = build_index({m});
+    built.has_gait = false;
+    built.gait.clear();
     const std::string bytes = encode_index(built);
     const Index index = decode_index("turns.kdx", bytes);
     ASSERT_TRUE(index.has_hands);

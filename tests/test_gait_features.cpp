@@ -269,11 +269,12 @@ TEST(GaitFeatures, SimJogsTravelFastWithFewerFeetPlantedThanWalksAndJumpsFly) {
     }
 }
 
-// Patterns in gait11 learned on performers 1-3's jogs (the other actions as negatives):
+// Patterns in gait11 learned on performers 1 and 3's jogs (the other actions as negatives;
+// performer 2 jogs too slowly for travelling_fast, the test above):
 // on performer 4 the live stream fires exactly what search finds, and only on jogs.
 TEST(GaitFeatures, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
     std::vector<std::vector<PatternCode>> ex, neg;
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    for (std::uint64_t seed : {1, 3}) {
         const sim::Session s = gait_session(seed);
         const auto codes = offline_codes(s.motion, PatternFeatures::gait11);
         for (const sim::Label& l : s.labels)
@@ -324,7 +325,11 @@ TEST(GaitFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     Index old = built;
     old.has_gait = false;
     old.gait.clear();
-    const Index read_old = decode_index("old.kdx", encode_index(old));
+    // The file without GAI1 is the file with it less that section (the last) and the header's count.
+    const std::string bytes = encode_index(built), old_bytes = encode_index(old);
+    EXPECT_EQ(bytes.size(), old_bytes.size() + gait_section_bytes(built));
+    EXPECT_EQ(bytes.substr(20, old_bytes.size() - 20), old_bytes.substr(20));
+    const Index read_old = decode_index("old.kdx", old_bytes);
     EXPECT_FALSE(read_old.has_gait);
     EXPECT_NO_THROW(pattern_frames_of(read_old, 0, PatternFeatures::gestures20));
     EXPECT_THROW(pattern_frames_of(read_old, 0, PatternFeatures::gait11), std::invalid_argument);

@@ -96,9 +96,9 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         v.travel_speed = std::sqrt(vel.x * vel.x + vel.z * vel.z) * per_leg_;
     }
     {
-        // The gait: the slower ankle's speed, and the higher foot above the trailing ground
-        // (the lowest foot point over the window, this frame's included): both feet above it
-        // is flight.
+        // The gait: the slower ankle's speed, and the feet's lowest point above the trailing
+        // ground (the lowest foot point over the window, this frame's included): both feet
+        // above it is flight.
         const int k = std::min(seen, velocity_window_);
         const Tracked& old = at(k);
         const float l = norm(relational::trailing_velocity(now.lankle, old.lankle, k, fps_));
