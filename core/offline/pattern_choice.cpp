@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cassert>
+#include <limits>
 #include <set>
 
 #include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 
@@ -50,16 +52,11 @@ struct Candidate {
         held_mirror;  // the examples' mirror images, as `pos` against the template without their performer
     Counts held_out;
     std::vector<float> mirror;  // the examples' mirror images against the template from every example
+    std::vector<float> still;   // examples alone: each example held still against it (held_still_poses)
     MotionTemplate final;       // from every example
     float threshold = 0;
     Tally at_threshold;
 };
-
-// Without negatives the threshold comes from the examples' distances alone, kept within
-// the range of SCA'06's best thresholds (pattern_learning.hpp).
-float examples_only_threshold(const std::vector<float>& pos) {
-    return std::clamp(choose_threshold(pos, {}), kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
-}
 
 // The set a template is learned in when nothing can be measured (one performer, or no
 // negatives): learn's default for it, if the clips have it; else the first candidate.
@@ -297,17 +294,12 @@ void LearnTemplateJob::Run() const {
         return;
     }
     // Every candidate's distances, each performer left out in turn. Without negatives
-    // nothing but the examples' mirror images tells candidates apart: the rule's set and
-    // the widest (where the mirror images are told apart best), every feature (or the
-    // region given).
+    // every set with every feature (or the region given): what tells them apart is made
+    // from the examples (examples_alone_choice.hpp).
     std::vector<std::optional<FeatureSet>> regions = candidate_regions(options);
-    std::vector<PatternFeatures> sets = candidates;
+    const std::vector<PatternFeatures> sets = candidates;
     const PatternFeatures widest = widest_set(candidates);
-    if (negatives.empty()) {
-        sets = {rule_set(candidates, false)};
-        if (widest != sets.front()) sets.push_back(widest);
-        regions.resize(1);
-    }
+    if (negatives.empty()) regions.resize(1);
     const int warp = learned_template_warp(!negatives.empty());
     // Whether a performer left out can be measured on negatives of its own.
     const bool measured = performers.size() >= kMeasuredPerformers &&
@@ -350,8 +342,14 @@ void LearnTemplateJob::Run() const {
                 Candidate& k = all[c++];
                 k.final = finished_template(averaged, set, region, options.gray_delta, warp);
                 for (const LearnClip& n : negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
-                for (const LearnClip& e : examples)
+                for (const LearnClip& e : examples) {
                     k.mirror.push_back(min_distance(k.final, mirrored_sequence(e, set)));
+                    if (!negatives.empty()) continue;
+                    float nearest = std::numeric_limits<float>::infinity();
+                    for (const Sequence& still : held_still_poses(columns_in(*e.columns, set)))
+                        nearest = std::min(nearest, min_distance(k.final, still));
+                    k.still.push_back(nearest);
+                }
             }
         }
     }
@@ -369,21 +367,17 @@ void LearnTemplateJob::Run() const {
               : std::string();
     const Candidate* best = nullptr;
     if (negatives.empty()) {
-        // The rule's threshold, and below the mirror images when they are negatives; the
-        // widest set replaces the rule's only when it rejects them better.
-        for (Candidate& k : all) {
-            k.threshold = examples_only_threshold(k.pos);
-            if (apart) k.threshold = std::min(k.threshold, choose_threshold(k.pos, k.mirror));
-            k.at_threshold = tally(k.pos, apart ? k.mirror : std::vector<float>{}, k.threshold);
-        }
-        best = &all.front();
-        if (apart)
-            for (const Candidate& k : all)
-                if (k.at_threshold.f1() > best->at_threshold.f1()) best = &k;
+        std::vector<ExamplesAloneCandidate> made;
+        for (const Candidate& k : all) made.push_back({k.choice.features, k.pos, k.mirror, k.still});
+        const ExamplesAloneChoice chosen = choose_examples_alone(made, rule_set(candidates, false), widest, apart);
+        Candidate& k = all[chosen.chosen];
+        k.threshold = chosen.threshold;
+        best = &k;
         out.why = fmt::format(
-            "{} by the rule for examples alone; threshold {:.3f} from {} performers' examples, each measured against a "
-            "template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f}{}",
-            best->choice.name(), best->threshold, performers.size(),
+            "{} by the rule for examples alone{}; threshold {:.3f} from {} performers' examples, each measured against a "
+            "template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f} and below the examples "
+            "held still{}",
+            best->choice.name(), chosen.why.empty() ? "" : " (" + chosen.why + ")", best->threshold, performers.size(),
             *std::max_element(best->pos.begin(), best->pos.end()), kExamplesOnlyThresholds.lo,
             kExamplesOnlyThresholds.hi, mirror_note);
     } else {

@@ -1,0 +1,115 @@
+#include "kinedex/core/offline/examples_alone_choice.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "kinedex/core/offline/pattern_choice.hpp"
+#include "kinedex/core/offline/pattern_learning.hpp"
+
+namespace kinedex {
+namespace {
+
+double f1_at(const std::vector<float>& pos, const std::vector<float>& neg, float tau) {
+    const auto tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= tau; });
+    const auto fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= tau; });
+    const auto fn = static_cast<long>(pos.size()) - tp;
+    return 2.0 * static_cast<double>(tp) / std::max(1.0, 2.0 * static_cast<double>(tp) + fp + fn);
+}
+
+// How far the held-still poses lie from the template, relative to the left-out examples.
+float still_ratio(const ExamplesAloneCandidate& k) {
+    return (median(k.still) + kExactMatchDistance) / (median(k.left_out) + kExactMatchDistance);
+}
+
+bool tells_from_still(const ExamplesAloneCandidate& k) {
+    return differs_from_mirror_image(k.still, k.left_out);
+}
+
+float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool rule_set) {
+    std::vector<float> made = k.still;  // the clips made from the examples that are not the motion
+    if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
+    float tau = std::min(examples_only_threshold(k.left_out), choose_threshold(k.left_out, made));
+    if (!rule_set) {
+        float nearest = std::numeric_limits<float>::infinity();
+        for (float d : made)
+            if (std::isfinite(d)) nearest = std::min(nearest, d);
+        if (std::isfinite(nearest)) tau = std::min(tau, 0.5f * nearest);
+    }
+    if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
+    return tau;
+}
+
+}  // namespace
+
+float examples_only_threshold(const std::vector<float>& left_out) {
+    return std::clamp(choose_threshold(left_out, {}), kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
+}
+
+std::vector<std::vector<PatternCode>> held_still_poses(std::span<const PatternCode> example) {
+    std::vector<std::vector<PatternCode>> out;
+    if (example.empty()) return out;
+    for (const std::size_t at : {std::size_t{0}, example.size() / 2, example.size() - 1})
+        out.emplace_back(example.size(), example[at]);
+    return out;
+}
+
+ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate> candidates, PatternFeatures rule,
+                                          PatternFeatures widest, bool mirror_negatives) {
+    assert(!candidates.empty());
+    for ([[maybe_unused]] const ExamplesAloneCandidate& k : candidates)
+        assert(!k.left_out.empty() && k.still.size() == k.left_out.size() && k.mirror.size() == k.left_out.size());
+    auto index_of = [&](PatternFeatures set) {
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (candidates[i].set == set) return i;
+        return candidates.size();
+    };
+    std::size_t rule_at = index_of(rule);
+    if (rule_at == candidates.size()) rule_at = 0;
+    ExamplesAloneChoice out;
+    out.chosen = rule_at;
+    const ExamplesAloneCandidate& ruled = candidates[rule_at];
+    if (!tells_from_still(ruled)) {
+        std::size_t best = candidates.size();
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (tells_from_still(candidates[i]) &&
+                (best == candidates.size() || still_ratio(candidates[i]) > still_ratio(candidates[best])))
+                best = i;
+        if (best != candidates.size()) {
+            out.chosen = best;
+            out.why = fmt::format(
+                "the {} does not tell the examples from themselves held still (median {:.3f} against {:.3f} left out), "
+                "the {} does best ({:.3f} against {:.3f})",
+                feature_count(ruled.set), median(ruled.still), median(ruled.left_out),
+                feature_count(candidates[best].set), median(candidates[best].still),
+                median(candidates[best].left_out));
+        } else {
+            out.why = fmt::format("no set tells the examples from themselves held still (the {}: {:.3f} against {:.3f})",
+                                  feature_count(ruled.set), median(ruled.still), median(ruled.left_out));
+        }
+    }
+    const std::size_t first = out.chosen;
+    out.threshold = threshold_of(candidates[first], mirror_negatives, first == rule_at);
+    if (mirror_negatives) {
+        const std::vector<float> none;
+        double best_f1 = f1_at(candidates[first].left_out, candidates[first].mirror, out.threshold);
+        for (std::size_t i = 0; i < candidates.size(); ++i) {
+            const ExamplesAloneCandidate& k = candidates[i];
+            if (i == first || !(tells_from_still(k) || (first == rule_at && k.set == widest))) continue;
+            const float tau = threshold_of(k, mirror_negatives, i == rule_at);
+            const double f1 = f1_at(k.left_out, k.mirror, tau);
+            if (f1 > best_f1) best_f1 = f1, out.chosen = i, out.threshold = tau;
+        }
+        if (out.chosen != first)
+            out.why += fmt::format("{}the {} tells them from their mirror images better (F1 {:.3f} against {:.3f})",
+                                   out.why.empty() ? "" : "; ", feature_count(candidates[out.chosen].set), best_f1,
+                                   f1_at(candidates[first].left_out, candidates[first].mirror,
+                                         threshold_of(candidates[first], mirror_negatives, first == rule_at)));
+    }
+    return out;
+}
+
+}  // namespace kinedex

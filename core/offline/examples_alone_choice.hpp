@@ -1,0 +1,56 @@
+// Examples alone, several performers: which feature set a template is learned in and its
+// threshold, from the examples themselves (docs/patterns.md, "Several performers, examples
+// alone"). No negatives are given, so the only clips known not to be the motion are made
+// from the examples: each example held still (a gesture's pattern must not fire on its own
+// start, middle or end pose held), and, when the motion is not its own mirror image, the
+// examples' mirror images.
+#pragma once
+#include <span>
+#include <string>
+#include <vector>
+
+#include "kinedex/core/runtime/pattern.hpp"
+
+namespace kinedex {
+
+// One candidate set's distances, each over the examples in the same order.
+struct ExamplesAloneCandidate {
+    PatternFeatures set = PatternFeatures::templates39;
+    std::vector<float> left_out;  // each example against the template learned without its performer
+    std::vector<float> mirror;    // each example's mirror image against the template from every example
+    std::vector<float> still;     // each example held still, the nearest of its poses held (held_still_poses)
+};
+
+// The poses an example is held still in: its first, middle and last column, each repeated
+// for the example's length. Empty for an empty example.
+std::vector<std::vector<PatternCode>> held_still_poses(std::span<const PatternCode> example);
+
+// A distance this small counts as an exact match when two distances are compared as a
+// ratio (an eighth of the smallest threshold from examples alone): a median of 0 would
+// otherwise make any ratio infinite.
+inline constexpr float kExactMatchDistance = 0.005f;
+
+// Without negatives, the threshold halfway above the largest left-out distance, kept within
+// kExamplesOnlyThresholds (pattern_learning.hpp).
+float examples_only_threshold(const std::vector<float>& left_out);
+
+struct ExamplesAloneChoice {
+    std::size_t chosen = 0;  // index into the candidates
+    float threshold = 0;
+    std::string why;  // what was chosen and why, in a few words (after the set's name)
+};
+
+// The rule (docs/patterns.md): the rule's set (`rule`, the 39) unless its template does not
+// tell the examples from themselves held still (their median distance not apart from the
+// left-out examples', differs_from_mirror_image's test); then, of the sets whose template
+// does, the one where the held-still poses lie farthest, relative to the left-out examples.
+// When the motion is not its own mirror image (`mirror_negatives`), every set that tells
+// the examples from holding still (and the widest) is compared with it on the F1 between
+// the left-out examples and their mirror images at its threshold, the higher replacing it.
+// Each set's threshold: examples_only_threshold of the left-out distances, at most the
+// F1-best cut between them and the held-still poses (and mirror images when negatives),
+// and, in a set other than the rule's, at most halfway to the nearest of those.
+ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate> candidates, PatternFeatures rule,
+                                          PatternFeatures widest, bool mirror_negatives);
+
+}  // namespace kinedex
