@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
@@ -163,7 +164,9 @@ TEST(MirrorNegatives, OnePerformersLeftTurnRejectsARightTurn) {
 }
 
 // A motion that is its own mirror image (here a straight walk with a pair of left/right
-// features on together) gets no mirror negatives: its threshold is the rule's.
+// features on together) gets no mirror negatives: its threshold is the rule's for examples
+// alone, at most the cut against the examples held still (examples_alone_choice.hpp; this
+// hand-made walk barely changes, so its held-still poses lie near and the cut is below 0.04).
 TEST(MirrorNegatives, AMotionThatIsItsOwnMirrorImageIsLearnedAsBefore) {
     Clips ex;
     for (int p = 0; p < 3; ++p)
@@ -176,8 +179,16 @@ TEST(MirrorNegatives, AMotionThatIsItsOwnMirrorImageIsLearnedAsBefore) {
     const Pattern p = learn(ex.learn_clips(), {}, choice);
     EXPECT_FALSE(choice.mirror_negatives) << choice.why;
     EXPECT_EQ(choice.chosen.features, PatternFeatures::templates39) << "the rule's set";
-    EXPECT_EQ(tmpl(p).threshold, std::clamp(choose_threshold(tmpl(p).example_distances, {}), kExamplesOnlyThresholds.lo,
-                                            kExamplesOnlyThresholds.hi));
+    std::vector<float> still;
+    for (const ClipColumns& c : ex.columns) {
+        float nearest = 1e9f;
+        for (const auto& h : held_still_poses(c[1])) nearest = std::min(nearest, min_distance(tmpl(p), h));
+        still.push_back(nearest);
+    }
+    EXPECT_FLOAT_EQ(tmpl(p).threshold,
+                    std::min(std::clamp(choose_threshold(tmpl(p).example_distances, {}), kExamplesOnlyThresholds.lo,
+                                        kExamplesOnlyThresholds.hi),
+                             choose_threshold(tmpl(p).example_distances, still)));
 }
 
 // Sim's turning walks: learned in the 51 from performers 1-3's left turns alone, the
