@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
@@ -56,6 +57,19 @@ TEST(ExamplesAlone, ASetThatDoesNotTellTheExamplesFromHoldingStillIsReplaced) {
     EXPECT_NEAR(r.threshold, 0.03f, 1e-6f);
     EXPECT_NE(r.why.find("the 39 does not tell the examples from themselves held still"), std::string::npos) << r.why;
     EXPECT_NE(r.why.find("the 20 does best"), std::string::npos) << r.why;
+}
+
+// A left-out example the template cannot reach (inf: slower than its warp allows) does not
+// count in the test: the 20 reaches two of three at 0.01-0.03 and its held-still poses lie
+// at 0.07 or more; counted, the unreached ones would make its median infinite.
+TEST(ExamplesAlone, LeftOutExamplesTheTemplateCannotReachDoNotCountInTheHeldStillTest) {
+    const float inf = std::numeric_limits<float>::infinity();
+    const std::vector<ExamplesAloneCandidate> c = {
+        candidate(PatternFeatures::templates39, {0.02f, 0.02f, 0.03f, 0.03f}, {0.01f, 0.01f, 0.01f, 0.01f}),
+        candidate(PatternFeatures::gestures20, {0.01f, 0.03f, inf, inf}, {0.07f, 0.08f, 0.09f, 0.09f})};
+    const ExamplesAloneChoice r =
+        choose_examples_alone(c, PatternFeatures::templates39, PatternFeatures::templates39, false);
+    EXPECT_EQ(r.chosen, 1u) << r.why;
 }
 
 TEST(ExamplesAlone, WhenNoSetTellsTheExamplesFromHoldingStillTheRulesSetStays) {

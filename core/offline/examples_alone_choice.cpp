@@ -25,8 +25,13 @@ float still_ratio(const ExamplesAloneCandidate& k) {
     return (median(k.still) + kExactMatchDistance) / (median(k.left_out) + kExactMatchDistance);
 }
 
+// A left-out example the template cannot reach at all (slower or faster than its warp
+// allows) says nothing of how near the template's features come: only the others count.
 bool tells_from_still(const ExamplesAloneCandidate& k) {
-    return differs_from_mirror_image(k.still, k.left_out);
+    std::vector<float> reached;
+    for (float d : k.left_out)
+        if (std::isfinite(d)) reached.push_back(d);
+    return differs_from_mirror_image(k.still, reached);
 }
 
 float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool rule_set) {

@@ -42,7 +42,7 @@ struct ExamplesAloneChoice {
 
 // The rule (docs/patterns.md): the rule's set (`rule`, the 39) unless its template does not
 // tell the examples from themselves held still (their median distance not apart from the
-// left-out examples', differs_from_mirror_image's test); then, of the sets whose template
+// left-out examples' that it reaches at all, differs_from_mirror_image's test); then, of the sets whose template
 // does, the one where the held-still poses lie farthest, relative to the left-out examples.
 // When the motion is not its own mirror image (`mirror_negatives`), every set that tells
 // the examples from holding still (and the widest) is compared with it on the F1 between
