@@ -2,6 +2,7 @@
 // whose template tells the examples from themselves held still, and thresholds below
 // what is made from the examples (held-still poses, mirror images).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -10,6 +11,7 @@
 #include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
+#include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
@@ -133,6 +135,29 @@ TEST(ExamplesAlone, TheJobLearnsInTheSetThatSeesTheMotion) {
     const MotionTemplate& t = *p.motion_template();
     for (const auto& still : held_still_poses(columns[0][i20])) EXPECT_GT(min_distance(t, still), t.threshold);
     EXPECT_LE(min_distance(t, columns[0][i20]), t.threshold);
+}
+
+// Bandai Namco's raises and waves of one hand, from examples alone, each style left out in
+// turn: the 39 does not tell them from the examples held still, the 20 does and is chosen
+// in every fold, and the pattern rejects the mirror image (the other hand's clips: no
+// left/right hit). Before, the 39 or the 51 at thresholds of 0.04-0.08 found nearly every
+// clip (raise-up-right-hand 0.413, wave-left-hand 0.603; now 0.857 and 0.833: docs/design.md,
+// "Examples alone, several performers: the examples held still").
+TEST(ExamplesAlone, OneHandsRaiseAndWaveOfTheGameRigAreLearnedInTheTwenty) {
+    KINEDEX_REQUIRE_DATA();
+    const CliRun eval = run_kinedex("eval " + data_dir() +
+                                    "/bandai2 --examples-only --no-beside --json --class raise-up-right-hand "
+                                    "--class wave-left-hand");
+    ASSERT_EQ(eval.status, 0) << eval.err;
+    const auto j = nlohmann::json::parse(eval.out);
+    ASSERT_EQ(j["classes"].size(), 2u);
+    for (const auto& [name, c] : j["classes"].items()) {
+        EXPECT_EQ(c["feature_sets"].get<std::string>(), "20 20 20 20 20 20 20") << name;
+        EXPECT_GE(c["f1"].get<double>(), 0.8) << name;
+        EXPECT_GE(c["precision"].get<double>(), 0.85) << name;
+    }
+    EXPECT_EQ(j["left_right_hits"].get<int>(), 0);
+    EXPECT_GT(j["left_right_clips"].get<int>(), 0);
 }
 
 }  // namespace
