@@ -2,10 +2,10 @@
 // whose template tells the examples from themselves held still, and thresholds below
 // what is made from the examples (held-still poses, mirror images).
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"

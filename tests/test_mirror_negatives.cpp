@@ -185,10 +185,9 @@ TEST(MirrorNegatives, AMotionThatIsItsOwnMirrorImageIsLearnedAsBefore) {
         for (const auto& h : held_still_poses(c[1])) nearest = std::min(nearest, min_distance(tmpl(p), h));
         still.push_back(nearest);
     }
-    EXPECT_FLOAT_EQ(tmpl(p).threshold,
-                    std::min(std::clamp(choose_threshold(tmpl(p).example_distances, {}), kExamplesOnlyThresholds.lo,
-                                        kExamplesOnlyThresholds.hi),
-                             choose_threshold(tmpl(p).example_distances, still)));
+    EXPECT_FLOAT_EQ(tmpl(p).threshold, std::min(std::clamp(choose_threshold(tmpl(p).example_distances, {}),
+                                                           kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi),
+                                                choose_threshold(tmpl(p).example_distances, still)));
 }
 
 // Sim's turning walks: learned in the 51 from performers 1-3's left turns alone, the

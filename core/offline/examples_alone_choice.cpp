@@ -89,11 +89,11 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
                 "the {} does not tell the examples from themselves held still (median {:.3f} against {:.3f} left out), "
                 "the {} does best ({:.3f} against {:.3f})",
                 feature_count(ruled.set), median(ruled.still), median(ruled.left_out),
-                feature_count(candidates[best].set), median(candidates[best].still),
-                median(candidates[best].left_out));
+                feature_count(candidates[best].set), median(candidates[best].still), median(candidates[best].left_out));
         } else {
-            out.why = fmt::format("no set tells the examples from themselves held still (the {}: {:.3f} against {:.3f})",
-                                  feature_count(ruled.set), median(ruled.still), median(ruled.left_out));
+            out.why =
+                fmt::format("no set tells the examples from themselves held still (the {}: {:.3f} against {:.3f})",
+                            feature_count(ruled.set), median(ruled.still), median(ruled.left_out));
         }
     }
     const std::size_t first = out.chosen;

@@ -374,9 +374,9 @@ void LearnTemplateJob::Run() const {
         k.threshold = chosen.threshold;
         best = &k;
         out.why = fmt::format(
-            "{} by the rule for examples alone{}; threshold {:.3f} from {} performers' examples, each measured against a "
-            "template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f} and below the examples "
-            "held still{}",
+            "{} by the rule for examples alone{}; threshold {:.3f} from {} performers' examples, each measured against "
+            "a template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f} and below the "
+            "examples held still{}",
             best->choice.name(), chosen.why.empty() ? "" : " (" + chosen.why + ")", best->threshold, performers.size(),
             *std::max_element(best->pos.begin(), best->pos.end()), kExamplesOnlyThresholds.lo,
             kExamplesOnlyThresholds.hi, mirror_note);
