@@ -95,9 +95,34 @@ void RokokoSource::other_actor(const char* name) {
     if (std::strcmp(name, decoder_.actor()) == 0) return;  // the leader's, named twice in the datagram
     for (const auto& f : followers())
         if (std::strcmp(static_cast<const RokokoSource&>(*f).decoder_.actor(), name) == 0) return;
-    // Once running (or full) a body is counted, never made: that would allocate per datagram.
-    if (!can_add_performer() || !add_performer(std::unique_ptr<RokokoSource>(new RokokoSource(*this, name))))
-        ++other_bodies_;
+    if (can_add_performer()) {  // while waiting
+        add_performer(std::unique_ptr<RokokoSource>(new RokokoSource(*this, name)));
+        return;
+    }
+    // Once running an actor takes a spare made at the opening; past the most a stream takes
+    // it is counted.
+    if (auto* spare = static_cast<RokokoSource*>(next_spare())) {
+        spare->follow(name);
+        take_in(*spare);
+        return;
+    }
+    ++other_bodies_;
+}
+
+std::unique_ptr<UdpSenderSource> RokokoSource::make_spare() {
+    if (!leader_) return nullptr;
+    auto spare = std::unique_ptr<RokokoSource>(new RokokoSource(*this, ""));
+    spare->parent_ = parent_;  // the leader's skeleton's, which the late actor's poses fit
+    spare->adopted_ = adopted_;
+    spare->first_fps_ = first_fps_;
+    return spare;
+}
+
+void RokokoSource::follow(const char* actor) {
+    // A decoder of its own for the actor, in place (its name in the decoder's fixed room;
+    // the argument allocates only for a name past the string's small-string room).
+    std::destroy_at(&decoder_);
+    std::construct_at(&decoder_, static_cast<RokokoDecoder::Listener&>(*this), std::string(actor));
 }
 
 RokokoSource::RokokoSource(const RokokoOptions& options, std::stop_token stop) : RokokoSource(options) {

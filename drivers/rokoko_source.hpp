@@ -1,16 +1,16 @@
 // Frames from Rokoko Studio's live stream (Livestream, Custom, JSON v3 over UDP), bound
 // to loopback unless told otherwise. One actor of those in each datagram (?actor=NAME), or
 // every actor heard while waiting, each a performer of its own (up to
-// stream::kMaxPerformers; ?performers=N waits for N), which is said. The
-// stream's skeleton comes from the joints' positions in the first pose (Studio's actor is
-// rigid), its rate from the datagrams' "fps" (or is given). Studio's world (Unity's axes,
-// left-handed) is turned to a right-handed Y-up one once, here, by mirroring X; each
-// joint's world rotation is taken relative to Studio's T-pose (kRokokoTPose), so that the
-// skeleton's rest pose is the T-pose.
+// stream::kMaxPerformers; ?performers=N waits for N), which is said; an actor first heard
+// once the stream runs is taken in too (on the first actor's skeleton). The stream's skeleton comes from the joints'
+// positions in the first pose (Studio's actor is rigid), its rate from the datagrams' "fps" (or is given). Studio's
+// world (Unity's axes, left-handed) is turned to a right-handed Y-up one once, here, by mirroring X; each joint's world
+// rotation is taken relative to Studio's T-pose (kRokokoTPose), so that the skeleton's rest pose is the T-pose.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -53,6 +53,10 @@ private:
     RokokoSource(RokokoSource& leader, const char* actor);
     void pose(const RokokoPose& p) override;
     void other_actor(const char* name) override;
+    // A follower for an actor first heard once running, with this source's skeleton.
+    std::unique_ptr<UdpSenderSource> make_spare() override;
+    // A spare follows `actor` from now on (source thread).
+    void follow(const char* actor);
     std::string body_name() const override { return decoder_.actor(); }
     void build_skeleton(const RokokoPose& p);
     void convert(const RokokoPose& p, stream::SkeletonFrame& out) const;

@@ -71,11 +71,38 @@ bool UdpSenderSource::add_performer(std::unique_ptr<UdpSenderSource> body) {
     body->performer_ = performers();
     body->scratch_.performer = body->performer_;
     followers_.push_back(std::move(body));
+    taken_in_.store(static_cast<int>(followers_.size()), std::memory_order_release);
     return true;
 }
 
+void UdpSenderSource::make_spares() {
+    while (performer_slots() < stream::kMaxPerformers) {
+        std::unique_ptr<UdpSenderSource> spare = make_spare();
+        if (!spare) return;
+        spare->performer_ = performer_slots();
+        spare->scratch_.performer = spare->performer_;
+        spare->setup_ = setup_;  // a late body's poses are made to fit this skeleton
+        spare->humanoid_ = humanoid_;
+        spare->have_skeleton_ = true;
+        followers_.push_back(std::move(spare));
+    }
+}
+
+UdpSenderSource* UdpSenderSource::next_spare() const {
+    const auto taken = static_cast<std::size_t>(performers() - 1);
+    return out_ && clock_ && taken < followers_.size() ? followers_[taken].get() : nullptr;
+}
+
+void UdpSenderSource::take_in(UdpSenderSource& spare) {
+    assert(&spare == next_spare());
+    spare.clock_.emplace(clock_->fps());
+    spare.arrival_ns_ = arrival_ns_;
+    ++taken_in_late_;
+    taken_in_.fetch_add(1, std::memory_order_release);  // before its first frame is pushed
+}
+
 stream::StreamSetup UdpSenderSource::performer_setup(int performer) {
-    assert(performer >= 0 && performer < performers());
+    assert(performer >= 0 && performer < performer_slots());
     return performer == 0 ? setup_ : followers_[static_cast<std::size_t>(performer - 1)]->setup_;
 }
 
@@ -148,6 +175,7 @@ void UdpSenderSource::wait_for_clock(std::stop_token stop, double fps, double wa
     }
     setup_.fps = clock_->fps();
     for (auto& f : followers_) f->setup_.fps = f->clock_->fps();
+    if (census_) make_spares();
 }
 
 void UdpSenderSource::start_clock(double fps) {
@@ -185,7 +213,7 @@ void UdpSenderSource::receive(int timeout_ms) {
             if (!lock_.previous_owner().empty()) {
                 restart_decoder();
                 if (clock_) clock_->restart();
-                for (auto& f : followers_) {
+                for (const auto& f : followers()) {
                     f->restart_decoder();
                     if (f->clock_) f->clock_->restart();
                 }
@@ -202,8 +230,9 @@ void UdpSenderSource::receive(int timeout_ms) {
     const std::span<const std::uint8_t> datagram(buffer_.data(), static_cast<std::size_t>(n));
     std::size_t offset = 0;
     if (!decode(datagram, offset)) last_error_offset_ = offset;
-    // The other performers' bodies in the same datagram (their faults are the leader's).
-    for (auto& f : followers_) {
+    // The other performers' bodies in the same datagram (their faults are the leader's),
+    // a body taken in by the leader's decoding of it among them.
+    for (const auto& f : followers()) {
         f->arrival_ns_ = arrival_ns_;
         std::size_t ignored = 0;
         f->decode(datagram, ignored);
@@ -267,11 +296,12 @@ void UdpSenderSource::append_stream_counters(std::vector<std::pair<std::string, 
                            {"other_senders", lock_.refused()},
                            {"clock_jumps", clock_ ? clock_->jumps() : 0},
                            {"dropped_by_pipeline", dropped_by_pipeline_}});
-    if (followers_.empty() && other_bodies_ == 0) return;
+    if (performers() == 1 && other_bodies_ == 0) return;
     // Several performers: the others' own counts, by name.
     out.push_back({"performers", performers()});
     out.push_back({"other_bodies", other_bodies_});
-    for (const auto& f : followers_) {
+    out.push_back({"late_bodies", taken_in_late_});
+    for (const auto& f : followers()) {
         const std::string name = f->body_name();
         out.insert(out.end(), {{"lost." + name, f->lost()},
                                {"late." + name, f->late()},

@@ -11,6 +11,7 @@
 // pipeline's source thread, after the opening is done. Nothing is shared between the two
 // at the same time.
 #pragma once
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -62,9 +63,12 @@ public:
     // Several performers (docs/devices.md, "Several performers"): this source's body, then
     // the bodies it follows in the same datagrams (follow), each its own skeleton and
     // clock. Opening thread, allocate.
-    int performers() const override { return 1 + static_cast<int>(followers_.size()); }
+    int performers() const override { return 1 + taken_in_.load(std::memory_order_acquire); }
     stream::StreamSetup performer_setup(int performer) override;
     std::string performer_name(int performer) const override;
+    // Bodies first heard once running take the spare followers made when the waiting ended
+    // (make_spare; docs/devices.md, "Several performers"), up to kMaxPerformers in all.
+    int performer_slots() const override { return 1 + static_cast<int>(followers_.size()); }
     // Source thread: reports the sender, delivers the early frames, then reads datagrams
     // and reports what is new until `stop`. Allocates only in the events it reports (rare).
     void run(stream::FramePort& out, std::stop_token stop) final;
@@ -85,8 +89,23 @@ protected:
     // Whether add_performer would take one more (any thread, no allocation): ask before
     // making the body, which allocates.
     bool can_add_performer() const { return out_ == nullptr && performers() < stream::kMaxPerformers; }
-    // The bodies followed besides this one, in performer order (performer 1 on).
-    const std::vector<std::unique_ptr<UdpSenderSource>>& followers() const { return followers_; }
+    // The bodies followed besides this one, in performer order (performer 1 on): those
+    // taken in; the spares after them are not.
+    std::span<const std::unique_ptr<UdpSenderSource>> followers() const {
+        return std::span(followers_).first(static_cast<std::size_t>(performers() - 1));
+    }
+    // Opening thread, once the clocks are known, with several bodies possible (census_): a
+    // follower of no body yet, with this source's skeleton (a late body's poses are made to
+    // fit it), for a body first heard once running; null when the source takes none late.
+    // Allocates.
+    virtual std::unique_ptr<UdpSenderSource> make_spare() { return nullptr; }
+    // Source thread, while running (from a decoder's hook): the next spare follower, for the
+    // derived source to set to the body heard, then take_in(); null when there is none
+    // left (or before running: add_performer then). No allocation.
+    UdpSenderSource* next_spare() const;
+    // Source thread: the spare from next_spare() follows its body from this datagram on, on
+    // a clock of its own at this stream's rate. No allocation.
+    void take_in(UdpSenderSource& spare);
     // The name this source's body goes by as a performer (performer_name): an actor's or
     // skeleton's name, MVN's character id. Opening thread, allocates.
     virtual std::string body_name() const { return {}; }
@@ -197,7 +216,8 @@ protected:
     // every body sending at 10 Hz or more has been heard, even with the rate given (?fps=).
     static constexpr std::int64_t kCensusNs = 100'000'000;
     // Datagrams' bodies no performer follows (past kMaxPerformers, or first heard once the
-    // stream ran), counted by the derived source's decoder hook.
+    // stream ran by a source that takes none late: no make_spare), counted by the derived
+    // source's decoder hook.
     std::int64_t other_bodies_ = 0;
 
 private:
@@ -218,8 +238,14 @@ private:
     std::vector<std::uint8_t> buffer_;  // one datagram
     std::int64_t opened_ns_ = 0;
     std::int64_t dropped_by_pipeline_ = 0;
-    std::vector<std::unique_ptr<UdpSenderSource>> followers_;
-    int performer_ = 0;  // this body's, in its leader's stream
+    std::vector<std::unique_ptr<UdpSenderSource>> followers_;  // those taken in, then the spares
+    // Followers taken in (at the opening, or late): written by the source thread once
+    // running, read by any (a late performer's name).
+    std::atomic<int> taken_in_{0};
+    std::int64_t taken_in_late_ = 0;  // source thread: bodies first heard once running, taken in
+    int performer_ = 0;               // this body's, in its leader's stream
+    // The spares (make_spare), after the opening's followers (opening thread).
+    void make_spares();
 };
 
 }  // namespace kinedex::drivers

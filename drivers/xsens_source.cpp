@@ -121,9 +121,31 @@ void XsensSource::other_character(int character) {
     if (!leader_ || options_.actor >= 0) return;  // one character asked for: the others are counted by the decoder
     for (const auto& f : followers())
         if (static_cast<const XsensSource&>(*f).decoder_.character() == character) return;
-    // Once running (or full) a body is counted, never made: that would allocate per datagram.
-    if (!can_add_performer() || !add_performer(std::unique_ptr<XsensSource>(new XsensSource(*this, character))))
-        ++other_bodies_;
+    if (can_add_performer()) {  // while waiting
+        add_performer(std::unique_ptr<XsensSource>(new XsensSource(*this, character)));
+        return;
+    }
+    // Once running a body takes a spare made at the opening (making one would allocate on
+    // this thread); past the most a stream takes it is counted.
+    if (auto* spare = static_cast<XsensSource*>(next_spare())) {
+        spare->follow(character);
+        take_in(*spare);
+        return;
+    }
+    ++other_bodies_;
+}
+
+std::unique_ptr<UdpSenderSource> XsensSource::make_spare() {
+    if (!leader_) return nullptr;
+    auto spare = std::unique_ptr<XsensSource>(new XsensSource(*this, -1));
+    spare->spine_carries_ = spine_carries_;  // the leader's skeleton's, which the late body's poses fit
+    return spare;
+}
+
+void XsensSource::follow(int character) {
+    // A decoder of its own for the character, in place: no allocation.
+    std::destroy_at(&decoder_);
+    std::construct_at(&decoder_, static_cast<XsensDecoder::Listener&>(*this), character);
 }
 
 std::string XsensSource::body_name() const {

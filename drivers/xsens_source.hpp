@@ -1,7 +1,9 @@
 // Frames from Xsens MVN Analyze/Animate's network streamer: the pose as quaternions
 // (MXTP02) over UDP, bound to loopback unless told otherwise. One character of those
 // sharing the port (?actor=ID), or every character heard while waiting, each a performer
-// of its own (up to stream::kMaxPerformers; ?performers=N waits for N), which is said. The stream's skeleton
+// of its own (up to stream::kMaxPerformers; ?performers=N waits for N), which is said; a
+// character first heard once the stream runs is taken in too (on the first character's
+// skeleton), up to the same limit. The stream's skeleton
 // comes from the segments' positions in the first pose (MVN's segments are rigid, so a
 // joint's place in its parent segment is fixed), its rate from MVN's time code over the
 // first poses (or is given). MVN's Z-up world is turned to a right-handed Y-up one once,
@@ -10,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -65,6 +68,10 @@ private:
     XsensSource(XsensSource& leader, int character);
     void pose(const MvnPose& p) override;
     void other_character(int character) override;
+    // A follower for a character first heard once running, with this source's skeleton.
+    std::unique_ptr<UdpSenderSource> make_spare() override;
+    // A spare follows `character` from now on (source thread, no allocation).
+    void follow(int character);
     std::string body_name() const override;
     void build_skeleton(const MvnPose& p);
     void convert(const MvnPose& p, stream::SkeletonFrame& out) const;

@@ -15,6 +15,12 @@ void ArmedSinks::set_sinks(std::vector<std::shared_ptr<Sink>> sinks, const std::
     // The old ones no one keeps close (their sockets) outside the lock, when `old` goes.
 }
 
+void ArmedSinks::set_armed(bool armed) {
+    const std::lock_guard lock(mutex_);  // a tick under way ends first: no CC moves after the rest
+    if (armed_.exchange(armed, std::memory_order_acq_rel) && !armed)
+        for (auto& s : sinks_) s->rest();
+}
+
 void ArmedSinks::set_off(std::set<std::string> names) {
     const std::lock_guard lock(mutex_);
     off_ = std::move(names);
@@ -41,6 +47,7 @@ void ArmedSinks::trigger(const Trigger& t, const Pattern& p, double latency_us) 
 void ArmedSinks::continuous(const Continuous& c, std::span<const Pattern> patterns) {
     if (!armed()) return;
     const std::lock_guard lock(mutex_);
+    if (!armed()) return;  // disarmed meanwhile: its rest came first
     for (auto& s : sinks_) s->continuous(c, patterns);
 }
 

@@ -26,7 +26,9 @@ public:
     // while no sink is handed anything: for a change to a kept sink that must not meet a
     // trigger half-way.
     void set_sinks(std::vector<std::shared_ptr<Sink>> sinks, const std::function<void()>& under_lock = {});
-    void set_armed(bool armed) { armed_.store(armed, std::memory_order_release); }
+    // Disarming sets every output that holds a value back to rest (Sink::rest: MIDI CCs to
+    // 0): nothing is sent while disarmed, and nothing stays where the stream left it.
+    void set_armed(bool armed);
     bool armed() const { return armed_.load(std::memory_order_acquire); }
     // The patterns (by name) whose triggers are not sent.
     void set_off(std::set<std::string> names);

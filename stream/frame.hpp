@@ -61,6 +61,7 @@ struct Trigger {
     // The performer's name when the stream carries several (Source::performers); empty
     // with one. Owned by the pipeline's run.
     std::string_view performer;
+    std::int32_t performer_index = 0;  // its number in the stream (Source::performers): 0 with one
 };
 
 }  // namespace kinedex::stream

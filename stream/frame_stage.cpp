@@ -64,14 +64,15 @@ void FrameStage::setup(const StreamSetup& s) {
     segmenter_ = OnlineSegmenter{};
     own_set_ = std::make_unique<PatternSet>(patterns_, s.fps, options_.gating);
     set_ = own_set_.get();
+    matching_ = &set_->matching_for(options_.performer);
     // A stage that may be handed other patterns computes the 39 whatever the first set needs
     // (unless options.history_templates39 said not to): a template in them swapped in later
     // finds them, their windows and hysteresis, warm.
     const double history_s = options_.history_s;
     const std::size_t kept = history_s > 0 ? static_cast<std::size_t>(std::ceil(history_s * s.fps)) : 0;
-    track_templates_ = set_->matcher.uses_templates() || (kept > 0 && options_.history_templates39);
-    track_directions_ = set_->matcher.uses_directions() || (kept > 0 && options_.history_templates39);
-    track_segments_ = set_->matcher.uses_segments();
+    track_templates_ = matching_->matcher.uses_templates() || (kept > 0 && options_.history_templates39);
+    track_directions_ = matching_->matcher.uses_directions() || (kept > 0 && options_.history_templates39);
+    track_segments_ = matching_->matcher.uses_segments();
     kept_frames_.reset(kept);
     kept_segments_.reset(kept * kSetCount);  // at most one event a set a frame
     if (tap_) tap_->setup(s.fps);
@@ -87,21 +88,24 @@ void FrameStage::setup(const StreamSetup& s) {
 const PatternSet& FrameStage::use(PatternSet& next) {
     assert(ready() && !finished_);
     // The history in the order the frames came: a frame's segment events, then its codes.
+    PerformerMatching& matching = next.matching_for(options_.performer);
+    OnlineMatcher& matcher = matching.matcher;
     std::int64_t s = 0;
-    const bool segments_matter = next.matcher.uses_segments();
+    const bool segments_matter = matcher.uses_segments();
     for (std::int64_t i = 0; i < kept_frames_.size(); ++i) {
         const KeptFrame& f = kept_frames_[i];
         for (; s < kept_segments_.size() && kept_segments_[s].frame <= f.frame; ++s) {
             const KeptSegment& e = kept_segments_[s];
-            if (segments_matter && e.frame == f.frame) next.matcher.on_segment(e.set, e.code, e.start, [](int) {});
+            if (segments_matter && e.frame == f.frame) matcher.on_segment(e.set, e.code, e.start, [](int) {});
         }
-        next.matcher.push_templates(f.codes, f.frame, [](int, float) {});
+        matcher.push_templates(f.codes, f.frame, [](int, float) {});
     }
     const PatternSet& before = *set_;
     set_ = &next;
-    track_templates_ = track_templates_ || next.matcher.uses_templates();
-    track_directions_ = track_directions_ || next.matcher.uses_directions();
-    track_segments_ = next.matcher.uses_segments();
+    matching_ = &matching;
+    track_templates_ = track_templates_ || matcher.uses_templates();
+    track_directions_ = track_directions_ || matcher.uses_directions();
+    track_segments_ = matcher.uses_segments();
     return before;
 }
 

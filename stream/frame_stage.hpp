@@ -85,12 +85,14 @@ public:
     // The stream's kinematics plan (shared with the source's thread, which has its own
     // context), the template bank (for the sinks' fan-out).
     const StreamKinematics& kinematics() const { return *kinematics_; }
-    const PatternBank& bank() const { return set_->matcher.bank(); }
+    const PatternBank& bank() const { return matching_->matcher.bank(); }
     // The pattern set in use: the stage's own (built at setup) until use() replaces it.
     const PatternSet& pattern_set() const { return *set_; }
 
     // Between frames: the stage matches with `next` from the next frame on (it must outlive
-    // the stage, or the next use). `next` is first fed the kept history (options.history_s),
+    // the stage, or the next use), with the matching of its performer (options.performer;
+    // PatternSet::matching_for), which no other stage uses. That matching is first fed the
+    // kept history (options.history_s),
     // its fires ignored (they are in the past), so that a match under way for a pattern in
     // both sets goes on: from then on `next` decides as it would had it run from the start,
     // whenever each of its templates' matches began within the history (exact for every
@@ -152,7 +154,8 @@ private:
     PoseTap* tap_ = nullptr;             // options_.pose_tap
     std::int64_t continuous_every_ = 0;  // frames between progress ticks (0: none)
     std::unique_ptr<PatternSet> own_set_;
-    PatternSet* set_ = nullptr;  // in use
+    PatternSet* set_ = nullptr;              // in use
+    PerformerMatching* matching_ = nullptr;  // set_'s for this stage's performer
     Ring<KeptFrame> kept_frames_;
     Ring<KeptSegment> kept_segments_;
     std::optional<StreamKinematics> kinematics_;
@@ -221,7 +224,7 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
         ++segments_;
         if (kept_segments_.keeps()) kept_segments_.push({f.index, s.set, s.code, s.start});
         if (!track_segments_) return;
-        set_->matcher.on_segment(s.set, s.code, s.start, [&](int pattern) {
+        matching_->matcher.on_segment(s.set, s.code, s.start, [&](int pattern) {
             emit(MatchEvent{SegmentPatternFired{pattern, f.index, f.arrival_ns, options_.performer}});
             any = true;
         });
@@ -229,13 +232,14 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
     const PatternFrame pattern_codes{combined_code(codes),
                                      track_templates_ ? template_tracker_.step(f.joints.data()) : 0,
                                      track_directions_ ? direction_tracker_.step(f.joints.data()) : 0u};
-    set_->matcher.push_templates(pattern_codes, f.index, [&](int t, float score) {
+    matching_->matcher.push_templates(pattern_codes, f.index, [&](int t, float score) {
         emit(MatchEvent{TemplateFired{t, f.index, f.arrival_ns, score, options_.performer}});
         any = true;
     });
     if (any) emit(MatchEvent{FrameEnd{f.index, options_.performer}});
     if (kept_frames_.keeps()) kept_frames_.push({f.index, pattern_codes});
-    if (tap_ && tap_->wants(f.index, f.arrival_ns)) tap_->offer(f.index, f.arrival_ns, f.joints, codes);
+    if (tap_ && tap_->wants(f.index, f.arrival_ns, options_.performer))
+        tap_->offer(f.index, f.arrival_ns, f.joints, codes, options_.performer);
     if (continuous_every_ > 0 && f.index % continuous_every_ == 0) emit_progress(f.index, emit);
     last_index_ = f.index;
     last_pose_.joints = f.joints;
@@ -244,16 +248,17 @@ void FrameStage::process_pose(const PoseFrame& f, const FrameCodes& codes, Emit&
 
 template <class Emit>
 void FrameStage::emit_progress(std::int64_t frame, Emit& emit) {
-    const PatternBank& bank = set_->matcher.bank();
+    const PatternBank& bank = matching_->matcher.bank();
     // Only matches under way: the others are 0 (ContinuousCollector starts each tick so).
     for (int t : bank.running_templates()) {
         const MatchProgress p = bank.progress(t);
         if (p.progress > 0) emit(MatchEvent{Progress{t, false, p.progress, p.distance, frame, options_.performer}});
     }
     if (!set_->segment_patterns.empty()) {
-        set_->matcher.segment_bank().progress(set_->segment_progress);
+        std::vector<float>& progress = matching_->segment_progress;
+        matching_->matcher.segment_bank().progress(progress);
         for (int i : set_->segment_patterns)
-            if (const float done = set_->segment_progress[static_cast<std::size_t>(i)]; done > 0)
+            if (const float done = progress[static_cast<std::size_t>(i)]; done > 0)
                 emit(MatchEvent{Progress{i, true, done, 0.0f, frame, options_.performer}});
     }
     emit(MatchEvent{ProgressEnd{frame, options_.performer}});

@@ -372,6 +372,9 @@ void MidiSink::trigger(const Trigger&, const Pattern& p, double) {
 }
 
 void MidiSink::continuous(const Continuous& c, std::span<const Pattern> patterns) {
+    // Several performers: a CC carries the first one's progress (docs/midi.md, "Several
+    // performers"): two bodies' progress on one controller would jump between them.
+    if (c.performer_index != 0) return;
     Impl& s = *impl_;
     if (!s.cc_known || s.cc_of.size() != patterns.size()) s.learn_ccs(patterns);
     for (std::size_t i = 0; i < patterns.size(); ++i) {
@@ -386,6 +389,10 @@ void MidiSink::continuous(const Continuous& c, std::span<const Pattern> patterns
 void MidiSink::patterns_changed(std::span<const Pattern> patterns) {
     impl_->rest_ccs();
     impl_->learn_ccs(patterns);
+}
+
+void MidiSink::rest() {
+    impl_->rest_ccs();
 }
 
 void MidiSink::finish(const Summary&) {

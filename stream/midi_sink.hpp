@@ -79,6 +79,8 @@ public:
     void trigger(const Trigger& t, const Pattern& p, double latency_us) override;
     void continuous(const Continuous& c, std::span<const Pattern> patterns) override;
     void patterns_changed(std::span<const Pattern> patterns) override;
+    // Every CC this run moved back to 0 (a show disarmed).
+    void rest() override;
     // Ends every note still on at once (a stream stopped by Ctrl-C falls silent at once)
     // and sets every CC this run moved back to 0.
     void finish(const Summary& s) override;

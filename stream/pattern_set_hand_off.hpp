@@ -11,6 +11,11 @@
 // single-consumer ring, in the order taken). The events tell the sink thread only that a
 // set was taken (PatternsSwapped); which one, it asks arrive().
 //
+// Several performers: one set carries every performer's matching (PatternSet::matchings).
+// The per-frame thread takes it once and hands it to every performer's stage between the
+// same two batches (each stage runs its own matching only), then tells the sink thread by
+// one event; the sink thread arrives once, for every performer's events after it.
+//
 // Generations: the run's first set (the stage's own, not owned here) is 0, each posted set
 // the next number. Sets are taken and arrive in increasing generations, so once the sink
 // thread has arrived at generation g no thread uses a set below g: post() frees those. A

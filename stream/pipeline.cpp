@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "kinedex/core/runtime/error.hpp"
@@ -54,21 +55,27 @@ private:
 
 namespace {
 
-// The source's performers (Source::performers): each one's attributes and name.
+// The source's performers (Source::performers) and the room for late ones
+// (Source::performer_slots): each one's attributes, and the names of those known now.
 struct PerformerSetups {
-    std::vector<StreamSetup> setups;
-    std::vector<std::string> names;  // empty with one performer: its events carry no name
+    std::vector<StreamSetup> setups;  // every slot's
+    std::vector<std::string> names;   // every slot's; a late performer's once it is heard
+    int known = 1;                    // performers at the start
 };
 
 PerformerSetups performer_setups(Source& source) {
-    const int n = source.performers();
+    const int n = source.performers(), slots = source.performer_slots();
     if (n < 1 || n > kMaxPerformers)
         throw Error("the source carries " + std::to_string(n) + " performers; a stream takes 1 to " +
                     std::to_string(kMaxPerformers));
+    if (slots < n || slots > kMaxPerformers)
+        throw Error("the source keeps room for " + std::to_string(slots) + " performers (" + std::to_string(n) +
+                    " known); a stream takes up to " + std::to_string(kMaxPerformers));
     PerformerSetups p;
-    for (int k = 0; k < n; ++k) {
+    p.known = n;
+    for (int k = 0; k < slots; ++k) {
         p.setups.push_back(source.performer_setup(k));
-        p.names.push_back(n > 1 ? source.performer_name(k) : std::string());
+        p.names.push_back(k < n ? source.performer_name(k) : std::string());
     }
     return p;
 }
@@ -81,24 +88,24 @@ struct PipelineRun {
                 bool live)
         : setup(performers.setups.front()),
           names(std::move(performers.names)),
+          known(performers.known),
           frames(options.frame_queue),
           events(options.trigger_queue),
           stage(patterns, stage_options(options, options.pose_tap)) {
         stage.setup(setup);
         kinematics.push_back(&stage.kinematics());
         for (const StreamSetup& s : performers.setups) fps.push_back(s.fps);
-        // The other performers' stages: the same patterns, state of their own; the viewer
-        // watches the first.
+        // The other performers' stages (and the late ones', ready for their first frame): the
+        // same patterns, state of their own, each its own history for a swap; the viewer sees
+        // every one (PoseSample::performer).
         for (std::size_t k = 1; k < performers.setups.size(); ++k) {
-            FrameStageOptions o = stage_options(options, nullptr);
+            FrameStageOptions o = stage_options(options, options.pose_tap);
             o.performer = static_cast<std::int32_t>(k);
-            o.history_s = 0;  // kept for a swap, which several performers never have
             others.push_back(std::make_unique<FrameStage>(patterns, o));
             others.back()->setup(performers.setups[k]);
             kinematics.push_back(&others.back()->kinematics());
         }
-        first_set = &stage.pattern_set();
-        outlet.emplace(events, doorbell, live, failure.failed_flag(), first_set->matcher.bank().membership());
+        outlet.emplace(events, doorbell, live, failure.failed_flag(), stage.bank().membership());
     }
     static FrameStageOptions stage_options(const PipelineOptions& options, PoseTap* tap) {
         return {.continuous_hz = options.continuous_hz,
@@ -110,9 +117,11 @@ struct PipelineRun {
     int performers() const { return 1 + static_cast<int>(others.size()); }
     FrameStage& stage_of(int performer) { return performer == 0 ? stage : *others[performer - 1]; }
 
-    StreamSetup setup;  // performer 0's; for the pattern sets swapped in
+    StreamSetup setup;  // performer 0's
+    // Every slot's name: the sink thread's (a late performer's filled in at its first event).
     std::vector<std::string> names;
-    std::vector<double> fps;  // each performer's rate
+    int known = 1;            // performers known at the start; those after are late
+    std::vector<double> fps;  // each performer's rate; for the pattern sets swapped in
     FrameQueue frames;
     EventRing events;
     PatternSetHandOff sets;                           // the sets swapped in (before the stage, which uses them)
@@ -126,7 +135,6 @@ struct PipelineRun {
     Doorbell doorbell;    // events posted for the sinks
     Doorbell frame_bell;  // frames queued for the per-frame thread
     std::atomic<bool> source_done{false}, stage_done{false};
-    const PatternSet* first_set = nullptr;
     std::optional<EventOutlet> outlet;  // the per-frame thread's; made once the first set is
 };
 
@@ -155,8 +163,10 @@ void run_stage(PipelineRun& r, bool poll) {
         // room for the event that tells the sinks (so that it is never dropped).
         if (r.sets.posted() && r.events.write_available() > 0)
             if (PatternSet* next = r.sets.take()) {
-                r.stage.use(*next);
-                emit.use(next->matcher.bank().membership());
+                // Every performer's stage, each with its own matching of the set, fed its own
+                // history: all of them from their next frame on.
+                for (int k = 0; k < r.performers(); ++k) r.stage_of(k).use(*next);
+                emit.use(next->membership());
                 r.events.push(MatchEvent{PatternsSwapped{r.stage.next_frame()}});
                 r.doorbell.ring();
             }
@@ -187,23 +197,27 @@ struct SinkCounts {
 
 // The sink thread: events expanded to one trigger per pattern (TriggerFanOut) and handed to
 // every sink, until the stage has ended and its ring is empty.
-SinkCounts run_sinks(PipelineRun& r, const std::vector<Sink*>& sinks, double fps, bool poll) {
+SinkCounts run_sinks(PipelineRun& r, Source& source, const std::vector<Sink*>& sinks, bool poll) {
     SinkCounts counts;
-    const std::vector<Pattern>* patterns = &r.first_set->patterns;
-    std::optional<TriggerFanOut> fan_out(std::in_place, r.first_set->matcher.bank().membership(), patterns->size(),
-                                         fps);
-    std::optional<ContinuousCollector> continuous(std::in_place, r.first_set->matcher.bank().membership(),
-                                                  patterns->size(), fps);
-    // Several performers: performer 1's on (performer 0's are the two above). Their sets
-    // are never swapped (Pipeline::swap_patterns).
-    std::vector<TriggerFanOut> other_fan_outs;
-    std::vector<ContinuousCollector> other_continuous;
-    for (int k = 1; k < r.performers(); ++k) {
-        const PatternSet& set = r.stage_of(k).pattern_set();
-        const double performer_fps = r.fps[static_cast<std::size_t>(k)];
-        other_fan_outs.emplace_back(set.matcher.bank().membership(), patterns->size(), performer_fps);
-        other_continuous.emplace_back(set.matcher.bank().membership(), patterns->size(), performer_fps);
-    }
+    // Events carry their performer's name once the stream has several (a late performer
+    // names the first one's too, from its first event on).
+    bool several = r.known > 1;
+    std::vector<bool> heard(static_cast<std::size_t>(r.performers()), false);
+    for (int k = 0; k < r.known; ++k) heard[static_cast<std::size_t>(k)] = true;
+    auto name_of = [&](int k) -> std::string_view {
+        return several ? std::string_view(r.names[static_cast<std::size_t>(k)]) : std::string_view();
+    };
+    // Each performer's fan-out and continuous outputs, for the set its events come from:
+    // at first the stages' own (read before any frame), then each set swapped in.
+    const std::vector<Pattern>* patterns = &r.stage.pattern_set().patterns;
+    std::vector<std::optional<TriggerFanOut>> fan_outs(static_cast<std::size_t>(r.performers()));
+    std::vector<std::optional<ContinuousCollector>> continuous(fan_outs.size());
+    auto follow = [&](int k, const TemplateMembers& members) {
+        const double fps = r.fps[static_cast<std::size_t>(k)];
+        fan_outs[static_cast<std::size_t>(k)].emplace(members, patterns->size(), fps);
+        continuous[static_cast<std::size_t>(k)].emplace(members, patterns->size(), fps);
+    };
+    for (int k = 0; k < r.performers(); ++k) follow(k, r.stage_of(k).bank().membership());
     auto latency = std::make_unique<LatencyHistogram>();
     std::int64_t now = 0;
     int performer = 0;  // whose event is being handed on
@@ -212,13 +226,14 @@ SinkCounts run_sinks(PipelineRun& r, const std::vector<Sink*>& sinks, double fps
         // of cues; a clock read costs about as much as handing one to a sink).
         if (i % 64 == 0) now = now_ns();
         Trigger t = fired;
-        t.performer = r.names[static_cast<std::size_t>(performer)];
+        t.performer = name_of(performer);
+        t.performer_index = performer;
         const double us = static_cast<double>(now - t.arrival_ns) / 1000.0;
         latency->add(us);
         for (Sink* s : sinks) s->trigger(t, (*patterns)[static_cast<std::size_t>(t.pattern)], us);
         ++counts.triggers;
     };
-    auto fan_out_of = [&](int k) -> TriggerFanOut& { return k == 0 ? *fan_out : other_fan_outs[k - 1]; };
+    auto fan_out_of = [&](int k) -> TriggerFanOut& { return *fan_outs[static_cast<std::size_t>(k)]; };
     auto flush_all = [&] {
         for (performer = 0; performer < r.performers(); ++performer) fan_out_of(performer).flush(deliver);
     };
@@ -229,21 +244,25 @@ SinkCounts run_sinks(PipelineRun& r, const std::vector<Sink*>& sinks, double fps
         while (r.events.pop(e)) {
             polls = 0;
             if (std::holds_alternative<PatternsSwapped>(e)) {
-                performer = 0;            // swaps happen with one performer only
-                fan_out->flush(deliver);  // the events before it are the set's before, now all delivered
+                flush_all();  // every performer's events before it are the set's before, now all delivered
                 const PatternSet& after = r.sets.arrive();  // the set before it retired
                 patterns = &after.patterns;
-                fan_out.emplace(after.matcher.bank().membership(), patterns->size(), fps);
-                continuous.emplace(after.matcher.bank().membership(), patterns->size(), fps);
+                for (int k = 0; k < r.performers(); ++k) follow(k, after.membership(k));
                 for (Sink* s : sinks) s->patterns_changed(*patterns);
                 continue;
             }
             performer = performer_of(e);
-            ContinuousCollector& collector = performer == 0 ? *continuous : other_continuous[performer - 1];
+            if (!heard[static_cast<std::size_t>(performer)]) {  // a late performer's first event
+                heard[static_cast<std::size_t>(performer)] = true;
+                r.names[static_cast<std::size_t>(performer)] = source.performer_name(performer);
+                several = true;
+            }
+            ContinuousCollector& collector = *continuous[static_cast<std::size_t>(performer)];
             const bool continuous_event = collector.add(e, [&](const Continuous& tick) {
                 fan_out_of(performer).flush(deliver);  // the frame's triggers first
                 Continuous c = tick;
-                c.performer = r.names[static_cast<std::size_t>(performer)];
+                c.performer = name_of(performer);
+                c.performer_index = performer;
                 for (Sink* s : sinks) s->continuous(c, *patterns);
             });
             if (!continuous_event) fan_out_of(performer).add(e, deliver);
@@ -272,13 +291,11 @@ Pipeline::Pipeline(std::vector<Pattern> patterns, std::vector<Sink*> sinks, Pipe
 
 Summary Pipeline::run(Source& source, std::stop_token stop) {
     PerformerSetups performers = performer_setups(source);
-    const StreamSetup setup = performers.setups.front();
     const bool live = source.live();
     auto r = std::make_unique<PipelineRun>(patterns_, std::move(performers), options_, live);
     {
         const std::lock_guard lock(swap_mutex_);
-        // Swapping changes one stage's set: with several performers it is off.
-        running_ = options_.swap_history_s > 0 && r->performers() == 1 ? r.get() : nullptr;
+        running_ = options_.swap_history_s > 0 ? r.get() : nullptr;
     }
     // Whatever way run() ends, swap_patterns stops posting to this run before it is freed.
     struct EndSwaps {
@@ -309,7 +326,7 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
             r->stage_done.store(true, std::memory_order_release);
             r->doorbell.ring();
         });
-        r->failure.guard(r->halt, [&] { sunk = run_sinks(*r, sinks_, setup.fps, options_.sink_poll); });
+        r->failure.guard(r->halt, [&] { sunk = run_sinks(*r, source, sinks_, options_.sink_poll); });
     }  // both threads joined
     r->failure.rethrow();
 
@@ -352,8 +369,9 @@ bool Pipeline::swap_patterns(std::vector<Pattern> patterns) {
     const std::lock_guard lock(swap_mutex_);
     if (!running_) return false;
     // Built here, on the caller's thread; the sets no thread uses any more are freed here too.
-    running_->sets.post(
-        std::make_unique<PatternSet>(std::move(patterns), running_->setup.fps, running_->stage.gating()));
+    // A matching for each performer's stage, at its rate.
+    running_->sets.post(std::make_unique<PatternSet>(std::move(patterns), std::span<const double>(running_->fps),
+                                                     running_->stage.gating()));
     running_->frame_bell.ring();  // an idle per-frame thread takes it now
     return true;
 }

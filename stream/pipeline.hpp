@@ -32,9 +32,9 @@ struct PipelineOptions {
     // Continuous outputs (Sink::continuous): every pattern's progress, at about this rate
     // of the stream's frames; 0: none.
     double continuous_hz = 0;
-    // Patterns may be swapped while the stream runs (swap_patterns): the per-frame stage then
-    // keeps this many seconds of the stream's features to feed a new set first; 0: no
-    // swapping.
+    // Patterns may be swapped while the stream runs (swap_patterns): each performer's
+    // per-frame stage then keeps this many seconds of its features to feed a new set first;
+    // 0: no swapping.
     double swap_history_s = 0;
     // With swapping: the 39 features computed from the start (FrameStageOptions::history_templates39), for
     // sets in them swapped in later; false when only the 31 will be (a cost saved per frame).
@@ -62,10 +62,12 @@ public:
     const std::vector<Pattern>& patterns() const { return patterns_; }
 
     // Any thread, while run() runs with options.swap_history_s > 0: the stream goes on with
-    // these patterns instead, without stopping. Their matcher is built here, on the calling
-    // thread; the per-frame thread takes it between frames (no lock, no allocation there),
-    // feeds it the kept history first (FrameStage::use), and the sinks see the new patterns
-    // from the frame it takes over (Sink::patterns_changed). A second swap before the first
+    // these patterns instead, without stopping, for every performer of the source. Their
+    // matchers (one per performer, PatternSet) are built here, on the calling thread; the
+    // per-frame thread takes them between frames (no lock, no allocation there), feeds each
+    // performer's its own kept history first (FrameStage::use), and the sinks see the new
+    // patterns from the frame it takes over (Sink::patterns_changed), every performer's
+    // events before it being the patterns' before. A second swap before the first
     // was taken replaces it. Returns false when no run is under way (or swapping is off).
     bool swap_patterns(std::vector<Pattern> patterns);
     // Swaps the per-frame thread has taken so far in this run.
@@ -75,7 +77,7 @@ private:
     std::vector<Pattern> patterns_;
     std::vector<Sink*> sinks_;
     PipelineOptions options_;
-    mutable std::mutex swap_mutex_;  // callers of swap_patterns and run()'s start and end, never a run's threads
+    mutable std::mutex swap_mutex_;   // callers of swap_patterns and run()'s start and end, never a run's threads
     PipelineRun* running_ = nullptr;  // its PatternSetHandOff owns the sets swapped in
 };
 

@@ -1,12 +1,15 @@
 // The pipeline's poses for a viewer (a web page's skeleton and feature strip, an example
 // recorded from the stream): the per-frame thread offers a frame's joints and features to a
 // bounded single-producer single-consumer ring, and a side thread takes them at its own
-// pace. The per-frame thread never waits: a full ring drops the pose (counted).
+// pace. The per-frame thread never waits: a full ring drops the pose (counted). Several
+// performers (Source::performers): every performer's stage offers its poses, each sample
+// says whose, and each performer is offered at the rate one alone would be.
 #pragma once
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <boost/lockfree/spsc_queue.hpp>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -14,6 +17,7 @@
 #include "kinedex/core/runtime/feature_names.hpp"
 #include "kinedex/core/runtime/joints.hpp"
 #include "kinedex/core/runtime/vec3.hpp"
+#include "kinedex/stream/frame.hpp"
 
 namespace kinedex::stream {
 
@@ -21,7 +25,8 @@ struct PoseSample {
     std::int64_t frame = 0;
     std::int64_t arrival_ns = 0;  // steady clock, when the frame entered the pipeline
     std::array<Vec3, kJointCount> joints{};
-    FrameCodes codes{};  // the 31 features, by set
+    FrameCodes codes{};          // the 31 features, by set
+    std::int32_t performer = 0;  // whose stage offered it (Source::performers)
 };
 
 class PoseTap {
@@ -38,16 +43,19 @@ public:
 
     // The per-frame thread (FrameStage): the stream's rate, at setup.
     void setup(double fps) { every_ = std::max<std::int64_t>(1, std::llround(fps / hz_)); }
-    // Whether frame `frame`, which arrived at arrival_ns, is to be offered (then offer it).
-    bool wants(std::int64_t frame, std::int64_t arrival_ns) {
+    // Whether performer `performer`'s frame `frame`, which arrived at arrival_ns, is to be
+    // offered (then offer it).
+    bool wants(std::int64_t frame, std::int64_t arrival_ns, std::int32_t performer = 0) {
+        assert(performer >= 0 && performer < kMaxPerformers);
         if (every_frame_.load(std::memory_order_relaxed)) return true;
-        if (frame % every_ != 0 || arrival_ns < next_ns_) return false;
-        next_ns_ = arrival_ns + spacing_ns_;
+        std::int64_t& next_ns = next_ns_[static_cast<std::size_t>(performer)];
+        if (frame % every_ != 0 || arrival_ns < next_ns) return false;
+        next_ns = arrival_ns + spacing_ns_;
         return true;
     }
     void offer(std::int64_t frame, std::int64_t arrival_ns, const std::array<Vec3, kJointCount>& joints,
-               const FrameCodes& codes) {
-        if (!ring_.push(PoseSample{frame, arrival_ns, joints, codes}))
+               const FrameCodes& codes, std::int32_t performer = 0) {
+        if (!ring_.push(PoseSample{frame, arrival_ns, joints, codes, performer}))
             dropped_.store(dropped_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     }
 
@@ -59,7 +67,8 @@ private:
     boost::lockfree::spsc_queue<PoseSample> ring_;
     double hz_;
     std::int64_t spacing_ns_;
-    std::int64_t every_ = 1, next_ns_ = 0;  // the per-frame thread's
+    std::int64_t every_ = 1;                              // the per-frame thread's
+    std::array<std::int64_t, kMaxPerformers> next_ns_{};  // likewise, per performer
     std::atomic<bool> every_frame_{false};
     std::atomic<std::int64_t> dropped_{0};  // written by the per-frame thread only
 };

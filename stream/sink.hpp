@@ -38,6 +38,7 @@ struct Continuous {
     double t = 0;                               // seconds in the stream
     std::span<const PatternProgress> patterns;  // in the pipeline's pattern order
     std::string_view performer;                 // as Trigger::performer
+    std::int32_t performer_index = 0;           // likewise
 };
 
 class Sink {
@@ -52,6 +53,10 @@ public:
     // The pipeline's patterns from now on (Pipeline::swap_patterns): the triggers and ticks
     // that follow index these. On the sink thread.
     virtual void patterns_changed(std::span<const Pattern>) {}
+    // Outputs that hold a value go back to rest now (a MIDI CC to 0): a show disarmed.
+    // Never while trigger, continuous or patterns_changed runs (the caller keeps them
+    // apart: ArmedSinks calls it under its lock).
+    virtual void rest() {}
     virtual void finish(const Summary&) {}
 };
 

@@ -73,6 +73,13 @@ public:
     virtual int performers() const { return 1; }
     virtual StreamSetup performer_setup(int performer) { return performer == 0 ? setup() : StreamSetup{}; }
     virtual std::string performer_name(int /*performer*/) const { return {}; }
+    // Room for bodies first heard once the stream runs (up to kMaxPerformers in all): the
+    // performers from performers() to performer_slots() - 1, each one's stage prepared
+    // before the first frame with its performer_setup (which such a body's poses are made
+    // to fit: the first performer's skeleton), so that taking one in allocates nothing. A
+    // late performer's frames say its number; its performer_name may be asked on any thread
+    // once its first frame was pushed, and is fixed from then on. None by default.
+    virtual int performer_slots() const { return performers(); }
 
 protected:
     void report(std::string kind, std::string detail, double t) const {

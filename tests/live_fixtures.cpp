@@ -165,7 +165,9 @@ RunAllocations allocations_while_running(stream::Source& source, std::size_t cou
     const std::uint64_t after = allocations();
     stop.request_stop();
     runner.join();
-    return {port.count.load(), after - before};
+    RunAllocations run{port.count.load(), after - before, {}};
+    for (std::size_t k = 0; k < run.frames_of.size(); ++k) run.frames_of[k] = port.of[k].load();
+    return run;
 }
 
 int free_local_port(int type) {

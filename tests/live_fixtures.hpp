@@ -4,6 +4,7 @@
 #pragma once
 #include <sys/types.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -74,12 +75,15 @@ std::int64_t counter(const stream::Source& source, const std::string& name);
 // Counts frames without allocating.
 class CountingPort final : public stream::FramePort {
 public:
-    bool try_push(stream::SkeletonFrame&) override {
+    bool try_push(stream::SkeletonFrame& f) override {
         count.fetch_add(1);
+        if (f.performer >= 0 && f.performer < stream::kMaxPerformers)
+            of[static_cast<std::size_t>(f.performer)].fetch_add(1);
         return true;
     }
     bool push_wait(stream::SkeletonFrame& f) override { return try_push(f); }
     std::atomic<std::int64_t> count{0};
+    std::array<std::atomic<std::int64_t>, stream::kMaxPerformers> of{};  // by SkeletonFrame::performer
 };
 
 // A source already past its waiting (frame 0 sent) run into a CountingPort while
@@ -89,6 +93,7 @@ public:
 struct RunAllocations {
     std::int64_t frames = 0;
     std::uint64_t allocations = 0;
+    std::array<std::int64_t, stream::kMaxPerformers> frames_of{};  // by performer
 };
 RunAllocations allocations_while_running(stream::Source& source, std::size_t count,
                                          const std::function<void(std::size_t)>& send);

@@ -286,6 +286,31 @@ TEST_F(MidiOverJack, AControlChangeFollowsAPatternsProgressAndRestsAtTheEnd) {
     EXPECT_EQ(got[3].bytes, (std::array<std::uint8_t, 3>{0xb1, 21, 0}));  // at rest at the end
 }
 
+// Several performers: the CC follows performer 0's progress only; every performer's
+// trigger sends the note. A rest (a show disarmed) sets the CC moved back to 0.
+TEST_F(MidiOverJack, ACcFollowsTheFirstPerformerOnly) {
+    MidiOptions o;
+    o.per_pattern["wave"] = {2, 60, 100, 0.2, 21};
+    auto sink = virtual_sink(o);
+    const auto patterns = named({"wave"});
+    std::vector<stream::PatternProgress> progress(1);
+    auto tick = [&](float wave, std::int32_t performer) {
+        progress[0].progress = wave;
+        sink->continuous({0, 0, progress, performer == 0 ? "A" : "B", performer}, patterns);
+    };
+    tick(0.5f, 0);
+    tick(1.0f, 1);  // performer 1's: not sent
+    tick(0.5f, 1);
+    sink->rest();
+    tick(0.0f, 1);
+    sink->trigger({0, 5, 0, 0, 0.0f, "B", 1}, patterns[0], 0);
+    const auto got = wait_for(4);
+    ASSERT_EQ(got.size(), 4u);
+    EXPECT_EQ(got[0].bytes, (std::array<std::uint8_t, 3>{0xb1, 21, 64}));
+    EXPECT_EQ(got[1].bytes, (std::array<std::uint8_t, 3>{0xb1, 21, 0})) << "the rest";
+    EXPECT_EQ(got[2].bytes, (std::array<std::uint8_t, 3>{0x91, 60, 100})) << "performer 1's trigger sends the note";
+}
+
 // A show's cues changed while it runs (MidiSink::set_cues): the port stays open, so the
 // receiver connected once hears the new cue; with only_cued a pattern without a cue is
 // silent; a CC moved goes back to 0 first; a bad cue is refused and the old ones kept.

@@ -3,12 +3,15 @@
 // on as if they had run from the start, and the per-frame thread allocates nothing doing it.
 #include <chrono>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/frame_stage.hpp"
+#include "kinedex/stream/performer_batch.hpp"
 #include "kinedex/stream/pipeline.hpp"
 #include "kinedex/stream/trigger_fanout.hpp"
 #include "tests/alloc_counter.hpp"
@@ -49,7 +52,7 @@ SwapRun stage_with_swap(const std::vector<Pattern>& first, const std::vector<Pat
     stream::PatternSet next(then, m.fps);
     stream::StreamKinematics::Context context = stage.kinematics().make_context();
     stream::TriggerFanOut before(stage.bank().membership(), first.size(), m.fps),
-        after(next.matcher.bank().membership(), then.size(), m.fps);
+        after(next.membership(), then.size(), m.fps);
     std::vector<Fire> fired_before, fired_after;
     fired_before.reserve(10000);
     fired_after.reserve(10000);
@@ -83,6 +86,67 @@ SwapRun stage_with_swap(const std::vector<Pattern>& first, const std::vector<Pat
     return out;
 }
 
+// Several performers' stages on one thread, as the pipeline's per-frame thread runs them:
+// each fed its own motion frame by frame (interleaved), with `first` until frame `at`, then
+// all of them with one set made for them all (a matching each). One SwapRun per performer.
+std::vector<SwapRun> stages_with_swap(const std::vector<Pattern>& first, const std::vector<Pattern>& then,
+                                      const std::vector<Motion>& motions, int at, double history_s) {
+    const std::size_t n = motions.size();
+    std::vector<std::unique_ptr<stream::FrameStage>> stages;
+    std::vector<double> fps;
+    std::vector<stream::StreamKinematics::Context> contexts;
+    for (std::size_t k = 0; k < n; ++k) {
+        stages.push_back(std::make_unique<stream::FrameStage>(
+            first, stream::FrameStageOptions{.history_s = history_s, .performer = static_cast<std::int32_t>(k)}));
+        stages.back()->setup(setup_for(motions[k]));
+        contexts.push_back(stages.back()->kinematics().make_context());
+        fps.push_back(motions[k].fps);
+    }
+    stream::PatternSet next(then, std::span<const double>(fps));
+    std::vector<std::vector<Fire>> before(n), after(n);
+    std::vector<std::optional<stream::TriggerFanOut>> fan_before(n), fan_after(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        before[k].reserve(10000);
+        after[k].reserve(10000);
+        fan_before[k].emplace(stages[k]->bank().membership(), first.size(), fps[k]);
+        fan_after[k].emplace(next.membership(static_cast<int>(k)), then.size(), fps[k]);
+    }
+    int frames = 0;
+    for (const Motion& m : motions) frames = std::max(frames, m.frames);
+    std::uint64_t allocated = 0;
+    for (int f = 0; f < frames; ++f) {
+        const std::uint64_t a0 = allocations();
+        if (f == at)
+            for (auto& stage : stages) stage->use(next);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (f >= motions[k].frames) continue;
+            stream::QueuedFrame q = stream::PoseFrame{f, 0, {}};
+            stages[k]->kinematics().run(motions[k].frame(f), std::get<stream::PoseFrame>(q).joints, contexts[k]);
+            const bool swapped = f >= at;
+            stages[k]->process(std::span(&q, 1), [&](const stream::MatchEvent& e) {
+                EXPECT_EQ(stream::performer_of(e), static_cast<int>(k)) << "an event says whose stage";
+                (swapped ? *fan_after[k] : *fan_before[k]).add(e, [&](const stream::Trigger& t, std::size_t) {
+                    (swapped ? after[k] : before[k]).emplace_back(t.pattern, t.frame);
+                });
+            });
+        }
+        if (f >= at) allocated += allocations() - a0;
+    }
+    std::vector<SwapRun> out(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        fan_before[k]->flush(
+            [&](const stream::Trigger& t, std::size_t) { before[k].emplace_back(t.pattern, t.frame); });
+        fan_after[k]->flush([&](const stream::Trigger& t, std::size_t) { after[k].emplace_back(t.pattern, t.frame); });
+        out[k].fires = named(before[k], first);
+        for (const NamedFire& nf : named(after[k], then)) out[k].fires.push_back(nf);
+        std::sort(out[k].fires.begin(), out[k].fires.end(), [](const auto& a, const auto& b) {
+            return std::tie(a.second, a.first) < std::tie(b.second, b.first);
+        });
+        out[k].allocations = allocated;
+    }
+    return out;
+}
+
 // The sim patterns, all of them, and a first set without a quarter of their names (patterns
 // are told apart by name; some names are shared), templates and segment patterns alike.
 struct Sets {
@@ -112,6 +176,31 @@ TEST(PatternSwap, PatternsInBothSetsGoOnAndNewOnesFireAsIfTheyHadRunFromTheStart
         EXPECT_EQ(only(run.fires, sets.first, 0), only(all_along, sets.first, 0)) << "the first set's patterns go on";
         EXPECT_EQ(only(run.fires, sets.added, at), only(all_along, sets.added, at)) << "the new ones from the swap on";
         EXPECT_EQ(run.allocations, 0u) << "no allocation swapping or after";
+    }
+}
+
+// Two performers swapped at once, one set made for both: each performer's stage matches
+// with its own matching, fed its own history, so that each fires as a replay of its motion
+// alone with those patterns would; one thread runs both, allocating nothing swapping or after.
+TEST(PatternSwap, TwoPerformersSwappedAtOnceEachFireAsAloneWithoutAllocating) {
+    const sim::Session a = sim::make_session(sim::spec_for_duration(sim::all_actions(), 90, 73));
+    const sim::Session b = sim::make_session(sim::spec_for_duration(sim::all_actions(), 70, 74));
+    const Sets sets;
+    const std::vector<NamedFire> alone_a = named(offline_fires(sets.all, a.motion), sets.all);
+    const std::vector<NamedFire> alone_b = named(offline_fires(sets.all, b.motion), sets.all);
+    for (const int at : {a.labels[3].start + 10, b.labels[4].start + 15}) {
+        SCOPED_TRACE("swap at frame " + std::to_string(at));
+        const std::vector<SwapRun> runs = stages_with_swap(sets.first, sets.all, {a.motion, b.motion}, at, 8.0);
+        ASSERT_EQ(runs.size(), 2u);
+        const std::vector<NamedFire>* alone[] = {&alone_a, &alone_b};
+        for (std::size_t k = 0; k < 2; ++k) {
+            SCOPED_TRACE("performer " + std::to_string(k));
+            EXPECT_EQ(only(runs[k].fires, sets.first, 0), only(*alone[k], sets.first, 0)) << "the first set's go on";
+            EXPECT_EQ(only(runs[k].fires, sets.added, at), only(*alone[k], sets.added, at)) << "the new ones";
+            EXPECT_FALSE(only(runs[k].fires, sets.added, at).empty());
+        }
+        EXPECT_NE(only(alone_a, sets.added, at), only(alone_b, sets.added, at)) << "two different performances";
+        EXPECT_EQ(runs[0].allocations, 0u) << "no allocation swapping both or after";
     }
 }
 

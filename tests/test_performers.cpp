@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -51,6 +52,7 @@ public:
         int frames = 0;
         for (const Motion& m : bodies_) frames = std::max(frames, m.frames);
         for (int i = 0; i < frames; ++i) {
+            if (i == hook_at && hook) hook();
             if (i == warm_up) {
                 std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the pipeline drains the warm-up
                 before = allocations();
@@ -69,7 +71,9 @@ public:
         after = allocations();
     }
     int warm_up = 1000;
-    int extra_index = 0;  // added to every frame's performer (a frame of no performer)
+    int hook_at = -1;            // before this frame's bodies are pushed, hook() is called
+    std::function<void()> hook;  // (on the source's thread: the pipeline waits meanwhile)
+    int extra_index = 0;         // added to every frame's performer (a frame of no performer)
     std::uint64_t before = 0, after = 0;
 
 private:
@@ -132,6 +136,128 @@ TEST(Performers, EachFiresItsOwnTriggersTaggedAndAsAReplayOfItAlone) {
     EXPECT_EQ(sink.fired.size(), alone_a.size() + alone_b.size()) << "every trigger carries one of the names";
 }
 
+// Who fired what by name: the patterns change with a swap. It keeps each trigger's
+// pattern index and the patterns' generation (copying a name may allocate), named after
+// the run (named()).
+class NamedSink final : public stream::Sink {
+public:
+    struct Named {
+        std::string performer, pattern;
+        std::int64_t frame;
+        bool operator==(const Named&) const = default;
+    };
+    NamedSink() { indexed_.reserve(100000); }
+    void trigger(const stream::Trigger& t, const Pattern&, double) override {
+        indexed_.push_back({t.performer == "A"   ? 0
+                            : t.performer == "B" ? 1
+                                                 : -1,
+                            t.pattern, t.frame, changes.load(std::memory_order_relaxed)});
+    }
+    void patterns_changed(std::span<const Pattern> ps) override {
+        changes.fetch_add(1);
+        patterns = ps.size();
+    }
+    // generations[g]: the patterns after g swaps.
+    std::vector<Named> named(const std::vector<const std::vector<Pattern>*>& generations) const {
+        std::vector<Named> out;
+        for (const Indexed& i : indexed_)
+            out.push_back(
+                {i.performer == 0   ? "A"
+                 : i.performer == 1 ? "B"
+                                    : "?",
+                 (*generations[static_cast<std::size_t>(i.generation)])[static_cast<std::size_t>(i.pattern)].name,
+                 i.frame});
+        return out;
+    }
+    std::atomic<int> changes{0};
+    std::size_t patterns = 0;
+
+private:
+    struct Indexed {
+        int performer, pattern;
+        std::int64_t frame;
+        int generation;
+    };
+    std::vector<Indexed> indexed_;
+};
+
+// One performer's fires of the patterns named in `ps`, from frame `from` on, by frame then name.
+std::vector<std::pair<std::int64_t, std::string>> fires_named(const std::vector<NamedSink::Named>& all,
+                                                              const std::string& performer,
+                                                              const std::vector<Pattern>& ps, std::int64_t from) {
+    std::vector<std::pair<std::int64_t, std::string>> out;
+    for (const auto& f : all)
+        if (f.performer == performer && f.frame >= from &&
+            std::any_of(ps.begin(), ps.end(), [&](const Pattern& p) { return p.name == f.pattern; }))
+            out.emplace_back(f.frame, f.pattern);
+    std::sort(out.begin(), out.end());
+    return out;
+}
+std::vector<std::pair<std::int64_t, std::string>> fires_named(const std::vector<Fire>& fires,
+                                                              const std::vector<Pattern>& all,
+                                                              const std::vector<Pattern>& ps, std::int64_t from) {
+    std::vector<NamedSink::Named> named;
+    for (const auto& [p, f] : fires) named.push_back({"", all[static_cast<std::size_t>(p)].name, f});
+    return fires_named(named, "", ps, from);
+}
+
+// A live swap with two bodies (kinedex serve's Learn with two performers): the new set
+// reaches both performers' stages at once, each with state of its own, and each performer
+// fires the added patterns as a replay of it alone with them would; the first set's
+// patterns go on throughout. Once the swap is through, two performers' frames allocate
+// nothing (the per-frame thread's own swap is counted in PatternSwap.TwoPerformers...).
+TEST(Performers, ASwapReachesEveryPerformerEachFiringAsAReplayOfItAlone) {
+    const Motion a = sim_motion(51, 60), b = sim_motion(52, 45);
+    const std::vector<Pattern> all = all_sim_patterns();
+    std::vector<Pattern> first, added;  // a third of the names left out of the first set
+    {
+        std::vector<std::string> names;
+        for (const Pattern& p : all) names.push_back(p.name);
+        std::sort(names.begin(), names.end());
+        names.erase(std::unique(names.begin(), names.end()), names.end());
+        for (const Pattern& p : all)
+            ((std::lower_bound(names.begin(), names.end(), p.name) - names.begin()) % 3 == 1 ? added : first)
+                .push_back(p);
+    }
+    ASSERT_FALSE(added.empty());
+    NamedSink sink;
+    stream::PipelineOptions options;
+    options.swap_history_s = 8;
+    stream::Pipeline pipeline(first, {&sink}, options);
+    TwoBodySource source({a, b}, {"A", "B"});
+    const int at = b.frames / 3;
+    source.hook_at = at;
+    source.warm_up = at + 200;
+    double swap_ms = 0;  // swap_patterns called -> the sinks told (a figure, printed; not a target)
+    source.hook = [&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        ASSERT_TRUE(pipeline.swap_patterns(all)) << "swapping is on with two performers";
+        while (sink.changes.load() == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
+            std::this_thread::yield();
+        swap_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    };
+    const stream::Summary sum = pipeline.run(source);
+    EXPECT_EQ(sum.swaps, 1);
+    EXPECT_EQ(sink.changes.load(), 1) << "the sinks told once, for both performers";
+    std::printf(
+        "swap with two performers (%zu patterns, 8 s of history each): %.2f ms from swap_patterns to the "
+        "sinks told\n",
+        all.size(), swap_ms);
+    EXPECT_EQ(sink.patterns, all.size());
+    EXPECT_EQ(sum.dropped, 0);
+    const std::vector<Fire> alone_a = offline_fires(all, a), alone_b = offline_fires(all, b);
+    const std::vector<NamedSink::Named> fired = sink.named({&first, &all});
+    for (const auto& [name, alone] : {std::pair{std::string("A"), &alone_a}, std::pair{std::string("B"), &alone_b}}) {
+        SCOPED_TRACE("performer " + name);
+        EXPECT_EQ(fires_named(fired, name, added, at), fires_named(*alone, all, added, at))
+            << "the added patterns from the swap on, as a replay of this performer alone with them";
+        EXPECT_FALSE(fires_named(fired, name, added, at).empty());
+        EXPECT_EQ(fires_named(fired, name, first, 0), fires_named(*alone, all, first, 0))
+            << "the first set's patterns throughout";
+    }
+    EXPECT_EQ(source.after - source.before, 0u) << "heap allocations of two performers' frames after the swap";
+}
+
 TEST(Performers, PerFrameThreadAllocatesNothingOnceRunning) {
     const std::vector<Pattern> ps = all_sim_patterns();
     TaggedSink sink;
@@ -146,6 +272,71 @@ TEST(Performers, PerFrameThreadAllocatesNothingOnceRunning) {
         std::count_if(sink.fired.begin(), sink.fired.end(), [](const Tagged& t) { return t.frame > 1000; });
     EXPECT_GT(after_warm_up, 6) << "triggers fired while the allocations were counted";
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while two performers' frames went through";
+}
+
+// A body first heard once the stream runs (Source::performer_slots): A alone at first, B's
+// frames from A's frame `late_at` on, as performer 1, its stage prepared at the start.
+class LateBodySource final : public stream::Source {
+public:
+    LateBodySource(Motion a, Motion b, int late_at) : a_(std::move(a)), b_(std::move(b)), late_at_(late_at) {}
+    stream::StreamSetup setup() override { return setup_for(a_); }
+    int performer_slots() const override { return 2; }
+    stream::StreamSetup performer_setup(int k) override { return setup_for(k == 0 ? a_ : b_); }
+    std::string performer_name(int k) const override { return k == 0 ? "A" : "B"; }
+    bool live() const override { return false; }
+    void run(stream::FramePort& out, std::stop_token) override {
+        stream::SkeletonFrame f;
+        for (int i = 0; i < std::max(a_.frames, late_at_ + b_.frames); ++i) {
+            if (i == late_at_) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the pipeline drains A's frames
+                before = allocations();
+            }
+            for (int k = 0; k < 2; ++k) {
+                const Motion& m = k == 0 ? a_ : b_;
+                const int at = k == 0 ? i : i - late_at_;
+                if (at < 0 || at >= m.frames) continue;
+                f.performer = k;
+                f.channel_count = m.skeleton.channel_count;
+                std::copy(m.frame(at), m.frame(at) + f.channel_count, f.channels.begin());
+                f.index = at;
+                out.push_wait(f);
+            }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        after = allocations();
+    }
+    std::uint64_t before = 0, after = 0;
+
+private:
+    Motion a_, b_;
+    int late_at_;
+};
+
+TEST(Performers, ABodyFirstHeardLateIsTakenInAndFiresAsAReplayOfItAlone) {
+    const Motion a = sim_motion(61, 50), b = sim_motion(62, 30);
+    const int late_at = a.frames / 4;
+    const std::vector<Pattern> ps = all_sim_patterns();
+    TaggedSink sink;
+    stream::PipelineOptions options;
+    options.continuous_hz = 30;
+    stream::Pipeline pipeline(ps, {&sink}, options);
+    LateBodySource source(a, b, late_at);
+    const stream::Summary sum = pipeline.run(source);
+    EXPECT_EQ(sum.frames, a.frames + b.frames);
+    EXPECT_EQ(sum.dropped, 0);
+    const std::vector<Fire> alone_a = replay_fires(ps, a), alone_b = replay_fires(ps, b);
+    ASSERT_GT(alone_b.size(), 3u);
+    EXPECT_EQ(fires_of(sink.fired, "B"), alone_b) << "the late body's triggers, named, as a replay of it alone";
+    std::vector<Fire> a_all = fires_of(sink.fired, "A");
+    for (const Fire& f : fires_of(sink.fired, "")) a_all.push_back(f);
+    sort_fires(a_all);
+    EXPECT_EQ(a_all, alone_a) << "the first body's, unnamed while it was alone, named from the late one's on";
+    for (const Tagged& t : sink.fired)
+        if (t.performer.empty()) {
+            EXPECT_LT(t.frame, late_at + 10) << "A unnamed only before B came";
+        }
+    EXPECT_GT(sink.ticks_b, 100) << "the late body's continuous outputs come named";
+    EXPECT_EQ(source.after - source.before, 0u) << "heap allocations taking the late body in and after";
 }
 
 TEST(Performers, MoreThanTheMostIsRefusedAndAFrameOfNoPerformerIsCounted) {
@@ -305,9 +496,10 @@ TEST(Performers, MvnCharactersBeyondTheMostAreCounted) {
     EXPECT_GT(counter(source, "other_bodies"), 0) << "the two characters beyond";
 }
 
-// A character first heard once the stream runs gets no stage: counted, never made (which
-// would allocate on the source's thread).
-TEST(Performers, AnMvnCharacterFirstHeardWhileRunningIsCountedWithoutAllocating) {
+// A character first heard once the stream runs is taken in: a spare follower made at the
+// opening (making one would allocate on the source's thread) decodes it, numbered by a
+// clock of its own, as performer 1, named by its character.
+TEST(Performers, AnMvnCharacterFirstHeardWhileRunningIsTakenInWithoutAllocating) {
     const sim::XsensPerformer a = mvn_of(sim_motion(41, 5));
     drivers::XsensOptions o;
     o.port = 0;
@@ -330,11 +522,49 @@ TEST(Performers, AnMvnCharacterFirstHeardWhileRunningIsCountedWithoutAllocating)
     send(0, false);
     source.wait_for_sender({});
     ASSERT_EQ(source.performers(), 1);
-    const RunAllocations run = allocations_while_running(source, 301, [&](std::size_t i) { send(i, true); });
-    EXPECT_GE(run.frames, 300);
+    EXPECT_EQ(source.performer_slots(), stream::kMaxPerformers) << "room for the late, prepared at the opening";
+    EXPECT_EQ(source.performer_setup(1).skeleton.nodes.size(), source.performer_setup(0).skeleton.nodes.size())
+        << "a late body's stage gets the first one's skeleton";
+    const RunAllocations run = allocations_while_running(source, 301, [&](std::size_t i) { send(i, i >= 20); });
+    // The run ends once 301 frames of either came: most of each body's.
+    EXPECT_GE(run.frames_of[0], 200);
+    EXPECT_GE(run.frames_of[1], 150) << "the late character's frames, from its first pose on";
     EXPECT_EQ(run.allocations, 0u);
-    EXPECT_EQ(source.performers(), 1);
-    EXPECT_GT(counter(source, "other_bodies"), 250);
+    EXPECT_EQ(source.performers(), 2);
+    EXPECT_EQ(source.performer_name(1), "1");
+    EXPECT_EQ(counter(source, "late_bodies"), 1);
+    EXPECT_EQ(counter(source, "other_bodies"), 0);
+}
+
+// Late characters past the most a stream takes: the first ones taken in, the rest counted.
+TEST(Performers, LateMvnCharactersPastTheMostAreCounted) {
+    const sim::XsensPerformer a = mvn_of(sim_motion(41, 5));
+    drivers::XsensOptions o;
+    o.port = 0;
+    o.wait_s = 5;
+    o.fps = 120;
+    drivers::XsensSource source(o);
+    sim::UdpSender sender("127.0.0.1", source.port());
+    constexpr int kBodies = stream::kMaxPerformers + 2;
+    std::vector<std::vector<std::vector<std::uint8_t>>> frames;  // made before: making them allocates
+    for (int i = 0; i < 121; ++i) {
+        frames.emplace_back();
+        for (int k = 0; k < kBodies; ++k)
+            frames.back().push_back(sim::mvn_pose_datagrams(a.frame(i), static_cast<std::uint32_t>(i),
+                                                            static_cast<std::uint32_t>(10000 + i * 1000 / 120), k,
+                                                            23)[0]);
+    }
+    sender.send(frames[0][0]);
+    source.wait_for_sender({});
+    ASSERT_EQ(source.performers(), 1);
+    const RunAllocations run = allocations_while_running(source, frames.size(), [&](std::size_t i) {
+        for (const auto& d : frames[i]) sender.send(d);
+    });
+    EXPECT_EQ(run.allocations, 0u);
+    EXPECT_EQ(source.performers(), stream::kMaxPerformers);
+    EXPECT_EQ(counter(source, "late_bodies"), stream::kMaxPerformers - 1);
+    EXPECT_GT(counter(source, "other_bodies"), 100) << "the two characters beyond, every datagram of theirs";
+    for (int k = 1; k < stream::kMaxPerformers; ++k) EXPECT_GT(run.frames_of[static_cast<std::size_t>(k)], 50);
 }
 
 // Both performers' triggers over OSC to a loopback receiver: the address template's

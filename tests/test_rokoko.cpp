@@ -483,6 +483,38 @@ TEST(RokokoSource, ActorTakesOneOfTheActorsInEachDatagram) {
     EXPECT_GT(counter(source, "other_actors"), 0);
 }
 
+// An actor first heard once the stream runs is taken in (a spare follower made at the
+// opening), numbered by a clock of its own as performer 1 and named by Studio's name.
+TEST(RokokoSource, AnActorFirstHeardWhileRunningIsTakenIn) {
+    const sim::RokokoPerformer perf = performer_of(sim_motion(1, 11));
+    ASSERT_GE(perf.frames(), 301);
+    drivers::RokokoOptions o = on_free_port();
+    o.fps = 120;
+    drivers::RokokoSource source(o);
+    sim::UdpSender sender("127.0.0.1", source.port());
+    std::vector<Bytes> alone, both;
+    for (int i = 0; i < 301; ++i) {
+        sim::RokokoFramePose moved = perf.frame(i);
+        for (auto& j : moved.joints) j.p[0] += 3;
+        alone.push_back(sim::rokoko_datagram({{"First", &perf.frame(i), 1}}, 10 + i / 120.0, 120));
+        both.push_back(
+            sim::rokoko_datagram({{"First", &perf.frame(i), 1}, {"Second", &moved, 1}}, 10 + i / 120.0, 120));
+    }
+    sender.send(alone[0]);
+    source.wait_for_sender({});
+    ASSERT_EQ(source.performers(), 1);
+    EXPECT_EQ(source.performer_slots(), stream::kMaxPerformers);
+    const RunAllocations run = allocations_while_running(
+        source, alone.size(), [&](std::size_t i) { sender.send(i >= 20 ? both[i] : alone[i]); });
+    // The run ends once 301 frames of either came: most of each body's.
+    EXPECT_GE(run.frames_of[0], 200);
+    EXPECT_GE(run.frames_of[1], 150) << "the late actor's frames, from its first pose on";
+    EXPECT_EQ(source.performers(), 2);
+    EXPECT_EQ(source.performer_name(1), "Second");
+    EXPECT_EQ(counter(source, "late_bodies"), 1);
+    EXPECT_EQ(counter(source, "other_bodies"), 0);
+}
+
 TEST(RokokoSource, TheUriNamesItsOptionsAndRefusesOthers) {
     const drivers::RokokoOptions o = drivers::parse_rokoko_uri("0.0.0.0:14100?actor=Jo%20Doe&fps=60");
     EXPECT_EQ(o.host, "0.0.0.0");

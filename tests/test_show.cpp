@@ -23,6 +23,7 @@
 
 #include "kinedex/core/offline/show_folder.hpp"
 #include "kinedex/core/offline/text.hpp"
+#include "kinedex/stream/armed_sinks.hpp"
 #include "tests/test_support.hpp"
 
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
@@ -207,6 +208,36 @@ TEST(ShowCli, EveryRequestGoesThroughTheGuard) {
     const auto [s2, b2] = show.post("/api/show/pattern", {{"name", "nothing"}, {"enabled", false}});
     EXPECT_EQ(s2, 400);
     EXPECT_NE(b2["error"].get<std::string>().find("no pattern named 'nothing'"), std::string::npos);
+}
+
+// A show disarmed sets its outputs that hold a value back to rest (MIDI CCs to 0:
+// MidiSink::rest, tested over JACK in MidiOverJack.ACcFollowsTheFirstPerformerOnly), once per
+// disarming, and passes no tick while disarmed.
+TEST(ArmedSinks, DisarmingRestsTheOutputsOnceAndPassesNoTick) {
+    struct Counting final : stream::Sink {
+        void trigger(const stream::Trigger&, const Pattern&, double) override { ++triggers; }
+        void continuous(const stream::Continuous&, std::span<const Pattern>) override { ++ticks; }
+        void rest() override { ++rests; }
+        int triggers = 0, ticks = 0, rests = 0;
+    };
+    auto counting = std::make_shared<Counting>();
+    stream::ArmedSinks armed(true);
+    armed.set_sinks({counting});
+    Pattern p;
+    p.name = "wave";
+    armed.continuous({}, {});
+    armed.set_armed(false);
+    EXPECT_EQ(counting->rests, 1);
+    armed.set_armed(false);
+    EXPECT_EQ(counting->rests, 1) << "disarmed already: nothing moved since";
+    armed.continuous({}, {});
+    armed.trigger({}, p, 0);
+    EXPECT_EQ(counting->ticks, 1);
+    EXPECT_EQ(counting->triggers, 0);
+    armed.set_armed(true);
+    armed.continuous({}, {});
+    EXPECT_EQ(counting->ticks, 2);
+    EXPECT_EQ(counting->rests, 1) << "arming rests nothing";
 }
 
 TEST(ShowCli, CuesReachTheReceiverOnlyWhileArmedAndTheSwitchSurvivesARestart) {
