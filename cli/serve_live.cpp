@@ -96,12 +96,10 @@ public:
 
     void trigger(const stream::Trigger& t, const Pattern& p, double latency_us) override {
         if (pending_.size() == kListed) pending_.erase(pending_.begin()), ++unlisted_;
-        pending_.push_back({{"pattern", p.name},
-                            {"frame", t.frame},
-                            {"t", t.t},
-                            {"score", t.score},
-                            {"latency_us", latency_us},
-                            {"wall_ms", wall_ms_of(t.arrival_ns)}});
+        nlohmann::json fired = {{"pattern", p.name}, {"frame", t.frame},         {"t", t.t},
+                                {"score", t.score},  {"latency_us", latency_us}, {"wall_ms", wall_ms_of(t.arrival_ns)}};
+        if (!t.performer.empty()) fired["performer"] = t.performer;  // several performers: whose
+        pending_.push_back(std::move(fired));
         flush_if_due();
     }
     void continuous(const stream::Continuous& c, std::span<const Pattern> patterns) override {
@@ -112,7 +110,9 @@ public:
                               {"progress", c.patterns[i].progress},
                               {"distance", c.patterns[i].distance},
                               {"on", c.patterns[i].on}});
-        hub_.publish("progress", {{"frame", c.frame}, {"t", c.t}, {"patterns", values}});
+        nlohmann::json tick = {{"frame", c.frame}, {"t", c.t}, {"patterns", values}};
+        if (!c.performer.empty()) tick["performer"] = c.performer;
+        hub_.publish("progress", tick);
     }
     void patterns_changed(std::span<const Pattern> patterns) override {
         flush();
@@ -243,6 +243,10 @@ void LiveSession::run_stream(std::stop_token stop) {
             !replayed ? open_device(config_.device, config_.motion, stop)
                       : std::make_unique<drivers::FileReplaySource>(*replayed, config_.speed, config_.motion.load().up);
         const std::string name = source->setup().name;
+        // Several performers: each one's name, for its skeleton and triggers on the page.
+        std::vector<std::string> performers;
+        if (source->performers() > 1)
+            for (int k = 0; k < source->performers(); ++k) performers.push_back(source->performer_name(k));
         source->on_event([this, name](const stream::SourceEvent& e) {
             hub_.publish("source", {{"event", e.kind}, {"t", e.t}, {"source", name}, {"detail", e.detail}});
         });
@@ -261,22 +265,26 @@ void LiveSession::run_stream(std::stop_token stop) {
         {
             const std::lock_guard lock(mutex_);
             setup_ = setup;
+            performers_ = performers;
             have_setup_ = true;
             // A show's outputs first: a cue never waits for the page's JSON.
             std::vector<stream::Sink*> sinks = config_.sinks;
             sinks.push_back(&sink);
             pipeline.emplace(live_patterns(), std::move(sinks), options);
             pipeline_ = &*pipeline;
+            source_ = source.get();
             sink.begin({{"source", name},
                         {"fps", setup.fps},
                         {"unpaced", config_.unpaced()},
                         {"display_hz", config_.pose_hz()},
+                        {"performers", performers},
                         {"patterns", pattern_names(patterns_)}},
                        setup.fps);
         }
         const stream::Summary summary = pipeline->run(*source, stop);
         const std::lock_guard lock(mutex_);
         pipeline_ = nullptr;
+        source_ = nullptr;
         summary_ = summary_json(summary, setup.fps);
         ++runs_;
     } while (config_.loop && !stop.stop_requested());
@@ -304,21 +312,39 @@ void LiveSession::view(std::stop_token stop) {
             continue;
         }
         double fps = 0;
+        std::vector<std::string> names;
         {
             const std::lock_guard lock(mutex_);
             fps = setup_.fps;
+            // A body first heard once running (Source::performer_slots): named from its first
+            // pose on, and the first performer with it.
+            for (std::size_t i = 0; i < n && source_; ++i)
+                if (const auto k = static_cast<std::size_t>(taken[i].performer); k > 0 && k >= performers_.size()) {
+                    for (std::size_t j = performers_.size(); j <= k; ++j)
+                        performers_.push_back(source_->performer_name(static_cast<int>(j)));
+                }
+            names = performers_;
             if (recording_)
-                for (std::size_t i = 0; i < n; ++i) record(taken[i]);
+                for (std::size_t i = 0; i < n; ++i)
+                    if (taken[i].performer == 0) record(taken[i]);  // the first performer's examples
         }
         const auto now = std::chrono::steady_clock::now();
         if (now - last_sent >= every) {
             last_sent = now;
-            const stream::PoseSample& s = taken[n - 1];
-            hub_.publish("pose", {{"frame", s.frame},
-                                  {"t", fps > 0 ? static_cast<double>(s.frame) / fps : 0.0},
-                                  {"joints", joints_json(s.joints.data())},
-                                  {"features", feature_bits(s.codes)},
-                                  {"tap_dropped", tap_.dropped()}});
+            // Each performer's latest pose, one event each (named when there are several).
+            std::array<const stream::PoseSample*, stream::kMaxPerformers> latest{};
+            for (std::size_t i = 0; i < n; ++i) latest[static_cast<std::size_t>(taken[i].performer)] = &taken[i];
+            for (std::size_t k = 0; k < latest.size(); ++k) {
+                const stream::PoseSample* s = latest[k];
+                if (!s) continue;
+                nlohmann::json pose = {{"frame", s->frame},
+                                       {"t", fps > 0 ? static_cast<double>(s->frame) / fps : 0.0},
+                                       {"joints", joints_json(s->joints.data())},
+                                       {"features", feature_bits(s->codes)},
+                                       {"tap_dropped", tap_.dropped()}};
+                if (k < names.size()) pose["performer"] = names[k];
+                hub_.publish("pose", pose);
+            }
         }
         if (recording && n < taken.size()) std::this_thread::sleep_for(5ms);
     }
@@ -354,6 +380,7 @@ nlohmann::json LiveSession::state() const {
             {"runs", runs_},
             {"running", pipeline_ != nullptr},
             {"fps", have_setup_ ? setup_.fps : 0.0},
+            {"performers", performers_},
             {"patterns", pattern_names(patterns_)},
             {"recording", recording_},
             {"recording_s", setup_.fps > 0 ? recording_poses_.frames / setup_.fps : 0.0},

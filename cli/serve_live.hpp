@@ -111,7 +111,9 @@ private:
     std::map<std::string, PatternMidi> file_midi_;   // by pattern name
     std::map<std::string, double> sensitivity_;      // by pattern name; absent: 1
     stream::Pipeline* pipeline_ = nullptr;           // while a run is under way
-    stream::StreamSetup setup_;
+    stream::Source* source_ = nullptr;               // likewise: its source
+    stream::StreamSetup setup_;                      // the first performer's (what is recorded and learned is its)
+    std::vector<std::string> performers_;            // several performers' names; empty with one
     bool have_setup_ = false, recording_ = false, recording_full_ = false;
     Poses recording_poses_;
     std::int64_t recording_next_ = -1;  // the next frame number expected while recording

@@ -4,7 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 mkdir -p "$root/docs/screenshots"
-for page in library live; do
+for page in library live performers; do
   python3 "$root/tests/web/test_web.py" "${KINEDEX_BUILD_DIR:-$root/build}/bin/kinedex" "$page" "$root/docs/screenshots"
 done
 python3 "$root/tests/web/test_show_page.py" "${KINEDEX_BUILD_DIR:-$root/build}/bin/kinedex" "$root/docs/screenshots"

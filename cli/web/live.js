@@ -1,7 +1,6 @@
 // The live page: the events of /api/events (server-sent) drawn as they come.
 'use strict';
 
-const view = new SkeletonView(document.getElementById('skeleton'));
 const strip = new FeatureStrip(document.getElementById('strip'));
 const bars = document.getElementById('bars');
 const triggerList = document.getElementById('triggers');
@@ -11,7 +10,7 @@ const $ = id => document.getElementById(id);
 // newest triggers and summaries (a full-speed replay brings them faster than anyone reads,
 // and the page may stay open for hours), and how many triggers went unlisted.
 const kinedex = window.kinedex = { triggers: [], poses: 0, drawn: 0, ended: false, patterns: [], summary: null,
-                                   summaries: [], unlisted: 0 };
+                                   summaries: [], unlisted: 0, performers: [], drawnOf: {} };
 const kKeptTriggers = 10000, kKeptSummaries = 1000;
 function keepNewest(list, n) { if (list.length > 2 * n) list.splice(0, list.length - n); }
 const firedAt = new Map();  // pattern -> time its bar lit up
@@ -29,6 +28,54 @@ function setPatterns(patterns) {
     return row;
   }));
 }
+
+// Each performer's skeleton: a stream of one draws on #skeleton unnamed; a stream of several
+// (MVN characters, Motive skeletons, Rokoko actors) gets a canvas each, named below it, the
+// first performer's on #skeleton. The feature strip and the bars follow the first performer.
+const firstBody = document.querySelector('#bodies .body');
+const bodies = new Map();  // the performer's name ('' in a stream of one) -> { view, pose }
+function setPerformers(names) {
+  const wanted = names.length ? names : [''];
+  if (wanted.join('\n') === [...bodies.keys()].join('\n')) return;
+  kinedex.performers = names;
+  for (const figure of [...$('bodies').children]) if (figure !== firstBody) figure.remove();
+  bodies.clear();
+  for (const name of wanted) bodyOf(name);
+  $('bars-whose').textContent = names.length ? '(performer ' + names[0] + ')' : '';
+}
+function bodyOf(name) {
+  let body = bodies.get(name);
+  if (body) return body;
+  // A stream of one named once another body is taken in (the server names both from then on).
+  if (name && bodies.size === 1 && bodies.has('')) {
+    body = bodies.get('');
+    bodies.clear();
+    bodies.set(name, body);
+    firstBody.dataset.performer = name;
+    firstBody.querySelector('figcaption').textContent = name;
+    kinedex.performers = [name];
+    $('bars-whose').textContent = '(performer ' + name + ')';
+    return body;
+  }
+  if (name && !kinedex.performers.includes(name)) kinedex.performers.push(name);
+  const figure = bodies.size === 0 ? firstBody : firstBody.cloneNode(true);
+  const canvas = figure.querySelector('canvas');
+  if (figure !== firstBody) {
+    canvas.removeAttribute('id');
+    $('bodies').append(figure);
+  }
+  figure.dataset.performer = name;
+  figure.querySelector('figcaption').textContent = name;
+  body = { view: new SkeletonView(canvas), pose: null };
+  bodies.set(name, body);
+  // Several fit two to a row.
+  const [width, height] = bodies.size > 1 ? [180, 260] : [360, 420];
+  for (const b of bodies.values())
+    if (b.view.canvas.width !== width) { b.view.canvas.width = width; b.view.canvas.height = height; }
+  return body;
+}
+const firstPerformer = () => kinedex.performers.length ? kinedex.performers[0] : '';
+setPerformers([]);
 
 function logEvent(text) {
   const li = document.createElement('li');
@@ -48,6 +95,7 @@ events.addEventListener('hello', e => {
   const s = JSON.parse(e.data);
   if (s.live) {
     setPatterns(s.live.patterns);
+    setPerformers(s.live.performers || []);
     showExamples(s.live.examples);
     $('record-limit').textContent = 'a recording keeps at most ' + s.live.record_limit_s + ' s';
     // Opened after the stream started: no `stream` event comes until the next pass.
@@ -63,6 +111,7 @@ let lastStreamNote = -Infinity;
 events.addEventListener('stream', e => {
   const s = JSON.parse(e.data);
   setPatterns(s.patterns);
+  setPerformers(s.performers || []);
   const now = performance.now();
   if (now - lastStreamNote < 1000) return;
   lastStreamNote = now;
@@ -74,7 +123,7 @@ events.addEventListener('stream', e => {
 });
 // Events are drawn once per animation frame: a replay far faster than real time sends
 // triggers by the burst, and the page keeps up by drawing only what shows.
-let latestPose = null;
+let posed = false;  // a pose came since the last drawing
 let newTriggers = [];
 let drawScheduled = false;
 // The page draws at most once per pose (the server sends 30 a second), so that a pose and a
@@ -115,17 +164,23 @@ function draw() {
     drawProgress(latestProgress);
     latestProgress = null;
   }
-  if (latestPose) {
-    const p = latestPose;
-    latestPose = null;
-    view.draw(p.joints);
-    ++kinedex.drawn;
-    strip.push(p.features);
-    // Figures as text a few times a second: text changes cost a layout.
-    if (lastDraw - lastFigures > 250) {
-      lastFigures = lastDraw;
-      $('frame').textContent = 'frame ' + p.frame + ' (' + p.t.toFixed(1) + ' s)';
-      $('dropped').textContent = 'poses dropped ' + p.tap_dropped;
+  if (posed) {
+    posed = false;
+    for (const [name, body] of bodies) {
+      const p = body.pose;
+      if (!p) continue;
+      body.pose = null;
+      body.view.draw(p.joints);
+      kinedex.drawnOf[name] = (kinedex.drawnOf[name] || 0) + 1;
+      if (name !== firstPerformer()) continue;
+      ++kinedex.drawn;
+      strip.push(p.features);
+      // Figures as text a few times a second: text changes cost a layout.
+      if (lastDraw - lastFigures > 250) {
+        lastFigures = lastDraw;
+        $('frame').textContent = 'frame ' + p.frame + ' (' + p.t.toFixed(1) + ' s)';
+        $('dropped').textContent = 'poses dropped ' + p.tap_dropped;
+      }
     }
   }
   if (newTriggers.length && mayList(lastDraw)) {
@@ -137,8 +192,10 @@ function draw() {
     triggerList.prepend(...shown.reverse().map(({ t, record }) => {
       const delay = record.delay_ms;
       const li = document.createElement('li');
-      li.innerHTML = '<span class="trigger-name"></span> <span class="dim"></span>';
-      li.firstChild.textContent = t.pattern;
+      li.innerHTML = '<span class="performer"></span><span class="trigger-name"></span> <span class="dim"></span>';
+      li.dataset.performer = t.performer || '';
+      li.firstChild.textContent = t.performer ? t.performer + ':' : '';
+      li.children[1].textContent = t.pattern;
       li.lastChild.textContent = 'frame ' + t.frame + ', ' + t.t.toFixed(2) + ' s, score ' + t.score.toFixed(3) +
         ', ' + delay.toFixed(0) + ' ms after its frame';
       return li;
@@ -155,7 +212,9 @@ function draw() {
   }
 }
 events.addEventListener('pose', e => {
-  latestPose = JSON.parse(e.data);
+  const p = JSON.parse(e.data);
+  bodyOf(p.performer || '').pose = p;
+  posed = true;
   ++kinedex.poses;
   scheduleDraw();
 });
@@ -166,7 +225,7 @@ events.addEventListener('triggers', e => {
     // received_ms: the frame's arrival in the pipeline -> the event here; delay_ms (set when
     // drawn): -> on the page.
     const record = { pattern: t.pattern, frame: t.frame, received_ms: now - t.wall_ms, delay_ms: null,
-                     latency_us: t.latency_us };
+                     latency_us: t.latency_us, performer: t.performer || '' };
     kinedex.triggers.push(record);
     newTriggers.push({ t, record });
   }
@@ -181,8 +240,14 @@ events.addEventListener('progress', e => {
   latestProgress = e.data;
   scheduleDraw();
 });
-function drawProgress(data) {
+// Several performers: the bars are the first one's (the others' ticks are passed by).
+function progressWhose(data) {
   const c = JSON.parse(data);
+  return (c.performer || '') === firstPerformer() ? c : null;
+}
+function drawProgress(data) {
+  const c = progressWhose(data);
+  if (!c) return;
   const now = performance.now();
   for (const p of c.patterns) {
     const row = bars.querySelector(`[data-pattern="${CSS.escape(p.name)}"]`);
@@ -231,7 +296,7 @@ events.addEventListener('error', e => {
 function serverGone() {
   if (kinedex.connected === false) return;
   kinedex.connected = false;
-  view.draw(null);
+  for (const body of bodies.values()) body.view.draw(null);
   for (const fill of bars.querySelectorAll('.fill')) fill.style.transform = 'scaleX(0)';
   for (const row of bars.children) row.classList.remove('on', 'fired');
   $('source').textContent = 'the server is gone (kinedex serve stopped or unreachable): waiting for it...';

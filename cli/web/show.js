@@ -156,6 +156,7 @@ events.addEventListener('hello', e => {
   drawShow(s.show);
   drawTakes(s.takes);
   drawRecording(s.live);
+  kinedex.firstPerformer = (s.live.performers || [])[0] || '';
   $('control').textContent = 'control in: osc.udp port ' + s.control.port + ' (docs/osc.md)';
   $('source').textContent = s.live.device + (s.live.fps ? ' at ' + s.live.fps + ' frames/s' : '');
 });
@@ -165,7 +166,11 @@ events.addEventListener('recording', e => drawRecording(JSON.parse(e.data)));
 events.addEventListener('control', e => { const c = JSON.parse(e.data); say('control in: ' + (c.done || c.error), !!c.error); });
 events.addEventListener('error', e => { if (e.data) say(JSON.parse(e.data).detail, true); });
 events.addEventListener('pose', e => {
-  latestPose = JSON.parse(e.data);
+  // Several performers: the show's skeleton is the first one's (the one its takes record;
+  // the server sends it first).
+  const p = JSON.parse(e.data);
+  if (p.performer && p.performer !== (kinedex.firstPerformer = kinedex.firstPerformer || p.performer)) return;
+  latestPose = p;
   ++kinedex.poses;
   if (!drawing) { drawing = true; requestAnimationFrame(() => { drawing = false; view.draw(latestPose.joints); }); }
 });

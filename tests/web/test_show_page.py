@@ -18,24 +18,15 @@ import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cdp  # noqa: E402
+import harness  # noqa: E402
+from harness import check, fail, run  # noqa: E402
 
 KINEDEX = os.path.abspath(sys.argv[1])
 SHOTS = sys.argv[2] if len(sys.argv) > 2 else None
 WORK = tempfile.mkdtemp(prefix="kinedex-show-page-")
 
 
-def fail(message):
-    print("FAILED: " + message)
-    sys.exit(1)
-
-
-def check(condition, message):
-    if not condition:
-        fail(message)
-
-
-def run(*args):
-    return subprocess.run([KINEDEX, *args], cwd=WORK, check=True, capture_output=True, text=True).stdout
+harness.use(KINEDEX, WORK)
 
 
 class OscReceiver:

@@ -17,6 +17,8 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cdp  # noqa: E402
+import harness  # noqa: E402
+from harness import check, fail, run  # noqa: E402
 
 KINEDEX = os.path.abspath(sys.argv[1])
 SHOTS = sys.argv[2] if len(sys.argv) > 2 else None
@@ -25,18 +27,7 @@ ORANGE, LANE_BACKGROUND = (0xFF, 0xB7, 0x4D), (0x26, 0x2A, 0x31)  # takes.js's f
 LANE_PX = 14
 
 
-def fail(message):
-    print("FAILED: " + message)
-    sys.exit(1)
-
-
-def check(condition, message):
-    if not condition:
-        fail(message)
-
-
-def run(*args):
-    return subprocess.run([KINEDEX, *args], cwd=WORK, check=True, capture_output=True, text=True).stdout
+harness.use(KINEDEX, WORK)
 
 
 def replay_frames(take, pattern_file, sensitivity):

@@ -3,7 +3,7 @@ against the command's own output. One case per invocation (ctest runs each):
 
     test_web.py KINEDEX CASE [SCREENSHOT_DIR]
 
-CASE: endpoints, library, live, flood, learn; hostile, limits, crossorigin (issue 33: the
+CASE: endpoints, library, live, flood, learn, performers; hostile, limits, crossorigin (issue 33: the
 server against hostile clients, its limits, and another site's page in the same browser).
 
 Every case makes its sim sessions, patterns and index in a scratch folder, starts
@@ -11,6 +11,7 @@ Every case makes its sim sessions, patterns and index in a scratch folder, start
 import json
 import os
 import re
+import socket
 import shutil
 import subprocess
 import sys
@@ -23,6 +24,8 @@ import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cdp  # noqa: E402
+import harness  # noqa: E402
+from harness import check, fail, run  # noqa: E402
 
 KINEDEX = os.path.abspath(sys.argv[1])
 CASE = sys.argv[2]
@@ -31,18 +34,7 @@ WORK = tempfile.mkdtemp(prefix="kinedex-web-")
 ACTIONS = ("squat", "jump", "kick_left", "wave", "clap")
 
 
-def fail(message):
-    print("FAILED: " + message)
-    sys.exit(1)
-
-
-def check(condition, message):
-    if not condition:
-        fail(message)
-
-
-def run(*args):
-    return subprocess.run([KINEDEX, *args], cwd=WORK, check=True, capture_output=True, text=True).stdout
+harness.use(KINEDEX, WORK)
 
 
 def labels(name):
@@ -347,6 +339,77 @@ def case_live():
               "the skeleton is cleared once the server is gone")
         print("live page: a page opened late names the stream; a stopped server is said, the skeleton cleared")
     finally:
+        browser.close()
+        server.stop()
+
+
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def case_performers():
+    """Two sim performers in one Xsens MVN stream (`kinedex send --to xsens:... A --with B`):
+    the live page draws a skeleton for each, named by its MVN character ("0", "1"), tags every
+    trigger with its performer, and each performer's triggers are as many as `kinedex replay`
+    of its clip alone fires (within the network sources' tolerance, tests/live_fixtures.hpp).
+    Learn from the first performer's recording goes live with both performers (issue 34)."""
+    patterns = make_library()
+    run("sim", "-o", "other.bvh", "--seconds", "30", "--seed", "98")
+    alone = {}
+    for name, clip in (("0", "show.bvh"), ("1", "other.bvh")):
+        lines = run("replay", clip, "--speed", "max", "--patterns", *patterns, "--json").splitlines()
+        alone[name] = sorted(e["trigger"] for e in map(json.loads, lines) if "trigger" in e)
+    port = free_udp_port()
+    server = Server("--device", f"xsens:127.0.0.1:{port}?performers=2&wait=60", "--patterns", *patterns)
+    browser = cdp.Browser()
+    sender = None
+    try:
+        page = browser.open(server.page("live.html"))
+        page.wait_for("window.kinedex && kinedex.connected", 30, "the page connected")
+        sender = subprocess.Popen([KINEDEX, "send", "--to", f"xsens:127.0.0.1:{port}", "show.bvh", "--with", "other.bvh",
+                                   "--speed", "2"], cwd=WORK, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        page.wait_for("kinedex.performers.join() === '0,1' && (kinedex.drawnOf['0'] || 0) > 5 && "
+                      "(kinedex.drawnOf['1'] || 0) > 5", 60, "both performers' skeletons drawn")
+        page.wait_for("new Set(kinedex.triggers.map(t => t.performer)).size === 2", 60, "both performers' triggers")
+        figures = page.eval("[...document.querySelectorAll('#bodies .body')].map(f => "
+                            "[f.querySelector('figcaption').textContent, kinedexInkedPixels(f.querySelector('canvas'))])")
+        check([f[0] for f in figures] == ["0", "1"], f"the skeletons are named {figures}")
+        check(all(f[1] > 300 for f in figures), f"a skeleton is blank: {figures}")
+        tagged = page.eval("[...document.querySelectorAll('#triggers li')].map(li => li.dataset.performer + ' ' + "
+                           "li.textContent)")
+        check(tagged and all(t.split(" ")[0] in ("0", "1") and t.split(" ")[1].startswith(t.split(" ")[0] + ":")
+                             for t in tagged), f"a listed trigger names no performer: {tagged[:5]}")
+        if SHOTS:
+            page.screenshot(os.path.join(SHOTS, "live-performers.png"))
+        # Learn with two performers: the first one's recording, learned, live in both stages.
+        status, r = server.post("api/record/start")
+        check(status == 200, f"record start: {status} {r}")
+        time.sleep(1.5)
+        status, r = server.post("api/record/stop", {"label": "sway"})
+        check(status == 200, f"record stop: {status} {r}")
+        status, r = server.post("api/learn", {"label": "sway"})
+        check(status == 200 and r.get("live") is True, f"learn with two performers did not go live: {status} {r}")
+        page.wait_for("kinedex.patterns.includes('sway')", 20, "the learned pattern on the page")
+        check(sender.wait(timeout=120) == 0, f"kinedex send failed: {sender.stderr.read()}")
+        time.sleep(2)
+        got = {}
+        for t in page.eval("kinedex.triggers"):
+            if t["pattern"] != "sway":
+                got.setdefault(t["performer"], []).append(t["pattern"])
+        for name in ("0", "1"):
+            mine = sorted(got.get(name, []))
+            check(abs(len(mine) - len(alone[name])) <= max(2, len(alone[name]) // 10),
+                  f"performer {name}: the page has {len(mine)} triggers {mine}, its clip replayed alone "
+                  f"{len(alone[name])} {alone[name]}")
+        print(f"performers page: two skeletons named {[f[0] for f in figures]} ({[f[1] for f in figures]} pixels), "
+              f"triggers tagged, {len(got.get('0', []))} and {len(got.get('1', []))} as replay's "
+              f"{len(alone['0'])} and {len(alone['1'])}; learn went live with two performers")
+    finally:
+        if sender and sender.poll() is None:
+            sender.terminate()
+            sender.wait()
         browser.close()
         server.stop()
 
@@ -789,6 +852,6 @@ async function attempt(name, f) {{
 
 try:
     {"hostile": case_hostile, "limits": case_limits, "crossorigin": case_crossorigin, "endpoints": case_endpoints, "library": case_library, "live": case_live, "flood": case_flood,
-     "learn": case_learn}[CASE]()
+     "learn": case_learn, "performers": case_performers}[CASE]()
 finally:
     shutil.rmtree(WORK, ignore_errors=True)

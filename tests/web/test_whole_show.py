@@ -36,6 +36,8 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cdp  # noqa: E402
+import harness  # noqa: E402
+from harness import check, fail, run  # noqa: E402
 
 KINEDEX = os.path.abspath(sys.argv[1])
 RECEIVERS = os.path.abspath(sys.argv[2])
@@ -48,23 +50,14 @@ DECIMATION_SLACK = 4  # 120 frames/s matched at 30 (the sim performer's rate ove
 TIME_SLACK_S = 0.040
 
 
-def fail(message):
-    print("FAILED: " + message)
-    try:  # what the show said of its stream (frames lost, late, other senders)
-        with open(os.path.join(WORK, "show.err")) as f:
-            print("show's stderr (last lines):\n" + "".join(f.readlines()[-15:]))
-    except OSError:
-        pass
-    sys.exit(1)
+def print_show_err():
+    """What the show said of its stream (frames lost, late, other senders), on a failure."""
+    with open(os.path.join(WORK, "show.err")) as f:
+        print("show's stderr (last lines):\n" + "".join(f.readlines()[-15:]))
 
 
-def check(condition, message):
-    if not condition:
-        fail(message)
-
-
-def run(*args):
-    return subprocess.run([KINEDEX, *args], cwd=WORK, check=True, capture_output=True, text=True).stdout
+harness.use(KINEDEX, WORK)
+harness.on_fail(print_show_err)
 
 
 def free_udp_port():
