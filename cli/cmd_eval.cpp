@@ -223,10 +223,10 @@ Command add_eval_command(CLI::App& app) {
                     "chooses: per "
                     "class, from the training actors)")
         ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11"}));
-    auto kind = std::make_shared<std::string>("auto");
+    auto kind = std::make_shared<std::string>("template");
     cmd->add_option("--kind", *kind,
-                    "Kind of the patterns: auto (as kinedex learn chooses it per class, a template or a segment "
-                    "pattern) or template")
+                    "Kind of the patterns: template (the default, as kinedex learn's) or auto (as kinedex learn "
+                    "--kind auto chooses it per class, a template or a segment pattern)")
         ->check(CLI::IsMember({"auto", "template"}));
     auto threads = std::make_shared<unsigned>(all_cores());
     cmd->add_option("--threads", *threads,

@@ -40,7 +40,7 @@ namespace kinedex::cli {
 namespace {
 
 struct LearnArgs {
-    std::string out, name, set = "auto", features = "auto", kind = "auto", mode = "adaptive", only;
+    std::string out, name, set = "auto", features = "auto", kind = "template", mode = "adaptive", only;
     double slack = 2.0, refractory = 0;
     std::vector<std::string> clips, negatives;
     // Who performed each clip (empty: not known), beside clips and negatives once read.
@@ -350,9 +350,9 @@ Command add_learn_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand(
         "learn", "Learn a pattern from example clips of one action: a motion template, or a segment pattern");
     cmd->add_option("--kind", a->kind,
-                    "auto (the default: a motion template, or a segment pattern where it does clearly better for "
-                    "each performer left out in turn, docs/patterns.md), template (a motion template from one or more "
-                    "examples) or segments (the F-segments the examples share in one set, answered from the index and "
+                    "template (the default: a motion template from one or more examples), auto (a motion template, "
+                    "or a segment pattern where it does clearly better for each performer left out in turn, "
+                    "docs/patterns.md) or segments (the F-segments the examples share in one set, answered from the index and "
                     "live on segment events)")
         ->check(CLI::IsMember({"auto", "template", "segments"}));
     cmd->add_option("--mode", a->mode, "Segment patterns: exact, fuzzy or adaptive (default)")

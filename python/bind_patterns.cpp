@@ -43,7 +43,7 @@ Pattern learn_template_from(const std::string& name, const std::vector<ClipFeatu
     for (std::size_t i = 0; i < nc.size(); ++i)
         n.push_back({&nc[i], negative_performers.empty() ? "" : negative_performers[i], neg[i].codes(),
                      neg[i].motion.poses.fps});
-    // As kinedex learn: the kind chosen by the same job (kind "auto").
+    // As kinedex learn: the same job (the kind chosen only with kind "auto").
     Pattern p;
     LearnPatternJob job;
     job.name = name;
@@ -137,12 +137,13 @@ void bind_patterns(py::module_& m) {
         "load_pattern", [](const std::string& path) { return pattern_from_json(path, read_file(path)); },
         py::arg("path"), "Reads a pattern file (refused, naming the field, when damaged).");
     m.def("learn", &learn, py::arg("name"), py::arg("examples"), py::arg("negatives") = std::vector<std::string>{},
-          py::arg("kind") = "auto", py::arg("features") = "auto", py::arg("set") = "auto",
+          py::arg("kind") = "template", py::arg("features") = "auto", py::arg("set") = "auto",
           py::arg("performers") = std::vector<std::string>{},
           py::arg("negative_performers") = std::vector<std::string>{},
           "Learns a pattern from example clips (FILE or FILE@START:END), with negatives for its threshold, as "
-          "kinedex learn does: with performers (one per example) the kind (auto: a template or a segment pattern), "
-          "set, region and threshold are chosen leaving each performer out in turn (docs/patterns.md).");
+          "kinedex learn does: with performers (one per example) the set, region and threshold are chosen leaving "
+          "each performer out in turn, and with kind='auto' the kind too, a template or a segment pattern "
+          "(docs/patterns.md).");
 }
 
 }  // namespace kinedex::python

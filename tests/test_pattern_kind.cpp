@@ -185,7 +185,7 @@ TEST(PatternKind, WithoutFoldsToMeasureByATemplateByTheRule) {
     EXPECT_EQ(fixed.pattern.motion_template()->threshold, p.motion_template()->threshold);
 }
 
-// `kinedex learn` with its defaults, from three sim performers' labelled sessions: it says
+// `kinedex learn --kind auto`, from three sim performers' labelled sessions: it says
 // which kind it chose and why, and the file it writes fires in `replay` where `search` of an
 // index finds it.
 TEST(PatternKind, LearnSaysWhichKindAndItsFileRoundTripsThroughReplay) {
@@ -209,8 +209,13 @@ TEST(PatternKind, LearnSaysWhichKindAndItsFileRoundTripsThroughReplay) {
     }
     labels.close();
     const std::string pattern = (dir / "squat.json").string(), show = (dir / "show.bvh").string();
-    const CliRun learned = run_kinedex("learn --name squat -o " + pattern + " --labels " +
+    const CliRun learned = run_kinedex("learn --kind auto --name squat -o " + pattern + " --labels " +
                                        (dir / "labels.tsv").string() + " --class squat");
+    // Learn's default is a template, with no word on the kind.
+    const CliRun plain = run_kinedex("learn --name squat -o " + (dir / "plain.json").string() + " --labels " +
+                                     (dir / "labels.tsv").string() + " --class squat");
+    ASSERT_EQ(plain.status, 0) << plain.err;
+    EXPECT_EQ(plain.out.find("segment pattern"), std::string::npos) << plain.out;
     ASSERT_EQ(learned.status, 0) << learned.err;
     const std::size_t chosen = learned.out.find("\nchosen: ");
     ASSERT_NE(chosen, std::string::npos) << learned.out;
