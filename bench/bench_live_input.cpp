@@ -52,9 +52,9 @@ void BM_VmcDecodeFrame(benchmark::State& state) {
     const auto packets = bundles();
     Count count;
     drivers::VmcDecoder decoder(count);
-    std::size_t i = 0, offset = 0;
+    std::size_t i = 0;
     for (auto _ : state) {
-        decoder.feed(packets[i++ % packets.size()], offset);
+        decoder.feed(packets[i++ % packets.size()]);
         benchmark::DoNotOptimize(count.frames);
     }
     state.counters["bytes"] = static_cast<double>(packets[0].size());
@@ -104,14 +104,13 @@ void BM_XsensDecodeFrame(benchmark::State& state) {
     CountPoses count;
     drivers::XsensDecoder decoder(count);
     std::uint32_t sample = 0;
-    std::size_t offset = 0;
     for (auto _ : state) {
         // The sample counter moves on each pose (a repeated one would be skipped unread).
         auto& pose = poses[sample % poses.size()];
         for (auto& d : pose) {
             d[6] = static_cast<std::uint8_t>(sample >> 24), d[7] = static_cast<std::uint8_t>(sample >> 16);
             d[8] = static_cast<std::uint8_t>(sample >> 8), d[9] = static_cast<std::uint8_t>(sample);
-            decoder.feed(d, offset);
+            decoder.feed(d);
         }
         ++sample;
         benchmark::DoNotOptimize(count.poses);
@@ -147,10 +146,9 @@ void BM_RokokoDecodeFrame(benchmark::State& state) {
     const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
     CountRokoko count;
     drivers::RokokoDecoder decoder(count, "Performer");
-    drivers::RokokoFault fault;
     std::size_t i = 0;
     for (auto _ : state) {
-        decoder.feed(datagrams[i++ % datagrams.size()], fault);
+        decoder.feed(datagrams[i++ % datagrams.size()]);
         benchmark::DoNotOptimize(count.poses);
     }
     if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
@@ -186,9 +184,8 @@ void BM_NatNetDecodeFrame(benchmark::State& state) {
     std::vector<std::vector<std::uint8_t>> frames;
     for (int i = 0; i < 256; ++i) frames.push_back(sim::natnet_frame_packet(performer.frame(i), i, i / 120.0, layout));
     drivers::NatNetModel model;
-    std::size_t offset = 0;
-    if (!drivers::parse_natnet_model(sim::natnet_model_packet(performer, layout), {layout.major, layout.minor}, model,
-                                     offset))
+    if (drivers::parse_natnet_model(sim::natnet_model_packet(performer, layout), {layout.major, layout.minor}, model)
+            .failed())
         state.SkipWithError("the model did not parse");
     CountFrames count;
     drivers::NatNetFrameDecoder decoder(count, {layout.major, layout.minor}, model.skeletons.at(0));
@@ -197,7 +194,7 @@ void BM_NatNetDecodeFrame(benchmark::State& state) {
         // The frame number moves on each frame (an older one would be counted late).
         auto& f = frames[number % frames.size()];
         for (int k = 0; k < 4; ++k) f[4 + k] = static_cast<std::uint8_t>(number >> (8 * k));
-        decoder.feed(f, offset);
+        decoder.feed(f);
         ++number;
         benchmark::DoNotOptimize(count.frames);
     }

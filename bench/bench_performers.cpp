@@ -66,14 +66,13 @@ void BM_TwoBodiesDecodeXsens(benchmark::State& state) {
     CountMvn count;
     drivers::XsensDecoder first(count, 0), second(count, 1);
     std::uint32_t sample = 0;
-    std::size_t offset = 0;
     for (auto _ : state) {
         for (int k = 0; k < 2; ++k) {
             auto& d = datagrams[(sample % 256) * 2 + static_cast<std::uint32_t>(k)];
             d[6] = static_cast<std::uint8_t>(sample >> 24), d[7] = static_cast<std::uint8_t>(sample >> 16);
             d[8] = static_cast<std::uint8_t>(sample >> 8), d[9] = static_cast<std::uint8_t>(sample);
-            first.feed(d, offset);
-            second.feed(d, offset);
+            first.feed(d);
+            second.feed(d);
         }
         ++sample;
         benchmark::DoNotOptimize(count.poses);
@@ -90,12 +89,11 @@ void BM_TwoBodiesDecodeRokoko(benchmark::State& state) {
             {{"Performer", &a.frame(i), a.hip_height()}, {"Performer2", &b.frame(i), b.hip_height()}}, i / 120.0, 120));
     CountRokoko count;
     drivers::RokokoDecoder first(count, "Performer"), second(count, "Performer2");
-    drivers::RokokoFault fault;
     std::size_t i = 0;
     for (auto _ : state) {
         const auto& d = datagrams[i++ % datagrams.size()];
-        first.feed(d, fault);
-        second.feed(d, fault);
+        first.feed(d);
+        second.feed(d);
         benchmark::DoNotOptimize(count.poses);
     }
     if (count.poses != 2 * static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was lost");
@@ -113,9 +111,8 @@ void BM_TwoBodiesDecodeNatNet(benchmark::State& state) {
         frames.push_back(sim::natnet_frame_packet(poses, i, i / 120.0, layout));
     }
     drivers::NatNetModel model;
-    std::size_t offset = 0;
-    if (!drivers::parse_natnet_model(sim::natnet_model_packet(both, layout), {layout.major, layout.minor}, model,
-                                     offset) ||
+    if (drivers::parse_natnet_model(sim::natnet_model_packet(both, layout), {layout.major, layout.minor}, model)
+            .failed() ||
         model.skeletons.size() != 2) {
         state.SkipWithError("the model did not parse");
         return;
@@ -127,8 +124,8 @@ void BM_TwoBodiesDecodeNatNet(benchmark::State& state) {
     for (auto _ : state) {
         auto& f = frames[number % frames.size()];
         for (int k = 0; k < 4; ++k) f[4 + k] = static_cast<std::uint8_t>(number >> (8 * k));
-        first.feed(f, offset);
-        second.feed(f, offset);
+        first.feed(f);
+        second.feed(f);
         ++number;
         benchmark::DoNotOptimize(count.frames);
     }

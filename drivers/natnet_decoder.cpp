@@ -18,6 +18,11 @@ struct Reader {
     std::size_t fault_at = 0;
 
     bool ok() const { return !shorter && !bad; }
+    // The fault that stopped the reader (it must have stopped: !ok()).
+    Fault fault() const {
+        assert(!ok());
+        return {fault_at, shorter ? "truncated" : "a count or size out of range"};
+    }
     bool has(std::size_t n) {
         if (shorter || bad) return false;
         if (d.size() - at < n) {
@@ -114,53 +119,35 @@ void read_names(Reader& r, std::int32_t n) {
 
 }  // namespace
 
-bool natnet_header(std::span<const std::uint8_t> packet, NatNetMessage& id, std::size_t& error_offset) {
-    if (packet.size() < kNatNetHeaderBytes) {
-        error_offset = packet.size();
-        return false;
-    }
+Fault natnet_header(std::span<const std::uint8_t> packet, NatNetMessage& id) {
+    if (packet.size() < kNatNetHeaderBytes) return {packet.size(), "shorter than its header"};
     id = static_cast<NatNetMessage>(packet[0] | (packet[1] << 8));
     const std::size_t payload = packet[2] | (packet[3] << 8);
-    if (kNatNetHeaderBytes + payload != packet.size()) {
-        error_offset = 2;
-        return false;
-    }
-    return true;
+    if (kNatNetHeaderBytes + payload > packet.size()) return {2, "shorter than its payload size says"};
+    if (kNatNetHeaderBytes + payload < packet.size()) return {2, "longer than its payload size says"};
+    return {};
 }
 
-bool parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServerInfo& out, std::size_t& error_offset) {
+Fault parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServerInfo& out) {
     NatNetMessage id{};
-    if (!natnet_header(packet, id, error_offset)) return false;
-    if (id != NatNetMessage::server_info) {
-        error_offset = 0;
-        return false;
-    }
+    if (const Fault f = natnet_header(packet, id)) return f;
+    if (id != NatNetMessage::server_info) return {0, "not NAT_SERVERINFO"};
     Reader r{packet, kNatNetHeaderBytes};
-    if (!r.has(kNatNetNameBytes + 8)) {
-        error_offset = r.fault_at;
-        return false;
-    }
+    if (!r.has(kNatNetNameBytes + 8)) return r.fault();
     const auto* name = reinterpret_cast<const char*>(packet.data() + r.at);
     out.application.assign(name, strnlen(name, kNatNetNameBytes));
     r.at += kNatNetNameBytes;
     for (int& v : out.application_version) v = packet[r.at++];
     out.natnet.major = packet[r.at];
     out.natnet.minor = packet[r.at + 1];
-    if (out.natnet.major < 3) {
-        error_offset = r.at;  // NatNet 2.x streams are not read
-        return false;
-    }
-    return true;
+    if (out.natnet.major < 3) return {r.at, "NatNet before 3.0"};  // 2.x streams are not read
+    return {};
 }
 
-bool parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetModel& out,
-                        std::size_t& error_offset) {
+Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetModel& out) {
     NatNetMessage id{};
-    if (!natnet_header(packet, id, error_offset)) return false;
-    if (id != NatNetMessage::model_def) {
-        error_offset = 0;
-        return false;
-    }
+    if (const Fault f = natnet_header(packet, id)) return f;
+    if (id != NatNetMessage::model_def) return {0, "not NAT_MODELDEF"};
     out = {};
     Reader r{packet, kNatNetHeaderBytes};
     const std::int32_t datasets = r.count(NatNetLimits::kMaxCount);
@@ -209,29 +196,18 @@ bool parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, N
                 ++out.others;
                 break;
             default:  // an asset (4.1+) or a type this reader does not know: its size says how far
-                if (size < 0) {
-                    error_offset = type_at;
-                    return false;
-                }
+                if (size < 0) return {type_at, "a description of an unknown type without its size"};
                 r.skip(static_cast<std::size_t>(size));
                 ++out.others;
                 break;
         }
         if (!r.ok()) break;
-        if (size >= 0 && r.at - begin != static_cast<std::size_t>(size)) {
-            error_offset = begin - 4;
-            return false;
-        }
+        if (size >= 0 && r.at - begin != static_cast<std::size_t>(size))
+            return {begin - 4, "a description's size disagrees with its contents"};
     }
-    if (!r.ok()) {
-        error_offset = r.fault_at;
-        return false;
-    }
-    if (r.at != packet.size()) {
-        error_offset = r.at;
-        return false;
-    }
-    return true;
+    if (!r.ok()) return r.fault();
+    if (r.at != packet.size()) return {r.at, "bytes past the descriptions"};
+    return {};
 }
 
 NatNetFrameDecoder::NatNetFrameDecoder(Listener& listener, NatNetVersion version,
@@ -249,10 +225,9 @@ NatNetFrameDecoder::NatNetFrameDecoder(Listener& listener, NatNetVersion version
     frame_.bone_count = bone_count_;
 }
 
-bool NatNetFrameDecoder::fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset) {
+Fault NatNetFrameDecoder::fault(std::int64_t& counter, const Fault& f) {
     ++counter;
-    error_offset = offset;
-    return false;
+    return f;
 }
 
 bool NatNetFrameDecoder::is_late(std::int32_t frame_number, double timestamp) {
@@ -268,24 +243,22 @@ bool NatNetFrameDecoder::is_late(std::int32_t frame_number, double timestamp) {
     return true;
 }
 
-bool NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet, std::size_t& error_offset) {
+Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
     ++counters_.packets;
     NatNetMessage id{};
-    if (packet.size() < kNatNetHeaderBytes) return fault(counters_.truncated, error_offset, packet.size());
-    if (!natnet_header(packet, id, error_offset)) {
+    if (packet.size() < kNatNetHeaderBytes)
+        return fault(counters_.truncated, {packet.size(), "shorter than its header"});
+    if (const Fault f = natnet_header(packet, id)) {
         const std::size_t payload = packet[2] | (packet[3] << 8);
-        return fault(kNatNetHeaderBytes + payload > packet.size() ? counters_.truncated : counters_.wrong_sizes,
-                     error_offset, 2);
+        return fault(kNatNetHeaderBytes + payload > packet.size() ? counters_.truncated : counters_.wrong_sizes, f);
     }
     if (id != NatNetMessage::frame_of_data) {
         ++counters_.other_messages;
-        return true;
+        return {};
     }
     const NatNetVersion v = version_;
     Reader r{packet, kNatNetHeaderBytes};
-    auto failed = [&]() {
-        return fault(r.shorter ? counters_.truncated : counters_.bad_values, error_offset, r.fault_at);
-    };
+    auto failed = [&]() { return fault(r.shorter ? counters_.truncated : counters_.bad_values, r.fault()); };
     // Skips a section of `count` items by its 4.1+ byte count, or item by item with `walk`.
     auto section = [&](auto&& walk) {
         const std::int32_t n = r.count(kMaxCount);
@@ -349,14 +322,15 @@ bool NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet, std::size_t&
             for (std::size_t k = 0; k < 7; ++k) {
                 const float c = k < 3 ? out.p[k] : out.q[k - 3];
                 if (!(std::fabs(c) <= kMaxPosition))
-                    return fault(counters_.bad_values, error_offset, values_at + 4 * k);
+                    return fault(counters_.bad_values, {values_at + 4 * k, "a value not finite or huge"});
             }
-            if (!rotation_ok(out.q)) return fault(counters_.bad_values, error_offset, values_at + 12);
+            if (!rotation_ok(out.q))
+                return fault(counters_.bad_values, {values_at + 12, "a rotation not a unit quaternion"});
         }
     }
     if (!r.ok()) return failed();
     if (skeletons_size >= 0 && r.at - skeletons_begin != static_cast<std::size_t>(skeletons_size))
-        return fault(counters_.wrong_sizes, error_offset, skeletons_begin - 4);
+        return fault(counters_.wrong_sizes, {skeletons_begin - 4, "the skeletons' size disagrees with them"});
 
     if (v.at_least(4, 1)) section([] {});  // assets (sized)
     section([&] { r.skip(26); });          // labeled markers: id, position, size, params, residual
@@ -377,15 +351,16 @@ bool NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet, std::size_t&
     // The SDK's client reads a 4-byte end-of-data tag after the parameters; a packet without
     // it is taken too.
     const std::size_t left = packet.size() - r.at;
-    if (left != 0 && left != 4) return fault(counters_.wrong_sizes, error_offset, r.at);
-    if (!std::isfinite(timestamp) || timestamp < 0) return fault(counters_.bad_values, error_offset, timestamp_at);
+    if (left != 0 && left != 4) return fault(counters_.wrong_sizes, {r.at, "bytes past the frame"});
+    if (!std::isfinite(timestamp) || timestamp < 0)
+        return fault(counters_.bad_values, {timestamp_at, "a time stamp not finite or negative"});
 
     if (!found) {
         ++counters_.no_skeleton;
-        return true;
+        return {};
     }
-    if (!model_ok) return fault(counters_.wrong_model, error_offset, bad_at);
-    if (is_late(frame_number, timestamp)) return true;
+    if (!model_ok) return fault(counters_.wrong_model, {bad_at, "the skeleton's bones are not the description's"});
+    if (is_late(frame_number, timestamp)) return {};
     frame_.frame_number = frame_number;
     frame_.timestamp = timestamp;
     delivered_any_ = true;
@@ -393,7 +368,7 @@ bool NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet, std::size_t&
     last_timestamp_ = timestamp;
     ++counters_.frames;
     listener_.frame(frame_);
-    return true;
+    return {};
 }
 
 }  // namespace kinedex::drivers

@@ -9,7 +9,8 @@
 // its size in bytes. Positions are in metres, rotations quaternions x, y, z, w, in Motive's
 // right-handed Y-up world (unless its "Up Axis" says Z). NatNet 3.0 to 4.x.
 //
-// Pure functions over bytes: every refusal names the byte offset of what was wrong.
+// Pure functions over bytes: every refusal is a Fault naming the byte offset of what was
+// wrong and what it was.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 
 namespace kinedex::drivers {
@@ -89,15 +91,14 @@ struct NatNetLimits {
 };
 
 // The packet's header: its message id and payload size, checked against the datagram's
-// size. false with error_offset when the datagram is shorter or longer than it says.
-bool natnet_header(std::span<const std::uint8_t> packet, NatNetMessage& id, std::size_t& error_offset);
-// NAT_SERVERINFO: the server's name and versions. false with error_offset when malformed.
-bool parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServerInfo& out, std::size_t& error_offset);
+// size. A fault when the datagram is shorter or longer than it says.
+Fault natnet_header(std::span<const std::uint8_t> packet, NatNetMessage& id);
+// NAT_SERVERINFO: the server's name and versions. A fault when malformed.
+Fault parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServerInfo& out);
 // NAT_MODELDEF in the stream's version: the skeletons (marker sets, rigid bodies, force
-// plates, devices, cameras and assets read past). false with error_offset when malformed.
-// Allocates (the opening reads it, never the per-frame path).
-bool parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion version, NatNetModel& out,
-                        std::size_t& error_offset);
+// plates, devices, cameras and assets read past). A fault when malformed. Allocates (the
+// opening reads it, never the per-frame path).
+Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion version, NatNetModel& out);
 
 // One bone's pose in a frame, as sent (local to its parent or global: Motive's setting).
 struct NatNetBonePose {
@@ -134,16 +135,17 @@ public:
     };
     // Follows `skeleton` in frames of `version` (set-up: allocates the bone id table).
     NatNetFrameDecoder(Listener& listener, NatNetVersion version, const NatNetSkeletonDescription& skeleton);
-    // One packet. false when it was refused as a fault, with the byte offset of what was
-    // wrong in `error_offset`. No allocation.
-    bool feed(std::span<const std::uint8_t> packet, std::size_t& error_offset);
+    // One packet: a fault (counted) when it was refused, none when it was taken or read
+    // past. No allocation.
+    Fault feed(std::span<const std::uint8_t> packet);
     // A new sender: the last frame's number is not this one's.
     void restart() { delivered_any_ = false; }
     const NatNetCounters& counters() const { return counters_; }
     NatNetVersion version() const { return version_; }
 
 private:
-    bool fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset);
+    // Counts the fault and returns it.
+    Fault fault(std::int64_t& counter, const Fault& f);
     bool is_late(std::int32_t frame_number, double timestamp);
 
     Listener& listener_;

@@ -277,7 +277,6 @@ void NatNetSource::ask_server(std::stop_token stop) {
     bool have_info = false;
     std::optional<NatNetModel> model;
     std::int64_t asked_ns = 0;
-    std::size_t offset = 0;
     while (!model) {
         if (stop.stop_requested())
             throw Error(where() + ": stopped before Motive answered on " + server_address_.text());
@@ -302,19 +301,18 @@ void NatNetSource::ask_server(std::stop_token stop) {
         if (n <= 0 || truncated || !sender_matches(server_ip(server_address_), from)) continue;
         const std::span<const std::uint8_t> packet(buf.data(), static_cast<std::size_t>(n));
         NatNetMessage id{};
-        if (!natnet_header(packet, id, offset)) continue;
+        if (natnet_header(packet, id)) continue;
         if (id == NatNetMessage::server_info) {
-            if (!parse_natnet_server_info(packet, info_, offset))
-                throw Error(
-                    fmt::format("{}: Motive's server info is malformed at byte {} (NatNet {}.{}; 3.0 or later is read)",
-                                where(), offset, info_.natnet.major, info_.natnet.minor));
+            if (const Fault f = parse_natnet_server_info(packet, info_))
+                throw f.error(fmt::format("{}: Motive's server info (NatNet {}.{}; 3.0 or later is read) is malformed",
+                                          where(), info_.natnet.major, info_.natnet.minor));
             if (!have_info) asked_ns = 0;  // ask for the models at once
             have_info = true;
         } else if (id == NatNetMessage::model_def && have_info) {
             NatNetModel m;
-            if (!parse_natnet_model(packet, info_.natnet, m, offset))
-                throw Error(fmt::format("{}: Motive's model definitions (NatNet {}.{}) are malformed at byte {}",
-                                        where(), info_.natnet.major, info_.natnet.minor, offset));
+            if (const Fault f = parse_natnet_model(packet, info_.natnet, m))
+                throw f.error(fmt::format("{}: Motive's model definitions (NatNet {}.{}) are malformed", where(),
+                                          info_.natnet.major, info_.natnet.minor));
             model = std::move(m);
         }
     }
@@ -477,10 +475,10 @@ void NatNetSource::frame(const NatNetFrame& f) {
     take(f.timestamp, static_cast<std::uint32_t>(f.frame_number), [&](stream::SkeletonFrame& out) { convert(f, out); });
 }
 
-bool NatNetSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
+Fault NatNetSource::decode(std::span<const std::uint8_t> datagram) {
     last_decoded_ns_ = arrival_ns_;
     silent_ = false;
-    return decoder_ ? decoder_->feed(datagram, offset) : true;
+    return decoder_ ? decoder_->feed(datagram) : Fault();
 }
 
 void NatNetSource::tick(std::int64_t now_ns) {
@@ -564,7 +562,7 @@ void NatNetSource::report_faults(std::int64_t now_ns) {
         report("malformed",
                fmt::format("{} packets skipped so far (last fault at byte {}): {} truncated, {} of a wrong size, {} "
                            "with bad values, {} whose bones are not the description's, {} oversized",
-                           faults, last_error_offset_, c.truncated, c.wrong_sizes, c.bad_values, c.wrong_model,
+                           faults, last_fault_.offset(), c.truncated, c.wrong_sizes, c.bad_values, c.wrong_model,
                            oversized_),
                seconds());
 }

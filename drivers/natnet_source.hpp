@@ -77,7 +77,7 @@ private:
     void build_skeleton();
     void detect_coordinates(const NatNetFrame& f);
     void convert(const NatNetFrame& f, stream::SkeletonFrame& out) const;
-    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    Fault decode(std::span<const std::uint8_t> datagram) override;
     void restart_decoder() override {
         if (decoder_) decoder_->restart();
     }

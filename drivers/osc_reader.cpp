@@ -80,7 +80,8 @@ constexpr std::size_t kMaxElements = 256;
 
 class Reader {
 public:
-    Reader(OscVisitor* v, std::size_t& error) : visitor_(v), error_(error) {}
+    explicit Reader(OscVisitor* v) : visitor_(v) {}
+    const Fault& fault() const { return fault_; }
     // Elements found, when they all fit (else the packet is read again to deliver it).
     std::span<const Element> elements() const { return {elements_, overflow_ ? 0 : count_}; }
     bool complete() const { return !overflow_; }
@@ -91,8 +92,8 @@ public:
     }
 
 private:
-    bool fail(std::size_t at) {
-        error_ = at;
+    bool fail(std::size_t at, const char* reason) {
+        fault_ = {at, reason};
         return false;
     }
     void note(Element e) {
@@ -103,14 +104,15 @@ private:
     }
 
     bool bundle(std::span<const std::uint8_t> data, std::size_t base, int depth) {
-        if (depth >= kMaxBundleDepth) return fail(base);
-        if (data.size() < 16) return fail(base + data.size());
+        if (depth >= kMaxBundleDepth) return fail(base, "a bundle nested too deep");
+        if (data.size() < 16) return fail(base + data.size(), "a bundle shorter than its header");
         if (visitor_) visitor_->bundle_begin();
         note({Element::begin, nullptr, nullptr, nullptr, 0, 0, 0});
         for (std::size_t at = 16; at < data.size();) {
-            if (at + 4 > data.size()) return fail(base + at);
+            if (at + 4 > data.size()) return fail(base + at, "a bundle element's size truncated");
             const std::size_t size = be32(data.data() + at);
-            if (size == 0 || size % 4 != 0 || size > data.size() - at - 4) return fail(base + at);
+            if (size == 0 || size % 4 != 0 || size > data.size() - at - 4)
+                return fail(base + at, "a bundle element's size wrong");
             if (!element(data.subspan(at + 4, size), base + at + 4, depth + 1)) return false;
             at += 4 + size;
         }
@@ -122,18 +124,18 @@ private:
     bool message(std::span<const std::uint8_t> data, std::size_t base) {
         std::string_view address, types;
         const std::size_t a = padded_string(data, 0, address);
-        if (a == 0 || address.empty() || address[0] != '/') return fail(base);
+        if (a == 0 || address.empty() || address[0] != '/') return fail(base, "no address");
         const std::size_t t = padded_string(data, a, types);
-        if (t == 0 || types.empty() || types[0] != ',') return fail(base + a);
+        if (t == 0 || types.empty() || types[0] != ',') return fail(base + a, "no type tags");
         types.remove_prefix(1);
         const std::span<const std::uint8_t> args = data.subspan(a + t);
         std::size_t at = 0;
         for (char c : types) {
             const std::int64_t n = argument_size(c, args, at);
-            if (n < 0) return fail(base + a + t + at);
+            if (n < 0) return fail(base + a + t + at, "an argument malformed");
             at += static_cast<std::size_t>(n);
         }
-        if (at != args.size()) return fail(base + a + t + at);
+        if (at != args.size()) return fail(base + a + t + at, "bytes past the arguments");
         if (visitor_) {
             OscMessage m(address, types, args);
             visitor_->message(m);
@@ -144,7 +146,7 @@ private:
     }
 
     OscVisitor* visitor_;
-    std::size_t& error_;
+    Fault fault_;
     Element elements_[kMaxElements];
     std::size_t count_ = 0;
     bool overflow_ = false;
@@ -207,15 +209,16 @@ bool OscMessage::next_number(float& out) {
     return true;
 }
 
-bool read_osc_packet(std::span<const std::uint8_t> packet, OscVisitor& visitor, std::size_t& error_offset) {
-    if (packet.empty() || packet.size() % 4 != 0) {
-        error_offset = packet.size();
-        return false;
-    }
+Fault read_osc_packet(std::span<const std::uint8_t> packet, OscVisitor& visitor) {
+    if (packet.empty() || packet.size() % 4 != 0) return {packet.size(), "a size not a multiple of 4"};
     // Checked whole first, so that a malformed packet delivers nothing.
-    Reader check(nullptr, error_offset);
-    if (!check.element(packet, 0, 0)) return false;
-    if (!check.complete()) return Reader(&visitor, error_offset).element(packet, 0, 0);
+    Reader check(nullptr);
+    if (!check.element(packet, 0, 0)) return check.fault();
+    if (!check.complete()) {
+        Reader deliver(&visitor);
+        deliver.element(packet, 0, 0);
+        return deliver.fault();
+    }
     for (const Element& e : check.elements()) {
         if (e.kind == Element::begin) {
             visitor.bundle_begin();
@@ -226,7 +229,7 @@ bool read_osc_packet(std::span<const std::uint8_t> packet, OscVisitor& visitor, 
             visitor.message(m);
         }
     }
-    return true;
+    return {};
 }
 
 }  // namespace kinedex::drivers

@@ -8,6 +8,8 @@
 #include <span>
 #include <string_view>
 
+#include "kinedex/core/runtime/fault.hpp"
+
 namespace kinedex::drivers {
 
 // One message: its address, its type tags (without the leading ','), and its arguments
@@ -44,8 +46,8 @@ public:
 };
 
 // Calls the visitor for every element of a packet, in order, when the whole packet is
-// well formed (sizes, padding, type tags, nesting at most 8 deep); otherwise calls nothing
-// and returns false, with the byte offset of the first fault in error_offset.
-bool read_osc_packet(std::span<const std::uint8_t> packet, OscVisitor& visitor, std::size_t& error_offset);
+// well formed (sizes, padding, type tags, nesting at most 8 deep) and returns no fault;
+// otherwise calls nothing and returns the first fault (its byte offset and what).
+Fault read_osc_packet(std::span<const std::uint8_t> packet, OscVisitor& visitor);
 
 }  // namespace kinedex::drivers

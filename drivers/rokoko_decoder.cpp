@@ -268,7 +268,7 @@ public:
         for (int b = 0; b < kHumanoidBoneCount; ++b)
             if (kHumanoidBones[b].required && !d_.chosen_.present[b]) {
                 ++d_.counters_.missing_joints;
-                fault_ = {size_, kRokokoJointOfBone[b], ""};
+                fault_ = {size_, reason_of(d_.counters_.missing_joints), kRokokoJointOfBone[b]};
                 return false;
             }
         d_.chosen_.timestamp = timestamp_;
@@ -276,7 +276,7 @@ public:
         d_.chosen_.packet = static_cast<std::uint32_t>(d_.counters_.datagrams);
         return true;
     }
-    const RokokoFault& fault() const { return fault_; }
+    const Fault& fault() const { return fault_; }
     bool failed() const { return failed_; }
 
 private:
@@ -308,11 +308,22 @@ private:
         return true;
     }
     std::size_t offset() const { return static_cast<std::size_t>(*read_ - begin_); }
+    // What a fault counted in `counter` (a member of the decoder's counters) is.
+    const char* reason_of(const std::int64_t& counter) const {
+        const RokokoCounters& c = d_.counters_;
+        if (&counter == &c.truncated) return "truncated";
+        if (&counter == &c.too_deep) return "nested too deep";
+        if (&counter == &c.wrong_version) return "another version than 3 or 4";
+        if (&counter == &c.missing_fields) return "a field missing";
+        if (&counter == &c.missing_joints) return "a joint missing";
+        if (&counter == &c.bad_values) return "a bad value";
+        return "not JSON of Studio's layout";
+    }
     bool fail(std::int64_t& counter, const char* field) { return fail_at(counter, offset(), field); }
     bool fail_at(std::int64_t& counter, std::size_t at, const char* field) {
         if (failed_) return false;
         ++counter;
-        fault_ = {at, field, ""};
+        fault_ = {at, reason_of(counter), field};
         failed_ = true;
         return false;
     }
@@ -385,7 +396,7 @@ private:
     void actor_fault(std::int64_t& counter, const char* field, const char* component) {
         if (actor_fault_counter_ != nullptr) return;
         actor_fault_counter_ = &counter;
-        actor_fault_ = {offset(), field, component};
+        actor_fault_ = {offset(), reason_of(counter), field, component};
     }
     void end_vec() {
         const std::uint8_t need = rotation_ ? 0xf : 0x7;
@@ -439,15 +450,15 @@ private:
     std::array<float, 4> vec_{};
     bool has_name_ = false, name_fits_ = false;
     std::int64_t* actor_fault_counter_ = nullptr;  // the first fault in the actor being read
-    RokokoFault actor_fault_;
+    Fault actor_fault_;
     bool found_ = false;  // the followed actor was read
     std::int64_t* chosen_fault_counter_ = nullptr;
-    RokokoFault chosen_fault_;
+    Fault chosen_fault_;
     std::int64_t others_ = 0;
     bool has_version_ = false, have_actors_ = false;
     double fps_ = 0, timestamp_ = std::numeric_limits<double>::quiet_NaN();
     bool failed_ = false;
-    RokokoFault fault_;
+    Fault fault_;
 };
 
 RokokoDecoder::RokokoDecoder(Listener& listener, std::string actor) : listener_(listener) {
@@ -465,18 +476,16 @@ void RokokoDecoder::restart() {
     followed_ = requested_;
 }
 
-bool RokokoDecoder::feed(std::span<const std::uint8_t> d, RokokoFault& fault) {
+Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
     ++counters_.datagrams;
     if (d.size() > kMaxDatagramBytes) {
         ++counters_.oversized;
-        fault = {kMaxDatagramBytes, "the datagram (too large)", ""};
-        return false;
+        return {kMaxDatagramBytes, "too large", "the datagram (too large)"};
     }
     // An LZ4 frame's magic number (0x184D2204, little-endian): Studio sends LZ4 when set so.
     if (d.size() >= 4 && d[0] == 0x04 && d[1] == 0x22 && d[2] == 0x4d && d[3] == 0x18) {
         ++counters_.compressed;
-        fault = {0, "the datagram (LZ4-compressed; set Studio's stream to JSON v3)", ""};
-        return false;
+        return {0, "LZ4-compressed", "the datagram (LZ4-compressed; set Studio's stream to JSON v3)"};
     }
     const char* begin = reinterpret_cast<const char*>(d.data());
     const char* read = begin;
@@ -484,16 +493,12 @@ bool RokokoDecoder::feed(std::span<const std::uint8_t> d, RokokoFault& fault) {
     Reader reader(*this, &read, begin, d.size());
     nlohmann::json::sax_parse(TrackedBytes{begin, &read}, TrackedBytes{begin + d.size(), &read}, &reader,
                               nlohmann::json::input_format_t::json, true);
-    const bool taken = reader.finish();
-    if (!taken) {
-        fault = reader.fault();
-        return false;
-    }
+    if (!reader.finish()) return reader.fault();
     if (chosen_.present[static_cast<int>(HumanoidBone::hips)]) {
         ++counters_.frames;
         listener_.pose(chosen_);
     }
-    return true;
+    return {};
 }
 
 }  // namespace kinedex::drivers

@@ -15,6 +15,7 @@
 #include <span>
 #include <string>
 
+#include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/core/runtime/humanoid_rig.hpp"
 
 namespace kinedex::drivers {
@@ -72,13 +73,6 @@ struct RokokoLimits {
     static constexpr float kUnitTolerance = 1e-2f;
 };
 
-// Where a refused datagram went wrong, for the operator: the byte offset and the field.
-struct RokokoFault {
-    std::size_t offset = 0;
-    const char* field = "";      // "scene.actors", "version", a joint's name ...
-    const char* component = "";  // "position.x" ... or ""
-};
-
 class RokokoDecoder : public RokokoLimits {
 public:
     class Listener {
@@ -93,8 +87,10 @@ public:
     // actor: the name of the one to follow; empty: the first heard. Longer names than
     // RokokoPose::kMaxNameBytes are never followed.
     explicit RokokoDecoder(Listener& listener, std::string actor = {});
-    // One datagram. false when it was refused as a fault, with where in `fault`.
-    bool feed(std::span<const std::uint8_t> datagram, RokokoFault& fault);
+    // One datagram: a fault (counted) when it was refused, with the byte offset, the field
+    // ("scene.actors", "version", a joint's name ...) and its part ("position.x" ... or "");
+    // none when it was taken or read past.
+    Fault feed(std::span<const std::uint8_t> datagram);
     // The actor followed; empty until one is heard (without one asked for).
     const char* actor() const { return followed_.data(); }
     // A new sender: without one asked for, the next actor heard is followed.

@@ -199,10 +199,8 @@ void RokokoSource::pose(const RokokoPose& p) {
     take(p.timestamp, p.packet, [&](stream::SkeletonFrame& out) { convert(p, out); });
 }
 
-bool RokokoSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
-    const bool taken = decoder_.feed(datagram, last_fault_);
-    offset = last_fault_.offset;
-    return taken;
+Fault RokokoSource::decode(std::span<const std::uint8_t> datagram) {
+    return decoder_.feed(datagram);
 }
 
 void RokokoSource::report_sender() {
@@ -226,8 +224,8 @@ void RokokoSource::report_faults(std::int64_t now_ns) {
                fmt::format("{} datagrams skipped so far (the last at byte {}, {}{}{}): {} LZ4-compressed, {} not "
                            "JSON of Studio's layout, {} truncated, {} of another version, {} lacking fields, {} "
                            "lacking joints, {} with bad values, {} oversized",
-                           faults, last_fault_.offset, last_fault_.field, *last_fault_.component ? " " : "",
-                           last_fault_.component, c.compressed, c.not_json + c.too_deep, c.truncated, c.wrong_version,
+                           faults, last_fault_.offset(), last_fault_.field(), *last_fault_.part() ? " " : "",
+                           last_fault_.part(), c.compressed, c.not_json + c.too_deep, c.truncated, c.wrong_version,
                            c.missing_fields, c.missing_joints, c.bad_values, c.oversized + oversized_),
                seconds());
 }

@@ -56,7 +56,7 @@ private:
     std::string body_name() const override { return decoder_.actor(); }
     void build_skeleton(const RokokoPose& p);
     void convert(const RokokoPose& p, stream::SkeletonFrame& out) const;
-    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    Fault decode(std::span<const std::uint8_t> datagram) override;
     void restart_decoder() override { decoder_.restart(); }
     std::int64_t datagrams_decoded() const override { return decoder_.counters().datagrams; }
     void report_sender() override;
@@ -69,8 +69,7 @@ private:
 
     RokokoOptions options_;
     RokokoDecoder decoder_;
-    bool leader_ = true;  // follows the others (a follower only decodes)
-    RokokoFault last_fault_;
+    bool leader_ = true;                            // follows the others (a follower only decodes)
     double first_fps_ = 0;                          // the first pose's "fps"
     std::array<int, kHumanoidBoneCount> parent_{};  // each bone's nearest ancestor present (-1: the hips')
     std::array<bool, kHumanoidBoneCount> adopted_{};

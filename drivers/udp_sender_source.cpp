@@ -200,13 +200,11 @@ void UdpSenderSource::receive(int timeout_ms) {
         return;
     }
     const std::span<const std::uint8_t> datagram(buffer_.data(), static_cast<std::size_t>(n));
-    std::size_t offset = 0;
-    if (!decode(datagram, offset)) last_error_offset_ = offset;
+    if (const Fault f = decode(datagram)) last_fault_ = f;
     // The other performers' bodies in the same datagram (their faults are the leader's).
     for (auto& f : followers_) {
         f->arrival_ns_ = arrival_ns_;
-        std::size_t ignored = 0;
-        f->decode(datagram, ignored);
+        f->decode(datagram);
     }
 }
 

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/core/runtime/humanoid_rig.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
@@ -105,9 +106,9 @@ protected:
     virtual double rate_of_early() const = 0;
 
     // Hooks of the derived source, called on whichever thread reads (receive).
-    // Decodes one datagram from the sender; false with `offset` at the fault when it was
-    // malformed. Must not allocate once running.
-    virtual bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) = 0;
+    // Decodes one datagram from the sender; the decoder's fault when it was malformed.
+    // Must not allocate once running.
+    virtual Fault decode(std::span<const std::uint8_t> datagram) = 0;
     // Forgets a half-decoded frame: the sender changed.
     virtual void restart_decoder() = 0;
     // The datagrams decoded so far (the waiting's notice comes once some came).
@@ -187,7 +188,7 @@ protected:
     SourceWatch watch_;
     std::int64_t arrival_ns_ = 0;  // of the datagram being decoded
     std::int64_t oversized_ = 0;   // datagrams larger than the buffer, not decoded
-    std::size_t last_error_offset_ = 0;
+    Fault last_fault_;             // the last datagram refused, for the malformed report
     // wait_for_clock also waits until this many performers are followed (0: those heard
     // before the clocks are known, and, with census_, for kCensusNs after the first pose or
     // until kEarlyFrames came, whichever is first).

@@ -36,15 +36,13 @@ PoseArguments pose_arguments(std::string_view types) {
 
 }  // namespace
 
-bool VmcDecoder::feed(std::span<const std::uint8_t> packet, std::size_t& error_offset) {
+Fault VmcDecoder::feed(std::span<const std::uint8_t> packet) {
     ++counters_.packets;
     depth_ = 0;
     clock_in_bundle_ = false;
-    if (!read_osc_packet(packet, *this, error_offset)) {
-        ++counters_.malformed_packets;
-        return false;
-    }
-    return true;
+    const Fault fault = read_osc_packet(packet, *this);
+    if (fault) ++counters_.malformed_packets;
+    return fault;
 }
 
 bool VmcDecoder::has_required() const {

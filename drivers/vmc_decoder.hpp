@@ -48,8 +48,9 @@ public:
         virtual void frame(const VmcFrame& f) = 0;
     };
     explicit VmcDecoder(Listener& listener) : listener_(listener) {}
-    // One datagram. false: not OSC (counted; byte offset of the fault in error_offset).
-    bool feed(std::span<const std::uint8_t> packet, std::size_t& error_offset);
+    // One datagram. A fault when it is not OSC (counted); none when it was read, even if
+    // some of its messages were counted and skipped (wrong arguments, bad values).
+    Fault feed(std::span<const std::uint8_t> packet);
     const VmcCounters& counters() const { return counters_; }
     // Every required bone has been sent.
     bool has_required() const;

@@ -184,8 +184,8 @@ void VmcSource::frame(const VmcFrame& f) {
     take(f.has_time ? f.sender_time : std::nan(""), 0, [&](stream::SkeletonFrame& out) { convert(f, out); });
 }
 
-bool VmcSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
-    return decoder_.feed(datagram, offset);
+Fault VmcSource::decode(std::span<const std::uint8_t> datagram) {
+    return decoder_.feed(datagram);
 }
 
 void VmcSource::report_sender() {
@@ -205,7 +205,7 @@ void VmcSource::report_faults(std::int64_t now_ns) {
         report("malformed",
                fmt::format("{} skipped so far: {} packets not OSC (last fault at byte {}), {} with wrong arguments, "
                            "{} bad values, {} unknown bones, {} oversized",
-                           faults, c.malformed_packets, last_error_offset_, c.wrong_arguments, c.bad_values,
+                           faults, c.malformed_packets, last_fault_.offset(), c.wrong_arguments, c.bad_values,
                            c.unknown_bones, oversized_),
                seconds());
 }

@@ -48,7 +48,7 @@ private:
     void frame(const VmcFrame& f) override;
     void build_skeleton(const VmcFrame& f);
     void convert(const VmcFrame& f, stream::SkeletonFrame& out) const;
-    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    Fault decode(std::span<const std::uint8_t> datagram) override;
     void restart_decoder() override { decoder_.restart(); }
     std::int64_t datagrams_decoded() const override { return decoder_.counters().packets; }
     void report_sender() override;

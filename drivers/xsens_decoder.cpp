@@ -50,10 +50,9 @@ const std::array<const char*, kMvnSegmentCount> kMvnSegmentNames = {"Pelvis",
                                                                     "Left Foot",
                                                                     "Left Toe"};
 
-bool XsensDecoder::fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset) {
+Fault XsensDecoder::fault(std::int64_t& counter, std::size_t offset, const char* reason) {
     ++counter;
-    error_offset = offset;
-    return false;
+    return {offset, reason};
 }
 
 void XsensDecoder::restart() {
@@ -79,15 +78,16 @@ void XsensDecoder::start_pose(std::uint32_t sample, std::uint32_t time_ms) {
     last_datagram_ = -1;
 }
 
-bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offset) {
+Fault XsensDecoder::feed(std::span<const std::uint8_t> d) {
     ++counters_.datagrams;
     const std::size_t size = d.size();
     if (size < 6 || std::memcmp(d.data(), "MXTP", 4) != 0 || !is_digit(d[4]) || !is_digit(d[5]))
-        return fault(counters_.not_mxtp, error_offset, 0);
-    if (size < static_cast<std::size_t>(kMvnHeaderBytes)) return fault(counters_.truncated, error_offset, size);
+        return fault(counters_.not_mxtp, 0, "no \"MXTP\" and two digits");
+    if (size < static_cast<std::size_t>(kMvnHeaderBytes))
+        return fault(counters_.truncated, size, "shorter than its header");
     if (d[4] != '0' || d[5] != '2') {
         ++counters_.other_types;
-        return true;
+        return {};
     }
     const std::uint32_t sample = be32(d.data() + 6);
     const int datagram = d[10] & 0x7f;
@@ -99,25 +99,25 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
     const std::size_t need = kMvnHeaderBytes + items * kMvnSegmentBytes;
     // The payload size is 0 from MVN before 2019 (the bytes were reserved).
     if (size < need || (payload != 0 && kMvnHeaderBytes + payload > size))
-        return fault(counters_.truncated, error_offset, size);
+        return fault(counters_.truncated, size, "shorter than its items or payload size say");
     if (size > need || (payload != 0 && kMvnHeaderBytes + payload != size))
-        return fault(counters_.wrong_sizes, error_offset, payload != 0 ? 22 : 11);
-    if (datagram >= kMaxDatagramsPerPose) return fault(counters_.bad_values, error_offset, 10);
+        return fault(counters_.wrong_sizes, payload != 0 ? 22 : 11, "longer than its items or payload size say");
+    if (datagram >= kMaxDatagramsPerPose) return fault(counters_.bad_values, 10, "a datagram index past the limit");
 
     if (character_ < 0) character_ = character;
     if (character != character_) {
         ++counters_.other_characters;
         listener_.other_character(character);
-        return true;
+        return {};
     }
     // Which pose it belongs to: wrap-aware, as the counter is 32 bits.
     if (delivered_any_) {
         const auto since = static_cast<std::int32_t>(sample - last_delivered_);
-        if (since == 0) return true;  // the rest of a pose delivered (props, fingers)
+        if (since == 0) return {};  // the rest of a pose delivered (props, fingers)
         if (since < 0) {
             if (!is_restart(sample, time_ms, last_delivered_, last_delivered_time_ms_)) {
                 ++counters_.late;
-                return true;
+                return {};
             }
             ++counters_.sender_restarts;
             delivered_any_ = false;
@@ -128,7 +128,7 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
         if (static_cast<std::int32_t>(sample - pending_.sample) < 0) {
             if (!is_restart(sample, time_ms, pending_.sample, pending_.time_ms)) {
                 ++counters_.late;
-                return true;
+                return {};
             }
             ++counters_.sender_restarts;
         }
@@ -140,17 +140,17 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
     for (std::size_t i = 0; i < items; ++i) {
         const std::uint8_t* s = d.data() + kMvnHeaderBytes + i * kMvnSegmentBytes;
         const auto id = static_cast<std::int32_t>(be32(s));
-        if (id < 1 || id > kMaxSegmentId) return fault(counters_.bad_values, error_offset, s - d.data());
+        if (id < 1 || id > kMaxSegmentId) return fault(counters_.bad_values, s - d.data(), "a segment id out of range");
         if (id > kMvnSegmentCount) continue;  // a prop or a finger segment
         float norm = 0;
         for (int k = 0; k < 7; ++k) {
             const float v = be_float(s + 4 + 4 * k);
             if (!(std::fabs(v) <= kMaxPosition))
-                return fault(counters_.bad_values, error_offset, s - d.data() + 4 + 4 * k);
+                return fault(counters_.bad_values, s - d.data() + 4 + 4 * k, "a value not finite or huge");
             if (k >= 3) norm += v * v;
         }
         if (!(std::fabs(norm - 1) <= kUnitTolerance))
-            return fault(counters_.bad_values, error_offset, s - d.data() + 16);
+            return fault(counters_.bad_values, s - d.data() + 16, "a rotation not a unit quaternion");
     }
     if (!have_pending_) start_pose(sample, time_ms);
     for (std::size_t i = 0; i < items; ++i) {
@@ -175,14 +175,14 @@ bool XsensDecoder::feed(std::span<const std::uint8_t> d, std::size_t& error_offs
         last_delivered_time_ms_ = pending_.time_ms;
         ++counters_.poses;
         listener_.pose(pending_);
-        return true;
+        return {};
     }
     // Every datagram up to the last came and the body is not whole: the sender lacks segments.
     if (last_datagram_ >= 0 && have_datagrams_ == (2u << last_datagram_) - 1) {
         ++counters_.incomplete_poses;
         have_pending_ = false;
     }
-    return true;
+    return {};
 }
 
 }  // namespace kinedex::drivers

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <span>
 
+#include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 
 namespace kinedex::drivers {
@@ -108,9 +109,9 @@ public:
     // character: the one to follow; -1: the first heard.
     explicit XsensDecoder(Listener& listener, int character = -1)
         : listener_(listener), requested_character_(character), character_(character) {}
-    // One datagram. false when it was refused as a fault, with the byte offset of what was
-    // wrong in `error_offset`. No allocation.
-    bool feed(std::span<const std::uint8_t> datagram, std::size_t& error_offset);
+    // One datagram: a fault (counted) when it was refused, none when it was taken or read
+    // past. No allocation.
+    Fault feed(std::span<const std::uint8_t> datagram);
     // The character followed, -1 until one is heard (without one asked for).
     int character() const { return character_; }
     // A new sender: its counters, half-sent pose and (without one asked for) character are
@@ -119,7 +120,7 @@ public:
     const XsensCounters& counters() const { return counters_; }
 
 private:
-    bool fault(std::int64_t& counter, std::size_t& error_offset, std::size_t offset);
+    Fault fault(std::int64_t& counter, std::size_t offset, const char* reason);
     void start_pose(std::uint32_t sample, std::uint32_t time_ms);
     // Whether a datagram at (sample, time_ms), older than a pose at (than_sample,
     // than_time_ms), is the sender's run starting again rather than a late datagram.

@@ -236,8 +236,8 @@ void XsensSource::pose(const MvnPose& p) {
     take(static_cast<double>(p.time_ms) * 1e-3, p.sample, [&](stream::SkeletonFrame& out) { convert(p, out); });
 }
 
-bool XsensSource::decode(std::span<const std::uint8_t> datagram, std::size_t& offset) {
-    return decoder_.feed(datagram, offset);
+Fault XsensSource::decode(std::span<const std::uint8_t> datagram) {
+    return decoder_.feed(datagram);
 }
 
 void XsensSource::report_sender() {
@@ -260,7 +260,7 @@ void XsensSource::report_faults(std::int64_t now_ns) {
             "malformed",
             fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
                         "wrong size, {} with bad values, {} oversized",
-                        faults, c.not_mxtp, last_error_offset_, c.truncated, c.wrong_sizes, c.bad_values, oversized_),
+                        faults, c.not_mxtp, last_fault_.offset(), c.truncated, c.wrong_sizes, c.bad_values, oversized_),
             seconds());
 }
 

@@ -68,7 +68,7 @@ private:
     std::string body_name() const override;
     void build_skeleton(const MvnPose& p);
     void convert(const MvnPose& p, stream::SkeletonFrame& out) const;
-    bool decode(std::span<const std::uint8_t> datagram, std::size_t& offset) override;
+    Fault decode(std::span<const std::uint8_t> datagram) override;
     void restart_decoder() override { decoder_.restart(); }
     std::int64_t datagrams_decoded() const override { return decoder_.counters().datagrams; }
     void report_sender() override;

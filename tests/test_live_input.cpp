@@ -87,8 +87,8 @@ std::vector<std::uint8_t> nested_bundle() {
 TEST(OscReader, ReadsWhatLibloWritesNestedBundlesIncluded) {
     const auto bytes = nested_bundle();
     Visit v;
-    std::size_t offset = 0;
-    ASSERT_TRUE(drivers::read_osc_packet(bytes, v, offset));
+    const Fault fault = drivers::read_osc_packet(bytes, v);
+    ASSERT_FALSE(fault.failed()) << fault.reason() << " at byte " << fault.offset();
     EXPECT_EQ(v.log, "[/a:sfi;Hips,15,-7,[/b:f;2,]]");
 }
 
@@ -98,18 +98,18 @@ TEST(OscReader, EveryTruncationAndCorruptionIsRefusedWholeWithItsOffset) {
         // Cut after the header or after the first element, it is a shorter bundle.
         if (n == 16 || n == 48) continue;
         Visit v;
-        std::size_t offset = 0;
-        EXPECT_FALSE(drivers::read_osc_packet({bytes.data(), n}, v, offset)) << n;
+        Fault fault;
+        EXPECT_TRUE((fault = drivers::read_osc_packet({bytes.data(), n}, v)).failed()) << n;
         EXPECT_EQ(v.log, "") << "a refused packet delivers nothing (" << n << " bytes)";
-        EXPECT_LE(offset, n);
+        EXPECT_LE(fault.offset(), n);
     }
     // An element size past the end, an unknown type tag, an address without '/'.
     auto corrupt = [&](std::size_t at, std::uint8_t value) {
         auto b = bytes;
         b[at] = value;
         Visit v;
-        std::size_t offset = 0;
-        return std::pair(drivers::read_osc_packet(b, v, offset), offset);
+        const Fault fault = drivers::read_osc_packet(b, v);
+        return std::pair(!fault.failed(), fault.offset());
     };
     EXPECT_FALSE(corrupt(16, 0x7f).first);                         // the first element's size
     EXPECT_EQ(corrupt(20, 'x').second, 20u) << "address not '/'";  // "/a" -> "xa"
@@ -199,9 +199,8 @@ TEST(VmcDecoder, BundledAndLooseSendersGiveOneFrameEach) {
     for (bool loose : {false, true}) {
         Frames frames;
         drivers::VmcDecoder decoder(frames);
-        std::size_t offset = 0;
         for (int i = 0; i < 4; ++i)
-            for (const auto& p : sim::vmc_frame_packets(unity_t_pose(), i * 0.01, loose)) decoder.feed(p, offset);
+            for (const auto& p : sim::vmc_frame_packets(unity_t_pose(), i * 0.01, loose)) decoder.feed(p);
         EXPECT_EQ(frames.count, 4) << (loose ? "loose" : "bundled");
         EXPECT_TRUE(frames.last.has_time);
         EXPECT_NEAR(frames.last.sender_time, 0.03, 1e-6);
@@ -211,22 +210,25 @@ TEST(VmcDecoder, BundledAndLooseSendersGiveOneFrameEach) {
 TEST(VmcDecoder, BadMessagesAreCountedAndSkippedAndAHalfFrameIsNotAFrame) {
     Frames frames;
     drivers::VmcDecoder decoder(frames);
-    std::size_t offset = 0;
+    Fault fault;
     const float nan = std::nanf("");
-    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0}, "Hips"), offset);                 // 3 floats, not 7
-    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, nan, 0, 0, 0, 0, 1}, "Hips"), offset);   // NaN
-    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1e9f, 0, 0, 0, 0, 1}, "Hips"), offset);  // huge
-    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 0}, "Hips"), offset);     // no rotation
-    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 1}, "Tail"), offset);     // unknown
-    decoder.feed(message("/VMC/Ext/Root/Pos", "s", {0, 0, 0, 0, 0, 1}, "root"), offset);  // 6 floats, not 7
+    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0}, "Hips"));                 // 3 floats, not 7
+    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, nan, 0, 0, 0, 0, 1}, "Hips"));   // NaN
+    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1e9f, 0, 0, 0, 0, 1}, "Hips"));  // huge
+    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 0}, "Hips"));     // no rotation
+    decoder.feed(message("/VMC/Ext/Bone/Pos", "s", {0, 1, 0, 0, 0, 0, 1}, "Tail"));     // unknown
+    decoder.feed(message("/VMC/Ext/Root/Pos", "s", {0, 0, 0, 0, 0, 1}, "root"));        // 6 floats, not 7
     const std::vector<std::uint8_t> garbage = {'/', 'V', 'M', 'C', 1, 2, 3};
-    EXPECT_FALSE(decoder.feed(garbage, offset));
+    fault = decoder.feed(garbage);
+    EXPECT_TRUE(fault.failed());
+    EXPECT_STREQ(fault.reason(), "a size not a multiple of 4");
+    EXPECT_EQ(fault.offset(), garbage.size());
     // Frames without the left hand (loose messages: the second closes the first): nothing
     // the features could use.
     for (int i = 0; i < 2; ++i)
         for (const auto& p : sim::vmc_frame_packets(unity_t_pose(), i, true)) {
             std::string_view text(reinterpret_cast<const char*>(p.data()), p.size());
-            if (text.find("LeftHand") == std::string_view::npos) decoder.feed(p, offset);
+            if (text.find("LeftHand") == std::string_view::npos) decoder.feed(p);
         }
     const drivers::VmcCounters& c = decoder.counters();
     EXPECT_EQ(c.wrong_arguments, 2);

@@ -234,8 +234,7 @@ Bytes frame_packet(NatNetVersion v, std::int32_t number, double timestamp, const
 
 drivers::NatNetSkeletonDescription alice() {
     drivers::NatNetModel m;
-    std::size_t offset = 0;
-    EXPECT_TRUE(drivers::parse_natnet_model(model_packet({4, 1}), {4, 1}, m, offset));
+    EXPECT_FALSE(drivers::parse_natnet_model(model_packet({4, 1}), {4, 1}, m).failed());
     return m.skeletons.at(0);
 }
 
@@ -244,9 +243,9 @@ struct Frames final : drivers::NatNetFrameDecoder::Listener {
     void frame(const drivers::NatNetFrame& f) override { got.push_back(f); }
 };
 
+// Whether the packet was taken (or read past): no fault.
 bool feed(drivers::NatNetFrameDecoder& d, const Bytes& b) {
-    std::size_t offset = 0;
-    return d.feed(b, offset);
+    return !d.feed(b).failed();
 }
 
 const NatNetVersion kVersions[] = {{3, 0}, {3, 1}, {4, 0}, {4, 1}, {4, 2}};
@@ -259,28 +258,33 @@ TEST(NatNetDecoder, TheServerInfoNamesMotiveAndItsNatNetVersion) {
     for (int v : {3, 1, 0, 0, 4, 1, 0, 0}) p.b.push_back(static_cast<std::uint8_t>(v));
     p.zeros(8 + 2 + 1 + 4);  // clock frequency, data port, multicast, group (sSender_Server)
     drivers::NatNetServerInfo info;
-    std::size_t offset = 0;
-    ASSERT_TRUE(drivers::parse_natnet_server_info(p.with_header(1), info, offset));
+    Fault fault;
+    ASSERT_FALSE((fault = drivers::parse_natnet_server_info(p.with_header(1), info)).failed()) << fault.reason();
     EXPECT_EQ(info.application, "Motive");
     EXPECT_EQ(info.application_version[1], 1);
     EXPECT_EQ(info.natnet.major, 4);
     EXPECT_EQ(info.natnet.minor, 1);
     Bytes old = p.with_header(1);
     old[4 + 256 + 4] = 2;  // NatNet 2.x
-    EXPECT_FALSE(drivers::parse_natnet_server_info(old, info, offset));
-    EXPECT_EQ(offset, 4u + 256 + 4);
+    EXPECT_TRUE((fault = drivers::parse_natnet_server_info(old, info)).failed());
+    EXPECT_EQ(fault.offset(), 4u + 256 + 4);
+    EXPECT_STREQ(fault.reason(), "NatNet before 3.0");
+    EXPECT_STREQ(fault.error("natnet:x: the server info").what(),
+                 "natnet:x: the server info at byte 264: NatNet before 3.0");
     Bytes cut = p.with_header(1);
     cut.resize(100);
-    EXPECT_FALSE(drivers::parse_natnet_server_info(cut, info, offset));
-    EXPECT_EQ(offset, 2u);  // the header's size disagrees
+    EXPECT_TRUE((fault = drivers::parse_natnet_server_info(cut, info)).failed());
+    EXPECT_EQ(fault.offset(), 2u);  // the header's size disagrees
+    EXPECT_STREQ(fault.reason(), "shorter than its payload size says");
 }
 
 TEST(NatNetDecoder, TheModelDescriptionsGiveTheSkeletonsBonesInEveryVersion) {
     for (NatNetVersion v : kVersions) {
         SCOPED_TRACE(std::to_string(v.major) + "." + std::to_string(v.minor));
         drivers::NatNetModel m;
-        std::size_t offset = 0;
-        ASSERT_TRUE(drivers::parse_natnet_model(model_packet(v), v, m, offset)) << offset;
+        Fault fault;
+        ASSERT_FALSE((fault = drivers::parse_natnet_model(model_packet(v), v, m)).failed())
+            << fault.reason() << " at byte " << fault.offset();
         EXPECT_EQ(m.marker_sets, 1);
         EXPECT_EQ(m.rigid_bodies, 1);
         EXPECT_EQ(m.others, 3);  // force plate, device, camera
@@ -298,8 +302,8 @@ TEST(NatNetDecoder, TheModelDescriptionsGiveTheSkeletonsBonesInEveryVersion) {
         const Bytes whole = model_packet(v);
         for (std::size_t n = 0; n < whole.size(); n += 7) {
             Bytes cut(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n));
-            EXPECT_FALSE(drivers::parse_natnet_model(cut, v, m, offset));
-            EXPECT_LE(offset, whole.size());
+            EXPECT_TRUE((fault = drivers::parse_natnet_model(cut, v, m)).failed());
+            EXPECT_LE(fault.offset(), whole.size());
         }
     }
     // 4.1+: an unknown description type is read past by its byte count; before, refused.
@@ -310,10 +314,11 @@ TEST(NatNetDecoder, TheModelDescriptionsGiveTheSkeletonsBonesInEveryVersion) {
     p.zeros(10);
     p.fill(at);
     drivers::NatNetModel m;
-    std::size_t offset = 0;
-    EXPECT_TRUE(drivers::parse_natnet_model(p.with_header(5), {4, 1}, m, offset));
+    Fault fault;
+    EXPECT_FALSE((fault = drivers::parse_natnet_model(p.with_header(5), {4, 1}, m)).failed()) << fault.reason();
     EXPECT_EQ(m.others, 1);
-    EXPECT_FALSE(drivers::parse_natnet_model(p.with_header(5), {3, 1}, m, offset));
+    EXPECT_TRUE((fault = drivers::parse_natnet_model(p.with_header(5), {3, 1}, m)).failed());
+    EXPECT_STREQ(fault.reason(), "a description of an unknown type without its size");
 }
 
 TEST(NatNetDecoder, AFrameIsReadThroughEverySectionInEveryVersion) {
@@ -348,9 +353,9 @@ TEST(NatNetDecoder, TruncatedAndMissizedPacketsAreRefusedWithTheirOffset) {
         // Cut short with its header's size unchanged: truncated at every length.
         for (std::size_t n = 0; n < whole.size(); ++n) {
             Bytes cut(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(n));
-            std::size_t offset = 0;
-            EXPECT_FALSE(d.feed(cut, offset)) << n;
-            EXPECT_LE(offset, whole.size());
+            Fault fault;
+            EXPECT_TRUE((fault = d.feed(cut)).failed()) << n;
+            EXPECT_LE(fault.offset(), whole.size());
         }
         EXPECT_EQ(d.counters().truncated, static_cast<std::int64_t>(whole.size()));
         // Cut short with its header saying so: the sections do not fit.
@@ -361,9 +366,9 @@ TEST(NatNetDecoder, TruncatedAndMissizedPacketsAreRefusedWithTheirOffset) {
         }
         Bytes longer = whole;
         longer.push_back(0);
-        std::size_t offset = 0;
-        EXPECT_FALSE(d.feed(longer, offset));
-        EXPECT_EQ(offset, 2u);
+        Fault fault;
+        EXPECT_TRUE((fault = d.feed(longer)).failed());
+        EXPECT_EQ(fault.offset(), 2u);
         EXPECT_TRUE(frames.got.empty());
         EXPECT_TRUE(feed(d, whole));
         EXPECT_EQ(frames.got.size(), 1u);
@@ -377,8 +382,7 @@ TEST(NatNetDecoder, TruncatedAndMissizedPacketsAreRefusedWithTheirOffset) {
     const std::size_t at = 4 + 4 + (8 + 6 + 4 + 24) + (8 + 24) + (8 + 38) + 4;
     ASSERT_EQ(wrong[at], 4 + 4 + 3 * 38);
     wrong[at] += 2;
-    std::size_t offset = 0;
-    EXPECT_FALSE(d.feed(wrong, offset));
+    EXPECT_TRUE(d.feed(wrong).failed());
     EXPECT_EQ(d.counters().wrong_sizes + d.counters().truncated, 1);
 }
 
@@ -391,17 +395,20 @@ TEST(NatNetDecoder, BadValuesAreRefusedWholeAndNamedByOffset) {
     const std::size_t x = 4 + 4 + (4 + 6 + 4 + 24) + (4 + 24) + (4 + 38) + 4 + 8 + 38 + 4;
     const float nan = std::nanf("");
     std::memcpy(&b[x], &nan, 4);
-    std::size_t offset = 0;
-    EXPECT_FALSE(d.feed(b, offset));
-    EXPECT_EQ(offset, x);
+    Fault fault;
+    EXPECT_TRUE((fault = d.feed(b)).failed());
+    EXPECT_EQ(fault.offset(), x);
+    EXPECT_STREQ(fault.reason(), "a value not finite or huge");
     Bytes unit = frame_packet({3, 1}, 1, 0.1);
     const float half = 0.5f;
     std::memcpy(&unit[x + 24], &half, 4);  // qw: not a rotation
-    EXPECT_FALSE(d.feed(unit, offset));
-    EXPECT_EQ(offset, x + 12);
+    EXPECT_TRUE((fault = d.feed(unit)).failed());
+    EXPECT_EQ(fault.offset(), x + 12);
+    EXPECT_STREQ(fault.reason(), "a rotation not a unit quaternion");
     Bytes count = frame_packet({3, 1}, 1, 0.1);
     count[x - 4 - 38 - 4] = 250;  // 250 bones: past the SDK's 200
-    EXPECT_FALSE(d.feed(count, offset));
+    EXPECT_TRUE((fault = d.feed(count)).failed());
+    EXPECT_STREQ(fault.reason(), "a count or size out of range");
     EXPECT_EQ(d.counters().bad_values, 3);
     EXPECT_TRUE(frames.got.empty());
 }
@@ -457,11 +464,14 @@ TEST(NatNetPerformer, ItsPacketsReadBackExactlyInEveryLayout) {
         layout.major = v.major;
         layout.minor = v.minor;
         drivers::NatNetServerInfo info;
-        std::size_t offset = 0;
-        ASSERT_TRUE(drivers::parse_natnet_server_info(sim::natnet_server_info_packet(layout), info, offset));
+        Fault fault;
+        ASSERT_FALSE((fault = drivers::parse_natnet_server_info(sim::natnet_server_info_packet(layout), info)).failed())
+            << fault.reason();
         EXPECT_EQ(info.natnet.major, v.major);
         drivers::NatNetModel model;
-        ASSERT_TRUE(drivers::parse_natnet_model(sim::natnet_model_packet(perf, layout, 1), v, model, offset)) << offset;
+        ASSERT_FALSE(
+            (fault = drivers::parse_natnet_model(sim::natnet_model_packet(perf, layout, 1), v, model)).failed())
+            << fault.reason() << " at byte " << fault.offset();
         ASSERT_EQ(model.skeletons.size(), 2u);
         EXPECT_EQ(model.skeletons[1].name, "Skeleton2");
         const auto& s = model.skeletons[0];

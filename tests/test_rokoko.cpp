@@ -117,11 +117,11 @@ struct Poses final : drivers::RokokoDecoder::Listener {
     void pose(const drivers::RokokoPose& p) override { got.push_back(p); }
 };
 
-bool feed(drivers::RokokoDecoder& d, const std::string& text, drivers::RokokoFault* fault = nullptr) {
-    drivers::RokokoFault f;
-    const bool taken = d.feed(bytes(text), f);
+// Whether the datagram was taken (or read past), with its fault in `fault` when not.
+bool feed(drivers::RokokoDecoder& d, const std::string& text, Fault* fault = nullptr) {
+    const Fault f = d.feed(bytes(text));
     if (fault != nullptr) *fault = f;
-    return taken;
+    return !f.failed();
 }
 
 const drivers::RokokoJointPose& bone(const drivers::RokokoPose& p, B b) {
@@ -194,64 +194,66 @@ TEST(RokokoDecoder, TheActorAskedForIsTakenOfSeveralAndTheFirstHeardWithout) {
 TEST(RokokoDecoder, FaultsAreRefusedCountedAndNamedByFieldAndOffset) {
     Poses poses;
     drivers::RokokoDecoder d(poses);
-    drivers::RokokoFault f;
+    Fault f;
     const std::string good = datagram_json({actor_json("Jo", kTPose)});
 
     EXPECT_FALSE(feed(d, good.substr(0, good.size() / 2), &f));
     EXPECT_EQ(d.counters().truncated, 1);
-    EXPECT_EQ(f.offset, good.size() / 2);
+    EXPECT_EQ(f.offset(), good.size() / 2);
+    EXPECT_STREQ(f.reason(), "truncated");
 
     EXPECT_FALSE(feed(d, std::string("{\"version\":3,]").append(good), &f));
     EXPECT_EQ(d.counters().not_json, 1);
-    EXPECT_EQ(f.offset, 13u);  // the ']'
+    EXPECT_EQ(f.offset(), 13u);  // the ']'
 
     EXPECT_FALSE(feed(d, std::string("\x04\x22\x4d\x18", 4) + "lz4 frame", &f));
     EXPECT_EQ(d.counters().compressed, 1);
-    EXPECT_NE(std::string(f.field).find("LZ4"), std::string::npos);
+    EXPECT_NE(std::string(f.field()).find("LZ4"), std::string::npos);
 
     std::string v2 = good;
     v2.replace(v2.find("\"version\":3"), 11, "\"version\":2");
     EXPECT_FALSE(feed(d, v2, &f));
     EXPECT_EQ(d.counters().wrong_version, 1);
-    EXPECT_STREQ(f.field, "version");
+    EXPECT_STREQ(f.field(), "version");
 
     EXPECT_FALSE(feed(d, "{\"version\":3,\"fps\":60,\"scene\":{\"timestamp\":1}}", &f));
     EXPECT_EQ(d.counters().missing_fields, 1);
-    EXPECT_STREQ(f.field, "scene.actors");
+    EXPECT_STREQ(f.field(), "scene.actors");
 
     std::vector<Joint> no_foot = kTPose;
     no_foot.erase(no_foot.begin() + 15);  // leftFoot
     EXPECT_FALSE(feed(d, datagram_json({actor_json("Jo", no_foot)}), &f));
     EXPECT_EQ(d.counters().missing_joints, 1);
-    EXPECT_STREQ(f.field, "leftFoot");
+    EXPECT_STREQ(f.field(), "leftFoot");
+    EXPECT_STREQ(f.reason(), "a joint missing");
 
     std::vector<Joint> not_unit = kTPose;
     not_unit[8].qw = 3;  // leftHand
     const std::string bad_rotation = datagram_json({actor_json("Jo", not_unit)});
     EXPECT_FALSE(feed(d, bad_rotation, &f));
     EXPECT_EQ(d.counters().bad_values, 1);
-    EXPECT_STREQ(f.field, "leftHand");
-    EXPECT_NE(std::string(f.component).find("rotation"), std::string::npos);
-    EXPECT_GT(f.offset, bad_rotation.find("\"leftHand\""));
-    EXPECT_LT(f.offset, bad_rotation.find("\"rightShoulder\""));
+    EXPECT_STREQ(f.field(), "leftHand");
+    EXPECT_NE(std::string(f.part()).find("rotation"), std::string::npos);
+    EXPECT_GT(f.offset(), bad_rotation.find("\"leftHand\""));
+    EXPECT_LT(f.offset(), bad_rotation.find("\"rightShoulder\""));
 
     std::string text_x = good;
     text_x.replace(text_x.find("\"x\":-0.2"), 8, "\"x\":\"-0.2\"");
     EXPECT_FALSE(feed(d, text_x, &f));
     EXPECT_EQ(d.counters().bad_values, 2);
-    EXPECT_STREQ(f.field, "leftUpperArm");
-    EXPECT_STREQ(f.component, "position.x");
+    EXPECT_STREQ(f.field(), "leftUpperArm");
+    EXPECT_STREQ(f.part(), "position.x");
 
     std::string deep = "{\"version\":3,\"junk\":";
     for (int i = 0; i < 20; ++i) deep += "[";
     EXPECT_FALSE(feed(d, deep, &f));
     EXPECT_EQ(d.counters().too_deep, 1);
 
-    EXPECT_FALSE(d.feed(Bytes(drivers::RokokoLimits::kMaxDatagramBytes + 1, ' '), f));
+    EXPECT_TRUE(d.feed(Bytes(drivers::RokokoLimits::kMaxDatagramBytes + 1, ' ')).failed());
     EXPECT_EQ(d.counters().oversized, 1);
     Bytes at_limit = bytes(good);
     at_limit.resize(drivers::RokokoLimits::kMaxDatagramBytes, ' ');  // white space after the document
-    EXPECT_TRUE(d.feed(at_limit, f));
+    EXPECT_FALSE((f = d.feed(at_limit)).failed()) << f.reason();
 
     EXPECT_FALSE(feed(d, "[1,2,3]", &f));
     EXPECT_FALSE(feed(d, "", &f));
@@ -278,8 +280,8 @@ TEST(RokokoDecoder, TheSimSendersDatagramsReadBackExactly) {
     const sim::RokokoFramePose& a = perf.frame(3);
     const sim::RokokoFramePose& b = perf.frame(40);
     const Bytes datagram = sim::rokoko_datagram({{"A", &a, 1}, {"B", &b, 1}}, 1.25, perf.fps());
-    drivers::RokokoFault f;
-    ASSERT_TRUE(d.feed(datagram, f)) << f.field << " at " << f.offset;
+    Fault f;
+    ASSERT_FALSE((f = d.feed(datagram)).failed()) << f.field() << " at " << f.offset();
     ASSERT_EQ(poses.got.size(), 1u);
     const drivers::RokokoPose& p = poses.got[0];
     EXPECT_DOUBLE_EQ(p.fps, perf.fps());

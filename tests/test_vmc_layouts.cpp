@@ -107,10 +107,10 @@ TEST(VmcLayouts, VirtualMotionCapturesTornFramesAreOneFrameEach) {
     for (const std::vector<std::string>& bones : {human_body_bones(), humanoid_24()}) {
         Frames frames;
         drivers::VmcDecoder decoder(frames);
-        std::size_t offset = 0;
+        Fault fault;
         for (int i = 0; i < 120; ++i)
             for (const auto& d : torn_frame(turning_pose(i), 5.0f + static_cast<float>(i) / 120, bones))
-                ASSERT_TRUE(decoder.feed(d, offset)) << "byte " << offset;
+                ASSERT_FALSE((fault = decoder.feed(d)).failed()) << fault.reason() << " at byte " << fault.offset();
         ASSERT_EQ(frames.got.size(), 120u) << bones.size() << " bones";
         for (int i = 0; i < 120; ++i) {
             const drivers::VmcFrame& f = frames.got[static_cast<std::size_t>(i)];
@@ -191,7 +191,6 @@ TEST(VmcLayouts, WholeNumbersTypedAsIntegersAreRead) {
     // node-osc types a whole number as 'i': 0 and 1 of a rotation, a clock in whole seconds.
     Frames frames;
     drivers::VmcDecoder decoder(frames);
-    std::size_t offset = 0;
     const sim::VmcFramePoses pose = unity_t_pose();
     auto number = [](float v) -> OscArgument {
         if (v == std::floor(v)) return static_cast<std::int32_t>(v);
@@ -206,7 +205,7 @@ TEST(VmcLayouts, WholeNumbersTypedAsIntegersAreRead) {
             for (float v : p.q) args.push_back(number(v));
             elements.push_back(osc_message("/VMC/Ext/Bone/Pos", args));
         }
-        decoder.feed(osc_bundle(elements), offset);
+        decoder.feed(osc_bundle(elements));
     }
     ASSERT_EQ(frames.got.size(), 3u);
     EXPECT_EQ(decoder.counters().wrong_arguments, 0);
@@ -220,7 +219,6 @@ TEST(VmcLayouts, WholeNumbersTypedAsIntegersAreRead) {
 TEST(VmcLayouts, ArgumentsPastThoseNeededAreIgnoredTooFewAreNot) {
     Frames frames;
     drivers::VmcDecoder decoder(frames);
-    std::size_t offset = 0;
     const sim::VmcFramePoses pose = unity_t_pose();
     std::vector<std::vector<std::uint8_t>> elements = {
         osc_message("/VMC/Ext/T", {1.5f, std::string("extra")}),
@@ -235,7 +233,7 @@ TEST(VmcLayouts, ArgumentsPastThoseNeededAreIgnoredTooFewAreNot) {
     elements.push_back(osc_message("/VMC/Ext/Bone/Pos", {std::string("Hips"), 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 1.0f}));
     elements.push_back(
         osc_message("/VMC/Ext/Bone/Pos", {std::string("Hips"), 0.0f, std::string("1"), 0.0f, 0.0f, 0.0f, 0.0f, 1.0f}));
-    decoder.feed(osc_bundle(elements), offset);
+    decoder.feed(osc_bundle(elements));
     ASSERT_EQ(frames.got.size(), 1u);
     EXPECT_TRUE(frames.got[0].has_root);
     EXPECT_EQ(frames.got[0].root.p[0], 0.5f);

@@ -88,9 +88,9 @@ struct Poses final : drivers::XsensDecoder::Listener {
     void pose(const drivers::MvnPose& p) override { got.push_back(p); }
 };
 
+// Whether the datagram was taken (or read past): no fault.
 bool feed(drivers::XsensDecoder& d, const Bytes& b) {
-    std::size_t offset = 0;
-    return d.feed(b, offset);
+    return !d.feed(b).failed();
 }
 
 TEST(XsensDecoder, TheHeaderAndSegmentRecordAreReadAsTheSpecificationLaysThemOut) {
@@ -148,18 +148,19 @@ TEST(XsensDecoder, TruncatedAndMissizedDatagramsAreRefusedWithTheirOffset) {
     drivers::XsensDecoder d(poses);
     Bytes cut = whole_pose(1);
     cut.resize(cut.size() - 5);
-    std::size_t offset = 0;
-    EXPECT_FALSE(d.feed(cut, offset));
+    Fault fault;
+    EXPECT_TRUE((fault = d.feed(cut)).failed());
     EXPECT_EQ(d.counters().truncated, 1);
     Bytes header_only = whole_pose(1);
     header_only.resize(20);
-    EXPECT_FALSE(d.feed(header_only, offset));
+    EXPECT_TRUE((fault = d.feed(header_only)).failed());
     EXPECT_EQ(d.counters().truncated, 2);
     Bytes longer = whole_pose(1);
     longer.push_back(0);
-    EXPECT_FALSE(d.feed(longer, offset));
+    EXPECT_TRUE((fault = d.feed(longer)).failed());
     EXPECT_EQ(d.counters().wrong_sizes, 1);
-    EXPECT_EQ(offset, 22u);  // the payload size disagrees
+    EXPECT_EQ(fault.offset(), 22u);  // the payload size disagrees
+    EXPECT_STREQ(fault.reason(), "longer than its items or payload size say");
     EXPECT_FALSE(feed(d, datagram("MXTP02", 1, 0x80, 0, 0, segments(1, 23), 700)));
     EXPECT_EQ(d.counters().truncated + d.counters().wrong_sizes, 4);
     // Before MVN 2019 the payload size was reserved (0): the item count is enough.
@@ -177,12 +178,13 @@ TEST(XsensDecoder, BadValuesAreRefusedWholeAndNamedByOffset) {
         items[static_cast<std::size_t>(index)] = s;
         return datagram("MXTP02", 1, 0x80, 0, 0, items);
     };
-    std::size_t offset = 0;
-    EXPECT_FALSE(d.feed(with(4, {5, NAN, 0, 0, 1, 0, 0, 0}), offset));
-    EXPECT_EQ(offset, 24u + 4 * 32 + 4);
-    EXPECT_FALSE(d.feed(with(4, {5, 0, 0, 0, 0.5f, 0, 0, 0}), offset));  // not a rotation
-    EXPECT_FALSE(d.feed(with(4, {0, 0, 0, 0, 1, 0, 0, 0}), offset));     // no segment 0
-    EXPECT_FALSE(d.feed(with(4, {5, 0, 0, 1e9f, 1, 0, 0, 0}), offset));
+    Fault fault;
+    EXPECT_TRUE((fault = d.feed(with(4, {5, NAN, 0, 0, 1, 0, 0, 0}))).failed());
+    EXPECT_EQ(fault.offset(), 24u + 4 * 32 + 4);
+    EXPECT_STREQ(fault.reason(), "a value not finite or huge");
+    EXPECT_TRUE((fault = d.feed(with(4, {5, 0, 0, 0, 0.5f, 0, 0, 0}))).failed());  // not a rotation
+    EXPECT_TRUE((fault = d.feed(with(4, {0, 0, 0, 0, 1, 0, 0, 0}))).failed());     // no segment 0
+    EXPECT_TRUE((fault = d.feed(with(4, {5, 0, 0, 1e9f, 1, 0, 0, 0}))).failed());
     EXPECT_EQ(d.counters().bad_values, 4);
     EXPECT_TRUE(poses.got.empty());
     // Props and finger segments after the body are read past.

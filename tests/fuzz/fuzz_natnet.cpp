@@ -74,13 +74,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             }
         }
         const std::span<const std::uint8_t> packet(data + at, length);
-        std::size_t offset = 0;
         d::NatNetServerInfo info;
-        if (!d::parse_natnet_server_info(packet, info, offset) && offset > length)
-            kinedex::fuzz::property_failed("a server info fault offset past the packet");
+        kinedex::fuzz::check_fault(d::parse_natnet_server_info(packet, info), length,
+                                   "a server info fault offset past the packet");
         d::NatNetModel model;
-        if (!d::parse_natnet_model(packet, version, model, offset)) {
-            if (offset > length) kinedex::fuzz::property_failed("a model fault offset past the packet");
+        if (const kinedex::Fault f = d::parse_natnet_model(packet, version, model)) {
+            kinedex::fuzz::check_fault(f, length, "a model fault offset past the packet");
         } else if (!described && !model.skeletons.empty()) {
             if (model.skeletons[0].bones.size() > static_cast<std::size_t>(d::kNatNetMaxBones))
                 kinedex::fuzz::property_failed("a skeleton of more bones than the limit");
@@ -89,10 +88,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         check.arrival_ns += kPacketNs;
         described_check.arrival_ns = check.arrival_ns;
-        if (!decoder->feed(packet, offset) && offset > length)
-            kinedex::fuzz::property_failed("a frame fault offset past the packet");
-        if (described && !described->feed(packet, offset) && offset > length)
-            kinedex::fuzz::property_failed("a frame fault offset past the packet");
+        kinedex::fuzz::check_fault(decoder->feed(packet), length, "a frame fault offset past the packet");
+        if (described)
+            kinedex::fuzz::check_fault(described->feed(packet), length, "a frame fault offset past the packet");
         at += length;
         if (length == 0 && at < size) ++at;
     }

@@ -47,9 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 length = said;
             }
         }
-        kinedex::drivers::RokokoFault fault;
-        if (!decoder.feed({data + at, length}, fault) && fault.offset > length)
-            kinedex::fuzz::property_failed("a fault offset past the datagram");
+        kinedex::fuzz::check_fault(decoder.feed({data + at, length}), length, "a fault offset past the datagram");
         at += length;
         if (length == 0 && at < size) ++at;  // an empty datagram moves on
     }

@@ -40,7 +40,6 @@ struct Check final : kinedex::drivers::VmcDecoder::Listener {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     Check check;
     kinedex::drivers::VmcDecoder decoder(check);
-    std::size_t offset = 0;
     // Three times: the second datagram meets the state the first left; the third a new
     // sender's (a half frame dropped).
     for (int i = 0; i < 3; ++i) {
@@ -48,8 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             decoder.restart();
             check.clock.restart();
         }
-        if (!decoder.feed({data, size}, offset) && offset > size)
-            kinedex::fuzz::property_failed("a fault offset past the datagram");
+        kinedex::fuzz::check_fault(decoder.feed({data, size}), size, "a fault offset past the datagram");
     }
     return 0;
 }
