@@ -37,6 +37,154 @@ struct SendArgs {
     MotionOptions motion;
 };
 
+// One play of `send`: the motion files read, the target, what the sender counts.
+struct Send {
+    const SendArgs& a;
+    double speed;
+    drivers::HostPort target;
+    LoadOptions lo;
+    std::vector<Motion> motions;  // the file's, then --with's
+    std::stop_token stop;
+    nlohmann::json& summary;
+
+    sim::VmcPerformer vmc(const Motion& motion) const {
+        const RigMap rig = map_rig(motion.skeleton, motion.path);
+        return sim::VmcPerformer(motion, rig, is_z_up(motion, rig, lo.up));
+    }
+    // Every motion as a performer of the sender's kind, made from its VMC performer.
+    template <class Performer, class... Extra>
+    std::vector<Performer> performers(const Extra&... extra) const {
+        std::vector<Performer> out;
+        for (const Motion& motion : motions) out.emplace_back(vmc(motion), extra...);
+        return out;
+    }
+    // The options every network sender shares, from the command's.
+    template <class Options>
+    Options network_options() const {
+        Options o;
+        o.speed = speed;
+        o.loop = a.loop;
+        o.drop = a.drop;
+        o.reorder = a.reorder;
+        o.truncate = a.truncate;
+        o.seed = a.seed;
+        return o;
+    }
+    void count(const sim::NetworkSendCounters& c) const {
+        summary.update(
+            {{"frames", c.frames}, {"dropped", c.dropped}, {"reordered", c.reordered}, {"truncated", c.truncated}});
+    }
+};
+
+template <class Performer>
+std::vector<const Performer*> pointers(const std::vector<Performer>& performers) {
+    std::vector<const Performer*> out;
+    for (const Performer& p : performers) out.push_back(&p);
+    return out;
+}
+
+void send_vmc(const Send& s) {
+    const SendArgs& a = s.a;
+    sim::SendOptions o;
+    o.speed = s.speed;
+    o.loop = a.loop;
+    o.jitter_ms = a.jitter_ms;
+    o.drop = a.drop;
+    o.reorder = a.reorder;
+    o.loose = a.loose;
+    o.send_time = !a.no_clock;
+    o.seed = a.seed;
+    const sim::SendCounters c = sim::send_vmc(s.vmc(s.motions.front()), s.target.host, s.target.port, o, s.stop);
+    s.summary.update({{"frames", c.frames}, {"dropped", c.dropped}, {"reordered", c.reordered}});
+}
+
+void send_xsens(const Send& s) {
+    auto o = s.network_options<sim::XsensSendOptions>();
+    o.per_datagram = s.a.split;
+    o.character = s.a.character;
+    const auto performers = s.performers<sim::XsensPerformer>();
+    const sim::XsensSendCounters c = sim::send_xsens(pointers(performers), s.target.host, s.target.port, o, s.stop);
+    s.count(c);
+    s.summary["datagrams"] = c.datagrams;
+}
+
+void send_rokoko(const Send& s) {
+    auto o = s.network_options<sim::RokokoSendOptions>();
+    o.actor = s.a.actor;
+    const auto performers = s.performers<sim::RokokoPerformer>();
+    const sim::RokokoSendCounters c = sim::send_rokoko(pointers(performers), s.target.host, s.target.port, o, s.stop);
+    s.count(c);
+    s.summary["largest_datagram"] = c.largest_datagram;
+}
+
+// Motive's command port served here (1510 unless the URI says); frames to every client.
+void serve_natnet(const Send& s) {
+    const SendArgs& a = s.a;
+    auto o = s.network_options<sim::NatNetSendOptions>();
+    o.layout.major = a.natnet_version[0] - '0';
+    o.layout.minor = a.natnet_version[2] - '0';
+    o.multicast = a.natnet_multicast;
+    const auto performers = s.performers<sim::NatNetPerformer>(a.natnet_coordinates == "local");
+    const sim::NatNetSendCounters c =
+        sim::serve_natnet(pointers(performers), s.target.host, s.target.port, o, s.stop, [&](int bound) {
+            std::fprintf(stderr, "kinedex: serving NatNet %s as Motive does on %s:%d (UDP command port)\n",
+                         a.natnet_version.c_str(), s.target.host.c_str(), bound);
+        });
+    s.count(c);
+    s.summary["clients"] = c.clients;
+}
+
+void send_axis(const Send& s, bool tcp) {
+    const SendArgs& a = s.a;
+    const Motion& m = s.motions.front();
+    if (m.skeleton.nodes.empty() || m.skeleton.nodes[0].bone_end)
+        throw InputError(a.file + ": an Axis broadcast carries a BVH file's channels; give a .bvh file");
+    sim::AxisSendOptions o;
+    o.speed = s.speed;
+    o.loop = a.loop;
+    o.drop = a.drop;
+    o.seed = a.seed;
+    o.format = a.axis_format == "string" ? sim::AxisFormat::string : sim::AxisFormat::binary;
+    if (tcp)
+        s.summary["frames"] = sim::serve_axis_tcp(m, s.target.host, s.target.port, o, s.stop, [&](int port) {
+            std::fprintf(stderr, "kinedex: serving the Axis BVH broadcast on %s:%d (TCP)\n", s.target.host.c_str(),
+                         port);
+        });
+    else
+        s.summary["frames"] = sim::send_axis_udp(m, s.target.host, s.target.port, o, s.stop);
+}
+
+// The senders by scheme: the form of --to, whether --with's other performers go in the
+// same stream, and the sender.
+struct Sender {
+    const char* scheme;
+    const char* form;
+    bool several;
+    void (*send)(const Send&);
+};
+const Sender kSenders[] = {
+    {"vmc", "vmc:HOST:PORT", false, send_vmc},
+    {"xsens", "xsens:HOST:PORT", true, send_xsens},
+    {"rokoko", "rokoko:HOST:PORT", true, send_rokoko},
+    {"natnet", "natnet:[HOST:PORT]", true, serve_natnet},
+    {"axis", "axis:[HOST:]PORT", false, [](const Send& s) { send_axis(s, true); }},
+    {"axis+udp", "axis+udp:HOST:PORT", false, [](const Send& s) { send_axis(s, false); }},
+};
+
+// The sender of `scheme`; nullptr for none.
+const Sender* find_sender(const std::string& scheme) {
+    for (const Sender& s : kSenders)
+        if (scheme == s.scheme) return &s;
+    return nullptr;
+}
+
+[[noreturn]] void unknown_scheme(const SendArgs& a) {
+    std::string forms;
+    for (std::size_t i = 0; i < std::size(kSenders); ++i)
+        forms += (i == 0 ? "" : i + 1 == std::size(kSenders) ? " or " : ", ") + std::string(kSenders[i].form);
+    throw InputError("--to '" + a.to + "': expected " + forms);
+}
+
 int run_send(const SendArgs& a) {
     const double speed = parse_speed(a.speed);
     const auto colon = a.to.find(':');
@@ -50,131 +198,21 @@ int run_send(const SendArgs& a) {
         throw InputError(e.what());
     }
     const LoadOptions lo = a.motion.load();
-    Motion m = read_motion(a.file, lo);
-    if (!a.with.empty() && scheme != "xsens" && scheme != "rokoko" && scheme != "natnet")
+    std::vector<Motion> motions;
+    motions.push_back(read_motion(a.file, lo));
+    const Sender* sender = find_sender(scheme);
+    if (!a.with.empty() && (sender == nullptr || !sender->several))
         throw UsageError("--with: several performers in one stream are sent as xsens, rokoko or natnet, not " + scheme);
     if (a.with.size() + 1 > static_cast<std::size_t>(stream::kMaxPerformers))
         throw UsageError(fmt::format("--with: {} performers; a stream takes at most {}", a.with.size() + 1,
                                      stream::kMaxPerformers));
     // Several performers: each one's motion read as the first one's.
-    std::vector<Motion> others;
-    for (const std::string& path : a.with) others.push_back(read_motion(path, lo));
-    auto as_vmc = [&lo](const Motion& motion) {
-        const RigMap rig = map_rig(motion.skeleton, motion.path);
-        return sim::VmcPerformer(motion, rig, is_z_up(motion, rig, lo.up));
-    };
+    for (const std::string& path : a.with) motions.push_back(read_motion(path, lo));
     Interrupt interrupt;
     nlohmann::json summary = {{"to", a.to}, {"file", a.file}};
     try {
-        if (scheme == "vmc") {
-            const RigMap rig = map_rig(m.skeleton, m.path);
-            const sim::VmcPerformer performer(m, rig, is_z_up(m, rig, lo.up));
-            sim::SendOptions o;
-            o.speed = speed;
-            o.loop = a.loop;
-            o.jitter_ms = a.jitter_ms;
-            o.drop = a.drop;
-            o.reorder = a.reorder;
-            o.loose = a.loose;
-            o.send_time = !a.no_clock;
-            o.seed = a.seed;
-            const sim::SendCounters c = sim::send_vmc(performer, target.host, target.port, o, interrupt.token());
-            summary.update({{"frames", c.frames}, {"dropped", c.dropped}, {"reordered", c.reordered}});
-        } else if (scheme == "xsens") {
-            const RigMap rig = map_rig(m.skeleton, m.path);
-            const sim::XsensPerformer performer(sim::VmcPerformer(m, rig, is_z_up(m, rig, lo.up)));
-            sim::XsensSendOptions o;
-            o.speed = speed;
-            o.loop = a.loop;
-            o.drop = a.drop;
-            o.reorder = a.reorder;
-            o.truncate = a.truncate;
-            o.per_datagram = a.split;
-            o.character = a.character;
-            o.seed = a.seed;
-            std::vector<sim::XsensPerformer> with;
-            for (const Motion& other : others) with.emplace_back(as_vmc(other));
-            std::vector<const sim::XsensPerformer*> all = {&performer};
-            for (const sim::XsensPerformer& p : with) all.push_back(&p);
-            const sim::XsensSendCounters c = sim::send_xsens(all, target.host, target.port, o, interrupt.token());
-            summary.update({{"frames", c.frames},
-                            {"dropped", c.dropped},
-                            {"reordered", c.reordered},
-                            {"truncated", c.truncated},
-                            {"datagrams", c.datagrams}});
-        } else if (scheme == "rokoko") {
-            const RigMap rig = map_rig(m.skeleton, m.path);
-            const sim::RokokoPerformer performer(sim::VmcPerformer(m, rig, is_z_up(m, rig, lo.up)));
-            sim::RokokoSendOptions o;
-            o.speed = speed;
-            o.loop = a.loop;
-            o.drop = a.drop;
-            o.reorder = a.reorder;
-            o.truncate = a.truncate;
-            o.actor = a.actor;
-            o.seed = a.seed;
-            std::vector<sim::RokokoPerformer> with;
-            for (const Motion& other : others) with.emplace_back(as_vmc(other));
-            std::vector<const sim::RokokoPerformer*> all = {&performer};
-            for (const sim::RokokoPerformer& p : with) all.push_back(&p);
-            const sim::RokokoSendCounters c = sim::send_rokoko(all, target.host, target.port, o, interrupt.token());
-            summary.update({{"frames", c.frames},
-                            {"dropped", c.dropped},
-                            {"reordered", c.reordered},
-                            {"truncated", c.truncated},
-                            {"largest_datagram", c.largest_datagram}});
-        } else if (scheme == "natnet") {
-            // Motive's command port served here (1510 unless the URI says); frames to every client.
-            const RigMap rig = map_rig(m.skeleton, m.path);
-            const sim::NatNetPerformer performer(sim::VmcPerformer(m, rig, is_z_up(m, rig, lo.up)),
-                                                 a.natnet_coordinates == "local");
-            sim::NatNetSendOptions o;
-            o.speed = speed;
-            o.loop = a.loop;
-            o.drop = a.drop;
-            o.reorder = a.reorder;
-            o.truncate = a.truncate;
-            o.seed = a.seed;
-            o.layout.major = a.natnet_version[0] - '0';
-            o.layout.minor = a.natnet_version[2] - '0';
-            o.multicast = a.natnet_multicast;
-            std::vector<sim::NatNetPerformer> with;
-            for (const Motion& other : others) with.emplace_back(as_vmc(other), a.natnet_coordinates == "local");
-            std::vector<const sim::NatNetPerformer*> all = {&performer};
-            for (const sim::NatNetPerformer& p : with) all.push_back(&p);
-            const sim::NatNetSendCounters c =
-                sim::serve_natnet(all, target.host, target.port, o, interrupt.token(), [&](int bound) {
-                    std::fprintf(stderr, "kinedex: serving NatNet %s as Motive does on %s:%d (UDP command port)\n",
-                                 a.natnet_version.c_str(), target.host.c_str(), bound);
-                });
-            summary.update({{"frames", c.frames},
-                            {"dropped", c.dropped},
-                            {"reordered", c.reordered},
-                            {"truncated", c.truncated},
-                            {"clients", c.clients}});
-        } else if (scheme == "axis" || scheme == "axis+udp") {
-            if (m.skeleton.nodes.empty() || m.skeleton.nodes[0].bone_end)
-                throw InputError(a.file + ": an Axis broadcast carries a BVH file's channels; give a .bvh file");
-            sim::AxisSendOptions o;
-            o.speed = speed;
-            o.loop = a.loop;
-            o.drop = a.drop;
-            o.seed = a.seed;
-            o.format = a.axis_format == "string" ? sim::AxisFormat::string : sim::AxisFormat::binary;
-            std::int64_t frames = 0;
-            if (scheme == "axis")
-                frames = sim::serve_axis_tcp(m, target.host, target.port, o, interrupt.token(), [&](int port) {
-                    std::fprintf(stderr, "kinedex: serving the Axis BVH broadcast on %s:%d (TCP)\n",
-                                 target.host.c_str(), port);
-                });
-            else
-                frames = sim::send_axis_udp(m, target.host, target.port, o, interrupt.token());
-            summary["frames"] = frames;
-        } else {
-            throw InputError("--to '" + a.to +
-                             "': expected vmc:HOST:PORT, xsens:HOST:PORT, rokoko:HOST:PORT, natnet:[HOST:PORT], axis:[HOST:]PORT or "
-                             "axis+udp:HOST:PORT");
-        }
+        if (sender == nullptr) unknown_scheme(a);
+        sender->send(Send{a, speed, target, lo, std::move(motions), interrupt.token(), summary});
     } catch (const InputError&) {
         throw;
     } catch (const Error& e) {  // the address cannot be resolved, bound or reached

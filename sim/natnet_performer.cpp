@@ -463,29 +463,18 @@ NatNetSendCounters serve_natnet(std::span<const NatNetPerformer* const> performe
     }
     // The client asks for the model after the connect: a moment for it before the first frame.
     command.serve(100, info, model, o.layout);
-    std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> unit(0, 1);
     NatNetSendCounters counters;
-    const PacingCounters c = play_paced(
-        frames, performer.fps(), {o.speed, o.loop, 0, o.drop, o.reorder}, rng, stop,
+    static_cast<NetworkSendCounters&>(counters) = play_network(
+        frames, performer.fps(), o, stop,
         [&](int i, std::int64_t sent, double t) {
             for (std::size_t k = 0; k < performers.size(); ++k)  // one that ended holds its last pose
                 poses[k] = &performers[k]->frame(std::min(i, performers[k]->frames() - 1));
             return Datagrams{natnet_frame_packet(poses, static_cast<std::int32_t>(sent), t, o.layout)};
         },
-        [&](Datagrams& datagrams) {
+        [&](const std::vector<std::uint8_t>& d) {  // one packet a frame: requests answered before each
             command.serve(0, info, model, o.layout);
-            for (auto& d : datagrams) {
-                if (o.truncate > 0 && unit(rng) < o.truncate) {
-                    d.resize(d.size() / 2);
-                    ++counters.truncated;
-                }
-                command.send_frame(d);
-            }
+            command.send_frame(d);
         });
-    counters.frames = c.frames;
-    counters.dropped = c.dropped;
-    counters.reordered = c.reordered;
     counters.clients = command.connected();
     return counters;
 }

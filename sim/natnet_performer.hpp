@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/sim/network_send.hpp"
 #include "kinedex/sim/vmc_performer.hpp"
 
 namespace kinedex::sim {
@@ -74,23 +75,17 @@ std::vector<std::uint8_t> natnet_frame_packet(const MotiveFramePose& pose, std::
 std::vector<std::uint8_t> natnet_frame_packet(std::span<const MotiveFramePose* const> poses, std::int32_t number,
                                               double timestamp, const NatNetStreamLayout& layout);
 
-struct NatNetSendOptions {
-    double speed = 1;  // 0: as fast as sent
-    bool loop = false;
-    double drop = 0;      // probability a frame is not sent
-    double reorder = 0;   // probability a frame is held back and sent after the next
-    double truncate = 0;  // probability a frame's packet is cut short
-    double wait_s = 0;    // for the first client; 0: until a stop
+struct NatNetSendOptions : NetworkSendOptions {
+    double wait_s = 0;  // for the first client; 0: until a stop
     NatNetStreamLayout layout;
     int extra_skeletons = 0;  // more performers (copies of the first, "<skeleton>2"...)
     // Frames to this multicast group's data_port (Motive's Multicast transmission type),
     // not to each client; empty: unicast.
     std::string multicast;
     int data_port = 1511;
-    std::uint64_t seed = 1;
 };
-struct NatNetSendCounters {
-    std::int64_t frames = 0, dropped = 0, reordered = 0, truncated = 0, clients = 0;
+struct NatNetSendCounters : NetworkSendCounters {
+    std::int64_t clients = 0;
 };
 
 // Serves the performer as Motive does on host:port (its command port; 0: a free one,

@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include "kinedex/sim/network_send.hpp"
+
 namespace kinedex::sim {
 
 struct PacingOptions {
@@ -63,6 +65,31 @@ PacingCounters play_paced(int frames, double fps, const PacingOptions& o, std::m
         }
     }
     if (!held.empty()) send(held);
+    return counters;
+}
+
+// play_paced for a network sender: its draws from a generator seeded with o.seed, each
+// datagram cut short with probability o.truncate (drawn after the frame's pacing draws),
+// then given to send_datagram(datagram).
+template <class Make, class SendDatagram>
+NetworkSendCounters play_network(int frames, double fps, const NetworkSendOptions& o, const std::stop_token& stop,
+                                 Make&& make, SendDatagram&& send_datagram) {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> unit(0, 1);
+    NetworkSendCounters counters;
+    const PacingCounters c =
+        play_paced(frames, fps, {o.speed, o.loop, 0, o.drop, o.reorder}, rng, stop, make, [&](Datagrams& datagrams) {
+            for (auto& d : datagrams) {
+                if (o.truncate > 0 && unit(rng) < o.truncate) {
+                    d.resize(d.size() / 2);
+                    ++counters.truncated;
+                }
+                send_datagram(d);
+            }
+        });
+    counters.frames = c.frames;
+    counters.dropped = c.dropped;
+    counters.reordered = c.reordered;
     return counters;
 }
 

@@ -123,31 +123,21 @@ RokokoSendCounters send_rokoko(std::span<const RokokoPerformer* const> performer
         names.push_back(rokoko_actor_name(o.actor, static_cast<int>(names.size())));
     }
     UdpSender socket(host, port);
-    std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> unit(0, 1);
     RokokoSendCounters counters;
-    const PacingCounters c = play_paced(
-        frames, first.fps(), {o.speed, o.loop, 0, o.drop, o.reorder}, rng, stop,
+    static_cast<NetworkSendCounters&>(counters) = play_network(
+        frames, first.fps(), o, stop,
         [&](int i, std::int64_t, double t) {
             std::vector<RokokoActor> actors;
             for (std::size_t k = 0; k < performers.size(); ++k)
                 if (i < performers[k]->frames())  // this one's motion has not ended
                     actors.push_back({names[k], &performers[k]->frame(i), performers[k]->hip_height()});
-            return Datagrams{rokoko_datagram(actors, t, first.fps())};
+            Datagrams datagrams{rokoko_datagram(actors, t, first.fps())};
+            // Every frame made is sent (a held back one later), whole or cut short.
+            counters.largest_datagram =
+                std::max(counters.largest_datagram, static_cast<std::int64_t>(datagrams.front().size()));
+            return datagrams;
         },
-        [&](Datagrams& datagrams) {
-            for (auto& d : datagrams) {
-                counters.largest_datagram = std::max(counters.largest_datagram, static_cast<std::int64_t>(d.size()));
-                if (o.truncate > 0 && unit(rng) < o.truncate) {
-                    d.resize(d.size() / 2);
-                    ++counters.truncated;
-                }
-                socket.send(d);
-            }
-        });
-    counters.frames = c.frames;
-    counters.dropped = c.dropped;
-    counters.reordered = c.reordered;
+        [&](const std::vector<std::uint8_t>& d) { socket.send(d); });
     return counters;
 }
 

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/sim/network_send.hpp"
 #include "kinedex/sim/vmc_performer.hpp"
 
 namespace kinedex::sim {
@@ -54,17 +55,12 @@ struct RokokoActor {
 // One datagram of Studio's JSON v3 with these actors (in that order).
 std::vector<std::uint8_t> rokoko_datagram(const std::vector<RokokoActor>& actors, double timestamp, double fps);
 
-struct RokokoSendOptions {
-    double speed = 1;  // 0: as fast as sent
-    bool loop = false;
-    double drop = 0;      // probability a frame is not sent
-    double reorder = 0;   // probability a frame is held back and sent after the next
-    double truncate = 0;  // probability a datagram is cut short (invalid JSON)
+// A datagram cut short is invalid JSON.
+struct RokokoSendOptions : NetworkSendOptions {
     std::string actor = "Performer";
-    std::uint64_t seed = 1;
 };
-struct RokokoSendCounters {
-    std::int64_t frames = 0, dropped = 0, reordered = 0, truncated = 0, largest_datagram = 0;
+struct RokokoSendCounters : NetworkSendCounters {
+    std::int64_t largest_datagram = 0;
 };
 
 // Plays the performer to host:port over UDP until its end (or forever with loop) or a stop.

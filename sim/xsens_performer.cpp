@@ -125,11 +125,9 @@ XsensSendCounters send_xsens(std::span<const XsensPerformer* const> performers, 
     int frames = 0;
     for (const XsensPerformer* p : performers) frames = std::max(frames, p->frames());
     UdpSender socket(host, port);
-    std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> unit(0, 1);
     XsensSendCounters counters;
-    const PacingCounters c = play_paced(
-        frames, performers.front()->fps(), {o.speed, o.loop, 0, o.drop, o.reorder}, rng, stop,
+    static_cast<NetworkSendCounters&>(counters) = play_network(
+        frames, performers.front()->fps(), o, stop,
         [&](int i, std::int64_t sent, double t) {
             Datagrams all;
             for (std::size_t k = 0; k < performers.size(); ++k) {
@@ -141,19 +139,10 @@ XsensSendCounters send_xsens(std::span<const XsensPerformer* const> performers, 
             }
             return all;
         },
-        [&](Datagrams& datagrams) {
-            for (auto& d : datagrams) {
-                if (o.truncate > 0 && unit(rng) < o.truncate) {
-                    d.resize(d.size() / 2);
-                    ++counters.truncated;
-                }
-                socket.send(d);
-                ++counters.datagrams;
-            }
+        [&](const std::vector<std::uint8_t>& d) {
+            socket.send(d);
+            ++counters.datagrams;
         });
-    counters.frames = c.frames;
-    counters.dropped = c.dropped;
-    counters.reordered = c.reordered;
     return counters;
 }
 

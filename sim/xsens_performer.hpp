@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "kinedex/sim/network_send.hpp"
 #include "kinedex/sim/vmc_performer.hpp"
 
 namespace kinedex::sim {
@@ -40,18 +41,13 @@ private:
 std::vector<std::vector<std::uint8_t>> mvn_pose_datagrams(const MvnFramePose& pose, std::uint32_t sample,
                                                           std::uint32_t time_ms, int character, int per_datagram);
 
-struct XsensSendOptions {
-    double speed = 1;  // 0: as fast as sent
-    bool loop = false;
-    double drop = 0;      // probability a pose is not sent
-    double reorder = 0;   // probability a pose is held back and sent after the next
-    double truncate = 0;  // probability a datagram is cut short (and its pose lost)
+// A frame is a pose; a datagram cut short loses its pose.
+struct XsensSendOptions : NetworkSendOptions {
     int per_datagram = kMvnSegments;
     int character = 0;  // MVN's character id (several performers: the first's, the next ones counting up)
-    std::uint64_t seed = 1;
 };
-struct XsensSendCounters {
-    std::int64_t frames = 0, dropped = 0, reordered = 0, truncated = 0, datagrams = 0;
+struct XsensSendCounters : NetworkSendCounters {
+    std::int64_t datagrams = 0;
 };
 
 // Plays the performer to host:port over UDP until its end (or forever with loop) or a stop.
