@@ -303,4 +303,48 @@ StreamedLines replay_lines(const std::string& clip, const std::string& patterns)
     return parse_json_lines(r.out);
 }
 
+StreamedLines stream_while_sending(const std::string& scheme, const std::string& patterns, const std::string& clip,
+                                   const std::string& send_options, const std::string& device_options) {
+    const std::string port = std::to_string(free_local_port(SOCK_DGRAM));
+    KinedexProcess receiver("stream --device " + scheme + ":" + port + device_options + " --patterns" + patterns +
+                            " --json");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const CliRun sent = run_kinedex("send --to " + scheme + ":127.0.0.1:" + port + " " + clip + " " + send_options);
+    EXPECT_EQ(sent.status, 0) << sent.err;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
+    return parse_json_lines(receiver.out());
+}
+
+StreamedLines stream_while_serving(const std::string& scheme, const std::string& patterns, const std::string& clip,
+                                   const std::string& send_options) {
+    const std::string port = std::to_string(free_local_port(SOCK_DGRAM));
+    KinedexProcess server("send --to " + scheme + ":127.0.0.1:" + port + " " + clip + " " + send_options);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    KinedexProcess receiver("stream --device " + scheme + ":127.0.0.1:" + port + "?wait=20 --patterns" + patterns +
+                            " --json");
+    EXPECT_EQ(server.wait(), 0) << server.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
+    return parse_json_lines(receiver.out());
+}
+
+KickClip hdm05_kick(const std::filesystem::path& folder) {
+    const std::string hdm = data_dir() + "/hdm05/train/6/";
+    KickClip kick;
+    std::string clips;
+    for (const auto& e : std::filesystem::directory_iterator(hdm)) {
+        const std::string name = e.path().filename().string();
+        for (const char* take : {"HDM_bd_kickLFront1Reps_001", "HDM_bd_kickLFront1Reps_002",
+                                 "HDM_bd_kickLFront1Reps_003", "HDM_bd_kickLFront1Reps_004"})
+            if (name.starts_with(take)) clips.append(1, ' ').append(e.path().string());
+        if (name.starts_with("HDM_bd_kickLFront1Reps_005")) kick.clip = e.path().string();
+    }
+    EXPECT_FALSE(kick.clip.empty()) << "no HDM_bd_kickLFront1Reps_005 in " << hdm;
+    const std::string out = (folder / "kick_bd.json").string();
+    EXPECT_EQ(run_kinedex("learn --name kick -o " + out + clips).status, 0);
+    kick.patterns = " " + out;
+    return kick;
+}
+
 }  // namespace kinedex::test

@@ -142,6 +142,24 @@ std::string sim_session(const std::filesystem::path& folder, const std::string& 
 std::string sim_action_patterns(const std::filesystem::path& folder);
 StreamedLines replay_lines(const std::string& clip, const std::string& patterns);
 
+// `kinedex stream --device SCHEME:PORT<device_options>` with the patterns while `kinedex send
+// --to SCHEME:127.0.0.1:PORT CLIP <send_options>` plays into it (a listener's scheme: xsens,
+// rokoko); the stream's JSON lines once the sending ended.
+StreamedLines stream_while_sending(const std::string& scheme, const std::string& patterns, const std::string& clip,
+                                   const std::string& send_options, const std::string& device_options = "");
+// The same for a source that is a client (natnet): `kinedex send` serves first, as the
+// tracker's software is up before its clients, and ends with the clip; the stream connects.
+StreamedLines stream_while_serving(const std::string& scheme, const std::string& patterns, const std::string& clip,
+                                   const std::string& send_options);
+
+// A real clip for the network sources' command-line tests: a pattern ("kick") learned in
+// `folder` from four of HDM05 actor bd's front kicks (its path after a space, as patterns),
+// and the fifth kick to send. The clip is empty when the data lacks it (a test failure).
+struct KickClip {
+    std::string clip, patterns;
+};
+KickClip hdm05_kick(const std::filesystem::path& folder);
+
 // The stream's triggers against replay's: each within `frames` of one of the same name,
 // both ways.
 void expect_same_triggers(const std::vector<StreamedTrigger>& want, const std::vector<StreamedTrigger>& got,

@@ -2,12 +2,7 @@
 // over loopback fires the triggers `kinedex replay` fires on the same clip: sim motion and
 // a real HDM05 clip, NatNet 3.1 and 4.1 layouts, bones local or global, and with drops,
 // reordering and truncation on the way.
-#include <sys/socket.h>
-
-#include <chrono>
 #include <filesystem>
-#include <nlohmann/json.hpp>
-#include <thread>
 
 #include "tests/live_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -16,27 +11,12 @@ namespace kinedex::test {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 
 fs::path scratch() {
     return scratch_dir("kinedex_natnet_cli");
 }
 
 using Streamed = StreamedLines;
-
-// The server first (Motive is up before its clients), then the client, which connects; the
-// server plays the clip once a client is there and ends with it.
-Streamed stream_while_serving(const std::string& patterns, const std::string& clip, const std::string& send_options) {
-    const int port = free_local_port(SOCK_DGRAM);
-    KinedexProcess server("send --to natnet:127.0.0.1:" + std::to_string(port) + " " + clip + " " + send_options);
-    std::this_thread::sleep_for(300ms);
-    KinedexProcess receiver("stream --device natnet:127.0.0.1:" + std::to_string(port) + "?wait=20 --patterns" +
-                            patterns + " --json");
-    EXPECT_EQ(server.wait(), 0) << server.err();
-    std::this_thread::sleep_for(300ms);
-    EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
-    return parse_json_lines(receiver.out());
-}
 
 // Motive's baseline skeleton has no finger bone: the stream puts the fingers on the
 // forearm's line past the wrist, where the clip has them at the hand's own bone, and the
@@ -52,7 +32,7 @@ TEST(NatNetCli, SimMotionServedFiresWhatReplayFiresInBothLayouts) {
     ASSERT_FALSE(want.empty());
     for (const char* options : {"--speed 4", "--speed 4 --natnet-version 3.1 --natnet-coordinates global"}) {
         SCOPED_TRACE(options);
-        const Streamed got = stream_while_serving(patterns, clip, options);
+        const Streamed got = stream_while_serving("natnet", patterns, clip, options);
         expect_same_triggers(want, got.triggers, kFramesApart);
         ASSERT_FALSE(got.events.empty());
         EXPECT_EQ(got.events.front(), "connected");
@@ -64,27 +44,18 @@ TEST(NatNetCli, SimMotionServedFiresWhatReplayFiresInBothLayouts) {
 TEST(NatNetCli, ARealClipServedFiresWhatReplayFires) {
     KINEDEX_REQUIRE_DATA();
     // A pattern from four of actor bd's kicks; served, a fifth.
-    const std::string hdm = data_dir() + "/hdm05/train/6/";
-    std::string clips, clip;
-    for (const auto& e : fs::directory_iterator(hdm)) {
-        const std::string name = e.path().filename().string();
-        for (const char* take : {"HDM_bd_kickLFront1Reps_001", "HDM_bd_kickLFront1Reps_002",
-                                 "HDM_bd_kickLFront1Reps_003", "HDM_bd_kickLFront1Reps_004"})
-            if (name.starts_with(take)) clips.append(1, ' ').append(e.path().string());
-        if (name.starts_with("HDM_bd_kickLFront1Reps_005")) clip = e.path().string();
-    }
-    ASSERT_FALSE(clip.empty());
-    const std::string out = (scratch() / "kick_bd.json").string();
-    ASSERT_EQ(run_kinedex("learn --name kick -o " + out + clips).status, 0);
-    const std::string patterns = " " + out;
+    const KickClip kick = hdm05_kick(scratch());
+    ASSERT_FALSE(kick.clip.empty());
+    const std::string &clip = kick.clip, &patterns = kick.patterns;
     const std::vector<StreamedTrigger> want = replay_lines(clip, patterns).triggers;
     ASSERT_FALSE(want.empty());
-    expect_same_triggers(want, stream_while_serving(patterns, clip, "--speed 2").triggers, kFramesApart);
+    expect_same_triggers(want, stream_while_serving("natnet", patterns, clip, "--speed 2").triggers, kFramesApart);
 }
 
 TEST(NatNetCli, DropsReorderingAndTruncationOnTheWayAreCountedAndTheGesturesStillFire) {
     const std::string patterns = sim_action_patterns(scratch()), clip = sim_session(scratch(), "perf_c.bvh", 13, 12);
-    const Streamed got = stream_while_serving(patterns, clip, "--speed 4 --drop 0.01 --reorder 0.01 --truncate 0.01");
+    const Streamed got =
+        stream_while_serving("natnet", patterns, clip, "--speed 4 --drop 0.01 --reorder 0.01 --truncate 0.01");
     const auto& c = got.summary["source"];
     EXPECT_GT(c["truncated"].get<int>(), 0);
     EXPECT_GT(c["late_packets"].get<int>(), 0);

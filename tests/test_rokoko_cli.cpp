@@ -1,14 +1,7 @@
 // `kinedex send --to rokoko:` into `kinedex stream --device rokoko:` over loopback fires the
 // triggers `kinedex replay` fires on the same clip: sim motion and a real HDM05 clip, and
 // with drops, reordering and truncated JSON on the way; `?actor=NAME` follows the name.
-#include <sys/socket.h>
-
-#include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
-#include <thread>
 
 #include "tests/live_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -17,27 +10,12 @@ namespace kinedex::test {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 
 fs::path scratch() {
     return scratch_dir("kinedex_rokoko_cli");
 }
 
 using Streamed = StreamedLines;
-
-Streamed stream_while_sending(const std::string& patterns, const std::string& clip, const std::string& send_options,
-                              const std::string& device_options = "") {
-    const int port = free_local_port(SOCK_DGRAM);
-    KinedexProcess receiver("stream --device rokoko:" + std::to_string(port) + device_options + " --patterns" +
-                            patterns + " --json");
-    std::this_thread::sleep_for(300ms);
-    const CliRun sent =
-        run_kinedex("send --to rokoko:127.0.0.1:" + std::to_string(port) + " " + clip + " " + send_options);
-    EXPECT_EQ(sent.status, 0) << sent.err;
-    std::this_thread::sleep_for(300ms);
-    EXPECT_EQ(receiver.interrupt(), 0);
-    return parse_json_lines(receiver.out());
-}
 
 // The stream's skeleton is the humanoid one the sender's joints make (its lengths from the
 // first frame), not the clip's, so a feature near its threshold may change a few frames apart.
@@ -51,7 +29,7 @@ TEST(RokokoCli, SimMotionSentFiresWhatReplayFires) {
     const std::string patterns = sim_action_patterns(scratch()), clip = sim_session(scratch(), "perf_c.bvh", 13, 12);
     const std::vector<StreamedTrigger> want = replay_lines(clip, patterns).triggers;
     ASSERT_FALSE(want.empty());
-    const Streamed got = stream_while_sending(patterns, clip, "--speed 4 --actor Jo", "?actor=Jo");
+    const Streamed got = stream_while_sending("rokoko", patterns, clip, "--speed 4 --actor Jo", "?actor=Jo");
     expect_same_triggers(want, got.triggers);
     ASSERT_FALSE(got.events.empty());
     EXPECT_EQ(got.events.front(), "connected");
@@ -62,27 +40,18 @@ TEST(RokokoCli, SimMotionSentFiresWhatReplayFires) {
 TEST(RokokoCli, ARealClipSentFiresWhatReplayFires) {
     KINEDEX_REQUIRE_DATA();
     // A pattern from four of actor bd's kicks; sent, a fifth.
-    const std::string hdm = data_dir() + "/hdm05/train/6/";
-    std::string clips, clip;
-    for (const auto& e : fs::directory_iterator(hdm)) {
-        const std::string name = e.path().filename().string();
-        for (const char* take : {"HDM_bd_kickLFront1Reps_001", "HDM_bd_kickLFront1Reps_002",
-                                 "HDM_bd_kickLFront1Reps_003", "HDM_bd_kickLFront1Reps_004"})
-            if (name.starts_with(take)) clips.append(1, ' ').append(e.path().string());
-        if (name.starts_with("HDM_bd_kickLFront1Reps_005")) clip = e.path().string();
-    }
-    ASSERT_FALSE(clip.empty());
-    const std::string out = (scratch() / "kick_bd.json").string();
-    ASSERT_EQ(run_kinedex("learn --name kick -o " + out + clips).status, 0);
-    const std::string patterns = " " + out;
+    const KickClip kick = hdm05_kick(scratch());
+    ASSERT_FALSE(kick.clip.empty());
+    const std::string &clip = kick.clip, &patterns = kick.patterns;
     const std::vector<StreamedTrigger> want = replay_lines(clip, patterns).triggers;
     ASSERT_FALSE(want.empty());
-    expect_same_triggers(want, stream_while_sending(patterns, clip, "--speed 2").triggers);
+    expect_same_triggers(want, stream_while_sending("rokoko", patterns, clip, "--speed 2").triggers);
 }
 
 TEST(RokokoCli, DropsReorderingAndTruncatedJsonOnTheWayAreCountedAndTheGesturesStillFire) {
     const std::string patterns = sim_action_patterns(scratch()), clip = sim_session(scratch(), "perf_c.bvh", 13, 12);
-    const Streamed got = stream_while_sending(patterns, clip, "--speed 4 --drop 0.01 --reorder 0.01 --truncate 0.01");
+    const Streamed got =
+        stream_while_sending("rokoko", patterns, clip, "--speed 4 --drop 0.01 --reorder 0.01 --truncate 0.01");
     const auto& c = got.summary["source"];
     EXPECT_GT(c["truncated"].get<int>(), 0);
     EXPECT_GT(c["late"].get<int>(), 0);  // the reordered frames

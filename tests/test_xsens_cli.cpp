@@ -1,14 +1,7 @@
 // `kinedex send --to xsens:` into `kinedex stream --device xsens:` over loopback fires the
 // triggers `kinedex replay` fires on the same clip: sim motion and a real HDM05 clip, a pose
 // whole or split over datagrams, and with drops, reordering and truncation on the way.
-#include <sys/socket.h>
-
-#include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
-#include <thread>
 
 #include "tests/live_fixtures.hpp"
 #include "tests/test_support.hpp"
@@ -17,25 +10,12 @@ namespace kinedex::test {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 
 fs::path scratch() {
     return scratch_dir("kinedex_xsens_cli");
 }
 
 using Streamed = StreamedLines;
-
-Streamed stream_while_sending(const std::string& patterns, const std::string& clip, const std::string& send_options) {
-    const int port = free_local_port(SOCK_DGRAM);
-    KinedexProcess receiver("stream --device xsens:" + std::to_string(port) + " --patterns" + patterns + " --json");
-    std::this_thread::sleep_for(300ms);
-    const CliRun sent =
-        run_kinedex("send --to xsens:127.0.0.1:" + std::to_string(port) + " " + clip + " " + send_options);
-    EXPECT_EQ(sent.status, 0) << sent.err;
-    std::this_thread::sleep_for(300ms);
-    EXPECT_EQ(receiver.interrupt(), 0);
-    return parse_json_lines(receiver.out());
-}
 
 // MVN has no finger segment: the stream puts the fingers on the forearm's line past the
 // wrist, where the clip has them at the hand's own bone, so a feature of the hands may
@@ -51,7 +31,7 @@ TEST(XsensCli, SimMotionSentFiresWhatReplayFiresWholeOrSplit) {
     const std::vector<StreamedTrigger> want = replay_lines(clip, patterns).triggers;
     for (const char* options : {"--speed 4", "--speed 4 --split 9"}) {
         SCOPED_TRACE(options);
-        const Streamed got = stream_while_sending(patterns, clip, options);
+        const Streamed got = stream_while_sending("xsens", patterns, clip, options);
         expect_same_triggers(want, got.triggers);
         ASSERT_FALSE(got.events.empty());
         EXPECT_EQ(got.events.front(), "connected");
@@ -63,27 +43,17 @@ TEST(XsensCli, SimMotionSentFiresWhatReplayFiresWholeOrSplit) {
 TEST(XsensCli, ARealClipSentFiresWhatReplayFires) {
     KINEDEX_REQUIRE_DATA();
     // A pattern from four of actor bd's kicks; sent, a fifth.
-    const std::string hdm = data_dir() + "/hdm05/train/6/";
-    std::string clips, clip;
-    for (const auto& e : fs::directory_iterator(hdm)) {
-        const std::string name = e.path().filename().string();
-        for (const char* take : {"HDM_bd_kickLFront1Reps_001", "HDM_bd_kickLFront1Reps_002",
-                                 "HDM_bd_kickLFront1Reps_003", "HDM_bd_kickLFront1Reps_004"})
-            if (name.starts_with(take)) clips.append(1, ' ').append(e.path().string());
-        if (name.starts_with("HDM_bd_kickLFront1Reps_005")) clip = e.path().string();
-    }
-    ASSERT_FALSE(clip.empty());
-    const std::string out = (scratch() / "kick_bd.json").string();
-    ASSERT_EQ(run_kinedex("learn --name kick -o " + out + clips).status, 0);
-    const std::string patterns = " " + out;
+    const KickClip kick = hdm05_kick(scratch());
+    ASSERT_FALSE(kick.clip.empty());
+    const std::string &clip = kick.clip, &patterns = kick.patterns;
     expect_same_triggers(replay_lines(clip, patterns).triggers,
-                         stream_while_sending(patterns, clip, "--speed 2").triggers);
+                         stream_while_sending("xsens", patterns, clip, "--speed 2").triggers);
 }
 
 TEST(XsensCli, DropsReorderingAndTruncationOnTheWayAreCountedAndTheGesturesStillFire) {
     const std::string patterns = sim_action_patterns(scratch()), clip = sim_session(scratch(), "perf_c.bvh", 13, 12);
-    const Streamed got =
-        stream_while_sending(patterns, clip, "--speed 4 --split 12 --drop 0.01 --reorder 0.01 --truncate 0.01");
+    const Streamed got = stream_while_sending("xsens", patterns, clip,
+                                              "--speed 4 --split 12 --drop 0.01 --reorder 0.01 --truncate 0.01");
     const auto& c = got.summary["source"];
     EXPECT_GT(c["truncated"].get<int>(), 0);
     EXPECT_GT(c["late_datagrams"].get<int>(), 0);  // the reordered poses
