@@ -12,8 +12,15 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bootstrap.sh"
 extra=()
 case "${1:-}" in
-  --asan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-asan"; extra=(-DKINEDEX_SANITIZE=address -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF) ;;
-  --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"; extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF) ;;
+  # The sanitizer builds: no benchmarks, and no Python module (nothing loads it there: a
+  # sanitized module needs the sanitizer's runtime preloaded into Python). A finding fails
+  # its test: UBSan stops at the first (-fno-sanitize-recover), TSan likewise here.
+  --asan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-asan"
+          extra=(-DKINEDEX_SANITIZE=address -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF -DKINEDEX_PYTHON=OFF)
+          export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" ;;
+  --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"
+          extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF -DKINEDEX_PYTHON=OFF)
+          export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1 second_deadlock_stack=1}" ;;
   --fuzz)
     seconds="${2:?usage: scripts/test.sh --fuzz SECONDS}"
     kinedex_packages+=(clang libclang-rt-14-dev)
