@@ -459,6 +459,9 @@ TEST(RokokoSource, DropsReorderingAndTruncatedJsonAreCountedAndSurvived) {
     // reordered one both lost, when the next came first, and late).
     EXPECT_NEAR(static_cast<double>(frames.size() + counter(s.source, "lost")), perf.frames(), 2);
     EXPECT_NE(log.detail_of("malformed").find("truncated"), std::string::npos);
+    // The last fault the decoder returned, where and in what: a datagram cut in half ends early.
+    EXPECT_NE(log.detail_of("malformed").find(", the datagram (ends early)): "), std::string::npos)
+        << log.detail_of("malformed");
 }
 
 TEST(RokokoSource, ActorTakesOneOfTheActorsInEachDatagram) {
