@@ -9,6 +9,11 @@ target_include_directories(kinedex_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex_cli PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}"
   KINEDEX_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 target_link_libraries(kinedex_cli PUBLIC kinedex_core kinedex_stream kinedex_midi kinedex_drivers kinedex_sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt PNG::PNG Threads::Threads PkgConfig::HTTPLIB PkgConfig::LIBLO)
+# GCC 12 with ASan's instrumentation warns falsely inside fmt (-Wstringop-overflow on
+# fill_t, reached from fmt::join of the take's numbers): a warning there, not an error.
+if(KINEDEX_SANITIZE STREQUAL "address" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(show_takes_api.cpp PROPERTIES COMPILE_OPTIONS -Wno-error=stringop-overflow)
+endif()
 add_executable(kinedex main.cpp)
 target_compile_definitions(kinedex PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(kinedex PRIVATE kinedex_cli)
