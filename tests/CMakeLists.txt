@@ -78,6 +78,11 @@ endforeach()
 
 # kinedex show: its folder (core/offline/show_folder.hpp), its answers through the guard,
 # its OSC control in and outputs (liblo), and a show killed mid-write and started again.
+# GCC 12 with ASan's instrumentation warns falsely inside std::regex (-Wmaybe-uninitialized
+# on std::function in _NFA): a warning there, not an error.
+if(KINEDEX_SANITIZE STREQUAL "address" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_show.cpp PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
+endif()
 add_executable(kinedex_show_tests test_show_folder.cpp test_show.cpp test_show_takes.cpp test_support.cpp)
 target_include_directories(kinedex_show_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex_show_tests PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
