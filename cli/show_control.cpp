@@ -32,7 +32,10 @@ Parsed parse(const void* data, std::size_t size) {
     p.types = types ? types : "";
     lo_arg** argv = lo_message_get_argv(m);
     for (std::size_t i = 0; i < p.types.size(); ++i)
-        p.strings.push_back(p.types[i] == 's' || p.types[i] == 'S' ? std::string(&argv[i]->s) : std::string());
+        // As bytes: liblo's arguments lie at 4-byte offsets and lo_arg is 8-aligned (a member
+        // access through a misaligned lo_arg* is undefined; UBSan).
+        p.strings.push_back(p.types[i] == 's' || p.types[i] == 'S' ? std::string(reinterpret_cast<const char*>(argv[i]))
+                                                                   : std::string());
     lo_message_free(m);
     return p;
 }

@@ -16,6 +16,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -36,16 +37,23 @@ struct OscKept {
             std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
                 .count();
         nlohmann::json args = nlohmann::json::array();
+        // liblo's arguments lie at 4-byte offsets in the message and lo_arg is 8-aligned: read
+        // them as bytes (a member access through a misaligned lo_arg* is undefined; UBSan).
         for (int i = 0; i < argc; ++i) {
+            const auto* bytes = reinterpret_cast<const char*>(argv[i]);
+            std::int32_t n = 0;
+            float f = 0;
             switch (types[i]) {
                 case 'i':
-                    args.push_back(argv[i]->i);
+                    std::memcpy(&n, bytes, sizeof n);
+                    args.push_back(n);
                     break;
                 case 'f':
-                    args.push_back(argv[i]->f);
+                    std::memcpy(&f, bytes, sizeof f);
+                    args.push_back(f);
                     break;
                 case 's':
-                    args.push_back(std::string(&argv[i]->s));
+                    args.push_back(std::string(bytes));
                     break;
                 case 'T':
                     args.push_back(true);

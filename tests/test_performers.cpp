@@ -352,7 +352,8 @@ TEST(Performers, OscAddressesAndArgumentsNameThePerformer) {
             const std::string p = path;
             if (p.starts_with("/show/A/")) ++g->a;
             if (p.starts_with("/show/B/")) ++g->b;
-            if (p == "/kinedex/trigger" && argc == 4 && types[3] == 's' && std::strcmp(&argv[3]->s, "B") == 0)
+            if (p == "/kinedex/trigger" && argc == 4 && types[3] == 's' &&
+                std::strcmp(reinterpret_cast<const char*>(argv[3]), "B") == 0)
                 ++g->plain_b;
             return 0;
         },

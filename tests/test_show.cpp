@@ -90,7 +90,8 @@ private:
     static int handle(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* self) {
         auto* r = static_cast<Receiver*>(self);
         std::lock_guard lock(r->mutex_);
-        r->got_.emplace_back(path, argc > 0 && types[0] == 's' ? std::string(&argv[0]->s) : "");
+        r->got_.emplace_back(path,
+                             argc > 0 && types[0] == 's' ? std::string(reinterpret_cast<const char*>(argv[0])) : "");
         return 0;
     }
     lo_server_thread server_;
