@@ -75,7 +75,7 @@ void FrameStage::setup(const StreamSetup& s) {
     track_segments_ = matching_->matcher.uses_segments();
     kept_frames_.reset(kept);
     kept_segments_.reset(kept * kSetCount);  // at most one event a set a frame
-    if (tap_) tap_->setup(s.fps);
+    if (tap_) tap_->setup(s.fps, options_.performer);
     latency_ = std::make_unique<LatencyHistogram>();
     processed_ = segments_ = filled_ = 0;
     last_index_ = -1;

@@ -41,15 +41,19 @@ public:
     // Any thread: every frame is offered (recording an example), or about offered_hz.
     void every_frame(bool on) { every_frame_.store(on, std::memory_order_relaxed); }
 
-    // The per-frame thread (FrameStage): the stream's rate, at setup.
-    void setup(double fps) { every_ = std::max<std::int64_t>(1, std::llround(fps / hz_)); }
+    // The per-frame thread (FrameStage): performer `performer`'s rate, at setup (each body
+    // may have a clock of its own).
+    void setup(double fps, std::int32_t performer = 0) {
+        assert(performer >= 0 && performer < kMaxPerformers);
+        every_[static_cast<std::size_t>(performer)] = std::max<std::int64_t>(1, std::llround(fps / hz_));
+    }
     // Whether performer `performer`'s frame `frame`, which arrived at arrival_ns, is to be
     // offered (then offer it).
     bool wants(std::int64_t frame, std::int64_t arrival_ns, std::int32_t performer = 0) {
         assert(performer >= 0 && performer < kMaxPerformers);
         if (every_frame_.load(std::memory_order_relaxed)) return true;
         std::int64_t& next_ns = next_ns_[static_cast<std::size_t>(performer)];
-        if (frame % every_ != 0 || arrival_ns < next_ns) return false;
+        if (frame % every_[static_cast<std::size_t>(performer)] != 0 || arrival_ns < next_ns) return false;
         next_ns = arrival_ns + spacing_ns_;
         return true;
     }
@@ -67,7 +71,12 @@ private:
     boost::lockfree::spsc_queue<PoseSample> ring_;
     double hz_;
     std::int64_t spacing_ns_;
-    std::int64_t every_ = 1;                              // the per-frame thread's
+    // The per-frame thread's, per performer: every k-th frame (1 until set up).
+    std::array<std::int64_t, kMaxPerformers> every_ = [] {
+        std::array<std::int64_t, kMaxPerformers> k;
+        k.fill(1);
+        return k;
+    }();
     std::array<std::int64_t, kMaxPerformers> next_ns_{};  // likewise, per performer
     std::atomic<bool> every_frame_{false};
     std::atomic<std::int64_t> dropped_{0};  // written by the per-frame thread only

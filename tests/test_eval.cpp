@@ -80,6 +80,16 @@ TEST(Eval, LearnFromFoldersOfPerformersSaysWhatItChose) {
     const CliRun one = run_kinedex("learn --name squat -o " + (dir / "q.json").string() + " " + (dir / "ann").string());
     ASSERT_EQ(one.status, 0) << one.err;
     EXPECT_NE(one.out.find("\nchosen: one performer: 39 by the rule"), std::string::npos) << one.out;
+    // Two folders and a file of no performer's: the file is in every inner template and never
+    // left out, and the two performers are still left out in turn (their distances, mirror
+    // images and held-still poses compared example for example: asserted in checked builds).
+    ASSERT_EQ(run_kinedex(fmt::format("sim -o {}/carl.bvh --seed 3 --seconds 4 --actions squat", dir.string())).status,
+              0);
+    const CliRun mixed = run_kinedex("learn --name squat -o " + (dir / "m.json").string() + " " +
+                                     (dir / "ann").string() + " " + (dir / "bob").string() + " " +
+                                     (dir / "carl.bvh").string());
+    ASSERT_EQ(mixed.status, 0) << mixed.err;
+    EXPECT_NE(mixed.out.find("from 2 performers' examples"), std::string::npos) << mixed.out;
 }
 
 }  // namespace

@@ -141,8 +141,7 @@ TEST(ExamplesAlone, TheJobLearnsInTheSetThatSeesTheMotion) {
 // turn: the 39 does not tell them from the examples held still, the 20 does and is chosen
 // in every fold, and the pattern rejects the mirror image (the other hand's clips: no
 // left/right hit). Before, the 39 or the 51 at thresholds of 0.04-0.08 found nearly every
-// clip (raise-up-right-hand 0.413, wave-left-hand 0.603; now 0.857 and 0.833: docs/design.md,
-// "Examples alone, several performers: the examples held still").
+// clip (docs/design.md, "Examples alone, several performers: the examples held still").
 TEST(ExamplesAlone, OneHandsRaiseAndWaveOfTheGameRigAreLearnedInTheTwenty) {
     KINEDEX_REQUIRE_DATA();
     const CliRun eval = run_kinedex("eval " + data_dir() +

@@ -228,21 +228,15 @@ TEST(Performers, ASwapReachesEveryPerformerEachFiringAsAReplayOfItAlone) {
     const int at = b.frames / 3;
     source.hook_at = at;
     source.warm_up = at + 200;
-    double swap_ms = 0;  // swap_patterns called -> the sinks told (a figure, printed; not a target)
     source.hook = [&] {
         const auto t0 = std::chrono::steady_clock::now();
         ASSERT_TRUE(pipeline.swap_patterns(all)) << "swapping is on with two performers";
         while (sink.changes.load() == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
             std::this_thread::yield();
-        swap_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     };
     const stream::Summary sum = pipeline.run(source);
     EXPECT_EQ(sum.swaps, 1);
     EXPECT_EQ(sink.changes.load(), 1) << "the sinks told once, for both performers";
-    std::printf(
-        "swap with two performers (%zu patterns, 8 s of history each): %.2f ms from swap_patterns to the "
-        "sinks told\n",
-        all.size(), swap_ms);
     EXPECT_EQ(sink.patterns, all.size());
     EXPECT_EQ(sum.dropped, 0);
     const std::vector<Fire> alone_a = offline_fires(all, a), alone_b = offline_fires(all, b);

@@ -237,6 +237,8 @@ events.addEventListener('triggers', e => {
 });
 let latestProgress = null;
 events.addEventListener('progress', e => {
+  // Only the first performer's tick is kept: another's arriving after it must not hide it.
+  if (!progressWhose(e.data)) return;
   latestProgress = e.data;
   scheduleDraw();
 });

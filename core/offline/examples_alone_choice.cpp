@@ -20,18 +20,25 @@ double f1_at(const std::vector<float>& pos, const std::vector<float>& neg, float
     return 2.0 * static_cast<double>(tp) / std::max(1.0, 2.0 * static_cast<double>(tp) + fp + fn);
 }
 
-// How far the held-still poses lie from the template, relative to the left-out examples.
-float still_ratio(const ExamplesAloneCandidate& k) {
-    return (median(k.still) + kExactMatchDistance) / (median(k.left_out) + kExactMatchDistance);
-}
-
 // A left-out example the template cannot reach at all (slower or faster than its warp
 // allows) says nothing of how near the template's features come: only the others count.
+std::vector<float> reached(const std::vector<float>& left_out) {
+    std::vector<float> out;
+    for (float d : left_out)
+        if (std::isfinite(d)) out.push_back(d);
+    return out;
+}
+
+// How far the held-still poses lie from the template, relative to the left-out examples (an
+// unreached one counts as far); a ratio that is not a number (both medians unreached) ranks
+// lowest, so that it never stands in the way of a set compared after it.
+float still_ratio(const ExamplesAloneCandidate& k) {
+    const float r = (median(k.still) + kExactMatchDistance) / (median(k.left_out) + kExactMatchDistance);
+    return std::isnan(r) ? 0 : r;
+}
+
 bool tells_from_still(const ExamplesAloneCandidate& k) {
-    std::vector<float> reached;
-    for (float d : k.left_out)
-        if (std::isfinite(d)) reached.push_back(d);
-    return differs_from_mirror_image(k.still, reached);
+    return differs_from_mirror_image(k.still, reached(k.left_out));
 }
 
 float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool rule_set) {

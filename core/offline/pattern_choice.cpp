@@ -52,7 +52,7 @@ struct Candidate {
         held_mirror;  // the examples' mirror images, as `pos` against the template without their performer
     Counts held_out;
     std::vector<float> mirror;  // the examples' mirror images against the template from every example
-    std::vector<float> still;   // examples alone: each example held still against it (held_still_poses)
+    std::vector<float> still;   // examples alone: each example held still against it (held_still_poses), in order
     MotionTemplate final;       // from every example
     float threshold = 0;
     Tally at_threshold;
@@ -367,8 +367,16 @@ void LearnTemplateJob::Run() const {
               : std::string();
     const Candidate* best = nullptr;
     if (negatives.empty()) {
+        // Each list over the same examples in the same order as `pos`: the performers' in turn
+        // (an example without a performer is never left out, so it has no `pos`).
         std::vector<ExamplesAloneCandidate> made;
-        for (const Candidate& k : all) made.push_back({k.choice.features, k.pos, k.mirror, k.still});
+        for (const Candidate& k : all) {
+            ExamplesAloneCandidate& m = made.emplace_back();
+            m.set = k.choice.features, m.left_out = k.pos;
+            for (const std::string& held : performers)
+                for (std::size_t i = 0; i < examples.size(); ++i)
+                    if (examples[i].performer == held) m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]);
+        }
         const ExamplesAloneChoice chosen = choose_examples_alone(made, rule_set(candidates, false), widest, apart);
         Candidate& k = all[chosen.chosen];
         k.threshold = chosen.threshold;
