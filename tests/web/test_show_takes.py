@@ -93,7 +93,12 @@ def main():
         page = browser.open(found.group(1) + "show.html?token=" + found.group(2))
         page.wait_for("window.kinedex && kinedex.review && kinedex.takes.length == 1", 60, "the take listed")
         marks = "kinedex.review.marks['take-0001'] && kinedex.review.marks['take-0001'].squat"
-        page.wait_for(f"{marks} && kinedex.review.asking == 0", 60, "the take's marks")
+        # The marks' replay runs at the lowest priority (drivers/background.cpp) so that it never
+        # slows a live stream: on a machine busy with other work it waits for idle time. These
+        # waits guard against a hang, not a speed (a run with the test suite's builds beside it
+        # took over 60 s).
+        marks_wait_s = 300
+        page.wait_for(f"{marks} && kinedex.review.asking == 0", marks_wait_s, "the take's marks")
         got = page.eval(marks)
         check(got["sensitivity"] == 1 and got["frames"] == want1,
               f"the marks at 1 are replay's fires: {got['frames']} against {want1}")
@@ -103,7 +108,7 @@ def main():
         # Dragged to 4 (the slider is log2 of it): the marks move to replay's at 4, before it is let go.
         page.eval("(() => { const s = document.querySelector('#patterns tr[data-pattern=\"squat\"] input[type=range]');"
                   " s.value = 2; s.dispatchEvent(new Event('input', {bubbles: true})); })()")
-        page.wait_for(f"{marks} && {marks}.sensitivity == 4 && kinedex.review.asking == 0", 60, "the marks at 4")
+        page.wait_for(f"{marks} && {marks}.sensitivity == 4 && kinedex.review.asking == 0", marks_wait_s, "the marks at 4")
         got = page.eval(marks)
         check(got["frames"] == want4, f"the marks at 4 are replay's fires: {got['frames']} against {want4}")
         xs4 = check_marks(page, want4, take_frames, "sensitivity 4")
