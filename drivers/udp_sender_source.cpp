@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cassert>
 
 #include "kinedex/core/runtime/error.hpp"
@@ -98,6 +99,7 @@ void UdpSenderSource::take_in(UdpSenderSource& spare) {
     spare.clock_.emplace(clock_->fps());
     spare.arrival_ns_ = arrival_ns_;
     ++taken_in_late_;
+    latch_name(performers(), spare);
     taken_in_.fetch_add(1, std::memory_order_release);  // before its first frame is pushed
 }
 
@@ -108,7 +110,17 @@ stream::StreamSetup UdpSenderSource::performer_setup(int performer) {
 
 std::string UdpSenderSource::performer_name(int performer) const {
     assert(performer >= 0 && performer < performers());
+    if (names_latched_.load(std::memory_order_acquire)) return names_[static_cast<std::size_t>(performer)].data();
     return performer == 0 ? body_name() : followers_[static_cast<std::size_t>(performer - 1)]->body_name();
+}
+
+void UdpSenderSource::latch_name(int performer, const UdpSenderSource& body) {
+    assert(performer >= 0 && performer < stream::kMaxPerformers);
+    const std::string name = body.body_name();
+    auto& to = names_[static_cast<std::size_t>(performer)];
+    const std::size_t n = std::min(name.size(), to.size() - 1);
+    std::copy_n(name.data(), n, to.data());
+    to[n] = '\0';
 }
 
 std::string UdpSenderSource::where() const {
@@ -275,6 +287,10 @@ void UdpSenderSource::deliver_early(stream::FramePort& out) {
 }
 
 void UdpSenderSource::run(stream::FramePort& out, std::stop_token stop) {
+    // The names are fixed before the first frame is pushed: a reader once running (the sink
+    // thread, a viewer) reads these, never a decoder the source thread may rebuild.
+    for (int k = 0; k < performers(); ++k) latch_name(k, k == 0 ? *this : *followers_[static_cast<std::size_t>(k - 1)]);
+    names_latched_.store(true, std::memory_order_release);
     out_ = &out;
     for (auto& f : followers_) f->out_ = &out;
     report_sender();

@@ -11,6 +11,7 @@
 // pipeline's source thread, after the opening is done. Nothing is shared between the two
 // at the same time.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -244,6 +245,12 @@ private:
     // running, read by any (a late performer's name).
     std::atomic<int> taken_in_{0};
     std::int64_t taken_in_late_ = 0;  // source thread: bodies first heard once running, taken in
+    // Each performer's name, fixed by the source thread before its first frame is pushed (at
+    // run's start, or when a late body is taken in, before taken_in_ is raised) and read by
+    // any thread once names_latched_ is set; a longer name is cut at 63 bytes (Studio's limit).
+    std::array<std::array<char, 64>, stream::kMaxPerformers> names_{};
+    std::atomic<bool> names_latched_{false};
+    void latch_name(int performer, const UdpSenderSource& body);
     int performer_ = 0;               // this body's, in its leader's stream
     // The spares (make_spare), after the opening's followers (opening thread).
     void make_spares();
