@@ -98,7 +98,10 @@ public:
         if (pending_.size() == kListed) pending_.erase(pending_.begin()), ++unlisted_;
         nlohmann::json fired = {{"pattern", p.name}, {"frame", t.frame},         {"t", t.t},
                                 {"score", t.score},  {"latency_us", latency_us}, {"wall_ms", wall_ms_of(t.arrival_ns)}};
-        if (!t.performer.empty()) fired["performer"] = t.performer;  // several performers: whose
+        if (!t.performer.empty()) {  // several performers: whose, and its number in the stream
+            fired["performer"] = t.performer;
+            fired["performer_index"] = t.performer_index;
+        }
         pending_.push_back(std::move(fired));
         flush_if_due();
     }
@@ -111,7 +114,10 @@ public:
                               {"distance", c.patterns[i].distance},
                               {"on", c.patterns[i].on}});
         nlohmann::json tick = {{"frame", c.frame}, {"t", c.t}, {"patterns", values}};
-        if (!c.performer.empty()) tick["performer"] = c.performer;
+        if (!c.performer.empty()) {
+            tick["performer"] = c.performer;
+            tick["performer_index"] = c.performer_index;
+        }
         hub_.publish("progress", tick);
     }
     void patterns_changed(std::span<const Pattern> patterns) override {
@@ -342,7 +348,10 @@ void LiveSession::view(std::stop_token stop) {
                                        {"joints", joints_json(s->joints.data())},
                                        {"features", feature_bits(s->codes)},
                                        {"tap_dropped", tap_.dropped()}};
-                if (k < names.size()) pose["performer"] = names[k];
+                if (k < names.size()) {
+                    pose["performer"] = names[k];
+                    pose["performer_index"] = k;
+                }
                 hub_.publish("pose", pose);
             }
         }

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace kinedex::drivers {
 namespace {
@@ -99,8 +100,8 @@ bool rotation_ok(const std::array<float, 4>& q) {
 
 // A rigid body's description (a skeleton's bone is one): name, id, parent, offset,
 // rotation offset (4.2+), markers (3.0+; their names 4.0+).
-NatNetBoneDescription read_rigid_body_description(Reader& r, NatNetVersion v) {
-    NatNetBoneDescription b;
+NatNetBoneView read_rigid_body_description(Reader& r, NatNetVersion v) {
+    NatNetBoneView b;
     b.name = r.text();
     b.id = r.i32();
     b.parent = r.i32();
@@ -144,11 +145,15 @@ Fault parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServe
     return {};
 }
 
-Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetModel& out) {
+namespace {
+
+// NAT_MODELDEF's descriptions in the stream's version: each skeleton handed to `reader` in
+// `scratch`; the others counted in `out` (its skeletons untouched).
+Fault walk_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetSkeletonView& scratch,
+                        NatNetModelReader& reader, NatNetModel& out) {
     NatNetMessage id{};
     if (const Fault f = natnet_header(packet, id)) return f;
     if (id != NatNetMessage::model_def) return {0, "not NAT_MODELDEF"};
-    out = {};
     Reader r{packet, kNatNetHeaderBytes};
     const std::int32_t datasets = r.count(NatNetLimits::kMaxCount);
     for (std::int32_t i = 0; i < datasets && r.ok(); ++i) {
@@ -167,12 +172,12 @@ Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, 
                 ++out.rigid_bodies;
                 break;
             case 2: {
-                NatNetSkeletonDescription s;
-                s.name = r.text();
-                s.id = r.i32();
-                const std::int32_t bones = r.count(kNatNetMaxBones);
-                for (std::int32_t b = 0; b < bones && r.ok(); ++b) s.bones.push_back(read_rigid_body_description(r, v));
-                if (r.ok()) out.skeletons.push_back(std::move(s));
+                scratch.name = r.text();
+                scratch.id = r.i32();
+                scratch.bone_count = r.count(kNatNetMaxBones);
+                for (std::int32_t b = 0; b < scratch.bone_count && r.ok(); ++b)
+                    scratch.bones[static_cast<std::size_t>(b)] = read_rigid_body_description(r, v);
+                if (r.ok() && (size < 0 || r.at - begin == static_cast<std::size_t>(size))) reader.skeleton(scratch);
                 break;
             }
             case 3:  // force plate: id, serial, size, origin, calibration matrix, corners, types, channel names
@@ -210,19 +215,61 @@ Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, 
     return {};
 }
 
+// The skeletons read, owned (set-up: allocates).
+struct OwnedSkeletons final : NatNetModelReader {
+    std::vector<NatNetSkeletonDescription>& out;
+    explicit OwnedSkeletons(std::vector<NatNetSkeletonDescription>& to) : out(to) {}
+    void skeleton(const NatNetSkeletonView& s) override {
+        NatNetSkeletonDescription d;
+        d.name = s.name;
+        d.id = s.id;
+        for (int b = 0; b < s.bone_count; ++b) {
+            const NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
+            d.bones.push_back({std::string(v.name), v.id, v.parent, v.offset});
+        }
+        out.push_back(std::move(d));
+    }
+};
+
+}  // namespace
+
+Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetModel& out) {
+    out = {};
+    auto scratch = std::make_unique<NatNetSkeletonView>();
+    OwnedSkeletons owned(out.skeletons);
+    return walk_natnet_model(packet, v, *scratch, owned, out);
+}
+
+Fault read_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetSkeletonView& scratch,
+                        NatNetModelReader& reader) {
+    NatNetModel counts;
+    return walk_natnet_model(packet, v, scratch, reader, counts);
+}
+
 NatNetFrameDecoder::NatNetFrameDecoder(Listener& listener, NatNetVersion version,
-                                       const NatNetSkeletonDescription& skeleton)
-    : listener_(listener),
-      version_(version),
-      skeleton_id_(skeleton.id),
-      bone_count_(static_cast<int>(skeleton.bones.size())) {
-    assert(bone_count_ <= kNatNetMaxBones);
+                                       const NatNetSkeletonDescription& skeleton, std::size_t id_room)
+    : listener_(listener), version_(version) {
     int top = 0;
     for (const auto& b : skeleton.bones) top = std::max(top, b.id & 0xffff);
-    slot_of_bone_.assign(static_cast<std::size_t>(top) + 1, -1);
-    for (std::size_t i = 0; i < skeleton.bones.size(); ++i)
-        slot_of_bone_[static_cast<std::size_t>(skeleton.bones[i].id & 0xffff)] = static_cast<std::int16_t>(i);
+    slot_of_bone_.reserve(std::max(id_room, static_cast<std::size_t>(top) + 1));
+    const bool followed = follow(skeleton.id, skeleton.bones);
+    assert(followed);
+    (void)followed;
+}
+
+bool NatNetFrameDecoder::follow(int skeleton_id, std::span<const NatNetBoneDescription> bones) {
+    if (bones.size() > static_cast<std::size_t>(kNatNetMaxBones)) return false;
+    int top = 0;
+    for (const auto& b : bones) top = std::max(top, b.id & 0xffff);
+    if (static_cast<std::size_t>(top) + 1 > slot_of_bone_.capacity()) return false;
+    slot_of_bone_.assign(static_cast<std::size_t>(top) + 1, -1);  // within its room: no allocation
+    for (std::size_t i = 0; i < bones.size(); ++i)
+        slot_of_bone_[static_cast<std::size_t>(bones[i].id & 0xffff)] = static_cast<std::int16_t>(i);
+    skeleton_id_ = skeleton_id;
+    bone_count_ = static_cast<int>(bones.size());
     frame_.bone_count = bone_count_;
+    delivered_any_ = false;
+    return true;
 }
 
 Fault NatNetFrameDecoder::fault(std::int64_t& counter, const Fault& f) {
@@ -283,6 +330,8 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
     // Skeletons: the followed one's bones taken, checked before the frame is delivered.
     bool found = false, model_ok = true;
     std::size_t bad_at = 0;
+    std::array<std::int32_t, kMaxSkeletons> others{};  // the other skeletons' ids, for the listener
+    int other_count = 0;
     const std::int32_t skeletons = r.count(kMaxSkeletons);
     const std::int32_t skeletons_size = r.section_bytes(v);
     const std::size_t skeletons_begin = r.at;
@@ -292,7 +341,11 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
         if (!r.ok()) break;
         const std::size_t bones_at = r.at;
         r.skip(static_cast<std::size_t>(bones) * kNatNetRigidBodyBytes);
-        if (!r.ok() || sid != skeleton_id_) continue;
+        if (!r.ok()) continue;
+        if (sid != skeleton_id_) {
+            others[static_cast<std::size_t>(other_count++)] = sid;
+            continue;
+        }
         found = true;
         if (bones != bone_count_) {
             model_ok = false;
@@ -346,8 +399,10 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
     const double timestamp = r.f64();
     r.skip(24);                       // camera mid-exposure, data received, transmit (high-resolution clock)
     if (v.at_least(4, 1)) r.skip(8);  // precision time stamp
-    r.skip(2);                        // frame parameters
+    const std::size_t params_at = r.at;
+    r.skip(2);  // frame parameters: 0x01 recording, 0x02 tracked models changed
     if (!r.ok()) return failed();
+    const bool changed = (packet[params_at] & 0x02) != 0;
     // The SDK's client reads a 4-byte end-of-data tag after the parameters; a packet without
     // it is taken too.
     const std::size_t left = packet.size() - r.at;
@@ -355,19 +410,24 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
     if (!std::isfinite(timestamp) || timestamp < 0)
         return fault(counters_.bad_values, {timestamp_at, "a time stamp not finite or negative"});
 
-    if (!found) {
+    if (found && !model_ok)
+        return fault(counters_.wrong_model, {bad_at, "the skeleton's bones are not the description's"});
+    if (!found)
         ++counters_.no_skeleton;
-        return {};
+    else if (!is_late(frame_number, timestamp)) {
+        frame_.frame_number = frame_number;
+        frame_.timestamp = timestamp;
+        delivered_any_ = true;
+        last_frame_ = frame_number;
+        last_timestamp_ = timestamp;
+        ++counters_.frames;
+        listener_.frame(frame_);
     }
-    if (!model_ok) return fault(counters_.wrong_model, {bad_at, "the skeleton's bones are not the description's"});
-    if (is_late(frame_number, timestamp)) return {};
-    frame_.frame_number = frame_number;
-    frame_.timestamp = timestamp;
-    delivered_any_ = true;
-    last_frame_ = frame_number;
-    last_timestamp_ = timestamp;
-    ++counters_.frames;
-    listener_.frame(frame_);
+    if (changed) {
+        ++counters_.models_changed;
+        listener_.models_changed();
+    }
+    for (int k = 0; k < other_count; ++k) listener_.other_skeleton(others[static_cast<std::size_t>(k)]);
     return {};
 }
 

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinedex/core/runtime/fault.hpp"
@@ -34,6 +35,9 @@ inline constexpr std::size_t kNatNetNameBytes = 256;
 inline constexpr std::size_t kNatNetRigidBodyBytes = 4 + 12 + 16 + 4 + 2;
 // Bones of one skeleton, as many as the SDK has room for (MAX_SKELRIGIDBODIES).
 inline constexpr int kNatNetMaxBones = 200;
+// The highest bone id of a skeleton first described once the stream runs (Motive numbers a
+// skeleton's bones from 1): its follower's id table is made this big at the opening.
+inline constexpr int kNatNetMaxLateBoneId = 1023;
 
 // Message ids (NatNetTypes.h).
 enum class NatNetMessage : std::uint16_t {
@@ -77,6 +81,25 @@ struct NatNetModel {
     std::vector<NatNetSkeletonDescription> skeletons;
     int marker_sets = 0, rigid_bodies = 0, others = 0;  // descriptions read past
 };
+// A skeleton's description as it lies in a NAT_MODELDEF packet: its names are views of the
+// packet (no allocation), valid while the packet is.
+struct NatNetBoneView {
+    std::string_view name;
+    int id = 0, parent = 0;
+    std::array<float, 3> offset{};
+};
+struct NatNetSkeletonView {
+    std::string_view name;
+    int id = 0;
+    int bone_count = 0;
+    std::array<NatNetBoneView, kNatNetMaxBones> bones;
+};
+// Whoever reads the skeletons of a NAT_MODELDEF as they are read (read_natnet_model).
+class NatNetModelReader {
+public:
+    virtual ~NatNetModelReader() = default;
+    virtual void skeleton(const NatNetSkeletonView& s) = 0;
+};
 
 // Limits on what a packet may say (docs/devices.md, "Limits").
 struct NatNetLimits {
@@ -99,6 +122,11 @@ Fault parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServe
 // plates, devices, cameras and assets read past). A fault when malformed. Allocates (the
 // opening reads it, never the per-frame path).
 Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion version, NatNetModel& out);
+// The same packet read without allocating (a skeleton described once the stream runs):
+// each skeleton handed to `reader` in `scratch` as it is read, before the packet is known
+// whole; a fault when malformed (the skeletons handed on before it were read whole).
+Fault read_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion version, NatNetSkeletonView& scratch,
+                        NatNetModelReader& reader);
 
 // One bone's pose in a frame, as sent (local to its parent or global: Motive's setting).
 struct NatNetBonePose {
@@ -124,6 +152,7 @@ struct NatNetCounters {
     std::int64_t wrong_model = 0;     // the skeleton's bones are not the description's (models changed)
     std::int64_t late = 0;            // frames older than the last delivered (reordered, repeated)
     std::int64_t sender_restarts = 0;
+    std::int64_t models_changed = 0;  // frames flagged "tracked models changed" (frame parameters 0x02)
 };
 
 class NatNetFrameDecoder : public NatNetLimits {
@@ -132,9 +161,21 @@ public:
     public:
         virtual ~Listener() = default;
         virtual void frame(const NatNetFrame& f) = 0;
+        // A frame (read whole, without a fault) carries skeleton `id` besides the followed
+        // one; called for each such skeleton, after frame() (no allocation).
+        virtual void other_skeleton(std::int32_t /*id*/) {}
+        // A frame says Motive's tracked models changed (a skeleton added, removed, renamed):
+        // the SDK's clients ask for the descriptions again (no allocation).
+        virtual void models_changed() {}
     };
-    // Follows `skeleton` in frames of `version` (set-up: allocates the bone id table).
-    NatNetFrameDecoder(Listener& listener, NatNetVersion version, const NatNetSkeletonDescription& skeleton);
+    // Follows `skeleton` in frames of `version` (set-up: allocates the bone id table, with
+    // room for bone ids up to `id_room` - 1 at least, for follow()).
+    NatNetFrameDecoder(Listener& listener, NatNetVersion version, const NatNetSkeletonDescription& skeleton,
+                       std::size_t id_room = 0);
+    // Follows another skeleton from now on (a late one), without allocating: false, and
+    // nothing changed, when a bone id does not fit the room made at set-up or the bones are
+    // more than kNatNetMaxBones.
+    bool follow(int skeleton_id, std::span<const NatNetBoneDescription> bones);
     // One packet: a fault (counted) when it was refused, none when it was taken or read
     // past. No allocation.
     Fault feed(std::span<const std::uint8_t> packet);
@@ -150,8 +191,8 @@ private:
 
     Listener& listener_;
     NatNetVersion version_;
-    int skeleton_id_;
-    int bone_count_;
+    int skeleton_id_ = 0;
+    int bone_count_ = 0;
     std::vector<std::int16_t> slot_of_bone_;  // bone id -> index in the description; -1: none
     NatNetCounters counters_;
     NatNetFrame frame_;

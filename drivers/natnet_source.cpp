@@ -61,11 +61,11 @@ Quat wxyz(const std::array<float, 4>& q, bool z_up) {
     return z_up ? Quat{q[3], q[0], q[2], -q[1]} : Quat{q[3], q[0], q[1], q[2]};
 }
 
-struct NameOf {
+struct BoneNamed {
     std::string_view name;
     B bone;
 };
-constexpr NameOf kMotiveNames[] = {
+constexpr BoneNamed kMotiveNames[] = {
     {"Hip", B::hips},
     {"Ab", B::spine},
     {"Chest", B::chest},
@@ -90,7 +90,7 @@ constexpr NameOf kMotiveNames[] = {
     {"LMiddle1", B::left_middle_proximal},
     {"RMiddle1", B::right_middle_proximal},
 };
-constexpr NameOf kFbxNames[] = {
+constexpr BoneNamed kFbxNames[] = {
     {"Hips", B::hips},
     {"Spine", B::spine},
     {"Spine1", B::chest},
@@ -115,7 +115,7 @@ constexpr NameOf kFbxNames[] = {
     {"LeftHandMiddle1", B::left_middle_proximal},
     {"RightHandMiddle1", B::right_middle_proximal},
 };
-constexpr NameOf kBvhNames[] = {
+constexpr BoneNamed kBvhNames[] = {
     {"Hips", B::hips},
     {"Chest", B::spine},
     {"Chest2", B::chest},
@@ -148,31 +148,46 @@ std::string_view without_prefix(std::string_view name, std::string_view skeleton
     return name;
 }
 
-template <std::size_t N>
-std::vector<int> by_names(const NatNetSkeletonDescription& s, const NameOf (&table)[N], int& matched) {
-    std::vector<int> out(s.bones.size(), -1);
-    matched = 0;
-    for (std::size_t i = 0; i < s.bones.size(); ++i) {
-        const std::string_view name = without_prefix(s.bones[i].name, s.name);
-        for (const NameOf& n : table)
-            if (n.name == name) {
-                out[i] = static_cast<int>(n.bone);
+// How many of the bones' names (name_of(i), without the asset's prefix) a convention's
+// table has, and each bone's humanoid bone by it into `out` when given (no allocation).
+template <std::size_t N, class NameOf>
+int by_names(std::size_t n, std::string_view skeleton, NameOf&& name_of, const BoneNamed (&table)[N], int* out) {
+    int matched = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::string_view name = without_prefix(name_of(i), skeleton);
+        if (out) out[i] = -1;
+        for (const BoneNamed& t : table)
+            if (t.name == name) {
+                if (out) out[i] = static_cast<int>(t.bone);
                 ++matched;
                 break;
             }
     }
-    return out;
+    return matched;
+}
+
+// The convention most of the names are in, each bone's humanoid bone by it into out[0, n).
+template <class NameOf>
+void humanoid_bones_into(std::size_t n, std::string_view skeleton, NameOf&& name_of, int* out) {
+    const int motive = by_names(n, skeleton, name_of, kMotiveNames, nullptr);
+    const int fbx = by_names(n, skeleton, name_of, kFbxNames, nullptr);
+    const int bvh = by_names(n, skeleton, name_of, kBvhNames, nullptr);
+    if (motive >= fbx && motive >= bvh)
+        by_names(n, skeleton, name_of, kMotiveNames, out);
+    else if (fbx >= bvh)
+        by_names(n, skeleton, name_of, kFbxNames, out);
+    else
+        by_names(n, skeleton, name_of, kBvhNames, out);
 }
 
 }  // namespace
 
 std::vector<int> natnet_humanoid_bones(const NatNetSkeletonDescription& skeleton) {
-    int motive = 0, fbx = 0, bvh = 0;
-    std::vector<int> a = by_names(skeleton, kMotiveNames, motive);
-    std::vector<int> b = by_names(skeleton, kFbxNames, fbx);
-    std::vector<int> c = by_names(skeleton, kBvhNames, bvh);
-    if (motive >= fbx && motive >= bvh) return a;
-    return fbx >= bvh ? b : c;
+    std::vector<int> out(skeleton.bones.size(), -1);
+    humanoid_bones_into(
+        skeleton.bones.size(), skeleton.name, [&](std::size_t i) { return std::string_view(skeleton.bones[i].name); },
+        out.data());
+    return out;
 }
 
 NatNetOptions parse_natnet_uri(const std::string& rest) {
@@ -239,7 +254,10 @@ NatNetSource::NatNetSource(const NatNetOptions& options)
     if (!options.multicast.empty()) {
         socket_.join_multicast(options.multicast, is_loopback_host(options.server) ? "127.0.0.1" : "");
         command_ = std::make_unique<UdpReceiver>(bind_host(options), 0);
+        command_buffer_.resize(kNatNetHeaderBytes + 65536);
     }
+    model_scratch_ = std::make_unique<NatNetSkeletonView>();
+    takes_late_bodies_ = options.skeleton.empty();  // the skeletons that walk in later
     for (int& s : bone_slot_) s = -1;
 }
 
@@ -248,7 +266,8 @@ NatNetSource::NatNetSource(NatNetSource& leader, const NatNetSkeletonDescription
       options_(leader.options_),
       server_address_(leader.server_address_),
       info_(leader.info_),
-      skeleton_(skeleton) {
+      skeleton_(skeleton),
+      leader_(false) {
     options_.skeleton = skeleton.name;
     for (int& s : bone_slot_) s = -1;
     NatNetFrameDecoder::Listener& listener = *this;
@@ -346,6 +365,7 @@ void NatNetSource::follow(const NatNetModel& model) {
     for (std::size_t k = 1; k < model.skeletons.size(); ++k) {
         if (!add_performer(std::unique_ptr<NatNetSource>(new NatNetSource(*this, model.skeletons[k])))) {
             ++other_bodies_;
+            refuse(model.skeletons[k].id);
             continue;
         }
         names += fmt::format(", '{}'", model.skeletons[k].name);
@@ -358,24 +378,31 @@ void NatNetSource::follow(const NatNetModel& model) {
                 : std::string()));
 }
 
-void NatNetSource::build_skeleton() {
+bool NatNetSource::map_bones() {
     const std::size_t n = skeleton_.bones.size();
-    humanoid_of_ = natnet_humanoid_bones(skeleton_);
     parent_slot_.assign(n, -1);
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = 0; j < n; ++j)
             if (j != i && skeleton_.bones[j].id == skeleton_.bones[i].parent) parent_slot_[i] = static_cast<int>(j);
     // Parents before children (a loop in the parents is refused).
     order_.clear();
-    std::vector<bool> placed(n, false);
+    std::array<bool, kNatNetMaxBones> placed{};
     for (std::size_t round = 0; round < n && order_.size() < n; ++round)
         for (std::size_t i = 0; i < n; ++i)
             if (!placed[i] && (parent_slot_[i] < 0 || placed[static_cast<std::size_t>(parent_slot_[i])])) {
                 placed[i] = true;
                 order_.push_back(static_cast<int>(i));
             }
-    if (order_.size() != n)
-        throw Error(where() + ": skeleton '" + skeleton_.name + "': its bones' parents make a loop");
+    for (int& s : bone_slot_) s = -1;
+    for (std::size_t i = 0; i < n; ++i)
+        if (humanoid_of_[i] >= 0 && bone_slot_[humanoid_of_[i]] < 0) bone_slot_[humanoid_of_[i]] = static_cast<int>(i);
+    return order_.size() == n;
+}
+
+void NatNetSource::build_skeleton() {
+    const std::size_t n = skeleton_.bones.size();
+    humanoid_of_ = natnet_humanoid_bones(skeleton_);
+    if (!map_bones()) throw Error(where() + ": skeleton '" + skeleton_.name + "': its bones' parents make a loop");
     // The rest pose: each bone at its parent's place plus its offset (Motive's rest pose has
     // no rotations).
     std::vector<Vec> rest(n);
@@ -386,9 +413,6 @@ void NatNetSource::build_skeleton() {
     }
     std::array<bool, kHumanoidBoneCount> present{};
     std::array<Eigen::Vector3d, kHumanoidBoneCount> local{};
-    for (int& s : bone_slot_) s = -1;
-    for (std::size_t i = 0; i < n; ++i)
-        if (humanoid_of_[i] >= 0 && bone_slot_[humanoid_of_[i]] < 0) bone_slot_[humanoid_of_[i]] = static_cast<int>(i);
     for (int b = 0; b < kHumanoidBoneCount; ++b) present[b] = bone_slot_[b] >= 0;
     for (int b = 0; b < kHumanoidBoneCount; ++b) {
         if (!present[b]) continue;
@@ -439,7 +463,6 @@ void NatNetSource::detect_coordinates(const NatNetFrame& f) {
 
 void NatNetSource::convert(const NatNetFrame& f, stream::SkeletonFrame& out) const {
     float* q = identity_rotations(out);
-    const std::size_t n = skeleton_.bones.size();
     // Every bone's world rotation and position (no allocation: at most kNatNetMaxBones).
     std::array<Quat, kNatNetMaxBones> world;
     std::array<Vec, kNatNetMaxBones> at;
@@ -456,10 +479,9 @@ void NatNetSource::convert(const NatNetFrame& f, stream::SkeletonFrame& out) con
             at[i] = plus(at[parent], rotate(world[parent], p));
         }
     }
-    (void)n;
     for (int b = 0; b < kHumanoidBoneCount; ++b) {
         const int node = humanoid_.node[b];
-        if (node < 0) continue;
+        if (node < 0 || bone_slot_[b] < 0) continue;  // a late skeleton without a bone the first has: at rest
         int parent = kHumanoidBones[b].parent;
         while (parent >= 0 && bone_slot_[parent] < 0) parent = kHumanoidBones[parent].parent;
         const Quat& w = world[bone_slot_[b]];
@@ -481,8 +503,144 @@ Fault NatNetSource::decode(std::span<const std::uint8_t> datagram) {
     return decoder_ ? decoder_->feed(datagram) : Fault();
 }
 
+// Unicast: Motive's answers come to the frames' socket, from its command port.
+bool NatNetSource::take_reply(std::span<const std::uint8_t> datagram, const SenderAddress& from) {
+    NatNetMessage id{};
+    if (!leader_ || !sender_matches(server_ip(server_address_), from) || natnet_header(datagram, id) ||
+        id != NatNetMessage::model_def)
+        return false;
+    take_model(datagram);
+    return true;
+}
+
+void NatNetSource::other_skeleton(std::int32_t id) {
+    if (leader_ && options_.skeleton.empty() && !followed(id) && !refused(id)) ask_models_ = true;
+}
+
+void NatNetSource::models_changed() {
+    if (leader_ && options_.skeleton.empty()) ask_models_ = true;
+}
+
+bool NatNetSource::followed(std::int32_t id) const {
+    if (skeleton_.id == id) return true;
+    for (const auto& f : followers())
+        if (static_cast<const NatNetSource&>(*f).skeleton_.id == id) return true;
+    return false;
+}
+
+bool NatNetSource::refused(std::int32_t id) const {
+    return std::find(refused_.begin(), refused_.begin() + refused_count_, id) != refused_.begin() + refused_count_;
+}
+
+void NatNetSource::refuse(std::int32_t id) {
+    if (refused_count_ < static_cast<int>(refused_.size()) && !refused(id)) refused_[refused_count_++] = id;
+}
+
+std::unique_ptr<UdpSenderSource> NatNetSource::make_spare() {
+    if (!leader_) return nullptr;
+    auto spare = std::unique_ptr<NatNetSource>(new NatNetSource(*this, skeleton_));
+    // Room for any skeleton's bones and name, so that following one allocates nothing.
+    spare->skeleton_.name.reserve(stream::kMaxPerformerNameBytes + 1);
+    spare->skeleton_.bones.reserve(kNatNetMaxBones);
+    spare->humanoid_of_.reserve(kNatNetMaxBones);
+    spare->parent_slot_.reserve(kNatNetMaxBones);
+    spare->order_.reserve(kNatNetMaxBones);
+    NatNetFrameDecoder::Listener& listener = *spare;
+    spare->decoder_ = std::make_unique<NatNetFrameDecoder>(listener, info_.natnet, skeleton_, kNatNetMaxLateBoneId + 1);
+    spare->local_ = local_;  // Motive's "Local Rigid Bodies" is one setting for every skeleton
+    spare->coordinates_known_ = true;
+    return spare;
+}
+
+void NatNetSource::take_model(std::span<const std::uint8_t> packet) {
+    struct Late final : NatNetModelReader {
+        NatNetSource& source;
+        explicit Late(NatNetSource& s) : source(s) {}
+        void skeleton(const NatNetSkeletonView& s) override { source.take_skeleton(s); }
+    } late(*this);
+    ask_models_ = false;
+    if (const Fault f = read_natnet_model(packet, info_.natnet, *model_scratch_, late)) {
+        ++bad_models_;
+        last_fault_ = f;
+        fault_tally_.add(f);
+    }
+}
+
+void NatNetSource::take_skeleton(const NatNetSkeletonView& s) {
+    if (!options_.skeleton.empty() || followed(s.id) || refused(s.id)) return;
+    if (can_add_performer()) {  // while waiting (the opening thread): a follower made now
+        NatNetSkeletonDescription d;
+        d.name = s.name;
+        d.id = s.id;
+        for (int b = 0; b < s.bone_count; ++b) {
+            const NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
+            d.bones.push_back({std::string(v.name), v.id, v.parent, v.offset});
+        }
+        try {
+            add_performer(std::unique_ptr<NatNetSource>(new NatNetSource(*this, d)));
+        } catch (const Error&) {  // bones that make no humanoid
+            ++late_refused_;
+            refuse(s.id);
+        }
+        return;
+    }
+    // Once running a skeleton takes a spare made at the opening; past the most a stream
+    // takes it is counted.
+    auto* spare = static_cast<NatNetSource*>(next_spare());
+    if (!spare) {
+        ++other_bodies_;
+        refuse(s.id);
+        return;
+    }
+    if (!spare->follow_late(s)) {
+        ++late_refused_;
+        refuse(s.id);
+        return;
+    }
+    take_in(*spare);
+}
+
+bool NatNetSource::follow_late(const NatNetSkeletonView& s) {
+    const auto n = static_cast<std::size_t>(s.bone_count);
+    if (n == 0 || n > skeleton_.bones.capacity()) return false;
+    skeleton_.bones.resize(n);  // within the room made by make_spare: no allocation
+    for (std::size_t i = 0; i < n; ++i) {
+        NatNetBoneDescription& b = skeleton_.bones[i];
+        b.name.clear();  // the view's name is the packet's; the bones are told apart by id
+        b.id = s.bones[i].id;
+        b.parent = s.bones[i].parent;
+        b.offset = s.bones[i].offset;
+    }
+    humanoid_of_.resize(n);
+    humanoid_bones_into(
+        n, s.name, [&](std::size_t i) { return s.bones[i].name; }, humanoid_of_.data());
+    if (!map_bones() || bone_slot_[static_cast<int>(B::hips)] < 0) return false;
+    if (!decoder_->follow(s.id, skeleton_.bones)) return false;
+    // The name in the room reserved (a longer one is cut when latched, and counted).
+    skeleton_.name.assign(s.name.substr(0, std::min(s.name.size(), skeleton_.name.capacity())));
+    skeleton_.id = s.id;
+    return true;
+}
+
 void NatNetSource::tick(std::int64_t now_ns) {
     const bool unicast = options_.multicast.empty();
+    if (leader_ && command_) {  // multicast: Motive's answers come to the requests' socket
+        bool truncated = false;
+        SenderAddress from;
+        const int n = command_->receive_from(command_buffer_.data(), command_buffer_.size(), 0, truncated, from);
+        if (n > 0 && !truncated && sender_matches(server_ip(server_address_), from)) {
+            const std::span<const std::uint8_t> packet(command_buffer_.data(), static_cast<std::size_t>(n));
+            NatNetMessage id{};
+            if (!natnet_header(packet, id) && id == NatNetMessage::model_def) take_model(packet);
+        }
+    }
+    if (ask_models_ && now_ns - asked_models_ns_ > std::int64_t{kAskAgainMs} * 1'000'000) {
+        asked_models_ns_ = now_ns;
+        ++model_requests_;
+        static constexpr std::uint8_t kRequestModelDef[4] = {
+            static_cast<std::uint8_t>(NatNetMessage::request_model_def), 0, 0, 0};
+        (command_ ? *command_ : socket_).send_to(kRequestModelDef, sizeof kRequestModelDef, server_address_);
+    }
     if (last_decoded_ns_ > 0 && now_ns - last_decoded_ns_ > kReconnectNs) {
         if (!silent_ && decoder_) decoder_->restart();
         silent_ = true;
@@ -561,9 +719,9 @@ void NatNetSource::report_faults(std::int64_t now_ns) {
     if (watch_.faults_to_report(faults, now_ns))
         report("malformed",
                fmt::format("{} packets skipped so far (last fault at byte {}): {} truncated, {} of a wrong size, {} "
-                           "with bad values, {} whose bones are not the description's, {} oversized",
+                           "with bad values, {} whose bones are not the description's, {} oversized{}",
                            faults, last_fault_.offset(), c.truncated, c.wrong_sizes, c.bad_values, c.wrong_model,
-                           oversized_),
+                           oversized_, fault_reasons()),
                seconds());
 }
 
@@ -581,7 +739,11 @@ std::vector<std::pair<std::string, std::int64_t>> NatNetSource::counters() const
                                                              {"other_messages", c.other_messages},
                                                              {"no_skeleton", c.no_skeleton},
                                                              {"wrong_model", c.wrong_model},
-                                                             {"sender_restarts", c.sender_restarts}};
+                                                             {"sender_restarts", c.sender_restarts},
+                                                             {"models_changed", c.models_changed},
+                                                             {"model_requests", model_requests_},
+                                                             {"late_refused", late_refused_},
+                                                             {"malformed_models", bad_models_}};
     append_stream_counters(out);
     return out;
 }

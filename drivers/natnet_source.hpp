@@ -4,7 +4,10 @@
 // frames come back to that socket (unicast, kept alive with NAT_KEEPALIVE every second) or
 // to the data port (1511) of a multicast group (?multicast=ADDR). One skeleton of those in
 // the stream: ?skeleton=NAME; without it every skeleton described, each a performer of
-// its own (up to stream::kMaxPerformers; the others counted), which is said. Its bones,
+// its own (up to stream::kMaxPerformers; the others counted), which is said; a skeleton
+// first seen in a frame once the stream runs (a performer walking into the volume, an asset
+// enabled) has its description asked for again, as the SDK's clients do when a frame says
+// the tracked models changed, and is taken in on the first skeleton's rest pose. Its bones,
 // named by Motive's, FBX's or BVH's convention (with or without the asset's name as a
 // prefix), map onto the humanoid bones; their offsets give the skeleton; each frame's bone
 // rotations, local to their parents or global (Motive's "Local Rigid Bodies" setting, told
@@ -20,6 +23,7 @@
 #include <optional>
 #include <stop_token>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinedex/core/runtime/humanoid_rig.hpp"
@@ -70,14 +74,36 @@ public:
 private:
     // Another skeleton of the leader's frames (UdpSenderSource::add_performer).
     NatNetSource(NatNetSource& leader, const NatNetSkeletonDescription& skeleton);
-    std::string body_name() const override { return skeleton_.name; }
+    std::string_view body_name() const override { return skeleton_.name; }
     void frame(const NatNetFrame& f) override;
+    // A skeleton the frames carry that no performer follows: its description is asked for
+    // (tick), unless it was refused (source thread, no allocation).
+    void other_skeleton(std::int32_t id) override;
+    void models_changed() override;
+    // A follower for a skeleton first described once running, with room for any skeleton's
+    // bones (opening thread, allocates).
+    std::unique_ptr<UdpSenderSource> make_spare() override;
+    // Motive's descriptions once the stream runs (or while waiting): each skeleton no
+    // performer follows is taken in (a spare's, no allocation) or refused and counted.
+    void take_model(std::span<const std::uint8_t> packet);
+    void take_skeleton(const NatNetSkeletonView& s);
+    // A spare follows `s` from now on, on the leader's rest pose: false when its bones name
+    // no hips, loop, or do not fit the room made (no allocation).
+    bool follow_late(const NatNetSkeletonView& s);
+    bool followed(std::int32_t id) const;
+    bool refused(std::int32_t id) const;
+    void refuse(std::int32_t id);
+    // Each bone's parent's index and an order with parents first, from skeleton_'s ids and
+    // parents; bone_slot_ from humanoid_of_. false for a loop (no allocation within the
+    // vectors' room).
+    bool map_bones();
     void ask_server(std::stop_token stop);
     void follow(const NatNetModel& model);
     void build_skeleton();
     void detect_coordinates(const NatNetFrame& f);
     void convert(const NatNetFrame& f, stream::SkeletonFrame& out) const;
     Fault decode(std::span<const std::uint8_t> datagram) override;
+    bool take_reply(std::span<const std::uint8_t> datagram, const SenderAddress& from) override;
     void restart_decoder() override {
         if (decoder_) decoder_->restart();
     }
@@ -110,6 +136,20 @@ private:
     std::int64_t last_decoded_ns_ = 0;  // the last packet from Motive
     std::int64_t last_connect_ns_ = 0;
     bool silent_ = false;  // Motive silent past kReconnectNs: its next frame starts a new run
+    bool leader_ = true;   // reads Motive's descriptions and takes late skeletons in (a follower only decodes)
+    // A frame carried a skeleton no performer follows, or said the models changed, since the
+    // last descriptions came: they are asked for again (at most every kAskAgainMs).
+    bool ask_models_ = false;
+    std::int64_t asked_models_ns_ = 0;
+    std::int64_t model_requests_ = 0;                    // NAT_REQUEST_MODELDEF sent once the opening was done
+    std::int64_t bad_models_ = 0;                        // descriptions malformed once the opening was done
+    std::int64_t late_refused_ = 0;                      // late skeletons whose bones make no humanoid (or do not fit)
+    std::unique_ptr<NatNetSkeletonView> model_scratch_;  // the leader's, for take_model
+    std::vector<std::uint8_t> command_buffer_;           // multicast: the command socket's answers
+    // Skeleton ids no performer follows and none will (past the most, not humanoid): not
+    // asked about again.
+    std::array<std::int32_t, NatNetLimits::kMaxSkeletons> refused_{};
+    int refused_count_ = 0;
 };
 
 }  // namespace kinedex::drivers

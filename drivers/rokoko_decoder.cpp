@@ -461,7 +461,7 @@ private:
     Fault fault_;
 };
 
-RokokoDecoder::RokokoDecoder(Listener& listener, std::string actor) : listener_(listener) {
+RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor) : listener_(listener) {
     if (actor.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes)) {
         std::memcpy(requested_.data(), actor.data(), actor.size());
         requested_[actor.size()] = '\0';

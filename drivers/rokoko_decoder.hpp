@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/core/runtime/humanoid_rig.hpp"
@@ -86,7 +87,7 @@ public:
     };
     // actor: the name of the one to follow; empty: the first heard. Longer names than
     // RokokoPose::kMaxNameBytes are never followed.
-    explicit RokokoDecoder(Listener& listener, std::string actor = {});
+    explicit RokokoDecoder(Listener& listener, std::string_view actor = {});
     // One datagram: a fault (counted) when it was refused, with the byte offset, the field
     // ("scene.actors", "version", a joint's name ...) and its part ("position.x" ... or "");
     // none when it was taken or read past.

@@ -119,10 +119,10 @@ std::unique_ptr<UdpSenderSource> RokokoSource::make_spare() {
 }
 
 void RokokoSource::follow(const char* actor) {
-    // A decoder of its own for the actor, in place (its name in the decoder's fixed room;
-    // the argument allocates only for a name past the string's small-string room).
+    // A decoder of its own for the actor, in place (its name in the decoder's fixed room: no
+    // allocation, whatever its length).
     std::destroy_at(&decoder_);
-    std::construct_at(&decoder_, static_cast<RokokoDecoder::Listener&>(*this), std::string(actor));
+    std::construct_at(&decoder_, static_cast<RokokoDecoder::Listener&>(*this), std::string_view(actor));
 }
 
 RokokoSource::RokokoSource(const RokokoOptions& options, std::stop_token stop) : RokokoSource(options) {
@@ -248,10 +248,10 @@ void RokokoSource::report_faults(std::int64_t now_ns) {
         report("malformed",
                fmt::format("{} datagrams skipped so far (the last at byte {}, {}{}{}): {} LZ4-compressed, {} not "
                            "JSON of Studio's layout, {} truncated, {} of another version, {} lacking fields, {} "
-                           "lacking joints, {} with bad values, {} oversized",
+                           "lacking joints, {} with bad values, {} oversized{}",
                            faults, last_fault_.offset(), last_fault_.field(), *last_fault_.part() ? " " : "",
                            last_fault_.part(), c.compressed, c.not_json + c.too_deep, c.truncated, c.wrong_version,
-                           c.missing_fields, c.missing_joints, c.bad_values, c.oversized + oversized_),
+                           c.missing_fields, c.missing_joints, c.bad_values, c.oversized + oversized_, fault_reasons()),
                seconds());
 }
 

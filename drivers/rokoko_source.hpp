@@ -57,7 +57,7 @@ private:
     std::unique_ptr<UdpSenderSource> make_spare() override;
     // A spare follows `actor` from now on (source thread).
     void follow(const char* actor);
-    std::string body_name() const override { return decoder_.actor(); }
+    std::string_view body_name() const override { return decoder_.actor(); }
     void build_skeleton(const RokokoPose& p);
     void convert(const RokokoPose& p, stream::SkeletonFrame& out) const;
     Fault decode(std::span<const std::uint8_t> datagram) override;

@@ -110,17 +110,43 @@ stream::StreamSetup UdpSenderSource::performer_setup(int performer) {
 
 std::string UdpSenderSource::performer_name(int performer) const {
     assert(performer >= 0 && performer < performers());
-    if (names_latched_.load(std::memory_order_acquire)) return names_[static_cast<std::size_t>(performer)].data();
-    return performer == 0 ? body_name() : followers_[static_cast<std::size_t>(performer - 1)]->body_name();
+    if (names_latched_.load(std::memory_order_acquire))
+        return std::string(names_[static_cast<std::size_t>(performer)].view());
+    return std::string(performer == 0 ? body_name() : followers_[static_cast<std::size_t>(performer - 1)]->body_name());
+}
+
+stream::PerformerName UdpSenderSource::fixed_performer_name(int performer) const {
+    assert(performer >= 0 && performer < performers());
+    if (names_latched_.load(std::memory_order_acquire)) return names_[static_cast<std::size_t>(performer)];
+    return stream::PerformerName(performer == 0 ? body_name()
+                                                : followers_[static_cast<std::size_t>(performer - 1)]->body_name());
 }
 
 void UdpSenderSource::latch_name(int performer, const UdpSenderSource& body) {
     assert(performer >= 0 && performer < stream::kMaxPerformers);
-    const std::string name = body.body_name();
-    auto& to = names_[static_cast<std::size_t>(performer)];
-    const std::size_t n = std::min(name.size(), to.size() - 1);
-    std::copy_n(name.data(), n, to.data());
-    to[n] = '\0';
+    stream::PerformerName& to = names_[static_cast<std::size_t>(performer)];
+    to.assign(body.body_name());
+    if (!to.cut()) return;
+    if (names_cut_++ == 0)  // said once (allocates: rare)
+        report("name_cut",
+               fmt::format("performer {}'s name is longer than {} bytes: it goes by '{}'", performer,
+                           stream::kMaxPerformerNameBytes, to.view()),
+               seconds());
+}
+
+stream::SourceFault UdpSenderSource::most_frequent_fault() const {
+    const FaultTally::Entry top = fault_tally_.most_frequent();
+    if (top.count == 0) return {};
+    std::string where = top.field;
+    if (*top.part) where += std::string(where.empty() ? "" : " ") + top.part;
+    where += fmt::format("{}last at byte {}", where.empty() ? "" : ", ", top.offset);
+    return {top.reason, where, top.count, fault_tally_.total()};
+}
+
+std::string UdpSenderSource::fault_reasons() const {
+    const stream::SourceFault f = most_frequent_fault();
+    return f.count == 0 ? std::string()
+                        : fmt::format("; most often {} ({}): {} of {}", f.reason, f.where, f.count, f.of);
 }
 
 std::string UdpSenderSource::where() const {
@@ -187,7 +213,7 @@ void UdpSenderSource::wait_for_clock(std::stop_token stop, double fps, double wa
     }
     setup_.fps = clock_->fps();
     for (auto& f : followers_) f->setup_.fps = f->clock_->fps();
-    if (census_) make_spares();
+    if (census_ || takes_late_bodies_) make_spares();
 }
 
 void UdpSenderSource::start_clock(double fps) {
@@ -217,6 +243,8 @@ void UdpSenderSource::receive(int timeout_ms) {
     const int n = socket_.receive_from(buffer_.data(), buffer_.size(), timeout_ms, truncated, from);
     if (n <= 0) return;
     arrival_ns_ = stream::now_ns();
+    if (!truncated && take_reply(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)), from))
+        return;
     switch (lock_.admit(from, arrival_ns_)) {
         case SenderLock::Verdict::refused:
             return;  // counted by the lock, never decoded
@@ -237,10 +265,14 @@ void UdpSenderSource::receive(int timeout_ms) {
     }
     if (truncated) {
         ++oversized_;
+        fault_tally_.add({buffer_.size(), "larger than the receive buffer"});
         return;
     }
     const std::span<const std::uint8_t> datagram(buffer_.data(), static_cast<std::size_t>(n));
-    if (const Fault f = decode(datagram)) last_fault_ = f;
+    if (const Fault f = decode(datagram)) {
+        last_fault_ = f;
+        fault_tally_.add(f);
+    }
     // The other performers' bodies in the same datagram (their faults are the leader's),
     // a body taken in by the leader's decoding of it among them.
     for (const auto& f : followers()) {
@@ -315,8 +347,9 @@ void UdpSenderSource::append_stream_counters(std::vector<std::pair<std::string, 
     out.push_back({"performers", performers()});
     out.push_back({"other_bodies", other_bodies_});
     out.push_back({"late_bodies", taken_in_late_});
+    out.push_back({"names_cut", names_cut_});
     for (const auto& f : followers()) {
-        const std::string name = f->body_name();
+        const std::string name(f->body_name());
         out.insert(out.end(), {{"lost." + name, f->lost()},
                                {"late." + name, f->late()},
                                {"dropped_by_pipeline." + name, f->dropped_by_pipeline_}});

@@ -22,10 +22,12 @@
 #include <span>
 #include <stop_token>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/core/runtime/humanoid_rig.hpp"
+#include "kinedex/drivers/fault_tally.hpp"
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/net.hpp"
 #include "kinedex/drivers/sender_lock.hpp"
@@ -68,6 +70,8 @@ public:
     int performers() const override { return 1 + taken_in_.load(std::memory_order_acquire); }
     stream::StreamSetup performer_setup(int performer) override;
     std::string performer_name(int performer) const override;
+    // Once running (latched), a copy of the latched name: no allocation, any thread.
+    stream::PerformerName fixed_performer_name(int performer) const override;
     // Bodies first heard once running take the spare followers made when the waiting ended
     // (make_spare; docs/devices.md, "Several performers"), up to kMaxPerformers in all.
     int performer_slots() const override { return 1 + static_cast<int>(followers_.size()); }
@@ -75,6 +79,7 @@ public:
     // and reports what is new until `stop`. Allocates only in the events it reports (rare).
     void run(stream::FramePort& out, std::stop_token stop) final;
     bool live() const final { return true; }
+    stream::SourceFault most_frequent_fault() const override;
 
 protected:
     // Opening thread, allocates: binds host:port (throws Error when taken).
@@ -109,8 +114,9 @@ protected:
     // a clock of its own at this stream's rate. No allocation.
     void take_in(UdpSenderSource& spare);
     // The name this source's body goes by as a performer (performer_name): an actor's or
-    // skeleton's name, MVN's character id. Opening thread, allocates.
-    virtual std::string body_name() const { return {}; }
+    // skeleton's name, MVN's character id; a view of the body's own storage (no allocation:
+    // the source thread latches a late body's).
+    virtual std::string_view body_name() const { return {}; }
 
     // Opening thread, allocates: reads datagrams until the rate is known: `fps` when given,
     // else measured over the first kEarlyFrames frames or kEarlyNs (rate_of_early). Throws
@@ -129,6 +135,10 @@ protected:
     // Decodes one datagram from the sender; the decoder's fault when it was malformed.
     // Must not allocate once running.
     virtual Fault decode(std::span<const std::uint8_t> datagram) = 0;
+    // A datagram the source takes before the sender lock sees it (NatNet's answers from
+    // Motive's command port, whose port is not the frames' sender's): true when taken, and
+    // then neither admitted nor decoded. No allocation once running.
+    virtual bool take_reply(std::span<const std::uint8_t> /*datagram*/, const SenderAddress& /*from*/) { return false; }
     // Forgets a half-decoded frame: the sender changed.
     virtual void restart_decoder() = 0;
     // The datagrams decoded so far (the waiting's notice comes once some came).
@@ -209,11 +219,17 @@ protected:
     std::int64_t arrival_ns_ = 0;  // of the datagram being decoded
     std::int64_t oversized_ = 0;   // datagrams larger than the buffer, not decoded
     Fault last_fault_;             // the last datagram refused, for the malformed report
+    FaultTally fault_tally_;       // every datagram refused, by reason
+    // "; most often REASON (...): N of M" for a malformed report, empty before a fault.
+    std::string fault_reasons() const;
     // wait_for_clock also waits until this many performers are followed (0: those heard
     // before the clocks are known, and, with census_, for kCensusNs after the first pose or
     // until kEarlyFrames came, whichever is first).
     int wanted_performers_ = 0;
     bool census_ = false;  // other bodies may be heard and followed (no single one asked for)
+    // Bodies first heard once running are taken in (spares made when the waiting ends), with
+    // or without a census (Motive's model description names those there at the start).
+    bool takes_late_bodies_ = false;
     // A sender's bodies of one frame come together: a tenth of a second after the first pose
     // every body sending at 10 Hz or more has been heard, even with the rate given (?fps=).
     static constexpr std::int64_t kCensusNs = 100'000'000;
@@ -247,11 +263,14 @@ private:
     std::int64_t taken_in_late_ = 0;  // source thread: bodies first heard once running, taken in
     // Each performer's name, fixed by the source thread before its first frame is pushed (at
     // run's start, or when a late body is taken in, before taken_in_ is raised) and read by
-    // any thread once names_latched_ is set; a longer name is cut at 63 bytes (Studio's limit).
-    std::array<std::array<char, 64>, stream::kMaxPerformers> names_{};
+    // any thread once names_latched_ is set; a longer name is cut at
+    // stream::kMaxPerformerNameBytes, counted (names_cut) and said once (no allocation but
+    // the saying).
+    std::array<stream::PerformerName, stream::kMaxPerformers> names_{};
     std::atomic<bool> names_latched_{false};
+    std::int64_t names_cut_ = 0;
     void latch_name(int performer, const UdpSenderSource& body);
-    int performer_ = 0;               // this body's, in its leader's stream
+    int performer_ = 0;  // this body's, in its leader's stream
     // The spares (make_spare), after the opening's followers (opening thread).
     void make_spares();
 };

@@ -204,9 +204,9 @@ void VmcSource::report_faults(std::int64_t now_ns) {
     if (watch_.faults_to_report(faults, now_ns))
         report("malformed",
                fmt::format("{} skipped so far: {} packets not OSC (last fault at byte {}), {} with wrong arguments, "
-                           "{} bad values, {} unknown bones, {} oversized",
+                           "{} bad values, {} unknown bones, {} oversized{}",
                            faults, c.malformed_packets, last_fault_.offset(), c.wrong_arguments, c.bad_values,
-                           c.unknown_bones, oversized_),
+                           c.unknown_bones, oversized_, fault_reasons()),
                seconds());
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
@@ -148,8 +149,11 @@ void XsensSource::follow(int character) {
     std::construct_at(&decoder_, static_cast<XsensDecoder::Listener&>(*this), character);
 }
 
-std::string XsensSource::body_name() const {
-    return std::to_string(decoder_.character());
+std::string_view XsensSource::body_name() const {
+    const auto [end, error] =
+        std::to_chars(character_name_.data(), character_name_.data() + character_name_.size(), decoder_.character());
+    (void)error;  // an int fits in 12 characters
+    return {character_name_.data(), static_cast<std::size_t>(end - character_name_.data())};
 }
 
 XsensSource::XsensSource(const XsensOptions& options, std::stop_token stop) : XsensSource(options) {
@@ -198,7 +202,7 @@ void XsensSource::wait_for_sender(std::stop_token stop) {
         options_.notice(fmt::format("{}: following MVN character {}, the first heard (?actor=ID takes another)",
                                     where(), decoder_.character()));
     if (performers() > 1 && options_.notice) {
-        std::string ids = body_name();
+        std::string ids(body_name());
         for (int k = 1; k < performers(); ++k) ids += ", " + performer_name(k);
         options_.notice(fmt::format("{}: {} performers, MVN characters {}, each its own triggers (?actor=ID takes one)",
                                     where(), performers(), ids));
@@ -278,12 +282,12 @@ void XsensSource::report_faults(std::int64_t now_ns) {
     const XsensCounters& c = decoder_.counters();
     const std::int64_t faults = c.not_mxtp + c.truncated + c.wrong_sizes + c.bad_values + oversized_;
     if (watch_.faults_to_report(faults, now_ns))
-        report(
-            "malformed",
-            fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
-                        "wrong size, {} with bad values, {} oversized",
-                        faults, c.not_mxtp, last_fault_.offset(), c.truncated, c.wrong_sizes, c.bad_values, oversized_),
-            seconds());
+        report("malformed",
+               fmt::format("{} datagrams skipped so far: {} not MVN's (last fault at byte {}), {} truncated, {} of a "
+                           "wrong size, {} with bad values, {} oversized{}",
+                           faults, c.not_mxtp, last_fault_.offset(), c.truncated, c.wrong_sizes, c.bad_values,
+                           oversized_, fault_reasons()),
+               seconds());
 }
 
 std::vector<std::pair<std::string, std::int64_t>> XsensSource::counters() const {

@@ -72,7 +72,7 @@ private:
     std::unique_ptr<UdpSenderSource> make_spare() override;
     // A spare follows `character` from now on (source thread, no allocation).
     void follow(int character);
-    std::string body_name() const override;
+    std::string_view body_name() const override;
     void build_skeleton(const MvnPose& p);
     void convert(const MvnPose& p, stream::SkeletonFrame& out) const;
     Fault decode(std::span<const std::uint8_t> datagram) override;
@@ -88,8 +88,9 @@ private:
 
     XsensOptions options_;
     XsensDecoder decoder_;
-    bool leader_ = true;                    // follows the others (a follower only decodes)
-    std::array<float, 3> spine_carries_{};  // T12's place in L5's frame in the first pose (Y up)
+    bool leader_ = true;                             // follows the others (a follower only decodes)
+    std::array<float, 3> spine_carries_{};           // T12's place in L5's frame in the first pose (Y up)
+    mutable std::array<char, 12> character_name_{};  // body_name's: the character id in decimal
 };
 
 }  // namespace kinedex::drivers

@@ -251,7 +251,7 @@ std::vector<std::uint8_t> natnet_frame_packet(const MotiveFramePose& pose, std::
 }
 
 std::vector<std::uint8_t> natnet_frame_packet(std::span<const MotiveFramePose* const> poses, std::int32_t number,
-                                              double timestamp, const NatNetStreamLayout& l) {
+                                              double timestamp, const NatNetStreamLayout& l, std::uint16_t params) {
     const int extra_skeletons = static_cast<int>(poses.size()) - 1;
     const bool s = sized(l);
     Writer w;
@@ -304,7 +304,7 @@ std::vector<std::uint8_t> natnet_frame_packet(std::span<const MotiveFramePose* c
         w.i32(static_cast<std::int32_t>(timestamp));
         w.i32(0);
     }
-    w.u16(0);  // parameters
+    w.u16(params);
     w.i32(0);  // end of data
     return w.packet(kFrameOfData);
 }
@@ -453,26 +453,34 @@ NatNetSendCounters serve_natnet(std::span<const NatNetPerformer* const> performe
     if (listening) listening(command.port());
     if (!o.multicast.empty()) command.multicast_to(o.multicast, o.data_port);
     const std::vector<std::uint8_t> info = natnet_server_info_packet(o.layout, o.multicast, o.data_port);
-    const std::vector<std::uint8_t> model = natnet_model_packet(performers, o.layout);
+    const std::vector<std::uint8_t> all_model = natnet_model_packet(performers, o.layout);
+    // Before the late performers walk in, Motive describes and streams the first alone.
+    const bool late = o.late_from > 0 && performers.size() > 1;
+    const std::vector<std::uint8_t> first_model = late ? natnet_model_packet(performers.first(1), o.layout) : all_model;
+    const std::vector<std::uint8_t>* model = &first_model;
     const auto start = std::chrono::steady_clock::now();
     while (!command.any() && !stop.stop_requested()) {
-        command.serve(50, info, model, o.layout);
+        command.serve(50, info, *model, o.layout);
         if (o.wait_s > 0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(o.wait_s))
             throw Error(
                 fmt::format("no NatNet client connected to {}:{} within {:g} s", host, command.port(), o.wait_s));
     }
     // The client asks for the model after the connect: a moment for it before the first frame.
-    command.serve(100, info, model, o.layout);
+    command.serve(100, info, *model, o.layout);
     NatNetSendCounters counters;
     static_cast<NetworkSendCounters&>(counters) = play_network(
         frames, performer.fps(), o, stop,
         [&](int i, std::int64_t sent, double t) {
             for (std::size_t k = 0; k < performers.size(); ++k)  // one that ended holds its last pose
                 poses[k] = &performers[k]->frame(std::min(i, performers[k]->frames() - 1));
-            return Datagrams{natnet_frame_packet(poses, static_cast<std::int32_t>(sent), t, o.layout)};
+            const bool in = !late || i >= o.late_from;
+            if (in) model = &all_model;
+            const std::uint16_t params = late && i == o.late_from && o.flag_models_changed ? 0x02 : 0;
+            return Datagrams{natnet_frame_packet(std::span(poses).first(in ? poses.size() : 1),
+                                                 static_cast<std::int32_t>(sent), t, o.layout, params)};
         },
         [&](const std::vector<std::uint8_t>& d) {  // one packet a frame: requests answered before each
-            command.serve(0, info, model, o.layout);
+            command.serve(0, info, *model, o.layout);
             command.send_frame(d);
         });
     counters.clients = command.connected();

@@ -71,9 +71,11 @@ std::vector<std::uint8_t> natnet_model_packet(std::span<const NatNetPerformer* c
 // skeleton (and `extra_skeletons` copies), labeled markers, the suffix.
 std::vector<std::uint8_t> natnet_frame_packet(const MotiveFramePose& pose, std::int32_t number, double timestamp,
                                               const NatNetStreamLayout& layout, int extra_skeletons = 0);
-// Several performers' poses, skeleton k the k-th pose.
+// Several performers' poses, skeleton k the k-th pose; `params` the frame parameters
+// (0x01 recording, 0x02 tracked models changed).
 std::vector<std::uint8_t> natnet_frame_packet(std::span<const MotiveFramePose* const> poses, std::int32_t number,
-                                              double timestamp, const NatNetStreamLayout& layout);
+                                              double timestamp, const NatNetStreamLayout& layout,
+                                              std::uint16_t params = 0);
 
 struct NatNetSendOptions : NetworkSendOptions {
     double wait_s = 0;  // for the first client; 0: until a stop
@@ -83,6 +85,12 @@ struct NatNetSendOptions : NetworkSendOptions {
     // not to each client; empty: unicast.
     std::string multicast;
     int data_port = 1511;
+    // The performers after the first walk in at this frame (0: there from the start): Motive
+    // describes them and streams them from then on, and that frame says the tracked models
+    // changed (unless flag_models_changed is false: a client must then tell by the unknown
+    // skeleton id).
+    int late_from = 0;
+    bool flag_models_changed = true;
 };
 struct NatNetSendCounters : NetworkSendCounters {
     std::int64_t clients = 0;

@@ -1,7 +1,9 @@
 // What flows through the pipeline: fixed-size frames (no allocation per frame) and the
 // stream's attributes, agreed once before the first frame (as in a PiPo chain).
 #pragma once
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <variant>
@@ -15,6 +17,33 @@ inline constexpr int kMaxChannels = 384;  // enough for 64 joints with 6 channel
 // Bodies one stream may carry (Source::performers): each has a per-frame stage of its own,
 // allocated when the run starts. A source counts a body beyond them and drops its frames.
 inline constexpr int kMaxPerformers = 8;
+// The longest performer name a stream keeps (docs/devices.md, "Several performers"): Rokoko
+// Studio's actor names and Motive's asset names fit; a longer one is cut to this many bytes
+// (the source counts it and says so once).
+inline constexpr std::size_t kMaxPerformerNameBytes = 63;
+
+// A performer's name in room of its own: copying one never allocates (a late performer's,
+// taken by the sink thread once running).
+class PerformerName {
+public:
+    PerformerName() = default;
+    // Cut to kMaxPerformerNameBytes (cut() says so).
+    explicit PerformerName(std::string_view name) { assign(name); }
+    void assign(std::string_view name) {
+        size_ = static_cast<std::uint8_t>(std::min(name.size(), kMaxPerformerNameBytes));
+        cut_ = name.size() > kMaxPerformerNameBytes;
+        std::copy_n(name.data(), size_, bytes_.data());
+        bytes_[size_] = '\0';
+    }
+    std::string_view view() const { return {bytes_.data(), size_}; }
+    const char* c_str() const { return bytes_.data(); }
+    bool cut() const { return cut_; }
+
+private:
+    std::array<char, kMaxPerformerNameBytes + 1> bytes_{};
+    std::uint8_t size_ = 0;
+    bool cut_ = false;
+};
 
 struct SkeletonFrame {
     std::int64_t index = 0;       // frame number in the stream, from 0, set by the source (gaps allowed)

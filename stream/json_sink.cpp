@@ -40,6 +40,11 @@ void JsonLinesSink::finish(const Summary& s) {
         {"dropped", s.dropped},
         {"segments", s.segments}};
     for (const auto& [k, v] : s.source_counters) j["summary"]["source"][k] = v;
+    if (s.source_fault.count > 0)
+        j["summary"]["source_fault"] = {{"reason", s.source_fault.reason},
+                                        {"where", s.source_fault.where},
+                                        {"count", s.source_fault.count},
+                                        {"of", s.source_fault.of}};
     std::fprintf(out_, "%s\n", j.dump().c_str());
     std::fflush(out_);
 }
@@ -67,6 +72,10 @@ void TextSink::finish(const Summary& s) {
                  s.trigger_latency_p50_us, s.trigger_latency_p99_us, s.trigger_latency_max_us);
     for (const auto& [k, v] : s.source_counters)
         std::fprintf(out_, "  source %s: %lld\n", k.c_str(), static_cast<long long>(v));
+    if (s.source_fault.count > 0)
+        std::fprintf(out_, "  source refused most often: %s (%s), %lld of %lld\n", s.source_fault.reason.c_str(),
+                     s.source_fault.where.c_str(), static_cast<long long>(s.source_fault.count),
+                     static_cast<long long>(s.source_fault.of));
 }
 
 }  // namespace kinedex::stream

@@ -58,9 +58,9 @@ namespace {
 // The source's performers (Source::performers) and the room for late ones
 // (Source::performer_slots): each one's attributes, and the names of those known now.
 struct PerformerSetups {
-    std::vector<StreamSetup> setups;  // every slot's
-    std::vector<std::string> names;   // every slot's; a late performer's once it is heard
-    int known = 1;                    // performers at the start
+    std::vector<StreamSetup> setups;   // every slot's
+    std::vector<PerformerName> names;  // every slot's; a late performer's once it is heard
+    int known = 1;                     // performers at the start
 };
 
 PerformerSetups performer_setups(Source& source) {
@@ -75,7 +75,7 @@ PerformerSetups performer_setups(Source& source) {
     p.known = n;
     for (int k = 0; k < slots; ++k) {
         p.setups.push_back(source.performer_setup(k));
-        p.names.push_back(k < n ? source.performer_name(k) : std::string());
+        p.names.push_back(k < n ? PerformerName(source.performer_name(k)) : PerformerName());
     }
     return p;
 }
@@ -118,8 +118,9 @@ struct PipelineRun {
     FrameStage& stage_of(int performer) { return performer == 0 ? stage : *others[performer - 1]; }
 
     StreamSetup setup;  // performer 0's
-    // Every slot's name: the sink thread's (a late performer's filled in at its first event).
-    std::vector<std::string> names;
+    // Every slot's name: the sink thread's (a late performer's filled in at its first event,
+    // copied in its own room: no allocation).
+    std::vector<PerformerName> names;
     int known = 1;            // performers known at the start; those after are late
     std::vector<double> fps;  // each performer's rate; for the pattern sets swapped in
     FrameQueue frames;
@@ -141,7 +142,13 @@ struct PipelineRun {
 namespace {
 
 // Several performers: each one's frames of the batch through its own stage. No allocation.
-void process_performers(PipelineRun& r, std::span<const QueuedFrame> batch, EventOutlet& emit) {
+// A batch of one performer's frames alone (a stream of one body with room for late ones,
+// or bodies sent a batch apart) goes to its stage as it is, without being split (a copy of
+// every frame).
+void process_performers(PipelineRun& r, std::span<QueuedFrame> batch, EventOutlet& emit) {
+    const int first = performer_of(batch.front());
+    if (std::all_of(batch.begin() + 1, batch.end(), [&](const QueuedFrame& f) { return performer_of(f) == first; }))
+        return r.stage_of(first).process(batch, emit);
     r.runs.split(batch, r.performers());
     for (int k = 0; k < r.performers(); ++k) {
         const std::span<QueuedFrame> frames = r.runs.run(k);
@@ -205,7 +212,7 @@ SinkCounts run_sinks(PipelineRun& r, Source& source, const std::vector<Sink*>& s
     std::vector<bool> heard(static_cast<std::size_t>(r.performers()), false);
     for (int k = 0; k < r.known; ++k) heard[static_cast<std::size_t>(k)] = true;
     auto name_of = [&](int k) -> std::string_view {
-        return several ? std::string_view(r.names[static_cast<std::size_t>(k)]) : std::string_view();
+        return several ? r.names[static_cast<std::size_t>(k)].view() : std::string_view();
     };
     // Each performer's fan-out and continuous outputs, for the set its events come from:
     // at first the stages' own (read before any frame), then each set swapped in.
@@ -254,7 +261,7 @@ SinkCounts run_sinks(PipelineRun& r, Source& source, const std::vector<Sink*>& s
             performer = performer_of(e);
             if (!heard[static_cast<std::size_t>(performer)]) {  // a late performer's first event
                 heard[static_cast<std::size_t>(performer)] = true;
-                r.names[static_cast<std::size_t>(performer)] = source.performer_name(performer);
+                r.names[static_cast<std::size_t>(performer)] = source.fixed_performer_name(performer);
                 several = true;
             }
             ContinuousCollector& collector = *continuous[static_cast<std::size_t>(performer)];
@@ -354,6 +361,7 @@ Summary Pipeline::run(Source& source, std::stop_token stop) {
     sum.trigger_latency_p99_us = sunk.p99_us;
     sum.trigger_latency_max_us = sunk.max_us;
     sum.source_counters = source.counters();
+    sum.source_fault = source.most_frequent_fault();
     sum.continuous_dropped = r->outlet->dropped_progress();
     sum.swaps = r->sets.taken();
     for (Sink* s : sinks_) s->finish(sum);

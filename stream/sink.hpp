@@ -9,6 +9,7 @@
 
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/stream/frame.hpp"
+#include "kinedex/stream/source_fault.hpp"
 
 namespace kinedex::stream {
 
@@ -19,6 +20,7 @@ struct Summary {
     // Frame arrival -> the trigger handed to the sinks.
     double trigger_latency_p50_us = 0, trigger_latency_p99_us = 0, trigger_latency_max_us = 0;
     std::vector<std::pair<std::string, std::int64_t>> source_counters;
+    SourceFault source_fault;  // what the source refused most often (count 0: nothing)
     // Continuous outputs' events left out of a live stream's full event ring (triggers first).
     std::int64_t continuous_dropped = 0;
     std::int64_t swaps = 0;  // pattern sets swapped in while the stream ran

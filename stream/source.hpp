@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kinedex/stream/frame.hpp"
+#include "kinedex/stream/source_fault.hpp"
 
 namespace kinedex::stream {
 
@@ -63,6 +64,8 @@ public:
     virtual bool live() const = 0;
     // Counters of the source itself (device errors, reconnects, ...), for the summary.
     virtual std::vector<std::pair<std::string, std::int64_t>> counters() const { return {}; }
+    // The most frequent reason among what was refused, for the summary (after run()).
+    virtual SourceFault most_frequent_fault() const { return {}; }
 
     // Several performers in one stream (MVN characters, NatNet skeletons, Rokoko actors),
     // agreed once before the first frame like setup(): how many (1 to kMaxPerformers), each
@@ -73,6 +76,10 @@ public:
     virtual int performers() const { return 1; }
     virtual StreamSetup performer_setup(int performer) { return performer == 0 ? setup() : StreamSetup{}; }
     virtual std::string performer_name(int /*performer*/) const { return {}; }
+    // The same name in room of its own (cut to kMaxPerformerNameBytes): what the sink thread
+    // takes for a late performer once running. A source with late performers (performer_slots)
+    // answers it without allocating; by default it copies performer_name.
+    virtual PerformerName fixed_performer_name(int performer) const { return PerformerName(performer_name(performer)); }
     // Room for bodies first heard once the stream runs (up to kMaxPerformers in all): the
     // performers from performers() to performer_slots() - 1, each one's stage prepared
     // before the first frame with its performer_setup (which such a body's poses are made

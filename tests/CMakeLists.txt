@@ -65,7 +65,7 @@ set_tests_properties(Layering.AFirmwareHostLinkingOfflineIsRefused PROPERTIES PA
 find_program(KINEDEX_TEST_PYTHON3 python3 REQUIRED)
 set(KINEDEX_SCREENSHOT_DIR ${CMAKE_BINARY_DIR}/screenshots CACHE PATH "Where the web tests save the pages' screenshots")
 file(MAKE_DIRECTORY ${KINEDEX_SCREENSHOT_DIR})
-foreach(web_case endpoints library live flood learn performers hostile limits crossorigin)
+foreach(web_case endpoints library live flood learn performers first_performer hostile limits crossorigin)
   add_test(NAME Web.${web_case}
            COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_web.py $<TARGET_FILE:kinedex> ${web_case}
                    ${KINEDEX_SCREENSHOT_DIR})

@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -833,6 +834,136 @@ TEST(NatNetSource, ReceivingDecodingAndNumberingAllocateNothing) {
         allocations_while_running(source, packets.size(), [&](std::size_t i) { sender.send(packets[i]); });
     EXPECT_EQ(run.frames, 301);
     EXPECT_EQ(run.allocations, 0u) << "heap allocations while 300 NatNet frames were received and decoded";
+}
+
+// ---- a skeleton walking in once the stream runs ----
+
+int frames_of(const std::vector<stream::SkeletonFrame>& frames, int performer) {
+    return static_cast<int>(
+        std::count_if(frames.begin(), frames.end(), [&](const auto& f) { return f.performer == performer; }));
+}
+
+// A skeleton Motive first describes and streams once the stream runs is asked about again
+// (NAT_REQUEST_MODELDEF), taken in as performer 1 under its asset's name and numbered from
+// its first frame on: with Motive's "tracked models changed" flag on that frame, and
+// without it (the unknown skeleton id alone).
+TEST(NatNetSource, ASkeletonWalkingInWhileRunningIsDescribedAgainAndTakenIn) {
+    const sim::NatNetPerformer first(vmc_of(sim_motion(2, 23)), true);
+    const sim::NatNetPerformer second(vmc_of(sim_motion(2, 24, sim::Action::wave)), true);
+    const std::array<const sim::NatNetPerformer*, 2> both{&first, &second};
+    constexpr int kWalksIn = 60;
+    for (bool flagged : {true, false}) {
+        SCOPED_TRACE(flagged ? "flagged" : "the unknown id alone");
+        sim::NatNetSendOptions o;
+        o.speed = 2;
+        o.late_from = kWalksIn;
+        o.flag_models_changed = flagged;
+        std::promise<int> port;
+        std::jthread server([&](std::stop_token stop) {
+            sim::serve_natnet(both, "127.0.0.1", 0, o, stop, [&](int p) { port.set_value(p); });
+        });
+        drivers::NatNetSource source(client_of(port.get_future().get()), {});
+        EXPECT_EQ(source.performers(), 1);
+        EventLog log;
+        log.attach(source);
+        // Motive streams until the longest take ends (the other holds its last pose).
+        const int sent = std::max(first.frames(), second.frames()), late_frames = sent - kWalksIn;
+        // The capture ends within the tolerances below of the stream's end.
+        const auto frames = capture(source, static_cast<std::size_t>(sent + late_frames - 12), 5s);
+        server.join();
+        EXPECT_EQ(source.performers(), 2);
+        EXPECT_EQ(source.performer_name(1), "Skeleton2");
+        EXPECT_EQ(counter(source, "late_bodies"), 1);
+        EXPECT_EQ(counter(source, "other_bodies"), 0);
+        EXPECT_GE(counter(source, "model_requests"), 1);
+        EXPECT_EQ(counter(source, "models_changed"), flagged ? 1 : 0);
+        EXPECT_EQ(counter(source, "late_refused"), 0);
+        EXPECT_GE(frames_of(frames, 0), sent - 12);
+        // From its first frame on, less those before the description's round trip (a tick of
+        // the source thread, 20 ms: 5 frames at twice 120 frames/s).
+        EXPECT_GE(frames_of(frames, 1), late_frames - 10);
+        EXPECT_LE(frames_of(frames, 1), late_frames);
+        std::int64_t last = -1;
+        for (const auto& f : frames) {
+            if (f.performer != 1) continue;
+            EXPECT_GT(f.index, last);
+            last = f.index;
+            for (int k = 0; k < f.channel_count; ++k) ASSERT_TRUE(std::isfinite(f.channels[k]));
+        }
+        EXPECT_EQ(log.count("malformed"), 0);
+    }
+}
+
+// A Motive whose descriptions change when the test says: the first skeleton alone, then
+// both. The test sends the frames itself.
+struct ChangingMotive {
+    drivers::UdpReceiver socket{"127.0.0.1", 0};
+    std::atomic<bool> both{false};
+    std::atomic<int> model_requests{0};
+    std::jthread thread;
+    ChangingMotive(const Bytes& info, const Bytes& one, const Bytes& two) {
+        thread = std::jthread([this, info, one, two](std::stop_token stop) {
+            std::vector<std::uint8_t> buf(2048);
+            while (!stop.stop_requested()) {
+                bool truncated = false;
+                drivers::SenderAddress from;
+                const int n = socket.receive_from(buf.data(), buf.size(), 20, truncated, from);
+                if (n < 4) continue;
+                if (buf[0] == 0) socket.send_to(info.data(), info.size(), from);
+                if (buf[0] != 4) continue;
+                ++model_requests;
+                const Bytes& model = both ? two : one;
+                socket.send_to(model.data(), model.size(), from);
+            }
+        });
+    }
+};
+
+// Taking a late skeleton in allocates nothing once running, its asset's name past the
+// string's small-string room: its description read in place from the packet, a follower
+// made at the opening with room for any skeleton's bones, its name latched in fixed room.
+TEST(NatNetSource, ALateSkeletonWithALongNameIsTakenInWithoutAllocating) {
+    const sim::NatNetPerformer perf(vmc_of(sim_motion(3, 15)), true);
+    ASSERT_GE(perf.frames(), 301);
+    sim::NatNetStreamLayout layout;
+    layout.skeleton = "Performer_with_a_long_asset_name";  // 32 bytes; the late one's 33
+    const std::array<const sim::NatNetPerformer*, 1> one{&perf};
+    const std::array<const sim::NatNetPerformer*, 2> two{&perf, &perf};
+    ChangingMotive motive(sim::natnet_server_info_packet(layout), sim::natnet_model_packet(one, layout),
+                          sim::natnet_model_packet(two, layout));
+    drivers::NatNetOptions c = client_of(motive.socket.port());
+    c.fps = 120;
+    drivers::NatNetSource source(c);
+    constexpr int kWalksIn = 20;
+    std::vector<Bytes> packets;
+    for (int i = 0; i < 301; ++i) {
+        const std::array<const sim::MotiveFramePose*, 2> poses{&perf.frame(i), &perf.frame(i)};
+        packets.push_back(sim::natnet_frame_packet(std::span(poses).first(i < kWalksIn ? 1 : 2), i, 10 + i / 120.0,
+                                                   layout, i == kWalksIn ? 0x02 : 0));
+    }
+    sim::UdpSender sender("127.0.0.1", source.port());
+    std::jthread early([&](std::stop_token stop) {
+        while (!stop.stop_requested()) {
+            sender.send(packets[0]);
+            std::this_thread::sleep_for(20ms);
+        }
+    });
+    source.connect({});
+    early.request_stop();
+    early.join();
+    EXPECT_EQ(source.performers(), 1);
+    const int asked_at_opening = motive.model_requests.load();
+    const RunAllocations run = allocations_while_running(source, packets.size(), [&](std::size_t i) {
+        if (i == kWalksIn) motive.both = true;
+        sender.send(packets[i]);
+    });
+    EXPECT_EQ(run.allocations, 0u) << "heap allocations while a late skeleton was described and taken in";
+    EXPECT_GT(motive.model_requests.load(), asked_at_opening);
+    EXPECT_EQ(source.performers(), 2);
+    EXPECT_EQ(source.performer_name(1), "Performer_with_a_long_asset_name2");
+    EXPECT_EQ(source.fixed_performer_name(1).view(), "Performer_with_a_long_asset_name2");
+    EXPECT_GE(run.frames_of[1], 100);
+    EXPECT_EQ(counter(source, "late_bodies"), 1);
 }
 
 }  // namespace

@@ -38,19 +38,30 @@ namespace {
 // Two (or more) sim performers' motions, their frames interleaved one by one as a tracker
 // that carries several bodies sends them. Each performer has a body of its own (the
 // sessions' seeds give each its size). Between two bursts the allocation counter is read.
+// With late_at, the bodies after the first are first heard at that frame (the source keeps
+// room for them: Source::performer_slots), each from its own first frame on.
 class TwoBodySource final : public stream::Source {
 public:
     TwoBodySource(std::vector<Motion> bodies, std::vector<std::string> names, int claimed = -1)
-        : bodies_(std::move(bodies)), names_(std::move(names)), claimed_(claimed) {}
+        : bodies_(std::move(bodies)), names_(std::move(names)), claimed_(claimed) {
+        for (std::size_t k = 0; k < names_.size() && k < fixed_names_.size(); ++k) fixed_names_[k].assign(names_[k]);
+    }
     stream::StreamSetup setup() override { return setup_for(bodies_[0]); }
-    int performers() const override { return claimed_ >= 0 ? claimed_ : static_cast<int>(bodies_.size()); }
+    int performers() const override {
+        return claimed_ >= 0 ? claimed_ : late_at > 0 ? 1 : static_cast<int>(bodies_.size());
+    }
+    int performer_slots() const override { return late_at > 0 ? static_cast<int>(bodies_.size()) : performers(); }
     stream::StreamSetup performer_setup(int k) override { return setup_for(bodies_[static_cast<std::size_t>(k)]); }
     std::string performer_name(int k) const override { return names_[static_cast<std::size_t>(k)]; }
+    // As a network source answers it: from fixed room, no allocation.
+    stream::PerformerName fixed_performer_name(int k) const override {
+        return fixed_names_[static_cast<std::size_t>(k)];
+    }
     bool live() const override { return false; }
     void run(stream::FramePort& out, std::stop_token) override {
         stream::SkeletonFrame f;
         int frames = 0;
-        for (const Motion& m : bodies_) frames = std::max(frames, m.frames);
+        for (std::size_t k = 0; k < bodies_.size(); ++k) frames = std::max(frames, start_of(k) + bodies_[k].frames);
         for (int i = 0; i < frames; ++i) {
             if (i == hook_at && hook) hook();
             if (i == warm_up) {
@@ -59,11 +70,12 @@ public:
             }
             for (std::size_t k = 0; k < bodies_.size(); ++k) {
                 const Motion& m = bodies_[k];
-                if (i >= m.frames) continue;
+                const int at = i - start_of(k);
+                if (at < 0 || at >= m.frames) continue;
                 f.performer = static_cast<std::int32_t>(k) + extra_index;
                 f.channel_count = m.skeleton.channel_count;
-                std::copy(m.frame(i), m.frame(i) + f.channel_count, f.channels.begin());
-                f.index = i;
+                std::copy(m.frame(at), m.frame(at) + f.channel_count, f.channels.begin());
+                f.index = at;
                 out.push_wait(f);
             }
         }
@@ -74,21 +86,29 @@ public:
     int hook_at = -1;            // before this frame's bodies are pushed, hook() is called
     std::function<void()> hook;  // (on the source's thread: the pipeline waits meanwhile)
     int extra_index = 0;         // added to every frame's performer (a frame of no performer)
+    int late_at = 0;             // > 0: the bodies after the first are first heard at this frame
     std::uint64_t before = 0, after = 0;
 
 private:
+    int start_of(std::size_t k) const { return k == 0 ? 0 : late_at; }
     std::vector<Motion> bodies_;
     std::vector<std::string> names_;
+    std::array<stream::PerformerName, stream::kMaxPerformers> fixed_names_{};
     int claimed_;
 };
 
+// A trigger as the sink took it: the performer's name in fixed room (taking it allocates
+// nothing, whatever the name's length).
 struct Tagged {
-    std::string performer;
+    stream::PerformerName name;
     int pattern;
     std::int64_t frame;
-    bool operator==(const Tagged&) const = default;
+    std::string_view performer() const { return name.view(); }
+    bool operator==(const Tagged& o) const {
+        return performer() == o.performer() && pattern == o.pattern && frame == o.frame;
+    }
     bool operator<(const Tagged& o) const {
-        return std::tie(performer, frame, pattern) < std::tie(o.performer, o.frame, o.pattern);
+        return std::tuple(performer(), frame, pattern) < std::tuple(o.performer(), o.frame, o.pattern);
     }
 };
 
@@ -96,12 +116,13 @@ class TaggedSink final : public stream::Sink {
 public:
     TaggedSink() { fired.reserve(100000); }
     void trigger(const stream::Trigger& t, const Pattern&, double) override {
-        fired.push_back({std::string(t.performer), t.pattern, t.frame});
+        fired.push_back({stream::PerformerName(t.performer), t.pattern, t.frame});
     }
     void continuous(const stream::Continuous& c, std::span<const Pattern>) override {
         ++ticks;
-        if (c.performer == "B") ++ticks_b;
+        if (c.performer == b_name) ++ticks_b;
     }
+    std::string b_name = "B";  // whose continuous outputs ticks_b counts
     std::vector<Tagged> fired;
     std::int64_t ticks = 0, ticks_b = 0;
 };
@@ -109,7 +130,7 @@ public:
 std::vector<Fire> fires_of(const std::vector<Tagged>& all, const std::string& performer) {
     std::vector<Fire> out;
     for (const Tagged& t : all)
-        if (t.performer == performer) out.emplace_back(t.pattern, t.frame);
+        if (t.performer() == performer) out.emplace_back(t.pattern, t.frame);
     sort_fires(out);
     return out;
 }
@@ -268,65 +289,35 @@ TEST(Performers, PerFrameThreadAllocatesNothingOnceRunning) {
     EXPECT_EQ(source.after - source.before, 0u) << "heap allocations while two performers' frames went through";
 }
 
-// A body first heard once the stream runs (Source::performer_slots): A alone at first, B's
-// frames from A's frame `late_at` on, as performer 1, its stage prepared at the start.
-class LateBodySource final : public stream::Source {
-public:
-    LateBodySource(Motion a, Motion b, int late_at) : a_(std::move(a)), b_(std::move(b)), late_at_(late_at) {}
-    stream::StreamSetup setup() override { return setup_for(a_); }
-    int performer_slots() const override { return 2; }
-    stream::StreamSetup performer_setup(int k) override { return setup_for(k == 0 ? a_ : b_); }
-    std::string performer_name(int k) const override { return k == 0 ? "A" : "B"; }
-    bool live() const override { return false; }
-    void run(stream::FramePort& out, std::stop_token) override {
-        stream::SkeletonFrame f;
-        for (int i = 0; i < std::max(a_.frames, late_at_ + b_.frames); ++i) {
-            if (i == late_at_) {
-                std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the pipeline drains A's frames
-                before = allocations();
-            }
-            for (int k = 0; k < 2; ++k) {
-                const Motion& m = k == 0 ? a_ : b_;
-                const int at = k == 0 ? i : i - late_at_;
-                if (at < 0 || at >= m.frames) continue;
-                f.performer = k;
-                f.channel_count = m.skeleton.channel_count;
-                std::copy(m.frame(at), m.frame(at) + f.channel_count, f.channels.begin());
-                f.index = at;
-                out.push_wait(f);
-            }
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));
-        after = allocations();
-    }
-    std::uint64_t before = 0, after = 0;
-
-private:
-    Motion a_, b_;
-    int late_at_;
-};
+// A late performer's name past the string's small-string room (copying it as a std::string
+// would allocate).
+constexpr const char* kLongLateName = "B_a_performer_with_a_long_name";
 
 TEST(Performers, ABodyFirstHeardLateIsTakenInAndFiresAsAReplayOfItAlone) {
     const Motion a = sim_motion(61, 50), b = sim_motion(62, 30);
     const int late_at = a.frames / 4;
     const std::vector<Pattern> ps = all_sim_patterns();
     TaggedSink sink;
+    sink.b_name = kLongLateName;
     stream::PipelineOptions options;
     options.continuous_hz = 30;
     stream::Pipeline pipeline(ps, {&sink}, options);
-    LateBodySource source(a, b, late_at);
+    TwoBodySource source({a, b}, {"A", kLongLateName});
+    source.late_at = late_at;
+    source.warm_up = late_at;  // the allocations counted from the late body's first frame on
     const stream::Summary sum = pipeline.run(source);
     EXPECT_EQ(sum.frames, a.frames + b.frames);
     EXPECT_EQ(sum.dropped, 0);
     const std::vector<Fire> alone_a = replay_fires(ps, a), alone_b = replay_fires(ps, b);
     ASSERT_GT(alone_b.size(), 3u);
-    EXPECT_EQ(fires_of(sink.fired, "B"), alone_b) << "the late body's triggers, named, as a replay of it alone";
+    EXPECT_EQ(fires_of(sink.fired, kLongLateName), alone_b)
+        << "the late body's triggers, named, as a replay of it alone";
     std::vector<Fire> a_all = fires_of(sink.fired, "A");
     for (const Fire& f : fires_of(sink.fired, "")) a_all.push_back(f);
     sort_fires(a_all);
     EXPECT_EQ(a_all, alone_a) << "the first body's, unnamed while it was alone, named from the late one's on";
     for (const Tagged& t : sink.fired)
-        if (t.performer.empty()) {
+        if (t.performer().empty()) {
             EXPECT_LT(t.frame, late_at + 10) << "A unnamed only before B came";
         }
     EXPECT_GT(sink.ticks_b, 100) << "the late body's continuous outputs come named";
@@ -356,7 +347,7 @@ TEST(Performers, OnePerformerCarriesNoName) {
     TwoBodySource source({sim_motion(11, 40)}, {"A"});
     pipeline.run(source);
     ASSERT_FALSE(sink.fired.empty());
-    for (const Tagged& t : sink.fired) EXPECT_EQ(t.performer, "");
+    for (const Tagged& t : sink.fired) EXPECT_EQ(t.performer(), "");
 }
 
 TEST(Performers, BatchSplitKeepsEachPerformersOrder) {

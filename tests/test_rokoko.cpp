@@ -3,10 +3,14 @@
 // the Blender plugin's live_data_manager.py and animation_lists.py): the layout, Studio's
 // T-pose as the rest pose, Unity's left-handed axes turned right-handed with the left kept
 // on the left, several actors, faults counted and named; the source over loopback.
+#include <sys/socket.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -518,6 +522,54 @@ TEST(RokokoSource, AnActorFirstHeardWhileRunningIsTakenIn) {
     EXPECT_EQ(source.performer_name(1), "Second");
     EXPECT_EQ(counter(source, "late_bodies"), 1);
     EXPECT_EQ(counter(source, "other_bodies"), 0);
+}
+
+// What `kinedex stream` says of refused datagrams names the reason, the most frequent with
+// its count, while the stream runs (the malformed event) and in its summary: not only counts.
+TEST(RokokoCli, RefusedDatagramsAreNamedByTheirMostFrequentReasonAsTheyComeAndAtTheEnd) {
+    const sim::RokokoPerformer perf = performer_of(sim_motion(2, 27));
+    const std::filesystem::path folder = scratch_dir("kinedex_rokoko_faults");
+    const std::string patterns = sim_action_patterns(folder);
+    const int port = free_local_port(SOCK_DGRAM);
+    KinedexProcess receiver("stream --device rokoko:" + std::to_string(port) + " --patterns" + patterns + " --json");
+    std::this_thread::sleep_for(300ms);
+    sim::UdpSender sender("127.0.0.1", port);
+    auto datagram = [&](int i) { return sim::rokoko_datagram({{"Jo", &perf.frame(i), 1}}, 10 + i / 60.0, 60); };
+    for (int i = 0; i < 60; ++i) {
+        sender.send(datagram(i));
+        std::this_thread::sleep_for(5ms);
+    }
+    constexpr int kTruncated = 20, kNotJson = 3;
+    for (int i = 0; i < kTruncated + kNotJson; ++i) {
+        Bytes d = i < kNotJson ? bytes("not json at all") : datagram(60 + i);
+        if (i >= kNotJson) d.resize(d.size() / 2);
+        sender.send(d);
+        std::this_thread::sleep_for(2ms);
+    }
+    // The event comes while the stream runs, before it is stopped.
+    std::string during;
+    for (auto until = std::chrono::steady_clock::now() + 5s;
+         during.find("\"malformed\"") == std::string::npos && std::chrono::steady_clock::now() < until;)
+        during = receiver.out(), std::this_thread::sleep_for(20ms);
+    // Past the report's once a second: the faults after the first event, in the next.
+    std::this_thread::sleep_for(1500ms);
+    EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
+    ASSERT_NE(during.find("\"malformed\""), std::string::npos) << "no malformed event while streaming: " << during;
+    std::string last_detail;
+    std::istringstream lines(receiver.out());
+    for (std::string line; std::getline(lines, line);) {
+        const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+        if (j.is_object() && j.value("event", "") == "malformed") last_detail = j.value("detail", "");
+    }
+    EXPECT_NE(last_detail.find("most often truncated (the datagram"), std::string::npos) << last_detail;
+    EXPECT_NE(last_detail.find(": 20 of 23"), std::string::npos) << last_detail;
+    const StreamedLines got = parse_json_lines(receiver.out());
+    ASSERT_TRUE(got.summary.contains("source_fault")) << got.summary.dump();
+    const auto& fault = got.summary["source_fault"];
+    EXPECT_EQ(fault["reason"], "truncated");
+    EXPECT_EQ(fault["count"], kTruncated);
+    EXPECT_EQ(fault["of"], kTruncated + kNotJson);
+    EXPECT_NE(fault["where"].get<std::string>().find("last at byte"), std::string::npos) << fault.dump();
 }
 
 TEST(RokokoSource, TheUriNamesItsOptionsAndRefusesOthers) {

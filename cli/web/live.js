@@ -30,8 +30,10 @@ function setPatterns(patterns) {
 }
 
 // Each performer's skeleton: a stream of one draws on #skeleton unnamed; a stream of several
-// (MVN characters, Motive skeletons, Rokoko actors) gets a canvas each, named below it, the
-// first performer's on #skeleton. The feature strip and the bars follow the first performer.
+// (MVN characters, Motive skeletons, Rokoko actors) gets a canvas each, named below it, in
+// the stream's order, the first performer's on #skeleton. The first performer is number 0
+// of the stream (the events' performer_index), whichever body's pose arrives first: the
+// feature strip and the bars follow it, as MIDI's CCs do.
 const firstBody = document.querySelector('#bodies .body');
 const bodies = new Map();  // the performer's name ('' in a stream of one) -> { view, pose }
 function setPerformers(names) {
@@ -40,29 +42,34 @@ function setPerformers(names) {
   kinedex.performers = names;
   for (const figure of [...$('bodies').children]) if (figure !== firstBody) figure.remove();
   bodies.clear();
-  for (const name of wanted) bodyOf(name);
+  wanted.forEach((name, index) => bodyOf(name, index));
   $('bars-whose').textContent = names.length ? '(performer ' + names[0] + ')' : '';
 }
-function bodyOf(name) {
+// The body of performer number `index`, named `name` ('' in a stream of one).
+function bodyOf(name, index = 0) {
+  if (name && kinedex.performers[index] !== name) {
+    kinedex.performers[index] = name;
+    if (index === 0) $('bars-whose').textContent = '(performer ' + name + ')';
+  }
   let body = bodies.get(name);
   if (body) return body;
-  // A stream of one named once another body is taken in (the server names both from then on).
-  if (name && bodies.size === 1 && bodies.has('')) {
+  // A stream of one named once another body is taken in (the server names both from then
+  // on): the unnamed body was performer 0's, whichever pose comes first.
+  if (name && index === 0 && bodies.has('')) {
     body = bodies.get('');
-    bodies.clear();
+    bodies.delete('');
     bodies.set(name, body);
     firstBody.dataset.performer = name;
     firstBody.querySelector('figcaption').textContent = name;
-    kinedex.performers = [name];
-    $('bars-whose').textContent = '(performer ' + name + ')';
     return body;
   }
-  if (name && !kinedex.performers.includes(name)) kinedex.performers.push(name);
   const figure = bodies.size === 0 ? firstBody : firstBody.cloneNode(true);
   const canvas = figure.querySelector('canvas');
+  figure.dataset.index = index;
   if (figure !== firstBody) {
     canvas.removeAttribute('id');
-    $('bodies').append(figure);
+    const after = [...$('bodies').children].find(f => Number(f.dataset.index) > index);
+    $('bodies').insertBefore(figure, after || null);
   }
   figure.dataset.performer = name;
   figure.querySelector('figcaption').textContent = name;
@@ -74,7 +81,7 @@ function bodyOf(name) {
     if (b.view.canvas.width !== width) { b.view.canvas.width = width; b.view.canvas.height = height; }
   return body;
 }
-const firstPerformer = () => kinedex.performers.length ? kinedex.performers[0] : '';
+const firstPerformer = () => kinedex.performers[0] || '';
 setPerformers([]);
 
 function logEvent(text) {
@@ -213,7 +220,7 @@ function draw() {
 }
 events.addEventListener('pose', e => {
   const p = JSON.parse(e.data);
-  bodyOf(p.performer || '').pose = p;
+  bodyOf(p.performer || '', p.performer_index || 0).pose = p;
   posed = true;
   ++kinedex.poses;
   scheduleDraw();
@@ -242,10 +249,10 @@ events.addEventListener('progress', e => {
   latestProgress = e.data;
   scheduleDraw();
 });
-// Several performers: the bars are the first one's (the others' ticks are passed by).
+// Several performers: the bars are the first one's, number 0 (the others' ticks are passed by).
 function progressWhose(data) {
   const c = JSON.parse(data);
-  return (c.performer || '') === firstPerformer() ? c : null;
+  return (c.performer_index || 0) === 0 ? c : null;
 }
 function drawProgress(data) {
   const c = progressWhose(data);

@@ -3,7 +3,7 @@ against the command's own output. One case per invocation (ctest runs each):
 
     test_web.py KINEDEX CASE [SCREENSHOT_DIR]
 
-CASE: endpoints, library, live, flood, learn, performers; hostile, limits, crossorigin (issue 33: the
+CASE: endpoints, library, live, flood, learn, performers, first_performer; hostile, limits, crossorigin (issue 33: the
 server against hostile clients, its limits, and another site's page in the same browser).
 
 Every case makes its sim sessions, patterns and index in a scratch folder, starts
@@ -349,6 +349,62 @@ def free_udp_port():
         return sock.getsockname()[1]
 
 
+def case_first_performer():
+    """The live page's first performer is number 0 of the stream (the events' performer_index),
+    as MIDI's CCs are, whichever body's pose arrives first: a stream of one whose second body is
+    taken in late, performer 1's pose first. The events are handed to the page's own event
+    source, in the order a late body's first tick may bring them; the bars follow performer 0's
+    progress, not performer 1's, and the skeletons are in the stream's order (issue 34)."""
+    port = free_udp_port()
+    server = Server("--device", f"xsens:127.0.0.1:{port}?wait=600")
+    browser = cdp.Browser()
+    try:
+        page = browser.open(server.page("live.html"))
+        page.wait_for("window.kinedex && kinedex.connected", 30, "the page connected")
+        page.eval("setPatterns([{name: 'wave', kind: 'template'}])")
+        standing = [round(0.05 * j, 3) for j in range(3 * 24)]
+
+        def give(kind, data):
+            page.eval(f"events.dispatchEvent(new MessageEvent({json.dumps(kind)}, "
+                      f"{{data: {json.dumps(json.dumps(data))}}}))")
+
+        def pose(name, index, frame):
+            give("pose", {"frame": frame, "t": frame / 120, "joints": standing, "features": "0" * 31,
+                          "tap_dropped": 0, "performer": name, "performer_index": index})
+
+        def progress(name, index, value):
+            give("progress", {"frame": 1, "t": 0, "performer": name, "performer_index": index,
+                              "patterns": [{"name": "wave", "progress": value, "distance": 0.5, "on": value > 0.5}]})
+
+        check(page.eval("kinedex.performers.length") == 0, "a stream of one names no performer")
+        pose("", 0, 1)  # the stream of one
+        page.wait_for("kinedex.drawn >= 1", 10, "the first pose drawn")
+        pose("Late", 1, 2)  # the late body's pose before the first one's, named
+        pose("First", 0, 3)
+        page.wait_for("kinedex.performers[0] === 'First' && kinedex.performers[1] === 'Late'", 10,
+                      "the performers by their number")
+        figures = page.eval("[...document.querySelectorAll('#bodies .body figcaption')].map(f => f.textContent)")
+        check(figures == ["First", "Late"], f"the skeletons in the stream's order: {figures}")
+        check(page.eval("document.querySelector('#skeleton').closest('figure').dataset.performer") == "First",
+              "performer 0 draws on the first canvas")
+        check(page.eval("document.getElementById('bars-whose').textContent") == "(performer First)",
+              "the bars say whose: performer 0's")
+        progress("Late", 1, 0.9)
+        progress("First", 0, 0.25)
+        progress("Late", 1, 0.8)
+        page.wait_for("document.querySelector('[data-pattern=\"wave\"] .fill').style.transform === 'scaleX(0.25)'",
+                      10, "the bars at performer 0's progress, not performer 1's")
+        page.wait_for("(kinedex.drawnOf['First'] || 0) >= 1", 10, "performer 0's pose drawn")
+        drawn = page.eval("kinedex.drawn")
+        pose("Late", 1, 4)
+        page.wait_for("(kinedex.drawnOf['Late'] || 0) >= 1", 10, "the late body's pose drawn")
+        check(page.eval("kinedex.drawn") == drawn, "the feature strip follows performer 0, not the late body")
+        print("first performer: performer 0 by its number, its bars and strip; the late body's pose first")
+    finally:
+        browser.close()
+        server.stop()
+
+
 def case_performers():
     """Two sim performers in one Xsens MVN stream (`kinedex send --to xsens:... A --with B`):
     the live page draws a skeleton for each, named by its MVN character ("0", "1"), tags every
@@ -386,7 +442,11 @@ def case_performers():
         # Learn with two performers: the first one's recording, learned, live in both stages.
         status, r = server.post("api/record/start")
         check(status == 200, f"record start: {status} {r}")
-        time.sleep(1.5)
+        # A second and a half of the first performer's poses recorded (by the stream's frames,
+        # not the test's clock: a crowded machine may stream slower than real time).
+        deadline = time.time() + 60
+        while server.get("api/state")[1]["live"]["recording_s"] < 1.5 and time.time() < deadline:
+            time.sleep(0.1)
         status, r = server.post("api/record/stop", {"label": "sway"})
         check(status == 200, f"record stop: {status} {r}")
         status, r = server.post("api/learn", {"label": "sway"})
@@ -852,6 +912,6 @@ async function attempt(name, f) {{
 
 try:
     {"hostile": case_hostile, "limits": case_limits, "crossorigin": case_crossorigin, "endpoints": case_endpoints, "library": case_library, "live": case_live, "flood": case_flood,
-     "learn": case_learn, "performers": case_performers}[CASE]()
+     "learn": case_learn, "performers": case_performers, "first_performer": case_first_performer}[CASE]()
 finally:
     shutil.rmtree(WORK, ignore_errors=True)
