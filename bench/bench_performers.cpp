@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "kinedex/core/offline/motion_setup.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
@@ -257,12 +258,58 @@ void BM_TwoPerformersLoopbackNatNet(benchmark::State& state) {
     report(state, sum, performers);
 }
 
+// One body through the pipeline as fast as it goes (a replay's push_wait), with room for
+// range(0) performers in all (Source::performer_slots: 8, as an MVN, Studio or Motive
+// stream keeps for bodies heard late) or none (1): whether the room costs the one body
+// anything per frame. One iteration: the 20 s session's frames, 40 times.
+class OneBodyWithRoom final : public stream::Source {
+public:
+    OneBodyWithRoom(const Motion& m, int slots) : motion_(m), slots_(slots) {}
+    stream::StreamSetup setup() override { return setup_for(motion_); }
+    stream::StreamSetup performer_setup(int) override { return setup_for(motion_); }
+    int performer_slots() const override { return slots_; }
+    bool live() const override { return false; }
+    void run(stream::FramePort& out, std::stop_token stop) override {
+        stream::SkeletonFrame f;
+        f.channel_count = motion_.skeleton.channel_count;
+        for (int i = 0; i < 40 * motion_.frames && !stop.stop_requested(); ++i) {
+            const float* row = motion_.frame(i % motion_.frames);
+            std::copy(row, row + f.channel_count, f.channels.begin());
+            f.index = i;
+            out.push_wait(f);
+        }
+    }
+
+private:
+    const Motion& motion_;
+    int slots_;
+};
+
+void BM_OneBodyWithRoomForMore(benchmark::State& state) {
+    const Motion& m = session(0).motion;
+    learned_patterns();
+    NullSink sink;
+    stream::Summary sum;
+    for (auto _ : state) {
+        stream::PipelineOptions options;
+        options.sink_poll = false;
+        options.poll = true;  // as `replay --speed max`
+        stream::Pipeline pipeline(learned_patterns(), {&sink}, options);
+        OneBodyWithRoom source(m, static_cast<int>(state.range(0)));
+        sum = pipeline.run(source);
+    }
+    state.counters["frames_per_s"] = sum.frames_per_s;
+    state.counters["us_per_frame"] = 1e6 / sum.frames_per_s;
+    state.counters["triggers"] = static_cast<double>(sum.triggers);
+}
+
 BENCHMARK(BM_TwoBodiesDecodeXsens);
 BENCHMARK(BM_TwoBodiesDecodeRokoko);
 BENCHMARK(BM_TwoBodiesDecodeNatNet);
 BENCHMARK(BM_TwoPerformersLoopbackXsens)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TwoPerformersLoopbackRokoko)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TwoPerformersLoopbackNatNet)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OneBodyWithRoomForMore)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 }  // namespace kinedex
