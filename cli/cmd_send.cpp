@@ -3,9 +3,11 @@
 //              [--loop] [--jitter-ms J] [--drop P] [--reorder P] [--seed N] [--loose] [--no-clock]
 //              [--axis-format binary|string] [--character ID] [--split N] [--truncate P] [--actor NAME] [--json]
 //              [--natnet-version 3.0|3.1|4.0|4.1] [--natnet-coordinates local|global] [--natnet-multicast ADDR]
+//              [--natnet-late-from SECONDS]
 // Plays a motion file as a tracker would send it: for checking a set-up, and for tests.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
@@ -31,6 +33,7 @@ struct SendArgs {
     std::vector<std::string> with;  // other performers' motion files, in the same stream
     bool loop = false, loose = false, no_clock = false, json = false;
     double jitter_ms = 0, drop = 0, reorder = 0, truncate = 0;
+    double natnet_late_from_s = 0;  // natnet: --with's performers walk in this far into the stream
     int character = 0, split = sim::kMvnSegments;
     std::string natnet_version = "4.1", natnet_coordinates = "local", natnet_multicast;
     std::uint64_t seed = 1;
@@ -125,6 +128,7 @@ void serve_natnet(const Send& s) {
     o.layout.minor = a.natnet_version[2] - '0';
     o.multicast = a.natnet_multicast;
     const auto performers = s.performers<sim::NatNetPerformer>(a.natnet_coordinates == "local");
+    o.late_from = static_cast<int>(std::lround(a.natnet_late_from_s * performers.front().fps()));
     const sim::NatNetSendCounters c =
         sim::serve_natnet(pointers(performers), s.target.host, s.target.port, o, s.stop, [&](int bound) {
             std::fprintf(stderr, "kinedex: serving NatNet %s as Motive does on %s:%d (UDP command port)\n",
@@ -275,6 +279,10 @@ Command add_send_command(CLI::App& app) {
     cmd->add_option("--natnet-coordinates", a->natnet_coordinates,
                     "natnet: bones local to their parents (Motive's \"Local Rigid Bodies\", default) or global")
         ->check(CLI::IsMember({"local", "global"}));
+    cmd->add_option("--natnet-late-from", a->natnet_late_from_s,
+                    "natnet: --with's performers walk in this many seconds into the stream (Motive describes and "
+                    "streams them from then on, the frame flagged \"models changed\"; default 0: from the start)")
+        ->check(CLI::Range(0.0, 86400.0));
     cmd->add_option("--natnet-multicast", a->natnet_multicast,
                     "natnet: frames to this multicast group's port 1511 (Motive's Multicast type), not to each client");
     cmd->add_flag("--json", a->json, "Print one JSON object when done");

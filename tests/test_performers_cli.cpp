@@ -118,5 +118,20 @@ TEST(PerformersCli, TwoMotiveSkeletonsEachFireTheirOwnTriggers) {
     expect_each_as_alone(natnet, natnet, "Skeleton", "Skeleton2");
 }
 
+// A second Motive skeleton walking in midway (`send --natnet-late-from`) is described again,
+// taken in and fires its own triggers, tagged with its asset's name; the first's, unnamed
+// while it was alone, are named from then on.
+TEST(PerformersCli, AMotiveSkeletonWalkingInMidwayFiresItsOwnTriggers) {
+    const TwoClips& c = two_clips();
+    const Scheme natnet{"natnet:127.0.0.1:{port}?wait=20", "natnet:127.0.0.1:{port}", true};
+    const StreamedLines both = stream_clips(natnet, c.a + " --with " + c.b + " --natnet-late-from 3");
+    EXPECT_EQ(both.summary["source"]["performers"], 2);
+    EXPECT_EQ(both.summary["source"]["late_bodies"], 1);
+    EXPECT_GE(both.summary["source"]["model_requests"].get<int>(), 1);
+    EXPECT_EQ(both.summary["source"]["models_changed"], 1);
+    EXPECT_FALSE(of(both, "Skeleton2").empty()) << "the late skeleton's triggers, named";
+    EXPECT_EQ(of(both, "").size() + of(both, "Skeleton").size() + of(both, "Skeleton2").size(), both.triggers.size());
+}
+
 }  // namespace
 }  // namespace kinedex::test
