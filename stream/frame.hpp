@@ -27,11 +27,15 @@ inline constexpr std::size_t kMaxPerformerNameBytes = 63;
 class PerformerName {
 public:
     PerformerName() = default;
-    // Cut to kMaxPerformerNameBytes (cut() says so).
+    // Cut to kMaxPerformerNameBytes (cut() says so), at a character's start: a name cut
+    // inside a UTF-8 sequence would be invalid text in every JSON line that carries it.
     explicit PerformerName(std::string_view name) { assign(name); }
     void assign(std::string_view name) {
-        size_ = static_cast<std::uint8_t>(std::min(name.size(), kMaxPerformerNameBytes));
+        std::size_t size = std::min(name.size(), kMaxPerformerNameBytes);
         cut_ = name.size() > kMaxPerformerNameBytes;
+        if (cut_)
+            while (size > 0 && (static_cast<unsigned char>(name[size]) & 0xC0) == 0x80) --size;
+        size_ = static_cast<std::uint8_t>(size);
         std::copy_n(name.data(), size_, bytes_.data());
         bytes_[size_] = '\0';
     }

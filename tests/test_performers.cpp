@@ -350,6 +350,21 @@ TEST(Performers, OnePerformerCarriesNoName) {
     for (const Tagged& t : sink.fired) EXPECT_EQ(t.performer(), "");
 }
 
+// A name past kMaxPerformerNameBytes is cut where a character starts: "é" is two bytes,
+// so 62 ASCII bytes and an "é" end at byte 62, not inside the "é" at 63-64.
+TEST(Performers, ALongNameIsCutAtACharactersStart) {
+    const std::string ascii(62, 'a');
+    const stream::PerformerName cut(ascii + "\xc3\xa9" + "b");
+    EXPECT_TRUE(cut.cut());
+    EXPECT_EQ(cut.view(), ascii);
+    const stream::PerformerName whole(ascii + "b");
+    EXPECT_FALSE(whole.cut());
+    EXPECT_EQ(whole.view(), ascii + "b");
+    const stream::PerformerName at_limit(ascii + "b" + "\xc3\xa9");
+    EXPECT_TRUE(at_limit.cut());
+    EXPECT_EQ(at_limit.view(), ascii + "b");
+}
+
 TEST(Performers, BatchSplitKeepsEachPerformersOrder) {
     std::vector<stream::QueuedFrame> batch;
     const int order[] = {1, 0, 2, 1, 1, 0, 2};
