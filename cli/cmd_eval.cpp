@@ -85,11 +85,16 @@ std::string eval_json(const EvalResults& r, std::optional<PatternFeatures> featu
     j["left_right_hits"] = r.left_right_hits;
     j["left_right_clips"] = r.left_right_clips;
     // Whether the thresholds carry over to performers the pattern has not seen.
-    for (const EvalFold& f : r.per_fold)
-        j["generalization"].push_back({{"held_out_actor", f.held},
-                                       {"train_mean_f1", mean_f1(f.on_train)},
-                                       {"held_out_mean_f1", mean_f1(f.held_out)},
-                                       {"keyframes", loss_json(f.loss)}});
+    // Per class too: which classes fail a fold, and whether by recall or precision.
+    for (const EvalFold& f : r.per_fold) {
+        nlohmann::json fold = {{"held_out_actor", f.held},
+                               {"train_mean_f1", mean_f1(f.on_train)},
+                               {"held_out_mean_f1", mean_f1(f.held_out)},
+                               {"keyframes", loss_json(f.loss)}};
+        for (const auto& [c, k] : f.held_out) fold["held_out_classes"][c] = counts_json(k);
+        for (const auto& [c, k] : f.on_train) fold["train_classes"][c] = counts_json(k);
+        j["generalization"].push_back(fold);
+    }
     GateLoss all;
     for (const EvalFold& f : r.per_fold) all += f.loss;
     j["keyframes"] = loss_json(all);
