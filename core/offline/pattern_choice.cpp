@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <limits>
 #include <set>
 
+#include "kinedex/core/offline/column_choice.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
@@ -188,6 +190,16 @@ Counts held_out_counts(const Candidate& k, const std::set<std::string>& performe
     return c;
 }
 
+// The features a column candidate specifies, by name.
+std::string column_note(const Candidate& k) {
+    if (!k.choice.columns) return {};
+    std::string names;
+    for (int f = 0; f < feature_count(k.choice.features); ++f)
+        if (k.choice.columns >> f & 1)
+            names += fmt::format("{}{}", names.empty() ? "" : " ", pattern_feature_name(k.choice.features, f));
+    return fmt::format("; columns: {}", names);
+}
+
 }  // namespace
 
 float median(std::vector<float> v) {
@@ -204,6 +216,7 @@ bool differs_from_mirror_image(const std::vector<float>& mirror_images, const st
 }
 
 std::string TemplateChoice::name() const {
+    if (columns) return fmt::format("{}c{}", feature_count(features), std::popcount(columns));
     return std::to_string(feature_count(features)) +
            (region ? std::string(1, kSetNames[static_cast<int>(*region)][0]) : std::string());
 }
@@ -366,6 +379,7 @@ void LearnTemplateJob::Run() const {
                     median(judge.mirror), median(judge.pos), feature_count(widest))
               : std::string();
     const Candidate* best = nullptr;
+    std::optional<Candidate> column_candidate;  // the features that separate (with negatives)
     if (negatives.empty()) {
         // Each list over the same examples in the same order as `pos`: the performers' in turn
         // (an example without a performer is never left out, so it has no `pos`).
@@ -412,20 +426,75 @@ void LearnTemplateJob::Run() const {
         for (const Candidate& k : all)
             if (!k.choice.region && (!best || score(k).f1() > score(*best).f1())) best = &k;
         if (!best) best = &all.front();  // a region was given
+        const Candidate* every = best;
         const long all_errors = errors(score(*best));
         double region_f1 = -1;
         for (const Candidate& k : all)
             if (k.choice.region && errors(score(k)) + kRegionMarginClips <= all_errors && score(k).f1() > region_f1)
                 best = &k, region_f1 = score(k).f1();
+        // The features that separate, in the every-feature winner's set: they replace the
+        // choice when they get no more clips wrong (of two patterns that do equally well, the
+        // one that specifies less has fewer entries a performer never seen can break).
+        if (options.choose_region && every->choice.region == std::nullopt) {
+            const PatternFeatures set = every->choice.features;
+            ColumnEvidence evidence;
+            evidence.features = set;
+            for (const std::string& held : performers) {
+                const MotionTemplate t = finished_template(
+                    averaged_over(examples, set, [&](const LearnClip& e) { return e.performer != held; }), set,
+                    std::nullopt, options.gray_delta, warp);
+                for (const LearnClip& e : examples)
+                    if (e.performer == held) evidence.examples.push_back(mismatches_along_match(t, sequence(e, set)));
+            }
+            for (const LearnClip& n : negatives)
+                evidence.negatives.push_back(mismatches_along_match(every->final, sequence(n, set)));
+            if (apart)
+                for (const LearnClip& e : examples)
+                    evidence.negatives.push_back(mismatches_along_match(every->final, mirrored_sequence(e, set)));
+            const PatternCode columns = choose_columns(evidence);
+            PatternCode specified = 0;
+            for (const auto& row : every->final.quantized)
+                for (int f = 0; f < feature_count(set); ++f)
+                    if (row[f] != 2) specified |= PatternCode{1} << f;
+            if (columns != 0 && columns != specified) {
+                Candidate& k = column_candidate.emplace();
+                k.choice = {set, std::nullopt, columns};
+                for (const std::string& held : performers) {
+                    const MotionTemplate t = subset_template(
+                        averaged_over(examples, set, [&](const LearnClip& e) { return e.performer != held; }), set,
+                        columns, options.gray_delta, warp);
+                    for (const LearnClip& e : examples)
+                        if (e.performer == held)
+                            k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
+                    if (!measured) continue;
+                    for (const LearnClip& n : negatives)
+                        if (n.performer == held)
+                            k.held_neg.push_back(min_distance(t, sequence(n, set))), k.held_neg_performer.push_back(held);
+                    for (const LearnClip& e : examples)
+                        if (e.performer == held) k.held_mirror.push_back(min_distance(t, mirrored_sequence(e, set)));
+                }
+                k.final = subset_template(averaged_over(examples, set, [](const LearnClip&) { return true; }), set,
+                                          columns, options.gray_delta, warp);
+                for (const LearnClip& n : negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
+                if (apart)
+                    for (const LearnClip& e : examples)
+                        k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
+                k.threshold = choose_threshold(k.pos, k.neg);
+                k.at_threshold = tally(k.pos, k.neg, k.threshold);
+                if (measured) k.held_out = held_out_counts(k, performers, neg_performer, apart);
+                if (errors(score(k)) <= errors(score(*best))) best = &k;
+            }
+        }
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(
             "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and the negatives) at threshold "
-            "{:.3f}{}{}{}",
+            "{:.3f}{}{}{}{}",
             best->choice.name(), performers.size(), score(*best).f1(), best->threshold,
             others.empty() ? "" : " (" + others + ")",
             measured
                 ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
                 : std::string(),
+            column_note(*best),
             mirror_note);
         if (measured) out.held_out = best->held_out;
     }

@@ -45,7 +45,11 @@ struct LearnClip {
 struct TemplateChoice {
     PatternFeatures features = PatternFeatures::relational31;
     std::optional<FeatureSet> region;
-    // The set's feature count, with a region's initial: "31", "39u".
+    // Not 0: the features specified, chosen by what separates the examples from the
+    // negatives (column_choice.hpp), the others gray; no region then.
+    PatternCode columns = 0;
+    // The set's feature count, with a region's initial: "31", "39u"; with columns chosen,
+    // "c" and how many: "20c6".
     std::string name() const;
     bool operator==(const TemplateChoice&) const = default;
 };
@@ -56,8 +60,8 @@ struct LearnChoiceOptions {
     // A set given: only it. Otherwise every set of kCandidateFeatures that every clip has
     // columns in.
     std::optional<PatternFeatures> features;
-    // Whether the region is chosen (every feature, the lower or the upper body); if not,
-    // `region` (none: every feature).
+    // Whether the region is chosen (every feature, the lower or the upper body, or the
+    // features that separate: column_choice.hpp); if not, `region` (none: every feature).
     bool choose_region = true;
     std::optional<FeatureSet> region;
 };
