@@ -89,7 +89,7 @@ TEST(ColumnChoice, KeepsTheFeaturesThatSeparateAndDropsThoseThatOnlyVary) {
     const PatternCode chosen = choose_columns(e);
     EXPECT_TRUE(chosen & 1) << chosen;
     EXPECT_FALSE(chosen & 2) << chosen;
-    EXPECT_FALSE(chosen & 8) << chosen;
+    EXPECT_TRUE(chosen & 4) << chosen;
 }
 
 TEST(ColumnChoice, NothingSpecifiedChoosesNothing) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cassert>
+#include <cmath>
 #include <limits>
 
 #include "kinedex/core/offline/examples_alone_choice.hpp"
@@ -31,17 +32,19 @@ std::vector<Row> rows_of(const MotionTemplate& t) {
 // How a subset's approximate distances sort the clips: wrong at the F1-best cut, then how
 // many more of its entries a performer never seen may break and still be found (larger is
 // better): half the gap between the nearest negative beyond the cut and the farthest example
-// within it, less the entries such a performer is expected to break anyway (the break rate
-// `expected_break`), in entries of the template from every example.
+// within it, in entries of the template from every example, less the entries of the subset
+// an example left out with its performer breaks on average (what the next performer is
+// expected to break anyway). A feature the examples agree on and the negatives too changes
+// neither, and is kept: only what costs is dropped.
 struct Score {
     long wrong = 0;
     double tolerance = 0;
     bool better_than(const Score& o) const {
-        return wrong != o.wrong ? wrong < o.wrong : tolerance > o.tolerance + 1e-9;
+        return wrong != o.wrong ? wrong < o.wrong : tolerance > o.tolerance + 1e-4 * std::abs(o.tolerance) + 1e-6;
     }
 };
 
-Score score_of(const ColumnEvidence& e, PatternCode subset, double expected_break) {
+Score score_of(const ColumnEvidence& e, PatternCode subset) {
     std::vector<float> pos, neg;
     for (const FeatureMismatches& m : e.examples) pos.push_back(subset_distance(m, subset));
     for (const FeatureMismatches& m : e.negatives) neg.push_back(subset_distance(m, subset));
@@ -64,7 +67,12 @@ Score score_of(const ColumnEvidence& e, PatternCode subset, double expected_brea
     double entries = 0;
     for (int f = 0; f < kMaxPatternFeatures; ++f)
         if (subset >> f & 1) entries += e.negatives.empty() ? 0 : e.negatives.front().entries[f];
-    s.tolerance = entries * (0.5 * (nearest_out - farthest_in) - expected_break);
+    double expected = 0;  // the breaks of an average example, in the subset's entries
+    for (const FeatureMismatches& m : e.examples)
+        if (m.distance != kInf)
+            for (int f = 0; f < kMaxPatternFeatures; ++f)
+                if (subset >> f & 1) expected += m.mismatches[f] / static_cast<double>(e.examples.size());
+    s.tolerance = entries * 0.5 * (nearest_out - farthest_in) - expected;
     return s;
 }
 
@@ -140,31 +148,24 @@ float subset_distance(const FeatureMismatches& m, PatternCode subset) {
 }
 
 PatternCode choose_columns(const ColumnEvidence& e) {
-    PatternCode specified = 0;  // features the template from every example specifies somewhere
+    PatternCode chosen = 0;  // features the template from every example specifies somewhere
     for (const FeatureMismatches& m : e.negatives)
         for (int f = 0; f < feature_count(e.features); ++f)
-            if (m.entries[f] > 0) specified |= PatternCode{1} << f;
-    // A performer never seen breaks entries at about the rate the training performers'
-    // examples do when each is left out: their mean distance on every feature.
-    double expected_break = 0;
-    int measured = 0;
-    for (const FeatureMismatches& m : e.examples)
-        if (m.distance != kInf) expected_break += m.distance, ++measured;
-    expected_break = measured ? expected_break / measured : 0;
-    PatternCode chosen = 0;
-    Score current{std::numeric_limits<long>::max(), -std::numeric_limits<double>::infinity()};
-    while (true) {
-        PatternCode add = 0;
+            if (m.entries[f] > 0) chosen |= PatternCode{1} << f;
+    Score current = score_of(e, chosen);
+    while (std::popcount(chosen) > 1) {
+        PatternCode drop = 0;
         Score best = current;
         for (int f = 0; f < feature_count(e.features); ++f) {
             const PatternCode bit = PatternCode{1} << f;
-            if (!(specified & bit) || (chosen & bit)) continue;
-            const Score s = score_of(e, chosen | bit, expected_break);
-            if (s.better_than(best)) best = s, add = bit;
+            if (!(chosen & bit)) continue;
+            const Score s = score_of(e, chosen & ~bit);
+            if (s.better_than(best)) best = s, drop = bit;
         }
-        if (!add) return chosen;
-        chosen |= add, current = best;
+        if (!drop) break;
+        chosen &= ~drop, current = best;
     }
+    return chosen;
 }
 
 MotionTemplate subset_template(std::vector<TemplateColumn> columns, PatternFeatures features, PatternCode subset,

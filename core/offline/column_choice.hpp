@@ -47,12 +47,12 @@ struct ColumnEvidence {
     std::vector<FeatureMismatches> examples, negatives;
 };
 
-// The subset chosen by a greedy forward pass: starting with no feature, the feature whose
-// addition gives the fewest clips wrong at the F1-best cut (choose_threshold) between the
-// examples' and the negatives' approximate distances, then the widest margin (the nearest
-// negative beyond the cut against the farthest example within it, each plus
-// kExactMatchDistance), is added while that improves. Only features the template from
-// every example specifies somewhere are considered. 0 when there is no such feature.
+// The subset chosen by a greedy backward pass: starting with every feature the template
+// from every example specifies somewhere, the feature whose removal gives the fewest clips
+// wrong at the F1-best cut (choose_threshold) between the examples' and the negatives'
+// approximate distances, then the most tolerance (column_choice.cpp: the entries a
+// performer never seen may break beyond those it is expected to), is dropped while that
+// improves. 0 when nothing is specified.
 PatternCode choose_columns(const ColumnEvidence& evidence);
 
 // The columns averaged from examples as a template specifying only `subset` (the other

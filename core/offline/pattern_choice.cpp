@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cassert>
 #include <limits>
 #include <set>
@@ -434,8 +435,11 @@ void LearnTemplateJob::Run() const {
                 best = &k, region_f1 = score(k).f1();
         // The features that separate, in the every-feature winner's set: they replace the
         // choice when they get no more clips wrong (of two patterns that do equally well, the
-        // one that specifies less has fewer entries a performer never seen can break).
-        if (options.choose_region && every->choice.region == std::nullopt) {
+        // one that specifies less has fewer entries a performer never seen can break). Only
+        // where what a performer left out gets is measured (kMeasuredPerformers): the
+        // evidence of which entries a performer never seen breaks is the left-out
+        // performers', and with two each is measured against one other performer's takes.
+        if (options.choose_region && measured && every->choice.region == std::nullopt) {
             const PatternFeatures set = every->choice.features;
             ColumnEvidence evidence;
             evidence.features = set;
@@ -451,11 +455,11 @@ void LearnTemplateJob::Run() const {
             if (apart)
                 for (const LearnClip& e : examples)
                     evidence.negatives.push_back(mismatches_along_match(every->final, mirrored_sequence(e, set)));
-            const PatternCode columns = choose_columns(evidence);
             PatternCode specified = 0;
             for (const auto& row : every->final.quantized)
                 for (int f = 0; f < feature_count(set); ++f)
                     if (row[f] != 2) specified |= PatternCode{1} << f;
+            const PatternCode columns = choose_columns(evidence);
             if (columns != 0 && columns != specified) {
                 Candidate& k = column_candidate.emplace();
                 k.choice = {set, std::nullopt, columns};
@@ -466,7 +470,6 @@ void LearnTemplateJob::Run() const {
                     for (const LearnClip& e : examples)
                         if (e.performer == held)
                             k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
-                    if (!measured) continue;
                     for (const LearnClip& n : negatives)
                         if (n.performer == held)
                             k.held_neg.push_back(min_distance(t, sequence(n, set))), k.held_neg_performer.push_back(held);
@@ -481,7 +484,7 @@ void LearnTemplateJob::Run() const {
                         k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
                 k.threshold = choose_threshold(k.pos, k.neg);
                 k.at_threshold = tally(k.pos, k.neg, k.threshold);
-                if (measured) k.held_out = held_out_counts(k, performers, neg_performer, apart);
+                k.held_out = held_out_counts(k, performers, neg_performer, apart);
                 if (errors(score(k)) <= errors(score(*best))) best = &k;
             }
         }
