@@ -1,13 +1,16 @@
 // The columns a template specifies (core/offline/column_choice.hpp): the per-feature
 // decomposition of a match against the matcher's own distance, and the greedy choice on
 // hand-made evidence whose answer is known.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include "kinedex/core/offline/column_choice.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/runtime/mt_matcher.hpp"
 
@@ -108,6 +111,57 @@ TEST(ColumnChoice, SubsetTemplateSpecifiesOnlyTheSubset) {
         EXPECT_NE(row[0], 2);
         for (int f = 1; f < 31; ++f) EXPECT_EQ(row[f], 2) << f;
     }
+}
+
+// Three performers' examples and negatives in the 31, in features that are their own mirror
+// images (so the mirror images are the clips themselves): kSeparates on for twelve columns in
+// the examples and never in the negatives; kBroken on through most of every clip but off for
+// four columns in the middle of the third performer's (the others' template requires it
+// there; it separates nothing); kAgreed on throughout in every clip.
+constexpr int kSeparates = 10, kBroken = 21, kAgreed = 22;
+
+std::vector<PatternCode> clip(int performer, int take, bool example) {
+    std::vector<PatternCode> out(40, PatternCode{1} << kAgreed);
+    const int on = 10 + take, off = on + 12;
+    for (int j = 0; j < 40; ++j) {
+        if (example && j >= on && j < off) out[j] |= PatternCode{1} << kSeparates;
+        if (j >= 4 && j < 34 && !(performer == 2 && j >= 14 && j < 18)) out[j] |= PatternCode{1} << kBroken;
+    }
+    return out;
+}
+
+TEST(ColumnChoice, LearnDropsAFeatureThatSeparatesNothingAndAPerformerLeftOutBreaks) {
+    std::vector<ClipColumns> columns;
+    std::vector<std::pair<std::string, bool>> who;
+    const std::string performers[] = {"p0", "p1", "p2"};
+    for (int p = 0; p < 3; ++p)
+        for (int t = 0; t < 2; ++t)
+            for (bool example : {true, false}) {
+                columns.push_back(ClipColumns{clip(p, t, example)});
+                who.emplace_back(performers[p], example);
+            }
+    std::vector<LearnClip> examples, negatives;
+    for (std::size_t i = 0; i < columns.size(); ++i)
+        (who[i].second ? examples : negatives).push_back({&columns[i], who[i].first});
+    Pattern pattern;
+    LearnChoice choice;
+    LearnTemplateJob job;
+    job.name = "f0";
+    job.examples = examples;
+    job.negatives = negatives;
+    job.pattern = &pattern;
+    job.choice = &choice;
+    job.Run();
+    ASSERT_NE(choice.chosen.columns, 0u) << choice.why;
+    EXPECT_TRUE(choice.chosen.columns >> kSeparates & 1) << choice.why;
+    EXPECT_FALSE(choice.chosen.columns >> kBroken & 1) << choice.why;
+    EXPECT_EQ(choice.chosen.name(), fmt::format("31c{}", std::popcount(choice.chosen.columns)));
+    EXPECT_NE(choice.why.find("columns: "), std::string::npos) << choice.why;
+    const MotionTemplate& t = *pattern.motion_template();
+    for (const auto& row : t.quantized) EXPECT_EQ(row[kBroken], 2) << "the broken feature gray";
+    // The pattern still tells the examples from the negatives.
+    for (std::size_t i = 0; i < columns.size(); ++i)
+        EXPECT_EQ(min_distance(t, columns[i][0]) <= t.threshold, who[i].second) << i;
 }
 
 }  // namespace
