@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 
-#include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/runtime/mt_matcher.hpp"
 
 namespace kinedex {
@@ -108,7 +107,8 @@ FeatureMismatches mismatches_along_match(const MotionTemplate& t, std::span<cons
             for (int k = 2; k <= w_max; ++k) {
                 const auto uk = static_cast<std::size_t>(k);
                 if (j >= uk) consider(i - 1, j - uk, 1, static_cast<std::uint8_t>(2 * k - 2));
-                if (j >= 1 && i >= uk) consider(i - uk, j - 1, static_cast<float>(k), static_cast<std::uint8_t>(2 * k - 1));
+                if (j >= 1 && i >= uk)
+                    consider(i - uk, j - 1, static_cast<float>(k), static_cast<std::uint8_t>(2 * k - 1));
             }
             if (best == kInf) continue;
             d[at(i, j)] = best + w * cost(i, j);

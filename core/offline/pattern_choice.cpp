@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cassert>
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -472,7 +472,8 @@ void LearnTemplateJob::Run() const {
                             k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
                     for (const LearnClip& n : negatives)
                         if (n.performer == held)
-                            k.held_neg.push_back(min_distance(t, sequence(n, set))), k.held_neg_performer.push_back(held);
+                            k.held_neg.push_back(min_distance(t, sequence(n, set))),
+                                k.held_neg_performer.push_back(held);
                     for (const LearnClip& e : examples)
                         if (e.performer == held) k.held_mirror.push_back(min_distance(t, mirrored_sequence(e, set)));
                 }
@@ -497,8 +498,7 @@ void LearnTemplateJob::Run() const {
             measured
                 ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
                 : std::string(),
-            column_note(*best),
-            mirror_note);
+            column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;
     }
     out.chosen = best->choice;
