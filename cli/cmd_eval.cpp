@@ -123,14 +123,17 @@ std::string eval_text(const EvalResults& r, std::optional<PatternFeatures> featu
     auto peer_f1 = [&](const std::string& c) {
         return r.peer.count(c) ? fmt::format("{:.3f}", r.peer.at(c).f1()) : std::string("-");
     };
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {:<20}   {}\n", "class", "P", "R", "F1",
-                       (r.peer_name.empty() ? "peer" : r.peer_name) + " F1", "sets (per fold)",
+    // The sets column as wide as its widest entry (a subset of columns is named "20c13").
+    std::size_t sets_width = 20;
+    for (const auto& [c, sets] : r.chosen) sets_width = std::max(sets_width, sets.size());
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6}   {:>7}   {:<{}}   {}\n", "class", "P", "R", "F1",
+                       (r.peer_name.empty() ? "peer" : r.peer_name) + " F1", "sets (per fold)", sets_width,
                        "segment patterns F1 (sets)");
     for (const auto& [c, k] : r.mt)
-        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7}   {:<20}   {}\n", c, k.precision(), k.recall(),
-                           k.f1(), peer_f1(c), r.chosen.at(c), segment_f1(c));
-    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7}   {:<20}   {}\n", "mean", "", "", mean_f1(r.mt),
-                       r.peer.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.peer)), "",
+        out += fmt::format("  {:<30} {:>6.3f} {:>6.3f} {:>6.3f}   {:>7}   {:<{}}   {}\n", c, k.precision(), k.recall(),
+                           k.f1(), peer_f1(c), r.chosen.at(c), sets_width, segment_f1(c));
+    out += fmt::format("  {:<30} {:>6} {:>6} {:>6.3f}   {:>7}   {:<{}}   {}\n", "mean", "", "", mean_f1(r.mt),
+                       r.peer.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.peer)), "", sets_width,
                        r.segments.empty() ? "-" : fmt::format("{:.3f}", mean_f1(r.segments)));
     if (r.left_right_clips > 0)
         out += fmt::format(

@@ -191,6 +191,68 @@ Counts held_out_counts(const Candidate& k, const std::set<std::string>& performe
     return c;
 }
 
+// What a column candidate is learned from: the job's clips and what Run() found of them.
+struct ColumnContext {
+    std::span<const LearnClip> examples, negatives;
+    const std::set<std::string>& performers;
+    const std::vector<std::string>& neg_performer;  // whose each negative (and mirror image) is
+    bool apart = false;                             // the mirror images are negatives
+    int warp = kSpecTemplateWarp;
+    float gray_delta = 0;
+    std::function<std::vector<TemplateColumn>(PatternFeatures, const std::function<bool(const LearnClip&)>&)>
+        averaged;  // LearnTemplateJob::averaged_over
+};
+
+// The candidate specifying only the features that separate in `every`'s set (an
+// every-feature candidate, measured), learned and measured as every candidate is; none when
+// the subset is every feature the template specifies (or none).
+std::optional<Candidate> column_candidate(const Candidate& every, const ColumnContext& c) {
+    const PatternFeatures set = every.choice.features;
+    auto without = [&](const std::string& held) {
+        return c.averaged(set, [&](const LearnClip& e) { return e.performer != held; });
+    };
+    ColumnEvidence evidence;
+    evidence.features = set;
+    for (const std::string& held : c.performers) {
+        const MotionTemplate t = finished_template(without(held), set, std::nullopt, c.gray_delta, c.warp);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held) evidence.examples.push_back(mismatches_along_match(t, sequence(e, set)));
+    }
+    for (const LearnClip& n : c.negatives)
+        evidence.negatives.push_back(mismatches_along_match(every.final, sequence(n, set)));
+    if (c.apart)
+        for (const LearnClip& e : c.examples)
+            evidence.negatives.push_back(mismatches_along_match(every.final, mirrored_sequence(e, set)));
+    PatternCode specified = 0;
+    for (const auto& row : every.final.quantized)
+        for (int f = 0; f < feature_count(set); ++f)
+            if (row[f] != 2) specified |= PatternCode{1} << f;
+    const PatternCode columns = choose_columns(evidence);
+    if (columns == 0 || columns == specified) return std::nullopt;
+    Candidate k;
+    k.choice = {set, std::nullopt, columns};
+    for (const std::string& held : c.performers) {
+        const MotionTemplate t = subset_template(without(held), set, columns, c.gray_delta, c.warp);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held)
+                k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
+        for (const LearnClip& n : c.negatives)
+            if (n.performer == held)
+                k.held_neg.push_back(min_distance(t, sequence(n, set))), k.held_neg_performer.push_back(held);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held) k.held_mirror.push_back(min_distance(t, mirrored_sequence(e, set)));
+    }
+    k.final =
+        subset_template(c.averaged(set, [](const LearnClip&) { return true; }), set, columns, c.gray_delta, c.warp);
+    for (const LearnClip& n : c.negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
+    if (c.apart)
+        for (const LearnClip& e : c.examples) k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
+    k.threshold = choose_threshold(k.pos, k.neg);
+    k.at_threshold = tally(k.pos, k.neg, k.threshold);
+    k.held_out = held_out_counts(k, c.performers, c.neg_performer, c.apart);
+    return k;
+}
+
 // The features a column candidate specifies, by name.
 std::string column_note(const Candidate& k) {
     if (!k.choice.columns) return {};
@@ -380,7 +442,7 @@ void LearnTemplateJob::Run() const {
                     median(judge.mirror), median(judge.pos), feature_count(widest))
               : std::string();
     const Candidate* best = nullptr;
-    std::optional<Candidate> column_candidate;  // the features that separate (with negatives)
+    std::optional<Candidate> column;  // the features that separate (with negatives)
     if (negatives.empty()) {
         // Each list over the same examples in the same order as `pos`: the performers' in turn
         // (an example without a performer is never left out, so it has no `pos`).
@@ -440,54 +502,18 @@ void LearnTemplateJob::Run() const {
         // evidence of which entries a performer never seen breaks is the left-out
         // performers', and with two each is measured against one other performer's takes.
         if (options.choose_region && measured && every->choice.region == std::nullopt) {
-            const PatternFeatures set = every->choice.features;
-            ColumnEvidence evidence;
-            evidence.features = set;
-            for (const std::string& held : performers) {
-                const MotionTemplate t = finished_template(
-                    averaged_over(examples, set, [&](const LearnClip& e) { return e.performer != held; }), set,
-                    std::nullopt, options.gray_delta, warp);
-                for (const LearnClip& e : examples)
-                    if (e.performer == held) evidence.examples.push_back(mismatches_along_match(t, sequence(e, set)));
-            }
-            for (const LearnClip& n : negatives)
-                evidence.negatives.push_back(mismatches_along_match(every->final, sequence(n, set)));
-            if (apart)
-                for (const LearnClip& e : examples)
-                    evidence.negatives.push_back(mismatches_along_match(every->final, mirrored_sequence(e, set)));
-            PatternCode specified = 0;
-            for (const auto& row : every->final.quantized)
-                for (int f = 0; f < feature_count(set); ++f)
-                    if (row[f] != 2) specified |= PatternCode{1} << f;
-            const PatternCode columns = choose_columns(evidence);
-            if (columns != 0 && columns != specified) {
-                Candidate& k = column_candidate.emplace();
-                k.choice = {set, std::nullopt, columns};
-                for (const std::string& held : performers) {
-                    const MotionTemplate t = subset_template(
-                        averaged_over(examples, set, [&](const LearnClip& e) { return e.performer != held; }), set,
-                        columns, options.gray_delta, warp);
-                    for (const LearnClip& e : examples)
-                        if (e.performer == held)
-                            k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
-                    for (const LearnClip& n : negatives)
-                        if (n.performer == held)
-                            k.held_neg.push_back(min_distance(t, sequence(n, set))),
-                                k.held_neg_performer.push_back(held);
-                    for (const LearnClip& e : examples)
-                        if (e.performer == held) k.held_mirror.push_back(min_distance(t, mirrored_sequence(e, set)));
-                }
-                k.final = subset_template(averaged_over(examples, set, [](const LearnClip&) { return true; }), set,
-                                          columns, options.gray_delta, warp);
-                for (const LearnClip& n : negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
-                if (apart)
-                    for (const LearnClip& e : examples)
-                        k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
-                k.threshold = choose_threshold(k.pos, k.neg);
-                k.at_threshold = tally(k.pos, k.neg, k.threshold);
-                k.held_out = held_out_counts(k, performers, neg_performer, apart);
-                if (errors(score(k)) <= errors(score(*best))) best = &k;
-            }
+            ColumnContext context{examples,
+                                  negatives,
+                                  performers,
+                                  neg_performer,
+                                  apart,
+                                  warp,
+                                  options.gray_delta,
+                                  [&](PatternFeatures set, const std::function<bool(const LearnClip&)>& keep) {
+                                      return averaged_over(examples, set, keep);
+                                  }};
+            column = column_candidate(*every, context);
+            if (column && errors(score(*column)) <= errors(score(*best))) best = &*column;
         }
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(
