@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
+#include <cmath>
 #include <limits>
 #include <set>
 
+#include "kinedex/core/offline/column_choice.hpp"
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
@@ -188,6 +191,78 @@ Counts held_out_counts(const Candidate& k, const std::set<std::string>& performe
     return c;
 }
 
+// What a column candidate is learned from: the job's clips and what Run() found of them.
+struct ColumnContext {
+    std::span<const LearnClip> examples, negatives;
+    const std::set<std::string>& performers;
+    const std::vector<std::string>& neg_performer;  // whose each negative (and mirror image) is
+    bool apart = false;                             // the mirror images are negatives
+    int warp = kSpecTemplateWarp;
+    float gray_delta = 0;
+    std::function<std::vector<TemplateColumn>(PatternFeatures, const std::function<bool(const LearnClip&)>&)>
+        averaged;  // LearnTemplateJob::averaged_over
+};
+
+// The candidate specifying only the features that separate in `every`'s set (an
+// every-feature candidate, measured), learned and measured as every candidate is; none when
+// the subset is every feature the template specifies (or none).
+std::optional<Candidate> column_candidate(const Candidate& every, const ColumnContext& c) {
+    const PatternFeatures set = every.choice.features;
+    auto without = [&](const std::string& held) {
+        return c.averaged(set, [&](const LearnClip& e) { return e.performer != held; });
+    };
+    ColumnEvidence evidence;
+    evidence.features = set;
+    for (const std::string& held : c.performers) {
+        const MotionTemplate t = finished_template(without(held), set, std::nullopt, c.gray_delta, c.warp);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held) evidence.examples.push_back(mismatches_along_match(t, sequence(e, set)));
+    }
+    for (const LearnClip& n : c.negatives)
+        evidence.negatives.push_back(mismatches_along_match(every.final, sequence(n, set)));
+    if (c.apart)
+        for (const LearnClip& e : c.examples)
+            evidence.negatives.push_back(mismatches_along_match(every.final, mirrored_sequence(e, set)));
+    PatternCode specified = 0;
+    for (const auto& row : every.final.quantized)
+        for (int f = 0; f < feature_count(set); ++f)
+            if (row[f] != 2) specified |= PatternCode{1} << f;
+    const PatternCode columns = choose_columns(evidence);
+    if (columns == 0 || columns == specified) return std::nullopt;
+    Candidate k;
+    k.choice = {set, std::nullopt, columns};
+    for (const std::string& held : c.performers) {
+        const MotionTemplate t = subset_template(without(held), set, columns, c.gray_delta, c.warp);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held)
+                k.pos.push_back(min_distance(t, sequence(e, set))), k.pos_performer.push_back(held);
+        for (const LearnClip& n : c.negatives)
+            if (n.performer == held)
+                k.held_neg.push_back(min_distance(t, sequence(n, set))), k.held_neg_performer.push_back(held);
+        for (const LearnClip& e : c.examples)
+            if (e.performer == held) k.held_mirror.push_back(min_distance(t, mirrored_sequence(e, set)));
+    }
+    k.final =
+        subset_template(c.averaged(set, [](const LearnClip&) { return true; }), set, columns, c.gray_delta, c.warp);
+    for (const LearnClip& n : c.negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
+    if (c.apart)
+        for (const LearnClip& e : c.examples) k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
+    k.threshold = choose_threshold(k.pos, k.neg);
+    k.at_threshold = tally(k.pos, k.neg, k.threshold);
+    k.held_out = held_out_counts(k, c.performers, c.neg_performer, c.apart);
+    return k;
+}
+
+// The features a column candidate specifies, by name.
+std::string column_note(const Candidate& k) {
+    if (!k.choice.columns) return {};
+    std::string names;
+    for (int f = 0; f < feature_count(k.choice.features); ++f)
+        if (k.choice.columns >> f & 1)
+            names += fmt::format("{}{}", names.empty() ? "" : " ", pattern_feature_name(k.choice.features, f));
+    return fmt::format("; columns: {}", names);
+}
+
 }  // namespace
 
 float median(std::vector<float> v) {
@@ -204,6 +279,7 @@ bool differs_from_mirror_image(const std::vector<float>& mirror_images, const st
 }
 
 std::string TemplateChoice::name() const {
+    if (columns) return fmt::format("{}c{}", feature_count(features), std::popcount(columns));
     return std::to_string(feature_count(features)) +
            (region ? std::string(1, kSetNames[static_cast<int>(*region)][0]) : std::string());
 }
@@ -366,6 +442,7 @@ void LearnTemplateJob::Run() const {
                     median(judge.mirror), median(judge.pos), feature_count(widest))
               : std::string();
     const Candidate* best = nullptr;
+    std::optional<Candidate> column;  // the features that separate (with negatives)
     if (negatives.empty()) {
         // Each list over the same examples in the same order as `pos`: the performers' in turn
         // (an example without a performer is never left out, so it has no `pos`).
@@ -412,21 +489,42 @@ void LearnTemplateJob::Run() const {
         for (const Candidate& k : all)
             if (!k.choice.region && (!best || score(k).f1() > score(*best).f1())) best = &k;
         if (!best) best = &all.front();  // a region was given
+        const Candidate* every = best;
         const long all_errors = errors(score(*best));
         double region_f1 = -1;
         for (const Candidate& k : all)
             if (k.choice.region && errors(score(k)) + kRegionMarginClips <= all_errors && score(k).f1() > region_f1)
                 best = &k, region_f1 = score(k).f1();
+        // The features that separate, in the every-feature winner's set: they replace the
+        // choice when they get no more clips wrong (of two patterns that do equally well, the
+        // one that specifies less has fewer entries a performer never seen can break). Only
+        // where what a performer left out gets is measured (kMeasuredPerformers): the
+        // evidence of which entries a performer never seen breaks is the left-out
+        // performers', and with two each is measured against one other performer's takes.
+        if (options.choose_region && measured && every->choice.region == std::nullopt) {
+            ColumnContext context{examples,
+                                  negatives,
+                                  performers,
+                                  neg_performer,
+                                  apart,
+                                  warp,
+                                  options.gray_delta,
+                                  [&](PatternFeatures set, const std::function<bool(const LearnClip&)>& keep) {
+                                      return averaged_over(examples, set, keep);
+                                  }};
+            column = column_candidate(*every, context);
+            if (column && errors(score(*column)) <= errors(score(*best))) best = &*column;
+        }
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(
             "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and the negatives) at threshold "
-            "{:.3f}{}{}{}",
+            "{:.3f}{}{}{}{}",
             best->choice.name(), performers.size(), score(*best).f1(), best->threshold,
             others.empty() ? "" : " (" + others + ")",
             measured
                 ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
                 : std::string(),
-            mirror_note);
+            column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;
     }
     out.chosen = best->choice;
