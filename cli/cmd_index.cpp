@@ -42,6 +42,7 @@ nlohmann::json summary(const Index& index) {
         j["directions12"] = {{"runs", runs_of(index.directions)}, {"bytes", direction_section_bytes(index)}};
     if (index.has_hands) j["hands8"] = {{"runs", runs_of(index.hands)}, {"bytes", hand_section_bytes(index)}};
     if (index.has_gait) j["gait3"] = {{"runs", runs_of(index.gait)}, {"bytes", gait_section_bytes(index)}};
+    if (index.has_steps) j["steps1"] = {{"runs", runs_of(index.steps)}, {"bytes", step_section_bytes(index)}};
     return j;
 }
 
@@ -66,9 +67,10 @@ std::string summary_text(const std::string& path, const nlohmann::json& j) {
             t["bytes"].get<std::size_t>(), t["bytes"].get<double>() / std::max(1.0, runs));
     }
     const std::pair<const char*, const char*> more[] = {
-        {"directions12", "direction-feature runs (directional51, gestures20, gait11)"},
+        {"directions12", "direction-feature runs (directional51, gestures20, gait11, gait12)"},
         {"hands8", "hand-feature runs (gestures20)"},
-        {"gait3", "gait-feature runs (gait11)"}};
+        {"gait3", "gait-feature runs (gait11, gait12)"},
+        {"steps1", "quick-step runs (gait12)"}};
     for (const auto& [key, what] : more) {
         if (!j.contains(key)) continue;
         const auto& t = j[key];

@@ -32,7 +32,7 @@ Pattern learn_template_from(const std::string& name, const std::vector<ClipFeatu
     const std::optional<PatternFeatures> named = features == "auto" ? std::nullopt : parse_pattern_features(features);
     if (features != "auto" && !named)
         throw py::value_error("no pattern features '" + features +
-                              "' (auto, relational31, templates39, directional51, gestures20 or gait11)");
+                              "' (auto, relational31, templates39, directional51, gestures20, gait11 or gait12)");
     const std::vector<PatternFeatures> sets = learning_sets(named);
     std::vector<ClipColumns> ec, nc;
     for (const auto& c : ex) ec.push_back(clip_columns(c, sets));
@@ -103,7 +103,7 @@ void bind_patterns(py::module_& m) {
                 return p.motion_template() ? std::string(feature_set_name(p.motion_template()->features))
                                            : std::string(kSetNames[static_cast<int>(p.segment_pattern()->set)]);
             },
-            "A template's feature set (relational31, templates39, directional51, gestures20, gait11), or a segment "
+            "A template's feature set (relational31, templates39, directional51, gestures20, gait11, gait12), or a segment "
             "pattern's "
             "(lower, "
             "upper, mixed).")

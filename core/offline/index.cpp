@@ -142,6 +142,13 @@ std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames) {
     return runs_of(std::span<const DirectionCode>(three));
 }
 
+std::vector<TemplateRun> step_runs(std::span<const DirectionCode> frames) {
+    std::vector<DirectionCode> one(frames.begin(), frames.end());
+    for (DirectionCode& c : one)
+        c = c >> kQuickStepBit & ((DirectionCode{1} << kCadenceFeatureCount) - 1);
+    return runs_of(std::span<const DirectionCode>(one));
+}
+
 void segment_all_sets(MotionFeatures& m) {
     for (int s = 0; s < kSetCount; ++s) m.segments[s] = segment(m.codes, static_cast<FeatureSet>(s));
 }
@@ -149,7 +156,7 @@ void segment_all_sets(MotionFeatures& m) {
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
-    index.has_templates = index.has_directions = index.has_hands = index.has_gait = true;
+    index.has_templates = index.has_directions = index.has_hands = index.has_gait = index.has_steps = true;
     append_to_index(index, motions);
     return index;
 }
@@ -158,7 +165,8 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
     for (const auto& m : motions) {
         index.motions.push_back(m.motion);
         if (m.templates.size() != m.codes.size()) index.has_templates = false;
-        if (m.directions.size() != m.codes.size()) index.has_directions = index.has_hands = index.has_gait = false;
+        if (m.directions.size() != m.codes.size())
+            index.has_directions = index.has_hands = index.has_gait = index.has_steps = false;
     }
     if (index.has_templates) {
         for (const auto& m : motions) index.templates.push_back(template_runs(m.templates));
@@ -179,6 +187,11 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
         for (const auto& m : motions) index.gait.push_back(gait_runs(m.directions));
     } else {
         index.gait.clear();
+    }
+    if (index.has_steps) {
+        for (const auto& m : motions) index.steps.push_back(step_runs(m.directions));
+    } else {
+        index.steps.clear();
     }
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];

@@ -93,6 +93,8 @@ std::vector<TemplateRun> hand_runs(std::span<const DirectionCode> frames);
 // The three gait features (the tracker's features 20-22, which gait11 adds to bits 0-7 of
 // the twelve), as bits 0-2.
 std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames);
+// Quick steps (the tracker's feature 23, which gait12 adds to gait11's), as bit 0.
+std::vector<TemplateRun> step_runs(std::span<const DirectionCode> frames);
 
 struct Index {
     std::vector<IndexedMotion> motions;
@@ -112,6 +114,10 @@ struct Index {
     // gait11 code. Indexes written before them lack the section.
     bool has_gait = false;
     std::vector<std::vector<TemplateRun>> gait;
+    // And the runs of quick steps (step_runs): with the twelve and the gait features, every
+    // frame's gait12 code. Indexes written before them lack the section.
+    bool has_steps = false;
+    std::vector<std::vector<TemplateRun>> steps;
     std::size_t frames() const;
 };
 

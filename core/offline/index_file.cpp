@@ -25,6 +25,7 @@ constexpr std::uint32_t kTemplateTag = tag("TPL1");
 constexpr std::uint32_t kDirectionTag = tag("DIR1");
 constexpr std::uint32_t kHandTag = tag("HND1");
 constexpr std::uint32_t kGaitTag = tag("GAI1");
+constexpr std::uint32_t kStepTag = tag("STP1");
 
 class Writer {
 public:
@@ -264,7 +265,8 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait;
+    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait +
+                          index.has_steps;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     seal(w, 0);
@@ -275,6 +277,7 @@ std::string encode_index(const Index& index) {
     if (index.has_directions) add_section(w, kDirectionTag, runs_section(index.directions));
     if (index.has_hands) add_section(w, kHandTag, runs_section(index.hands));
     if (index.has_gait) add_section(w, kGaitTag, runs_section(index.gait));
+    if (index.has_steps) add_section(w, kStepTag, runs_section(index.steps));
     return w.bytes;
 }
 
@@ -292,6 +295,10 @@ std::size_t hand_section_bytes(const Index& index) {
 
 std::size_t gait_section_bytes(const Index& index) {
     return index.has_gait ? runs_section(index.gait).size() + kSectionHeader : 0;
+}
+
+std::size_t step_section_bytes(const Index& index) {
+    return index.has_steps ? runs_section(index.steps).size() + kSectionHeader : 0;
 }
 
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
@@ -358,6 +365,11 @@ Index decode_index(const std::string& path, std::string_view bytes) {
         if (t == kGaitTag) {
             index.gait = read_runs_section(p, index, kGaitFeatureCount, "gait-feature");
             index.has_gait = true;
+            continue;
+        }
+        if (t == kStepTag) {
+            index.steps = read_runs_section(p, index, kCadenceFeatureCount, "quick-step");
+            index.has_steps = true;
             continue;
         }
         for (int s = 0; s < kSetCount; ++s)

@@ -13,7 +13,9 @@
 //         direction features, in TPL1's encoding (optional); 'HND1' runs of the eight
 //         hand levels and motions of gestures20 (Index::hands), in TPL1's encoding
 //         (optional); 'GAI1' runs of the three gait features of gait11 (Index::gait), in
-//         TPL1's encoding (optional); each tag at most once; readers skip tags they do not know
+//         TPL1's encoding (optional); 'STP1' runs of quick steps, which gait12 adds to
+//         gait11 (Index::steps), in TPL1's encoding (optional); each tag at most once;
+//         readers skip tags they do not know
 // A new optional section keeps the version: a file without it is still read (what needs
 // it says to rebuild), and an older reader skips it. The version changes when a section
 // every reader needs changes its layout, and a reader refuses any other version.
@@ -47,5 +49,6 @@ std::size_t template_section_bytes(const Index& index);   // 0 without the secti
 std::size_t direction_section_bytes(const Index& index);  // DIR1's, 0 without it
 std::size_t hand_section_bytes(const Index& index);       // HND1's, 0 without it
 std::size_t gait_section_bytes(const Index& index);       // GAI1's, 0 without it
+std::size_t step_section_bytes(const Index& index);       // STP1's, 0 without it
 
 }  // namespace kinedex

@@ -58,12 +58,24 @@ std::vector<PatternCode> gait_frames_of(const Index& index, std::uint32_t motion
     return out;
 }
 
+// gait11's, then quick steps' runs above them.
+std::vector<PatternCode> gait12_frames_of(const Index& index, std::uint32_t motion) {
+    if (!index.has_steps) throw Error("the index has no gait12 runs (built before them: rebuild it)");
+    std::vector<PatternCode> out = gait_frames_of(index, motion);
+    std::size_t f = 0;
+    for (const TemplateRun& r : index.steps.at(motion))
+        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << kCadenceBit;
+    assert(f == out.size());
+    return out;
+}
+
 }  // namespace
 
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set) {
     assert(set != PatternFeatures::relational31);
     if (set == PatternFeatures::gestures20) return gesture_frames_of(index, motion);
     if (set == PatternFeatures::gait11) return gait_frames_of(index, motion);
+    if (set == PatternFeatures::gait12) return gait12_frames_of(index, motion);
     std::vector<PatternCode> out = template_frames_of(index, motion);
     if (set != PatternFeatures::directional51) return out;
     if (!index.has_directions) throw Error("the index has no direction-feature runs (built before them: rebuild it)");

@@ -12,8 +12,8 @@ namespace kinedex {
 std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
 // Every frame's 39 features; needs the index's template runs (Error otherwise).
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
-// Every frame's code in a template feature set (templates39, directional51, gestures20 or
-// gait11);
+// Every frame's code in a template feature set (templates39, directional51, gestures20,
+// gait11 or gait12);
 // needs the index's runs of it (Error otherwise).
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set);
 

@@ -44,6 +44,10 @@ void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
     ring_.reset(longest + 1);
     state_ = 0;
     values_ = {};
+    frame_ = 0;
+    last_lead_ = 0;
+    step_side_ = 0;
+    passed_at_ = stepped_at_ = -1;
 }
 
 DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
@@ -108,6 +112,28 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         for (int i = 1; i <= std::min(seen, ground_window_); ++i) ground = std::min(ground, at(i).lowest_foot);
         v.feet_above_ground = (now.lowest_foot - ground) * per_leg_;
     }
+    {
+        // The steps: the feet passing each other along the facing (the lead's sign
+        // changing, at the interpolated instant), and a step when the leading foot, kStepSide
+        // ahead, is the other one than before.
+        const Vec3 feet = p[lankle] - p[rankle];
+        const float lead = (feet.x * now.facing_x + feet.z * now.facing_z) * per_leg_;
+        const auto frame = static_cast<double>(frame_);
+        if (frame_ > 0 && (lead > 0) != (last_lead_ > 0))
+            passed_at_ = frame - 1 + static_cast<double>(last_lead_ / (last_lead_ - lead));
+        const int side = lead >= kStepSide ? 1 : lead <= -kStepSide ? -1 : 0;
+        if (side != 0) {
+            if (step_side_ != 0 && side != step_side_ && passed_at_ >= 0) {
+                v.step_s = stepped_at_ >= 0 ? (passed_at_ - stepped_at_) / fps_ : 0;
+                stepped_at_ = passed_at_;
+            }
+            step_side_ = side;
+        }
+        v.lead = lead;
+        v.since_step_s = stepped_at_ >= 0 ? (frame - stepped_at_) / fps_ : 0;
+        last_lead_ = lead;
+        ++frame_;
+    }
     v.rhand_over = (p[rwrist].y - p[headtop].y) / u_.humerus_r;
     v.lhand_over = (p[lwrist].y - p[headtop].y) / u_.humerus_l;
     {
@@ -171,6 +197,7 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     robust(s, out, 20, v.travel_speed >= kFastTravelOn, v.travel_speed >= kFastTravelOff);
     robust(s, out, 21, v.slower_foot >= kFootMovingOn, v.slower_foot >= kFootMovingOff);
     robust(s, out, 22, v.feet_above_ground >= kFlightOn, v.feet_above_ground >= kFlightOff);
+    if (v.step_s > 0 && v.step_s < kQuickStepS && v.since_step_s < kQuickStepS) out |= DirectionCode{1} << kQuickStepBit;
     return out;
 }
 

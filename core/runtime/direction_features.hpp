@@ -23,9 +23,12 @@ inline constexpr int kDirectionFeatureCount = 12;
 inline constexpr int kGestureFeatureCount = 20;
 // And three gait features beyond them (bits 20-22): how fast the body travels for its size,
 // whether no foot is planted, a flight phase (the gait11 set, docs/design.md, "The gait11
-// set"). The tracker's features in all:
+// set"). Then one cadence feature (bit 23): quick steps, the last step shorter than a walk's
+// (the gait12 set, docs/design.md, "The gait12 set"). The tracker's features in all:
 inline constexpr int kGaitFeatureCount = 3;
-inline constexpr int kTrackerFeatureCount = kGestureFeatureCount + kGaitFeatureCount;
+inline constexpr int kCadenceFeatureCount = 1;
+inline constexpr int kQuickStepBit = kGestureFeatureCount + kGaitFeatureCount;
+inline constexpr int kTrackerFeatureCount = kQuickStepBit + kCadenceFeatureCount;
 // A frame's features, feature d as bit d; the twelve of the 51 are bits 0-11.
 using DirectionCode = std::uint32_t;
 inline constexpr DirectionCode kDirectionTwelveMask = (DirectionCode{1} << kDirectionFeatureCount) - 1;
@@ -52,12 +55,13 @@ inline constexpr std::array<std::string_view, kTrackerFeatureCount> kDirectionFe
                                                                                               "lhand_lowering",
                                                                                               "travelling_fast",
                                                                                               "no_foot_planted",
-                                                                                              "flight"};
+                                                                                              "flight",
+                                                                                              "quick_steps"};
 
 // Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
-// backward, and the three gait features, are their own mirror images.
+// backward, the three gait features and quick steps are their own mirror images.
 inline constexpr std::array<int, kTrackerFeatureCount> kDirectionMirror = {
-    1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16, 19, 18, 20, 21, 22};
+    1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16, 19, 18, 20, 21, 22, 23};
 
 // Windows (seconds) and thresholds (on, off) of the twelve features (docs/design.md).
 inline constexpr double kTurnWindowS = 1.0;                    // turning: the facing's change over this
@@ -89,6 +93,15 @@ inline constexpr float kFootMovingOn = 1.5f, kFootMovingOff = 1.2f;  // fl per s
 // foot point was over the trailing ground window (so a floor at any height serves).
 inline constexpr double kGroundWindowS = 1.0;
 inline constexpr float kFlightOn = 0.1f, kFlightOff = 0.05f;  // fl
+// Quick steps: a step is the leading foot (the ankle farther forward along the facing)
+// changing sides, a side counting once that foot is kStepSide ahead (the dead band is the
+// feature's hysteresis: the step's time, and so the feature, changes once a step); its time
+// is the instant the feet passed each other (between frames, interpolated). On while the
+// last step took less than kQuickStepS and the step under way has not lasted that long:
+// walking's steps take 0.5 s or more, running's less, a shuffling run's as well
+// (docs/design.md, "The gait12 set").
+inline constexpr float kStepSide = 0.1f;     // fl
+inline constexpr double kQuickStepS = 0.45;  // seconds
 
 // The quantities the features threshold, for one frame (for tests and calibration).
 struct DirectionValues {
@@ -106,6 +119,9 @@ struct DirectionValues {
     float travel_speed = 0;       // the root's horizontal speed over the travel window, fl/s
     float slower_foot = 0;        // the slower ankle's speed over the velocity window, fl/s
     float feet_above_ground = 0;  // the lowest foot point above the trailing ground, fl
+    float lead = 0;               // the left ankle ahead of the right along the facing, fl
+    double step_s = 0;            // the last step's duration, seconds (0: fewer than two steps yet)
+    double since_step_s = 0;      // seconds since the last step (0: no step yet)
 };
 
 class DirectionFeatureTracker {
@@ -139,6 +155,13 @@ private:
     RingCursor ring_;
     DirectionValues values_;
     DirectionCode state_ = 0;  // hysteresis state
+    // The steps (kept across frames, not in the ring): the frame number, the last frame's
+    // lead, the side of the leading foot (+1 left, -1 right, 0 not yet), when the feet last
+    // passed each other and when the last step was (frames, -1: not yet).
+    std::int64_t frame_ = 0;
+    float last_lead_ = 0;
+    int step_side_ = 0;
+    double passed_at_ = -1, stepped_at_ = -1;
 };
 
 }  // namespace kinedex

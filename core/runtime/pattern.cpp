@@ -14,6 +14,9 @@ static_assert(kGestureTwenty == (PatternCode{1} << kGestureFeatureCount) - 1);
 static_assert(kGaitFirstTrackerBit == kGestureFeatureCount && kGaitThree == (PatternCode{1} << kGaitFeatureCount) - 1);
 static_assert(kGaitSetCount == kGaitFirstBit + kGaitFeatureCount &&
               kGaitTravel == (PatternCode{1} << kGaitFirstBit) - 1);
+static_assert(kCadenceTrackerBit == kGaitFirstTrackerBit + kGaitFeatureCount && kCadenceBit == kGaitSetCount &&
+              kGait12SetCount == kGaitSetCount + kCadenceFeatureCount &&
+              kCadenceTrackerBit == kQuickStepBit);
 
 int feature_count(PatternFeatures set) {
     switch (set) {
@@ -25,6 +28,8 @@ int feature_count(PatternFeatures set) {
             return kGestureFeatureCount;
         case PatternFeatures::gait11:
             return kGaitSetCount;
+        case PatternFeatures::gait12:
+            return kGait12SetCount;
         case PatternFeatures::relational31:
             break;
     }
@@ -41,6 +46,11 @@ PatternCode region_mask(PatternFeatures set, FeatureSet region) {
     if (set == PatternFeatures::gait11) {
         // Travel (bits 4-7) and gait (8-10) lower, turning (0-3) mixed, upper all of them.
         constexpr PatternCode kRegion[kSetCount] = {0x7F0, 0x7FF, 0x0F};
+        return kRegion[r];
+    }
+    if (set == PatternFeatures::gait12) {
+        // As gait11's, quick steps (bit 11) lower.
+        constexpr PatternCode kRegion[kSetCount] = {0xFF0, 0xFFF, 0x0F};
         return kRegion[r];
     }
     int first = 0, count = kSetSize[r];
@@ -71,6 +81,8 @@ std::string_view feature_set_name(PatternFeatures set) {
             return "gestures20";
         case PatternFeatures::gait11:
             return "gait11";
+        case PatternFeatures::gait12:
+            return "gait12";
         case PatternFeatures::relational31:
             break;
     }
@@ -87,7 +99,7 @@ std::string_view pattern_feature_name(PatternFeatures set, int f) {
     if (set == PatternFeatures::directional51 && f >= kTemplateFeatureCount)
         return kDirectionFeatureNames[f - kTemplateFeatureCount];
     if (set == PatternFeatures::gestures20) return kDirectionFeatureNames[f];
-    if (set == PatternFeatures::gait11)
+    if (set == PatternFeatures::gait11 || set == PatternFeatures::gait12)
         return kDirectionFeatureNames[f < kGaitFirstBit ? f : f - kGaitFirstBit + kGaitFirstTrackerBit];
     if (set != PatternFeatures::relational31) return kTemplateFeatureNames[f];
     for (int s = 0; s < kSetCount; ++s) {

@@ -26,15 +26,17 @@ inline constexpr double kTemplateRate = 30.0;  // template columns per second (s
 // same tracker, docs/design.md, "The gestures20 set"); or gait11, the tracker's turning,
 // turned and travel features and three gait features (travelling fast for the body's size,
 // no foot planted, flight), without any of the hands' or the postures (docs/design.md, "The
-// gait11 set").
+// gait11 set"); or gait12, gait11 and quick steps (the last step shorter than a walk's,
+// docs/design.md, "The gait12 set").
 enum class PatternFeatures : std::uint8_t {
     relational31 = 0,
     templates39 = 1,
     directional51 = 2,
     gestures20 = 3,
-    gait11 = 4
+    gait11 = 4,
+    gait12 = 5
 };
-inline constexpr int kPatternFeatureSets = 5;
+inline constexpr int kPatternFeatureSets = 6;
 inline constexpr int kMaxPatternFeatures = 51;
 // One frame's features in a pattern's set, feature f as bit f.
 using PatternCode = std::uint64_t;
@@ -47,8 +49,11 @@ inline constexpr PatternCode kGaitTravel = 0xFF;
 inline constexpr int kGaitFirstTrackerBit = 20, kGaitFirstBit = 8;
 inline constexpr PatternCode kGaitThree = 0x7;
 inline constexpr int kGaitSetCount = 11;
+// gait12's: gait11's, then quick steps (the tracker's bit 23) as bit 11.
+inline constexpr int kCadenceTrackerBit = 23, kCadenceBit = 11;
+inline constexpr int kGait12SetCount = 12;
 int feature_count(PatternFeatures set);
-// "relational31", "templates39", "directional51", "gestures20", "gait11"
+// "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"
 std::string_view feature_set_name(PatternFeatures set);
 std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
 std::string_view pattern_feature_name(PatternFeatures set, int f);
@@ -58,7 +63,8 @@ std::string_view pattern_feature_name(PatternFeatures set, int f);
 // (F27-F39) (spec §6); in the 51, the hands' direction features are upper, turning and
 // travel mixed; in the 20, the hands' are upper, travel lower, turning mixed; in gait11,
 // travel and gait lower, turning mixed, and upper every feature (it has none of the upper
-// body's: so a region chosen never leaves a template without features).
+// body's: so a region chosen never leaves a template without features); gait12 as gait11,
+// quick steps lower.
 PatternCode region_mask(PatternFeatures set, FeatureSet region);
 
 // The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
@@ -66,7 +72,8 @@ std::uint32_t combined_code(const FrameCodes& c);
 
 // One frame's codes in every set, as the per-frame path hands them to patterns: the 31,
 // the 39, and the direction tracker's features (its first twelve are bits 39-50 of the 51's
-// code; its first twenty are the gestures20 code; gait11's are its bits 0-7 and 20-22).
+// code; its first twenty are the gestures20 code; gait11's are its bits 0-7 and 20-22;
+// gait12's those and its bit 23).
 struct PatternFrame {
     PatternCode relational31 = 0, templates39 = 0, directions = 0;
     PatternCode code(PatternFeatures set) const {
@@ -78,11 +85,16 @@ struct PatternFrame {
             case PatternFeatures::gestures20:
                 return directions & kGestureTwenty;
             case PatternFeatures::gait11:
-                return (directions & kGaitTravel) | (directions >> kGaitFirstTrackerBit & kGaitThree) << kGaitFirstBit;
+                return gait11();
+            case PatternFeatures::gait12:
+                return gait11() | (directions >> kCadenceTrackerBit & 1) << kCadenceBit;
             case PatternFeatures::relational31:
                 break;
         }
         return relational31;
+    }
+    PatternCode gait11() const {
+        return (directions & kGaitTravel) | (directions >> kGaitFirstTrackerBit & kGaitThree) << kGaitFirstBit;
     }
 };
 
