@@ -313,7 +313,10 @@ TEST(GaitFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
                      compute_template_features(poses, units),
                      {},
                      compute_direction_features(poses, units)};
-    const Index built = build_index({m});
+    // Without gait12's STP1 (written after GAI1): GAI1 last.
+    Index built = build_index({m});
+    built.has_steps = false;
+    built.steps.clear();
     const Index index = decode_index("gait.kdx", encode_index(built));
     ASSERT_TRUE(index.has_gait);
     const std::vector<PatternCode> eleven = pattern_codes(PatternFeatures::gait11, poses, units);
