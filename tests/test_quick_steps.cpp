@@ -164,7 +164,20 @@ sim::Session step_session(std::uint64_t seed) {
     return sim::make_session(spec);
 }
 
-// The sim's jogs step faster than 0.45 s, its walks slower, and nothing in place steps.
+// A sim walk's or jog's step time, from the sim's definition: a stride of 1.1 s (walk) or
+// 0.7 s (jog) over the performance's speed, which also divides its nominal duration (2.4 s,
+// 2.1 s) into the label's; 0 for the other actions.
+double sim_step_seconds(const sim::Label& l, double fps) {
+    const double seconds = (l.end - l.start) / fps;
+    if (l.action == sim::Action::walk) return 0.55 * seconds / 2.4;
+    if (l.action == sim::Action::jog) return 0.35 * seconds / 2.1;
+    return 0;
+}
+
+// The sim's jogs (0.28-0.44 s a step) step quickly, its walks of 0.5 s a step or slower
+// (of 0.44-0.69 s) and nothing in place do not: a walk nearer 0.45 s may, the sim's left and
+// right steps not quite equal.
+constexpr double kSimSlowWalkS = 0.5;
 TEST(QuickSteps, SimJogsStepQuicklyWalksAndActionsInPlaceDoNot) {
     for (std::uint64_t seed : {1, 2, 3, 4}) {
         const sim::Session s = step_session(seed);
@@ -176,17 +189,20 @@ TEST(QuickSteps, SimJogsStepQuicklyWalksAndActionsInPlaceDoNot) {
             for (int f = l.start; f < l.end; ++f) quick += (codes[f] & kQuick) != 0;
             const int n = l.end - l.start;
             const std::string what = std::string(sim::action_name(l.action)) + " seed " + std::to_string(seed);
-            if (l.action == sim::Action::jog)
+            const double step = sim_step_seconds(l, s.motion.fps);
+            if (l.action == sim::Action::jog) {
                 EXPECT_GE(quick, n / 2) << what;
-            else
-                EXPECT_EQ(quick, 0) << what;
+            } else if (l.action != sim::Action::walk || step >= kSimSlowWalkS) {
+                EXPECT_EQ(quick, 0) << what << ", steps of " << step << " s";
+            }
         }
     }
 }
 
 // Patterns in gait12 learned on performers 1 and 2's jogs (performer 2 jogs too slowly for
 // travelling_fast, test_gait_features.cpp, but steps quickly), the other actions as
-// negatives: on performer 3 the live stream fires exactly what search finds, and only on jogs.
+// negatives: on performer 3 the live stream fires exactly what search finds, and only on jogs
+// (or a walk stepping as quickly).
 TEST(QuickSteps, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
     std::vector<std::vector<PatternCode>> ex, neg;
     for (std::uint64_t seed : {1, 2}) {
@@ -205,7 +221,11 @@ TEST(QuickSteps, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
         const auto label = std::find_if(held.labels.begin(), held.labels.end(),
                                         [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
         ASSERT_NE(label, held.labels.end()) << "a fire outside any action, frame " << frame;
-        EXPECT_EQ(label->action, sim::Action::jog) << "at frame " << frame;
+        // A jog, or a walk stepping as quickly as one (the sim's fastest: the test above).
+        if (label->action != sim::Action::jog) {
+            EXPECT_TRUE(label->action == sim::Action::walk && sim_step_seconds(*label, held.motion.fps) < kQuickStepS)
+                << sim::action_name(label->action) << " at frame " << frame;
+        }
         on_jogs += label->action == sim::Action::jog;
     }
     EXPECT_GE(on_jogs, 3) << "of the four jogs";
