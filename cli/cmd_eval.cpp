@@ -221,7 +221,8 @@ Command add_eval_command(CLI::App& app) {
     cmd->add_option("--features", *features,
                     "Feature set of the patterns: relational31, templates39, directional51, gestures20, gait11, gait12, or auto "
                     "(as kinedex learn chooses: per class, from the training actors)")
-        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
+        ->check(
+            CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
     auto kind = std::make_shared<std::string>("template");
     cmd->add_option("--kind", *kind,
                     "Kind of the patterns: template (the default, as kinedex learn's) or auto (as kinedex learn "

@@ -379,7 +379,8 @@ Command add_learn_command(CLI::App& app) {
                     "travel direction, a hand over the head, waving), or auto (default: chosen from the examples' "
                     "performers when they have "
                     "several, docs/patterns.md; else relational31 with --negative, templates39 from examples alone)")
-        ->check(CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
+        ->check(
+            CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
     cmd->add_option(
            "--negative", a->negatives,
            "A clip of another action, one per flag (repeat it): a template's null-rejection threshold, a segment "

@@ -103,7 +103,8 @@ void bind_patterns(py::module_& m) {
                 return p.motion_template() ? std::string(feature_set_name(p.motion_template()->features))
                                            : std::string(kSetNames[static_cast<int>(p.segment_pattern()->set)]);
             },
-            "A template's feature set (relational31, templates39, directional51, gestures20, gait11, gait12), or a segment "
+            "A template's feature set (relational31, templates39, directional51, gestures20, gait11, gait12), or a "
+            "segment "
             "pattern's "
             "(lower, "
             "upper, mixed).")

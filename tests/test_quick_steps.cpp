@@ -58,8 +58,8 @@ Pose feet_apart(float lead) {
 
 // Stepping: the lead swung as amplitude * cos(pi t / step) for `seconds`, so that the feet
 // pass each other every `step` seconds from step / 2 on; then held where it was.
-std::vector<DirectionCode> stepping(double fps, const Placement& at, double step, double seconds,
-                                    double held = 0, float amplitude = 0.8f, DirectionValues* last = nullptr) {
+std::vector<DirectionCode> stepping(double fps, const Placement& at, double step, double seconds, double held = 0,
+                                    float amplitude = 0.8f, DirectionValues* last = nullptr) {
     DirectionFeatureTracker tracker(body_units(at(t_pose()).data()), fps);
     std::vector<DirectionCode> out;
     const int frames = static_cast<int>(std::lround((seconds + held) * fps));
@@ -76,8 +76,10 @@ std::vector<DirectionCode> stepping(double fps, const Placement& at, double step
 int on_from(const std::vector<DirectionCode>& codes, int until) {
     int first = -1;
     for (int f = 0; f < until; ++f) {
-        if (codes[f] == 0) first = -1;
-        else if (first < 0) first = f;
+        if (codes[f] == 0)
+            first = -1;
+        else if (first < 0)
+            first = f;
     }
     return first;
 }

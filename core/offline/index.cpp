@@ -144,8 +144,7 @@ std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames) {
 
 std::vector<TemplateRun> step_runs(std::span<const DirectionCode> frames) {
     std::vector<DirectionCode> one(frames.begin(), frames.end());
-    for (DirectionCode& c : one)
-        c = c >> kQuickStepBit & ((DirectionCode{1} << kCadenceFeatureCount) - 1);
+    for (DirectionCode& c : one) c = c >> kQuickStepBit & ((DirectionCode{1} << kCadenceFeatureCount) - 1);
     return runs_of(std::span<const DirectionCode>(one));
 }
 

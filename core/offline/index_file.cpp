@@ -265,8 +265,8 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait +
-                          index.has_steps;
+    std::uint32_t count =
+        1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait + index.has_steps;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     seal(w, 0);
