@@ -63,11 +63,11 @@ def make_library():
 
 
 class Server:
-    def __init__(self, *args):
+    def __init__(self, *args, env=None):
         self.err_path = os.path.join(WORK, f"serve-{time.monotonic_ns()}.err")
         self.err = open(self.err_path, "w")
         self.proc = subprocess.Popen([KINEDEX, "serve", "--port", "0", *args], cwd=WORK, stdout=subprocess.PIPE,
-                                     stderr=self.err, text=True)
+                                     stderr=self.err, text=True, env=env)
         line = self.proc.stdout.readline()
         found = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32}) ", line)
         if not found:
@@ -730,11 +730,22 @@ def case_hostile():
         server.stop()
 
 
+def small_asan_quarantine():
+    """The environment with AddressSanitizer's quarantine cut to 16 MB (from 256). An ASan build keeps the
+    blocks the program frees there before reusing them, so the server's resident memory would count up to
+    256 MB the program gave back; with a small one the figure is the program's (plus ASan's shadow and red
+    zones). Other builds ignore the variable, so the bound stays the Release build's."""
+    env = dict(os.environ)
+    env["ASAN_OPTIONS"] = ":".join(o for o in (env.get("ASAN_OPTIONS", ""), "quarantine_size_mb=16") if o)
+    return env
+
+
 def case_limits():
     """Recording length (--record-limit) under a replay as fast as it goes; pattern size on load; one pattern
     reader (search and replay refuse the same osc field); the --bind warning."""
     make_small_library()
-    server = Server("--replay", "teach_1.bvh", "--speed", "max", "--loop", "--record-limit", "2")
+    server = Server("--replay", "teach_1.bvh", "--speed", "max", "--loop", "--record-limit", "2",
+                    env=small_asan_quarantine())
     try:
         time.sleep(0.5)
         status, _ = server.post("api/record/start")
