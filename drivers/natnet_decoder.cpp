@@ -219,19 +219,21 @@ Fault walk_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, N
 struct OwnedSkeletons final : NatNetModelReader {
     std::vector<NatNetSkeletonDescription>& out;
     explicit OwnedSkeletons(std::vector<NatNetSkeletonDescription>& to) : out(to) {}
-    void skeleton(const NatNetSkeletonView& s) override {
-        NatNetSkeletonDescription d;
-        d.name = s.name;
-        d.id = s.id;
-        for (int b = 0; b < s.bone_count; ++b) {
-            const NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
-            d.bones.push_back({std::string(v.name), v.id, v.parent, v.offset});
-        }
-        out.push_back(std::move(d));
-    }
+    void skeleton(const NatNetSkeletonView& s) override { out.push_back(owned_description(s)); }
 };
 
 }  // namespace
+
+NatNetSkeletonDescription owned_description(const NatNetSkeletonView& s) {
+    NatNetSkeletonDescription d;
+    d.name = s.name;
+    d.id = s.id;
+    for (int b = 0; b < s.bone_count; ++b) {
+        const NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
+        d.bones.push_back({std::string(v.name), v.id, v.parent, v.offset});
+    }
+    return d;
+}
 
 Fault parse_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, NatNetModel& out) {
     out = {};

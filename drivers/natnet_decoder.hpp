@@ -94,6 +94,8 @@ struct NatNetSkeletonView {
     int bone_count = 0;
     std::array<NatNetBoneView, kNatNetMaxBones> bones;
 };
+// A skeleton read in place, as a description that owns its names (set-up: allocates).
+NatNetSkeletonDescription owned_description(const NatNetSkeletonView& s);
 // Whoever reads the skeletons of a NAT_MODELDEF as they are read (read_natnet_model).
 class NatNetModelReader {
 public:

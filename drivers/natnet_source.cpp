@@ -569,13 +569,7 @@ void NatNetSource::take_model(std::span<const std::uint8_t> packet) {
 void NatNetSource::take_skeleton(const NatNetSkeletonView& s) {
     if (!options_.skeleton.empty() || followed(s.id) || refused(s.id)) return;
     if (can_add_performer()) {  // while waiting (the opening thread): a follower made now
-        NatNetSkeletonDescription d;
-        d.name = s.name;
-        d.id = s.id;
-        for (int b = 0; b < s.bone_count; ++b) {
-            const NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
-            d.bones.push_back({std::string(v.name), v.id, v.parent, v.offset});
-        }
+        const NatNetSkeletonDescription d = owned_description(s);
         try {
             add_performer(std::unique_ptr<NatNetSource>(new NatNetSource(*this, d)));
         } catch (const Error&) {  // bones that make no humanoid

@@ -445,14 +445,10 @@ TEST_P(DirectionSets, TheLiveStageAllocatesNothingPerFrame) {
 
 TEST(DirectionFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     const sim::Session s = turning_session(5);
-    RigMap rig = map_rig(s.motion.skeleton, "sim");
-    const Poses poses = compute_poses(s.motion, rig);
-    const BodyUnits units = rest_body_units(s.motion.skeleton, rig);
-    MotionFeatures m{{"turns", s.motion.frames, s.motion.fps},
-                     compute_features(poses, units),
-                     compute_template_features(poses, units),
-                     {},
-                     compute_direction_features(poses, units)};
+    const IndexedMotion indexed = indexed_motion(s.motion, "turns");
+    const Poses& poses = indexed.poses;
+    const BodyUnits& units = indexed.units;
+    MotionFeatures m = indexed.features;
     const Index index = decode_index("turns.kdx", encode_index(build_index({m})));
     ASSERT_TRUE(index.has_directions);
     EXPECT_EQ(pattern_frames_of(index, 0, PatternFeatures::directional51),
@@ -656,14 +652,10 @@ TEST(GestureFeatures, LearnedGesturesFireLiveAsOffline) {
 // HND1 (as written before it), which still answers the 51 and says to rebuild for the 20.
 TEST(GestureFeatures, TheIndexKeepsTheHandFeaturesBesideTheTwelve) {
     const sim::Session s = turning_session(5);
-    RigMap rig = map_rig(s.motion.skeleton, "sim");
-    const Poses poses = compute_poses(s.motion, rig);
-    const BodyUnits units = rest_body_units(s.motion.skeleton, rig);
-    MotionFeatures m{{"turns", s.motion.frames, s.motion.fps},
-                     compute_features(poses, units),
-                     compute_template_features(poses, units),
-                     {},
-                     compute_direction_features(poses, units)};
+    const IndexedMotion indexed = indexed_motion(s.motion, "turns");
+    const Poses& poses = indexed.poses;
+    const BodyUnits& units = indexed.units;
+    const MotionFeatures& m = indexed.features;
     // Without gait11's GAI1 and gait12's STP1 (written after HND1): the file as h-index wrote
     // it, HND1 last.
     Index built = build_index({m});

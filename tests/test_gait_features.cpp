@@ -305,14 +305,10 @@ TEST(GaitFeatures, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
 // from the poses; an index without GAI1 (written before it) says to rebuild.
 TEST(GaitFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     const sim::Session s = gait_session(5);
-    RigMap rig = map_rig(s.motion.skeleton, "sim");
-    const Poses poses = compute_poses(s.motion, rig);
-    const BodyUnits units = rest_body_units(s.motion.skeleton, rig);
-    MotionFeatures m{{"gait", s.motion.frames, s.motion.fps},
-                     compute_features(poses, units),
-                     compute_template_features(poses, units),
-                     {},
-                     compute_direction_features(poses, units)};
+    const IndexedMotion indexed = indexed_motion(s.motion, "gait");
+    const Poses& poses = indexed.poses;
+    const BodyUnits& units = indexed.units;
+    const MotionFeatures& m = indexed.features;
     // Without gait12's STP1 (written after GAI1): GAI1 last.
     Index built = build_index({m});
     built.has_steps = false;

@@ -810,6 +810,17 @@ struct HandshakeOnly {
     }
 };
 
+// Opens the source while `first` is sent every 20 ms: the opening waits for a frame.
+void connect_while_sending(drivers::NatNetSource& source, sim::UdpSender& sender, const Bytes& first) {
+    std::jthread sending([&](std::stop_token stop) {
+        while (!stop.stop_requested()) {
+            sender.send(first);
+            std::this_thread::sleep_for(20ms);
+        }
+    });
+    source.connect({});
+}
+
 TEST(NatNetSource, ReceivingDecodingAndNumberingAllocateNothing) {
     const sim::NatNetPerformer perf(vmc_of(sim_motion(3, 15)), true);
     ASSERT_GE(perf.frames(), 301);
@@ -821,15 +832,7 @@ TEST(NatNetSource, ReceivingDecodingAndNumberingAllocateNothing) {
     std::vector<Bytes> packets;
     for (int i = 0; i < 301; ++i) packets.push_back(sim::natnet_frame_packet(perf.frame(i), i, 10 + i / 120.0, layout));
     sim::UdpSender sender("127.0.0.1", source.port());
-    std::jthread first([&](std::stop_token stop) {
-        while (!stop.stop_requested()) {
-            sender.send(packets[0]);
-            std::this_thread::sleep_for(20ms);
-        }
-    });
-    source.connect({});
-    first.request_stop();
-    first.join();
+    connect_while_sending(source, sender, packets[0]);
     const RunAllocations run =
         allocations_while_running(source, packets.size(), [&](std::size_t i) { sender.send(packets[i]); });
     EXPECT_EQ(run.frames, 301);
@@ -942,15 +945,7 @@ TEST(NatNetSource, ALateSkeletonWithALongNameIsTakenInWithoutAllocating) {
                                                    layout, i == kWalksIn ? 0x02 : 0));
     }
     sim::UdpSender sender("127.0.0.1", source.port());
-    std::jthread early([&](std::stop_token stop) {
-        while (!stop.stop_requested()) {
-            sender.send(packets[0]);
-            std::this_thread::sleep_for(20ms);
-        }
-    });
-    source.connect({});
-    early.request_stop();
-    early.join();
+    connect_while_sending(source, sender, packets[0]);
     EXPECT_EQ(source.performers(), 1);
     const int asked_at_opening = motive.model_requests.load();
     const RunAllocations run = allocations_while_running(source, packets.size(), [&](std::size_t i) {

@@ -242,14 +242,10 @@ TEST(QuickSteps, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
 // section, reads, answers gait11 and says to rebuild for gait12.
 TEST(QuickSteps, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     const sim::Session s = step_session(5);
-    RigMap rig = map_rig(s.motion.skeleton, "sim");
-    const Poses poses = compute_poses(s.motion, rig);
-    const BodyUnits units = rest_body_units(s.motion.skeleton, rig);
-    MotionFeatures m{{"steps", s.motion.frames, s.motion.fps},
-                     compute_features(poses, units),
-                     compute_template_features(poses, units),
-                     {},
-                     compute_direction_features(poses, units)};
+    const IndexedMotion indexed = indexed_motion(s.motion, "steps");
+    const Poses& poses = indexed.poses;
+    const BodyUnits& units = indexed.units;
+    const MotionFeatures& m = indexed.features;
     const Index built = build_index({m});
     const Index index = decode_index("steps.kdx", encode_index(built));
     ASSERT_TRUE(index.has_steps);

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "kinedex/core/offline/error.hpp"
+#include "kinedex/core/offline/rig_map.hpp"
 #include "kinedex/core/runtime/feature_names.hpp"
 
 namespace kinedex::test {
@@ -120,6 +121,17 @@ CliRun run_kinedex(const std::string& args) {
     r.err.assign(std::istreambuf_iterator<char>(in), {});
     fs::remove(err);
     return r;
+}
+
+IndexedMotion indexed_motion(const Motion& motion, const std::string& name) {
+    const RigMap rig = map_rig(motion.skeleton, "sim");
+    IndexedMotion m{compute_poses(motion, rig), rest_body_units(motion.skeleton, rig), {}};
+    m.features = {{name, motion.frames, motion.fps},
+                  compute_features(m.poses, m.units),
+                  compute_template_features(m.poses, m.units),
+                  {},
+                  compute_direction_features(m.poses, m.units)};
+    return m;
 }
 
 }  // namespace kinedex::test

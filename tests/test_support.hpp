@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/joints.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
@@ -36,6 +37,15 @@ bool bit(const FrameCodes& c, const char* feature);
 // Random feature streams with few distinct codes (so that queries find many hits), and
 // runs of the 39 features, of 50 to 449 frames each.
 std::vector<MotionFeatures> random_motions(std::mt19937& rng, int count);
+
+// A motion mapped as the sim's rig: its poses, body units and every feature an index
+// stores (the set-up of each feature set's index test).
+struct IndexedMotion {
+    Poses poses;
+    BodyUnits units;
+    MotionFeatures features;
+};
+IndexedMotion indexed_motion(const Motion& motion, const std::string& name);
 
 // A folder for scratch files, one per name and process (NAME_PID in the temp folder),
 // made on first use and removed when the tests end.
