@@ -22,7 +22,7 @@ std::vector<Row> rows_of(const MotionTemplate& t) {
     std::vector<Row> rows(t.quantized.size());
     for (std::size_t i = 0; i < rows.size(); ++i)
         for (int f = 0; f < feature_count(t.features); ++f) {
-            if (t.quantized[i][f] != 2) rows[i].care |= PatternCode{1} << f;
+            if (t.quantized[i][f] != kGrayQuantized) rows[i].care |= PatternCode{1} << f;
             if (t.quantized[i][f] == 1) rows[i].value |= PatternCode{1} << f;
         }
     return rows;

@@ -12,6 +12,7 @@
 // real learn (pattern_choice.cpp).
 #pragma once
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,9 @@
 namespace kinedex {
 
 using FeatureTally = std::array<float, kMaxPatternFeatures>;
+
+// A gray ("don't care") entry of MotionTemplate::quantized, as quantize() writes it.
+inline constexpr std::uint8_t kGrayQuantized = 2;
 
 // A clip's best match to a template, per feature: the weighted mismatches along it, and
 // the template's specified entries per feature (the distance's denominator).

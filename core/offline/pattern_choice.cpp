@@ -226,7 +226,7 @@ std::optional<Candidate> column_candidate(const Candidate& every, const ColumnCo
     PatternCode specified = 0;
     for (const auto& row : every.final.quantized)
         for (int f = 0; f < feature_count(set); ++f)
-            if (row[f] != 2) specified |= PatternCode{1} << f;
+            if (row[f] != kGrayQuantized) specified |= PatternCode{1} << f;
     const PatternCode columns = choose_columns(evidence);
     if (columns == 0 || columns == specified) return std::nullopt;
     Candidate k;
