@@ -66,6 +66,22 @@ std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m, Templat
     return sink.fired;
 }
 
+Pattern learn_sim_action(const std::string& name, const std::vector<sim::Session>& sessions, sim::Action action,
+                         PatternFeatures set) {
+    std::vector<std::vector<PatternCode>> ex, neg;
+    for (const sim::Session& s : sessions) {
+        const auto codes = offline_codes(s.motion, set);
+        for (const sim::Label& l : s.labels)
+            (l.action == action ? ex : neg).push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
+    }
+    return learn_pattern(name, ex, neg, in_set(set));
+}
+
+std::vector<sim::Label>::const_iterator label_of_fire(const sim::Session& s, std::int64_t frame) {
+    return std::find_if(s.labels.begin(), s.labels.end(),
+                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+}
+
 // Patterns learned from sim performers 1-3, with their other actions as negatives: five
 // actions in the 31-feature set, then the same five in the 39-feature set ("squat39").
 const std::vector<Pattern>& sim_patterns() {

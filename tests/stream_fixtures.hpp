@@ -2,6 +2,7 @@
 // patterns, the offline search's fire frames, and a sink that records triggers.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -9,6 +10,7 @@
 #include "kinedex/core/runtime/gated_template.hpp"
 #include "kinedex/core/runtime/pattern.hpp"
 #include "kinedex/core/runtime/skeleton.hpp"
+#include "kinedex/sim/humanoid.hpp"
 #include "kinedex/stream/sink.hpp"
 
 namespace kinedex::test {
@@ -34,6 +36,13 @@ std::vector<Fire> offline_fires(const std::vector<Pattern>& ps, const Motion& m,
 // What a full-speed replay through the pipeline fires, sorted.
 std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m,
                                TemplateGating gating = TemplateGating::exhaustive);
+// A template of one action learned in `set` from sim sessions' labelled takes of it, the
+// other actions as negatives (the sim's 120 Hz decimated to the template rate).
+Pattern learn_sim_action(const std::string& name, const std::vector<sim::Session>& sessions, sim::Action action,
+                         PatternFeatures set);
+// The label a fire at `frame` belongs to: the action it falls in, or ends at most 30 frames
+// (a quarter second) before; labels.end() when none.
+std::vector<sim::Label>::const_iterator label_of_fire(const sim::Session& s, std::int64_t frame);
 // Motion templates learned from sim performers 1-3 (five actions, in the 31 and the 39).
 const std::vector<Pattern>& sim_patterns();
 // Segment patterns from sim performer 1's labelled actions.

@@ -379,25 +379,16 @@ TEST(DirectionFeatures, SimWalksTurningLeftAndRight) {
 // negatives): on performer 4 the live stream fires exactly what search finds, the left
 // pattern on left turns only, the right on right turns only.
 TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
-    std::vector<std::vector<PatternCode>> ex[2], neg[2];
     const sim::Action turns[2] = {sim::Action::walk_turn_left, sim::Action::walk_turn_right};
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        const sim::Session s = turning_session(seed);
-        const auto codes = offline_codes(s.motion, PatternFeatures::directional51);
-        for (const sim::Label& l : s.labels) {
-            const auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
-            for (int t = 0; t < 2; ++t) (l.action == turns[t] ? ex[t] : neg[t]).push_back(cols);
-        }
-    }
-    const std::vector<Pattern> ps = {learn_pattern("left", ex[0], neg[0], in_set(PatternFeatures::directional51)),
-                                     learn_pattern("right", ex[1], neg[1], in_set(PatternFeatures::directional51))};
+    const std::vector<sim::Session> sessions = {turning_session(1), turning_session(2), turning_session(3)};
+    const std::vector<Pattern> ps = {learn_sim_action("left", sessions, turns[0], PatternFeatures::directional51),
+                                     learn_sim_action("right", sessions, turns[1], PatternFeatures::directional51)};
     const sim::Session held = turning_session(4);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
     int on_side = 0;
     for (const auto& [pattern, frame] : offline) {
-        const auto label = std::find_if(held.labels.begin(), held.labels.end(),
-                                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+        const auto label = label_of_fire(held, frame);
         ASSERT_NE(label, held.labels.end()) << "a fire outside any action, frame " << frame;
         EXPECT_EQ(label->action, turns[pattern]) << ps[pattern].name << " at frame " << frame;
         on_side += label->action == turns[pattern];
@@ -623,25 +614,16 @@ TEST(GestureFeatures, SimRaisesAndWavesByTheHandLevels) {
 // finds, bit for bit the same codes offline and live.
 TEST(GestureFeatures, LearnedGesturesFireLiveAsOffline) {
     const sim::Action actions[3] = {sim::Action::arms_raised, sim::Action::wave, sim::Action::walk_turn_left};
-    std::vector<std::vector<PatternCode>> ex[3], neg[3];
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        const sim::Session s = turning_session(seed);
-        const auto codes = offline_codes(s.motion, PatternFeatures::gestures20);
-        for (const sim::Label& l : s.labels) {
-            const auto cols = decimate(std::span(codes).subspan(l.start, l.end - l.start), 4);
-            for (int a = 0; a < 3; ++a) (l.action == actions[a] ? ex[a] : neg[a]).push_back(cols);
-        }
-    }
+    const std::vector<sim::Session> sessions = {turning_session(1), turning_session(2), turning_session(3)};
     std::vector<Pattern> ps;
-    for (int a = 0; a < 3; ++a)
-        ps.push_back(learn_pattern(sim::action_name(actions[a]), ex[a], neg[a], in_set(PatternFeatures::gestures20)));
+    for (const sim::Action a : actions)
+        ps.push_back(learn_sim_action(std::string(sim::action_name(a)), sessions, a, PatternFeatures::gestures20));
     const sim::Session held = turning_session(4);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
     int right = 0;
     for (const auto& [pattern, frame] : offline) {
-        const auto label = std::find_if(held.labels.begin(), held.labels.end(),
-                                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+        const auto label = label_of_fire(held, frame);
         right += label != held.labels.end() && label->action == actions[pattern];
     }
     EXPECT_GE(right, 4) << "of the six actions";

@@ -273,22 +273,14 @@ TEST(GaitFeatures, SimJogsTravelFastWithFewerFeetPlantedThanWalksAndJumpsFly) {
 // performer 2 jogs too slowly for travelling_fast, the test above):
 // on performer 4 the live stream fires exactly what search finds, and only on jogs.
 TEST(GaitFeatures, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
-    std::vector<std::vector<PatternCode>> ex, neg;
-    for (std::uint64_t seed : {1, 3}) {
-        const sim::Session s = gait_session(seed);
-        const auto codes = offline_codes(s.motion, PatternFeatures::gait11);
-        for (const sim::Label& l : s.labels)
-            (l.action == sim::Action::jog ? ex : neg)
-                .push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
-    }
-    const std::vector<Pattern> ps = {learn_pattern("jog", ex, neg, in_set(PatternFeatures::gait11))};
+    const std::vector<Pattern> ps = {
+        learn_sim_action("jog", {gait_session(1), gait_session(3)}, sim::Action::jog, PatternFeatures::gait11)};
     const sim::Session held = gait_session(4);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
     int on_jogs = 0;
     for (const auto& [pattern, frame] : offline) {
-        const auto label = std::find_if(held.labels.begin(), held.labels.end(),
-                                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+        const auto label = label_of_fire(held, frame);
         ASSERT_NE(label, held.labels.end()) << "a fire outside any action, frame " << frame;
         EXPECT_EQ(label->action, sim::Action::jog) << "at frame " << frame;
         on_jogs += label->action == sim::Action::jog;

@@ -206,22 +206,14 @@ TEST(QuickSteps, SimJogsStepQuicklyWalksAndActionsInPlaceDoNot) {
 // negatives: on performer 3 the live stream fires exactly what search finds, and only on jogs
 // (or a walk stepping as quickly).
 TEST(QuickSteps, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
-    std::vector<std::vector<PatternCode>> ex, neg;
-    for (std::uint64_t seed : {1, 2}) {
-        const sim::Session s = step_session(seed);
-        const auto codes = offline_codes(s.motion, PatternFeatures::gait12);
-        for (const sim::Label& l : s.labels)
-            (l.action == sim::Action::jog ? ex : neg)
-                .push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
-    }
-    const std::vector<Pattern> ps = {learn_pattern("jog", ex, neg, in_set(PatternFeatures::gait12))};
+    const std::vector<Pattern> ps = {
+        learn_sim_action("jog", {step_session(1), step_session(2)}, sim::Action::jog, PatternFeatures::gait12)};
     const sim::Session held = step_session(3);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
     int on_jogs = 0;
     for (const auto& [pattern, frame] : offline) {
-        const auto label = std::find_if(held.labels.begin(), held.labels.end(),
-                                        [&](const sim::Label& l) { return frame >= l.start && frame < l.end + 30; });
+        const auto label = label_of_fire(held, frame);
         ASSERT_NE(label, held.labels.end()) << "a fire outside any action, frame " << frame;
         // A jog, or a walk stepping as quickly as one (the sim's fastest: the test above).
         if (label->action != sim::Action::jog) {
