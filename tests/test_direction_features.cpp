@@ -42,26 +42,6 @@ DirectionCode D(std::string_view name) {
     return 0;
 }
 
-// A rigid placement: turned by `yaw` radians about the vertical through the origin (+ from
-// +z towards +x, the T-pose's left), scaled, then moved.
-struct Placement {
-    float yaw = 0, scale = 1;
-    Vec3 offset;
-    Vec3 operator()(Vec3 p) const {
-        const float c = std::cos(yaw), s = std::sin(yaw);
-        const Vec3 r{c * p.x + s * p.z, p.y, -s * p.x + c * p.z};
-        return r * scale + offset;
-    }
-    Pose operator()(const Pose& p) const {
-        Pose out;
-        for (std::size_t j = 0; j < kJointCount; ++j) out[j] = (*this)(p[j]);
-        return out;
-    }
-};
-
-// The placements every expectation must survive.
-const Placement kPlacements[] = {{0, 1, {}}, {2.1f, 1, {3, 0, -4}}, {-0.7f, 1.6f, {-1, 0.2f, 2}}, {kPi, 0.7f, {}}};
-
 // Each frame's codes among `features` (by default the 51's twelve), the frames given by
 // frame(f) (a pose) at fps, under a placement.
 template <class Frame>

@@ -37,23 +37,6 @@ DirectionCode G(std::string_view name) {
 }
 const DirectionCode kGait = G("travelling_fast") | G("no_foot_planted") | G("flight");
 
-// Turned by `yaw` about the vertical, scaled, moved.
-struct Placement {
-    float yaw = 0, scale = 1;
-    Vec3 offset;
-    Pose operator()(const Pose& p) const {
-        const float c = std::cos(yaw), s = std::sin(yaw);
-        Pose out;
-        for (std::size_t j = 0; j < kJointCount; ++j) {
-            const Vec3 q = p[j];
-            out[j] = Vec3{c * q.x + s * q.z, q.y, -s * q.x + c * q.z} * scale + offset;
-        }
-        return out;
-    }
-};
-const Placement kPlacements[] = {
-    {0, 1, {}}, {2.1f, 1, {3, 0, -4}}, {-0.7f, 1.6f, {-1, 0.2f, 2}}, {std::numbers::pi_v<float>, 0.7f, {}}};
-
 // Each frame's gait features of the poses frame(f) at fps under a placement.
 template <class Frame>
 std::vector<DirectionCode> gait(int frames, double fps, const Placement& at, Frame&& frame,

@@ -29,23 +29,6 @@ namespace {
 constexpr float kFemur = 0.43f;  // the T-pose's hip to knee
 constexpr DirectionCode kQuick = DirectionCode{1} << kQuickStepBit;
 
-// Turned by `yaw` about the vertical, scaled, moved.
-struct Placement {
-    float yaw = 0, scale = 1;
-    Vec3 offset;
-    Pose operator()(const Pose& p) const {
-        const float c = std::cos(yaw), s = std::sin(yaw);
-        Pose out;
-        for (std::size_t j = 0; j < kJointCount; ++j) {
-            const Vec3 q = p[j];
-            out[j] = Vec3{c * q.x + s * q.z, q.y, -s * q.x + c * q.z} * scale + offset;
-        }
-        return out;
-    }
-};
-const Placement kPlacements[] = {
-    {0, 1, {}}, {2.1f, 1, {3, 0, -4}}, {-0.7f, 1.6f, {-1, 0.2f, 2}}, {std::numbers::pi_v<float>, 0.7f, {}}};
-
 // The T-pose with the left foot (ankle and toes) `lead` femur lengths ahead of the right
 // along the facing, half of it each way.
 Pose feet_apart(float lead) {

@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <numbers>
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
@@ -49,6 +51,21 @@ Pose t_pose() {
     p[rfingers] = {-0.92f, 1.5f, 0};
     return p;
 }
+
+Vec3 Placement::operator()(Vec3 p) const {
+    const float c = std::cos(yaw), s = std::sin(yaw);
+    const Vec3 r{c * p.x + s * p.z, p.y, -s * p.x + c * p.z};
+    return r * scale + offset;
+}
+
+Pose Placement::operator()(const Pose& p) const {
+    Pose out;
+    for (std::size_t j = 0; j < kJointCount; ++j) out[j] = (*this)(p[j]);
+    return out;
+}
+
+const Placement kPlacements[4] = {
+    {0, 1, {}}, {2.1f, 1, {3, 0, -4}}, {-0.7f, 1.6f, {-1, 0.2f, 2}}, {std::numbers::pi_v<float>, 0.7f, {}}};
 
 FrameCodes features_of(const Pose& p) {
     FeatureTracker tracker(body_units(t_pose().data()), 120.0);

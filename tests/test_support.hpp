@@ -30,6 +30,18 @@ using Pose = std::array<Vec3, kJointCount>;
 // A standing T-pose, Y up, facing +Z, left = +X (spec §2.3), in metres.
 Pose t_pose();
 
+// A rigid placement: turned by `yaw` radians about the vertical through the origin (+ from
+// +z towards +x, the T-pose's left), scaled, then moved.
+struct Placement {
+    float yaw = 0, scale = 1;
+    Vec3 offset;
+    Vec3 operator()(Vec3 p) const;
+    Pose operator()(const Pose& p) const;
+};
+// The placements every expectation of a relational feature must survive: as placed, turned
+// and moved, turned and enlarged, turned about and shrunk.
+extern const Placement kPlacements[4];
+
 // Features of a single pose, hysteresis starting from 0 (so strict thresholds decide).
 FrameCodes features_of(const Pose& p);
 bool bit(const FrameCodes& c, const char* feature);
