@@ -101,8 +101,10 @@ set_tests_properties(Web.show PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FA
 # sensitivity, the marks against kinedex replay's fires (tests/web/test_show_takes.py).
 add_test(NAME Web.show_takes COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/test_show_takes.py
                                      $<TARGET_FILE:kinedex> ${KINEDEX_SCREENSHOT_DIR})
+# Run alone: the marks' replay runs at the lowest priority, and beside the suite's builds
+# (Package.*) it gets no CPU at all.
 set_tests_properties(Web.show_takes PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FAILED|Traceback"
-                                               RESOURCE_LOCK browser)
+                                               RESOURCE_LOCK browser RUN_SERIAL TRUE)
 
 # A whole show from its page: takes, learn, an OSC and a MIDI cue, armed, a new performer,
 # SIGKILL and restart (tests/web/test_whole_show.py).

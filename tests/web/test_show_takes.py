@@ -95,9 +95,10 @@ def main():
         marks = "kinedex.review.marks['take-0001'] && kinedex.review.marks['take-0001'].squat"
         # The marks' replay runs at the lowest priority (drivers/background.cpp) so that it never
         # slows a live stream: on a machine busy with other work it waits for idle time. These
-        # waits guard against a hang, not a speed (a run with the test suite's builds beside it
-        # took over 60 s).
-        marks_wait_s = 300
+        # waits guard against a hang, not a speed. The test runs alone (RUN_SERIAL): beside the
+        # suite's builds the replay got no CPU for 300 s. Shorter than ctest's timeout, so that
+        # a hang is reported by what it waited for.
+        marks_wait_s = 120
         page.wait_for(f"{marks} && kinedex.review.asking == 0", marks_wait_s, "the take's marks")
         got = page.eval(marks)
         check(got["sensitivity"] == 1 and got["frames"] == want1,
