@@ -1,9 +1,12 @@
 #include "tests/stream_fixtures.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <tuple>
 
 #include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/pattern_json.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
@@ -75,6 +78,14 @@ Pattern learn_sim_action(const std::string& name, const std::vector<sim::Session
             (l.action == action ? ex : neg).push_back(decimate(std::span(codes).subspan(l.start, l.end - l.start), 4));
     }
     return learn_pattern(name, ex, neg, in_set(set));
+}
+
+void expect_same_through_file(const Pattern& p, PatternFeatures set) {
+    ASSERT_TRUE(p.motion_template());
+    const Pattern back = pattern_from_json(p.name + ".json", pattern_to_json(p));
+    ASSERT_TRUE(back.motion_template());
+    EXPECT_EQ(back.motion_template()->features, set);
+    EXPECT_EQ(back.motion_template()->quantized, p.motion_template()->quantized);
 }
 
 std::vector<sim::Label>::const_iterator label_of_fire(const sim::Session& s, std::int64_t frame) {

@@ -40,6 +40,8 @@ std::vector<Fire> replay_fires(const std::vector<Pattern>& ps, Motion m,
 // other actions as negatives (the sim's 120 Hz decimated to the template rate).
 Pattern learn_sim_action(const std::string& name, const std::vector<sim::Session>& sessions, sim::Action action,
                          PatternFeatures set);
+// Expects a motion template in `set` to come back the same through its pattern file.
+void expect_same_through_file(const Pattern& p, PatternFeatures set);
 // The label a fire at `frame` belongs to: the action it falls in, or ends at most 30 frames
 // (a quarter second) before; labels.end() when none.
 std::vector<sim::Label>::const_iterator label_of_fire(const sim::Session& s, std::int64_t frame);

@@ -269,11 +269,7 @@ TEST(GaitFeatures, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
         on_jogs += label->action == sim::Action::jog;
     }
     EXPECT_GE(on_jogs, 3) << "of the four jogs";  // performer 4's jogs are fast (the test above)
-    // Through the file: the same template.
-    const Pattern back = pattern_from_json("jog.json", pattern_to_json(ps[0]));
-    ASSERT_TRUE(back.motion_template());
-    EXPECT_EQ(back.motion_template()->features, PatternFeatures::gait11);
-    EXPECT_EQ(back.motion_template()->quantized, ps[0].motion_template()->quantized);
+    expect_same_through_file(ps[0], PatternFeatures::gait11);
 }
 
 // The index's gait11: its DIR1 and GAI1 runs give back every frame's code, as computed

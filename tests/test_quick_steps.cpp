@@ -206,10 +206,7 @@ TEST(QuickSteps, ALearnedJogFiresLiveAsOfflineOnJogsOnly) {
         on_jogs += label->action == sim::Action::jog;
     }
     EXPECT_GE(on_jogs, 3) << "of the four jogs";
-    const Pattern back = pattern_from_json("jog.json", pattern_to_json(ps[0]));
-    ASSERT_TRUE(back.motion_template());
-    EXPECT_EQ(back.motion_template()->features, PatternFeatures::gait12);
-    EXPECT_EQ(back.motion_template()->quantized, ps[0].motion_template()->quantized);
+    expect_same_through_file(ps[0], PatternFeatures::gait12);
 }
 
 // The index's gait12: its DIR1, GAI1 and STP1 runs give back every frame's code, as
