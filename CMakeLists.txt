@@ -61,6 +61,12 @@ option(KINEDEX_ASSERTS "Compile assert()s in whatever the build type (-UNDEBUG)"
 if(KINEDEX_ASSERTS)
   add_compile_options(-UNDEBUG)
 endif()
+# Build time: code whose speed no benchmark measures is optimised less in a Release build,
+# while the libraries and the benchmarks keep -O3: the command and the Python module at -O2,
+# the tests' own code at -O1. Floating point rounds alike at every level (no fast-math, no
+# contraction), so features and hits stay bit for bit (docs/design.md, "Build time").
+set(KINEDEX_FRONT_END_OPTIMIZATION $<$<CONFIG:Release>:-O2>)
+set(KINEDEX_TEST_OPTIMIZATION $<$<CONFIG:Release>:-O1>)
 if(KINEDEX_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

@@ -1,5 +1,6 @@
 # cli: the `kinedex` command. Uses every library; nothing uses it.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_compile_options(${KINEDEX_FRONT_END_OPTIMIZATION})
 # Everything but main.cpp as a library: the command links it, and so do the tests and fuzz
 # harnesses that call the server's handlers directly (tests/test_http*.cpp, fuzz_http).
 add_library(kinedex_cli STATIC suggest.cpp options.cpp bitmap_font.cpp raster.cpp feature_png.cpp cmd_features.cpp cmd_sim.cpp cmd_index.cpp cmd_query.cpp cmd_patterns.cpp cmd_eval.cpp progress.cpp live.cpp osc_targets.cpp interrupt.cpp cmd_replay.cpp cmd_devices.cpp cmd_send.cpp cmd_record.cpp cmd_rig.cpp

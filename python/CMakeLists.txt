@@ -1,5 +1,6 @@
 # python: the `kinedex` module (pybind11), a thin binding of the libraries. Installed into
 # Python's platform library directory under the prefix; tests/python drives it.
+add_compile_options(${KINEDEX_FRONT_END_OPTIMIZATION})
 pybind11_add_module(kinedex_python kinedex_module.cpp convert.cpp bind_names.cpp bind_motion.cpp bind_patterns.cpp bind_index.cpp bind_replay.cpp)
 set_target_properties(kinedex_python PROPERTIES OUTPUT_NAME kinedex LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_compile_definitions(kinedex_python PRIVATE KINEDEX_VERSION="${PROJECT_VERSION}")

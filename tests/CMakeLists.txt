@@ -1,12 +1,23 @@
 # Tests (GoogleTest, RapidCheck). Real-data tests look for ../shared/data and skip without it.
 find_package(rapidcheck REQUIRED)
+add_compile_options(${KINEDEX_TEST_OPTIMIZATION})
+
+# What several test programs share, compiled once: the data and command helpers, and the
+# live fixtures with the allocation counter (which replaces the global operator new).
+add_library(kinedex_test_support OBJECT test_support.cpp)
+add_library(kinedex_live_test_support OBJECT live_fixtures.cpp alloc_counter.cpp)
+foreach(support kinedex_test_support kinedex_live_test_support)
+  target_include_directories(${support} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${support} PUBLIC KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KINEDEX_BINARY="$<TARGET_FILE:kinedex>")
+endforeach()
+target_link_libraries(kinedex_test_support PUBLIC kinedex_core GTest::gtest)
+target_link_libraries(kinedex_live_test_support PUBLIC kinedex_test_support kinedex_stream kinedex_sim)
+
 add_executable(kinedex_tests
-  test_support.cpp stream_fixtures.cpp test_frame_stage.cpp test_index_file_hostile.cpp test_hostile_files.cpp test_features_poses.cpp test_template_features.cpp test_invariance.cpp test_formats.cpp test_bad_input.cpp test_dtw_classifier.cpp test_osc.cpp test_cli_manners.cpp test_live_input.cpp test_live_cli.cpp test_rigs.cpp test_segmentation.cpp test_real_data.cpp test_cli.cpp test_index.cpp test_patterns.cpp test_stream.cpp test_protocol.cpp test_kinematics_blocks.cpp test_feature_blocks.cpp test_mt_matcher.cpp test_bvh_pieces.cpp test_segment_patterns.cpp test_pattern_swap.cpp test_keyframes.cpp test_doorbell.cpp test_least_work.cpp test_network_limits.cpp test_vmc_layouts.cpp live_fixtures.cpp test_direction_features.cpp test_pattern_choice.cpp test_eval.cpp test_checks.cpp test_xsens.cpp test_xsens_cli.cpp test_progress_reading.cpp test_rokoko.cpp test_rokoko_cli.cpp test_vmc_sender.cpp test_natnet.cpp test_natnet_cli.cpp test_mirror_negatives.cpp test_pattern_hand_off.cpp test_performers.cpp test_performers_cli.cpp test_pattern_kind.cpp test_gait_features.cpp test_quick_steps.cpp test_examples_alone.cpp alloc_counter.cpp)
+  stream_fixtures.cpp test_frame_stage.cpp test_index_file_hostile.cpp test_hostile_files.cpp test_features_poses.cpp test_template_features.cpp test_invariance.cpp test_formats.cpp test_bad_input.cpp test_dtw_classifier.cpp test_osc.cpp test_cli_manners.cpp test_live_input.cpp test_live_cli.cpp test_rigs.cpp test_segmentation.cpp test_real_data.cpp test_cli.cpp test_index.cpp test_patterns.cpp test_stream.cpp test_protocol.cpp test_kinematics_blocks.cpp test_feature_blocks.cpp test_mt_matcher.cpp test_bvh_pieces.cpp test_segment_patterns.cpp test_pattern_swap.cpp test_keyframes.cpp test_doorbell.cpp test_least_work.cpp test_network_limits.cpp test_vmc_layouts.cpp test_direction_features.cpp test_pattern_choice.cpp test_eval.cpp test_checks.cpp test_xsens.cpp test_xsens_cli.cpp test_progress_reading.cpp test_rokoko.cpp test_rokoko_cli.cpp test_vmc_sender.cpp test_natnet.cpp test_natnet_cli.cpp test_mirror_negatives.cpp test_pattern_hand_off.cpp test_performers.cpp test_performers_cli.cpp test_pattern_kind.cpp test_gait_features.cpp test_quick_steps.cpp test_examples_alone.cpp)
 target_sources(kinedex_tests PRIVATE test_column_choice.cpp)
-target_include_directories(kinedex_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(kinedex_tests PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  KINEDEX_BINARY="$<TARGET_FILE:kinedex>")
-target_link_libraries(kinedex_tests PRIVATE kinedex_core kinedex_stream kinedex_firmware_host kinedex_drivers kinedex_sim GTest::gtest_main rapidcheck PkgConfig::LIBLO ZLIB::ZLIB)
+target_link_libraries(kinedex_tests PRIVATE kinedex_test_support kinedex_live_test_support kinedex_core kinedex_stream kinedex_firmware_host kinedex_drivers kinedex_sim GTest::gtest_main rapidcheck PkgConfig::LIBLO ZLIB::ZLIB)
 add_dependencies(kinedex_tests kinedex)
 include(GoogleTest)
 gtest_discover_tests(kinedex_tests DISCOVERY_TIMEOUT 60)
@@ -14,12 +25,8 @@ gtest_discover_tests(kinedex_tests DISCOVERY_TIMEOUT 60)
 # MIDI out against a JACK server of the tests' own (jackd, the dummy driver, a name of its
 # own per test) and a JACK MIDI receiver written with libjack (jack_fixtures.hpp); skipped,
 # saying so, where jackd is not installed.
-add_executable(kinedex_midi_tests test_midi.cpp test_midi_cli.cpp jack_fixtures.cpp test_support.cpp live_fixtures.cpp
-  alloc_counter.cpp)
-target_include_directories(kinedex_midi_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(kinedex_midi_tests PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  KINEDEX_BINARY="$<TARGET_FILE:kinedex>")
-target_link_libraries(kinedex_midi_tests PRIVATE kinedex_core kinedex_midi kinedex_stream kinedex_drivers kinedex_sim
+add_executable(kinedex_midi_tests test_midi.cpp test_midi_cli.cpp jack_fixtures.cpp)
+target_link_libraries(kinedex_midi_tests PRIVATE kinedex_test_support kinedex_live_test_support kinedex_core kinedex_midi kinedex_stream kinedex_drivers kinedex_sim
   GTest::gtest_main PkgConfig::JACK PkgConfig::LIBLO)
 add_dependencies(kinedex_midi_tests kinedex)
 gtest_discover_tests(kinedex_midi_tests DISCOVERY_TIMEOUT 60)
@@ -84,11 +91,8 @@ endforeach()
 if(KINEDEX_SANITIZE STREQUAL "address" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(test_show.cpp PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
 endif()
-add_executable(kinedex_show_tests test_show_folder.cpp test_show.cpp test_show_takes.cpp test_support.cpp)
-target_include_directories(kinedex_show_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(kinedex_show_tests PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  KINEDEX_BINARY="$<TARGET_FILE:kinedex>")
-target_link_libraries(kinedex_show_tests PRIVATE kinedex_cli kinedex_core kinedex_sim GTest::gtest_main PkgConfig::LIBLO)
+add_executable(kinedex_show_tests test_show_folder.cpp test_show.cpp test_show_takes.cpp)
+target_link_libraries(kinedex_show_tests PRIVATE kinedex_test_support kinedex_cli kinedex_core kinedex_sim GTest::gtest_main PkgConfig::LIBLO)
 add_dependencies(kinedex_show_tests kinedex)
 gtest_discover_tests(kinedex_show_tests DISCOVERY_TIMEOUT 60)
 

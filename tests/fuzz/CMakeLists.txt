@@ -2,6 +2,7 @@
 # --fuzz SECONDS runs them). Otherwise: the same harnesses with a replay driver, run by
 # ctest over their seeds and regression inputs and a few seconds of random changes, so
 # that the default build keeps them compiling and exercises every earlier finding.
+add_compile_options(${KINEDEX_TEST_OPTIMIZATION})
 set(fuzz_harnesses bvh asf amc index index_resealed pattern device_uri protocol vmc axis http xsens rokoko natnet)
 set(fuzz_libs_bvh kinedex_core)
 set(fuzz_libs_asf kinedex_core)
@@ -35,13 +36,19 @@ set(fuzz_seeds_xsens ${CMAKE_CURRENT_SOURCE_DIR}/seeds/xsens)
 set(fuzz_seeds_rokoko ${CMAKE_CURRENT_SOURCE_DIR}/seeds/rokoko)
 set(fuzz_seeds_natnet ${CMAKE_CURRENT_SOURCE_DIR}/seeds/natnet)
 
+# The replay driver, compiled once and linked into every harness.
+if(NOT KINEDEX_FUZZ)
+  add_library(fuzz_replay_main OBJECT replay_main.cpp)
+  target_include_directories(fuzz_replay_main PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(fuzz_replay_main PRIVATE kinedex_core_runtime)
+endif()
 foreach(h IN LISTS fuzz_harnesses)
   if(KINEDEX_FUZZ)
     add_executable(fuzz_${h} fuzz_${h}.cpp)
     target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
   else()
-    add_executable(fuzz_${h} fuzz_${h}.cpp replay_main.cpp)
+    add_executable(fuzz_${h} fuzz_${h}.cpp $<TARGET_OBJECTS:fuzz_replay_main>)
     add_test(NAME Fuzz.${h}
              COMMAND fuzz_${h} --seconds 2 ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${h} ${fuzz_seeds_${h}})
     set_tests_properties(Fuzz.${h} PROPERTIES DEPENDS Fuzz.make_seeds PASS_REGULAR_EXPRESSION "runs, no finding")
