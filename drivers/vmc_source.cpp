@@ -9,6 +9,7 @@
 
 #include "kinedex/core/runtime/error.hpp"
 #include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/quaternion.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
 #include "kinedex/stream/clock.hpp"
@@ -16,7 +17,9 @@
 namespace kinedex::drivers {
 namespace {
 
-using Quat = std::array<float, 4>;  // w, x, y, z
+using quaternion::multiply;
+using quaternion::Quat;
+using quaternion::rotate;
 
 // Unity's x, y, z, w as a right-handed w, x, y, z (core/runtime/humanoid_rig.hpp).
 Quat right_handed(const UnityPose& pose) {
@@ -28,17 +31,6 @@ std::array<float, 3> right_handed_position(const UnityPose& pose) {
     std::array<float, 3> p = pose.p;
     mirror_x_position(p.data());
     return p;
-}
-
-Quat multiply(const Quat& a, const Quat& b) {
-    return {
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
-
-std::array<float, 3> rotate(const Quat& q, const std::array<float, 3>& v) {
-    const Quat p = multiply(multiply(q, {0, v[0], v[1], v[2]}), {q[0], -q[1], -q[2], -q[3]});
-    return {p[1], p[2], p[3]};
 }
 
 // The rates senders run at; a measured one within 4 % of one of them is taken as it.

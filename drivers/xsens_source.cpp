@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "kinedex/core/runtime/error.hpp"
+#include "kinedex/core/runtime/quaternion.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
@@ -16,8 +17,11 @@
 namespace kinedex::drivers {
 namespace {
 
-using Quat = std::array<float, 4>;  // w, x, y, z
-using Vec = std::array<float, 3>;
+using quaternion::conjugate;
+using quaternion::multiply;
+using quaternion::Quat;
+using quaternion::rotate;
+using quaternion::Vec;
 using B = HumanoidBone;
 using S = MvnSegment;
 
@@ -30,18 +34,6 @@ constexpr int bone(B b) {
     return static_cast<int>(b);
 }
 
-Quat multiply(const Quat& a, const Quat& b) {
-    return {
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
-Quat conjugate(const Quat& q) {
-    return {q[0], -q[1], -q[2], -q[3]};
-}
-Vec rotate(const Quat& q, const Vec& v) {
-    const Quat p = multiply(multiply(q, {0, v[0], v[1], v[2]}), conjugate(q));
-    return {p[1], p[2], p[3]};
-}
 Vec minus(const Vec& a, const Vec& b) {
     return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
 }

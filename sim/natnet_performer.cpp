@@ -18,6 +18,7 @@
 
 #include "kinedex/core/runtime/error.hpp"
 #include "kinedex/sim/paced_frames.hpp"
+#include "kinedex/sim/placed_pose.hpp"
 
 namespace kinedex::sim {
 namespace {
@@ -52,19 +53,6 @@ constexpr std::uint16_t kConnect = 0, kServerInfo = 1, kRequest = 2, kResponse =
                         kFrameOfData = 7, kDisconnect = 9, kKeepAlive = 10, kUnrecognized = 100;
 // A client that sent nothing (no keep-alive) this long is dropped, as Motive drops it.
 constexpr auto kClientTimeout = std::chrono::seconds(5);
-
-struct Placed {
-    Eigen::Vector3d p;
-    Eigen::Quaterniond q;
-};
-
-Placed right_handed(const UnityPose& u) {
-    float p[3] = {u.p[0], u.p[1], u.p[2]};
-    float q[4] = {u.q[3], u.q[0], u.q[1], u.q[2]};
-    mirror_x_position(p);
-    mirror_x_quaternion_wxyz(q);
-    return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
-}
 
 std::array<float, 3> floats(const Eigen::Vector3d& v) {
     return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
@@ -159,29 +147,21 @@ const std::array<int, kMotiveBones> kMotiveBoneParents = {0,  1,  2, 3,  4,  3, 
 NatNetPerformer::NatNetPerformer(const VmcPerformer& performer, bool local) : fps_(performer.fps()) {
     frames_.resize(static_cast<std::size_t>(performer.frames()));
     for (int f = 0; f < performer.frames(); ++f) {
-        const VmcFramePoses& in = performer.frame(f);
-        std::array<Placed, kHumanoidBoneCount> world;
-        const Placed root = right_handed(in.root);
-        for (int b = 0; b < kHumanoidBoneCount; ++b) {  // parents come first
-            const Placed l = right_handed(in.bones[b]);
-            const int parent = kHumanoidBones[b].parent;
-            const Placed& up = parent < 0 ? root : world[parent];
-            world[b] = {up.p + up.q * l.p, (up.q * l.q).normalized()};
-        }
+        const std::array<PlacedPose, kHumanoidBoneCount> world = world_poses(performer.frame(f));
         MotiveFramePose& out = frames_[static_cast<std::size_t>(f)];
         for (int m = 0; m < kMotiveBones; ++m) {
-            const Placed& w = world[static_cast<int>(kFromBone[m])];
+            const PlacedPose& w = world[static_cast<int>(kFromBone[m])];
             const int parent = kMotiveBoneParents[m] - 1;
             if (parent < 0 || !local) {
                 out.p[m] = floats(w.p);
                 out.q[m] = floats(w.q);
             } else {
-                const Placed& up = world[static_cast<int>(kFromBone[parent])];
+                const PlacedPose& up = world[static_cast<int>(kFromBone[parent])];
                 out.p[m] = floats(up.q.conjugate() * (w.p - up.p));
                 out.q[m] = floats((up.q.conjugate() * w.q).normalized());
             }
             if (f == 0 && parent >= 0) {
-                const Placed& up = world[static_cast<int>(kFromBone[parent])];
+                const PlacedPose& up = world[static_cast<int>(kFromBone[parent])];
                 offsets_[m] = floats(up.q.conjugate() * (w.p - up.p));
             }
         }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "kinedex/sim/paced_frames.hpp"
+#include "kinedex/sim/placed_pose.hpp"
 #include "kinedex/sim/udp_sender.hpp"
 
 namespace kinedex::sim {
@@ -23,20 +24,6 @@ constexpr B kFromBone[kMvnSegments] = {
     B::left_upper_arm, B::left_lower_arm, B::left_hand,       B::right_upper_leg, B::right_lower_leg, B::right_foot,
     B::right_toes,     B::left_upper_leg, B::left_lower_leg,  B::left_foot,       B::left_toes};
 constexpr int kL3 = 2;
-
-struct Placed {
-    Eigen::Vector3d p;
-    Eigen::Quaterniond q;
-};
-
-// Unity's pose to a right-handed Y-up one (the X axis mirrored, humanoid_rig.hpp).
-Placed right_handed(const UnityPose& u) {
-    float p[3] = {u.p[0], u.p[1], u.p[2]};
-    float q[4] = {u.q[3], u.q[0], u.q[1], u.q[2]};
-    mirror_x_position(p);
-    mirror_x_quaternion_wxyz(q);
-    return {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized()};
-}
 
 // Right-handed Y up to MVN's Z up, X forward: (x, y, z) becomes (z, x, y), the body facing
 // +Z (Unity's forward) then facing +X.
@@ -61,23 +48,15 @@ void put_float(std::vector<std::uint8_t>& out, float f) {
 XsensPerformer::XsensPerformer(const VmcPerformer& performer) : fps_(performer.fps()) {
     frames_.resize(static_cast<std::size_t>(performer.frames()));
     for (int f = 0; f < performer.frames(); ++f) {
-        const VmcFramePoses& in = performer.frame(f);
-        std::array<Placed, kHumanoidBoneCount> world;
-        const Placed root = right_handed(in.root);
-        for (int b = 0; b < kHumanoidBoneCount; ++b) {  // parents come first
-            const Placed local = right_handed(in.bones[b]);
-            const int parent = kHumanoidBones[b].parent;
-            const Placed& up = parent < 0 ? root : world[parent];
-            world[b] = {up.p + up.q * local.p, (up.q * local.q).normalized()};
-        }
+        const std::array<PlacedPose, kHumanoidBoneCount> world = world_poses(performer.frame(f));
         MvnFramePose& out = frames_[static_cast<std::size_t>(f)];
         for (int s = 0; s < kMvnSegments; ++s) {
-            const Placed& w = world[static_cast<int>(kFromBone[s])];
+            const PlacedPose& w = world[static_cast<int>(kFromBone[s])];
             out.p[s] = to_mvn(w.p);
             out.q[s] = to_mvn(w.q);
         }
         // L3 halfway up the spine bone, turned as it is.
-        const Placed& spine = world[static_cast<int>(B::spine)];
+        const PlacedPose& spine = world[static_cast<int>(B::spine)];
         out.p[kL3] = to_mvn(0.5 * (spine.p + world[static_cast<int>(B::chest)].p));
     }
 }
