@@ -46,6 +46,9 @@ nlohmann::json pattern_names(std::span<const Pattern> patterns) {
 }
 
 nlohmann::json summary_json(const stream::Summary& s, double fps) {
+    // The source's own counters (lost, kernel_dropped, ...), as the JSON sink's summary has them.
+    nlohmann::json source = nlohmann::json::object();
+    for (const auto& [k, v] : s.source_counters) source[k] = v;
     return {{"frames", s.frames},
             {"triggers", s.triggers},
             {"dropped", s.dropped},
@@ -56,6 +59,7 @@ nlohmann::json summary_json(const stream::Summary& s, double fps) {
             {"trigger_latency_p50_us", s.trigger_latency_p50_us},
             {"trigger_latency_p99_us", s.trigger_latency_p99_us},
             {"swaps", s.swaps},
+            {"source", std::move(source)},
             {"fps", fps}};
 }
 

@@ -41,7 +41,7 @@ AxisOptions parse_axis_uri(const std::string& rest, bool udp, const LoadOptions&
                 o.sender = parse_sender_address(v, scheme + " option sender");
             else
                 throw Error("unknown " + scheme + " option '" + k + "' (skeleton, fps, wait" +
-                   (udp ? ", sender)" : ")"));
+                            (udp ? ", sender)" : ")"));
         }
     if (skeleton.empty())
         throw Error(scheme + rest + ": needs ?skeleton=FILE.bvh, the BVH the suit's software exports");
@@ -208,17 +208,19 @@ void AxisSource::run(stream::FramePort& out, std::stop_token stop) {
 
 std::vector<std::pair<std::string, std::int64_t>> AxisSource::counters() const {
     const AxisCounters& c = decoder_->counters();
-    return {{"frames", c.frames},
-            {"lost", clock_.lost()},
-            {"late", clock_.late()},
-            {"garbage_bytes", c.garbage_bytes},
-            {"wrong_counts", c.wrong_counts},
-            {"bad_values", c.bad_values},
-            {"disconnects", disconnects_},
-            {"reconnects", reconnects_},
-            {"other_senders", lock_.refused()},
-            {"clock_jumps", clock_.jumps()},
-            {"dropped_by_pipeline", dropped_by_pipeline_}};
+    std::vector<std::pair<std::string, std::int64_t>> out = {{"frames", c.frames},
+                                                             {"lost", clock_.lost()},
+                                                             {"late", clock_.late()},
+                                                             {"garbage_bytes", c.garbage_bytes},
+                                                             {"wrong_counts", c.wrong_counts},
+                                                             {"bad_values", c.bad_values},
+                                                             {"disconnects", disconnects_},
+                                                             {"reconnects", reconnects_},
+                                                             {"other_senders", lock_.refused()},
+                                                             {"clock_jumps", clock_.jumps()},
+                                                             {"dropped_by_pipeline", dropped_by_pipeline_}};
+    if (udp_) out.push_back({"kernel_dropped", udp_->kernel_dropped()});  // a TCP stream loses nothing unseen
+    return out;
 }
 
 }  // namespace kinedex::drivers

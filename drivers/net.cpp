@@ -6,8 +6,10 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
+#include <cassert>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -38,6 +40,30 @@ bool wait_readable(int fd, int timeout_ms) {
     return ::poll(&p, 1, timeout_ms) > 0;
 }
 
+// One datagram, as recvfrom(MSG_TRUNC) would read it, and the socket's drop count when it
+// was queued (SO_RXQ_OVFL's ancillary datum; the kernel leaves it out while the count is
+// 0, and then drop_count is left alone). No allocation: the control buffer is on the stack.
+ssize_t receive_datagram(int fd, std::uint8_t* buf, std::size_t capacity, sockaddr_storage& from, socklen_t& len,
+                         std::uint32_t& drop_count) {
+    iovec data{buf, capacity};
+    alignas(cmsghdr) unsigned char control[CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr m{};
+    m.msg_name = &from;
+    m.msg_namelen = sizeof from;
+    m.msg_iov = &data;
+    m.msg_iovlen = 1;
+    m.msg_control = control;
+    m.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd, &m, MSG_TRUNC);
+    if (n < 0) return n;
+    len = m.msg_namelen;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&m); c; c = CMSG_NXTHDR(&m, c))
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL &&
+            c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t)))
+            std::memcpy(&drop_count, CMSG_DATA(c), sizeof drop_count);
+    return n;
+}
+
 }  // namespace
 
 HostPort parse_host_port(const std::string& text, const std::string& default_host, const std::string& what) {
@@ -62,7 +88,8 @@ HostPort parse_host_port(const std::string& text, const std::string& default_hos
     return out;
 }
 
-UdpReceiver::UdpReceiver(const std::string& host, int port) {
+UdpReceiver::UdpReceiver(const std::string& host, int port, int receive_buffer_bytes) {
+    assert(receive_buffer_bytes > 0);
     AddrInfo ai = resolve(host, port, SOCK_DGRAM, true);
     fd_ = ::socket(ai->ai_family, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) throw Error(std::string("socket: ") + std::strerror(errno));
@@ -74,8 +101,10 @@ UdpReceiver::UdpReceiver(const std::string& host, int port) {
     }
     // A roomy receive buffer: a fast sender's frames must not be lost while this thread is
     // held up for a moment.
-    int size = 1 << 20;
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &size, sizeof size);
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer_bytes, sizeof receive_buffer_bytes);
+    // What is lost all the same is counted: every datagram then carries the socket's drops.
+    const int on = 1;
+    ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);
     sockaddr_storage bound{};
     socklen_t len = sizeof bound;
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
@@ -92,9 +121,11 @@ int UdpReceiver::receive(std::uint8_t* buf, std::size_t capacity, int timeout_ms
     truncated = false;
     if (!wait_readable(fd_, timeout_ms)) return 0;
     sockaddr_storage from{};
-    socklen_t len = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, buf, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &len);
+    socklen_t len = 0;
+    std::uint32_t drops = drop_count_;
+    const ssize_t n = receive_datagram(fd_, buf, capacity, from, len, drops);
     if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
+    count_drops(drops);
     static_assert(sizeof(sockaddr_storage) <= sizeof last_from_);
     if (len != last_from_size_ || std::memcmp(&from, last_from_, len) != 0) {
         std::memcpy(last_from_, &from, len);
@@ -117,15 +148,25 @@ int UdpReceiver::receive_from(std::uint8_t* buf, std::size_t capacity, int timeo
     from = {};
     if (!wait_readable(fd_, timeout_ms)) return 0;
     sockaddr_storage address{};
-    socklen_t len = sizeof address;
-    const ssize_t n = ::recvfrom(fd_, buf, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&address), &len);
+    socklen_t len = 0;
+    std::uint32_t drops = drop_count_;
+    const ssize_t n = receive_datagram(fd_, buf, capacity, address, len, drops);
     if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
+    count_drops(drops);
     from = sender_address_of(&address, len);
     if (static_cast<std::size_t>(n) > capacity) {
         truncated = true;
         return static_cast<int>(capacity);
     }
     return static_cast<int>(n);
+}
+
+void UdpReceiver::count_drops(std::uint32_t drop_count) {
+    // The kernel's count is of every datagram dropped since the socket was made, modulo 2^32.
+    const std::uint32_t since_last = drop_count - drop_count_;
+    if (since_last == 0) return;
+    drop_count_ = drop_count;
+    kernel_dropped_.store(kernel_dropped_.load(std::memory_order_relaxed) + since_last, std::memory_order_relaxed);
 }
 
 bool UdpReceiver::send_to(const std::uint8_t* data, std::size_t size, const SenderAddress& to) {

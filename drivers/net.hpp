@@ -2,6 +2,7 @@
 // unless the user names another), and a TCP connection to a sender. Reads wait at most a
 // given time, so that a source can notice a stop request and a silent sender.
 #pragma once
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -20,8 +21,11 @@ HostPort parse_host_port(const std::string& text, const std::string& default_hos
 
 class UdpReceiver {
 public:
+    // What the socket asks the kernel to buffer (SO_RCVBUF; the kernel caps it at
+    // net.core.rmem_max and doubles it for its own bookkeeping).
+    static constexpr int kReceiveBufferBytes = 1 << 20;
     // Binds host:port (port 0: a free one); throws Error with the reason.
-    UdpReceiver(const std::string& host, int port);
+    UdpReceiver(const std::string& host, int port, int receive_buffer_bytes = kReceiveBufferBytes);
     ~UdpReceiver();
     UdpReceiver(const UdpReceiver&) = delete;
     UdpReceiver& operator=(const UdpReceiver&) = delete;
@@ -39,10 +43,20 @@ public:
     // Joins the IPv4 multicast `group` on the interface of `interface_address` (empty: the
     // system's choice); throws Error with the reason.
     void join_multicast(const std::string& group, const std::string& interface_address);
+    // Datagrams the kernel dropped at this socket (its receive buffer full: the reader fell
+    // behind), known as of the last datagram read: each datagram carries the socket's drop
+    // count when it was queued (SO_RXQ_OVFL, socket(7)), so drops after the last one read
+    // show with the next. Written by the one thread that reads, read by any (no lock).
+    std::int64_t kernel_dropped() const { return kernel_dropped_.load(std::memory_order_relaxed); }
 
 private:
+    // Adds the drops since the last datagram read to kernel_dropped_.
+    void count_drops(std::uint32_t drop_count);
+
     int fd_ = -1;
     int port_ = 0;
+    std::uint32_t drop_count_ = 0;  // the socket's drop count in the last datagram read
+    std::atomic<std::int64_t> kernel_dropped_{0};
     unsigned char last_from_[128] = {};
     unsigned last_from_size_ = 0;
 };

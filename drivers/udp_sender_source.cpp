@@ -341,7 +341,8 @@ void UdpSenderSource::append_stream_counters(std::vector<std::pair<std::string, 
     out.insert(out.end(), {{"oversized", oversized_},
                            {"other_senders", lock_.refused()},
                            {"clock_jumps", clock_ ? clock_->jumps() : 0},
-                           {"dropped_by_pipeline", dropped_by_pipeline_}});
+                           {"dropped_by_pipeline", dropped_by_pipeline_},
+                           {"kernel_dropped", socket_.kernel_dropped()}});
     if (performers() == 1 && other_bodies_ == 0) return;
     // Several performers: the others' own counts, by name.
     out.push_back({"performers", performers()});

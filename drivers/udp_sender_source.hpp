@@ -189,7 +189,8 @@ protected:
     // The counters every such stream has, for counters() (allocate).
     std::int64_t lost() const { return clock_ ? clock_->lost() : 0; }
     std::int64_t late() const { return clock_ ? clock_->late() : 0; }
-    // Appends oversized, other_senders, clock_jumps and dropped_by_pipeline, in that order.
+    // Appends oversized, other_senders, clock_jumps, dropped_by_pipeline and kernel_dropped
+    // (the socket's, every body's: UdpReceiver::kernel_dropped), in that order.
     void append_stream_counters(std::vector<std::pair<std::string, std::int64_t>>& out) const;
 
     static constexpr int kEarlyFrames = 30;
