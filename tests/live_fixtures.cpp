@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "tests/alloc_counter.hpp"
+#include "tests/socket_waits.hpp"
 #include "tests/test_support.hpp"
 
 namespace kinedex::test {
@@ -229,6 +230,14 @@ int KinedexProcess::wait() {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+void expect_listening(int port, int type) {
+    EXPECT_TRUE(wait_until_bound(port, type)) << "nothing listens on port " << port << " after 20 s";
+}
+
+void expect_all_read(const KinedexProcess& receiver) {
+    EXPECT_TRUE(wait_until_read(receiver.pid())) << "the receiver left data unread for 20 s";
+}
+
 namespace {
 std::string slurp(const std::filesystem::path& p) {
     std::ifstream in(p);
@@ -307,26 +316,28 @@ StreamedLines replay_lines(const std::string& clip, const std::string& patterns)
 
 StreamedLines stream_while_sending(const std::string& scheme, const std::string& patterns, const std::string& clip,
                                    const std::string& send_options, const std::string& device_options) {
-    const std::string port = std::to_string(free_local_port(SOCK_DGRAM));
+    const int number = free_local_port(SOCK_DGRAM);
+    const std::string port = std::to_string(number);
     KinedexProcess receiver("stream --device " + scheme + ":" + port + device_options + " --patterns" + patterns +
                             " --json");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    expect_listening(number, SOCK_DGRAM);
     const CliRun sent = run_kinedex("send --to " + scheme + ":127.0.0.1:" + port + " " + clip + " " + send_options);
     EXPECT_EQ(sent.status, 0) << sent.err;
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    expect_all_read(receiver);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
     return parse_json_lines(receiver.out());
 }
 
 StreamedLines stream_while_serving(const std::string& scheme, const std::string& patterns, const std::string& clip,
                                    const std::string& send_options) {
-    const std::string port = std::to_string(free_local_port(SOCK_DGRAM));
+    const int number = free_local_port(SOCK_DGRAM);
+    const std::string port = std::to_string(number);
     KinedexProcess server("send --to " + scheme + ":127.0.0.1:" + port + " " + clip + " " + send_options);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    expect_listening(number, SOCK_DGRAM);
     KinedexProcess receiver("stream --device " + scheme + ":127.0.0.1:" + port + "?wait=20 --patterns" + patterns +
                             " --json");
     EXPECT_EQ(server.wait(), 0) << server.err();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    expect_all_read(receiver);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
     return parse_json_lines(receiver.out());
 }

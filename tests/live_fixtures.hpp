@@ -115,6 +115,7 @@ public:
     // Ctrl-C, then the exit status (-1: it did not exit).
     int interrupt();
     int wait();
+    pid_t pid() const { return pid_; }
     std::string out() const;
     std::string err() const;
 
@@ -124,6 +125,14 @@ private:
     bool waited_ = false;
     std::filesystem::path out_, err_;
 };
+
+// Waits until a socket of `type` is bound to `port` (a TCP one listening: a server's), so
+// that what is sent next reaches the process that bound it; a test failure naming the port
+// when 20 s passed first.
+void expect_listening(int port, int type);
+// Waits until `receiver` has read all that was sent to it (its senders have ended), so that
+// Ctrl-C loses nothing of it; a test failure when 20 s passed first.
+void expect_all_read(const KinedexProcess& receiver);
 
 // What `stream --json` and `replay --json` print: triggers, events and the summary.
 struct StreamedTrigger {

@@ -75,11 +75,12 @@ std::string learned_patterns(const std::string& labels, const std::vector<std::s
 const std::vector<std::string> kClasses = {"wave", "clap", "kick_left", "squat", "jump", "punch"};
 
 // `stream --device URI` while `send` plays FILE; the streamed JSON lines.
-Stream stream_while_sending(const std::string& device, const std::string& patterns, const std::string& send) {
+// `port` is the device's (UDP).
+Stream stream_while_sending(const std::string& device, int port, const std::string& patterns, const std::string& send) {
     Process receiver("stream --device '" + device + "' --patterns" + patterns + " --json");
-    std::this_thread::sleep_for(300ms);
+    expect_listening(port, SOCK_DGRAM);
     EXPECT_EQ(run("send " + send), 0);
-    std::this_thread::sleep_for(300ms);
+    expect_all_read(receiver);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
     return parse_json_lines(receiver.out());
 }
@@ -94,7 +95,7 @@ TEST(LiveCli, VmcSentAtRealTimeFiresWhatReplayFires) {
     const std::string a = sim_file("perf_a.bvh", 3, 40), clip = sim_file("perf_c.bvh", 13, 12);
     const std::string patterns = learned_patterns(fs::path(a).replace_extension(".labels.tsv").string(), kClasses);
     const int port = free_local_port(SOCK_DGRAM);
-    const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
+    const Stream got = stream_while_sending("vmc:" + std::to_string(port), port, patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 1");
     expect_same_triggers(replay(clip, patterns).triggers, got.triggers, 1);
     EXPECT_EQ(got.events.front(), "connected");
@@ -121,7 +122,7 @@ TEST(LiveCli, VmcOfARealClipFiresWhatReplayFires) {
         if (e.path().filename().string().starts_with("HDM_bd_kickLFront1Reps_005")) clip = e.path().string();
     ASSERT_FALSE(clip.empty());
     const int port = free_local_port(SOCK_DGRAM);
-    const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
+    const Stream got = stream_while_sending("vmc:" + std::to_string(port), port, patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 2");
     expect_same_triggers(replay(clip, patterns).triggers, got.triggers, 1);
 }
@@ -136,11 +137,11 @@ TEST(LiveCli, AxisBinaryAndStringFireWhatReplayFires) {
         const std::string speed = format == std::string("binary") ? "4" : "1";
         Process server("send --to axis:" + std::to_string(port) + " " + clip + " --speed " + speed + " --axis-format " +
                        format);
-        std::this_thread::sleep_for(300ms);
+        expect_listening(port, SOCK_STREAM);
         Process receiver("stream --device 'axis:127.0.0.1:" + std::to_string(port) + "?skeleton=" + clip +
                          "' --json --patterns" + patterns);
         EXPECT_EQ(server.wait(), 0) << server.err();
-        std::this_thread::sleep_for(300ms);
+        expect_all_read(receiver);
         EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
         const Stream got = parse_json_lines(receiver.out());
         expect_same_triggers(want, got.triggers, format == std::string("binary") ? 0 : 1);
@@ -151,7 +152,7 @@ TEST(LiveCli, JitterDropsAndReorderingStillFireAndAreCounted) {
     const std::string a = sim_file("perf_a.bvh", 3, 40), clip = sim_file("perf_c.bvh", 13, 12);
     const std::string patterns = learned_patterns(fs::path(a).replace_extension(".labels.tsv").string(), kClasses);
     const int port = free_local_port(SOCK_DGRAM);
-    const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
+    const Stream got = stream_while_sending("vmc:" + std::to_string(port), port, patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + clip +
                                                 " --speed 2 --jitter-ms 6 --drop 0.03 --reorder 0.03 --seed 4");
     // A lost frame repeats the one before (the per-frame stage fills the gap): the triggers
@@ -170,9 +171,9 @@ TEST(LiveCli, RecordLearnFromLabelsThenANewPerformerFires) {
     const int port = free_local_port(SOCK_DGRAM);
     {
         Process recorder("record --device 'vmc:" + std::to_string(port) + "?fps=120' -o " + rec);
-        std::this_thread::sleep_for(300ms);
+        expect_listening(port, SOCK_DGRAM);
         ASSERT_EQ(run("send --to vmc:127.0.0.1:" + std::to_string(port) + " " + a + " --speed 8"), 0);
-        std::this_thread::sleep_for(300ms);
+        expect_all_read(recorder);
         ASSERT_EQ(recorder.interrupt(), 0) << recorder.err();
     }
     const std::string labels = (scratch() / "rec_a.labels.tsv").string();
@@ -183,7 +184,7 @@ TEST(LiveCli, RecordLearnFromLabelsThenANewPerformerFires) {
             out << "rec_a.bvh\t" << l.start << "\t" << l.end << "\t" << l.action << "\n";
     }
     const std::string patterns = learned_patterns(labels, kClasses);
-    const Stream got = stream_while_sending("vmc:" + std::to_string(port), patterns,
+    const Stream got = stream_while_sending("vmc:" + std::to_string(port), port, patterns,
                                             "--to vmc:127.0.0.1:" + std::to_string(port) + " " + b + " --speed 8");
     // A fire is right when it falls in an instance of its action (or half a second after).
     std::vector<LabelRow> instances;
@@ -210,7 +211,7 @@ TEST(LiveCli, RecordMarksExamplesWithEnter) {
     const std::string rec = (scratch() / "marked.bvh").string();
     const int port = free_local_port(SOCK_DGRAM);
     Process recorder("record --marks --device 'vmc:" + std::to_string(port) + "?fps=120' -o " + rec, true);
-    std::this_thread::sleep_for(300ms);
+    expect_listening(port, SOCK_DGRAM);
     Process sender("send --to vmc:127.0.0.1:" + std::to_string(port) + " " + clip + " --speed 1");
     std::this_thread::sleep_for(1500ms);
     recorder.write_line("kick");

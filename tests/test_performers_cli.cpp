@@ -66,18 +66,18 @@ StreamedLines stream_clips(const Scheme& scheme, const std::string& clips) {
     const std::string listen = "stream --device " + with_port(scheme.device) + " --patterns" + patterns + " --json";
     if (scheme.server_first) {
         KinedexProcess server(send);
-        std::this_thread::sleep_for(300ms);
+        expect_listening(port, SOCK_DGRAM);
         KinedexProcess receiver(listen);
         EXPECT_EQ(server.wait(), 0) << server.err();
-        std::this_thread::sleep_for(300ms);
+        expect_all_read(receiver);
         EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
         return parse_json_lines(receiver.out());
     }
     KinedexProcess receiver(listen);
-    std::this_thread::sleep_for(300ms);
+    expect_listening(port, SOCK_DGRAM);
     const CliRun sent = run_kinedex(send);
     EXPECT_EQ(sent.status, 0) << sent.err;
-    std::this_thread::sleep_for(300ms);
+    expect_all_read(receiver);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
     return parse_json_lines(receiver.out());
 }

@@ -532,7 +532,7 @@ TEST(RokokoCli, RefusedDatagramsAreNamedByTheirMostFrequentReasonAsTheyComeAndAt
     const std::string patterns = sim_action_patterns(folder);
     const int port = free_local_port(SOCK_DGRAM);
     KinedexProcess receiver("stream --device rokoko:" + std::to_string(port) + " --patterns" + patterns + " --json");
-    std::this_thread::sleep_for(300ms);
+    expect_listening(port, SOCK_DGRAM);
     sim::UdpSender sender("127.0.0.1", port);
     auto datagram = [&](int i) { return sim::rokoko_datagram({{"Jo", &perf.frame(i), 1}}, 10 + i / 60.0, 60); };
     for (int i = 0; i < 60; ++i) {
@@ -551,16 +551,24 @@ TEST(RokokoCli, RefusedDatagramsAreNamedByTheirMostFrequentReasonAsTheyComeAndAt
     for (auto until = std::chrono::steady_clock::now() + 5s;
          during.find("\"malformed\"") == std::string::npos && std::chrono::steady_clock::now() < until;)
         during = receiver.out(), std::this_thread::sleep_for(20ms);
-    // Past the report's once a second: the faults after the first event, in the next.
-    std::this_thread::sleep_for(1500ms);
+    // Past the report's once a second: the faults after the first event, in the next (the
+    // one that counts them all).
+    auto last_malformed = [&] {
+        std::string detail;
+        std::istringstream lines(receiver.out());
+        for (std::string line; std::getline(lines, line);) {
+            const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+            if (j.is_object() && j.value("event", "") == "malformed") detail = j.value("detail", "");
+        }
+        return detail;
+    };
+    const std::string all = " of " + std::to_string(kTruncated + kNotJson);
+    for (auto until = std::chrono::steady_clock::now() + 5s;
+         last_malformed().find(all) == std::string::npos && std::chrono::steady_clock::now() < until;)
+        std::this_thread::sleep_for(20ms);
     EXPECT_EQ(receiver.interrupt(), 0) << receiver.err();
     ASSERT_NE(during.find("\"malformed\""), std::string::npos) << "no malformed event while streaming: " << during;
-    std::string last_detail;
-    std::istringstream lines(receiver.out());
-    for (std::string line; std::getline(lines, line);) {
-        const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-        if (j.is_object() && j.value("event", "") == "malformed") last_detail = j.value("detail", "");
-    }
+    const std::string last_detail = last_malformed();
     EXPECT_NE(last_detail.find("most often truncated (the datagram"), std::string::npos) << last_detail;
     EXPECT_NE(last_detail.find(": 20 of 23"), std::string::npos) << last_detail;
     const StreamedLines got = parse_json_lines(receiver.out());
