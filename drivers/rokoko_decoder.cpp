@@ -10,11 +10,6 @@
 namespace kinedex::drivers {
 namespace {
 
-using B = HumanoidBone;
-constexpr int id(B b) {
-    return static_cast<int>(b);
-}
-
 // A byte iterator that tells the reader how far the parser has read: the offset of a
 // fault found in a value is where its token ends.
 struct TrackedBytes {

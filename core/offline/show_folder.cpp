@@ -26,8 +26,8 @@ namespace {
 // be dropped silently at the next write.
 void refuse_unknown(const std::string& path, const nlohmann::json& j, const std::string& where,
                     std::initializer_list<const char*> known) {
-    for (const auto& [name, value] : j.items()) {
-        (void)value;
+    for (const auto& item : j.items()) {
+        const std::string& name = item.key();  // a name, not a structured binding: Clang 14 captures none
         if (std::none_of(known.begin(), known.end(), [&](const char* k) { return name == k; }))
             fail_in_file(path, "field '" + where + name + "' is not a field of a show file");
     }

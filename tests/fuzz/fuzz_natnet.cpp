@@ -2,12 +2,18 @@
 // 4.2), the rest is packets each after its 2-byte big-endian length (what is left at the
 // end is one more). Each is read as server info and as model descriptions (a skeleton found
 // there is then followed), and fed to a frame decoder following a fixed skeleton of three
-// bones. Every refusal names an offset inside its packet; a frame delivered has unit
+// bones. Each is also read in place, as a skeleton first described once the stream runs
+// is (read_natnet_model: every name a view inside the packet), and the first skeleton so
+// read is followed by a decoder made with a late skeleton's room (follow(), as NatNet's
+// spare follower does). Every refusal names an offset inside its packet; a frame delivered has unit
 // rotations, bounded positions and the followed skeleton's bone count; numbered by its time
 // stamp it never fills more lost frames than the time that passed and the clock's bound;
 // never a crash.
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string_view>
+#include <vector>
 
 #include "kinedex/drivers/frame_clock.hpp"
 #include "kinedex/drivers/natnet_decoder.hpp"
@@ -42,6 +48,43 @@ struct Check final : d::NatNetFrameDecoder::Listener {
     }
 };
 
+// The late path: the skeletons of a packet read in place, the first one followed by
+// `late` from then on (its bones copied into room reserved once).
+struct LateReader final : d::NatNetModelReader {
+    std::span<const std::uint8_t> packet;
+    d::NatNetFrameDecoder* late = nullptr;
+    Check* late_check = nullptr;
+    std::vector<d::NatNetBoneDescription> bones;
+    bool followed = false;
+    void skeleton(const d::NatNetSkeletonView& s) override {
+        if (s.bone_count < 0 || s.bone_count > d::kNatNetMaxBones)
+            kinedex::fuzz::property_failed("a skeleton read in place of a bone count out of the limit");
+        within_packet(s.name);
+        for (int b = 0; b < s.bone_count; ++b) within_packet(s.bones[static_cast<std::size_t>(b)].name);
+        if (followed || s.bone_count == 0) return;
+        bones.resize(static_cast<std::size_t>(s.bone_count));
+        int top = 0;
+        for (int b = 0; b < s.bone_count; ++b) {
+            const d::NatNetBoneView& v = s.bones[static_cast<std::size_t>(b)];
+            bones[static_cast<std::size_t>(b)] = {{}, v.id, v.parent, v.offset};
+            top = std::max(top, v.id & 0xffff);
+        }
+        const bool fits = top <= d::kNatNetMaxLateBoneId;
+        if (late->follow(s.id, bones) != fits)
+            kinedex::fuzz::property_failed("follow() refused a skeleton within its room, or took one beyond it");
+        if (fits) {
+            followed = true;
+            late_check->bones = s.bone_count;
+        }
+    }
+    void within_packet(std::string_view name) const {
+        const auto* begin = reinterpret_cast<const char*>(packet.data());
+        if (name.empty()) return;
+        if (name.data() < begin || name.data() + name.size() > begin + packet.size())
+            kinedex::fuzz::property_failed("a name read in place that is not inside the packet");
+    }
+};
+
 d::NatNetSkeletonDescription three_bones() {
     d::NatNetSkeletonDescription s;
     s.name = "Skeleton";
@@ -63,6 +106,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto decoder = std::make_unique<d::NatNetFrameDecoder>(check, version, three_bones());
     std::unique_ptr<d::NatNetFrameDecoder> described;  // following a skeleton the input described
     Check described_check;
+    Check late_check;
+    late_check.bones = 3;
+    d::NatNetFrameDecoder late(late_check, version, three_bones(), d::kNatNetMaxLateBoneId + 1);
+    auto scratch = std::make_unique<d::NatNetSkeletonView>();
+    LateReader reader;
+    reader.late = &late;
+    reader.late_check = &late_check;
+    reader.bones.reserve(d::kNatNetMaxBones);
     std::size_t at = 1;
     while (at < size) {
         std::size_t length = size - at;
@@ -86,11 +137,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             described_check.bones = static_cast<int>(model.skeletons[0].bones.size());
             described = std::make_unique<d::NatNetFrameDecoder>(described_check, version, model.skeletons[0]);
         }
+        reader.packet = packet;
+        kinedex::fuzz::check_fault(d::read_natnet_model(packet, version, *scratch, reader), length,
+                                   "a model fault offset past the packet (read in place)");
         check.arrival_ns += kPacketNs;
-        described_check.arrival_ns = check.arrival_ns;
+        described_check.arrival_ns = late_check.arrival_ns = check.arrival_ns;
         kinedex::fuzz::check_fault(decoder->feed(packet), length, "a frame fault offset past the packet");
         if (described)
             kinedex::fuzz::check_fault(described->feed(packet), length, "a frame fault offset past the packet");
+        kinedex::fuzz::check_fault(late.feed(packet), length, "a frame fault offset past the packet (late)");
         at += length;
         if (length == 0 && at < size) ++at;
     }
