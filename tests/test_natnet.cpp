@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <future>
 #include <thread>
 
@@ -791,23 +792,39 @@ TEST(NatNetSource, MulticastFramesComeToTheGroupsDataPortWhereTheHostRoutesMulti
     s->server.request_stop();
 }
 
-// A Motive answering the handshake only: the test sends the frames itself.
+// A Motive's command port and nothing more (the test sends the frames itself): each
+// request is answered with what `answer` gives for its message id (null: nothing), sent
+// back to the request's sender, on a thread of its own until destroyed.
+class MotiveCommandPort {
+public:
+    using Answer = std::function<const Bytes*(std::uint8_t message_id)>;
+    explicit MotiveCommandPort(Answer answer)
+        : thread_([this, answer = std::move(answer)](std::stop_token stop) {
+              std::vector<std::uint8_t> buf(2048);
+              while (!stop.stop_requested()) {
+                  bool truncated = false;
+                  drivers::SenderAddress from;
+                  const int n = socket_.receive_from(buf.data(), buf.size(), 20, truncated, from);
+                  if (n < 4) continue;
+                  if (const Bytes* reply = answer(buf[0])) socket_.send_to(reply->data(), reply->size(), from);
+              }
+          }) {}
+    int port() const { return socket_.port(); }
+
+private:
+    drivers::UdpReceiver socket_{"127.0.0.1", 0};
+    std::jthread thread_;  // after the socket: made once the socket is, stopped before it goes
+};
+
+constexpr std::uint8_t kConnectId = static_cast<std::uint8_t>(drivers::NatNetMessage::connect);
+constexpr std::uint8_t kModelRequestId = static_cast<std::uint8_t>(drivers::NatNetMessage::request_model_def);
+
+// A Motive answering the handshake only.
 struct HandshakeOnly {
-    drivers::UdpReceiver socket{"127.0.0.1", 0};
-    std::jthread thread;
-    HandshakeOnly(const Bytes& info, const Bytes& model) {
-        thread = std::jthread([this, info, model](std::stop_token stop) {
-            std::vector<std::uint8_t> buf(2048);
-            while (!stop.stop_requested()) {
-                bool truncated = false;
-                drivers::SenderAddress from;
-                const int n = socket.receive_from(buf.data(), buf.size(), 20, truncated, from);
-                if (n < 4) continue;
-                if (buf[0] == 0) socket.send_to(info.data(), info.size(), from);
-                if (buf[0] == 4) socket.send_to(model.data(), model.size(), from);
-            }
-        });
-    }
+    const Bytes info, model;
+    MotiveCommandPort command{[this](std::uint8_t id) -> const Bytes* {
+        return id == kConnectId ? &info : id == kModelRequestId ? &model : nullptr;
+    }};
 };
 
 // Opens the source while `first` is sent every 20 ms: the opening waits for a frame.
@@ -825,8 +842,8 @@ TEST(NatNetSource, ReceivingDecodingAndNumberingAllocateNothing) {
     const sim::NatNetPerformer perf(vmc_of(sim_motion(3, 15)), true);
     ASSERT_GE(perf.frames(), 301);
     const sim::NatNetStreamLayout layout;
-    HandshakeOnly motive(sim::natnet_server_info_packet(layout), sim::natnet_model_packet(perf, layout));
-    drivers::NatNetOptions c = client_of(motive.socket.port());
+    HandshakeOnly motive{sim::natnet_server_info_packet(layout), sim::natnet_model_packet(perf, layout)};
+    drivers::NatNetOptions c = client_of(motive.command.port());
     c.fps = 120;
     drivers::NatNetSource source(c);
     std::vector<Bytes> packets;
@@ -900,26 +917,15 @@ TEST(NatNetSource, ASkeletonWalkingInWhileRunningIsDescribedAgainAndTakenIn) {
 // A Motive whose descriptions change when the test says: the first skeleton alone, then
 // both. The test sends the frames itself.
 struct ChangingMotive {
-    drivers::UdpReceiver socket{"127.0.0.1", 0};
+    const Bytes info, one, two;
     std::atomic<bool> both{false};
     std::atomic<int> model_requests{0};
-    std::jthread thread;
-    ChangingMotive(const Bytes& info, const Bytes& one, const Bytes& two) {
-        thread = std::jthread([this, info, one, two](std::stop_token stop) {
-            std::vector<std::uint8_t> buf(2048);
-            while (!stop.stop_requested()) {
-                bool truncated = false;
-                drivers::SenderAddress from;
-                const int n = socket.receive_from(buf.data(), buf.size(), 20, truncated, from);
-                if (n < 4) continue;
-                if (buf[0] == 0) socket.send_to(info.data(), info.size(), from);
-                if (buf[0] != 4) continue;
-                ++model_requests;
-                const Bytes& model = both ? two : one;
-                socket.send_to(model.data(), model.size(), from);
-            }
-        });
-    }
+    MotiveCommandPort command{[this](std::uint8_t id) -> const Bytes* {
+        if (id == kConnectId) return &info;
+        if (id != kModelRequestId) return nullptr;
+        ++model_requests;
+        return both ? &two : &one;
+    }};
 };
 
 // Taking a late skeleton in allocates nothing once running, its asset's name past the
@@ -932,9 +938,9 @@ TEST(NatNetSource, ALateSkeletonWithALongNameIsTakenInWithoutAllocating) {
     layout.skeleton = "Performer_with_a_long_asset_name";  // 32 bytes; the late one's 33
     const std::array<const sim::NatNetPerformer*, 1> one{&perf};
     const std::array<const sim::NatNetPerformer*, 2> two{&perf, &perf};
-    ChangingMotive motive(sim::natnet_server_info_packet(layout), sim::natnet_model_packet(one, layout),
-                          sim::natnet_model_packet(two, layout));
-    drivers::NatNetOptions c = client_of(motive.socket.port());
+    ChangingMotive motive{sim::natnet_server_info_packet(layout), sim::natnet_model_packet(one, layout),
+                          sim::natnet_model_packet(two, layout)};
+    drivers::NatNetOptions c = client_of(motive.command.port());
     c.fps = 120;
     drivers::NatNetSource source(c);
     constexpr int kWalksIn = 20;
