@@ -34,6 +34,7 @@
 #include "kinedex/stream/pipeline.hpp"
 #include "kinedex/stream/recorder.hpp"
 #include "tests/live_fixtures.hpp"
+#include "tests/socket_waits.hpp"
 #include "tests/stream_fixtures.hpp"
 #include "tests/test_support.hpp"
 
@@ -389,7 +390,8 @@ TEST(VmcLoopback, RealClipsArriveWithinAFewMillimetresPerMetre) {
     }
 }
 
-// The pipeline's fires for a live source.
+// The pipeline's fires for a live source, stopped once `wait` returned (the sender ended)
+// and the source has read all it was sent (the pipeline then drains what it pushed).
 std::vector<Fire> live_fires(const std::vector<Pattern>& ps, stream::Source& source,
                              const std::function<void()>& wait) {
     CaptureSink sink;
@@ -397,7 +399,7 @@ std::vector<Fire> live_fires(const std::vector<Pattern>& ps, stream::Source& sou
     std::stop_source stop;
     std::jthread stopper([&] {
         wait();
-        std::this_thread::sleep_for(300ms);
+        EXPECT_TRUE(wait_until_read(::getpid())) << "the source left data unread for 20 s";
         stop.request_stop();
     });
     const stream::Summary s = pipeline.run(source, stop.get_token());
