@@ -100,6 +100,8 @@ TEST(LiveCli, VmcSentAtRealTimeFiresWhatReplayFires) {
     expect_same_triggers(replay(clip, patterns).triggers, got.triggers, 1);
     EXPECT_EQ(got.events.front(), "connected");
     EXPECT_EQ(got.summary["source"]["lost"], 0);
+    // What the kernel dropped is reported beside them (how many depends on the machine's load).
+    EXPECT_TRUE(got.summary["source"].contains("kernel_dropped")) << got.summary.dump();
 }
 
 TEST(LiveCli, VmcOfARealClipFiresWhatReplayFires) {
