@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "kinedex/core/offline/motion_features.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_learning.hpp"
 
@@ -55,7 +56,39 @@ float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool 
     return tau;
 }
 
+// Every left-out example the template reaches lies within kExactMatchDistance of it (and it
+// reaches one), and it tells the examples from themselves at rest.
+bool agrees_exactly(const ExamplesAloneCandidate& k) {
+    const std::vector<float> near = reached(k.left_out);
+    return !near.empty() && !k.at_rest.empty() &&
+           std::all_of(near.begin(), near.end(), [](float d) { return d <= kExactMatchDistance; }) &&
+           differs_from_mirror_image(k.at_rest, near);
+}
+
+// The threshold of a set whose examples agree exactly: halfway above the largest left-out
+// distance, at most the F1-best cut against the poses at rest (and mirror images) and
+// halfway to the nearest of them.
+float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
+    std::vector<float> made = k.at_rest;
+    if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
+    float tau = std::min(choose_threshold(k.left_out, {}), choose_threshold(k.left_out, made));
+    float nearest = std::numeric_limits<float>::infinity();
+    for (float d : made)
+        if (std::isfinite(d)) nearest = std::min(nearest, d);
+    if (std::isfinite(nearest)) tau = std::min(tau, 0.5f * nearest);
+    if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
+    return tau;
+}
+
 }  // namespace
+
+std::vector<std::vector<PatternCode>> at_rest_poses(std::span<const PatternCode> example, PatternFeatures set) {
+    std::vector<std::vector<PatternCode>> out = held_still_poses(example);
+    const PatternCode moving = motion_features(set);
+    for (auto& pose : out)
+        for (PatternCode& c : pose) c &= ~moving;
+    return out;
+}
 
 float examples_only_threshold(const std::vector<float>& left_out) {
     return std::clamp(choose_threshold(left_out, {}), kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
@@ -73,7 +106,8 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
                                           PatternFeatures widest, bool mirror_negatives) {
     assert(!candidates.empty());
     for ([[maybe_unused]] const ExamplesAloneCandidate& k : candidates)
-        assert(!k.left_out.empty() && k.still.size() == k.left_out.size() && k.mirror.size() == k.left_out.size());
+        assert(!k.left_out.empty() && k.still.size() == k.left_out.size() && k.mirror.size() == k.left_out.size() &&
+               (k.at_rest.empty() || k.at_rest.size() == k.left_out.size()));
     auto index_of = [&](PatternFeatures set) {
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (candidates[i].set == set) return i;
@@ -120,6 +154,26 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
                                    out.why.empty() ? "" : "; ", feature_count(candidates[out.chosen].set), best_f1,
                                    f1_at(candidates[first].left_out, candidates[first].mirror,
                                          threshold_of(candidates[first], mirror_negatives, first == rule_at)));
+    }
+    // The examples agreeing exactly: every performer left out is found at a distance near 0,
+    // so a tight threshold loses none of them, and the tightness is what rejects other
+    // motions. Of several such sets, the one whose template checks the most entries.
+    std::size_t exact = candidates.size();
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (agrees_exactly(candidates[i]) &&
+            (exact == candidates.size() || candidates[i].specified > candidates[exact].specified))
+            exact = i;
+    if (exact != candidates.size()) {
+        const ExamplesAloneCandidate& k = candidates[exact];
+        const std::vector<float> near = reached(k.left_out);
+        out.why += fmt::format(
+            "{}every performer left out agrees exactly in the {} (largest {:.3f}, at rest {:.3f} in the median), "
+            "threshold halfway above it",
+            out.why.empty() ? "" : "; ", feature_count(k.set), *std::max_element(near.begin(), near.end()),
+            median(k.at_rest));
+        out.chosen = exact;
+        out.exact = true;
+        out.threshold = exact_threshold(k, mirror_negatives);
     }
     return out;
 }

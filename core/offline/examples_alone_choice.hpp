@@ -19,11 +19,20 @@ struct ExamplesAloneCandidate {
     std::vector<float> left_out;  // each example against the template learned without its performer
     std::vector<float> mirror;    // each example's mirror image against the template from every example
     std::vector<float> still;     // each example held still, the nearest of its poses held (held_still_poses)
+    // Each example at rest, the nearest of its poses held with every feature of motion off
+    // (at_rest_poses); empty: not measured.
+    std::vector<float> at_rest;
+    std::size_t specified = 0;  // the entries the template from every example specifies (not gray)
 };
 
 // The poses an example is held still in: its first, middle and last column, each repeated
 // for the example's length. Empty for an empty example.
 std::vector<std::vector<PatternCode>> held_still_poses(std::span<const PatternCode> example);
+
+// The poses an example is at rest in: held_still_poses with every feature of motion off
+// (motion_features.hpp). In a set of motions alone (a gait's), a steady motion's column held
+// still is the motion itself; at rest it is a body standing.
+std::vector<std::vector<PatternCode>> at_rest_poses(std::span<const PatternCode> example, PatternFeatures set);
 
 // A distance this small counts as an exact match when two distances are compared as a
 // ratio (an eighth of the smallest threshold from examples alone): a median of 0 would
@@ -37,7 +46,8 @@ float examples_only_threshold(const std::vector<float>& left_out);
 struct ExamplesAloneChoice {
     std::size_t chosen = 0;  // index into the candidates
     float threshold = 0;
-    std::string why;  // what was chosen and why, in a few words (after the set's name)
+    std::string why;     // what was chosen and why, in a few words (after the set's name)
+    bool exact = false;  // chosen because its examples agree exactly (the threshold not kept within the range)
 };
 
 // The rule (docs/patterns.md): the rule's set (`rule`, the 39) unless its template does not
@@ -50,6 +60,13 @@ struct ExamplesAloneChoice {
 // Each set's threshold: examples_only_threshold of the left-out distances, at most the
 // F1-best cut between them and the held-still poses (and mirror images when negatives),
 // and, in a set other than the rule's, at most halfway to the nearest of those.
+// Then the examples agreeing exactly: a set in which every left-out example its template
+// reaches lies within kExactMatchDistance of it, and whose template tells the examples from
+// themselves at rest (the held-still test on `at_rest`), replaces whatever was chosen (of
+// several, the template specifying the most entries), its threshold halfway above the
+// largest left-out distance (not kept within kExamplesOnlyThresholds), at most the cut
+// against the poses at rest (and mirror images) and halfway to the nearest of them.
+// docs/patterns.md, "Several performers, examples alone".
 ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate> candidates, PatternFeatures rule,
                                           PatternFeatures widest, bool mirror_negatives);
 

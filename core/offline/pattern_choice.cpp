@@ -54,9 +54,10 @@ struct Candidate {
     std::vector<float>
         held_mirror;  // the examples' mirror images, as `pos` against the template without their performer
     Counts held_out;
-    std::vector<float> mirror;  // the examples' mirror images against the template from every example
-    std::vector<float> still;   // examples alone: each example held still against it (held_still_poses), in order
-    MotionTemplate final;       // from every example
+    std::vector<float> mirror;   // the examples' mirror images against the template from every example
+    std::vector<float> still;    // examples alone: each example held still against it (held_still_poses), in order
+    std::vector<float> at_rest;  // examples alone: each example at rest against it (at_rest_poses), in order
+    MotionTemplate final;        // from every example
     float threshold = 0;
     Tally at_threshold;
 };
@@ -421,10 +422,13 @@ void LearnTemplateJob::Run() const {
                 for (const LearnClip& e : examples) {
                     k.mirror.push_back(min_distance(k.final, mirrored_sequence(e, set)));
                     if (!negatives.empty()) continue;
-                    float nearest = std::numeric_limits<float>::infinity();
-                    for (const Sequence& still : held_still_poses(columns_in(*e.columns, set)))
-                        nearest = std::min(nearest, min_distance(k.final, still));
-                    k.still.push_back(nearest);
+                    auto nearest_of = [&](const std::vector<Sequence>& poses) {
+                        float nearest = std::numeric_limits<float>::infinity();
+                        for (const Sequence& pose : poses) nearest = std::min(nearest, min_distance(k.final, pose));
+                        return nearest;
+                    };
+                    k.still.push_back(nearest_of(held_still_poses(columns_in(*e.columns, set))));
+                    k.at_rest.push_back(nearest_of(at_rest_poses(columns_in(*e.columns, set), set)));
                 }
             }
         }
@@ -452,7 +456,11 @@ void LearnTemplateJob::Run() const {
             m.set = k.choice.features, m.left_out = k.pos;
             for (const std::string& held : performers)
                 for (std::size_t i = 0; i < examples.size(); ++i)
-                    if (examples[i].performer == held) m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]);
+                    if (examples[i].performer == held)
+                        m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]),
+                            m.at_rest.push_back(k.at_rest[i]);
+            for (const auto& column : k.final.quantized)
+                for (int f = 0; f < feature_count(k.final.features); ++f) m.specified += column[f] != kGrayQuantized;
         }
         const ExamplesAloneChoice chosen = choose_examples_alone(made, rule_set(candidates, false), widest, apart);
         Candidate& k = all[chosen.chosen];
@@ -460,11 +468,13 @@ void LearnTemplateJob::Run() const {
         best = &k;
         out.why = fmt::format(
             "{} by the rule for examples alone{}; threshold {:.3f} from {} performers' examples, each measured against "
-            "a template learned without its performer (largest {:.3f}), kept within {:.2f}-{:.2f} and below the "
-            "examples held still{}",
+            "a template learned without its performer (largest {:.3f}), {}{}",
             best->choice.name(), chosen.why.empty() ? "" : " (" + chosen.why + ")", best->threshold, performers.size(),
-            *std::max_element(best->pos.begin(), best->pos.end()), kExamplesOnlyThresholds.lo,
-            kExamplesOnlyThresholds.hi, mirror_note);
+            *std::max_element(best->pos.begin(), best->pos.end()),
+            chosen.exact ? std::string("below the examples at rest")
+                         : fmt::format("kept within {:.2f}-{:.2f} and below the examples held still",
+                                       kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi),
+            mirror_note);
     } else {
         std::vector<std::string> neg_performer;  // whose each of a candidate's `neg` is
         for (const LearnClip& n : negatives) neg_performer.push_back(n.performer);
