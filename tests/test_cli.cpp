@@ -442,20 +442,23 @@ TEST(Cli, EvalOnHdm05FromExamplesAloneHoldsItsMeasuredFigure) {
     // The rule's set, or the 51 where the examples' mirror images are negatives and the 51
     // rejects them better (docs/patterns.md, "Mirror images"; the figures before and after
     // the mirror images: docs/design.md, "Mirror images as negatives").
+    // The sneak's actors agree exactly in the 20 and it tells them from themselves at rest: it
+    // replaces the 39 (docs/patterns.md, "Several performers, examples alone").
     for (const auto& [name, c] : j["classes"].items()) {
         std::string sets = c["feature_sets"];
         for (std::size_t at; (at = sets.find("51")) != std::string::npos;) sets.replace(at, 2, "39");
-        EXPECT_EQ(sets, "39 39 39") << name << ": " << c["feature_sets"];
+        EXPECT_EQ(sets, name == "sneak2StepsLStart" ? "20 20 20" : "39 39 39") << name << ": " << c["feature_sets"];
     }
-    EXPECT_GE(j["mean_f1"].get<double>(), 0.90);
+    EXPECT_GE(j["mean_f1"].get<double>(), 0.93);
     ASSERT_EQ(j["generalization"].size(), 3u);
     for (const auto& fold : j["generalization"]) {
         EXPECT_GE(fold["held_out_mean_f1"].get<double>(), 0.78) << fold["held_out_actor"];
         const auto& k = fold["keyframes"];
         // Issue 17's bound was 99 % on every fold; with learn's thresholds (left-out
         // performers', higher) the gate keeps 75 of 77 on bd (docs/design.md, "Eval through
-        // learn's path").
-        EXPECT_GE(k["hits_kept"].get<double>(), 0.97 * k["exhaustive_hits"].get<double>()) << fold["held_out_actor"];
+        // learn's path"). bd loses 2 (67 of 69 before the sneak's 20, 63 of 65 with it: the 20
+        // took away four false hits, not a hit the gate kept), so a count, not a share.
+        EXPECT_GE(k["hits_kept"].get<double>() + 2, k["exhaustive_hits"].get<double>()) << fold["held_out_actor"];
     }
 }
 

@@ -75,7 +75,12 @@ TEST(Eval, LearnFromFoldersOfPerformersSaysWhatItChose) {
                                  " " + (dir / "bob").string());
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("leave-one-performer-out distances of the examples:"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("\nchosen: 39 by the rule for examples alone; threshold"), std::string::npos) << r.out;
+    // Sim's two performers' squats agree exactly (within kExactMatchDistance) in the 31, and
+    // lie far from themselves at rest: the 31 replaces the rule's 39 (examples_alone_choice.hpp).
+    EXPECT_NE(r.out.find("\nchosen: 31 by the rule for examples alone (every performer left out agrees exactly in "
+                         "the 31"),
+              std::string::npos)
+        << r.out;
     // One folder: one performer, the rule.
     const CliRun one = run_kinedex("learn --name squat -o " + (dir / "q.json").string() + " " + (dir / "ann").string());
     ASSERT_EQ(one.status, 0) << one.err;
@@ -85,9 +90,9 @@ TEST(Eval, LearnFromFoldersOfPerformersSaysWhatItChose) {
     // images and held-still poses compared example for example: asserted in checked builds).
     ASSERT_EQ(run_kinedex(fmt::format("sim -o {}/carl.bvh --seed 3 --seconds 4 --actions squat", dir.string())).status,
               0);
-    const CliRun mixed = run_kinedex("learn --name squat -o " + (dir / "m.json").string() + " " +
-                                     (dir / "ann").string() + " " + (dir / "bob").string() + " " +
-                                     (dir / "carl.bvh").string());
+    const CliRun mixed =
+        run_kinedex("learn --name squat -o " + (dir / "m.json").string() + " " + (dir / "ann").string() + " " +
+                    (dir / "bob").string() + " " + (dir / "carl.bvh").string());
     ASSERT_EQ(mixed.status, 0) << mixed.err;
     EXPECT_NE(mixed.out.find("from 2 performers' examples"), std::string::npos) << mixed.out;
 }

@@ -164,9 +164,11 @@ TEST(MirrorNegatives, OnePerformersLeftTurnRejectsARightTurn) {
 }
 
 // A motion that is its own mirror image (here a straight walk with a pair of left/right
-// features on together) gets no mirror negatives: its threshold is the rule's for examples
-// alone, at most the cut against the examples held still (examples_alone_choice.hpp; this
-// hand-made walk barely changes, so its held-still poses lie near and the cut is below 0.04).
+// features on together) gets no mirror negatives: its set and threshold are the rule's for
+// examples alone without them (examples_alone_choice.hpp). Every performer of this hand-made
+// walk agrees exactly, and at rest (moving forward off) it lies far in the 51: the 51, its
+// threshold halfway above the largest left-out distance, at most the cut against the poses at
+// rest and halfway to the nearest of them, none of it against the mirror images.
 TEST(MirrorNegatives, AMotionThatIsItsOwnMirrorImageIsLearnedAsBefore) {
     Clips ex;
     for (int p = 0; p < 3; ++p)
@@ -178,16 +180,18 @@ TEST(MirrorNegatives, AMotionThatIsItsOwnMirrorImageIsLearnedAsBefore) {
     LearnChoice choice;
     const Pattern p = learn(ex.learn_clips(), {}, choice);
     EXPECT_FALSE(choice.mirror_negatives) << choice.why;
-    EXPECT_EQ(choice.chosen.features, PatternFeatures::templates39) << "the rule's set";
-    std::vector<float> still;
+    EXPECT_EQ(choice.chosen.features, PatternFeatures::directional51) << choice.why;
+    EXPECT_NE(choice.why.find("agrees exactly in the 51"), std::string::npos) << choice.why;
+    std::vector<float> rest;
     for (const ClipColumns& c : ex.columns) {
         float nearest = 1e9f;
-        for (const auto& h : held_still_poses(c[1])) nearest = std::min(nearest, min_distance(tmpl(p), h));
-        still.push_back(nearest);
+        for (const auto& h : at_rest_poses(c[2], PatternFeatures::directional51))
+            nearest = std::min(nearest, min_distance(tmpl(p), h));
+        rest.push_back(nearest);
     }
-    EXPECT_FLOAT_EQ(tmpl(p).threshold, std::min(std::clamp(choose_threshold(tmpl(p).example_distances, {}),
-                                                           kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi),
-                                                choose_threshold(tmpl(p).example_distances, still)));
+    const std::vector<float>& d = tmpl(p).example_distances;
+    EXPECT_FLOAT_EQ(tmpl(p).threshold, std::min({choose_threshold(d, {}), choose_threshold(d, rest),
+                                                 0.5f * *std::min_element(rest.begin(), rest.end())}));
 }
 
 // Sim's turning walks: learned in the 51 from performers 1-3's left turns alone, the
