@@ -227,10 +227,11 @@ Command add_eval_command(CLI::App& app) {
                   "Learn the templates from their examples alone, without the other classes as negatives (the "
                   "threshold from the examples' own spread), as a user with a few takes of one gesture does");
     cmd->add_option("--features", *features,
-                    "Feature set of the patterns: relational31, templates39, directional51, gestures20, gait11, gait12, or auto "
+                    "Feature set of the patterns: relational31, templates39, directional51, gestures20, gait11, "
+                    "gait12, gestures22, or auto "
                     "(as kinedex learn chooses: per class, from the training actors)")
-        ->check(
-            CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
+        ->check(CLI::IsMember(
+            {"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12", "gestures22"}));
     auto kind = std::make_shared<std::string>("template");
     cmd->add_option("--kind", *kind,
                     "Kind of the patterns: template (the default, as kinedex learn's) or auto (as kinedex learn "

@@ -96,7 +96,8 @@ Command add_features_command(CLI::App& app) {
     cmd->add_option("--pattern-features", args->pattern_set,
                     "With --json, also the clip's template columns (30 per second) in a pattern feature set (key "
                     "pattern_features)")
-        ->check(CLI::IsMember({"relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
+        ->check(CLI::IsMember(
+            {"relational31", "templates39", "directional51", "gestures20", "gait11", "gait12", "gestures22"}));
     add_motion_options(*cmd, args->motion);
     return {cmd, [args] { return run_features(*args); }};
 }

@@ -43,6 +43,7 @@ nlohmann::json summary(const Index& index) {
     if (index.has_hands) j["hands8"] = {{"runs", runs_of(index.hands)}, {"bytes", hand_section_bytes(index)}};
     if (index.has_gait) j["gait3"] = {{"runs", runs_of(index.gait)}, {"bytes", gait_section_bytes(index)}};
     if (index.has_steps) j["steps1"] = {{"runs", runs_of(index.steps)}, {"bytes", step_section_bytes(index)}};
+    if (index.has_swings) j["swings2"] = {{"runs", runs_of(index.swings)}, {"bytes", swing_section_bytes(index)}};
     return j;
 }
 
@@ -67,10 +68,11 @@ std::string summary_text(const std::string& path, const nlohmann::json& j) {
             t["bytes"].get<std::size_t>(), t["bytes"].get<double>() / std::max(1.0, runs));
     }
     const std::pair<const char*, const char*> more[] = {
-        {"directions12", "direction-feature runs (directional51, gestures20, gait11, gait12)"},
-        {"hands8", "hand-feature runs (gestures20)"},
+        {"directions12", "direction-feature runs (directional51, gestures20, gait11, gait12, gestures22)"},
+        {"hands8", "hand-feature runs (gestures20, gestures22)"},
         {"gait3", "gait-feature runs (gait11, gait12)"},
-        {"steps1", "quick-step runs (gait12)"}};
+        {"steps1", "quick-step runs (gait12)"},
+        {"swings2", "forearm-swing runs (gestures22)"}};
     for (const auto& [key, what] : more) {
         if (!j.contains(key)) continue;
         const auto& t = j[key];

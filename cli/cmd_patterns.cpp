@@ -349,11 +349,12 @@ Command add_learn_command(CLI::App& app) {
     auto a = std::make_shared<LearnArgs>();
     CLI::App* cmd = app.add_subcommand(
         "learn", "Learn a pattern from example clips of one action: a motion template, or a segment pattern");
-    cmd->add_option("--kind", a->kind,
-                    "template (the default: a motion template from one or more examples), auto (a motion template, "
-                    "or a segment pattern where it does clearly better for each performer left out in turn, "
-                    "docs/patterns.md) or segments (the F-segments the examples share in one set, answered from the index and "
-                    "live on segment events)")
+    cmd->add_option(
+           "--kind", a->kind,
+           "template (the default: a motion template from one or more examples), auto (a motion template, "
+           "or a segment pattern where it does clearly better for each performer left out in turn, "
+           "docs/patterns.md) or segments (the F-segments the examples share in one set, answered from the index and "
+           "live on segment events)")
         ->check(CLI::IsMember({"auto", "template", "segments"}));
     cmd->add_option("--mode", a->mode, "Segment patterns: exact, fuzzy or adaptive (default)")
         ->check(CLI::IsMember({"exact", "fuzzy", "adaptive"}));
@@ -379,8 +380,8 @@ Command add_learn_command(CLI::App& app) {
                     "travel direction, a hand over the head, waving), or auto (default: chosen from the examples' "
                     "performers when they have "
                     "several, docs/patterns.md; else relational31 with --negative, templates39 from examples alone)")
-        ->check(
-            CLI::IsMember({"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"}));
+        ->check(CLI::IsMember(
+            {"auto", "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12", "gestures22"}));
     cmd->add_option(
            "--negative", a->negatives,
            "A clip of another action, one per flag (repeat it): a template's null-rejection threshold, a segment "

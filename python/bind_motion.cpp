@@ -93,8 +93,9 @@ void bind_motion(py::module_& m) {
                 return code_rows(compute_direction_features(p.loaded.poses, p.loaded.units), p, kTrackerFeatureCount);
             },
             "The direction tracker's features (the first twelve are the directional51 set's beyond the 39; "
-            "the first twenty the gestures20 set; then gait11's three gait features and gait12's quick steps), frames "
-            "x 24 (0/1), in "
+            "the first twenty the gestures20 set; then gait11's three gait features, gait12's quick steps and "
+            "gestures22's forearm swings), "
+            "frames x 26 (0/1), in "
             "direction_feature_names' order.")
         .def(
             "segments",

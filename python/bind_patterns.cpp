@@ -31,8 +31,9 @@ Pattern learn_template_from(const std::string& name, const std::vector<ClipFeatu
     // As kinedex learn: every candidate set's columns, the choice core's.
     const std::optional<PatternFeatures> named = features == "auto" ? std::nullopt : parse_pattern_features(features);
     if (features != "auto" && !named)
-        throw py::value_error("no pattern features '" + features +
-                              "' (auto, relational31, templates39, directional51, gestures20, gait11 or gait12)");
+        throw py::value_error(
+            "no pattern features '" + features +
+            "' (auto, relational31, templates39, directional51, gestures20, gait11, gait12 or gestures22)");
     const std::vector<PatternFeatures> sets = learning_sets(named);
     std::vector<ClipColumns> ec, nc;
     for (const auto& c : ex) ec.push_back(clip_columns(c, sets));
@@ -103,7 +104,8 @@ void bind_patterns(py::module_& m) {
                 return p.motion_template() ? std::string(feature_set_name(p.motion_template()->features))
                                            : std::string(kSetNames[static_cast<int>(p.segment_pattern()->set)]);
             },
-            "A template's feature set (relational31, templates39, directional51, gestures20, gait11, gait12), or a "
+            "A template's feature set (relational31, templates39, directional51, gestures20, gait11, gait12, "
+            "gestures22), or a "
             "segment "
             "pattern's "
             "(lower, "

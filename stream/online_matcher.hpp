@@ -44,7 +44,8 @@ public:
     }
     bool uses_directions() const {
         return bank_.uses(PatternFeatures::directional51) || bank_.uses(PatternFeatures::gestures20) ||
-               bank_.uses(PatternFeatures::gait11) || bank_.uses(PatternFeatures::gait12);
+               bank_.uses(PatternFeatures::gait11) || bank_.uses(PatternFeatures::gait12) ||
+               bank_.uses(PatternFeatures::gestures22);
     }
 
 private:

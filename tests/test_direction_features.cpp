@@ -376,12 +376,14 @@ TEST(DirectionFeatures, LearnedTurnsFireLiveAsOfflineAndOnTheirSideOnly) {
     EXPECT_GE(on_side, 3) << "of the four turns";
 }
 
-// The per-frame stage with patterns in the 51, the 20, gait11 or gait12 (so it runs the direction tracker)
+// The per-frame stage with patterns in the 51, the 20, gait11, gait12 or gestures22 (so it
+// runs the direction tracker)
 // allocates nothing once set up, and fires what search finds.
 class DirectionSets : public ::testing::TestWithParam<PatternFeatures> {};
 INSTANTIATE_TEST_SUITE_P(DirectionFeatures, DirectionSets,
                          ::testing::Values(PatternFeatures::directional51, PatternFeatures::gestures20,
-                                           PatternFeatures::gait11, PatternFeatures::gait12));
+                                           PatternFeatures::gait11, PatternFeatures::gait12,
+                                           PatternFeatures::gestures22));
 
 TEST_P(DirectionSets, TheLiveStageAllocatesNothingPerFrame) {
     std::vector<std::vector<PatternCode>> ex, neg;
@@ -618,12 +620,13 @@ TEST(GestureFeatures, TheIndexKeepsTheHandFeaturesBesideTheTwelve) {
     const Poses& poses = indexed.poses;
     const BodyUnits& units = indexed.units;
     const MotionFeatures& m = indexed.features;
-    // Without gait11's GAI1 and gait12's STP1 (written after HND1): the file as h-index wrote
-    // it, HND1 last.
+    // Without gait11's GAI1, gait12's STP1 and gestures22's SWG1 (written after HND1): the
+    // file as h-index wrote it, HND1 last.
     Index built = build_index({m});
-    built.has_gait = built.has_steps = false;
+    built.has_gait = built.has_steps = built.has_swings = false;
     built.gait.clear();
     built.steps.clear();
+    built.swings.clear();
     const std::string bytes = encode_index(built);
     const Index index = decode_index("turns.kdx", bytes);
     ASSERT_TRUE(index.has_hands);

@@ -280,10 +280,11 @@ TEST(GaitFeatures, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     const Poses& poses = indexed.poses;
     const BodyUnits& units = indexed.units;
     const MotionFeatures& m = indexed.features;
-    // Without gait12's STP1 (written after GAI1): GAI1 last.
+    // Without gait12's STP1 and gestures22's SWG1 (written after GAI1): GAI1 last.
     Index built = build_index({m});
-    built.has_steps = false;
+    built.has_steps = built.has_swings = false;
     built.steps.clear();
+    built.swings.clear();
     const Index index = decode_index("gait.kdx", encode_index(built));
     ASSERT_TRUE(index.has_gait);
     const std::vector<PatternCode> eleven = pattern_codes(PatternFeatures::gait11, poses, units);

@@ -218,7 +218,10 @@ TEST(QuickSteps, TheIndexKeepsThemAndOldIndexesSayToRebuild) {
     const Poses& poses = indexed.poses;
     const BodyUnits& units = indexed.units;
     const MotionFeatures& m = indexed.features;
-    const Index built = build_index({m});
+    // Without gestures22's SWG1 (written after STP1): STP1 last.
+    Index built = build_index({m});
+    built.has_swings = false;
+    built.swings.clear();
     const Index index = decode_index("steps.kdx", encode_index(built));
     ASSERT_TRUE(index.has_steps);
     const std::vector<PatternCode> twelve = pattern_codes(PatternFeatures::gait12, poses, units);

@@ -148,6 +148,12 @@ std::vector<TemplateRun> step_runs(std::span<const DirectionCode> frames) {
     return runs_of(std::span<const DirectionCode>(one));
 }
 
+std::vector<TemplateRun> swing_runs(std::span<const DirectionCode> frames) {
+    std::vector<DirectionCode> two(frames.begin(), frames.end());
+    for (DirectionCode& c : two) c = c >> kForearmSwingBit & ((DirectionCode{1} << kSwingFeatureCount) - 1);
+    return runs_of(std::span<const DirectionCode>(two));
+}
+
 void segment_all_sets(MotionFeatures& m) {
     for (int s = 0; s < kSetCount; ++s) m.segments[s] = segment(m.codes, static_cast<FeatureSet>(s));
 }
@@ -155,7 +161,8 @@ void segment_all_sets(MotionFeatures& m) {
 Index build_index(const std::vector<MotionFeatures>& motions, std::array<bool, kSetCount> sets) {
     Index index;
     for (int s = 0; s < kSetCount; ++s) index.sets[s].present = sets[s];
-    index.has_templates = index.has_directions = index.has_hands = index.has_gait = index.has_steps = true;
+    index.has_templates = index.has_directions = index.has_hands = index.has_gait = index.has_steps = index.has_swings =
+        true;
     append_to_index(index, motions);
     return index;
 }
@@ -165,7 +172,7 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
         index.motions.push_back(m.motion);
         if (m.templates.size() != m.codes.size()) index.has_templates = false;
         if (m.directions.size() != m.codes.size())
-            index.has_directions = index.has_hands = index.has_gait = index.has_steps = false;
+            index.has_directions = index.has_hands = index.has_gait = index.has_steps = index.has_swings = false;
     }
     if (index.has_templates) {
         for (const auto& m : motions) index.templates.push_back(template_runs(m.templates));
@@ -191,6 +198,11 @@ void append_to_index(Index& index, const std::vector<MotionFeatures>& motions) {
         for (const auto& m : motions) index.steps.push_back(step_runs(m.directions));
     } else {
         index.steps.clear();
+    }
+    if (index.has_swings) {
+        for (const auto& m : motions) index.swings.push_back(swing_runs(m.directions));
+    } else {
+        index.swings.clear();
     }
     for (int s = 0; s < kSetCount; ++s) {
         SetIndex& set = index.sets[s];

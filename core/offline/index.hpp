@@ -95,6 +95,9 @@ std::vector<TemplateRun> hand_runs(std::span<const DirectionCode> frames);
 std::vector<TemplateRun> gait_runs(std::span<const DirectionCode> frames);
 // Quick steps (the tracker's feature 23, which gait12 adds to gait11's), as bit 0.
 std::vector<TemplateRun> step_runs(std::span<const DirectionCode> frames);
+// The forearm swings (the tracker's features 24-25, which gestures22 adds to gestures20's),
+// as bits 0-1.
+std::vector<TemplateRun> swing_runs(std::span<const DirectionCode> frames);
 
 struct Index {
     std::vector<IndexedMotion> motions;
@@ -118,6 +121,10 @@ struct Index {
     // frame's gait12 code. Indexes written before them lack the section.
     bool has_steps = false;
     std::vector<std::vector<TemplateRun>> steps;
+    // And the runs of the forearm swings (swing_runs): with the twelve and the hand
+    // features, every frame's gestures22 code. Indexes written before them lack the section.
+    bool has_swings = false;
+    std::vector<std::vector<TemplateRun>> swings;
     std::size_t frames() const;
 };
 

@@ -26,6 +26,7 @@ constexpr std::uint32_t kDirectionTag = tag("DIR1");
 constexpr std::uint32_t kHandTag = tag("HND1");
 constexpr std::uint32_t kGaitTag = tag("GAI1");
 constexpr std::uint32_t kStepTag = tag("STP1");
+constexpr std::uint32_t kSwingTag = tag("SWG1");
 
 class Writer {
 public:
@@ -265,8 +266,8 @@ std::string encode_index(const Index& index) {
     Writer w;
     w.raw(kMagic, sizeof kMagic);
     w.u32(kIndexFormatVersion);
-    std::uint32_t count =
-        1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait + index.has_steps;
+    std::uint32_t count = 1 + index.has_templates + index.has_directions + index.has_hands + index.has_gait +
+                          index.has_steps + index.has_swings;
     for (const auto& s : index.sets) count += s.present;
     w.u32(count);
     seal(w, 0);
@@ -278,6 +279,7 @@ std::string encode_index(const Index& index) {
     if (index.has_hands) add_section(w, kHandTag, runs_section(index.hands));
     if (index.has_gait) add_section(w, kGaitTag, runs_section(index.gait));
     if (index.has_steps) add_section(w, kStepTag, runs_section(index.steps));
+    if (index.has_swings) add_section(w, kSwingTag, runs_section(index.swings));
     return w.bytes;
 }
 
@@ -299,6 +301,10 @@ std::size_t gait_section_bytes(const Index& index) {
 
 std::size_t step_section_bytes(const Index& index) {
     return index.has_steps ? runs_section(index.steps).size() + kSectionHeader : 0;
+}
+
+std::size_t swing_section_bytes(const Index& index) {
+    return index.has_swings ? runs_section(index.swings).size() + kSectionHeader : 0;
 }
 
 std::array<std::size_t, kSetCount> set_section_bytes(const Index& index) {
@@ -370,6 +376,11 @@ Index decode_index(const std::string& path, std::string_view bytes) {
         if (t == kStepTag) {
             index.steps = read_runs_section(p, index, kCadenceFeatureCount, "quick-step");
             index.has_steps = true;
+            continue;
+        }
+        if (t == kSwingTag) {
+            index.swings = read_runs_section(p, index, kSwingFeatureCount, "forearm-swing");
+            index.has_swings = true;
             continue;
         }
         for (int s = 0; s < kSetCount; ++s)

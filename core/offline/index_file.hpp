@@ -14,8 +14,9 @@
 //         hand levels and motions of gestures20 (Index::hands), in TPL1's encoding
 //         (optional); 'GAI1' runs of the three gait features of gait11 (Index::gait), in
 //         TPL1's encoding (optional); 'STP1' runs of quick steps, which gait12 adds to
-//         gait11 (Index::steps), in TPL1's encoding (optional); each tag at most once;
-//         readers skip tags they do not know
+//         gait11 (Index::steps), in TPL1's encoding (optional); 'SWG1' runs of the two
+//         forearm swings, which gestures22 adds to gestures20 (Index::swings), in TPL1's
+//         encoding (optional); each tag at most once; readers skip tags they do not know
 // A new optional section keeps the version: a file without it is still read (what needs
 // it says to rebuild), and an older reader skips it. The version changes when a section
 // every reader needs changes its layout, and a reader refuses any other version.
@@ -50,5 +51,6 @@ std::size_t direction_section_bytes(const Index& index);  // DIR1's, 0 without i
 std::size_t hand_section_bytes(const Index& index);       // HND1's, 0 without it
 std::size_t gait_section_bytes(const Index& index);       // GAI1's, 0 without it
 std::size_t step_section_bytes(const Index& index);       // STP1's, 0 without it
+std::size_t swing_section_bytes(const Index& index);      // SWG1's, 0 without it
 
 }  // namespace kinedex

@@ -69,6 +69,17 @@ std::vector<PatternCode> gait12_frames_of(const Index& index, std::uint32_t moti
     return out;
 }
 
+// gestures20's, then the forearm swings' runs above them.
+std::vector<PatternCode> gestures22_frames_of(const Index& index, std::uint32_t motion) {
+    if (!index.has_swings) throw Error("the index has no gestures22 runs (built before them: rebuild it)");
+    std::vector<PatternCode> out = gesture_frames_of(index, motion);
+    std::size_t f = 0;
+    for (const TemplateRun& r : index.swings.at(motion))
+        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << kSwingBit;
+    assert(f == out.size());
+    return out;
+}
+
 }  // namespace
 
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set) {
@@ -76,6 +87,7 @@ std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t mot
     if (set == PatternFeatures::gestures20) return gesture_frames_of(index, motion);
     if (set == PatternFeatures::gait11) return gait_frames_of(index, motion);
     if (set == PatternFeatures::gait12) return gait12_frames_of(index, motion);
+    if (set == PatternFeatures::gestures22) return gestures22_frames_of(index, motion);
     std::vector<PatternCode> out = template_frames_of(index, motion);
     if (set != PatternFeatures::directional51) return out;
     if (!index.has_directions) throw Error("the index has no direction-feature runs (built before them: rebuild it)");

@@ -13,7 +13,7 @@ std::vector<FrameCodes> frames_of(const Index& index, std::uint32_t motion);
 // Every frame's 39 features; needs the index's template runs (Error otherwise).
 std::vector<TemplateCode> template_frames_of(const Index& index, std::uint32_t motion);
 // Every frame's code in a template feature set (templates39, directional51, gestures20,
-// gait11 or gait12);
+// gait11, gait12 or gestures22);
 // needs the index's runs of it (Error otherwise).
 std::vector<PatternCode> pattern_frames_of(const Index& index, std::uint32_t motion, PatternFeatures set);
 

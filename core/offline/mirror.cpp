@@ -20,6 +20,10 @@ std::array<int, kMaxPatternFeatures> mirror_permutation(PatternFeatures set) {
     for (int f = 0; f < kMaxPatternFeatures; ++f) to[f] = f;
     if (set == PatternFeatures::gestures20) {
         for (int d = 0; d < kGestureFeatureCount; ++d) to[d] = kDirectionMirror[d];
+    } else if (set == PatternFeatures::gestures22) {
+        for (int d = 0; d < kGestureFeatureCount; ++d) to[d] = kDirectionMirror[d];
+        for (int d = 0; d < kSwingFeatureCount; ++d)
+            to[kSwingBit + d] = kSwingBit + kDirectionMirror[kSwingTrackerBit + d] - kSwingTrackerBit;
     } else if (set == PatternFeatures::gait11 || set == PatternFeatures::gait12) {
         // Turning, turned and travel as the tracker's; the gait features are their own images.
         for (int d = 0; d < kGaitFirstBit; ++d) to[d] = kDirectionMirror[d];

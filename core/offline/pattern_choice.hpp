@@ -22,9 +22,10 @@ namespace kinedex {
 
 // The feature sets a template may be learned in, in order of preference: of two that do
 // equally well, the earlier is kept. A new set is one more entry here.
-inline constexpr PatternFeatures kCandidateFeatures[] = {PatternFeatures::relational31, PatternFeatures::templates39,
+inline constexpr PatternFeatures kCandidateFeatures[] = {PatternFeatures::relational31,  PatternFeatures::templates39,
                                                          PatternFeatures::directional51, PatternFeatures::gestures20,
-                                                         PatternFeatures::gait11, PatternFeatures::gait12};
+                                                         PatternFeatures::gait11,        PatternFeatures::gait12,
+                                                         PatternFeatures::gestures22};
 
 // One clip's template columns (decimated codes) per feature set, at index
 // static_cast<int>(set); a set's entry missing or empty when not computed.

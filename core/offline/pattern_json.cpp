@@ -158,7 +158,8 @@ PatternFile pattern_file_from_json(const std::string& path, const std::string& t
     const auto features = parse_pattern_features(set);
     if (!features)
         f.fail("feature_set",
-               "must be relational31, templates39, directional51, gestures20, gait11 or gait12, got '" + set + "'");
+               "must be relational31, templates39, directional51, gestures20, gait11, gait12 or gestures22, got '" +
+                   set + "'");
     t.features = *features;
     const int count = feature_count(t.features);
     const nlohmann::json& columns = f.at("template");

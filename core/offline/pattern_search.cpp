@@ -43,8 +43,8 @@ std::vector<PatternCode> pattern_codes(PatternFeatures set, const Poses& poses, 
     if (set == PatternFeatures::templates39) return compute_template_features(poses, units);
     if (set == PatternFeatures::directional51)
         return directional_codes(compute_template_features(poses, units), compute_direction_features(poses, units));
-    if (set == PatternFeatures::gestures20 || set == PatternFeatures::gait11 ||
-        set == PatternFeatures::gait12) {
+    if (set == PatternFeatures::gestures20 || set == PatternFeatures::gait11 || set == PatternFeatures::gait12 ||
+        set == PatternFeatures::gestures22) {
         const std::vector<DirectionCode> d = compute_direction_features(poses, units);
         std::vector<PatternCode> out(d.size());
         for (std::size_t f = 0; f < out.size(); ++f) out[f] = PatternFrame{0, 0, d[f]}.code(set);

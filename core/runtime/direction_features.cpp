@@ -24,6 +24,23 @@ int window_for(double fps, double seconds) {
 
 constexpr float kDegreesPerRadian = 57.2957795130823f;
 
+// The forearm's angle across the body, degrees: elbow to wrist in the plane of the
+// shoulders' axis `side` (unit, towards the left shoulder) and the vertical, 0 straight up,
+// + towards the left shoulder; and whether it counts: raised in that plane (the wrist above
+// the elbow there) and lying in it enough for the angle to mean anything (kSwingInPlane).
+// Counted angles lie within 90 degrees of the vertical, so two of them differ by less than
+// 180 and need no wrapping.
+void forearm_angle(const Vec3& elbow, const Vec3& wrist, const Vec3& side, float& deg, bool& counted) {
+    const Vec3 forearm = wrist - elbow;
+    Vec3 up{-side.y * side.x, 1 - side.y * side.y, -side.y * side.z};  // the vertical less its part along side
+    const float up_len = norm(up);
+    up = up_len > 0 ? up * (1.0f / up_len) : Vec3{};
+    const float across = dot(forearm, side), along_up = dot(forearm, up);
+    const float in = std::sqrt(across * across + along_up * along_up);
+    counted = along_up >= 0 && in > 0 && in >= kSwingInPlane * norm(forearm);
+    deg = counted ? std::atan2(across, along_up) * kDegreesPerRadian : 0;
+}
+
 }  // namespace
 
 void DirectionFeatureTracker::reset(const BodyUnits& units, double fps) {
@@ -69,12 +86,19 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     now.lwrist_rel = p[lwrist] - p[neck];
     now.lankle = p[lankle], now.rankle = p[rankle];
     now.lowest_foot = std::min({p[lankle].y, p[ltoes].y, p[rankle].y, p[rtoes].y});
+    forearm_angle(p[relbow], p[rwrist], side, now.rforearm_deg, now.rforearm_counted);
+    forearm_angle(p[lelbow], p[lwrist], side, now.lforearm_deg, now.lforearm_counted);
     if (seen > 0) {
         const Tracked& before = at(1);
         now.sideways_r = dot(side, now.rwrist_rel - before.rwrist_rel);
         now.sideways_l = dot(side, now.lwrist_rel - before.lwrist_rel);
+        now.rforearm_turn =
+            now.rforearm_counted && before.rforearm_counted ? now.rforearm_deg - before.rforearm_deg : 0;
+        now.lforearm_turn =
+            now.lforearm_counted && before.lforearm_counted ? now.lforearm_deg - before.lforearm_deg : 0;
     } else {
         now.sideways_r = now.sideways_l = 0;
+        now.rforearm_turn = now.lforearm_turn = 0;
     }
 
     DirectionValues& v = values_;
@@ -150,6 +174,15 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
         const float per_second = k > 0 ? fps_ / static_cast<float>(k) : 0;
         v.rhand_waving = (path_r - std::abs(net_r)) * per_second / u_.humerus_r;
         v.lhand_waving = (path_l - std::abs(net_l)) * per_second / u_.humerus_l;
+        // The forearms' swings, over the same window: the angle's path less its net change.
+        float swing_r = 0, turn_r = 0, swing_l = 0, turn_l = 0;
+        for (int i = 0; i < k; ++i) {
+            const Tracked& t = at(i);
+            swing_r += std::abs(t.rforearm_turn), turn_r += t.rforearm_turn;
+            swing_l += std::abs(t.lforearm_turn), turn_l += t.lforearm_turn;
+        }
+        v.rforearm_swing = (swing_r - std::abs(turn_r)) * per_second;
+        v.lforearm_swing = (swing_l - std::abs(turn_l)) * per_second;
     }
     {
         // The hand levels and motions: one division per side, then products.
@@ -197,7 +230,10 @@ DirectionCode DirectionFeatureTracker::step(const Vec3* p) {
     robust(s, out, 20, v.travel_speed >= kFastTravelOn, v.travel_speed >= kFastTravelOff);
     robust(s, out, 21, v.slower_foot >= kFootMovingOn, v.slower_foot >= kFootMovingOff);
     robust(s, out, 22, v.feet_above_ground >= kFlightOn, v.feet_above_ground >= kFlightOff);
-    if (v.step_s > 0 && v.step_s < kQuickStepS && v.since_step_s < kQuickStepS) out |= DirectionCode{1} << kQuickStepBit;
+    if (v.step_s > 0 && v.step_s < kQuickStepS && v.since_step_s < kQuickStepS)
+        out |= DirectionCode{1} << kQuickStepBit;
+    robust(s, out, kForearmSwingBit, v.rforearm_swing >= kSwingOnDps, v.rforearm_swing >= kSwingOffDps);
+    robust(s, out, kForearmSwingBit + 1, v.lforearm_swing >= kSwingOnDps, v.lforearm_swing >= kSwingOffDps);
     return out;
 }
 

@@ -24,11 +24,15 @@ inline constexpr int kGestureFeatureCount = 20;
 // And three gait features beyond them (bits 20-22): how fast the body travels for its size,
 // whether no foot is planted, a flight phase (the gait11 set, docs/design.md, "The gait11
 // set"). Then one cadence feature (bit 23): quick steps, the last step shorter than a walk's
-// (the gait12 set, docs/design.md, "The gait12 set"). The tracker's features in all:
+// (the gait12 set, docs/design.md, "The gait12 set"). Then two forearm swings (bits 24-25):
+// each forearm swinging back and forth across the body, a wave however low the hand (the
+// gestures22 set, docs/design.md, "The gestures22 set"). The tracker's features in all:
 inline constexpr int kGaitFeatureCount = 3;
 inline constexpr int kCadenceFeatureCount = 1;
 inline constexpr int kQuickStepBit = kGestureFeatureCount + kGaitFeatureCount;
-inline constexpr int kTrackerFeatureCount = kQuickStepBit + kCadenceFeatureCount;
+inline constexpr int kSwingFeatureCount = 2;
+inline constexpr int kForearmSwingBit = kQuickStepBit + kCadenceFeatureCount;  // the right's; the left's next
+inline constexpr int kTrackerFeatureCount = kForearmSwingBit + kSwingFeatureCount;
 // A frame's features, feature d as bit d; the twelve of the 51 are bits 0-11.
 using DirectionCode = std::uint32_t;
 inline constexpr DirectionCode kDirectionTwelveMask = (DirectionCode{1} << kDirectionFeatureCount) - 1;
@@ -56,12 +60,14 @@ inline constexpr std::array<std::string_view, kTrackerFeatureCount> kDirectionFe
                                                                                               "travelling_fast",
                                                                                               "no_foot_planted",
                                                                                               "flight",
-                                                                                              "quick_steps"};
+                                                                                              "quick_steps",
+                                                                                              "rforearm_swinging",
+                                                                                              "lforearm_swinging"};
 
 // Left/right exchange, 0-based: feature d becomes kDirectionMirror[d]. Forward and
 // backward, the three gait features and quick steps are their own mirror images.
 inline constexpr std::array<int, kTrackerFeatureCount> kDirectionMirror = {
-    1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16, 19, 18, 20, 21, 22, 23};
+    1, 0, 3, 2, 4, 5, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14, 17, 16, 19, 18, 20, 21, 22, 23, 25, 24};
 
 // Windows (seconds) and thresholds (on, off) of the twelve features (docs/design.md).
 inline constexpr double kTurnWindowS = 1.0;                    // turning: the facing's change over this
@@ -102,6 +108,16 @@ inline constexpr float kFlightOn = 0.1f, kFlightOff = 0.05f;  // fl
 // (docs/design.md, "The gait12 set").
 inline constexpr float kStepSide = 0.1f;     // fl
 inline constexpr double kQuickStepS = 0.45;  // seconds
+// Forearm swings: the forearm's angle (elbow to wrist) in the plane of the shoulders' axis
+// and the vertical, its path over the waving window less its net change, per second: what
+// swung back and forth across the body, whatever the hand's height or the wrist's reach
+// (docs/design.md, "The gestures22 set"). A change counts only while the forearm is raised
+// in that plane (the wrist above the elbow: a hanging forearm swings with every step) and
+// lies in it at least kSwingInPlane of its length (pointing ahead, its angle there means
+// nothing). 20 degrees a second is 16 degrees back and forth within the window; a wave
+// sweeps tens of degrees one to three times a second.
+inline constexpr float kSwingOnDps = 20, kSwingOffDps = 15;  // degrees per second
+inline constexpr float kSwingInPlane = 0.5f;                 // of the forearm's length
 
 // The quantities the features threshold, for one frame (for tests and calibration).
 struct DirectionValues {
@@ -122,6 +138,7 @@ struct DirectionValues {
     float lead = 0;               // the left ankle ahead of the right along the facing, fl
     double step_s = 0;            // the last step's duration, seconds (0: fewer than two steps yet)
     double since_step_s = 0;      // seconds since the last step (0: no step yet)
+    float rforearm_swing = 0, lforearm_swing = 0;  // each forearm's back-and-forth swing, degrees per second
 };
 
 class DirectionFeatureTracker {
@@ -142,6 +159,10 @@ private:
         Vec3 rwrist_rel, lwrist_rel;           // wrist - neck
         Vec3 lankle, rankle;
         float lowest_foot = 0;  // the lowest of the ankles' and toes' heights
+        // Each forearm's angle across the body (degrees) and its change since the frame
+        // before (0 unless both frames' angles count, or without a frame before).
+        float rforearm_deg = 0, lforearm_deg = 0, rforearm_turn = 0, lforearm_turn = 0;
+        bool rforearm_counted = false, lforearm_counted = false;
     };
 
     BodyUnits u_;

@@ -15,8 +15,10 @@ static_assert(kGaitFirstTrackerBit == kGestureFeatureCount && kGaitThree == (Pat
 static_assert(kGaitSetCount == kGaitFirstBit + kGaitFeatureCount &&
               kGaitTravel == (PatternCode{1} << kGaitFirstBit) - 1);
 static_assert(kCadenceTrackerBit == kGaitFirstTrackerBit + kGaitFeatureCount && kCadenceBit == kGaitSetCount &&
-              kGait12SetCount == kGaitSetCount + kCadenceFeatureCount &&
-              kCadenceTrackerBit == kQuickStepBit);
+              kGait12SetCount == kGaitSetCount + kCadenceFeatureCount && kCadenceTrackerBit == kQuickStepBit);
+static_assert(kSwingTrackerBit == kForearmSwingBit && kSwingBit == kGestureFeatureCount &&
+              kGestures22SetCount == kGestureFeatureCount + kSwingFeatureCount &&
+              kSwingTwo == (PatternCode{1} << kSwingFeatureCount) - 1);
 
 int feature_count(PatternFeatures set) {
     switch (set) {
@@ -30,6 +32,8 @@ int feature_count(PatternFeatures set) {
             return kGaitSetCount;
         case PatternFeatures::gait12:
             return kGait12SetCount;
+        case PatternFeatures::gestures22:
+            return kGestures22SetCount;
         case PatternFeatures::relational31:
             break;
     }
@@ -41,6 +45,11 @@ PatternCode region_mask(PatternFeatures set, FeatureSet region) {
     if (set == PatternFeatures::gestures20) {
         // Travel (bits 4-7) lower, turning (0-3) mixed, the hands (8-19) upper.
         constexpr PatternCode kRegion[kSetCount] = {0xF0, 0xFFF00, 0x0F};
+        return kRegion[r];
+    }
+    if (set == PatternFeatures::gestures22) {
+        // As gestures20's, the forearm swings (bits 20-21) upper.
+        constexpr PatternCode kRegion[kSetCount] = {0xF0, 0x3FFF00, 0x0F};
         return kRegion[r];
     }
     if (set == PatternFeatures::gait11) {
@@ -83,6 +92,8 @@ std::string_view feature_set_name(PatternFeatures set) {
             return "gait11";
         case PatternFeatures::gait12:
             return "gait12";
+        case PatternFeatures::gestures22:
+            return "gestures22";
         case PatternFeatures::relational31:
             break;
     }
@@ -99,6 +110,8 @@ std::string_view pattern_feature_name(PatternFeatures set, int f) {
     if (set == PatternFeatures::directional51 && f >= kTemplateFeatureCount)
         return kDirectionFeatureNames[f - kTemplateFeatureCount];
     if (set == PatternFeatures::gestures20) return kDirectionFeatureNames[f];
+    if (set == PatternFeatures::gestures22)
+        return kDirectionFeatureNames[f < kSwingBit ? f : f - kSwingBit + kSwingTrackerBit];
     if (set == PatternFeatures::gait11 || set == PatternFeatures::gait12)
         return kDirectionFeatureNames[f < kGaitFirstBit ? f : f - kGaitFirstBit + kGaitFirstTrackerBit];
     if (set != PatternFeatures::relational31) return kTemplateFeatureNames[f];

@@ -27,16 +27,18 @@ inline constexpr double kTemplateRate = 30.0;  // template columns per second (s
 // turned and travel features and three gait features (travelling fast for the body's size,
 // no foot planted, flight), without any of the hands' or the postures (docs/design.md, "The
 // gait11 set"); or gait12, gait11 and quick steps (the last step shorter than a walk's,
-// docs/design.md, "The gait12 set").
+// docs/design.md, "The gait12 set"); or gestures22, gestures20 and each forearm swinging
+// back and forth across the body (docs/design.md, "The gestures22 set").
 enum class PatternFeatures : std::uint8_t {
     relational31 = 0,
     templates39 = 1,
     directional51 = 2,
     gestures20 = 3,
     gait11 = 4,
-    gait12 = 5
+    gait12 = 5,
+    gestures22 = 6
 };
-inline constexpr int kPatternFeatureSets = 6;
+inline constexpr int kPatternFeatureSets = 7;
 inline constexpr int kMaxPatternFeatures = 51;
 // One frame's features in a pattern's set, feature f as bit f.
 using PatternCode = std::uint64_t;
@@ -52,8 +54,13 @@ inline constexpr int kGaitSetCount = 11;
 // gait12's: gait11's, then quick steps (the tracker's bit 23) as bit 11.
 inline constexpr int kCadenceTrackerBit = 23, kCadenceBit = 11;
 inline constexpr int kGait12SetCount = 12;
+// gestures22's: gestures20's, then the forearm swings (the tracker's bits 24-25) as bits 20-21.
+inline constexpr int kSwingTrackerBit = 24, kSwingBit = 20;
+inline constexpr PatternCode kSwingTwo = 0x3;
+inline constexpr int kGestures22SetCount = 22;
 int feature_count(PatternFeatures set);
-// "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12"
+// "relational31", "templates39", "directional51", "gestures20", "gait11", "gait12",
+// "gestures22"
 std::string_view feature_set_name(PatternFeatures set);
 std::optional<PatternFeatures> parse_pattern_features(std::string_view name);
 std::string_view pattern_feature_name(PatternFeatures set, int f);
@@ -64,7 +71,7 @@ std::string_view pattern_feature_name(PatternFeatures set, int f);
 // travel mixed; in the 20, the hands' are upper, travel lower, turning mixed; in gait11,
 // travel and gait lower, turning mixed, and upper every feature (it has none of the upper
 // body's: so a region chosen never leaves a template without features); gait12 as gait11,
-// quick steps lower.
+// quick steps lower; gestures22 as gestures20, the forearm swings upper.
 PatternCode region_mask(PatternFeatures set, FeatureSet region);
 
 // The 31 features of a frame as one mask: lower bits 0-10, upper 11-22, mixed 23-30.
@@ -73,7 +80,7 @@ std::uint32_t combined_code(const FrameCodes& c);
 // One frame's codes in every set, as the per-frame path hands them to patterns: the 31,
 // the 39, and the direction tracker's features (its first twelve are bits 39-50 of the 51's
 // code; its first twenty are the gestures20 code; gait11's are its bits 0-7 and 20-22;
-// gait12's those and its bit 23).
+// gait12's those and its bit 23; gestures22's its first twenty and bits 24-25).
 struct PatternFrame {
     PatternCode relational31 = 0, templates39 = 0, directions = 0;
     PatternCode code(PatternFeatures set) const {
@@ -88,6 +95,8 @@ struct PatternFrame {
                 return gait11();
             case PatternFeatures::gait12:
                 return gait11() | (directions >> kCadenceTrackerBit & 1) << kCadenceBit;
+            case PatternFeatures::gestures22:
+                return (directions & kGestureTwenty) | (directions >> kSwingTrackerBit & kSwingTwo) << kSwingBit;
             case PatternFeatures::relational31:
                 break;
         }
