@@ -91,7 +91,8 @@ TEST(ForearmSwing, TheSwingIsTheAnglesPathLessItsNetChangePerSecond) {
     }
     // A forearm turned steadily (no back and forth) swings not at all.
     DirectionValues v;
-    swinging(30, kPlacements[0], 1.0, [](double t) { return Forearm{static_cast<float>(-40 + 60 * t)}; }, &v);
+    swinging(
+        30, kPlacements[0], 1.0, [](double t) { return Forearm{static_cast<float>(-40 + 60 * t)}; }, &v);
     EXPECT_NEAR(v.rforearm_swing, 0, 0.5);
 }
 
@@ -138,14 +139,16 @@ TEST(ForearmSwing, AHangingOrForwardPointingForearmCountsNothing) {
 }
 
 TEST(ForearmSwing, HysteresisHoldsItBetweenItsThresholds) {
-    // On at 250 degrees a second, then a swing of 17.5 (7 degrees each way, 1.6 s a
-    // cycle): between off (15) and on (20), it stays on; from off it never comes on.
+    // On at 250 degrees a second, then a swing of 17.5 (3.5 degrees each way, 0.8 s a
+    // cycle: the window holds one whole cycle, so no net change): between off (15) and on
+    // (20), it stays on; from off it never comes on. (The slow swing starts where the fast
+    // one ended, at -25 degrees.)
     const auto fast_then_slow = [](double t) {
-        return Forearm{t < 1.6 ? triangle(t, 25, 0.4) : triangle(t - 1.6, 7, 1.6)};
+        return Forearm{t < 1.6 ? triangle(t, 25, 0.4) : triangle(t - 1.6, 3.5, 0.8) - 21.5f};
     };
     const auto held = swinging(30, kPlacements[0], 4.0, fast_then_slow);
     for (std::size_t f = 24; f < held.size(); ++f) EXPECT_EQ(held[f], kRightSwing) << f;
-    for (DirectionCode c : swinging(30, kPlacements[0], 4.0, [](double t) { return Forearm{triangle(t, 7, 1.6)}; }))
+    for (DirectionCode c : swinging(30, kPlacements[0], 4.0, [](double t) { return Forearm{triangle(t, 3.5, 0.8)}; }))
         EXPECT_EQ(c, 0u);
 }
 
@@ -154,9 +157,9 @@ TEST(ForearmSwing, TheMirrorImageSwingsTheOtherForearm) {
     const auto mirror_pose = [](const Pose& p) {
         Pose m;
         for (int j = 0; j < static_cast<int>(kJointCount); ++j) m[j] = {-p[j].x, p[j].y, p[j].z};
-        const std::pair<Joint, Joint> sides[] = {{lhip, rhip},         {lknee, rknee},         {lankle, rankle},
-                                                 {ltoes, rtoes},       {lclavicle, rclavicle}, {lshoulder, rshoulder},
-                                                 {lelbow, relbow},     {lwrist, rwrist},       {lfingers, rfingers}};
+        const std::pair<Joint, Joint> sides[] = {{lhip, rhip},     {lknee, rknee},         {lankle, rankle},
+                                                 {ltoes, rtoes},   {lclavicle, rclavicle}, {lshoulder, rshoulder},
+                                                 {lelbow, relbow}, {lwrist, rwrist},       {lfingers, rfingers}};
         for (const auto& [l, r] : sides) std::swap(m[l], m[r]);
         return m;
     };
@@ -220,7 +223,8 @@ TEST(ForearmSwing, SimWavesSwingTheRightForearmOtherActionsNeither) {
             compute_direction_features(compute_poses(s.motion, rig), rest_body_units(s.motion.skeleton, rig));
         for (const sim::Label& l : s.labels) {
             int right = 0, left = 0;
-            for (int f = l.start; f < l.end; ++f) right += (codes[f] & kRightSwing) != 0, left += (codes[f] & kLeftSwing) != 0;
+            for (int f = l.start; f < l.end; ++f)
+                right += (codes[f] & kRightSwing) != 0, left += (codes[f] & kLeftSwing) != 0;
             const int n = l.end - l.start;
             const std::string what = std::string(sim::action_name(l.action)) + " seed " + std::to_string(seed);
             EXPECT_EQ(left, 0) << what;
@@ -236,8 +240,8 @@ TEST(ForearmSwing, SimWavesSwingTheRightForearmOtherActionsNeither) {
 // Patterns in gestures22 learned on performers 1 and 2's waves, the other actions as
 // negatives: on performer 3 the live stream fires exactly what search finds, on waves only.
 TEST(ForearmSwing, ALearnedWaveFiresLiveAsOfflineOnWavesOnly) {
-    const std::vector<Pattern> ps = {learn_sim_action("wave", {wave_session(1), wave_session(2)}, sim::Action::wave,
-                                                      PatternFeatures::gestures22)};
+    const std::vector<Pattern> ps = {
+        learn_sim_action("wave", {wave_session(1), wave_session(2)}, sim::Action::wave, PatternFeatures::gestures22)};
     const sim::Session held = wave_session(3);
     const std::vector<Fire> offline = offline_fires(ps, held.motion);
     EXPECT_EQ(replay_fires(ps, held.motion), offline);
