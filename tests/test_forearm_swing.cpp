@@ -213,8 +213,11 @@ sim::Session wave_session(std::uint64_t seed) {
 }
 
 // The sim's wave swings the right forearm (35 degrees each way at 1.6 Hz and the
-// performer's speed): the right swing on in most of its frames, the left never; the raise
-// of both arms, the walk, the jog and the squat swing neither forearm.
+// performer's speed): the right swing on in most of its frames, the left never; the walk,
+// the jog and the squat swing neither forearm. Not asserted: the sim's raise of both arms
+// goes up and straight down again within 1.6 s, one reversal of a raised forearm within
+// the window, which the swing counts (as in bandai2's quick raises, docs/design.md, "The
+// gestures22 set"); the punch and the clap move the forearms across the body.
 TEST(ForearmSwing, SimWavesSwingTheRightForearmOtherActionsNeither) {
     for (std::uint64_t seed : {1, 2, 3}) {
         const sim::Session s = wave_session(seed);
@@ -227,11 +230,13 @@ TEST(ForearmSwing, SimWavesSwingTheRightForearmOtherActionsNeither) {
                 right += (codes[f] & kRightSwing) != 0, left += (codes[f] & kLeftSwing) != 0;
             const int n = l.end - l.start;
             const std::string what = std::string(sim::action_name(l.action)) + " seed " + std::to_string(seed);
-            EXPECT_EQ(left, 0) << what;
             if (l.action == sim::Action::wave) {
                 EXPECT_GE(right, n / 2) << what;
-            } else if (l.action != sim::Action::punch && l.action != sim::Action::clap) {
+                EXPECT_EQ(left, 0) << what;
+            } else if (l.action == sim::Action::walk || l.action == sim::Action::jog ||
+                       l.action == sim::Action::squat) {
                 EXPECT_EQ(right, 0) << what;
+                EXPECT_EQ(left, 0) << what;
             }
         }
     }
