@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/pattern_choice.hpp"
@@ -138,10 +139,10 @@ TEST(ExamplesAlone, TheJobLearnsInTheSetThatSeesTheMotion) {
 }
 
 // Bandai Namco's raises and waves of one hand, from examples alone, each style left out in
-// turn: the 39 does not tell them from the examples held still, the 20 does and is chosen
-// in every fold, and the pattern rejects the mirror image (the other hand's clips: no
-// left/right hit). Before, the 39 or the 51 at thresholds of 0.04-0.08 found nearly every
-// clip (docs/design.md, "Examples alone, several performers: the examples held still").
+// turn: the 39 does not tell them from the examples held still, the 20 does and it (or
+// gestures22, the 20 and the forearm swings) is chosen in every fold, and the pattern rejects the mirror image (the
+// other hand's clips: no left/right hit). Before, the 39 or the 51 at thresholds of 0.04-0.08 found nearly every clip
+// (docs/design.md, "Examples alone, several performers: the examples held still").
 TEST(ExamplesAlone, OneHandsRaiseAndWaveOfTheGameRigAreLearnedInTheTwenty) {
     KINEDEX_REQUIRE_DATA();
     const CliRun eval = run_kinedex("eval " + data_dir() +
@@ -151,7 +152,11 @@ TEST(ExamplesAlone, OneHandsRaiseAndWaveOfTheGameRigAreLearnedInTheTwenty) {
     const auto j = nlohmann::json::parse(eval.out);
     ASSERT_EQ(j["classes"].size(), 2u);
     for (const auto& [name, c] : j["classes"].items()) {
-        EXPECT_EQ(c["feature_sets"].get<std::string>(), "20 20 20 20 20 20 20") << name;
+        // The 20, or gestures22 (the 20 and the forearm swings, which tell a wave in any style).
+        std::istringstream sets(c["feature_sets"].get<std::string>());
+        int folds = 0;
+        for (std::string set; sets >> set; ++folds) EXPECT_TRUE(set == "20" || set == "22") << name << ": " << set;
+        EXPECT_EQ(folds, 7) << name;
         EXPECT_GE(c["f1"].get<double>(), 0.8) << name;
         EXPECT_GE(c["precision"].get<double>(), 0.85) << name;
     }
