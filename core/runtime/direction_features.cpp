@@ -5,22 +5,11 @@
 #include <cmath>
 
 #include "kinedex/core/runtime/detail/relational.hpp"
+#include "kinedex/core/runtime/detail/tracker_steps.hpp"
 
 namespace kinedex {
 
 namespace {
-
-// Hysteresis (spec §3.8) on bit `bit`.
-inline void robust(DirectionCode& state, DirectionCode& out, int bit, bool strict, bool lenient) {
-    const auto m = static_cast<DirectionCode>(DirectionCode{1} << bit);
-    const bool on = (state & m) ? lenient : strict;
-    state = static_cast<DirectionCode>(on ? (state | m) : (state & ~m));
-    out = static_cast<DirectionCode>(on ? (out | m) : out);
-}
-
-int window_for(double fps, double seconds) {
-    return std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9)));
-}
 
 constexpr float kDegreesPerRadian = 57.2957795130823f;
 

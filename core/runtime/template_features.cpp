@@ -5,20 +5,13 @@
 #include <cmath>
 
 #include "kinedex/core/runtime/detail/relational.hpp"
+#include "kinedex/core/runtime/detail/tracker_steps.hpp"
 
 namespace kinedex {
 
 using namespace relational;
 
 namespace {
-
-// Hysteresis (spec §3.8) on bit `bit` of a 64-bit code.
-inline void robust(TemplateCode& state, TemplateCode& out, int bit, bool strict, bool lenient) {
-    const TemplateCode m = TemplateCode{1} << bit;
-    const bool on = (state & m) ? lenient : strict;
-    state = on ? (state | m) : (state & ~m);
-    out = on ? (out | m) : out;
-}
 
 float degrees_cos(float degrees) {
     return std::cos(degrees * 3.14159265358979f / 180.0f);
@@ -32,10 +25,6 @@ const float kCos150 = degrees_cos(150), kCos155 = degrees_cos(155);
 template <class V>
 bool speed_at_least(const V& v, int i, float threshold) {
     return dot(v[i], v[i]) >= threshold * threshold;
-}
-
-int window_for(double fps, double seconds) {
-    return std::max(1, static_cast<int>(std::ceil(fps * seconds - 1e-9)));
 }
 
 }  // namespace
