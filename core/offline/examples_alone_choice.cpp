@@ -56,8 +56,8 @@ float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool 
     return tau;
 }
 
-}  // namespace
-
+// Every left-out example the template reaches lies within kExactMatchDistance of it (and it
+// reaches one), and it tells the examples from themselves at rest.
 bool agrees_exactly(const ExamplesAloneCandidate& k) {
     const std::vector<float> near = reached(k.left_out);
     return !near.empty() && !k.at_rest.empty() &&
@@ -65,6 +65,9 @@ bool agrees_exactly(const ExamplesAloneCandidate& k) {
            differs_from_mirror_image(k.at_rest, near);
 }
 
+// The threshold of a set whose examples agree exactly: halfway above the largest left-out
+// distance, at most the F1-best cut against the poses at rest (and mirror images) and
+// halfway to the nearest of them.
 float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
     std::vector<float> made = k.at_rest;
     if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
@@ -76,6 +79,8 @@ float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
     if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
     return tau;
 }
+
+}  // namespace
 
 std::vector<std::vector<PatternCode>> at_rest_poses(std::span<const PatternCode> example, PatternFeatures set) {
     std::vector<std::vector<PatternCode>> out = held_still_poses(example);

@@ -43,16 +43,6 @@ inline constexpr float kExactMatchDistance = 0.005f;
 // kExamplesOnlyThresholds (pattern_learning.hpp).
 float examples_only_threshold(const std::vector<float>& left_out);
 
-// Every left-out example the template reaches lies within kExactMatchDistance of it (and it
-// reaches one), and its template tells the examples from themselves at rest (the held-still
-// test, differs_from_mirror_image's, on `at_rest`).
-bool agrees_exactly(const ExamplesAloneCandidate& k);
-
-// The threshold of a set whose examples agree exactly: halfway above the largest left-out
-// distance, at most the F1-best cut against the poses at rest (and mirror images when
-// `mirror_negatives`) and halfway to the nearest of them.
-float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives);
-
 struct ExamplesAloneChoice {
     std::size_t chosen = 0;  // index into the candidates
     float threshold = 0;

@@ -11,7 +11,6 @@
 
 #include "kinedex/core/offline/column_choice.hpp"
 #include "kinedex/core/offline/error.hpp"
-#include "kinedex/core/offline/exact_with_negatives.hpp"
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
@@ -265,25 +264,6 @@ std::string column_note(const Candidate& k) {
     return fmt::format("; columns: {}", names);
 }
 
-// A candidate's distances as the rules from examples alone take them, each list over the
-// examples in the same order as `pos`: the performers' in turn (an example without a
-// performer is never left out, so it has no `pos`). `still` and `at_rest` only where measured.
-ExamplesAloneCandidate examples_alone_candidate(const Candidate& k, std::span<const LearnClip> examples,
-                                                const std::set<std::string>& performers) {
-    ExamplesAloneCandidate m;
-    m.set = k.choice.features, m.left_out = k.pos;
-    for (const std::string& held : performers)
-        for (std::size_t i = 0; i < examples.size(); ++i)
-            if (examples[i].performer == held) {
-                m.mirror.push_back(k.mirror[i]);
-                if (i < k.still.size()) m.still.push_back(k.still[i]);
-                if (i < k.at_rest.size()) m.at_rest.push_back(k.at_rest[i]);
-            }
-    for (const auto& column : k.final.quantized)
-        for (int f = 0; f < feature_count(k.final.features); ++f) m.specified += column[f] != kGrayQuantized;
-    return m;
-}
-
 }  // namespace
 
 float median(std::vector<float> v) {
@@ -441,16 +421,14 @@ void LearnTemplateJob::Run() const {
                 for (const LearnClip& n : negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
                 for (const LearnClip& e : examples) {
                     k.mirror.push_back(min_distance(k.final, mirrored_sequence(e, set)));
+                    if (!negatives.empty()) continue;
                     auto nearest_of = [&](const std::vector<Sequence>& poses) {
                         float nearest = std::numeric_limits<float>::infinity();
                         for (const Sequence& pose : poses) nearest = std::min(nearest, min_distance(k.final, pose));
                         return nearest;
                     };
-                    // With negatives only every feature's candidates are tested at rest (the
-                    // examples agreeing exactly), and held still not at all.
-                    if (!negatives.empty() && region) continue;
+                    k.still.push_back(nearest_of(held_still_poses(columns_in(*e.columns, set))));
                     k.at_rest.push_back(nearest_of(at_rest_poses(columns_in(*e.columns, set), set)));
-                    if (negatives.empty()) k.still.push_back(nearest_of(held_still_poses(columns_in(*e.columns, set))));
                 }
             }
         }
@@ -473,7 +451,17 @@ void LearnTemplateJob::Run() const {
         // Each list over the same examples in the same order as `pos`: the performers' in turn
         // (an example without a performer is never left out, so it has no `pos`).
         std::vector<ExamplesAloneCandidate> made;
-        for (const Candidate& k : all) made.push_back(examples_alone_candidate(k, examples, performers));
+        for (const Candidate& k : all) {
+            ExamplesAloneCandidate& m = made.emplace_back();
+            m.set = k.choice.features, m.left_out = k.pos;
+            for (const std::string& held : performers)
+                for (std::size_t i = 0; i < examples.size(); ++i)
+                    if (examples[i].performer == held)
+                        m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]),
+                            m.at_rest.push_back(k.at_rest[i]);
+            for (const auto& column : k.final.quantized)
+                for (int f = 0; f < feature_count(k.final.features); ++f) m.specified += column[f] != kGrayQuantized;
+        }
         const ExamplesAloneChoice chosen = choose_examples_alone(made, rule_set(candidates, false), widest, apart);
         Candidate& k = all[chosen.chosen];
         k.threshold = chosen.threshold;
@@ -537,27 +525,6 @@ void LearnTemplateJob::Run() const {
             column = column_candidate(*every, context);
             if (column && errors(score(*column)) <= errors(score(*best))) best = &*column;
         }
-        // The examples agreeing exactly (exact_with_negatives.hpp): every performer left out
-        // is found near 0 in a set whose template tells them from rest and whose tight cut
-        // leaves every negative beyond it; it replaces the choice. Only every feature's
-        // candidates are tested, and only when the region is chosen.
-        std::string exact_note;
-        if (options.choose_region) {
-            std::vector<ExamplesAloneCandidate> made;
-            std::vector<std::vector<float>> made_neg;
-            std::vector<std::size_t> at;
-            for (std::size_t i = 0; i < all.size(); ++i)
-                if (!all[i].choice.region)
-                    made.push_back(examples_alone_candidate(all[i], examples, performers)),
-                        made_neg.push_back(all[i].neg), at.push_back(i);
-            if (const auto exact = choose_exact_with_negatives(made, made_neg, apart)) {
-                Candidate& k = all[at[exact->chosen]];
-                k.threshold = exact->threshold;
-                k.at_threshold = tally(k.pos, k.neg, k.threshold);
-                best = &k;
-                exact_note = "; " + exact->why;
-            }
-        }
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(
             "{}: each of {} performers left out in turn, F1 {:.3f} on their examples (and the negatives) at threshold "
@@ -567,7 +534,7 @@ void LearnTemplateJob::Run() const {
             measured
                 ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
                 : std::string(),
-            column_note(*best), exact_note + mirror_note);
+            column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;
     }
     out.chosen = best->choice;
