@@ -42,16 +42,19 @@ bool tells_from_still(const ExamplesAloneCandidate& k) {
     return differs_from_mirror_image(k.still, reached(k.left_out));
 }
 
+// Half the distance of the nearest finite one of `distances` (infinity when none is).
+float half_the_nearest(const std::vector<float>& distances) {
+    float nearest = std::numeric_limits<float>::infinity();
+    for (float d : distances)
+        if (std::isfinite(d)) nearest = std::min(nearest, d);
+    return 0.5f * nearest;
+}
+
 float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool rule_set) {
     std::vector<float> made = k.still;  // the clips made from the examples that are not the motion
     if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
     float tau = std::min(examples_only_threshold(k.left_out), choose_threshold(k.left_out, made));
-    if (!rule_set) {
-        float nearest = std::numeric_limits<float>::infinity();
-        for (float d : made)
-            if (std::isfinite(d)) nearest = std::min(nearest, d);
-        if (std::isfinite(nearest)) tau = std::min(tau, 0.5f * nearest);
-    }
+    if (!rule_set) tau = std::min(tau, half_the_nearest(made));
     if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
     return tau;
 }
@@ -72,10 +75,7 @@ float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
     std::vector<float> made = k.at_rest;
     if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
     float tau = std::min(choose_threshold(k.left_out, {}), choose_threshold(k.left_out, made));
-    float nearest = std::numeric_limits<float>::infinity();
-    for (float d : made)
-        if (std::isfinite(d)) nearest = std::min(nearest, d);
-    if (std::isfinite(nearest)) tau = std::min(tau, 0.5f * nearest);
+    tau = std::min(tau, half_the_nearest(made));
     if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
     return tau;
 }
