@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "kinedex/core/runtime/error.hpp"
-#include "kinedex/core/runtime/quaternion.hpp"
 #include "kinedex/core/runtime/features.hpp"
+#include "kinedex/core/runtime/quaternion.hpp"
 #include "kinedex/core/runtime/rotation_fk.hpp"
 #include "kinedex/drivers/uri_options.hpp"
 #include "kinedex/stream/clock.hpp"

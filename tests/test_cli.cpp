@@ -442,12 +442,13 @@ TEST(Cli, EvalOnHdm05FromExamplesAloneHoldsItsMeasuredFigure) {
     // The rule's set, or the 51 where the examples' mirror images are negatives and the 51
     // rejects them better (docs/patterns.md, "Mirror images"; the figures before and after
     // the mirror images: docs/design.md, "Mirror images as negatives").
-    // The sneak's actors agree exactly in the 20 and it tells them from themselves at rest: it
-    // replaces the 39 (docs/patterns.md, "Several performers, examples alone").
+    // The sneak's actors agree exactly in the 20 and in gestures22 (the 20 and the forearm
+    // swings), each telling them from themselves at rest: the 22, which specifies more
+    // entries, replaces the 39 (docs/patterns.md, "Several performers, examples alone").
     for (const auto& [name, c] : j["classes"].items()) {
         std::string sets = c["feature_sets"];
         for (std::size_t at; (at = sets.find("51")) != std::string::npos;) sets.replace(at, 2, "39");
-        EXPECT_EQ(sets, name == "sneak2StepsLStart" ? "20 20 20" : "39 39 39") << name << ": " << c["feature_sets"];
+        EXPECT_EQ(sets, name == "sneak2StepsLStart" ? "22 22 22" : "39 39 39") << name << ": " << c["feature_sets"];
     }
     EXPECT_GE(j["mean_f1"].get<double>(), 0.93);
     ASSERT_EQ(j["generalization"].size(), 3u);
