@@ -57,11 +57,14 @@ void AxisDecoder::deliver(std::span<const float> v, bool displacement, std::int6
         layout = without_displacement;
     else {
         ++counters_.wrong_counts;
+        last_fault_ = Fault(frame_at_, kAxisWrongCount, "values");
+        last_wrong_count_ = static_cast<int>(n);
         return;
     }
     for (float x : v)
         if (!(std::fabs(x) <= kMaxValue)) {
             ++counters_.bad_values;
+            last_fault_ = Fault(frame_at_, "a value not finite or huge", "values");
             return;
         }
     const float to_radians = static_cast<float>(std::numbers::pi / 180.0);
@@ -138,6 +141,9 @@ long AxisDecoder::string_frame(std::span<const std::uint8_t> b, std::size_t at) 
         r = std::from_chars(p, stop, x);
         if (r.ec != std::errc() || values_.size() >= static_cast<std::size_t>(kMaxValues)) {
             ++counters_.bad_values;
+            last_fault_ = Fault(frame_at_ + static_cast<std::size_t>(p - text.data()),
+                                r.ec != std::errc() ? "a value that is not a number" : "more values than a frame holds",
+                                "values");
             return whole;
         }
         values_.push_back(x);
@@ -150,6 +156,8 @@ long AxisDecoder::string_frame(std::span<const std::uint8_t> b, std::size_t at) 
 void AxisDecoder::feed(std::span<const std::uint8_t> bytes) {
     if (buffer_.size() + bytes.size() > kMaxBuffer) {
         counters_.garbage_bytes += static_cast<std::int64_t>(buffer_.size());
+        last_fault_ = Fault(offset_, "a frame longer than the decoder holds");
+        offset_ += buffer_.size();
         buffer_.clear();
         searched_to_ = 0;
     }
@@ -162,20 +170,25 @@ void AxisDecoder::feed(std::span<const std::uint8_t> bytes) {
             continue;
         }
         const std::span<const std::uint8_t> rest(buffer_.data() + at, buffer_.size() - at);
+        frame_at_ = offset_ + at;
         const long used = c == 0xFF ? binary_frame(rest) : (c >= '0' && c <= '9') ? string_frame(rest, at) : -1;
         if (used == 0) break;  // the rest of the frame is still to come
         if (used < 0) {        // that many bytes of garbage
             counters_.garbage_bytes -= used;
+            if (!last_fault_ || last_fault_.offset() != frame_at_)  // unless the frame said what was wrong
+                last_fault_ = Fault(frame_at_, "bytes that begin no frame of either form");
             at += static_cast<std::size_t>(-used);
             continue;
         }
         at += static_cast<std::size_t>(used);
     }
     buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(at));
+    offset_ += at;
     searched_to_ = searched_to_ > at ? searched_to_ - at : 0;
 }
 
 void AxisDecoder::end_of_datagram() {
+    if (!buffer_.empty()) last_fault_ = Fault(offset_, "a frame cut short by the datagram's end");
     counters_.garbage_bytes += static_cast<std::int64_t>(buffer_.size());
     clear();
 }

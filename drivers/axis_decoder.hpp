@@ -12,11 +12,15 @@
 #include <span>
 #include <vector>
 
+#include "kinedex/core/runtime/fault.hpp"
 #include "kinedex/core/runtime/skeleton.hpp"
 
 namespace kinedex::drivers {
 
 inline constexpr int kAxisHeaderBytes = 64;
+// The fault of a frame whose value count fits no layout of the skeleton (last_wrong_count()
+// says its count).
+inline constexpr const char* kAxisWrongCount = "a value count that fits no layout of the skeleton";
 
 // Limits on what the decoder holds and reads (docs/devices.md, "Limits").
 class AxisLimits {
@@ -54,11 +58,23 @@ public:
     void feed(std::span<const std::uint8_t> bytes);
     // A datagram ends what it holds: what is left is garbage.
     void end_of_datagram();
+    // Forgets what is held (a new connection): offsets count from its next byte.
     void clear() {
         buffer_.clear();
         searched_to_ = 0;
+        offset_ = 0;
     }
     const AxisCounters& counters() const { return counters_; }
+    // The last frame or bytes refused (none yet: not failed()), at its byte offset in the
+    // connection's stream or the datagram.
+    const Fault& last_fault() const { return last_fault_; }
+    // The values of the last frame refused for their count, and the counts the skeleton
+    // takes: its file's channels, six per joint (with displacement), or the root's position
+    // and three per joint (without).
+    int last_wrong_count() const { return last_wrong_count_; }
+    int file_values() const { return static_cast<int>(channels_.size()); }
+    int values_with_displacement() const { return 6 * joints_; }
+    int values_without_displacement() const { return 3 + 3 * joints_; }
 
 private:
     // How many bytes a frame at the buffer's start takes; 0: not all here yet; -1: garbage.
@@ -74,8 +90,12 @@ private:
     int joints_ = 0;
     std::vector<std::uint8_t> buffer_;
     std::size_t searched_to_ = 0;  // no "||" begins before this index of buffer_ (past a frame's start)
+    std::size_t offset_ = 0;       // the stream's bytes before buffer_[0]
+    std::size_t frame_at_ = 0;     // the stream offset of the frame being read
     Listener& listener_;
     AxisCounters counters_;
+    Fault last_fault_;
+    int last_wrong_count_ = 0;
 };
 
 }  // namespace kinedex::drivers

@@ -135,14 +135,26 @@ void AxisSource::frame(const float* channels, std::int64_t sequence) {
     if (!out_->try_push(scratch_)) ++dropped_by_pipeline_;
 }
 
+std::string AxisSource::last_fault() const {
+    const AxisDecoder& d = *decoder_;
+    const Fault& f = d.last_fault();
+    if (!f) return "";
+    std::string out = fmt::format("; the last: {} at byte {}", f.reason(), f.offset());
+    if (f.reason() == kAxisWrongCount)
+        out += fmt::format(
+            " ({} values; the skeleton takes {} as its file has them, {} with displacement or {} without)",
+            d.last_wrong_count(), d.file_values(), d.values_with_displacement(), d.values_without_displacement());
+    return out;
+}
+
 void AxisSource::watch() {
     const std::int64_t now = stream::now_ns();
     const AxisCounters& c = decoder_->counters();
     const std::int64_t faults = c.garbage_bytes + c.wrong_counts + c.bad_values;
     if (watch_.faults_to_report(faults, now))
         report("malformed",
-               fmt::format("skipped so far: {} garbage bytes, {} frames of a wrong value count, {} with bad values",
-                           c.garbage_bytes, c.wrong_counts, c.bad_values),
+               fmt::format("skipped so far: {} garbage bytes, {} frames of a wrong value count, {} with bad values{}",
+                           c.garbage_bytes, c.wrong_counts, c.bad_values, last_fault()),
                seconds());
     if (watch_.others_to_report(lock_.refused(), now))
         report("other_sender",

@@ -51,6 +51,8 @@ private:
     void frame(const float* channels, std::int64_t sequence) override;
     bool connect(const std::stop_token& stop, double wait_s);
     void watch();
+    // The decoder's last refusal for the malformed report ("; the last: ..."), or "".
+    std::string last_fault() const;
     void receive_datagram();
     double seconds() const;
 

@@ -546,6 +546,53 @@ TEST(AxisDecoder, AWrongValueCountIsCountedNotRead) {
     decoder.feed({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
     EXPECT_EQ(got.frames.size(), 0u);
     EXPECT_EQ(decoder.counters().wrong_counts, 1);
+    // Named, with the counts the skeleton would take (the file's channels, six per joint, or
+    // the root's position and three per joint), at the frame's first byte.
+    int joints = 0;
+    for (const SkeletonNode& n : m.skeleton.nodes) joints += !n.end_site;
+    EXPECT_STREQ(decoder.last_fault().reason(), drivers::kAxisWrongCount);
+    EXPECT_EQ(decoder.last_fault().offset(), 0u);
+    EXPECT_EQ(decoder.last_wrong_count(), 3);
+    EXPECT_EQ(decoder.file_values(), m.skeleton.channel_count);
+    EXPECT_EQ(decoder.values_with_displacement(), 6 * joints);
+    EXPECT_EQ(decoder.values_without_displacement(), 3 + 3 * joints);
+}
+
+// Each refusal names what was wrong at its byte of the stream, whatever the feeds' split:
+// garbage, then a frame of a wrong count, then a value that is not a number.
+TEST(AxisDecoder, ARefusalIsNamedAtItsByteOfTheStream) {
+    const Motion m = axis_bvh();
+    const std::string junk = "x!", wrong = "0 Avatar00 1 2 3 ||", bad = "0 Avatar00 1 abc 3 ||";
+    const std::string stream = junk + wrong + bad;
+    for (std::size_t chunk : {std::size_t{1}, std::size_t{5}, stream.size()}) {
+        Channels got;
+        got.width = m.skeleton.channel_count;
+        drivers::AxisDecoder decoder(m.skeleton, {}, got);
+        std::vector<std::pair<std::string, std::size_t>> seen;  // each new fault after a feed
+        for (std::size_t at = 0; at < stream.size(); at += chunk) {
+            decoder.feed(
+                {reinterpret_cast<const std::uint8_t*>(stream.data()) + at, std::min(chunk, stream.size() - at)});
+            const Fault& f = decoder.last_fault();
+            if (f && (seen.empty() || seen.back() != std::pair<std::string, std::size_t>(f.reason(), f.offset())))
+                seen.emplace_back(f.reason(), f.offset());
+        }
+        ASSERT_FALSE(seen.empty());
+        EXPECT_EQ(seen.back(), std::make_pair(std::string("a value that is not a number"),
+                                              junk.size() + wrong.size() + bad.find("abc")))
+            << chunk;
+        if (chunk < wrong.size()) {  // the feeds ended between the refusals: each was seen
+            EXPECT_EQ(seen.front().first, "bytes that begin no frame of either form") << chunk;
+            EXPECT_LT(seen.front().second, junk.size()) << chunk;
+            EXPECT_NE(
+                std::find(seen.begin(), seen.end(), std::make_pair(std::string(drivers::kAxisWrongCount), junk.size())),
+                seen.end())
+                << chunk;
+        }
+        EXPECT_EQ(decoder.counters().wrong_counts, 1);
+        EXPECT_EQ(decoder.counters().bad_values, 1);
+        EXPECT_EQ(decoder.counters().garbage_bytes, 2);
+        EXPECT_EQ(decoder.last_wrong_count(), 3);
+    }
 }
 
 TEST(AxisLoopback, ABroadcastOverTcpFiresWhatTheReplayFires) {
@@ -590,10 +637,12 @@ TEST(AxisSource, AServerThatSendsGarbageAndStallsIsCountedAndStopped) {
     o.skeleton = m;
     drivers::AxisSource source(o, {});
     std::vector<std::string> kinds;
+    std::string malformed;
     std::mutex mutex;
     source.on_event([&](const stream::SourceEvent& e) {
         std::lock_guard lock(mutex);
         kinds.push_back(e.kind);
+        if (e.kind == "malformed") malformed = e.detail;
     });
     const auto frames = capture(source, 2, 1500ms);  // the second never comes; then a stop
     // That it returned at all is the check: a source that ignored the stop would hang
@@ -601,6 +650,8 @@ TEST(AxisSource, AServerThatSendsGarbageAndStallsIsCountedAndStopped) {
     EXPECT_EQ(frames.size(), 1u);
     const std::vector<std::string> want = {"connected", "malformed", "silent"};
     EXPECT_EQ(kinds, want);
+    EXPECT_NE(malformed.find("; the last: bytes that begin no frame of either form at byte "), std::string::npos)
+        << malformed;
     const auto counters = source.counters();
     // "GET / HTTP/" is garbage; "1.1..." could begin a string frame, so it waits for "||".
     EXPECT_EQ(
