@@ -53,4 +53,6 @@ kinedex_packages+=(python3-build)  # Package.pip builds a wheel (python3 -m buil
 kinedex_install_packages
 kinedex_build "${extra[@]}"
 cd "$KINEDEX_BUILD_DIR"
-ctest --output-on-failure -j"$(nproc)" --timeout 600
+# One test more than the cores: the live tests wait on the clock (senders at real time), and
+# at one test a core two fifths of the CPU stood idle (docs/design.md, "Build time").
+ctest --output-on-failure -j"$(($(nproc) + 1))" --timeout 600
