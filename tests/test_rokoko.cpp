@@ -515,9 +515,14 @@ TEST(RokokoSource, AnActorFirstHeardWhileRunningIsTakenIn) {
     EXPECT_EQ(source.performer_slots(), stream::kMaxPerformers);
     const RunAllocations run = allocations_while_running(
         source, alone.size(), [&](std::size_t i) { sender.send(i >= 20 ? both[i] : alone[i]); });
-    // The run ends once 301 frames of either came: most of each body's.
-    EXPECT_GE(run.frames_of[0], 200);
-    EXPECT_GE(run.frames_of[1], 150) << "the late actor's frames, from its first pose on";
+    // The run ends once 301 frames of either came, however far the decoder is behind the
+    // sender on a loaded machine (about 160 datagrams of both): every datagram decoded gave
+    // the first actor its frame (but the one sent late), and each from the 20th on the
+    // second actor's.
+    const std::int64_t decoded = counter(source, "datagrams");
+    EXPECT_GE(decoded, 150);
+    EXPECT_GE(run.frames_of[0], decoded - 2);
+    EXPECT_GE(run.frames_of[1], decoded - 20 - 2) << "the late actor's frames, from its first pose on";
     EXPECT_EQ(source.performers(), 2);
     EXPECT_EQ(source.performer_name(1), "Second");
     EXPECT_EQ(counter(source, "late_bodies"), 1);
