@@ -86,7 +86,7 @@ TEST(ExamplesAgreeExactly, ASetThatDoesNotTellTheExamplesFromRestIsNotTaken) {
     EXPECT_FALSE(r.exact);
 }
 
-// One performer left out beyond kExactMatchDistance (0.02) and the set does not agree
+// One performer left out beyond kExactMatchDistance and the set does not agree
 // exactly; a left-out example the template cannot reach (slower than its warp) does not
 // count against it.
 TEST(ExamplesAgreeExactly, EveryReachedLeftOutExampleMustLieWithinTheExactMatchDistance) {

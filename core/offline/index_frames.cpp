@@ -58,14 +58,19 @@ std::vector<PatternCode> gait_frames_of(const Index& index, std::uint32_t motion
     return out;
 }
 
+// An optional section's runs, one code per frame, set from bit `first` up in `out`'s codes.
+void add_runs_above(std::vector<PatternCode>& out, const std::vector<TemplateRun>& runs, int first) {
+    std::size_t f = 0;
+    for (const TemplateRun& r : runs)
+        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << first;
+    assert(f == out.size());
+}
+
 // gait11's, then quick steps' runs above them.
 std::vector<PatternCode> gait12_frames_of(const Index& index, std::uint32_t motion) {
     if (!index.has_steps) throw Error("the index has no gait12 runs (built before them: rebuild it)");
     std::vector<PatternCode> out = gait_frames_of(index, motion);
-    std::size_t f = 0;
-    for (const TemplateRun& r : index.steps.at(motion))
-        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << kCadenceBit;
-    assert(f == out.size());
+    add_runs_above(out, index.steps.at(motion), kCadenceBit);
     return out;
 }
 
@@ -73,10 +78,7 @@ std::vector<PatternCode> gait12_frames_of(const Index& index, std::uint32_t moti
 std::vector<PatternCode> gestures22_frames_of(const Index& index, std::uint32_t motion) {
     if (!index.has_swings) throw Error("the index has no gestures22 runs (built before them: rebuild it)");
     std::vector<PatternCode> out = gesture_frames_of(index, motion);
-    std::size_t f = 0;
-    for (const TemplateRun& r : index.swings.at(motion))
-        for (std::int32_t i = 0; i < r.length; ++i) out[f++] |= r.code << kSwingBit;
-    assert(f == out.size());
+    add_runs_above(out, index.swings.at(motion), kSwingBit);
     return out;
 }
 
