@@ -516,9 +516,9 @@ TEST(RokokoSource, AnActorFirstHeardWhileRunningIsTakenIn) {
     const RunAllocations run = allocations_while_running(
         source, alone.size(), [&](std::size_t i) { sender.send(i >= 20 ? both[i] : alone[i]); });
     // The run ends once 301 frames of either came, however far the decoder is behind the
-    // sender on a loaded machine (about 160 datagrams of both): every datagram decoded gave
-    // the first actor its frame (but the one sent late), and each from the 20th on the
-    // second actor's.
+    // sender on a loaded machine (so over about half the datagrams sent): every datagram
+    // decoded gave the first actor its frame (but the one sent late), and each from the
+    // 20th on the second actor's.
     const std::int64_t decoded = counter(source, "datagrams");
     EXPECT_GE(decoded, 150);
     EXPECT_GE(run.frames_of[0], decoded - 2);
