@@ -78,6 +78,8 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Rokoko Studio's JSON datagrams (drivers/rokoko_decoder.cpp): simdjson's On-Demand API.
+find_package(simdjson 3 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 # Boost.Lockfree (header-only) is in stream's public headers (pose_tap.hpp, queue_port.hpp).

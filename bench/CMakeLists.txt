@@ -3,4 +3,4 @@ add_executable(kinedex_bench bench_main.cpp bench_stream.cpp bench_live_input.cp
   ${PROJECT_SOURCE_DIR}/tests/jack_fixtures.cpp)
 target_include_directories(kinedex_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(kinedex_bench PRIVATE KINEDEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(kinedex_bench PRIVATE kinedex_core kinedex_stream kinedex_drivers kinedex_firmware_host kinedex_sim kinedex_midi benchmark::benchmark PkgConfig::LIBLO PkgConfig::JACK nlohmann_json::nlohmann_json)
+  target_link_libraries(kinedex_bench PRIVATE kinedex_core kinedex_stream kinedex_drivers kinedex_firmware_host kinedex_sim kinedex_midi benchmark::benchmark PkgConfig::LIBLO PkgConfig::JACK nlohmann_json::nlohmann_json simdjson::simdjson)

@@ -3,9 +3,11 @@
 // performer at 120 Hz over loopback into the pipeline (packet arrival to trigger).
 #include <benchmark/benchmark.h>
 #include <lo/lo.h>
+#include <simdjson.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -15,6 +17,7 @@
 #include "kinedex/core/offline/rig_map.hpp"
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
+#include "kinedex/drivers/rokoko_sax_decoder.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
 #include "kinedex/drivers/vmc_source.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
@@ -140,7 +143,7 @@ std::vector<std::vector<std::uint8_t>> rokoko_datagrams(int actors) {
     return out;
 }
 
-// One iteration: one datagram parsed (nlohmann-json's SAX parser), its followed actor's
+// One iteration: one datagram parsed (simdjson's On-Demand API), its followed actor's
 // joints checked and kept.
 void BM_RokokoDecodeFrame(benchmark::State& state) {
     const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
@@ -155,8 +158,37 @@ void BM_RokokoDecodeFrame(benchmark::State& state) {
     state.counters["bytes"] = static_cast<double>(datagrams[0].size());
 }
 
+// The same with the decoder before it (nlohmann-json's SAX parser).
+void BM_RokokoSaxDecodeFrame(benchmark::State& state) {
+    const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
+    CountRokoko count;
+    drivers::RokokoSaxDecoder decoder(count, "Performer");
+    std::size_t i = 0;
+    for (auto _ : state) {
+        decoder.feed(datagrams[i++ % datagrams.size()]);
+        benchmark::DoNotOptimize(count.poses);
+    }
+    if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
+    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
+}
+
+// simdjson's first stage alone over the same datagrams (its index of the structure, no
+// value read): the share of the decode that is the library's own.
+void BM_RokokoSimdjsonIndexOnly(benchmark::State& state) {
+    const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
+    simdjson::ondemand::parser parser(drivers::RokokoLimits::kMaxDatagramBytes);
+    std::vector<char> padded(drivers::RokokoLimits::kMaxDatagramBytes + simdjson::SIMDJSON_PADDING, ' ');
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const auto& d = datagrams[i++ % datagrams.size()];
+        std::memcpy(padded.data(), d.data(), d.size());
+        simdjson::ondemand::document doc;
+        benchmark::DoNotOptimize(parser.iterate(padded.data(), d.size(), padded.size()).get(doc));
+    }
+}
+
 // The same datagrams only checked to be JSON by nlohmann-json (json::accept: its lexer and
-// parser, no handler): what of the decode is the JSON library's own.
+// parser, no handler): what of the SAX decode was the JSON library's own.
 void BM_RokokoJsonAcceptOnly(benchmark::State& state) {
     const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
     std::size_t i = 0;
@@ -279,6 +311,8 @@ BENCHMARK(BM_VmcDecodeFrame);
 BENCHMARK(BM_VmcDecodeFrameLiblo);
 BENCHMARK(BM_XsensDecodeFrame)->Arg(23)->Arg(9);
 BENCHMARK(BM_RokokoDecodeFrame)->Arg(1)->Arg(5);
+BENCHMARK(BM_RokokoSaxDecodeFrame)->Arg(1)->Arg(5);
+BENCHMARK(BM_RokokoSimdjsonIndexOnly)->Arg(1);
 BENCHMARK(BM_RokokoJsonAcceptOnly)->Arg(1);
 BENCHMARK(BM_NatNetDecodeFrame)->Arg(31)->Arg(41);
 BENCHMARK(BM_VmcLoopbackLatency)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -17,6 +17,7 @@
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/natnet_source.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
+#include "kinedex/drivers/rokoko_sax_decoder.hpp"
 #include "kinedex/drivers/rokoko_source.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
 #include "kinedex/drivers/xsens_source.hpp"
@@ -81,15 +82,36 @@ void BM_TwoBodiesDecodeXsens(benchmark::State& state) {
     if (count.poses != 2 * static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was lost");
 }
 
-// One iteration: one datagram of two Studio actors, read by both actors' decoders.
-void BM_TwoBodiesDecodeRokoko(benchmark::State& state) {
+std::vector<std::vector<std::uint8_t>> two_actor_datagrams() {
     const sim::RokokoPerformer a(vmc(0)), b(vmc(1));
     std::vector<std::vector<std::uint8_t>> datagrams;
     for (int i = 0; i < 256; ++i)
         datagrams.push_back(sim::rokoko_datagram(
             {{"Performer", &a.frame(i), a.hip_height()}, {"Performer2", &b.frame(i), b.hip_height()}}, i / 120.0, 120));
+    return datagrams;
+}
+
+// One iteration: one datagram of two Studio actors, parsed once for both (the second actor
+// also followed by the first's decoder, as the source does).
+void BM_TwoBodiesDecodeRokoko(benchmark::State& state) {
+    const auto datagrams = two_actor_datagrams();
     CountRokoko count;
-    drivers::RokokoDecoder first(count, "Performer"), second(count, "Performer2");
+    drivers::RokokoDecoder first(count, "Performer");
+    first.also_follow(count, "Performer2");
+    std::size_t i = 0;
+    for (auto _ : state) {
+        first.feed(datagrams[i++ % datagrams.size()]);
+        benchmark::DoNotOptimize(count.poses);
+    }
+    if (count.poses != 2 * static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was lost");
+    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
+}
+
+// The same with nlohmann-json's SAX decoder before it (a parse per actor's decoder).
+void BM_TwoBodiesDecodeRokokoSax(benchmark::State& state) {
+    const auto datagrams = two_actor_datagrams();
+    CountRokoko count;
+    drivers::RokokoSaxDecoder first(count, "Performer"), second(count, "Performer2");
     std::size_t i = 0;
     for (auto _ : state) {
         const auto& d = datagrams[i++ % datagrams.size()];
@@ -305,6 +327,7 @@ void BM_OneBodyWithRoomForMore(benchmark::State& state) {
 
 BENCHMARK(BM_TwoBodiesDecodeXsens);
 BENCHMARK(BM_TwoBodiesDecodeRokoko);
+BENCHMARK(BM_TwoBodiesDecodeRokokoSax);
 BENCHMARK(BM_TwoBodiesDecodeNatNet);
 BENCHMARK(BM_TwoPerformersLoopbackXsens)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TwoPerformersLoopbackRokoko)->Iterations(1)->Unit(benchmark::kMillisecond);

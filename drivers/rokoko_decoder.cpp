@@ -1,47 +1,37 @@
 #include "kinedex/drivers/rokoko_decoder.hpp"
 
+#include <simdjson.h>
+
 #include <cmath>
 #include <cstring>
-#include <iterator>
 #include <limits>
-#include <nlohmann/json.hpp>
+#include <new>
 #include <string_view>
+
+#include "kinedex/drivers/rokoko_json_faults.hpp"
 
 namespace kinedex::drivers {
 namespace {
 
-// A byte iterator that tells the reader how far the parser has read: the offset of a
-// fault found in a value is where its token ends.
-struct TrackedBytes {
-    using iterator_category = std::forward_iterator_tag;
-    using value_type = char;
-    using difference_type = std::ptrdiff_t;
-    using pointer = const char*;
-    using reference = const char&;
-    const char* p = nullptr;
-    const char** read = nullptr;
-    reference operator*() const {
-        *read = p;
-        return *p;
-    }
-    TrackedBytes& operator++() {
-        ++p;
-        return *this;
-    }
-    TrackedBytes operator++(int) {
-        TrackedBytes before = *this;
-        ++p;
-        return before;
-    }
-    bool operator==(const TrackedBytes& o) const { return p == o.p; }
-    bool operator!=(const TrackedBytes& o) const { return p != o.p; }
-};
+namespace od = simdjson::ondemand;
+using simdjson::error_code;
 
+// The humanoid bone a body joint's key names, or -1 (23 of Studio's 53 joint names are
+// read, the fingers and toe ends not).
 int bone_of_joint(std::string_view name) {
+    static const std::array<std::string_view, kHumanoidBoneCount> names = [] {
+        std::array<std::string_view, kHumanoidBoneCount> out{};
+        for (int b = 0; b < kHumanoidBoneCount; ++b)
+            if (kRokokoJointOfBone[b] != nullptr) out[b] = kRokokoJointOfBone[b];
+        return out;
+    }();
     for (int b = 0; b < kHumanoidBoneCount; ++b)
-        if (kRokokoJointOfBone[b] != nullptr && name == kRokokoJointOfBone[b]) return b;
+        if (names[b].size() == name.size() && !name.empty() && names[b][0] == name[0] && names[b] == name) return b;
     return -1;
 }
+
+constexpr const char* kPositionPart[] = {"position.x", "position.y", "position.z", "position.w"};
+constexpr const char* kRotationPart[] = {"rotation.x", "rotation.y", "rotation.z", "rotation.w"};
 
 }  // namespace
 
@@ -97,159 +87,58 @@ const std::array<std::array<float, 4>, kHumanoidBoneCount> kRokokoTPose = {{
     {0.5f, -0.5f, 0.5f, 0.5f},    // RightMiddleProximal
 }};
 
-// nlohmann-json's SAX events, read into the decoder's poses as they come.
+// simdjson's parser and the datagram's padded copy: allocated once, with the decoder.
+struct RokokoDecoder::Json {
+    od::parser parser{kMaxDatagramBytes};
+    std::unique_ptr<char[]> buffer{new char[kMaxDatagramBytes + simdjson::SIMDJSON_PADDING]};
+    Json() {
+        // Deep enough that the reader's own bound (kMaxDepth) always refuses first.
+        if (parser.allocate(kMaxDatagramBytes, 4 * kMaxDepth) != simdjson::SUCCESS) throw std::bad_alloc();
+    }
+};
+
+// One datagram's walk over simdjson's On-Demand document, in document order: every value
+// is visited (what is read past is checked to be JSON as a strict parser would), the
+// followed actors' joints are read into their poses, and the first fault found stops it.
 class RokokoDecoder::Reader {
 public:
-    using json = nlohmann::json;
-    Reader(RokokoDecoder& d, const char** read, const char* begin, std::size_t size)
-        : d_(d), read_(read), begin_(begin), size_(size) {}
+    Reader(RokokoDecoder& d, od::document& doc, const char* begin, std::size_t size)
+        : d_(d), doc_(doc), begin_(begin), size_(size) {}
 
-    // SAX interface.
-    bool null() { return scalar(false, 0); }
-    bool boolean(bool) { return scalar(false, 0); }
-    bool number_integer(json::number_integer_t v) { return scalar(true, static_cast<double>(v)); }
-    bool number_unsigned(json::number_unsigned_t v) { return scalar(true, static_cast<double>(v)); }
-    bool number_float(json::number_float_t v, const json::string_t&) { return scalar(true, v); }
-    bool binary(json::binary_t&) { return scalar(false, 0); }
-    bool string(json::string_t& s) {
-        if (top() == In::actor && key_ == Key::name) {
-            has_name_ = true;
-            name_fits_ = s.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes);
-            if (name_fits_) {
-                std::memcpy(d_.current_.name.data(), s.data(), s.size());
-                d_.current_.name[s.size()] = '\0';
+    // The whole document; false on a fault that refuses the datagram (fault()).
+    bool read() {
+        od::json_type type = od::json_type::null;
+        if (const error_code e = doc_.type().get(type)) return json_error(e, begin_);
+        if (type == od::json_type::array)
+            return fail(d_.counters_.not_json, first_token(), "the datagram (an array, not an object)");
+        if (type != od::json_type::object) return root_scalar(type);
+        od::value root;
+        if (const error_code e = doc_.get_value().get(root)) return json_error(e, nullptr);
+        od::object o;
+        if (const error_code e = root.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            std::string_view k;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (!key_of(field, k)) return false;
+            od::value& v = field.value();
+            if (k == "version") {
+                if (!read_version(v)) return false;
+            } else if (k == "fps") {
+                if (!read_fps(v)) return false;
+            } else if (k == "scene") {
+                if (!read_scene(v)) return false;
+            } else if (!skip_value(v, 1)) {
+                return false;
             }
-            return true;
         }
-        return scalar(false, 0);
-    }
-    bool start_object(std::size_t) {
-        In next = In::skip;
-        if (depth_ == 0) {
-            next = In::root;
-        } else {
-            switch (top()) {
-                case In::root:
-                    if (key_ == Key::scene) next = In::scene;
-                    break;
-                case In::actors:
-                    next = In::actor;
-                    start_actor();
-                    break;
-                case In::actor:
-                    if (key_ == Key::body) next = In::body;
-                    break;
-                case In::body:
-                    if (joint_ >= 0) {
-                        next = In::joint;
-                        joint_parts_ = 0;
-                    }
-                    break;
-                case In::joint:
-                    if (key_ == Key::position || key_ == Key::rotation) {
-                        next = In::vec;
-                        rotation_ = key_ == Key::rotation;
-                        components_ = 0;
-                    }
-                    break;
-                default:
-                    break;
-            }
-            if (next == In::skip && expects_scalar()) return fail(d_.counters_.not_json, key_name());
-            if (top() == In::scene && key_ == Key::actors) return fail(d_.counters_.not_json, "scene.actors");
-        }
-        return push(next);
-    }
-    bool end_object() {
-        switch (top()) {
-            case In::vec:
-                end_vec();
-                break;
-            case In::joint:
-                if (joint_parts_ != 3)
-                    actor_fault(d_.counters_.missing_fields, kRokokoJointOfBone[joint_], "");
-                else
-                    d_.current_.present[joint_] = true;
-                break;
-            case In::actor:
-                end_actor();
-                break;
-            default:
-                break;
-        }
-        --depth_;
-        key_ = Key::none;
-        return true;
-    }
-    bool start_array(std::size_t) {
-        if (depth_ == 0) return fail(d_.counters_.not_json, "the datagram (an array, not an object)");
-        In next = In::skip;
-        if (top() == In::scene && key_ == Key::actors) {
-            next = In::actors;
-            have_actors_ = true;
-        } else if (expects_scalar() || key_ == Key::scene || key_ == Key::body) {
-            return fail(d_.counters_.not_json, key_name());
-        }
-        return push(next);
-    }
-    bool end_array() {
-        --depth_;
-        key_ = Key::none;
-        return true;
-    }
-    bool key(json::string_t& k) {
-        key_ = Key::other;
-        switch (top()) {
-            case In::root:
-                if (k == "version")
-                    key_ = Key::version;
-                else if (k == "fps")
-                    key_ = Key::fps;
-                else if (k == "scene")
-                    key_ = Key::scene;
-                break;
-            case In::scene:
-                if (k == "timestamp")
-                    key_ = Key::timestamp;
-                else if (k == "actors")
-                    key_ = Key::actors;
-                break;
-            case In::actor:
-                if (k == "name")
-                    key_ = Key::name;
-                else if (k == "body")
-                    key_ = Key::body;
-                break;
-            case In::body:
-                joint_ = bone_of_joint(k);
-                break;
-            case In::joint:
-                if (k == "position")
-                    key_ = Key::position;
-                else if (k == "rotation")
-                    key_ = Key::rotation;
-                break;
-            case In::vec:
-                if (k.size() == 1 && k[0] >= 'w' && k[0] <= 'z')
-                    key_ = static_cast<Key>(id_of_x() + (k[0] == 'w' ? 3 : k[0] - 'x'));
-                break;
-            default:
-                break;
-        }
-        return true;
-    }
-    bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception&) {
-        // The parser counts from 1 and reads past the end when the document stops short.
-        const std::size_t at = position > 0 ? position - 1 : 0;
-        if (at >= size_) return fail_at(d_.counters_.truncated, size_, "the datagram (ends early)");
-        return fail_at(d_.counters_.not_json, at, "the datagram (not JSON)");
+        return at_end();
     }
 
-    // After a whole document: whether it is taken, and the pose to deliver.
+    // After a whole document: whether it is taken, and the poses to deliver.
     bool finish() {
-        if (failed_) return false;
-        if (!has_version_) return fail(d_.counters_.missing_fields, "version");
-        if (!have_actors_) return fail(d_.counters_.missing_fields, "scene.actors");
+        if (!has_version_) return fail_at(d_.counters_.missing_fields, size_ - 1, "version");
+        if (!have_actors_) return fail_at(d_.counters_.missing_fields, size_ - 1, "scene.actors");
         d_.counters_.other_actors += others_;
         if (!found_) {
             ++d_.counters_.without_actor;
@@ -260,50 +149,47 @@ public:
             fault_ = chosen_fault_;
             return false;
         }
-        for (int b = 0; b < kHumanoidBoneCount; ++b)
-            if (kHumanoidBones[b].required && !d_.chosen_.present[b]) {
-                ++d_.counters_.missing_joints;
-                fault_ = {size_, reason_of(d_.counters_.missing_joints), kRokokoJointOfBone[b]};
-                return false;
-            }
-        d_.chosen_.timestamp = timestamp_;
-        d_.chosen_.fps = fps_;
-        d_.chosen_.packet = static_cast<std::uint32_t>(d_.counters_.datagrams);
+        if (const int b = missing_required(d_.chosen_); b >= 0) {
+            ++d_.counters_.missing_joints;
+            fault_ = {size_, "a joint missing", kRokokoJointOfBone[b]};
+            return false;
+        }
+        stamp(d_.chosen_);
         return true;
+    }
+    // Whether the whole document was read (the other followed actors may have their poses).
+    bool read_whole() const { return !failed_ && has_version_ && have_actors_; }
+    void stamp(RokokoPose& p) const {
+        p.timestamp = timestamp_;
+        p.fps = fps_;
+        p.packet = static_cast<std::uint32_t>(d_.counters_.datagrams);
+    }
+    static int missing_required(const RokokoPose& p) {
+        for (int b = 0; b < kHumanoidBoneCount; ++b)
+            if (kHumanoidBones[b].required && !p.present[b]) return b;
+        return -1;
+    }
+    // A datagram simdjson's first stage refused (its index of the document's structure).
+    void refuse_unparsed(error_code e) {
+        if (e == simdjson::UTF8_ERROR || e == simdjson::UNESCAPED_CHARS) {
+            json_error(e, nullptr);
+        } else if (e == simdjson::UNCLOSED_STRING) {
+            const RokokoJsonFault f = locate_unclosed_string(begin_, size_);
+            if (f.truncated)
+                fail_at(d_.counters_.truncated, size_, "the datagram (ends early)");
+            else
+                fail_at(d_.counters_.not_json, f.offset, "the datagram (not JSON)");
+        } else if (e == simdjson::EMPTY) {
+            fail_at(d_.counters_.truncated, size_, "the datagram (ends early)");
+        } else {
+            fail_at(d_.counters_.not_json, 0, "the datagram (not JSON)");
+        }
     }
     const Fault& fault() const { return fault_; }
-    bool failed() const { return failed_; }
 
 private:
-    enum class In : std::uint8_t { root, scene, actors, actor, body, joint, vec, skip };
-    enum class Key : std::uint8_t {
-        none,
-        other,
-        version,
-        fps,
-        scene,
-        timestamp,
-        actors,
-        name,
-        body,
-        position,
-        rotation,
-        x,
-        y,
-        z,
-        w
-    };
-    static int id_of_x() { return static_cast<int>(Key::x); }
+    // ---- faults ----
 
-    In top() const { return depth_ > 0 ? stack_[depth_ - 1] : In::skip; }
-    bool push(In s) {
-        if (depth_ == kMaxDepth) return fail(d_.counters_.too_deep, "the datagram (nested too deep)");
-        stack_[depth_++] = s;
-        key_ = Key::none;
-        return true;
-    }
-    std::size_t offset() const { return static_cast<std::size_t>(*read_ - begin_); }
-    // What a fault counted in `counter` (a member of the decoder's counters) is.
     const char* reason_of(const std::int64_t& counter) const {
         const RokokoCounters& c = d_.counters_;
         if (&counter == &c.truncated) return "truncated";
@@ -314,7 +200,9 @@ private:
         if (&counter == &c.bad_values) return "a bad value";
         return "not JSON of Studio's layout";
     }
-    bool fail(std::int64_t& counter, const char* field) { return fail_at(counter, offset(), field); }
+    std::size_t offset_of(const char* p) const {
+        return p == nullptr || p < begin_ ? 0 : std::min(static_cast<std::size_t>(p - begin_), size_);
+    }
     bool fail_at(std::int64_t& counter, std::size_t at, const char* field) {
         if (failed_) return false;
         ++counter;
@@ -322,98 +210,420 @@ private:
         failed_ = true;
         return false;
     }
-    bool expects_scalar() const {
-        return key_ == Key::version || key_ == Key::fps || key_ == Key::timestamp || key_ == Key::name ||
-               (top() == In::vec && key_ >= Key::x);
+    bool fail(std::int64_t& counter, const char* at, const char* field) {
+        return fail_at(counter, offset_of(at), field);
     }
-    const char* key_name() const {
-        switch (key_) {
-            case Key::version:
-                return "version";
-            case Key::fps:
-                return "fps";
-            case Key::timestamp:
-                return "scene.timestamp";
-            case Key::name:
-                return "name";
-            case Key::scene:
-                return "scene";
-            case Key::body:
-                return "body";
-            default:
-                return joint_ >= 0 ? kRokokoJointOfBone[joint_] : "a joint";
+    // simdjson's error at the token `at` (null: where the document's iterator stands):
+    // truncated when the datagram ends before the document does, else not JSON.
+    bool json_error(error_code e, const char* at) {
+        if (e == simdjson::UTF8_ERROR || e == simdjson::UNESCAPED_CHARS) {
+            const RokokoJsonFault f = locate_stage1_fault(begin_, size_, e == simdjson::UTF8_ERROR);
+            return f.truncated ? fail_at(d_.counters_.truncated, size_, "the datagram (ends early)")
+                               : fail_at(d_.counters_.not_json, f.offset, "the datagram (not JSON)");
         }
+        if (at == nullptr) {  // where the document's iterator stands
+            const char* here = nullptr;
+            at = doc_.current_location().get(here) == simdjson::SUCCESS ? here : begin_ + size_;
+        }
+        if (e == simdjson::EMPTY || e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT || is_last_token(begin_, size_, at))
+            return fail_at(d_.counters_.truncated, size_, "the datagram (ends early)");
+        return fail(d_.counters_.not_json, at, "the datagram (not JSON)");
     }
-    const char* component_name() const {
-        static constexpr const char* kPosition[] = {"position.x", "position.y", "position.z", "position.w"};
-        static constexpr const char* kRotation[] = {"rotation.x", "rotation.y", "rotation.z", "rotation.w"};
-        const int c = static_cast<int>(key_) - id_of_x();
-        return rotation_ ? kRotation[c] : kPosition[c];
+    const char* first_token() const {
+        const char* p = begin_;
+        while (p < begin_ + size_ && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r')) ++p;
+        return p;
+    }
+    // A fault in an actor's joints refuses the datagram only if it is a followed actor's.
+    void actor_fault(std::int64_t& counter, const char* at, const char* field, const char* part) {
+        if (actor_fault_counter_ != nullptr) return;
+        actor_fault_counter_ = &counter;
+        actor_fault_ = {offset_of(at), reason_of(counter), field, part};
     }
 
-    // A value where the layout wants one (other values are read past).
-    bool scalar(bool number, double v) {
-        const In in = top();
-        if (in == In::root && (key_ == Key::version || key_ == Key::fps)) {
-            if (!number) return fail(d_.counters_.bad_values, key_name());
-            if (key_ == Key::version) {
-                has_version_ = true;
-                if (!(v >= 3 && v < 5)) return fail(d_.counters_.wrong_version, "version");
-            } else {
-                if (!(v >= 1 && v <= 1000)) return fail(d_.counters_.bad_values, "fps");
-                fps_ = v;
-            }
-        } else if (in == In::scene && key_ == Key::timestamp) {
-            if (!number || !std::isfinite(v)) return fail(d_.counters_.bad_values, "scene.timestamp");
-            timestamp_ = v;
-        } else if (in == In::actor && key_ == Key::name) {
-            has_name_ = true;  // not a string: an actor that cannot be asked for
-            name_fits_ = false;
-        } else if (in == In::vec && key_ >= Key::x) {
-            const int c = static_cast<int>(key_) - id_of_x();
-            if (!rotation_ && c == 3) return true;  // a position's w: not Studio's, read past
-            if (!number || !(std::fabs(v) <= kMaxPosition)) {
-                actor_fault(d_.counters_.bad_values, kRokokoJointOfBone[joint_], component_name());
+    // ---- values ----
+
+    static const char* start_of(od::value& v) { return v.raw_json_token().data(); }
+    // Nothing but blanks after the document.
+    // (simdjson 3.0's document says it is at its end by having no location.)
+    bool at_end() {
+        const char* here = nullptr;
+        if (doc_.current_location().get(here) == simdjson::OUT_OF_BOUNDS) return true;
+        return fail(d_.counters_.not_json, here, "the datagram (not JSON)");
+    }
+    // A key as the parser's text (a key with escapes unescaped, which checks them).
+    bool key_of(od::field& field, std::string_view& k) {
+        const char* raw = field.key().raw();
+        const char* p = raw;
+        while (*p != '"' && *p != '\\') ++p;
+        if (*p == '"') {
+            k = {raw, static_cast<std::size_t>(p - raw)};
+            return true;
+        }
+        if (const error_code e = field.unescaped_key().get(k)) return json_error(e, raw - 1);
+        return true;
+    }
+    // A number as a strict parser reads it: correctly rounded, "-0" the integer 0 (+0.0, as
+    // nlohmann-json read it before), one too large for a double not JSON.
+    bool number(od::value& v, double& out) {
+        const char* at = start_of(v);
+        const error_code e = v.get_double().get(out);
+        if (e != simdjson::SUCCESS) return json_error(e, at);
+        if (!std::isfinite(out)) return json_error(simdjson::NUMBER_ERROR, at);
+        if (out == 0 && std::signbit(out) && is_integer_token(at)) out = 0;
+        return true;
+    }
+    // Reads past a scalar, checking it is JSON; `is_number` and `value` say what it was.
+    bool scalar(od::value& v, od::json_type type, bool& is_number, double& value) {
+        is_number = false;
+        switch (type) {
+            case od::json_type::number:
+                is_number = true;
+                return number(v, value);
+            case od::json_type::string: {
+                const std::string_view raw = v.raw_json_token();
+                if (std::memchr(raw.data() + 1, '\\', raw.size() - 1) == nullptr) {
+                    od::raw_json_string s;
+                    if (const error_code e = v.get_raw_json_string().get(s)) return json_error(e, raw.data());
+                    return true;
+                }
+                std::string_view s;
+                if (const error_code e = v.get_string().get(s)) return json_error(e, raw.data());
                 return true;
             }
-            components_ |= static_cast<std::uint8_t>(1u << c);
-            vec_[c] = static_cast<float>(v);
+            case od::json_type::boolean: {
+                const char* at = start_of(v);
+                bool b;
+                if (const error_code e = v.get_bool().get(b)) return json_error(e, at);
+                return true;
+            }
+            case od::json_type::null: {
+                const char* at = start_of(v);
+                bool null = false;
+                const error_code e = v.is_null().get(null);
+                if (e || !null) return json_error(e ? e : simdjson::N_ATOM_ERROR, at);
+                return true;
+            }
+            default:
+                return json_error(simdjson::TAPE_ERROR, start_of(v));
+        }
+    }
+    bool type_of(od::value& v, od::json_type& type) {
+        if (const error_code e = v.type().get(type)) return json_error(e, start_of(v));
+        return true;
+    }
+    static bool is_container(od::json_type t) { return t == od::json_type::object || t == od::json_type::array; }
+    // Opening a container inside `depth` of them.
+    bool deeper(int depth, const char* at) {
+        if (depth < kMaxDepth) return true;
+        return fail(d_.counters_.too_deep, at, "the datagram (nested too deep)");
+    }
+    // Any value read past (inside `depth` containers), every part of it checked.
+    bool skip_value(od::value& v, int depth) {
+        od::json_type type = od::json_type::null;
+        if (!type_of(v, type)) return false;
+        if (type == od::json_type::object) {
+            if (!deeper(depth, start_of(v))) return false;
+            od::object o;
+            if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+            for (auto f : o) {
+                od::field field;
+                std::string_view k;
+                if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+                if (!key_of(field, k) || !skip_value(field.value(), depth + 1)) return false;
+            }
+            return true;
+        }
+        if (type == od::json_type::array) {
+            if (!deeper(depth, start_of(v))) return false;
+            od::array a;
+            if (const error_code e = v.get_array().get(a)) return json_error(e, nullptr);
+            for (auto element : a) {
+                od::value item;
+                if (const error_code e = std::move(element).get(item)) return json_error(e, nullptr);
+                if (!skip_value(item, depth + 1)) return false;
+            }
+            return true;
+        }
+        bool is_number = false;
+        double value = 0;
+        return scalar(v, type, is_number, value);
+    }
+    // A scalar the layout wants (a container there is not Studio's layout): false on a
+    // fault; `is_number` and `value` say what it was.
+    bool wanted_scalar(od::value& v, const char* field, bool& is_number, double& value) {
+        od::json_type type = od::json_type::null;
+        if (!type_of(v, type)) return false;
+        if (is_container(type)) return fail(d_.counters_.not_json, start_of(v), field);
+        return scalar(v, type, is_number, value);
+    }
+    bool root_scalar(od::json_type type) {
+        // A document that is one scalar: read past, then the fields are missing.
+        const char* at = first_token();
+        switch (type) {
+            case od::json_type::number: {
+                double x = 0;
+                if (const error_code e = doc_.get_double().get(x)) return json_error(e, at);
+                if (!std::isfinite(x)) return json_error(simdjson::NUMBER_ERROR, at);
+                return true;
+            }
+            case od::json_type::string: {
+                std::string_view s;
+                if (const error_code e = doc_.get_string().get(s)) return json_error(e, at);
+                return at_end();
+            }
+            case od::json_type::boolean: {
+                bool b;
+                if (const error_code e = doc_.get_bool().get(b)) return json_error(e, at);
+                return true;
+            }
+            case od::json_type::null: {
+                bool null = false;
+                const error_code e = doc_.is_null().get(null);
+                if (e || !null) return json_error(e ? e : simdjson::N_ATOM_ERROR, at);
+                return at_end();
+            }
+            default:
+                return json_error(simdjson::TAPE_ERROR, at);
+        }
+    }
+
+    // ---- the layout ----
+
+    bool read_version(od::value& v) {
+        const char* at = start_of(v);
+        bool is_number = false;
+        double x = 0;
+        if (!wanted_scalar(v, "version", is_number, x)) return false;
+        if (!is_number) return fail(d_.counters_.bad_values, at, "version");
+        has_version_ = true;
+        if (!(x >= 3 && x < 5)) return fail(d_.counters_.wrong_version, at, "version");
+        return true;
+    }
+    bool read_fps(od::value& v) {
+        const char* at = start_of(v);
+        bool is_number = false;
+        double x = 0;
+        if (!wanted_scalar(v, "fps", is_number, x)) return false;
+        if (!is_number || !(x >= 1 && x <= 1000)) return fail(d_.counters_.bad_values, at, "fps");
+        fps_ = x;
+        return true;
+    }
+    bool read_scene(od::value& v) {
+        od::json_type type = od::json_type::null;
+        if (!type_of(v, type)) return false;
+        if (type == od::json_type::array) return fail(d_.counters_.not_json, start_of(v), "scene");
+        if (type != od::json_type::object) return skip_value(v, 1);
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            std::string_view k;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (!key_of(field, k)) return false;
+            od::value& value = field.value();
+            if (k == "timestamp") {
+                const char* at = start_of(value);
+                bool is_number = false;
+                double x = 0;
+                if (!wanted_scalar(value, "scene.timestamp", is_number, x)) return false;
+                if (!is_number || !std::isfinite(x)) return fail(d_.counters_.bad_values, at, "scene.timestamp");
+                timestamp_ = x;
+            } else if (k == "actors") {
+                if (!read_actors(value)) return false;
+            } else if (!skip_value(value, 2)) {
+                return false;
+            }
         }
         return true;
     }
-    void start_actor() {
-        d_.current_.present.fill(false);
-        d_.current_.name[0] = '\0';
+    bool read_actors(od::value& v) {
+        od::json_type type = od::json_type::null;
+        if (!type_of(v, type)) return false;
+        if (type == od::json_type::object) return fail(d_.counters_.not_json, start_of(v), "scene.actors");
+        if (type != od::json_type::array) return skip_value(v, 2);
+        have_actors_ = true;
+        if (!deeper(2, start_of(v))) return false;
+        od::array a;
+        if (const error_code e = v.get_array().get(a)) return json_error(e, nullptr);
+        for (auto element : a) {
+            od::value item;
+            if (const error_code e = std::move(element).get(item)) return json_error(e, nullptr);
+            od::json_type t = od::json_type::null;
+            if (!type_of(item, t)) return false;
+            if (!(t == od::json_type::object ? read_actor(item) : skip_value(item, 3))) return false;
+        }
+        return true;
+    }
+    bool read_actor(od::value& v) {
+        RokokoPose& current = d_.current_;
+        current.present.fill(false);
+        current.name[0] = '\0';
         has_name_ = name_fits_ = false;
         actor_fault_counter_ = nullptr;
-    }
-    // A fault in an actor's joints refuses the datagram only if it is the followed actor's.
-    void actor_fault(std::int64_t& counter, const char* field, const char* component) {
-        if (actor_fault_counter_ != nullptr) return;
-        actor_fault_counter_ = &counter;
-        actor_fault_ = {offset(), reason_of(counter), field, component};
-    }
-    void end_vec() {
-        const std::uint8_t need = rotation_ ? 0xf : 0x7;
-        if ((components_ & need) != need) {
-            actor_fault(d_.counters_.missing_fields, kRokokoJointOfBone[joint_], rotation_ ? "rotation" : "position");
-            return;
+        if (!deeper(3, start_of(v))) return false;
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            std::string_view k;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (!key_of(field, k)) return false;
+            od::value& value = field.value();
+            if (k == "name") {
+                if (!read_name(value)) return false;
+            } else if (k == "body") {
+                od::json_type type = od::json_type::null;
+                if (!type_of(value, type)) return false;
+                if (type == od::json_type::array) return fail(d_.counters_.not_json, start_of(value), "body");
+                if (!(type == od::json_type::object ? read_body(value) : skip_value(value, 4))) return false;
+            } else if (!skip_value(value, 4)) {
+                return false;
+            }
         }
-        RokokoJointPose& j = d_.current_.bones[joint_];
-        if (!rotation_) {
-            for (int a = 0; a < 3; ++a) j.p[a] = vec_[a];
-            joint_parts_ |= 1;
-            return;
+        end_actor();
+        return true;
+    }
+    bool read_name(od::value& v) {
+        od::json_type type = od::json_type::null;
+        if (!type_of(v, type)) return false;
+        if (is_container(type)) return fail(d_.counters_.not_json, start_of(v), "name");
+        has_name_ = true;
+        if (type != od::json_type::string) {  // not a string: an actor that cannot be asked for
+            name_fits_ = false;
+            bool is_number = false;
+            double x = 0;
+            return scalar(v, type, is_number, x);
+        }
+        const char* at = start_of(v);
+        std::string_view s;
+        if (const error_code e = v.get_string().get(s)) return json_error(e, at);
+        name_fits_ = s.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes);
+        if (name_fits_) {
+            std::memcpy(d_.current_.name.data(), s.data(), s.size());
+            d_.current_.name[s.size()] = '\0';
+        }
+        return true;
+    }
+    bool read_body(od::value& v) {
+        if (!deeper(4, start_of(v))) return false;
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            std::string_view k;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (!key_of(field, k)) return false;
+            od::value& value = field.value();
+            const int bone = bone_of_joint(k);
+            if (bone >= 0) {
+                od::json_type type = od::json_type::null;
+                if (!type_of(value, type)) return false;
+                if (type == od::json_type::object) {
+                    if (!read_joint(value, bone)) return false;
+                    continue;
+                }
+            }
+            if (!skip_value(value, 5)) return false;
+        }
+        return true;
+    }
+    bool read_joint(od::value& v, int bone) {
+        const char* at = start_of(v);
+        if (!deeper(5, at)) return false;
+        std::uint8_t parts = 0;  // bit 0: its position came, bit 1: its rotation
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            std::string_view k;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (!key_of(field, k)) return false;
+            od::value& value = field.value();
+            const bool position = k == "position", rotation = !position && k == "rotation";
+            if (position || rotation) {
+                od::json_type type = od::json_type::null;
+                if (!type_of(value, type)) return false;
+                if (type == od::json_type::object) {
+                    if (!read_vector(value, bone, rotation, parts)) return false;
+                    continue;
+                }
+            }
+            if (!skip_value(value, 6)) return false;
+        }
+        if (parts != 3)
+            actor_fault(d_.counters_.missing_fields, at, kRokokoJointOfBone[bone], "");
+        else
+            d_.current_.present[bone] = true;
+        return true;
+    }
+    bool read_vector(od::value& v, int bone, bool rotation, std::uint8_t& parts) {
+        const char* at = start_of(v);
+        if (!deeper(6, at)) return false;
+        const char* joint = kRokokoJointOfBone[bone];
+        std::uint8_t components = 0;  // bits x, y, z, w of it that came
+        std::array<float, 4> xyzw{};
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            od::field field;
+            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            od::value& value = field.value();
+            // A key of one character (a backslash there would escape the quote after it).
+            const char* raw = field.key().raw();
+            char key = raw[0] != '\\' && raw[1] == '"' ? raw[0] : '\0';
+            if (key == '\0') {
+                std::string_view k;
+                if (!key_of(field, k)) return false;
+                if (k.size() == 1) key = k[0];
+            }
+            if (key < 'w' || key > 'z') {
+                if (!skip_value(value, 7)) return false;
+                continue;
+            }
+            const int c = key == 'w' ? 3 : key - 'x';
+            bool is_number = false;
+            double x = 0;
+            // The common case first: a number (a value of another kind is left unread by
+            // get_double, and read below).
+            const error_code read = value.get_double().get(x);
+            if (read == simdjson::SUCCESS) {
+                if (!std::isfinite(x)) return json_error(simdjson::NUMBER_ERROR, start_of(value));
+                if (x == 0 && std::signbit(x) && is_integer_token(start_of(value))) x = 0;
+                is_number = true;
+            } else if (!wanted_scalar(value, joint, is_number, x)) {
+                return false;
+            }
+            if (!rotation && c == 3) continue;  // a position's w: not Studio's, read past
+            if (!is_number || !(std::fabs(x) <= kMaxPosition)) {
+                actor_fault(d_.counters_.bad_values, start_of(value), joint,
+                            rotation ? kRotationPart[c] : kPositionPart[c]);
+                continue;
+            }
+            components |= static_cast<std::uint8_t>(1u << c);
+            xyzw[c] = static_cast<float>(x);
+        }
+        const std::uint8_t need = rotation ? 0xf : 0x7;
+        if ((components & need) != need) {
+            actor_fault(d_.counters_.missing_fields, at, joint, rotation ? "rotation" : "position");
+            return true;
+        }
+        RokokoJointPose& j = d_.current_.bones[bone];
+        if (!rotation) {
+            for (int a = 0; a < 3; ++a) j.p[a] = xyzw[a];
+            parts |= 1;
+            return true;
         }
         float n = 0;
-        for (int a = 0; a < 4; ++a) n += vec_[a] * vec_[a];
+        for (int a = 0; a < 4; ++a) n += xyzw[a] * xyzw[a];
         if (!(std::fabs(n - 1) <= kUnitTolerance)) {
-            actor_fault(d_.counters_.bad_values, kRokokoJointOfBone[joint_], "rotation (not a unit quaternion)");
-            return;
+            actor_fault(d_.counters_.bad_values, at, joint, "rotation (not a unit quaternion)");
+            return true;
         }
         const float inv = 1.0f / std::sqrt(n);
-        for (int a = 0; a < 4; ++a) j.q[a] = vec_[a] * inv;
-        joint_parts_ |= 2;
+        for (int a = 0; a < 4; ++a) j.q[a] = xyzw[a] * inv;
+        parts |= 2;
+        return true;
     }
     void end_actor() {
         const bool followable = has_name_ && name_fits_;
@@ -429,20 +639,21 @@ private:
             ++others_;
             if (followable && actor_fault_counter_ == nullptr) d_.listener_.other_actor(name);
         }
+        // The actors followed besides (one may have been added by other_actor just now).
+        if (!followable) return;
+        for (int k = 0; k < d_.also_count_; ++k) {
+            AlsoFollowed& a = d_.also_[static_cast<std::size_t>(k)];
+            if (a.found || std::strcmp(name, a.name.data()) != 0) continue;
+            a.found = true;
+            a.faulty = actor_fault_counter_ != nullptr;
+            if (!a.faulty) a.pose = d_.current_;
+        }
     }
 
     RokokoDecoder& d_;
-    const char** read_;
+    od::document& doc_;
     const char* begin_;
     std::size_t size_;
-    std::array<In, kMaxDepth> stack_{};
-    int depth_ = 0;
-    Key key_ = Key::none;
-    int joint_ = -1;                // the bone of the joint being read (-1: a joint not read)
-    std::uint8_t joint_parts_ = 0;  // bit 0: its position came, bit 1: its rotation
-    bool rotation_ = false;         // the object being read is a rotation (else a position)
-    std::uint8_t components_ = 0;   // bits x, y, z, w of it that came
-    std::array<float, 4> vec_{};
     bool has_name_ = false, name_fits_ = false;
     std::int64_t* actor_fault_counter_ = nullptr;  // the first fault in the actor being read
     Fault actor_fault_;
@@ -456,7 +667,8 @@ private:
     Fault fault_;
 };
 
-RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor) : listener_(listener) {
+RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor)
+    : listener_(listener), json_(std::make_unique<Json>()) {
     if (actor.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes)) {
         std::memcpy(requested_.data(), actor.data(), actor.size());
         requested_[actor.size()] = '\0';
@@ -467,8 +679,21 @@ RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor) : liste
     followed_ = requested_;
 }
 
+RokokoDecoder::~RokokoDecoder() = default;
+
 void RokokoDecoder::restart() {
     followed_ = requested_;
+}
+
+bool RokokoDecoder::also_follow(Listener& listener, std::string_view actor) {
+    assert(!actor.empty() && actor.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes));
+    if (also_count_ == kMaxAlsoFollowed) return false;
+    AlsoFollowed& a = also_[static_cast<std::size_t>(also_count_++)];
+    a.listener = &listener;
+    std::memcpy(a.name.data(), actor.data(), actor.size());
+    a.name[actor.size()] = '\0';
+    a.found = false;
+    return true;
 }
 
 Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
@@ -482,18 +707,38 @@ Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
         ++counters_.compressed;
         return {0, "LZ4-compressed", "the datagram (LZ4-compressed; set Studio's stream to JSON v3)"};
     }
-    const char* begin = reinterpret_cast<const char*>(d.data());
-    const char* read = begin;
+    // The padded copy: simdjson reads up to SIMDJSON_PADDING bytes past the end, which are
+    // blanks (never a previous datagram's bytes, which would read as its continuation).
+    char* begin = json_->buffer.get();
+    std::memcpy(begin, d.data(), d.size());
+    std::memset(begin + d.size(), ' ', simdjson::SIMDJSON_PADDING);
     chosen_.present.fill(false);
-    Reader reader(*this, &read, begin, d.size());
-    nlohmann::json::sax_parse(TrackedBytes{begin, &read}, TrackedBytes{begin + d.size(), &read}, &reader,
-                              nlohmann::json::input_format_t::json, true);
-    if (!reader.finish()) return reader.fault();
-    if (chosen_.present[static_cast<int>(HumanoidBone::hips)]) {
+    for (int k = 0; k < also_count_; ++k) also_[static_cast<std::size_t>(k)].found = false;
+
+    od::document doc;
+    const error_code parsed = json_->parser.iterate(begin, d.size(), d.size() + simdjson::SIMDJSON_PADDING).get(doc);
+    Reader reader(*this, doc, begin, d.size());
+    bool whole = false;
+    if (parsed != simdjson::SUCCESS) {
+        // Stage 1 refused it (simdjson's index of the document's structure).
+        reader.refuse_unparsed(parsed);
+    } else if (reader.read()) {
+        whole = true;
+    }
+    const bool taken = whole && reader.finish();
+    if (taken && chosen_.present[static_cast<int>(HumanoidBone::hips)]) {
         ++counters_.frames;
         listener_.pose(chosen_);
     }
-    return {};
+    // The actors followed besides: each as its own decoder would have taken it.
+    if (whole && reader.read_whole())
+        for (int k = 0; k < also_count_; ++k) {
+            AlsoFollowed& a = also_[static_cast<std::size_t>(k)];
+            if (!a.found || a.faulty || Reader::missing_required(a.pose) >= 0) continue;
+            reader.stamp(a.pose);
+            a.listener->pose(a.pose);
+        }
+    return taken ? Fault{} : reader.fault();
 }
 
 }  // namespace kinedex::drivers

@@ -5,13 +5,18 @@
 // Y up), metres, the rotation the joint's world rotation, which is Studio's reference
 // T-pose rotation (kRokokoTPose) when the actor stands in T-pose. Several actors share a
 // datagram; the decoder follows one (the one asked for by name, or the first heard) and
-// says which. Read by nlohmann-json's SAX parser into a fixed pose: no document is built,
-// a datagram's size and nesting are bounded. LZ4-compressed JSON (Studio's "Unity" and
-// "Unreal" presets) is recognised and refused with its own counter.
+// says which, and may follow others for other performers, every actor read from one parse
+// of the datagram. Read with simdjson's On-Demand API straight into fixed poses (every value
+// visited in order, so what is read past is checked to be JSON too); the datagram is copied
+// into a padded buffer of the decoder's and parsed by a parser of its own, both allocated
+// when the decoder is made: nothing is allocated per datagram. A datagram's size and
+// nesting are bounded. LZ4-compressed JSON (Studio's "Unity" and "Unreal" presets) is
+// recognised and refused with its own counter.
 #pragma once
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -85,28 +90,55 @@ public:
         // performer, docs/devices.md, "Several performers"), while the datagram is read.
         virtual void other_actor(const char* /*name*/) {}
     };
+    // The most actors followed besides the first (also_follow).
+    static constexpr int kMaxAlsoFollowed = 8;
+
     // actor: the name of the one to follow; empty: the first heard. Longer names than
-    // RokokoPose::kMaxNameBytes are never followed.
+    // RokokoPose::kMaxNameBytes are never followed. Allocates the parser and its buffer.
     explicit RokokoDecoder(Listener& listener, std::string_view actor = {});
+    ~RokokoDecoder();
+    RokokoDecoder(const RokokoDecoder&) = delete;
+    RokokoDecoder& operator=(const RokokoDecoder&) = delete;
+
     // One datagram: a fault (counted) when it was refused, with the byte offset, the field
     // ("scene.actors", "version", a joint's name ...) and its part ("position.x" ... or "");
-    // none when it was taken or read past.
+    // none when it was taken or read past. Parsed once: the followed actor's pose goes to the
+    // listener, then each actor also followed to its own (in the order they were added), as
+    // a decoder of its own following it would deliver it. No allocation.
     Fault feed(std::span<const std::uint8_t> datagram);
+    // Also follows `actor` (1 to RokokoPose::kMaxNameBytes bytes) from the next datagram on
+    // (or from the actor being read, when called from other_actor), its poses going to
+    // `listener`; its faults refuse its pose only and are not counted. false when
+    // kMaxAlsoFollowed are followed already. No allocation.
+    bool also_follow(Listener& listener, std::string_view actor);
     // The actor followed; empty until one is heard (without one asked for).
     const char* actor() const { return followed_.data(); }
     // A new sender: without one asked for, the next actor heard is followed.
     void restart();
     const RokokoCounters& counters() const { return counters_; }
 
-    class Reader;  // the SAX handler (rokoko_decoder.cpp)
+    class Reader;  // the walk over simdjson's document (rokoko_decoder.cpp)
+    struct Json;   // simdjson's parser and the padded buffer (rokoko_decoder.cpp)
 
 private:
+    // An actor followed besides the first, and what the datagram being read had of it.
+    struct AlsoFollowed {
+        Listener* listener = nullptr;
+        std::array<char, RokokoPose::kMaxNameBytes + 1> name{};
+        bool found = false;
+        bool faulty = false;  // a fault in its joints in this datagram
+        RokokoPose pose;
+    };
+
     Listener& listener_;
+    std::unique_ptr<Json> json_;
     std::array<char, RokokoPose::kMaxNameBytes + 1> requested_{};
     std::array<char, RokokoPose::kMaxNameBytes + 1> followed_{};
     RokokoCounters counters_;
     RokokoPose chosen_;   // the followed actor's pose in the datagram being read
     RokokoPose current_;  // the actor being read
+    std::array<AlsoFollowed, kMaxAlsoFollowed> also_{};
+    int also_count_ = 0;
 };
 
 }  // namespace kinedex::drivers

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 
@@ -13,6 +14,8 @@
 
 namespace kinedex::drivers {
 namespace {
+
+static_assert(stream::kMaxPerformers - 1 <= RokokoDecoder::kMaxAlsoFollowed, "every follower read from one parse");
 
 constexpr UdpStreamWording kRokokoWording{"rokoko", "datagrams", "Studio's timestamp", "pose", "poses"};
 
@@ -80,21 +83,22 @@ RokokoOptions parse_rokoko_uri(const std::string& rest) {
 RokokoSource::RokokoSource(const RokokoOptions& options)
     : UdpSenderSource(options.host, options.port, options.sender, kRokokoWording),
       options_(options),
-      decoder_(*this, options.actor) {
+      decoder_(std::make_unique<RokokoDecoder>(static_cast<RokokoDecoder::Listener&>(*this), options.actor)) {
     wanted_performers_ = options.actor.empty() ? options.performers : 0;
     census_ = options.actor.empty();
 }
 
 RokokoSource::RokokoSource(RokokoSource& leader, const char* actor)
-    : UdpSenderSource(leader, kRokokoWording), options_(leader.options_), decoder_(*this, actor), leader_(false) {
+    : UdpSenderSource(leader, kRokokoWording), options_(leader.options_), leader_source_(&leader), leader_(false) {
     options_.actor = actor;
+    if (*actor != '\0') follow(actor);
 }
 
 void RokokoSource::other_actor(const char* name) {
-    if (!leader_ || !options_.actor.empty()) return;       // one actor asked for: the others are counted by the decoder
-    if (std::strcmp(name, decoder_.actor()) == 0) return;  // the leader's, named twice in the datagram
+    if (!leader_ || !options_.actor.empty()) return;  // one actor asked for: the others are counted by the decoder
+    if (std::strcmp(name, decoder_->actor()) == 0) return;  // the leader's, named twice in the datagram
     for (const auto& f : followers())
-        if (std::strcmp(static_cast<const RokokoSource&>(*f).decoder_.actor(), name) == 0) return;
+        if (std::strcmp(static_cast<const RokokoSource&>(*f).followed(), name) == 0) return;
     if (can_add_performer()) {  // while waiting
         add_performer(std::unique_ptr<RokokoSource>(new RokokoSource(*this, name)));
         return;
@@ -119,10 +123,14 @@ std::unique_ptr<UdpSenderSource> RokokoSource::make_spare() {
 }
 
 void RokokoSource::follow(const char* actor) {
-    // A decoder of its own for the actor, in place (its name in the decoder's fixed room: no
-    // allocation, whatever its length).
-    std::destroy_at(&decoder_);
-    std::construct_at(&decoder_, static_cast<RokokoDecoder::Listener&>(*this), std::string_view(actor));
+    // The leader's decoder reads its poses too, from the same parse (its name in fixed room:
+    // no allocation, whatever its length; a name is 1 to 63 bytes, as the decoder follows).
+    const std::size_t n = std::strlen(actor);
+    std::memcpy(name_.data(), actor, n + 1);
+    arrival_ns_ = leader_source_->arrival_ns_;  // its first pose may be in the datagram being read
+    [[maybe_unused]] const bool followed =
+        leader_source_->decoder_->also_follow(static_cast<RokokoDecoder::Listener&>(*this), {actor, n});
+    assert(followed);  // fewer followers than kMaxPerformers - 1 <= kMaxAlsoFollowed
 }
 
 RokokoSource::RokokoSource(const RokokoOptions& options, std::stop_token stop) : RokokoSource(options) {
@@ -130,7 +138,7 @@ RokokoSource::RokokoSource(const RokokoOptions& options, std::stop_token stop) :
 }
 
 std::string RokokoSource::heard() const {
-    const RokokoCounters& c = decoder_.counters();
+    const RokokoCounters& c = decoder_->counters();
     if (c.datagrams == 0 && lock_.refused() == 0) return "nothing was received";
     return fmt::format(
         "{} datagrams: {} LZ4-compressed, {} not JSON of Studio's layout, {} truncated, {} of another version than "
@@ -168,7 +176,7 @@ void RokokoSource::wait_for_sender(std::stop_token stop) {
     wait_for_clock(stop, options_.fps, options_.wait_s, options_.notice);
     if (options_.actor.empty() && options_.notice && performers() == 1)
         options_.notice(fmt::format("{}: following Rokoko actor '{}', the first heard (?actor=NAME takes another)",
-                                    where(), decoder_.actor()));
+                                    where(), decoder_->actor()));
     if (performers() > 1 && options_.notice) {
         std::string names = fmt::format("'{}'", body_name());
         for (int k = 1; k < performers(); ++k) names += fmt::format(", '{}'", performer_name(k));
@@ -225,12 +233,13 @@ void RokokoSource::pose(const RokokoPose& p) {
 }
 
 Fault RokokoSource::decode(std::span<const std::uint8_t> datagram) {
-    return decoder_.feed(datagram);
+    // A follower's poses came from the leader's decoding of the same datagram.
+    return decoder_ ? decoder_->feed(datagram) : Fault{};
 }
 
 void RokokoSource::report_sender() {
     const SenderLock& l = lock_;
-    const std::string who = fmt::format("Rokoko Studio sender {}, actor '{}'{}", l.owner().text(), decoder_.actor(),
+    const std::string who = fmt::format("Rokoko Studio sender {}, actor '{}'{}", l.owner().text(), followed(),
                                         options_.actor.empty() ? " (the first heard; ?actor=NAME takes another)" : "");
     report("connected",
            l.previous_owner().empty()
@@ -241,7 +250,8 @@ void RokokoSource::report_sender() {
 }
 
 void RokokoSource::report_faults(std::int64_t now_ns) {
-    const RokokoCounters& c = decoder_.counters();
+    if (!decoder_) return;  // a follower's faults are the leader's
+    const RokokoCounters& c = decoder_->counters();
     const std::int64_t faults = c.compressed + c.not_json + c.truncated + c.too_deep + c.wrong_version +
                                 c.missing_fields + c.missing_joints + c.bad_values + c.oversized + oversized_;
     if (watch_.faults_to_report(faults, now_ns))
@@ -256,7 +266,8 @@ void RokokoSource::report_faults(std::int64_t now_ns) {
 }
 
 std::vector<std::pair<std::string, std::int64_t>> RokokoSource::counters() const {
-    const RokokoCounters& c = decoder_.counters();
+    if (!decoder_) return {};  // a follower's counters are the leader's
+    const RokokoCounters& c = decoder_->counters();
     std::vector<std::pair<std::string, std::int64_t>> out = {{"datagrams", c.datagrams},
                                                              {"frames", c.frames},
                                                              {"lost", lost()},

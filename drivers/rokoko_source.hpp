@@ -45,7 +45,7 @@ public:
     // Binds only (a test's sender learns the port first).
     explicit RokokoSource(const RokokoOptions& options);
     void wait_for_sender(std::stop_token stop);
-    std::string actor() const { return decoder_.actor(); }
+    std::string actor() const { return followed(); }
     std::vector<std::pair<std::string, std::int64_t>> counters() const override;
 
 private:
@@ -57,12 +57,16 @@ private:
     std::unique_ptr<UdpSenderSource> make_spare() override;
     // A spare follows `actor` from now on (source thread).
     void follow(const char* actor);
-    std::string_view body_name() const override { return decoder_.actor(); }
+    // The actor this body is: the leader's decoder's, a follower's own name.
+    const char* followed() const { return decoder_ ? decoder_->actor() : name_.data(); }
+    std::string_view body_name() const override { return followed(); }
     void build_skeleton(const RokokoPose& p);
     void convert(const RokokoPose& p, stream::SkeletonFrame& out) const;
     Fault decode(std::span<const std::uint8_t> datagram) override;
-    void restart_decoder() override { decoder_.restart(); }
-    std::int64_t datagrams_decoded() const override { return decoder_.counters().datagrams; }
+    void restart_decoder() override {
+        if (decoder_) decoder_->restart();
+    }
+    std::int64_t datagrams_decoded() const override { return decoder_ ? decoder_->counters().datagrams : 0; }
     void report_sender() override;
     void report_faults(std::int64_t now_ns) override;
     std::string wait_stopped() const override;
@@ -72,8 +76,12 @@ private:
     std::string heard() const;
 
     RokokoOptions options_;
-    RokokoDecoder decoder_;
-    bool leader_ = true;                            // follows the others (a follower only decodes)
+    // The leader's: one parse of each datagram gives every body's pose (a follower's through
+    // RokokoDecoder::also_follow); null in a follower, which keeps its actor's name.
+    std::unique_ptr<RokokoDecoder> decoder_;
+    std::array<char, RokokoPose::kMaxNameBytes + 1> name_{};
+    RokokoSource* leader_source_ = nullptr;         // a follower's leader
+    bool leader_ = true;                            // follows the others (a follower only takes poses)
     double first_fps_ = 0;                          // the first pose's "fps"
     std::array<int, kHumanoidBoneCount> parent_{};  // each bone's nearest ancestor present (-1: the hips')
     std::array<bool, kHumanoidBoneCount> adopted_{};

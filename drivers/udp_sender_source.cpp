@@ -269,16 +269,16 @@ void UdpSenderSource::receive(int timeout_ms) {
         return;
     }
     const std::span<const std::uint8_t> datagram(buffer_.data(), static_cast<std::size_t>(n));
+    // Every body's arrival first: a decoder may hand a follower its pose from the leader's
+    // decoding (Rokoko's one parse), a spare taken in by it among them.
+    for (const auto& f : followers_) f->arrival_ns_ = arrival_ns_;
     if (const Fault f = decode(datagram)) {
         last_fault_ = f;
         fault_tally_.add(f);
     }
     // The other performers' bodies in the same datagram (their faults are the leader's),
     // a body taken in by the leader's decoding of it among them.
-    for (const auto& f : followers()) {
-        f->arrival_ns_ = arrival_ns_;
-        f->decode(datagram);
-    }
+    for (const auto& f : followers()) f->decode(datagram);
 }
 
 void UdpSenderSource::report_resumed(double gap_s) {

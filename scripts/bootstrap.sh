@@ -11,7 +11,7 @@ kinedex_packages=(
   libboost-dev liblo-dev libusb-1.0-0-dev libhidapi-dev
   googletest libgtest-dev libbenchmark-dev librapidcheck-dev
   python3-dev pybind11-dev python3-numpy libcpp-httplib-dev
-  librtmidi-dev libjack-jackd2-dev
+  librtmidi-dev libjack-jackd2-dev libsimdjson-dev
 )
 
 kinedex_install_packages() {

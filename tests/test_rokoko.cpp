@@ -527,6 +527,8 @@ TEST(RokokoSource, AnActorFirstHeardWhileRunningIsTakenIn) {
     EXPECT_EQ(source.performer_name(1), "Second");
     EXPECT_EQ(counter(source, "late_bodies"), 1);
     EXPECT_EQ(counter(source, "other_bodies"), 0);
+    // Both actors read from one parse of each datagram, the late one taken in in place.
+    EXPECT_EQ(run.allocations, 0u) << "heap allocations while the second actor was taken in";
 }
 
 // What `kinedex stream` says of refused datagrams names the reason, the most frequent with
@@ -607,7 +609,7 @@ TEST(RokokoSource, TheUriNamesItsOptionsAndRefusesOthers) {
     EXPECT_NE(refusal("14043?actor=" + std::string(64, 'a')).find("1 to 63 bytes"), std::string::npos);
 }
 
-TEST(RokokoSource, TheJsonParserAllocatesABoundedFewTimesADatagramAndTheRestNothing) {
+TEST(RokokoSource, ReceivingAndDecodingAllocatesNothing) {
     const sim::RokokoPerformer perf = performer_of(sim_motion(3, 15));
     ASSERT_GE(perf.frames(), 301);
     drivers::RokokoOptions o = on_free_port();
@@ -622,12 +624,10 @@ TEST(RokokoSource, TheJsonParserAllocatesABoundedFewTimesADatagramAndTheRestNoth
     const RunAllocations run =
         allocations_while_running(source, datagrams.size(), [&](std::size_t i) { sender.send(datagrams[i]); });
     EXPECT_EQ(run.frames, 301);
-    // nlohmann-json's lexer keeps a token's text and the parser its nesting in buffers of its
-    // own per parse, grown to the longest key ("rightMiddleProximal"): a few allocations a
-    // datagram (docs/design.md, "Rokoko Studio's JSON, decoded"), on the source's thread,
-    // however many joints and actors.
-    EXPECT_GT(run.allocations, 0u);
-    EXPECT_LE(run.allocations, 300u * 12) << "heap allocations while 300 datagrams were received and decoded";
+    // simdjson's parser and the datagram's padded copy are the decoder's, allocated when it
+    // was made (docs/design.md, "Rokoko decoded with simdjson"); nlohmann-json's SAX parser
+    // before it allocated a few times a datagram.
+    EXPECT_EQ(run.allocations, 0u) << "heap allocations while 300 datagrams were received and decoded";
 }
 
 }  // namespace
