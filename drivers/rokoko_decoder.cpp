@@ -117,9 +117,9 @@ public:
         od::object o;
         if (const error_code e = root.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             std::string_view k;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
             if (!key_of(field, k)) return false;
             od::value& v = field.value();
             if (k == "version") {
@@ -243,6 +243,12 @@ private:
 
     // ---- values ----
 
+    // The field of an object's iteration where it lies (a copy costs a stall: simdjson's
+    // value is written in pieces and read back whole).
+    static od::field& in_place(simdjson::simdjson_result<od::field>& f) {
+        return const_cast<od::field&>(f.value_unsafe());
+    }
+
     static const char* start_of(od::value& v) { return v.raw_json_token().data(); }
     // Nothing but blanks after the document.
     // (simdjson 3.0's document says it is at its end by having no location.)
@@ -327,9 +333,9 @@ private:
             od::object o;
             if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
             for (auto f : o) {
-                od::field field;
+                if (const error_code e = f.error()) return json_error(e, nullptr);
+                od::field& field = in_place(f);
                 std::string_view k;
-                if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
                 if (!key_of(field, k) || !skip_value(field.value(), depth + 1)) return false;
             }
             return true;
@@ -417,9 +423,9 @@ private:
         od::object o;
         if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             std::string_view k;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
             if (!key_of(field, k)) return false;
             od::value& value = field.value();
             if (k == "timestamp") {
@@ -465,9 +471,9 @@ private:
         od::object o;
         if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             std::string_view k;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
             if (!key_of(field, k)) return false;
             od::value& value = field.value();
             if (k == "name") {
@@ -510,9 +516,9 @@ private:
         od::object o;
         if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             std::string_view k;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
             if (!key_of(field, k)) return false;
             od::value& value = field.value();
             const int bone = bone_of_joint(k);
@@ -535,9 +541,9 @@ private:
         od::object o;
         if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             std::string_view k;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
             if (!key_of(field, k)) return false;
             od::value& value = field.value();
             const bool position = k == "position", rotation = !position && k == "rotation";
@@ -566,8 +572,8 @@ private:
         od::object o;
         if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
         for (auto f : o) {
-            od::field field;
-            if (const error_code e = std::move(f).get(field)) return json_error(e, nullptr);
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
             od::value& value = field.value();
             // A key of one character (a backslash there would escape the quote after it).
             const char* raw = field.key().raw();
