@@ -7,6 +7,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -172,6 +173,92 @@ void BM_RokokoSaxDecodeFrame(benchmark::State& state) {
     state.counters["bytes"] = static_cast<double>(datagrams[0].size());
 }
 
+// The number tokens of a datagram (where each begins and ends): every byte that starts a
+// number outside a string (the sim sender writes no blanks).
+std::vector<std::pair<std::size_t, std::size_t>> number_tokens(const std::vector<std::uint8_t>& d) {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    bool in_string = false;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        const char c = static_cast<char>(d[i]);
+        if (in_string) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+            continue;
+        }
+        if (c == '"') {
+            in_string = true;
+        } else if (c == '-' || (c >= '0' && c <= '9')) {
+            std::size_t e = i;
+            while (e < d.size() && std::strchr("0123456789+-.eE", static_cast<char>(d[e])) != nullptr) ++e;
+            out.push_back({i, e});
+            i = e - 1;
+        }
+    }
+    return out;
+}
+
+// The same datagrams with every number written as the float it is, in its shortest form
+// (at most 9 digits, as a sender serialising floats writes them), not the double the sim
+// sender's JSON library writes (up to 17).
+std::vector<std::vector<std::uint8_t>> rokoko_float_digit_datagrams(int actors) {
+    std::vector<std::vector<std::uint8_t>> out;
+    for (const auto& d : rokoko_datagrams(actors)) {
+        std::vector<std::uint8_t> shorter;
+        std::size_t at = 0;
+        for (const auto& [b, e] : number_tokens(d)) {
+            shorter.insert(shorter.end(), d.begin() + static_cast<std::ptrdiff_t>(at),
+                           d.begin() + static_cast<std::ptrdiff_t>(b));
+            double v = 0;
+            std::from_chars(reinterpret_cast<const char*>(d.data() + b), reinterpret_cast<const char*>(d.data() + e),
+                            v);
+            char text[32];
+            const auto written = std::to_chars(text, text + sizeof text, static_cast<float>(v));
+            shorter.insert(shorter.end(), text, written.ptr);
+            at = e;
+        }
+        shorter.insert(shorter.end(), d.begin() + static_cast<std::ptrdiff_t>(at), d.end());
+        out.push_back(std::move(shorter));
+    }
+    return out;
+}
+
+void BM_RokokoDecodeFrameFloatDigits(benchmark::State& state) {
+    const auto datagrams = rokoko_float_digit_datagrams(static_cast<int>(state.range(0)));
+    CountRokoko count;
+    drivers::RokokoDecoder decoder(count, "Performer");
+    std::size_t i = 0;
+    for (auto _ : state) {
+        decoder.feed(datagrams[i++ % datagrams.size()]);
+        benchmark::DoNotOptimize(count.poses);
+    }
+    if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
+    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
+}
+
+// Only the numbers of the datagrams converted (std::from_chars, correctly rounded, each
+// token's place known beforehand): what any reader of this JSON spends at least. Arg 1: the
+// sim sender's digits; 9: the float digits.
+void BM_RokokoNumbersOnly(benchmark::State& state) {
+    const auto datagrams = state.range(0) == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1);
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tokens;
+    for (const auto& d : datagrams) tokens.push_back(number_tokens(d));
+    std::size_t i = 0;
+    double sum = 0;
+    for (auto _ : state) {
+        const std::size_t k = i++ % datagrams.size();
+        const char* text = reinterpret_cast<const char*>(datagrams[k].data());
+        for (const auto& [b, e] : tokens[k]) {
+            double v = 0;
+            std::from_chars(text + b, text + e, v);
+            sum += v;
+        }
+        benchmark::DoNotOptimize(sum);
+    }
+    state.counters["numbers"] = static_cast<double>(tokens[0].size());
+}
+
 // simdjson's first stage alone over the same datagrams (its index of the structure, no
 // value read): the share of the decode that is the library's own.
 void BM_RokokoSimdjsonIndexOnly(benchmark::State& state) {
@@ -313,6 +400,8 @@ BENCHMARK(BM_XsensDecodeFrame)->Arg(23)->Arg(9);
 BENCHMARK(BM_RokokoDecodeFrame)->Arg(1)->Arg(5);
 BENCHMARK(BM_RokokoSaxDecodeFrame)->Arg(1)->Arg(5);
 BENCHMARK(BM_RokokoSimdjsonIndexOnly)->Arg(1);
+BENCHMARK(BM_RokokoDecodeFrameFloatDigits)->Arg(1);
+BENCHMARK(BM_RokokoNumbersOnly)->Arg(1)->Arg(9);
 BENCHMARK(BM_RokokoJsonAcceptOnly)->Arg(1);
 BENCHMARK(BM_NatNetDecodeFrame)->Arg(31)->Arg(41);
 BENCHMARK(BM_VmcLoopbackLatency)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
