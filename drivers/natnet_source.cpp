@@ -300,6 +300,7 @@ void NatNetSource::ask_server(std::stop_token stop) {
                 options_.command_port));
         const std::int64_t now = stream::now_ns();
         if (now - asked_ns > std::int64_t{kAskAgainMs} * 1'000'000) {
+            if (asked_ns > 0) ++command_unanswered_;  // the request before had no answer read
             asked_ns = now;
             if (!have_info)
                 send_request(NatNetMessage::connect, connect);
@@ -309,15 +310,18 @@ void NatNetSource::ask_server(std::stop_token stop) {
         bool truncated = false;
         SenderAddress from;
         const int n = s.receive_from(buf.data(), buf.size(), 50, truncated, from);
-        if (n <= 0 || truncated || !sender_matches(server_ip(server_address_), from)) continue;
+        if (n <= 0 || !sender_matches(server_ip(server_address_), from)) continue;
         const std::span<const std::uint8_t> packet(buf.data(), static_cast<std::size_t>(n));
         NatNetMessage id{};
-        if (natnet_header(packet, id)) continue;
+        if (truncated || natnet_header(packet, id)) {
+            ++command_malformed_;
+            continue;
+        }
         if (id == NatNetMessage::server_info) {
             if (const Fault f = parse_natnet_server_info(packet, info_))
                 throw f.error(fmt::format("{}: Motive's server info (NatNet {}.{}; 3.0 or later is read) is malformed",
                                           where(), info_.natnet.major, info_.natnet.minor));
-            if (!have_info) asked_ns = 0;  // ask for the models at once
+            if (!have_info) asked_ns = 0;  // ask for the models at once (the connect was answered)
             have_info = true;
         } else if (id == NatNetMessage::model_def && have_info) {
             NatNetModel m;
@@ -551,6 +555,7 @@ void NatNetSource::take_model(std::span<const std::uint8_t> packet) {
         void skeleton(const NatNetSkeletonView& s) override { source.take_skeleton(s); }
     } late(*this);
     ask_models_ = false;
+    awaiting_model_ = false;
     if (const Fault f = read_natnet_model(packet, info_.natnet, *model_scratch_, late)) {
         ++bad_models_;
         last_fault_ = f;
@@ -614,14 +619,19 @@ void NatNetSource::tick(std::int64_t now_ns) {
         bool truncated = false;
         SenderAddress from;
         const int n = command_->receive_from(command_buffer_.data(), command_buffer_.size(), 0, truncated, from);
-        if (n > 0 && !truncated && sender_matches(server_ip(server_address_), from)) {
+        if (n > 0 && sender_matches(server_ip(server_address_), from)) {
             const std::span<const std::uint8_t> packet(command_buffer_.data(), static_cast<std::size_t>(n));
             NatNetMessage id{};
-            if (!natnet_header(packet, id) && id == NatNetMessage::model_def) take_model(packet);
+            if (truncated || natnet_header(packet, id))
+                ++command_malformed_;
+            else if (id == NatNetMessage::model_def)
+                take_model(packet);
         }
     }
     if (ask_models_ && now_ns - asked_models_ns_ > std::int64_t{kAskAgainMs} * 1'000'000) {
         asked_models_ns_ = now_ns;
+        if (awaiting_model_) ++command_unanswered_;  // the request before had no answer read
+        awaiting_model_ = true;
         ++model_requests_;
         static constexpr std::uint8_t kRequestModelDef[4] = {
             static_cast<std::uint8_t>(NatNetMessage::request_model_def), 0, 0, 0};
@@ -714,22 +724,26 @@ void NatNetSource::report_faults(std::int64_t now_ns) {
 std::vector<std::pair<std::string, std::int64_t>> NatNetSource::counters() const {
     NatNetCounters c;
     if (decoder_) c = decoder_->counters();
-    std::vector<std::pair<std::string, std::int64_t>> out = {{"packets", c.packets},
-                                                             {"frames", c.frames},
-                                                             {"lost", lost()},
-                                                             {"late", late()},
-                                                             {"late_packets", c.late},
-                                                             {"truncated", c.truncated},
-                                                             {"wrong_sizes", c.wrong_sizes},
-                                                             {"bad_values", c.bad_values},
-                                                             {"other_messages", c.other_messages},
-                                                             {"no_skeleton", c.no_skeleton},
-                                                             {"wrong_model", c.wrong_model},
-                                                             {"sender_restarts", c.sender_restarts},
-                                                             {"models_changed", c.models_changed},
-                                                             {"model_requests", model_requests_},
-                                                             {"late_refused", late_refused_},
-                                                             {"malformed_models", bad_models_}};
+    std::vector<std::pair<std::string, std::int64_t>> out = {
+        {"packets", c.packets},
+        {"frames", c.frames},
+        {"lost", lost()},
+        {"late", late()},
+        {"late_packets", c.late},
+        {"truncated", c.truncated},
+        {"wrong_sizes", c.wrong_sizes},
+        {"bad_values", c.bad_values},
+        {"other_messages", c.other_messages},
+        {"no_skeleton", c.no_skeleton},
+        {"wrong_model", c.wrong_model},
+        {"sender_restarts", c.sender_restarts},
+        {"models_changed", c.models_changed},
+        {"model_requests", model_requests_},
+        {"late_refused", late_refused_},
+        {"malformed_models", bad_models_},
+        {"command_unanswered", command_unanswered_},
+        {"command_malformed", command_malformed_},
+        {"command_kernel_dropped", command_ ? command_->kernel_dropped() : 0}};
     append_stream_counters(out);
     return out;
 }

@@ -141,7 +141,15 @@ private:
     // last descriptions came: they are asked for again (at most every kAskAgainMs).
     bool ask_models_ = false;
     std::int64_t asked_models_ns_ = 0;
-    std::int64_t model_requests_ = 0;                    // NAT_REQUEST_MODELDEF sent once the opening was done
+    std::int64_t model_requests_ = 0;  // NAT_REQUEST_MODELDEF sent once the opening was done
+    // The command socket's replies lost or malformed, counted as the frames' socket's are:
+    // requests sent again with no well-formed answer to the one before (at the opening and
+    // for late skeletons), and replies from Motive refused unread (cut by the buffer, or a
+    // header that is not NatNet's). Its kernel drops are command_->kernel_dropped()
+    // (multicast; unicast shares the frames' socket and its count).
+    std::int64_t command_unanswered_ = 0;
+    std::int64_t command_malformed_ = 0;
+    bool awaiting_model_ = false;                        // a NAT_REQUEST_MODELDEF sent once running, not yet answered
     std::int64_t bad_models_ = 0;                        // descriptions malformed once the opening was done
     std::int64_t late_refused_ = 0;                      // late skeletons whose bones make no humanoid (or do not fit)
     std::unique_ptr<NatNetSkeletonView> model_scratch_;  // the leader's, for take_model

@@ -838,6 +838,35 @@ void connect_while_sending(drivers::NatNetSource& source, sim::UdpSender& sender
     source.connect({});
 }
 
+// The command socket's replies lost or malformed are counted as the frames' socket's are: a
+// Motive whose first answer to NAT_CONNECT is not a NatNet packet (a size past its end) and
+// whose first answer to NAT_REQUEST_MODELDEF is lost is asked again each time, and both are
+// counted (before, both were read past without a count).
+TEST(NatNetSource, CommandRepliesLostOrMalformedAreCounted) {
+    const sim::NatNetPerformer perf(vmc_of(sim_motion(1, 7)), true);
+    const sim::NatNetStreamLayout layout;
+    const Bytes info = sim::natnet_server_info_packet(layout), model = sim::natnet_model_packet(perf, layout);
+    const Bytes malformed = {static_cast<std::uint8_t>(drivers::NatNetMessage::server_info), 0, 100, 0};
+    std::atomic<int> connects{0}, requests{0};
+    MotiveCommandPort motive([&](std::uint8_t id) -> const Bytes* {
+        if (id == kConnectId) return connects++ == 0 ? &malformed : &info;
+        if (id == kModelRequestId) return requests++ == 0 ? nullptr : &model;
+        return nullptr;
+    });
+    drivers::NatNetOptions c = client_of(motive.port());
+    c.fps = 120;
+    drivers::NatNetSource source(c);
+    sim::UdpSender sender("127.0.0.1", source.port());
+    connect_while_sending(source, sender, sim::natnet_frame_packet(perf.frame(0), 0, 10, layout));
+    EXPECT_EQ(connects.load(), 2);
+    EXPECT_EQ(requests.load(), 2);
+    EXPECT_EQ(counter(source, "command_malformed"), 1);
+    // The connect after the malformed answer, and the model request after the lost one.
+    EXPECT_EQ(counter(source, "command_unanswered"), 2);
+    EXPECT_EQ(counter(source, "command_kernel_dropped"), 0);  // unicast: the frames' socket's count
+    EXPECT_EQ(counter(source, "truncated") + counter(source, "wrong_sizes"), 0) << "not a frame's fault";
+}
+
 TEST(NatNetSource, ReceivingDecodingAndNumberingAllocateNothing) {
     const sim::NatNetPerformer perf(vmc_of(sim_motion(3, 15)), true);
     ASSERT_GE(perf.frames(), 301);
@@ -919,11 +948,13 @@ TEST(NatNetSource, ASkeletonWalkingInWhileRunningIsDescribedAgainAndTakenIn) {
 struct ChangingMotive {
     const Bytes info, one, two;
     std::atomic<bool> both{false};
+    std::atomic<bool> lose_next{false};  // the next request goes unanswered
     std::atomic<int> model_requests{0};
     MotiveCommandPort command{[this](std::uint8_t id) -> const Bytes* {
         if (id == kConnectId) return &info;
         if (id != kModelRequestId) return nullptr;
         ++model_requests;
+        if (lose_next.exchange(false)) return nullptr;
         return both ? &two : &one;
     }};
 };
@@ -965,6 +996,41 @@ TEST(NatNetSource, ALateSkeletonWithALongNameIsTakenInWithoutAllocating) {
     EXPECT_EQ(source.fixed_performer_name(1).view(), "Performer_with_a_long_asset_name2");
     EXPECT_GE(run.frames_of[1], 100);
     EXPECT_EQ(counter(source, "late_bodies"), 1);
+}
+
+// Once running, a late skeleton's description asked for and lost is asked for again, counted.
+TEST(NatNetSource, ALostAnswerForALateSkeletonIsAskedAgainAndCounted) {
+    const sim::NatNetPerformer perf(vmc_of(sim_motion(3, 15)), true);
+    ASSERT_GE(perf.frames(), 301);
+    const sim::NatNetStreamLayout layout;
+    const std::array<const sim::NatNetPerformer*, 1> one{&perf};
+    const std::array<const sim::NatNetPerformer*, 2> two{&perf, &perf};
+    ChangingMotive motive{sim::natnet_server_info_packet(layout), sim::natnet_model_packet(one, layout),
+                          sim::natnet_model_packet(two, layout)};
+    drivers::NatNetOptions c = client_of(motive.command.port());
+    c.fps = 120;
+    drivers::NatNetSource source(c);
+    constexpr int kWalksIn = 20;
+    std::vector<Bytes> packets;
+    for (int i = 0; i < 301; ++i) {
+        const std::array<const sim::MotiveFramePose*, 2> poses{&perf.frame(i), &perf.frame(i)};
+        packets.push_back(
+            sim::natnet_frame_packet(std::span(poses).first(i < kWalksIn ? 1 : 2), i, 10 + i / 120.0, layout));
+    }
+    sim::UdpSender sender("127.0.0.1", source.port());
+    connect_while_sending(source, sender, packets[0]);
+    const int asked_at_opening = motive.model_requests.load();
+    motive.lose_next = true;
+    // 1.5 s of frames: past the half second after which an unanswered request is made again.
+    allocations_while_running(source, packets.size(), [&](std::size_t i) {
+        if (i == kWalksIn) motive.both = true;
+        sender.send(packets[i]);
+        std::this_thread::sleep_for(5ms);
+    });
+    EXPECT_GE(motive.model_requests.load(), asked_at_opening + 2);
+    EXPECT_GE(counter(source, "command_unanswered"), 1);
+    EXPECT_EQ(counter(source, "command_malformed"), 0);
+    EXPECT_EQ(counter(source, "late_bodies"), 1) << "taken in once asked again";
 }
 
 }  // namespace
