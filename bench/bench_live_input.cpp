@@ -1,6 +1,6 @@
 // Live input: decoding a VMC frame (kinedex's OSC reader next to liblo's), an Xsens MVN
-// pose, a Rokoko Studio JSON datagram (and the JSON library's share of it), and a VMC
-// performer at 120 Hz over loopback into the pipeline (packet arrival to trigger).
+// pose, a Rokoko Studio JSON datagram (simdjson's index and the numbers alone beside it), and
+// a VMC performer at 120 Hz over loopback into the pipeline (packet arrival to trigger).
 #include <benchmark/benchmark.h>
 #include <lo/lo.h>
 #include <simdjson.h>
@@ -9,7 +9,6 @@
 
 #include <charconv>
 #include <cstring>
-#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "kinedex/core/offline/pattern_learning.hpp"
@@ -18,7 +17,6 @@
 #include "kinedex/core/offline/rig_map.hpp"
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
-#include "kinedex/drivers/rokoko_sax_decoder.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
 #include "kinedex/drivers/vmc_source.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
@@ -159,20 +157,6 @@ void BM_RokokoDecodeFrame(benchmark::State& state) {
     state.counters["bytes"] = static_cast<double>(datagrams[0].size());
 }
 
-// The same with the decoder before it (nlohmann-json's SAX parser).
-void BM_RokokoSaxDecodeFrame(benchmark::State& state) {
-    const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
-    CountRokoko count;
-    drivers::RokokoSaxDecoder decoder(count, "Performer");
-    std::size_t i = 0;
-    for (auto _ : state) {
-        decoder.feed(datagrams[i++ % datagrams.size()]);
-        benchmark::DoNotOptimize(count.poses);
-    }
-    if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
-    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
-}
-
 // The number tokens of a datagram (where each begins and ends): every byte that starts a
 // number outside a string (the sim sender writes no blanks).
 std::vector<std::pair<std::size_t, std::size_t>> number_tokens(const std::vector<std::uint8_t>& d) {
@@ -271,17 +255,6 @@ void BM_RokokoSimdjsonIndexOnly(benchmark::State& state) {
         std::memcpy(padded.data(), d.data(), d.size());
         simdjson::ondemand::document doc;
         benchmark::DoNotOptimize(parser.iterate(padded.data(), d.size(), padded.size()).get(doc));
-    }
-}
-
-// The same datagrams only checked to be JSON by nlohmann-json (json::accept: its lexer and
-// parser, no handler): what of the SAX decode was the JSON library's own.
-void BM_RokokoJsonAcceptOnly(benchmark::State& state) {
-    const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
-    std::size_t i = 0;
-    for (auto _ : state) {
-        const auto& d = datagrams[i++ % datagrams.size()];
-        benchmark::DoNotOptimize(nlohmann::json::accept(d.begin(), d.end()));
     }
 }
 
@@ -398,11 +371,9 @@ BENCHMARK(BM_VmcDecodeFrame);
 BENCHMARK(BM_VmcDecodeFrameLiblo);
 BENCHMARK(BM_XsensDecodeFrame)->Arg(23)->Arg(9);
 BENCHMARK(BM_RokokoDecodeFrame)->Arg(1)->Arg(5);
-BENCHMARK(BM_RokokoSaxDecodeFrame)->Arg(1)->Arg(5);
 BENCHMARK(BM_RokokoSimdjsonIndexOnly)->Arg(1);
 BENCHMARK(BM_RokokoDecodeFrameFloatDigits)->Arg(1);
 BENCHMARK(BM_RokokoNumbersOnly)->Arg(1)->Arg(9);
-BENCHMARK(BM_RokokoJsonAcceptOnly)->Arg(1);
 BENCHMARK(BM_NatNetDecodeFrame)->Arg(31)->Arg(41);
 BENCHMARK(BM_VmcLoopbackLatency)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 

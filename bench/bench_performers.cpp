@@ -17,7 +17,6 @@
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/natnet_source.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
-#include "kinedex/drivers/rokoko_sax_decoder.hpp"
 #include "kinedex/drivers/rokoko_source.hpp"
 #include "kinedex/drivers/xsens_decoder.hpp"
 #include "kinedex/drivers/xsens_source.hpp"
@@ -101,22 +100,6 @@ void BM_TwoBodiesDecodeRokoko(benchmark::State& state) {
     std::size_t i = 0;
     for (auto _ : state) {
         first.feed(datagrams[i++ % datagrams.size()]);
-        benchmark::DoNotOptimize(count.poses);
-    }
-    if (count.poses != 2 * static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was lost");
-    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
-}
-
-// The same with nlohmann-json's SAX decoder before it (a parse per actor's decoder).
-void BM_TwoBodiesDecodeRokokoSax(benchmark::State& state) {
-    const auto datagrams = two_actor_datagrams();
-    CountRokoko count;
-    drivers::RokokoSaxDecoder first(count, "Performer"), second(count, "Performer2");
-    std::size_t i = 0;
-    for (auto _ : state) {
-        const auto& d = datagrams[i++ % datagrams.size()];
-        first.feed(d);
-        second.feed(d);
         benchmark::DoNotOptimize(count.poses);
     }
     if (count.poses != 2 * static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was lost");
@@ -327,7 +310,6 @@ void BM_OneBodyWithRoomForMore(benchmark::State& state) {
 
 BENCHMARK(BM_TwoBodiesDecodeXsens);
 BENCHMARK(BM_TwoBodiesDecodeRokoko);
-BENCHMARK(BM_TwoBodiesDecodeRokokoSax);
 BENCHMARK(BM_TwoBodiesDecodeNatNet);
 BENCHMARK(BM_TwoPerformersLoopbackXsens)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TwoPerformersLoopbackRokoko)->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -37,7 +37,7 @@ kinedex_component_pc(stream "the live pipeline" "kinedex-runtime fmt nlohmann_js
 kinedex_component_pc(midi "MIDI out" "kinedex-stream rtmidi jack" "-lkinedex_midi")
 kinedex_component_pc(firmware_host "the sensor protocol's host side" "kinedex-runtime zlib" "-lkinedex_firmware_host")
 kinedex_component_pc(drivers "frame sources (files, devices, network senders)"
-                     "kinedex-stream kinedex-firmware_host kinedex-offline fmt nlohmann_json simdjson libusb-1.0 hidapi-hidraw"
+                     "kinedex-stream kinedex-firmware_host kinedex-offline fmt simdjson libusb-1.0 hidapi-hidraw"
                      "-lkinedex_drivers")
 kinedex_component_pc(sim "simulated performers and devices" "kinedex-offline kinedex-firmware_host fmt nlohmann_json liblo"
                      "-lkinedex_sim")

@@ -267,6 +267,61 @@ TEST(RokokoDecoder, FaultsAreRefusedCountedAndNamedByFieldAndOffset) {
     EXPECT_EQ(poses.got.size(), before + 1);
 }
 
+// JSON at its edges read as a strict parser reads it (nlohmann-json's SAX parser, which this
+// decoder replaced, was compared with it on them and on real clips bit for bit: docs/design.md,
+// "Rokoko decoded with simdjson"): "-0" is the integer 0, a number past a double's range
+// is not JSON, escapes in keys and names are read, a lost quote is not JSON, not "truncated".
+TEST(RokokoDecoder, JsonAtItsEdgesIsReadAsAStrictParserReadsIt) {
+    const std::string good = datagram_json({actor_json("Jo", kTPose)});
+    auto with = [&](const std::string& from, const std::string& to) {
+        std::string t = good;
+        t.replace(t.find(from), from.size(), to);
+        return t;
+    };
+    const std::string hip_x = "\"hip\":{\"position\":{\"x\":0";
+    ASSERT_NE(good.find(hip_x), std::string::npos);
+    {
+        Poses poses;
+        drivers::RokokoDecoder d(poses);
+        ASSERT_TRUE(feed(d, with(hip_x, "\"hip\":{\"position\":{\"x\":-0")));
+        ASSERT_EQ(poses.got.size(), 1u);
+        EXPECT_FALSE(std::signbit(bone(poses.got[0], B::hips).p[0])) << "-0 is the integer 0";
+        ASSERT_TRUE(feed(d, with(hip_x, "\"hip\":{\"position\":{\"x\":-0.0")));
+        EXPECT_TRUE(std::signbit(bone(poses.got[1], B::hips).p[0])) << "-0.0 is minus zero";
+        ASSERT_TRUE(feed(d, with(hip_x, "\"h\\u0069p\":{\"position\":{\"x\":0")));  // "hip", escaped
+        ASSERT_TRUE(feed(d, with("\"name\":\"Jo\"", "\"name\":\"J\\u006f\"")));     // "Jo", escaped
+        EXPECT_EQ(poses.got.size(), 4u);
+    }
+    struct Refused {
+        std::string datagram;
+        std::int64_t drivers::RokokoCounters::*counter;
+    };
+    const Refused refused[] = {
+        {with(hip_x, hip_x + "1e400"), &drivers::RokokoCounters::not_json},
+        {with(hip_x, hip_x + "1."), &drivers::RokokoCounters::not_json},
+        {with(hip_x, hip_x + "01"), &drivers::RokokoCounters::not_json},
+        {with("\"name\":\"Jo\"", "\"name\":\"J\\qo\""), &drivers::RokokoCounters::not_json},
+        {with("\"name\":\"Jo\"", "\"name\":\"\\ud800\""), &drivers::RokokoCounters::not_json},
+        {with("\"name\":\"Jo\"", "\"name\":\"J\x01o\""), &drivers::RokokoCounters::not_json},
+        {with("\"name\":\"Jo\"", "\"name\":\"J\xffo\""), &drivers::RokokoCounters::not_json},
+        {with("\"hip\":", "hip\":"), &drivers::RokokoCounters::not_json},  // a quote lost
+        {with("\"props\":[", "\"props\":[1,],\"p\":["), &drivers::RokokoCounters::not_json},
+        {with("\"color\":[255,0,0]", "\"color\":[255,tru,0]"), &drivers::RokokoCounters::not_json},
+        {good + " x", &drivers::RokokoCounters::not_json},
+        {good.substr(0, good.size() - 1), &drivers::RokokoCounters::truncated},
+        {good.substr(0, good.find("\"leftHand\"") + 5), &drivers::RokokoCounters::truncated},
+        {"{\"version\":3,\"a\":tru", &drivers::RokokoCounters::truncated},
+    };
+    for (const Refused& r : refused) {
+        Poses poses;
+        drivers::RokokoDecoder d(poses);
+        Fault f;
+        EXPECT_FALSE(feed(d, r.datagram, &f)) << r.datagram;
+        EXPECT_EQ(d.counters().*r.counter, 1) << f.reason() << " at " << f.offset() << ": " << r.datagram;
+        EXPECT_LE(f.offset(), r.datagram.size());
+    }
+}
+
 // ---- the sim sender ----
 
 Motion sim_motion(double seconds, std::uint64_t seed) {
