@@ -14,8 +14,9 @@ namespace {
 
 struct Check final : kinedex::drivers::RokokoDecoder::Listener {
     const kinedex::drivers::RokokoDecoder* decoder = nullptr;
+    const char* also = nullptr;  // the name this listener's actor is also followed by, or null
     void pose(const kinedex::drivers::RokokoPose& p) override {
-        if (std::strcmp(p.name.data(), decoder->actor()) != 0)
+        if (std::strcmp(p.name.data(), also != nullptr ? also : decoder->actor()) != 0)
             kinedex::fuzz::property_failed("a pose of an actor not followed");
         for (int b = 0; b < kinedex::kHumanoidBoneCount; ++b) {
             if (kinedex::kHumanoidBones[b].required && !p.present[b])
@@ -34,9 +35,13 @@ struct Check final : kinedex::drivers::RokokoDecoder::Listener {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    Check check;
+    Check check, other;
     kinedex::drivers::RokokoDecoder decoder(check, size > 0 && (data[0] & 1) ? "Performer" : "");
-    check.decoder = &decoder;
+    check.decoder = other.decoder = &decoder;
+    if (size > 0 && (data[0] & 2)) {
+        other.also = "Ann";  // the second actor of the seeds (tests/fuzz/seeds/rokoko/two_actors.bin)
+        decoder.also_follow(other, other.also);
+    }
     std::size_t at = 0;
     while (at < size) {
         std::size_t length = size - at;
