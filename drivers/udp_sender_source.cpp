@@ -277,8 +277,11 @@ void UdpSenderSource::receive(int timeout_ms) {
         fault_tally_.add(f);
     }
     // The other performers' bodies in the same datagram (their faults are the leader's),
-    // a body taken in by the leader's decoding of it among them.
-    for (const auto& f : followers()) f->decode(datagram);
+    // a body taken in or made by the leader's decoding of it among them.
+    for (const auto& f : followers()) {
+        f->arrival_ns_ = arrival_ns_;
+        f->decode(datagram);
+    }
 }
 
 void UdpSenderSource::report_resumed(double gap_s) {
