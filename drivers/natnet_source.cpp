@@ -724,26 +724,26 @@ void NatNetSource::report_faults(std::int64_t now_ns) {
 std::vector<std::pair<std::string, std::int64_t>> NatNetSource::counters() const {
     NatNetCounters c;
     if (decoder_) c = decoder_->counters();
-    std::vector<std::pair<std::string, std::int64_t>> out = {
-        {"packets", c.packets},
-        {"frames", c.frames},
-        {"lost", lost()},
-        {"late", late()},
-        {"late_packets", c.late},
-        {"truncated", c.truncated},
-        {"wrong_sizes", c.wrong_sizes},
-        {"bad_values", c.bad_values},
-        {"other_messages", c.other_messages},
-        {"no_skeleton", c.no_skeleton},
-        {"wrong_model", c.wrong_model},
-        {"sender_restarts", c.sender_restarts},
-        {"models_changed", c.models_changed},
-        {"model_requests", model_requests_},
-        {"late_refused", late_refused_},
-        {"malformed_models", bad_models_},
-        {"command_unanswered", command_unanswered_},
-        {"command_malformed", command_malformed_},
-        {"command_kernel_dropped", command_ ? command_->kernel_dropped() : 0}};
+    const std::int64_t command_dropped = command_ ? command_->kernel_dropped() : 0;  // multicast: its own socket
+    std::vector<std::pair<std::string, std::int64_t>> out = {{"packets", c.packets},
+                                                             {"frames", c.frames},
+                                                             {"lost", lost()},
+                                                             {"late", late()},
+                                                             {"late_packets", c.late},
+                                                             {"truncated", c.truncated},
+                                                             {"wrong_sizes", c.wrong_sizes},
+                                                             {"bad_values", c.bad_values},
+                                                             {"other_messages", c.other_messages},
+                                                             {"no_skeleton", c.no_skeleton},
+                                                             {"wrong_model", c.wrong_model},
+                                                             {"sender_restarts", c.sender_restarts},
+                                                             {"models_changed", c.models_changed},
+                                                             {"model_requests", model_requests_},
+                                                             {"late_refused", late_refused_},
+                                                             {"malformed_models", bad_models_},
+                                                             {"command_unanswered", command_unanswered_},
+                                                             {"command_malformed", command_malformed_},
+                                                             {"command_kernel_dropped", command_dropped}};
     append_stream_counters(out);
     return out;
 }
