@@ -14,6 +14,7 @@
 #include "kinedex/core/offline/examples_alone_choice.hpp"
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/threshold_gap.hpp"
 
 namespace kinedex {
 namespace {
@@ -494,10 +495,18 @@ void LearnTemplateJob::Run() const {
         // (docs/design.md, "Set and region by the pattern written").
         auto score = [](const Candidate& k) { return counts_of(k.at_threshold); };
         auto errors = [](const Counts& c) { return c.fp + c.fn; };
-        // Of every feature of a set, the higher F1 wins (a tie keeps the earlier set). A
-        // region replaces it only with kRegionMarginClips fewer wrong.
+        // Of every feature of a set, the higher F1 wins (a tie keeps the earlier set). Where
+        // what a performer left out gets is measured (kMeasuredPerformers), the fewest clips
+        // wrong win and, of those, the widest gap around the threshold (threshold_gap.hpp): a
+        // performer never seen shifts every distance, and the widest gap takes the largest
+        // shift. A region replaces it only with kRegionMarginClips fewer wrong.
+        auto better_every = [&](const Candidate& k, const Candidate& than) {
+            if (!measured) return score(k).f1() > score(than).f1();
+            return widest_gap_first(errors(score(k)), threshold_gap(k.pos, k.neg, k.threshold),
+                                    errors(score(than)), threshold_gap(than.pos, than.neg, than.threshold));
+        };
         for (const Candidate& k : all)
-            if (!k.choice.region && (!best || score(k).f1() > score(*best).f1())) best = &k;
+            if (!k.choice.region && (!best || better_every(k, *best))) best = &k;
         if (!best) best = &all.front();  // a region was given
         const Candidate* every = best;
         const long all_errors = errors(score(*best));
@@ -523,7 +532,13 @@ void LearnTemplateJob::Run() const {
                                       return averaged_over(examples, set, keep);
                                   }};
             column = column_candidate(*every, context);
-            if (column && errors(score(*column)) <= errors(score(*best))) best = &*column;
+            // And no narrower gap: fewer entries also bring the nearest negatives nearer, and
+            // a subset whose threshold is squeezed loses a performer never seen that the
+            // wider gap kept.
+            if (column && errors(score(*column)) <= errors(score(*best)) &&
+                threshold_gap(column->pos, column->neg, column->threshold) >=
+                    threshold_gap(best->pos, best->neg, best->threshold))
+                best = &*column;
         }
         const std::string others = score_list(all, best->choice, score);
         out.why = fmt::format(

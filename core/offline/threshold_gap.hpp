@@ -1,0 +1,22 @@
+// The gap around a template's threshold, and the choice it settles (docs/patterns.md, "How
+// learn chooses"; docs/design.md, "The widest gap"). A performer never seen is a new
+// style: its distances to a template are shifted as a whole (every entry it does
+// differently counts against it), and nothing in the training performers says how far. Of
+// two candidates that get equally few clips wrong, the one whose threshold lies in the
+// wider gap between its examples and its negatives takes the larger shift before it misses
+// the new performer or lets a negative in.
+#pragma once
+#include <span>
+
+namespace kinedex {
+
+// The nearest negative beyond `threshold` less the farthest example within it (MT
+// distances; none within counts as 0, none beyond as infinity).
+float threshold_gap(std::span<const float> examples, std::span<const float> negatives, float threshold);
+
+// Whether a candidate with `errors` clips wrong and gap `gap` is preferred to one with
+// `than_errors` and `than_gap`: fewer wrong, then a wider gap. Not on a tie (the earlier
+// candidate stays).
+bool widest_gap_first(int errors, float gap, int than_errors, float than_gap);
+
+}  // namespace kinedex
