@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include "kinedex/core/offline/error.hpp"
@@ -114,10 +115,25 @@ Counts written_counts(const Pattern& p, const Split& s) {
     return c;
 }
 
+// The gap of a pattern as it is written: the nearest negative beyond its threshold less its
+// farthest example's left-out distance within it.
+float written_gap(const Pattern& p, const Split& s) {
+    const MotionTemplate& t = tmpl(p);
+    float farthest = 0, nearest = std::numeric_limits<float>::infinity();
+    for (float d : t.example_distances)
+        if (d <= t.threshold) farthest = std::max(farthest, d);
+    const auto set = static_cast<std::size_t>(t.features);
+    for (const LearnClip& n : s.negatives)
+        if (const float d = min_distance(t, (*n.columns)[set]); d > t.threshold) nearest = std::min(nearest, d);
+    return nearest - farthest;
+}
+
 // With three performers and negatives of theirs, the set is chosen by the pattern each
-// set would write (its F1 counted here from the pattern itself), the higher F1 winning and
-// a tie keeping the earlier set; what a performer left out gets at the inner cuts is
-// measured (for the kind) but does not choose it.
+// set would write (its counts and gap computed here from the pattern itself), the fewest
+// clips wrong winning, then the widest gap, a tie keeping the earlier set (docs/patterns.md:
+// before 2026-12-25 the higher F1 won and a tie kept the earlier set, whatever the gap);
+// what a performer left out gets at the inner cuts is measured (for the kind) but does not
+// choose it.
 TEST(PatternChoice, SeveralPerformersChooseTheSetByThePatternWritten) {
     const SimClips clips = sim_clips({1, 2, 3});
     LearnChoiceOptions every_feature;
@@ -135,15 +151,21 @@ TEST(PatternChoice, SeveralPerformersChooseTheSetByThePatternWritten) {
         // below would judge them in itself. Compared where no run made them negatives.
         bool alike = !free.mirror_negatives;
         double best_f1 = -1, worst_f1 = 2;
+        int best_errors = 0;
+        float best_gap = 0;
         PatternFeatures best = PatternFeatures::relational31;
         for (const PatternFeatures f : {PatternFeatures::relational31, PatternFeatures::templates39}) {
             LearnChoiceOptions fixed = every_feature;
             fixed.features = f;
             LearnChoice one;
-            const double f1 = written_counts(learned(s, fixed, &one), s).f1();
+            const Pattern q = learned(s, fixed, &one);
+            const Counts c = written_counts(q, s);
+            const int errors = c.fp + c.fn;
+            const float gap = written_gap(q, s);
             alike = alike && !one.mirror_negatives;
-            if (f1 > best_f1) best_f1 = f1, best = f;
-            worst_f1 = std::min(worst_f1, f1);
+            if (best_f1 < 0 || errors < best_errors || (errors == best_errors && gap > best_gap))
+                best_f1 = c.f1(), best_errors = errors, best_gap = gap, best = f;
+            worst_f1 = std::min(worst_f1, c.f1());
         }
         if (!alike) continue;
         EXPECT_EQ(free.chosen.features, best) << free.why;

@@ -500,20 +500,30 @@ void LearnTemplateJob::Run() const {
         // wrong win and, of those, the widest gap around the threshold (threshold_gap.hpp): a
         // performer never seen shifts every distance, and the widest gap takes the largest
         // shift. A region replaces it only with kRegionMarginClips fewer wrong.
+        auto gap_of = [](const Candidate& k) { return threshold_gap(k.pos, k.neg, k.threshold); };
         auto better_every = [&](const Candidate& k, const Candidate& than) {
             if (!measured) return score(k).f1() > score(than).f1();
-            return widest_gap_first(errors(score(k)), threshold_gap(k.pos, k.neg, k.threshold),
-                                    errors(score(than)), threshold_gap(than.pos, than.neg, than.threshold));
+            return widest_gap_first(errors(score(k)), gap_of(k), errors(score(than)), gap_of(than));
         };
         for (const Candidate& k : all)
             if (!k.choice.region && (!best || better_every(k, *best))) best = &k;
         if (!best) best = &all.front();  // a region was given
         const Candidate* every = best;
         const long all_errors = errors(score(*best));
+        // Measured, a region must also leave no narrower gap than every feature's, and of
+        // such regions the fewest wrong, then the widest gap, win: what every candidate is
+        // judged by there.
         double region_f1 = -1;
-        for (const Candidate& k : all)
-            if (k.choice.region && errors(score(k)) + kRegionMarginClips <= all_errors && score(k).f1() > region_f1)
-                best = &k, region_f1 = score(k).f1();
+        for (const Candidate& k : all) {
+            if (!k.choice.region || errors(score(k)) + kRegionMarginClips > all_errors) continue;
+            if (!measured) {
+                if (score(k).f1() > region_f1) best = &k, region_f1 = score(k).f1();
+            } else if (gap_of(k) >= gap_of(*every) &&
+                       (best == every ||
+                        widest_gap_first(errors(score(k)), gap_of(k), errors(score(*best)), gap_of(*best)))) {
+                best = &k;
+            }
+        }
         // The features that separate, in the every-feature winner's set: they replace the
         // choice when they get no more clips wrong (of two patterns that do equally well, the
         // one that specifies less has fewer entries a performer never seen can break). Only
@@ -535,9 +545,7 @@ void LearnTemplateJob::Run() const {
             // And no narrower gap: fewer entries also bring the nearest negatives nearer, and
             // a subset whose threshold is squeezed loses a performer never seen that the
             // wider gap kept.
-            if (column && errors(score(*column)) <= errors(score(*best)) &&
-                threshold_gap(column->pos, column->neg, column->threshold) >=
-                    threshold_gap(best->pos, best->neg, best->threshold))
+            if (column && errors(score(*column)) <= errors(score(*best)) && gap_of(*column) >= gap_of(*best))
                 best = &*column;
         }
         const std::string others = score_list(all, best->choice, score);
@@ -547,7 +555,9 @@ void LearnTemplateJob::Run() const {
             best->choice.name(), performers.size(), score(*best).f1(), best->threshold,
             others.empty() ? "" : " (" + others + ")",
             measured
-                ? fmt::format("; F1 {:.3f} for a performer left out, the threshold cut without it", best->held_out.f1())
+                ? fmt::format("; gap {:.4f} around the threshold (fewest wrong, then the widest gap); F1 {:.3f} for a "
+                              "performer left out, the threshold cut without it",
+                              gap_of(*best), best->held_out.f1())
                 : std::string(),
             column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;
