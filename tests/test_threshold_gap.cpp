@@ -97,12 +97,15 @@ TEST(ThresholdGap, ThreePerformersTakeTheSetWhoseNegativesLieFarther) {
     const LearnChoice choice = choice_with_performers(3);
     EXPECT_EQ(choice.chosen.features, PatternFeatures::templates39) << choice.why;
     EXPECT_TRUE(choice.held_out.has_value());
+    EXPECT_NE(choice.why.find("around the threshold (fewest wrong, then the widest gap)"), std::string::npos)
+        << choice.why;
 }
 
 TEST(ThresholdGap, TwoPerformersKeepTheEarlierSetOnATie) {
     const LearnChoice choice = choice_with_performers(2);
     EXPECT_EQ(choice.chosen.features, PatternFeatures::relational31) << choice.why;
     EXPECT_FALSE(choice.held_out.has_value());
+    EXPECT_EQ(choice.why.find("widest gap"), std::string::npos) << choice.why;
 }
 
 }  // namespace
