@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -445,12 +446,20 @@ TEST(Cli, EvalOnHdm05FromExamplesAloneHoldsItsMeasuredFigure) {
     // The sneak's actors agree exactly in the 20 and in gestures22 (the 20 and the forearm
     // swings), each telling them from themselves at rest: the 22, which specifies more
     // entries, replaces the 39 (docs/patterns.md, "Several performers, examples alone").
+    // The hop and the jog are gaits the 39 cannot tell from themselves walked (it has no
+    // gait feature): gait11 and gait12 require their flight (the examples walked). The
+    // deposit's 39, its threshold below its held-still poses, lets more of its mirror images
+    // in than the 20 in the fold leaving out bk.
+    const std::map<std::string, std::string> gaits = {{"sneak2StepsLStart", "22 22 22"},
+                                                      {"hopBothLegs1hops", "11 11 11"},
+                                                      {"jogLeftCircle4StepsRstart", "12 12 12"},
+                                                      {"depositFloorR", "39 20 39"}};
     for (const auto& [name, c] : j["classes"].items()) {
         std::string sets = c["feature_sets"];
         for (std::size_t at; (at = sets.find("51")) != std::string::npos;) sets.replace(at, 2, "39");
-        EXPECT_EQ(sets, name == "sneak2StepsLStart" ? "22 22 22" : "39 39 39") << name << ": " << c["feature_sets"];
+        EXPECT_EQ(sets, gaits.count(name) ? gaits.at(name) : "39 39 39") << name << ": " << c["feature_sets"];
     }
-    EXPECT_GE(j["mean_f1"].get<double>(), 0.93);
+    EXPECT_GE(j["mean_f1"].get<double>(), 0.94);
     ASSERT_EQ(j["generalization"].size(), 3u);
     for (const auto& fold : j["generalization"]) {
         EXPECT_GE(fold["held_out_mean_f1"].get<double>(), 0.78) << fold["held_out_actor"];

@@ -54,7 +54,7 @@ TEST(ExamplesAgreeExactly, AtRestPosesAreTheHeldStillPosesWithTheFeaturesOfMotio
 ExamplesAloneCandidate candidate(PatternFeatures set, std::vector<float> left_out, std::vector<float> still,
                                  std::vector<float> at_rest, std::size_t specified) {
     std::vector<float> mirror = left_out;  // its own mirror image
-    return {set, std::move(left_out), std::move(mirror), std::move(still), std::move(at_rest), specified};
+    return {set, std::move(left_out), std::move(mirror), std::move(still), std::move(at_rest), specified, {}, 0};
 }
 
 // A walk: the 39 tells it from holding still and was kept, at the rule's threshold (0.04 or

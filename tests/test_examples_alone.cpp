@@ -30,7 +30,8 @@ TEST(ExamplesAlone, HeldStillPosesRepeatTheFirstMiddleAndLastColumnForTheExample
 ExamplesAloneCandidate candidate(PatternFeatures set, std::vector<float> left_out, std::vector<float> still,
                                  std::vector<float> mirror = {}) {
     if (mirror.empty()) mirror = left_out;  // as near as the examples: its own mirror image
-    return {set, std::move(left_out), std::move(mirror), std::move(still), {}, 0};  // at rest not measured
+    return {set, std::move(left_out), std::move(mirror), std::move(still), {}, 0, {},
+            0};  // at rest, walked not measured
 }
 
 // The rule's set tells the examples from holding still: it is kept, with the rule's

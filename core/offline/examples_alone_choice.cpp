@@ -50,11 +50,42 @@ float half_the_nearest(const std::vector<float>& distances) {
     return 0.5f * nearest;
 }
 
+// Just below the nearest finite one of `distances` (infinity when none is).
+float below_the_nearest(const std::vector<float>& distances) {
+    const float nearest = 2 * half_the_nearest(distances);
+    return std::isfinite(nearest) ? std::nextafter(nearest, 0.0f) : nearest;
+}
+
 float threshold_of(const ExamplesAloneCandidate& k, bool mirror_negatives, bool rule_set) {
     std::vector<float> made = k.still;  // the clips made from the examples that are not the motion
     if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
     float tau = std::min(examples_only_threshold(k.left_out), choose_threshold(k.left_out, made));
-    if (!rule_set) tau = std::min(tau, half_the_nearest(made));
+    tau = std::min(tau, rule_set ? below_the_nearest(made) : half_the_nearest(made));
+    if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
+    return tau;
+}
+
+// The examples are a gait in the set's template, and their walked images lie apart from it:
+// the template requires how the feet carry the body, not only where it goes.
+bool tells_from_walked(const ExamplesAloneCandidate& k) {
+    return !k.walked.empty() && k.travelling >= kGaitTravellingShare && median(k.walked) > kMirrorApartAtLeast;
+}
+
+// How far the walked images lie from the template, relative to the left-out examples (as
+// still_ratio).
+float walked_ratio(const ExamplesAloneCandidate& k) {
+    const float r = (median(k.walked) + kExactMatchDistance) / (median(k.left_out) + kExactMatchDistance);
+    return std::isnan(r) ? 0 : r;
+}
+
+// The threshold of a set chosen for telling a gait from itself walked: the F1-best cut
+// between the left-out distances and the walked images and poses at rest (and mirror
+// images), at most halfway to the nearest of them and the cut against the mirror images.
+float walked_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
+    std::vector<float> made = k.walked;
+    made.insert(made.end(), k.at_rest.begin(), k.at_rest.end());
+    if (mirror_negatives) made.insert(made.end(), k.mirror.begin(), k.mirror.end());
+    float tau = std::min(choose_threshold(k.left_out, made), half_the_nearest(made));
     if (mirror_negatives) tau = std::min(tau, choose_threshold(k.left_out, k.mirror));
     return tau;
 }
@@ -94,6 +125,26 @@ float examples_only_threshold(const std::vector<float>& left_out) {
     return std::clamp(choose_threshold(left_out, {}), kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi);
 }
 
+std::vector<PatternCode> walked_sequence(std::span<const PatternCode> example, PatternFeatures set) {
+    const PatternCode gait = gait_features(set);
+    if (gait == 0) return {};
+    std::vector<PatternCode> out(example.begin(), example.end());
+    for (PatternCode& c : out) c &= ~gait;
+    return out;
+}
+
+float travelling_share(const MotionTemplate& t) {
+    const PatternCode travel = travel_features(t.features);
+    if (t.quantized.empty() || travel == 0) return 0;
+    std::size_t travelling = 0;
+    for (const auto& column : t.quantized) {
+        bool on = false;
+        for (int f = 0; f < feature_count(t.features); ++f) on = on || ((travel >> f & 1) && column[f] == 1);
+        travelling += on;
+    }
+    return static_cast<float>(travelling) / static_cast<float>(t.quantized.size());
+}
+
 std::vector<std::vector<PatternCode>> held_still_poses(std::span<const PatternCode> example) {
     std::vector<std::vector<PatternCode>> out;
     if (example.empty()) return out;
@@ -107,7 +158,8 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
     assert(!candidates.empty());
     for ([[maybe_unused]] const ExamplesAloneCandidate& k : candidates)
         assert(!k.left_out.empty() && k.still.size() == k.left_out.size() && k.mirror.size() == k.left_out.size() &&
-               (k.at_rest.empty() || k.at_rest.size() == k.left_out.size()));
+               (k.at_rest.empty() || k.at_rest.size() == k.left_out.size()) &&
+               (k.walked.empty() || k.walked.size() == k.left_out.size()));
     auto index_of = [&](PatternFeatures set) {
         for (std::size_t i = 0; i < candidates.size(); ++i)
             if (candidates[i].set == set) return i;
@@ -155,6 +207,27 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
                                    f1_at(candidates[first].left_out, candidates[first].mirror,
                                          threshold_of(candidates[first], mirror_negatives, first == rule_at)));
     }
+    // The examples walked: a gait's pattern in a set that cannot see the gait (the 39 has no
+    // gait feature) fires on the same path walked; a set whose template requires the gait
+    // tells them apart.
+    if (!tells_from_walked(candidates[out.chosen])) {
+        std::size_t best = candidates.size();
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (tells_from_walked(candidates[i]) &&
+                (best == candidates.size() || walked_ratio(candidates[i]) > walked_ratio(candidates[best])))
+                best = i;
+        if (best != candidates.size()) {
+            const ExamplesAloneCandidate& k = candidates[best];
+            out.why += fmt::format(
+                "{}the examples are a gait (travelling in {:.0f} % of the template's columns) and the {} tells them "
+                "from themselves walked (median {:.3f} against {:.3f} left out), the {} does not",
+                out.why.empty() ? "" : "; ", 100 * k.travelling, feature_count(k.set), median(k.walked),
+                median(k.left_out), feature_count(candidates[out.chosen].set));
+            out.chosen = best;
+            out.walked = true;
+            out.threshold = walked_threshold(k, mirror_negatives);
+        }
+    }
     // The examples agreeing exactly: every performer left out is found at a distance near 0,
     // so a tight threshold loses none of them, and the tightness is what rejects other
     // motions. Of several such sets, the one whose template checks the most entries.
@@ -173,6 +246,7 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
             median(k.at_rest));
         out.chosen = exact;
         out.exact = true;
+        out.walked = false;
         out.threshold = exact_threshold(k, mirror_negatives);
     }
     return out;

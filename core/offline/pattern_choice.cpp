@@ -57,6 +57,7 @@ struct Candidate {
     std::vector<float> mirror;   // the examples' mirror images against the template from every example
     std::vector<float> still;    // examples alone: each example held still against it (held_still_poses), in order
     std::vector<float> at_rest;  // examples alone: each example at rest against it (at_rest_poses), in order
+    std::vector<float> walked;   // examples alone: each example walked against it (walked_sequence), in order
     MotionTemplate final;        // from every example
     float threshold = 0;
     Tally at_threshold;
@@ -429,6 +430,8 @@ void LearnTemplateJob::Run() const {
                     };
                     k.still.push_back(nearest_of(held_still_poses(columns_in(*e.columns, set))));
                     k.at_rest.push_back(nearest_of(at_rest_poses(columns_in(*e.columns, set), set)));
+                    if (const Sequence w = walked_sequence(columns_in(*e.columns, set), set); !w.empty())
+                        k.walked.push_back(min_distance(k.final, w));
                 }
             }
         }
@@ -455,12 +458,14 @@ void LearnTemplateJob::Run() const {
             ExamplesAloneCandidate& m = made.emplace_back();
             m.set = k.choice.features, m.left_out = k.pos;
             for (const std::string& held : performers)
-                for (std::size_t i = 0; i < examples.size(); ++i)
-                    if (examples[i].performer == held)
-                        m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]),
-                            m.at_rest.push_back(k.at_rest[i]);
+                for (std::size_t i = 0; i < examples.size(); ++i) {
+                    if (examples[i].performer != held) continue;
+                    m.mirror.push_back(k.mirror[i]), m.still.push_back(k.still[i]), m.at_rest.push_back(k.at_rest[i]);
+                    if (!k.walked.empty()) m.walked.push_back(k.walked[i]);
+                }
             for (const auto& column : k.final.quantized)
                 for (int f = 0; f < feature_count(k.final.features); ++f) m.specified += column[f] != kGrayQuantized;
+            m.travelling = travelling_share(k.final);
         }
         const ExamplesAloneChoice chosen = choose_examples_alone(made, rule_set(candidates, false), widest, apart);
         Candidate& k = all[chosen.chosen];
@@ -471,9 +476,10 @@ void LearnTemplateJob::Run() const {
             "a template learned without its performer (largest {:.3f}), {}{}",
             best->choice.name(), chosen.why.empty() ? "" : " (" + chosen.why + ")", best->threshold, performers.size(),
             *std::max_element(best->pos.begin(), best->pos.end()),
-            chosen.exact ? std::string("below the examples at rest")
-                         : fmt::format("kept within {:.2f}-{:.2f} and below the examples held still",
-                                       kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi),
+            chosen.exact    ? std::string("below the examples at rest")
+            : chosen.walked ? std::string("below the examples walked and at rest")
+                            : fmt::format("kept within {:.2f}-{:.2f} and below the examples held still",
+                                          kExamplesOnlyThresholds.lo, kExamplesOnlyThresholds.hi),
             mirror_note);
     } else {
         std::vector<std::string> neg_performer;  // whose each of a candidate's `neg` is
