@@ -47,6 +47,27 @@ TEST(ExamplesAlone, TheRulesSetIsKeptWhenItTellsTheExamplesFromHoldingStill) {
     EXPECT_TRUE(r.why.empty()) << r.why;
 }
 
+// The 39 tells the examples from holding still, narrowly (held still 0.05 against 0.01 left
+// out: a ratio of 3.7 with kExactMatchDistance added); the 20 does so 4 times as clearly or
+// more (0.1 against 0.001: 17.5) and replaces it, its threshold the range's floor (0.04,
+// below halfway to the nearest held-still pose). At 3 times as clearly the 39 stays.
+TEST(ExamplesAlone, ASetThatTellsTheExamplesFromHoldingStillFourTimesAsClearlyReplacesTheRulesSet) {
+    const auto with = [](float still_20) {
+        const std::vector<ExamplesAloneCandidate> c = {
+            candidate(PatternFeatures::templates39, {0.01f, 0.01f, 0.02f}, {0.05f, 0.05f, 0.05f}),
+            candidate(PatternFeatures::gestures20, {0.001f, 0.001f, 0.001f}, {still_20, still_20, still_20})};
+        return choose_examples_alone(c, PatternFeatures::templates39, PatternFeatures::templates39, false);
+    };
+    const ExamplesAloneChoice r = with(0.1f);
+    EXPECT_EQ(r.chosen, 1u) << r.why;
+    EXPECT_FLOAT_EQ(r.threshold, kExamplesOnlyThresholds.lo);
+    EXPECT_NE(r.why.find("the 20 tells the examples from themselves held still 4.8 times as clearly as the 39"),
+              std::string::npos)
+        << r.why;
+    // 3 x 3.67 = 11: held still at 0.061 gives the 20 a ratio of 11 (0.066 / 0.006).
+    EXPECT_EQ(with(0.061f).chosen, 0u);
+}
+
 // The 39's template lies as near the examples held still as the examples left out: it
 // does not see the motion. The 20 does (0.06 against 0.01), and its threshold is at most
 // halfway to the nearest held-still pose (0.06 / 2), below the rule's floor of 0.04.

@@ -189,6 +189,25 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
                             feature_count(ruled.set), median(ruled.still), median(ruled.left_out));
         }
     }
+    // The rule's set kept: a set that tells the examples from themselves held still
+    // kClearlyFartherStill times as clearly replaces it.
+    if (out.chosen == rule_at && tells_from_still(ruled)) {
+        std::size_t best = candidates.size();
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (i != rule_at && tells_from_still(candidates[i]) &&
+                still_ratio(candidates[i]) >= kClearlyFartherStill * still_ratio(ruled) &&
+                (best == candidates.size() || still_ratio(candidates[i]) > still_ratio(candidates[best])))
+                best = i;
+        if (best != candidates.size()) {
+            out.chosen = best;
+            out.why = fmt::format(
+                "the {} tells the examples from themselves held still {:.1f} times as clearly as the {} (held still "
+                "{:.3f} against {:.3f} left out, the {}: {:.3f} against {:.3f})",
+                feature_count(candidates[best].set), still_ratio(candidates[best]) / still_ratio(ruled),
+                feature_count(ruled.set), median(candidates[best].still), median(candidates[best].left_out),
+                feature_count(ruled.set), median(ruled.still), median(ruled.left_out));
+        }
+    }
     const std::size_t first = out.chosen;
     out.threshold = threshold_of(candidates[first], mirror_negatives, first == rule_at);
     if (mirror_negatives) {

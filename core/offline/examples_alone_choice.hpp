@@ -52,6 +52,12 @@ float travelling_share(const MotionTemplate& t);
 // columns: the body travels over most of the motion, not in a step or two of it.
 inline constexpr float kGaitTravellingShare = 0.5f;
 
+// The rule's set tells the examples from themselves held still, but another set does this
+// many times as clearly (its held-still ratio, each median plus kExactMatchDistance, against
+// the rule's set's): the other sees the motion where the rule's set barely does, and
+// replaces it. docs/design.md, "Examples alone: the examples walked".
+inline constexpr float kClearlyFartherStill = 4.0f;
+
 // A distance this small counts as an exact match when two distances are compared as a
 // ratio (an eighth of the smallest threshold from examples alone): a median of 0 would
 // otherwise make any ratio infinite.
@@ -73,6 +79,8 @@ struct ExamplesAloneChoice {
 // tell the examples from themselves held still (their median distance not apart from the
 // left-out examples' that it reaches at all, differs_from_mirror_image's test); then, of the sets whose template
 // does, the one where the held-still poses lie farthest, relative to the left-out examples.
+// When it does, the set that does so kClearlyFartherStill times as clearly (the farthest of
+// several) replaces it.
 // When the motion is not its own mirror image (`mirror_negatives`), every set that tells
 // the examples from holding still (and the widest) is compared with it on the F1 between
 // the left-out examples and their mirror images at its threshold, the higher replacing it.
