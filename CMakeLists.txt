@@ -67,6 +67,10 @@ endif()
 # contraction), so features and hits stay bit for bit (docs/design.md, "Build time").
 set(KINEDEX_FRONT_END_OPTIMIZATION $<$<CONFIG:Release>:-O2>)
 set(KINEDEX_TEST_OPTIMIZATION $<$<CONFIG:Release>:-O1>)
+# And the command, the Python module and the tests (not the libraries) compile in batches of
+# files (a unity build): the headers they share (JSON, CLI11, gtest, Eigen) are parsed and
+# their templates instantiated once a batch, not once a file.
+option(KINEDEX_UNITY_BUILD "Compile the command, the Python module and the tests in batches" ON)
 if(KINEDEX_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

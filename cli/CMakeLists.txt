@@ -22,3 +22,7 @@ set_target_properties(kinedex PROPERTIES EXPORT_NAME kinedex)
 install(TARGETS kinedex EXPORT kinedexTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The web pages (kinedex serve), beside the command.
 install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kinedex/web)
+# In batches of six (KINEDEX_UNITY_BUILD); httplib.h brings <resolv.h>, whose `_res` macro
+# breaks Eigen's headers included after it, so the server's file compiles on its own.
+set_target_properties(kinedex_cli PROPERTIES UNITY_BUILD ${KINEDEX_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
+set_source_files_properties(http_server.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

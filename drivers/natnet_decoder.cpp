@@ -11,7 +11,7 @@ namespace {
 
 // A little-endian reader over one packet that never reads past its end: a read that does
 // not fit marks the reader short, with the offset it stopped at.
-struct Reader {
+struct PacketReader {
     std::span<const std::uint8_t> d;
     std::size_t at = 0;
     bool shorter = false;  // a read went past the end
@@ -100,7 +100,7 @@ bool rotation_ok(const std::array<float, 4>& q) {
 
 // A rigid body's description (a skeleton's bone is one): name, id, parent, offset,
 // rotation offset (4.2+), markers (3.0+; their names 4.0+).
-NatNetBoneView read_rigid_body_description(Reader& r, NatNetVersion v) {
+NatNetBoneView read_rigid_body_description(PacketReader& r, NatNetVersion v) {
     NatNetBoneView b;
     b.name = r.text();
     b.id = r.i32();
@@ -114,7 +114,7 @@ NatNetBoneView read_rigid_body_description(Reader& r, NatNetVersion v) {
     return b;
 }
 
-void read_names(Reader& r, std::int32_t n) {
+void read_names(PacketReader& r, std::int32_t n) {
     for (std::int32_t i = 0; i < n && r.ok(); ++i) r.text();
 }
 
@@ -133,7 +133,7 @@ Fault parse_natnet_server_info(std::span<const std::uint8_t> packet, NatNetServe
     NatNetMessage id{};
     if (const Fault f = natnet_header(packet, id)) return f;
     if (id != NatNetMessage::server_info) return {0, "not NAT_SERVERINFO"};
-    Reader r{packet, kNatNetHeaderBytes};
+    PacketReader r{packet, kNatNetHeaderBytes};
     if (!r.has(kNatNetNameBytes + 8)) return r.fault();
     const auto* name = reinterpret_cast<const char*>(packet.data() + r.at);
     out.application.assign(name, strnlen(name, kNatNetNameBytes));
@@ -154,7 +154,7 @@ Fault walk_natnet_model(std::span<const std::uint8_t> packet, NatNetVersion v, N
     NatNetMessage id{};
     if (const Fault f = natnet_header(packet, id)) return f;
     if (id != NatNetMessage::model_def) return {0, "not NAT_MODELDEF"};
-    Reader r{packet, kNatNetHeaderBytes};
+    PacketReader r{packet, kNatNetHeaderBytes};
     const std::int32_t datasets = r.count(NatNetLimits::kMaxCount);
     for (std::int32_t i = 0; i < datasets && r.ok(); ++i) {
         const std::size_t type_at = r.at;
@@ -306,7 +306,7 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
         return {};
     }
     const NatNetVersion v = version_;
-    Reader r{packet, kNatNetHeaderBytes};
+    PacketReader r{packet, kNatNetHeaderBytes};
     auto failed = [&]() { return fault(r.shorter ? counters_.truncated : counters_.bad_values, r.fault()); };
     // Skips a section of `count` items by its 4.1+ byte count, or item by item with `walk`.
     auto section = [&](auto&& walk) {
@@ -357,7 +357,7 @@ Fault NatNetFrameDecoder::feed(std::span<const std::uint8_t> packet) {
         std::uint64_t seen[(kNatNetMaxBones + 63) / 64] = {};
         for (std::int32_t b = 0; b < bones; ++b) {
             const std::uint8_t* p = packet.data() + bones_at + static_cast<std::size_t>(b) * kNatNetRigidBodyBytes;
-            Reader br{packet, static_cast<std::size_t>(p - packet.data())};
+            PacketReader br{packet, static_cast<std::size_t>(p - packet.data())};
             const std::int32_t bid = br.i32();
             const int high = (bid >> 16) & 0xffff, low = bid & 0xffff;
             const int slot =

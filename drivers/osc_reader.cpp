@@ -6,14 +6,14 @@
 #include <cstring>
 #include <limits>
 
+#include "kinedex/drivers/detail/big_endian.hpp"
+
 namespace kinedex::drivers {
 namespace {
 
 constexpr int kMaxBundleDepth = 8;
 
-std::uint32_t be32(const std::uint8_t* p) {
-    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
-}
+using detail::be32;
 
 // A NUL-terminated string padded to four bytes at data[at]; its length with padding, or 0
 // when it runs past the end.

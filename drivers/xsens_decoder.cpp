@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "kinedex/drivers/detail/big_endian.hpp"
+
 namespace kinedex::drivers {
 namespace {
 
@@ -11,9 +13,7 @@ namespace {
 // segments (specification, 3.1).
 constexpr std::int32_t kMaxSegmentId = kMvnSegmentCount + 4 + 40;
 
-std::uint32_t be32(const std::uint8_t* p) {
-    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
-}
+using detail::be32;
 float be_float(const std::uint8_t* p) {
     const std::uint32_t bits = be32(p);
     float f = 0;

@@ -75,10 +75,11 @@ case "$mode" in
     cmake --build offline -j"$(nproc)" >/dev/null
     counts_as_kinedex_features offline/count_feature ;;
   subdirectory)
-    # A whole build of the libraries: only what embed needs, unoptimised, assertions on
-    # (what is tested is that the tree builds and links as a subdirectory, not its speed).
+    # A whole build of the libraries: only what embed needs, unoptimised, assertions on, in
+    # batches of files (a unity build, as a consumer may choose; the main build compiles them
+    # one by one). What is tested is that the tree builds and links as a subdirectory.
     cmake -S "$src/examples/embed" -B consumer -DKINEDEX_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE=Debug \
-      -DCMAKE_CXX_FLAGS_DEBUG=-O0 >/dev/null
+      -DCMAKE_CXX_FLAGS_DEBUG=-O0 -DCMAKE_UNITY_BUILD=ON >/dev/null
     cmake --build consumer -j"$(nproc)" --target embed >/dev/null
     exe=consumer/embed ;;
   pkg-config)

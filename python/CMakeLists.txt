@@ -14,3 +14,5 @@ if(NOT KINEDEX_PYTHON_INSTALL_DIR)
   set(KINEDEX_PYTHON_INSTALL_DIR ${python_dir} CACHE PATH "Install directory of the Python module" FORCE)
 endif()
 install(TARGETS kinedex_python LIBRARY DESTINATION ${KINEDEX_PYTHON_INSTALL_DIR})
+# One batch (KINEDEX_UNITY_BUILD).
+set_target_properties(kinedex_python PROPERTIES UNITY_BUILD ${KINEDEX_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 7)

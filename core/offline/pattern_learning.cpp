@@ -13,7 +13,7 @@ namespace kinedex {
 
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kInfiniteCost = std::numeric_limits<float>::infinity();
 using Column = TemplateColumn;
 using Sequence = std::vector<PatternCode>;
 
@@ -39,7 +39,7 @@ float align(const std::vector<Column>& t, const Sequence& e, int features, std::
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = 0; j < m; ++j) {
             const float c = column_cost(t[i], e[j], features);
-            float best = i == 0 && j == 0 ? 0 : kInf;
+            float best = i == 0 && j == 0 ? 0 : kInfiniteCost;
             if (i > 0) best = std::min(best, at(i - 1, j));
             if (j > 0) best = std::min(best, at(i, j - 1));
             if (i > 0 && j > 0) best = std::min(best, at(i - 1, j - 1));
@@ -75,7 +75,7 @@ float example_cost(const Sequence& a, const Sequence& b, int features) {
     for (std::size_t i = 0; i < n; ++i) {
         for (std::size_t j = 0; j < m; ++j) {
             const float c = static_cast<float>(std::popcount(a[i] ^ b[j])) / static_cast<float>(features);
-            float best = i == 0 && j == 0 ? 0 : kInf;
+            float best = i == 0 && j == 0 ? 0 : kInfiniteCost;
             if (i > 0) best = std::min(best, prev[j]);
             if (j > 0) best = std::min(best, row[j - 1]);
             if (i > 0 && j > 0) best = std::min(best, prev[j - 1]);
@@ -89,7 +89,7 @@ float example_cost(const Sequence& a, const Sequence& b, int features) {
 std::vector<Column> average_template(const std::vector<Sequence>& examples, int features, int iterations) {
     // Start from the medoid: the example closest (DTW) to all others.
     std::size_t medoid = 0;
-    float best = kInf;
+    float best = kInfiniteCost;
     std::vector<std::vector<int>> matched;
     for (std::size_t a = 0; a < examples.size(); ++a) {
         float total = 0;

@@ -86,10 +86,10 @@ SegmentPattern fuzzy_elements_from(SegmentPattern p, const std::vector<std::vect
     return p;
 }
 
-struct Candidate {
+struct SegmentCandidate {
     SegmentPattern pattern;
     SegmentLearning found{-1, 0};
-    bool better_than(const Candidate& o) const { return found.beats(o.found); }
+    bool better_than(const SegmentCandidate& o) const { return found.beats(o.found); }
 };
 
 class SegmentLearner {
@@ -105,7 +105,7 @@ public:
 
     // The best pattern over exactly these features: each example's segments tried, as
     // they are and (fuzzy, not exact) with what all the examples show at each step.
-    Candidate best_over(FeatureCode mask, bool fuzzy_elements = false) const {
+    SegmentCandidate best_over(FeatureCode mask, bool fuzzy_elements = false) const {
         std::vector<SegmentPattern> tried;
         for (const auto& e : examples_) tried.push_back(segment_pattern_from_example(e, fps_, set_, mask, mode_, 0));
         std::vector<std::vector<FeatureCode>> sequences;  // each example's masked segment vectors
@@ -113,9 +113,9 @@ public:
             for (const SegmentPattern& p : tried) sequences.push_back(p.values);
         const bool any_long =
             std::any_of(tried.begin(), tried.end(), [](const auto& p) { return p.values.size() > 1; });
-        Candidate best;
+        SegmentCandidate best;
         auto consider = [&](SegmentPattern p) {
-            Candidate c{std::move(p), {}};
+            SegmentCandidate c{std::move(p), {}};
             // Durations aside: the bounds are set from the examples found afterwards.
             c.found = {found_in(positives_, c.pattern), found_in(negatives_, c.pattern)};
             if (best.found.examples_found < 0 || c.better_than(best)) best = std::move(c);
@@ -153,10 +153,10 @@ SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>&
     const SegmentLearner learner(examples, negatives, fps, set, mode);
     const int n = static_cast<int>(examples.size());
     mask = static_cast<FeatureCode>(mask & full_mask(set));
-    Candidate best = learner.best_over(mask);
+    SegmentCandidate best = learner.best_over(mask);
     // Exact patterns keep every feature of the set; the others may drop features.
     while (best.found.examples_found < n && mode != QueryMode::exact && std::popcount(mask) > 2) {
-        Candidate next = best;
+        SegmentCandidate next = best;
         FeatureCode next_mask = 0;
         const int bits = kSetSize[static_cast<int>(set)];
         for (int drop = 1; drop <= 2 && !next_mask; ++drop)  // one feature less, else two
@@ -164,7 +164,7 @@ SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>&
                 for (int c = drop == 1 ? b : b + 1; c < (drop == 1 ? b + 1 : bits); ++c) {
                     if (!(mask >> b & 1) || !(mask >> c & 1)) continue;
                     const auto fewer = static_cast<FeatureCode>(mask & ~(1u << b) & ~(1u << c));
-                    Candidate candidate = learner.best_over(fewer);
+                    SegmentCandidate candidate = learner.best_over(fewer);
                     if (candidate.better_than(next)) next = std::move(candidate), next_mask = fewer;
                 }
         if (!next_mask) break;  // dropping features finds no more examples
@@ -174,7 +174,7 @@ SegmentPattern learn_segment_pattern(const std::vector<std::vector<FrameCodes>>&
     // elements). Only then: in place of dropping features, fuzzy elements found the
     // training examples as well but other performers less (docs/design.md).
     if (best.found.examples_found < n && mode != QueryMode::exact && n > 1)
-        if (Candidate fuzzy = learner.best_over(mask, true); fuzzy.better_than(best)) best = std::move(fuzzy);
+        if (SegmentCandidate fuzzy = learner.best_over(mask, true); fuzzy.better_than(best)) best = std::move(fuzzy);
     // Bounds over every example the pattern finds: its start-to-fire time there.
     SegmentPattern p = best.pattern;
     if (slack > 0 && p.values.size() > 1) {
