@@ -187,8 +187,8 @@
   $('take-play').addEventListener('click', () => (review.playing ? pause() : play()));
   $('take-scrub').addEventListener('input', () => { pause(); show(+$('take-scrub').value); });
 
-  document.addEventListener('kinedex-takes', e => {
-    takes = e.detail;
+  function onTakes(listed) {
+    takes = listed;
     if (player && !takes.some(t => t.id === player.id)) {  // deleted
       pause();
       player = null;
@@ -198,11 +198,11 @@
     }
     drawTakes();
     askMarks();
-  });
+  }
   // Any change to the show may be a pattern learned again under its name: every mark is
   // asked for again.
-  document.addEventListener('kinedex-show', e => {
-    patterns = e.detail.patterns.filter(p => p.loaded).map(p => ({ name: p.name, sensitivity: p.sensitivity }));
+  function onShow(state) {
+    patterns = state.patterns.filter(p => p.loaded).map(p => ({ name: p.name, sensitivity: p.sensitivity }));
     for (const name of [...dragged.keys()]) {
       const p = patterns.find(q => q.name === name);
       if (!p || Math.abs(p.sensitivity - dragged.get(name)) < 5e-4) dragged.delete(name);  // set: the slider rests
@@ -211,7 +211,13 @@
     drawLegend();
     drawTakes();
     askMarks();
-  });
+  }
+  document.addEventListener('kinedex-takes', e => onTakes(e.detail));
+  document.addEventListener('kinedex-show', e => onShow(e.detail));
+  // show.js may have drawn the show and its takes before this file ran (its event stream's
+  // hello can be handled while the page still loads this script): start from what it holds.
+  if (window.kinedex.show) onShow(window.kinedex.show);
+  if (window.kinedex.takes) onTakes(window.kinedex.takes);
   // A sensitivity slider of the patterns' table (show.js), while it is dragged.
   document.addEventListener('input', e => {
     const slider = e.target;
