@@ -13,6 +13,7 @@
 #include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/runtime/mt_matcher.hpp"
+#include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
@@ -140,18 +141,8 @@ TEST(ColumnChoice, LearnDropsAFeatureThatSeparatesNothingAndAPerformerLeftOutBre
                 columns.push_back(ClipColumns{clip(p, t, example)});
                 who.emplace_back(performers[p], example);
             }
-    std::vector<LearnClip> examples, negatives;
-    for (std::size_t i = 0; i < columns.size(); ++i)
-        (who[i].second ? examples : negatives).push_back({&columns[i], who[i].first});
-    Pattern pattern;
     LearnChoice choice;
-    LearnTemplateJob job;
-    job.name = "f0";
-    job.examples = examples;
-    job.negatives = negatives;
-    job.pattern = &pattern;
-    job.choice = &choice;
-    job.Run();
+    const Pattern pattern = learn_marked("f0", columns, who, choice);
     ASSERT_NE(choice.chosen.columns, 0u) << choice.why;
     EXPECT_TRUE(choice.chosen.columns >> kSeparates & 1) << choice.why;
     EXPECT_FALSE(choice.chosen.columns >> kBroken & 1) << choice.why;

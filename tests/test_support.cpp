@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -149,6 +150,23 @@ IndexedMotion indexed_motion(const Motion& motion, const std::string& name) {
                   {},
                   compute_direction_features(m.poses, m.units)};
     return m;
+}
+
+Pattern learn_marked(const std::string& name, const std::vector<ClipColumns>& columns,
+                     const std::vector<std::pair<std::string, bool>>& who, LearnChoice& choice) {
+    assert(columns.size() == who.size());
+    std::vector<LearnClip> examples, negatives;
+    for (std::size_t i = 0; i < columns.size(); ++i)
+        (who[i].second ? examples : negatives).push_back({&columns[i], who[i].first});
+    Pattern pattern;
+    LearnTemplateJob job;
+    job.name = name;
+    job.examples = examples;
+    job.negatives = negatives;
+    job.pattern = &pattern;
+    job.choice = &choice;
+    job.Run();
+    return pattern;
 }
 
 }  // namespace kinedex::test

@@ -7,9 +7,11 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kinedex/core/offline/index.hpp"
+#include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/runtime/features.hpp"
 #include "kinedex/core/runtime/joints.hpp"
@@ -74,6 +76,12 @@ CliRun run_kinedex(const std::string& args);
 std::string error_of(const std::function<void()>& f);
 
 // A pattern's motion template or segment pattern (the test fails on the other kind).
+// The pattern learn writes (LearnTemplateJob, its defaults) from clips each marked with its
+// performer and as an example (true) or a negative: who[i] for columns[i]; learn's choice
+// in `choice`.
+Pattern learn_marked(const std::string& name, const std::vector<ClipColumns>& columns,
+                     const std::vector<std::pair<std::string, bool>>& who, LearnChoice& choice);
+
 inline MotionTemplate& tmpl(Pattern& p) {
     return std::get<MotionTemplate>(p.body);
 }

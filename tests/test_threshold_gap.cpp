@@ -11,6 +11,7 @@
 #include "kinedex/core/offline/pattern_choice.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/threshold_gap.hpp"
+#include "tests/test_support.hpp"
 
 namespace kinedex::test {
 namespace {
@@ -71,18 +72,8 @@ LearnChoice choice_with_performers(int performers) {
                 columns.push_back(two_set_clip(take, example));
                 who.emplace_back("p" + std::to_string(p), example);
             }
-    std::vector<LearnClip> examples, negatives;
-    for (std::size_t i = 0; i < columns.size(); ++i)
-        (who[i].second ? examples : negatives).push_back({&columns[i], who[i].first});
-    Pattern pattern;
     LearnChoice choice;
-    LearnTemplateJob job;
-    job.name = "gap";
-    job.examples = examples;
-    job.negatives = negatives;
-    job.pattern = &pattern;
-    job.choice = &choice;
-    job.Run();
+    const Pattern pattern = learn_marked("gap", columns, who, choice);
     // Whichever set, the pattern tells every example from every negative.
     const MotionTemplate& t = *pattern.motion_template();
     for (std::size_t i = 0; i < columns.size(); ++i) {
