@@ -114,25 +114,13 @@ public:
         if (type != od::json_type::object) return root_scalar(type);
         od::value root;
         if (const error_code e = doc_.get_value().get(root)) return json_error(e, nullptr);
-        od::object o;
-        if (const error_code e = root.get_object().get(o)) return json_error(e, nullptr);
-        for (auto f : o) {
-            if (const error_code e = f.error()) return json_error(e, nullptr);
-            od::field& field = in_place(f);
-            std::string_view k;
-            if (!key_of(field, k)) return false;
-            od::value& v = field.value();
-            if (k == "version") {
-                if (!read_version(v)) return false;
-            } else if (k == "fps") {
-                if (!read_fps(v)) return false;
-            } else if (k == "scene") {
-                if (!read_scene(v)) return false;
-            } else if (!skip_value(v, 1)) {
-                return false;
-            }
-        }
-        return at_end();
+        const bool fields = each_field(root, [&](std::string_view k, od::value& v) {
+            if (k == "version") return read_version(v);
+            if (k == "fps") return read_fps(v);
+            if (k == "scene") return read_scene(v);
+            return skip_value(v, 1);
+        });
+        return fields && at_end();
     }
 
     // After a whole document: whether it is taken, and the poses to deliver.
@@ -269,6 +257,20 @@ private:
         if (const error_code e = field.unescaped_key().get(k)) return json_error(e, raw - 1);
         return true;
     }
+    // Each field of the object v, in order, read by on_field(key, value), which returns false
+    // on a fault that refuses the datagram; false then, or on a fault of the object itself.
+    template <typename OnField>
+    bool each_field(od::value& v, OnField&& on_field) {
+        od::object o;
+        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
+        for (auto f : o) {
+            if (const error_code e = f.error()) return json_error(e, nullptr);
+            od::field& field = in_place(f);
+            std::string_view k;
+            if (!key_of(field, k) || !on_field(k, field.value())) return false;
+        }
+        return true;
+    }
     // A number as a strict parser reads it: correctly rounded, "-0" the integer 0 (+0.0, as
     // nlohmann-json read it before), one too large for a double not JSON.
     bool number(od::value& v, double& out) {
@@ -330,15 +332,7 @@ private:
         if (!type_of(v, type)) return false;
         if (type == od::json_type::object) {
             if (!deeper(depth, start_of(v))) return false;
-            od::object o;
-            if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
-            for (auto f : o) {
-                if (const error_code e = f.error()) return json_error(e, nullptr);
-                od::field& field = in_place(f);
-                std::string_view k;
-                if (!key_of(field, k) || !skip_value(field.value(), depth + 1)) return false;
-            }
-            return true;
+            return each_field(v, [&](std::string_view, od::value& field) { return skip_value(field, depth + 1); });
         }
         if (type == od::json_type::array) {
             if (!deeper(depth, start_of(v))) return false;
@@ -420,14 +414,7 @@ private:
         if (!type_of(v, type)) return false;
         if (type == od::json_type::array) return fail(d_.counters_.not_json, start_of(v), "scene");
         if (type != od::json_type::object) return skip_value(v, 1);
-        od::object o;
-        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
-        for (auto f : o) {
-            if (const error_code e = f.error()) return json_error(e, nullptr);
-            od::field& field = in_place(f);
-            std::string_view k;
-            if (!key_of(field, k)) return false;
-            od::value& value = field.value();
+        return each_field(v, [&](std::string_view k, od::value& value) {
             if (k == "timestamp") {
                 const char* at = start_of(value);
                 bool is_number = false;
@@ -435,13 +422,11 @@ private:
                 if (!wanted_scalar(value, "scene.timestamp", is_number, x)) return false;
                 if (!is_number || !std::isfinite(x)) return fail(d_.counters_.bad_values, at, "scene.timestamp");
                 timestamp_ = x;
-            } else if (k == "actors") {
-                if (!read_actors(value)) return false;
-            } else if (!skip_value(value, 2)) {
-                return false;
+                return true;
             }
-        }
-        return true;
+            if (k == "actors") return read_actors(value);
+            return skip_value(value, 2);
+        });
     }
     bool read_actors(od::value& v) {
         od::json_type type = od::json_type::null;
@@ -468,25 +453,15 @@ private:
         has_name_ = name_fits_ = false;
         actor_fault_counter_ = nullptr;
         if (!deeper(3, start_of(v))) return false;
-        od::object o;
-        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
-        for (auto f : o) {
-            if (const error_code e = f.error()) return json_error(e, nullptr);
-            od::field& field = in_place(f);
-            std::string_view k;
-            if (!key_of(field, k)) return false;
-            od::value& value = field.value();
-            if (k == "name") {
-                if (!read_name(value)) return false;
-            } else if (k == "body") {
-                od::json_type type = od::json_type::null;
-                if (!type_of(value, type)) return false;
-                if (type == od::json_type::array) return fail(d_.counters_.not_json, start_of(value), "body");
-                if (!(type == od::json_type::object ? read_body(value) : skip_value(value, 4))) return false;
-            } else if (!skip_value(value, 4)) {
-                return false;
-            }
-        }
+        const bool fields = each_field(v, [&](std::string_view k, od::value& value) {
+            if (k == "name") return read_name(value);
+            if (k != "body") return skip_value(value, 4);
+            od::json_type type = od::json_type::null;
+            if (!type_of(value, type)) return false;
+            if (type == od::json_type::array) return fail(d_.counters_.not_json, start_of(value), "body");
+            return type == od::json_type::object ? read_body(value) : skip_value(value, 4);
+        });
+        if (!fields) return false;
         end_actor();
         return true;
     }
@@ -513,50 +488,30 @@ private:
     }
     bool read_body(od::value& v) {
         if (!deeper(4, start_of(v))) return false;
-        od::object o;
-        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
-        for (auto f : o) {
-            if (const error_code e = f.error()) return json_error(e, nullptr);
-            od::field& field = in_place(f);
-            std::string_view k;
-            if (!key_of(field, k)) return false;
-            od::value& value = field.value();
+        return each_field(v, [&](std::string_view k, od::value& value) {
             const int bone = bone_of_joint(k);
             if (bone >= 0) {
                 od::json_type type = od::json_type::null;
                 if (!type_of(value, type)) return false;
-                if (type == od::json_type::object) {
-                    if (!read_joint(value, bone)) return false;
-                    continue;
-                }
+                if (type == od::json_type::object) return read_joint(value, bone);
             }
-            if (!skip_value(value, 5)) return false;
-        }
-        return true;
+            return skip_value(value, 5);
+        });
     }
     bool read_joint(od::value& v, int bone) {
         const char* at = start_of(v);
         if (!deeper(5, at)) return false;
         std::uint8_t parts = 0;  // bit 0: its position came, bit 1: its rotation
-        od::object o;
-        if (const error_code e = v.get_object().get(o)) return json_error(e, nullptr);
-        for (auto f : o) {
-            if (const error_code e = f.error()) return json_error(e, nullptr);
-            od::field& field = in_place(f);
-            std::string_view k;
-            if (!key_of(field, k)) return false;
-            od::value& value = field.value();
+        const bool fields = each_field(v, [&](std::string_view k, od::value& value) {
             const bool position = k == "position", rotation = !position && k == "rotation";
             if (position || rotation) {
                 od::json_type type = od::json_type::null;
                 if (!type_of(value, type)) return false;
-                if (type == od::json_type::object) {
-                    if (!read_vector(value, bone, rotation, parts)) return false;
-                    continue;
-                }
+                if (type == od::json_type::object) return read_vector(value, bone, rotation, parts);
             }
-            if (!skip_value(value, 6)) return false;
-        }
+            return skip_value(value, 6);
+        });
+        if (!fields) return false;
         if (parts != 3)
             actor_fault(d_.counters_.missing_fields, at, kRokokoJointOfBone[bone], "");
         else

@@ -19,6 +19,9 @@ endforeach()
 # The installed package is shared by two of them; the subdirectory build is a whole build.
 set_tests_properties(Package.install PROPERTIES FIXTURES_SETUP kinedex_installed)
 set_tests_properties(Package.pkg-config Package.headers PROPERTIES FIXTURES_REQUIRED kinedex_installed)
+# Started early where ctest has no timings (the headers and pkg-config builds take minutes
+# beside the other tests; tests/CMakeLists.txt says why for the pages' tests).
+set_tests_properties(Package.install Package.pkg-config Package.headers PROPERTIES COST 100)
 set_tests_properties(Package.subdirectory PROPERTIES RUN_SERIAL TRUE TIMEOUT 1200)
 
 # The Python module from the same install, against the command (tests/python).
