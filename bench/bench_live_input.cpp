@@ -142,10 +142,9 @@ std::vector<std::vector<std::uint8_t>> rokoko_datagrams(int actors) {
     return out;
 }
 
-// One iteration: one datagram parsed (simdjson's On-Demand API), its followed actor's
-// joints checked and kept.
-void BM_RokokoDecodeFrame(benchmark::State& state) {
-    const auto datagrams = rokoko_datagrams(static_cast<int>(state.range(0)));
+// One iteration: one of the datagrams parsed (simdjson's On-Demand API), its followed
+// actor's joints checked and kept.
+void decode_rokoko_datagrams(benchmark::State& state, const std::vector<std::vector<std::uint8_t>>& datagrams) {
     CountRokoko count;
     drivers::RokokoDecoder decoder(count, "Performer");
     std::size_t i = 0;
@@ -155,6 +154,10 @@ void BM_RokokoDecodeFrame(benchmark::State& state) {
     }
     if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
     state.counters["bytes"] = static_cast<double>(datagrams[0].size());
+}
+
+void BM_RokokoDecodeFrame(benchmark::State& state) {
+    decode_rokoko_datagrams(state, rokoko_datagrams(static_cast<int>(state.range(0))));
 }
 
 // The number tokens of a datagram (where each begins and ends): every byte that starts a
@@ -209,16 +212,7 @@ std::vector<std::vector<std::uint8_t>> rokoko_float_digit_datagrams(int actors) 
 }
 
 void BM_RokokoDecodeFrameFloatDigits(benchmark::State& state) {
-    const auto datagrams = rokoko_float_digit_datagrams(static_cast<int>(state.range(0)));
-    CountRokoko count;
-    drivers::RokokoDecoder decoder(count, "Performer");
-    std::size_t i = 0;
-    for (auto _ : state) {
-        decoder.feed(datagrams[i++ % datagrams.size()]);
-        benchmark::DoNotOptimize(count.poses);
-    }
-    if (count.poses != static_cast<std::int64_t>(state.iterations())) state.SkipWithError("a pose was not decoded");
-    state.counters["bytes"] = static_cast<double>(datagrams[0].size());
+    decode_rokoko_datagrams(state, rokoko_float_digit_datagrams(static_cast<int>(state.range(0))));
 }
 
 // Only the numbers of the datagrams converted (std::from_chars, correctly rounded, each
