@@ -959,6 +959,20 @@ struct ChangingMotive {
     }};
 };
 
+// 301 frames of the performer twice, the second skeleton walking in at frame
+// kLateSkeletonWalksIn, whose frame carries `flags` (Motive's "models changed" bit 0x02, or 0).
+constexpr int kLateSkeletonWalksIn = 20;
+std::vector<Bytes> walking_in_packets(const sim::NatNetPerformer& perf, const sim::NatNetStreamLayout& layout,
+                                      std::uint16_t flags) {
+    std::vector<Bytes> packets;
+    for (int i = 0; i < 301; ++i) {
+        const std::array<const sim::MotiveFramePose*, 2> poses{&perf.frame(i), &perf.frame(i)};
+        packets.push_back(sim::natnet_frame_packet(std::span(poses).first(i < kLateSkeletonWalksIn ? 1 : 2), i,
+                                                   10 + i / 120.0, layout, i == kLateSkeletonWalksIn ? flags : 0));
+    }
+    return packets;
+}
+
 // Taking a late skeleton in allocates nothing once running, its asset's name past the
 // string's small-string room: its description read in place from the packet, a follower
 // made at the opening with room for any skeleton's bones, its name latched in fixed room.
@@ -974,19 +988,13 @@ TEST(NatNetSource, ALateSkeletonWithALongNameIsTakenInWithoutAllocating) {
     drivers::NatNetOptions c = client_of(motive.command.port());
     c.fps = 120;
     drivers::NatNetSource source(c);
-    constexpr int kWalksIn = 20;
-    std::vector<Bytes> packets;
-    for (int i = 0; i < 301; ++i) {
-        const std::array<const sim::MotiveFramePose*, 2> poses{&perf.frame(i), &perf.frame(i)};
-        packets.push_back(sim::natnet_frame_packet(std::span(poses).first(i < kWalksIn ? 1 : 2), i, 10 + i / 120.0,
-                                                   layout, i == kWalksIn ? 0x02 : 0));
-    }
+    const std::vector<Bytes> packets = walking_in_packets(perf, layout, 0x02);
     sim::UdpSender sender("127.0.0.1", source.port());
     connect_while_sending(source, sender, packets[0]);
     EXPECT_EQ(source.performers(), 1);
     const int asked_at_opening = motive.model_requests.load();
     const RunAllocations run = allocations_while_running(source, packets.size(), [&](std::size_t i) {
-        if (i == kWalksIn) motive.both = true;
+        if (i == kLateSkeletonWalksIn) motive.both = true;
         sender.send(packets[i]);
     });
     EXPECT_EQ(run.allocations, 0u) << "heap allocations while a late skeleton was described and taken in";
@@ -1010,20 +1018,14 @@ TEST(NatNetSource, ALostAnswerForALateSkeletonIsAskedAgainAndCounted) {
     drivers::NatNetOptions c = client_of(motive.command.port());
     c.fps = 120;
     drivers::NatNetSource source(c);
-    constexpr int kWalksIn = 20;
-    std::vector<Bytes> packets;
-    for (int i = 0; i < 301; ++i) {
-        const std::array<const sim::MotiveFramePose*, 2> poses{&perf.frame(i), &perf.frame(i)};
-        packets.push_back(
-            sim::natnet_frame_packet(std::span(poses).first(i < kWalksIn ? 1 : 2), i, 10 + i / 120.0, layout));
-    }
+    const std::vector<Bytes> packets = walking_in_packets(perf, layout, 0);
     sim::UdpSender sender("127.0.0.1", source.port());
     connect_while_sending(source, sender, packets[0]);
     const int asked_at_opening = motive.model_requests.load();
     motive.lose_next = true;
     // 1.5 s of frames: past the half second after which an unanswered request is made again.
     allocations_while_running(source, packets.size(), [&](std::size_t i) {
-        if (i == kWalksIn) motive.both = true;
+        if (i == kLateSkeletonWalksIn) motive.both = true;
         sender.send(packets[i]);
         std::this_thread::sleep_for(5ms);
     });
