@@ -142,9 +142,10 @@ add_test(NAME Web.whole_show COMMAND ${KINEDEX_TEST_PYTHON3} ${CMAKE_CURRENT_SOU
 set_tests_properties(Web.whole_show PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "FAILED|Traceback"
                                                SKIP_REGULAR_EXPRESSION "SKIPPED" RESOURCE_LOCK browser)
 
-# The pages' tests run one at a time (the browser lock), four to five minutes in all. ctest
-# starts the costliest first; where it has no timings of its own (CI's clean clone) the cost
-# is this, and at their index they came last, one by one after every other test had ended.
+# The pages' tests run one at a time (the browser lock), so together they are the suite's
+# longest chain. ctest starts the costliest first; where it has no timings of its own (CI's
+# clean clone) the cost is this, and at their index they came last, one by one after every
+# other test had ended (docs/design.md, "Build time, second pass").
 set(web_tests endpoints library live flood learn performers first_performer hostile limits crossorigin
     show show_takes whole_show)
 list(TRANSFORM web_tests PREPEND Web.)
