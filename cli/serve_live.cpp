@@ -24,6 +24,7 @@
 #include "kinedex/core/runtime/mt_matcher.hpp"
 #include "kinedex/drivers/file_replay.hpp"
 #include "kinedex/stream/clock.hpp"
+#include "kinedex/stream/summary_figures.hpp"
 
 namespace kinedex::cli {
 
@@ -46,21 +47,14 @@ nlohmann::json pattern_names(std::span<const Pattern> patterns) {
 }
 
 nlohmann::json summary_json(const stream::Summary& s, double fps) {
+    nlohmann::json j = nlohmann::json::object();
+    auto put = [&](const std::string& name, auto value) { j[name] = value; };
+    stream::each_flat_summary_figure(s, put, put);
     // The source's own counters (lost, kernel_dropped, ...), as the JSON sink's summary has them.
-    nlohmann::json source = nlohmann::json::object();
-    for (const auto& [k, v] : s.source_counters) source[k] = v;
-    return {{"frames", s.frames},
-            {"triggers", s.triggers},
-            {"dropped", s.dropped},
-            {"seconds", s.seconds},
-            {"frames_per_s", s.frames_per_s},
-            {"latency_p50_us", s.latency_p50_us},
-            {"latency_p99_us", s.latency_p99_us},
-            {"trigger_latency_p50_us", s.trigger_latency_p50_us},
-            {"trigger_latency_p99_us", s.trigger_latency_p99_us},
-            {"swaps", s.swaps},
-            {"source", std::move(source)},
-            {"fps", fps}};
+    j["source"] = nlohmann::json::object();
+    for (const auto& [k, v] : s.source_counters) j["source"][k] = v;
+    j["fps"] = fps;
+    return j;
 }
 
 // The pipeline's sink for the pages: triggers, progress and the summary, as events; one

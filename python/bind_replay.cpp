@@ -7,6 +7,7 @@
 #include "kinedex/core/offline/motion_file.hpp"
 #include "kinedex/drivers/file_replay.hpp"
 #include "kinedex/stream/pipeline.hpp"
+#include "kinedex/stream/summary_figures.hpp"
 
 namespace py = pybind11;
 
@@ -27,12 +28,11 @@ struct CallbackSink final : stream::Sink {
 
 py::dict summary_dict(const stream::Summary& s) {
     py::dict d;
-    d["frames"] = s.frames;
-    d["triggers"] = s.triggers;
-    d["dropped"] = s.dropped;
-    d["segments"] = s.segments;
-    d["frames_per_s"] = s.frames_per_s;
-    d["latency_p99_us"] = s.latency_p99_us;
+    auto put = [&](const std::string& name, auto value) { d[py::str(name)] = value; };
+    stream::each_flat_summary_figure(s, put, put);
+    py::dict source;  // the source's own counters, as the JSON sink's summary has them
+    for (const auto& [k, v] : s.source_counters) source[py::str(k)] = v;
+    d["source"] = source;
     return d;
 }
 

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinedex/stream/summary_figures.hpp"
+
 namespace kinedex::stream {
 
 void JsonLinesSink::trigger(const Trigger& t, const Pattern& p, double latency_us) {
@@ -30,15 +32,11 @@ void JsonLinesSink::continuous(const Continuous& c, std::span<const Pattern> pat
 
 void JsonLinesSink::finish(const Summary& s) {
     nlohmann::json j;
-    j["summary"] = {
-        {"frames", s.frames},
-        {"triggers", s.triggers},
-        {"frames_per_s", s.frames_per_s},
-        {"latency_us", {{"p50", s.latency_p50_us}, {"p99", s.latency_p99_us}, {"max", s.latency_max_us}}},
-        {"trigger_latency_us",
-         {{"p50", s.trigger_latency_p50_us}, {"p99", s.trigger_latency_p99_us}, {"max", s.trigger_latency_max_us}}},
-        {"dropped", s.dropped},
-        {"segments", s.segments}};
+    nlohmann::json& summary = j["summary"];
+    for (const SummaryCount& c : kSummaryCounts) summary[c.name] = s.*c.value;
+    for (const SummaryRate& r : kSummaryRates) summary[r.name] = s.*r.value;
+    for (const SummaryLatency& l : kSummaryLatencies)
+        summary[std::string(l.measure) + "_us"] = {{"p50", s.*l.p50}, {"p99", s.*l.p99}, {"max", s.*l.max}};
     for (const auto& [k, v] : s.source_counters) j["summary"]["source"][k] = v;
     if (s.source_fault.count > 0)
         j["summary"]["source_fault"] = {{"reason", s.source_fault.reason},

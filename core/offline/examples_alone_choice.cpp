@@ -111,6 +111,16 @@ float exact_threshold(const ExamplesAloneCandidate& k, bool mirror_negatives) {
     return tau;
 }
 
+// Of the candidates `admitted` (by index), the one with the largest `key` (the first of
+// equals); candidates.size() when none is admitted.
+template <class Admitted, class Key>
+std::size_t largest_admitted(std::span<const ExamplesAloneCandidate> candidates, Admitted&& admitted, Key&& key) {
+    std::size_t best = candidates.size();
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (admitted(i) && (best == candidates.size() || key(candidates[i]) > key(candidates[best]))) best = i;
+    return best;
+}
+
 }  // namespace
 
 std::vector<std::vector<PatternCode>> at_rest_poses(std::span<const PatternCode> example, PatternFeatures set) {
@@ -171,11 +181,8 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
     out.chosen = rule_at;
     const ExamplesAloneCandidate& ruled = candidates[rule_at];
     if (!tells_from_still(ruled)) {
-        std::size_t best = candidates.size();
-        for (std::size_t i = 0; i < candidates.size(); ++i)
-            if (tells_from_still(candidates[i]) &&
-                (best == candidates.size() || still_ratio(candidates[i]) > still_ratio(candidates[best])))
-                best = i;
+        const std::size_t best = largest_admitted(
+            candidates, [&](std::size_t i) { return tells_from_still(candidates[i]); }, still_ratio);
         if (best != candidates.size()) {
             out.chosen = best;
             out.why = fmt::format(
@@ -192,12 +199,13 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
     // The rule's set kept: a set that tells the examples from themselves held still
     // kClearlyFartherStill times as clearly replaces it.
     if (out.chosen == rule_at && tells_from_still(ruled)) {
-        std::size_t best = candidates.size();
-        for (std::size_t i = 0; i < candidates.size(); ++i)
-            if (i != rule_at && tells_from_still(candidates[i]) &&
-                still_ratio(candidates[i]) >= kClearlyFartherStill * still_ratio(ruled) &&
-                (best == candidates.size() || still_ratio(candidates[i]) > still_ratio(candidates[best])))
-                best = i;
+        const std::size_t best = largest_admitted(
+            candidates,
+            [&](std::size_t i) {
+                return i != rule_at && tells_from_still(candidates[i]) &&
+                       still_ratio(candidates[i]) >= kClearlyFartherStill * still_ratio(ruled);
+            },
+            still_ratio);
         if (best != candidates.size()) {
             out.chosen = best;
             out.why = fmt::format(
@@ -230,11 +238,8 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
     // gait feature) fires on the same path walked; a set whose template requires the gait
     // tells them apart.
     if (!tells_from_walked(candidates[out.chosen])) {
-        std::size_t best = candidates.size();
-        for (std::size_t i = 0; i < candidates.size(); ++i)
-            if (tells_from_walked(candidates[i]) &&
-                (best == candidates.size() || walked_ratio(candidates[i]) > walked_ratio(candidates[best])))
-                best = i;
+        const std::size_t best = largest_admitted(
+            candidates, [&](std::size_t i) { return tells_from_walked(candidates[i]); }, walked_ratio);
         if (best != candidates.size()) {
             const ExamplesAloneCandidate& k = candidates[best];
             out.why += fmt::format(
@@ -250,11 +255,9 @@ ExamplesAloneChoice choose_examples_alone(std::span<const ExamplesAloneCandidate
     // The examples agreeing exactly: every performer left out is found at a distance near 0,
     // so a tight threshold loses none of them, and the tightness is what rejects other
     // motions. Of several such sets, the one whose template checks the most entries.
-    std::size_t exact = candidates.size();
-    for (std::size_t i = 0; i < candidates.size(); ++i)
-        if (agrees_exactly(candidates[i]) &&
-            (exact == candidates.size() || candidates[i].specified > candidates[exact].specified))
-            exact = i;
+    const std::size_t exact = largest_admitted(
+        candidates, [&](std::size_t i) { return agrees_exactly(candidates[i]); },
+        [](const ExamplesAloneCandidate& k) { return k.specified; });
     if (exact != candidates.size()) {
         const ExamplesAloneCandidate& k = candidates[exact];
         const std::vector<float> near = reached(k.left_out);

@@ -121,12 +121,21 @@ class Module(unittest.TestCase):
             p.save(p.name + ".json")
         fired = []
         summary = kinedex.replay("other.bvh", patterns, lambda name, frame, t, latency: fired.append((name, frame)))
-        want = [(line["trigger"], line["frame"])
-                for line in run_json("replay", "other.bvh", "--patterns", "wave.json", "clap.json", "squat.json",
-                                     "--speed", "max", "--json") if "trigger" in line]
+        lines = run_json("replay", "other.bvh", "--patterns", "wave.json", "clap.json", "squat.json",
+                         "--speed", "max", "--json")
+        want = [(line["trigger"], line["frame"]) for line in lines if "trigger" in line]
         self.assertGreater(len(want), 0)
         self.assertEqual(fired, want)
         self.assertEqual(summary["triggers"], len(want))
+        # The command's summary line and the dict name each figure alike (the latencies flat
+        # in the dict: latency_p99_us for latency_us.p99); the counts are equal.
+        line = next(line["summary"] for line in lines if "summary" in line)
+        for count in ("frames", "triggers", "dropped", "segments", "swaps", "continuous_dropped"):
+            self.assertEqual(summary[count], line[count], count)
+        for measure in ("latency", "trigger_latency"):
+            for q in ("p50", "p99", "max"):
+                self.assertIn(f"{measure}_{q}_us", summary)
+        self.assertEqual(summary["source"], line.get("source", {}))
 
     def test_a_callback_error_comes_back(self):
         def fail(*_):
