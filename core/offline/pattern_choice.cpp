@@ -15,6 +15,7 @@
 #include "kinedex/core/offline/mirror.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/threshold_gap.hpp"
+#include "kinedex/core/offline/two_performer_choice.hpp"
 
 namespace kinedex {
 namespace {
@@ -487,9 +488,12 @@ void LearnTemplateJob::Run() const {
         for (const LearnClip& n : negatives) neg_performer.push_back(n.performer);
         if (apart)
             for (const LearnClip& e : examples) neg_performer.push_back(e.performer);
+        // With two performers, of the cuts within a clip of the fewest wrong the one with the
+        // most room (two_performer_choice.hpp); every candidate is then judged at that cut.
+        const bool two = performers.size() < kMeasuredPerformers;
         for (Candidate& k : all) {
             if (apart) k.neg.insert(k.neg.end(), k.mirror.begin(), k.mirror.end());
-            k.threshold = choose_threshold(k.pos, k.neg);
+            k.threshold = two ? two_performer_threshold(k.pos, k.neg) : choose_threshold(k.pos, k.neg);
             k.at_threshold = tally(k.pos, k.neg, k.threshold);
             if (measured) k.held_out = held_out_counts(k, performers, neg_performer, apart);
         }
@@ -564,7 +568,9 @@ void LearnTemplateJob::Run() const {
                 ? fmt::format("; gap {:.4f} around the threshold (fewest wrong, then the widest gap); F1 {:.3f} for a "
                               "performer left out, the threshold cut without it",
                               gap_of(*best), best->held_out.f1())
-                : std::string(),
+            : two ? fmt::format("; the cut within {} clip of the fewest wrong with the most room",
+                                kTwoPerformerCutSlackClips)
+                  : std::string(),
             column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;
     }
