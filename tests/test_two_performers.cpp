@@ -1,6 +1,6 @@
 // Learning from two performers' examples with negatives (core/offline/two_performer_choice.hpp):
-// of the cuts within one clip of the fewest wrong, the one with the most room up to the
-// next distance is the threshold, and every candidate is judged at it.
+// of the F1-best cut and the cuts one clip from it, the one with the most room up to the next
+// distance is the threshold, and every candidate is judged at it.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -20,35 +20,47 @@
 namespace kinedex::test {
 namespace {
 
-// The cut that gets nothing wrong keeps an example (0.050) a hair below a negative (0.052);
-// the cut one clip wrong (that example missed) has room from 0.015 up to 0.050, more than
-// the other cut one clip wrong (0.052 let in, up to 0.060).
-TEST(TwoPerformerThreshold, OneClipMoreWrongForTheMostRoom) {
+// The F1-best cut keeps an example (0.050) a hair below a negative (0.052); the cut one
+// clip from it with that example missed has room from 0.015 up to 0.050, more than the
+// other cut one clip from it (0.052 let in, up to 0.060).
+TEST(TwoPerformerThreshold, OneClipFromTheF1BestForTheMostRoom) {
     const std::vector<float> examples = {0.010f, 0.012f, 0.015f, 0.050f}, negatives = {0.052f, 0.060f};
     EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.051f);  // the F1-best cut, for contrast
     EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), 0.5f * (0.015f + 0.050f));
 }
 
-// Two clips more wrong than the fewest are never taken, however much room: here the cut
-// below the two far examples (0.012 up to 0.060) against the one at 0.061 (up to 0.063).
-TEST(TwoPerformerThreshold, TwoClipsMoreWrongAreNotTaken) {
+// A cut two clips from the F1-best is never taken, however much room: here the cut below
+// the two far examples (0.012 up to 0.060) against the F1-best at 0.061 (up to 0.063).
+TEST(TwoPerformerThreshold, TwoClipsFromTheF1BestAreNotTaken) {
     const std::vector<float> examples = {0.010f, 0.012f, 0.060f, 0.061f}, negatives = {0.063f, 0.064f};
     EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), 0.5f * (0.061f + 0.063f));
 }
 
-// A negative let in is one clip, as an example missed: with a negative (0.011) among the
-// examples the fewest wrong is one (at 0.030, room up to 0.080), and the cuts two wrong
-// (0.010: room 0.001; 0.020: 0.010; 0.080: 0.025) have less room.
-TEST(TwoPerformerThreshold, ANegativeLetInCountsAsOneClip) {
-    const std::vector<float> examples = {0.010f, 0.020f, 0.030f}, negatives = {0.011f, 0.080f};
-    EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), 0.5f * (0.030f + 0.080f));
+// A negative let in is one clip, as an example missed: the F1-best cut (0.020, room up to
+// 0.030) gives way to the cut that lets in the negative at 0.030 (room up to 0.100); the
+// one letting in both negatives is two clips away.
+TEST(TwoPerformerThreshold, ANegativeLetInIsOneClip) {
+    const std::vector<float> examples = {0.010f, 0.020f}, negatives = {0.030f, 0.100f};
+    EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), 0.5f * (0.030f + 0.100f));
+}
+
+// The anchor is the F1-best cut, not the cut with the fewest clips wrong: with many
+// negatives among the examples the fewest wrong (two) is the lowest cut, which finds one
+// example of three.
+TEST(TwoPerformerThreshold, TheAnchorIsTheF1BestCutNotTheFewestWrong) {
+    const std::vector<float> examples = {0.25f, 0.5f, 0.75f}, negatives = {0.3f, 0.35f, 0.4f, 0.6f, 0.65f};
+    // F1-best: every example found, all five negatives in (F1 6/11, five wrong).
+    EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.5f * (0.75f + 0.75f * 1.25f + 0.005f));
+    // One clip from it: 0.65 (one example fewer; room 0.1) or 0.75 itself (room 0.1925).
+    EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), choose_threshold(examples, negatives));
 }
 
 // Of cuts with the same room the lower is kept; past the largest distance the room is a
 // quarter of it and 0.005, as choose_threshold's.
 TEST(TwoPerformerThreshold, ATieKeepsTheLowerCutAndPastTheLastDistanceAsChooseThreshold) {
     const std::vector<float> examples = {0.25f, 0.5f}, negatives = {0.75f};
-    // Cuts: 0.25 (1 wrong, room 0.25), 0.5 (0 wrong, room 0.25), 0.75 (1 wrong, room 0.1925).
+    // Cuts: 0.25 (one example fewer, room 0.25), 0.5 (F1-best, room 0.25), 0.75 (one
+    // negative more, room 0.1925).
     EXPECT_FLOAT_EQ(two_performer_threshold(examples, negatives), 0.375f);
     const std::vector<float> alone = {0.010f, 0.012f}, none = {};
     EXPECT_FLOAT_EQ(two_performer_threshold(alone, none), choose_threshold(alone, none));
@@ -95,7 +107,8 @@ TEST(TwoPerformerThreshold, LearnWritesTheCutOverTheWrittenDistances) {
         job.choice = &choice;
         job.Run();
         if (choice.performers != 2) continue;  // the action in one session only
-        EXPECT_NE(choice.why.find("the cut within 1 clip of the fewest wrong with the most room"), std::string::npos)
+        EXPECT_NE(choice.why.find("of the F1-best cut and those 1 clip from it, the one with the most room"),
+                  std::string::npos)
             << choice.why;
         const MotionTemplate& t = tmpl(p);
         std::vector<float> neg;

@@ -488,7 +488,7 @@ void LearnTemplateJob::Run() const {
         for (const LearnClip& n : negatives) neg_performer.push_back(n.performer);
         if (apart)
             for (const LearnClip& e : examples) neg_performer.push_back(e.performer);
-        // With two performers, of the cuts within a clip of the fewest wrong the one with the
+        // With two performers, of the F1-best cut and those a clip from it the one with the
         // most room (two_performer_choice.hpp); every candidate is then judged at that cut.
         const bool two = performers.size() < kMeasuredPerformers;
         for (Candidate& k : all) {
@@ -568,8 +568,8 @@ void LearnTemplateJob::Run() const {
                 ? fmt::format("; gap {:.4f} around the threshold (fewest wrong, then the widest gap); F1 {:.3f} for a "
                               "performer left out, the threshold cut without it",
                               gap_of(*best), best->held_out.f1())
-            : two ? fmt::format("; the cut within {} clip of the fewest wrong with the most room",
-                                kTwoPerformerCutSlackClips)
+            : two ? fmt::format("; of the F1-best cut and those {} clip from it, the one with the most room",
+                                kTwoPerformerCutClipsMoved)
                   : std::string(),
             column_note(*best), mirror_note);
         if (measured) out.held_out = best->held_out;

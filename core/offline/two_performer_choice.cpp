@@ -3,9 +3,18 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 namespace kinedex {
+namespace {
+
+// The clips a cut finds: examples and negatives at or below it.
+struct Found {
+    long examples = 0, negatives = 0;
+};
+
+}  // namespace
 
 float two_performer_threshold(std::span<const float> examples, std::span<const float> negatives) {
     assert(!examples.empty());
@@ -16,20 +25,28 @@ float two_performer_threshold(std::span<const float> examples, std::span<const f
     std::sort(cuts.begin(), cuts.end());
     cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
     if (cuts.empty()) return 0.1f;  // as choose_threshold: nothing finite to cut between
-    auto wrong_at = [&](float cut) {
-        const auto missed = std::count_if(examples.begin(), examples.end(), [&](float d) { return d > cut; });
-        const auto let_in = std::count_if(negatives.begin(), negatives.end(), [&](float d) { return d <= cut; });
-        return static_cast<long>(missed + let_in);
+    auto at_or_below = [](std::span<const float> list, float cut) {
+        return static_cast<long>(std::count_if(list.begin(), list.end(), [&](float d) { return d <= cut; }));
     };
-    auto next_after = [&](std::size_t i) { return i + 1 < cuts.size() ? cuts[i + 1] : cuts[i] * 1.25f + 0.005f; };
-    std::vector<long> wrong(cuts.size());
-    for (std::size_t i = 0; i < cuts.size(); ++i) wrong[i] = wrong_at(cuts[i]);
-    const long fewest = *std::min_element(wrong.begin(), wrong.end());
-    std::size_t best = cuts.size();
+    const auto n = static_cast<long>(examples.size());
+    std::vector<Found> found(cuts.size());
+    std::size_t f1_best = 0;
+    double best_f1 = -1;
     for (std::size_t i = 0; i < cuts.size(); ++i) {
-        if (wrong[i] > fewest + kTwoPerformerCutSlackClips) continue;
-        if (best == cuts.size() || next_after(i) - cuts[i] > next_after(best) - cuts[best]) best = i;
+        found[i] = {at_or_below(examples, cuts[i]), at_or_below(negatives, cuts[i])};
+        const long tp = found[i].examples, wrong = found[i].negatives + (n - tp);
+        const double f1 = 2.0 * static_cast<double>(tp) / std::max(1.0, 2.0 * static_cast<double>(tp) + wrong);
+        if (f1 > best_f1 + 1e-12) best_f1 = f1, f1_best = i;
     }
+    auto next_after = [&](std::size_t i) { return i + 1 < cuts.size() ? cuts[i + 1] : cuts[i] * 1.25f + 0.005f; };
+    auto moved = [&](std::size_t i) {
+        return std::labs(found[i].examples - found[f1_best].examples) +
+               std::labs(found[i].negatives - found[f1_best].negatives);
+    };
+    auto room = [&](std::size_t i) { return next_after(i) - cuts[i]; };
+    std::size_t best = cuts.size();
+    for (std::size_t i = 0; i < cuts.size(); ++i)
+        if (moved(i) <= kTwoPerformerCutClipsMoved && (best == cuts.size() || room(i) > room(best))) best = i;
     return 0.5f * (cuts[best] + next_after(best));
 }
 
