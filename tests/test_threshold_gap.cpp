@@ -40,6 +40,33 @@ TEST(ThresholdGap, FewerWrongFirstThenTheWiderGapAndATieKeepsTheEarlier) {
     EXPECT_FALSE(widest_gap_first(0, kInf, 0, kInf));
 }
 
+// The cut by fewest wrong, then the gap: where the F1-best cut lets seven negatives in to
+// find six examples more, the cut with six wrong (the six examples missed) is taken,
+// halfway to the next distance; choose_threshold keeps the F1-best (0.774 against 0.667).
+TEST(ThresholdGap, TheCutGetsTheFewestClipsWrongWhereTheF1BestLetsMoreIn) {
+    std::vector<float> examples(6, 0.001f), negatives(7, 0.03f);
+    examples.insert(examples.end(), 6, 0.05f);
+    negatives.push_back(0.2f);
+    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.001f + 0.03f));
+    EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.5f * (0.05f + 0.2f));
+}
+
+// Of two cuts with one clip wrong each, the wider gap: below 0.030 (0.025 - 0.002 wide)
+// rather than above it (0.031 - 0.030), where the F1-best cut, one example more, lies.
+TEST(ThresholdGap, OfCutsEquallyWrongTheWiderGapWinsAndTheF1BestMayNot) {
+    const std::vector<float> examples = {0.001f, 0.002f, 0.030f}, negatives = {0.025f, 0.031f};
+    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.002f + 0.025f));
+    EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.5f * (0.030f + 0.031f));
+}
+
+TEST(ThresholdGap, TheCutAboveTheLastDistanceAndWithoutFiniteOnesAsChooseThreshold) {
+    const std::vector<float> none;
+    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, 0.02f}, none), 0.5f * (0.02f + 0.02f * 1.25f + 0.005f));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, kInf}, std::vector<float>{0.5f}), 0.5f * (0.01f + 0.5f));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{kInf}, none), 0.1f);
+    EXPECT_FLOAT_EQ(widest_gap_threshold(none, none), 0.1f);
+}
+
 // Forty columns per clip in two sets, in features that are their own mirror images (so the
 // mirror images are the clips themselves and never negatives). In both sets a window
 // feature shapes the motion alike in examples and negatives. In the 31 the negatives lack

@@ -250,7 +250,7 @@ std::optional<Candidate> column_candidate(const Candidate& every, const ColumnCo
     for (const LearnClip& n : c.negatives) k.neg.push_back(min_distance(k.final, sequence(n, set)));
     if (c.apart)
         for (const LearnClip& e : c.examples) k.neg.push_back(min_distance(k.final, mirrored_sequence(e, set)));
-    k.threshold = choose_threshold(k.pos, k.neg);
+    k.threshold = widest_gap_threshold(k.pos, k.neg);  // measured: the cut by fewest wrong, then the gap
     k.at_threshold = tally(k.pos, k.neg, k.threshold);
     k.held_out = held_out_counts(k, c.performers, c.neg_performer, c.apart);
     return k;
@@ -489,7 +489,9 @@ void LearnTemplateJob::Run() const {
             for (const LearnClip& e : examples) neg_performer.push_back(e.performer);
         for (Candidate& k : all) {
             if (apart) k.neg.insert(k.neg.end(), k.mirror.begin(), k.mirror.end());
-            k.threshold = choose_threshold(k.pos, k.neg);
+            // Measured (kMeasuredPerformers), the cut is judged as the candidates are: the
+            // fewest clips wrong, then the widest gap (threshold_gap.hpp).
+            k.threshold = measured ? widest_gap_threshold(k.pos, k.neg) : choose_threshold(k.pos, k.neg);
             k.at_threshold = tally(k.pos, k.neg, k.threshold);
             if (measured) k.held_out = held_out_counts(k, performers, neg_performer, apart);
         }

@@ -1,7 +1,10 @@
 #include "kinedex/core/offline/threshold_gap.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <limits>
+#include <vector>
 
 namespace kinedex {
 
@@ -17,6 +20,33 @@ float threshold_gap(std::span<const float> examples, std::span<const float> nega
 bool widest_gap_first(int errors, float gap, int than_errors, float than_gap) {
     if (errors != than_errors) return errors < than_errors;
     return gap > than_gap;
+}
+
+float widest_gap_threshold(std::span<const float> examples, std::span<const float> negatives) {
+    std::vector<float> pos(examples.begin(), examples.end()), neg(negatives.begin(), negatives.end());
+    std::sort(pos.begin(), pos.end());
+    std::sort(neg.begin(), neg.end());
+    std::vector<float> cuts;
+    for (const auto* list : {&pos, &neg})
+        std::copy_if(list->begin(), list->end(), std::back_inserter(cuts), [](float d) { return std::isfinite(d); });
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+    if (cuts.empty()) return 0.1f;
+    std::size_t best = 0;
+    int best_errors = std::numeric_limits<int>::max();
+    float best_gap = 0;
+    for (std::size_t i = 0; i < cuts.size(); ++i) {
+        const float cut = cuts[i];
+        const auto pos_within = std::upper_bound(pos.begin(), pos.end(), cut);
+        const auto neg_beyond = std::upper_bound(neg.begin(), neg.end(), cut);
+        const auto errors = static_cast<int>(std::distance(pos_within, pos.end()) + std::distance(neg.begin(), neg_beyond));
+        const float farthest = pos_within == pos.begin() ? 0.0f : *std::prev(pos_within);
+        const float nearest = neg_beyond == neg.end() ? std::numeric_limits<float>::infinity() : *neg_beyond;
+        if (widest_gap_first(errors, nearest - farthest, best_errors, best_gap))
+            best = i, best_errors = errors, best_gap = nearest - farthest;
+    }
+    const float upper = best + 1 < cuts.size() ? cuts[best + 1] : cuts[best] * 1.25f + 0.005f;
+    return 0.5f * (cuts[best] + upper);
 }
 
 }  // namespace kinedex

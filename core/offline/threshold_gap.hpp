@@ -19,4 +19,13 @@ float threshold_gap(std::span<const float> examples, std::span<const float> nega
 // candidate stays).
 bool widest_gap_first(int errors, float gap, int than_errors, float than_gap);
 
+// The threshold cut by the same measure (docs/patterns.md, "How learn chooses"): of every
+// cut at an example's or a negative's distance, the fewest clips wrong (examples beyond,
+// negatives within) and, of those, the widest gap; halfway from the cut to the next
+// distance, as choose_threshold places an F1-best cut (a tie keeps the lower cut). Where
+// the F1-best cut lets negatives in to find one example more, the new performer's
+// examples lie near any cut and its negatives do not follow the training ones: one
+// measure for the cut and the choice. 0.1 without a finite distance, as choose_threshold.
+float widest_gap_threshold(std::span<const float> examples, std::span<const float> negatives);
+
 }  // namespace kinedex
