@@ -4,6 +4,7 @@
 // keeps the earlier set, as before.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,7 +48,7 @@ TEST(ThresholdGap, TheCutGetsTheFewestClipsWrongWhereTheF1BestLetsMoreIn) {
     std::vector<float> examples(6, 0.001f), negatives(7, 0.03f);
     examples.insert(examples.end(), 6, 0.05f);
     negatives.push_back(0.2f);
-    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.001f + 0.03f));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.001f + 0.03f) * (1 + kHalfwayRounding));
     EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.5f * (0.05f + 0.2f));
 }
 
@@ -55,14 +56,25 @@ TEST(ThresholdGap, TheCutGetsTheFewestClipsWrongWhereTheF1BestLetsMoreIn) {
 // rather than above it (0.031 - 0.030), where the F1-best cut, one example more, lies.
 TEST(ThresholdGap, OfCutsEquallyWrongTheWiderGapWinsAndTheF1BestMayNot) {
     const std::vector<float> examples = {0.001f, 0.002f, 0.030f}, negatives = {0.025f, 0.031f};
-    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.002f + 0.025f));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(examples, negatives), 0.5f * (0.002f + 0.025f) * (1 + kHalfwayRounding));
     EXPECT_FLOAT_EQ(choose_threshold(examples, negatives), 0.5f * (0.030f + 0.031f));
+}
+
+// Three entries of 196 lie exactly halfway between no entry and six: a clip there is
+// within, though 6/196 summed in float may round below twice 3/196.
+TEST(ThresholdGap, AClipExactlyHalfwayIsWithin) {
+    const float six = std::nextafter(6.0f / 196, 0.0f), three = std::nextafter(3.0f / 196, 1.0f);
+    const std::vector<float> examples = {0.0f, 0.0f}, negatives = {six};
+    EXPECT_LE(three, widest_gap_threshold(examples, negatives));
+    EXPECT_LT(widest_gap_threshold(examples, negatives), six);
 }
 
 TEST(ThresholdGap, TheCutAboveTheLastDistanceAndWithoutFiniteOnesAsChooseThreshold) {
     const std::vector<float> none;
-    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, 0.02f}, none), 0.5f * (0.02f + 0.02f * 1.25f + 0.005f));
-    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, kInf}, std::vector<float>{0.5f}), 0.5f * (0.01f + 0.5f));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, 0.02f}, none),
+                    0.5f * (0.02f + 0.02f * 1.25f + 0.005f) * (1 + kHalfwayRounding));
+    EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, kInf}, std::vector<float>{0.5f}),
+                    0.5f * (0.01f + 0.5f) * (1 + kHalfwayRounding));
     EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{kInf}, none), 0.1f);
     EXPECT_FLOAT_EQ(widest_gap_threshold(none, none), 0.1f);
 }

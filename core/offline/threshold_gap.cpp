@@ -46,7 +46,7 @@ float widest_gap_threshold(std::span<const float> examples, std::span<const floa
             best = i, best_errors = errors, best_gap = nearest - farthest;
     }
     const float upper = best + 1 < cuts.size() ? cuts[best + 1] : cuts[best] * 1.25f + 0.005f;
-    return 0.5f * (cuts[best] + upper);
+    return 0.5f * (cuts[best] + upper) * (1 + kHalfwayRounding);
 }
 
 }  // namespace kinedex

@@ -10,6 +10,10 @@
 
 namespace kinedex {
 
+// Float rounding of an MT distance, relative: numerical only (a sum of a few hundred
+// entries in float), far below one entry of any template.
+inline constexpr float kHalfwayRounding = 1e-5f;
+
 // The nearest negative beyond `threshold` less the farthest example within it (MT
 // distances; none within counts as 0, none beyond as infinity).
 float threshold_gap(std::span<const float> examples, std::span<const float> negatives, float threshold);
@@ -26,6 +30,10 @@ bool widest_gap_first(int errors, float gap, int than_errors, float than_gap);
 // the F1-best cut lets negatives in to find one example more, the new performer's
 // examples lie near any cut and its negatives do not follow the training ones: one
 // measure for the cut and the choice. 0.1 without a finite distance, as choose_threshold.
+// Raised by kHalfwayRounding (relative): distances are mismatched entries over a
+// template's entries, so halfway between two of them is a distance a clip can have, and a
+// clip exactly there is within (`distance <= threshold`) whichever way float rounding
+// of the sums went.
 float widest_gap_threshold(std::span<const float> examples, std::span<const float> negatives);
 
 }  // namespace kinedex
