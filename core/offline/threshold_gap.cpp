@@ -39,7 +39,8 @@ float widest_gap_threshold(std::span<const float> examples, std::span<const floa
         const float cut = cuts[i];
         const auto pos_within = std::upper_bound(pos.begin(), pos.end(), cut);
         const auto neg_beyond = std::upper_bound(neg.begin(), neg.end(), cut);
-        const auto errors = static_cast<int>(std::distance(pos_within, pos.end()) + std::distance(neg.begin(), neg_beyond));
+        const auto errors =
+            static_cast<int>(std::distance(pos_within, pos.end()) + std::distance(neg.begin(), neg_beyond));
         const float farthest = pos_within == pos.begin() ? 0.0f : *std::prev(pos_within);
         const float nearest = neg_beyond == neg.end() ? std::numeric_limits<float>::infinity() : *neg_beyond;
         if (widest_gap_first(errors, nearest - farthest, best_errors, best_gap))
