@@ -9,6 +9,6 @@ kinedex_library(kinedex_core_offline core_offline
   segmentation.cpp index.cpp query.cpp index_file.cpp index_frames.cpp
   pattern_search.cpp keyframe_search.cpp pattern_learning.cpp pattern_json.cpp json_fields.cpp mirror.cpp
   segment_pattern_search.cpp segment_pattern_learning.cpp segment_pattern_json.cpp
-  pattern_choice.cpp column_choice.cpp threshold_gap.cpp two_performer_choice.cpp examples_alone_choice.cpp motion_features.cpp pattern_kind_choice.cpp eval_clips.cpp eval_peer.cpp eval.cpp job_pool.cpp template_cache.cpp)
+  pattern_choice.cpp column_choice.cpp threshold_gap.cpp threshold_cuts.cpp two_performer_choice.cpp examples_alone_choice.cpp motion_features.cpp pattern_kind_choice.cpp eval_clips.cpp eval_peer.cpp eval.cpp job_pool.cpp template_cache.cpp)
 target_link_libraries(kinedex_core_offline PUBLIC kinedex_core_runtime Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE ZLIB::ZLIB Threads::Threads)

@@ -1,6 +1,7 @@
 #include "kinedex/core/offline/pattern_learning.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "kinedex/core/offline/error.hpp"
 #include "kinedex/core/offline/pattern_search.hpp"
+#include "kinedex/core/offline/threshold_cuts.hpp"
 
 namespace kinedex {
 
@@ -173,23 +175,22 @@ std::optional<PatternFeatures> learn_features_named(std::string_view name, bool 
 }
 
 float choose_threshold(std::vector<float> pos, std::vector<float> neg) {
-    std::vector<float> all = pos;
-    all.insert(all.end(), neg.begin(), neg.end());
-    std::sort(all.begin(), all.end());
-    all.erase(std::unique(all.begin(), all.end()), all.end());
-    float best_tau = all.empty() ? 0.1f : all.front();
+    const std::vector<float> cuts = distinct_cuts(pos, neg);
+    if (cuts.empty()) {  // no finite distance: cut at 0.1 when none is given, else beyond them all
+        const std::array<float, 1> only{pos.empty() && neg.empty() ? 0.1f : std::numeric_limits<float>::infinity()};
+        return halfway_past(only, 0);
+    }
+    std::size_t best = 0;
     double best_f1 = -1;
-    for (float tau : all) {
-        if (!std::isfinite(tau)) continue;
+    for (std::size_t i = 0; i < cuts.size(); ++i) {
+        const float tau = cuts[i];
         const auto tp = std::count_if(pos.begin(), pos.end(), [&](float d) { return d <= tau; });
         const auto fp = std::count_if(neg.begin(), neg.end(), [&](float d) { return d <= tau; });
         const auto fn = static_cast<long>(pos.size()) - tp;
         const double f1 = 2.0 * tp / std::max(1.0, 2.0 * tp + fp + fn);
-        if (f1 > best_f1 + 1e-12) best_f1 = f1, best_tau = tau;
+        if (f1 > best_f1 + 1e-12) best_f1 = f1, best = i;
     }
-    auto next = std::upper_bound(all.begin(), all.end(), best_tau);
-    const float upper = next != all.end() && std::isfinite(*next) ? *next : best_tau * 1.25f + 0.005f;
-    return 0.5f * (best_tau + upper);
+    return halfway_past(cuts, best);
 }
 
 Pattern learn_pattern(const std::string& name, const std::vector<std::vector<PatternCode>>& examples,

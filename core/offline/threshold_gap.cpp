@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include "kinedex/core/offline/threshold_cuts.hpp"
+
 namespace kinedex {
 
 float threshold_gap(std::span<const float> examples, std::span<const float> negatives, float threshold) {
@@ -26,11 +28,7 @@ float widest_gap_threshold(std::span<const float> examples, std::span<const floa
     std::vector<float> pos(examples.begin(), examples.end()), neg(negatives.begin(), negatives.end());
     std::sort(pos.begin(), pos.end());
     std::sort(neg.begin(), neg.end());
-    std::vector<float> cuts;
-    for (const auto* list : {&pos, &neg})
-        std::copy_if(list->begin(), list->end(), std::back_inserter(cuts), [](float d) { return std::isfinite(d); });
-    std::sort(cuts.begin(), cuts.end());
-    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+    const std::vector<float> cuts = distinct_cuts(pos, neg);
     if (cuts.empty()) return 0.1f;
     std::size_t best = 0;
     int best_errors = std::numeric_limits<int>::max();
@@ -46,8 +44,7 @@ float widest_gap_threshold(std::span<const float> examples, std::span<const floa
         if (widest_gap_first(errors, nearest - farthest, best_errors, best_gap))
             best = i, best_errors = errors, best_gap = nearest - farthest;
     }
-    const float upper = best + 1 < cuts.size() ? cuts[best + 1] : cuts[best] * 1.25f + 0.005f;
-    return 0.5f * (cuts[best] + upper) * (1 + kHalfwayRounding);
+    return halfway_past(cuts, best) * (1 + kHalfwayRounding);
 }
 
 }  // namespace kinedex

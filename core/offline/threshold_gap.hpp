@@ -29,7 +29,7 @@ bool widest_gap_first(int errors, float gap, int than_errors, float than_gap);
 // distance, as choose_threshold places an F1-best cut (a tie keeps the lower cut). Where
 // the F1-best cut lets negatives in to find one example more, the new performer's
 // examples lie near any cut and its negatives do not follow the training ones: one
-// measure for the cut and the choice. 0.1 without a finite distance, as choose_threshold.
+// measure for the cut and the choice. 0.1 without a finite distance.
 // Raised by kHalfwayRounding (relative): distances are mismatched entries over a
 // template's entries, so halfway between two of them is a distance a clip can have, and a
 // clip exactly there is within (`distance <= threshold`) whichever way float rounding

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <vector>
 
+#include "kinedex/core/offline/threshold_cuts.hpp"
+
 namespace kinedex {
 namespace {
 
@@ -18,13 +20,8 @@ struct Found {
 
 float two_performer_threshold(std::span<const float> examples, std::span<const float> negatives) {
     assert(!examples.empty());
-    std::vector<float> cuts;
-    for (const auto list : {examples, negatives})
-        for (const float d : list)
-            if (std::isfinite(d)) cuts.push_back(d);
-    std::sort(cuts.begin(), cuts.end());
-    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
-    if (cuts.empty()) return 0.1f;  // as choose_threshold: nothing finite to cut between
+    const std::vector<float> cuts = distinct_cuts(examples, negatives);
+    if (cuts.empty()) return 0.1f;  // nothing finite to cut between
     auto at_or_below = [](std::span<const float> list, float cut) {
         return static_cast<long>(std::count_if(list.begin(), list.end(), [&](float d) { return d <= cut; }));
     };
@@ -38,16 +35,15 @@ float two_performer_threshold(std::span<const float> examples, std::span<const f
         const double f1 = 2.0 * static_cast<double>(tp) / std::max(1.0, 2.0 * static_cast<double>(tp) + wrong);
         if (f1 > best_f1 + 1e-12) best_f1 = f1, f1_best = i;
     }
-    auto next_after = [&](std::size_t i) { return i + 1 < cuts.size() ? cuts[i + 1] : cuts[i] * 1.25f + 0.005f; };
     auto moved = [&](std::size_t i) {
         return std::labs(found[i].examples - found[f1_best].examples) +
                std::labs(found[i].negatives - found[f1_best].negatives);
     };
-    auto room = [&](std::size_t i) { return next_after(i) - cuts[i]; };
+    auto room = [&](std::size_t i) { return next_cut(cuts, i) - cuts[i]; };
     std::size_t best = cuts.size();
     for (std::size_t i = 0; i < cuts.size(); ++i)
         if (moved(i) <= kTwoPerformerCutClipsMoved && (best == cuts.size() || room(i) > room(best))) best = i;
-    return 0.5f * (cuts[best] + next_after(best));
+    return halfway_past(cuts, best);
 }
 
 }  // namespace kinedex
