@@ -142,11 +142,14 @@ std::vector<std::vector<std::uint8_t>> rokoko_datagrams(int actors) {
     return out;
 }
 
-// One iteration: one of the datagrams parsed (simdjson's On-Demand API), its followed
-// actor's joints checked and kept.
-void decode_rokoko_datagrams(benchmark::State& state, const std::vector<std::vector<std::uint8_t>>& datagrams) {
+// One iteration: one of the datagrams read, its followed actor's joints checked and kept;
+// by the decoder as made (its fast reader first), or by its general reader alone
+// (simdjson's On-Demand API; `general`).
+void decode_rokoko_datagrams(benchmark::State& state, const std::vector<std::vector<std::uint8_t>>& datagrams,
+                             bool general = false) {
     CountRokoko count;
     drivers::RokokoDecoder decoder(count, "Performer");
+    decoder.read_generally_only(general);
     std::size_t i = 0;
     for (auto _ : state) {
         decoder.feed(datagrams[i++ % datagrams.size()]);
@@ -158,6 +161,11 @@ void decode_rokoko_datagrams(benchmark::State& state, const std::vector<std::vec
 
 void BM_RokokoDecodeFrame(benchmark::State& state) {
     decode_rokoko_datagrams(state, rokoko_datagrams(static_cast<int>(state.range(0))));
+}
+
+// The same datagrams by the general reader alone (the decoder before the fast reader).
+void BM_RokokoDecodeFrameGeneral(benchmark::State& state) {
+    decode_rokoko_datagrams(state, rokoko_datagrams(static_cast<int>(state.range(0))), true);
 }
 
 // The number tokens of a datagram (where each begins and ends): every byte that starts a
@@ -365,6 +373,7 @@ BENCHMARK(BM_VmcDecodeFrame);
 BENCHMARK(BM_VmcDecodeFrameLiblo);
 BENCHMARK(BM_XsensDecodeFrame)->Arg(23)->Arg(9);
 BENCHMARK(BM_RokokoDecodeFrame)->Arg(1)->Arg(5);
+BENCHMARK(BM_RokokoDecodeFrameGeneral)->Arg(1)->Arg(5);
 BENCHMARK(BM_RokokoSimdjsonIndexOnly)->Arg(1);
 BENCHMARK(BM_RokokoDecodeFrameFloatDigits)->Arg(1);
 BENCHMARK(BM_RokokoNumbersOnly)->Arg(1)->Arg(9);

@@ -8,6 +8,7 @@
 #include <new>
 #include <string_view>
 
+#include "kinedex/drivers/rokoko_fast_reader.hpp"
 #include "kinedex/drivers/rokoko_json_faults.hpp"
 
 namespace kinedex::drivers {
@@ -174,6 +175,21 @@ public:
         }
     }
     const Fault& fault() const { return fault_; }
+    // A datagram the fast reader read whole (drivers/rokoko_fast_reader.hpp): its actors
+    // taken in order, as read() takes each at its end.
+    void take(const RokokoFastRead& r) {
+        has_version_ = have_actors_ = true;
+        fps_ = r.fps;
+        timestamp_ = r.timestamp;
+        for (int k = 0; k < r.actors; ++k) {
+            const RokokoReadActor& a = r.actor[static_cast<std::size_t>(k)];
+            d_.current_ = a.pose;
+            has_name_ = a.has_name;
+            name_fits_ = a.name_fits;
+            actor_fault_counter_ = nullptr;
+            end_actor();
+        }
+    }
 
 private:
     // ---- faults ----
@@ -449,6 +465,7 @@ private:
     bool read_actor(od::value& v) {
         RokokoPose& current = d_.current_;
         current.present.fill(false);
+        current.bones.fill(RokokoJointPose{});
         current.name[0] = '\0';
         has_name_ = name_fits_ = false;
         actor_fault_counter_ = nullptr;
@@ -575,14 +592,10 @@ private:
             parts |= 1;
             return true;
         }
-        float n = 0;
-        for (int a = 0; a < 4; ++a) n += xyzw[a] * xyzw[a];
-        if (!(std::fabs(n - 1) <= kUnitTolerance)) {
+        if (!rokoko_unit_rotation(xyzw, j.q)) {
             actor_fault(d_.counters_.bad_values, at, joint, "rotation (not a unit quaternion)");
             return true;
         }
-        const float inv = 1.0f / std::sqrt(n);
-        for (int a = 0; a < 4; ++a) j.q[a] = xyzw[a] * inv;
         parts |= 2;
         return true;
     }
@@ -629,7 +642,7 @@ private:
 };
 
 RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor)
-    : listener_(listener), json_(std::make_unique<Json>()) {
+    : listener_(listener), json_(std::make_unique<Json>()), fast_(std::make_unique<RokokoFastRead>()) {
     if (actor.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes)) {
         std::memcpy(requested_.data(), actor.data(), actor.size());
         requested_[actor.size()] = '\0';
@@ -641,6 +654,13 @@ RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor)
 }
 
 RokokoDecoder::~RokokoDecoder() = default;
+
+void RokokoDecoder::read_generally_only(bool general) {
+    if (general)
+        fast_.reset();
+    else if (fast_ == nullptr)
+        fast_ = std::make_unique<RokokoFastRead>();
+}
 
 void RokokoDecoder::restart() {
     followed_ = requested_;
@@ -668,15 +688,21 @@ Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
         ++counters_.compressed;
         return {0, "LZ4-compressed", "the datagram (LZ4-compressed; set Studio's stream to JSON v3)"};
     }
-    // The padded copy: simdjson reads up to SIMDJSON_PADDING bytes past the end, which are
-    // blanks (never a previous datagram's bytes, which would read as its continuation).
-    char* begin = json_->buffer.get();
-    std::memcpy(begin, d.data(), d.size());
-    std::memset(begin + d.size(), ' ', simdjson::SIMDJSON_PADDING);
     chosen_.present.fill(false);
     for (int k = 0; k < also_count_; ++k) also_[static_cast<std::size_t>(k)].found = false;
 
     od::document doc;
+    if (fast_ != nullptr && read_rokoko_fast(d, *fast_)) {
+        Reader reader(*this, doc, reinterpret_cast<const char*>(d.data()), d.size());
+        reader.take(*fast_);
+        return deliver(reader, true);
+    }
+    // The general reader: the padded copy (simdjson reads up to SIMDJSON_PADDING bytes
+    // past the end, which are blanks, never a previous datagram's bytes, which would read
+    // as its continuation).
+    char* begin = json_->buffer.get();
+    std::memcpy(begin, d.data(), d.size());
+    std::memset(begin + d.size(), ' ', simdjson::SIMDJSON_PADDING);
     const error_code parsed = json_->parser.iterate(begin, d.size(), d.size() + simdjson::SIMDJSON_PADDING).get(doc);
     Reader reader(*this, doc, begin, d.size());
     bool whole = false;
@@ -686,6 +712,10 @@ Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
     } else if (reader.read()) {
         whole = true;
     }
+    return deliver(reader, whole);
+}
+
+Fault RokokoDecoder::deliver(Reader& reader, bool whole) {
     const bool taken = whole && reader.finish();
     if (taken && chosen_.present[static_cast<int>(HumanoidBone::hips)]) {
         ++counters_.frames;

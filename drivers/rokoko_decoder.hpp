@@ -6,8 +6,10 @@
 // T-pose rotation (kRokokoTPose) when the actor stands in T-pose. Several actors share a
 // datagram; the decoder follows one (the one asked for by name, or the first heard) and
 // says which, and may follow others for other performers, every actor read from one parse
-// of the datagram. Read with simdjson's On-Demand API straight into fixed poses (every value
-// visited in order, so what is read past is checked to be JSON too); the datagram is copied
+// of the datagram. A fast reader of its own reads the common case (JSON of Studio's layout
+// without a fault; drivers/rokoko_fast_reader.hpp); every other datagram is read with
+// simdjson's On-Demand API straight into fixed poses (every value visited in order, so what
+// is read past is checked to be JSON too), which names the fault; the datagram is copied
 // into a padded buffer of the decoder's and parsed by a parser of its own, both allocated
 // when the decoder is made: nothing is allocated per datagram. A datagram's size and
 // nesting are bounded. LZ4-compressed JSON (Studio's "Unity" and "Unreal" presets) is
@@ -79,6 +81,8 @@ struct RokokoLimits {
     static constexpr float kUnitTolerance = 1e-2f;
 };
 
+struct RokokoFastRead;  // drivers/rokoko_fast_reader.hpp
+
 class RokokoDecoder : public RokokoLimits {
 public:
     class Listener {
@@ -115,6 +119,10 @@ public:
     const char* actor() const { return followed_.data(); }
     // A new sender: without one asked for, the next actor heard is followed.
     void restart();
+    // true: every datagram read by the general reader (simdjson's) alone, not first by the
+    // fast one (drivers/rokoko_fast_reader.hpp), for the tests and benchmarks comparing the
+    // two; false (as made): the fast reader first. Allocates when turned back on.
+    void read_generally_only(bool general);
     const RokokoCounters& counters() const { return counters_; }
 
     class Reader;  // the walk over simdjson's document (rokoko_decoder.cpp)
@@ -130,8 +138,12 @@ private:
         RokokoPose pose;
     };
 
+    // The poses to the listeners, and the fault, after a datagram was read (whole or not).
+    Fault deliver(Reader& reader, bool whole);
+
     Listener& listener_;
     std::unique_ptr<Json> json_;
+    std::unique_ptr<RokokoFastRead> fast_;  // null: the general reader only
     std::array<char, RokokoPose::kMaxNameBytes + 1> requested_{};
     std::array<char, RokokoPose::kMaxNameBytes + 1> followed_{};
     RokokoCounters counters_;

@@ -18,7 +18,7 @@ target_link_libraries(kinedex_live_test_support PUBLIC kinedex_test_support kine
 add_executable(kinedex_tests
   stream_fixtures.cpp test_frame_stage.cpp test_index_file_hostile.cpp test_hostile_files.cpp test_features_poses.cpp test_template_features.cpp test_invariance.cpp test_formats.cpp test_bad_input.cpp test_dtw_classifier.cpp test_osc.cpp test_cli_manners.cpp test_live_input.cpp test_live_cli.cpp test_rigs.cpp test_segmentation.cpp test_real_data.cpp test_cli.cpp test_index.cpp test_patterns.cpp test_stream.cpp test_protocol.cpp test_kinematics_blocks.cpp test_feature_blocks.cpp test_mt_matcher.cpp test_bvh_pieces.cpp test_segment_patterns.cpp test_pattern_swap.cpp test_keyframes.cpp test_doorbell.cpp test_least_work.cpp test_network_limits.cpp test_vmc_layouts.cpp test_direction_features.cpp test_pattern_choice.cpp test_eval.cpp test_checks.cpp test_xsens.cpp test_xsens_cli.cpp test_progress_reading.cpp test_rokoko.cpp test_rokoko_cli.cpp test_vmc_sender.cpp test_natnet.cpp test_natnet_cli.cpp test_mirror_negatives.cpp test_pattern_hand_off.cpp test_performers.cpp test_performers_cli.cpp test_pattern_kind.cpp test_gait_features.cpp test_quick_steps.cpp test_examples_alone.cpp)
 target_sources(kinedex_tests PRIVATE test_column_choice.cpp test_kernel_drops.cpp test_examples_agree_exactly.cpp test_examples_walked.cpp
-  test_forearm_swing.cpp test_threshold_gap.cpp)
+  test_forearm_swing.cpp test_threshold_gap.cpp test_rokoko_fast_reader.cpp)
 # Compiled in batches (KINEDEX_UNITY_BUILD, a unity build: the headers parsed and their
 # templates instantiated once a batch, not once a file; docs/design.md "Build time, second
 # pass"). Each batch holds files that share no name in their anonymous namespaces; a file in
