@@ -15,6 +15,7 @@
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
+#include "kinedex/drivers/json_number.hpp"
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
@@ -245,6 +246,32 @@ void BM_RokokoNumbersOnly(benchmark::State& state) {
     state.counters["numbers"] = static_cast<double>(tokens[0].size());
 }
 
+// The same numbers by the decoder's own number reader (drivers/json_number.hpp: scanned,
+// then the float shown equal to the correctly rounded double's, without that double).
+void BM_RokokoNumbersOnlyOwnReader(benchmark::State& state) {
+    const auto datagrams = state.range(0) == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1);
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tokens;
+    for (const auto& d : datagrams) tokens.push_back(number_tokens(d));
+    std::size_t i = 0;
+    float sum = 0;
+    for (auto _ : state) {
+        const std::size_t k = i++ % datagrams.size();
+        const char* text = reinterpret_cast<const char*>(datagrams[k].data());
+        const char* end = text + datagrams[k].size();
+        for (const auto& [b, e] : tokens[k]) {
+            drivers::JsonDecimal n;
+            float f = 0;
+            double approx = 0;
+            if (drivers::scan_json_number(text + b, end, n) != text + e ||
+                !drivers::json_decimal_to_float(n, f, approx))
+                state.SkipWithError("a number the fast path did not take");
+            sum += f;
+        }
+        benchmark::DoNotOptimize(sum);
+    }
+    state.counters["numbers"] = static_cast<double>(tokens[0].size());
+}
+
 // simdjson's first stage alone over the same datagrams (its index of the structure, no
 // value read): the share of the decode that is the library's own.
 void BM_RokokoSimdjsonIndexOnly(benchmark::State& state) {
@@ -377,6 +404,7 @@ BENCHMARK(BM_RokokoDecodeFrameGeneral)->Arg(1)->Arg(5);
 BENCHMARK(BM_RokokoSimdjsonIndexOnly)->Arg(1);
 BENCHMARK(BM_RokokoDecodeFrameFloatDigits)->Arg(1);
 BENCHMARK(BM_RokokoNumbersOnly)->Arg(1)->Arg(9);
+BENCHMARK(BM_RokokoNumbersOnlyOwnReader)->Arg(1)->Arg(9);
 BENCHMARK(BM_NatNetDecodeFrame)->Arg(31)->Arg(41);
 BENCHMARK(BM_VmcLoopbackLatency)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -16,6 +16,9 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
 
 namespace kinedex::drivers {
 
@@ -49,9 +52,66 @@ inline std::uint32_t eight_digits_value(std::uint64_t v) {
     const std::uint64_t mask = 0x000000FF000000FF, mul1 = 0x000F424000000064, mul2 = 0x0000271000000001;
     return static_cast<std::uint32_t>(((v & mask) * mul1 + ((v >> 16) & mask) * mul2) >> 32);
 }
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+// For k digits (0 to 16) at the start of 16 bytes: the shuffle that moves them to the end,
+// zeros before them.
+inline constexpr std::array<std::array<std::int8_t, 16>, 17> kDigitsToTheEnd = [] {
+    std::array<std::array<std::int8_t, 16>, 17> out{};
+    for (int k = 0; k <= 16; ++k)
+        for (int i = 0; i < 16; ++i) out[k][i] = static_cast<std::int8_t>(i >= 16 - k ? i - (16 - k) : -128);
+    return out;
+}();
+inline constexpr std::array<std::uint64_t, 17> kTenTo = {1,
+                                                         10,
+                                                         100,
+                                                         1000,
+                                                         10000,
+                                                         100000,
+                                                         1000000,
+                                                         10000000,
+                                                         100000000,
+                                                         1000000000,
+                                                         10000000000,
+                                                         100000000000,
+                                                         1000000000000,
+                                                         10000000000000,
+                                                         100000000000000,
+                                                         1000000000000000,
+                                                         10000000000000000};
+// The run of digits at the start of the 16 bytes at p (at most 16): how many, and their
+// value, in a dozen vector instructions.
+inline int sixteen_digits(const char* p, std::uint64_t& value) {
+    const __m128i d = _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_set1_epi8('0'));
+    const __m128i is_digit = _mm_cmpeq_epi8(_mm_min_epu8(d, _mm_set1_epi8(9)), d);
+    const unsigned others = ~static_cast<unsigned>(_mm_movemask_epi8(is_digit)) & 0xFFFF;
+    const int k = others == 0 ? 16 : std::countr_zero(others);
+    const __m128i aligned = _mm_shuffle_epi8(
+        d, _mm_loadu_si128(reinterpret_cast<const __m128i*>(kDigitsToTheEnd[static_cast<std::size_t>(k)].data())));
+    const __m128i pairs =
+        _mm_maddubs_epi16(aligned, _mm_setr_epi8(10, 1, 10, 1, 10, 1, 10, 1, 10, 1, 10, 1, 10, 1, 10, 1));
+    const __m128i fours = _mm_madd_epi16(pairs, _mm_setr_epi16(100, 1, 100, 1, 100, 1, 100, 1));
+    const __m128i packed = _mm_packus_epi32(fours, fours);
+    const __m128i eights = _mm_madd_epi16(packed, _mm_setr_epi16(10000, 1, 10000, 1, 10000, 1, 10000, 1));
+    value = static_cast<std::uint64_t>(static_cast<std::uint32_t>(_mm_cvtsi128_si32(eights))) * 100000000 +
+            static_cast<std::uint32_t>(_mm_extract_epi32(eights, 1));
+    return k;
+}
+#endif
+
 // A run of digits into n: each kept in the fraction lowers the exponent, each left out of
 // the integer part raises it.
 inline const char* digits(const char* p, const char* end, JsonDecimal& n, bool fraction) {
+#if defined(__SSSE3__) && defined(__SSE4_1__)
+    if (fraction && end - p >= 16 && n.digits <= 3) {
+        std::uint64_t value = 0;
+        const int k = sixteen_digits(p, value);
+        n.mantissa = n.mantissa * kTenTo[static_cast<std::size_t>(k)] + value;
+        n.digits += k;
+        n.exponent -= k;
+        p += k;
+        if (k < 16) return p;
+    }
+#endif
     if constexpr (std::endian::native == std::endian::little) {
         while (end - p >= 8 && n.digits <= 11) {
             const std::uint64_t v = load8(p);

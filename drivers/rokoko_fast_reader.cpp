@@ -53,6 +53,22 @@ const std::array<JointKey, kHumanoidBoneCount - 1> kJointsInStudiosOrder = [] {
     return out;
 }();
 
+// Whether the key (in the datagram, `readable` bytes from its start) is the name: a few
+// overlapping 8-byte loads where there is room for them, no library call.
+bool same_key(std::string_view name, std::string_view key, std::size_t readable) {
+    if (name.size() != key.size()) return false;
+    const std::size_t n = name.size();
+    if (n < 8 || n > 24 || readable < n) return name == key;
+    auto word = [](const char* p) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        return v;
+    };
+    const char *a = name.data(), *b = key.data();
+    const std::size_t middle = n > 16 ? 8 : n - 8;
+    return word(a) == word(b) && word(a + middle) == word(b + middle) && word(a + n - 8) == word(b + n - 8);
+}
+
 class FastReader {
 public:
     FastReader(const char* begin, const char* end, RokokoFastRead& out) : p_(begin), end_(end), out_(out) {}
@@ -282,7 +298,8 @@ private:
         const auto n = static_cast<int>(kJointsInStudiosOrder.size());
         for (int i = 0; i < n; ++i) {
             const int at = (hint_ + i) % n;
-            if (kJointsInStudiosOrder[static_cast<std::size_t>(at)].name == k) {
+            if (same_key(kJointsInStudiosOrder[static_cast<std::size_t>(at)].name, k,
+                         static_cast<std::size_t>(end_ - k.data()))) {
                 hint_ = (at + 1) % n;
                 return kJointsInStudiosOrder[static_cast<std::size_t>(at)].bone;
             }
@@ -298,11 +315,33 @@ private:
         });
     }
     // The text at p is `word` (one of Studio's own pieces): past it.
+    // Compared in overlapping loads of 4 or 8 bytes (GCC calls memcmp for 5 or 18 bytes).
     template <std::size_t N>
     bool piece(const char*& p, const char (&word)[N]) const {
-        if (static_cast<std::size_t>(end_ - p) < N - 1 || std::memcmp(p, word, N - 1) != 0) return false;
-        p += N - 1;
+        constexpr std::size_t n = N - 1;
+        static_assert(n <= 24);
+        if (static_cast<std::size_t>(end_ - p) < n) return false;
+        bool same = true;
+        if constexpr (n < 4) {
+            for (std::size_t i = 0; i < n; ++i) same = same && p[i] == word[i];
+        } else if constexpr (n < 8) {
+            same = load<std::uint32_t>(p) == load<std::uint32_t>(word) &&
+                   load<std::uint32_t>(p + n - 4) == load<std::uint32_t>(word + n - 4);
+        } else {
+            constexpr std::size_t middle = n > 16 ? 8 : n - 8;
+            same = load<std::uint64_t>(p) == load<std::uint64_t>(word) &&
+                   load<std::uint64_t>(p + middle) == load<std::uint64_t>(word + middle) &&
+                   load<std::uint64_t>(p + n - 8) == load<std::uint64_t>(word + n - 8);
+        }
+        if (!same) return false;
+        p += n;
         return true;
+    }
+    template <typename Word>
+    static Word load(const char* p) {
+        Word w;
+        std::memcpy(&w, p, sizeof w);
+        return w;
     }
     // A component's number at p as vector() takes it: past it.
     bool component(const char*& p, float& f) const {
@@ -317,7 +356,7 @@ private:
     // A joint as Studio writes it, without blanks ({"position":{"x":X,"y":Y,"z":Z},"rotation":
     // {"x":X,"y":Y,"z":Z,"w":W}}), read straight through after its '{'; false (nothing read)
     // for anything else, which joint() then reads field by field.
-    bool joint_as_studio_writes(RokokoJointPose& j) {
+    [[gnu::flatten]] bool joint_as_studio_writes(RokokoJointPose& j) {
         const char* p = p_;
         std::array<float, 3> xyz{};
         std::array<float, 4> xyzw{};

@@ -13,6 +13,9 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 #include "kinedex/drivers/rokoko_decoder.hpp"
 
@@ -41,7 +44,13 @@ inline bool rokoko_unit_rotation(const std::array<float, 4>& xyzw, std::array<fl
     float n = 0;
     for (int a = 0; a < 4; ++a) n += xyzw[a] * xyzw[a];
     if (!(std::fabs(n - 1) <= RokokoLimits::kUnitTolerance)) return false;
+#if defined(__SSE2__)
+    // The square root as std::sqrt rounds it (IEEE 754's, correctly rounded), without the
+    // library call GCC keeps for errno.
+    const float inv = 1.0f / _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(n)));
+#else
     const float inv = 1.0f / std::sqrt(n);
+#endif
     for (int a = 0; a < 4; ++a) q[a] = xyzw[a] * inv;
     return true;
 }
