@@ -183,11 +183,10 @@ public:
         timestamp_ = r.timestamp;
         for (int k = 0; k < r.actors; ++k) {
             const RokokoReadActor& a = r.actor[static_cast<std::size_t>(k)];
-            d_.current_ = a.pose;
             has_name_ = a.has_name;
             name_fits_ = a.name_fits;
             actor_fault_counter_ = nullptr;
-            end_actor();
+            end_actor(a.pose);
         }
     }
 
@@ -479,7 +478,7 @@ private:
             return type == od::json_type::object ? read_body(value) : skip_value(value, 4);
         });
         if (!fields) return false;
-        end_actor();
+        end_actor(d_.current_);
         return true;
     }
     bool read_name(od::value& v) {
@@ -599,14 +598,15 @@ private:
         parts |= 2;
         return true;
     }
-    void end_actor() {
+    // The actor just read (`actor`: its pose): followed, also followed, or another.
+    void end_actor(const RokokoPose& actor) {
         const bool followable = has_name_ && name_fits_;
-        const char* name = d_.current_.name.data();
+        const char* name = actor.name.data();
         if (followable && d_.followed_[0] == '\0' && !found_ && actor_fault_counter_ == nullptr)
             std::memcpy(d_.followed_.data(), name, std::strlen(name) + 1);
         if (followable && !found_ && std::strcmp(name, d_.followed_.data()) == 0) {
             found_ = true;
-            d_.chosen_ = d_.current_;
+            d_.chosen_ = actor;
             chosen_fault_counter_ = actor_fault_counter_;
             chosen_fault_ = actor_fault_;
         } else {
@@ -620,7 +620,7 @@ private:
             if (a.found || std::strcmp(name, a.name.data()) != 0) continue;
             a.found = true;
             a.faulty = actor_fault_counter_ != nullptr;
-            if (!a.faulty) a.pose = d_.current_;
+            if (!a.faulty) a.pose = actor;
         }
     }
 
