@@ -3,14 +3,15 @@
 // equal (docs/design.md, "Rokoko in 2 µs"): Rokoko Studio's poses are floats, and the
 // correctly rounded parse (std::from_chars, simdjson's) was half of a datagram's decode.
 // The decimal's first 19 significant digits fit a uint64; the mantissa turned double, then
-// multiplied by a power of ten (10^0 to 10^22 exact in a double, 10^-1 to 10^-22 each within
-// half a unit in the last place) is, after at most four roundings of half a unit each,
-// within 3 units in the last place of the decimal, so within 4 of its correctly rounded double. Both cast to the same
-// float unless a float's rounding boundary (the midpoint between two floats, itself a
-// double) lies between them: the approximation is taken only when it is more than 16 units
-// in the last place from every midpoint, and the caller falls back to a correctly rounded
-// parse otherwise (one number in about 2^24), or for more digits, larger exponents or
-// magnitudes outside a float's normal range. Inline: the decoder's per-number path.
+// multiplied by one or two powers of ten (10^0 to 10^22 exact in a double, 10^-1 to 10^-22
+// each within half a unit in the last place), has gone through at most five roundings of
+// half a unit each: it is within 5 units in the last place of the decimal, so within 6 of
+// the decimal's correctly rounded double. The two cast to the same float unless a float's
+// rounding boundary (the midpoint between two floats, itself a double) lies between them:
+// the approximation is taken only when it is more than 16 units in the last place from
+// every midpoint, and the caller falls back to a correctly rounded parse otherwise (one
+// number in about 2^24), or for more digits, larger exponents or magnitudes outside a
+// float's normal range. Inline: the decoder's per-number path.
 #pragma once
 #include <array>
 #include <bit>

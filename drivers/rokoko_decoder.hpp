@@ -98,7 +98,8 @@ public:
     static constexpr int kMaxAlsoFollowed = 8;
 
     // actor: the name of the one to follow; empty: the first heard. Longer names than
-    // RokokoPose::kMaxNameBytes are never followed. Allocates the parser and its buffer.
+    // RokokoPose::kMaxNameBytes are never followed. Allocates the parser, its buffer and the
+    // fast reader's actors (RokokoFastRead).
     explicit RokokoDecoder(Listener& listener, std::string_view actor = {});
     ~RokokoDecoder();
     RokokoDecoder(const RokokoDecoder&) = delete;
