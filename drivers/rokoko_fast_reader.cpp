@@ -9,7 +9,7 @@
 namespace kinedex::drivers {
 namespace {
 
-bool is_blank(char c) {
+bool is_json_blank(char c) {
     return c == ' ' || c == '\t' || c == '\n' || c == '\r';
 }
 
@@ -92,7 +92,7 @@ private:
     // ---- JSON ----
 
     void blanks() {
-        while (p_ < end_ && is_blank(*p_)) ++p_;
+        while (p_ < end_ && is_json_blank(*p_)) ++p_;
     }
     bool at(char c) const { return p_ < end_ && *p_ == c; }
     // A string's text after its opening quote, up to its closing one (past it after).
