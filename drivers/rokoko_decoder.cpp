@@ -2,6 +2,7 @@
 
 #include <simdjson.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -644,7 +645,7 @@ private:
 RokokoDecoder::RokokoDecoder(Listener& listener, std::string_view actor)
     : listener_(listener), json_(std::make_unique<Json>()), fast_(std::make_unique<RokokoFastRead>()) {
     if (actor.size() <= static_cast<std::size_t>(RokokoPose::kMaxNameBytes)) {
-        std::memcpy(requested_.data(), actor.data(), actor.size());
+        std::copy_n(actor.begin(), actor.size(), requested_.begin());  // actor.data() may be null
         requested_[actor.size()] = '\0';
     } else {
         // Never matched: no name Studio sends that fits is this long.
