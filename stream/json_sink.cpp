@@ -34,9 +34,11 @@ void JsonLinesSink::finish(const Summary& s) {
     nlohmann::json j;
     nlohmann::json& summary = j["summary"];
     for (const SummaryCount& c : kSummaryCounts) summary[c.name] = s.*c.value;
-    for (const SummaryRate& r : kSummaryRates) summary[r.name] = s.*r.value;
-    for (const SummaryLatency& l : kSummaryLatencies)
-        summary[std::string(l.measure) + "_us"] = {{"p50", s.*l.p50}, {"p99", s.*l.p99}, {"max", s.*l.max}};
+    for (const SummaryValue& v : kSummaryValues) summary[v.name] = s.*v.value;
+    for (const SummaryLatency& l : kSummaryLatencies) {
+        nlohmann::json& quantiles = summary[std::string(l.measure) + "_us"];
+        for (std::size_t q = 0; q < kLatencyQuantiles.size(); ++q) quantiles[kLatencyQuantiles[q]] = s.*l.quantiles[q];
+    }
     for (const auto& [k, v] : s.source_counters) j["summary"]["source"][k] = v;
     if (s.source_fault.count > 0)
         j["summary"]["source_fault"] = {{"reason", s.source_fault.reason},

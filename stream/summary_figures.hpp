@@ -1,11 +1,12 @@
 // The names of a stream's summary figures, one table for every front end that shows them:
 // the JSON sink's summary line, serve's summary event and Python's replay(). A figure added
-// here is shown by all three under one name. Counts and rates are shown flat
+// here is shown by all three under one name. Counts and values are shown flat
 // ("frames": 123); each latency is three quantiles, nested in the JSON sink's line
 // ("latency_us": {"p50": ...}, as the command-line contract has it) and flat elsewhere
 // ("latency_p50_us").
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -26,38 +27,37 @@ inline constexpr std::array<SummaryCount, 6> kSummaryCounts{{
     {"continuous_dropped", &Summary::continuous_dropped},
 }};
 
-struct SummaryRate {
+// Figures that are not counts: the stream's length and its rate.
+struct SummaryValue {
     const char* name;
     double Summary::*value;
 };
-inline constexpr std::array<SummaryRate, 2> kSummaryRates{{
+inline constexpr std::array<SummaryValue, 2> kSummaryValues{{
     {"seconds", &Summary::seconds},
     {"frames_per_s", &Summary::frames_per_s},
 }};
 
+// A latency's three quantiles, by name, in the order of SummaryLatency::quantiles.
+inline constexpr std::array<const char*, 3> kLatencyQuantiles{"p50", "p99", "max"};
 struct SummaryLatency {
     const char* measure;  // "latency": frame arrival to processed; "trigger_latency": to the sinks
-    double Summary::*p50;
-    double Summary::*p99;
-    double Summary::*max;
+    std::array<double Summary::*, 3> quantiles;  // microseconds, as kLatencyQuantiles names them
 };
 inline constexpr std::array<SummaryLatency, 2> kSummaryLatencies{{
-    {"latency", &Summary::latency_p50_us, &Summary::latency_p99_us, &Summary::latency_max_us},
-    {"trigger_latency", &Summary::trigger_latency_p50_us, &Summary::trigger_latency_p99_us,
-     &Summary::trigger_latency_max_us},
+    {"latency", {&Summary::latency_p50_us, &Summary::latency_p99_us, &Summary::latency_max_us}},
+    {"trigger_latency",
+     {&Summary::trigger_latency_p50_us, &Summary::trigger_latency_p99_us, &Summary::trigger_latency_max_us}},
 }};
 
-// Every figure by its flat name ("frames", "latency_p99_us", ...), in the table's order:
-// count(name, int64) for the counts, figure(name, double) for the rates and latencies.
+// Every figure by its flat name ("frames", "latency_p99_us", ...), in the tables' order:
+// count(name, int64) for the counts, figure(name, double) for the values and latencies.
 template <class OnCount, class OnFigure>
 void each_flat_summary_figure(const Summary& s, OnCount&& count, OnFigure&& figure) {
     for (const SummaryCount& c : kSummaryCounts) count(std::string(c.name), s.*c.value);
-    for (const SummaryRate& r : kSummaryRates) figure(std::string(r.name), s.*r.value);
-    for (const SummaryLatency& l : kSummaryLatencies) {
-        figure(std::string(l.measure) + "_p50_us", s.*l.p50);
-        figure(std::string(l.measure) + "_p99_us", s.*l.p99);
-        figure(std::string(l.measure) + "_max_us", s.*l.max);
-    }
+    for (const SummaryValue& v : kSummaryValues) figure(std::string(v.name), s.*v.value);
+    for (const SummaryLatency& l : kSummaryLatencies)
+        for (std::size_t q = 0; q < kLatencyQuantiles.size(); ++q)
+            figure(std::string(l.measure) + "_" + kLatencyQuantiles[q] + "_us", s.*l.quantiles[q]);
 }
 
 }  // namespace kinedex::stream

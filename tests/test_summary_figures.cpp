@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "kinedex/stream/json_sink.hpp"
@@ -28,6 +30,7 @@ nlohmann::json summary_line(const stream::Summary& s) {
     char* text = nullptr;
     std::size_t size = 0;
     std::FILE* out = open_memstream(&text, &size);
+    if (out == nullptr) throw std::runtime_error("open_memstream failed");
     stream::JsonLinesSink(out).finish(s);
     std::fclose(out);
     const std::string line(text, size);

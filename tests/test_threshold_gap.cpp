@@ -69,7 +69,7 @@ TEST(ThresholdGap, AClipExactlyHalfwayIsWithin) {
     EXPECT_LT(widest_gap_threshold(examples, negatives), six);
 }
 
-TEST(ThresholdGap, TheCutAboveTheLastDistanceAndWithoutFiniteOnesAsChooseThreshold) {
+TEST(ThresholdGap, TheCutAboveTheLastDistanceAndWithoutFiniteOnes) {
     const std::vector<float> none;
     EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{0.01f, 0.02f}, none),
                     0.5f * (0.02f + 0.02f * 1.25f + 0.005f) * (1 + kHalfwayRounding));
@@ -77,6 +77,15 @@ TEST(ThresholdGap, TheCutAboveTheLastDistanceAndWithoutFiniteOnesAsChooseThresho
                     0.5f * (0.01f + 0.5f) * (1 + kHalfwayRounding));
     EXPECT_FLOAT_EQ(widest_gap_threshold(std::vector<float>{kInf}, none), 0.1f);
     EXPECT_FLOAT_EQ(widest_gap_threshold(none, none), 0.1f);
+}
+
+// The raise for rounding stops short of the next distance: a negative nearer the cut than
+// the rounding (its distance to another template's entries) stays beyond.
+TEST(ThresholdGap, TheRaiseNeverReachesTheNextDistance) {
+    const std::vector<float> examples{0.2f, 0.3f, 499.0f / 999.0f}, negatives{500.0f / 1001.0f, 0.9f};
+    const float tau = widest_gap_threshold(examples, negatives);
+    EXPECT_GE(tau, 499.0f / 999.0f);
+    EXPECT_LT(tau, 500.0f / 1001.0f);
 }
 
 // Forty columns per clip in two sets, in features that are their own mirror images (so the

@@ -1,6 +1,6 @@
 // The cuts a template's threshold is chosen among, and where a chosen cut puts the
 // threshold: shared by every rule that cuts (choose_threshold, the widest gap's, the two
-// performers'), so that they differ only in which cut they choose.
+// performers'). Where none of the distances is finite each rule says what it returns.
 #pragma once
 #include <cstddef>
 #include <span>

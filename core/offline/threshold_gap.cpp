@@ -44,7 +44,9 @@ float widest_gap_threshold(std::span<const float> examples, std::span<const floa
         if (widest_gap_first(errors, nearest - farthest, best_errors, best_gap))
             best = i, best_errors = errors, best_gap = nearest - farthest;
     }
-    return halfway_past(cuts, best) * (1 + kHalfwayRounding);
+    // Raised for rounding, but never to the next distance: that clip stays beyond.
+    const float raised = halfway_past(cuts, best) * (1 + kHalfwayRounding);
+    return std::min(raised, std::nextafter(next_cut(cuts, best), 0.0f));
 }
 
 }  // namespace kinedex

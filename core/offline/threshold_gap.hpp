@@ -33,7 +33,8 @@ bool widest_gap_first(int errors, float gap, int than_errors, float than_gap);
 // Raised by kHalfwayRounding (relative): distances are mismatched entries over a
 // template's entries, so halfway between two of them is a distance a clip can have, and a
 // clip exactly there is within (`distance <= threshold`) whichever way float rounding
-// of the sums went.
+// of the sums went; never raised to the next distance (distances of templates with other
+// entry counts can lie closer than the rounding).
 float widest_gap_threshold(std::span<const float> examples, std::span<const float> negatives);
 
 }  // namespace kinedex
