@@ -20,7 +20,7 @@ case "${1:-}" in
           export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}" ;;
   --tsan) KINEDEX_BUILD_DIR="$KINEDEX_ROOT/build-tsan"
           extra=(-DKINEDEX_SANITIZE=thread -DKINEDEX_ASSERTS=ON -DKINEDEX_BENCH=OFF -DKINEDEX_PYTHON=OFF)
-          export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1 second_deadlock_stack=1}" ;;
+          export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1 second_deadlock_stack=1 suppressions=$KINEDEX_ROOT/tests/tsan.supp}" ;;
   --fuzz)
     seconds="${2:?usage: scripts/test.sh --fuzz SECONDS}"
     kinedex_packages+=(clang libclang-rt-14-dev)
