@@ -15,7 +15,7 @@
 #include "kinedex/core/offline/pattern_search.hpp"
 #include "kinedex/core/offline/poses.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
-#include "kinedex/drivers/json_number.hpp"
+#include "kinedex/drivers/detail/json_number.hpp"
 #include "kinedex/drivers/natnet_decoder.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
 #include "kinedex/drivers/vmc_decoder.hpp"
@@ -246,7 +246,7 @@ void BM_RokokoNumbersOnly(benchmark::State& state) {
     state.counters["numbers"] = static_cast<double>(tokens[0].size());
 }
 
-// The same numbers by the decoder's own number reader (drivers/json_number.hpp: scanned,
+// The same numbers by the decoder's own number reader (drivers/detail/json_number.hpp: scanned,
 // then the float shown equal to the correctly rounded double's, without that double).
 void BM_RokokoNumbersOnlyOwnReader(benchmark::State& state) {
     const auto datagrams = state.range(0) == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1);

@@ -1,4 +1,4 @@
-#include "kinedex/drivers/json_number.hpp"
+#include "kinedex/drivers/detail/json_number.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -9,7 +9,8 @@
 #include <new>
 #include <string_view>
 
-#include "kinedex/drivers/rokoko_fast_reader.hpp"
+#include "kinedex/drivers/detail/json_chars.hpp"
+#include "kinedex/drivers/detail/rokoko_fast_reader.hpp"
 #include "kinedex/drivers/rokoko_json_faults.hpp"
 
 namespace kinedex::drivers {
@@ -176,7 +177,7 @@ public:
         }
     }
     const Fault& fault() const { return fault_; }
-    // A datagram the fast reader read whole (drivers/rokoko_fast_reader.hpp): its actors
+    // A datagram the fast reader read whole (drivers/detail/rokoko_fast_reader.hpp): its actors
     // taken in order, as read() takes each at its end.
     void take(const RokokoFastRead& r) {
         has_version_ = have_actors_ = true;
@@ -235,7 +236,7 @@ private:
     }
     const char* first_token() const {
         const char* p = begin_;
-        while (p < begin_ + size_ && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r')) ++p;
+        while (p < begin_ + size_ && detail::is_json_blank(*p)) ++p;
         return p;
     }
     // A fault in an actor's joints refuses the datagram only if it is a followed actor's.

@@ -7,7 +7,7 @@
 // datagram; the decoder follows one (the one asked for by name, or the first heard) and
 // says which, and may follow others for other performers, every actor read from one parse
 // of the datagram. A fast reader of its own reads the common case (JSON of Studio's layout
-// without a fault; drivers/rokoko_fast_reader.hpp); every other datagram is read with
+// without a fault; drivers/detail/rokoko_fast_reader.hpp); every other datagram is read with
 // simdjson's On-Demand API straight into fixed poses (every value visited in order, so what
 // is read past is checked to be JSON too), which names the fault; the datagram is copied
 // into a padded buffer of the decoder's and parsed by a parser of its own, both allocated
@@ -81,7 +81,7 @@ struct RokokoLimits {
     static constexpr float kUnitTolerance = 1e-2f;
 };
 
-struct RokokoFastRead;  // drivers/rokoko_fast_reader.hpp
+struct RokokoFastRead;  // drivers/detail/rokoko_fast_reader.hpp
 
 class RokokoDecoder : public RokokoLimits {
 public:
@@ -121,7 +121,7 @@ public:
     // A new sender: without one asked for, the next actor heard is followed.
     void restart();
     // true: every datagram read by the general reader (simdjson's) alone, not first by the
-    // fast one (drivers/rokoko_fast_reader.hpp), for the tests and benchmarks comparing the
+    // fast one (drivers/detail/rokoko_fast_reader.hpp), for the tests and benchmarks comparing the
     // two; false (as made): the fast reader first. Allocates when turned back on.
     void read_generally_only(bool general);
     const RokokoCounters& counters() const { return counters_; }

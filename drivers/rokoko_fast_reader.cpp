@@ -1,17 +1,18 @@
-#include "kinedex/drivers/rokoko_fast_reader.hpp"
+#include "kinedex/drivers/detail/rokoko_fast_reader.hpp"
 
 #include <bit>
 #include <cstring>
 #include <string_view>
 
-#include "kinedex/drivers/json_number.hpp"
+#include "kinedex/drivers/detail/json_chars.hpp"
+#include "kinedex/drivers/detail/json_number.hpp"
 
 namespace kinedex::drivers {
 namespace {
 
-bool is_json_blank(char c) {
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r';
-}
+using detail::is_json_blank;
+using detail::load8;
+using detail::load_word;
 
 // The body joints read, in the order Studio writes them (Rokoko's Unity plugin,
 // JsonLiveSerializerV3.cs), each with its humanoid bone: the next key is looked for here
@@ -53,21 +54,21 @@ const std::array<JointKey, kHumanoidBoneCount - 1> kJointsInStudiosOrder = [] {
     return out;
 }();
 
-// Whether the key (in the datagram, `readable` bytes from its start) is the name: a few
-// overlapping 8-byte loads where there is room for them, no library call.
-bool same_key(std::string_view name, std::string_view key, std::size_t readable) {
+// Whether the key (a string inside the datagram, so its bytes are all readable) is the
+// name: a few overlapping 8-byte loads for names of 8 to 24 bytes, no library call.
+bool same_key(std::string_view name, std::string_view key) {
     if (name.size() != key.size()) return false;
     const std::size_t n = name.size();
-    if (n < 8 || n > 24 || readable < n) return name == key;
-    auto word = [](const char* p) {
-        std::uint64_t v;
-        std::memcpy(&v, p, 8);
-        return v;
-    };
+    if (n < 8 || n > 24) return name == key;
     const char *a = name.data(), *b = key.data();
     const std::size_t middle = n > 16 ? 8 : n - 8;
-    return word(a) == word(b) && word(a + middle) == word(b + middle) && word(a + n - 8) == word(b + n - 8);
+    return load8(a) == load8(b) && load8(a + middle) == load8(b + middle) && load8(a + n - 8) == load8(b + n - 8);
 }
+
+// The magnitude below which a component is read fast: a margin below the general reader's
+// bound (|x| <= kMaxPosition, on the correctly rounded double) wider than the fast path's
+// approximation can be off by, so the approximation never decides a number at the bound.
+constexpr double kComponentBound = static_cast<double>(RokokoLimits::kMaxPosition) - 1;
 
 class FastReader {
 public:
@@ -103,8 +104,7 @@ private:
             // character or not ASCII (each test exact for the lowest byte it marks).
             constexpr std::uint64_t ones = 0x0101010101010101, highs = 0x8080808080808080;
             while (end_ - p_ >= 8) {
-                std::uint64_t v;
-                std::memcpy(&v, p_, 8);
+                const std::uint64_t v = load8(p_);
                 const std::uint64_t quote = v ^ (ones * '"'), backslash = v ^ (ones * '\\');
                 const std::uint64_t marks =
                     (((quote - ones) & ~quote) | ((backslash - ones) & ~backslash) | ((v - ones * 0x20) & ~v) | v) &
@@ -298,8 +298,7 @@ private:
         const auto n = static_cast<int>(kJointsInStudiosOrder.size());
         for (int i = 0; i < n; ++i) {
             const int at = (hint_ + i) % n;
-            if (same_key(kJointsInStudiosOrder[static_cast<std::size_t>(at)].name, k,
-                         static_cast<std::size_t>(end_ - k.data()))) {
+            if (same_key(kJointsInStudiosOrder[static_cast<std::size_t>(at)].name, k)) {
                 hint_ = (at + 1) % n;
                 return kJointsInStudiosOrder[static_cast<std::size_t>(at)].bone;
             }
@@ -315,7 +314,8 @@ private:
         });
     }
     // The text at p is `word` (one of Studio's own pieces): past it.
-    // Compared in overlapping loads of 4 or 8 bytes (GCC calls memcmp for 5 or 18 bytes).
+    // Compared in overlapping loads of 4 or 8 bytes, where a compiler may call memcmp for
+    // lengths that are not a power of two.
     template <std::size_t N>
     bool piece(const char*& p, const char (&word)[N]) const {
         constexpr std::size_t n = N - 1;
@@ -325,30 +325,26 @@ private:
         if constexpr (n < 4) {
             for (std::size_t i = 0; i < n; ++i) same = same && p[i] == word[i];
         } else if constexpr (n < 8) {
-            same = load<std::uint32_t>(p) == load<std::uint32_t>(word) &&
-                   load<std::uint32_t>(p + n - 4) == load<std::uint32_t>(word + n - 4);
+            same = load_word<std::uint32_t>(p) == load_word<std::uint32_t>(word) &&
+                   load_word<std::uint32_t>(p + n - 4) == load_word<std::uint32_t>(word + n - 4);
         } else {
             constexpr std::size_t middle = n > 16 ? 8 : n - 8;
-            same = load<std::uint64_t>(p) == load<std::uint64_t>(word) &&
-                   load<std::uint64_t>(p + middle) == load<std::uint64_t>(word + middle) &&
-                   load<std::uint64_t>(p + n - 8) == load<std::uint64_t>(word + n - 8);
+            same = load8(p) == load8(word) && load8(p + middle) == load8(word + middle) &&
+                   load8(p + n - 8) == load8(word + n - 8);
         }
         if (!same) return false;
         p += n;
         return true;
     }
-    template <typename Word>
-    static Word load(const char* p) {
-        Word w;
-        std::memcpy(&w, p, sizeof w);
-        return w;
-    }
-    // A component's number at p as vector() takes it: past it.
+    // A component's number at p (a position's or a rotation's) as a float, past it; false
+    // (p not moved) where the fast path cannot show the float or the number is near the
+    // bound (kComponentBound), where the general reader decides.
     bool component(const char*& p, float& f) const {
         JsonDecimal n;
         const char* after = scan_json_number(p, end_, n);
         double approx = 0;
-        if (after == nullptr || !json_decimal_to_float(n, f, approx) || !(approx > -9999.0 && approx < 9999.0))
+        if (after == nullptr || !json_decimal_to_float(n, f, approx) ||
+            !(approx > -kComponentBound && approx < kComponentBound))
             return false;
         p = after;
         return true;
@@ -396,13 +392,8 @@ private:
             if (key < 'w' || key > 'z') return skip(7);
             const int c = key == 'w' ? 3 : key - 'x';
             if (!rotation && c == 3) return !is_container() && skip(7);  // a position's w: read past
-            JsonDecimal n;
-            const char* begin = nullptr;
             float f = 0;
-            double approx = 0;
-            if (!number(n, begin) || !json_decimal_to_float(n, f, approx)) return false;
-            // Near the bound the double itself decides: the general reader's.
-            if (!(approx > -9999.0 && approx < 9999.0)) return false;
+            if (!component(p_, f)) return false;
             components |= static_cast<std::uint8_t>(1u << c);
             xyzw[static_cast<std::size_t>(c)] = f;
             return true;

@@ -2,17 +2,16 @@
 
 #include <cstdint>
 
+#include "kinedex/drivers/detail/json_chars.hpp"
+
 namespace kinedex::drivers {
 namespace {
 
-bool is_blank(char c) {
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r';
-}
+using detail::is_json_blank;
+using detail::is_json_digit;
+
 bool is_structural(char c) {
     return c == '{' || c == '}' || c == '[' || c == ']' || c == ',' || c == ':';
-}
-bool is_digit(char c) {
-    return c >= '0' && c <= '9';
 }
 // The length of the UTF-8 sequence at p (RFC 3629), 0 when it is invalid there; `left`
 // bytes are there to read.
@@ -80,7 +79,7 @@ RokokoJsonFault locate_unclosed_string(const char* begin, std::size_t size) {
         }
     }
     std::size_t last = size;
-    while (last > 0 && is_blank(begin[last - 1])) --last;
+    while (last > 0 && is_json_blank(begin[last - 1])) --last;
     const bool whole = last > 0 && begin[last - 1] == '}';
     return {whole ? opened : size, !whole};
 }
@@ -96,15 +95,15 @@ bool is_last_token(const char* begin, std::size_t size, const char* at) {
             if (*p == '\\') ++p;
         ++p;
     } else {
-        while (p < end && !is_blank(*p) && !is_structural(*p)) ++p;
+        while (p < end && !is_json_blank(*p) && !is_structural(*p)) ++p;
     }
-    while (p < end && is_blank(*p)) ++p;
+    while (p < end && is_json_blank(*p)) ++p;
     return p >= end;
 }
 
 bool is_integer_token(const char* p) {
     if (*p == '-') ++p;
-    while (is_digit(*p)) ++p;
+    while (is_json_digit(*p)) ++p;
     return *p != '.' && *p != 'e' && *p != 'E';
 }
 

@@ -1,5 +1,5 @@
-// The Rokoko decoder's fast reader (drivers/rokoko_fast_reader.hpp) and its number reader
-// (drivers/json_number.hpp) against what they stand in for: every float the number reader
+// The Rokoko decoder's fast reader (drivers/detail/rokoko_fast_reader.hpp) and its number reader
+// (drivers/detail/json_number.hpp) against what they stand in for: every float the number reader
 // gives equals std::from_chars's correctly rounded double cast to float, and the decoder
 // with its fast reader reads real clips and sim motion sent as Studio streams them bit for
 // bit as its general reader (simdjson's) alone reads them (poses, names, counters, the other
@@ -10,13 +10,14 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "kinedex/core/offline/motion_file.hpp"
 #include "kinedex/core/offline/rig_map.hpp"
-#include "kinedex/drivers/json_number.hpp"
+#include "kinedex/drivers/detail/json_number.hpp"
+#include "kinedex/drivers/detail/rokoko_fast_reader.hpp"
 #include "kinedex/drivers/rokoko_decoder.hpp"
-#include "kinedex/drivers/rokoko_fast_reader.hpp"
 #include "kinedex/sim/humanoid.hpp"
 #include "kinedex/sim/rokoko_performer.hpp"
 #include "tests/test_support.hpp"
@@ -95,30 +96,18 @@ TEST(JsonNumber, NearAFloatsRoundingBoundaryTheCorrectlyRoundedParseDecides) {
 }
 
 TEST(JsonNumber, EdgesOfJsonsGrammarAndOfAFloat) {
-    for (const std::string text : {"0",
-                                   "-0",
-                                   "-0.0",
-                                   "0.0",
-                                   "1",
-                                   "-1",
-                                   "1e2",
-                                   "1E+2",
-                                   "1e-2",
-                                   "0.000001",
-                                   "9999999999999999999",
-                                   "99999999999999999999",
-                                   "1234567890123456789e-40",
-                                   "1e-44",
-                                   "1e-45",
-                                   "1e-38",
-                                   "1.1754943508222875e-38",
-                                   "3.4028234663852886e38",
-                                   "1e22",
-                                   "1e23",
-                                   "0.1",
-                                   "0.30000000000000004",
-                                   "123456.789",
-                                   "-9998.999"})
+    // Edges a float's fast path covers (zeros either sign, exact powers of ten up to 10^22, up
+    // to 19 significant digits, exponents down to -44 inside a float's normal range): read
+    // fast, and bit for bit.
+    for (const std::string text :
+         {"0", "-0", "-0.0", "0.0", "1", "-1", "1e2", "1E+2", "1e-2", "0.000001", "9999999999999999999",
+          "1234567890123456789e-40", "1e22", "0.1", "0.30000000000000004", "123456.789", "-9998.999"})
+        EXPECT_TRUE(taken_fast(text)) << text << " not read fast";
+    // Past those edges (20 significant digits, 10^23, below or at a float's normal range,
+    // beside its largest), or near a float's rounding boundary: fast or not, the float is
+    // the correctly rounded double's.
+    for (const std::string text :
+         {"99999999999999999999", "1e-44", "1e-45", "1e-38", "1.1754943508222875e-38", "3.4028234663852886e38", "1e23"})
         taken_fast(text);
     for (const std::string text : {"-0.12345678901234567", "0.0000000000000000001", "1234.123456789012345",
                                    "1234.1234567890123456", "0.1234567890123456789", "0.12345678901234567891",
@@ -232,28 +221,34 @@ TEST(RokokoFastReader, SimMotionSentReadsBackBitForBitAsTheGeneralReaderReadsIt)
     expect_read_alike(sim_performers());
 }
 
-// The fault a datagram alone gets, and the counters it leaves.
+// The fault a datagram alone gets, the counters it leaves and the poses it delivers.
 struct Refusal {
     bool failed;
     std::string reason, field, part;
     std::vector<std::int64_t> counters;
     std::size_t offset;
     std::vector<std::string> others;
-    std::size_t poses;
-    bool operator==(const Refusal&) const = default;
+    std::vector<drivers::RokokoPose> poses;
+    // All but the poses' values (compared by expect_same_pose).
+    bool same_outcome(const Refusal& o) const {
+        return std::tie(failed, reason, field, part, counters, offset, others) ==
+                   std::tie(o.failed, o.reason, o.field, o.part, o.counters, o.offset, o.others) &&
+               poses.size() == o.poses.size();
+    }
 };
 Refusal refusal(const Bytes& d, bool general) {
     Heard heard;
     drivers::RokokoDecoder decoder(heard, "Performer");
     decoder.read_generally_only(general);
     const Fault f = decoder.feed(d);
-    return {f.failed(), f.reason(),   f.field(),         f.part(), counts(decoder.counters()),
-            f.offset(), heard.others, heard.poses.size()};
+    return {f.failed(), f.reason(),   f.field(),  f.part(), counts(decoder.counters()),
+            f.offset(), heard.others, heard.poses};
 }
 
 // Every way a datagram is refused (cut short anywhere, a byte changed to one of JSON's own,
 // a letter, a control character, 0xff; numbers at JSON's edges, escapes, nesting, blanks):
-// the same fault, field, part, offset and counters either way.
+// the same fault, field, part, offset and counters either way, and where one is accepted
+// changed (-0, 1E2, a key repeated, blanks), the same poses bit for bit.
 TEST(RokokoFastReader, DatagramsCutOrChangedAreRefusedAsTheGeneralReaderRefusesThem) {
     const std::vector<sim::RokokoPerformer> performers = sim_performers();
     const std::vector<Bytes> datagrams = datagrams_of(performers[0], performers[1]);
@@ -263,7 +258,11 @@ TEST(RokokoFastReader, DatagramsCutOrChangedAreRefusedAsTheGeneralReaderRefusesT
     auto compare = [&](const Bytes& d, const std::string& what) {
         ++tried;
         const Refusal a = refusal(d, true), b = refusal(d, false);
-        if (a == b) return;
+        if (a.same_outcome(b)) {
+            SCOPED_TRACE(what);
+            for (std::size_t i = 0; i < a.poses.size(); ++i) expect_same_pose(a.poses[i], b.poses[i]);
+            return;
+        }
         if (++differ > 10) return;
         ADD_FAILURE() << what << ": general " << a.reason << " (" << a.field << " " << a.part << ") at " << a.offset
                       << ", fast " << b.reason << " (" << b.field << " " << b.part << ") at " << b.offset << "\n"

@@ -1,7 +1,8 @@
 // A number of JSON's grammar (RFC 8259) read as its decimal digits, and the float that the
 // correctly rounded double of it casts to, found without that double where it can be shown
-// equal (docs/design.md, "Rokoko in 2 µs"): Rokoko Studio's poses are floats, and the
-// correctly rounded parse (std::from_chars, simdjson's) was half of a datagram's decode.
+// equal (docs/design.md, "Rokoko's own reader"): Rokoko Studio's poses are floats, and the
+// correctly rounded parse (std::from_chars, simdjson's) is the costly part of a datagram's
+// decode.
 // The decimal's first 19 significant digits fit a uint64; the mantissa turned double, then
 // multiplied by one or two powers of ten (10^0 to 10^22 exact in a double, 10^-1 to 10^-22
 // each within half a unit in the last place), has gone through at most five roundings of
@@ -16,10 +17,11 @@
 #include <array>
 #include <bit>
 #include <cstdint>
-#include <cstring>
 #if defined(__SSSE3__) && defined(__SSE4_1__)
 #include <immintrin.h>
 #endif
+
+#include "kinedex/drivers/detail/json_chars.hpp"
 
 namespace kinedex::drivers {
 
@@ -34,14 +36,9 @@ struct JsonDecimal {
 
 namespace json_number_detail {
 
-inline bool is_digit(char c) {
-    return c >= '0' && c <= '9';
-}
-inline std::uint64_t load8(const char* p) {
-    std::uint64_t v;
-    std::memcpy(&v, p, 8);
-    return v;
-}
+using detail::is_json_digit;
+using detail::load8;
+
 // Whether the 8 bytes (in memory order, little-endian) are all ASCII digits.
 inline bool eight_digits(std::uint64_t v) {
     return (((v & 0xF0F0F0F0F0F0F0F0) | (((v + 0x0606060606060606) & 0xF0F0F0F0F0F0F0F0) >> 4)) == 0x3333333333333333);
@@ -123,7 +120,7 @@ inline const char* digits(const char* p, const char* end, JsonDecimal& n, bool f
             p += 8;
         }
     }
-    for (; p < end && is_digit(*p); ++p) {
+    for (; p < end && is_json_digit(*p); ++p) {
         if (n.digits < 19) {
             n.mantissa = n.mantissa * 10 + static_cast<std::uint64_t>(*p - '0');
             ++n.digits;
@@ -141,7 +138,7 @@ inline constexpr std::array<double, 23> kPowersOfTen = {1e0,  1e1,  1e2,  1e3,  
                                                         1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
 // The doubles nearest 10^-k (each within half a unit in the last place of it): a
-// multiplication where a division would wait three times as long.
+// multiplication, which takes less time than a division.
 inline constexpr std::array<double, 23> kInversePowersOfTen = {1e0,   1e-1,  1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
                                                                1e-8,  1e-9,  1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15,
                                                                1e-16, 1e-17, 1e-18, 1e-19, 1e-20, 1e-21, 1e-22};
@@ -151,23 +148,23 @@ inline constexpr std::array<double, 23> kInversePowersOfTen = {1e0,   1e-1,  1e-
 // The number token at p (before end) into n: where it ends, or nullptr where the text is not
 // a number of JSON's grammar (what follows the token is the caller's to check).
 inline const char* scan_json_number(const char* p, const char* end, JsonDecimal& n) {
-    using json_number_detail::is_digit;
+    using detail::is_json_digit;
     n = {};
     if (p < end && *p == '-') {
         n.negative = true;
         ++p;
     }
-    if (p == end || !is_digit(*p)) return nullptr;
+    if (p == end || !is_json_digit(*p)) return nullptr;
     if (*p == '0') {
         ++p;
-        if (p < end && is_digit(*p)) return nullptr;  // a leading zero
+        if (p < end && is_json_digit(*p)) return nullptr;  // a leading zero
     } else {
         p = json_number_detail::digits(p, end, n, false);
     }
     if (p < end && *p == '.') {
         ++p;
         n.integer = false;
-        if (p == end || !is_digit(*p)) return nullptr;
+        if (p == end || !is_json_digit(*p)) return nullptr;
         if (n.mantissa == 0)  // zeros before the first significant digit
             for (; p < end && *p == '0'; ++p) --n.exponent;
         p = json_number_detail::digits(p, end, n, true);
@@ -177,9 +174,9 @@ inline const char* scan_json_number(const char* p, const char* end, JsonDecimal&
         n.integer = false;
         bool below = false;
         if (p < end && (*p == '+' || *p == '-')) below = *p++ == '-';
-        if (p == end || !is_digit(*p)) return nullptr;
+        if (p == end || !is_json_digit(*p)) return nullptr;
         int e = 0;
-        for (; p < end && is_digit(*p); ++p)
+        for (; p < end && is_json_digit(*p); ++p)
             if (e < 100000) e = e * 10 + (*p - '0');
         n.exponent += below ? -e : e;
     }

@@ -1,12 +1,13 @@
 // Rokoko Studio's datagrams read in one pass over their bytes, for the common case: JSON of
-// Studio's layout with no fault at all (docs/design.md, "Rokoko in 2 µs"). It reads what the
-// general reader (drivers/rokoko_decoder.cpp, simdjson's On-Demand API) reads, into the same
-// values bit for bit, and says "not sure" for anything else: a fault of any kind, a string
-// with an escape or a byte outside printable ASCII, a number it cannot show it converts as
-// the general reader does (json_number.hpp), more than kMaxActors actors, nesting as deep
-// as the general reader's bound. The decoder then reads the datagram with the general
-// reader, which finds and names the fault. Nothing is delivered or counted here: the
-// actors are kept, in order, for the decoder to take as the general reader takes them.
+// Studio's layout with no fault at all (docs/design.md, "Rokoko's own reader"). It reads
+// what the general reader (drivers/rokoko_decoder.cpp, simdjson's On-Demand API) reads,
+// into the same values bit for bit, and says "not sure" for anything else: a fault of any
+// kind, a string with an escape or a byte outside printable ASCII, a number it cannot show
+// it converts as the general reader does (json_number.hpp), more than kMaxActors actors,
+// nesting as deep as the general reader's bound. The decoder then reads the datagram with
+// the general reader, which finds and names the fault. Nothing is delivered or counted
+// here: the actors are kept, in order, for the decoder to take as the general reader takes
+// them.
 #pragma once
 #include <array>
 #include <cmath>
