@@ -255,12 +255,14 @@ TEST(RokokoFastReader, DatagramsCutOrChangedAreRefusedAsTheGeneralReaderRefusesT
     std::mt19937 random(7);
     const std::string bytes = std::string("{}[],:\"0123456789.-+eEtrufalsn \\x\x01\xff");
     int tried = 0, differ = 0;
+    std::size_t poses_compared = 0;
     auto compare = [&](const Bytes& d, const std::string& what) {
         ++tried;
         const Refusal a = refusal(d, true), b = refusal(d, false);
         if (a.same_outcome(b)) {
             SCOPED_TRACE(what);
             for (std::size_t i = 0; i < a.poses.size(); ++i) expect_same_pose(a.poses[i], b.poses[i]);
+            poses_compared += a.poses.size();
             return;
         }
         if (++differ > 10) return;
@@ -369,6 +371,7 @@ TEST(RokokoFastReader, DatagramsCutOrChangedAreRefusedAsTheGeneralReaderRefusesT
     for (const std::string whole : {"", " ", "1", "\"x\"", "null", "[]", "{}", "{\"version\":3}", "tru", "{\"a\":tru"})
         compare(Bytes(whole.begin(), whole.end()), "the datagram '" + whole + "'");
     EXPECT_GT(tried, 2000);
+    EXPECT_GT(poses_compared, 100u);  // datagrams changed but accepted, compared by value
 }
 
 // Blanks between every token (JSON pretty-printed) are read by the fast reader's field by
