@@ -224,13 +224,23 @@ void BM_RokokoDecodeFrameFloatDigits(benchmark::State& state) {
     decode_rokoko_datagrams(state, rokoko_float_digit_datagrams(static_cast<int>(state.range(0))));
 }
 
+// One actor's datagrams and each one's number tokens. digits 1: the sim sender's digits;
+// 9: the float digits.
+struct RokokoNumbers {
+    std::vector<std::vector<std::uint8_t>> datagrams;
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tokens;
+};
+RokokoNumbers rokoko_numbers(std::int64_t digits) {
+    RokokoNumbers out{digits == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1), {}};
+    for (const auto& d : out.datagrams) out.tokens.push_back(number_tokens(d));
+    return out;
+}
+
 // Only the numbers of the datagrams converted (std::from_chars, correctly rounded, each
 // token's place known beforehand): what any reader of this JSON spends at least. Arg 1: the
 // sim sender's digits; 9: the float digits.
 void BM_RokokoNumbersOnly(benchmark::State& state) {
-    const auto datagrams = state.range(0) == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1);
-    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tokens;
-    for (const auto& d : datagrams) tokens.push_back(number_tokens(d));
+    const auto [datagrams, tokens] = rokoko_numbers(state.range(0));
     std::size_t i = 0;
     double sum = 0;
     for (auto _ : state) {
@@ -249,9 +259,7 @@ void BM_RokokoNumbersOnly(benchmark::State& state) {
 // The same numbers by the decoder's own number reader (drivers/detail/json_number.hpp: scanned,
 // then the float shown equal to the correctly rounded double's, without that double).
 void BM_RokokoNumbersOnlyOwnReader(benchmark::State& state) {
-    const auto datagrams = state.range(0) == 9 ? rokoko_float_digit_datagrams(1) : rokoko_datagrams(1);
-    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> tokens;
-    for (const auto& d : datagrams) tokens.push_back(number_tokens(d));
+    const auto [datagrams, tokens] = rokoko_numbers(state.range(0));
     std::size_t i = 0;
     float sum = 0;
     for (auto _ : state) {
