@@ -703,7 +703,7 @@ Fault RokokoDecoder::feed(std::span<const std::uint8_t> d) {
     // past the end, which are blanks, never a previous datagram's bytes, which would read
     // as its continuation).
     char* begin = json_->buffer.get();
-    std::memcpy(begin, d.data(), d.size());
+    std::copy_n(d.begin(), d.size(), begin);  // d.data() may be null (an empty datagram)
     std::memset(begin + d.size(), ' ', simdjson::SIMDJSON_PADDING);
     const error_code parsed = json_->parser.iterate(begin, d.size(), d.size() + simdjson::SIMDJSON_PADDING).get(doc);
     Reader reader(*this, doc, begin, d.size());
