@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <thread>
 
@@ -276,7 +277,11 @@ TEST(VmcSource, AFloodFromFreshSourcePortsMakesAFewEventsAndNoFrames) {
     std::this_thread::sleep_for(100ms);
     run.finish();
     const auto frames = run.port.frames();
-    EXPECT_EQ(frames.size(), static_cast<std::size_t>(frames_sent));
+    // The kernel may drop any datagram of the burst, the sender's frames among them (seen on
+    // a loaded machine): each frame missing is one it dropped, and counted.
+    EXPECT_LE(frames.size(), static_cast<std::size_t>(frames_sent));
+    EXPECT_GE(static_cast<std::int64_t>(frames.size()) + counter(source, "kernel_dropped"), frames_sent);
+    EXPECT_GE(frames.size(), static_cast<std::size_t>(frames_sent) * 9 / 10);
     for (const auto& f : frames) ASSERT_EQ(f.channels, frames[0].channels) << "only the first sender's pose";
     // UDP may drop some of a flood; none is decoded, each is counted.
     EXPECT_LE(counter(source, "other_senders"), kFlood);
