@@ -236,48 +236,44 @@ RokokoNumbers rokoko_numbers(std::int64_t digits) {
     return out;
 }
 
-// Only the numbers of the datagrams converted (std::from_chars, correctly rounded, each
-// token's place known beforehand): what any reader of this JSON spends at least. Arg 1: the
-// sim sender's digits; 9: the float digits.
-void BM_RokokoNumbersOnly(benchmark::State& state) {
+// Every number token of one actor's datagrams converted by `read(begin, end, datagram_end)`
+// (its value), each token's place known beforehand. digits: as rokoko_numbers.
+template <class Read>
+void convert_rokoko_numbers(benchmark::State& state, Read&& read) {
     const auto [datagrams, tokens] = rokoko_numbers(state.range(0));
     std::size_t i = 0;
     double sum = 0;
     for (auto _ : state) {
         const std::size_t k = i++ % datagrams.size();
         const char* text = reinterpret_cast<const char*>(datagrams[k].data());
-        for (const auto& [b, e] : tokens[k]) {
-            double v = 0;
-            std::from_chars(text + b, text + e, v);
-            sum += v;
-        }
+        const char* end = text + datagrams[k].size();
+        for (const auto& [b, e] : tokens[k]) sum += read(text + b, text + e, end);
         benchmark::DoNotOptimize(sum);
     }
     state.counters["numbers"] = static_cast<double>(tokens[0].size());
 }
 
+// Only the numbers converted (std::from_chars, correctly rounded): what any reader of this
+// JSON spends at least. Arg 1: the sim sender's digits; 9: the float digits.
+void BM_RokokoNumbersOnly(benchmark::State& state) {
+    convert_rokoko_numbers(state, [](const char* b, const char* e, const char*) {
+        double v = 0;
+        std::from_chars(b, e, v);
+        return v;
+    });
+}
+
 // The same numbers by the decoder's own number reader (drivers/detail/json_number.hpp: scanned,
 // then the float shown equal to the correctly rounded double's, without that double).
 void BM_RokokoNumbersOnlyOwnReader(benchmark::State& state) {
-    const auto [datagrams, tokens] = rokoko_numbers(state.range(0));
-    std::size_t i = 0;
-    float sum = 0;
-    for (auto _ : state) {
-        const std::size_t k = i++ % datagrams.size();
-        const char* text = reinterpret_cast<const char*>(datagrams[k].data());
-        const char* end = text + datagrams[k].size();
-        for (const auto& [b, e] : tokens[k]) {
-            drivers::JsonDecimal n;
-            float f = 0;
-            double approx = 0;
-            if (drivers::scan_json_number(text + b, end, n) != text + e ||
-                !drivers::json_decimal_to_float(n, f, approx))
-                state.SkipWithError("a number the fast path did not take");
-            sum += f;
-        }
-        benchmark::DoNotOptimize(sum);
-    }
-    state.counters["numbers"] = static_cast<double>(tokens[0].size());
+    convert_rokoko_numbers(state, [&](const char* b, const char* e, const char* end) {
+        drivers::JsonDecimal n;
+        float f = 0;
+        double approx = 0;
+        if (drivers::scan_json_number(b, end, n) != e || !drivers::json_decimal_to_float(n, f, approx))
+            state.SkipWithError("a number the fast path did not take");
+        return static_cast<double>(f);
+    });
 }
 
 // simdjson's first stage alone over the same datagrams (its index of the structure, no
